@@ -1,0 +1,173 @@
+//! The known controller of Section V, `u = K f(q^d − q) + η`, applied alike to the drone
+//! (with its true Θ) and to each estimated model (with Θ̂, giving v).
+//!
+//! Position PD → commands r; desired roll/pitch
+//! φ^d = arcsin((r_x sψ − r_y cψ)/‖(r_x, r_y, r_z + g)‖), θ^d = arctan((r_x cψ + r_y sψ)/(r_z + g));
+//! thrust F = r_x b_x + r_y b_y + (r_z + g) b_z with `b` the thrust direction (no mass factor, as
+//! printed); attitude PD τ = (desired angular acceleration) + k_d ė + k_p e (no inertia factor,
+//! as printed).
+//!
+//! **Choice (paper silent): derivatives of φ^d and θ^d.** They are the exact time derivatives
+//! along the vehicle's own trajectory, obtained by propagating Taylor jets
+//! ([`crate::jet::Jet`]) through the closed forms above. That needs ṙ and r̈, hence the
+//! vehicle's acceleration p̈ and jerk p⃛, which the controller computes from the vehicle's
+//! model `q̈ = Φᵀ Θ_model` with Θ_model = Θ for the drone and Θ̂ (held constant within the
+//! derivative) for an estimated model. ψ (the measured yaw of the vehicle, not ψ^d) enters the
+//! desired angles, and its jet uses ψ̈ from the same model.
+
+use crate::jet::Jet;
+use crate::quadcopter::{N, Regressor, Theta};
+use crate::reference::ReferenceSample;
+use serde::{Deserialize, Serialize};
+
+/// PD gains of Section V and the controller's own (known, fixed) gravity constant.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Gains {
+    /// k_p for x, y, z (1/s²).
+    pub kp_pos: [f64; 3],
+    /// k_d for x, y, z (1/s).
+    pub kd_pos: [f64; 3],
+    /// k_p for φ, θ, ψ.
+    pub kp_att: [f64; 3],
+    /// k_d for φ, θ, ψ.
+    pub kd_att: [f64; 3],
+    /// g used inside the control law (m/s²); the plant's g is θ9.
+    pub g: f64,
+}
+
+impl Default for Gains {
+    /// Section V: k_p = 0.7071, k_d = 1.3836 (x, y, z); k_p = 1.8597, k_d = 6.9177 (φ, θ, ψ).
+    fn default() -> Self {
+        Self {
+            kp_pos: [0.7071; 3],
+            kd_pos: [1.3836; 3],
+            kp_att: [1.8597; 3],
+            kd_att: [6.9177; 3],
+            g: 9.81,
+        }
+    }
+}
+
+/// Everything time-dependent and state-independent at one instant: the reference and η.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Exogenous {
+    /// Time (s).
+    pub t: f64,
+    /// q^d and derivatives.
+    pub reference: ReferenceSample,
+    /// Excitation η(t) for [F, τφ, τθ, τψ].
+    pub eta: [f64; 4],
+    /// η̇(t).
+    pub eta_dot: [f64; 4],
+}
+
+/// Result of one evaluation of the closed loop for one vehicle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClosedLoop {
+    /// Input u (or v) including the excitation: [F, τφ, τθ, τψ].
+    pub u: [f64; 4],
+    /// Regressor Φᵀ(q, q̇, u).
+    pub phi: Regressor,
+    /// q̈ = Φᵀ Θ_model.
+    pub accel: [f64; N],
+    /// Desired roll, pitch, yaw with two derivatives each.
+    pub desired: [Jet; 3],
+}
+
+/// Evaluates the controller and the vehicle model at state (q, q̇).
+///
+/// `theta` is the model the vehicle's acceleration is computed with (true Θ for the drone,
+/// Θ̂ for an estimated model). Pure function of its arguments.
+pub fn closed_loop(
+    gains: &Gains,
+    theta: &Theta,
+    q: &[f64; N],
+    qd: &[f64; N],
+    x: &Exogenous,
+) -> ClosedLoop {
+    let g = gains.g;
+    let pd = &x.reference.pos;
+
+    // Yaw loop first: ψ̈ does not depend on the roll/pitch commands.
+    let yd = x.reference.yaw;
+    let tau_psi =
+        yd[2] + gains.kd_att[2] * (yd[1] - qd[5]) + gains.kp_att[2] * (yd[0] - q[5]) + x.eta[3];
+    let psi_acc = theta[4] * tau_psi - theta[7] * qd[3] * qd[4];
+
+    // Attitude jets to first order (second derivative not needed for Ḟ).
+    let (sphi, cphi) = Jet::new(q[3], qd[3], 0.0).sin_cos();
+    let (sth, cth) = Jet::new(q[4], qd[4], 0.0).sin_cos();
+    let (spsi, cpsi) = Jet::new(q[5], qd[5], psi_acc).sin_cos();
+    // Thrust direction b and ḃ.
+    let b = [
+        cpsi * sth * cphi + spsi * sphi,
+        spsi * sth * cphi - cpsi * sphi,
+        cth * cphi,
+    ];
+
+    // Position PD commands r = p̈^d + k_d ė + k_p e.
+    let mut r = [0.0; 3];
+    for i in 0..3 {
+        r[i] = pd[i][2] + gains.kd_pos[i] * (pd[i][1] - qd[i]) + gains.kp_pos[i] * (pd[i][0] - q[i]);
+    }
+    let f = r[0] * b[0].v + r[1] * b[1].v + (r[2] + g) * b[2].v + x.eta[0];
+    // p̈ of the vehicle's model.
+    let mut acc = [0.0; 3];
+    for i in 0..3 {
+        acc[i] = theta[0] * f * b[i].v - theta[1] * qd[i];
+    }
+    acc[2] -= theta[8];
+    // ṙ, Ḟ and the jerk p⃛.
+    let mut rd = [0.0; 3];
+    for i in 0..3 {
+        rd[i] = pd[i][3] + gains.kd_pos[i] * (pd[i][2] - acc[i]) + gains.kp_pos[i] * (pd[i][1] - qd[i]);
+    }
+    let fd = rd[0] * b[0].v
+        + r[0] * b[0].d1
+        + rd[1] * b[1].v
+        + r[1] * b[1].d1
+        + rd[2] * b[2].v
+        + (r[2] + g) * b[2].d1
+        + x.eta_dot[0];
+    let mut rj = [Jet::constant(0.0); 3];
+    for i in 0..3 {
+        let jerk = theta[0] * (fd * b[i].v + f * b[i].d1) - theta[1] * acc[i];
+        let rdd =
+            pd[i][4] + gains.kd_pos[i] * (pd[i][3] - jerk) + gains.kp_pos[i] * (pd[i][2] - acc[i]);
+        rj[i] = Jet::new(r[i], rd[i], rdd);
+    }
+
+    // Desired roll and pitch with exact derivatives.
+    let rz = rj[2] + g;
+    let norm = (rj[0].sq() + rj[1].sq() + rz.sq()).sqrt();
+    let phi_d = ((rj[0] * spsi - rj[1] * cpsi) / norm).asin();
+    let theta_d = ((rj[0] * cpsi + rj[1] * spsi) / rz).atan();
+
+    let tau_phi = phi_d.d2
+        + gains.kd_att[0] * (phi_d.d1 - qd[3])
+        + gains.kp_att[0] * (phi_d.v - q[3])
+        + x.eta[1];
+    let tau_theta = theta_d.d2
+        + gains.kd_att[1] * (theta_d.d1 - qd[4])
+        + gains.kp_att[1] * (theta_d.v - q[4])
+        + x.eta[2];
+
+    let u = [f, tau_phi, tau_theta, tau_psi];
+    let bv = [b[0].v, b[1].v, b[2].v];
+    let phi = Regressor::from_parts(&bv, qd, &u);
+    let accel = [
+        acc[0],
+        acc[1],
+        acc[2],
+        theta[2] * tau_phi - theta[5] * qd[4] * qd[5],
+        theta[3] * tau_theta - theta[6] * qd[3] * qd[5],
+        psi_acc,
+    ];
+    ClosedLoop {
+        u,
+        phi,
+        accel,
+        desired: [phi_d, theta_d, Jet::new(yd[0], yd[1], yd[2])],
+    }
+}

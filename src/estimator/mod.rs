@@ -1,0 +1,168 @@
+//! The three CLOE estimators. Each owns an estimated model `w` driven by the same controller
+//! structure as the drone, `v = K f(q^d − w) + η`, and an update law for Θ̂.
+//!
+//! - [`physics::Physics`]: Case 1, physics parameterization (eq. 2–5), full state measured.
+//! - [`admittance::Admittance`]: Case 2, admittance parameterization with Λ1, Λ2 (eq. 13–22).
+//! - [`nested::Nested`]: Case 3, nested admittance with one Λ (eq. 24–28).
+//!
+//! All three are stepped by the same joint RK4 step as the plant (see [`crate::integrator`]):
+//! stage `k` of an estimator sees the plant's stage-`k` state plus the noise of the current
+//! sample, which is held over the step (sample-and-hold of white noise at rate 1/dt).
+
+pub mod admittance;
+pub mod nested;
+pub mod physics;
+
+use crate::controller::Exogenous;
+use crate::integrator::STAGE_TIME;
+use crate::noise::MeasurementNoise;
+use crate::quadcopter::{N, Theta};
+
+/// Plant state `[q, q̇]`.
+pub type PlantState = [f64; 2 * N];
+
+/// What one estimator step sees: the plant's four RK4 stage states, the exogenous inputs at
+/// the three distinct stage times, and the noise of the current sample.
+#[derive(Clone, Copy, Debug)]
+pub struct StepContext<'a> {
+    /// Plant state at each RK4 stage.
+    pub plant: &'a [PlantState; 4],
+    /// Reference and η at t, t + h/2, t + h.
+    pub exo: &'a [Exogenous; 3],
+    /// Noise held over the step.
+    pub noise: &'a MeasurementNoise,
+}
+
+impl StepContext<'_> {
+    /// Measured q and q̇ at RK4 stage `k`.
+    #[inline]
+    pub fn measured(&self, k: usize) -> ([f64; N], [f64; N]) {
+        let p = &self.plant[k];
+        let mut q = [0.0; N];
+        let mut qd = [0.0; N];
+        for i in 0..N {
+            q[i] = p[i] + self.noise.q[i];
+            qd[i] = p[N + i] + self.noise.qd[i];
+        }
+        (q, qd)
+    }
+
+    /// Exogenous inputs at RK4 stage `k`.
+    #[inline]
+    pub fn exo(&self, k: usize) -> &Exogenous {
+        &self.exo[STAGE_TIME[k]]
+    }
+}
+
+/// Initial state of an estimated model: w(t0) and ẇ(t0) (the q(t0), q̇(t0) of (20) and (27)).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ModelStart {
+    /// w(t0).
+    pub q0: [f64; N],
+    /// ẇ(t0).
+    pub qd0: [f64; N],
+}
+
+/// Why a case was stopped.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Divergence {
+    /// Time at which the state was found non-finite or exploding (s).
+    pub time: f64,
+    /// Human-readable reason naming the offending quantity.
+    pub reason: String,
+}
+
+/// Largest |w| (m or rad) accepted before a case is declared diverged.
+pub const OUTPUT_LIMIT: f64 = 1e4;
+/// Largest |θ̂_k| accepted before a case is declared diverged.
+pub const THETA_LIMIT: f64 = 1e8;
+
+/// Checks an estimator's output and estimates; `Err` names the first offending quantity.
+pub fn check_sane(w: &[f64; N], theta: &Theta, state: &[f64]) -> Result<(), String> {
+    if let Some(i) = state.iter().position(|v| !v.is_finite()) {
+        return Err(format!("state component {i} is not finite"));
+    }
+    for (k, v) in theta.iter().enumerate() {
+        if v.abs() > THETA_LIMIT {
+            return Err(format!(
+                "estimate θ̂{} = {v:.3e} exceeds ±{THETA_LIMIT:.0e}",
+                k + 1
+            ));
+        }
+    }
+    for (i, v) in w.iter().enumerate() {
+        if !v.is_finite() || v.abs() > OUTPUT_LIMIT {
+            return Err(format!(
+                "model output w_{} = {v:.3e} exceeds ±{OUTPUT_LIMIT:.0e}",
+                crate::quadcopter::COORD_NAMES[i]
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// One of the three estimators.
+#[derive(Clone, Debug)]
+pub enum Estimator {
+    /// Case 1.
+    Physics(physics::Physics),
+    /// Case 2.
+    Admittance(admittance::Admittance),
+    /// Case 3.
+    Nested(nested::Nested),
+}
+
+impl Estimator {
+    /// Case number as in the paper (1, 2, 3).
+    pub fn case(&self) -> u8 {
+        match self {
+            Self::Physics(_) => 1,
+            Self::Admittance(_) => 2,
+            Self::Nested(_) => 3,
+        }
+    }
+
+    /// Advances the estimator by one joint RK4 step of size `h`.
+    #[inline]
+    pub fn step(&mut self, h: f64, ctx: &StepContext) {
+        match self {
+            Self::Physics(e) => e.step(h, ctx),
+            Self::Admittance(e) => e.step(h, ctx),
+            Self::Nested(e) => e.step(h, ctx),
+        }
+    }
+
+    /// Model output w at the current time.
+    #[inline]
+    pub fn output(&self) -> [f64; N] {
+        match self {
+            Self::Physics(e) => e.output(),
+            Self::Admittance(e) => e.output(),
+            Self::Nested(e) => e.output(),
+        }
+    }
+
+    /// Current Θ̂.
+    #[inline]
+    pub fn theta_hat(&self) -> Theta {
+        match self {
+            Self::Physics(e) => e.theta_hat(),
+            Self::Admittance(e) => e.theta_hat(),
+            Self::Nested(e) => e.theta_hat(),
+        }
+    }
+
+    /// Whole continuous state (for finiteness checks and determinism tests).
+    pub fn state(&self) -> &[f64] {
+        match self {
+            Self::Physics(e) => e.state(),
+            Self::Admittance(e) => e.state(),
+            Self::Nested(e) => e.state(),
+        }
+    }
+
+    /// `Err` with a reason if the state is non-finite or exploding.
+    pub fn check(&self) -> Result<(), String> {
+        check_sane(&self.output(), &self.theta_hat(), self.state())
+    }
+}

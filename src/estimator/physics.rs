@@ -1,0 +1,93 @@
+//! Case 1: CLOE with the physics parameterization (Section II).
+//!
+//! Estimated model (2): ẅ = Φ_wᵀ Θ̂ with Φ_w = Φ(w, ẇ, v), v = K f(q^d − w) + η.
+//! Update law (5): Θ̂̇ = Γ Φ_w (e + ė), e = q − w, with q and q̇ measured (full state).
+//! State layout: `[w (6), ẇ (6), Θ̂ (9)]`.
+
+use super::{ModelStart, StepContext};
+use crate::controller::{Gains, closed_loop};
+use crate::integrator::rk4_step;
+use crate::quadcopter::{N, P, Theta, sparse_apply_transpose};
+
+const W: usize = 0;
+const WD: usize = N;
+const TH: usize = 2 * N;
+/// Dimension of the Case 1 state.
+pub const DIM: usize = 2 * N + P;
+
+/// Case 1 estimator.
+#[derive(Clone, Debug)]
+pub struct Physics {
+    gains: Gains,
+    /// Diagonal of Γ (eq. 5); zero entries freeze a parameter.
+    gamma: Theta,
+    y: [f64; DIM],
+}
+
+impl Physics {
+    /// Starts the model at `start` with estimates `theta0`.
+    pub fn new(gains: Gains, gamma: Theta, theta0: Theta, start: &ModelStart) -> Self {
+        let mut y = [0.0; DIM];
+        y[W..W + N].copy_from_slice(&start.q0);
+        y[WD..WD + N].copy_from_slice(&start.qd0);
+        y[TH..TH + P].copy_from_slice(&theta0);
+        Self { gains, gamma, y }
+    }
+
+    /// Time derivative of the state given the measured q, q̇ (eq. 2 and 5).
+    #[inline]
+    fn rhs(
+        &self,
+        y: &[f64; DIM],
+        mq: &[f64; N],
+        mqd: &[f64; N],
+        exo: &crate::controller::Exogenous,
+        dy: &mut [f64; DIM],
+    ) {
+        let w: &[f64; N] = y[W..W + N].try_into().unwrap();
+        let wd: &[f64; N] = y[WD..WD + N].try_into().unwrap();
+        let th: &Theta = y[TH..TH + P].try_into().unwrap();
+        let cl = closed_loop(&self.gains, th, w, wd, exo);
+        let mut s = [0.0; N];
+        for i in 0..N {
+            dy[W + i] = wd[i];
+            dy[WD + i] = cl.accel[i];
+            // e + ė
+            s[i] = (mq[i] - w[i]) + (mqd[i] - wd[i]);
+        }
+        let g = sparse_apply_transpose(&cl.phi.0, &s);
+        for k in 0..P {
+            dy[TH + k] = self.gamma[k] * g[k];
+        }
+    }
+
+    /// One joint RK4 step.
+    pub fn step(&mut self, h: f64, ctx: &StepContext) {
+        let mut y = self.y;
+        rk4_step(&mut y, h, |k, yk, dy| {
+            let (mq, mqd) = ctx.measured(k);
+            self.rhs(yk, &mq, &mqd, ctx.exo(k), dy);
+        });
+        self.y = y;
+    }
+
+    /// w.
+    pub fn output(&self) -> [f64; N] {
+        self.y[W..W + N].try_into().unwrap()
+    }
+
+    /// ẇ.
+    pub fn output_rate(&self) -> [f64; N] {
+        self.y[WD..WD + N].try_into().unwrap()
+    }
+
+    /// Θ̂.
+    pub fn theta_hat(&self) -> Theta {
+        self.y[TH..TH + P].try_into().unwrap()
+    }
+
+    /// The whole state.
+    pub fn state(&self) -> &[f64] {
+        &self.y
+    }
+}

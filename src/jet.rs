@@ -1,0 +1,186 @@
+//! Second-order Taylor jets: a value with its first and second time derivatives.
+//!
+//! The controller of Section V needs φ̇ᵈ, φ̈ᵈ, θ̇ᵈ, θ̈ᵈ, the time derivatives of the desired
+//! roll and pitch that the position loop produces through `arcsin`/`arctan`. We obtain them
+//! exactly along the flown trajectory by propagating jets `(f, ḟ, f̈)` through those closed
+//! forms (forward-mode automatic differentiation in time), instead of finite differences or a
+//! command filter. All transcendental functions come from `libm`, so native and WebAssembly
+//! builds produce the same bits.
+
+use core::ops::{Add, Div, Mul, Neg, Sub};
+
+/// `(v, d1, d2)` = value, first and second time derivative of a scalar signal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Jet {
+    /// Value.
+    pub v: f64,
+    /// First time derivative.
+    pub d1: f64,
+    /// Second time derivative.
+    pub d2: f64,
+}
+
+impl Jet {
+    /// A jet from its three coefficients.
+    pub const fn new(v: f64, d1: f64, d2: f64) -> Self {
+        Self { v, d1, d2 }
+    }
+
+    /// A constant signal.
+    pub const fn constant(v: f64) -> Self {
+        Self { v, d1: 0.0, d2: 0.0 }
+    }
+
+    /// Applies a scalar function given its value and first two derivatives at `self.v`
+    /// (Faà di Bruno to second order: `(f∘g)'' = f''·g'² + f'·g''`).
+    #[inline]
+    fn chain(self, f0: f64, f1: f64, f2: f64) -> Self {
+        Self {
+            v: f0,
+            d1: f1 * self.d1,
+            d2: f2 * self.d1 * self.d1 + f1 * self.d2,
+        }
+    }
+
+    /// `(sin, cos)` of the jet.
+    #[inline]
+    pub fn sin_cos(self) -> (Self, Self) {
+        let (s, c) = (libm::sin(self.v), libm::cos(self.v));
+        (self.chain(s, c, -s), self.chain(c, -s, -c))
+    }
+
+    /// Square root; the value must be positive for finite derivatives.
+    #[inline]
+    pub fn sqrt(self) -> Self {
+        let s = libm::sqrt(self.v);
+        let d1 = self.d1 / (2.0 * s);
+        Self {
+            v: s,
+            d1,
+            d2: (self.d2 - 2.0 * d1 * d1) / (2.0 * s),
+        }
+    }
+
+    /// Arcsine; `|v| < 1` for finite derivatives.
+    #[inline]
+    pub fn asin(self) -> Self {
+        let r = 1.0 / libm::sqrt(1.0 - self.v * self.v);
+        self.chain(libm::asin(self.v), r, self.v * r * r * r)
+    }
+
+    /// Arctangent.
+    #[inline]
+    pub fn atan(self) -> Self {
+        let r = 1.0 / (1.0 + self.v * self.v);
+        self.chain(libm::atan(self.v), r, -2.0 * self.v * r * r)
+    }
+
+    /// Square of the jet.
+    #[inline]
+    pub fn sq(self) -> Self {
+        self * self
+    }
+}
+
+impl Add for Jet {
+    type Output = Self;
+    #[inline]
+    fn add(self, o: Self) -> Self {
+        Self::new(self.v + o.v, self.d1 + o.d1, self.d2 + o.d2)
+    }
+}
+
+impl Add<f64> for Jet {
+    type Output = Self;
+    #[inline]
+    fn add(self, o: f64) -> Self {
+        Self::new(self.v + o, self.d1, self.d2)
+    }
+}
+
+impl Sub for Jet {
+    type Output = Self;
+    #[inline]
+    fn sub(self, o: Self) -> Self {
+        Self::new(self.v - o.v, self.d1 - o.d1, self.d2 - o.d2)
+    }
+}
+
+impl Neg for Jet {
+    type Output = Self;
+    #[inline]
+    fn neg(self) -> Self {
+        Self::new(-self.v, -self.d1, -self.d2)
+    }
+}
+
+impl Mul for Jet {
+    type Output = Self;
+    #[inline]
+    fn mul(self, o: Self) -> Self {
+        Self::new(
+            self.v * o.v,
+            self.d1 * o.v + self.v * o.d1,
+            self.d2 * o.v + 2.0 * self.d1 * o.d1 + self.v * o.d2,
+        )
+    }
+}
+
+impl Mul<f64> for Jet {
+    type Output = Self;
+    #[inline]
+    fn mul(self, o: f64) -> Self {
+        Self::new(self.v * o, self.d1 * o, self.d2 * o)
+    }
+}
+
+impl Div for Jet {
+    type Output = Self;
+    #[inline]
+    fn div(self, o: Self) -> Self {
+        let v = self.v / o.v;
+        let d1 = (self.d1 - v * o.d1) / o.v;
+        let d2 = (self.d2 - 2.0 * d1 * o.d1 - v * o.d2) / o.v;
+        Self::new(v, d1, d2)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A signal with known derivatives: g(t) = 0.3 + 0.4 sin(1.7 t).
+    fn g(t: f64) -> Jet {
+        Jet::new(
+            0.3 + 0.4 * (1.7 * t).sin(),
+            0.4 * 1.7 * (1.7 * t).cos(),
+            -0.4 * 1.7 * 1.7 * (1.7 * t).sin(),
+        )
+    }
+
+    /// The composite used by the controller's shape, evaluated on plain floats.
+    fn composite(x: f64) -> f64 {
+        let y = 1.2 + 0.5 * x;
+        ((x * y.sin()) / (x * x + y * y + 4.0).sqrt()).asin() + (x / y.cos()).atan()
+    }
+
+    fn composite_jet(x: Jet) -> Jet {
+        let y = x * 0.5 + 1.2;
+        let (s, c) = y.sin_cos();
+        ((x * s) / (x.sq() + y.sq() + 4.0).sqrt()).asin() + (x / c).atan()
+    }
+
+    #[test]
+    fn jet_derivatives_match_central_differences() {
+        for &t in &[0.0, 0.4, 1.3, 2.9] {
+            let f = |t: f64| composite(g(t).v);
+            let h = 1e-4;
+            let d1 = (f(t + h) - f(t - h)) / (2.0 * h);
+            let d2 = (f(t + h) - 2.0 * f(t) + f(t - h)) / (h * h);
+            let j = composite_jet(g(t));
+            assert!((j.v - f(t)).abs() < 1e-14);
+            assert!((j.d1 - d1).abs() < 1e-7, "d1 {} vs {}", j.d1, d1);
+            assert!((j.d2 - d2).abs() < 1e-5, "d2 {} vs {}", j.d2, d2);
+        }
+    }
+}

@@ -1,0 +1,133 @@
+//! Seeded measurement noise.
+//!
+//! Gaussian, independent per coordinate and per sample, drawn from xoshiro256++ (the
+//! `rand_xoshiro` crate, seeded through SplitMix64 from the scenario's `seed`) with the
+//! Box–Muller transform evaluated with `libm`. `rand_distr` is not used because its normal
+//! sampler calls the platform's `ln`/`exp`; Box–Muller on `libm` gives the same bits natively
+//! and in WebAssembly.
+//!
+//! Every sample draws all 12 values (q and q̇) in a fixed order, whichever cases run, so the
+//! noise a case sees depends only on the seed and the step index.
+
+use rand_xoshiro::Xoshiro256PlusPlus;
+use rand_xoshiro::rand_core::{Rng, SeedableRng};
+
+/// E|n| = σ·√(2/π) for a centred Gaussian; scenarios give noise as mean absolute values
+/// (Table III's Case 1 figures are mean absolute errors).
+pub const MEAN_ABS_TO_STD: f64 = 1.253_314_137_315_500_3; // √(π/2)
+
+/// Standard normal generator.
+#[derive(Clone, Debug)]
+pub struct Gaussian {
+    rng: Xoshiro256PlusPlus,
+    spare: Option<f64>,
+}
+
+impl Gaussian {
+    /// A generator seeded with `seed`.
+    pub fn new(seed: u64) -> Self {
+        Self {
+            rng: Xoshiro256PlusPlus::seed_from_u64(seed),
+            spare: None,
+        }
+    }
+
+    /// Uniform on (0, 1].
+    fn uniform(&mut self) -> f64 {
+        ((self.rng.next_u64() >> 11) + 1) as f64 * (1.0 / 9_007_199_254_740_992.0)
+    }
+
+    /// One N(0, 1) draw.
+    pub fn sample(&mut self) -> f64 {
+        if let Some(s) = self.spare.take() {
+            return s;
+        }
+        let u1 = self.uniform();
+        let u2 = self.uniform();
+        let r = libm::sqrt(-2.0 * libm::log(u1));
+        let a = 2.0 * core::f64::consts::PI * u2;
+        self.spare = Some(r * libm::sin(a));
+        r * libm::cos(a)
+    }
+}
+
+/// Noise added to one sample of the measurements.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MeasurementNoise {
+    /// Added to q.
+    pub q: [f64; 6],
+    /// Added to q̇ (seen by Case 1 only).
+    pub qd: [f64; 6],
+}
+
+/// Draws [`MeasurementNoise`] with given standard deviations.
+#[derive(Clone, Debug)]
+pub struct NoiseSource {
+    gauss: Gaussian,
+    std_q: [f64; 6],
+    std_qd: [f64; 6],
+}
+
+impl NoiseSource {
+    /// `std_q`, `std_qd`: standard deviations per coordinate.
+    pub fn new(seed: u64, std_q: [f64; 6], std_qd: [f64; 6]) -> Self {
+        Self {
+            gauss: Gaussian::new(seed),
+            std_q,
+            std_qd,
+        }
+    }
+
+    /// The next sample (12 draws).
+    pub fn draw(&mut self) -> MeasurementNoise {
+        let mut n = MeasurementNoise::default();
+        for i in 0..6 {
+            n.q[i] = self.std_q[i] * self.gauss.sample();
+        }
+        for i in 0..6 {
+            n.qd[i] = self.std_qd[i] * self.gauss.sample();
+        }
+        n
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gaussian_moments() {
+        let mut g = Gaussian::new(7);
+        let n = 200_000;
+        let (mut s1, mut s2, mut sa) = (0.0, 0.0, 0.0);
+        for _ in 0..n {
+            let x = g.sample();
+            s1 += x;
+            s2 += x * x;
+            sa += x.abs();
+        }
+        let nf = n as f64;
+        assert!((s1 / nf).abs() < 0.01);
+        assert!((s2 / nf - 1.0).abs() < 0.01);
+        // Mean absolute value √(2/π) ≈ 0.7979.
+        assert!((sa / nf - 1.0 / MEAN_ABS_TO_STD).abs() < 0.005);
+    }
+
+    #[test]
+    fn seeds_reproduce_and_differ() {
+        let a: Vec<f64> = {
+            let mut g = Gaussian::new(42);
+            (0..10).map(|_| g.sample()).collect()
+        };
+        let b: Vec<f64> = {
+            let mut g = Gaussian::new(42);
+            (0..10).map(|_| g.sample()).collect()
+        };
+        let c: Vec<f64> = {
+            let mut g = Gaussian::new(43);
+            (0..10).map(|_| g.sample()).collect()
+        };
+        assert_eq!(a, b);
+        assert_ne!(a, c);
+    }
+}

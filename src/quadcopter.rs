@@ -1,0 +1,245 @@
+//! The quadcopter of Section V: parameters Θ, the regressor Φ and the dynamics
+//! `q̈ = Φ(q, q̇, u)ᵀ Θ` (eq. 1).
+//!
+//! Coordinates `q = [x, y, z, φ, θ, ψ]` (m, m, m, rad, rad, rad), inputs
+//! `u = [F, τφ, τθ, τψ]` in the paper's units (F in N-equivalent, torques in the paper's
+//! mixed units, see the README). The Coriolis terms are *subtracted*, as printed.
+
+use serde::{Deserialize, Serialize};
+
+/// Number of configuration coordinates `n`.
+pub const N: usize = 6;
+/// Number of parameters `p`.
+pub const P: usize = 9;
+
+/// Parameter vector Θ = [1/m, A/m, 1/Ixx, 1/Iyy, 1/Izz, (Iyy−Izz)/Ixx, (Izz−Ixx)/Iyy,
+/// (Ixx−Iyy)/Izz, g] (Section V).
+pub type Theta = [f64; P];
+
+/// The truth as printed in Table II (consistent only to ≈3e-6; used as printed).
+pub const THETA_PAPER: Theta = [
+    1.7857, 0.1786, 70.4225, 70.4225, 35.2113, -1.0, 1.0, 0.0, 9.81,
+];
+
+/// Names of θ1…θ9 for reports.
+pub const THETA_NAMES: [&str; P] = [
+    "1/m",
+    "A/m",
+    "1/Ixx",
+    "1/Iyy",
+    "1/Izz",
+    "(Iyy-Izz)/Ixx",
+    "(Izz-Ixx)/Iyy",
+    "(Ixx-Iyy)/Izz",
+    "g",
+];
+
+/// Names of the coordinates of q.
+pub const COORD_NAMES: [&str; N] = ["x", "y", "z", "phi", "theta", "psi"];
+
+/// A drone described by physical quantities (SI units).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Physical {
+    /// Mass m (kg).
+    pub mass: f64,
+    /// Drag coefficient A = A_x = A_y = A_z (kg/s).
+    pub drag: f64,
+    /// Moments of inertia (kg m²).
+    pub ixx: f64,
+    /// See `ixx`.
+    pub iyy: f64,
+    /// See `ixx`.
+    pub izz: f64,
+    /// Gravitational acceleration (m/s²).
+    pub g: f64,
+}
+
+impl Physical {
+    /// Θ of Section V from the physical quantities.
+    pub fn theta(&self) -> Theta {
+        let Self {
+            mass: m,
+            drag: a,
+            ixx,
+            iyy,
+            izz,
+            g,
+        } = *self;
+        [
+            1.0 / m,
+            a / m,
+            1.0 / ixx,
+            1.0 / iyy,
+            1.0 / izz,
+            (iyy - izz) / ixx,
+            (izz - ixx) / iyy,
+            (ixx - iyy) / izz,
+            g,
+        ]
+    }
+
+    /// The Section V equations written directly in the physical quantities, independent of
+    /// the regressor form (used to test it).
+    pub fn acceleration(&self, q: &[f64; N], qd: &[f64; N], u: &[f64; 4]) -> [f64; N] {
+        let (sphi, cphi) = (q[3].sin(), q[3].cos());
+        let (sth, cth) = (q[4].sin(), q[4].cos());
+        let (spsi, cpsi) = (q[5].sin(), q[5].cos());
+        let (m, a) = (self.mass, self.drag);
+        let f = u[0];
+        [
+            f / m * (cpsi * sth * cphi + spsi * sphi) - a / m * qd[0],
+            f / m * (spsi * sth * cphi - cpsi * sphi) - a / m * qd[1],
+            f / m * (cth * cphi) - a / m * qd[2] - self.g,
+            u[1] / self.ixx - (self.iyy - self.izz) / self.ixx * qd[4] * qd[5],
+            u[2] / self.iyy - (self.izz - self.ixx) / self.iyy * qd[3] * qd[5],
+            u[3] / self.izz - (self.ixx - self.iyy) / self.izz * qd[3] * qd[4],
+        ]
+    }
+}
+
+/// Number of structural nonzeros of Φᵀ (6×9).
+pub const NNZ: usize = 13;
+/// Row (coordinate) of each nonzero of Φᵀ.
+pub const ROW: [usize; NNZ] = [0, 0, 1, 1, 2, 2, 2, 3, 3, 4, 4, 5, 5];
+/// Column (parameter) of each nonzero of Φᵀ.
+pub const COL: [usize; NNZ] = [0, 1, 0, 1, 0, 1, 8, 2, 5, 3, 6, 4, 7];
+
+/// The regressor Φᵀ(q, q̇, u) ∈ ℝ^{6×9} stored by its 13 structural nonzeros in the
+/// order of [`ROW`]/[`COL`]:
+///
+/// ```text
+/// ẍ = θ1·F·b_x − θ2·ẋ            b = [cψ sθ cφ + sψ sφ,
+/// ÿ = θ1·F·b_y − θ2·ẏ                 sψ sθ cφ − cψ sφ,
+/// z̈ = θ1·F·b_z − θ2·ż − θ9            cθ cφ]
+/// φ̈ = θ3·τφ − θ6·θ̇ψ̇
+/// θ̈ = θ4·τθ − θ7·φ̇ψ̇
+/// ψ̈ = θ5·τψ − θ8·φ̇θ̇
+/// ```
+///
+/// Because the pattern is fixed, the admittance filters (17b), (26c–d) of a sparse input are
+/// sparse with the same pattern when Λ is diagonal, so every filter state is stored the same way.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Regressor(pub [f64; NNZ]);
+
+impl Regressor {
+    /// Φᵀ from the state and the input, given the thrust direction `b` (see [`thrust_direction`]).
+    #[inline]
+    pub fn from_parts(b: &[f64; 3], qd: &[f64; N], u: &[f64; 4]) -> Self {
+        let f = u[0];
+        Self([
+            f * b[0],
+            -qd[0],
+            f * b[1],
+            -qd[1],
+            f * b[2],
+            -qd[2],
+            -1.0,
+            u[1],
+            -qd[4] * qd[5],
+            u[2],
+            -qd[3] * qd[5],
+            u[3],
+            -qd[3] * qd[4],
+        ])
+    }
+
+    /// Φᵀ(q, q̇, u).
+    pub fn new(q: &[f64; N], qd: &[f64; N], u: &[f64; 4]) -> Self {
+        Self::from_parts(&thrust_direction(q[3], q[4], q[5]), qd, u)
+    }
+
+    /// `Φᵀ Θ` ∈ ℝ⁶.
+    #[inline]
+    pub fn apply(&self, theta: &Theta) -> [f64; N] {
+        sparse_apply(&self.0, theta)
+    }
+
+    /// The dense 6×9 matrix Φᵀ.
+    pub fn to_dense(&self) -> [[f64; P]; N] {
+        let mut m = [[0.0; P]; N];
+        for k in 0..NNZ {
+            m[ROW[k]][COL[k]] = self.0[k];
+        }
+        m
+    }
+}
+
+/// `M Θ` for a 6×9 matrix `M` with the regressor's sparsity pattern (Φᵀ, H, h3, …).
+#[inline]
+pub fn sparse_apply(m: &[f64; NNZ], theta: &Theta) -> [f64; N] {
+    let mut out = [0.0; N];
+    for k in 0..NNZ {
+        out[ROW[k]] += m[k] * theta[COL[k]];
+    }
+    out
+}
+
+/// `Mᵀ e` ∈ ℝ⁹ for a 6×9 matrix `M` with the regressor's sparsity pattern.
+#[inline]
+pub fn sparse_apply_transpose(m: &[f64; NNZ], e: &[f64; N]) -> Theta {
+    let mut out = [0.0; P];
+    for k in 0..NNZ {
+        out[COL[k]] += m[k] * e[ROW[k]];
+    }
+    out
+}
+
+/// Thrust direction `b(φ, θ, ψ)`, the third column of the body-to-world rotation (Section V).
+#[inline]
+pub fn thrust_direction(phi: f64, theta: f64, psi: f64) -> [f64; 3] {
+    let (sphi, cphi) = (libm::sin(phi), libm::cos(phi));
+    let (sth, cth) = (libm::sin(theta), libm::cos(theta));
+    let (spsi, cpsi) = (libm::sin(psi), libm::cos(psi));
+    [
+        cpsi * sth * cphi + spsi * sphi,
+        spsi * sth * cphi - cpsi * sphi,
+        cth * cphi,
+    ]
+}
+
+/// Largest real eigenvalue magnitude of the attitude loop s² + θ·k_d·s + θ·k_p, the stiffest
+/// pole of the closed loop (rad/s). Used to bound the step size.
+pub fn attitude_stiffness(theta_inertia: f64, kp: f64, kd: f64) -> f64 {
+    let b = theta_inertia.abs() * kd;
+    let c = theta_inertia.abs() * kp;
+    let disc = b * b - 4.0 * c;
+    if disc >= 0.0 {
+        0.5 * (b + disc.sqrt())
+    } else {
+        c.sqrt()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn physical_theta_matches_paper_within_print_precision() {
+        let p = Physical {
+            mass: 0.56,
+            drag: 0.1,
+            ixx: 0.0142,
+            iyy: 0.0142,
+            izz: 0.0284,
+            g: 9.81,
+        };
+        let t = p.theta();
+        for k in 0..P {
+            assert!(
+                (t[k] - THETA_PAPER[k]).abs() <= 2e-4 * THETA_PAPER[k].abs().max(1.0),
+                "θ{} {} vs {}",
+                k + 1,
+                t[k],
+                THETA_PAPER[k]
+            );
+        }
+    }
+
+    #[test]
+    fn stiffness_of_paper_attitude_loop() {
+        let s = attitude_stiffness(70.4225, 1.8597, 6.9177);
+        assert!((s - 486.9).abs() < 0.5, "{s}");
+    }
+}

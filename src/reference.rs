@@ -1,0 +1,162 @@
+//! Desired trajectory q^d of Section V: positions x^d, y^d, z^d (with derivatives up to the
+//! fourth, which the exact desired-angle derivatives need) and the user-defined yaw ψ^d.
+
+use serde::{Deserialize, Serialize};
+
+/// Desired position trajectory.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum PositionReference {
+    /// Section V: x^d = −2 + 2cos(2πt/20), y^d = 2sin(2πt/20),
+    /// z^d = 3t²/30² − 2t³/30³ for t < 30 s, else 1 m.
+    Paper,
+    /// Hold a fixed point (m). Used to check the hover offset of the printed thrust law.
+    Hover([f64; 3]),
+}
+
+/// Desired yaw ψ^d (rad).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum YawReference {
+    /// ψ^d = value (the paper uses 0).
+    Constant(f64),
+    /// ψ^d = offset + amplitude·sin(2πt/period + phase).
+    Sine {
+        /// rad
+        amplitude: f64,
+        /// s, > 0
+        period: f64,
+        /// rad
+        phase: f64,
+        /// rad
+        offset: f64,
+    },
+}
+
+/// Reference of Section V.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Reference {
+    /// Desired positions.
+    pub position: PositionReference,
+    /// Desired yaw.
+    pub yaw: YawReference,
+}
+
+impl Default for Reference {
+    fn default() -> Self {
+        Self {
+            position: PositionReference::Paper,
+            yaw: YawReference::Constant(0.0),
+        }
+    }
+}
+
+/// The reference evaluated at one instant.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ReferenceSample {
+    /// `pos[i][k]` = k-th time derivative of the i-th desired position, k = 0…4.
+    pub pos: [[f64; 5]; 3],
+    /// ψ^d, ψ̇^d, ψ̈^d.
+    pub yaw: [f64; 3],
+}
+
+/// Period of the paper's circle (s).
+const CIRCLE_PERIOD: f64 = 20.0;
+/// Duration of the paper's altitude ramp (s).
+const RAMP: f64 = 30.0;
+
+impl Reference {
+    /// The reference and its derivatives at time `t` (s).
+    pub fn sample(&self, t: f64) -> ReferenceSample {
+        let pos = match &self.position {
+            PositionReference::Paper => {
+                let w = 2.0 * core::f64::consts::PI / CIRCLE_PERIOD;
+                let (s, c) = (libm::sin(w * t), libm::cos(w * t));
+                let (w2, w3, w4) = (w * w, w * w * w, w * w * w * w);
+                let x = [
+                    -2.0 + 2.0 * c,
+                    -2.0 * w * s,
+                    -2.0 * w2 * c,
+                    2.0 * w3 * s,
+                    2.0 * w4 * c,
+                ];
+                let y = [2.0 * s, 2.0 * w * c, -2.0 * w2 * s, -2.0 * w3 * c, 2.0 * w4 * s];
+                let z = if t < RAMP {
+                    let (a, b) = (3.0 / (RAMP * RAMP), 2.0 / (RAMP * RAMP * RAMP));
+                    [
+                        a * t * t - b * t * t * t,
+                        2.0 * a * t - 3.0 * b * t * t,
+                        2.0 * a - 6.0 * b * t,
+                        -6.0 * b,
+                        0.0,
+                    ]
+                } else {
+                    [1.0, 0.0, 0.0, 0.0, 0.0]
+                };
+                [x, y, z]
+            }
+            PositionReference::Hover(p) => [
+                [p[0], 0.0, 0.0, 0.0, 0.0],
+                [p[1], 0.0, 0.0, 0.0, 0.0],
+                [p[2], 0.0, 0.0, 0.0, 0.0],
+            ],
+        };
+        let yaw = match self.yaw {
+            YawReference::Constant(v) => [v, 0.0, 0.0],
+            YawReference::Sine {
+                amplitude,
+                period,
+                phase,
+                offset,
+            } => {
+                let w = 2.0 * core::f64::consts::PI / period;
+                let (s, c) = (libm::sin(w * t + phase), libm::cos(w * t + phase));
+                [
+                    offset + amplitude * s,
+                    amplitude * w * c,
+                    -amplitude * w * w * s,
+                ]
+            }
+        };
+        ReferenceSample { pos, yaw }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn derivatives_match_central_differences() {
+        let r = Reference {
+            position: PositionReference::Paper,
+            yaw: YawReference::Sine {
+                amplitude: 0.5,
+                period: 10.0,
+                phase: 0.3,
+                offset: 0.1,
+            },
+        };
+        let h = 1e-5;
+        for &t in &[0.7, 12.3, 29.0, 45.0] {
+            let (a, b, c) = (r.sample(t - h), r.sample(t), r.sample(t + h));
+            for i in 0..3 {
+                for k in 0..4 {
+                    let fd = (c.pos[i][k] - a.pos[i][k]) / (2.0 * h);
+                    assert!((fd - b.pos[i][k + 1]).abs() < 1e-6, "t={t} i={i} k={k}");
+                }
+            }
+            for k in 0..2 {
+                let fd = (c.yaw[k] - a.yaw[k]) / (2.0 * h);
+                assert!((fd - b.yaw[k + 1]).abs() < 1e-6);
+            }
+        }
+        // Values of Section V.
+        let s = r.sample(0.0);
+        assert_eq!(s.pos[0][0], 0.0);
+        assert_eq!(s.pos[2][0], 0.0);
+        assert!((r.sample(30.0).pos[2][0] - 1.0).abs() < 1e-15);
+        assert!((r.sample(29.999_999).pos[2][0] - 1.0).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,365 @@
+//! Plant and estimators stepped together, with metrics and a decimated history.
+//!
+//! Timeline of one step k (t_k = k·dt): the measurement y_k = q(t_k) + n_k is sampled
+//! (noise drawn, metrics accumulated, history recorded every `record_every` steps), then the
+//! plant and every live estimator take one joint RK4 step to t_{k+1}, the estimators seeing
+//! q(t) + n_k over the step. The run takes `steps()` steps and samples N + 1 instants.
+
+use crate::controller::{Exogenous, closed_loop};
+use crate::estimator::admittance::Admittance;
+use crate::estimator::nested::Nested;
+use crate::estimator::physics::Physics;
+use crate::estimator::{Divergence, Estimator, ModelStart, PlantState, StepContext};
+use crate::integrator::{STAGE_TIME, rk4_step};
+use crate::noise::{MeasurementNoise, NoiseSource};
+use crate::quadcopter::{N, P, Theta};
+use crate::report::{CaseMetrics, CaseReport, Report};
+use crate::scenario::{ConfigError, ModelStartChoice, Scenario};
+
+/// Decimated time series of one case. A diverged case stops recording, so its series may be
+/// shorter than [`History::t`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CaseHistory {
+    /// Model output w, one series per coordinate.
+    pub w: [Vec<f64>; N],
+    /// Θ̂, one series per parameter.
+    pub theta: [Vec<f64>; P],
+}
+
+/// Decimated time series of a run.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct History {
+    /// Sample times (s).
+    pub t: Vec<f64>,
+    /// True q.
+    pub q: [Vec<f64>; N],
+    /// Measured q.
+    pub y: [Vec<f64>; N],
+    /// Per enabled case, in case order.
+    pub cases: Vec<CaseHistory>,
+}
+
+/// One running estimator with its bookkeeping.
+#[derive(Clone, Debug)]
+pub struct CaseRun {
+    /// The estimator.
+    pub estimator: Estimator,
+    /// Error sums.
+    pub metrics: CaseMetrics,
+    /// Set when the case was stopped.
+    pub divergence: Option<Divergence>,
+}
+
+/// A running scenario.
+#[derive(Clone, Debug)]
+pub struct Simulation {
+    scenario: Scenario,
+    theta: Theta,
+    steps: u64,
+    step: u64,
+    plant: PlantState,
+    noise_source: NoiseSource,
+    noise: MeasurementNoise,
+    cases: Vec<CaseRun>,
+    history: History,
+    plant_failure: Option<Divergence>,
+}
+
+fn exogenous(s: &Scenario, t: f64) -> Exogenous {
+    let (eta, eta_dot) = s.excitation.eval(t);
+    Exogenous {
+        t,
+        reference: s.reference.sample(t),
+        eta,
+        eta_dot,
+    }
+}
+
+impl Simulation {
+    /// Validates the scenario and sets up the run at t = 0 (first sample taken).
+    pub fn new(scenario: Scenario) -> Result<Self, ConfigError> {
+        scenario.validate()?;
+        let theta = scenario.theta_true();
+        let (std_q, std_qd) = scenario.noise.std();
+        let mut noise_source = NoiseSource::new(scenario.seed, std_q, std_qd);
+        let noise = noise_source.draw();
+        let mut plant = [0.0; 2 * N];
+        plant[..N].copy_from_slice(&scenario.initial_state.q);
+        plant[N..].copy_from_slice(&scenario.initial_state.qdot);
+
+        let truth = ModelStart {
+            q0: scenario.initial_state.q,
+            qd0: scenario.initial_state.qdot,
+        };
+        let measured_q: [f64; N] = core::array::from_fn(|i| plant[i] + noise.q[i]);
+        let measured_qd: [f64; N] = core::array::from_fn(|i| plant[N + i] + noise.qd[i]);
+        let (start_full, start_partial) = match scenario.model_start {
+            ModelStartChoice::Truth => (truth, truth),
+            ModelStartChoice::Measured => (
+                ModelStart {
+                    q0: measured_q,
+                    qd0: measured_qd,
+                },
+                ModelStart {
+                    q0: measured_q,
+                    qd0: [0.0; N],
+                },
+            ),
+        };
+        let th0 = scenario.theta0();
+        let g = &scenario.controller;
+        let c = &scenario.cases;
+        let mut estimators = Vec::new();
+        if c.physics.enabled {
+            estimators.push(Estimator::Physics(Physics::new(
+                g.clone(),
+                c.physics.gamma,
+                th0,
+                &start_full,
+            )));
+        }
+        if c.admittance.enabled {
+            estimators.push(Estimator::Admittance(Admittance::new(
+                g.clone(),
+                c.admittance.gamma,
+                c.admittance.lambda1,
+                c.admittance.lambda2,
+                th0,
+                &start_partial,
+            )));
+        }
+        if c.nested.enabled {
+            estimators.push(Estimator::Nested(Nested::new(
+                g.clone(),
+                c.nested.gamma,
+                c.nested.lambda,
+                th0,
+                &start_partial,
+            )));
+        }
+        let steps = scenario.steps();
+        let capacity = (steps / scenario.record_every as u64 + 2) as usize;
+        let series = || Vec::with_capacity(capacity);
+        let history = History {
+            t: series(),
+            q: core::array::from_fn(|_| series()),
+            y: core::array::from_fn(|_| series()),
+            cases: estimators
+                .iter()
+                .map(|_| CaseHistory {
+                    w: core::array::from_fn(|_| series()),
+                    theta: core::array::from_fn(|_| series()),
+                })
+                .collect(),
+        };
+        let cases = estimators
+            .into_iter()
+            .map(|estimator| CaseRun {
+                estimator,
+                metrics: CaseMetrics::default(),
+                divergence: None,
+            })
+            .collect();
+        let mut sim = Self {
+            scenario,
+            theta,
+            steps,
+            step: 0,
+            plant,
+            noise_source,
+            noise,
+            cases,
+            history,
+            plant_failure: None,
+        };
+        sim.observe();
+        Ok(sim)
+    }
+
+    /// Accumulates metrics of the current sample and records history when due.
+    fn observe(&mut self) {
+        let record =
+            self.step % self.scenario.record_every as u64 == 0 || self.step == self.steps;
+        let q: [f64; N] = self.plant[..N].try_into().unwrap();
+        let y: [f64; N] = core::array::from_fn(|i| q[i] + self.noise.q[i]);
+        if record {
+            self.history.t.push(self.time());
+            for i in 0..N {
+                self.history.q[i].push(q[i]);
+                self.history.y[i].push(y[i]);
+            }
+        }
+        for (run, hist) in self.cases.iter_mut().zip(self.history.cases.iter_mut()) {
+            if run.divergence.is_some() {
+                continue;
+            }
+            let w = run.estimator.output();
+            run.metrics.add(&q, &y, &w);
+            if record {
+                let th = run.estimator.theta_hat();
+                for i in 0..N {
+                    hist.w[i].push(w[i]);
+                }
+                for k in 0..P {
+                    hist.theta[k].push(th[k]);
+                }
+            }
+        }
+    }
+
+    /// Advances by one integration step (no-op when done).
+    pub fn step_once(&mut self) {
+        if self.done() {
+            return;
+        }
+        let h = self.scenario.dt;
+        let t = self.time();
+        let exo = [
+            exogenous(&self.scenario, t),
+            exogenous(&self.scenario, t + 0.5 * h),
+            exogenous(&self.scenario, t + h),
+        ];
+        let mut stages = [[0.0; 2 * N]; 4];
+        let gains = &self.scenario.controller;
+        let theta = &self.theta;
+        rk4_step(&mut self.plant, h, |k, y, dy| {
+            stages[k] = *y;
+            let q: &[f64; N] = y[..N].try_into().unwrap();
+            let qd: &[f64; N] = y[N..].try_into().unwrap();
+            let cl = closed_loop(gains, theta, q, qd, &exo[STAGE_TIME[k]]);
+            dy[..N].copy_from_slice(qd);
+            dy[N..].copy_from_slice(&cl.accel);
+        });
+        let ctx = StepContext {
+            plant: &stages,
+            exo: &exo,
+            noise: &self.noise,
+        };
+        let t_next = (self.step + 1) as f64 * h;
+        for run in self.cases.iter_mut() {
+            if run.divergence.is_some() {
+                continue;
+            }
+            run.estimator.step(h, &ctx);
+            if let Err(reason) = run.estimator.check() {
+                run.divergence = Some(Divergence {
+                    time: t_next,
+                    reason,
+                });
+            }
+        }
+        self.step += 1;
+        if let Err(reason) = check_plant(&self.plant) {
+            let d = Divergence {
+                time: t_next,
+                reason: format!("the simulated drone itself diverged: {reason}"),
+            };
+            for run in self.cases.iter_mut().filter(|r| r.divergence.is_none()) {
+                run.divergence = Some(d.clone());
+            }
+            self.plant_failure = Some(d);
+            return;
+        }
+        self.noise = self.noise_source.draw();
+        self.observe();
+    }
+
+    /// Advances by up to `n` steps; returns the number taken.
+    pub fn step_n(&mut self, n: u64) -> u64 {
+        let mut taken = 0;
+        while taken < n && !self.done() {
+            self.step_once();
+            taken += 1;
+        }
+        taken
+    }
+
+    /// Runs to the horizon (or until every case has stopped).
+    pub fn run_to_end(&mut self) {
+        while !self.done() {
+            self.step_once();
+        }
+    }
+
+    /// True when the horizon is reached, the drone diverged, or every case has stopped.
+    pub fn done(&self) -> bool {
+        self.step >= self.steps
+            || self.plant_failure.is_some()
+            || self.cases.iter().all(|c| c.divergence.is_some())
+    }
+
+    /// Current time (s).
+    pub fn time(&self) -> f64 {
+        self.step as f64 * self.scenario.dt
+    }
+
+    /// Steps taken so far.
+    pub fn steps_taken(&self) -> u64 {
+        self.step
+    }
+
+    /// Total steps of the run.
+    pub fn steps_total(&self) -> u64 {
+        self.steps
+    }
+
+    /// The scenario.
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// The drone's state [q, q̇].
+    pub fn plant_state(&self) -> &PlantState {
+        &self.plant
+    }
+
+    /// The running cases.
+    pub fn cases(&self) -> &[CaseRun] {
+        &self.cases
+    }
+
+    /// The decimated history.
+    pub fn history(&self) -> &History {
+        &self.history
+    }
+
+    /// Set when the simulated drone itself diverged.
+    pub fn plant_failure(&self) -> Option<&Divergence> {
+        self.plant_failure.as_ref()
+    }
+
+    /// Tables II/III and the extra metrics at the current time.
+    pub fn report(&self) -> Report {
+        Report {
+            time: self.time(),
+            horizon: self.steps as f64 * self.scenario.dt,
+            done: self.done(),
+            plant_diverged: self.plant_failure.is_some(),
+            cases: self
+                .cases
+                .iter()
+                .map(|c| {
+                    CaseReport::new(
+                        c.estimator.case(),
+                        &self.theta,
+                        &c.estimator.theta_hat(),
+                        &c.metrics,
+                        c.divergence.as_ref(),
+                    )
+                })
+                .collect(),
+        }
+    }
+}
+
+/// Largest |q| (m or rad) of the drone before the run is stopped.
+const PLANT_LIMIT: f64 = 1e5;
+
+fn check_plant(y: &PlantState) -> Result<(), String> {
+    for (i, v) in y.iter().enumerate() {
+        if !v.is_finite() || v.abs() > PLANT_LIMIT {
+            return Err(format!("state component {i} = {v:.3e}"));
+        }
+    }
+    Ok(())
+}
