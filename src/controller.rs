@@ -109,7 +109,8 @@ pub fn closed_loop(
     // Position PD commands r = p̈^d + k_d ė + k_p e.
     let mut r = [0.0; 3];
     for i in 0..3 {
-        r[i] = pd[i][2] + gains.kd_pos[i] * (pd[i][1] - qd[i]) + gains.kp_pos[i] * (pd[i][0] - q[i]);
+        r[i] =
+            pd[i][2] + gains.kd_pos[i] * (pd[i][1] - qd[i]) + gains.kp_pos[i] * (pd[i][0] - q[i]);
     }
     let f = r[0] * b[0].v + r[1] * b[1].v + (r[2] + g) * b[2].v + x.eta[0];
     // p̈ of the vehicle's model.
@@ -121,7 +122,8 @@ pub fn closed_loop(
     // ṙ, Ḟ and the jerk p⃛.
     let mut rd = [0.0; 3];
     for i in 0..3 {
-        rd[i] = pd[i][3] + gains.kd_pos[i] * (pd[i][2] - acc[i]) + gains.kp_pos[i] * (pd[i][1] - qd[i]);
+        rd[i] =
+            pd[i][3] + gains.kd_pos[i] * (pd[i][2] - acc[i]) + gains.kp_pos[i] * (pd[i][1] - qd[i]);
     }
     let fd = rd[0] * b[0].v
         + r[0] * b[0].d1

@@ -69,10 +69,16 @@ mod tests {
         let t_end = 5.0;
         let exact = 4.0 / 3.0 * t_end.cos() - (2.0 * t_end).cos() / 3.0;
         let hs = [0.1, 0.05, 0.025, 0.0125];
-        let errs: Vec<f64> = hs.iter().map(|&h| (solve(h, t_end) - exact).abs()).collect();
+        let errs: Vec<f64> = hs
+            .iter()
+            .map(|&h| (solve(h, t_end) - exact).abs())
+            .collect();
         for w in errs.windows(2) {
             let order = (w[0] / w[1]).log2();
-            assert!((order - 4.0).abs() < 0.2, "observed order {order}, errors {errs:?}");
+            assert!(
+                (order - 4.0).abs() < 0.2,
+                "observed order {order}, errors {errs:?}"
+            );
         }
     }
 }

@@ -28,7 +28,11 @@ impl Jet {
 
     /// A constant signal.
     pub const fn constant(v: f64) -> Self {
-        Self { v, d1: 0.0, d2: 0.0 }
+        Self {
+            v,
+            d1: 0.0,
+            d2: 0.0,
+        }
     }
 
     /// Applies a scalar function given its value and first two derivatives at `self.v`

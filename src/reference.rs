@@ -81,7 +81,13 @@ impl Reference {
                     2.0 * w3 * s,
                     2.0 * w4 * c,
                 ];
-                let y = [2.0 * s, 2.0 * w * c, -2.0 * w2 * s, -2.0 * w3 * c, 2.0 * w4 * s];
+                let y = [
+                    2.0 * s,
+                    2.0 * w * c,
+                    -2.0 * w2 * s,
+                    -2.0 * w3 * c,
+                    2.0 * w4 * s,
+                ];
                 let z = if t < RAMP {
                     let (a, b) = (3.0 / (RAMP * RAMP), 2.0 / (RAMP * RAMP * RAMP));
                     [

@@ -208,11 +208,20 @@ pub fn format_tables(report: &Report, paper: bool) -> String {
         s,
         "Table II: parameter estimates at t = {:.3} s{}",
         report.time,
-        if paper { " (paper's value in brackets)" } else { "" }
+        if paper {
+            " (paper's value in brackets)"
+        } else {
+            ""
+        }
     );
     let _ = write!(s, "{:<3} {:<14} {:>9}", "k", "parameter", "true");
     for c in cases {
-        let _ = write!(s, " | {:>26} {:>17}", format!("Case {} θ̂", c.case), "|err| %");
+        let _ = write!(
+            s,
+            " | {:>26} {:>17}",
+            format!("Case {} θ̂", c.case),
+            "|err| %"
+        );
     }
     s.push('\n');
     for k in 0..P {
@@ -247,7 +256,11 @@ pub fn format_tables(report: &Report, paper: bool) -> String {
     let _ = writeln!(
         s,
         "Table III: mean |y − w| between measurements and model output{}",
-        if paper { " (paper's value in brackets)" } else { "" }
+        if paper {
+            " (paper's value in brackets)"
+        } else {
+            ""
+        }
     );
     let _ = write!(s, "{:<8}", "e_i");
     for c in cases {
@@ -281,7 +294,10 @@ pub fn format_tables(report: &Report, paper: bool) -> String {
         s.push('\n');
     }
     s.push('\n');
-    let _ = writeln!(s, "Noise attenuation RMS(w − q_true)/RMS(y − q_true) (< 1: the model is closer to the truth than the sensors):");
+    let _ = writeln!(
+        s,
+        "Noise attenuation RMS(w − q_true)/RMS(y − q_true) (< 1: the model is closer to the truth than the sensors):"
+    );
     for c in cases {
         let _ = write!(s, "  Case {}:", c.case);
         for i in 0..N {
@@ -299,7 +315,10 @@ pub fn format_tables(report: &Report, paper: bool) -> String {
         }
     }
     if report.plant_diverged {
-        let _ = writeln!(s, "The simulated drone itself diverged; the run was stopped.");
+        let _ = writeln!(
+            s,
+            "The simulated drone itself diverged; the run was stopped."
+        );
     }
     s
 }

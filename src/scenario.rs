@@ -245,7 +245,11 @@ impl fmt::Display for ConfigError {
         if self.field.is_empty() || self.field == "." {
             write!(f, "invalid scenario: {}", self.message)
         } else {
-            write!(f, "invalid scenario field `{}`: {}", self.field, self.message)
+            write!(
+                f,
+                "invalid scenario field `{}`: {}",
+                self.field, self.message
+            )
         }
     }
 }
@@ -284,13 +288,7 @@ fn check_range(field: &str, v: f64, lo: f64, hi: f64, open_lo: bool) -> Result<(
     }
 }
 
-fn check_all(
-    field: &str,
-    vs: &[f64],
-    lo: f64,
-    hi: f64,
-    open_lo: bool,
-) -> Result<(), ConfigError> {
+fn check_all(field: &str, vs: &[f64], lo: f64, hi: f64, open_lo: bool) -> Result<(), ConfigError> {
     for (i, &v) in vs.iter().enumerate() {
         check_range(&format!("{field}[{i}]"), v, lo, hi, open_lo)?;
     }
@@ -409,18 +407,44 @@ impl Scenario {
             }
         }
         // Initial state.
-        check_all("initial_state.q", &self.initial_state.q[..3], -1e4, 1e4, false)?;
+        check_all(
+            "initial_state.q",
+            &self.initial_state.q[..3],
+            -1e4,
+            1e4,
+            false,
+        )?;
         for i in 3..5 {
-            check_range(&format!("initial_state.q[{i}]"), self.initial_state.q[i], -1.2, 1.2, false)?;
+            check_range(
+                &format!("initial_state.q[{i}]"),
+                self.initial_state.q[i],
+                -1.2,
+                1.2,
+                false,
+            )?;
         }
-        check_range("initial_state.q[5]", self.initial_state.q[5], -10.0, 10.0, false)?;
-        check_all("initial_state.qdot", &self.initial_state.qdot, -1e3, 1e3, false)?;
+        check_range(
+            "initial_state.q[5]",
+            self.initial_state.q[5],
+            -10.0,
+            10.0,
+            false,
+        )?;
+        check_all(
+            "initial_state.qdot",
+            &self.initial_state.qdot,
+            -1e3,
+            1e3,
+            false,
+        )?;
         // Reference.
         if let PositionReference::Hover(p) = &self.reference.position {
             check_all("reference.position.hover", p, -1e4, 1e4, false)?;
         }
         match self.reference.yaw {
-            YawReference::Constant(v) => check_range("reference.yaw.constant", v, -10.0, 10.0, false)?,
+            YawReference::Constant(v) => {
+                check_range("reference.yaw.constant", v, -10.0, 10.0, false)?
+            }
             YawReference::Sine {
                 amplitude,
                 period,
@@ -467,7 +491,10 @@ impl Scenario {
         if self.record_every == 0 || self.record_every > 1_000_000 {
             return Err(err(
                 "record_every",
-                format!("must be an integer in [1, 1000000], got {}", self.record_every),
+                format!(
+                    "must be an integer in [1, 1000000], got {}",
+                    self.record_every
+                ),
             ));
         }
         // Excitation.
@@ -481,16 +508,45 @@ impl Scenario {
                 ));
             }
             for (i, s) in sines.iter().enumerate() {
-                check_range(&format!("{f}[{i}].amplitude"), s.amplitude, -1e4, 1e4, false)?;
+                check_range(
+                    &format!("{f}[{i}].amplitude"),
+                    s.amplitude,
+                    -1e4,
+                    1e4,
+                    false,
+                )?;
                 let wmax = MAX_OMEGA_DT / self.dt;
-                check_range(&format!("{f}[{i}].frequency"), s.frequency, 0.0, wmax, false)
-                    .map_err(|e| err(e.field, format!("{} (rad/s; ω·dt ≤ {MAX_OMEGA_DT})", e.message)))?;
+                check_range(
+                    &format!("{f}[{i}].frequency"),
+                    s.frequency,
+                    0.0,
+                    wmax,
+                    false,
+                )
+                .map_err(|e| {
+                    err(
+                        e.field,
+                        format!("{} (rad/s; ω·dt ≤ {MAX_OMEGA_DT})", e.message),
+                    )
+                })?;
                 check_range(&format!("{f}[{i}].phase"), s.phase, -1e3, 1e3, false)?;
             }
         }
         // Noise and seed.
-        check_all("noise.position_mean_abs", &self.noise.position_mean_abs, 0.0, 1e3, false)?;
-        check_all("noise.velocity_mean_abs", &self.noise.velocity_mean_abs, 0.0, 1e3, false)?;
+        check_all(
+            "noise.position_mean_abs",
+            &self.noise.position_mean_abs,
+            0.0,
+            1e3,
+            false,
+        )?;
+        check_all(
+            "noise.velocity_mean_abs",
+            &self.noise.velocity_mean_abs,
+            0.0,
+            1e3,
+            false,
+        )?;
         if self.seed > MAX_SEED {
             return Err(err(
                 "seed",
@@ -499,19 +555,44 @@ impl Scenario {
         }
         // Initial estimate.
         match &self.initial_estimate {
-            InitialEstimate::Scale(s) => check_range("initial_estimate.scale", *s, -1e3, 1e3, false)?,
-            InitialEstimate::Values(v) => check_all("initial_estimate.values", v, -1e6, 1e6, false)?,
+            InitialEstimate::Scale(s) => {
+                check_range("initial_estimate.scale", *s, -1e3, 1e3, false)?
+            }
+            InitialEstimate::Values(v) => {
+                check_all("initial_estimate.values", v, -1e6, 1e6, false)?
+            }
         }
         // Cases.
         let c = &self.cases;
         if !(c.physics.enabled || c.admittance.enabled || c.nested.enabled) {
-            return Err(err("cases", "enable at least one of physics, admittance, nested"));
+            return Err(err(
+                "cases",
+                "enable at least one of physics, admittance, nested",
+            ));
         }
         check_all("cases.physics.gamma", &c.physics.gamma, 0.0, 1e7, false)?;
-        check_all("cases.admittance.gamma", &c.admittance.gamma, 0.0, 1e7, false)?;
+        check_all(
+            "cases.admittance.gamma",
+            &c.admittance.gamma,
+            0.0,
+            1e7,
+            false,
+        )?;
         check_all("cases.nested.gamma", &c.nested.gamma, 0.0, 1e7, false)?;
-        check_all("cases.admittance.lambda1", &c.admittance.lambda1, 0.0, 1e4, true)?;
-        check_all("cases.admittance.lambda2", &c.admittance.lambda2, 0.0, 1e4, true)?;
+        check_all(
+            "cases.admittance.lambda1",
+            &c.admittance.lambda1,
+            0.0,
+            1e4,
+            true,
+        )?;
+        check_all(
+            "cases.admittance.lambda2",
+            &c.admittance.lambda2,
+            0.0,
+            1e4,
+            true,
+        )?;
         for i in 0..N {
             let (a, b) = (c.admittance.lambda1[i], c.admittance.lambda2[i]);
             if (a - b).abs() < 1e-3 * a.max(b) {

@@ -5,7 +5,7 @@
 //! plant and every live estimator take one joint RK4 step to t_{k+1}, the estimators seeing
 //! q(t) + n_k over the step. The run takes `steps()` steps and samples N + 1 instants.
 
-use crate::controller::{Exogenous, closed_loop};
+use crate::controller::{Exogenous, Gains, closed_loop};
 use crate::estimator::admittance::Admittance;
 use crate::estimator::nested::Nested;
 use crate::estimator::physics::Physics;
@@ -65,7 +65,8 @@ pub struct Simulation {
     plant_failure: Option<Divergence>,
 }
 
-fn exogenous(s: &Scenario, t: f64) -> Exogenous {
+/// Reference and excitation of scenario `s` at time `t` (s).
+pub fn exogenous(s: &Scenario, t: f64) -> Exogenous {
     let (eta, eta_dot) = s.excitation.eval(t);
     Exogenous {
         t,
@@ -178,8 +179,7 @@ impl Simulation {
 
     /// Accumulates metrics of the current sample and records history when due.
     fn observe(&mut self) {
-        let record =
-            self.step % self.scenario.record_every as u64 == 0 || self.step == self.steps;
+        let record = self.step % self.scenario.record_every as u64 == 0 || self.step == self.steps;
         let q: [f64; N] = self.plant[..N].try_into().unwrap();
         let y: [f64; N] = core::array::from_fn(|i| q[i] + self.noise.q[i]);
         if record {
@@ -224,11 +224,7 @@ impl Simulation {
         let theta = &self.theta;
         rk4_step(&mut self.plant, h, |k, y, dy| {
             stages[k] = *y;
-            let q: &[f64; N] = y[..N].try_into().unwrap();
-            let qd: &[f64; N] = y[N..].try_into().unwrap();
-            let cl = closed_loop(gains, theta, q, qd, &exo[STAGE_TIME[k]]);
-            dy[..N].copy_from_slice(qd);
-            dy[N..].copy_from_slice(&cl.accel);
+            *dy = plant_derivative(gains, theta, y, &exo[STAGE_TIME[k]]);
         });
         let ctx = StepContext {
             plant: &stages,
@@ -350,6 +346,24 @@ impl Simulation {
                 .collect(),
         }
     }
+}
+
+/// The drone's closed-loop vector field: d/dt [q, q̇] = [q̇, Φ(q, q̇, u)ᵀ Θ] with u from the
+/// controller of Section V.
+#[inline]
+pub fn plant_derivative(
+    gains: &Gains,
+    theta: &Theta,
+    y: &PlantState,
+    exo: &Exogenous,
+) -> PlantState {
+    let q: &[f64; N] = y[..N].try_into().unwrap();
+    let qd: &[f64; N] = y[N..].try_into().unwrap();
+    let cl = closed_loop(gains, theta, q, qd, exo);
+    let mut dy = [0.0; 2 * N];
+    dy[..N].copy_from_slice(qd);
+    dy[N..].copy_from_slice(&cl.accel);
+    dy
 }
 
 /// Largest |q| (m or rad) of the drone before the run is stopped.

@@ -93,8 +93,7 @@ fn main_inner(args: &[String]) -> Result<(), String> {
                 .ok_or("`cloe run` needs --config FILE")?;
             let text = std::fs::read_to_string(path)
                 .map_err(|e| format!("cannot read config file `{path}`: {e}"))?;
-            let scenario =
-                Scenario::from_json(&text).map_err(|e| format!("{path}: {e}"))?;
+            let scenario = Scenario::from_json(&text).map_err(|e| format!("{path}: {e}"))?;
             let paper = scenario == Scenario::paper();
             run(scenario, &opts, paper)
         }

@@ -164,14 +164,7 @@ impl Admittance {
     }
 
     #[inline]
-    fn rhs(
-        &self,
-        tau: f64,
-        y: &[f64; DIM],
-        mq: &[f64; N],
-        exo: &Exogenous,
-        dy: &mut [f64; DIM],
-    ) {
+    fn rhs(&self, tau: f64, y: &[f64; DIM], mq: &[f64; N], exo: &Exogenous, dy: &mut [f64; DIM]) {
         let fl = &self.filter;
         let th: &Theta = y[TH..TH + P].try_into().unwrap();
         let (tr, trd) = fl.transient(tau, &self.start);

@@ -1,0 +1,322 @@
+//! Analytic identities: the regressor form against the physical equations, the integrator's
+//! observed order, and the solution parameterizations of Theorems 2 and 4 against the
+//! integrated plant.
+
+use cloe_drone::controller::closed_loop;
+use cloe_drone::estimator::ModelStart;
+use cloe_drone::estimator::admittance::{self, AdmittanceFilter};
+use cloe_drone::estimator::nested::{self, NestedFilter};
+use cloe_drone::excitation::{Excitation, Sine};
+use cloe_drone::integrator::{STAGE_OFFSET, rk4_step};
+use cloe_drone::noise::Gaussian;
+use cloe_drone::quadcopter::{N, P, Physical, Regressor};
+use cloe_drone::reference::YawReference;
+use cloe_drone::scenario::{InitialEstimate, ModelStartChoice, NoiseConfig};
+use cloe_drone::simulation::{exogenous, plant_derivative};
+use cloe_drone::{Scenario, Simulation};
+
+const PLANT_DIM: usize = 2 * N;
+
+/// A drone away from rest and rotating, so every transient term and every Coriolis term of
+/// (18)/(27) matters.
+fn moving_start(s: &mut Scenario) {
+    s.initial_state.q = [0.3, -0.2, 0.5, 0.05, -0.04, 0.1];
+    s.initial_state.qdot = [0.2, -0.1, 0.3, 0.1, 0.05, -0.1];
+    s.reference.yaw = YawReference::Sine {
+        amplitude: 0.3,
+        period: 7.0,
+        phase: 0.2,
+        offset: 0.0,
+    };
+}
+
+fn noise_free() -> NoiseConfig {
+    NoiseConfig {
+        position_mean_abs: [0.0; N],
+        velocity_mean_abs: [0.0; N],
+    }
+}
+
+#[test]
+fn regressor_matches_physical_equations() {
+    let phys = Physical {
+        mass: 0.56,
+        drag: 0.1,
+        ixx: 0.0142,
+        iyy: 0.0157,
+        izz: 0.0284,
+        g: 9.81,
+    };
+    let theta = phys.theta();
+    let mut g = Gaussian::new(2024);
+    for _ in 0..1000 {
+        let q: [f64; N] = core::array::from_fn(|i| if i < 3 { 5.0 } else { 1.0 } * g.sample());
+        let qd: [f64; N] = core::array::from_fn(|_| 2.0 * g.sample());
+        let u: [f64; 4] = core::array::from_fn(|i| if i == 0 { 6.0 } else { 1.0 } * g.sample());
+        let phi = Regressor::new(&q, &qd, &u);
+        let sparse = phi.apply(&theta);
+        // Dense Φᵀ Θ through nalgebra, independent of the sparse bookkeeping.
+        let dense = nalgebra::SMatrix::<f64, N, P>::from_fn(|r, c| phi.to_dense()[r][c])
+            * nalgebra::SVector::<f64, P>::from_column_slice(&theta);
+        let direct = phys.acceleration(&q, &qd, &u);
+        for i in 0..N {
+            let scale = 1.0 + direct[i].abs();
+            assert!((sparse[i] - direct[i]).abs() <= 1e-12 * scale, "row {i}");
+            assert!((dense[i] - direct[i]).abs() <= 1e-12 * scale, "row {i}");
+        }
+    }
+}
+
+/// Final plant state of a noise-free run of `horizon` seconds at step `dt`.
+fn plant_at(dt: f64, horizon: f64) -> [f64; PLANT_DIM] {
+    let mut s = Scenario::preset("case1").unwrap();
+    moving_start(&mut s);
+    s.noise = noise_free();
+    s.dt = dt;
+    s.horizon = horizon;
+    s.record_every = 1_000_000;
+    let mut sim = Simulation::new(s).unwrap();
+    sim.run_to_end();
+    *sim.plant_state()
+}
+
+#[test]
+fn plant_error_shrinks_with_fourth_order() {
+    let horizon = 4.0;
+    // dt·λ for the stiff attitude pole (≈ 487 rad/s) is 0.49 at the largest step: inside
+    // RK4's asymptotic range.
+    let reference = plant_at(6.25e-5, horizon);
+    let dts = [1e-3, 5e-4, 2.5e-4];
+    let errs: Vec<f64> = dts
+        .iter()
+        .map(|&dt| {
+            let y = plant_at(dt, horizon);
+            y.iter()
+                .zip(&reference)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    for w in errs.windows(2) {
+        let order = (w[0] / w[1]).log2();
+        assert!(
+            (order - 4.0).abs() < 0.3,
+            "observed order {order}, errors {errs:?}"
+        );
+    }
+}
+
+/// Integrates the plant jointly with filters driven by its (q, q̇, Φ(q, q̇, u)) and returns
+/// the largest |q(t) − solution(t)| over the run.
+fn max_parameterization_error<const F: usize, const M: usize>(
+    filter_rhs: impl Fn(&[f64], &[f64; N], &[f64; N], &Regressor, &mut [f64]),
+    solution: impl Fn(&[f64], f64, &ModelStart) -> [f64; N],
+) -> f64 {
+    assert_eq!(M, PLANT_DIM + F);
+    let mut s = Scenario::paper();
+    moving_start(&mut s);
+    let theta = s.theta_true();
+    let start = ModelStart {
+        q0: s.initial_state.q,
+        qd0: s.initial_state.qdot,
+    };
+    let h = 1e-3;
+    let mut y = [0.0; M];
+    y[..N].copy_from_slice(&s.initial_state.q);
+    y[N..PLANT_DIM].copy_from_slice(&s.initial_state.qdot);
+    let mut worst: f64 = 0.0;
+    for k in 0..8000 {
+        let t0 = k as f64 * h;
+        rk4_step(&mut y, h, |stage, yk, dy| {
+            let exo = exogenous(&s, t0 + STAGE_OFFSET[stage] * h);
+            let p: &[f64; PLANT_DIM] = yk[..PLANT_DIM].try_into().unwrap();
+            let q: &[f64; N] = yk[..N].try_into().unwrap();
+            let qd: &[f64; N] = yk[N..PLANT_DIM].try_into().unwrap();
+            let dp = plant_derivative(&s.controller, &theta, p, &exo);
+            dy[..PLANT_DIM].copy_from_slice(&dp);
+            let cl = closed_loop(&s.controller, &theta, q, qd, &exo);
+            filter_rhs(&yk[PLANT_DIM..], q, qd, &cl.phi, &mut dy[PLANT_DIM..]);
+        });
+        let tau = (k + 1) as f64 * h;
+        let w = solution(&y[PLANT_DIM..], tau, &start);
+        for i in 0..N {
+            worst = worst.max((w[i] - y[i]).abs());
+        }
+    }
+    worst
+}
+
+#[test]
+fn theorem2_parameterization_reproduces_plant() {
+    let s = Scenario::paper();
+    let theta = s.theta_true();
+    let f = AdmittanceFilter::new(s.cases.admittance.lambda1, s.cases.admittance.lambda2);
+    let err = max_parameterization_error::<
+        { admittance::FILTER_DIM },
+        { PLANT_DIM + admittance::FILTER_DIM },
+    >(
+        |fs, q, qd, phi, df| f.filter_rhs(fs, q, qd, phi, df),
+        |fs, tau, start| {
+            let (tr, _) = f.transient(tau, start);
+            f.solution(fs, &tr, &theta)
+        },
+    );
+    assert!(err <= 1e-6, "max |q − (18)| = {err:e}");
+}
+
+#[test]
+fn theorem4_parameterization_reproduces_plant() {
+    let s = Scenario::paper();
+    let theta = s.theta_true();
+    let f = NestedFilter::new(s.cases.nested.lambda);
+    let err =
+        max_parameterization_error::<{ nested::FILTER_DIM }, { PLANT_DIM + nested::FILTER_DIM }>(
+            |fs, q, qd, phi, df| f.filter_rhs(fs, q, qd, phi, df),
+            |fs, tau, start| {
+                let (tr, _) = f.transient(tau, start);
+                f.solution(fs, &tr, &theta)
+            },
+        );
+    assert!(err <= 1e-6, "max |q − (27)| = {err:e}");
+}
+
+/// Largest |w − q| per case over a noise-free run with Θ̂ frozen at the truth and the models
+/// started at the drone's true initial state.
+fn frozen_true_error(dt: f64) -> Vec<f64> {
+    let mut s = Scenario::paper();
+    moving_start(&mut s);
+    s.noise = noise_free();
+    s.dt = dt;
+    s.horizon = 8.0;
+    s.record_every = 1;
+    s.initial_estimate = InitialEstimate::Values(s.theta_true());
+    s.model_start = ModelStartChoice::Truth;
+    s.cases.physics.gamma = [0.0; P];
+    s.cases.admittance.gamma = [0.0; P];
+    s.cases.nested.gamma = [0.0; P];
+    let mut sim = Simulation::new(s).unwrap();
+    sim.run_to_end();
+    let h = sim.history();
+    assert_eq!(h.cases.len(), 3);
+    h.cases
+        .iter()
+        .map(|ch| {
+            let mut worst: f64 = 0.0;
+            for i in 0..N {
+                assert_eq!(ch.w[i].len(), h.t.len());
+                for (w, q) in ch.w[i].iter().zip(&h.q[i]) {
+                    worst = worst.max((w - q).abs());
+                }
+            }
+            worst
+        })
+        .collect()
+}
+
+/// With Θ̂ frozen at the truth, no noise and the true initial state, every case's model
+/// output w equals the drone's q: to ≤ 1e-6 at dt = 0.5 ms, and the difference at 1 ms is
+/// RK4 truncation (it falls by ≥ 8× when dt halves; the models integrate the same ODE in
+/// other coordinates than the plant).
+#[test]
+fn frozen_true_models_reproduce_plant() {
+    let coarse = frozen_true_error(1e-3);
+    let fine = frozen_true_error(5e-4);
+    for c in 0..3 {
+        assert!(
+            fine[c] <= 1e-6,
+            "case {}: max |w − q| = {:e}",
+            c + 1,
+            fine[c]
+        );
+        assert!(
+            coarse[c] <= 1e-5,
+            "case {}: max |w − q| = {:e}",
+            c + 1,
+            coarse[c]
+        );
+        if coarse[c] > 1e-12 {
+            assert!(
+                coarse[c] / fine[c] >= 8.0,
+                "case {}: not truncation error: {:e} at 1 ms, {:e} at 0.5 ms",
+                c + 1,
+                coarse[c],
+                fine[c]
+            );
+        }
+    }
+}
+
+/// The same models started from the truth but with Θ̂ off by 10 % do *not* reproduce the
+/// plant: the identity above is not vacuous.
+#[test]
+fn wrong_frozen_models_do_not_reproduce_plant() {
+    let mut s = Scenario::paper();
+    moving_start(&mut s);
+    s.noise = noise_free();
+    s.horizon = 8.0;
+    s.initial_estimate = InitialEstimate::Scale(0.9);
+    s.model_start = ModelStartChoice::Truth;
+    s.cases.physics.gamma = [0.0; P];
+    s.cases.admittance.gamma = [0.0; P];
+    s.cases.nested.gamma = [0.0; P];
+    let mut sim = Simulation::new(s).unwrap();
+    sim.run_to_end();
+    let h = sim.history();
+    for ch in &h.cases {
+        let worst = (0..N)
+            .flat_map(|i| ch.w[i].iter().zip(&h.q[i]).map(|(w, q)| (w - q).abs()))
+            .fold(0.0, f64::max);
+        assert!(worst > 1e-3, "max |w − q| = {worst:e}");
+    }
+}
+
+/// The controller's exact desired-angle derivatives agree with finite differences of φ^d, θ^d
+/// along the flown trajectory.
+#[test]
+fn desired_angle_derivatives_are_exact_along_the_trajectory() {
+    let mut s = Scenario::preset("case1").unwrap();
+    moving_start(&mut s);
+    s.excitation = Excitation {
+        force: vec![Sine::new(1.0, 2.0, 0.0)],
+        tau_phi: vec![Sine::new(0.5, 3.0, 0.0)],
+        tau_theta: vec![Sine::new(0.5, 2.5, 0.0)],
+        tau_psi: vec![Sine::new(0.5, 1.5, 0.0)],
+    };
+    let theta = s.theta_true();
+    let h = 1e-4;
+    let mut y = [0.0; PLANT_DIM];
+    y[..N].copy_from_slice(&s.initial_state.q);
+    y[N..].copy_from_slice(&s.initial_state.qdot);
+    let desired = |y: &[f64; PLANT_DIM], t: f64| {
+        let q: &[f64; N] = y[..N].try_into().unwrap();
+        let qd: &[f64; N] = y[N..].try_into().unwrap();
+        closed_loop(&s.controller, &theta, q, qd, &exogenous(&s, t)).desired
+    };
+    let mut hist = Vec::new();
+    for k in 0..30_000 {
+        let t0 = k as f64 * h;
+        hist.push(desired(&y, t0));
+        rk4_step(&mut y, h, |stage, yk, dy| {
+            *dy = plant_derivative(
+                &s.controller,
+                &theta,
+                yk,
+                &exogenous(&s, t0 + STAGE_OFFSET[stage] * h),
+            );
+        });
+    }
+    let mut worst1: f64 = 0.0;
+    let mut worst2: f64 = 0.0;
+    // Skip the first 0.2 s, where the fast attitude mode (≈ 487 rad/s) of the moving start
+    // makes higher derivatives too large for a finite-difference check at this step.
+    for k in (2000..hist.len() - 1).step_by(97) {
+        for a in 0..2 {
+            let fd1 = (hist[k + 1][a].v - hist[k - 1][a].v) / (2.0 * h);
+            let fd2 = (hist[k + 1][a].d1 - hist[k - 1][a].d1) / (2.0 * h);
+            worst1 = worst1.max((fd1 - hist[k][a].d1).abs());
+            worst2 = worst2.max((fd2 - hist[k][a].d2).abs());
+        }
+    }
+    assert!(worst1 < 1e-5, "first derivative mismatch {worst1:e}");
+    assert!(worst2 < 1e-3, "second derivative mismatch {worst2:e}");
+}
