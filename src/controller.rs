@@ -38,6 +38,8 @@ pub struct Gains {
 
 impl Default for Gains {
     /// Section V: k_p = 0.7071, k_d = 1.3836 (x, y, z); k_p = 1.8597, k_d = 6.9177 (φ, θ, ψ).
+    // 0.7071 is the paper's printed gain, not an approximation of 1/√2.
+    #[allow(clippy::approx_constant)]
     fn default() -> Self {
         Self {
             kp_pos: [0.7071; 3],

@@ -46,17 +46,37 @@ pub struct Excitation {
 pub const MAX_SINES: usize = 16;
 
 impl Default for Excitation {
-    /// The project's default excitation (the paper does not print one): a few incommensurate
-    /// sines per channel at 0.5–9 rad/s, small against the control effort (hover thrust ≈
-    /// 5.5, PD torques up to ≈ 1), so the flight stays close to the reference. With ψ^d = 0
-    /// the yaw channel gets its own excitation; without it θ5…θ8 would have no effect on the
-    /// outputs at all. See the README, "Interpretation choices".
+    /// The project's default excitation (the paper prints none), chosen from the loop
+    /// dynamics (README, "Interpretation choices"):
+    ///
+    /// - F: 2 sin 1.3t + 2 sin(3.7t + 1) + 2 sin(9.1t + 2), around the altitude loop's
+    ///   bandwidth, so that 1/m and g separate (at hover only g·m is seen).
+    /// - τφ: 4 sin 12t + sin(41t + 1) + sin(127t + 2) + sin(331t + 0.5), and τθ likewise at
+    ///   13.7, 47, 139, 293 rad/s: the attitude loop s² + θ3·k_d·s + θ3·k_p has poles near
+    ///   −0.27 and −487 rad/s and the angles depend on 1/I only near the fast pole, hence the
+    ///   comb up to a few hundred rad/s. Roll/pitch stay within ≈ 5.5°.
+    /// - τψ: none. With ψ^d = 0 the yaw axis is not excited, as in the paper, and θ5…θ8
+    ///   have no effect on the outputs (Table II's "cannot excite that axis").
     fn default() -> Self {
         Self {
-            force: vec![Sine::new(0.5, 1.3, 0.0), Sine::new(0.5, 3.7, 1.0)],
-            tau_phi: vec![Sine::new(0.5, 2.1, 0.0), Sine::new(0.5, 7.3, 0.5)],
-            tau_theta: vec![Sine::new(0.5, 2.6, 0.3), Sine::new(0.5, 8.9, 1.2)],
-            tau_psi: vec![Sine::new(0.5, 1.7, 0.7), Sine::new(0.5, 5.3, 2.0)],
+            force: vec![
+                Sine::new(2.0, 1.3, 0.0),
+                Sine::new(2.0, 3.7, 1.0),
+                Sine::new(2.0, 9.1, 2.0),
+            ],
+            tau_phi: vec![
+                Sine::new(4.0, 12.0, 0.0),
+                Sine::new(1.0, 41.0, 1.0),
+                Sine::new(1.0, 127.0, 2.0),
+                Sine::new(1.0, 331.0, 0.5),
+            ],
+            tau_theta: vec![
+                Sine::new(4.0, 13.7, 0.5),
+                Sine::new(1.0, 47.0, 0.3),
+                Sine::new(1.0, 139.0, 1.1),
+                Sine::new(1.0, 293.0, 2.2),
+            ],
+            tau_psi: Vec::new(),
         }
     }
 }

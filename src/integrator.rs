@@ -66,7 +66,7 @@ mod tests {
 
     #[test]
     fn observed_order_is_four() {
-        let t_end = 5.0;
+        let t_end: f64 = 5.0;
         let exact = 4.0 / 3.0 * t_end.cos() - (2.0 * t_end).cos() / 3.0;
         let hs = [0.1, 0.05, 0.025, 0.0125];
         let errs: Vec<f64> = hs

@@ -10,6 +10,9 @@
 //! type), [`simulation`] (plant + estimators stepping) and [`report`] (Tables II/III).
 
 #![deny(missing_docs)]
+// Numerical kernels index several same-length arrays in one loop; iterator zips would hide
+// the equations' subscripts.
+#![allow(clippy::needless_range_loop)]
 
 pub mod controller;
 pub mod estimator;

@@ -111,7 +111,8 @@ pub struct CaseReport {
     /// RMS(y − q_true): the noise that was drawn.
     pub rms_noise: [f64; N],
     /// RMS(w − q_true) / RMS(y − q_true); below 1 means the model attenuates the noise.
-    pub noise_attenuation: [f64; N],
+    /// `None` (JSON `null`) for a noise-free coordinate.
+    pub noise_attenuation: [Option<f64>; N],
     /// Number of samples the metrics cover.
     pub samples: u64,
     /// True if the case was stopped.
@@ -141,11 +142,7 @@ impl CaseReport {
             rms_error_vs_truth: rms_truth,
             rms_noise,
             noise_attenuation: core::array::from_fn(|i| {
-                if rms_noise[i] > 0.0 {
-                    rms_truth[i] / rms_noise[i]
-                } else {
-                    f64::INFINITY
-                }
+                (rms_noise[i] > 0.0).then(|| rms_truth[i] / rms_noise[i])
             }),
             samples: m.n,
             diverged: divergence.is_some(),
@@ -301,7 +298,14 @@ pub fn format_tables(report: &Report, paper: bool) -> String {
     for c in cases {
         let _ = write!(s, "  Case {}:", c.case);
         for i in 0..N {
-            let _ = write!(s, " {}={:.3}", COORD_NAMES[i], c.noise_attenuation[i]);
+            match c.noise_attenuation[i] {
+                Some(a) => {
+                    let _ = write!(s, " {}={a:.3}", COORD_NAMES[i]);
+                }
+                None => {
+                    let _ = write!(s, " {}=n/a (no noise)", COORD_NAMES[i]);
+                }
+            }
         }
         s.push('\n');
     }

@@ -202,6 +202,9 @@ pub struct Scenario {
     pub horizon: f64,
     /// Keep one history sample every this many steps (metrics use every step).
     pub record_every: u32,
+    /// Metrics (Table III, RMS against the truth) cover samples at t ≥ metrics_start (s);
+    /// 0 = the whole run, as the paper's Table III.
+    pub metrics_start: f64,
     /// Θ̂(t0).
     pub initial_estimate: InitialEstimate,
     /// w(t0), ẇ(t0).
@@ -223,6 +226,7 @@ impl Default for Scenario {
             dt: 1e-3,
             horizon: 100.0,
             record_every: 20,
+            metrics_start: 0.0,
             initial_estimate: InitialEstimate::default(),
             model_start: ModelStartChoice::default(),
             cases: Cases::default(),
@@ -324,13 +328,18 @@ impl Scenario {
 
     /// Parses JSON (missing fields take their defaults) and validates.
     pub fn from_json(text: &str) -> Result<Self, ConfigError> {
-        let de = &mut serde_json::Deserializer::from_str(text);
-        let s: Self = serde_path_to_error::deserialize(de).map_err(|e| {
-            let field = e.path().to_string();
-            let msg = e.inner().to_string();
-            // serde_json appends " at line L column C"; keep it, it helps in files.
-            err(field, msg)
-        })?;
+        let value: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| err("", format!("not valid JSON: {e}")))?;
+        Self::from_value(value)
+    }
+
+    /// Deserializes from a JSON value (missing fields take their defaults) and validates.
+    pub fn from_value(value: serde_json::Value) -> Result<Self, ConfigError> {
+        if !value.is_object() {
+            return Err(err("", "the scenario must be a JSON object"));
+        }
+        let s: Self = serde_path_to_error::deserialize(value)
+            .map_err(|e| err(e.path().to_string(), e.inner().to_string()))?;
         s.validate()?;
         Ok(s)
     }
@@ -497,6 +506,19 @@ impl Scenario {
                 ),
             ));
         }
+        check_range(
+            "metrics_start",
+            self.metrics_start,
+            0.0,
+            self.horizon,
+            false,
+        )
+        .map_err(|e| {
+            err(
+                e.field,
+                format!("{} (0 ≤ metrics_start ≤ horizon)", e.message),
+            )
+        })?;
         // Excitation.
         let names = ["force", "tau_phi", "tau_theta", "tau_psi"];
         for (c, sines) in self.excitation.channels().iter().enumerate() {

@@ -12,7 +12,7 @@ use crate::estimator::physics::Physics;
 use crate::estimator::{Divergence, Estimator, ModelStart, PlantState, StepContext};
 use crate::integrator::{STAGE_TIME, rk4_step};
 use crate::noise::{MeasurementNoise, NoiseSource};
-use crate::quadcopter::{N, P, Theta};
+use crate::quadcopter::{N, P, Theta, attitude_stiffness};
 use crate::report::{CaseMetrics, CaseReport, Report};
 use crate::scenario::{ConfigError, ModelStartChoice, Scenario};
 
@@ -179,7 +179,8 @@ impl Simulation {
 
     /// Accumulates metrics of the current sample and records history when due.
     fn observe(&mut self) {
-        let record = self.step % self.scenario.record_every as u64 == 0 || self.step == self.steps;
+        let record =
+            self.step.is_multiple_of(self.scenario.record_every as u64) || self.step == self.steps;
         let q: [f64; N] = self.plant[..N].try_into().unwrap();
         let y: [f64; N] = core::array::from_fn(|i| q[i] + self.noise.q[i]);
         if record {
@@ -189,12 +190,15 @@ impl Simulation {
                 self.history.y[i].push(y[i]);
             }
         }
+        let in_window = self.time() >= self.scenario.metrics_start;
         for (run, hist) in self.cases.iter_mut().zip(self.history.cases.iter_mut()) {
             if run.divergence.is_some() {
                 continue;
             }
             let w = run.estimator.output();
-            run.metrics.add(&q, &y, &w);
+            if in_window {
+                run.metrics.add(&q, &y, &w);
+            }
             if record {
                 let th = run.estimator.theta_hat();
                 for i in 0..N {
@@ -237,7 +241,11 @@ impl Simulation {
                 continue;
             }
             run.estimator.step(h, &ctx);
-            if let Err(reason) = run.estimator.check() {
+            if let Err(reason) = run
+                .estimator
+                .check()
+                .and_then(|()| check_model_stiffness(&run.estimator.theta_hat(), gains, h))
+            {
                 run.divergence = Some(Divergence {
                     time: t_next,
                     reason,
@@ -364,6 +372,27 @@ pub fn plant_derivative(
     dy[..N].copy_from_slice(qd);
     dy[N..].copy_from_slice(&cl.accel);
     dy
+}
+
+/// RK4's stability limit on the negative real axis (h·λ).
+const RK4_REAL_LIMIT: f64 = 2.785;
+
+/// An estimate θ̂3…θ̂5 so large that the model's attitude pole θ̂·k_d leaves RK4's stability
+/// region would blow up within a few steps: stop the case now with the reason.
+fn check_model_stiffness(th: &Theta, gains: &Gains, h: f64) -> Result<(), String> {
+    for j in 0..3 {
+        let lam = attitude_stiffness(th[2 + j], gains.kp_att[j], gains.kd_att[j]);
+        if lam * h > RK4_REAL_LIMIT {
+            return Err(format!(
+                "estimate θ̂{} = {:.4e} puts the model's attitude pole at {lam:.1} rad/s, beyond \
+                 RK4's stability limit {:.1} rad/s for dt = {h}",
+                j + 3,
+                th[2 + j],
+                RK4_REAL_LIMIT / h
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Largest |q| (m or rad) of the drone before the run is stopped.

@@ -1,4 +1,5 @@
 //! Analytic identities: the regressor form against the physical equations, the integrator's
+#![allow(clippy::needless_range_loop)]
 //! observed order, and the solution parameterizations of Theorems 2 and 4 against the
 //! integrated plant.
 

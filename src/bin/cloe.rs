@@ -39,7 +39,7 @@ fn parse_options(args: &[String]) -> Result<Options, String> {
             "--config" => {
                 o.config = Some(it.next().ok_or("--config needs a file name")?.clone());
             }
-            other => return Err(format!("unknown option `{other}`\n{USAGE}")),
+            other => return Err(format!("unknown option `{other}` (see `cloe help`)")),
         }
     }
     Ok(o)
@@ -76,7 +76,7 @@ fn run(scenario: Scenario, opts: &Options, paper: bool) -> Result<(), String> {
 
 fn main_inner(args: &[String]) -> Result<(), String> {
     let Some(cmd) = args.first() else {
-        return Err(format!("missing command\n{USAGE}"));
+        return Err("missing command (see `cloe help`)".into());
     };
     let opts = parse_options(&args[1..])?;
     match cmd.as_str() {
@@ -105,7 +105,7 @@ fn main_inner(args: &[String]) -> Result<(), String> {
             println!("{USAGE}");
             Ok(())
         }
-        other => Err(format!("unknown command `{other}`\n{USAGE}")),
+        other => Err(format!("unknown command `{other}` (see `cloe help`)")),
     }
 }
 
@@ -114,8 +114,7 @@ fn main() -> ExitCode {
     match main_inner(&args) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            // One line: the usage text only follows for argument errors.
-            eprintln!("cloe: error: {}", e.replace('\n', "\n  "));
+            eprintln!("cloe: error: {}", e.replace('\n', " "));
             ExitCode::from(2)
         }
     }

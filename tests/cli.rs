@@ -1,0 +1,115 @@
+//! The `cloe` command line: outputs, the JSON contract, one-line errors.
+#![allow(clippy::needless_range_loop)]
+
+use std::process::Command;
+
+fn cloe(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_cloe"))
+        .args(args)
+        .output()
+        .expect("cloe runs")
+}
+
+fn temp_file(name: &str, text: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("cloe-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn defaults_print_the_default_scenario() {
+    let out = cloe(&["defaults"]);
+    assert!(out.status.success());
+    let s = cloe_drone::Scenario::from_json(&String::from_utf8(out.stdout).unwrap()).unwrap();
+    assert_eq!(s, cloe_drone::Scenario::default());
+}
+
+#[test]
+fn run_json_has_the_documented_fields_and_csv_is_written() {
+    let cfg = temp_file("short.json", r#"{"horizon": 2, "seed": 3}"#);
+    let csv = cfg.with_extension("csv");
+    let out = cloe(&[
+        "run",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--json",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let cases = doc["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 3);
+    for (i, c) in cases.iter().enumerate() {
+        assert_eq!(c["case"].as_u64().unwrap(), i as u64 + 1);
+        for (key, len) in [
+            ("theta_true", 9),
+            ("theta_hat", 9),
+            ("theta_err_pct", 9),
+            ("mean_abs_error", 6),
+            ("rms_error_vs_truth", 6),
+        ] {
+            let a = c[key].as_array().unwrap_or_else(|| panic!("{key}"));
+            assert_eq!(a.len(), len, "{key}");
+            assert!(a.iter().all(|v| v.as_f64().unwrap().is_finite()), "{key}");
+        }
+        assert_eq!(c["diverged"], serde_json::Value::Bool(false));
+    }
+    assert_eq!(doc["scenario"]["seed"].as_u64(), Some(3));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert!(lines[0].starts_with("t,x_true,"));
+    // 2 s at dt = 1 ms, one row every 20 steps, plus the header and the final sample.
+    assert_eq!(lines.len(), 1 + 101);
+    assert_eq!(lines[1].split(',').count(), lines[0].split(',').count());
+}
+
+#[test]
+fn paper_prints_both_tables_beside_the_paper() {
+    let out = cloe(&["paper"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("Table II"));
+    assert!(text.contains("Table III"));
+    // The paper's Case 1 θ̂1 and Case 3 e1 appear in brackets.
+    assert!(text.contains("[      1.7884]"));
+    assert!(text.contains("[  0.1340]"));
+}
+
+#[test]
+fn errors_are_one_line_and_nonzero() {
+    let bad = temp_file(
+        "bad.json",
+        r#"{"cases": {"admittance": {"lambda2": [20, 2, 2, 2, 2, 2]}}}"#,
+    );
+    let missing = std::env::temp_dir().join("cloe-no-such-file.json");
+    let cases: Vec<Vec<&str>> = vec![
+        vec!["run", "--config", bad.to_str().unwrap()],
+        vec!["run", "--config", missing.to_str().unwrap()],
+        vec!["run"],
+        vec!["run", "--config"],
+        vec!["frobnicate"],
+        vec![],
+        vec!["paper", "--bogus"],
+    ];
+    for args in cases {
+        let out = cloe(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.starts_with("cloe: error: "), "{err}");
+        assert!(out.stdout.is_empty());
+    }
+    let out = cloe(&["run", "--config", bad.to_str().unwrap()]);
+    assert!(
+        String::from_utf8(out.stderr)
+            .unwrap()
+            .contains("cases.admittance.lambda2[0]")
+    );
+}

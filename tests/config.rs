@@ -1,0 +1,149 @@
+//! Bad scenarios are rejected with an error naming the field; good ones round-trip.
+#![allow(clippy::needless_range_loop)]
+
+use cloe_drone::Scenario;
+
+/// (JSON, field the error must name, a word the message must contain).
+const BAD: &[(&str, &str, &str)] = &[
+    (r#"{"dt": 0}"#, "dt", "(0"),
+    (r#"{"dt": -0.001}"#, "dt", "(0"),
+    (r#"{"dt": 0.005}"#, "dt", "stiffest pole"),
+    (r#"{"dt": "fast"}"#, "dt", "invalid type"),
+    (r#"{"horizon": 0}"#, "horizon", "(0"),
+    (r#"{"horizon": 1e9}"#, "horizon", "3600"),
+    (r#"{"dt": 0.0001, "horizon": 3000}"#, "horizon", "steps"),
+    (r#"{"seed": 9007199254740993}"#, "seed", "9007199254740991"),
+    (r#"{"seed": -1}"#, "seed", "invalid value"),
+    (r#"{"record_every": 0}"#, "record_every", "[1,"),
+    (r#"{"metrics_start": 200}"#, "metrics_start", "horizon"),
+    (r#"{"bogus": 1}"#, "bogus", "unknown field"),
+    (
+        r#"{"cases": {"physics": {"gama": [1]}}}"#,
+        "cases.physics.gama",
+        "unknown field",
+    ),
+    (
+        r#"{"cases": {"physics": {"gamma": [1, 2, 3]}}}"#,
+        "cases.physics.gamma",
+        "length",
+    ),
+    (
+        r#"{"cases": {"physics": {"gamma": [20,20,2000,2000,2000,20,20,20,-1]}}}"#,
+        "cases.physics.gamma[8]",
+        "[0,",
+    ),
+    (
+        r#"{"cases": {"admittance": {"lambda1": [20,20,20,20,20,0]}}}"#,
+        "cases.admittance.lambda1[5]",
+        "(0",
+    ),
+    (
+        r#"{"cases": {"admittance": {"lambda2": [2,2,20,2,2,2]}}}"#,
+        "cases.admittance.lambda2[2]",
+        "Λ1 ≠ Λ2",
+    ),
+    (
+        r#"{"cases": {"nested": {"lambda": [5,5,5,100,100,5000]}}}"#,
+        "dt",
+        "stiffest pole",
+    ),
+    (
+        r#"{"cases": {"physics": {"enabled": false}, "admittance": {"enabled": false}, "nested": {"enabled": false}}}"#,
+        "cases",
+        "at least one",
+    ),
+    (
+        r#"{"plant": {"theta": [0,0.1786,70.4225,70.4225,35.2113,-1,1,0,9.81]}}"#,
+        "plant.theta[0]",
+        "1/m",
+    ),
+    (
+        r#"{"plant": {"physical": {"mass": -1, "drag": 0.1, "ixx": 0.01, "iyy": 0.01, "izz": 0.02, "g": 9.81}}}"#,
+        "plant.physical.mass",
+        "(0",
+    ),
+    (
+        r#"{"plant": {"physical": {"mass": 1}}}"#,
+        "plant.physical",
+        "missing field",
+    ),
+    (r#"{"plant": {"mass": 1}}"#, "plant", "unknown variant"),
+    (
+        r#"{"initial_state": {"q": [0,0,0,2,0,0]}}"#,
+        "initial_state.q[3]",
+        "1.2",
+    ),
+    (
+        r#"{"noise": {"position_mean_abs": [0.1,0.1,0.005,0.005,0.005,-0.005]}}"#,
+        "noise.position_mean_abs[5]",
+        "[0,",
+    ),
+    (
+        r#"{"excitation": {"force": [{"amplitude": 1, "frequency": 900}]}}"#,
+        "excitation.force[0].frequency",
+        "ω·dt",
+    ),
+    (
+        r#"{"excitation": {"tau_psi": [{"amplitude": 1e300, "frequency": 1}]}}"#,
+        "excitation.tau_psi[0].amplitude",
+        "finite",
+    ),
+    (
+        r#"{"excitation": {"tau_phi": [{"frequency": 1}]}}"#,
+        "excitation.tau_phi[0]",
+        "amplitude",
+    ),
+    (
+        r#"{"reference": {"yaw": {"sine": {"amplitude": 0.5, "period": 0, "phase": 0, "offset": 0}}}}"#,
+        "reference.yaw.sine.period",
+        "(0",
+    ),
+    (
+        r#"{"initial_estimate": {"values": [1,2,3,4,5,6,7,8,1e300]}}"#,
+        "initial_estimate.values[8]",
+        "finite",
+    ),
+    (
+        r#"{"controller": {"kd_att": [6.9, 6.9, 0]}}"#,
+        "controller.kd_att[2]",
+        "(0",
+    ),
+    (r#"[1, 2]"#, "", "JSON object"),
+    (r#"{"dt": 0.001"#, "", "EOF"),
+];
+
+#[test]
+fn each_bad_field_is_named() {
+    for (json, field, word) in BAD {
+        let e = Scenario::from_json(json).expect_err(json);
+        let msg = e.to_string();
+        assert!(
+            e.field == *field || (field.is_empty() && (e.field.is_empty() || e.field == ".")),
+            "{json}: expected field `{field}`, got `{}` ({msg})",
+            e.field
+        );
+        assert!(msg.contains(word), "{json}: message lacks `{word}`: {msg}");
+        assert!(!msg.contains('\n'), "one line: {msg}");
+    }
+}
+
+#[test]
+fn partial_configs_take_defaults_and_presets_are_valid() {
+    let s = Scenario::from_json(r#"{"seed": 7, "cases": {"nested": {"enabled": false}}}"#).unwrap();
+    assert_eq!(s.seed, 7);
+    assert!(!s.cases.nested.enabled);
+    assert_eq!(s.cases.physics, Scenario::default().cases.physics);
+    for p in Scenario::PRESETS {
+        let s = Scenario::preset(p).unwrap();
+        s.validate().unwrap();
+        assert_eq!(Scenario::from_json(&s.to_json()).unwrap(), s);
+    }
+    assert!(Scenario::preset("nope").is_none());
+    // Physical quantities give the printed Θ to print precision.
+    let s = Scenario::from_json(
+        r#"{"plant": {"physical": {"mass": 0.56, "drag": 0.1, "ixx": 0.0142, "iyy": 0.0142, "izz": 0.0284, "g": 9.81}}}"#,
+    )
+    .unwrap();
+    let t = s.theta_true();
+    assert!((t[0] - 1.7857).abs() < 1e-4 && (t[2] - 70.4225).abs() < 1e-3);
+}
