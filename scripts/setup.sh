@@ -1,21 +1,55 @@
 #!/usr/bin/env bash
-# Installs what a fresh machine of this project's kind lacks. Idempotent: skips what is present.
-# Core (native) needs only the Rust toolchain that the machine image provides.
+# Installs what a fresh machine of this project's kind lacks (Debian 12 + the image's Rust
+# toolchain, Node and npm). Idempotent: every step checks first and skips what is present.
+#   - rustfmt/clippy components, the wasm32-unknown-unknown target
+#   - wasm-bindgen-cli at exactly the version of wasm-bindgen in Cargo.lock, wasm-pack
+#   - npm packages of package-lock.json (uplot for the page, playwright-core for e2e tests)
+#   - Debian's chromium and chromium-driver (end-to-end tests)
+# SETUP_SKIP_BROWSER=1 skips the browser (e.g. for the run command only).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 log() { printf '[setup] %s\n' "$*" >&2; }
+have() { command -v "$1" >/dev/null 2>&1; }
 
-command -v cargo >/dev/null || { log "cargo not found: this project needs the machine's Rust toolchain"; exit 1; }
+have cargo || { log "cargo not found: this project needs the machine's Rust toolchain"; exit 1; }
+export PATH="$HOME/.cargo/bin:$PATH"
 
-# rustfmt and clippy are used by scripts/test.sh; they ship with the image's toolchain.
 for c in fmt clippy; do
   if ! cargo "$c" --version >/dev/null 2>&1; then
-    log "installing rustup component $c"
-    rustup component add "${c/fmt/rustfmt}" || log "could not add $c (offline?); its check will be skipped"
+    log "adding rustup component $c"
+    rustup component add "${c/fmt/rustfmt}"
   fi
 done
 
-# Fetch crates once so later builds work without re-resolving.
-cargo fetch --locked >/dev/null 2>&1 || cargo fetch >/dev/null
-log "native toolchain ready"
+if ! rustup target list --installed 2>/dev/null | grep -qx wasm32-unknown-unknown; then
+  log "adding target wasm32-unknown-unknown"
+  rustup target add wasm32-unknown-unknown
+fi
+
+# wasm-bindgen-cli must match the wasm-bindgen crate exactly (pinned with = in Cargo.toml).
+wb_version=$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/[^0-9.]/, ""); print; exit }' Cargo.lock)
+if ! wasm-bindgen --version 2>/dev/null | grep -q " ${wb_version}\$"; then
+  log "installing wasm-bindgen-cli ${wb_version} (a few minutes; not --locked: its lockfile pins a crate the registry here lacks)"
+  cargo install wasm-bindgen-cli --version "=${wb_version}" --force
+fi
+if ! have wasm-pack; then
+  log "installing wasm-pack (about 2 minutes)"
+  cargo install wasm-pack --locked
+fi
+
+if [ ! -f node_modules/uplot/package.json ] || [ ! -f node_modules/playwright-core/package.json ] \
+   || ! cmp -s package-lock.json node_modules/.package-lock.json 2>/dev/null; then
+  log "installing npm packages"
+  npm ci --no-audit --no-fund --loglevel=error
+fi
+
+if [ "${SETUP_SKIP_BROWSER:-0}" != 1 ] && { ! have chromium || ! have chromedriver; }; then
+  log "installing Debian's chromium and chromium-driver"
+  if [ "$(id -u)" = 0 ]; then SUDO=""; else SUDO="sudo"; fi
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq chromium chromium-driver >/dev/null
+fi
+
+cargo fetch --locked >/dev/null
+log "ready"

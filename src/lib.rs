@@ -25,6 +25,8 @@ pub mod reference;
 pub mod report;
 pub mod scenario;
 pub mod simulation;
+#[cfg(target_arch = "wasm32")]
+pub mod wasm;
 
 pub use scenario::{ConfigError, Scenario};
 pub use simulation::Simulation;

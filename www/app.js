@@ -1,0 +1,443 @@
+// cloe-drone playground: wires the WebAssembly core to the controls, plots and URL.
+import init, { Playground, preset, normalizeScenario, paperTables } from './pkg/cloe_drone.js';
+import { readUrl, encodeScenario, PLOTS } from './url.js';
+import { TimePlot, COLORS, CASE_NAMES, CASE_SHORT } from './plots.js';
+import { Path3D } from './path3d.js';
+import { renderControls, markInvalid } from './controls.js';
+import { renderTables } from './tables.js';
+
+const PRESETS = [
+  { id: 'case1', label: 'Paper: Case 1' },
+  { id: 'case2', label: 'Paper: Case 2' },
+  { id: 'case3', label: 'Paper: Case 3' },
+  { id: 'paper', label: 'Paper: all three' },
+];
+const COORD = ['x (m)', 'y (m)', 'z (m)', 'φ (rad)', 'θ (rad)', 'ψ (rad)'];
+const THETA = ['θ1 = 1/m', 'θ2 = A/m', 'θ3 = 1/Ixx', 'θ4 = 1/Iyy', 'θ5 = 1/Izz', 'θ6 = (Iyy−Izz)/Ixx', 'θ7 = (Izz−Ixx)/Iyy', 'θ8 = (Ixx−Iyy)/Izz', 'θ9 = g'];
+/** Time budget of one slice of a run before yielding to the browser (ms). */
+const SLICE_MS = 30;
+/** Redraw period while playing (ms). */
+const DRAW_MS = 100;
+
+const $ = (id) => document.getElementById(id);
+
+const state = {
+  scenario: null,
+  pg: null,
+  cases: [],
+  store: null,
+  plots: null,
+  playing: false,
+  token: 0,
+  paper: null,
+  view: { embed: false, plots: PLOTS.slice() },
+  messages: { url: [], config: null, run: [] },
+};
+
+// ---------------------------------------------------------------- messages
+
+function renderMessages() {
+  const box = $('messages');
+  box.replaceChildren();
+  const add = (kind, text) => {
+    const p = document.createElement('p');
+    p.className = `msg ${kind}`;
+    p.textContent = text;
+    box.appendChild(p);
+  };
+  for (const m of state.messages.url) add('error', m);
+  if (state.messages.config) add('error', state.messages.config);
+  for (const m of state.messages.run) add('warn', m);
+}
+
+function fieldOf(message) {
+  const m = /field `([^`]*)`/.exec(message);
+  return m ? m[1] : null;
+}
+
+// ---------------------------------------------------------------- data store
+
+function emptyStore(ncases) {
+  return {
+    n: 0,
+    t: [],
+    q: Array.from({ length: 6 }, () => []),
+    y: Array.from({ length: 6 }, () => []),
+    w: Array.from({ length: ncases }, () => Array.from({ length: 6 }, () => [])),
+    th: Array.from({ length: ncases }, () => Array.from({ length: 9 }, () => [])),
+  };
+}
+
+function append(dst, src) {
+  for (let i = 0; i < src.length; i++) dst.push(src[i]);
+}
+
+/** Copies what the core recorded since the last pull. */
+function pull() {
+  const { pg, store } = state;
+  const len = pg.historyLength();
+  if (len === store.n) return;
+  const from = store.n;
+  append(store.t, pg.t(from));
+  for (let i = 0; i < 6; i++) {
+    append(store.q[i], pg.trueState(i, from));
+    append(store.y[i], pg.measured(i, from));
+  }
+  state.cases.forEach((_, c) => {
+    for (let i = 0; i < 6; i++) append(store.w[c][i], pg.output(c, i, Math.min(from, store.w[c][i].length)));
+    for (let k = 0; k < 9; k++) append(store.th[c][k], pg.thetaHat(c, k, Math.min(from, store.th[c][k].length)));
+  });
+  store.n = len;
+}
+
+function padded(arr, n) {
+  if (arr.length === n) return arr;
+  const out = arr.slice(0, n);
+  while (out.length < n) out.push(null);
+  return out;
+}
+
+// ---------------------------------------------------------------- plots
+
+function destroyPlots() {
+  if (!state.plots) return;
+  for (const p of [...state.plots.states, ...state.plots.theta, ...state.plots.errors]) p.u.destroy();
+  for (const id of ['states-grid', 'theta-grid', 'errors-grid']) $(id).replaceChildren();
+}
+
+function buildPlots() {
+  destroyPlots();
+  const cases = state.cases;
+  const caseSeries = cases.map((c) => ({ label: CASE_SHORT[c], color: COLORS.cases[c], width: 1.6 }));
+  const states = COORD.map((name) =>
+    new TimePlot($('states-grid'), {
+      title: name,
+      unit: name,
+      sync: 'states',
+      series: [
+        { label: 'true', color: COLORS.truth, width: 1.6 },
+        { label: 'meas', color: COLORS.measured, width: 1 },
+        ...caseSeries,
+      ],
+    }));
+  const theta = THETA.map((name) =>
+    new TimePlot($('theta-grid'), {
+      title: name,
+      unit: '',
+      height: 170,
+      sync: 'theta',
+      series: [{ label: 'true', color: COLORS.truth, width: 1.2, dash: [6, 4] }, ...caseSeries],
+    }));
+  const errors = ['‖w − q‖ position (m)', '‖w − q‖ attitude (rad)'].map((name) =>
+    new TimePlot($('errors-grid'), { title: name, unit: name.includes('m)') ? 'm' : 'rad', sync: 'errors', series: caseSeries }));
+  if (!state.path) state.path = new Path3D($('path3d'));
+  state.plots = { states, theta, errors };
+  renderLegend();
+  resizeAll();
+}
+
+function renderLegend() {
+  const box = $('path-legend');
+  box.replaceChildren();
+  const items = [['true', COLORS.truth], ['measured (meas)', 'rgb(120,130,140)'], ...state.cases.map((c) => [`${CASE_SHORT[c]}: ${CASE_NAMES[c]}`, COLORS.cases[c]])];
+  for (const [label, color] of items) {
+    const s = document.createElement('span');
+    const sw = document.createElement('i');
+    sw.style.background = color;
+    s.appendChild(sw);
+    s.appendChild(document.createTextNode(label));
+    box.appendChild(s);
+  }
+}
+
+function resizeAll() {
+  if (!state.plots) return;
+  for (const p of [...state.plots.states, ...state.plots.theta, ...state.plots.errors]) p.resize();
+  state.path?.resize();
+}
+
+function drawAll() {
+  const { store, plots, cases } = state;
+  if (!plots) return;
+  const n = store.n;
+  const t = store.t;
+  if (visible('states')) {
+    plots.states.forEach((p, i) => {
+      p.setData(t, [store.q[i], store.y[i], ...cases.map((_, c) => padded(store.w[c][i], n))]);
+    });
+  }
+  if (visible('theta')) {
+    const truth = state.scenarioTheta;
+    plots.theta.forEach((p, k) => {
+      p.setData(t, [new Array(n).fill(truth[k]), ...cases.map((_, c) => padded(store.th[c][k], n))]);
+    });
+  }
+  if (visible('errors')) {
+    const norms = (lo) => cases.map((_, c) => {
+      const out = new Array(n).fill(null);
+      const m = store.w[c][0].length;
+      for (let j = 0; j < m; j++) {
+        let s = 0;
+        for (let i = lo; i < lo + 3; i++) { const d = store.w[c][i][j] - store.q[i][j]; s += d * d; }
+        out[j] = Math.sqrt(s);
+      }
+      return out;
+    });
+    plots.errors[0].setData(t, norms(0));
+    plots.errors[1].setData(t, norms(3));
+  }
+  if (visible('path')) {
+    state.path.setData([
+      { label: 'measured', color: 'rgba(120,130,140,0.35)', xs: store.y[0], ys: store.y[1], zs: store.y[2], dots: 3 },
+      { label: 'true', color: COLORS.truth, xs: store.q[0], ys: store.q[1], zs: store.q[2], width: 2 },
+      ...cases.map((c, i) => ({ label: CASE_NAMES[c], color: COLORS.cases[c], xs: store.w[i][0], ys: store.w[i][1], zs: store.w[i][2], width: 1.4 })),
+    ]);
+  }
+  const report = state.pg.report();
+  if (visible('tables')) renderTables($('tables'), report, state.paper, state.isPaper);
+  state.messages.run = report.cases
+    .filter((c) => c.diverged)
+    .map((c) => `Case ${c.case} (${CASE_NAMES[c.case]}) diverged at t = ${c.divergence.time.toFixed(3)} s and was stopped: ${c.divergence.reason}. Its curves end there.`);
+  if (report.plant_diverged) state.messages.run.push('The simulated drone itself diverged; the run was stopped.');
+  renderMessages();
+  updateClock();
+}
+
+function visible(name) {
+  return state.view.plots.includes(name);
+}
+
+// ---------------------------------------------------------------- running
+
+function updateClock() {
+  const pg = state.pg;
+  $('clock').textContent = `t = ${pg.time().toFixed(2)} s / ${state.scenario.horizon} s`;
+  $('progress').value = pg.progress();
+}
+
+const channel = new MessageChannel();
+const waiting = [];
+channel.port1.onmessage = () => waiting.shift()?.();
+function yieldToBrowser() {
+  return new Promise((r) => { waiting.push(r); channel.port2.postMessage(0); });
+}
+
+/** Runs to the horizon in slices, keeping the page responsive; shows progress and timing. */
+async function runToEnd() {
+  pause();
+  const token = ++state.token;
+  const pg = state.pg;
+  const t0 = performance.now();
+  let compute = 0;
+  $('progress').classList.add('busy');
+  while (!pg.done()) {
+    const s0 = performance.now();
+    while (!pg.done() && performance.now() - s0 < SLICE_MS) pg.step(500);
+    compute += performance.now() - s0;
+    updateClock();
+    await yieldToBrowser();
+    if (token !== state.token) return;
+  }
+  const wall = performance.now() - t0;
+  pull();
+  drawAll();
+  $('progress').classList.remove('busy');
+  const steps = pg.stepsTaken();
+  $('timing').textContent = `${state.cases.length} case${state.cases.length > 1 ? 's' : ''} × ${steps.toLocaleString('en')} steps: ${wall.toFixed(0)} ms`;
+  $('timing').title = `wall time of the re-run ${wall.toFixed(1)} ms, of which stepping the core ${compute.toFixed(1)} ms`;
+  $('timing').dataset.wallMs = String(wall);
+  $('timing').dataset.computeMs = String(compute);
+  document.body.dataset.state = 'done';
+}
+
+function pause() {
+  state.playing = false;
+  $('btn-play').textContent = '▶ Play';
+  $('btn-play').setAttribute('aria-pressed', 'false');
+}
+
+function play() {
+  if (state.pg.done()) resetRun();
+  state.playing = true;
+  state.token++;
+  $('btn-play').textContent = '⏸ Pause';
+  $('btn-play').setAttribute('aria-pressed', 'true');
+  let last = null;
+  let lastDraw = 0;
+  const tick = (ts) => {
+    if (!state.playing) return;
+    if (last !== null) {
+      const speed = Number($('speed').value);
+      const wall = Math.min(0.1, (ts - last) / 1000);
+      const steps = Math.max(1, Math.round((speed * wall) / state.scenario.dt));
+      state.pg.step(steps);
+    }
+    last = ts;
+    if (ts - lastDraw > DRAW_MS || state.pg.done()) {
+      pull();
+      drawAll();
+      lastDraw = ts;
+    } else {
+      updateClock();
+    }
+    if (state.pg.done()) {
+      pause();
+      return;
+    }
+    requestAnimationFrame(tick);
+  };
+  requestAnimationFrame(tick);
+}
+
+function resetRun() {
+  state.token++;
+  state.pg.reset();
+  state.store = emptyStore(state.cases.length);
+  pull();
+  drawAll();
+}
+
+// ---------------------------------------------------------------- scenarios
+
+function paperLike(s) {
+  const a = structuredClone(s);
+  for (const k of ['physics', 'admittance', 'nested']) a.cases[k].enabled = true;
+  return JSON.stringify(a) === JSON.stringify(preset('paper'));
+}
+
+function matchingPreset(s) {
+  const j = JSON.stringify(s);
+  return PRESETS.find((p) => JSON.stringify(preset(p.id)) === j)?.id ?? null;
+}
+
+/**
+ * Validates `candidate` with the core; on success makes it the scenario, updates URL and
+ * controls, and re-runs. On failure keeps the current run and shows the error at its field.
+ */
+function applyScenario(candidate, { rerender = true, fromUrl = false } = {}) {
+  let s;
+  try {
+    s = normalizeScenario(candidate);
+  } catch (e) {
+    const msg = String(e?.message ?? e);
+    if (fromUrl) return msg;
+    state.messages.config = msg;
+    renderMessages();
+    markInvalid($('controls'), fieldOf(msg));
+    return msg;
+  }
+  state.messages.config = null;
+  state.scenario = s;
+  state.isPaper = paperLike(s);
+  const hash = '#' + encodeScenario(s);
+  if (location.hash !== hash) history.replaceState(null, '', location.pathname + location.search + hash);
+  $('open-full').href = location.pathname + hash;
+  if (rerender) renderControls($('controls'), s, onControlChange);
+  markInvalid($('controls'), null);
+  for (const b of document.querySelectorAll('#preset-buttons button')) {
+    b.setAttribute('aria-pressed', String(b.dataset.preset === matchingPreset(s)));
+  }
+  const pg = new Playground(s);
+  state.pg?.free();
+  state.pg = pg;
+  const cases = Array.from(pg.caseNumbers());
+  state.scenarioTheta = pg.report().cases[0]?.theta_true ?? state.paper.theta_true;
+  state.cases = cases;
+  state.store = emptyStore(cases.length);
+  buildPlots();
+  renderMessages();
+  runToEnd();
+  return null;
+}
+
+function onControlChange(next, { structural, error } = {}) {
+  if (error) {
+    state.messages.config = error;
+    renderMessages();
+    return;
+  }
+  applyScenario(next, { rerender: structural });
+}
+
+// ---------------------------------------------------------------- downloads
+
+function download(name, type, text) {
+  const a = document.createElement('a');
+  a.href = URL.createObjectURL(new Blob([text], { type }));
+  a.download = name;
+  document.body.appendChild(a);
+  a.click();
+  setTimeout(() => { URL.revokeObjectURL(a.href); a.remove(); }, 0);
+}
+
+// ---------------------------------------------------------------- start
+
+async function main() {
+  try {
+    await init();
+  } catch (e) {
+    state.messages.url = [`The WebAssembly core failed to load (${e?.message ?? e}). Build it with scripts/build-web.sh.`];
+    renderMessages();
+    return;
+  }
+  state.paper = paperTables();
+  const view = readUrl(location.href);
+  state.view = { embed: view.embed, plots: view.plots };
+  state.messages.url = view.errors;
+  if (view.embed) document.body.classList.add('embed');
+  for (const sec of document.querySelectorAll('[data-plot]')) sec.hidden = !visible(sec.dataset.plot);
+
+  for (const p of PRESETS) {
+    const b = document.createElement('button');
+    b.type = 'button';
+    b.dataset.preset = p.id;
+    b.textContent = p.label;
+    b.setAttribute('aria-pressed', 'false');
+    b.addEventListener('click', () => applyScenario(preset(p.id)));
+    $('preset-buttons').appendChild(b);
+  }
+  $('btn-play').addEventListener('click', () => (state.playing ? pause() : play()));
+  $('btn-step').addEventListener('click', () => {
+    pause();
+    state.token++;
+    state.pg.step(Math.max(1, Math.round(0.1 / state.scenario.dt)));
+    pull();
+    drawAll();
+  });
+  $('btn-reset').addEventListener('click', () => { pause(); resetRun(); });
+  $('btn-end').addEventListener('click', () => runToEnd());
+  $('btn-csv').addEventListener('click', () => download('cloe-run.csv', 'text/csv', state.pg.csv()));
+  $('btn-json').addEventListener('click', () =>
+    download('cloe-run.json', 'application/json', JSON.stringify({ scenario: state.pg.scenario(), report: state.pg.report() }, null, 2)));
+  $('btn-share').addEventListener('click', async () => {
+    try {
+      await navigator.clipboard.writeText(location.href);
+      $('btn-share').textContent = 'Link copied';
+    } catch {
+      state.messages.run = [`Copy this link: ${location.href}`];
+      renderMessages();
+    }
+    setTimeout(() => { $('btn-share').textContent = 'Copy link'; }, 1500);
+  });
+  document.addEventListener('keydown', (e) => {
+    if (e.key !== ' ' || e.target.closest('input, select, textarea, button, a, canvas')) return;
+    e.preventDefault();
+    state.playing ? pause() : play();
+  });
+  let resizeTimer = 0;
+  window.addEventListener('resize', () => {
+    clearTimeout(resizeTimer);
+    resizeTimer = setTimeout(() => { resizeAll(); drawAll(); }, 120);
+  });
+
+  let start = view.scenario ?? preset('paper');
+  if (view.scenario) {
+    const err = applyScenario(view.scenario, { fromUrl: true });
+    if (err === null) return;
+    state.messages.url.push(`The link's scenario is invalid: ${err}. Showing the defaults.`);
+    start = preset('paper');
+  }
+  applyScenario(start);
+}
+
+main();

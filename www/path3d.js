@@ -1,0 +1,172 @@
+// 3-D flight path drawn directly on a canvas: orthographic projection, a box with ticked
+// axes in metres, drag (or arrow keys) to rotate.
+
+const DEG = Math.PI / 180;
+
+function niceStep(span, target = 5) {
+  const raw = span / target;
+  const p = Math.pow(10, Math.floor(Math.log10(raw)));
+  const m = raw / p;
+  return (m < 1.5 ? 1 : m < 3.5 ? 2 : m < 7.5 ? 5 : 10) * p;
+}
+
+export class Path3D {
+  constructor(canvas) {
+    this.canvas = canvas;
+    this.az = -50 * DEG;
+    this.el = 25 * DEG;
+    this.data = null;
+    let drag = null;
+    canvas.addEventListener('pointerdown', (e) => {
+      drag = { x: e.clientX, y: e.clientY, az: this.az, el: this.el };
+      canvas.setPointerCapture(e.pointerId);
+    });
+    canvas.addEventListener('pointermove', (e) => {
+      if (!drag) return;
+      this.az = drag.az - (e.clientX - drag.x) * 0.01;
+      this.el = Math.max(-89 * DEG, Math.min(89 * DEG, drag.el + (e.clientY - drag.y) * 0.01));
+      this.draw();
+    });
+    const end = () => { drag = null; };
+    canvas.addEventListener('pointerup', end);
+    canvas.addEventListener('pointercancel', end);
+    canvas.addEventListener('keydown', (e) => {
+      const k = { ArrowLeft: [-5, 0], ArrowRight: [5, 0], ArrowUp: [0, 5], ArrowDown: [0, -5] }[e.key];
+      if (!k) return;
+      e.preventDefault();
+      this.az += k[0] * DEG;
+      this.el = Math.max(-89 * DEG, Math.min(89 * DEG, this.el + k[1] * DEG));
+      this.draw();
+    });
+  }
+
+  /**
+   * `paths` = [{ label, color, xs, ys, zs, width?, dots? }]; the first path sets the box.
+   */
+  setData(paths) {
+    this.data = paths;
+    this.draw();
+  }
+
+  resize() {
+    const dpr = window.devicePixelRatio || 1;
+    const w = Math.max(240, this.canvas.clientWidth || 480);
+    const h = Math.round(Math.min(480, Math.max(260, w * 0.62)));
+    this.canvas.width = Math.round(w * dpr);
+    this.canvas.height = Math.round(h * dpr);
+    this.canvas.style.height = h + 'px';
+    this.draw();
+  }
+
+  bounds() {
+    const b = [[Infinity, -Infinity], [Infinity, -Infinity], [Infinity, -Infinity]];
+    for (const p of this.data) {
+      [p.xs, p.ys, p.zs].forEach((arr, i) => {
+        for (const v of arr) {
+          if (v == null || !Number.isFinite(v)) continue;
+          if (v < b[i][0]) b[i][0] = v;
+          if (v > b[i][1]) b[i][1] = v;
+        }
+      });
+    }
+    for (const r of b) {
+      if (!Number.isFinite(r[0])) { r[0] = -1; r[1] = 1; }
+      if (r[1] - r[0] < 0.5) { const c = (r[0] + r[1]) / 2; r[0] = c - 0.25; r[1] = c + 0.25; }
+    }
+    return b;
+  }
+
+  draw() {
+    const c = this.canvas;
+    const ctx = c.getContext('2d');
+    const dpr = window.devicePixelRatio || 1;
+    const W = c.width / dpr;
+    const H = c.height / dpr;
+    ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+    ctx.clearRect(0, 0, W, H);
+    ctx.fillStyle = '#ffffff';
+    ctx.fillRect(0, 0, W, H);
+    if (!this.data || !this.data.length) return;
+    const b = this.bounds();
+    const ctr = b.map((r) => (r[0] + r[1]) / 2);
+    const half = Math.max(...b.map((r) => (r[1] - r[0]) / 2));
+    const ca = Math.cos(this.az), sa = Math.sin(this.az);
+    const ce = Math.cos(this.el), se = Math.sin(this.el);
+    const scale = (Math.min(W, H) * 0.36) / half;
+    const proj = (x, y, z) => {
+      const X = x - ctr[0], Y = y - ctr[1], Z = z - ctr[2];
+      const u = ca * X - sa * Y;
+      const v = sa * X + ca * Y;
+      const sy = Z * ce - v * se;
+      return [W / 2 + u * scale, H / 2 - sy * scale];
+    };
+    // Box edges and ticks.
+    ctx.strokeStyle = '#d0d7de';
+    ctx.lineWidth = 1;
+    const corners = [];
+    for (const i of [0, 1]) for (const j of [0, 1]) for (const k of [0, 1]) corners.push([b[0][i], b[1][j], b[2][k]]);
+    const edges = [[0, 1], [0, 2], [0, 4], [1, 3], [1, 5], [2, 3], [2, 6], [3, 7], [4, 5], [4, 6], [5, 7], [6, 7]];
+    ctx.beginPath();
+    for (const [a, e] of edges) {
+      const p = proj(...corners[a]), q = proj(...corners[e]);
+      ctx.moveTo(p[0], p[1]);
+      ctx.lineTo(q[0], q[1]);
+    }
+    ctx.stroke();
+    ctx.fillStyle = '#57606a';
+    ctx.font = '11px system-ui, sans-serif';
+    const names = ['x', 'y', 'z'];
+    for (let axis = 0; axis < 3; axis++) {
+      const [lo, hi] = b[axis];
+      const step = niceStep(hi - lo, 4);
+      const base = [b[0][0], b[1][0], b[2][0]];
+      for (let v = Math.ceil(lo / step) * step; v <= hi + 1e-9; v += step) {
+        const pt = base.slice();
+        pt[axis] = v;
+        const p = proj(...pt);
+        ctx.fillRect(p[0] - 1.5, p[1] - 1.5, 3, 3);
+        ctx.fillText(`${+v.toFixed(6)}`, p[0] + 4, p[1] + 12);
+      }
+      const end = [b[0][0], b[1][0], b[2][0]];
+      end[axis] = hi + (hi - lo) * 0.12;
+      const p = proj(...end);
+      ctx.font = 'bold 12px system-ui, sans-serif';
+      ctx.fillText(`${names[axis]} (m)`, p[0] - 10, p[1]);
+      ctx.font = '11px system-ui, sans-serif';
+    }
+    // Paths.
+    for (const path of this.data) {
+      const { xs, ys, zs } = path;
+      if (path.dots) {
+        ctx.fillStyle = path.color;
+        for (let i = 0; i < xs.length; i += path.dots) {
+          if (xs[i] == null) continue;
+          const p = proj(xs[i], ys[i], zs[i]);
+          ctx.fillRect(p[0] - 1, p[1] - 1, 2, 2);
+        }
+        continue;
+      }
+      ctx.strokeStyle = path.color;
+      ctx.lineWidth = path.width ?? 1.5;
+      ctx.beginPath();
+      let pen = false;
+      for (let i = 0; i < xs.length; i++) {
+        if (xs[i] == null) { pen = false; continue; }
+        const p = proj(xs[i], ys[i], zs[i]);
+        if (pen) ctx.lineTo(p[0], p[1]); else ctx.moveTo(p[0], p[1]);
+        pen = true;
+      }
+      ctx.stroke();
+      // Current position marker.
+      for (let i = xs.length - 1; i >= 0; i--) {
+        if (xs[i] == null) continue;
+        const p = proj(xs[i], ys[i], zs[i]);
+        ctx.fillStyle = path.color;
+        ctx.beginPath();
+        ctx.arc(p[0], p[1], 3.5, 0, 2 * Math.PI);
+        ctx.fill();
+        break;
+      }
+    }
+  }
+}

@@ -1,0 +1,73 @@
+// Live Tables II and III beside the paper's values, and the noise attenuation figures.
+// Built with textContent only.
+import { fmt } from './plots.js';
+
+const THETA = ['θ1 1/m', 'θ2 A/m', 'θ3 1/Ixx', 'θ4 1/Iyy', 'θ5 1/Izz', 'θ6 (Iyy−Izz)/Ixx', 'θ7 (Izz−Ixx)/Iyy', 'θ8 (Ixx−Iyy)/Izz', 'θ9 g'];
+const COORD = ['x', 'y', 'z', 'φ', 'θ', 'ψ'];
+
+function cell(tag, text, cls) {
+  const c = document.createElement(tag);
+  c.textContent = text;
+  if (cls) c.className = cls;
+  return c;
+}
+
+function row(cells) {
+  const tr = document.createElement('tr');
+  for (const c of cells) tr.appendChild(c);
+  return tr;
+}
+
+function pct(truth, est) {
+  const d = Math.abs(est - truth);
+  return truth !== 0 ? (100 * d) / Math.abs(truth) : 100 * d;
+}
+
+function table(caption, head, rows) {
+  const t = document.createElement('table');
+  t.appendChild(cell('caption', caption));
+  const thead = document.createElement('thead');
+  thead.appendChild(row(head.map((h) => cell('th', h))));
+  t.appendChild(thead);
+  const tb = document.createElement('tbody');
+  for (const r of rows) tb.appendChild(row(r));
+  t.appendChild(tb);
+  return t;
+}
+
+/** Renders the report (from the core) into `root`; `paper` from `paperTables()`. */
+export function renderTables(root, report, paper, isPaperScenario) {
+  const cases = report.cases;
+  const bracket = (v) => (isPaperScenario ? ` [${v}]` : '');
+  const head2 = ['k', 'true'];
+  for (const c of cases) head2.push(`Case ${c.case} θ̂`, '|Θ̃| %');
+  const rows2 = THETA.map((name, k) => {
+    const r = [cell('th', name), cell('td', fmt(cases[0]?.theta_true[k] ?? paper.theta_true[k]))];
+    for (const c of cases) {
+      const p = paper.table2[c.case - 1][k];
+      r.push(cell('td', fmt(c.theta_hat[k]) + bracket(fmt(p))));
+      const e = c.theta_err_pct[k];
+      r.push(cell('td', e.toFixed(2) + bracket(pct(paper.theta_true[k], p).toFixed(2)), e < 1 ? 'good' : e < 10 ? 'fair' : 'poor'));
+    }
+    return r;
+  });
+  const head3 = ['ē', ...cases.map((c) => `Case ${c.case}`)];
+  const rows3 = COORD.map((n, i) => [
+    cell('th', `e${i + 1} ${n}`),
+    ...cases.map((c) => cell('td', c.mean_abs_error[i].toFixed(4) + bracket(paper.table3[c.case - 1][i].toFixed(4)))),
+  ]);
+  const headA = ['RMS(w − q true)', 'noise RMS', ...cases.map((c) => `Case ${c.case} (ratio)`)];
+  const rowsA = COORD.map((n, i) => [
+    cell('th', n),
+    cell('td', (cases[0]?.rms_noise[i] ?? 0).toFixed(4)),
+    ...cases.map((c) => {
+      const a = c.noise_attenuation[i];
+      return cell('td', `${c.rms_error_vs_truth[i].toFixed(4)} (${a == null ? 'n/a' : a.toFixed(3)})`, a == null ? '' : a < 1 ? 'good' : 'poor');
+    }),
+  ]);
+  root.replaceChildren(
+    table(`Table II: estimates at t = ${report.time.toFixed(2)} s${isPaperScenario ? ' (paper in brackets)' : ''}`, head2, rows2),
+    table(`Table III: mean |q measured − w|${isPaperScenario ? ' (paper in brackets)' : ''}`, head3, rows3),
+    table('Against the true state; ratio < 1: the model beats the sensors', headA, rowsA),
+  );
+}
