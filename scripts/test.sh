@@ -1,13 +1,26 @@
 #!/usr/bin/env bash
-# Sets up (idempotent) and runs every test suite. This is the README's test command and what
-# .ci/run calls.
+# The README's test command (and what .ci/run calls): sets up (idempotent), then runs every
+# check and test suite:
+#   fmt, clippy (native and wasm32), cargo test (native), wasm-bindgen-test in Node
+#   (tests/web.rs), native-vs-wasm bit agreement and the headless-Chromium end-to-end test
+#   of the page (node --test tests/js).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
+export PATH="$HOME/.cargo/bin:$PATH"
 
 echo "== cargo fmt --check"
 cargo fmt --all -- --check
-echo "== cargo clippy"
+echo "== cargo clippy (native, all targets)"
 cargo clippy --all-targets --locked -- -D warnings
+echo "== cargo clippy (wasm32 library and tests/web.rs)"
+cargo clippy --target wasm32-unknown-unknown --lib --test web --locked -- -D warnings
 echo "== cargo test (native)"
 cargo test --locked
+echo "== wasm-pack test --node (tests/web.rs)"
+wasm-pack test --node --mode no-install -- --locked --test web
+echo "== build: native CLI and the web site"
+cargo build --release --locked --bin cloe
+bash scripts/build-web.sh
+echo "== node --test tests/js (native vs wasm, end-to-end page in headless Chromium)"
+node --test --test-concurrency=1 tests/js/

@@ -32,7 +32,14 @@ function table(caption, head, rows) {
   const tb = document.createElement('tbody');
   for (const r of rows) tb.appendChild(row(r));
   t.appendChild(tb);
-  return t;
+  // Wide tables scroll inside their own box on narrow screens.
+  const wrap = document.createElement('div');
+  wrap.className = 'table-wrap';
+  wrap.tabIndex = 0;
+  wrap.setAttribute('role', 'region');
+  wrap.setAttribute('aria-label', caption);
+  wrap.appendChild(t);
+  return wrap;
 }
 
 /** Renders the report (from the core) into `root`; `paper` from `paperTables()`. */

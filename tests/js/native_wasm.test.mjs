@@ -1,0 +1,61 @@
+// Native vs WebAssembly agreement: the same scenario through the native CLI and through the
+// wasm package (as the page loads it) must give the same bits: identical CSV history and
+// identical report numbers. Needs target/release/cloe and www/pkg (scripts/test.sh builds both).
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { execFileSync } from 'node:child_process';
+import { fileURLToPath } from 'node:url';
+
+const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
+const pkg = await import(path.join(root, 'www/pkg/cloe_drone.js'));
+pkg.initSync({ module: fs.readFileSync(path.join(root, 'www/pkg/cloe_drone_bg.wasm')) });
+
+// Exercises every code path: all cases, yaw motion (θ5…θ8 excited), noise, a moving start.
+const scenarios = {
+  paper_20s: { horizon: 20, seed: 5 },
+  yaw_moving: {
+    horizon: 10,
+    seed: 99,
+    record_every: 7,
+    initial_state: { q: [0.3, -0.2, 0.5, 0.05, -0.04, 0.1], qdot: [0.2, -0.1, 0.3, 0.1, 0.05, -0.1] },
+    reference: { yaw: { sine: { amplitude: 0.5, period: 10, phase: 0, offset: 0 } } },
+    excitation: { tau_psi: [{ amplitude: 2, frequency: 5.3, phase: 1 }] },
+  },
+  diverging: { horizon: 3, cases: { physics: { gamma: Array(9).fill(1e7) } } },
+};
+
+function native(scenario) {
+  const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'cloe-nw-'));
+  const cfg = path.join(dir, 'cfg.json');
+  const csv = path.join(dir, 'out.csv');
+  fs.writeFileSync(cfg, JSON.stringify(scenario));
+  const out = execFileSync(path.join(root, 'target/release/cloe'), ['run', '--config', cfg, '--json', '--csv', csv], {
+    stdio: ['ignore', 'pipe', 'ignore'],
+  });
+  return { doc: JSON.parse(out.toString()), csv: fs.readFileSync(csv, 'utf8') };
+}
+
+for (const [name, scenario] of Object.entries(scenarios)) {
+  test(`native and wasm agree bit for bit: ${name}`, () => {
+    const n = native(scenario);
+    const pg = new pkg.Playground(scenario);
+    pg.runToEnd();
+    const report = pg.report();
+    assert.equal(pg.csv(), n.csv, 'CSV histories differ');
+    assert.equal(report.cases.length, n.doc.cases.length);
+    for (let c = 0; c < report.cases.length; c++) {
+      const a = report.cases[c];
+      const b = n.doc.cases[c];
+      for (const key of ['theta_hat', 'theta_err_pct', 'mean_abs_error', 'rms_error_vs_truth', 'rms_noise', 'noise_attenuation']) {
+        assert.deepEqual(a[key], b[key], `case ${a.case} ${key}`);
+      }
+      assert.equal(a.diverged, b.diverged);
+      assert.deepEqual(a.divergence, b.divergence);
+    }
+    assert.equal(report.time, n.doc.time);
+    pg.free();
+  });
+}

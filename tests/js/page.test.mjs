@@ -1,0 +1,216 @@
+// End-to-end test of the playground in Debian's headless Chromium, driven by playwright-core.
+// Serves the built site (www/) under a sub-path, as static hosting of a repository's pages
+// does, and checks: no console errors and no request outside the origin; every plot canvas
+// has drawn; presets change the plots; a shared URL reproduces its scenario; bad or hostile
+// URL values show a readable message and fall back to the defaults; embed mode; divergence
+// message; screenshots (target/e2e/*.png).
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import path from 'node:path';
+import { spawn } from 'node:child_process';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+
+const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
+const shots = path.join(root, 'target', 'e2e');
+fs.mkdirSync(shots, { recursive: true });
+const BASE = '/cloe-drone/';
+
+let server;
+let origin;
+let browser;
+
+before(async () => {
+  server = spawn(process.execPath, [path.join(root, 'scripts/serve.mjs'), '--port', '0', '--base', BASE], {
+    stdio: ['ignore', 'pipe', 'inherit'],
+  });
+  origin = await new Promise((resolve, reject) => {
+    const timer = setTimeout(() => reject(new Error('server did not start')), 10000);
+    server.stdout.on('data', (d) => {
+      const m = /http:\/\/127\.0\.0\.1:(\d+)/.exec(String(d));
+      if (m) {
+        clearTimeout(timer);
+        resolve(`http://127.0.0.1:${m[1]}`);
+      }
+    });
+  });
+  browser = await chromium.launch({
+    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
+    headless: true,
+    args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
+      '--disable-component-update', '--disable-sync'],
+  });
+});
+
+after(async () => {
+  await browser?.close();
+  server?.kill();
+});
+
+/** Opens `url` in a fresh page; collects console errors and foreign requests. */
+async function open(url, viewport = { width: 1400, height: 900 }) {
+  const page = await browser.newPage({ viewport });
+  const problems = [];
+  page.on('console', (m) => { if (m.type() === 'error' || m.type() === 'warning') problems.push(`console ${m.type()}: ${m.text()}`); });
+  page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
+  page.on('request', (r) => { if (!r.url().startsWith(origin) && !r.url().startsWith('data:') && !r.url().startsWith('blob:')) problems.push(`foreign request: ${r.url()}`); });
+  await page.goto(url);
+  await waitDone(page);
+  return { page, problems };
+}
+
+async function waitDone(page) {
+  await page.waitForFunction(() => document.body.dataset.state === 'done' && !document.querySelector('#progress.busy'), null, { timeout: 30000 });
+}
+
+/** For every canvas: number of pixels that are not background white/transparent. */
+async function inkPerCanvas(page) {
+  return page.evaluate(() => [...document.querySelectorAll('canvas')]
+    .filter((c) => c.offsetParent !== null)
+    .map((c) => {
+      const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+      let ink = 0;
+      for (let i = 0; i < d.length; i += 4) if (d[i + 3] > 0 && (d[i] < 235 || d[i + 1] < 235 || d[i + 2] < 235)) ink++;
+      return { id: c.id || c.parentElement.className, ink };
+    }));
+}
+
+async function canvasHash(page, selector) {
+  return page.evaluate((sel) => {
+    const c = document.querySelector(sel);
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let h = 0;
+    for (let i = 0; i < d.length; i += 16) h = (h * 31 + d[i]) >>> 0;
+    return h;
+  }, selector);
+}
+
+const tableText = (page) => page.textContent('#tables');
+
+test('page loads, draws every plot, no errors, only same-origin requests', async () => {
+  const { page, problems } = await open(`${origin}${BASE}`);
+  assert.deepEqual(problems, []);
+  const inks = await inkPerCanvas(page);
+  // 1 path + 6 states + 9 θ̂ + 2 errors.
+  assert.ok(inks.length >= 18, `canvases: ${inks.length}`);
+  for (const c of inks) assert.ok(c.ink > 500, `blank canvas ${c.id}: ${c.ink}`);
+  const text = await tableText(page);
+  assert.match(text, /Table II/);
+  assert.match(text, /\[1\.7884\]/, 'paper value beside ours');
+  const timing = await page.getAttribute('#timing', 'data-wall-ms');
+  console.log(`# re-run of 3 cases × 100 s in headless Chromium: ${Number(timing).toFixed(0)} ms wall`);
+  await page.screenshot({ path: path.join(shots, 'desktop.png'), fullPage: true });
+  await page.close();
+});
+
+test('switching presets changes the plots and the URL', async () => {
+  const { page, problems } = await open(`${origin}${BASE}`);
+  const before = await canvasHash(page, '#theta-grid canvas');
+  const hashBefore = await page.evaluate(() => location.hash);
+  await page.click('button[data-preset="case2"]');
+  await waitDone(page);
+  assert.equal(await page.getAttribute('button[data-preset="case2"]', 'aria-pressed'), 'true');
+  const after = await canvasHash(page, '#theta-grid canvas');
+  assert.notEqual(after, before);
+  assert.notEqual(await page.evaluate(() => location.hash), hashBefore);
+  const text = await tableText(page);
+  assert.match(text, /Case 2 θ̂/);
+  assert.doesNotMatch(text, /Case 1 θ̂/);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('a shared URL reproduces its scenario exactly', async () => {
+  const { page } = await open(`${origin}${BASE}`);
+  // Change the seed and the horizon through the controls.
+  await page.fill('input[data-path="seed"]', '7');
+  await page.press('input[data-path="seed"]', 'Enter');
+  await waitDone(page);
+  await page.fill('input[data-path="horizon"]', '30');
+  await page.press('input[data-path="horizon"]', 'Enter');
+  await waitDone(page);
+  const url = await page.evaluate(() => location.href);
+  assert.match(url, /#s=/);
+  const tables = await tableText(page);
+  assert.match(tables, /t = 30\.00 s/);
+  const { page: other, problems } = await open(url);
+  assert.equal(await tableText(other), tables);
+  assert.equal(await other.inputValue('input[data-path="seed"]'), '7');
+  assert.deepEqual(problems, []);
+  await page.close();
+  await other.close();
+});
+
+test('bad or hostile URL values show a message and fall back to the defaults', async () => {
+  const defaults = await (async () => {
+    const { page } = await open(`${origin}${BASE}`);
+    const t = await tableText(page);
+    await page.close();
+    return t;
+  })();
+  const cases = [
+    ['#s=' + encodeURIComponent('{"dt":"fast"}'), /`dt`/],
+    ['#s=' + encodeURIComponent('{"horizon":1e308}'), /`horizon`/],
+    ['#s=' + encodeURIComponent('{"<img src=x onerror=alert(1)>":1}'), /unknown field/],
+    ['#s=' + encodeURIComponent('<script>alert(1)</script>'), /not valid JSON/],
+    ['#s=' + encodeURIComponent('[1,2,3]'), /not a JSON object/],
+    ['#s=' + encodeURIComponent('{"cases":{"admittance":{"lambda2":[20,2,2,2,2,2]}}}'), /lambda2\[0\]/],
+    ['?plots=<b>x</b>', /unknown plots/],
+  ];
+  for (const [suffix, pattern] of cases) {
+    const { page, problems } = await open(`${origin}${BASE}${suffix}`);
+    const msg = await page.textContent('#messages');
+    assert.match(msg, pattern, suffix);
+    if (suffix.startsWith('#')) {
+      assert.match(msg, /defaults/, suffix);
+      assert.equal(await tableText(page), defaults, `${suffix} did not fall back to the defaults`);
+    }
+    // Nothing from the URL became markup.
+    assert.equal(await page.locator('#messages img, #messages script, #messages b').count(), 0);
+    assert.deepEqual(problems, [], suffix);
+    if (suffix.includes('img')) await page.screenshot({ path: path.join(shots, 'bad-url.png') });
+    await page.close();
+  }
+});
+
+test('embed mode shows only the chosen plots with minimal chrome', async () => {
+  const { page, problems } = await open(`${origin}${BASE}?embed=1&plots=path,theta`);
+  assert.equal(await page.isVisible('#chrome-header'), false);
+  assert.equal(await page.isVisible('#controls'), false);
+  assert.equal(await page.isVisible('#panel-path'), true);
+  assert.equal(await page.isVisible('#panel-theta'), true);
+  assert.equal(await page.isVisible('#panel-states'), false);
+  assert.equal(await page.isVisible('#open-full'), true);
+  assert.deepEqual(problems, []);
+  await page.screenshot({ path: path.join(shots, 'embed.png'), fullPage: true });
+  await page.close();
+});
+
+test('a diverging case stops with a visible message', async () => {
+  const s = { horizon: 5, cases: { physics: { gamma: Array(9).fill(1e7) } } };
+  const { page, problems } = await open(`${origin}${BASE}#s=${encodeURIComponent(JSON.stringify(s))}`);
+  const msg = await page.textContent('#messages');
+  assert.match(msg, /Case 1 \(Case 1 physics\) diverged at t = /);
+  assert.doesNotMatch(await tableText(page), /NaN/);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('phone-width layout and keyboard play/pause', async () => {
+  const { page, problems } = await open(`${origin}${BASE}`, { width: 390, height: 844 });
+  const overflow = await page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
+  assert.ok(overflow <= 1, `horizontal overflow ${overflow}px`);
+  await page.focus('#btn-play');
+  await page.keyboard.press('Enter');
+  await page.waitForFunction(() => document.getElementById('btn-play').getAttribute('aria-pressed') === 'true');
+  await page.keyboard.press('Enter');
+  assert.equal(await page.getAttribute('#btn-play', 'aria-pressed'), 'false');
+  // Every control has a label.
+  const unlabelled = await page.evaluate(() => [...document.querySelectorAll('input, select, textarea')]
+    .filter((e) => !(e.labels && e.labels.length) && !e.getAttribute('aria-label')).length);
+  assert.equal(unlabelled, 0);
+  assert.deepEqual(problems, []);
+  await page.screenshot({ path: path.join(shots, 'phone.png'), fullPage: false });
+  await page.close();
+});

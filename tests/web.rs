@@ -1,0 +1,144 @@
+//! wasm-bindgen-test suite of the WebAssembly API, run in Node by
+//! `wasm-pack test --node -- --test web` (see scripts/test.sh). Native builds compile it empty.
+#![cfg(target_arch = "wasm32")]
+
+use cloe_drone::wasm::{
+    Playground, default_scenario, normalize_scenario, preset, validate_scenario,
+};
+use cloe_drone::{Scenario, Simulation};
+use wasm_bindgen::JsValue;
+use wasm_bindgen_test::*;
+
+fn js(json: &str) -> JsValue {
+    js_sys::JSON::parse(json).unwrap()
+}
+
+fn get(v: &JsValue, key: &str) -> JsValue {
+    js_sys::Reflect::get(v, &JsValue::from_str(key)).unwrap()
+}
+
+#[wasm_bindgen_test]
+fn steps_advance_time_and_history() {
+    let mut pg = Playground::new(js(r#"{"horizon": 1.0}"#)).unwrap();
+    assert_eq!(pg.time(), 0.0);
+    assert_eq!(pg.history_length(), 1);
+    assert_eq!(pg.step(100), 100);
+    assert!((pg.time() - 0.1).abs() < 1e-12);
+    assert_eq!(pg.history_length(), 1 + 100 / 20);
+    assert!(!pg.done());
+    // Stepping past the horizon stops at it.
+    assert_eq!(pg.step(10_000), 900);
+    assert!(pg.done());
+    assert_eq!(pg.step(10), 0);
+    assert_eq!(pg.progress(), 1.0);
+    assert_eq!(pg.t(0).length() as usize, pg.history_length());
+    assert_eq!(pg.t(50).length(), 1);
+    assert_eq!(pg.t(10_000).length(), 0);
+    assert_eq!(pg.case_numbers(), vec![1, 2, 3]);
+    pg.reset();
+    assert_eq!(pg.time(), 0.0);
+    assert_eq!(pg.history_length(), 1);
+}
+
+#[wasm_bindgen_test]
+fn series_and_report_equal_the_native_core() {
+    let json = r#"{"horizon": 0.5, "seed": 11, "record_every": 5}"#;
+    let mut pg = Playground::new(js(json)).unwrap();
+    pg.run_to_end();
+    let mut sim = Simulation::new(Scenario::from_json(json).unwrap()).unwrap();
+    sim.run_to_end();
+    let h = sim.history();
+    assert_eq!(pg.t(0).to_vec(), h.t);
+    for i in 0..6 {
+        assert_eq!(pg.true_state(i, 0).unwrap().to_vec(), h.q[i]);
+        assert_eq!(pg.measured(i, 0).unwrap().to_vec(), h.y[i]);
+        for c in 0..3 {
+            assert_eq!(pg.output(c, i, 0).unwrap().to_vec(), h.cases[c].w[i]);
+        }
+    }
+    for k in 0..9 {
+        assert_eq!(pg.theta_hat(2, k, 0).unwrap().to_vec(), h.cases[2].theta[k]);
+    }
+    let report = pg.report().unwrap();
+    let cases = js_sys::Array::from(&get(&report, "cases"));
+    assert_eq!(cases.length(), 3);
+    let c0 = cases.get(0);
+    let theta_hat: Vec<f64> = js_sys::Array::from(&get(&c0, "theta_hat"))
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert_eq!(theta_hat, sim.report().cases[0].theta_hat.to_vec());
+    assert_eq!(get(&c0, "diverged").as_bool(), Some(false));
+    assert_eq!(pg.csv(), cloe_drone::report::history_csv(&sim));
+}
+
+#[wasm_bindgen_test]
+fn bad_input_throws_errors_naming_the_field() {
+    for (json, field) in [
+        (r#"{"dt": 0}"#, "`dt`"),
+        (r#"{"bogus": true}"#, "`bogus`"),
+        (
+            r#"{"cases": {"nested": {"lambda": [5, 5, 5, 100, 100, -1]}}}"#,
+            "cases.nested.lambda[5]",
+        ),
+        (r#"{"seed": 1.5}"#, "`seed`"),
+        (r#"{"horizon": "long"}"#, "`horizon`"),
+    ] {
+        let msg = validate_scenario(js(json)).unwrap_or_else(|| panic!("{json} accepted"));
+        assert!(msg.contains(field), "{json}: {msg}");
+        let err = Playground::new(js(json)).err().expect("constructor throws");
+        let err: JsValue = err.into();
+        let text = js_sys::Error::from(err).message().as_string().unwrap();
+        assert!(text.contains(field), "{text}");
+    }
+    // NaN is not a number a scenario may hold.
+    let obj = js_sys::Object::new();
+    js_sys::Reflect::set(&obj, &"dt".into(), &JsValue::from_f64(f64::NAN)).unwrap();
+    assert!(validate_scenario(obj.into()).unwrap().contains("`dt`"));
+    assert!(validate_scenario(js("[1, 2]")).is_some());
+    assert!(validate_scenario(JsValue::from_str("x")).is_some());
+    // undefined means the defaults.
+    assert!(validate_scenario(JsValue::UNDEFINED).is_none());
+    assert!(preset("nope").is_err());
+    let pg = Playground::new(js("{}")).unwrap();
+    assert!(pg.output(7, 0, 0).is_err());
+    assert!(pg.true_state(6, 0).is_err());
+    assert!(pg.theta_hat(0, 9, 0).is_err());
+}
+
+#[wasm_bindgen_test]
+fn defaults_presets_and_normalization_round_trip() {
+    let d = default_scenario().unwrap();
+    let text = js_sys::JSON::stringify(&d).unwrap().as_string().unwrap();
+    assert_eq!(Scenario::from_json(&text).unwrap(), Scenario::default());
+    let p = preset("case2").unwrap();
+    let text = js_sys::JSON::stringify(&p).unwrap().as_string().unwrap();
+    assert_eq!(
+        Scenario::from_json(&text).unwrap(),
+        Scenario::preset("case2").unwrap()
+    );
+    let n = normalize_scenario(js(r#"{"seed": 5}"#)).unwrap();
+    assert_eq!(get(&n, "seed").as_f64(), Some(5.0));
+    assert_eq!(get(&n, "dt").as_f64(), Some(1e-3));
+}
+
+#[wasm_bindgen_test]
+fn divergence_is_reported_not_nan() {
+    let mut pg = Playground::new(js(
+        r#"{"horizon": 2, "cases": {"physics": {"gamma": [1e7,1e7,1e7,1e7,1e7,1e7,1e7,1e7,1e7]}}}"#,
+    ))
+    .unwrap();
+    pg.run_to_end();
+    let report = pg.report().unwrap();
+    let c0 = js_sys::Array::from(&get(&report, "cases")).get(0);
+    assert_eq!(get(&c0, "diverged").as_bool(), Some(true));
+    let d = get(&c0, "divergence");
+    assert!(get(&d, "reason").as_string().unwrap().len() > 5);
+    assert!(
+        pg.output(0, 0, 0)
+            .unwrap()
+            .to_vec()
+            .iter()
+            .all(|v| v.is_finite())
+    );
+}
