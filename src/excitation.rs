@@ -103,11 +103,110 @@ impl Excitation {
         let mut eta_dot = [0.0; 4];
         for (c, sines) in self.channels().iter().enumerate() {
             for s in sines.iter() {
-                let arg = s.frequency * t + s.phase;
-                eta[c] += s.amplitude * libm::sin(arg);
-                eta_dot[c] += s.amplitude * s.frequency * libm::cos(arg);
+                let (sin, cos) = libm::sincos(s.frequency * t + s.phase);
+                eta[c] += s.amplitude * sin;
+                eta_dot[c] += s.amplitude * s.frequency * cos;
             }
         }
         (eta, eta_dot)
+    }
+}
+
+/// Steps between exact re-evaluations of the rotating phasors of [`StageClock`].
+pub const RESYNC_STEPS: u64 = 1024;
+
+/// One sine term as a rotating phasor (s, c) = (sin, cos)(ω t + φ).
+#[derive(Clone, Debug)]
+struct Phasor {
+    channel: usize,
+    amplitude: f64,
+    omega: f64,
+    phase: f64,
+    /// (sin, cos)(ω h/2): rotation by half a step.
+    half: (f64, f64),
+    s: f64,
+    c: f64,
+}
+
+/// η and η̇ at the three distinct RK4 stage times of consecutive steps.
+///
+/// Instead of 2 transcendental calls per sine and stage time, each term is advanced by
+/// exact-arithmetic rotations through (sin, cos)(ω h/2), re-evaluated exactly every
+/// [`RESYNC_STEPS`] steps (rounding drift stays below ≈ 1e-13 relative). Only IEEE
+/// multiplications and additions are involved, so native and WebAssembly agree bit for bit.
+/// Set-up allocates; stepping does not.
+#[derive(Clone, Debug)]
+pub struct StageClock {
+    terms: Vec<Phasor>,
+    h: f64,
+    step: u64,
+}
+
+impl StageClock {
+    /// A clock for `excitation` with step `h` (s), positioned at step 0.
+    pub fn new(excitation: &Excitation, h: f64) -> Self {
+        let mut terms = Vec::new();
+        for (channel, sines) in excitation.channels().iter().enumerate() {
+            for s in sines.iter() {
+                terms.push(Phasor {
+                    channel,
+                    amplitude: s.amplitude,
+                    omega: s.frequency,
+                    phase: s.phase,
+                    half: libm::sincos(0.5 * s.frequency * h),
+                    s: 0.0,
+                    c: 0.0,
+                });
+            }
+        }
+        Self { terms, h, step: 0 }
+    }
+
+    /// (η, η̇) at t_k, t_k + h/2, t_k + h for the current step k; then moves to step k + 1.
+    pub fn next_step(&mut self) -> [([f64; 4], [f64; 4]); 3] {
+        let mut out = [([0.0; 4], [0.0; 4]); 3];
+        let resync = self.step.is_multiple_of(RESYNC_STEPS);
+        let t = self.step as f64 * self.h;
+        for p in self.terms.iter_mut() {
+            if resync {
+                (p.s, p.c) = libm::sincos(p.omega * t + p.phase);
+            }
+            let (sh, ch) = p.half;
+            for (j, o) in out.iter_mut().enumerate() {
+                if j > 0 {
+                    let s = p.s * ch + p.c * sh;
+                    p.c = p.c * ch - p.s * sh;
+                    p.s = s;
+                }
+                o.0[p.channel] += p.amplitude * p.s;
+                o.1[p.channel] += p.amplitude * p.omega * p.c;
+            }
+        }
+        self.step += 1;
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn clock_matches_direct_evaluation() {
+        let ex = Excitation::default();
+        let h = 1e-3;
+        let mut clock = StageClock::new(&ex, h);
+        let mut worst: f64 = 0.0;
+        for k in 0..5000u64 {
+            let stages = clock.next_step();
+            for (j, off) in [0.0, 0.5, 1.0].iter().enumerate() {
+                let (eta, eta_dot) = ex.eval((k as f64 + off) * h);
+                for c in 0..4 {
+                    worst = worst.max((stages[j].0[c] - eta[c]).abs());
+                    worst = worst.max((stages[j].1[c] - eta_dot[c]).abs() / 331.0);
+                }
+            }
+        }
+        assert!(worst < 1e-11, "{worst:e}");
     }
 }

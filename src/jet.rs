@@ -49,7 +49,7 @@ impl Jet {
     /// `(sin, cos)` of the jet.
     #[inline]
     pub fn sin_cos(self) -> (Self, Self) {
-        let (s, c) = (libm::sin(self.v), libm::cos(self.v));
+        let (s, c) = libm::sincos(self.v);
         (self.chain(s, c, -s), self.chain(c, -s, -c))
     }
 

@@ -14,6 +14,8 @@
 // the equations' subscripts.
 #![allow(clippy::needless_range_loop)]
 
+#[cfg(not(target_arch = "wasm32"))]
+pub mod bench;
 pub mod controller;
 pub mod estimator;
 pub mod excitation;

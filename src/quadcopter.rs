@@ -188,9 +188,9 @@ pub fn sparse_apply_transpose(m: &[f64; NNZ], e: &[f64; N]) -> Theta {
 /// Thrust direction `b(φ, θ, ψ)`, the third column of the body-to-world rotation (Section V).
 #[inline]
 pub fn thrust_direction(phi: f64, theta: f64, psi: f64) -> [f64; 3] {
-    let (sphi, cphi) = (libm::sin(phi), libm::cos(phi));
-    let (sth, cth) = (libm::sin(theta), libm::cos(theta));
-    let (spsi, cpsi) = (libm::sin(psi), libm::cos(psi));
+    let (sphi, cphi) = libm::sincos(phi);
+    let (sth, cth) = libm::sincos(theta);
+    let (spsi, cpsi) = libm::sincos(psi);
     [
         cpsi * sth * cphi + spsi * sphi,
         spsi * sth * cphi - cpsi * sphi,

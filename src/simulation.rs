@@ -10,9 +10,11 @@ use crate::estimator::admittance::Admittance;
 use crate::estimator::nested::Nested;
 use crate::estimator::physics::Physics;
 use crate::estimator::{Divergence, Estimator, ModelStart, PlantState, StepContext};
+use crate::excitation::StageClock;
 use crate::integrator::{STAGE_TIME, rk4_step};
 use crate::noise::{MeasurementNoise, NoiseSource};
 use crate::quadcopter::{N, P, Theta, attitude_stiffness};
+use crate::reference::ReferenceSample;
 use crate::report::{CaseMetrics, CaseReport, Report};
 use crate::scenario::{ConfigError, ModelStartChoice, Scenario};
 
@@ -63,9 +65,14 @@ pub struct Simulation {
     cases: Vec<CaseRun>,
     history: History,
     plant_failure: Option<Divergence>,
+    /// η at the stage times, by rotations (see [`StageClock`]).
+    clock: StageClock,
+    /// The reference at the end of the previous step (= the start of this one).
+    reference_next: ReferenceSample,
 }
 
-/// Reference and excitation of scenario `s` at time `t` (s).
+/// Reference and excitation of scenario `s` at time `t` (s), evaluated directly (the
+/// simulation itself uses the equivalent [`StageClock`]).
 pub fn exogenous(s: &Scenario, t: f64) -> Exogenous {
     let (eta, eta_dot) = s.excitation.eval(t);
     Exogenous {
@@ -121,6 +128,7 @@ impl Simulation {
         }
         if c.admittance.enabled {
             estimators.push(Estimator::Admittance(Admittance::new(
+                scenario.dt,
                 g.clone(),
                 c.admittance.gamma,
                 c.admittance.lambda1,
@@ -131,6 +139,7 @@ impl Simulation {
         }
         if c.nested.enabled {
             estimators.push(Estimator::Nested(Nested::new(
+                scenario.dt,
                 g.clone(),
                 c.nested.gamma,
                 c.nested.lambda,
@@ -161,7 +170,11 @@ impl Simulation {
                 divergence: None,
             })
             .collect();
+        let clock = StageClock::new(&scenario.excitation, scenario.dt);
+        let reference_next = scenario.reference.sample(0.0);
         let mut sim = Self {
+            clock,
+            reference_next,
             scenario,
             theta,
             steps,
@@ -218,11 +231,19 @@ impl Simulation {
         }
         let h = self.scenario.dt;
         let t = self.time();
-        let exo = [
-            exogenous(&self.scenario, t),
-            exogenous(&self.scenario, t + 0.5 * h),
-            exogenous(&self.scenario, t + h),
+        let eta = self.clock.next_step();
+        let reference = [
+            self.reference_next,
+            self.scenario.reference.sample(t + 0.5 * h),
+            self.scenario.reference.sample(t + h),
         ];
+        self.reference_next = reference[2];
+        let exo: [Exogenous; 3] = core::array::from_fn(|j| Exogenous {
+            t: t + [0.0, 0.5, 1.0][j] * h,
+            reference: reference[j],
+            eta: eta[j].0,
+            eta_dot: eta[j].1,
+        });
         let mut stages = [[0.0; 2 * N]; 4];
         let gains = &self.scenario.controller;
         let theta = &self.theta;

@@ -15,12 +15,14 @@ const USAGE: &str = "usage:
   cloe paper [--json] [--csv FILE]
   cloe run --config FILE [--json] [--csv FILE]
   cloe defaults
+  cloe bench [--json] [--reps N]
   cloe help";
 
 struct Options {
     json: bool,
     csv: Option<String>,
     config: Option<String>,
+    reps: usize,
 }
 
 fn parse_options(args: &[String]) -> Result<Options, String> {
@@ -28,6 +30,7 @@ fn parse_options(args: &[String]) -> Result<Options, String> {
         json: false,
         csv: None,
         config: None,
+        reps: 5,
     };
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -35,6 +38,14 @@ fn parse_options(args: &[String]) -> Result<Options, String> {
             "--json" => o.json = true,
             "--csv" => {
                 o.csv = Some(it.next().ok_or("--csv needs a file name")?.clone());
+            }
+            "--reps" => {
+                let v = it.next().ok_or("--reps needs a number")?;
+                o.reps = v
+                    .parse()
+                    .ok()
+                    .filter(|n| (1..=1000).contains(n))
+                    .ok_or_else(|| format!("--reps must be an integer in [1, 1000], got `{v}`"))?;
             }
             "--config" => {
                 o.config = Some(it.next().ok_or("--config needs a file name")?.clone());
@@ -96,6 +107,44 @@ fn main_inner(args: &[String]) -> Result<(), String> {
             let scenario = Scenario::from_json(&text).map_err(|e| format!("{path}: {e}"))?;
             let paper = scenario == Scenario::paper();
             run(scenario, &opts, paper)
+        }
+        "bench" => {
+            let results = cloe_drone::bench::measure_all(opts.reps);
+            if opts.json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&results).map_err(|e| e.to_string())?
+                );
+            } else {
+                println!(
+                    "{:<6} {:>5} {:>9} {:>12} {:>16} {:>14} {:>22} {:>10}",
+                    "config",
+                    "cases",
+                    "steps",
+                    "ns/step",
+                    "ns/(case·step)",
+                    "steps/s",
+                    "full run s (min–max)",
+                    "history"
+                );
+                for r in &results {
+                    println!(
+                        "{:<6} {:>5} {:>9} {:>12.0} {:>16.0} {:>14.0} {:>22} {:>7.2} MB",
+                        r.config,
+                        r.cases,
+                        r.steps,
+                        r.ns_per_step,
+                        r.ns_per_case_step,
+                        r.steps_per_s,
+                        format!(
+                            "{:.3} ({:.3}–{:.3})",
+                            r.run_s_median, r.run_s_min, r.run_s_max
+                        ),
+                        r.history_bytes as f64 / 1e6
+                    );
+                }
+            }
+            Ok(())
         }
         "defaults" => {
             println!("{}", Scenario::default().to_json());

@@ -20,7 +20,7 @@
 //! Update law (22): Θ̂̇ = Γ Hᵀ A e with e = q − w (positions and angles only).
 //! State layout: `[l1 (6), l2 (6), h1 (13), h2 (13), Θ̂ (9)]`.
 
-use super::{ModelStart, StepContext};
+use super::{Decay, ModelStart, StepContext};
 use crate::controller::{Exogenous, Gains, closed_loop};
 use crate::integrator::rk4_step;
 use crate::quadcopter::{N, NNZ, P, ROW, Regressor, Theta, sparse_apply, sparse_apply_transpose};
@@ -69,11 +69,28 @@ impl AdmittanceFilter {
 
     /// Transient terms of (18) and their time derivative at τ = t − t0.
     pub fn transient(&self, tau: f64, start: &ModelStart) -> ([f64; N], [f64; N]) {
+        let e = self.decay_rates().map(|l| libm::exp(-l * tau));
+        self.transient_from(&e, start)
+    }
+
+    /// Λ1 and Λ2 diagonals as one array [λ1 (6), λ2 (6)] (rates of [`Decay`]).
+    pub fn decay_rates(&self) -> [f64; 2 * N] {
+        core::array::from_fn(|i| {
+            if i < N {
+                self.lam1[i]
+            } else {
+                self.lam2[i - N]
+            }
+        })
+    }
+
+    /// Transient terms of (18) and their derivative given `e` = [e^{−Λ1τ}, e^{−Λ2τ}].
+    pub fn transient_from(&self, e: &[f64; 2 * N], start: &ModelStart) -> ([f64; N], [f64; N]) {
         let mut tr = [0.0; N];
         let mut trd = [0.0; N];
         for i in 0..N {
             let (l1, l2, a) = (self.lam1[i], self.lam2[i], self.a[i]);
-            let (e1, e2) = (libm::exp(-l1 * tau), libm::exp(-l2 * tau));
+            let (e1, e2) = (e[i], e[N + i]);
             tr[i] = a * (l2 * e1 - l1 * e2) * start.q0[i] + a * (e1 - e2) * start.qd0[i];
             trd[i] = a * l1 * l2 * (e2 - e1) * start.q0[i] + a * (l2 * e2 - l1 * e1) * start.qd0[i];
         }
@@ -136,14 +153,17 @@ pub struct Admittance {
     gamma: Theta,
     filter: AdmittanceFilter,
     start: ModelStart,
-    /// Time since t0 (s).
-    tau: f64,
+    /// e^{−Λ1 τ}, e^{−Λ2 τ} at the stage times.
+    decay: Decay<{ 2 * N }>,
     y: [f64; DIM],
 }
 
 impl Admittance {
-    /// Starts the model at `start` (the q(t0), q̇(t0) of (20)) with estimates `theta0`.
+    /// Starts the model at `start` (the q(t0), q̇(t0) of (20)) with estimates `theta0`, for
+    /// steps of `h` seconds.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
+        h: f64,
         gains: Gains,
         gamma: Theta,
         lam1: [f64; N],
@@ -153,21 +173,29 @@ impl Admittance {
     ) -> Self {
         let mut y = [0.0; DIM];
         y[TH..TH + P].copy_from_slice(&theta0);
+        let filter = AdmittanceFilter::new(lam1, lam2);
         Self {
             gains,
             gamma,
-            filter: AdmittanceFilter::new(lam1, lam2),
+            decay: Decay::new(filter.decay_rates(), h),
+            filter,
             start: *start,
-            tau: 0.0,
             y,
         }
     }
 
     #[inline]
-    fn rhs(&self, tau: f64, y: &[f64; DIM], mq: &[f64; N], exo: &Exogenous, dy: &mut [f64; DIM]) {
+    fn rhs(
+        &self,
+        decay: &[f64; 2 * N],
+        y: &[f64; DIM],
+        mq: &[f64; N],
+        exo: &Exogenous,
+        dy: &mut [f64; DIM],
+    ) {
         let fl = &self.filter;
         let th: &Theta = y[TH..TH + P].try_into().unwrap();
-        let (tr, trd) = fl.transient(tau, &self.start);
+        let (tr, trd) = fl.transient_from(decay, &self.start);
         let h = fl.h_matrix(y);
         let w = fl.solution(y, &tr, th);
         // Update law (22): Θ̂̇ = Γ Hᵀ A e.
@@ -198,22 +226,20 @@ impl Admittance {
         dy[TH..TH + P].copy_from_slice(&thd);
     }
 
-    /// One joint RK4 step.
+    /// One joint RK4 step (of the `h` given at construction).
     pub fn step(&mut self, h: f64, ctx: &StepContext) {
         let mut y = self.y;
-        let tau0 = self.tau;
         rk4_step(&mut y, h, |k, yk, dy| {
             let (mq, _) = ctx.measured(k);
-            let tau = tau0 + crate::integrator::STAGE_OFFSET[k] * h;
-            self.rhs(tau, yk, &mq, ctx.exo(k), dy);
+            self.rhs(&self.decay.stage(k), yk, &mq, ctx.exo(k), dy);
         });
         self.y = y;
-        self.tau = tau0 + h;
+        self.decay.advance();
     }
 
     /// w, the right-hand side of (20).
     pub fn output(&self) -> [f64; N] {
-        let (tr, _) = self.filter.transient(self.tau, &self.start);
+        let (tr, _) = self.filter.transient_from(self.decay.now(), &self.start);
         self.filter.solution(&self.y, &tr, &self.theta_hat())
     }
 

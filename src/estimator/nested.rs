@@ -13,7 +13,7 @@
 //! Update law (28): Θ̂̇ = Γ h3ᵀ e.
 //! State layout: `[l3 (6), l4 (6), h3 (13), h4 (13), Θ̂ (9)]`.
 
-use super::{ModelStart, StepContext};
+use super::{Decay, ModelStart, StepContext};
 use crate::controller::{Exogenous, Gains, closed_loop};
 use crate::integrator::rk4_step;
 use crate::quadcopter::{N, NNZ, P, ROW, Regressor, Theta, sparse_apply, sparse_apply_transpose};
@@ -42,11 +42,27 @@ impl NestedFilter {
 
     /// Transient terms of (27) and their derivative at τ = t − t0.
     pub fn transient(&self, tau: f64, start: &ModelStart) -> ([f64; N], [f64; N]) {
+        let e = self.lam.map(|l| libm::exp(-l * tau));
+        self.transient_from(tau, &e, start)
+    }
+
+    /// Λ's diagonal (rates of [`Decay`]).
+    pub fn decay_rates(&self) -> [f64; N] {
+        self.lam
+    }
+
+    /// Transient terms of (27) and their derivative at τ given `e` = e^{−Λτ}.
+    pub fn transient_from(
+        &self,
+        tau: f64,
+        e: &[f64; N],
+        start: &ModelStart,
+    ) -> ([f64; N], [f64; N]) {
         let mut tr = [0.0; N];
         let mut trd = [0.0; N];
         for i in 0..N {
             let l = self.lam[i];
-            let e = libm::exp(-l * tau);
+            let e = e[i];
             tr[i] = (1.0 + l * tau) * e * start.q0[i] + tau * e * start.qd0[i];
             trd[i] = -l * l * tau * e * start.q0[i] + (1.0 - l * tau) * e * start.qd0[i];
         }
@@ -99,13 +115,16 @@ pub struct Nested {
     gamma: Theta,
     filter: NestedFilter,
     start: ModelStart,
-    tau: f64,
+    /// e^{−Λτ} at the stage times.
+    decay: Decay<N>,
     y: [f64; DIM],
 }
 
 impl Nested {
-    /// Starts the model at `start` (the q(t0), q̇(t0) of (27)) with estimates `theta0`.
+    /// Starts the model at `start` (the q(t0), q̇(t0) of (27)) with estimates `theta0`, for
+    /// steps of `h` seconds.
     pub fn new(
+        h: f64,
         gains: Gains,
         gamma: Theta,
         lam: [f64; N],
@@ -119,16 +138,24 @@ impl Nested {
             gamma,
             filter: NestedFilter::new(lam),
             start: *start,
-            tau: 0.0,
+            decay: Decay::new(lam, h),
             y,
         }
     }
 
     #[inline]
-    fn rhs(&self, tau: f64, y: &[f64; DIM], mq: &[f64; N], exo: &Exogenous, dy: &mut [f64; DIM]) {
+    fn rhs(
+        &self,
+        tau: f64,
+        decay: &[f64; N],
+        y: &[f64; DIM],
+        mq: &[f64; N],
+        exo: &Exogenous,
+        dy: &mut [f64; DIM],
+    ) {
         let fl = &self.filter;
         let th: &Theta = y[TH..TH + P].try_into().unwrap();
-        let (tr, trd) = fl.transient(tau, &self.start);
+        let (tr, trd) = fl.transient_from(tau, decay, &self.start);
         let h3 = fl.h3(y);
         let w = fl.solution(y, &tr, th);
         // Update law (28): Θ̂̇ = Γ h3ᵀ e.
@@ -160,19 +187,21 @@ impl Nested {
     /// One joint RK4 step.
     pub fn step(&mut self, h: f64, ctx: &StepContext) {
         let mut y = self.y;
-        let tau0 = self.tau;
+        let tau0 = self.decay.tau();
         rk4_step(&mut y, h, |k, yk, dy| {
             let (mq, _) = ctx.measured(k);
             let tau = tau0 + crate::integrator::STAGE_OFFSET[k] * h;
-            self.rhs(tau, yk, &mq, ctx.exo(k), dy);
+            self.rhs(tau, &self.decay.stage(k), yk, &mq, ctx.exo(k), dy);
         });
         self.y = y;
-        self.tau = tau0 + h;
+        self.decay.advance();
     }
 
     /// w, the right-hand side of (27).
     pub fn output(&self) -> [f64; N] {
-        let (tr, _) = self.filter.transient(self.tau, &self.start);
+        let (tr, _) = self
+            .filter
+            .transient_from(self.decay.tau(), self.decay.now(), &self.start);
         self.filter.solution(&self.y, &tr, &self.theta_hat())
     }
 
