@@ -15,7 +15,7 @@
 //! derivative) for an estimated model. ψ (the measured yaw of the vehicle, not ψ^d) enters the
 //! desired angles, and its jet uses ψ̈ from the same model.
 
-use crate::jet::Jet;
+use crate::jet::{Dual, Jet};
 use crate::quadcopter::{N, Regressor, Theta};
 use crate::reference::ReferenceSample;
 use serde::{Deserialize, Serialize};
@@ -97,14 +97,15 @@ pub fn closed_loop(
         yd[2] + gains.kd_att[2] * (yd[1] - qd[5]) + gains.kp_att[2] * (yd[0] - q[5]) + x.eta[3];
     let psi_acc = theta[4] * tau_psi - theta[7] * qd[3] * qd[4];
 
-    // Attitude jets to first order (second derivative not needed for Ḟ).
-    let (sphi, cphi) = Jet::new(q[3], qd[3], 0.0).sin_cos();
-    let (sth, cth) = Jet::new(q[4], qd[4], 0.0).sin_cos();
+    // Attitude to first order (Ḟ needs ḃ, not b̈); ψ to second order for the desired angles.
+    let (sphi, cphi) = Dual::new(q[3], qd[3]).sin_cos();
+    let (sth, cth) = Dual::new(q[4], qd[4]).sin_cos();
     let (spsi, cpsi) = Jet::new(q[5], qd[5], psi_acc).sin_cos();
+    let (spsi1, cpsi1) = (Dual::new(spsi.v, spsi.d1), Dual::new(cpsi.v, cpsi.d1));
     // Thrust direction b and ḃ.
     let b = [
-        cpsi * sth * cphi + spsi * sphi,
-        spsi * sth * cphi - cpsi * sphi,
+        cpsi1 * sth * cphi + spsi1 * sphi,
+        spsi1 * sth * cphi - cpsi1 * sphi,
         cth * cphi,
     ];
 
@@ -128,15 +129,15 @@ pub fn closed_loop(
             pd[i][3] + gains.kd_pos[i] * (pd[i][2] - acc[i]) + gains.kp_pos[i] * (pd[i][1] - qd[i]);
     }
     let fd = rd[0] * b[0].v
-        + r[0] * b[0].d1
+        + r[0] * b[0].d
         + rd[1] * b[1].v
-        + r[1] * b[1].d1
+        + r[1] * b[1].d
         + rd[2] * b[2].v
-        + (r[2] + g) * b[2].d1
+        + (r[2] + g) * b[2].d
         + x.eta_dot[0];
     let mut rj = [Jet::constant(0.0); 3];
     for i in 0..3 {
-        let jerk = theta[0] * (fd * b[i].v + f * b[i].d1) - theta[1] * acc[i];
+        let jerk = theta[0] * (fd * b[i].v + f * b[i].d) - theta[1] * acc[i];
         let rdd =
             pd[i][4] + gains.kd_pos[i] * (pd[i][3] - jerk) + gains.kp_pos[i] * (pd[i][2] - acc[i]);
         rj[i] = Jet::new(r[i], rd[i], rdd);

@@ -20,27 +20,30 @@ pub fn rk4_step<const M: usize>(
     h: f64,
     mut f: impl FnMut(usize, &[f64; M], &mut [f64; M]),
 ) {
-    let mut k1 = [0.0; M];
-    let mut k2 = [0.0; M];
-    let mut k3 = [0.0; M];
-    let mut k4 = [0.0; M];
+    // y_{n+1} = y + h/6·(k1 + 2k2 + 2k3 + k4), accumulated stage by stage so that only three
+    // work arrays are live (the stage input, the slope, the sum).
+    let mut k = [0.0; M];
     let mut tmp = [0.0; M];
-    f(0, y, &mut k1);
+    let mut acc = *y;
+    let (h2, h3, h6) = (0.5 * h, h / 3.0, h / 6.0);
+    f(0, y, &mut k);
     for i in 0..M {
-        tmp[i] = y[i] + 0.5 * h * k1[i];
+        acc[i] += h6 * k[i];
+        tmp[i] = y[i] + h2 * k[i];
     }
-    f(1, &tmp, &mut k2);
+    f(1, &tmp, &mut k);
     for i in 0..M {
-        tmp[i] = y[i] + 0.5 * h * k2[i];
+        acc[i] += h3 * k[i];
+        tmp[i] = y[i] + h2 * k[i];
     }
-    f(2, &tmp, &mut k3);
+    f(2, &tmp, &mut k);
     for i in 0..M {
-        tmp[i] = y[i] + h * k3[i];
+        acc[i] += h3 * k[i];
+        tmp[i] = y[i] + h * k[i];
     }
-    f(3, &tmp, &mut k4);
-    let h6 = h / 6.0;
+    f(3, &tmp, &mut k);
     for i in 0..M {
-        y[i] += h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+        y[i] = acc[i] + h6 * k[i];
     }
 }
 

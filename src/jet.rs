@@ -5,7 +5,9 @@
 //! exactly along the flown trajectory by propagating jets `(f, ḟ, f̈)` through those closed
 //! forms (forward-mode automatic differentiation in time), instead of finite differences or a
 //! command filter. All transcendental functions come from `libm`, so native and WebAssembly
-//! builds produce the same bits.
+//! builds produce the same bits. Square roots use `f64::sqrt`: IEEE 754 requires it to be
+//! correctly rounded, so it is bit-identical everywhere, and it compiles to the hardware
+//! instruction on both targets (libm's `sqrt` is a slow software routine on stable wasm32).
 
 use core::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -56,19 +58,20 @@ impl Jet {
     /// Square root; the value must be positive for finite derivatives.
     #[inline]
     pub fn sqrt(self) -> Self {
-        let s = libm::sqrt(self.v);
-        let d1 = self.d1 / (2.0 * s);
+        let s = self.v.sqrt();
+        let r = 0.5 / s;
+        let d1 = self.d1 * r;
         Self {
             v: s,
             d1,
-            d2: (self.d2 - 2.0 * d1 * d1) / (2.0 * s),
+            d2: (self.d2 - 2.0 * d1 * d1) * r,
         }
     }
 
     /// Arcsine; `|v| < 1` for finite derivatives.
     #[inline]
     pub fn asin(self) -> Self {
-        let r = 1.0 / libm::sqrt(1.0 - self.v * self.v);
+        let r = 1.0 / (1.0 - self.v * self.v).sqrt();
         self.chain(libm::asin(self.v), r, self.v * r * r * r)
     }
 
@@ -83,6 +86,53 @@ impl Jet {
     #[inline]
     pub fn sq(self) -> Self {
         self * self
+    }
+}
+
+/// `(v, d)` = value and first time derivative (the thrust direction needs no more).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Dual {
+    /// Value.
+    pub v: f64,
+    /// First time derivative.
+    pub d: f64,
+}
+
+impl Dual {
+    /// A dual number from value and derivative.
+    pub const fn new(v: f64, d: f64) -> Self {
+        Self { v, d }
+    }
+
+    /// `(sin, cos)`.
+    #[inline]
+    pub fn sin_cos(self) -> (Self, Self) {
+        let (s, c) = libm::sincos(self.v);
+        (Self::new(s, c * self.d), Self::new(c, -s * self.d))
+    }
+}
+
+impl Add for Dual {
+    type Output = Self;
+    #[inline]
+    fn add(self, o: Self) -> Self {
+        Self::new(self.v + o.v, self.d + o.d)
+    }
+}
+
+impl Sub for Dual {
+    type Output = Self;
+    #[inline]
+    fn sub(self, o: Self) -> Self {
+        Self::new(self.v - o.v, self.d - o.d)
+    }
+}
+
+impl Mul for Dual {
+    type Output = Self;
+    #[inline]
+    fn mul(self, o: Self) -> Self {
+        Self::new(self.v * o.v, self.d * o.v + self.v * o.d)
     }
 }
 
@@ -142,9 +192,10 @@ impl Div for Jet {
     type Output = Self;
     #[inline]
     fn div(self, o: Self) -> Self {
-        let v = self.v / o.v;
-        let d1 = (self.d1 - v * o.d1) / o.v;
-        let d2 = (self.d2 - 2.0 * d1 * o.d1 - v * o.d2) / o.v;
+        let r = 1.0 / o.v;
+        let v = self.v * r;
+        let d1 = (self.d1 - v * o.d1) * r;
+        let d2 = (self.d2 - 2.0 * d1 * o.d1 - v * o.d2) * r;
         Self::new(v, d1, d2)
     }
 }

@@ -1,10 +1,10 @@
 //! Seeded measurement noise.
 //!
 //! Gaussian, independent per coordinate and per sample, drawn from xoshiro256++ (the
-//! `rand_xoshiro` crate, seeded through SplitMix64 from the scenario's `seed`) with the
-//! Box–Muller transform evaluated with `libm`. `rand_distr` is not used because its normal
-//! sampler calls the platform's `ln`/`exp`; Box–Muller on `libm` gives the same bits natively
-//! and in WebAssembly.
+//! `rand_xoshiro` crate, seeded through SplitMix64 from the scenario's `seed`) with
+//! Marsaglia's polar method evaluated with `libm`. `rand_distr` is not used because its
+//! normal sampler calls the platform's `ln`/`exp`; the polar method on `libm` gives the same
+//! bits natively and in WebAssembly (and needs no sine or cosine, unlike Box–Muller).
 //!
 //! Every sample draws all 12 values (q and q̇) in a fixed order, whichever cases run, so the
 //! noise a case sees depends only on the seed and the step index.
@@ -32,22 +32,28 @@ impl Gaussian {
         }
     }
 
-    /// Uniform on (0, 1].
-    fn uniform(&mut self) -> f64 {
-        ((self.rng.next_u64() >> 11) + 1) as f64 * (1.0 / 9_007_199_254_740_992.0)
+    /// Uniform on (−1, 1) (53-bit resolution, never ±1).
+    fn uniform_signed(&mut self) -> f64 {
+        // k in [0, 2^53): (2k + 1)/2^53 − 1 ∈ (−1, 1).
+        let k = self.rng.next_u64() >> 11;
+        (2 * k + 1) as f64 * (1.0 / 9_007_199_254_740_992.0) - 1.0
     }
 
-    /// One N(0, 1) draw.
+    /// One N(0, 1) draw (Marsaglia's polar method: two per accepted pair, no trigonometry).
     pub fn sample(&mut self) -> f64 {
         if let Some(s) = self.spare.take() {
             return s;
         }
-        let u1 = self.uniform();
-        let u2 = self.uniform();
-        let r = libm::sqrt(-2.0 * libm::log(u1));
-        let a = 2.0 * core::f64::consts::PI * u2;
-        self.spare = Some(r * libm::sin(a));
-        r * libm::cos(a)
+        loop {
+            let u = self.uniform_signed();
+            let v = self.uniform_signed();
+            let s = u * u + v * v;
+            if s > 0.0 && s < 1.0 {
+                let f = (-2.0 * libm::log(s) / s).sqrt();
+                self.spare = Some(v * f);
+                return u * f;
+            }
+        }
     }
 }
 

@@ -72,7 +72,7 @@ impl Reference {
         let pos = match &self.position {
             PositionReference::Paper => {
                 let w = 2.0 * core::f64::consts::PI / CIRCLE_PERIOD;
-                let (s, c) = (libm::sin(w * t), libm::cos(w * t));
+                let (s, c) = libm::sincos(w * t);
                 let (w2, w3, w4) = (w * w, w * w * w, w * w * w * w);
                 let x = [
                     -2.0 + 2.0 * c,
@@ -117,7 +117,7 @@ impl Reference {
                 offset,
             } => {
                 let w = 2.0 * core::f64::consts::PI / period;
-                let (s, c) = (libm::sin(w * t + phase), libm::cos(w * t + phase));
+                let (s, c) = libm::sincos(w * t + phase);
                 [
                     offset + amplitude * s,
                     amplitude * w * c,

@@ -102,6 +102,9 @@ pub fn check_sane(w: &[f64; N], theta: &Theta, state: &[f64]) -> Result<(), Stri
 }
 
 /// One of the three estimators.
+// At most three instances, stepped in place: boxing the larger variants would only add an
+// indirection to the hot loop.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug)]
 pub enum Estimator {
     /// Case 1.
@@ -215,13 +218,17 @@ impl<const K: usize> Decay<K> {
         e
     }
 
-    /// Moves to the next step.
+    /// Moves to the next step. Decays below 1e-250 are set to 0: their terms are far below
+    /// any measurable length, and subnormal arithmetic is slow on every target.
     pub fn advance(&mut self) {
-        self.now = self.stage(3);
+        self.now = self.stage(3).map(|e| if e < 1e-250 { 0.0 } else { e });
         self.steps += 1;
         if self.steps.is_multiple_of(crate::excitation::RESYNC_STEPS) {
             let tau = self.tau();
-            self.now = self.rates.map(|l| libm::exp(-l * tau));
+            self.now = self
+                .rates
+                .map(|l| libm::exp(-l * tau))
+                .map(|e| if e < 1e-250 { 0.0 } else { e });
         }
     }
 }

@@ -1,0 +1,80 @@
+//! The step loop performs no heap allocation after set-up: a counting global allocator (this
+//! test binary only) sees zero allocations while the simulation steps with history recording
+//! into its pre-sized buffers, and while a case diverges and stops.
+
+use cloe_drone::{Scenario, Simulation};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct Counting;
+
+// Only allocations of the measuring thread count (the test harness allocates on its own).
+thread_local! {
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+fn counting() -> bool {
+    COUNTING.with(|c| c.get())
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if counting() {
+            ALLOCS.fetch_add(1, Ordering::Relaxed);
+        }
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        if counting() {
+            ALLOCS.fetch_add(1, Ordering::Relaxed);
+        }
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Allocations made by `f`.
+fn allocations(f: impl FnOnce()) -> usize {
+    ALLOCS.store(0, Ordering::SeqCst);
+    COUNTING.with(|c| c.set(true));
+    f();
+    COUNTING.with(|c| c.set(false));
+    ALLOCS.load(Ordering::SeqCst)
+}
+
+#[test]
+fn stepping_is_allocation_free() {
+    // The paper's three cases, history every 20 steps (the default) over 20 s.
+    let mut s = Scenario::paper();
+    s.horizon = 20.0;
+    let mut sim = Simulation::new(s).unwrap();
+    let n = allocations(|| sim.run_to_end());
+    assert_eq!(n, 0, "{n} allocations while stepping");
+    assert_eq!(sim.history().t.len(), 1001);
+
+    // History at every step: still pre-sized.
+    let mut s = Scenario::preset("case3").unwrap();
+    s.horizon = 2.0;
+    s.record_every = 1;
+    let mut sim = Simulation::new(s).unwrap();
+    assert_eq!(allocations(|| sim.run_to_end()), 0);
+
+    // A divergence allocates its message once; the steps before and after do not.
+    let mut s = Scenario::paper();
+    s.horizon = 3.0;
+    s.cases.physics.gamma = [1e7; 9];
+    let mut sim = Simulation::new(s).unwrap();
+    let n = allocations(|| sim.run_to_end());
+    assert!(sim.report().cases[0].diverged);
+    assert_eq!(
+        n, 1,
+        "{n} allocations (expected only the divergence message)"
+    );
+}
