@@ -15,7 +15,7 @@ const PRESETS = [
 const COORD = ['x (m)', 'y (m)', 'z (m)', 'φ (rad)', 'θ (rad)', 'ψ (rad)'];
 const THETA = ['θ1 = 1/m', 'θ2 = A/m', 'θ3 = 1/Ixx', 'θ4 = 1/Iyy', 'θ5 = 1/Izz', 'θ6 = (Iyy−Izz)/Ixx', 'θ7 = (Izz−Ixx)/Iyy', 'θ8 = (Ixx−Iyy)/Izz', 'θ9 = g'];
 /** Time budget of one slice of a run before yielding to the browser (ms). */
-const SLICE_MS = 30;
+const SLICE_MS = 60;
 /** Redraw period while playing (ms). */
 const DRAW_MS = 100;
 
@@ -228,6 +228,7 @@ async function runToEnd() {
   const token = ++state.token;
   const pg = state.pg;
   const t0 = performance.now();
+  document.body.dataset.state = 'running';
   let compute = 0;
   $('progress').classList.add('busy');
   while (!pg.done()) {
@@ -238,13 +239,16 @@ async function runToEnd() {
     await yieldToBrowser();
     if (token !== state.token) return;
   }
-  const wall = performance.now() - t0;
+  const d0 = performance.now();
   pull();
   drawAll();
+  const draw = performance.now() - d0;
+  const wall = performance.now() - t0;
   $('progress').classList.remove('busy');
   const steps = pg.stepsTaken();
   $('timing').textContent = `${state.cases.length} case${state.cases.length > 1 ? 's' : ''} × ${steps.toLocaleString('en')} steps: ${wall.toFixed(0)} ms`;
-  $('timing').title = `wall time of the re-run ${wall.toFixed(1)} ms, of which stepping the core ${compute.toFixed(1)} ms`;
+  $('timing').title = `wall time of the re-run ${wall.toFixed(1)} ms: stepping the core ${compute.toFixed(1)} ms, drawing ${draw.toFixed(1)} ms`;
+  $('timing').dataset.drawMs = String(draw);
   $('timing').dataset.wallMs = String(wall);
   $('timing').dataset.computeMs = String(compute);
   document.body.dataset.state = 'done';
@@ -342,9 +346,11 @@ function applyScenario(candidate, { rerender = true, fromUrl = false } = {}) {
   state.pg = pg;
   const cases = Array.from(pg.caseNumbers());
   state.scenarioTheta = pg.report().cases[0]?.theta_true ?? state.paper.theta_true;
+  const rebuild = !state.plots || cases.join() !== state.cases.join();
   state.cases = cases;
   state.store = emptyStore(cases.length);
-  buildPlots();
+  // Rebuilding 17 charts costs a layout and paint of ≈ 0.1 s: only when the case set changes.
+  if (rebuild) buildPlots();
   renderMessages();
   runToEnd();
   return null;

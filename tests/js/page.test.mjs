@@ -61,6 +61,8 @@ async function open(url, viewport = { width: 1400, height: 900 }) {
 }
 
 async function waitDone(page) {
+  // Let a run started by the last action begin before waiting for its end.
+  await page.waitForTimeout(50);
   await page.waitForFunction(() => document.body.dataset.state === 'done' && !document.querySelector('#progress.busy'), null, { timeout: 30000 });
 }
 
@@ -99,7 +101,17 @@ test('page loads, draws every plot, no errors, only same-origin requests', async
   assert.match(text, /Table II/);
   assert.match(text, /\[1\.7884\]/, 'paper value beside ours');
   const timing = await page.getAttribute('#timing', 'data-wall-ms');
-  console.log(`# re-run of 3 cases × 100 s in headless Chromium: ${Number(timing).toFixed(0)} ms wall`);
+  console.log(`# first run of 3 cases × 100 s at page load in headless Chromium: ${Number(timing).toFixed(0)} ms wall`);
+  // A control change re-runs the scenario: report its wall time (a benchmark figure, not an
+  // assertion; see scripts/bench.sh for the protocol).
+  for (const seed of [2, 3]) {
+    await page.fill('input[data-path="seed"]', String(seed));
+    await page.press('input[data-path="seed"]', 'Enter');
+    await waitDone(page);
+    const wall = Number(await page.getAttribute('#timing', 'data-wall-ms'));
+    const compute = Number(await page.getAttribute('#timing', 'data-compute-ms'));
+    console.log(`# re-run after a control change: ${wall.toFixed(0)} ms wall (${compute.toFixed(0)} ms stepping)`);
+  }
   await page.screenshot({ path: path.join(shots, 'desktop.png'), fullPage: true });
   await page.close();
 });
