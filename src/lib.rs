@@ -27,6 +27,8 @@ pub mod reference;
 pub mod report;
 pub mod scenario;
 pub mod simulation;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod sweep;
 #[cfg(target_arch = "wasm32")]
 pub mod wasm;
 

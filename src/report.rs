@@ -370,3 +370,62 @@ pub fn history_csv(sim: &Simulation) -> String {
     }
     s
 }
+
+/// A sweep as text: per case, |Θ̃_k| % and Table III as mean ± sd, worst value and seed.
+#[cfg(not(target_arch = "wasm32"))]
+pub fn format_sweep(sw: &crate::sweep::Sweep) -> String {
+    let mut s = String::new();
+    let (first, last) = (
+        sw.seeds.first().copied().unwrap_or(0),
+        sw.seeds.last().copied().unwrap_or(0),
+    );
+    let _ = writeln!(s, "Sweep over {} seeds ({first}…{last})", sw.seeds.len());
+    for c in &sw.cases {
+        let _ = writeln!(s, "\nCase {} ({})", c.case, case_name(c.case));
+        if !c.diverged_seeds.is_empty() {
+            let _ = writeln!(
+                s,
+                "  diverged for {} seeds: {:?} (left out below)",
+                c.diverged_seeds.len(),
+                c.diverged_seeds
+            );
+        }
+        if c.diverged_seeds.len() == c.seeds {
+            continue;
+        }
+        let _ = writeln!(
+            s,
+            "  {:<18} {:>20} {:>10} {:>6}",
+            "parameter", "|err| % mean ± sd", "worst", "seed"
+        );
+        for (k, st) in c.theta_err_pct.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "  θ{:<2} {:<14} {:>20} {:>10.2} {:>6}",
+                k + 1,
+                THETA_NAMES[k],
+                format!("{:.2} ± {:.2}", st.mean, st.sd),
+                st.max,
+                st.worst_seed
+            );
+        }
+        let _ = writeln!(
+            s,
+            "  {:<18} {:>20} {:>10} {:>22}",
+            "Table III", "mean ± sd", "worst", "RMS(w − q) mean ± sd"
+        );
+        for i in 0..N {
+            let (m, r) = (&c.mean_abs_error[i], &c.rms_error_vs_truth[i]);
+            let _ = writeln!(
+                s,
+                "  e{} {:<15} {:>20} {:>10.4} {:>22}",
+                i + 1,
+                COORD_NAMES[i],
+                format!("{:.4} ± {:.4}", m.mean, m.sd),
+                m.max,
+                format!("{:.4} ± {:.4}", r.mean, r.sd)
+            );
+        }
+    }
+    s
+}

@@ -198,3 +198,47 @@ fn estimates_started_at_truth_stay_there_without_noise() {
         }
     }
 }
+
+/// A sweep's statistics equal those computed from the individual runs, in any thread count.
+#[test]
+fn sweep_statistics_match_individual_runs() {
+    let mut s = Scenario::paper();
+    s.horizon = 3.0;
+    let seeds = [4u64, 9, 2];
+    let none = |_: usize, _: usize| {};
+    let a = cloe_drone::sweep::sweep(&s, &seeds, 2, &none).unwrap();
+    let b = cloe_drone::sweep::sweep(&s, &seeds, 1, &none).unwrap();
+    assert_eq!(a.cases, b.cases);
+    assert_eq!(a.seeds, vec![2, 4, 9]);
+    let runs: Vec<(u64, cloe_drone::report::Report)> = seeds
+        .iter()
+        .map(|&seed| {
+            let mut s = s.clone();
+            s.seed = seed;
+            (seed, run(s).report())
+        })
+        .collect();
+    for (c, cs) in a.cases.iter().enumerate() {
+        for k in 0..P {
+            let vals: Vec<f64> = runs.iter().map(|r| r.1.cases[c].theta_err_pct[k]).collect();
+            let mean = vals.iter().sum::<f64>() / 3.0;
+            assert!((cs.theta_err_pct[k].mean - mean).abs() <= 1e-12 * mean.abs().max(1.0));
+            let (worst, _) = runs
+                .iter()
+                .map(|r| (r.0, r.1.cases[c].theta_err_pct[k]))
+                .fold(
+                    (0, f64::NEG_INFINITY),
+                    |acc, x| if x.1 > acc.1 { x } else { acc },
+                );
+            assert_eq!(cs.theta_err_pct[k].worst_seed, worst);
+        }
+    }
+    let mut bad = s.clone();
+    bad.dt = 0.0;
+    assert_eq!(
+        cloe_drone::sweep::sweep(&bad, &seeds, 2, &none)
+            .unwrap_err()
+            .field,
+        "dt"
+    );
+}

@@ -16,6 +16,7 @@ const USAGE: &str = "usage:
   cloe run --config FILE [--json] [--csv FILE]
   cloe defaults
   cloe bench [--json] [--reps N]
+  cloe sweep [--config FILE] [--seeds N] [--first S] [--json]
   cloe help";
 
 struct Options {
@@ -23,6 +24,8 @@ struct Options {
     csv: Option<String>,
     config: Option<String>,
     reps: usize,
+    seeds: u64,
+    first: u64,
 }
 
 fn parse_options(args: &[String]) -> Result<Options, String> {
@@ -31,6 +34,8 @@ fn parse_options(args: &[String]) -> Result<Options, String> {
         csv: None,
         config: None,
         reps: 5,
+        seeds: 10,
+        first: 1,
     };
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -46,6 +51,23 @@ fn parse_options(args: &[String]) -> Result<Options, String> {
                     .ok()
                     .filter(|n| (1..=1000).contains(n))
                     .ok_or_else(|| format!("--reps must be an integer in [1, 1000], got `{v}`"))?;
+            }
+            "--seeds" | "--first" => {
+                let v = it.next().ok_or(format!("{a} needs a number"))?;
+                let n: u64 = v
+                    .parse()
+                    .ok()
+                    .filter(|n| *a == "--first" || (1..=10_000).contains(n))
+                    .ok_or_else(|| {
+                        format!(
+                            "{a} must be a non-negative integer (--seeds in [1, 10000]), got `{v}`"
+                        )
+                    })?;
+                if a == "--seeds" {
+                    o.seeds = n;
+                } else {
+                    o.first = n;
+                }
             }
             "--config" => {
                 o.config = Some(it.next().ok_or("--config needs a file name")?.clone());
@@ -143,6 +165,35 @@ fn main_inner(args: &[String]) -> Result<(), String> {
                         r.history_bytes as f64 / 1e6
                     );
                 }
+            }
+            Ok(())
+        }
+        "sweep" => {
+            let scenario = match &opts.config {
+                Some(path) => {
+                    let text = std::fs::read_to_string(path)
+                        .map_err(|e| format!("cannot read config file `{path}`: {e}"))?;
+                    Scenario::from_json(&text).map_err(|e| format!("{path}: {e}"))?
+                }
+                None => Scenario::paper(),
+            };
+            let seeds: Vec<u64> = (opts.first..opts.first.saturating_add(opts.seeds)).collect();
+            let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+            let progress = |done: usize, total: usize| {
+                eprint!("\rsweep: {done}/{total} seeds");
+                if done == total {
+                    eprintln!();
+                }
+            };
+            let result = cloe_drone::sweep::sweep(&scenario, &seeds, threads, &progress)
+                .map_err(|e| e.to_string())?;
+            if opts.json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&result).map_err(|e| e.to_string())?
+                );
+            } else {
+                print!("{}", cloe_drone::report::format_sweep(&result));
             }
             Ok(())
         }

@@ -1,0 +1,149 @@
+//! Statistics across seeds (`cloe sweep`, native only): one scenario run for N seeds in
+//! parallel threads, reporting the mean, spread and worst seed of every Table II/III figure.
+
+use crate::report::{CaseReport, Report};
+use crate::scenario::{ConfigError, MAX_SEED, Scenario};
+use crate::simulation::Simulation;
+use serde::Serialize;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Mean, sample standard deviation, extremes and the seed of the largest value of a figure.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Stat {
+    /// Mean over the seeds.
+    pub mean: f64,
+    /// Sample standard deviation (0 for one seed).
+    pub sd: f64,
+    /// Smallest value.
+    pub min: f64,
+    /// Largest value.
+    pub max: f64,
+    /// Seed that gave the largest value.
+    pub worst_seed: u64,
+}
+
+impl Stat {
+    fn of(values: &[(u64, f64)]) -> Self {
+        let n = values.len() as f64;
+        let mean = values.iter().map(|v| v.1).sum::<f64>() / n;
+        let var = if values.len() > 1 {
+            values.iter().map(|v| (v.1 - mean).powi(2)).sum::<f64>() / (n - 1.0)
+        } else {
+            0.0
+        };
+        let (mut min, mut max, mut worst_seed) = (f64::INFINITY, f64::NEG_INFINITY, 0);
+        for &(seed, v) in values {
+            min = min.min(v);
+            if v > max {
+                max = v;
+                worst_seed = seed;
+            }
+        }
+        Self {
+            mean,
+            sd: var.sqrt(),
+            min,
+            max,
+            worst_seed,
+        }
+    }
+}
+
+/// Statistics of one case over the seeds.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CaseSweep {
+    /// 1, 2 or 3.
+    pub case: u8,
+    /// Seeds run.
+    pub seeds: usize,
+    /// Seeds where this case diverged (their figures are left out of the statistics).
+    pub diverged_seeds: Vec<u64>,
+    /// |Θ̃_k| in % (Table II), per parameter.
+    pub theta_err_pct: Vec<Stat>,
+    /// Θ̂_k, per parameter.
+    pub theta_hat: Vec<Stat>,
+    /// Table III, per coordinate.
+    pub mean_abs_error: Vec<Stat>,
+    /// RMS(w − q_true), per coordinate.
+    pub rms_error_vs_truth: Vec<Stat>,
+}
+
+/// Result of a sweep.
+#[derive(Clone, Debug, Serialize)]
+pub struct Sweep {
+    /// The seeds.
+    pub seeds: Vec<u64>,
+    /// One entry per enabled case.
+    pub cases: Vec<CaseSweep>,
+}
+
+/// Runs `scenario` for each seed of `seeds` on `threads` threads; `progress(done, total)` is
+/// called after each run.
+pub fn sweep(
+    scenario: &Scenario,
+    seeds: &[u64],
+    threads: usize,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Sweep, ConfigError> {
+    scenario.validate()?;
+    if let Some(&s) = seeds.iter().find(|&&s| s > MAX_SEED) {
+        return Err(ConfigError {
+            field: "seed".into(),
+            message: format!("must be an integer in [0, {MAX_SEED}], got {s}"),
+        });
+    }
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let results: Mutex<Vec<(u64, Report)>> = Mutex::new(Vec::with_capacity(seeds.len()));
+    std::thread::scope(|scope| {
+        for _ in 0..threads.clamp(1, seeds.len().max(1)) {
+            scope.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(&seed) = seeds.get(i) else { break };
+                    let mut s = scenario.clone();
+                    s.seed = seed;
+                    let mut sim = Simulation::new(s).expect("validated scenario");
+                    sim.run_to_end();
+                    results.lock().unwrap().push((seed, sim.report()));
+                    progress(done.fetch_add(1, Ordering::Relaxed) + 1, seeds.len());
+                }
+            });
+        }
+    });
+    let mut results = results.into_inner().unwrap();
+    results.sort_by_key(|r| r.0);
+    let ncases = results.first().map_or(0, |r| r.1.cases.len());
+    let cases = (0..ncases)
+        .map(|c| {
+            let ok: Vec<(u64, &CaseReport)> = results
+                .iter()
+                .filter(|r| !r.1.cases[c].diverged)
+                .map(|r| (r.0, &r.1.cases[c]))
+                .collect();
+            let stats = |f: &dyn Fn(&CaseReport, usize) -> f64, n: usize| -> Vec<Stat> {
+                (0..n)
+                    .map(|k| Stat::of(&ok.iter().map(|(s, r)| (*s, f(r, k))).collect::<Vec<_>>()))
+                    .collect()
+            };
+            CaseSweep {
+                case: results[0].1.cases[c].case,
+                seeds: results.len(),
+                diverged_seeds: results
+                    .iter()
+                    .filter(|r| r.1.cases[c].diverged)
+                    .map(|r| r.0)
+                    .collect(),
+                theta_err_pct: stats(&|r, k| r.theta_err_pct[k], 9),
+                theta_hat: stats(&|r, k| r.theta_hat[k], 9),
+                mean_abs_error: stats(&|r, k| r.mean_abs_error[k], 6),
+                rms_error_vs_truth: stats(&|r, k| r.rms_error_vs_truth[k], 6),
+            }
+        })
+        .collect();
+    Ok(Sweep {
+        seeds: results.iter().map(|r| r.0).collect(),
+        cases,
+    })
+}
