@@ -21,6 +21,7 @@ pub mod estimator;
 pub mod excitation;
 pub mod integrator;
 pub mod jet;
+pub mod monitor;
 pub mod noise;
 pub mod quadcopter;
 pub mod reference;

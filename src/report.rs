@@ -119,6 +119,9 @@ pub struct CaseReport {
     pub diverged: bool,
     /// Why and when, if stopped.
     pub divergence: Option<DivergenceReport>,
+    /// Persistent-excitation monitor of the last completed window (`None` before the
+    /// first window ends).
+    pub excitation: Option<crate::monitor::ExcitationReport>,
 }
 
 impl CaseReport {
@@ -150,6 +153,7 @@ impl CaseReport {
                 time: d.time,
                 reason: d.reason.clone(),
             }),
+            excitation: None,
         }
     }
 }
@@ -308,6 +312,39 @@ pub fn format_tables(report: &Report, paper: bool) -> String {
             }
         }
         s.push('\n');
+    }
+    let _ = writeln!(
+        s,
+        "\nPersistent excitation of the update regressor (Lemma 1), last {} window: \
+         effective e-folds Γ_k·S_kk·(1 − R²_k) per parameter (≥ {} = excited, *)",
+        cases
+            .iter()
+            .find_map(|c| c.excitation.as_ref())
+            .map_or("(none yet)".to_string(), |e| format!("{:.0} s", e.window)),
+        crate::monitor::EXCITED_EFOLDS
+    );
+    for c in cases {
+        let Some(e) = &c.excitation else { continue };
+        let _ = write!(s, "  Case {} (t = {:.0} s):", c.case, e.t_end);
+        for k in 0..P {
+            let eff = e.gain_efolds[k] * e.independent[k];
+            let _ = write!(
+                s,
+                " θ{}={}{}",
+                k + 1,
+                if (1e-3..1e4).contains(&eff) {
+                    format!("{eff:.3}")
+                } else {
+                    format!("{eff:.1e}")
+                },
+                if e.excited[k] { "*" } else { "" }
+            );
+        }
+        let _ = writeln!(
+            s,
+            "; cond(S normalized) = {}",
+            e.condition.map_or("∞".to_string(), |c| format!("{c:.3e}"))
+        );
     }
     for c in cases {
         if let Some(d) = &c.divergence {

@@ -5,6 +5,7 @@
 //! offending field and its allowed range.
 
 use crate::controller::Gains;
+use crate::estimator::UpdateLaw;
 use crate::excitation::{Excitation, MAX_SINES};
 use crate::noise::MEAN_ABS_TO_STD;
 use crate::quadcopter::{N, Physical, THETA_PAPER, Theta, attitude_stiffness};
@@ -108,6 +109,8 @@ pub struct PhysicsCase {
     pub enabled: bool,
     /// Diagonal of Γ in (5); ≥ 0, a zero freezes that parameter.
     pub gamma: Theta,
+    /// Modifications of the update law (default: none, the paper's law).
+    pub law: UpdateLaw,
 }
 
 impl Default for PhysicsCase {
@@ -115,6 +118,7 @@ impl Default for PhysicsCase {
         Self {
             enabled: true,
             gamma: [20.0, 20.0, 2000.0, 2000.0, 2000.0, 20.0, 20.0, 20.0, 20.0],
+            law: UpdateLaw::default(),
         }
     }
 }
@@ -127,6 +131,8 @@ pub struct AdmittanceCase {
     pub enabled: bool,
     /// Diagonal of Γ in (22).
     pub gamma: Theta,
+    /// Modifications of the update law (default: none, the paper's law).
+    pub law: UpdateLaw,
     /// Diagonal of Λ1 (1/s).
     pub lambda1: [f64; N],
     /// Diagonal of Λ2 (1/s), Λ1 ≠ Λ2 entrywise.
@@ -138,6 +144,7 @@ impl Default for AdmittanceCase {
         Self {
             enabled: true,
             gamma: [20.0, 20.0, 4000.0, 4000.0, 4000.0, 20.0, 20.0, 20.0, 2000.0],
+            law: UpdateLaw::default(),
             lambda1: [20.0; N],
             lambda2: [2.0; N],
         }
@@ -152,6 +159,8 @@ pub struct NestedCase {
     pub enabled: bool,
     /// Diagonal of Γ in (28).
     pub gamma: Theta,
+    /// Modifications of the update law (default: none, the paper's law).
+    pub law: UpdateLaw,
     /// Diagonal of Λ (1/s).
     pub lambda: [f64; N],
 }
@@ -161,6 +170,7 @@ impl Default for NestedCase {
         Self {
             enabled: true,
             gamma: [20.0, 20.0, 4000.0, 4000.0, 4000.0, 20.0, 20.0, 20.0, 2000.0],
+            law: UpdateLaw::default(),
             lambda: [5.0, 5.0, 5.0, 100.0, 100.0, 100.0],
         }
     }
@@ -205,6 +215,8 @@ pub struct Scenario {
     /// Metrics (Table III, RMS against the truth) cover samples at t ≥ metrics_start (s);
     /// 0 = the whole run, as the paper's Table III.
     pub metrics_start: f64,
+    /// Window of the persistent-excitation monitor (s; Lemma 1's T).
+    pub monitor_window: f64,
     /// Θ̂(t0).
     pub initial_estimate: InitialEstimate,
     /// w(t0), ẇ(t0).
@@ -227,6 +239,7 @@ impl Default for Scenario {
             horizon: 100.0,
             record_every: 20,
             metrics_start: 0.0,
+            monitor_window: 10.0,
             initial_estimate: InitialEstimate::default(),
             model_start: ModelStartChoice::default(),
             cases: Cases::default(),
@@ -299,32 +312,165 @@ fn check_all(field: &str, vs: &[f64], lo: f64, hi: f64, open_lo: bool) -> Result
     Ok(())
 }
 
+fn validate_law(field: &str, law: &UpdateLaw, horizon: f64) -> Result<(), ConfigError> {
+    if let Some(b) = &law.projection {
+        check_all(
+            &format!("{field}.projection.lower"),
+            &b.lower,
+            -1e6,
+            1e6,
+            false,
+        )?;
+        check_all(
+            &format!("{field}.projection.upper"),
+            &b.upper,
+            -1e6,
+            1e6,
+            false,
+        )?;
+        for k in 0..crate::quadcopter::P {
+            if b.lower[k] > b.upper[k] {
+                return Err(err(
+                    format!("{field}.projection.upper[{k}]"),
+                    format!("must be ≥ lower[{k}] = {}, got {}", b.lower[k], b.upper[k]),
+                ));
+            }
+        }
+    }
+    if let Some(a) = &law.anneal {
+        check_range(&format!("{field}.anneal.start"), a.start, 0.0, 1e6, false)?;
+        check_range(&format!("{field}.anneal.time"), a.time, 0.0, 1e6, true)?;
+    }
+    check_all(
+        &format!("{field}.freeze_until"),
+        &law.freeze_until,
+        0.0,
+        horizon.max(0.0) + 1e6,
+        false,
+    )?;
+    Ok(())
+}
+
 impl Scenario {
     /// The paper's setting with all three cases (the default).
     pub fn paper() -> Self {
         Self::default()
     }
 
-    /// Named presets: `paper` (all three cases), `case1`, `case2`, `case3` (one case each).
+    /// Named presets: `paper` (all three cases), `case1`, `case2`, `case3` (one case each),
+    /// and the "all nine" presets `nine` (all three), `nine-case1`, `nine-case2`,
+    /// `nine-case3` (see [`Scenario::all_nine`]).
     pub fn preset(name: &str) -> Option<Self> {
-        let mut s = Self::paper();
-        let only = |s: &mut Self, k: u8| {
+        let only = |mut s: Self, k: u8| {
             s.cases.physics.enabled = k == 1;
             s.cases.admittance.enabled = k == 2;
             s.cases.nested.enabled = k == 3;
+            s
         };
-        match name {
-            "paper" => {}
-            "case1" => only(&mut s, 1),
-            "case2" => only(&mut s, 2),
-            "case3" => only(&mut s, 3),
+        Some(match name {
+            "paper" => Self::paper(),
+            "case1" => only(Self::paper(), 1),
+            "case2" => only(Self::paper(), 2),
+            "case3" => only(Self::paper(), 3),
+            "nine" => Self::all_nine(),
+            "nine-case1" => only(Self::all_nine(), 1),
+            "nine-case2" => only(Self::all_nine(), 2),
+            "nine-case3" => only(Self::all_nine(), 3),
             _ => return None,
-        }
-        Some(s)
+        })
     }
 
     /// Names accepted by [`Scenario::preset`].
-    pub const PRESETS: [&'static str; 4] = ["paper", "case1", "case2", "case3"];
+    pub const PRESETS: [&'static str; 8] = [
+        "paper",
+        "case1",
+        "case2",
+        "case3",
+        "nine",
+        "nine-case1",
+        "nine-case2",
+        "nine-case3",
+    ];
+
+    /// The "all nine" scenario: excitation and ψ^d designed from the loop dynamics so that
+    /// every parameter influences the outputs (issue 5; README "Beyond the paper").
+    ///
+    /// - Torques: large low-frequency terms (17 sin 12t on τφ, τθ; 25 sin 5.3t on τψ) plus a
+    ///   comb up to ≈ 330 rad/s, where the attitude loop's fast pole (≈ 487 rad/s) makes the
+    ///   angles depend on 1/I; the PD feedback cancels most torque excitation below that.
+    /// - ψ^d = 0.5 sin(2πt/10) and the yaw excitation make ψ̇ ≠ 0, without which θ5…θ8 have no
+    ///   effect at all. Thrust: three sines around the altitude loop's bandwidth.
+    /// - Horizon 200 s. Roll/pitch stay within ≈ 15°, yaw within ≈ ±1.3 rad.
+    /// - Update laws (tuned on seeds 101–110, never on the test seeds 1–20): Case 1
+    ///   Γ = diag(8, 4, 2000, 2000, 2000, 40, 40, 20, 8), θ6…θ8 frozen for t < 20 s, Γ annealed
+    ///   as 1/(1 + (t − 30)/20) after 30 s, projection onto a physical box; Case 3
+    ///   Λ = diag(5, 5, 5, 20, 20, 20), Γ = diag(20, 20, 4e4, 4e4, 4e4, 200, 200, 200, 2000),
+    ///   projection, annealing after 60 s; Case 2 keeps Table I's gains (no variant found
+    ///   that helps it).
+    pub fn all_nine() -> Self {
+        use crate::estimator::{Anneal, Bounds};
+        use crate::excitation::Sine;
+        let mut s = Self::paper();
+        s.horizon = 200.0;
+        s.reference.yaw = YawReference::Sine {
+            amplitude: 0.5,
+            period: 10.0,
+            phase: 0.0,
+            offset: 0.0,
+        };
+        s.excitation = Excitation {
+            force: vec![
+                Sine::new(2.0, 1.3, 0.0),
+                Sine::new(2.0, 3.7, 1.0),
+                Sine::new(2.0, 9.1, 2.0),
+            ],
+            tau_phi: vec![
+                Sine::new(17.0, 12.0, 0.0),
+                Sine::new(1.0, 41.0, 1.0),
+                Sine::new(1.0, 127.0, 2.0),
+                Sine::new(1.0, 331.0, 0.5),
+            ],
+            tau_theta: vec![
+                Sine::new(17.0, 13.7, 0.5),
+                Sine::new(1.0, 47.0, 0.3),
+                Sine::new(1.0, 139.0, 1.1),
+                Sine::new(1.0, 293.0, 2.2),
+            ],
+            tau_psi: vec![
+                Sine::new(25.0, 5.3, 1.0),
+                Sine::new(1.0, 53.0, 0.0),
+                Sine::new(1.0, 151.0, 1.5),
+                Sine::new(1.0, 277.0, 0.7),
+            ],
+        };
+        // 1/m in [0.1, 20] 1/kg, A/m in [0, 5], 1/I in [1, 300] (the upper end keeps the
+        // model's attitude pole θ̂·k_d inside RK4's stability region at dt = 1 ms), inertia
+        // ratios in [−5, 5], g in [1, 30].
+        let bounds = Bounds {
+            lower: [0.1, 0.0, 1.0, 1.0, 1.0, -5.0, -5.0, -5.0, 1.0],
+            upper: [20.0, 5.0, 300.0, 300.0, 300.0, 5.0, 5.0, 5.0, 30.0],
+        };
+        s.cases.physics.gamma = [8.0, 4.0, 2000.0, 2000.0, 2000.0, 40.0, 40.0, 20.0, 8.0];
+        s.cases.physics.law = UpdateLaw {
+            projection: Some(bounds.clone()),
+            anneal: Some(Anneal {
+                start: 30.0,
+                time: 20.0,
+            }),
+            freeze_until: [0.0, 0.0, 0.0, 0.0, 0.0, 20.0, 20.0, 20.0, 0.0],
+        };
+        s.cases.nested.lambda = [5.0, 5.0, 5.0, 20.0, 20.0, 20.0];
+        s.cases.nested.gamma = [20.0, 20.0, 4e4, 4e4, 4e4, 200.0, 200.0, 200.0, 2000.0];
+        s.cases.nested.law = UpdateLaw {
+            projection: Some(bounds),
+            anneal: Some(Anneal {
+                start: 60.0,
+                time: 20.0,
+            }),
+            freeze_until: [0.0; 9],
+        };
+        s
+    }
 
     /// Parses JSON (missing fields take their defaults) and validates.
     pub fn from_json(text: &str) -> Result<Self, ConfigError> {
@@ -519,6 +665,18 @@ impl Scenario {
                 format!("{} (0 ≤ metrics_start ≤ horizon)", e.message),
             )
         })?;
+        if !(self.monitor_window.is_finite()
+            && self.monitor_window >= self.dt
+            && self.monitor_window <= MAX_HORIZON)
+        {
+            return Err(err(
+                "monitor_window",
+                format!(
+                    "must be a finite number in [dt, {MAX_HORIZON}] s, got {}",
+                    self.monitor_window
+                ),
+            ));
+        }
         // Excitation.
         let names = ["force", "tau_phi", "tau_theta", "tau_psi"];
         for (c, sines) in self.excitation.channels().iter().enumerate() {
@@ -627,6 +785,13 @@ impl Scenario {
             }
         }
         check_all("cases.nested.lambda", &c.nested.lambda, 0.0, 1e4, true)?;
+        for (name, law) in [
+            ("physics", &c.physics.law),
+            ("admittance", &c.admittance.law),
+            ("nested", &c.nested.law),
+        ] {
+            validate_law(&format!("cases.{name}.law"), law, self.horizon)?;
+        }
         Ok(())
     }
 }

@@ -9,9 +9,10 @@ use crate::controller::{Exogenous, Gains, closed_loop};
 use crate::estimator::admittance::Admittance;
 use crate::estimator::nested::Nested;
 use crate::estimator::physics::Physics;
-use crate::estimator::{Divergence, Estimator, ModelStart, PlantState, StepContext};
+use crate::estimator::{Divergence, Estimator, ModelStart, PlantState, StepContext, UpdateLaw};
 use crate::excitation::StageClock;
 use crate::integrator::{STAGE_TIME, rk4_step};
+use crate::monitor::{ExcitationMonitor, lyapunov_v, lyapunov_w};
 use crate::noise::{MeasurementNoise, NoiseSource};
 use crate::quadcopter::{N, P, Theta, attitude_stiffness};
 use crate::reference::ReferenceSample;
@@ -26,6 +27,8 @@ pub struct CaseHistory {
     pub w: [Vec<f64>; N],
     /// Θ̂, one series per parameter.
     pub theta: [Vec<f64>; P],
+    /// V (eq. 9) for Case 1, W (eq. 23) for Cases 2/3, against the truth.
+    pub lyapunov: Vec<f64>,
 }
 
 /// Decimated time series of a run.
@@ -50,6 +53,12 @@ pub struct CaseRun {
     pub metrics: CaseMetrics,
     /// Set when the case was stopped.
     pub divergence: Option<Divergence>,
+    /// Persistent-excitation monitor of its update regressor.
+    pub monitor: ExcitationMonitor,
+    /// Γ diagonal and update-law modifications (for the schedule's Γ(t)).
+    pub gamma: Theta,
+    /// See `gamma`.
+    pub law: UpdateLaw,
 }
 
 /// A running scenario.
@@ -122,6 +131,7 @@ impl Simulation {
             estimators.push(Estimator::Physics(Physics::new(
                 g.clone(),
                 c.physics.gamma,
+                c.physics.law.clone(),
                 th0,
                 &start_full,
             )));
@@ -131,6 +141,7 @@ impl Simulation {
                 scenario.dt,
                 g.clone(),
                 c.admittance.gamma,
+                c.admittance.law.clone(),
                 c.admittance.lambda1,
                 c.admittance.lambda2,
                 th0,
@@ -142,6 +153,7 @@ impl Simulation {
                 scenario.dt,
                 g.clone(),
                 c.nested.gamma,
+                c.nested.law.clone(),
                 c.nested.lambda,
                 th0,
                 &start_partial,
@@ -159,15 +171,26 @@ impl Simulation {
                 .map(|_| CaseHistory {
                     w: core::array::from_fn(|_| series()),
                     theta: core::array::from_fn(|_| series()),
+                    lyapunov: series(),
                 })
                 .collect(),
         };
         let cases = estimators
             .into_iter()
-            .map(|estimator| CaseRun {
-                estimator,
-                metrics: CaseMetrics::default(),
-                divergence: None,
+            .map(|estimator| {
+                let (gamma, law) = match estimator.case() {
+                    1 => (c.physics.gamma, c.physics.law.clone()),
+                    2 => (c.admittance.gamma, c.admittance.law.clone()),
+                    _ => (c.nested.gamma, c.nested.law.clone()),
+                };
+                CaseRun {
+                    estimator,
+                    metrics: CaseMetrics::default(),
+                    divergence: None,
+                    monitor: ExcitationMonitor::new(scenario.monitor_window, scenario.dt),
+                    gamma,
+                    law,
+                }
             })
             .collect();
         let clock = StageClock::new(&scenario.excitation, scenario.dt);
@@ -195,7 +218,26 @@ impl Simulation {
         let record =
             self.step.is_multiple_of(self.scenario.record_every as u64) || self.step == self.steps;
         let q: [f64; N] = self.plant[..N].try_into().unwrap();
+        let qd: [f64; N] = self.plant[N..].try_into().unwrap();
         let y: [f64; N] = core::array::from_fn(|i| q[i] + self.noise.q[i]);
+        let g = &self.scenario.controller;
+        let kp = [
+            g.kp_pos[0],
+            g.kp_pos[1],
+            g.kp_pos[2],
+            g.kp_att[0],
+            g.kp_att[1],
+            g.kp_att[2],
+        ];
+        let kd = [
+            g.kd_pos[0],
+            g.kd_pos[1],
+            g.kd_pos[2],
+            g.kd_att[0],
+            g.kd_att[1],
+            g.kd_att[2],
+        ];
+        let t = self.time();
         if record {
             self.history.t.push(self.time());
             for i in 0..N {
@@ -220,6 +262,16 @@ impl Simulation {
                 for k in 0..P {
                     hist.theta[k].push(th[k]);
                 }
+                let gamma = run.law.gain(&run.gamma, t);
+                hist.lyapunov.push(match &run.estimator {
+                    Estimator::Physics(p) => {
+                        let wd = p.output_rate();
+                        let e: [f64; N] = core::array::from_fn(|i| q[i] - w[i]);
+                        let ed: [f64; N] = core::array::from_fn(|i| qd[i] - wd[i]);
+                        lyapunov_v(&e, &ed, &self.theta, &th, &gamma, &kp, &kd)
+                    }
+                    _ => lyapunov_w(&self.theta, &th, &gamma),
+                });
             }
         }
     }
@@ -262,6 +314,9 @@ impl Simulation {
                 continue;
             }
             run.estimator.step(h, &ctx);
+            let gamma = run.law.gain(&run.gamma, t);
+            run.monitor
+                .add(run.estimator.update_regressor(), &gamma, t_next);
             if let Err(reason) = run
                 .estimator
                 .check()
@@ -364,13 +419,15 @@ impl Simulation {
                 .cases
                 .iter()
                 .map(|c| {
-                    CaseReport::new(
+                    let mut r = CaseReport::new(
                         c.estimator.case(),
                         &self.theta,
                         &c.estimator.theta_hat(),
                         &c.metrics,
                         c.divergence.as_ref(),
-                    )
+                    );
+                    r.excitation = c.monitor.last().cloned();
+                    r
                 })
                 .collect(),
         }

@@ -13,16 +13,18 @@ use std::process::ExitCode;
 
 const USAGE: &str = "usage:
   cloe paper [--json] [--csv FILE]
-  cloe run --config FILE [--json] [--csv FILE]
-  cloe defaults
+  cloe run (--config FILE | --preset NAME) [--json] [--csv FILE]
+  cloe defaults [--preset NAME]
   cloe bench [--json] [--reps N]
-  cloe sweep [--config FILE] [--seeds N] [--first S] [--json]
+  cloe sweep [--config FILE | --preset NAME] [--seeds N] [--first S] [--json]
+  cloe presets
   cloe help";
 
 struct Options {
     json: bool,
     csv: Option<String>,
     config: Option<String>,
+    preset: Option<String>,
     reps: usize,
     seeds: u64,
     first: u64,
@@ -33,6 +35,7 @@ fn parse_options(args: &[String]) -> Result<Options, String> {
         json: false,
         csv: None,
         config: None,
+        preset: None,
         reps: 5,
         seeds: 10,
         first: 1,
@@ -68,6 +71,13 @@ fn parse_options(args: &[String]) -> Result<Options, String> {
                 } else {
                     o.first = n;
                 }
+            }
+            "--preset" => {
+                o.preset = Some(
+                    it.next()
+                        .ok_or("--preset needs a name (see `cloe presets`)")?
+                        .clone(),
+                );
             }
             "--config" => {
                 o.config = Some(it.next().ok_or("--config needs a file name")?.clone());
@@ -105,6 +115,27 @@ fn run(scenario: Scenario, opts: &Options, paper: bool) -> Result<(), String> {
         eprintln!("warning: at least one case diverged and was stopped (see the report)");
     }
     Ok(())
+}
+
+/// The scenario of `--config FILE` or `--preset NAME` (not both), if any.
+fn load_scenario(opts: &Options) -> Result<Option<Scenario>, String> {
+    match (&opts.config, &opts.preset) {
+        (Some(_), Some(_)) => Err("give either --config or --preset, not both".into()),
+        (Some(path), None) => {
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| format!("cannot read config file `{path}`: {e}"))?;
+            Scenario::from_json(&text)
+                .map(Some)
+                .map_err(|e| format!("{path}: {e}"))
+        }
+        (None, Some(name)) => Scenario::preset(name).map(Some).ok_or_else(|| {
+            format!(
+                "unknown preset `{name}`; one of {}",
+                Scenario::PRESETS.join(", ")
+            )
+        }),
+        (None, None) => Ok(None),
+    }
 }
 
 fn main_inner(args: &[String]) -> Result<(), String> {
@@ -169,14 +200,7 @@ fn main_inner(args: &[String]) -> Result<(), String> {
             Ok(())
         }
         "sweep" => {
-            let scenario = match &opts.config {
-                Some(path) => {
-                    let text = std::fs::read_to_string(path)
-                        .map_err(|e| format!("cannot read config file `{path}`: {e}"))?;
-                    Scenario::from_json(&text).map_err(|e| format!("{path}: {e}"))?
-                }
-                None => Scenario::paper(),
-            };
+            let scenario = load_scenario(&opts)?.unwrap_or_else(Scenario::paper);
             let seeds: Vec<u64> = (opts.first..opts.first.saturating_add(opts.seeds)).collect();
             let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
             let progress = |done: usize, total: usize| {
@@ -198,7 +222,8 @@ fn main_inner(args: &[String]) -> Result<(), String> {
             Ok(())
         }
         "defaults" => {
-            println!("{}", Scenario::default().to_json());
+            let s = load_scenario(&opts)?.unwrap_or_default();
+            println!("{}", s.to_json());
             Ok(())
         }
         "help" | "--help" | "-h" => {

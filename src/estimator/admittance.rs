@@ -20,7 +20,7 @@
 //! Update law (22): Θ̂̇ = Γ Hᵀ A e with e = q − w (positions and angles only).
 //! State layout: `[l1 (6), l2 (6), h1 (13), h2 (13), Θ̂ (9)]`.
 
-use super::{Decay, ModelStart, StepContext};
+use super::{Decay, ModelStart, StepContext, UpdateLaw, UpdateRegressor};
 use crate::controller::{Exogenous, Gains, closed_loop};
 use crate::integrator::rk4_step;
 use crate::quadcopter::{N, NNZ, P, ROW, Regressor, Theta, sparse_apply, sparse_apply_transpose};
@@ -155,7 +155,10 @@ pub struct Admittance {
     start: ModelStart,
     /// e^{−Λ1 τ}, e^{−Λ2 τ} at the stage times.
     decay: Decay<{ 2 * N }>,
+    law: UpdateLaw,
     y: [f64; DIM],
+    /// A·H at the start of the last step (for the excitation monitor).
+    pub(crate) regressor: UpdateRegressor,
 }
 
 impl Admittance {
@@ -166,6 +169,7 @@ impl Admittance {
         h: f64,
         gains: Gains,
         gamma: Theta,
+        law: UpdateLaw,
         lam1: [f64; N],
         lam2: [f64; N],
         theta0: Theta,
@@ -180,7 +184,9 @@ impl Admittance {
             decay: Decay::new(filter.decay_rates(), h),
             filter,
             start: *start,
+            law,
             y,
+            regressor: [0.0; NNZ],
         }
     }
 
@@ -192,7 +198,7 @@ impl Admittance {
         mq: &[f64; N],
         exo: &Exogenous,
         dy: &mut [f64; DIM],
-    ) {
+    ) -> UpdateRegressor {
         let fl = &self.filter;
         let th: &Theta = y[TH..TH + P].try_into().unwrap();
         let (tr, trd) = fl.transient_from(decay, &self.start);
@@ -204,9 +210,14 @@ impl Admittance {
             ae[i] = fl.a[i] * (mq[i] - w[i]);
         }
         let grad = sparse_apply_transpose(&h, &ae);
+        let gamma = if self.law.is_plain() {
+            self.gamma
+        } else {
+            self.law.gain(&self.gamma, exo.t)
+        };
         let mut thd = [0.0; P];
         for k in 0..P {
-            thd[k] = self.gamma[k] * grad[k];
+            thd[k] = gamma[k] * grad[k];
         }
         // ẇ, exact derivative of (20).
         let mut hd = [0.0; NNZ];
@@ -224,16 +235,23 @@ impl Admittance {
         let cl = closed_loop(&self.gains, th, &w, &wd, exo);
         fl.filter_rhs(y, &w, &wd, &cl.phi, dy);
         dy[TH..TH + P].copy_from_slice(&thd);
+        core::array::from_fn(|k| fl.a[ROW[k]] * h[k])
     }
 
     /// One joint RK4 step (of the `h` given at construction).
     pub fn step(&mut self, h: f64, ctx: &StepContext) {
         let mut y = self.y;
+        let mut m0 = [0.0; NNZ];
         rk4_step(&mut y, h, |k, yk, dy| {
             let (mq, _) = ctx.measured(k);
-            self.rhs(&self.decay.stage(k), yk, &mq, ctx.exo(k), dy);
+            let m = self.rhs(&self.decay.stage(k), yk, &mq, ctx.exo(k), dy);
+            if k == 0 {
+                m0 = m;
+            }
         });
+        self.law.project(&mut y[TH..TH + P]);
         self.y = y;
+        self.regressor = m0;
         self.decay.advance();
     }
 

@@ -16,7 +16,8 @@ pub mod physics;
 use crate::controller::Exogenous;
 use crate::integrator::STAGE_TIME;
 use crate::noise::MeasurementNoise;
-use crate::quadcopter::{N, Theta};
+use crate::quadcopter::{N, NNZ, P, Theta};
+use serde::{Deserialize, Serialize};
 
 /// Plant state `[q, q̇]`.
 pub type PlantState = [f64; 2 * N];
@@ -155,6 +156,15 @@ impl Estimator {
         }
     }
 
+    /// The update regressor M at the start of the last step (see [`UpdateRegressor`]).
+    pub fn update_regressor(&self) -> &UpdateRegressor {
+        match self {
+            Self::Physics(e) => &e.regressor,
+            Self::Admittance(e) => &e.regressor,
+            Self::Nested(e) => &e.regressor,
+        }
+    }
+
     /// Whole continuous state (for finiteness checks and determinism tests).
     pub fn state(&self) -> &[f64] {
         match self {
@@ -232,3 +242,75 @@ impl<const K: usize> Decay<K> {
         }
     }
 }
+
+/// Box constraints for parameter projection.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bounds {
+    /// Lower bounds of θ̂1…θ̂9.
+    pub lower: Theta,
+    /// Upper bounds of θ̂1…θ̂9.
+    pub upper: Theta,
+}
+
+/// Gain annealing Γ(t) = Γ / (1 + max(t − start, 0)/time).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Anneal {
+    /// Time the annealing begins (s).
+    pub start: f64,
+    /// Time constant of the 1/(1 + τ/time) decay (s).
+    pub time: f64,
+}
+
+/// Modifications of an update law beyond the paper's fixed Γ (all off by default, which is
+/// the paper's law): gain scheduling (annealing after a transient, a staged start per
+/// parameter) and projection onto a box, a standard robust-adaptive modification.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct UpdateLaw {
+    /// After each step Θ̂ is projected (clipped) onto [lower, upper]; with a box, the update
+    /// is the projection of the gradient law onto it (for a step small against the box).
+    pub projection: Option<Bounds>,
+    /// Optional annealing of Γ.
+    pub anneal: Option<Anneal>,
+    /// θ̂_k is frozen (Γ_k = 0) while t < freeze_until[k] (s).
+    pub freeze_until: Theta,
+}
+
+impl UpdateLaw {
+    /// True for the paper's law.
+    pub fn is_plain(&self) -> bool {
+        self.projection.is_none() && self.anneal.is_none() && self.freeze_until == [0.0; P]
+    }
+
+    /// Effective diagonal gain at time `t` (s).
+    #[inline]
+    pub fn gain(&self, gamma: &Theta, t: f64) -> Theta {
+        let scale = match self.anneal {
+            Some(a) if t > a.start => 1.0 / (1.0 + (t - a.start) / a.time),
+            _ => 1.0,
+        };
+        core::array::from_fn(|k| {
+            if t < self.freeze_until[k] {
+                0.0
+            } else {
+                gamma[k] * scale
+            }
+        })
+    }
+
+    /// Projects `theta` onto the box, if any.
+    #[inline]
+    pub fn project(&self, theta: &mut [f64]) {
+        if let Some(b) = &self.projection {
+            for k in 0..P {
+                theta[k] = theta[k].clamp(b.lower[k], b.upper[k]);
+            }
+        }
+    }
+}
+
+/// The sparse 6×9 matrix M whose transpose the update law multiplies the error with
+/// (Φ_w in (5), A·H in (22), h3 in (28)), by the 13 nonzeros of Φᵀ.
+pub type UpdateRegressor = [f64; NNZ];

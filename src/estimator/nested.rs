@@ -13,7 +13,7 @@
 //! Update law (28): Θ̂̇ = Γ h3ᵀ e.
 //! State layout: `[l3 (6), l4 (6), h3 (13), h4 (13), Θ̂ (9)]`.
 
-use super::{Decay, ModelStart, StepContext};
+use super::{Decay, ModelStart, StepContext, UpdateLaw, UpdateRegressor};
 use crate::controller::{Exogenous, Gains, closed_loop};
 use crate::integrator::rk4_step;
 use crate::quadcopter::{N, NNZ, P, ROW, Regressor, Theta, sparse_apply, sparse_apply_transpose};
@@ -117,7 +117,10 @@ pub struct Nested {
     start: ModelStart,
     /// e^{−Λτ} at the stage times.
     decay: Decay<N>,
+    law: UpdateLaw,
     y: [f64; DIM],
+    /// h3 at the start of the last step (for the excitation monitor).
+    pub(crate) regressor: UpdateRegressor,
 }
 
 impl Nested {
@@ -127,6 +130,7 @@ impl Nested {
         h: f64,
         gains: Gains,
         gamma: Theta,
+        law: UpdateLaw,
         lam: [f64; N],
         theta0: Theta,
         start: &ModelStart,
@@ -139,7 +143,9 @@ impl Nested {
             filter: NestedFilter::new(lam),
             start: *start,
             decay: Decay::new(lam, h),
+            law,
             y,
+            regressor: [0.0; NNZ],
         }
     }
 
@@ -152,7 +158,7 @@ impl Nested {
         mq: &[f64; N],
         exo: &Exogenous,
         dy: &mut [f64; DIM],
-    ) {
+    ) -> UpdateRegressor {
         let fl = &self.filter;
         let th: &Theta = y[TH..TH + P].try_into().unwrap();
         let (tr, trd) = fl.transient_from(tau, decay, &self.start);
@@ -164,9 +170,14 @@ impl Nested {
             e[i] = mq[i] - w[i];
         }
         let grad = sparse_apply_transpose(h3, &e);
+        let gamma = if self.law.is_plain() {
+            self.gamma
+        } else {
+            self.law.gain(&self.gamma, exo.t)
+        };
         let mut thd = [0.0; P];
         for k in 0..P {
-            thd[k] = self.gamma[k] * grad[k];
+            thd[k] = gamma[k] * grad[k];
         }
         // ẇ, exact derivative of (27).
         let mut h3d = [0.0; NNZ];
@@ -182,18 +193,25 @@ impl Nested {
         let cl = closed_loop(&self.gains, th, &w, &wd, exo);
         fl.filter_rhs(y, &w, &wd, &cl.phi, dy);
         dy[TH..TH + P].copy_from_slice(&thd);
+        *h3
     }
 
     /// One joint RK4 step.
     pub fn step(&mut self, h: f64, ctx: &StepContext) {
         let mut y = self.y;
+        let mut m0 = [0.0; NNZ];
         let tau0 = self.decay.tau();
         rk4_step(&mut y, h, |k, yk, dy| {
             let (mq, _) = ctx.measured(k);
             let tau = tau0 + crate::integrator::STAGE_OFFSET[k] * h;
-            self.rhs(tau, &self.decay.stage(k), yk, &mq, ctx.exo(k), dy);
+            let m = self.rhs(tau, &self.decay.stage(k), yk, &mq, ctx.exo(k), dy);
+            if k == 0 {
+                m0 = m;
+            }
         });
+        self.law.project(&mut y[TH..TH + P]);
         self.y = y;
+        self.regressor = m0;
         self.decay.advance();
     }
 

@@ -4,10 +4,10 @@
 //! Update law (5): Θ̂̇ = Γ Φ_w (e + ė), e = q − w, with q and q̇ measured (full state).
 //! State layout: `[w (6), ẇ (6), Θ̂ (9)]`.
 
-use super::{ModelStart, StepContext};
+use super::{ModelStart, StepContext, UpdateLaw, UpdateRegressor};
 use crate::controller::{Gains, closed_loop};
 use crate::integrator::rk4_step;
-use crate::quadcopter::{N, P, Theta, sparse_apply_transpose};
+use crate::quadcopter::{N, NNZ, P, Theta, sparse_apply_transpose};
 
 const W: usize = 0;
 const WD: usize = N;
@@ -21,17 +21,32 @@ pub struct Physics {
     gains: Gains,
     /// Diagonal of Γ (eq. 5); zero entries freeze a parameter.
     gamma: Theta,
+    law: UpdateLaw,
     y: [f64; DIM],
+    /// Φ_w at the start of the last step (for the excitation monitor).
+    pub(crate) regressor: UpdateRegressor,
 }
 
 impl Physics {
     /// Starts the model at `start` with estimates `theta0`.
-    pub fn new(gains: Gains, gamma: Theta, theta0: Theta, start: &ModelStart) -> Self {
+    pub fn new(
+        gains: Gains,
+        gamma: Theta,
+        law: UpdateLaw,
+        theta0: Theta,
+        start: &ModelStart,
+    ) -> Self {
         let mut y = [0.0; DIM];
         y[W..W + N].copy_from_slice(&start.q0);
         y[WD..WD + N].copy_from_slice(&start.qd0);
         y[TH..TH + P].copy_from_slice(&theta0);
-        Self { gains, gamma, y }
+        Self {
+            gains,
+            gamma,
+            law,
+            y,
+            regressor: [0.0; NNZ],
+        }
     }
 
     /// Time derivative of the state given the measured q, q̇ (eq. 2 and 5).
@@ -43,7 +58,7 @@ impl Physics {
         mqd: &[f64; N],
         exo: &crate::controller::Exogenous,
         dy: &mut [f64; DIM],
-    ) {
+    ) -> UpdateRegressor {
         let w: &[f64; N] = y[W..W + N].try_into().unwrap();
         let wd: &[f64; N] = y[WD..WD + N].try_into().unwrap();
         let th: &Theta = y[TH..TH + P].try_into().unwrap();
@@ -56,19 +71,31 @@ impl Physics {
             s[i] = (mq[i] - w[i]) + (mqd[i] - wd[i]);
         }
         let g = sparse_apply_transpose(&cl.phi.0, &s);
+        let gamma = if self.law.is_plain() {
+            self.gamma
+        } else {
+            self.law.gain(&self.gamma, exo.t)
+        };
         for k in 0..P {
-            dy[TH + k] = self.gamma[k] * g[k];
+            dy[TH + k] = gamma[k] * g[k];
         }
+        cl.phi.0
     }
 
     /// One joint RK4 step.
     pub fn step(&mut self, h: f64, ctx: &StepContext) {
         let mut y = self.y;
+        let mut m0 = [0.0; NNZ];
         rk4_step(&mut y, h, |k, yk, dy| {
             let (mq, mqd) = ctx.measured(k);
-            self.rhs(yk, &mq, &mqd, ctx.exo(k), dy);
+            let m = self.rhs(yk, &mq, &mqd, ctx.exo(k), dy);
+            if k == 0 {
+                m0 = m;
+            }
         });
+        self.law.project(&mut y[TH..TH + P]);
         self.y = y;
+        self.regressor = m0;
     }
 
     /// w.
