@@ -364,7 +364,8 @@ pub fn format_tables(report: &Report, paper: bool) -> String {
     s
 }
 
-/// The decimated history as CSV: t, true q, measured q, then per case w and Θ̂. A diverged
+/// The decimated history as CSV: t, true q, measured q, then per case w, Θ̂ and the
+/// Lyapunov function (V for Case 1, W for Cases 2/3, against the truth). A diverged
 /// case's cells are empty after it stopped.
 pub fn history_csv(sim: &Simulation) -> String {
     let h = sim.history();
@@ -383,6 +384,7 @@ pub fn history_csv(sim: &Simulation) -> String {
         for k in 0..P {
             let _ = write!(s, ",case{c}_theta{}", k + 1);
         }
+        let _ = write!(s, ",case{c}_lyapunov");
     }
     s.push('\n');
     for r in 0..h.t.len() {
@@ -394,7 +396,7 @@ pub fn history_csv(sim: &Simulation) -> String {
             let _ = write!(s, ",{}", h.y[i][r]);
         }
         for ch in &h.cases {
-            for series in ch.w.iter().chain(ch.theta.iter()) {
+            for series in ch.w.iter().chain(ch.theta.iter()).chain([&ch.lyapunov]) {
                 match series.get(r) {
                     Some(v) => {
                         let _ = write!(s, ",{v}");

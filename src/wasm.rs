@@ -181,6 +181,13 @@ impl Playground {
         Ok(slice_from(&h.cases[case].theta[k], from))
     }
 
+    /// V (eq. 9, Case 1) or W (eq. 23, Cases 2/3) of case index `case` from index `from`.
+    pub fn lyapunov(&self, case: usize, from: usize) -> Result<Float64Array, JsError> {
+        let h = self.sim.history();
+        check_index("case", case, h.cases.len())?;
+        Ok(slice_from(&h.cases[case].lyapunov, from))
+    }
+
     /// The decimated history as CSV (same format as `cloe --csv`).
     pub fn csv(&self) -> String {
         history_csv(&self.sim)

@@ -1,0 +1,186 @@
+//! Issue 5, "beyond the paper": the persistent-excitation monitor, the "all nine" presets,
+//! projection, and the Lyapunov functions of Theorems 1 and 3.
+
+use cloe_drone::estimator::{Anneal, Bounds, UpdateLaw};
+use cloe_drone::quadcopter::{N, P};
+use cloe_drone::scenario::{InitialEstimate, NoiseConfig};
+use cloe_drone::{Scenario, Simulation};
+
+fn run(s: Scenario) -> Simulation {
+    let mut sim = Simulation::new(s).unwrap();
+    sim.run_to_end();
+    sim
+}
+
+fn noise_free(s: &mut Scenario) {
+    s.noise = NoiseConfig {
+        position_mean_abs: [0.0; N],
+        velocity_mean_abs: [0.0; N],
+    };
+}
+
+/// On the paper's presets the yaw-related parameters θ5…θ7 are reported unexcited in every
+/// case; on the "all nine" scenario Case 1's monitor reports them excited.
+#[test]
+fn monitor_sees_the_unexcited_yaw_axis() {
+    let mut s = Scenario::paper();
+    s.horizon = 20.0;
+    let r = run(s).report();
+    for c in &r.cases {
+        let e = c.excitation.as_ref().expect("a window completed");
+        assert_eq!(e.t_end, 20.0);
+        for k in 4..7 {
+            assert!(
+                !e.excited[k],
+                "paper case {} θ{} excited: {:?}",
+                c.case,
+                k + 1,
+                e
+            );
+        }
+        // The paper's Case 1 does excite 1/m, 1/Ixx, 1/Iyy, g.
+        if c.case == 1 {
+            for k in [0, 2, 3, 8] {
+                assert!(e.excited[k], "paper case 1 θ{} unexcited: {:?}", k + 1, e);
+            }
+        }
+    }
+    let mut s = Scenario::preset("nine-case1").unwrap();
+    s.horizon = 30.0;
+    let r = run(s).report();
+    let e = r.cases[0].excitation.as_ref().unwrap();
+    for k in 0..P {
+        if k == 7 {
+            continue; // θ8's column φ̇θ̇ is small; it is identified through its tiny truth.
+        }
+        assert!(e.excited[k], "nine θ{} unexcited: {e:?}", k + 1);
+    }
+}
+
+/// Noise-free "all nine" Case 1 converges on all nine parameters, the error decreasing.
+#[test]
+fn noise_free_all_nine_case1_converges_on_all_nine() {
+    let mut s = Scenario::preset("nine-case1").unwrap();
+    noise_free(&mut s);
+    let theta = s.theta_true();
+    let sim = run(s);
+    let h = sim.history();
+    let err = |k: usize, t: f64| {
+        let i = h.t.iter().position(|&x| x >= t).unwrap();
+        let v = h.cases[0].theta[k][i];
+        if theta[k] == 0.0 {
+            (v - theta[k]).abs()
+        } else {
+            (v - theta[k]).abs() / theta[k].abs()
+        }
+    };
+    for k in 0..P {
+        assert!(err(k, 200.0) < 0.01, "θ{}: {}", k + 1, err(k, 200.0));
+        assert!(err(k, 200.0) <= err(k, 60.0), "θ{} got worse", k + 1);
+    }
+    for k in 0..P {
+        if theta[k] != 0.0 {
+            assert!(err(k, 200.0) < 0.1 * err(k, 0.0), "θ{}", k + 1);
+        }
+    }
+}
+
+fn tight_box(theta: &[f64; P]) -> Bounds {
+    let lower = core::array::from_fn(|k| {
+        if theta[k] == 0.0 {
+            -0.01
+        } else {
+            theta[k] - 0.05 * theta[k].abs()
+        }
+    });
+    let upper = core::array::from_fn(|k| {
+        if theta[k] == 0.0 {
+            0.01
+        } else {
+            theta[k] + 0.05 * theta[k].abs()
+        }
+    });
+    Bounds { lower, upper }
+}
+
+/// Starting at the truth with the paper's Case 1 law, noise drives θ̂ out of a ±5 % box;
+/// with projection onto that box every recorded estimate stays inside.
+#[test]
+fn projection_keeps_estimates_in_their_box() {
+    let mut s = Scenario::preset("case1").unwrap();
+    s.horizon = 60.0;
+    s.initial_estimate = InitialEstimate::Scale(1.0);
+    let b = tight_box(&s.theta_true());
+    let outside = |sim: &Simulation| {
+        let th = &sim.history().cases[0].theta;
+        (0..P)
+            .flat_map(|k| th[k].iter().map(move |v| (k, *v)))
+            .filter(|&(k, v)| v < b.lower[k] - 1e-12 || v > b.upper[k] + 1e-12)
+            .count()
+    };
+    let free = run(s.clone());
+    assert!(
+        outside(&free) > 0,
+        "the free run never left the box: the test would be vacuous"
+    );
+    s.cases.physics.law.projection = Some(b.clone());
+    let boxed = run(s);
+    assert_eq!(outside(&boxed), 0);
+    assert!(!boxed.report().cases[0].diverged);
+}
+
+#[test]
+fn gain_schedule_freezes_then_anneals() {
+    let law = UpdateLaw {
+        projection: None,
+        anneal: Some(Anneal {
+            start: 30.0,
+            time: 10.0,
+        }),
+        freeze_until: [0.0, 20.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    };
+    let g = [2.0; P];
+    assert_eq!(law.gain(&g, 10.0)[1], 0.0);
+    assert_eq!(law.gain(&g, 10.0)[0], 2.0);
+    assert_eq!(law.gain(&g, 25.0)[1], 2.0);
+    assert!((law.gain(&g, 40.0)[0] - 1.0).abs() < 1e-15);
+    assert!(UpdateLaw::default().is_plain() && !law.is_plain());
+}
+
+/// Theorems 1 and 3 bound V̇ and Ẇ by −α‖E‖² + (terms in ε_w, ε_h): once the transient has
+/// passed, V (Case 1) and W (Cases 2/3) of a noise-free paper run decrease from one 5 s
+/// sample to the next. Between samples they are *not* monotone: the approximation errors
+/// ε_w, ε_h of the proofs are not zero (the models' filters and controllers run on w, not on
+/// q), so V ripples by up to ≈ 1 % per 20 ms sample with the excitation; W's ripple is below
+/// 1e-4 relative. The test checks both statements.
+#[test]
+fn lyapunov_functions_decrease_on_the_scale_of_seconds() {
+    let mut s = Scenario::paper();
+    noise_free(&mut s);
+    let sim = run(s);
+    let h = sim.history();
+    let at = |c: usize, t: f64| {
+        let i = h.t.iter().position(|&x| x >= t - 1e-9).unwrap();
+        h.cases[c].lyapunov[i]
+    };
+    for c in 0..3 {
+        let samples: Vec<f64> = (4..=20).map(|j| at(c, 5.0 * j as f64)).collect();
+        for w in samples.windows(2) {
+            assert!(w[1] <= w[0], "case {}: {} → {}", c + 1, w[0], w[1]);
+        }
+        assert!(at(c, 100.0) < at(c, 0.0));
+        let l = &h.cases[c].lyapunov;
+        let ripple = l
+            .windows(2)
+            .skip(1000)
+            .map(|w| (w[1] - w[0]) / w[0])
+            .fold(f64::NEG_INFINITY, f64::max);
+        let bound = if c == 0 { 0.05 } else { 1e-4 };
+        assert!(
+            ripple > 0.0,
+            "case {}: exactly monotone, update the doc",
+            c + 1
+        );
+        assert!(ripple < bound, "case {}: ripple {ripple}", c + 1);
+    }
+}
