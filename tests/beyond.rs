@@ -1,4 +1,5 @@
 //! Issue 5, "beyond the paper": the persistent-excitation monitor, the "all nine" presets,
+#![allow(clippy::needless_range_loop)]
 //! projection, and the Lyapunov functions of Theorems 1 and 3.
 
 use cloe_drone::estimator::{Anneal, Bounds, UpdateLaw};
