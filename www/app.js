@@ -4,13 +4,17 @@ import { readUrl, encodeScenario, PLOTS } from './url.js';
 import { TimePlot, COLORS, CASE_NAMES, CASE_SHORT } from './plots.js';
 import { Path3D } from './path3d.js';
 import { renderControls, markInvalid } from './controls.js';
-import { renderTables } from './tables.js';
+import { renderTables, renderSweep } from './tables.js';
 
 const PRESETS = [
   { id: 'case1', label: 'Paper: Case 1' },
   { id: 'case2', label: 'Paper: Case 2' },
   { id: 'case3', label: 'Paper: Case 3' },
   { id: 'paper', label: 'Paper: all three' },
+  { id: 'nine-case1', label: 'All nine: Case 1' },
+  { id: 'nine-case2', label: 'All nine: Case 2' },
+  { id: 'nine-case3', label: 'All nine: Case 3' },
+  { id: 'nine', label: 'All nine: all three' },
 ];
 const COORD = ['x (m)', 'y (m)', 'z (m)', 'φ (rad)', 'θ (rad)', 'ψ (rad)'];
 const THETA = ['θ1 = 1/m', 'θ2 = A/m', 'θ3 = 1/Ixx', 'θ4 = 1/Iyy', 'θ5 = 1/Izz', 'θ6 = (Iyy−Izz)/Ixx', 'θ7 = (Izz−Ixx)/Iyy', 'θ8 = (Ixx−Iyy)/Izz', 'θ9 = g'];
@@ -65,6 +69,7 @@ function emptyStore(ncases) {
     y: Array.from({ length: 6 }, () => []),
     w: Array.from({ length: ncases }, () => Array.from({ length: 6 }, () => [])),
     th: Array.from({ length: ncases }, () => Array.from({ length: 9 }, () => [])),
+    lyap: Array.from({ length: ncases }, () => []),
   };
 }
 
@@ -86,6 +91,7 @@ function pull() {
   state.cases.forEach((_, c) => {
     for (let i = 0; i < 6; i++) append(store.w[c][i], pg.output(c, i, Math.min(from, store.w[c][i].length)));
     for (let k = 0; k < 9; k++) append(store.th[c][k], pg.thetaHat(c, k, Math.min(from, store.th[c][k].length)));
+    append(store.lyap[c], pg.lyapunov(c, Math.min(from, store.lyap[c].length)));
   });
   store.n = len;
 }
@@ -130,6 +136,13 @@ function buildPlots() {
     }));
   const errors = ['‖w − q‖ position (m)', '‖w − q‖ attitude (rad)'].map((name) =>
     new TimePlot($('errors-grid'), { title: name, unit: name.includes('m)') ? 'm' : 'rad', sync: 'errors', series: caseSeries }));
+  errors.push(new TimePlot($('errors-grid'), {
+    title: 'Lyapunov V (eq. 9, C1), W (eq. 23, C2/C3)',
+    unit: 'log scale',
+    sync: 'errors',
+    log: true,
+    series: caseSeries,
+  }));
   if (!state.path) state.path = new Path3D($('path3d'));
   state.plots = { states, theta, errors };
   renderLegend();
@@ -185,6 +198,7 @@ function drawAll() {
     });
     plots.errors[0].setData(t, norms(0));
     plots.errors[1].setData(t, norms(3));
+    plots.errors[2].setData(t, cases.map((_, c) => padded(store.lyap[c].map((v) => (v > 0 ? v : null)), n)));
   }
   if (visible('path')) {
     state.path.setData([
@@ -365,6 +379,52 @@ function onControlChange(next, { structural, error } = {}) {
   applyScenario(next, { rerender: structural });
 }
 
+// ---------------------------------------------------------------- seed sweep
+
+let sweepWorker = null;
+
+function stopSweep(status) {
+  sweepWorker?.terminate();
+  sweepWorker = null;
+  $('btn-sweep').disabled = false;
+  $('btn-sweep-stop').disabled = true;
+  if (status) $('sweep-status').textContent = status;
+}
+
+function startSweep() {
+  stopSweep();
+  const n = Math.round(Number($('sweep-n').value));
+  const first = Math.round(Number($('sweep-first').value));
+  if (!Number.isFinite(n) || n < 2 || n > 50 || !Number.isFinite(first) || first < 0 || first + n > 2 ** 53) {
+    $('sweep-status').textContent = 'Seeds must be an integer in [2, 50], the first seed an integer ≥ 0.';
+    return;
+  }
+  const seeds = Array.from({ length: n }, (_, i) => first + i);
+  const reports = [];
+  const t0 = performance.now();
+  sweepWorker = new Worker(new URL('./sweep-worker.js', import.meta.url), { type: 'module' });
+  $('btn-sweep').disabled = true;
+  $('btn-sweep-stop').disabled = false;
+  $('sweep-progress').value = 0;
+  $('sweep-status').textContent = `running ${n} seeds…`;
+  renderSweep($('sweep-table'), []);
+  sweepWorker.onmessage = ({ data }) => {
+    if (data.type === 'seed') {
+      reports.push({ seed: data.seed, report: data.report });
+      $('sweep-progress').value = reports.length / n;
+      $('sweep-status').textContent = `${reports.length}/${n} seeds`;
+      renderSweep($('sweep-table'), reports);
+    } else if (data.type === 'done') {
+      stopSweep(`${n} seeds in ${((performance.now() - t0) / 1000).toFixed(1)} s`);
+      document.body.dataset.sweep = 'done';
+    } else if (data.type === 'error') {
+      stopSweep(`sweep failed: ${data.message}`);
+    }
+  };
+  sweepWorker.onerror = (e) => stopSweep(`sweep failed: ${e.message}`);
+  sweepWorker.postMessage({ scenario: state.scenario, seeds });
+}
+
 // ---------------------------------------------------------------- downloads
 
 function download(name, type, text) {
@@ -411,6 +471,8 @@ async function main() {
     drawAll();
   });
   $('btn-reset').addEventListener('click', () => { pause(); resetRun(); });
+  $('btn-sweep').addEventListener('click', startSweep);
+  $('btn-sweep-stop').addEventListener('click', () => stopSweep('stopped'));
   $('btn-end').addEventListener('click', () => runToEnd());
   $('btn-csv').addEventListener('click', () => download('cloe-run.csv', 'text/csv', state.pg.csv()));
   $('btn-json').addEventListener('click', () =>

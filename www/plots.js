@@ -21,7 +21,7 @@ function plotWidth(container) {
  * to `setData` must be as long as `t` (missing samples as null, drawn as gaps).
  */
 export class TimePlot {
-  constructor(container, { title, unit, series, height = 190, sync = null }) {
+  constructor(container, { title, unit, series, height = 190, sync = null, log = false }) {
     this.wrap = document.createElement('div');
     this.wrap.className = 'plot';
     container.appendChild(this.wrap);
@@ -30,7 +30,7 @@ export class TimePlot {
       title,
       width: plotWidth(this.wrap),
       height,
-      scales: { x: { time: false } },
+      scales: log ? { x: { time: false }, y: { distr: 3 } } : { x: { time: false } },
       legend: { live: true },
       cursor: sync ? { sync: { key: sync } , drag: { x: true, y: false } } : { drag: { x: true, y: false } },
       axes: [

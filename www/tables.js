@@ -72,9 +72,53 @@ export function renderTables(root, report, paper, isPaperScenario) {
       return cell('td', `${c.rms_error_vs_truth[i].toFixed(4)} (${a == null ? 'n/a' : a.toFixed(3)})`, a == null ? '' : a < 1 ? 'good' : 'poor');
     }),
   ]);
+  const ex = cases.filter((c) => c.excitation);
+  const headE = ['θ', ...ex.map((c) => `Case ${c.case}: e-folds (indep.)`)];
+  const rowsE = THETA.map((name, k) => [
+    cell('th', name),
+    ...ex.map((c) => {
+      const e = c.excitation;
+      const eff = e.gain_efolds[k] * e.independent[k];
+      return cell('td', `${eff >= 1e-3 && eff < 1e4 ? eff.toFixed(3) : eff.toExponential(1)} (${e.independent[k].toFixed(2)})${e.excited[k] ? ' ✓' : ''}`, e.excited[k] ? 'good' : 'poor');
+    }),
+  ]);
+  if (ex.length) {
+    rowsE.push([cell('th', 'cond(Sₙ)'), ...ex.map((c) => cell('td', c.excitation.condition == null ? '∞' : c.excitation.condition.toExponential(2)))]);
+  }
+  const exTable = ex.length
+    ? table(`Persistent excitation (Lemma 1), window ending at t = ${ex[0].excitation.t_end.toFixed(0)} s: Γₖ·Sₖₖ·(1 − R²ₖ), ✓ = excited`, headE, rowsE)
+    : null;
   root.replaceChildren(
     table(`Table II: estimates at t = ${report.time.toFixed(2)} s${isPaperScenario ? ' (paper in brackets)' : ''}`, head2, rows2),
     table(`Table III: mean |q measured − w|${isPaperScenario ? ' (paper in brackets)' : ''}`, head3, rows3),
     table('Against the true state; ratio < 1: the model beats the sensors', headA, rowsA),
+    ...(exTable ? [exTable] : []),
   );
+}
+
+/** Statistics of a sweep: `reports` = [{ seed, report }]. */
+export function renderSweep(root, reports) {
+  if (!reports.length) {
+    root.replaceChildren();
+    return;
+  }
+  const ncases = reports[0].report.cases.length;
+  const tables = [];
+  for (let c = 0; c < ncases; c++) {
+    const ok = reports.filter((r) => !r.report.cases[c].diverged);
+    const diverged = reports.filter((r) => r.report.cases[c].diverged).map((r) => r.seed);
+    const caseNo = reports[0].report.cases[c].case;
+    const rows = THETA.map((name, k) => {
+      const v = ok.map((r) => [r.seed, r.report.cases[c].theta_err_pct[k]]);
+      if (!v.length) return [cell('th', name), cell('td', 'all diverged'), cell('td', ''), cell('td', '')];
+      const mean = v.reduce((a, x) => a + x[1], 0) / v.length;
+      const sd = v.length > 1 ? Math.sqrt(v.reduce((a, x) => a + (x[1] - mean) ** 2, 0) / (v.length - 1)) : 0;
+      const worst = v.reduce((a, x) => (x[1] > a[1] ? x : a));
+      return [cell('th', name), cell('td', `${mean.toFixed(2)} ± ${sd.toFixed(2)}`, mean < 1 ? 'good' : mean < 10 ? 'fair' : 'poor'),
+        cell('td', worst[1].toFixed(2)), cell('td', String(worst[0]))];
+    });
+    const cap = `Case ${caseNo}: |Θ̃ₖ| % over ${reports.length} seeds${diverged.length ? ` (diverged: ${diverged.join(', ')})` : ''}`;
+    tables.push(table(cap, ['θ', 'mean ± sd', 'worst', 'seed'], rows));
+  }
+  root.replaceChildren(...tables);
 }

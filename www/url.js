@@ -4,7 +4,7 @@
 // WebAssembly core, and shown only through textContent.
 
 /** Plots that `?plots=` may select, in page order. */
-export const PLOTS = ['path', 'states', 'theta', 'errors', 'tables'];
+export const PLOTS = ['path', 'states', 'theta', 'errors', 'sweep', 'tables'];
 
 /** Longest hash accepted (characters); a complete scenario is about 3 000. */
 export const MAX_HASH = 40000;
