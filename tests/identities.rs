@@ -181,16 +181,16 @@ fn theorem4_parameterization_reproduces_plant() {
     assert!(err <= 1e-6, "max |q − (27)| = {err:e}");
 }
 
-/// Largest |w − q| per case over a noise-free run with Θ̂ frozen at the truth and the models
-/// started at the drone's true initial state.
-fn frozen_true_error(dt: f64) -> Vec<f64> {
+/// Largest |w − q| per case over a noise-free, 8 s run from a moving start with Θ̂ frozen at
+/// `estimate` and the models started at the drone's true initial state.
+fn frozen_error(dt: f64, estimate: InitialEstimate) -> Vec<f64> {
     let mut s = Scenario::paper();
     moving_start(&mut s);
     s.noise = noise_free();
     s.dt = dt;
     s.horizon = 8.0;
     s.record_every = 1;
-    s.initial_estimate = InitialEstimate::Values(s.theta_true());
+    s.initial_estimate = estimate;
     s.model_start = ModelStartChoice::Truth;
     s.cases.physics.gamma = [0.0; P];
     s.cases.admittance.gamma = [0.0; P];
@@ -212,6 +212,10 @@ fn frozen_true_error(dt: f64) -> Vec<f64> {
             worst
         })
         .collect()
+}
+
+fn frozen_true_error(dt: f64) -> Vec<f64> {
+    frozen_error(dt, InitialEstimate::Values(Scenario::paper().theta_true()))
 }
 
 /// With Θ̂ frozen at the truth, no noise and the true initial state, every case's model
@@ -251,23 +255,11 @@ fn frozen_true_models_reproduce_plant() {
 /// plant: the identity above is not vacuous.
 #[test]
 fn wrong_frozen_models_do_not_reproduce_plant() {
-    let mut s = Scenario::paper();
-    moving_start(&mut s);
-    s.noise = noise_free();
-    s.horizon = 8.0;
-    s.initial_estimate = InitialEstimate::Scale(0.9);
-    s.model_start = ModelStartChoice::Truth;
-    s.cases.physics.gamma = [0.0; P];
-    s.cases.admittance.gamma = [0.0; P];
-    s.cases.nested.gamma = [0.0; P];
-    let mut sim = Simulation::new(s).unwrap();
-    sim.run_to_end();
-    let h = sim.history();
-    for ch in &h.cases {
-        let worst = (0..N)
-            .flat_map(|i| ch.w[i].iter().zip(&h.q[i]).map(|(w, q)| (w - q).abs()))
-            .fold(0.0, f64::max);
-        assert!(worst > 1e-3, "max |w − q| = {worst:e}");
+    for (c, worst) in frozen_error(1e-3, InitialEstimate::Scale(0.9))
+        .iter()
+        .enumerate()
+    {
+        assert!(*worst > 1e-3, "case {}: max |w − q| = {worst:e}", c + 1);
     }
 }
 
