@@ -348,6 +348,15 @@ fn validate_law(field: &str, law: &UpdateLaw, horizon: f64) -> Result<(), Config
         horizon.max(0.0) + 1e6,
         false,
     )?;
+    if let Some(w) = law.high_pass_angles {
+        if !field.ends_with("physics.law") {
+            return Err(err(
+                format!("{field}.high_pass_angles"),
+                "only Case 1 (cases.physics.law) supports high_pass_angles",
+            ));
+        }
+        check_range(&format!("{field}.high_pass_angles"), w, 0.0, 1e3, true)?;
+    }
     Ok(())
 }
 
@@ -458,6 +467,7 @@ impl Scenario {
                 time: 20.0,
             }),
             freeze_until: [0.0, 0.0, 0.0, 0.0, 0.0, 20.0, 20.0, 20.0, 0.0],
+            high_pass_angles: None,
         };
         s.cases.nested.lambda = [5.0, 5.0, 5.0, 20.0, 20.0, 20.0];
         s.cases.nested.gamma = [20.0, 20.0, 4e4, 4e4, 4e4, 200.0, 200.0, 200.0, 2000.0];
@@ -468,6 +478,7 @@ impl Scenario {
                 time: 20.0,
             }),
             freeze_until: [0.0; 9],
+            high_pass_angles: None,
         };
         s
     }

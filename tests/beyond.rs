@@ -139,6 +139,7 @@ fn gain_schedule_freezes_then_anneals() {
             time: 10.0,
         }),
         freeze_until: [0.0, 20.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        high_pass_angles: None,
     };
     let g = [2.0; P];
     assert_eq!(law.gain(&g, 10.0)[1], 0.0);
@@ -183,5 +184,20 @@ fn lyapunov_functions_decrease_on_the_scale_of_seconds() {
             c + 1
         );
         assert!(ripple < bound, "case {}: ripple {ripple}", c + 1);
+    }
+}
+
+/// The optional high-pass of the angle rows (Case 1) leaves the noise-free paper run
+/// converging on the parameters it excites.
+#[test]
+fn high_pass_option_still_converges() {
+    let mut s = Scenario::preset("case1").unwrap();
+    noise_free(&mut s);
+    s.cases.physics.law.high_pass_angles = Some(5.0);
+    let theta = s.theta_true();
+    let r = run(s).report();
+    for k in [0, 1, 2, 3, 8] {
+        let e = (r.cases[0].theta_hat[k] - theta[k]).abs() / theta[k].abs();
+        assert!(e < 0.05, "θ{}: {e}", k + 1);
     }
 }

@@ -108,6 +108,27 @@ const BAD: &[(&str, &str, &str)] = &[
         "controller.kd_att[2]",
         "(0",
     ),
+    (
+        r#"{"cases": {"nested": {"law": {"high_pass_angles": 5}}}}"#,
+        "cases.nested.law.high_pass_angles",
+        "only Case 1",
+    ),
+    (
+        r#"{"cases": {"physics": {"law": {"high_pass_angles": -1}}}}"#,
+        "cases.physics.law.high_pass_angles",
+        "(0",
+    ),
+    (
+        r#"{"cases": {"physics": {"law": {"anneal": {"start": 10, "time": 0}}}}}"#,
+        "cases.physics.law.anneal.time",
+        "(0",
+    ),
+    (
+        r#"{"cases": {"admittance": {"law": {"projection": {"lower": [1,1,1,1,1,1,1,1,1], "upper": [2,2,2,2,2,2,2,2,0]}}}}}"#,
+        "cases.admittance.law.projection.upper[8]",
+        "lower[8]",
+    ),
+    (r#"{"monitor_window": 0}"#, "monitor_window", "[dt,"),
     (r#"[1, 2]"#, "", "JSON object"),
     (r#"{"dt": 0.001"#, "", "EOF"),
 ];

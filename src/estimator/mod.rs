@@ -276,12 +276,18 @@ pub struct UpdateLaw {
     pub anneal: Option<Anneal>,
     /// θ̂_k is frozen (Γ_k = 0) while t < freeze_until[k] (s).
     pub freeze_until: Theta,
+    /// Case 1 only: the angle rows of e + ė and Φ_w enter the update through the high-pass
+    /// s/(s + ω) with this ω (rad/s).
+    pub high_pass_angles: Option<f64>,
 }
 
 impl UpdateLaw {
     /// True for the paper's law.
     pub fn is_plain(&self) -> bool {
-        self.projection.is_none() && self.anneal.is_none() && self.freeze_until == [0.0; P]
+        self.projection.is_none()
+            && self.anneal.is_none()
+            && self.freeze_until == [0.0; P]
+            && self.high_pass_angles.is_none()
     }
 
     /// Effective diagonal gain at time `t` (s).

@@ -2,7 +2,10 @@
 //!
 //! Estimated model (2): ẅ = Φ_wᵀ Θ̂ with Φ_w = Φ(w, ẇ, v), v = K f(q^d − w) + η.
 //! Update law (5): Θ̂̇ = Γ Φ_w (e + ė), e = q − w, with q and q̇ measured (full state).
-//! State layout: `[w (6), ẇ (6), Θ̂ (9)]`.
+//! Optionally (`law.high_pass_angles = ω`, beyond the paper) the angle rows of the error
+//! e + ė and of Φ_w enter the update through the high-pass s/(s + ω), removing the slow
+//! components that the attitude loop cancels anyway.
+//! State layout: `[w (6), ẇ (6), Θ̂ (9), low-passed angle rows (9)]`.
 
 use super::{ModelStart, StepContext, UpdateLaw, UpdateRegressor};
 use crate::controller::{Gains, closed_loop};
@@ -12,8 +15,13 @@ use crate::quadcopter::{N, NNZ, P, Theta, sparse_apply_transpose};
 const W: usize = 0;
 const WD: usize = N;
 const TH: usize = 2 * N;
+/// Low-pass states of the angle rows: e + ė of φ, θ, ψ, then the 6 regressor entries of
+/// those rows (indices 7…12 of Φᵀ's nonzeros).
+const LP: usize = 2 * N + P;
+/// First nonzero of Φᵀ in an angle row.
+const ANGLE_NZ: usize = 7;
 /// Dimension of the Case 1 state.
-pub const DIM: usize = 2 * N + P;
+pub const DIM: usize = 2 * N + P + 3 + (NNZ - ANGLE_NZ);
 
 /// Case 1 estimator.
 #[derive(Clone, Debug)]
@@ -70,7 +78,23 @@ impl Physics {
             // e + ė
             s[i] = (mq[i] - w[i]) + (mqd[i] - wd[i]);
         }
-        let g = sparse_apply_transpose(&cl.phi.0, &s);
+        let mut m = cl.phi.0;
+        if let Some(omega) = self.law.high_pass_angles {
+            // x_hp = x − x_lp with ẋ_lp = ω (x − x_lp): the high-pass s/(s + ω).
+            for j in 0..3 {
+                let x = s[3 + j];
+                dy[LP + j] = omega * (x - y[LP + j]);
+                s[3 + j] = x - y[LP + j];
+            }
+            for k in ANGLE_NZ..NNZ {
+                let j = 3 + k - ANGLE_NZ;
+                dy[LP + j] = omega * (m[k] - y[LP + j]);
+                m[k] -= y[LP + j];
+            }
+        } else {
+            dy[LP..].fill(0.0);
+        }
+        let g = sparse_apply_transpose(&m, &s);
         let gamma = if self.law.is_plain() {
             self.gamma
         } else {
