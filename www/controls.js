@@ -190,6 +190,7 @@ export function renderControls(root, scenario, onChange) {
       checkbox('cases.physics.enabled', 'run Case 1'),
       el('h4', { text: 'Γ (diagonal; 0 freezes)' }),
       vector('cases.physics.gamma', THETA),
+      help('Update-law options beyond the paper (projection, annealing, staged start, high-pass of the angle rows) are edited in “Scenario JSON” under cases.physics.law.'),
     ),
   );
   root.appendChild(
