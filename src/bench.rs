@@ -1,4 +1,6 @@
-//! Step-throughput benchmark of the default scenario (native only; `cloe bench`).
+//! Step-throughput benchmark of the default scenario (`cloe bench`; native: it compiles for
+//! wasm32 but `std::time::Instant` is not available there, the wasm benchmark is
+//! `scripts/bench-wasm.mjs`).
 //!
 //! For each configuration (each case alone with the drone, and all three together) it builds
 //! the simulation (set-up, not timed), discards one full warm-up run, then times `reps` full

@@ -14,7 +14,6 @@
 // the equations' subscripts.
 #![allow(clippy::needless_range_loop)]
 
-#[cfg(not(target_arch = "wasm32"))]
 pub mod bench;
 pub mod controller;
 pub mod estimator;
@@ -28,7 +27,6 @@ pub mod reference;
 pub mod report;
 pub mod scenario;
 pub mod simulation;
-#[cfg(not(target_arch = "wasm32"))]
 pub mod sweep;
 #[cfg(target_arch = "wasm32")]
 pub mod wasm;

@@ -411,7 +411,6 @@ pub fn history_csv(sim: &Simulation) -> String {
 }
 
 /// A sweep as text: per case, |Θ̃_k| % and Table III as mean ± sd, worst value and seed.
-#[cfg(not(target_arch = "wasm32"))]
 pub fn format_sweep(sw: &crate::sweep::Sweep) -> String {
     let mut s = String::new();
     let (first, last) = (

@@ -1,5 +1,7 @@
-//! Statistics across seeds (`cloe sweep`, native only): one scenario run for N seeds in
-//! parallel threads, reporting the mean, spread and worst seed of every Table II/III figure.
+//! Statistics across seeds (`cloe sweep`): one scenario run for N seeds in parallel threads,
+//! reporting the mean, spread and worst seed of every Table II/III figure. Native: it
+//! compiles for wasm32, where threads are unavailable; the page runs its sweep in a Web
+//! Worker instead.
 
 use crate::report::{CaseReport, Report};
 use crate::scenario::{ConfigError, MAX_SEED, Scenario};
