@@ -169,8 +169,19 @@ pub struct Report {
     pub done: bool,
     /// True if the simulated drone itself diverged.
     pub plant_diverged: bool,
+    /// Peak inputs and angles of the drone.
+    pub peaks: Peaks,
     /// One entry per enabled case.
     pub cases: Vec<CaseReport>,
+}
+
+/// Peaks of the drone's flight so far (is the excitation plausible?).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Peaks {
+    /// max |u| per input [F, τφ, τθ, τψ] (excitation included), sampled every step.
+    pub input: [f64; 4],
+    /// max |φ|, |θ|, |ψ| (degrees).
+    pub angle_deg: [f64; 3],
 }
 
 /// JSON document of a run: the scenario and the report.
@@ -180,6 +191,8 @@ pub struct RunDocument<'a> {
     pub scenario: &'a crate::scenario::Scenario,
     /// Same as `report.cases` (the CLI's `--json` contract puts `cases` at top level).
     pub cases: &'a [CaseReport],
+    /// Peak inputs and angles of the drone.
+    pub peaks: Peaks,
     /// Time reached, horizon, flags.
     pub time: f64,
     /// Final time.
@@ -355,6 +368,18 @@ pub fn format_tables(report: &Report, paper: bool) -> String {
             );
         }
     }
+    let p = &report.peaks;
+    let _ = writeln!(
+        s,
+        "\nDrone peaks: |F| {:.2}, |τφ| {:.2}, |τθ| {:.2}, |τψ| {:.2}; |φ| {:.1}°, |θ| {:.1}°, |ψ| {:.1}°",
+        p.input[0],
+        p.input[1],
+        p.input[2],
+        p.input[3],
+        p.angle_deg[0],
+        p.angle_deg[1],
+        p.angle_deg[2]
+    );
     if report.plant_diverged {
         let _ = writeln!(
             s,

@@ -16,7 +16,7 @@ use crate::monitor::{ExcitationMonitor, lyapunov_v, lyapunov_w};
 use crate::noise::{MeasurementNoise, NoiseSource};
 use crate::quadcopter::{N, P, Theta, attitude_stiffness};
 use crate::reference::ReferenceSample;
-use crate::report::{CaseMetrics, CaseReport, Report};
+use crate::report::{CaseMetrics, CaseReport, Peaks, Report};
 use crate::scenario::{ConfigError, ModelStartChoice, Scenario};
 
 /// Decimated time series of one case. A diverged case stops recording, so its series may be
@@ -78,6 +78,8 @@ pub struct Simulation {
     clock: StageClock,
     /// The reference at the end of the previous step (= the start of this one).
     reference_next: ReferenceSample,
+    /// Peak inputs and angles of the drone so far.
+    peaks: Peaks,
 }
 
 /// Reference and excitation of scenario `s` at time `t` (s), evaluated directly (the
@@ -196,6 +198,7 @@ impl Simulation {
         let clock = StageClock::new(&scenario.excitation, scenario.dt);
         let reference_next = scenario.reference.sample(0.0);
         let mut sim = Self {
+            peaks: Peaks::default(),
             clock,
             reference_next,
             scenario,
@@ -244,6 +247,9 @@ impl Simulation {
                 self.history.q[i].push(q[i]);
                 self.history.y[i].push(y[i]);
             }
+        }
+        for i in 0..3 {
+            self.peaks.angle_deg[i] = self.peaks.angle_deg[i].max(q[3 + i].abs().to_degrees());
         }
         let in_window = self.time() >= self.scenario.metrics_start;
         for (run, hist) in self.cases.iter_mut().zip(self.history.cases.iter_mut()) {
@@ -299,10 +305,21 @@ impl Simulation {
         let mut stages = [[0.0; 2 * N]; 4];
         let gains = &self.scenario.controller;
         let theta = &self.theta;
+        let mut u0 = [0.0; 4];
         rk4_step(&mut self.plant, h, |k, y, dy| {
             stages[k] = *y;
-            *dy = plant_derivative(gains, theta, y, &exo[STAGE_TIME[k]]);
+            let q: &[f64; N] = y[..N].try_into().unwrap();
+            let qd: &[f64; N] = y[N..].try_into().unwrap();
+            let cl = closed_loop(gains, theta, q, qd, &exo[STAGE_TIME[k]]);
+            dy[..N].copy_from_slice(qd);
+            dy[N..].copy_from_slice(&cl.accel);
+            if k == 0 {
+                u0 = cl.u;
+            }
         });
+        for i in 0..4 {
+            self.peaks.input[i] = self.peaks.input[i].max(u0[i].abs());
+        }
         let ctx = StepContext {
             plant: &stages,
             exo: &exo,
@@ -415,6 +432,7 @@ impl Simulation {
             horizon: self.steps as f64 * self.scenario.dt,
             done: self.done(),
             plant_diverged: self.plant_failure.is_some(),
+            peaks: self.peaks,
             cases: self
                 .cases
                 .iter()

@@ -113,3 +113,51 @@ fn errors_are_one_line_and_nonzero() {
             .contains("cases.admittance.lambda2[0]")
     );
 }
+
+#[test]
+fn presets_are_listed_and_runnable() {
+    let out = cloe(&["presets"]);
+    assert!(out.status.success());
+    let names: Vec<String> = String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(str::to_string)
+        .collect();
+    assert_eq!(
+        names,
+        cloe_drone::Scenario::PRESETS.map(String::from).to_vec()
+    );
+    let out = cloe(&["run", "--preset", "case2", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["cases"].as_array().unwrap().len(), 1);
+    assert_eq!(doc["cases"][0]["case"].as_u64(), Some(2));
+    assert!(
+        doc["cases"][0]["excitation"]["excited"]
+            .as_array()
+            .is_some()
+    );
+    assert!(doc["peaks"]["input"][0].as_f64().unwrap() > 5.0);
+    let out = cloe(&["defaults", "--preset", "nine"]);
+    let s = cloe_drone::Scenario::from_json(&String::from_utf8(out.stdout).unwrap()).unwrap();
+    assert_eq!(s, cloe_drone::Scenario::all_nine());
+    for args in [
+        vec!["run", "--preset", "bogus"],
+        vec!["run", "--preset", "case1", "--config", "x.json"],
+    ] {
+        let out = cloe(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert_eq!(
+            String::from_utf8(out.stderr)
+                .unwrap()
+                .trim_end()
+                .lines()
+                .count(),
+            1
+        );
+    }
+}

@@ -100,6 +100,7 @@ fn run(scenario: Scenario, opts: &Options, paper: bool) -> Result<(), String> {
         let doc = RunDocument {
             scenario: sim.scenario(),
             cases: &report.cases,
+            peaks: report.peaks,
             time: report.time,
             horizon: report.horizon,
             plant_diverged: report.plant_diverged,
@@ -151,15 +152,16 @@ fn main_inner(args: &[String]) -> Result<(), String> {
             run(Scenario::paper(), &opts, true)
         }
         "run" => {
-            let path = opts
-                .config
-                .as_deref()
-                .ok_or("`cloe run` needs --config FILE")?;
-            let text = std::fs::read_to_string(path)
-                .map_err(|e| format!("cannot read config file `{path}`: {e}"))?;
-            let scenario = Scenario::from_json(&text).map_err(|e| format!("{path}: {e}"))?;
+            let scenario =
+                load_scenario(&opts)?.ok_or("`cloe run` needs --config FILE or --preset NAME")?;
             let paper = scenario == Scenario::paper();
             run(scenario, &opts, paper)
+        }
+        "presets" => {
+            for p in Scenario::PRESETS {
+                println!("{p}");
+            }
+            Ok(())
         }
         "bench" => {
             let results = cloe_drone::bench::measure_all(opts.reps);
