@@ -357,6 +357,25 @@ fn validate_law(field: &str, law: &UpdateLaw, horizon: f64) -> Result<(), Config
         }
         check_range(&format!("{field}.high_pass_angles"), w, 0.0, 1e3, true)?;
     }
+    if let Some(mu) = law.normalize {
+        check_range(&format!("{field}.normalize"), mu, 0.0, 1e9, false)?;
+    }
+    if let Some(ls) = &law.least_squares {
+        check_range(
+            &format!("{field}.least_squares.forgetting"),
+            ls.forgetting,
+            0.0,
+            1e3,
+            false,
+        )?;
+        check_range(
+            &format!("{field}.least_squares.max_trace"),
+            ls.max_trace,
+            0.0,
+            1e12,
+            true,
+        )?;
+    }
     Ok(())
 }
 
@@ -468,6 +487,8 @@ impl Scenario {
             }),
             freeze_until: [0.0, 0.0, 0.0, 0.0, 0.0, 20.0, 20.0, 20.0, 0.0],
             high_pass_angles: None,
+            normalize: None,
+            least_squares: None,
         };
         s.cases.nested.lambda = [5.0, 5.0, 5.0, 20.0, 20.0, 20.0];
         s.cases.nested.gamma = [20.0, 20.0, 4e4, 4e4, 4e4, 200.0, 200.0, 200.0, 2000.0];
@@ -479,6 +500,8 @@ impl Scenario {
             }),
             freeze_until: [0.0; 9],
             high_pass_angles: None,
+            normalize: None,
+            least_squares: None,
         };
         s
     }

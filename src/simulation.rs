@@ -9,7 +9,7 @@ use crate::controller::{Exogenous, Gains, closed_loop};
 use crate::estimator::admittance::Admittance;
 use crate::estimator::nested::Nested;
 use crate::estimator::physics::Physics;
-use crate::estimator::{Divergence, Estimator, ModelStart, PlantState, StepContext, UpdateLaw};
+use crate::estimator::{Divergence, Estimator, ModelStart, PlantState, StepContext};
 use crate::excitation::StageClock;
 use crate::integrator::{STAGE_TIME, rk4_step};
 use crate::monitor::{ExcitationMonitor, lyapunov_v, lyapunov_w};
@@ -55,10 +55,6 @@ pub struct CaseRun {
     pub divergence: Option<Divergence>,
     /// Persistent-excitation monitor of its update regressor.
     pub monitor: ExcitationMonitor,
-    /// Γ diagonal and update-law modifications (for the schedule's Γ(t)).
-    pub gamma: Theta,
-    /// See `gamma`.
-    pub law: UpdateLaw,
 }
 
 /// A running scenario.
@@ -179,20 +175,11 @@ impl Simulation {
         };
         let cases = estimators
             .into_iter()
-            .map(|estimator| {
-                let (gamma, law) = match estimator.case() {
-                    1 => (c.physics.gamma, c.physics.law.clone()),
-                    2 => (c.admittance.gamma, c.admittance.law.clone()),
-                    _ => (c.nested.gamma, c.nested.law.clone()),
-                };
-                CaseRun {
-                    estimator,
-                    metrics: CaseMetrics::default(),
-                    divergence: None,
-                    monitor: ExcitationMonitor::new(scenario.monitor_window, scenario.dt),
-                    gamma,
-                    law,
-                }
+            .map(|estimator| CaseRun {
+                estimator,
+                metrics: CaseMetrics::default(),
+                divergence: None,
+                monitor: ExcitationMonitor::new(scenario.monitor_window, scenario.dt),
             })
             .collect();
         let clock = StageClock::new(&scenario.excitation, scenario.dt);
@@ -268,7 +255,7 @@ impl Simulation {
                 for k in 0..P {
                     hist.theta[k].push(th[k]);
                 }
-                let gamma = run.law.gain(&run.gamma, t);
+                let gamma = run.estimator.gain().diagonal(t);
                 hist.lyapunov.push(match &run.estimator {
                     Estimator::Physics(p) => {
                         let wd = p.output_rate();
@@ -331,7 +318,7 @@ impl Simulation {
                 continue;
             }
             run.estimator.step(h, &ctx);
-            let gamma = run.law.gain(&run.gamma, t);
+            let gamma = run.estimator.gain().diagonal(t);
             run.monitor
                 .add(run.estimator.update_regressor(), &gamma, t_next);
             if let Err(reason) = run

@@ -139,7 +139,7 @@ fn gain_schedule_freezes_then_anneals() {
             time: 10.0,
         }),
         freeze_until: [0.0, 20.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        high_pass_angles: None,
+        ..UpdateLaw::default()
     };
     let g = [2.0; P];
     assert_eq!(law.gain(&g, 10.0)[1], 0.0);
@@ -200,4 +200,70 @@ fn high_pass_option_still_converges() {
         let e = (r.cases[0].theta_hat[k] - theta[k]).abs() / theta[k].abs();
         assert!(e < 0.05, "θ{}: {e}", k + 1);
     }
+}
+
+#[test]
+fn normalized_gradient_divides_the_plain_update() {
+    use cloe_drone::estimator::Gain;
+    let gamma = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0];
+    let grad = [0.5, -1.0, 2.0, 0.1, -0.3, 0.7, 1.1, -2.0, 0.25];
+    let m = [
+        1.0, -2.0, 0.5, 3.0, 1.5, -1.0, 2.0, 0.3, 0.2, -0.4, 0.6, 1.0, -1.5,
+    ];
+    let plain = Gain::new(gamma, UpdateLaw::default()).apply(&grad, &m, 3.0);
+    let mu = 0.01;
+    let law = UpdateLaw {
+        normalize: Some(mu),
+        ..UpdateLaw::default()
+    };
+    let ng = Gain::new(gamma, law).apply(&grad, &m, 3.0);
+    let norm2: f64 = m.iter().map(|v| v * v).sum();
+    for k in 0..P {
+        assert!((ng[k] - plain[k] / (1.0 + mu * norm2)).abs() < 1e-15 * plain[k].abs().max(1.0));
+    }
+}
+
+/// The least-squares law keeps its covariance symmetric, positive definite and bounded by
+/// max_trace (forgetting stops there). Without projection it drives θ̂3 beyond RK4's
+/// stability limit within 1.4 s on this scenario (measured; the README reports it), so the
+/// test runs it with the all-nine preset's physical box.
+#[test]
+fn least_squares_covariance_stays_bounded_and_positive() {
+    use cloe_drone::estimator::LeastSquares;
+    use nalgebra::{SMatrix, SymmetricEigen};
+    let mut s = Scenario::preset("case1").unwrap();
+    s.horizon = 20.0;
+    let max_trace = 5000.0;
+    s.cases.physics.law.least_squares = Some(LeastSquares {
+        forgetting: 0.5,
+        max_trace,
+    });
+    s.cases.physics.law.projection = Scenario::all_nine().cases.physics.law.projection;
+    let theta = s.theta_true();
+    let mut sim = Simulation::new(s).unwrap();
+    let mut traces = Vec::new();
+    while !sim.done() {
+        sim.step_n(1000);
+        let p = *sim.cases()[0].estimator.gain().covariance().unwrap();
+        let m = SMatrix::<f64, P, P>::from_fn(|i, j| p[i][j]);
+        for i in 0..P {
+            for j in 0..P {
+                assert!((p[i][j] - p[j][i]).abs() <= 1e-9 * m.norm());
+            }
+        }
+        let eig = SymmetricEigen::new(m).eigenvalues;
+        assert!(eig.min() > 0.0, "P not positive definite: {eig}");
+        traces.push(m.trace());
+    }
+    let worst = traces.iter().cloned().fold(0.0, f64::max);
+    // Forgetting multiplies by e^{λh} only while trace < max_trace.
+    assert!(
+        worst <= max_trace * (0.5f64 * 1e-3).exp() * (1.0 + 1e-9),
+        "trace {worst}"
+    );
+    let r = sim.report();
+    assert!(!r.cases[0].diverged);
+    // It does learn g·m at hover: θ9/θ1 close to the truth.
+    let th = r.cases[0].theta_hat;
+    assert!((th[8] / th[0] - theta[8] / theta[0]).abs() / (theta[8] / theta[0]) < 0.05);
 }

@@ -20,7 +20,7 @@
 //! Update law (22): Θ̂̇ = Γ Hᵀ A e with e = q − w (positions and angles only).
 //! State layout: `[l1 (6), l2 (6), h1 (13), h2 (13), Θ̂ (9)]`.
 
-use super::{Decay, ModelStart, StepContext, UpdateLaw, UpdateRegressor};
+use super::{Decay, Gain, ModelStart, StepContext, UpdateLaw, UpdateRegressor};
 use crate::controller::{Exogenous, Gains, closed_loop};
 use crate::integrator::rk4_step;
 use crate::quadcopter::{N, NNZ, P, ROW, Regressor, Theta, sparse_apply, sparse_apply_transpose};
@@ -150,12 +150,12 @@ impl AdmittanceFilter {
 #[derive(Clone, Debug)]
 pub struct Admittance {
     gains: Gains,
-    gamma: Theta,
+    /// Γ, its schedule, or a least-squares covariance (eq. 22's Γ).
+    pub(crate) gain: Gain,
     filter: AdmittanceFilter,
     start: ModelStart,
     /// e^{−Λ1 τ}, e^{−Λ2 τ} at the stage times.
     decay: Decay<{ 2 * N }>,
-    law: UpdateLaw,
     y: [f64; DIM],
     /// A·H at the start of the last step (for the excitation monitor).
     pub(crate) regressor: UpdateRegressor,
@@ -180,11 +180,10 @@ impl Admittance {
         let filter = AdmittanceFilter::new(lam1, lam2);
         Self {
             gains,
-            gamma,
+            gain: Gain::new(gamma, law),
             decay: Decay::new(filter.decay_rates(), h),
             filter,
             start: *start,
-            law,
             y,
             regressor: [0.0; NNZ],
         }
@@ -210,15 +209,8 @@ impl Admittance {
             ae[i] = fl.a[i] * (mq[i] - w[i]);
         }
         let grad = sparse_apply_transpose(&h, &ae);
-        let gamma = if self.law.is_plain() {
-            self.gamma
-        } else {
-            self.law.gain(&self.gamma, exo.t)
-        };
-        let mut thd = [0.0; P];
-        for k in 0..P {
-            thd[k] = gamma[k] * grad[k];
-        }
+        let m: UpdateRegressor = core::array::from_fn(|k| fl.a[ROW[k]] * h[k]);
+        let thd = self.gain.apply(&grad, &m, exo.t);
         // ẇ, exact derivative of (20).
         let mut hd = [0.0; NNZ];
         for k in 0..NNZ {
@@ -235,7 +227,7 @@ impl Admittance {
         let cl = closed_loop(&self.gains, th, &w, &wd, exo);
         fl.filter_rhs(y, &w, &wd, &cl.phi, dy);
         dy[TH..TH + P].copy_from_slice(&thd);
-        core::array::from_fn(|k| fl.a[ROW[k]] * h[k])
+        m
     }
 
     /// One joint RK4 step (of the `h` given at construction).
@@ -249,8 +241,9 @@ impl Admittance {
                 m0 = m;
             }
         });
-        self.law.project(&mut y[TH..TH + P]);
+        self.gain.project(&mut y[TH..TH + P]);
         self.y = y;
+        self.gain.after_step(&m0, h);
         self.regressor = m0;
         self.decay.advance();
     }

@@ -156,6 +156,15 @@ impl Estimator {
         }
     }
 
+    /// The update law's gain.
+    pub fn gain(&self) -> &Gain {
+        match self {
+            Self::Physics(e) => &e.gain,
+            Self::Admittance(e) => &e.gain,
+            Self::Nested(e) => &e.gain,
+        }
+    }
+
     /// The update regressor M at the start of the last step (see [`UpdateRegressor`]).
     pub fn update_regressor(&self) -> &UpdateRegressor {
         match self {
@@ -279,6 +288,119 @@ pub struct UpdateLaw {
     /// Case 1 only: the angle rows of e + ė and Φ_w enter the update through the high-pass
     /// s/(s + ω) with this ω (rad/s).
     pub high_pass_angles: Option<f64>,
+    /// Normalized gradient: the update is divided by 1 + μ‖M‖²_F (M the update regressor).
+    pub normalize: Option<f64>,
+    /// Least squares: the update gain is a covariance P (P(0) = diag Γ) instead of Γ.
+    pub least_squares: Option<LeastSquares>,
+}
+
+/// Least-squares gain with bounded covariance: between steps P⁻¹ grows by h·M Mᵀ (the exact
+/// solution of Ṗ = −P M Mᵀ P for M constant over the step, by the Woodbury identity), then
+/// P is multiplied by e^{λh} (forgetting) while trace P < `max_trace`, which bounds P.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LeastSquares {
+    /// Forgetting rate λ ≥ 0 (1/s).
+    pub forgetting: f64,
+    /// Upper bound of trace P beyond which forgetting stops.
+    pub max_trace: f64,
+}
+
+/// The gain of an update law: Γ (diagonal) with its schedule, normalization, or a
+/// least-squares covariance. Stepping does not allocate.
+#[derive(Clone, Debug)]
+pub struct Gain {
+    gamma: Theta,
+    law: UpdateLaw,
+    /// Covariance P of the least-squares law.
+    p: Option<[[f64; P]; P]>,
+}
+
+impl Gain {
+    /// The gain for diagonal `gamma` and `law`.
+    pub fn new(gamma: Theta, law: UpdateLaw) -> Self {
+        let p = law.least_squares.map(|_| {
+            let mut p = [[0.0; P]; P];
+            for k in 0..P {
+                p[k][k] = gamma[k];
+            }
+            p
+        });
+        Self { gamma, law, p }
+    }
+
+    /// The law's options.
+    pub fn law(&self) -> &UpdateLaw {
+        &self.law
+    }
+
+    /// Θ̂̇ = gain · `grad`, where `grad` = Mᵀ(error) of the update law and `m` its regressor.
+    #[inline]
+    pub fn apply(&self, grad: &Theta, m: &UpdateRegressor, t: f64) -> Theta {
+        if self.law.is_plain() {
+            return core::array::from_fn(|k| self.gamma[k] * grad[k]);
+        }
+        let g = self.law.gain(&self.gamma, t);
+        let scale = match self.law.normalize {
+            Some(mu) => 1.0 / (1.0 + mu * m.iter().map(|v| v * v).sum::<f64>()),
+            None => 1.0,
+        };
+        match &self.p {
+            Some(p) => core::array::from_fn(|k| {
+                if t < self.law.freeze_until[k] {
+                    0.0
+                } else {
+                    scale * (0..P).map(|j| p[k][j] * grad[j]).sum::<f64>()
+                }
+            }),
+            None => core::array::from_fn(|k| scale * g[k] * grad[k]),
+        }
+    }
+
+    /// The least-squares covariance P, if the law has one.
+    pub fn covariance(&self) -> Option<&[[f64; P]; P]> {
+        self.p.as_ref()
+    }
+
+    /// Effective diagonal gain at `t` (diag P for least squares).
+    pub fn diagonal(&self, t: f64) -> Theta {
+        match &self.p {
+            Some(p) => core::array::from_fn(|k| p[k][k]),
+            None => self.law.gain(&self.gamma, t),
+        }
+    }
+
+    /// After a step of `h` seconds with regressor `m`: updates the covariance, if any.
+    pub fn after_step(&mut self, m: &UpdateRegressor, h: f64) {
+        let (Some(p), Some(ls)) = (self.p.as_mut(), self.law.least_squares) else {
+            return;
+        };
+        use nalgebra::SMatrix;
+        let pm = SMatrix::<f64, P, P>::from_fn(|i, j| p[i][j]);
+        let mut mm = SMatrix::<f64, P, N>::zeros();
+        for k in 0..NNZ {
+            mm[(crate::quadcopter::COL[k], crate::quadcopter::ROW[k])] = m[k];
+        }
+        let pmm = pm * mm;
+        let x = SMatrix::<f64, N, N>::identity() / h + mm.transpose() * pmm;
+        let Some(xi) = x.try_inverse() else { return };
+        let mut next = pm - pmm * xi * pmm.transpose();
+        next = (next + next.transpose()) * 0.5;
+        if next.trace() < ls.max_trace {
+            next *= libm::exp(ls.forgetting * h);
+        }
+        for i in 0..P {
+            for j in 0..P {
+                p[i][j] = next[(i, j)];
+            }
+        }
+    }
+
+    /// Projects `theta` onto the law's box, if any.
+    #[inline]
+    pub fn project(&self, theta: &mut [f64]) {
+        self.law.project(theta);
+    }
 }
 
 impl UpdateLaw {
@@ -288,6 +410,8 @@ impl UpdateLaw {
             && self.anneal.is_none()
             && self.freeze_until == [0.0; P]
             && self.high_pass_angles.is_none()
+            && self.normalize.is_none()
+            && self.least_squares.is_none()
     }
 
     /// Effective diagonal gain at time `t` (s).

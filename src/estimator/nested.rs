@@ -13,7 +13,7 @@
 //! Update law (28): Θ̂̇ = Γ h3ᵀ e.
 //! State layout: `[l3 (6), l4 (6), h3 (13), h4 (13), Θ̂ (9)]`.
 
-use super::{Decay, ModelStart, StepContext, UpdateLaw, UpdateRegressor};
+use super::{Decay, Gain, ModelStart, StepContext, UpdateLaw, UpdateRegressor};
 use crate::controller::{Exogenous, Gains, closed_loop};
 use crate::integrator::rk4_step;
 use crate::quadcopter::{N, NNZ, P, ROW, Regressor, Theta, sparse_apply, sparse_apply_transpose};
@@ -112,12 +112,12 @@ impl NestedFilter {
 #[derive(Clone, Debug)]
 pub struct Nested {
     gains: Gains,
-    gamma: Theta,
+    /// Γ, its schedule, or a least-squares covariance (eq. 28's Γ).
+    pub(crate) gain: Gain,
     filter: NestedFilter,
     start: ModelStart,
     /// e^{−Λτ} at the stage times.
     decay: Decay<N>,
-    law: UpdateLaw,
     y: [f64; DIM],
     /// h3 at the start of the last step (for the excitation monitor).
     pub(crate) regressor: UpdateRegressor,
@@ -139,11 +139,10 @@ impl Nested {
         y[TH..TH + P].copy_from_slice(&theta0);
         Self {
             gains,
-            gamma,
+            gain: Gain::new(gamma, law),
             filter: NestedFilter::new(lam),
             start: *start,
             decay: Decay::new(lam, h),
-            law,
             y,
             regressor: [0.0; NNZ],
         }
@@ -170,15 +169,7 @@ impl Nested {
             e[i] = mq[i] - w[i];
         }
         let grad = sparse_apply_transpose(h3, &e);
-        let gamma = if self.law.is_plain() {
-            self.gamma
-        } else {
-            self.law.gain(&self.gamma, exo.t)
-        };
-        let mut thd = [0.0; P];
-        for k in 0..P {
-            thd[k] = gamma[k] * grad[k];
-        }
+        let thd = self.gain.apply(&grad, h3, exo.t);
         // ẇ, exact derivative of (27).
         let mut h3d = [0.0; NNZ];
         for k in 0..NNZ {
@@ -209,8 +200,9 @@ impl Nested {
                 m0 = m;
             }
         });
-        self.law.project(&mut y[TH..TH + P]);
+        self.gain.project(&mut y[TH..TH + P]);
         self.y = y;
+        self.gain.after_step(&m0, h);
         self.regressor = m0;
         self.decay.advance();
     }

@@ -7,7 +7,7 @@
 //! components that the attitude loop cancels anyway.
 //! State layout: `[w (6), ẇ (6), Θ̂ (9), low-passed angle rows (9)]`.
 
-use super::{ModelStart, StepContext, UpdateLaw, UpdateRegressor};
+use super::{Gain, ModelStart, StepContext, UpdateLaw, UpdateRegressor};
 use crate::controller::{Gains, closed_loop};
 use crate::integrator::rk4_step;
 use crate::quadcopter::{N, NNZ, P, Theta, sparse_apply_transpose};
@@ -28,8 +28,8 @@ pub const DIM: usize = 2 * N + P + 3 + (NNZ - ANGLE_NZ);
 pub struct Physics {
     gains: Gains,
     /// Diagonal of Γ (eq. 5); zero entries freeze a parameter.
-    gamma: Theta,
-    law: UpdateLaw,
+    /// Γ, its schedule, or a least-squares covariance (eq. 5's Γ).
+    pub(crate) gain: Gain,
     y: [f64; DIM],
     /// Φ_w at the start of the last step (for the excitation monitor).
     pub(crate) regressor: UpdateRegressor,
@@ -50,8 +50,7 @@ impl Physics {
         y[TH..TH + P].copy_from_slice(&theta0);
         Self {
             gains,
-            gamma,
-            law,
+            gain: Gain::new(gamma, law),
             y,
             regressor: [0.0; NNZ],
         }
@@ -79,7 +78,7 @@ impl Physics {
             s[i] = (mq[i] - w[i]) + (mqd[i] - wd[i]);
         }
         let mut m = cl.phi.0;
-        if let Some(omega) = self.law.high_pass_angles {
+        if let Some(omega) = self.gain.law().high_pass_angles {
             // x_hp = x − x_lp with ẋ_lp = ω (x − x_lp): the high-pass s/(s + ω).
             for j in 0..3 {
                 let x = s[3 + j];
@@ -95,14 +94,8 @@ impl Physics {
             dy[LP..].fill(0.0);
         }
         let g = sparse_apply_transpose(&m, &s);
-        let gamma = if self.law.is_plain() {
-            self.gamma
-        } else {
-            self.law.gain(&self.gamma, exo.t)
-        };
-        for k in 0..P {
-            dy[TH + k] = gamma[k] * g[k];
-        }
+        let thd = self.gain.apply(&g, &m, exo.t);
+        dy[TH..TH + P].copy_from_slice(&thd);
         cl.phi.0
     }
 
@@ -117,8 +110,9 @@ impl Physics {
                 m0 = m;
             }
         });
-        self.law.project(&mut y[TH..TH + P]);
+        self.gain.project(&mut y[TH..TH + P]);
         self.y = y;
+        self.gain.after_step(&m0, h);
         self.regressor = m0;
     }
 
