@@ -47,13 +47,35 @@ pub struct ExcitationReport {
     pub excited: [bool; P],
 }
 
+/// Pairs (a, b), a ≤ b, of nonzeros of M in the same row: the only products that reach
+/// S = Σ M Mᵀ, since M has the sparsity of Φᵀ (21 of them).
+const PAIRS: [(usize, usize); 21] = {
+    let mut out = [(0, 0); 21];
+    let mut n = 0;
+    let mut a = 0;
+    while a < NNZ {
+        let mut b = a;
+        while b < NNZ {
+            if ROW[a] == ROW[b] {
+                out[n] = (a, b);
+                n += 1;
+            }
+            b += 1;
+        }
+        a += 1;
+    }
+    assert!(n == 21);
+    out
+};
+
 /// Block-window accumulator of S for one case.
 #[derive(Clone, Debug)]
 pub struct ExcitationMonitor {
     window_steps: u64,
     h: f64,
     steps: u64,
-    s: [[f64; P]; P],
+    /// Σ m_a m_b over the window for each of [`PAIRS`].
+    acc: [f64; PAIRS.len()],
     last: Option<ExcitationReport>,
 }
 
@@ -64,7 +86,7 @@ impl ExcitationMonitor {
             window_steps: ((window / h).round() as u64).max(1),
             h,
             steps: 0,
-            s: [[0.0; P]; P],
+            acc: [0.0; PAIRS.len()],
             last: None,
         }
     }
@@ -73,30 +95,21 @@ impl ExcitationMonitor {
     /// update law's Γ now; `t_end` the time at the end of the step (s).
     #[inline]
     pub fn add(&mut self, m: &UpdateRegressor, gamma: &Theta, t_end: f64) {
-        // M is 6×9 with the pattern of Φᵀ: (M Mᵀ)… is Σ_rows m_a m_b for entries a, b of a row.
-        let mut a = 0;
-        while a < NNZ {
-            let row = ROW[a];
-            let mut end = a;
-            while end < NNZ && ROW[end] == row {
-                end += 1;
-            }
-            for i in a..end {
-                for j in a..end {
-                    self.s[COL[i]][COL[j]] += m[i] * m[j] * self.h;
-                }
-            }
-            a = end;
+        for (acc, &(a, b)) in self.acc.iter_mut().zip(PAIRS.iter()) {
+            *acc += m[a] * m[b];
         }
         self.steps += 1;
         if self.steps.is_multiple_of(self.window_steps) {
-            self.last = Some(analyse(
-                &self.s,
-                gamma,
-                t_end,
-                self.window_steps as f64 * self.h,
-            ));
-            self.s = [[0.0; P]; P];
+            let mut s = [[0.0; P]; P];
+            for (acc, &(a, b)) in self.acc.iter().zip(PAIRS.iter()) {
+                let v = acc * self.h;
+                s[COL[a]][COL[b]] += v;
+                if a != b {
+                    s[COL[b]][COL[a]] += v;
+                }
+            }
+            self.last = Some(analyse(&s, gamma, t_end, self.window_steps as f64 * self.h));
+            self.acc = [0.0; PAIRS.len()];
         }
     }
 

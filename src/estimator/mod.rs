@@ -312,6 +312,8 @@ pub struct LeastSquares {
 pub struct Gain {
     gamma: Theta,
     law: UpdateLaw,
+    /// `law.is_plain()`, cached for the hot path.
+    plain: bool,
     /// Covariance P of the least-squares law.
     p: Option<[[f64; P]; P]>,
 }
@@ -326,7 +328,12 @@ impl Gain {
             }
             p
         });
-        Self { gamma, law, p }
+        Self {
+            gamma,
+            plain: law.is_plain(),
+            law,
+            p,
+        }
     }
 
     /// The law's options.
@@ -337,7 +344,7 @@ impl Gain {
     /// Θ̂̇ = gain · `grad`, where `grad` = Mᵀ(error) of the update law and `m` its regressor.
     #[inline]
     pub fn apply(&self, grad: &Theta, m: &UpdateRegressor, t: f64) -> Theta {
-        if self.law.is_plain() {
+        if self.plain {
             return core::array::from_fn(|k| self.gamma[k] * grad[k]);
         }
         let g = self.law.gain(&self.gamma, t);
