@@ -241,3 +241,59 @@ mod tests {
         assert!(r.condition.unwrap() > 100.0);
     }
 }
+
+/// Theorem 1's practical bound, monitored along a Case 1 run against the truth.
+///
+/// From (3), ε_w = ë + K1 e + K2 ė + Φ_wᵀ Θ̃ (Θ̃ = Θ̂ − Θ, e = q − w against the true q,
+/// K1, K2 as in [`lyapunov_v`]), evaluated at the start of every step. ε̄_w is the largest
+/// ‖ε_w‖ of the last completed window, α = min(λ_min(K2 − I), λ_min(K1)), and the bound is
+/// μ1 = √2 ε̄_w / α, against which ‖E‖ = ‖(‖e‖, ‖ė‖)‖ is recorded (`None` if K2 − I is not
+/// positive definite, where Theorem 1 does not apply).
+#[derive(Clone, Debug)]
+pub struct PracticalBound {
+    alpha: Option<f64>,
+    window_steps: u64,
+    steps: u64,
+    eps_max: f64,
+    eps_bar: Option<f64>,
+}
+
+impl PracticalBound {
+    /// A monitor with `k1`, `k2` the diagonals of K1, K2.
+    pub fn new(k1: &[f64; N], k2: &[f64; N], window: f64, h: f64) -> Self {
+        let lmin = |v: &[f64; N]| v.iter().cloned().fold(f64::INFINITY, f64::min);
+        let k2m1 = lmin(k2) - 1.0;
+        Self {
+            alpha: (k2m1 > 0.0).then(|| k2m1.min(lmin(k1))),
+            window_steps: ((window / h).round() as u64).max(1),
+            steps: 0,
+            eps_max: 0.0,
+            eps_bar: None,
+        }
+    }
+
+    /// Adds ‖ε_w‖ of one step.
+    pub fn add(&mut self, eps_norm: f64) {
+        self.eps_max = self.eps_max.max(eps_norm);
+        self.steps += 1;
+        if self.steps.is_multiple_of(self.window_steps) {
+            self.eps_bar = Some(self.eps_max);
+            self.eps_max = 0.0;
+        }
+    }
+
+    /// μ1 of the last completed window (before the first one: of the steps so far).
+    pub fn mu1(&self) -> Option<f64> {
+        let eps = self.eps_bar.unwrap_or(self.eps_max);
+        self.alpha.map(|a| core::f64::consts::SQRT_2 * eps / a)
+    }
+}
+
+/// The closed-loop gains K1, K2 of the error dynamics (3), as used by [`lyapunov_v`].
+pub fn closed_loop_gains(theta: &Theta, kp: &[f64; N], kd: &[f64; N]) -> ([f64; N], [f64; N]) {
+    let g = |i: usize| if i < 3 { theta[0] } else { theta[i - 1] };
+    (
+        core::array::from_fn(|i| g(i) * kp[i]),
+        core::array::from_fn(|i| g(i) * kd[i]),
+    )
+}

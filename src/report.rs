@@ -390,7 +390,8 @@ pub fn format_tables(report: &Report, paper: bool) -> String {
 }
 
 /// The decimated history as CSV: t, true q, measured q, then per case w, Θ̂ and the
-/// Lyapunov function (V for Case 1, W for Cases 2/3, against the truth). A diverged
+/// Lyapunov function (V for Case 1, W for Cases 2/3, against the truth), and for Case 1
+/// ‖E‖ and Theorem 1's practical bound μ1. A diverged
 /// case's cells are empty after it stopped.
 pub fn history_csv(sim: &Simulation) -> String {
     let h = sim.history();
@@ -410,6 +411,9 @@ pub fn history_csv(sim: &Simulation) -> String {
             let _ = write!(s, ",case{c}_theta{}", k + 1);
         }
         let _ = write!(s, ",case{c}_lyapunov");
+        if *c == 1 {
+            let _ = write!(s, ",case1_E_norm,case1_mu1");
+        }
     }
     s.push('\n');
     for r in 0..h.t.len() {
@@ -420,8 +424,18 @@ pub fn history_csv(sim: &Simulation) -> String {
         for i in 0..N {
             let _ = write!(s, ",{}", h.y[i][r]);
         }
-        for ch in &h.cases {
-            for series in ch.w.iter().chain(ch.theta.iter()).chain([&ch.lyapunov]) {
+        for (ch, c) in h.cases.iter().zip(&cases) {
+            let theory: &[&Vec<f64>] = if *c == 1 {
+                &[&ch.error_norm, &ch.mu1]
+            } else {
+                &[]
+            };
+            for series in
+                ch.w.iter()
+                    .chain(ch.theta.iter())
+                    .chain([&ch.lyapunov])
+                    .chain(theory.iter().copied())
+            {
                 match series.get(r) {
                     Some(v) => {
                         let _ = write!(s, ",{v}");

@@ -12,7 +12,9 @@ use crate::estimator::physics::Physics;
 use crate::estimator::{Divergence, Estimator, ModelStart, PlantState, StepContext};
 use crate::excitation::StageClock;
 use crate::integrator::{STAGE_TIME, rk4_step};
-use crate::monitor::{ExcitationMonitor, lyapunov_v, lyapunov_w};
+use crate::monitor::{
+    ExcitationMonitor, PracticalBound, closed_loop_gains, lyapunov_v, lyapunov_w,
+};
 use crate::noise::{MeasurementNoise, NoiseSource};
 use crate::quadcopter::{N, P, Theta, attitude_stiffness};
 use crate::reference::ReferenceSample;
@@ -29,6 +31,10 @@ pub struct CaseHistory {
     pub theta: [Vec<f64>; P],
     /// V (eq. 9) for Case 1, W (eq. 23) for Cases 2/3, against the truth.
     pub lyapunov: Vec<f64>,
+    /// Case 1: ‖E‖ = ‖(‖e‖, ‖ė‖)‖ against the truth (empty for Cases 2/3).
+    pub error_norm: Vec<f64>,
+    /// Case 1: Theorem 1's practical bound μ1 (empty for Cases 2/3).
+    pub mu1: Vec<f64>,
 }
 
 /// Decimated time series of a run.
@@ -55,6 +61,8 @@ pub struct CaseRun {
     pub divergence: Option<Divergence>,
     /// Persistent-excitation monitor of its update regressor.
     pub monitor: ExcitationMonitor,
+    /// Theorem 1's practical bound (Case 1 only).
+    pub bound: Option<PracticalBound>,
 }
 
 /// A running scenario.
@@ -76,6 +84,8 @@ pub struct Simulation {
     reference_next: ReferenceSample,
     /// Peak inputs and angles of the drone so far.
     peaks: Peaks,
+    /// K1, K2 of the error dynamics (3) (diagonals).
+    gains_k: ([f64; N], [f64; N]),
 }
 
 /// Reference and excitation of scenario `s` at time `t` (s), evaluated directly (the
@@ -157,6 +167,26 @@ impl Simulation {
                 &start_partial,
             )));
         }
+        let gains_k = {
+            let g = &scenario.controller;
+            let kp = [
+                g.kp_pos[0],
+                g.kp_pos[1],
+                g.kp_pos[2],
+                g.kp_att[0],
+                g.kp_att[1],
+                g.kp_att[2],
+            ];
+            let kd = [
+                g.kd_pos[0],
+                g.kd_pos[1],
+                g.kd_pos[2],
+                g.kd_att[0],
+                g.kd_att[1],
+                g.kd_att[2],
+            ];
+            closed_loop_gains(&theta, &kp, &kd)
+        };
         let steps = scenario.steps();
         let capacity = (steps / scenario.record_every as u64 + 2) as usize;
         let series = || Vec::with_capacity(capacity);
@@ -170,12 +200,22 @@ impl Simulation {
                     w: core::array::from_fn(|_| series()),
                     theta: core::array::from_fn(|_| series()),
                     lyapunov: series(),
+                    error_norm: series(),
+                    mu1: series(),
                 })
                 .collect(),
         };
         let cases = estimators
             .into_iter()
             .map(|estimator| CaseRun {
+                bound: matches!(estimator, Estimator::Physics(_)).then(|| {
+                    PracticalBound::new(
+                        &gains_k.0,
+                        &gains_k.1,
+                        scenario.monitor_window,
+                        scenario.dt,
+                    )
+                }),
                 estimator,
                 metrics: CaseMetrics::default(),
                 divergence: None,
@@ -185,6 +225,7 @@ impl Simulation {
         let clock = StageClock::new(&scenario.excitation, scenario.dt);
         let reference_next = scenario.reference.sample(0.0);
         let mut sim = Self {
+            gains_k,
             peaks: Peaks::default(),
             clock,
             reference_next,
@@ -261,6 +302,11 @@ impl Simulation {
                         let wd = p.output_rate();
                         let e: [f64; N] = core::array::from_fn(|i| q[i] - w[i]);
                         let ed: [f64; N] = core::array::from_fn(|i| qd[i] - wd[i]);
+                        let norm = |v: &[f64; N]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+                        hist.error_norm.push(norm(&e).hypot(norm(&ed)));
+                        if let Some(mu) = run.bound.as_ref().and_then(|b| b.mu1()) {
+                            hist.mu1.push(mu);
+                        }
                         lyapunov_v(&e, &ed, &self.theta, &th, &gamma, &kp, &kd)
                     }
                     _ => lyapunov_w(&self.theta, &th, &gamma),
@@ -293,6 +339,8 @@ impl Simulation {
         let gains = &self.scenario.controller;
         let theta = &self.theta;
         let mut u0 = [0.0; 4];
+        let mut qdd0 = [0.0; N];
+        let plant0 = self.plant;
         rk4_step(&mut self.plant, h, |k, y, dy| {
             stages[k] = *y;
             let q: &[f64; N] = y[..N].try_into().unwrap();
@@ -302,6 +350,7 @@ impl Simulation {
             dy[N..].copy_from_slice(&cl.accel);
             if k == 0 {
                 u0 = cl.u;
+                qdd0 = cl.accel;
             }
         });
         for i in 0..4 {
@@ -317,7 +366,26 @@ impl Simulation {
             if run.divergence.is_some() {
                 continue;
             }
+            // e, ė, Θ̂ at the step's start, for Theorem 1's ε_w.
+            let before = match (&run.estimator, run.bound.is_some()) {
+                (Estimator::Physics(p), true) => Some((p.output(), p.output_rate(), p.theta_hat())),
+                _ => None,
+            };
             run.estimator.step(h, &ctx);
+            if let (Some((w, wd, th0)), Some(bound), Estimator::Physics(p)) =
+                (before, run.bound.as_mut(), &run.estimator)
+            {
+                let (k1, k2) = &self.gains_k;
+                let tilde: Theta = core::array::from_fn(|k| th0[k] - theta[k]);
+                let phi_t = crate::quadcopter::sparse_apply(&p.regressor, &tilde);
+                let mut n2 = 0.0;
+                for i in 0..N {
+                    let (e, ed) = (plant0[i] - w[i], plant0[N + i] - wd[i]);
+                    let eps = (qdd0[i] - p.accel[i]) + k1[i] * e + k2[i] * ed + phi_t[i];
+                    n2 += eps * eps;
+                }
+                bound.add(n2.sqrt());
+            }
             let gamma = run.estimator.gain().diagonal(t);
             run.monitor
                 .add(run.estimator.update_regressor(), &gamma, t_next);

@@ -188,6 +188,19 @@ impl Playground {
         Ok(slice_from(&h.cases[case].lyapunov, from))
     }
 
+    /// Case 1 only: ‖E‖ (against the truth) and Theorem 1's practical bound μ1, from index
+    /// `from` (`which` = 0 for ‖E‖, 1 for μ1); empty for Cases 2/3.
+    pub fn theory(&self, case: usize, which: usize, from: usize) -> Result<Float64Array, JsError> {
+        let h = self.sim.history();
+        check_index("case", case, h.cases.len())?;
+        check_index("which", which, 2)?;
+        let c = &h.cases[case];
+        Ok(slice_from(
+            if which == 0 { &c.error_norm } else { &c.mu1 },
+            from,
+        ))
+    }
+
     /// The decimated history as CSV (same format as `cloe --csv`).
     pub fn csv(&self) -> String {
         history_csv(&self.sim)

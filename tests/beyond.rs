@@ -267,3 +267,32 @@ fn least_squares_covariance_stays_bounded_and_positive() {
     let th = r.cases[0].theta_hat;
     assert!((th[8] / th[0] - theta[8] / theta[0]).abs() / (theta[8] / theta[0]) < 0.05);
 }
+
+/// Theorem 1: once the first monitor window has given ε̄_w, the error ‖E‖ of a noise-free
+/// paper Case 1 run stays inside the practical bound μ1 = √2 ε̄_w/α (here with a wide
+/// margin: the bound is conservative), and both series are recorded for Case 1 only.
+#[test]
+fn case1_error_stays_inside_theorem1_bound() {
+    let mut s = Scenario::paper();
+    noise_free(&mut s);
+    s.horizon = 60.0;
+    let sim = run(s);
+    let h = sim.history();
+    let c1 = &h.cases[0];
+    assert_eq!(c1.error_norm.len(), h.t.len());
+    assert_eq!(c1.mu1.len(), h.t.len());
+    assert!(h.cases[1].error_norm.is_empty() && h.cases[2].mu1.is_empty());
+    for (i, t) in h.t.iter().enumerate() {
+        if *t >= 10.0 {
+            assert!(
+                c1.error_norm[i] <= c1.mu1[i],
+                "t = {t}: ‖E‖ {} > μ1 {}",
+                c1.error_norm[i],
+                c1.mu1[i]
+            );
+        }
+    }
+    // The bound tightens as the estimates converge.
+    let at = |t: f64| c1.mu1[h.t.iter().position(|&x| x >= t).unwrap()];
+    assert!(at(60.0) < at(15.0));
+}

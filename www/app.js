@@ -70,6 +70,8 @@ function emptyStore(ncases) {
     w: Array.from({ length: ncases }, () => Array.from({ length: 6 }, () => [])),
     th: Array.from({ length: ncases }, () => Array.from({ length: 9 }, () => [])),
     lyap: Array.from({ length: ncases }, () => []),
+    enorm: [],
+    mu1: [],
   };
 }
 
@@ -92,6 +94,10 @@ function pull() {
     for (let i = 0; i < 6; i++) append(store.w[c][i], pg.output(c, i, Math.min(from, store.w[c][i].length)));
     for (let k = 0; k < 9; k++) append(store.th[c][k], pg.thetaHat(c, k, Math.min(from, store.th[c][k].length)));
     append(store.lyap[c], pg.lyapunov(c, Math.min(from, store.lyap[c].length)));
+    if (state.cases[c] === 1) {
+      append(store.enorm, pg.theory(c, 0, Math.min(from, store.enorm.length)));
+      append(store.mu1, pg.theory(c, 1, Math.min(from, store.mu1.length)));
+    }
   });
   store.n = len;
 }
@@ -136,6 +142,18 @@ function buildPlots() {
     }));
   const errors = ['‖w − q‖ position (m)', '‖w − q‖ attitude (rad)'].map((name) =>
     new TimePlot($('errors-grid'), { title: name, unit: name.includes('m)') ? 'm' : 'rad', sync: 'errors', series: caseSeries }));
+  if (cases.includes(1)) {
+    errors.push(new TimePlot($('errors-grid'), {
+      title: 'Theorem 1: ‖E‖ of C1 against its practical bound μ1',
+      unit: 'log scale',
+      sync: 'errors',
+      log: true,
+      series: [
+        { label: '‖E‖', color: COLORS.cases[1], width: 1.6 },
+        { label: 'μ1', color: COLORS.truth, width: 1.2, dash: [6, 4] },
+      ],
+    }));
+  }
   errors.push(new TimePlot($('errors-grid'), {
     title: 'Lyapunov V (eq. 9, C1), W (eq. 23, C2/C3)',
     unit: 'log scale',
@@ -198,7 +216,10 @@ function drawAll() {
     });
     plots.errors[0].setData(t, norms(0));
     plots.errors[1].setData(t, norms(3));
-    plots.errors[2].setData(t, cases.map((_, c) => padded(store.lyap[c].map((v) => (v > 0 ? v : null)), n)));
+    const positive = (a) => padded(a.map((v) => (v > 0 ? v : null)), n);
+    let next = 2;
+    if (cases.includes(1)) plots.errors[next++].setData(t, [positive(store.enorm), positive(store.mu1)]);
+    plots.errors[next].setData(t, cases.map((_, c) => positive(store.lyap[c])));
   }
   if (visible('path')) {
     state.path.setData([

@@ -33,6 +33,8 @@ pub struct Physics {
     y: [f64; DIM],
     /// Φ_w at the start of the last step (for the excitation monitor).
     pub(crate) regressor: UpdateRegressor,
+    /// ẅ at the start of the last step (for the Theorem 1 monitor).
+    pub(crate) accel: [f64; N],
 }
 
 impl Physics {
@@ -53,6 +55,7 @@ impl Physics {
             gain: Gain::new(gamma, law),
             y,
             regressor: [0.0; NNZ],
+            accel: [0.0; N],
         }
     }
 
@@ -103,17 +106,20 @@ impl Physics {
     pub fn step(&mut self, h: f64, ctx: &StepContext) {
         let mut y = self.y;
         let mut m0 = [0.0; NNZ];
+        let mut a0 = [0.0; N];
         rk4_step(&mut y, h, |k, yk, dy| {
             let (mq, mqd) = ctx.measured(k);
             let m = self.rhs(yk, &mq, &mqd, ctx.exo(k), dy);
             if k == 0 {
                 m0 = m;
+                a0.copy_from_slice(&dy[WD..WD + N]);
             }
         });
         self.gain.project(&mut y[TH..TH + P]);
         self.y = y;
         self.gain.after_step(&m0, h);
         self.regressor = m0;
+        self.accel = a0;
     }
 
     /// w.
