@@ -51,6 +51,18 @@ impl Default for Gains {
     }
 }
 
+impl Gains {
+    /// (k_p, k_d) per coordinate of q = [x, y, z, φ, θ, ψ].
+    pub fn per_coordinate(&self) -> ([f64; N], [f64; N]) {
+        let (p, a) = (&self.kp_pos, &self.kp_att);
+        let (dp, da) = (&self.kd_pos, &self.kd_att);
+        (
+            [p[0], p[1], p[2], a[0], a[1], a[2]],
+            [dp[0], dp[1], dp[2], da[0], da[1], da[2]],
+        )
+    }
+}
+
 /// Everything time-dependent and state-independent at one instant: the reference and η.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Exogenous {

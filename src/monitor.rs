@@ -177,24 +177,20 @@ pub fn analyse(s: &[[f64; P]; P], gamma: &Theta, t_end: f64, window: f64) -> Exc
 }
 
 /// V of eq. (9), ½ėᵀė + ½Θ̃ᵀΓ⁻¹Θ̃ + ½eᵀ(K1 + K2)e + eᵀė, with e = q − w against the true,
-/// noise-free q, frozen parameters (Γ_k = 0) left out of the Θ̃ term, and K1, K2 the
-/// closed-loop PD gains the error dynamics (3) see: K1 = diag(θ1k_p, θ3…5 k_p),
-/// K2 = diag(θ1k_d, θ3…5 k_d) (the paper leaves K1, K2 unknown).
-#[allow(clippy::too_many_arguments)]
+/// noise-free q, frozen parameters (Γ_k = 0) left out of the Θ̃ term, and `k1`, `k2` the
+/// diagonals of K1, K2 from [`closed_loop_gains`] (the paper leaves K1, K2 unknown).
 pub fn lyapunov_v(
     e: &[f64; N],
     ed: &[f64; N],
     theta: &Theta,
     theta_hat: &Theta,
     gamma: &Theta,
-    kp: &[f64; N],
-    kd: &[f64; N],
+    k1: &[f64; N],
+    k2: &[f64; N],
 ) -> f64 {
     let mut v = 0.0;
     for i in 0..N {
-        let gain = if i < 3 { theta[0] } else { theta[i - 1] };
-        let (k1, k2) = (gain * kp[i], gain * kd[i]);
-        v += 0.5 * ed[i] * ed[i] + 0.5 * (k1 + k2) * e[i] * e[i] + e[i] * ed[i];
+        v += 0.5 * ed[i] * ed[i] + 0.5 * (k1[i] + k2[i]) * e[i] * e[i] + e[i] * ed[i];
     }
     v + lyapunov_w(theta, theta_hat, gamma)
 }
@@ -245,7 +241,7 @@ mod tests {
 /// Theorem 1's practical bound, monitored along a Case 1 run against the truth.
 ///
 /// From (3), ε_w = ë + K1 e + K2 ė + Φ_wᵀ Θ̃ (Θ̃ = Θ̂ − Θ, e = q − w against the true q,
-/// K1, K2 as in [`lyapunov_v`]), evaluated at the start of every step. ε̄_w is the largest
+/// K1, K2 from [`closed_loop_gains`]), evaluated at the start of every step. ε̄_w is the largest
 /// ‖ε_w‖ of the last completed window, α = min(λ_min(K2 − I), λ_min(K1)), and the bound is
 /// μ1 = √2 ε̄_w / α, against which ‖E‖ = ‖(‖e‖, ‖ė‖)‖ is recorded (`None` if K2 − I is not
 /// positive definite, where Theorem 1 does not apply).
@@ -289,7 +285,8 @@ impl PracticalBound {
     }
 }
 
-/// The closed-loop gains K1, K2 of the error dynamics (3), as used by [`lyapunov_v`].
+/// The closed-loop PD gains K1 = diag(θ1k_p, θ3…5 k_p), K2 = diag(θ1k_d, θ3…5 k_d) that
+/// the error dynamics (3) see, as used by [`lyapunov_v`] and [`PracticalBound`].
 pub fn closed_loop_gains(theta: &Theta, kp: &[f64; N], kd: &[f64; N]) -> ([f64; N], [f64; N]) {
     let g = |i: usize| if i < 3 { theta[0] } else { theta[i - 1] };
     (

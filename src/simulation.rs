@@ -168,23 +168,7 @@ impl Simulation {
             )));
         }
         let gains_k = {
-            let g = &scenario.controller;
-            let kp = [
-                g.kp_pos[0],
-                g.kp_pos[1],
-                g.kp_pos[2],
-                g.kp_att[0],
-                g.kp_att[1],
-                g.kp_att[2],
-            ];
-            let kd = [
-                g.kd_pos[0],
-                g.kd_pos[1],
-                g.kd_pos[2],
-                g.kd_att[0],
-                g.kd_att[1],
-                g.kd_att[2],
-            ];
+            let (kp, kd) = scenario.controller.per_coordinate();
             closed_loop_gains(&theta, &kp, &kd)
         };
         let steps = scenario.steps();
@@ -251,23 +235,7 @@ impl Simulation {
         let q: [f64; N] = self.plant[..N].try_into().unwrap();
         let qd: [f64; N] = self.plant[N..].try_into().unwrap();
         let y: [f64; N] = core::array::from_fn(|i| q[i] + self.noise.q[i]);
-        let g = &self.scenario.controller;
-        let kp = [
-            g.kp_pos[0],
-            g.kp_pos[1],
-            g.kp_pos[2],
-            g.kp_att[0],
-            g.kp_att[1],
-            g.kp_att[2],
-        ];
-        let kd = [
-            g.kd_pos[0],
-            g.kd_pos[1],
-            g.kd_pos[2],
-            g.kd_att[0],
-            g.kd_att[1],
-            g.kd_att[2],
-        ];
+        let (k1, k2) = &self.gains_k;
         let t = self.time();
         if record {
             self.history.t.push(self.time());
@@ -307,7 +275,7 @@ impl Simulation {
                         if let Some(mu) = run.bound.as_ref().and_then(|b| b.mu1()) {
                             hist.mu1.push(mu);
                         }
-                        lyapunov_v(&e, &ed, &self.theta, &th, &gamma, &kp, &kd)
+                        lyapunov_v(&e, &ed, &self.theta, &th, &gamma, k1, k2)
                     }
                     _ => lyapunov_w(&self.theta, &th, &gamma),
                 });
