@@ -47,7 +47,9 @@ pub fn rk4_step<const M: usize>(
     }
 }
 
+// Reference values in tests may use the platform's math library.
 #[cfg(test)]
+#[allow(clippy::disallowed_methods)]
 mod tests {
     use super::*;
 

@@ -200,7 +200,9 @@ impl Div for Jet {
     }
 }
 
+// Reference values in tests may use the platform's math library.
 #[cfg(test)]
+#[allow(clippy::disallowed_methods)]
 mod tests {
     use super::*;
 

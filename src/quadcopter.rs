@@ -82,9 +82,9 @@ impl Physical {
     /// The Section V equations written directly in the physical quantities, independent of
     /// the regressor form (used to test it).
     pub fn acceleration(&self, q: &[f64; N], qd: &[f64; N], u: &[f64; 4]) -> [f64; N] {
-        let (sphi, cphi) = (q[3].sin(), q[3].cos());
-        let (sth, cth) = (q[4].sin(), q[4].cos());
-        let (spsi, cpsi) = (q[5].sin(), q[5].cos());
+        let (sphi, cphi) = (libm::sin(q[3]), libm::cos(q[3]));
+        let (sth, cth) = (libm::sin(q[4]), libm::cos(q[4]));
+        let (spsi, cpsi) = (libm::sin(q[5]), libm::cos(q[5]));
         let (m, a) = (self.mass, self.drag);
         let f = u[0];
         [

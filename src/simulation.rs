@@ -270,8 +270,10 @@ impl Simulation {
                         let wd = p.output_rate();
                         let e: [f64; N] = core::array::from_fn(|i| q[i] - w[i]);
                         let ed: [f64; N] = core::array::from_fn(|i| qd[i] - wd[i]);
-                        let norm = |v: &[f64; N]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
-                        hist.error_norm.push(norm(&e).hypot(norm(&ed)));
+                        // ‖(‖e‖, ‖ė‖)‖ with sqrt only: f64::hypot is the platform's and would
+                        // differ between native and WebAssembly builds.
+                        let sq = |v: &[f64; N]| v.iter().map(|x| x * x).sum::<f64>();
+                        hist.error_norm.push((sq(&e) + sq(&ed)).sqrt());
                         if let Some(mu) = run.bound.as_ref().and_then(|b| b.mu1()) {
                             hist.mu1.push(mu);
                         }

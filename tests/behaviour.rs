@@ -1,6 +1,6 @@
 //! Behaviour of whole runs: convergence of the estimates, the altitude offset implied by the
-#![allow(clippy::needless_range_loop)]
 //! printed thrust law, determinism, divergence handling.
+#![allow(clippy::needless_range_loop)]
 
 use cloe_drone::excitation::Excitation;
 use cloe_drone::quadcopter::{N, P};

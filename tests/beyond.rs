@@ -1,6 +1,8 @@
 //! Issue 5, "beyond the paper": the persistent-excitation monitor, the "all nine" presets,
-#![allow(clippy::needless_range_loop)]
 //! projection, and the Lyapunov functions of Theorems 1 and 3.
+#![allow(clippy::needless_range_loop)]
+// Test-side reference values may use the platform's math library.
+#![allow(clippy::disallowed_methods)]
 
 use cloe_drone::estimator::{Anneal, Bounds, UpdateLaw};
 use cloe_drone::quadcopter::{N, P};

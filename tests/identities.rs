@@ -1,7 +1,9 @@
 //! Analytic identities: the regressor form against the physical equations, the integrator's
-#![allow(clippy::needless_range_loop)]
 //! observed order, and the solution parameterizations of Theorems 2 and 4 against the
 //! integrated plant.
+#![allow(clippy::needless_range_loop)]
+// Test-side reference values may use the platform's math library.
+#![allow(clippy::disallowed_methods)]
 
 use cloe_drone::controller::closed_loop;
 use cloe_drone::estimator::ModelStart;
