@@ -35,6 +35,10 @@ const state = {
   token: 0,
   paper: null,
   view: { embed: false, plots: PLOTS.slice() },
+  /** Report of the last run done by the workers (null when the display follows `pg`). */
+  report: null,
+  /** Two module workers for parallel re-runs, or null (fallback: main thread). */
+  workers: null,
   messages: { url: [], config: null, run: [] },
 };
 
@@ -228,7 +232,7 @@ function drawAll() {
       ...cases.map((c, i) => ({ label: CASE_NAMES[c], color: COLORS.cases[c], xs: store.w[i][0], ys: store.w[i][1], zs: store.w[i][2], width: 1.4 })),
     ]);
   }
-  const report = state.pg.report();
+  const report = state.report ?? state.pg.report();
   if (visible('tables')) renderTables($('tables'), report, state.paper, state.isPaper);
   state.messages.run = report.cases
     .filter((c) => c.diverged)
@@ -257,9 +261,117 @@ function yieldToBrowser() {
   return new Promise((r) => { waiting.push(r); channel.port2.postMessage(0); });
 }
 
+function showTiming(steps, wall, compute, draw, how) {
+  $('timing').textContent = `${state.cases.length} case${state.cases.length > 1 ? 's' : ''} × ${steps.toLocaleString('en')} steps: ${wall.toFixed(0)} ms`;
+  $('timing').title = `wall time of the re-run ${wall.toFixed(1)} ms (${how}): stepping the core ${compute.toFixed(1)} ms, drawing ${draw.toFixed(1)} ms`;
+  $('timing').dataset.drawMs = String(draw);
+  $('timing').dataset.wallMs = String(wall);
+  $('timing').dataset.computeMs = String(compute);
+  $('timing').dataset.mode = how;
+}
+
+/** Switches the display back to the main-thread Playground after a worker run. */
+function followPg() {
+  if (!state.report) return;
+  state.report = null;
+  state.store = emptyStore(state.cases.length);
+}
+
+/**
+ * Splits the enabled cases over the two workers by their cost (Case 2 is the dearest);
+ * every group also simulates the drone.
+ */
+function caseGroups(cases) {
+  if (cases.length < 2) return [cases];
+  if (cases.length === 2) return [[cases[0]], [cases[1]]];
+  return [[1, 3], [2]];
+}
+
+function scenarioFor(cases) {
+  const s = structuredClone(state.scenario);
+  s.cases.physics.enabled = cases.includes(1);
+  s.cases.admittance.enabled = cases.includes(2);
+  s.cases.nested.enabled = cases.includes(3);
+  return s;
+}
+
+let runId = 0;
+function runInWorker(worker, scenario) {
+  const id = ++runId;
+  return new Promise((resolve, reject) => {
+    const onMessage = ({ data }) => {
+      if (data.id !== id) return;
+      worker.removeEventListener('message', onMessage);
+      if (data.error) reject(new Error(data.error));
+      else resolve(data.out);
+    };
+    worker.addEventListener('message', onMessage);
+    worker.postMessage({ id, scenario });
+  });
+}
+
+/** Runs to the horizon on both cores (one worker per case group), then merges. */
+async function runParallel() {
+  pause();
+  const token = ++state.token;
+  const t0 = performance.now();
+  document.body.dataset.state = 'running';
+  $('progress').classList.add('busy');
+  $('progress').removeAttribute('value');
+  const groups = caseGroups(state.cases);
+  let results;
+  try {
+    results = await Promise.all(groups.map((g, i) => runInWorker(state.workers[i], scenarioFor(g))));
+  } catch (e) {
+    state.messages.run = [`The worker run failed (${e.message}); running on the main thread.`];
+    state.workers = null;
+    return runToEnd();
+  }
+  if (token !== state.token) return;
+  const store = emptyStore(state.cases.length);
+  const first = results[0];
+  store.t = Array.from(first.t);
+  store.q = first.q.map((a) => Array.from(a));
+  store.y = first.y.map((a) => Array.from(a));
+  const reports = [];
+  state.cases.forEach((c, ci) => {
+    const r = results.find((x) => x.cases.includes(c));
+    const j = r.cases.indexOf(c);
+    store.w[ci] = r.w[j].map((a) => Array.from(a));
+    store.th[ci] = r.th[j].map((a) => Array.from(a));
+    store.lyap[ci] = Array.from(r.lyap[j]);
+    if (c === 1) {
+      store.enorm = Array.from(r.theory[j][0]);
+      store.mu1 = Array.from(r.theory[j][1]);
+    }
+    reports.push(r.report.cases[j]);
+  });
+  store.n = store.t.length;
+  state.store = store;
+  state.report = {
+    ...first.report,
+    plant_diverged: results.some((r) => r.report.plant_diverged),
+    cases: reports,
+  };
+  const d0 = performance.now();
+  drawAll();
+  const draw = performance.now() - d0;
+  $('clock').textContent = `t = ${state.report.time.toFixed(2)} s / ${state.scenario.horizon} s`;
+  $('progress').value = 1;
+  $('progress').classList.remove('busy');
+  showTiming(first.steps, performance.now() - t0, Math.max(...results.map((r) => r.ms)), draw, `${results.length} workers`);
+  document.body.dataset.state = 'done';
+}
+
+/** Re-runs the scenario to the horizon: on the workers if there are, else on this thread. */
+function rerun() {
+  return state.workers ? runParallel() : runToEnd();
+}
+
 /** Runs to the horizon in slices, keeping the page responsive; shows progress and timing. */
 async function runToEnd() {
   pause();
+  followPg();
   const token = ++state.token;
   const pg = state.pg;
   const t0 = performance.now();
@@ -280,12 +392,7 @@ async function runToEnd() {
   const draw = performance.now() - d0;
   const wall = performance.now() - t0;
   $('progress').classList.remove('busy');
-  const steps = pg.stepsTaken();
-  $('timing').textContent = `${state.cases.length} case${state.cases.length > 1 ? 's' : ''} × ${steps.toLocaleString('en')} steps: ${wall.toFixed(0)} ms`;
-  $('timing').title = `wall time of the re-run ${wall.toFixed(1)} ms: stepping the core ${compute.toFixed(1)} ms, drawing ${draw.toFixed(1)} ms`;
-  $('timing').dataset.drawMs = String(draw);
-  $('timing').dataset.wallMs = String(wall);
-  $('timing').dataset.computeMs = String(compute);
+  showTiming(pg.stepsTaken(), wall, compute, draw, 'main thread');
   document.body.dataset.state = 'done';
 }
 
@@ -296,6 +403,10 @@ function pause() {
 }
 
 function play() {
+  if (state.report) {
+    followPg();
+    state.pg.reset();
+  }
   if (state.pg.done()) resetRun();
   state.playing = true;
   state.token++;
@@ -329,6 +440,7 @@ function play() {
 }
 
 function resetRun() {
+  state.report = null;
   state.token++;
   state.pg.reset();
   state.store = emptyStore(state.cases.length);
@@ -384,10 +496,11 @@ function applyScenario(candidate, { rerender = true, fromUrl = false } = {}) {
   const rebuild = !state.plots || cases.join() !== state.cases.join();
   state.cases = cases;
   state.store = emptyStore(cases.length);
+  state.report = null;
   // Rebuilding 17 charts costs a layout and paint of ≈ 0.1 s: only when the case set changes.
   if (rebuild) buildPlots();
   renderMessages();
-  runToEnd();
+  rerun();
   return null;
 }
 
@@ -459,15 +572,30 @@ function download(name, type, text) {
 
 // ---------------------------------------------------------------- start
 
-async function main() {
+/** Two module workers sharing the compiled module, unless `?workers=0` or unsupported. */
+function startWorkers(module) {
+  if (new URL(location.href).searchParams.get('workers') === '0') return null;
   try {
-    await init();
+    const ws = [0, 1].map(() => new Worker(new URL('./run-worker.js', import.meta.url), { type: 'module' }));
+    for (const w of ws) w.postMessage({ type: 'init', module });
+    return ws;
+  } catch {
+    return null;
+  }
+}
+
+async function main() {
+  let module;
+  try {
+    module = await WebAssembly.compileStreaming(fetch(new URL('./pkg/cloe_drone_bg.wasm', import.meta.url)));
+    await init({ module_or_path: module });
   } catch (e) {
     state.messages.url = [`The WebAssembly core failed to load (${e?.message ?? e}). Build it with scripts/build-web.sh.`];
     renderMessages();
     return;
   }
   state.paper = paperTables();
+  state.workers = startWorkers(module);
   const view = readUrl(location.href);
   state.view = { embed: view.embed, plots: view.plots };
   state.messages.url = view.errors;
@@ -487,6 +615,10 @@ async function main() {
   $('btn-step').addEventListener('click', () => {
     pause();
     state.token++;
+    if (state.report) {
+      followPg();
+      state.pg.reset();
+    }
     state.pg.step(Math.max(1, Math.round(0.1 / state.scenario.dt)));
     pull();
     drawAll();
@@ -494,10 +626,15 @@ async function main() {
   $('btn-reset').addEventListener('click', () => { pause(); resetRun(); });
   $('btn-sweep').addEventListener('click', startSweep);
   $('btn-sweep-stop').addEventListener('click', () => stopSweep('stopped'));
-  $('btn-end').addEventListener('click', () => runToEnd());
-  $('btn-csv').addEventListener('click', () => download('cloe-run.csv', 'text/csv', state.pg.csv()));
+  $('btn-end').addEventListener('click', () => (state.pg.stepsTaken() === 0 ? rerun() : runToEnd()));
+  // Exports need the full run in this thread: after a worker run, finish it here first.
+  const finished = () => {
+    if (state.report && !state.pg.done()) state.pg.runToEnd();
+    return state.pg;
+  };
+  $('btn-csv').addEventListener('click', () => download('cloe-run.csv', 'text/csv', finished().csv()));
   $('btn-json').addEventListener('click', () =>
-    download('cloe-run.json', 'application/json', JSON.stringify({ scenario: state.pg.scenario(), report: state.pg.report() }, null, 2)));
+    download('cloe-run.json', 'application/json', JSON.stringify({ scenario: finished().scenario(), report: finished().report() }, null, 2)));
   $('btn-share').addEventListener('click', async () => {
     try {
       await navigator.clipboard.writeText(location.href);

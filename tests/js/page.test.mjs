@@ -256,3 +256,24 @@ test('the "all nine" preset shows every parameter excited in Case 1', async () =
   await page.screenshot({ path: path.join(shots, 'nine.png'), fullPage: true });
   await page.close();
 });
+
+test('a re-run on two workers equals the main-thread run exactly', async () => {
+  const hash = '#s=' + encodeURIComponent(JSON.stringify({ horizon: 30, seed: 4 }));
+  const { page: a, problems: pa } = await open(`${origin}${BASE}${hash}`);
+  const { page: b, problems: pb } = await open(`${origin}${BASE}?workers=0${hash}`);
+  assert.equal(await a.getAttribute('#timing', 'data-mode'), '2 workers');
+  assert.equal(await b.getAttribute('#timing', 'data-mode'), 'main thread');
+  assert.equal(await tableText(a), await tableText(b));
+  assert.equal(await canvasHash(a, '#theta-grid canvas'), await canvasHash(b, '#theta-grid canvas'));
+  // Exports after a worker run finish the run on the main thread: same CSV as the other page.
+  const csv = (p) => p.evaluate(() => new Promise((resolve) => {
+    const orig = URL.createObjectURL;
+    URL.createObjectURL = (blob) => { blob.text().then(resolve); URL.createObjectURL = orig; return orig(blob); };
+    document.getElementById('btn-csv').click();
+  }));
+  assert.equal(await csv(a), await csv(b));
+  assert.deepEqual(pa, []);
+  assert.deepEqual(pb, []);
+  await a.close();
+  await b.close();
+});
