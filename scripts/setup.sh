@@ -38,8 +38,18 @@ if ! have wasm-pack; then
   cargo install wasm-pack --locked
 fi
 
-if [ ! -f node_modules/uplot/package.json ] || [ ! -f node_modules/playwright-core/package.json ] \
-   || ! cmp -s package-lock.json node_modules/.package-lock.json 2>/dev/null; then
+# Every package of package-lock.json present at its locked version?
+npm_ok() {
+  node -e '
+    const fs = require("fs");
+    const lock = JSON.parse(fs.readFileSync("package-lock.json", "utf8"));
+    for (const [dir, meta] of Object.entries(lock.packages || {})) {
+      if (!dir) continue;
+      const file = dir + "/package.json";
+      if (!fs.existsSync(file) || JSON.parse(fs.readFileSync(file, "utf8")).version !== meta.version) process.exit(1);
+    }' 2>/dev/null
+}
+if ! npm_ok; then
   log "installing npm packages"
   npm ci --no-audit --no-fund --loglevel=error
 fi
