@@ -20,9 +20,8 @@
 //! Update law (22): Θ̂̇ = Γ Hᵀ A e with e = q − w (positions and angles only).
 //! State layout: `[l1 (6), l2 (6), h1 (13), h2 (13), Θ̂ (9)]`.
 
-use super::{Decay, Gain, ModelStart, StepContext, UpdateLaw, UpdateRegressor};
+use super::{Decay, Gain, ModelStart, StepContext, UpdateLaw, UpdateRegressor, integrate};
 use crate::controller::{Exogenous, Gains, closed_loop};
-use crate::integrator::rk4_step;
 use crate::quadcopter::{N, NNZ, P, ROW, Regressor, Theta, sparse_apply, sparse_apply_transpose};
 
 const L1: usize = 0;
@@ -232,18 +231,12 @@ impl Admittance {
 
     /// One joint RK4 step (of the `h` given at construction).
     pub fn step(&mut self, h: f64, ctx: &StepContext) {
-        let mut y = self.y;
-        let mut m0 = [0.0; NNZ];
-        rk4_step(&mut y, h, |k, yk, dy| {
+        let (mut y, m0) = integrate(&self.y, h, |k, yk, dy| {
             let (mq, _) = ctx.measured(k);
-            let m = self.rhs(&self.decay.stage(k), yk, &mq, ctx.exo(k), dy);
-            if k == 0 {
-                m0 = m;
-            }
+            self.rhs(&self.decay.stage(k), yk, &mq, ctx.exo(k), dy)
         });
-        self.gain.project(&mut y[TH..TH + P]);
+        self.gain.finish(&mut y[TH..TH + P], &m0, h);
         self.y = y;
-        self.gain.after_step(&m0, h);
         self.regressor = m0;
         self.decay.advance();
     }

@@ -408,6 +408,14 @@ impl Gain {
     pub fn project(&self, theta: &mut [f64]) {
         self.law.project(theta);
     }
+
+    /// End of an estimator step: projects the new Θ̂ and updates the covariance with the
+    /// step's regressor `m0`.
+    #[inline]
+    pub fn finish(&mut self, theta: &mut [f64], m0: &UpdateRegressor, h: f64) {
+        self.project(theta);
+        self.after_step(m0, h);
+    }
 }
 
 impl UpdateLaw {
@@ -446,6 +454,26 @@ impl UpdateLaw {
             }
         }
     }
+}
+
+/// One RK4 step of an estimator's state `y`: `rhs(stage, y_stage, dy)` writes the
+/// derivative and returns the stage's update regressor. Returns the new state and the
+/// stage-0 regressor (at the step's start); the caller then calls [`Gain::finish`].
+#[inline]
+pub(crate) fn integrate<const D: usize>(
+    y: &[f64; D],
+    h: f64,
+    mut rhs: impl FnMut(usize, &[f64; D], &mut [f64; D]) -> UpdateRegressor,
+) -> ([f64; D], UpdateRegressor) {
+    let mut next = *y;
+    let mut m0 = [0.0; NNZ];
+    crate::integrator::rk4_step(&mut next, h, |k, yk, dy| {
+        let m = rhs(k, yk, dy);
+        if k == 0 {
+            m0 = m;
+        }
+    });
+    (next, m0)
 }
 
 /// The sparse 6×9 matrix M whose transpose the update law multiplies the error with

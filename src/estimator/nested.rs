@@ -13,9 +13,8 @@
 //! Update law (28): Θ̂̇ = Γ h3ᵀ e.
 //! State layout: `[l3 (6), l4 (6), h3 (13), h4 (13), Θ̂ (9)]`.
 
-use super::{Decay, Gain, ModelStart, StepContext, UpdateLaw, UpdateRegressor};
+use super::{Decay, Gain, ModelStart, StepContext, UpdateLaw, UpdateRegressor, integrate};
 use crate::controller::{Exogenous, Gains, closed_loop};
-use crate::integrator::rk4_step;
 use crate::quadcopter::{N, NNZ, P, ROW, Regressor, Theta, sparse_apply, sparse_apply_transpose};
 
 const L3: usize = 0;
@@ -189,20 +188,14 @@ impl Nested {
 
     /// One joint RK4 step.
     pub fn step(&mut self, h: f64, ctx: &StepContext) {
-        let mut y = self.y;
-        let mut m0 = [0.0; NNZ];
         let tau0 = self.decay.tau();
-        rk4_step(&mut y, h, |k, yk, dy| {
+        let (mut y, m0) = integrate(&self.y, h, |k, yk, dy| {
             let (mq, _) = ctx.measured(k);
             let tau = tau0 + crate::integrator::STAGE_OFFSET[k] * h;
-            let m = self.rhs(tau, &self.decay.stage(k), yk, &mq, ctx.exo(k), dy);
-            if k == 0 {
-                m0 = m;
-            }
+            self.rhs(tau, &self.decay.stage(k), yk, &mq, ctx.exo(k), dy)
         });
-        self.gain.project(&mut y[TH..TH + P]);
+        self.gain.finish(&mut y[TH..TH + P], &m0, h);
         self.y = y;
-        self.gain.after_step(&m0, h);
         self.regressor = m0;
         self.decay.advance();
     }

@@ -7,9 +7,8 @@
 //! components that the attitude loop cancels anyway.
 //! State layout: `[w (6), ẇ (6), Θ̂ (9), low-passed angle rows (9)]`.
 
-use super::{Gain, ModelStart, StepContext, UpdateLaw, UpdateRegressor};
+use super::{Gain, ModelStart, StepContext, UpdateLaw, UpdateRegressor, integrate};
 use crate::controller::{Gains, closed_loop};
-use crate::integrator::rk4_step;
 use crate::quadcopter::{N, NNZ, P, Theta, sparse_apply_transpose};
 
 const W: usize = 0;
@@ -104,20 +103,17 @@ impl Physics {
 
     /// One joint RK4 step.
     pub fn step(&mut self, h: f64, ctx: &StepContext) {
-        let mut y = self.y;
-        let mut m0 = [0.0; NNZ];
         let mut a0 = [0.0; N];
-        rk4_step(&mut y, h, |k, yk, dy| {
+        let (mut y, m0) = integrate(&self.y, h, |k, yk, dy| {
             let (mq, mqd) = ctx.measured(k);
             let m = self.rhs(yk, &mq, &mqd, ctx.exo(k), dy);
             if k == 0 {
-                m0 = m;
                 a0.copy_from_slice(&dy[WD..WD + N]);
             }
+            m
         });
-        self.gain.project(&mut y[TH..TH + P]);
+        self.gain.finish(&mut y[TH..TH + P], &m0, h);
         self.y = y;
-        self.gain.after_step(&m0, h);
         self.regressor = m0;
         self.accel = a0;
     }
