@@ -189,16 +189,10 @@ pub struct Peaks {
 pub struct RunDocument<'a> {
     /// The scenario that produced it.
     pub scenario: &'a crate::scenario::Scenario,
-    /// Same as `report.cases` (the CLI's `--json` contract puts `cases` at top level).
-    pub cases: &'a [CaseReport],
-    /// Peak inputs and angles of the drone.
-    pub peaks: Peaks,
-    /// Time reached, horizon, flags.
-    pub time: f64,
-    /// Final time.
-    pub horizon: f64,
-    /// True if the drone itself diverged.
-    pub plant_diverged: bool,
+    /// The report, its fields (`cases`, `peaks`, `time`, …) at the top level as the CLI's
+    /// `--json` contract wants.
+    #[serde(flatten)]
+    pub report: &'a Report,
 }
 
 fn fmt_num(v: f64) -> String {

@@ -5,7 +5,7 @@
 //! plant and every live estimator take one joint RK4 step to t_{k+1}, the estimators seeing
 //! q(t) + n_k over the step. The run takes `steps()` steps and samples N + 1 instants.
 
-use crate::controller::{Exogenous, Gains, closed_loop};
+use crate::controller::{ClosedLoop, Exogenous, Gains, closed_loop};
 use crate::estimator::admittance::Admittance;
 use crate::estimator::nested::Nested;
 use crate::estimator::physics::Physics;
@@ -313,11 +313,8 @@ impl Simulation {
         let plant0 = self.plant;
         rk4_step(&mut self.plant, h, |k, y, dy| {
             stages[k] = *y;
-            let q: &[f64; N] = y[..N].try_into().unwrap();
-            let qd: &[f64; N] = y[N..].try_into().unwrap();
-            let cl = closed_loop(gains, theta, q, qd, &exo[STAGE_TIME[k]]);
-            dy[..N].copy_from_slice(qd);
-            dy[N..].copy_from_slice(&cl.accel);
+            let cl;
+            (*dy, cl) = plant_closed_loop(gains, theta, y, &exo[STAGE_TIME[k]]);
             if k == 0 {
                 u0 = cl.u;
                 qdd0 = cl.accel;
@@ -486,13 +483,24 @@ pub fn plant_derivative(
     y: &PlantState,
     exo: &Exogenous,
 ) -> PlantState {
+    plant_closed_loop(gains, theta, y, exo).0
+}
+
+/// [`plant_derivative`] together with the controller's evaluation (u, Φ, q̈) it came from.
+#[inline]
+pub fn plant_closed_loop(
+    gains: &Gains,
+    theta: &Theta,
+    y: &PlantState,
+    exo: &Exogenous,
+) -> (PlantState, ClosedLoop) {
     let q: &[f64; N] = y[..N].try_into().unwrap();
     let qd: &[f64; N] = y[N..].try_into().unwrap();
     let cl = closed_loop(gains, theta, q, qd, exo);
     let mut dy = [0.0; 2 * N];
     dy[..N].copy_from_slice(qd);
     dy[N..].copy_from_slice(&cl.accel);
-    dy
+    (dy, cl)
 }
 
 /// RK4's stability limit on the negative real axis (h·λ).

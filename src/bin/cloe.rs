@@ -99,11 +99,7 @@ fn run(scenario: Scenario, opts: &Options, paper: bool) -> Result<(), String> {
     if opts.json {
         let doc = RunDocument {
             scenario: sim.scenario(),
-            cases: &report.cases,
-            peaks: report.peaks,
-            time: report.time,
-            horizon: report.horizon,
-            plant_diverged: report.plant_diverged,
+            report: &report,
         };
         println!(
             "{}",
