@@ -15,6 +15,7 @@
 //! derivative) for an estimated model. ψ (the measured yaw of the vehicle, not ψ^d) enters the
 //! desired angles, and its jet uses ψ̈ from the same model.
 
+use crate::error::{ConfigError, check_all, check_range};
 use crate::jet::{Dual, Jet};
 use crate::quadcopter::{N, Regressor, Theta};
 use crate::reference::ReferenceSample;
@@ -52,6 +53,15 @@ impl Default for Gains {
 }
 
 impl Gains {
+    /// Checks every gain (`field` = the gains' JSON path, `controller`).
+    pub fn validate(&self, field: &str) -> Result<(), ConfigError> {
+        check_all(&format!("{field}.kp_pos"), &self.kp_pos, 0.0, 1e4, true)?;
+        check_all(&format!("{field}.kd_pos"), &self.kd_pos, 0.0, 1e4, true)?;
+        check_all(&format!("{field}.kp_att"), &self.kp_att, 0.0, 1e4, true)?;
+        check_all(&format!("{field}.kd_att"), &self.kd_att, 0.0, 1e4, true)?;
+        check_range(&format!("{field}.g"), self.g, 0.0, 1e3, true)
+    }
+
     /// (k_p, k_d) per coordinate of q = [x, y, z, φ, θ, ψ].
     pub fn per_coordinate(&self) -> ([f64; N], [f64; N]) {
         let (p, a) = (&self.kp_pos, &self.kp_att);

@@ -2,6 +2,7 @@
 //! model's input v (the paper declares η scalar but adds it to u ∈ ℝ⁴; we give each of the
 //! four input channels its own sum of sines).
 
+use crate::error::{ConfigError, check_range};
 use serde::{Deserialize, Serialize};
 
 /// One term `amplitude · sin(frequency · t + phase)`.
@@ -81,7 +82,45 @@ impl Default for Excitation {
     }
 }
 
+/// Largest accepted ω·dt for an excitation sine (≥ 12 steps per period).
+pub const MAX_OMEGA_DT: f64 = 0.5;
+
 impl Excitation {
+    /// Names of the input channels, as the JSON fields.
+    pub const CHANNELS: [&'static str; 4] = ["force", "tau_phi", "tau_theta", "tau_psi"];
+
+    /// Checks every sine for steps of `dt` seconds (`field` = `excitation`).
+    pub fn validate(&self, field: &str, dt: f64) -> Result<(), ConfigError> {
+        for (c, sines) in self.channels().iter().enumerate() {
+            let f = format!("{field}.{}", Self::CHANNELS[c]);
+            if sines.len() > MAX_SINES {
+                return Err(ConfigError::invalid(
+                    f,
+                    format!("at most {MAX_SINES} sines per channel, got {}", sines.len()),
+                ));
+            }
+            for (i, s) in sines.iter().enumerate() {
+                check_range(
+                    &format!("{f}[{i}].amplitude"),
+                    s.amplitude,
+                    -1e4,
+                    1e4,
+                    false,
+                )?;
+                check_range(
+                    &format!("{f}[{i}].frequency"),
+                    s.frequency,
+                    0.0,
+                    MAX_OMEGA_DT / dt,
+                    false,
+                )
+                .map_err(|e| e.with_note(format!("rad/s; ω·dt ≤ {MAX_OMEGA_DT}")))?;
+                check_range(&format!("{f}[{i}].phase"), s.phase, -1e3, 1e3, false)?;
+            }
+        }
+        Ok(())
+    }
+
     /// No excitation at all.
     pub fn none() -> Self {
         Self {

@@ -4,10 +4,21 @@
 //! error (CLOE) estimators, after *"Closed-Loop Output Error Approaches for Drone's Physics
 //! Informed Trajectory Inference"* (the paper; equation numbers refer to it).
 //!
-//! The core is pure Rust with no web dependency: [`quadcopter`] (Θ, Φ, eq. 1),
-//! [`controller`] (Section V's PD laws), [`reference`], [`excitation`] (η of Lemma 1),
-//! [`integrator`] (RK4), [`noise`], the three [`estimator`]s, [`scenario`] (the one config
-//! type), [`simulation`] (plant + estimators stepping) and [`report`] (Tables II/III).
+//! The core is pure Rust with no web dependency. Modules in layers, each using only those
+//! above it (checked by `tests/layers.rs`; see ARCHITECTURE.md):
+//!
+//! 1. [`error`] (configuration errors as data), [`quadcopter`] (Θ, Φ, eq. 1), [`paper`]
+//!    (its Tables II/III), [`jet`], [`integrator`] (RK4), [`noise`];
+//! 2. [`reference`], [`excitation`] (η of Lemma 1), [`controller`] (Section V's PD laws);
+//! 3. [`monitor`] (persistent excitation, Lyapunov functions, Theorem 1's bound),
+//!    [`metrics`] (accumulators, peaks);
+//! 4. [`estimator`] (the cases: the contract, the registry, one file per case);
+//! 5. [`scenario`] (the one config type: defaults, presets, validation);
+//! 6. [`plant`] (the simulated drone and its recording);
+//! 7. [`simulation`] (drone + cases stepped together, incremental re-runs);
+//! 8. [`report`] (records), [`sweep`] (statistics across seeds);
+//! 9. [`output`] (text and CSV), [`bench`]; then the CLI (`src/bin/cloe.rs`) and
+//!    [`wasm`] (the WebAssembly layer, wasm32 only).
 
 #![deny(missing_docs)]
 // Numerical kernels index several same-length arrays in one loop; iterator zips would hide
@@ -16,12 +27,17 @@
 
 pub mod bench;
 pub mod controller;
+pub mod error;
 pub mod estimator;
 pub mod excitation;
 pub mod integrator;
 pub mod jet;
+pub mod metrics;
 pub mod monitor;
 pub mod noise;
+pub mod output;
+pub mod paper;
+pub mod plant;
 pub mod quadcopter;
 pub mod reference;
 pub mod report;
@@ -31,5 +47,7 @@ pub mod sweep;
 #[cfg(target_arch = "wasm32")]
 pub mod wasm;
 
-pub use scenario::{ConfigError, Scenario};
+pub use error::ConfigError;
+pub use report::Report;
+pub use scenario::Scenario;
 pub use simulation::Simulation;

@@ -15,7 +15,7 @@
 //! **Lyapunov functions**: V of Theorem 1 (eq. 9) for Case 1 and W of Theorem 3 (eq. 23) for
 //! Cases 2/3, evaluated against the true Θ and the true, noise-free state.
 
-use crate::estimator::UpdateRegressor;
+use crate::quadcopter::UpdateRegressor;
 use crate::quadcopter::{COL, N, NNZ, P, ROW, Theta};
 use nalgebra::{SMatrix, SymmetricEigen};
 use serde::Serialize;

@@ -9,8 +9,61 @@
 //! Every sample draws all 12 values (q and q̇) in a fixed order, whichever cases run, so the
 //! noise a case sees depends only on the seed and the step index.
 
+use crate::error::{ConfigError, check_all};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use rand_xoshiro::rand_core::{Rng, SeedableRng};
+use serde::{Deserialize, Serialize};
+
+/// Measurement noise: zero-mean Gaussian, given by its mean absolute value per coordinate
+/// (σ = mean_abs·√(π/2)), because that is what Table III's Case 1 column reports.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NoiseConfig {
+    /// Mean |noise| on x, y, z (m) and φ, θ, ψ (rad).
+    pub position_mean_abs: [f64; 6],
+    /// Mean |noise| on ẋ, ẏ, ż (m/s) and φ̇, θ̇, ψ̇ (rad/s); only Case 1 measures q̇.
+    pub velocity_mean_abs: [f64; 6],
+}
+
+impl Default for NoiseConfig {
+    /// Table III, Case 1: ≈ 0.1 on x, y and ≈ 0.005 on z, φ, θ, ψ. The paper gives no
+    /// velocity noise; we use the same figures per coordinate.
+    fn default() -> Self {
+        let n = [0.1, 0.1, 0.005, 0.005, 0.005, 0.005];
+        Self {
+            position_mean_abs: n,
+            velocity_mean_abs: n,
+        }
+    }
+}
+
+impl NoiseConfig {
+    /// Standard deviations (q, q̇).
+    pub fn std(&self) -> ([f64; 6], [f64; 6]) {
+        (
+            self.position_mean_abs.map(|v| v * MEAN_ABS_TO_STD),
+            self.velocity_mean_abs.map(|v| v * MEAN_ABS_TO_STD),
+        )
+    }
+
+    /// Checks both lists (`field` = `noise`).
+    pub fn validate(&self, field: &str) -> Result<(), ConfigError> {
+        check_all(
+            &format!("{field}.position_mean_abs"),
+            &self.position_mean_abs,
+            0.0,
+            1e3,
+            false,
+        )?;
+        check_all(
+            &format!("{field}.velocity_mean_abs"),
+            &self.velocity_mean_abs,
+            0.0,
+            1e3,
+            false,
+        )
+    }
+}
 
 /// E|n| = σ·√(2/π) for a centred Gaussian; scenarios give noise as mean absolute values
 /// (Table III's Case 1 figures are mean absolute errors).

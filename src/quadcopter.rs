@@ -100,6 +100,11 @@ impl Physical {
 
 /// Number of structural nonzeros of Φᵀ (6×9).
 pub const NNZ: usize = 13;
+
+/// A sparse 6×9 matrix with the sparsity of Φᵀ, stored by its 13 nonzeros in the order of
+/// [`ROW`]/[`COL`]: the matrix M whose transpose an update law multiplies the error with
+/// (Φ_w in (5), A·H in (22), h3 in (28)).
+pub type UpdateRegressor = [f64; NNZ];
 /// Row (coordinate) of each nonzero of Φᵀ.
 pub const ROW: [usize; NNZ] = [0, 0, 1, 1, 2, 2, 2, 3, 3, 4, 4, 5, 5];
 /// Column (parameter) of each nonzero of Φᵀ.

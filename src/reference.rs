@@ -1,6 +1,7 @@
 //! Desired trajectory q^d of Section V: positions x^d, y^d, z^d (with derivatives up to the
 //! fourth, which the exact desired-angle derivatives need) and the user-defined yaw ψ^d.
 
+use crate::error::{ConfigError, check_all, check_range};
 use serde::{Deserialize, Serialize};
 
 /// Desired position trajectory.
@@ -67,6 +68,30 @@ const CIRCLE_PERIOD: f64 = 20.0;
 const RAMP: f64 = 30.0;
 
 impl Reference {
+    /// Checks the hover point and the yaw reference (`field` = `reference`).
+    pub fn validate(&self, field: &str) -> Result<(), ConfigError> {
+        if let PositionReference::Hover(p) = &self.position {
+            check_all(&format!("{field}.position.hover"), p, -1e4, 1e4, false)?;
+        }
+        match self.yaw {
+            YawReference::Constant(v) => {
+                check_range(&format!("{field}.yaw.constant"), v, -10.0, 10.0, false)
+            }
+            YawReference::Sine {
+                amplitude,
+                period,
+                phase,
+                offset,
+            } => {
+                let f = |k: &str| format!("{field}.yaw.sine.{k}");
+                check_range(&f("amplitude"), amplitude, -3.0, 3.0, false)?;
+                check_range(&f("period"), period, 0.0, 1e6, true)?;
+                check_range(&f("phase"), phase, -1e3, 1e3, false)?;
+                check_range(&f("offset"), offset, -10.0, 10.0, false)
+            }
+        }
+    }
+
     /// The reference and its derivatives at time `t` (s).
     pub fn sample(&self, t: f64) -> ReferenceSample {
         let pos = match &self.position {

@@ -1,25 +1,21 @@
-//! Plant and estimators stepped together, with metrics and a decimated history.
+//! The drone and the enabled cases stepped together, with metrics, monitors and a
+//! decimated history; and incremental re-runs: [`Simulation::update`] re-runs only the
+//! cases whose settings changed, against the recorded drone ([`Tape`]).
 //!
 //! Timeline of one step k (t_k = k·dt): the measurement y_k = q(t_k) + n_k is sampled
-//! (noise drawn, metrics accumulated, history recorded every `record_every` steps), then the
-//! plant and every live estimator take one joint RK4 step to t_{k+1}, the estimators seeing
+//! (metrics accumulated, history recorded every `record_every` steps), then the drone and
+//! every live estimator take one joint RK4 step to t_{k+1}, the estimators seeing
 //! q(t) + n_k over the step. The run takes `steps()` steps and samples N + 1 instants.
 
-use crate::controller::{ClosedLoop, Exogenous, Gains, closed_loop};
-use crate::estimator::admittance::Admittance;
-use crate::estimator::nested::Nested;
-use crate::estimator::physics::Physics;
-use crate::estimator::{Divergence, Estimator, ModelStart, PlantState, StepContext};
-use crate::excitation::StageClock;
-use crate::integrator::{STAGE_TIME, rk4_step};
-use crate::monitor::{
-    ExcitationMonitor, PracticalBound, closed_loop_gains, lyapunov_v, lyapunov_w,
+use crate::error::ConfigError;
+use crate::estimator::{
+    Build, CaseConfig, Divergence, Estimator, MAX_THEORY, ModelStart, PlantState, TruthSample,
 };
-use crate::noise::{MeasurementNoise, NoiseSource};
+use crate::metrics::{CaseMetrics, Peaks};
+use crate::monitor::ExcitationMonitor;
+use crate::plant::{Drone, DroneStep, ExoClock, Sample, Tape};
 use crate::quadcopter::{N, P, Theta, attitude_stiffness};
-use crate::reference::ReferenceSample;
-use crate::report::{CaseMetrics, CaseReport, Peaks, Report};
-use crate::scenario::{ConfigError, ModelStartChoice, Scenario};
+use crate::scenario::{ModelStartChoice, Scenario};
 
 /// Decimated time series of one case. A diverged case stops recording, so its series may be
 /// shorter than [`History::t`].
@@ -29,12 +25,32 @@ pub struct CaseHistory {
     pub w: [Vec<f64>; N],
     /// Θ̂, one series per parameter.
     pub theta: [Vec<f64>; P],
-    /// V (eq. 9) for Case 1, W (eq. 23) for Cases 2/3, against the truth.
-    pub lyapunov: Vec<f64>,
-    /// Case 1: ‖E‖ = ‖(‖e‖, ‖ė‖)‖ against the truth (empty for Cases 2/3).
-    pub error_norm: Vec<f64>,
-    /// Case 1: Theorem 1's practical bound μ1 (empty for Cases 2/3).
-    pub mu1: Vec<f64>,
+    /// The case's theory series, in the order of its `CaseInfo::theory` names (the first is
+    /// its Lyapunov function: V of (9) for Case 1, W of (23) for Cases 2/3, against the
+    /// truth). A series without values (e.g. μ1 where Theorem 1 does not apply) is empty.
+    pub theory: Vec<Vec<f64>>,
+    /// The names of `theory`.
+    pub theory_names: &'static [&'static str],
+}
+
+impl CaseHistory {
+    fn new(names: &'static [&'static str], capacity: usize) -> Self {
+        let series = || Vec::with_capacity(capacity);
+        Self {
+            w: core::array::from_fn(|_| series()),
+            theta: core::array::from_fn(|_| series()),
+            theory: names.iter().map(|_| series()).collect(),
+            theory_names: names,
+        }
+    }
+
+    /// The theory series called `name` (empty if the case has none of that name).
+    pub fn series(&self, name: &str) -> &[f64] {
+        self.theory_names
+            .iter()
+            .position(|n| *n == name)
+            .map_or(&[], |i| &self.theory[i])
+    }
 }
 
 /// Decimated time series of a run.
@@ -54,234 +70,219 @@ pub struct History {
 #[derive(Clone, Debug)]
 pub struct CaseRun {
     /// The estimator.
-    pub estimator: Estimator,
+    pub estimator: Box<dyn Estimator>,
     /// Error sums.
     pub metrics: CaseMetrics,
     /// Set when the case was stopped.
     pub divergence: Option<Divergence>,
     /// Persistent-excitation monitor of its update regressor.
     pub monitor: ExcitationMonitor,
-    /// Theorem 1's practical bound (Case 1 only).
-    pub bound: Option<PracticalBound>,
+}
+
+impl CaseRun {
+    /// Accumulates the metrics of a sample and, when `record`, its history.
+    fn observe(
+        &mut self,
+        s: &Sample,
+        theta: &Theta,
+        in_window: bool,
+        hist: Option<&mut CaseHistory>,
+    ) {
+        if self.divergence.is_some() {
+            return;
+        }
+        let w = self.estimator.output();
+        if in_window {
+            self.metrics.add(&s.q, &s.y, &w);
+        }
+        let Some(hist) = hist else { return };
+        let th = self.estimator.theta_hat();
+        for i in 0..N {
+            hist.w[i].push(w[i]);
+        }
+        for k in 0..P {
+            hist.theta[k].push(th[k]);
+        }
+        let truth = TruthSample {
+            t: s.t,
+            q: s.q,
+            qd: s.qd,
+            theta: *theta,
+        };
+        let mut out = [None; MAX_THEORY];
+        self.estimator.theory(&truth, &mut out);
+        for (series, v) in hist.theory.iter_mut().zip(out) {
+            if let Some(v) = v {
+                series.push(v);
+            }
+        }
+    }
+
+    /// One step of the estimator with its monitor and divergence checks.
+    fn step(&mut self, d: &DroneStep, h: f64, gains: &crate::controller::Gains) {
+        if self.divergence.is_some() {
+            return;
+        }
+        self.estimator.step(h, &d.context());
+        let gamma = self.estimator.gain().diagonal(d.t);
+        self.monitor
+            .add(self.estimator.update_regressor(), &gamma, d.t_next);
+        if let Err(reason) = self
+            .estimator
+            .check()
+            .and_then(|()| check_model_stiffness(&self.estimator.theta_hat(), gains, h))
+        {
+            self.divergence = Some(Divergence {
+                time: d.t_next,
+                reason,
+            });
+        }
+    }
+}
+
+/// What [`Simulation::update`] re-ran.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct Rerun {
+    /// True if the drone (and so every case) was re-run from t = 0.
+    pub drone: bool,
+    /// Numbers of the cases re-run from t = 0 (rebuilt and replayed).
+    pub cases: Vec<u8>,
 }
 
 /// A running scenario.
 #[derive(Clone, Debug)]
 pub struct Simulation {
     scenario: Scenario,
-    theta: Theta,
     steps: u64,
-    step: u64,
-    plant: PlantState,
-    noise_source: NoiseSource,
-    noise: MeasurementNoise,
+    drone: Drone,
+    /// Whether the drone is to be recorded (see [`Simulation::recording`]).
+    record: bool,
+    /// The drone as recorded for re-runs (`None` if not asked for or over budget).
+    tape: Option<Tape>,
     cases: Vec<CaseRun>,
     history: History,
-    plant_failure: Option<Divergence>,
-    /// η at the stage times, by rotations (see [`StageClock`]).
-    clock: StageClock,
-    /// The reference at the end of the previous step (= the start of this one).
-    reference_next: ReferenceSample,
-    /// Peak inputs and angles of the drone so far.
-    peaks: Peaks,
-    /// K1, K2 of the error dynamics (3) (diagonals).
-    gains_k: ([f64; N], [f64; N]),
-}
-
-/// Reference and excitation of scenario `s` at time `t` (s), evaluated directly (the
-/// simulation itself uses the equivalent [`StageClock`]).
-pub fn exogenous(s: &Scenario, t: f64) -> Exogenous {
-    let (eta, eta_dot) = s.excitation.eval(t);
-    Exogenous {
-        t,
-        reference: s.reference.sample(t),
-        eta,
-        eta_dot,
-    }
 }
 
 impl Simulation {
     /// Validates the scenario and sets up the run at t = 0 (first sample taken).
     pub fn new(scenario: Scenario) -> Result<Self, ConfigError> {
-        scenario.validate()?;
-        let theta = scenario.theta_true();
-        let (std_q, std_qd) = scenario.noise.std();
-        let mut noise_source = NoiseSource::new(scenario.seed, std_q, std_qd);
-        let noise = noise_source.draw();
-        let mut plant = [0.0; 2 * N];
-        plant[..N].copy_from_slice(&scenario.initial_state.q);
-        plant[N..].copy_from_slice(&scenario.initial_state.qdot);
+        Self::build(scenario, false)
+    }
 
-        let truth = ModelStart {
-            q0: scenario.initial_state.q,
-            qd0: scenario.initial_state.qdot,
-        };
-        let measured_q: [f64; N] = core::array::from_fn(|i| plant[i] + noise.q[i]);
-        let measured_qd: [f64; N] = core::array::from_fn(|i| plant[N + i] + noise.qd[i]);
-        let (start_full, start_partial) = match scenario.model_start {
-            ModelStartChoice::Truth => (truth, truth),
-            ModelStartChoice::Measured => (
-                ModelStart {
-                    q0: measured_q,
-                    qd0: measured_qd,
-                },
-                ModelStart {
-                    q0: measured_q,
-                    qd0: [0.0; N],
-                },
-            ),
-        };
-        let th0 = scenario.theta0();
-        let g = &scenario.controller;
-        let c = &scenario.cases;
-        let mut estimators = Vec::new();
-        if c.physics.enabled {
-            estimators.push(Estimator::Physics(Physics::new(
-                g.clone(),
-                c.physics.gamma,
-                c.physics.law.clone(),
-                th0,
-                &start_full,
-            )));
-        }
-        if c.admittance.enabled {
-            estimators.push(Estimator::Admittance(Admittance::new(
-                scenario.dt,
-                g.clone(),
-                c.admittance.gamma,
-                c.admittance.law.clone(),
-                c.admittance.lambda1,
-                c.admittance.lambda2,
-                th0,
-                &start_partial,
-            )));
-        }
-        if c.nested.enabled {
-            estimators.push(Estimator::Nested(Nested::new(
-                scenario.dt,
-                g.clone(),
-                c.nested.gamma,
-                c.nested.law.clone(),
-                c.nested.lambda,
-                th0,
-                &start_partial,
-            )));
-        }
-        let gains_k = {
-            let (kp, kd) = scenario.controller.per_coordinate();
-            closed_loop_gains(&theta, &kp, &kd)
-        };
+    /// As [`Simulation::new`], also recording the drone (a [`Tape`], if within its budget)
+    /// so that [`Simulation::update`] can re-run single cases.
+    pub fn recording(scenario: Scenario) -> Result<Self, ConfigError> {
+        Self::build(scenario, true)
+    }
+
+    fn build(scenario: Scenario, record: bool) -> Result<Self, ConfigError> {
+        scenario.validate()?;
+        let drone = Drone::new(&scenario);
         let steps = scenario.steps();
-        let capacity = (steps / scenario.record_every as u64 + 2) as usize;
+        let tape = if record {
+            Tape::new(&drone, steps)
+        } else {
+            None
+        };
+        let capacity = history_capacity(&scenario);
         let series = || Vec::with_capacity(capacity);
-        let history = History {
-            t: series(),
-            q: core::array::from_fn(|_| series()),
-            y: core::array::from_fn(|_| series()),
-            cases: estimators
-                .iter()
-                .map(|_| CaseHistory {
-                    w: core::array::from_fn(|_| series()),
-                    theta: core::array::from_fn(|_| series()),
-                    lyapunov: series(),
-                    error_norm: series(),
-                    mu1: series(),
-                })
-                .collect(),
-        };
-        let cases = estimators
-            .into_iter()
-            .map(|estimator| CaseRun {
-                bound: matches!(estimator, Estimator::Physics(_)).then(|| {
-                    PracticalBound::new(
-                        &gains_k.0,
-                        &gains_k.1,
-                        scenario.monitor_window,
-                        scenario.dt,
-                    )
-                }),
-                estimator,
-                metrics: CaseMetrics::default(),
-                divergence: None,
-                monitor: ExcitationMonitor::new(scenario.monitor_window, scenario.dt),
-            })
-            .collect();
-        let clock = StageClock::new(&scenario.excitation, scenario.dt);
-        let reference_next = scenario.reference.sample(0.0);
         let mut sim = Self {
-            gains_k,
-            peaks: Peaks::default(),
-            clock,
-            reference_next,
-            scenario,
-            theta,
+            history: History {
+                t: series(),
+                q: core::array::from_fn(|_| series()),
+                y: core::array::from_fn(|_| series()),
+                cases: Vec::new(),
+            },
             steps,
-            step: 0,
-            plant,
-            noise_source,
-            noise,
-            cases,
-            history,
-            plant_failure: None,
+            drone,
+            record,
+            tape,
+            cases: Vec::new(),
+            scenario,
         };
+        let numbers: Vec<u8> = enabled(&sim.scenario).map(|c| c.info().number).collect();
+        for n in numbers {
+            let (run, hist) = sim.new_case(n);
+            sim.cases.push(run);
+            sim.history.cases.push(hist);
+        }
         sim.observe();
         Ok(sim)
     }
 
+    /// Builds case number `number` at t = 0 (before its first sample).
+    fn new_case(&self, number: u8) -> (CaseRun, CaseHistory) {
+        let s = &self.scenario;
+        let config = s
+            .cases
+            .all()
+            .into_iter()
+            .find(|c| c.info().number == number)
+            .expect("a registered case");
+        // The first sample: the drone's current one at t = 0, else from the tape.
+        let (first, first_noise) = match &self.tape {
+            Some(t) => (t.sample(0, self.drone.state()), t.first_noise()),
+            None => {
+                debug_assert_eq!(self.drone.steps_taken(), 0);
+                (self.drone.sample(), *self.drone.noise())
+            }
+        };
+        let truth = ModelStart {
+            q0: s.initial_state.q,
+            qd0: s.initial_state.qdot,
+        };
+        let (start_full, start_partial) = match s.model_start {
+            ModelStartChoice::Truth => (truth, truth),
+            ModelStartChoice::Measured => (
+                ModelStart {
+                    q0: first.y,
+                    qd0: core::array::from_fn(|i| first.qd[i] + first_noise.qd[i]),
+                },
+                ModelStart {
+                    q0: first.y,
+                    qd0: [0.0; N],
+                },
+            ),
+        };
+        let build = Build {
+            dt: s.dt,
+            gains: &s.controller,
+            theta0: s.theta0(),
+            start_full,
+            start_partial,
+            monitor_window: s.monitor_window,
+            truth_theta: s.theta_true(),
+        };
+        let run = CaseRun {
+            estimator: config.build(&build),
+            metrics: CaseMetrics::default(),
+            divergence: None,
+            monitor: ExcitationMonitor::new(s.monitor_window, s.dt),
+        };
+        let hist = CaseHistory::new(config.info().theory, history_capacity(s));
+        (run, hist)
+    }
+
+    fn record_due(&self, step: u64) -> bool {
+        step.is_multiple_of(self.scenario.record_every as u64) || step == self.steps
+    }
+
     /// Accumulates metrics of the current sample and records history when due.
     fn observe(&mut self) {
-        let record =
-            self.step.is_multiple_of(self.scenario.record_every as u64) || self.step == self.steps;
-        let q: [f64; N] = self.plant[..N].try_into().unwrap();
-        let qd: [f64; N] = self.plant[N..].try_into().unwrap();
-        let y: [f64; N] = core::array::from_fn(|i| q[i] + self.noise.q[i]);
-        let (k1, k2) = &self.gains_k;
-        let t = self.time();
+        let step = self.drone.steps_taken();
+        let record = self.record_due(step);
+        let s = self.drone.sample();
         if record {
-            self.history.t.push(self.time());
+            self.history.t.push(s.t);
             for i in 0..N {
-                self.history.q[i].push(q[i]);
-                self.history.y[i].push(y[i]);
+                self.history.q[i].push(s.q[i]);
+                self.history.y[i].push(s.y[i]);
             }
         }
-        for i in 0..3 {
-            self.peaks.angle_deg[i] = self.peaks.angle_deg[i].max(q[3 + i].abs().to_degrees());
-        }
-        let in_window = self.time() >= self.scenario.metrics_start;
+        let in_window = s.t >= self.scenario.metrics_start;
+        let theta = *self.drone.theta();
         for (run, hist) in self.cases.iter_mut().zip(self.history.cases.iter_mut()) {
-            if run.divergence.is_some() {
-                continue;
-            }
-            let w = run.estimator.output();
-            if in_window {
-                run.metrics.add(&q, &y, &w);
-            }
-            if record {
-                let th = run.estimator.theta_hat();
-                for i in 0..N {
-                    hist.w[i].push(w[i]);
-                }
-                for k in 0..P {
-                    hist.theta[k].push(th[k]);
-                }
-                let gamma = run.estimator.gain().diagonal(t);
-                hist.lyapunov.push(match &run.estimator {
-                    Estimator::Physics(p) => {
-                        let wd = p.output_rate();
-                        let e: [f64; N] = core::array::from_fn(|i| q[i] - w[i]);
-                        let ed: [f64; N] = core::array::from_fn(|i| qd[i] - wd[i]);
-                        // ‖(‖e‖, ‖ė‖)‖ with sqrt only: f64::hypot is the platform's and would
-                        // differ between native and WebAssembly builds.
-                        let sq = |v: &[f64; N]| v.iter().map(|x| x * x).sum::<f64>();
-                        hist.error_norm.push((sq(&e) + sq(&ed)).sqrt());
-                        if let Some(mu) = run.bound.as_ref().and_then(|b| b.mu1()) {
-                            hist.mu1.push(mu);
-                        }
-                        lyapunov_v(&e, &ed, &self.theta, &th, &gamma, k1, k2)
-                    }
-                    _ => lyapunov_w(&self.theta, &th, &gamma),
-                });
-            }
+            run.observe(&s, &theta, in_window, record.then_some(hist));
         }
     }
 
@@ -291,96 +292,105 @@ impl Simulation {
             return;
         }
         let h = self.scenario.dt;
-        let t = self.time();
-        let eta = self.clock.next_step();
-        let reference = [
-            self.reference_next,
-            self.scenario.reference.sample(t + 0.5 * h),
-            self.scenario.reference.sample(t + h),
-        ];
-        self.reference_next = reference[2];
-        let exo: [Exogenous; 3] = core::array::from_fn(|j| Exogenous {
-            t: t + [0.0, 0.5, 1.0][j] * h,
-            reference: reference[j],
-            eta: eta[j].0,
-            eta_dot: eta[j].1,
-        });
-        let mut stages = [[0.0; 2 * N]; 4];
-        let gains = &self.scenario.controller;
-        let theta = &self.theta;
-        let mut u0 = [0.0; 4];
-        let mut qdd0 = [0.0; N];
-        let plant0 = self.plant;
-        rk4_step(&mut self.plant, h, |k, y, dy| {
-            stages[k] = *y;
-            let cl;
-            (*dy, cl) = plant_closed_loop(gains, theta, y, &exo[STAGE_TIME[k]]);
-            if k == 0 {
-                u0 = cl.u;
-                qdd0 = cl.accel;
-            }
-        });
-        for i in 0..4 {
-            self.peaks.input[i] = self.peaks.input[i].max(u0[i].abs());
+        let d = self.drone.step();
+        if let Some(tape) = self.tape.as_mut() {
+            tape.record(&d, &self.drone);
         }
-        let ctx = StepContext {
-            plant: &stages,
-            exo: &exo,
-            noise: &self.noise,
-        };
-        let t_next = (self.step + 1) as f64 * h;
         for run in self.cases.iter_mut() {
-            if run.divergence.is_some() {
-                continue;
-            }
-            // e, ė, Θ̂ at the step's start, for Theorem 1's ε_w.
-            let before = match (&run.estimator, run.bound.is_some()) {
-                (Estimator::Physics(p), true) => Some((p.output(), p.output_rate(), p.theta_hat())),
-                _ => None,
-            };
-            run.estimator.step(h, &ctx);
-            if let (Some((w, wd, th0)), Some(bound), Estimator::Physics(p)) =
-                (before, run.bound.as_mut(), &run.estimator)
-            {
-                let (k1, k2) = &self.gains_k;
-                let tilde: Theta = core::array::from_fn(|k| th0[k] - theta[k]);
-                let phi_t = crate::quadcopter::sparse_apply(&p.regressor, &tilde);
-                let mut n2 = 0.0;
-                for i in 0..N {
-                    let (e, ed) = (plant0[i] - w[i], plant0[N + i] - wd[i]);
-                    let eps = (qdd0[i] - p.accel[i]) + k1[i] * e + k2[i] * ed + phi_t[i];
-                    n2 += eps * eps;
-                }
-                bound.add(n2.sqrt());
-            }
-            let gamma = run.estimator.gain().diagonal(t);
-            run.monitor
-                .add(run.estimator.update_regressor(), &gamma, t_next);
-            if let Err(reason) = run
-                .estimator
-                .check()
-                .and_then(|()| check_model_stiffness(&run.estimator.theta_hat(), gains, h))
-            {
-                run.divergence = Some(Divergence {
-                    time: t_next,
-                    reason,
-                });
-            }
+            run.step(&d, h, &self.scenario.controller);
         }
-        self.step += 1;
-        if let Err(reason) = check_plant(&self.plant) {
-            let d = Divergence {
-                time: t_next,
-                reason: format!("the simulated drone itself diverged: {reason}"),
-            };
+        if let Some(f) = self.drone.failure() {
             for run in self.cases.iter_mut().filter(|r| r.divergence.is_none()) {
-                run.divergence = Some(d.clone());
+                run.divergence = Some(f.clone());
             }
-            self.plant_failure = Some(d);
             return;
         }
-        self.noise = self.noise_source.draw();
         self.observe();
+    }
+
+    /// Replaces the scenario and re-runs, from t = 0 up to the current time, only what the
+    /// change affects: if the drone is the same ([`Scenario::same_drone`]) and was recorded,
+    /// only the cases whose settings changed (all enabled cases if a shared case setting
+    /// changed) are rebuilt and replayed against the [`Tape`]; unchanged cases keep their
+    /// state; disabled ones are dropped. Otherwise everything restarts at t = 0. The result
+    /// is bit for bit that of a fresh run of `next` stepped to the same time (tested).
+    pub fn update(&mut self, next: Scenario) -> Result<Rerun, ConfigError> {
+        next.validate()?;
+        let replay = self.tape.is_some() && self.scenario.same_drone(&next);
+        if !replay {
+            *self = Self::build(next, self.record)?;
+            return Ok(Rerun {
+                drone: true,
+                cases: self.case_numbers(),
+            });
+        }
+        let shared_changed = !self.scenario.same_case_context(&next);
+        let old_json = serde_json::to_value(&self.scenario.cases).expect("cases serialize");
+        let new_json = serde_json::to_value(&next.cases).expect("cases serialize");
+        let mut old: Vec<Option<(CaseRun, CaseHistory)>> = std::mem::take(&mut self.cases)
+            .into_iter()
+            .zip(std::mem::take(&mut self.history.cases))
+            .map(Some)
+            .collect();
+        self.scenario = next;
+        let mut rerun = Vec::new();
+        let numbers: Vec<(u8, &'static str)> = enabled(&self.scenario)
+            .map(|c| (c.info().number, c.info().key))
+            .collect();
+        for (number, key) in numbers {
+            let kept = old
+                .iter_mut()
+                .find(|o| {
+                    o.as_ref()
+                        .is_some_and(|(r, _)| r.estimator.info().number == number)
+                })
+                .and_then(Option::take);
+            let same = old_json.get(key) == new_json.get(key);
+            match kept {
+                Some(pair) if same && !shared_changed => {
+                    self.cases.push(pair.0);
+                    self.history.cases.push(pair.1);
+                }
+                _ => {
+                    let (mut run, mut hist) = self.new_case(number);
+                    self.replay(&mut run, &mut hist);
+                    self.cases.push(run);
+                    self.history.cases.push(hist);
+                    rerun.push(number);
+                }
+            }
+        }
+        Ok(Rerun {
+            drone: false,
+            cases: rerun,
+        })
+    }
+
+    /// Replays a freshly built case against the tape up to the current step.
+    fn replay(&self, run: &mut CaseRun, hist: &mut CaseHistory) {
+        let tape = self.tape.as_ref().expect("replay needs a tape");
+        let now = self.drone.steps_taken() as usize;
+        let theta = *self.drone.theta();
+        let h = self.scenario.dt;
+        let mut exo = ExoClock::new(&self.scenario);
+        for k in 0..=now {
+            if k == now && self.drone.failure().is_some() {
+                // The drone diverged in the last step: no sample after it.
+                if run.divergence.is_none() {
+                    run.divergence = self.drone.failure().cloned();
+                }
+                break;
+            }
+            let s = tape.sample(k, self.drone.state());
+            let in_window = s.t >= self.scenario.metrics_start;
+            let record = self.record_due(k as u64);
+            run.observe(&s, &theta, in_window, record.then_some(&mut *hist));
+            if k == now {
+                break;
+            }
+            let d = tape.step(k, exo.next_step());
+            run.step(&d, h, &self.scenario.controller);
+        }
     }
 
     /// Advances by up to `n` steps; returns the number taken.
@@ -402,19 +412,19 @@ impl Simulation {
 
     /// True when the horizon is reached, the drone diverged, or every case has stopped.
     pub fn done(&self) -> bool {
-        self.step >= self.steps
-            || self.plant_failure.is_some()
+        self.drone.steps_taken() >= self.steps
+            || self.drone.failure().is_some()
             || self.cases.iter().all(|c| c.divergence.is_some())
     }
 
     /// Current time (s).
     pub fn time(&self) -> f64 {
-        self.step as f64 * self.scenario.dt
+        self.drone.time()
     }
 
     /// Steps taken so far.
     pub fn steps_taken(&self) -> u64 {
-        self.step
+        self.drone.steps_taken()
     }
 
     /// Total steps of the run.
@@ -429,7 +439,17 @@ impl Simulation {
 
     /// The drone's state [q, q̇].
     pub fn plant_state(&self) -> &PlantState {
-        &self.plant
+        self.drone.state()
+    }
+
+    /// The drone's true Θ.
+    pub fn theta_true(&self) -> &Theta {
+        self.drone.theta()
+    }
+
+    /// The drone's peak inputs and angles so far.
+    pub fn peaks(&self) -> Peaks {
+        self.drone.peaks()
     }
 
     /// The running cases.
@@ -437,70 +457,37 @@ impl Simulation {
         &self.cases
     }
 
+    /// Numbers of the running cases, in order.
+    pub fn case_numbers(&self) -> Vec<u8> {
+        self.cases
+            .iter()
+            .map(|c| c.estimator.info().number)
+            .collect()
+    }
+
     /// The decimated history.
     pub fn history(&self) -> &History {
         &self.history
     }
 
+    /// Whether the drone is recorded (re-runs of single cases possible).
+    pub fn is_recording(&self) -> bool {
+        self.tape.is_some()
+    }
+
     /// Set when the simulated drone itself diverged.
     pub fn plant_failure(&self) -> Option<&Divergence> {
-        self.plant_failure.as_ref()
-    }
-
-    /// Tables II/III and the extra metrics at the current time.
-    pub fn report(&self) -> Report {
-        Report {
-            time: self.time(),
-            horizon: self.steps as f64 * self.scenario.dt,
-            done: self.done(),
-            plant_diverged: self.plant_failure.is_some(),
-            peaks: self.peaks,
-            cases: self
-                .cases
-                .iter()
-                .map(|c| {
-                    let mut r = CaseReport::new(
-                        c.estimator.case(),
-                        &self.theta,
-                        &c.estimator.theta_hat(),
-                        &c.metrics,
-                        c.divergence.as_ref(),
-                    );
-                    r.excitation = c.monitor.last().cloned();
-                    r
-                })
-                .collect(),
-        }
+        self.drone.failure()
     }
 }
 
-/// The drone's closed-loop vector field: d/dt [q, q̇] = [q̇, Φ(q, q̇, u)ᵀ Θ] with u from the
-/// controller of Section V.
-#[inline]
-pub fn plant_derivative(
-    gains: &Gains,
-    theta: &Theta,
-    y: &PlantState,
-    exo: &Exogenous,
-) -> PlantState {
-    plant_closed_loop(gains, theta, y, exo).0
+/// The enabled cases of a scenario, in case order.
+fn enabled(s: &Scenario) -> impl Iterator<Item = &dyn CaseConfig> {
+    s.cases.all().into_iter().filter(|c| c.enabled())
 }
 
-/// [`plant_derivative`] together with the controller's evaluation (u, Φ, q̈) it came from.
-#[inline]
-pub fn plant_closed_loop(
-    gains: &Gains,
-    theta: &Theta,
-    y: &PlantState,
-    exo: &Exogenous,
-) -> (PlantState, ClosedLoop) {
-    let q: &[f64; N] = y[..N].try_into().unwrap();
-    let qd: &[f64; N] = y[N..].try_into().unwrap();
-    let cl = closed_loop(gains, theta, q, qd, exo);
-    let mut dy = [0.0; 2 * N];
-    dy[..N].copy_from_slice(qd);
-    dy[N..].copy_from_slice(&cl.accel);
-    (dy, cl)
+fn history_capacity(s: &Scenario) -> usize {
+    (s.steps() / s.record_every as u64 + 2) as usize
 }
 
 /// RK4's stability limit on the negative real axis (h·λ).
@@ -508,7 +495,11 @@ const RK4_REAL_LIMIT: f64 = 2.785;
 
 /// An estimate θ̂3…θ̂5 so large that the model's attitude pole θ̂·k_d leaves RK4's stability
 /// region would blow up within a few steps: stop the case now with the reason.
-fn check_model_stiffness(th: &Theta, gains: &Gains, h: f64) -> Result<(), String> {
+fn check_model_stiffness(
+    th: &Theta,
+    gains: &crate::controller::Gains,
+    h: f64,
+) -> Result<(), String> {
     for j in 0..3 {
         let lam = attitude_stiffness(th[2 + j], gains.kp_att[j], gains.kd_att[j]);
         if lam * h > RK4_REAL_LIMIT {
@@ -519,18 +510,6 @@ fn check_model_stiffness(th: &Theta, gains: &Gains, h: f64) -> Result<(), String
                 th[2 + j],
                 RK4_REAL_LIMIT / h
             ));
-        }
-    }
-    Ok(())
-}
-
-/// Largest |q| (m or rad) of the drone before the run is stopped.
-const PLANT_LIMIT: f64 = 1e5;
-
-fn check_plant(y: &PlantState) -> Result<(), String> {
-    for (i, v) in y.iter().enumerate() {
-        if !v.is_finite() || v.abs() > PLANT_LIMIT {
-            return Err(format!("state component {i} = {v:.3e}"));
         }
     }
     Ok(())

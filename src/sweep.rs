@@ -3,8 +3,9 @@
 //! compiles for wasm32, where threads are unavailable; the page runs its sweep in a Web
 //! Worker instead.
 
+use crate::error::ConfigError;
 use crate::report::{CaseReport, Report};
-use crate::scenario::{ConfigError, MAX_SEED, Scenario};
+use crate::scenario::{MAX_SEED, Scenario};
 use crate::simulation::Simulation;
 use serde::Serialize;
 use std::sync::Mutex;
@@ -55,7 +56,7 @@ impl Stat {
 /// Statistics of one case over the seeds.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct CaseSweep {
-    /// 1, 2 or 3.
+    /// Case number.
     pub case: u8,
     /// Seeds run.
     pub seeds: usize,
@@ -90,10 +91,10 @@ pub fn sweep(
 ) -> Result<Sweep, ConfigError> {
     scenario.validate()?;
     if let Some(&s) = seeds.iter().find(|&&s| s > MAX_SEED) {
-        return Err(ConfigError {
-            field: "seed".into(),
-            message: format!("must be an integer in [0, {MAX_SEED}], got {s}"),
-        });
+        return Err(ConfigError::invalid(
+            "seed",
+            format!("must be an integer in [0, {MAX_SEED}], got {s}"),
+        ));
     }
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
@@ -108,7 +109,7 @@ pub fn sweep(
                     s.seed = seed;
                     let mut sim = Simulation::new(s).expect("validated scenario");
                     sim.run_to_end();
-                    results.lock().unwrap().push((seed, sim.report()));
+                    results.lock().unwrap().push((seed, Report::of(&sim)));
                     progress(done.fetch_add(1, Ordering::Relaxed) + 1, seeds.len());
                 }
             });
@@ -116,6 +117,12 @@ pub fn sweep(
     });
     let mut results = results.into_inner().unwrap();
     results.sort_by_key(|r| r.0);
+    Ok(aggregate(&results))
+}
+
+/// Statistics of the reports of one scenario over several seeds (`(seed, report)`, in the
+/// order they are to be listed; every report with the same cases).
+pub fn aggregate(results: &[(u64, Report)]) -> Sweep {
     let ncases = results.first().map_or(0, |r| r.1.cases.len());
     let cases = (0..ncases)
         .map(|c| {
@@ -144,8 +151,8 @@ pub fn sweep(
             }
         })
         .collect();
-    Ok(Sweep {
+    Sweep {
         seeds: results.iter().map(|r| r.0).collect(),
         cases,
-    })
+    }
 }

@@ -3,20 +3,36 @@
 //! give the same bits for the same scenario.
 //!
 //! ```js
-//! import init, { Playground, defaultScenario } from './pkg/cloe_drone.js';
+//! import init, { Playground, caseInfo, labels } from './pkg/cloe_drone.js';
 //! await init();
 //! const pg = new Playground({ horizon: 20, seed: 3 });   // missing fields take defaults
 //! while (!pg.done()) pg.step(5000);
 //! const t = pg.t(0), x = pg.trueState(0, 0), w1x = pg.output(0, 0, 0);
 //! console.log(pg.report());
+//! // A change of one case's settings re-runs that case only, against the recorded drone:
+//! const s = pg.scenario(); s.cases.admittance.gamma[0] = 40;
+//! pg.update(s);            // → { drone: false, cases: [2] }
 //! ```
+//!
+//! Exports: `Playground` (stepwise runs, history getters, `update`), `SweepRunner` (one
+//! scenario over seeds, with the core's statistics), and the free functions
+//! `defaultScenario`, `preset` (every name of `presetNames`), `presetNames`,
+//! `validateScenario`, `normalizeScenario`, `caseInfo`, `labels`, `paperTables`.
+//!
+//! Errors: every throwing function throws a JS `Error` whose `message` names the field and
+//! the allowed range and which carries `field` (a JSON path such as
+//! `cases.admittance.lambda2[2]`, "" for the whole scenario) and `kind`
+//! (`out_of_range`, `invalid_value`, `relation`, `wrong_type`, `unknown_field`, `not_json`;
+//! `index` for a bad series index).
 //!
 //! Series getters copy the decimated history from index `from` on (so a page can fetch
 //! only what is new since its last frame) into a fresh `Float64Array`.
 
-use crate::quadcopter::{N, P};
-use crate::report::{PAPER_TABLE_II, PAPER_TABLE_III, history_csv};
-use crate::{Scenario, Simulation};
+use crate::error::{ConfigError, ErrorKind};
+use crate::estimator::case_infos;
+use crate::output::history_csv;
+use crate::quadcopter::{COORD_NAMES, N, P, THETA_NAMES};
+use crate::{Report, Scenario, Simulation};
 use js_sys::Float64Array;
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
@@ -26,9 +42,21 @@ fn start() {
     console_error_panic_hook::set_once();
 }
 
-fn to_js<T: Serialize + ?Sized>(v: &T) -> Result<JsValue, JsError> {
+/// A JS `Error` with `message`, `field` and `kind`.
+fn js_error(message: &str, field: &str, kind: &str) -> JsValue {
+    let err = js_sys::Error::new(message);
+    let _ = js_sys::Reflect::set(&err, &"field".into(), &field.into());
+    let _ = js_sys::Reflect::set(&err, &"kind".into(), &kind.into());
+    err.into()
+}
+
+fn config_error(e: &ConfigError) -> JsValue {
+    js_error(&e.to_string(), &e.field, e.kind.name())
+}
+
+fn to_js<T: Serialize + ?Sized>(v: &T) -> Result<JsValue, JsValue> {
     v.serialize(&serde_wasm_bindgen::Serializer::json_compatible())
-        .map_err(|e| JsError::new(&format!("cannot convert to JS: {e}")))
+        .map_err(|e| js_error(&format!("cannot convert to JS: {e}"), "", "internal"))
 }
 
 /// Parses a JS scenario object; `undefined`/`null` give the defaults.
@@ -37,19 +65,16 @@ fn to_js<T: Serialize + ?Sized>(v: &T) -> Result<JsValue, JsError> {
 /// the CLI, rather than `serde_wasm_bindgen::Deserializer`: that deserializer reads only the
 /// known fields of a struct, so it would silently accept unknown (mistyped) fields that the
 /// CLI rejects. NaN and ±Infinity become `null` in JSON and are rejected with the field name.
-fn scenario_from_js(value: JsValue) -> Result<Scenario, crate::ConfigError> {
+fn scenario_from_js(value: JsValue) -> Result<Scenario, ConfigError> {
     if value.is_undefined() || value.is_null() {
         return Ok(Scenario::default());
     }
-    let bad = |message: String| crate::ConfigError {
-        field: String::new(),
-        message,
-    };
+    let bad = |message: &str| ConfigError::new("", ErrorKind::NotJson(message.into()));
     if !value.is_object() || js_sys::Array::is_array(&value) {
-        return Err(bad("the scenario must be an object".into()));
+        return Err(bad("the scenario must be an object"));
     }
     let text = js_sys::JSON::stringify(&value)
-        .map_err(|_| bad("the scenario cannot be converted to JSON (cyclic or BigInt?)".into()))?;
+        .map_err(|_| bad("the scenario cannot be converted to JSON (cyclic or BigInt?)"))?;
     Scenario::from_json(&String::from(text))
 }
 
@@ -57,7 +82,20 @@ fn slice_from(v: &[f64], from: usize) -> Float64Array {
     Float64Array::from(&v[from.min(v.len())..])
 }
 
-/// A running scenario for the page.
+fn check_index(name: &str, v: usize, len: usize) -> Result<(), JsValue> {
+    if v < len {
+        Ok(())
+    } else {
+        let msg = format!(
+            "{name} must be an integer in [0, {}], got {v}",
+            len.saturating_sub(1)
+        );
+        Err(js_error(&msg, name, "index"))
+    }
+}
+
+/// A running scenario for the page. It records the drone (within a memory budget) so that
+/// `update` can re-run single cases.
 #[wasm_bindgen]
 pub struct Playground {
     sim: Simulation,
@@ -66,12 +104,30 @@ pub struct Playground {
 #[wasm_bindgen]
 impl Playground {
     /// Builds and validates a scenario (a plain object; missing fields take the defaults).
-    /// Throws an `Error` whose message names the field and the allowed range.
+    /// Throws an `Error` naming the field and the allowed range (with `.field`, `.kind`).
     #[wasm_bindgen(constructor)]
-    pub fn new(scenario: JsValue) -> Result<Playground, JsError> {
-        let s = scenario_from_js(scenario).map_err(|e| JsError::new(&e.to_string()))?;
-        let sim = Simulation::new(s).map_err(|e| JsError::new(&e.to_string()))?;
+    pub fn new(scenario: JsValue) -> Result<Playground, JsValue> {
+        let s = scenario_from_js(scenario).map_err(|e| config_error(&e))?;
+        let sim = Simulation::recording(s).map_err(|e| config_error(&e))?;
         Ok(Self { sim })
+    }
+
+    /// Replaces the scenario, re-running only what the change affects (see
+    /// `Simulation::update`): returns `{ drone, cases }`, `drone` true if everything
+    /// restarted at t = 0, `cases` the case numbers re-run. The result equals a fresh
+    /// `Playground` of the new scenario stepped to the same time, bit for bit. Throws like
+    /// the constructor (the old run is kept).
+    pub fn update(&mut self, scenario: JsValue) -> Result<JsValue, JsValue> {
+        let s = scenario_from_js(scenario).map_err(|e| config_error(&e))?;
+        let rerun = self.sim.update(s).map_err(|e| config_error(&e))?;
+        to_js(&rerun)
+    }
+
+    /// Whether the drone is recorded (single-case re-runs possible; false beyond the
+    /// memory budget of the recording).
+    #[wasm_bindgen(js_name = isRecording)]
+    pub fn is_recording(&self) -> bool {
+        self.sim.is_recording()
     }
 
     /// Advances up to `n` integration steps of all cases; returns the number taken.
@@ -79,7 +135,7 @@ impl Playground {
         self.sim.step_n(n as u64) as u32
     }
 
-    /// Runs to the horizon (blocking; the page prefers `step` across frames).
+    /// Runs to the horizon (blocking; the page prefers `step` across frames or a worker).
     #[wasm_bindgen(js_name = runToEnd)]
     pub fn run_to_end(&mut self) {
         self.sim.run_to_end();
@@ -88,7 +144,8 @@ impl Playground {
     /// Restarts the same scenario from t = 0.
     pub fn reset(&mut self) {
         let s = self.sim.scenario().clone();
-        self.sim = Simulation::new(s).expect("a scenario that validated once validates again");
+        self.sim =
+            Simulation::recording(s).expect("a scenario that validated once validates again");
     }
 
     /// Simulated time (s).
@@ -119,24 +176,20 @@ impl Playground {
     }
 
     /// The complete scenario (with defaults filled in) as a plain object.
-    pub fn scenario(&self) -> Result<JsValue, JsError> {
+    pub fn scenario(&self) -> Result<JsValue, JsValue> {
         to_js(self.sim.scenario())
     }
 
     /// Tables II/III, RMS against the truth, noise attenuation and divergence, now.
-    pub fn report(&self) -> Result<JsValue, JsError> {
-        to_js(&self.sim.report())
+    pub fn report(&self) -> Result<JsValue, JsValue> {
+        to_js(&Report::of(&self.sim))
     }
 
-    /// Case numbers (1, 2, 3) of the enabled cases, in the order of the case indices used by
-    /// the series getters.
+    /// Case numbers of the enabled cases, in the order of the case indices used by the
+    /// series getters.
     #[wasm_bindgen(js_name = caseNumbers)]
     pub fn case_numbers(&self) -> Vec<u8> {
-        self.sim
-            .cases()
-            .iter()
-            .map(|c| c.estimator.case())
-            .collect()
+        self.sim.case_numbers()
     }
 
     /// Number of history samples recorded so far.
@@ -152,20 +205,20 @@ impl Playground {
 
     /// True q_coord (coord 0…5 = x, y, z, φ, θ, ψ) from index `from`.
     #[wasm_bindgen(js_name = trueState)]
-    pub fn true_state(&self, coord: usize, from: usize) -> Result<Float64Array, JsError> {
+    pub fn true_state(&self, coord: usize, from: usize) -> Result<Float64Array, JsValue> {
         check_index("coord", coord, N)?;
         Ok(slice_from(&self.sim.history().q[coord], from))
     }
 
     /// Measured q_coord from index `from`.
-    pub fn measured(&self, coord: usize, from: usize) -> Result<Float64Array, JsError> {
+    pub fn measured(&self, coord: usize, from: usize) -> Result<Float64Array, JsValue> {
         check_index("coord", coord, N)?;
         Ok(slice_from(&self.sim.history().y[coord], from))
     }
 
     /// Model output w_coord of case index `case` (see `caseNumbers`) from index `from`.
     /// A diverged case's series ends where it stopped.
-    pub fn output(&self, case: usize, coord: usize, from: usize) -> Result<Float64Array, JsError> {
+    pub fn output(&self, case: usize, coord: usize, from: usize) -> Result<Float64Array, JsValue> {
         let h = self.sim.history();
         check_index("case", case, h.cases.len())?;
         check_index("coord", coord, N)?;
@@ -174,31 +227,29 @@ impl Playground {
 
     /// θ̂_k (k = 0…8) of case index `case` from index `from`.
     #[wasm_bindgen(js_name = thetaHat)]
-    pub fn theta_hat(&self, case: usize, k: usize, from: usize) -> Result<Float64Array, JsError> {
+    pub fn theta_hat(&self, case: usize, k: usize, from: usize) -> Result<Float64Array, JsValue> {
         let h = self.sim.history();
         check_index("case", case, h.cases.len())?;
         check_index("k", k, P)?;
         Ok(slice_from(&h.cases[case].theta[k], from))
     }
 
-    /// V (eq. 9, Case 1) or W (eq. 23, Cases 2/3) of case index `case` from index `from`.
-    pub fn lyapunov(&self, case: usize, from: usize) -> Result<Float64Array, JsError> {
-        let h = self.sim.history();
-        check_index("case", case, h.cases.len())?;
-        Ok(slice_from(&h.cases[case].lyapunov, from))
+    /// The Lyapunov function of case index `case` (its theory series 0: V of eq. 9 for
+    /// Case 1, W of eq. 23 for Cases 2/3) from index `from`.
+    pub fn lyapunov(&self, case: usize, from: usize) -> Result<Float64Array, JsValue> {
+        self.theory(case, 0, from)
     }
 
-    /// Case 1 only: ‖E‖ (against the truth) and Theorem 1's practical bound μ1, from index
-    /// `from` (`which` = 0 for ‖E‖, 1 for μ1); empty for Cases 2/3.
-    pub fn theory(&self, case: usize, which: usize, from: usize) -> Result<Float64Array, JsError> {
+    /// Theory series `which` of case index `case`, in the order of that case's
+    /// `caseInfo().theory` names (Case 1: 0 lyapunov, 1 E_norm = ‖E‖ against the truth,
+    /// 2 mu1 = Theorem 1's practical bound), from index `from`. A series without values is
+    /// empty.
+    pub fn theory(&self, case: usize, which: usize, from: usize) -> Result<Float64Array, JsValue> {
         let h = self.sim.history();
         check_index("case", case, h.cases.len())?;
-        check_index("which", which, 2)?;
         let c = &h.cases[case];
-        Ok(slice_from(
-            if which == 0 { &c.error_norm } else { &c.mu1 },
-            from,
-        ))
+        check_index("which", which, c.theory.len())?;
+        Ok(slice_from(&c.theory[which], from))
     }
 
     /// The decimated history as CSV (same format as `cloe --csv`).
@@ -207,33 +258,79 @@ impl Playground {
     }
 }
 
-fn check_index(name: &str, v: usize, len: usize) -> Result<(), JsError> {
-    if v < len {
-        Ok(())
-    } else {
-        Err(JsError::new(&format!(
-            "{name} must be an integer in [0, {}], got {v}",
-            len.saturating_sub(1)
-        )))
+/// One scenario run over several seeds, one `run(seed)` call at a time (so a worker can
+/// report progress and be stopped), with the core's statistics (`cloe sweep`'s).
+#[wasm_bindgen]
+pub struct SweepRunner {
+    scenario: Scenario,
+    results: Vec<(u64, Report)>,
+}
+
+#[wasm_bindgen]
+impl SweepRunner {
+    /// Validates the scenario (its seed is replaced by each run's).
+    #[wasm_bindgen(constructor)]
+    pub fn new(scenario: JsValue) -> Result<SweepRunner, JsValue> {
+        let scenario = scenario_from_js(scenario).map_err(|e| config_error(&e))?;
+        Ok(Self {
+            scenario,
+            results: Vec::new(),
+        })
+    }
+
+    /// Runs the scenario with `seed` (an integer in [0, 2⁵³ − 1]) and returns its report.
+    pub fn run(&mut self, seed: f64) -> Result<JsValue, JsValue> {
+        let mut s = self.scenario.clone();
+        if !(seed >= 0.0 && seed.fract() == 0.0 && seed <= crate::scenario::MAX_SEED as f64) {
+            let msg = format!(
+                "seed must be an integer in [0, {}], got {seed}",
+                crate::scenario::MAX_SEED
+            );
+            return Err(js_error(&msg, "seed", "invalid_value"));
+        }
+        s.seed = seed as u64;
+        let mut sim = Simulation::new(s).map_err(|e| config_error(&e))?;
+        sim.run_to_end();
+        let report = Report::of(&sim);
+        let out = to_js(&report)?;
+        self.results.push((seed as u64, report));
+        Ok(out)
+    }
+
+    /// Statistics over the seeds run so far, in seed order (as `cloe sweep --json`).
+    pub fn stats(&self) -> Result<JsValue, JsValue> {
+        let mut r = self.results.clone();
+        r.sort_by_key(|x| x.0);
+        to_js(&crate::sweep::aggregate(&r))
     }
 }
 
 /// The default scenario as a plain object.
 #[wasm_bindgen(js_name = defaultScenario)]
-pub fn default_scenario() -> Result<JsValue, JsError> {
+pub fn default_scenario() -> Result<JsValue, JsValue> {
     to_js(&Scenario::default())
 }
 
-/// A named preset (`paper`, `case1`, `case2`, `case3`) as a plain object.
+/// A named preset (one of `presetNames()`) as a plain object.
 #[wasm_bindgen]
-pub fn preset(name: &str) -> Result<JsValue, JsError> {
+pub fn preset(name: &str) -> Result<JsValue, JsValue> {
     match Scenario::preset(name) {
         Some(s) => to_js(&s),
-        None => Err(JsError::new(&format!(
-            "unknown preset `{name}`; one of {}",
-            Scenario::PRESETS.join(", ")
-        ))),
+        None => Err(js_error(
+            &format!(
+                "unknown preset `{name}`; one of {}",
+                Scenario::PRESETS.join(", ")
+            ),
+            "",
+            "invalid_value",
+        )),
     }
+}
+
+/// The names `preset` accepts.
+#[wasm_bindgen(js_name = presetNames)]
+pub fn preset_names() -> Vec<String> {
+    Scenario::PRESETS.iter().map(|s| s.to_string()).collect()
 }
 
 /// `undefined` if the scenario is valid, else the error message (naming the field).
@@ -244,24 +341,80 @@ pub fn validate_scenario(scenario: JsValue) -> Option<String> {
 
 /// The complete, validated scenario with defaults filled in; throws like the constructor.
 #[wasm_bindgen(js_name = normalizeScenario)]
-pub fn normalize_scenario(scenario: JsValue) -> Result<JsValue, JsError> {
-    let s = scenario_from_js(scenario).map_err(|e| JsError::new(&e.to_string()))?;
+pub fn normalize_scenario(scenario: JsValue) -> Result<JsValue, JsValue> {
+    let s = scenario_from_js(scenario).map_err(|e| config_error(&e))?;
     to_js(&s)
+}
+
+/// Every registered case, enabled or not, in case-number order: `{ number, key, name,
+/// label, measures, measures_velocity, summary, paper: { table2, table3 } | null, theory,
+/// cost }` (see `CaseInfo`).
+#[wasm_bindgen(js_name = caseInfo)]
+pub fn case_info() -> Result<JsValue, JsValue> {
+    to_js(&case_infos())
+}
+
+#[derive(Serialize)]
+struct ThetaLabel {
+    symbol: String,
+    name: &'static str,
+}
+
+#[derive(Serialize)]
+struct CoordLabel {
+    name: &'static str,
+    key: &'static str,
+    unit: &'static str,
+}
+
+#[derive(Serialize)]
+struct Labels {
+    theta: Vec<ThetaLabel>,
+    coords: Vec<CoordLabel>,
+    #[serde(rename = "droneCost")]
+    drone_cost: u32,
+}
+
+/// Names for the page: `{ theta: [{ symbol: "θ1", name: "1/m" }, …], coords: [{ name: "x",
+/// key: "x", unit: "m" }, …], droneCost }` (`droneCost`: instructions per step of the
+/// drone and the shared work, comparable to `caseInfo().cost`).
+#[wasm_bindgen]
+pub fn labels() -> Result<JsValue, JsValue> {
+    const SHOWN: [&str; N] = ["x", "y", "z", "φ", "θ", "ψ"];
+    const UNITS: [&str; N] = ["m", "m", "m", "rad", "rad", "rad"];
+    to_js(&Labels {
+        theta: (0..P)
+            .map(|k| ThetaLabel {
+                symbol: format!("θ{}", k + 1),
+                name: THETA_NAMES[k],
+            })
+            .collect(),
+        coords: (0..N)
+            .map(|i| CoordLabel {
+                name: SHOWN[i],
+                key: COORD_NAMES[i],
+                unit: UNITS[i],
+            })
+            .collect(),
+        drone_cost: crate::plant::DRONE_COST,
+    })
 }
 
 #[derive(Serialize)]
 struct PaperTables {
     theta_true: [f64; P],
-    table2: [[f64; P]; 3],
-    table3: [[f64; N]; 3],
+    table2: Vec<[f64; P]>,
+    table3: Vec<[f64; N]>,
 }
 
-/// The paper's Tables II and III and its Θ, for display beside live results.
+/// The paper's Θ and, for the cases it covers (1, 2, 3, in order), its Tables II and III.
+/// Prefer `caseInfo()[i].paper`, which is `null` for a case the paper does not cover.
 #[wasm_bindgen(js_name = paperTables)]
-pub fn paper_tables() -> Result<JsValue, JsError> {
+pub fn paper_tables() -> Result<JsValue, JsValue> {
+    let figures: Vec<_> = case_infos().iter().filter_map(|i| i.paper).collect();
     to_js(&PaperTables {
         theta_true: crate::quadcopter::THETA_PAPER,
-        table2: PAPER_TABLE_II,
-        table3: PAPER_TABLE_III,
+        table2: figures.iter().map(|f| f.table2).collect(),
+        table3: figures.iter().map(|f| f.table3).collect(),
     })
 }

@@ -72,7 +72,7 @@ fn stepping_is_allocation_free() {
     s.cases.physics.gamma = [1e7; 9];
     let mut sim = Simulation::new(s).unwrap();
     let n = allocations(|| sim.run_to_end());
-    assert!(sim.report().cases[0].diverged);
+    assert!(cloe_drone::Report::of(&sim).cases[0].diverged);
     assert_eq!(
         n, 1,
         "{n} allocations (expected only the divergence message)"

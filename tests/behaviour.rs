@@ -33,7 +33,7 @@ fn noise_free_paper_run_converges_where_excited() {
     let theta = s.theta_true();
     let theta0 = s.theta0();
     let sim = run(s);
-    let report = sim.report();
+    let report = cloe_drone::Report::of(&sim);
     assert_eq!(report.cases.len(), 3);
     let rel = |k: usize, v: f64| (v - theta[k]).abs() / theta[k].abs();
     for c in &report.cases {
@@ -143,7 +143,7 @@ fn same_seed_same_bits_other_seed_other_noise() {
     let a = run(s.clone());
     let b = run(s.clone());
     assert_eq!(bits(&a), bits(&b));
-    assert_eq!(a.report(), b.report());
+    assert_eq!(cloe_drone::Report::of(&a), cloe_drone::Report::of(&b));
     s.seed = 2;
     let c = run(s);
     assert_ne!(a.history().y[0], c.history().y[0]);
@@ -159,7 +159,7 @@ fn divergent_case_stops_and_says_so() {
     s.horizon = 10.0;
     s.cases.physics.gamma = [1e7; P];
     let sim = run(s);
-    let r = sim.report();
+    let r = cloe_drone::Report::of(&sim);
     let c1 = &r.cases[0];
     assert!(c1.diverged);
     let d = c1.divergence.as_ref().unwrap();
@@ -185,7 +185,7 @@ fn estimates_started_at_truth_stay_there_without_noise() {
     s.initial_estimate = InitialEstimate::Scale(1.0);
     s.model_start = cloe_drone::scenario::ModelStartChoice::Truth;
     let theta = s.theta_true();
-    let r = run(s).report();
+    let r = cloe_drone::Report::of(&run(s));
     for c in &r.cases {
         for k in 0..P {
             assert!(
@@ -215,7 +215,7 @@ fn sweep_statistics_match_individual_runs() {
         .map(|&seed| {
             let mut s = s.clone();
             s.seed = seed;
-            (seed, run(s).report())
+            (seed, cloe_drone::Report::of(&run(s)))
         })
         .collect();
     for (c, cs) in a.cases.iter().enumerate() {

@@ -28,7 +28,7 @@ fn noise_free(s: &mut Scenario) {
 fn monitor_sees_the_unexcited_yaw_axis() {
     let mut s = Scenario::paper();
     s.horizon = 20.0;
-    let r = run(s).report();
+    let r = cloe_drone::Report::of(&run(s));
     for c in &r.cases {
         let e = c.excitation.as_ref().expect("a window completed");
         assert_eq!(e.t_end, 20.0);
@@ -50,7 +50,7 @@ fn monitor_sees_the_unexcited_yaw_axis() {
     }
     let mut s = Scenario::preset("nine-case1").unwrap();
     s.horizon = 30.0;
-    let r = run(s).report();
+    let r = cloe_drone::Report::of(&run(s));
     let e = r.cases[0].excitation.as_ref().unwrap();
     for k in 0..P {
         if k == 7 {
@@ -129,7 +129,7 @@ fn projection_keeps_estimates_in_their_box() {
     s.cases.physics.law.projection = Some(b.clone());
     let boxed = run(s);
     assert_eq!(outside(&boxed), 0);
-    assert!(!boxed.report().cases[0].diverged);
+    assert!(!cloe_drone::Report::of(&boxed).cases[0].diverged);
 }
 
 #[test]
@@ -165,7 +165,7 @@ fn lyapunov_functions_decrease_on_the_scale_of_seconds() {
     let h = sim.history();
     let at = |c: usize, t: f64| {
         let i = h.t.iter().position(|&x| x >= t - 1e-9).unwrap();
-        h.cases[c].lyapunov[i]
+        h.cases[c].series("lyapunov")[i]
     };
     for c in 0..3 {
         let samples: Vec<f64> = (4..=20).map(|j| at(c, 5.0 * j as f64)).collect();
@@ -173,7 +173,7 @@ fn lyapunov_functions_decrease_on_the_scale_of_seconds() {
             assert!(w[1] <= w[0], "case {}: {} → {}", c + 1, w[0], w[1]);
         }
         assert!(at(c, 100.0) < at(c, 0.0));
-        let l = &h.cases[c].lyapunov;
+        let l = &h.cases[c].series("lyapunov");
         let ripple = l
             .windows(2)
             .skip(1000)
@@ -197,7 +197,7 @@ fn high_pass_option_still_converges() {
     noise_free(&mut s);
     s.cases.physics.law.high_pass_angles = Some(5.0);
     let theta = s.theta_true();
-    let r = run(s).report();
+    let r = cloe_drone::Report::of(&run(s));
     for k in [0, 1, 2, 3, 8] {
         let e = (r.cases[0].theta_hat[k] - theta[k]).abs() / theta[k].abs();
         assert!(e < 0.05, "θ{}: {e}", k + 1);
@@ -263,7 +263,7 @@ fn least_squares_covariance_stays_bounded_and_positive() {
         worst <= max_trace * (0.5f64 * 1e-3).exp() * (1.0 + 1e-9),
         "trace {worst}"
     );
-    let r = sim.report();
+    let r = cloe_drone::Report::of(&sim);
     assert!(!r.cases[0].diverged);
     // It does learn g·m at hover: θ9/θ1 close to the truth.
     let th = r.cases[0].theta_hat;
@@ -281,20 +281,20 @@ fn case1_error_stays_inside_theorem1_bound() {
     let sim = run(s);
     let h = sim.history();
     let c1 = &h.cases[0];
-    assert_eq!(c1.error_norm.len(), h.t.len());
-    assert_eq!(c1.mu1.len(), h.t.len());
-    assert!(h.cases[1].error_norm.is_empty() && h.cases[2].mu1.is_empty());
+    assert_eq!(c1.series("E_norm").len(), h.t.len());
+    assert_eq!(c1.series("mu1").len(), h.t.len());
+    assert!(h.cases[1].series("E_norm").is_empty() && h.cases[2].series("mu1").is_empty());
     for (i, t) in h.t.iter().enumerate() {
         if *t >= 10.0 {
             assert!(
-                c1.error_norm[i] <= c1.mu1[i],
+                c1.series("E_norm")[i] <= c1.series("mu1")[i],
                 "t = {t}: ‖E‖ {} > μ1 {}",
-                c1.error_norm[i],
-                c1.mu1[i]
+                c1.series("E_norm")[i],
+                c1.series("mu1")[i]
             );
         }
     }
     // The bound tightens as the estimates converge.
-    let at = |t: f64| c1.mu1[h.t.iter().position(|&x| x >= t).unwrap()];
+    let at = |t: f64| c1.series("mu1")[h.t.iter().position(|&x| x >= t).unwrap()];
     assert!(at(60.0) < at(15.0));
 }

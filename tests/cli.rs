@@ -83,24 +83,25 @@ fn paper_prints_both_tables_beside_the_paper() {
 }
 
 #[test]
-fn errors_are_one_line_and_nonzero() {
+fn errors_are_one_line_with_their_exit_code() {
     let bad = temp_file(
         "bad.json",
         r#"{"cases": {"admittance": {"lambda2": [20, 2, 2, 2, 2, 2]}}}"#,
     );
     let missing = std::env::temp_dir().join("cloe-no-such-file.json");
-    let cases: Vec<Vec<&str>> = vec![
-        vec!["run", "--config", bad.to_str().unwrap()],
-        vec!["run", "--config", missing.to_str().unwrap()],
-        vec!["run"],
-        vec!["run", "--config"],
-        vec!["frobnicate"],
-        vec![],
-        vec!["paper", "--bogus"],
+    // Exit codes: 2 usage, 3 invalid scenario, 4 unreadable file.
+    let cases: Vec<(Vec<&str>, i32)> = vec![
+        (vec!["run", "--config", bad.to_str().unwrap()], 3),
+        (vec!["run", "--config", missing.to_str().unwrap()], 4),
+        (vec!["run"], 2),
+        (vec!["run", "--config"], 2),
+        (vec!["frobnicate"], 2),
+        (vec![], 2),
+        (vec!["paper", "--bogus"], 2),
     ];
-    for args in cases {
+    for (args, code) in cases {
         let out = cloe(&args);
-        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert_eq!(out.status.code(), Some(code), "{args:?}");
         let err = String::from_utf8(out.stderr).unwrap();
         assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
         assert!(err.starts_with("cloe: error: "), "{err}");

@@ -12,10 +12,10 @@ use cloe_drone::estimator::nested::{self, NestedFilter};
 use cloe_drone::excitation::{Excitation, Sine};
 use cloe_drone::integrator::{STAGE_OFFSET, rk4_step};
 use cloe_drone::noise::Gaussian;
+use cloe_drone::plant::{exogenous, plant_derivative};
 use cloe_drone::quadcopter::{N, P, Physical, Regressor};
 use cloe_drone::reference::YawReference;
 use cloe_drone::scenario::{InitialEstimate, ModelStartChoice, NoiseConfig};
-use cloe_drone::simulation::{exogenous, plant_derivative};
 use cloe_drone::{Scenario, Simulation};
 
 const PLANT_DIM: usize = 2 * N;

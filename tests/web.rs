@@ -67,9 +67,12 @@ fn series_and_report_equal_the_native_core() {
         .iter()
         .map(|v| v.as_f64().unwrap())
         .collect();
-    assert_eq!(theta_hat, sim.report().cases[0].theta_hat.to_vec());
+    assert_eq!(
+        theta_hat,
+        cloe_drone::Report::of(&sim).cases[0].theta_hat.to_vec()
+    );
     assert_eq!(get(&c0, "diverged").as_bool(), Some(false));
-    assert_eq!(pg.csv(), cloe_drone::report::history_csv(&sim));
+    assert_eq!(pg.csv(), cloe_drone::output::history_csv(&sim));
 }
 
 #[wasm_bindgen_test]
@@ -87,7 +90,6 @@ fn bad_input_throws_errors_naming_the_field() {
         let msg = validate_scenario(js(json)).unwrap_or_else(|| panic!("{json} accepted"));
         assert!(msg.contains(field), "{json}: {msg}");
         let err = Playground::new(js(json)).err().expect("constructor throws");
-        let err: JsValue = err.into();
         let text = js_sys::Error::from(err).message().as_string().unwrap();
         assert!(text.contains(field), "{text}");
     }
@@ -141,4 +143,75 @@ fn divergence_is_reported_not_nan() {
             .iter()
             .all(|v| v.is_finite())
     );
+}
+
+#[wasm_bindgen_test]
+fn errors_carry_the_field_and_kind() {
+    for (json, field, kind) in [
+        (r#"{"dt": 0}"#, "dt", "out_of_range"),
+        (r#"{"bogus": true}"#, "bogus", "unknown_field"),
+        (
+            r#"{"cases": {"admittance": {"lambda2": [20, 2, 2, 2, 2, 2]}}}"#,
+            "cases.admittance.lambda2[0]",
+            "relation",
+        ),
+        (r#"{"horizon": "long"}"#, "horizon", "wrong_type"),
+    ] {
+        for err in [
+            Playground::new(js(json)).err().expect("constructor throws"),
+            normalize_scenario(js(json)).expect_err("normalize throws"),
+        ] {
+            assert_eq!(
+                get(&err, "field").as_string().as_deref(),
+                Some(field),
+                "{json}"
+            );
+            assert_eq!(
+                get(&err, "kind").as_string().as_deref(),
+                Some(kind),
+                "{json}"
+            );
+            let text = js_sys::Error::from(err).message().as_string().unwrap();
+            assert!(text.contains(field), "{text}");
+        }
+    }
+}
+
+#[wasm_bindgen_test]
+fn case_info_lists_every_registered_case() {
+    let info = js_sys::Array::from(&cloe_drone::wasm::case_info().unwrap());
+    assert_eq!(info.length() as usize, cloe_drone::estimator::Cases::COUNT);
+    for (i, c) in info.iter().enumerate() {
+        assert_eq!(get(&c, "number").as_f64(), Some(i as f64 + 1.0));
+        assert_eq!(
+            get(&c, "key").as_string().unwrap(),
+            cloe_drone::estimator::Cases::KEYS[i]
+        );
+        let theory = js_sys::Array::from(&get(&c, "theory"));
+        assert_eq!(theory.get(0).as_string().as_deref(), Some("lyapunov"));
+    }
+}
+
+#[wasm_bindgen_test]
+fn update_reruns_one_case_with_the_bits_of_a_full_run() {
+    let base = r#"{"horizon": 2, "seed": 4, "record_every": 5}"#;
+    let changed = r#"{"horizon": 2, "seed": 4, "record_every": 5, "cases": {"admittance": {"gamma": [40,20,4000,4000,4000,20,20,20,2000]}}}"#;
+    let mut pg = Playground::new(js(base)).unwrap();
+    pg.run_to_end();
+    let rerun = pg.update(js(changed)).unwrap();
+    assert_eq!(get(&rerun, "drone").as_bool(), Some(false));
+    let cases: Vec<f64> = js_sys::Array::from(&get(&rerun, "cases"))
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert_eq!(cases, vec![2.0]);
+    let mut fresh = Playground::new(js(changed)).unwrap();
+    fresh.run_to_end();
+    assert_eq!(pg.csv(), fresh.csv());
+    let text = |v: JsValue| js_sys::JSON::stringify(&v).unwrap().as_string().unwrap();
+    assert_eq!(text(pg.report().unwrap()), text(fresh.report().unwrap()));
+    // A change of the drone re-runs everything from t = 0.
+    let rerun = pg.update(js(r#"{"horizon": 2, "seed": 5}"#)).unwrap();
+    assert_eq!(get(&rerun, "drone").as_bool(), Some(true));
+    assert_eq!(pg.time(), 0.0);
 }

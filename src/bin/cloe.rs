@@ -1,15 +1,73 @@
 //! `cloe`: command-line driver of the cloe-drone core.
 //!
 //! ```text
-//! cloe paper [--json] [--csv FILE]               the paper's three cases, Tables II/III
-//! cloe run --config FILE [--json] [--csv FILE]   any scenario (JSON; missing fields default)
-//! cloe defaults                                  the default scenario as JSON
+//! cloe paper [--json] [--csv FILE]                        the paper's three cases, Tables II/III
+//! cloe run (--config FILE | --preset NAME) [--json] [--csv FILE]   any scenario
+//! cloe defaults [--preset NAME]                           a scenario as JSON
+//! cloe presets                                            the preset names
+//! cloe cases                                              the registered cases (JSON)
+//! cloe sweep [--config FILE | --preset NAME] [--seeds N] [--first S] [--json]
+//! cloe bench [--json] [--reps N]                          step throughput
+//! cloe help
 //! ```
-//! Errors are one line on stderr and a non-zero exit.
+//! Errors are one line on stderr. Exit codes ([`CliError::code`]): 0 success, 2 usage
+//! (unknown command or option, missing argument), 3 invalid scenario (the message names
+//! the field), 4 a file that cannot be read or written.
 
-use cloe_drone::report::{RunDocument, format_tables, history_csv};
-use cloe_drone::{Scenario, Simulation};
+use cloe_drone::output::{format_sweep, format_tables, history_csv};
+use cloe_drone::report::RunDocument;
+use cloe_drone::{ConfigError, Report, Scenario, Simulation};
 use std::process::ExitCode;
+
+/// What can go wrong, with its exit code.
+#[derive(Debug)]
+enum CliError {
+    /// Unknown command or option, missing or malformed argument (exit 2).
+    Usage(String),
+    /// The scenario (of the named file, if any) is invalid (exit 3).
+    Config(Option<String>, ConfigError),
+    /// A file cannot be read or written (exit 4).
+    Io(String),
+}
+
+impl CliError {
+    /// The process exit code.
+    fn code(&self) -> u8 {
+        match self {
+            Self::Usage(_) => 2,
+            Self::Config(..) => 3,
+            Self::Io(_) => 4,
+        }
+    }
+}
+
+impl std::fmt::Display for CliError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Usage(m) | Self::Io(m) => f.write_str(m),
+            Self::Config(Some(file), e) => write!(f, "{file}: {e}"),
+            Self::Config(None, e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl From<String> for CliError {
+    fn from(m: String) -> Self {
+        Self::Usage(m)
+    }
+}
+
+impl From<&str> for CliError {
+    fn from(m: &str) -> Self {
+        Self::Usage(m.to_string())
+    }
+}
+
+impl From<ConfigError> for CliError {
+    fn from(e: ConfigError) -> Self {
+        Self::Config(None, e)
+    }
+}
 
 const USAGE: &str = "usage:
   cloe paper [--json] [--csv FILE]
@@ -18,6 +76,7 @@ const USAGE: &str = "usage:
   cloe bench [--json] [--reps N]
   cloe sweep [--config FILE | --preset NAME] [--seeds N] [--first S] [--json]
   cloe presets
+  cloe cases
   cloe help";
 
 struct Options {
@@ -88,23 +147,24 @@ fn parse_options(args: &[String]) -> Result<Options, String> {
     Ok(o)
 }
 
-fn run(scenario: Scenario, opts: &Options, paper: bool) -> Result<(), String> {
-    let mut sim = Simulation::new(scenario).map_err(|e| e.to_string())?;
+fn json<T: serde::Serialize>(v: &T) -> String {
+    serde_json::to_string_pretty(v).expect("reports serialize")
+}
+
+fn run(scenario: Scenario, opts: &Options, paper: bool) -> Result<(), CliError> {
+    let mut sim = Simulation::new(scenario)?;
     sim.run_to_end();
-    let report = sim.report();
+    let report = Report::of(&sim);
     if let Some(path) = &opts.csv {
         std::fs::write(path, history_csv(&sim))
-            .map_err(|e| format!("cannot write CSV file `{path}`: {e}"))?;
+            .map_err(|e| CliError::Io(format!("cannot write CSV file `{path}`: {e}")))?;
     }
     if opts.json {
         let doc = RunDocument {
             scenario: sim.scenario(),
             report: &report,
         };
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&doc).map_err(|e| e.to_string())?
-        );
+        println!("{}", json(&doc));
     } else {
         print!("{}", format_tables(&report, paper));
     }
@@ -115,27 +175,27 @@ fn run(scenario: Scenario, opts: &Options, paper: bool) -> Result<(), String> {
 }
 
 /// The scenario of `--config FILE` or `--preset NAME` (not both), if any.
-fn load_scenario(opts: &Options) -> Result<Option<Scenario>, String> {
+fn load_scenario(opts: &Options) -> Result<Option<Scenario>, CliError> {
     match (&opts.config, &opts.preset) {
         (Some(_), Some(_)) => Err("give either --config or --preset, not both".into()),
         (Some(path), None) => {
             let text = std::fs::read_to_string(path)
-                .map_err(|e| format!("cannot read config file `{path}`: {e}"))?;
+                .map_err(|e| CliError::Io(format!("cannot read config file `{path}`: {e}")))?;
             Scenario::from_json(&text)
                 .map(Some)
-                .map_err(|e| format!("{path}: {e}"))
+                .map_err(|e| CliError::Config(Some(path.clone()), e))
         }
         (None, Some(name)) => Scenario::preset(name).map(Some).ok_or_else(|| {
-            format!(
+            CliError::Usage(format!(
                 "unknown preset `{name}`; one of {}",
                 Scenario::PRESETS.join(", ")
-            )
+            ))
         }),
         (None, None) => Ok(None),
     }
 }
 
-fn main_inner(args: &[String]) -> Result<(), String> {
+fn main_inner(args: &[String]) -> Result<(), CliError> {
     let Some(cmd) = args.first() else {
         return Err("missing command (see `cloe help`)".into());
     };
@@ -159,13 +219,14 @@ fn main_inner(args: &[String]) -> Result<(), String> {
             }
             Ok(())
         }
+        "cases" => {
+            println!("{}", json(&cloe_drone::estimator::case_infos()));
+            Ok(())
+        }
         "bench" => {
             let results = cloe_drone::bench::measure_all(opts.reps);
             if opts.json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&results).map_err(|e| e.to_string())?
-                );
+                println!("{}", json(&results));
             } else {
                 println!(
                     "{:<6} {:>5} {:>9} {:>12} {:>16} {:>14} {:>22} {:>10}",
@@ -207,15 +268,11 @@ fn main_inner(args: &[String]) -> Result<(), String> {
                     eprintln!();
                 }
             };
-            let result = cloe_drone::sweep::sweep(&scenario, &seeds, threads, &progress)
-                .map_err(|e| e.to_string())?;
+            let result = cloe_drone::sweep::sweep(&scenario, &seeds, threads, &progress)?;
             if opts.json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&result).map_err(|e| e.to_string())?
-                );
+                println!("{}", json(&result));
             } else {
-                print!("{}", cloe_drone::report::format_sweep(&result));
+                print!("{}", format_sweep(&result));
             }
             Ok(())
         }
@@ -228,7 +285,7 @@ fn main_inner(args: &[String]) -> Result<(), String> {
             println!("{USAGE}");
             Ok(())
         }
-        other => Err(format!("unknown command `{other}` (see `cloe help`)")),
+        other => Err(format!("unknown command `{other}` (see `cloe help`)").into()),
     }
 }
 
@@ -237,8 +294,8 @@ fn main() -> ExitCode {
     match main_inner(&args) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("cloe: error: {}", e.replace('\n', " "));
-            ExitCode::from(2)
+            eprintln!("cloe: error: {}", e.to_string().replace('\n', " "));
+            ExitCode::from(e.code())
         }
     }
 }

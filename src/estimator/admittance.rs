@@ -11,28 +11,114 @@
 //! with τ = t − t0. Λ1, Λ2 are diagonal (as in Table I), so every filter keeps the sparsity
 //! pattern of Φᵀ and is stored by its 13 nonzeros.
 //!
-//! **Choice (paper silent): how w is formed.** (20) has w on both sides. We take w(t) to be
-//! the right-hand side of (20), with the filters driven by the model's own (w, ẇ) and
-//! Φ_w = Φ(w, ẇ, v), and ẇ its exact time derivative. Because the filter inputs cancel in
-//! l̇1 − l̇2 and ḣ1 − ḣ2, that derivative is explicit:
-//! `ẇ = Ṫ + A(−Λ1 l1 + Λ2 l2) + A(−Λ1 h1 + Λ2 h2)Θ̂ + A H Θ̂̇` — no algebraic loop. With Θ̂
-//! frozen this w is exactly the solution of the model ODE (2) (tested against the plant).
+//! w is formed as described in [`super::filter`]; because the filter inputs cancel in
+//! l̇1 − l̇2 and ḣ1 − ḣ2, ẇ = Ṫ + A(−Λ1 l1 + Λ2 l2) + A(−Λ1 h1 + Λ2 h2)Θ̂ + A H Θ̂̇.
 //! Update law (22): Θ̂̇ = Γ Hᵀ A e with e = q − w (positions and angles only).
 //! State layout: `[l1 (6), l2 (6), h1 (13), h2 (13), Θ̂ (9)]`.
 
-use super::{Decay, Gain, ModelStart, StepContext, UpdateLaw, UpdateRegressor, integrate};
-use crate::controller::{Exogenous, Gains, closed_loop};
-use crate::quadcopter::{N, NNZ, P, ROW, Regressor, Theta, sparse_apply, sparse_apply_transpose};
+use super::filter::{FilterEstimator, FilterMath};
+use super::{Build, CaseConfig, CaseInfo, Estimator, ModelStart, UpdateLaw, UpdateRegressor};
+use crate::error::{ConfigError, check_all};
+use crate::quadcopter::{N, NNZ, ROW, Regressor, Theta, sparse_apply, sparse_apply_transpose};
+use serde::{Deserialize, Serialize};
+
+/// Case 2's description.
+pub const INFO: CaseInfo = CaseInfo {
+    number: 2,
+    key: "admittance",
+    name: "admittance",
+    label: "C2",
+    measures: "q",
+    measures_velocity: false,
+    summary: "w = right-hand side of (20) with filters Λ1, Λ2 (17), update Θ̂̇ = Γ Hᵀ A e (eq. 22)",
+    paper: Some(crate::paper::CASE2),
+    theory: &["lyapunov"],
+    cost: 9100,
+};
+
+/// Case 2 settings (Table I).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AdmittanceCase {
+    /// Run this case.
+    pub enabled: bool,
+    /// Diagonal of Γ in (22).
+    pub gamma: Theta,
+    /// Modifications of the update law (default: none, the paper's law).
+    pub law: UpdateLaw,
+    /// Diagonal of Λ1 (1/s).
+    pub lambda1: [f64; N],
+    /// Diagonal of Λ2 (1/s), Λ1 ≠ Λ2 entrywise.
+    pub lambda2: [f64; N],
+}
+
+impl Default for AdmittanceCase {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            gamma: [20.0, 20.0, 4000.0, 4000.0, 4000.0, 20.0, 20.0, 20.0, 2000.0],
+            law: UpdateLaw::default(),
+            lambda1: [20.0; N],
+            lambda2: [2.0; N],
+        }
+    }
+}
+
+impl CaseConfig for AdmittanceCase {
+    fn info(&self) -> &'static CaseInfo {
+        &INFO
+    }
+    fn enabled(&self) -> bool {
+        self.enabled
+    }
+    fn set_enabled(&mut self, on: bool) {
+        self.enabled = on;
+    }
+    fn validate(&self, path: &str, horizon: f64) -> Result<(), ConfigError> {
+        check_all(&format!("{path}.gamma"), &self.gamma, 0.0, 1e7, false)?;
+        check_all(&format!("{path}.lambda1"), &self.lambda1, 0.0, 1e4, true)?;
+        check_all(&format!("{path}.lambda2"), &self.lambda2, 0.0, 1e4, true)?;
+        for i in 0..N {
+            let (a, b) = (self.lambda1[i], self.lambda2[i]);
+            if (a - b).abs() < 1e-3 * a.max(b) {
+                return Err(ConfigError::relation(
+                    format!("{path}.lambda2[{i}]"),
+                    format!(
+                        "must differ from lambda1[{i}] = {a} by at least 0.1 % (Theorem 2 needs Λ1 ≠ Λ2), got {b}"
+                    ),
+                ));
+            }
+        }
+        self.law.validate(&format!("{path}.law"), horizon, false)
+    }
+    fn stiffness(&self) -> f64 {
+        self.lambda1
+            .iter()
+            .chain(&self.lambda2)
+            .fold(0.0, |m, v| m.max(*v))
+    }
+    fn build(&self, b: &Build) -> Box<dyn Estimator> {
+        Box::new(Admittance::new(
+            b.dt,
+            b.gains.clone(),
+            self.gamma,
+            self.law.clone(),
+            AdmittanceFilter::new(self.lambda1, self.lambda2),
+            b.theta0,
+            &b.start(INFO.measures_velocity),
+        ))
+    }
+}
+
+/// Case 2 estimator: the filter estimator over the admittance filters.
+pub type Admittance = FilterEstimator<AdmittanceFilter, { 2 * N }>;
 
 const L1: usize = 0;
 const L2: usize = N;
 const H1: usize = 2 * N;
 const H2: usize = 2 * N + NNZ;
 /// Dimension of the filter state [l1, l2, h1, h2].
-pub const FILTER_DIM: usize = 2 * N + 2 * NNZ;
-const TH: usize = FILTER_DIM;
-/// Dimension of the Case 2 state.
-pub const DIM: usize = FILTER_DIM + P;
+pub const FILTER_DIM: usize = super::filter::FILTER_DIM;
 
 /// The admittance filters of Theorem 2 for diagonal Λ1 ≠ Λ2.
 #[derive(Clone, Debug, PartialEq)]
@@ -69,7 +155,7 @@ impl AdmittanceFilter {
     /// Transient terms of (18) and their time derivative at τ = t − t0.
     pub fn transient(&self, tau: f64, start: &ModelStart) -> ([f64; N], [f64; N]) {
         let e = self.decay_rates().map(|l| libm::exp(-l * tau));
-        self.transient_from(&e, start)
+        self.transient_of(&e, start)
     }
 
     /// Λ1 and Λ2 diagonals as one array [λ1 (6), λ2 (6)] (rates of [`Decay`]).
@@ -84,7 +170,7 @@ impl AdmittanceFilter {
     }
 
     /// Transient terms of (18) and their derivative given `e` = [e^{−Λ1τ}, e^{−Λ2τ}].
-    pub fn transient_from(&self, e: &[f64; 2 * N], start: &ModelStart) -> ([f64; N], [f64; N]) {
+    pub fn transient_of(&self, e: &[f64; 2 * N], start: &ModelStart) -> ([f64; N], [f64; N]) {
         let mut tr = [0.0; N];
         let mut trd = [0.0; N];
         for i in 0..N {
@@ -138,122 +224,53 @@ impl AdmittanceFilter {
             df[H2 + k] = -self.lam2[r] * f[H2 + k] + phi.0[k];
         }
     }
-
-    /// Diagonal of A.
-    pub fn a(&self) -> &[f64; N] {
-        &self.a
-    }
 }
 
-/// Case 2 estimator.
-#[derive(Clone, Debug)]
-pub struct Admittance {
-    gains: Gains,
-    /// Γ, its schedule, or a least-squares covariance (eq. 22's Γ).
-    pub(crate) gain: Gain,
-    filter: AdmittanceFilter,
-    start: ModelStart,
-    /// e^{−Λ1 τ}, e^{−Λ2 τ} at the stage times.
-    decay: Decay<{ 2 * N }>,
-    y: [f64; DIM],
-    /// A·H at the start of the last step (for the excitation monitor).
-    pub(crate) regressor: UpdateRegressor,
-}
-
-impl Admittance {
-    /// Starts the model at `start` (the q(t0), q̇(t0) of (20)) with estimates `theta0`, for
-    /// steps of `h` seconds.
-    #[allow(clippy::too_many_arguments)]
-    pub fn new(
-        h: f64,
-        gains: Gains,
-        gamma: Theta,
-        law: UpdateLaw,
-        lam1: [f64; N],
-        lam2: [f64; N],
-        theta0: Theta,
-        start: &ModelStart,
-    ) -> Self {
-        let mut y = [0.0; DIM];
-        y[TH..TH + P].copy_from_slice(&theta0);
-        let filter = AdmittanceFilter::new(lam1, lam2);
-        Self {
-            gains,
-            gain: Gain::new(gamma, law),
-            decay: Decay::new(filter.decay_rates(), h),
-            filter,
-            start: *start,
-            y,
-            regressor: [0.0; NNZ],
-        }
+impl FilterMath<{ 2 * N }> for AdmittanceFilter {
+    fn info(&self) -> &'static CaseInfo {
+        &INFO
     }
-
-    #[inline]
-    fn rhs(
+    fn decay_rates(&self) -> [f64; 2 * N] {
+        AdmittanceFilter::decay_rates(self)
+    }
+    fn transient_from(
         &self,
-        decay: &[f64; 2 * N],
-        y: &[f64; DIM],
-        mq: &[f64; N],
-        exo: &Exogenous,
-        dy: &mut [f64; DIM],
-    ) -> UpdateRegressor {
-        let fl = &self.filter;
-        let th: &Theta = y[TH..TH + P].try_into().unwrap();
-        let (tr, trd) = fl.transient_from(decay, &self.start);
-        let h = fl.h_matrix(y);
-        let w = fl.solution(y, &tr, th);
-        // Update law (22): Θ̂̇ = Γ Hᵀ A e.
-        let mut ae = [0.0; N];
-        for i in 0..N {
-            ae[i] = fl.a[i] * (mq[i] - w[i]);
-        }
-        let grad = sparse_apply_transpose(&h, &ae);
-        let m: UpdateRegressor = core::array::from_fn(|k| fl.a[ROW[k]] * h[k]);
-        let thd = self.gain.apply(&grad, &m, exo.t);
-        // ẇ, exact derivative of (20).
+        _tau: f64,
+        e: &[f64; 2 * N],
+        start: &ModelStart,
+    ) -> ([f64; N], [f64; N]) {
+        self.transient_of(e, start)
+    }
+    fn solution(&self, f: &[f64], tr: &[f64; N], theta: &Theta) -> [f64; N] {
+        AdmittanceFilter::solution(self, f, tr, theta)
+    }
+    /// A·H.
+    fn regressor(&self, f: &[f64]) -> UpdateRegressor {
+        let h = self.h_matrix(f);
+        core::array::from_fn(|k| self.a[ROW[k]] * h[k])
+    }
+    /// Hᵀ A e (22).
+    fn gradient(&self, f: &[f64], e: &[f64; N]) -> Theta {
+        let ae: [f64; N] = core::array::from_fn(|i| self.a[i] * e[i]);
+        sparse_apply_transpose(&self.h_matrix(f), &ae)
+    }
+    /// ẇ = Ṫ + A(−Λ1 l1 + Λ2 l2) + A(−Λ1 h1 + Λ2 h2)Θ̂ + A H Θ̂̇, the exact derivative of (20).
+    fn rate(&self, y: &[f64], trd: &[f64; N], th: &Theta, thd: &Theta) -> [f64; N] {
         let mut hd = [0.0; NNZ];
         for k in 0..NNZ {
             let r = ROW[k];
-            hd[k] = -fl.lam1[r] * y[H1 + k] + fl.lam2[r] * y[H2 + k];
+            hd[k] = -self.lam1[r] * y[H1 + k] + self.lam2[r] * y[H2 + k];
         }
         let hd_th = sparse_apply(&hd, th);
-        let h_thd = sparse_apply(&h, &thd);
+        let h_thd = sparse_apply(&self.h_matrix(y), thd);
         let mut wd = [0.0; N];
         for i in 0..N {
-            let ld = -fl.lam1[i] * y[L1 + i] + fl.lam2[i] * y[L2 + i];
-            wd[i] = trd[i] + fl.a[i] * (ld + hd_th[i] + h_thd[i]);
+            let ld = -self.lam1[i] * y[L1 + i] + self.lam2[i] * y[L2 + i];
+            wd[i] = trd[i] + self.a[i] * (ld + hd_th[i] + h_thd[i]);
         }
-        let cl = closed_loop(&self.gains, th, &w, &wd, exo);
-        fl.filter_rhs(y, &w, &wd, &cl.phi, dy);
-        dy[TH..TH + P].copy_from_slice(&thd);
-        m
+        wd
     }
-
-    /// One joint RK4 step (of the `h` given at construction).
-    pub fn step(&mut self, h: f64, ctx: &StepContext) {
-        let (mut y, m0) = integrate(&self.y, h, |k, yk, dy| {
-            let (mq, _) = ctx.measured(k);
-            self.rhs(&self.decay.stage(k), yk, &mq, ctx.exo(k), dy)
-        });
-        self.gain.finish(&mut y[TH..TH + P], &m0, h);
-        self.y = y;
-        self.regressor = m0;
-        self.decay.advance();
-    }
-
-    /// w, the right-hand side of (20).
-    pub fn output(&self) -> [f64; N] {
-        let (tr, _) = self.filter.transient_from(self.decay.now(), &self.start);
-        self.filter.solution(&self.y, &tr, &self.theta_hat())
-    }
-
-    /// Θ̂.
-    pub fn theta_hat(&self) -> Theta {
-        self.y[TH..TH + P].try_into().unwrap()
-    }
-
-    /// The whole state.
-    pub fn state(&self) -> &[f64] {
-        &self.y
+    fn filter_rhs(&self, f: &[f64], q: &[f64; N], qd: &[f64; N], phi: &Regressor, df: &mut [f64]) {
+        AdmittanceFilter::filter_rhs(self, f, q, qd, phi, df);
     }
 }

@@ -1,37 +1,72 @@
-//! The three CLOE estimators. Each owns an estimated model `w` driven by the same controller
-//! structure as the drone, `v = K f(q^d − w) + η`, and an update law for Θ̂.
+//! The estimators ("cases") and their contract.
 //!
-//! - [`physics::Physics`]: Case 1, physics parameterization (eq. 2–5), full state measured.
-//! - [`admittance::Admittance`]: Case 2, admittance parameterization with Λ1, Λ2 (eq. 13–22).
-//! - [`nested::Nested`]: Case 3, nested admittance with one Λ (eq. 24–28).
+//! A case is one unit: its file holds its settings type (defaults, validation), its static
+//! description ([`CaseInfo`]: number, names, what it measures, the paper's figures for it),
+//! its construction and its estimator. The rest of the crate sees a case only through the
+//! two traits below, so adding an estimator is one new file plus one line in the
+//! [`registry!`] call at the end of this file (see ARCHITECTURE.md, "How to add an
+//! estimator").
 //!
-//! All three are stepped by the same joint RK4 step as the plant (see [`crate::integrator`]):
-//! stage `k` of an estimator sees the plant's stage-`k` state plus the noise of the current
-//! sample, which is held over the step (sample-and-hold of white noise at rate 1/dt).
+//! - [`CaseConfig`]: the serde settings of a case (one field of [`Cases`] in the scenario).
+//! - [`Estimator`]: a running estimated model `w` driven by the same controller structure
+//!   as the drone, `v = K f(q^d − w) + η`, with an update law for Θ̂.
+//!
+//! Registered: [`physics`] (Case 1, eq. 2–5, full state measured), [`admittance`] (Case 2,
+//! eq. 13–22) and [`nested`] (Case 3, eq. 24–28); the two admittance cases share the filter
+//! estimator of [`filter`].
+//!
+//! All estimators are stepped by the same joint RK4 step as the plant (see
+//! [`crate::integrator`]): stage `k` of an estimator sees the plant's stage-`k` state plus the
+//! noise of the current sample, which is held over the step (sample-and-hold of white noise
+//! at rate 1/dt).
 
 pub mod admittance;
+pub mod decay;
+pub mod filter;
 pub mod nested;
 pub mod physics;
+pub mod update_law;
 
-use crate::controller::Exogenous;
+pub use crate::quadcopter::UpdateRegressor;
+pub use decay::Decay;
+pub use update_law::{Anneal, Bounds, Gain, LeastSquares, UpdateLaw};
+
+use crate::controller::{Exogenous, Gains};
+use crate::error::ConfigError;
 use crate::integrator::STAGE_TIME;
 use crate::noise::MeasurementNoise;
-use crate::quadcopter::{N, NNZ, P, Theta};
+use crate::paper::PaperFigures;
+use crate::quadcopter::{N, NNZ, Theta};
 use serde::{Deserialize, Serialize};
+use std::fmt::Debug;
 
 /// Plant state `[q, q̇]`.
 pub type PlantState = [f64; 2 * N];
 
+/// What the theory monitors of a case may know of the truth at the start of a step. **No
+/// update law may read it**: it exists so that a case can record its theory series (e.g.
+/// Theorem 1's ε_w, which needs the true q̈ and Θ) beside its estimate.
+#[derive(Clone, Copy, Debug)]
+pub struct Truth {
+    /// The drone's Θ.
+    pub theta: Theta,
+    /// The drone's q̈ at the step's start.
+    pub qdd0: [f64; N],
+}
+
 /// What one estimator step sees: the plant's four RK4 stage states, the exogenous inputs at
-/// the three distinct stage times, and the noise of the current sample.
+/// the three distinct stage times, and the noise of the current sample; plus, for the
+/// monitors only, the truth.
 #[derive(Clone, Copy, Debug)]
 pub struct StepContext<'a> {
-    /// Plant state at each RK4 stage.
+    /// Plant state at each RK4 stage (stage 0: the state at the step's start).
     pub plant: &'a [PlantState; 4],
     /// Reference and η at t, t + h/2, t + h.
     pub exo: &'a [Exogenous; 3],
     /// Noise held over the step.
     pub noise: &'a MeasurementNoise,
+    /// For the theory monitors only (see [`Truth`]).
+    pub truth: &'a Truth,
 }
 
 impl StepContext<'_> {
@@ -55,6 +90,19 @@ impl StepContext<'_> {
     }
 }
 
+/// The true state at a history sample, for the theory series (never for an update law).
+#[derive(Clone, Copy, Debug)]
+pub struct TruthSample {
+    /// Time (s).
+    pub t: f64,
+    /// True q.
+    pub q: [f64; N],
+    /// True q̇.
+    pub qd: [f64; N],
+    /// True Θ.
+    pub theta: Theta,
+}
+
 /// Initial state of an estimated model: w(t0) and ẇ(t0) (the q(t0), q̇(t0) of (20) and (27)).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ModelStart {
@@ -64,8 +112,119 @@ pub struct ModelStart {
     pub qd0: [f64; N],
 }
 
+/// Everything a case needs to build its estimator at t = 0.
+#[derive(Clone, Copy, Debug)]
+pub struct Build<'a> {
+    /// Integration step (s).
+    pub dt: f64,
+    /// The controller's PD gains (the same structure as the drone's).
+    pub gains: &'a Gains,
+    /// Θ̂(t0).
+    pub theta0: Theta,
+    /// Model start for a case that measures q and q̇ (w(t0), ẇ(t0) from the first sample).
+    pub start_full: ModelStart,
+    /// Model start for a case that measures q only (ẇ(t0) = 0 unless started at the truth).
+    pub start_partial: ModelStart,
+    /// Window of the theory monitors (s).
+    pub monitor_window: f64,
+    /// The drone's Θ, for the theory monitors only (never for an update law).
+    pub truth_theta: Theta,
+}
+
+impl Build<'_> {
+    /// The model start for a case that does (`velocity`) or does not measure q̇.
+    pub fn start(&self, velocity: bool) -> ModelStart {
+        if velocity {
+            self.start_full
+        } else {
+            self.start_partial
+        }
+    }
+}
+
+/// Static description of a case, exported to the CLI and the page (`caseInfo()`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct CaseInfo {
+    /// Case number (1, 2, 3 are the paper's; later ones follow). JSON `case` of a report.
+    pub number: u8,
+    /// Its field under `cases` in the scenario.
+    pub key: &'static str,
+    /// Name, e.g. "admittance".
+    pub name: &'static str,
+    /// Short label for legends, e.g. "C2".
+    pub label: &'static str,
+    /// What it measures, e.g. "q, q̇".
+    pub measures: &'static str,
+    /// Whether it measures q̇ (chooses the model start).
+    pub measures_velocity: bool,
+    /// One line: model and update law, with the paper's equations.
+    pub summary: &'static str,
+    /// The paper's Tables II and III for this case, if the paper has figures for it.
+    pub paper: Option<PaperFigures>,
+    /// Names of its theory series (recorded with the history); the first is always
+    /// "lyapunov".
+    pub theory: &'static [&'static str],
+    /// Relative cost of one step (instructions per step, callgrind, x86-64), for sharing
+    /// cases among workers.
+    pub cost: u32,
+}
+
+/// Largest number of theory series a case may record.
+pub const MAX_THEORY: usize = 4;
+
+/// The settings of one case: one field of [`Cases`].
+pub trait CaseConfig: Debug + Send + Sync {
+    /// The case's description.
+    fn info(&self) -> &'static CaseInfo;
+    /// Whether it runs.
+    fn enabled(&self) -> bool;
+    /// Switches it on or off.
+    fn set_enabled(&mut self, on: bool);
+    /// Checks its fields; `path` is its JSON path (`cases.<key>`), `horizon` the run's (s).
+    fn validate(&self, path: &str, horizon: f64) -> Result<(), ConfigError>;
+    /// Fastest pole of its own filters (rad/s), for the step-size check; 0 if none.
+    fn stiffness(&self) -> f64 {
+        0.0
+    }
+    /// Builds the estimator at t = 0.
+    fn build(&self, b: &Build) -> Box<dyn Estimator>;
+}
+
+/// A running estimator.
+pub trait Estimator: Debug + Send {
+    /// The case's description.
+    fn info(&self) -> &'static CaseInfo;
+    /// Advances by one joint RK4 step of size `h`.
+    fn step(&mut self, h: f64, ctx: &StepContext);
+    /// Model output w at the current time.
+    fn output(&self) -> [f64; N];
+    /// Current Θ̂.
+    fn theta_hat(&self) -> Theta;
+    /// The update law's gain.
+    fn gain(&self) -> &Gain;
+    /// The update regressor M at the start of the last step (see [`UpdateRegressor`]).
+    fn update_regressor(&self) -> &UpdateRegressor;
+    /// Whole continuous state (for finiteness checks and determinism tests).
+    fn state(&self) -> &[f64];
+    /// The theory series of [`CaseInfo::theory`] at a history sample, in that order, into
+    /// `out[..theory.len()]`; `None` where the series has no value (it is then not recorded).
+    fn theory(&self, truth: &TruthSample, out: &mut [Option<f64>; MAX_THEORY]);
+    /// A boxed copy.
+    fn clone_box(&self) -> Box<dyn Estimator>;
+    /// `Err` with a reason if the state is non-finite or exploding.
+    fn check(&self) -> Result<(), String> {
+        check_sane(&self.output(), &self.theta_hat(), self.state())
+    }
+}
+
+impl Clone for Box<dyn Estimator> {
+    fn clone(&self) -> Self {
+        self.clone_box()
+    }
+}
+
 /// Why a case was stopped.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Divergence {
     /// Time at which the state was found non-finite or exploding (s).
     pub time: f64,
@@ -102,360 +261,6 @@ pub fn check_sane(w: &[f64; N], theta: &Theta, state: &[f64]) -> Result<(), Stri
     Ok(())
 }
 
-/// One of the three estimators.
-// At most three instances, stepped in place: boxing the larger variants would only add an
-// indirection to the hot loop.
-#[allow(clippy::large_enum_variant)]
-#[derive(Clone, Debug)]
-pub enum Estimator {
-    /// Case 1.
-    Physics(physics::Physics),
-    /// Case 2.
-    Admittance(admittance::Admittance),
-    /// Case 3.
-    Nested(nested::Nested),
-}
-
-impl Estimator {
-    /// Case number as in the paper (1, 2, 3).
-    pub fn case(&self) -> u8 {
-        match self {
-            Self::Physics(_) => 1,
-            Self::Admittance(_) => 2,
-            Self::Nested(_) => 3,
-        }
-    }
-
-    /// Advances the estimator by one joint RK4 step of size `h`.
-    #[inline]
-    pub fn step(&mut self, h: f64, ctx: &StepContext) {
-        match self {
-            Self::Physics(e) => e.step(h, ctx),
-            Self::Admittance(e) => e.step(h, ctx),
-            Self::Nested(e) => e.step(h, ctx),
-        }
-    }
-
-    /// Model output w at the current time.
-    #[inline]
-    pub fn output(&self) -> [f64; N] {
-        match self {
-            Self::Physics(e) => e.output(),
-            Self::Admittance(e) => e.output(),
-            Self::Nested(e) => e.output(),
-        }
-    }
-
-    /// Current Θ̂.
-    #[inline]
-    pub fn theta_hat(&self) -> Theta {
-        match self {
-            Self::Physics(e) => e.theta_hat(),
-            Self::Admittance(e) => e.theta_hat(),
-            Self::Nested(e) => e.theta_hat(),
-        }
-    }
-
-    /// The update law's gain.
-    pub fn gain(&self) -> &Gain {
-        match self {
-            Self::Physics(e) => &e.gain,
-            Self::Admittance(e) => &e.gain,
-            Self::Nested(e) => &e.gain,
-        }
-    }
-
-    /// The update regressor M at the start of the last step (see [`UpdateRegressor`]).
-    pub fn update_regressor(&self) -> &UpdateRegressor {
-        match self {
-            Self::Physics(e) => &e.regressor,
-            Self::Admittance(e) => &e.regressor,
-            Self::Nested(e) => &e.regressor,
-        }
-    }
-
-    /// Whole continuous state (for finiteness checks and determinism tests).
-    pub fn state(&self) -> &[f64] {
-        match self {
-            Self::Physics(e) => e.state(),
-            Self::Admittance(e) => e.state(),
-            Self::Nested(e) => e.state(),
-        }
-    }
-
-    /// `Err` with a reason if the state is non-finite or exploding.
-    pub fn check(&self) -> Result<(), String> {
-        check_sane(&self.output(), &self.theta_hat(), self.state())
-    }
-}
-
-/// Exponential decays e^{−λ_i τ} of the transient terms of (20) and (27) at the RK4 stage
-/// times, advanced by exact multiplications with e^{−λ_i h/2} and re-evaluated with `exp`
-/// every [`crate::excitation::RESYNC_STEPS`] steps: 0 instead of 4·K `exp` calls per step,
-/// the same bits natively and in WebAssembly.
-#[derive(Clone, Debug)]
-pub struct Decay<const K: usize> {
-    rates: [f64; K],
-    half: [f64; K],
-    now: [f64; K],
-    h: f64,
-    steps: u64,
-}
-
-impl<const K: usize> Decay<K> {
-    /// Decays with rates `rates` (1/s) for step `h` (s), at τ = 0.
-    pub fn new(rates: [f64; K], h: f64) -> Self {
-        Self {
-            rates,
-            half: rates.map(|l| libm::exp(-0.5 * l * h)),
-            now: [1.0; K],
-            h,
-            steps: 0,
-        }
-    }
-
-    /// τ at the start of the current step (s).
-    pub fn tau(&self) -> f64 {
-        self.steps as f64 * self.h
-    }
-
-    /// e^{−λ τ} at the current step's start.
-    pub fn now(&self) -> &[f64; K] {
-        &self.now
-    }
-
-    /// e^{−λ (τ + STAGE_OFFSET[stage]·h)}.
-    #[inline]
-    pub fn stage(&self, stage: usize) -> [f64; K] {
-        let mut e = self.now;
-        let n = [0, 1, 1, 2][stage];
-        for _ in 0..n {
-            for i in 0..K {
-                e[i] *= self.half[i];
-            }
-        }
-        e
-    }
-
-    /// Moves to the next step. Decays below 1e-250 are set to 0: their terms are far below
-    /// any measurable length, and subnormal arithmetic is slow on every target.
-    pub fn advance(&mut self) {
-        self.now = self.stage(3).map(|e| if e < 1e-250 { 0.0 } else { e });
-        self.steps += 1;
-        if self.steps.is_multiple_of(crate::excitation::RESYNC_STEPS) {
-            let tau = self.tau();
-            self.now = self
-                .rates
-                .map(|l| libm::exp(-l * tau))
-                .map(|e| if e < 1e-250 { 0.0 } else { e });
-        }
-    }
-}
-
-/// Box constraints for parameter projection.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Bounds {
-    /// Lower bounds of θ̂1…θ̂9.
-    pub lower: Theta,
-    /// Upper bounds of θ̂1…θ̂9.
-    pub upper: Theta,
-}
-
-/// Gain annealing Γ(t) = Γ / (1 + max(t − start, 0)/time).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Anneal {
-    /// Time the annealing begins (s).
-    pub start: f64,
-    /// Time constant of the 1/(1 + τ/time) decay (s).
-    pub time: f64,
-}
-
-/// Modifications of an update law beyond the paper's fixed Γ (all off by default, which is
-/// the paper's law): gain scheduling (annealing after a transient, a staged start per
-/// parameter) and projection onto a box, a standard robust-adaptive modification.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct UpdateLaw {
-    /// After each step Θ̂ is projected (clipped) onto [lower, upper]; with a box, the update
-    /// is the projection of the gradient law onto it (for a step small against the box).
-    pub projection: Option<Bounds>,
-    /// Optional annealing of Γ.
-    pub anneal: Option<Anneal>,
-    /// θ̂_k is frozen (Γ_k = 0) while t < freeze_until[k] (s).
-    pub freeze_until: Theta,
-    /// Case 1 only: the angle rows of e + ė and Φ_w enter the update through the high-pass
-    /// s/(s + ω) with this ω (rad/s).
-    pub high_pass_angles: Option<f64>,
-    /// Normalized gradient: the update is divided by 1 + μ‖M‖²_F (M the update regressor).
-    pub normalize: Option<f64>,
-    /// Least squares: the update gain is a covariance P (P(0) = diag Γ) instead of Γ.
-    pub least_squares: Option<LeastSquares>,
-}
-
-/// Least-squares gain with bounded covariance: between steps P⁻¹ grows by h·M Mᵀ (the exact
-/// solution of Ṗ = −P M Mᵀ P for M constant over the step, by the Woodbury identity), then
-/// P is multiplied by e^{λh} (forgetting) while trace P < `max_trace`, which bounds P.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LeastSquares {
-    /// Forgetting rate λ ≥ 0 (1/s).
-    pub forgetting: f64,
-    /// Upper bound of trace P beyond which forgetting stops.
-    pub max_trace: f64,
-}
-
-/// The gain of an update law: Γ (diagonal) with its schedule, normalization, or a
-/// least-squares covariance. Stepping does not allocate.
-#[derive(Clone, Debug)]
-pub struct Gain {
-    gamma: Theta,
-    law: UpdateLaw,
-    /// `law.is_plain()`, cached for the hot path.
-    plain: bool,
-    /// Covariance P of the least-squares law.
-    p: Option<[[f64; P]; P]>,
-}
-
-impl Gain {
-    /// The gain for diagonal `gamma` and `law`.
-    pub fn new(gamma: Theta, law: UpdateLaw) -> Self {
-        let p = law.least_squares.map(|_| {
-            let mut p = [[0.0; P]; P];
-            for k in 0..P {
-                p[k][k] = gamma[k];
-            }
-            p
-        });
-        Self {
-            gamma,
-            plain: law.is_plain(),
-            law,
-            p,
-        }
-    }
-
-    /// The law's options.
-    pub fn law(&self) -> &UpdateLaw {
-        &self.law
-    }
-
-    /// Θ̂̇ = gain · `grad`, where `grad` = Mᵀ(error) of the update law and `m` its regressor.
-    #[inline]
-    pub fn apply(&self, grad: &Theta, m: &UpdateRegressor, t: f64) -> Theta {
-        if self.plain {
-            return core::array::from_fn(|k| self.gamma[k] * grad[k]);
-        }
-        let g = self.law.gain(&self.gamma, t);
-        let scale = match self.law.normalize {
-            Some(mu) => 1.0 / (1.0 + mu * m.iter().map(|v| v * v).sum::<f64>()),
-            None => 1.0,
-        };
-        match &self.p {
-            Some(p) => core::array::from_fn(|k| {
-                if t < self.law.freeze_until[k] {
-                    0.0
-                } else {
-                    scale * (0..P).map(|j| p[k][j] * grad[j]).sum::<f64>()
-                }
-            }),
-            None => core::array::from_fn(|k| scale * g[k] * grad[k]),
-        }
-    }
-
-    /// The least-squares covariance P, if the law has one.
-    pub fn covariance(&self) -> Option<&[[f64; P]; P]> {
-        self.p.as_ref()
-    }
-
-    /// Effective diagonal gain at `t` (diag P for least squares).
-    pub fn diagonal(&self, t: f64) -> Theta {
-        match &self.p {
-            Some(p) => core::array::from_fn(|k| p[k][k]),
-            None => self.law.gain(&self.gamma, t),
-        }
-    }
-
-    /// After a step of `h` seconds with regressor `m`: updates the covariance, if any.
-    pub fn after_step(&mut self, m: &UpdateRegressor, h: f64) {
-        let (Some(p), Some(ls)) = (self.p.as_mut(), self.law.least_squares) else {
-            return;
-        };
-        use nalgebra::SMatrix;
-        let pm = SMatrix::<f64, P, P>::from_fn(|i, j| p[i][j]);
-        let mut mm = SMatrix::<f64, P, N>::zeros();
-        for k in 0..NNZ {
-            mm[(crate::quadcopter::COL[k], crate::quadcopter::ROW[k])] = m[k];
-        }
-        let pmm = pm * mm;
-        let x = SMatrix::<f64, N, N>::identity() / h + mm.transpose() * pmm;
-        let Some(xi) = x.try_inverse() else { return };
-        let mut next = pm - pmm * xi * pmm.transpose();
-        next = (next + next.transpose()) * 0.5;
-        if next.trace() < ls.max_trace {
-            next *= libm::exp(ls.forgetting * h);
-        }
-        for i in 0..P {
-            for j in 0..P {
-                p[i][j] = next[(i, j)];
-            }
-        }
-    }
-
-    /// Projects `theta` onto the law's box, if any.
-    #[inline]
-    pub fn project(&self, theta: &mut [f64]) {
-        self.law.project(theta);
-    }
-
-    /// End of an estimator step: projects the new Θ̂ and updates the covariance with the
-    /// step's regressor `m0`.
-    #[inline]
-    pub fn finish(&mut self, theta: &mut [f64], m0: &UpdateRegressor, h: f64) {
-        self.project(theta);
-        self.after_step(m0, h);
-    }
-}
-
-impl UpdateLaw {
-    /// True for the paper's law.
-    pub fn is_plain(&self) -> bool {
-        self.projection.is_none()
-            && self.anneal.is_none()
-            && self.freeze_until == [0.0; P]
-            && self.high_pass_angles.is_none()
-            && self.normalize.is_none()
-            && self.least_squares.is_none()
-    }
-
-    /// Effective diagonal gain at time `t` (s).
-    #[inline]
-    pub fn gain(&self, gamma: &Theta, t: f64) -> Theta {
-        let scale = match self.anneal {
-            Some(a) if t > a.start => 1.0 / (1.0 + (t - a.start) / a.time),
-            _ => 1.0,
-        };
-        core::array::from_fn(|k| {
-            if t < self.freeze_until[k] {
-                0.0
-            } else {
-                gamma[k] * scale
-            }
-        })
-    }
-
-    /// Projects `theta` onto the box, if any.
-    #[inline]
-    pub fn project(&self, theta: &mut [f64]) {
-        if let Some(b) = &self.projection {
-            for k in 0..P {
-                theta[k] = theta[k].clamp(b.lower[k], b.upper[k]);
-            }
-        }
-    }
-}
-
 /// One RK4 step of an estimator's state `y`: `rhs(stage, y_stage, dy)` writes the
 /// derivative and returns the stage's update regressor. Returns the new state and the
 /// stage-0 regressor (at the step's start); the caller then calls [`Gain::finish`].
@@ -476,6 +281,53 @@ pub(crate) fn integrate<const D: usize>(
     (next, m0)
 }
 
-/// The sparse 6×9 matrix M whose transpose the update law multiplies the error with
-/// (Φ_w in (5), A·H in (22), h3 in (28)), by the 13 nonzeros of Φᵀ.
-pub type UpdateRegressor = [f64; NNZ];
+/// Declares the registered cases: one line per case, `key: SettingsType`, in case-number
+/// order. Generates [`Cases`] (the scenario's `cases` object, one field per case, the JSON
+/// key being the case's [`CaseInfo::key`]) and its iteration over the cases.
+macro_rules! registry {
+    ($($(#[$doc:meta])* $key:ident: $ty:ty),+ $(,)?) => {
+        /// Which cases run and their settings: one field per registered case.
+        #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+        #[serde(default, deny_unknown_fields)]
+        pub struct Cases {
+            $($(#[$doc])* pub $key: $ty,)+
+        }
+
+        impl Cases {
+            /// Number of registered cases.
+            pub const COUNT: usize = [$(stringify!($key)),+].len();
+
+            /// Every case's settings, in case-number order.
+            pub fn all(&self) -> [&dyn CaseConfig; Self::COUNT] {
+                [$(&self.$key),+]
+            }
+
+            /// Every case's settings, mutable, in case-number order.
+            pub fn all_mut(&mut self) -> [&mut dyn CaseConfig; Self::COUNT] {
+                [$(&mut self.$key),+]
+            }
+
+            /// The JSON keys, as declared (checked against [`CaseInfo::key`] by the tests).
+            pub const KEYS: [&'static str; Self::COUNT] = [$(stringify!($key)),+];
+        }
+    };
+}
+
+registry! {
+    /// Case 1, physics parameterization.
+    physics: physics::PhysicsCase,
+    /// Case 2, admittance parameterization.
+    admittance: admittance::AdmittanceCase,
+    /// Case 3, nested admittance parameterization.
+    nested: nested::NestedCase,
+}
+
+/// Descriptions of every registered case, in case-number order.
+pub fn case_infos() -> [&'static CaseInfo; Cases::COUNT] {
+    Cases::default().all().map(|c| c.info())
+}
+
+/// The description of case number `number`, if registered.
+pub fn case_info(number: u8) -> Option<&'static CaseInfo> {
+    case_infos().into_iter().find(|i| i.number == number)
+}

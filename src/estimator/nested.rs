@@ -7,25 +7,96 @@
 //! l̇3 = −Λ l3 + l4,  l̇4 = −Λ l4 + B_a q̇ + K_a q,  ḣ3 = −Λ h3 + h4,  ḣ4 = −Λ h4 + Φᵀ   (26)
 //! ```
 //!
-//! **Choice (paper silent): how w is formed**, as in Case 2: w is the right-hand side of (27)
-//! with the filters driven by (w, ẇ, Φ_w), and
+//! w is formed as described in [`super::filter`], with
 //! `ẇ = Ṫ + (−Λ l3 + l4) + (−Λ h3 + h4)Θ̂ + h3 Θ̂̇`, explicit in the state.
 //! Update law (28): Θ̂̇ = Γ h3ᵀ e.
 //! State layout: `[l3 (6), l4 (6), h3 (13), h4 (13), Θ̂ (9)]`.
 
-use super::{Decay, Gain, ModelStart, StepContext, UpdateLaw, UpdateRegressor, integrate};
-use crate::controller::{Exogenous, Gains, closed_loop};
-use crate::quadcopter::{N, NNZ, P, ROW, Regressor, Theta, sparse_apply, sparse_apply_transpose};
+use super::filter::{FilterEstimator, FilterMath};
+use super::{Build, CaseConfig, CaseInfo, Estimator, ModelStart, UpdateLaw, UpdateRegressor};
+use crate::error::{ConfigError, check_all};
+use crate::quadcopter::{N, NNZ, ROW, Regressor, Theta, sparse_apply, sparse_apply_transpose};
+use serde::{Deserialize, Serialize};
+
+/// Case 3's description.
+pub const INFO: CaseInfo = CaseInfo {
+    number: 3,
+    key: "nested",
+    name: "nested admittance",
+    label: "C3",
+    measures: "q",
+    measures_velocity: false,
+    summary: "w = right-hand side of (27) with nested filters Λ (26), update Θ̂̇ = Γ h3ᵀ e (eq. 28)",
+    paper: Some(crate::paper::CASE3),
+    theory: &["lyapunov"],
+    cost: 8200,
+};
+
+/// Case 3 settings (Table I).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NestedCase {
+    /// Run this case.
+    pub enabled: bool,
+    /// Diagonal of Γ in (28).
+    pub gamma: Theta,
+    /// Modifications of the update law (default: none, the paper's law).
+    pub law: UpdateLaw,
+    /// Diagonal of Λ (1/s).
+    pub lambda: [f64; N],
+}
+
+impl Default for NestedCase {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            gamma: [20.0, 20.0, 4000.0, 4000.0, 4000.0, 20.0, 20.0, 20.0, 2000.0],
+            law: UpdateLaw::default(),
+            lambda: [5.0, 5.0, 5.0, 100.0, 100.0, 100.0],
+        }
+    }
+}
+
+impl CaseConfig for NestedCase {
+    fn info(&self) -> &'static CaseInfo {
+        &INFO
+    }
+    fn enabled(&self) -> bool {
+        self.enabled
+    }
+    fn set_enabled(&mut self, on: bool) {
+        self.enabled = on;
+    }
+    fn validate(&self, path: &str, horizon: f64) -> Result<(), ConfigError> {
+        check_all(&format!("{path}.gamma"), &self.gamma, 0.0, 1e7, false)?;
+        check_all(&format!("{path}.lambda"), &self.lambda, 0.0, 1e4, true)?;
+        self.law.validate(&format!("{path}.law"), horizon, false)
+    }
+    fn stiffness(&self) -> f64 {
+        self.lambda.iter().fold(0.0, |m, v| m.max(*v))
+    }
+    fn build(&self, b: &Build) -> Box<dyn Estimator> {
+        Box::new(Nested::new(
+            b.dt,
+            b.gains.clone(),
+            self.gamma,
+            self.law.clone(),
+            NestedFilter::new(self.lambda),
+            b.theta0,
+            &b.start(INFO.measures_velocity),
+        ))
+    }
+}
+
+/// Case 3 estimator: the filter estimator over the nested filters.
+pub type Nested = FilterEstimator<NestedFilter, N>;
 
 const L3: usize = 0;
 const L4: usize = N;
 const H3: usize = 2 * N;
 const H4: usize = 2 * N + NNZ;
 /// Dimension of the filter state [l3, l4, h3, h4].
-pub const FILTER_DIM: usize = 2 * N + 2 * NNZ;
-const TH: usize = FILTER_DIM;
-/// Dimension of the Case 3 state.
-pub const DIM: usize = FILTER_DIM + P;
+pub const FILTER_DIM: usize = super::filter::FILTER_DIM;
 
 /// The nested filters of Theorem 4 for a diagonal Λ > 0.
 #[derive(Clone, Debug, PartialEq)]
@@ -42,7 +113,7 @@ impl NestedFilter {
     /// Transient terms of (27) and their derivative at τ = t − t0.
     pub fn transient(&self, tau: f64, start: &ModelStart) -> ([f64; N], [f64; N]) {
         let e = self.lam.map(|l| libm::exp(-l * tau));
-        self.transient_from(tau, &e, start)
+        self.transient_of(tau, &e, start)
     }
 
     /// Λ's diagonal (rates of [`Decay`]).
@@ -51,12 +122,7 @@ impl NestedFilter {
     }
 
     /// Transient terms of (27) and their derivative at τ given `e` = e^{−Λτ}.
-    pub fn transient_from(
-        &self,
-        tau: f64,
-        e: &[f64; N],
-        start: &ModelStart,
-    ) -> ([f64; N], [f64; N]) {
+    pub fn transient_of(&self, tau: f64, e: &[f64; N], start: &ModelStart) -> ([f64; N], [f64; N]) {
         let mut tr = [0.0; N];
         let mut trd = [0.0; N];
         for i in 0..N {
@@ -107,114 +173,42 @@ impl NestedFilter {
     }
 }
 
-/// Case 3 estimator.
-#[derive(Clone, Debug)]
-pub struct Nested {
-    gains: Gains,
-    /// Γ, its schedule, or a least-squares covariance (eq. 28's Γ).
-    pub(crate) gain: Gain,
-    filter: NestedFilter,
-    start: ModelStart,
-    /// e^{−Λτ} at the stage times.
-    decay: Decay<N>,
-    y: [f64; DIM],
-    /// h3 at the start of the last step (for the excitation monitor).
-    pub(crate) regressor: UpdateRegressor,
-}
-
-impl Nested {
-    /// Starts the model at `start` (the q(t0), q̇(t0) of (27)) with estimates `theta0`, for
-    /// steps of `h` seconds.
-    pub fn new(
-        h: f64,
-        gains: Gains,
-        gamma: Theta,
-        law: UpdateLaw,
-        lam: [f64; N],
-        theta0: Theta,
-        start: &ModelStart,
-    ) -> Self {
-        let mut y = [0.0; DIM];
-        y[TH..TH + P].copy_from_slice(&theta0);
-        Self {
-            gains,
-            gain: Gain::new(gamma, law),
-            filter: NestedFilter::new(lam),
-            start: *start,
-            decay: Decay::new(lam, h),
-            y,
-            regressor: [0.0; NNZ],
-        }
+impl FilterMath<N> for NestedFilter {
+    fn info(&self) -> &'static CaseInfo {
+        &INFO
     }
-
-    #[inline]
-    fn rhs(
-        &self,
-        tau: f64,
-        decay: &[f64; N],
-        y: &[f64; DIM],
-        mq: &[f64; N],
-        exo: &Exogenous,
-        dy: &mut [f64; DIM],
-    ) -> UpdateRegressor {
-        let fl = &self.filter;
-        let th: &Theta = y[TH..TH + P].try_into().unwrap();
-        let (tr, trd) = fl.transient_from(tau, decay, &self.start);
-        let h3 = fl.h3(y);
-        let w = fl.solution(y, &tr, th);
-        // Update law (28): Θ̂̇ = Γ h3ᵀ e.
-        let mut e = [0.0; N];
-        for i in 0..N {
-            e[i] = mq[i] - w[i];
-        }
-        let grad = sparse_apply_transpose(h3, &e);
-        let thd = self.gain.apply(&grad, h3, exo.t);
-        // ẇ, exact derivative of (27).
+    fn decay_rates(&self) -> [f64; N] {
+        self.lam
+    }
+    fn transient_from(&self, tau: f64, e: &[f64; N], start: &ModelStart) -> ([f64; N], [f64; N]) {
+        self.transient_of(tau, e, start)
+    }
+    fn solution(&self, f: &[f64], tr: &[f64; N], theta: &Theta) -> [f64; N] {
+        NestedFilter::solution(self, f, tr, theta)
+    }
+    /// h3.
+    fn regressor(&self, f: &[f64]) -> UpdateRegressor {
+        *self.h3(f)
+    }
+    /// h3ᵀ e (28).
+    fn gradient(&self, f: &[f64], e: &[f64; N]) -> Theta {
+        sparse_apply_transpose(self.h3(f), e)
+    }
+    /// ẇ = Ṫ + (−Λ l3 + l4) + (−Λ h3 + h4)Θ̂ + h3 Θ̂̇, the exact derivative of (27).
+    fn rate(&self, y: &[f64], trd: &[f64; N], th: &Theta, thd: &Theta) -> [f64; N] {
         let mut h3d = [0.0; NNZ];
         for k in 0..NNZ {
-            h3d[k] = -fl.lam[ROW[k]] * y[H3 + k] + y[H4 + k];
+            h3d[k] = -self.lam[ROW[k]] * y[H3 + k] + y[H4 + k];
         }
         let hd_th = sparse_apply(&h3d, th);
-        let h_thd = sparse_apply(h3, &thd);
+        let h_thd = sparse_apply(self.h3(y), thd);
         let mut wd = [0.0; N];
         for i in 0..N {
-            wd[i] = trd[i] - fl.lam[i] * y[L3 + i] + y[L4 + i] + hd_th[i] + h_thd[i];
+            wd[i] = trd[i] - self.lam[i] * y[L3 + i] + y[L4 + i] + hd_th[i] + h_thd[i];
         }
-        let cl = closed_loop(&self.gains, th, &w, &wd, exo);
-        fl.filter_rhs(y, &w, &wd, &cl.phi, dy);
-        dy[TH..TH + P].copy_from_slice(&thd);
-        *h3
+        wd
     }
-
-    /// One joint RK4 step.
-    pub fn step(&mut self, h: f64, ctx: &StepContext) {
-        let tau0 = self.decay.tau();
-        let (mut y, m0) = integrate(&self.y, h, |k, yk, dy| {
-            let (mq, _) = ctx.measured(k);
-            let tau = tau0 + crate::integrator::STAGE_OFFSET[k] * h;
-            self.rhs(tau, &self.decay.stage(k), yk, &mq, ctx.exo(k), dy)
-        });
-        self.gain.finish(&mut y[TH..TH + P], &m0, h);
-        self.y = y;
-        self.regressor = m0;
-        self.decay.advance();
-    }
-
-    /// w, the right-hand side of (27).
-    pub fn output(&self) -> [f64; N] {
-        let (tr, _) = self
-            .filter
-            .transient_from(self.decay.tau(), self.decay.now(), &self.start);
-        self.filter.solution(&self.y, &tr, &self.theta_hat())
-    }
-
-    /// Θ̂.
-    pub fn theta_hat(&self) -> Theta {
-        self.y[TH..TH + P].try_into().unwrap()
-    }
-
-    /// The whole state.
-    pub fn state(&self) -> &[f64] {
-        &self.y
+    fn filter_rhs(&self, f: &[f64], q: &[f64; N], qd: &[f64; N], phi: &Regressor, df: &mut [f64]) {
+        NestedFilter::filter_rhs(self, f, q, qd, phi, df);
     }
 }

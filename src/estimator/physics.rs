@@ -7,9 +7,81 @@
 //! components that the attitude loop cancels anyway.
 //! State layout: `[w (6), ẇ (6), Θ̂ (9), low-passed angle rows (9)]`.
 
-use super::{Gain, ModelStart, StepContext, UpdateLaw, UpdateRegressor, integrate};
+use super::{
+    Build, CaseConfig, CaseInfo, Estimator, Gain, MAX_THEORY, ModelStart, StepContext, TruthSample,
+    UpdateLaw, UpdateRegressor, integrate,
+};
 use crate::controller::{Gains, closed_loop};
-use crate::quadcopter::{N, NNZ, P, Theta, sparse_apply_transpose};
+use crate::error::{ConfigError, check_all};
+use crate::monitor::{PracticalBound, closed_loop_gains, lyapunov_v};
+use crate::quadcopter::{N, NNZ, P, Theta, sparse_apply, sparse_apply_transpose};
+use serde::{Deserialize, Serialize};
+
+/// Case 1's description.
+pub const INFO: CaseInfo = CaseInfo {
+    number: 1,
+    key: "physics",
+    name: "physics",
+    label: "C1",
+    measures: "q, q̇",
+    measures_velocity: true,
+    summary: "model ẅ = Φ(w, ẇ, v)ᵀΘ̂ (eq. 2), update Θ̂̇ = Γ Φ_w (e + ė) (eq. 5)",
+    paper: Some(crate::paper::CASE1),
+    theory: &["lyapunov", "E_norm", "mu1"],
+    cost: 5400,
+};
+
+/// Case 1 settings (Table I).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PhysicsCase {
+    /// Run this case.
+    pub enabled: bool,
+    /// Diagonal of Γ in (5); ≥ 0, a zero freezes that parameter.
+    pub gamma: Theta,
+    /// Modifications of the update law (default: none, the paper's law).
+    pub law: UpdateLaw,
+}
+
+impl Default for PhysicsCase {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            gamma: [20.0, 20.0, 2000.0, 2000.0, 2000.0, 20.0, 20.0, 20.0, 20.0],
+            law: UpdateLaw::default(),
+        }
+    }
+}
+
+impl CaseConfig for PhysicsCase {
+    fn info(&self) -> &'static CaseInfo {
+        &INFO
+    }
+    fn enabled(&self) -> bool {
+        self.enabled
+    }
+    fn set_enabled(&mut self, on: bool) {
+        self.enabled = on;
+    }
+    fn validate(&self, path: &str, horizon: f64) -> Result<(), ConfigError> {
+        check_all(&format!("{path}.gamma"), &self.gamma, 0.0, 1e7, false)?;
+        self.law.validate(&format!("{path}.law"), horizon, true)
+    }
+    fn build(&self, b: &Build) -> Box<dyn Estimator> {
+        let mut e = Physics::new(
+            b.gains.clone(),
+            self.gamma,
+            self.law.clone(),
+            b.theta0,
+            &b.start(INFO.measures_velocity),
+        );
+        let (kp, kd) = b.gains.per_coordinate();
+        let (k1, k2) = closed_loop_gains(&b.truth_theta, &kp, &kd);
+        e.bound = Some(PracticalBound::new(&k1, &k2, b.monitor_window, b.dt));
+        e.k = (k1, k2);
+        Box::new(e)
+    }
+}
 
 const W: usize = 0;
 const WD: usize = N;
@@ -26,14 +98,17 @@ pub const DIM: usize = 2 * N + P + 3 + (NNZ - ANGLE_NZ);
 #[derive(Clone, Debug)]
 pub struct Physics {
     gains: Gains,
-    /// Diagonal of Γ (eq. 5); zero entries freeze a parameter.
     /// Γ, its schedule, or a least-squares covariance (eq. 5's Γ).
-    pub(crate) gain: Gain,
+    gain: Gain,
     y: [f64; DIM],
     /// Φ_w at the start of the last step (for the excitation monitor).
     pub(crate) regressor: UpdateRegressor,
     /// ẅ at the start of the last step (for the Theorem 1 monitor).
-    pub(crate) accel: [f64; N],
+    accel: [f64; N],
+    /// Theorem 1's practical bound, monitored against the truth (set by `build`).
+    bound: Option<PracticalBound>,
+    /// Diagonals of K1, K2 of the error dynamics (3), from the true Θ (monitors only).
+    k: ([f64; N], [f64; N]),
 }
 
 impl Physics {
@@ -55,6 +130,8 @@ impl Physics {
             y,
             regressor: [0.0; NNZ],
             accel: [0.0; N],
+            bound: None,
+            k: ([0.0; N], [0.0; N]),
         }
     }
 
@@ -101,8 +178,13 @@ impl Physics {
         cl.phi.0
     }
 
-    /// One joint RK4 step.
+    /// One joint RK4 step; with a bound monitor, also adds the step's ‖ε_w‖ (Theorem 1).
     pub fn step(&mut self, h: f64, ctx: &StepContext) {
+        // e, ė, Θ̂ at the step's start, for Theorem 1's ε_w.
+        let before = self
+            .bound
+            .is_some()
+            .then(|| (self.output(), self.output_rate(), self.theta_hat()));
         let mut a0 = [0.0; N];
         let (mut y, m0) = integrate(&self.y, h, |k, yk, dy| {
             let (mq, mqd) = ctx.measured(k);
@@ -116,6 +198,20 @@ impl Physics {
         self.y = y;
         self.regressor = m0;
         self.accel = a0;
+        if let (Some((w, wd, th0)), Some(bound)) = (before, self.bound.as_mut()) {
+            // ε_w of (3) at the step's start, against the truth.
+            let (k1, k2) = &self.k;
+            let (plant0, truth) = (&ctx.plant[0], ctx.truth);
+            let tilde: Theta = core::array::from_fn(|k| th0[k] - truth.theta[k]);
+            let phi_t = sparse_apply(&self.regressor, &tilde);
+            let mut n2 = 0.0;
+            for i in 0..N {
+                let (e, ed) = (plant0[i] - w[i], plant0[N + i] - wd[i]);
+                let eps = (truth.qdd0[i] - self.accel[i]) + k1[i] * e + k2[i] * ed + phi_t[i];
+                n2 += eps * eps;
+            }
+            bound.add(n2.sqrt());
+        }
     }
 
     /// w.
@@ -136,5 +232,46 @@ impl Physics {
     /// The whole state.
     pub fn state(&self) -> &[f64] {
         &self.y
+    }
+}
+
+impl Estimator for Physics {
+    fn info(&self) -> &'static CaseInfo {
+        &INFO
+    }
+    fn step(&mut self, h: f64, ctx: &StepContext) {
+        Physics::step(self, h, ctx);
+    }
+    fn output(&self) -> [f64; N] {
+        Physics::output(self)
+    }
+    fn theta_hat(&self) -> Theta {
+        Physics::theta_hat(self)
+    }
+    fn gain(&self) -> &Gain {
+        &self.gain
+    }
+    fn update_regressor(&self) -> &UpdateRegressor {
+        &self.regressor
+    }
+    fn state(&self) -> &[f64] {
+        &self.y
+    }
+    /// V of (9), ‖E‖ = ‖(‖e‖, ‖ė‖)‖ and Theorem 1's μ1, against the truth.
+    fn theory(&self, s: &TruthSample, out: &mut [Option<f64>; MAX_THEORY]) {
+        let (w, wd, th) = (self.output(), self.output_rate(), self.theta_hat());
+        let e: [f64; N] = core::array::from_fn(|i| s.q[i] - w[i]);
+        let ed: [f64; N] = core::array::from_fn(|i| s.qd[i] - wd[i]);
+        let gamma = self.gain.diagonal(s.t);
+        let (k1, k2) = &self.k;
+        out[0] = Some(lyapunov_v(&e, &ed, &s.theta, &th, &gamma, k1, k2));
+        // sqrt only: f64::hypot is the platform's and would differ between native and
+        // WebAssembly builds.
+        let sq = |v: &[f64; N]| v.iter().map(|x| x * x).sum::<f64>();
+        out[1] = Some((sq(&e) + sq(&ed)).sqrt());
+        out[2] = self.bound.as_ref().and_then(|b| b.mu1());
+    }
+    fn clone_box(&self) -> Box<dyn Estimator> {
+        Box::new(self.clone())
     }
 }

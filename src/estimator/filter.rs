@@ -1,0 +1,175 @@
+//! The filter estimator shared by Cases 2 and 3: an estimated model whose output w is the
+//! right-hand side of an admittance solution parameterization (Theorem 2's (18)/(20) or
+//! Theorem 4's (27)), with filters driven by the model's own (w, ẇ) and Φ_w = Φ(w, ẇ, v).
+//!
+//! **Choice (paper silent): how w is formed.** (20) and (27) have w on both sides. We take
+//! w(t) to be the right-hand side, the filters driven by (w, ẇ, Φ_w), and ẇ its exact time
+//! derivative. Because the filter inputs cancel in the differences that form the solution,
+//! that derivative is explicit in the filter state (including the H Θ̂̇ term): no algebraic
+//! loop. With Θ̂ frozen this w is exactly the solution of the model ODE (2) (tested against
+//! the plant).
+//!
+//! A case supplies only its filter mathematics ([`FilterMath`]): transients, solution,
+//! filter right-hand sides, the update regressor and gradient, ẇ. The state layout is
+//! `[l_a (6), l_b (6), h_a (13), h_b (13), Θ̂ (9)]` for both cases.
+
+use super::{
+    CaseInfo, Decay, Estimator, Gain, MAX_THEORY, ModelStart, StepContext, TruthSample, UpdateLaw,
+    UpdateRegressor, integrate,
+};
+use crate::controller::{Exogenous, Gains, closed_loop};
+use crate::monitor::lyapunov_w;
+use crate::quadcopter::{N, NNZ, P, Regressor, Theta};
+use std::fmt::Debug;
+
+/// Dimension of the filter state [l_a, l_b, h_a, h_b].
+pub const FILTER_DIM: usize = 2 * N + 2 * NNZ;
+const TH: usize = FILTER_DIM;
+/// Dimension of a filter estimator's state.
+pub const DIM: usize = FILTER_DIM + P;
+
+/// The filter mathematics of an admittance parameterization with `K` decaying transients.
+pub trait FilterMath<const K: usize>: Clone + Debug + Send + 'static {
+    /// The case's description.
+    fn info(&self) -> &'static CaseInfo;
+    /// Rates (1/s) of the transients' exponentials, for [`Decay`].
+    fn decay_rates(&self) -> [f64; K];
+    /// Transient terms T(τ) of the solution and their time derivative, given the
+    /// exponentials `e` at τ = t − t0.
+    fn transient_from(&self, tau: f64, e: &[f64; K], start: &ModelStart) -> ([f64; N], [f64; N]);
+    /// The solution's right-hand side w = T + (filter terms) Θ for filter state `f`.
+    fn solution(&self, f: &[f64], tr: &[f64; N], theta: &Theta) -> [f64; N];
+    /// The update regressor M whose transpose multiplies the error (A·H or h3).
+    fn regressor(&self, f: &[f64]) -> UpdateRegressor;
+    /// The update law's gradient Mᵀ e for the output error `e` = q − w.
+    fn gradient(&self, f: &[f64], e: &[f64; N]) -> Theta;
+    /// ẇ, the exact time derivative of the solution, given Θ̂ and Θ̂̇.
+    fn rate(&self, f: &[f64], trd: &[f64; N], theta: &Theta, theta_dot: &Theta) -> [f64; N];
+    /// Filter derivatives driven by (q, q̇) and Φᵀ(q, q̇, u).
+    fn filter_rhs(&self, f: &[f64], q: &[f64; N], qd: &[f64; N], phi: &Regressor, df: &mut [f64]);
+}
+
+/// A filter estimator (Case 2 or 3).
+#[derive(Clone, Debug)]
+pub struct FilterEstimator<F: FilterMath<K>, const K: usize> {
+    gains: Gains,
+    /// Γ, its schedule, or a least-squares covariance.
+    gain: Gain,
+    filter: F,
+    start: ModelStart,
+    /// The transients' exponentials at the stage times.
+    decay: Decay<K>,
+    y: [f64; DIM],
+    /// M at the start of the last step (for the excitation monitor).
+    regressor: UpdateRegressor,
+}
+
+impl<F: FilterMath<K>, const K: usize> FilterEstimator<F, K> {
+    /// Starts the model at `start` (the q(t0), q̇(t0) of the solution) with estimates
+    /// `theta0`, for steps of `h` seconds.
+    pub fn new(
+        h: f64,
+        gains: Gains,
+        gamma: Theta,
+        law: UpdateLaw,
+        filter: F,
+        theta0: Theta,
+        start: &ModelStart,
+    ) -> Self {
+        let mut y = [0.0; DIM];
+        y[TH..TH + P].copy_from_slice(&theta0);
+        Self {
+            gains,
+            gain: Gain::new(gamma, law),
+            decay: Decay::new(filter.decay_rates(), h),
+            filter,
+            start: *start,
+            y,
+            regressor: [0.0; NNZ],
+        }
+    }
+
+    /// The filters.
+    pub fn filter(&self) -> &F {
+        &self.filter
+    }
+
+    #[inline]
+    fn rhs(
+        &self,
+        tau: f64,
+        decay: &[f64; K],
+        y: &[f64; DIM],
+        mq: &[f64; N],
+        exo: &Exogenous,
+        dy: &mut [f64; DIM],
+    ) -> UpdateRegressor {
+        let fl = &self.filter;
+        let th: &Theta = y[TH..TH + P].try_into().unwrap();
+        let (tr, trd) = fl.transient_from(tau, decay, &self.start);
+        let w = fl.solution(y, &tr, th);
+        let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i]);
+        let grad = fl.gradient(y, &e);
+        let m = fl.regressor(y);
+        let thd = self.gain.apply(&grad, &m, exo.t);
+        let wd = fl.rate(y, &trd, th, &thd);
+        let cl = closed_loop(&self.gains, th, &w, &wd, exo);
+        fl.filter_rhs(y, &w, &wd, &cl.phi, dy);
+        dy[TH..TH + P].copy_from_slice(&thd);
+        m
+    }
+}
+
+impl<F: FilterMath<K>, const K: usize> Estimator for FilterEstimator<F, K> {
+    fn info(&self) -> &'static CaseInfo {
+        self.filter.info()
+    }
+
+    /// One joint RK4 step (of the `h` given at construction).
+    fn step(&mut self, h: f64, ctx: &StepContext) {
+        let tau0 = self.decay.tau();
+        let (mut y, m0) = integrate(&self.y, h, |k, yk, dy| {
+            let (mq, _) = ctx.measured(k);
+            let tau = tau0 + crate::integrator::STAGE_OFFSET[k] * h;
+            self.rhs(tau, &self.decay.stage(k), yk, &mq, ctx.exo(k), dy)
+        });
+        self.gain.finish(&mut y[TH..TH + P], &m0, h);
+        self.y = y;
+        self.regressor = m0;
+        self.decay.advance();
+    }
+
+    /// w, the right-hand side of the solution.
+    fn output(&self) -> [f64; N] {
+        let (tr, _) = self
+            .filter
+            .transient_from(self.decay.tau(), self.decay.now(), &self.start);
+        self.filter.solution(&self.y, &tr, &self.theta_hat())
+    }
+
+    fn theta_hat(&self) -> Theta {
+        self.y[TH..TH + P].try_into().unwrap()
+    }
+
+    fn gain(&self) -> &Gain {
+        &self.gain
+    }
+
+    fn update_regressor(&self) -> &UpdateRegressor {
+        &self.regressor
+    }
+
+    fn state(&self) -> &[f64] {
+        &self.y
+    }
+
+    /// W of (23) against the true Θ.
+    fn theory(&self, s: &TruthSample, out: &mut [Option<f64>; MAX_THEORY]) {
+        let gamma = self.gain.diagonal(s.t);
+        out[0] = Some(lyapunov_w(&s.theta, &self.theta_hat(), &gamma));
+    }
+
+    fn clone_box(&self) -> Box<dyn Estimator> {
+        Box::new(self.clone())
+    }
+}

@@ -1,0 +1,284 @@
+//! Update laws for Θ̂: the paper's fixed diagonal Γ (eq. 5, 22, 28) and the options beyond
+//! it — projection onto a box, annealing, a staged start per parameter, normalization, and
+//! least squares with a bounded covariance — with their validation, and [`Gain`], the one
+//! gain type every estimator steps with.
+
+use crate::error::{ConfigError, check_all, check_range};
+use crate::quadcopter::{N, NNZ, P, Theta, UpdateRegressor};
+use serde::{Deserialize, Serialize};
+
+/// Box constraints for parameter projection.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bounds {
+    /// Lower bounds of θ̂1…θ̂9.
+    pub lower: Theta,
+    /// Upper bounds of θ̂1…θ̂9.
+    pub upper: Theta,
+}
+
+/// Gain annealing Γ(t) = Γ / (1 + max(t − start, 0)/time).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Anneal {
+    /// Time the annealing begins (s).
+    pub start: f64,
+    /// Time constant of the 1/(1 + τ/time) decay (s).
+    pub time: f64,
+}
+
+/// Modifications of an update law beyond the paper's fixed Γ (all off by default, which is
+/// the paper's law): gain scheduling (annealing after a transient, a staged start per
+/// parameter) and projection onto a box, a standard robust-adaptive modification.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct UpdateLaw {
+    /// After each step Θ̂ is projected (clipped) onto [lower, upper]; with a box, the update
+    /// is the projection of the gradient law onto it (for a step small against the box).
+    pub projection: Option<Bounds>,
+    /// Optional annealing of Γ.
+    pub anneal: Option<Anneal>,
+    /// θ̂_k is frozen (Γ_k = 0) while t < freeze_until[k] (s).
+    pub freeze_until: Theta,
+    /// Case 1 only: the angle rows of e + ė and Φ_w enter the update through the high-pass
+    /// s/(s + ω) with this ω (rad/s).
+    pub high_pass_angles: Option<f64>,
+    /// Normalized gradient: the update is divided by 1 + μ‖M‖²_F (M the update regressor).
+    pub normalize: Option<f64>,
+    /// Least squares: the update gain is a covariance P (P(0) = diag Γ) instead of Γ.
+    pub least_squares: Option<LeastSquares>,
+}
+
+/// Least-squares gain with bounded covariance: between steps P⁻¹ grows by h·M Mᵀ (the exact
+/// solution of Ṗ = −P M Mᵀ P for M constant over the step, by the Woodbury identity), then
+/// P is multiplied by e^{λh} (forgetting) while trace P < `max_trace`, which bounds P.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LeastSquares {
+    /// Forgetting rate λ ≥ 0 (1/s).
+    pub forgetting: f64,
+    /// Upper bound of trace P beyond which forgetting stops.
+    pub max_trace: f64,
+}
+
+/// The gain of an update law: Γ (diagonal) with its schedule, normalization, or a
+/// least-squares covariance. Stepping does not allocate.
+#[derive(Clone, Debug)]
+pub struct Gain {
+    gamma: Theta,
+    law: UpdateLaw,
+    /// `law.is_plain()`, cached for the hot path.
+    plain: bool,
+    /// Covariance P of the least-squares law.
+    p: Option<[[f64; P]; P]>,
+}
+
+impl Gain {
+    /// The gain for diagonal `gamma` and `law`.
+    pub fn new(gamma: Theta, law: UpdateLaw) -> Self {
+        let p = law.least_squares.map(|_| {
+            let mut p = [[0.0; P]; P];
+            for k in 0..P {
+                p[k][k] = gamma[k];
+            }
+            p
+        });
+        Self {
+            gamma,
+            plain: law.is_plain(),
+            law,
+            p,
+        }
+    }
+
+    /// The law's options.
+    pub fn law(&self) -> &UpdateLaw {
+        &self.law
+    }
+
+    /// Θ̂̇ = gain · `grad`, where `grad` = Mᵀ(error) of the update law and `m` its regressor.
+    #[inline]
+    pub fn apply(&self, grad: &Theta, m: &UpdateRegressor, t: f64) -> Theta {
+        if self.plain {
+            return core::array::from_fn(|k| self.gamma[k] * grad[k]);
+        }
+        let g = self.law.gain(&self.gamma, t);
+        let scale = match self.law.normalize {
+            Some(mu) => 1.0 / (1.0 + mu * m.iter().map(|v| v * v).sum::<f64>()),
+            None => 1.0,
+        };
+        match &self.p {
+            Some(p) => core::array::from_fn(|k| {
+                if t < self.law.freeze_until[k] {
+                    0.0
+                } else {
+                    scale * (0..P).map(|j| p[k][j] * grad[j]).sum::<f64>()
+                }
+            }),
+            None => core::array::from_fn(|k| scale * g[k] * grad[k]),
+        }
+    }
+
+    /// The least-squares covariance P, if the law has one.
+    pub fn covariance(&self) -> Option<&[[f64; P]; P]> {
+        self.p.as_ref()
+    }
+
+    /// Effective diagonal gain at `t` (diag P for least squares).
+    pub fn diagonal(&self, t: f64) -> Theta {
+        match &self.p {
+            Some(p) => core::array::from_fn(|k| p[k][k]),
+            None => self.law.gain(&self.gamma, t),
+        }
+    }
+
+    /// After a step of `h` seconds with regressor `m`: updates the covariance, if any.
+    pub fn after_step(&mut self, m: &UpdateRegressor, h: f64) {
+        let (Some(p), Some(ls)) = (self.p.as_mut(), self.law.least_squares) else {
+            return;
+        };
+        use nalgebra::SMatrix;
+        let pm = SMatrix::<f64, P, P>::from_fn(|i, j| p[i][j]);
+        let mut mm = SMatrix::<f64, P, N>::zeros();
+        for k in 0..NNZ {
+            mm[(crate::quadcopter::COL[k], crate::quadcopter::ROW[k])] = m[k];
+        }
+        let pmm = pm * mm;
+        let x = SMatrix::<f64, N, N>::identity() / h + mm.transpose() * pmm;
+        let Some(xi) = x.try_inverse() else { return };
+        let mut next = pm - pmm * xi * pmm.transpose();
+        next = (next + next.transpose()) * 0.5;
+        if next.trace() < ls.max_trace {
+            next *= libm::exp(ls.forgetting * h);
+        }
+        for i in 0..P {
+            for j in 0..P {
+                p[i][j] = next[(i, j)];
+            }
+        }
+    }
+
+    /// Projects `theta` onto the law's box, if any.
+    #[inline]
+    pub fn project(&self, theta: &mut [f64]) {
+        self.law.project(theta);
+    }
+
+    /// End of an estimator step: projects the new Θ̂ and updates the covariance with the
+    /// step's regressor `m0`.
+    #[inline]
+    pub fn finish(&mut self, theta: &mut [f64], m0: &UpdateRegressor, h: f64) {
+        self.project(theta);
+        self.after_step(m0, h);
+    }
+}
+
+impl UpdateLaw {
+    /// True for the paper's law.
+    pub fn is_plain(&self) -> bool {
+        self.projection.is_none()
+            && self.anneal.is_none()
+            && self.freeze_until == [0.0; P]
+            && self.high_pass_angles.is_none()
+            && self.normalize.is_none()
+            && self.least_squares.is_none()
+    }
+
+    /// Effective diagonal gain at time `t` (s).
+    #[inline]
+    pub fn gain(&self, gamma: &Theta, t: f64) -> Theta {
+        let scale = match self.anneal {
+            Some(a) if t > a.start => 1.0 / (1.0 + (t - a.start) / a.time),
+            _ => 1.0,
+        };
+        core::array::from_fn(|k| {
+            if t < self.freeze_until[k] {
+                0.0
+            } else {
+                gamma[k] * scale
+            }
+        })
+    }
+
+    /// Projects `theta` onto the box, if any.
+    #[inline]
+    pub fn project(&self, theta: &mut [f64]) {
+        if let Some(b) = &self.projection {
+            for k in 0..P {
+                theta[k] = theta[k].clamp(b.lower[k], b.upper[k]);
+            }
+        }
+    }
+}
+
+impl UpdateLaw {
+    /// Checks every option; `field` is the law's path (e.g. `cases.physics.law`), `horizon`
+    /// the run's (bounds `freeze_until`), and `high_pass` whether the case supports
+    /// `high_pass_angles` (only Case 1 does).
+    pub fn validate(&self, field: &str, horizon: f64, high_pass: bool) -> Result<(), ConfigError> {
+        if let Some(b) = &self.projection {
+            check_all(
+                &format!("{field}.projection.lower"),
+                &b.lower,
+                -1e6,
+                1e6,
+                false,
+            )?;
+            check_all(
+                &format!("{field}.projection.upper"),
+                &b.upper,
+                -1e6,
+                1e6,
+                false,
+            )?;
+            for k in 0..P {
+                if b.lower[k] > b.upper[k] {
+                    return Err(ConfigError::relation(
+                        format!("{field}.projection.upper[{k}]"),
+                        format!("must be ≥ lower[{k}] = {}, got {}", b.lower[k], b.upper[k]),
+                    ));
+                }
+            }
+        }
+        if let Some(a) = &self.anneal {
+            check_range(&format!("{field}.anneal.start"), a.start, 0.0, 1e6, false)?;
+            check_range(&format!("{field}.anneal.time"), a.time, 0.0, 1e6, true)?;
+        }
+        check_all(
+            &format!("{field}.freeze_until"),
+            &self.freeze_until,
+            0.0,
+            horizon.max(0.0) + 1e6,
+            false,
+        )?;
+        if let Some(w) = self.high_pass_angles {
+            if !high_pass {
+                return Err(ConfigError::invalid(
+                    format!("{field}.high_pass_angles"),
+                    "only Case 1 (cases.physics.law) supports high_pass_angles",
+                ));
+            }
+            check_range(&format!("{field}.high_pass_angles"), w, 0.0, 1e3, true)?;
+        }
+        if let Some(mu) = self.normalize {
+            check_range(&format!("{field}.normalize"), mu, 0.0, 1e9, false)?;
+        }
+        if let Some(ls) = &self.least_squares {
+            check_range(
+                &format!("{field}.least_squares.forgetting"),
+                ls.forgetting,
+                0.0,
+                1e3,
+                false,
+            )?;
+            check_range(
+                &format!("{field}.least_squares.max_trace"),
+                ls.max_trace,
+                0.0,
+                1e12,
+                true,
+            )?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,59 @@
+//! Running accumulators of a run: the error sums of each case (Table III, RMS against the
+//! truth, the noise drawn) and the drone's peak inputs and angles.
+
+use crate::quadcopter::{N, Theta};
+use serde::Serialize;
+
+/// Running sums over the samples of one case.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CaseMetrics {
+    /// Number of samples.
+    pub n: u64,
+    /// Σ |y − w| (Table III).
+    pub sum_abs_meas: [f64; N],
+    /// Σ (w − q)².
+    pub sum_sq_truth: [f64; N],
+    /// Σ (y − q)² (the noise actually drawn).
+    pub sum_sq_noise: [f64; N],
+}
+
+impl CaseMetrics {
+    /// Adds one sample: true q, measured y, model output w.
+    #[inline]
+    pub fn add(&mut self, q: &[f64; N], y: &[f64; N], w: &[f64; N]) {
+        self.n += 1;
+        for i in 0..N {
+            self.sum_abs_meas[i] += (y[i] - w[i]).abs();
+            self.sum_sq_truth[i] += (w[i] - q[i]) * (w[i] - q[i]);
+            self.sum_sq_noise[i] += (y[i] - q[i]) * (y[i] - q[i]);
+        }
+    }
+
+    /// `f(i)` divided by the number of samples (at least 1), per coordinate.
+    pub fn per_sample(&self, f: impl Fn(usize) -> f64) -> [f64; N] {
+        let n = self.n.max(1) as f64;
+        core::array::from_fn(|i| f(i) / n)
+    }
+}
+
+/// Peaks of the drone's flight so far (is the excitation plausible?).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Peaks {
+    /// max |u| per input [F, τφ, τθ, τψ] (excitation included), sampled every step.
+    pub input: [f64; 4],
+    /// max |φ|, |θ|, |ψ| (degrees).
+    pub angle_deg: [f64; 3],
+}
+
+/// Parameter error as Table II prints it: relative in % where the truth is nonzero,
+/// 100·|θ̂ − θ| where it is zero (θ8; the paper prints θ̂8 = −0.003 as 0.3).
+pub fn theta_error_pct(truth: &Theta, est: &Theta) -> Theta {
+    core::array::from_fn(|k| {
+        let d = (est[k] - truth[k]).abs();
+        if truth[k] != 0.0 {
+            100.0 * d / truth[k].abs()
+        } else {
+            100.0 * d
+        }
+    })
+}

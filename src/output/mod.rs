@@ -1,0 +1,7 @@
+//! Text and CSV output of reports, histories and sweeps (for the CLI and the wasm layer).
+
+pub mod csv;
+pub mod text;
+
+pub use csv::history_csv;
+pub use text::{format_sweep, format_tables};

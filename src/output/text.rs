@@ -1,0 +1,296 @@
+//! Reports and sweeps as text tables (the CLI's output), one function per table.
+
+use crate::estimator::case_info;
+use crate::metrics::theta_error_pct;
+use crate::paper::PaperFigures;
+use crate::quadcopter::{COORD_NAMES, N, P, THETA_NAMES, THETA_PAPER};
+use crate::report::{CaseReport, Report};
+use crate::sweep::Sweep;
+use std::fmt::Write as _;
+
+fn fmt_num(v: f64) -> String {
+    if !v.is_finite() {
+        return format!("{v}");
+    }
+    let a = v.abs();
+    if a != 0.0 && !(1e-3..1e5).contains(&a) {
+        format!("{v:.3e}")
+    } else {
+        format!("{v:.4}")
+    }
+}
+
+/// The paper's figures for a reported case, when they are to be shown.
+fn paper_of(c: &CaseReport, paper: bool) -> Option<PaperFigures> {
+    if paper {
+        case_info(c.case).and_then(|i| i.paper)
+    } else {
+        None
+    }
+}
+
+fn bracket_note(paper: bool) -> &'static str {
+    if paper {
+        " (paper's value in brackets)"
+    } else {
+        ""
+    }
+}
+
+/// Tables II and III, the noise attenuation, the excitation monitor, divergences and the
+/// drone's peaks as text; the paper's values beside ours (for the cases the paper covers)
+/// when `paper` is true (meaningful only for the paper's scenario).
+pub fn format_tables(report: &Report, paper: bool) -> String {
+    let mut s = String::new();
+    table2(&mut s, report, paper);
+    s.push('\n');
+    table3(&mut s, report, paper);
+    s.push('\n');
+    attenuation(&mut s, report);
+    excitation(&mut s, report);
+    divergences(&mut s, report);
+    peaks(&mut s, report);
+    s
+}
+
+/// Table II: Θ̂ and |Θ̃| % per case.
+fn table2(s: &mut String, report: &Report, paper: bool) {
+    let cases = &report.cases;
+    let _ = writeln!(
+        s,
+        "Table II: parameter estimates at t = {:.3} s{}",
+        report.time,
+        bracket_note(paper)
+    );
+    let _ = write!(s, "{:<3} {:<14} {:>9}", "k", "parameter", "true");
+    for c in cases {
+        let _ = write!(
+            s,
+            " | {:>26} {:>17}",
+            format!("Case {} θ̂", c.case),
+            "|err| %"
+        );
+    }
+    s.push('\n');
+    for k in 0..P {
+        let truth = cases.first().map_or(THETA_PAPER[k], |c| c.theta_true[k]);
+        let _ = write!(
+            s,
+            "θ{:<2} {:<14} {:>9}",
+            k + 1,
+            THETA_NAMES[k],
+            fmt_num(truth)
+        );
+        for c in cases {
+            let (est, pct) = (c.theta_hat[k], c.theta_err_pct[k]);
+            match paper_of(c, paper) {
+                Some(p) => {
+                    let pp = theta_error_pct(&THETA_PAPER, &p.table2)[k];
+                    let _ = write!(
+                        s,
+                        " | {:>11} [{:>12}] {:>7} [{:>7}]",
+                        fmt_num(est),
+                        fmt_num(p.table2[k]),
+                        format!("{pct:.2}"),
+                        format!("{pp:.2}")
+                    );
+                }
+                None => {
+                    let _ = write!(s, " | {:>26} {:>17}", fmt_num(est), format!("{pct:.2}"));
+                }
+            }
+        }
+        s.push('\n');
+    }
+}
+
+/// Table III: mean |y − w|, with the RMS against the truth and the noise drawn.
+fn table3(s: &mut String, report: &Report, paper: bool) {
+    let cases = &report.cases;
+    let _ = writeln!(
+        s,
+        "Table III: mean |y − w| between measurements and model output{}",
+        bracket_note(paper)
+    );
+    let _ = write!(s, "{:<8}", "e_i");
+    for c in cases {
+        let _ = write!(s, " | {:>19}", format!("Case {}", c.case));
+    }
+    let _ = write!(s, " || RMS(w − q_true) per case; RMS(y − q_true)");
+    s.push('\n');
+    for i in 0..N {
+        let _ = write!(s, "e{} {:<5}", i + 1, COORD_NAMES[i]);
+        for c in cases {
+            match paper_of(c, paper) {
+                Some(p) => {
+                    let _ = write!(s, " | {:>8.4} [{:>8.4}]", c.mean_abs_error[i], p.table3[i]);
+                }
+                None => {
+                    let _ = write!(s, " | {:>19.4}", c.mean_abs_error[i]);
+                }
+            }
+        }
+        let _ = write!(s, " ||");
+        for c in cases {
+            let _ = write!(s, " {:>8.4}", c.rms_error_vs_truth[i]);
+        }
+        let noise = cases.first().map_or(f64::NAN, |c| c.rms_noise[i]);
+        let _ = write!(s, "; {noise:>8.4}");
+        s.push('\n');
+    }
+}
+
+/// RMS(w − q_true)/RMS(y − q_true) per case and coordinate.
+fn attenuation(s: &mut String, report: &Report) {
+    let _ = writeln!(
+        s,
+        "Noise attenuation RMS(w − q_true)/RMS(y − q_true) (< 1: the model is closer to the truth than the sensors):"
+    );
+    for c in &report.cases {
+        let _ = write!(s, "  Case {}:", c.case);
+        for i in 0..N {
+            match c.noise_attenuation[i] {
+                Some(a) => {
+                    let _ = write!(s, " {}={a:.3}", COORD_NAMES[i]);
+                }
+                None => {
+                    let _ = write!(s, " {}=n/a (no noise)", COORD_NAMES[i]);
+                }
+            }
+        }
+        s.push('\n');
+    }
+}
+
+/// The persistent-excitation monitor's last window per case.
+fn excitation(s: &mut String, report: &Report) {
+    let cases = &report.cases;
+    let window = cases
+        .iter()
+        .find_map(|c| c.excitation.as_ref())
+        .map_or("(none yet)".to_string(), |e| format!("{:.0} s", e.window));
+    let _ = writeln!(
+        s,
+        "\nPersistent excitation of the update regressor (Lemma 1), last {window} window: \
+         effective e-folds Γ_k·S_kk·(1 − R²_k) per parameter (≥ {} = excited, *)",
+        crate::monitor::EXCITED_EFOLDS
+    );
+    for c in cases {
+        let Some(e) = &c.excitation else { continue };
+        let _ = write!(s, "  Case {} (t = {:.0} s):", c.case, e.t_end);
+        for k in 0..P {
+            let eff = e.gain_efolds[k] * e.independent[k];
+            let shown = if (1e-3..1e4).contains(&eff) {
+                format!("{eff:.3}")
+            } else {
+                format!("{eff:.1e}")
+            };
+            let _ = write!(
+                s,
+                " θ{}={shown}{}",
+                k + 1,
+                if e.excited[k] { "*" } else { "" }
+            );
+        }
+        let cond = e.condition.map_or("∞".to_string(), |c| format!("{c:.3e}"));
+        let _ = writeln!(s, "; cond(S normalized) = {cond}");
+    }
+}
+
+/// One line per stopped case.
+fn divergences(s: &mut String, report: &Report) {
+    for c in &report.cases {
+        if let Some(d) = &c.divergence {
+            let _ = writeln!(
+                s,
+                "Case {} DIVERGED at t = {:.3} s and was stopped: {}",
+                c.case, d.time, d.reason
+            );
+        }
+    }
+}
+
+/// The drone's peak inputs and angles, and whether it diverged.
+fn peaks(s: &mut String, report: &Report) {
+    let p = &report.peaks;
+    let _ = writeln!(
+        s,
+        "\nDrone peaks: |F| {:.2}, |τφ| {:.2}, |τθ| {:.2}, |τψ| {:.2}; |φ| {:.1}°, |θ| {:.1}°, |ψ| {:.1}°",
+        p.input[0],
+        p.input[1],
+        p.input[2],
+        p.input[3],
+        p.angle_deg[0],
+        p.angle_deg[1],
+        p.angle_deg[2]
+    );
+    if report.plant_diverged {
+        let _ = writeln!(
+            s,
+            "The simulated drone itself diverged; the run was stopped."
+        );
+    }
+}
+
+/// A sweep as text: per case, |Θ̃_k| % and Table III as mean ± sd, worst value and seed.
+pub fn format_sweep(sw: &Sweep) -> String {
+    let mut s = String::new();
+    let (first, last) = (
+        sw.seeds.first().copied().unwrap_or(0),
+        sw.seeds.last().copied().unwrap_or(0),
+    );
+    let _ = writeln!(s, "Sweep over {} seeds ({first}…{last})", sw.seeds.len());
+    for c in &sw.cases {
+        let name = case_info(c.case).map_or("unknown", |i| i.name);
+        let _ = writeln!(s, "\nCase {} ({name})", c.case);
+        if !c.diverged_seeds.is_empty() {
+            let _ = writeln!(
+                s,
+                "  diverged for {} seeds: {:?} (left out below)",
+                c.diverged_seeds.len(),
+                c.diverged_seeds
+            );
+        }
+        if c.diverged_seeds.len() == c.seeds {
+            continue;
+        }
+        sweep_case(&mut s, c);
+    }
+    s
+}
+
+fn sweep_case(s: &mut String, c: &crate::sweep::CaseSweep) {
+    let _ = writeln!(
+        s,
+        "  {:<18} {:>20} {:>10} {:>6}",
+        "parameter", "|err| % mean ± sd", "worst", "seed"
+    );
+    for (k, st) in c.theta_err_pct.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "  θ{:<2} {:<14} {:>20} {:>10.2} {:>6}",
+            k + 1,
+            THETA_NAMES[k],
+            format!("{:.2} ± {:.2}", st.mean, st.sd),
+            st.max,
+            st.worst_seed
+        );
+    }
+    let _ = writeln!(
+        s,
+        "  {:<18} {:>20} {:>10} {:>22}",
+        "Table III", "mean ± sd", "worst", "RMS(w − q) mean ± sd"
+    );
+    for i in 0..N {
+        let (m, r) = (&c.mean_abs_error[i], &c.rms_error_vs_truth[i]);
+        let _ = writeln!(
+            s,
+            "  e{} {:<15} {:>20} {:>10.4} {:>22}",
+            i + 1,
+            COORD_NAMES[i],
+            format!("{:.4} ± {:.4}", m.mean, m.sd),
+            m.max,
+            format!("{:.4} ± {:.4}", r.mean, r.sd)
+        );
+    }
+}

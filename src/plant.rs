@@ -1,0 +1,389 @@
+//! The simulated drone: its closed loop (Section V's controller on the true Θ), the
+//! exogenous inputs (reference and η) at the RK4 stage times, the seeded measurement noise,
+//! its peaks and its own divergence check; and the [`Tape`] that records what the
+//! estimators saw of it, so that a case can be re-run alone against the same drone.
+//!
+//! Timeline of one step k (t_k = k·dt): the sample y_k = q(t_k) + n_k was taken; the drone
+//! takes one RK4 step to t_{k+1}; the estimators step with q(t) + n_k held over the step;
+//! then n_{k+1} is drawn (unless the drone diverged).
+
+use crate::controller::{ClosedLoop, Exogenous, Gains, closed_loop};
+use crate::estimator::{Divergence, PlantState, StepContext, Truth};
+use crate::excitation::StageClock;
+use crate::integrator::{STAGE_TIME, rk4_step};
+use crate::metrics::Peaks;
+use crate::noise::{MeasurementNoise, NoiseSource};
+use crate::quadcopter::{N, Theta};
+use crate::reference::{Reference, ReferenceSample};
+use crate::scenario::Scenario;
+
+/// The drone's closed-loop vector field: d/dt [q, q̇] = [q̇, Φ(q, q̇, u)ᵀ Θ] with u from the
+/// controller of Section V.
+#[inline]
+pub fn plant_derivative(
+    gains: &Gains,
+    theta: &Theta,
+    y: &PlantState,
+    exo: &Exogenous,
+) -> PlantState {
+    plant_closed_loop(gains, theta, y, exo).0
+}
+
+/// [`plant_derivative`] together with the controller's evaluation (u, Φ, q̈) it came from.
+#[inline]
+pub fn plant_closed_loop(
+    gains: &Gains,
+    theta: &Theta,
+    y: &PlantState,
+    exo: &Exogenous,
+) -> (PlantState, ClosedLoop) {
+    let q: &[f64; N] = y[..N].try_into().unwrap();
+    let qd: &[f64; N] = y[N..].try_into().unwrap();
+    let cl = closed_loop(gains, theta, q, qd, exo);
+    let mut dy = [0.0; 2 * N];
+    dy[..N].copy_from_slice(qd);
+    dy[N..].copy_from_slice(&cl.accel);
+    (dy, cl)
+}
+
+/// Reference and excitation of scenario `s` at time `t` (s), evaluated directly (the
+/// simulation itself uses the equivalent [`ExoClock`]).
+pub fn exogenous(s: &Scenario, t: f64) -> Exogenous {
+    let (eta, eta_dot) = s.excitation.eval(t);
+    Exogenous {
+        t,
+        reference: s.reference.sample(t),
+        eta,
+        eta_dot,
+    }
+}
+
+/// The exogenous inputs at the three stage times of consecutive steps (η by the rotations
+/// of [`StageClock`], the reference sampled at t + h/2 and t + h and carried over).
+#[derive(Clone, Debug)]
+pub struct ExoClock {
+    clock: StageClock,
+    reference: Reference,
+    /// The reference at the end of the previous step (= the start of this one).
+    next: ReferenceSample,
+    h: f64,
+    step: u64,
+}
+
+impl ExoClock {
+    /// At step 0 of scenario `s`.
+    pub fn new(s: &Scenario) -> Self {
+        Self {
+            clock: StageClock::new(&s.excitation, s.dt),
+            reference: s.reference.clone(),
+            next: s.reference.sample(0.0),
+            h: s.dt,
+            step: 0,
+        }
+    }
+
+    /// Exogenous inputs at t_k, t_k + h/2, t_k + h of the current step k; moves to k + 1.
+    pub fn next_step(&mut self) -> [Exogenous; 3] {
+        let h = self.h;
+        let t = self.step as f64 * h;
+        let eta = self.clock.next_step();
+        let reference = [
+            self.next,
+            self.reference.sample(t + 0.5 * h),
+            self.reference.sample(t + h),
+        ];
+        self.next = reference[2];
+        self.step += 1;
+        core::array::from_fn(|j| Exogenous {
+            t: t + [0.0, 0.5, 1.0][j] * h,
+            reference: reference[j],
+            eta: eta[j].0,
+            eta_dot: eta[j].1,
+        })
+    }
+}
+
+/// The drone at one sample.
+#[derive(Clone, Copy, Debug)]
+pub struct Sample {
+    /// Time (s).
+    pub t: f64,
+    /// True q.
+    pub q: [f64; N],
+    /// True q̇.
+    pub qd: [f64; N],
+    /// Measured q (q + noise).
+    pub y: [f64; N],
+}
+
+/// One step of the drone as the estimators see it.
+#[derive(Clone, Copy, Debug)]
+pub struct DroneStep {
+    /// Plant state at each RK4 stage.
+    pub stages: [PlantState; 4],
+    /// Exogenous inputs at t, t + h/2, t + h.
+    pub exo: [Exogenous; 3],
+    /// Noise of the sample at the step's start, held over the step.
+    pub noise: MeasurementNoise,
+    /// Truth for the theory monitors.
+    pub truth: Truth,
+    /// Time at the step's start (s).
+    pub t: f64,
+    /// Time at its end (s).
+    pub t_next: f64,
+}
+
+impl DroneStep {
+    /// The estimators' view of the step.
+    pub fn context(&self) -> StepContext<'_> {
+        StepContext {
+            plant: &self.stages,
+            exo: &self.exo,
+            noise: &self.noise,
+            truth: &self.truth,
+        }
+    }
+}
+
+/// Largest |q| (m or rad) of the drone before the run is stopped.
+const PLANT_LIMIT: f64 = 1e5;
+
+fn check_plant(y: &PlantState) -> Result<(), String> {
+    for (i, v) in y.iter().enumerate() {
+        if !v.is_finite() || v.abs() > PLANT_LIMIT {
+            return Err(format!("state component {i} = {v:.3e}"));
+        }
+    }
+    Ok(())
+}
+
+/// The simulated drone with its inputs and sensors.
+#[derive(Clone, Debug)]
+pub struct Drone {
+    gains: Gains,
+    theta: Theta,
+    h: f64,
+    step: u64,
+    plant: PlantState,
+    exo: ExoClock,
+    noise_source: NoiseSource,
+    noise: MeasurementNoise,
+    peaks: Peaks,
+    failure: Option<Divergence>,
+}
+
+impl Drone {
+    /// The drone of a (validated) scenario at t = 0, its first noise sample drawn.
+    pub fn new(s: &Scenario) -> Self {
+        let (std_q, std_qd) = s.noise.std();
+        let mut noise_source = NoiseSource::new(s.seed, std_q, std_qd);
+        let noise = noise_source.draw();
+        let mut plant = [0.0; 2 * N];
+        plant[..N].copy_from_slice(&s.initial_state.q);
+        plant[N..].copy_from_slice(&s.initial_state.qdot);
+        let mut d = Self {
+            gains: s.controller.clone(),
+            theta: s.theta_true(),
+            h: s.dt,
+            step: 0,
+            plant,
+            exo: ExoClock::new(s),
+            noise_source,
+            noise,
+            peaks: Peaks::default(),
+            failure: None,
+        };
+        d.track_angles();
+        d
+    }
+
+    fn track_angles(&mut self) {
+        for i in 0..3 {
+            self.peaks.angle_deg[i] =
+                self.peaks.angle_deg[i].max(self.plant[3 + i].abs().to_degrees());
+        }
+    }
+
+    /// The current sample.
+    pub fn sample(&self) -> Sample {
+        sample_of(self.time(), &self.plant, &self.noise)
+    }
+
+    /// Advances one step and returns what the estimators see of it. If the drone diverges
+    /// in this step, [`Drone::failure`] is set and no further noise is drawn.
+    pub fn step(&mut self) -> DroneStep {
+        let h = self.h;
+        let t = self.time();
+        let exo = self.exo.next_step();
+        let mut stages = [[0.0; 2 * N]; 4];
+        let (gains, theta) = (&self.gains, &self.theta);
+        let mut u0 = [0.0; 4];
+        let mut qdd0 = [0.0; N];
+        rk4_step(&mut self.plant, h, |k, y, dy| {
+            stages[k] = *y;
+            let cl;
+            (*dy, cl) = plant_closed_loop(gains, theta, y, &exo[STAGE_TIME[k]]);
+            if k == 0 {
+                u0 = cl.u;
+                qdd0 = cl.accel;
+            }
+        });
+        for i in 0..4 {
+            self.peaks.input[i] = self.peaks.input[i].max(u0[i].abs());
+        }
+        let out = DroneStep {
+            stages,
+            exo,
+            noise: self.noise,
+            truth: Truth {
+                theta: self.theta,
+                qdd0,
+            },
+            t,
+            t_next: (self.step + 1) as f64 * h,
+        };
+        self.step += 1;
+        if let Err(reason) = check_plant(&self.plant) {
+            self.failure = Some(Divergence {
+                time: out.t_next,
+                reason: format!("the simulated drone itself diverged: {reason}"),
+            });
+        } else {
+            self.noise = self.noise_source.draw();
+            self.track_angles();
+        }
+        out
+    }
+
+    /// Steps taken.
+    pub fn steps_taken(&self) -> u64 {
+        self.step
+    }
+
+    /// Current time (s).
+    pub fn time(&self) -> f64 {
+        self.step as f64 * self.h
+    }
+
+    /// The state [q, q̇].
+    pub fn state(&self) -> &PlantState {
+        &self.plant
+    }
+
+    /// The true Θ.
+    pub fn theta(&self) -> &Theta {
+        &self.theta
+    }
+
+    /// The noise of the current sample.
+    pub fn noise(&self) -> &MeasurementNoise {
+        &self.noise
+    }
+
+    /// Peak inputs and angles so far.
+    pub fn peaks(&self) -> Peaks {
+        self.peaks
+    }
+
+    /// Set when the drone itself diverged.
+    pub fn failure(&self) -> Option<&Divergence> {
+        self.failure.as_ref()
+    }
+}
+
+fn sample_of(t: f64, plant: &PlantState, noise: &MeasurementNoise) -> Sample {
+    let q: [f64; N] = plant[..N].try_into().unwrap();
+    let qd: [f64; N] = plant[N..].try_into().unwrap();
+    Sample {
+        t,
+        q,
+        qd,
+        y: core::array::from_fn(|i| q[i] + noise.q[i]),
+    }
+}
+
+/// Bytes a [`Tape`] keeps per step: 4 stage states, q̈(t_k) and one noise sample.
+pub const TAPE_BYTES_PER_STEP: usize = (4 * 2 * N + N + 2 * N) * core::mem::size_of::<f64>();
+
+/// Largest tape kept (bytes): longer runs are not recorded and re-run everything.
+pub const TAPE_BUDGET: usize = 256 << 20;
+
+/// What the estimators saw of the drone, step by step: its stage states, q̈ at each step's
+/// start (for the theory monitors) and every noise sample. With the scenario (for the
+/// exogenous inputs, regenerated by an [`ExoClock`]), it replays the drone's steps exactly,
+/// so a case re-run against it gives the same bits as in the full run. Buffers are sized at
+/// creation; recording does not allocate.
+#[derive(Clone, Debug)]
+pub struct Tape {
+    stages: Vec<[PlantState; 4]>,
+    qdd0: Vec<[f64; N]>,
+    noise: Vec<MeasurementNoise>,
+    theta: Theta,
+    h: f64,
+}
+
+impl Tape {
+    /// An empty tape for `steps` steps of `drone`, or `None` if it would exceed
+    /// [`TAPE_BUDGET`]. Records the drone's current noise sample.
+    pub fn new(drone: &Drone, steps: u64) -> Option<Self> {
+        let bytes = (steps as usize).checked_mul(TAPE_BYTES_PER_STEP)?;
+        if bytes > TAPE_BUDGET {
+            return None;
+        }
+        let n = steps as usize;
+        let mut noise = Vec::with_capacity(n + 1);
+        noise.push(drone.noise);
+        Some(Self {
+            stages: Vec::with_capacity(n),
+            qdd0: Vec::with_capacity(n),
+            noise,
+            theta: drone.theta,
+            h: drone.h,
+        })
+    }
+
+    /// Records one step of `drone` (call right after [`Drone::step`]).
+    pub fn record(&mut self, step: &DroneStep, drone: &Drone) {
+        self.stages.push(step.stages);
+        self.qdd0.push(step.truth.qdd0);
+        if drone.failure.is_none() {
+            self.noise.push(drone.noise);
+        }
+    }
+
+    /// The noise of the first sample.
+    pub fn first_noise(&self) -> MeasurementNoise {
+        self.noise[0]
+    }
+
+    /// Steps recorded.
+    pub fn steps(&self) -> u64 {
+        self.stages.len() as u64
+    }
+
+    /// Sample `k` (0 ≤ k ≤ steps; the last one needs the drone's current state `now`).
+    pub fn sample(&self, k: usize, now: &PlantState) -> Sample {
+        let plant = self.stages.get(k).map_or(now, |s| &s[0]);
+        sample_of(k as f64 * self.h, plant, &self.noise[k])
+    }
+
+    /// Step `k` as the drone took it, with `exo` from an [`ExoClock`] at step `k`.
+    pub fn step(&self, k: usize, exo: [Exogenous; 3]) -> DroneStep {
+        DroneStep {
+            stages: self.stages[k],
+            exo,
+            noise: self.noise[k],
+            truth: Truth {
+                theta: self.theta,
+                qdd0: self.qdd0[k],
+            },
+            t: k as f64 * self.h,
+            t_next: (k + 1) as f64 * self.h,
+        }
+    }
+}
+
+/// Instructions per step of the drone and the shared work (noise, η, reference, metrics):
+/// callgrind, x86-64, comparable to `CaseInfo::cost` (for sharing cases among workers,
+/// each of which simulates its own drone).
+pub const DRONE_COST: u32 = 7300;

@@ -1,0 +1,130 @@
+//! Named presets: the paper's setting (all three cases or one each) and the "all nine"
+//! scenario.
+
+use super::Scenario;
+use crate::estimator::UpdateLaw;
+use crate::excitation::Excitation;
+use crate::reference::YawReference;
+
+impl Scenario {
+    /// The paper's setting with all three cases (the default).
+    pub fn paper() -> Self {
+        Self::default()
+    }
+
+    /// Named presets: `paper` (all three cases), `case1`, `case2`, `case3` (one case each),
+    /// and the "all nine" presets `nine` (all three), `nine-case1`, `nine-case2`,
+    /// `nine-case3` (see [`Scenario::all_nine`]).
+    pub fn preset(name: &str) -> Option<Self> {
+        let only = |s: Self, k: u8| s.only_case(k);
+        Some(match name {
+            "paper" => Self::paper(),
+            "case1" => only(Self::paper(), 1),
+            "case2" => only(Self::paper(), 2),
+            "case3" => only(Self::paper(), 3),
+            "nine" => Self::all_nine(),
+            "nine-case1" => only(Self::all_nine(), 1),
+            "nine-case2" => only(Self::all_nine(), 2),
+            "nine-case3" => only(Self::all_nine(), 3),
+            _ => return None,
+        })
+    }
+
+    /// Names accepted by [`Scenario::preset`].
+    pub const PRESETS: [&'static str; 8] = [
+        "paper",
+        "case1",
+        "case2",
+        "case3",
+        "nine",
+        "nine-case1",
+        "nine-case2",
+        "nine-case3",
+    ];
+
+    /// The "all nine" scenario: excitation and ψ^d designed from the loop dynamics so that
+    /// every parameter influences the outputs (README "Beyond the paper").
+    ///
+    /// - Torques: large low-frequency terms (17 sin 12t on τφ, τθ; 25 sin 5.3t on τψ) plus a
+    ///   comb up to ≈ 330 rad/s, where the attitude loop's fast pole (≈ 487 rad/s) makes the
+    ///   angles depend on 1/I; the PD feedback cancels most torque excitation below that.
+    /// - ψ^d = 0.5 sin(2πt/10) and the yaw excitation make ψ̇ ≠ 0, without which θ5…θ8 have no
+    ///   effect at all. Thrust: three sines around the altitude loop's bandwidth.
+    /// - Horizon 200 s. Roll/pitch stay within ≈ 15°, yaw within ≈ ±1.3 rad.
+    /// - Update laws (tuned on seeds 101–110, never on the test seeds 1–20): Case 1
+    ///   Γ = diag(8, 4, 2000, 2000, 2000, 40, 40, 20, 8), θ6…θ8 frozen for t < 20 s, Γ annealed
+    ///   as 1/(1 + (t − 30)/20) after 30 s, projection onto a physical box; Case 3
+    ///   Λ = diag(5, 5, 5, 20, 20, 20), Γ = diag(20, 20, 4e4, 4e4, 4e4, 200, 200, 200, 2000),
+    ///   projection, annealing after 60 s; Case 2 keeps Table I's gains (no variant found
+    ///   that helps it).
+    pub fn all_nine() -> Self {
+        use crate::estimator::{Anneal, Bounds};
+        use crate::excitation::Sine;
+        let mut s = Self::paper();
+        s.horizon = 200.0;
+        s.reference.yaw = YawReference::Sine {
+            amplitude: 0.5,
+            period: 10.0,
+            phase: 0.0,
+            offset: 0.0,
+        };
+        s.excitation = Excitation {
+            force: vec![
+                Sine::new(2.0, 1.3, 0.0),
+                Sine::new(2.0, 3.7, 1.0),
+                Sine::new(2.0, 9.1, 2.0),
+            ],
+            tau_phi: vec![
+                Sine::new(17.0, 12.0, 0.0),
+                Sine::new(1.0, 41.0, 1.0),
+                Sine::new(1.0, 127.0, 2.0),
+                Sine::new(1.0, 331.0, 0.5),
+            ],
+            tau_theta: vec![
+                Sine::new(17.0, 13.7, 0.5),
+                Sine::new(1.0, 47.0, 0.3),
+                Sine::new(1.0, 139.0, 1.1),
+                Sine::new(1.0, 293.0, 2.2),
+            ],
+            tau_psi: vec![
+                Sine::new(25.0, 5.3, 1.0),
+                Sine::new(1.0, 53.0, 0.0),
+                Sine::new(1.0, 151.0, 1.5),
+                Sine::new(1.0, 277.0, 0.7),
+            ],
+        };
+        // 1/m in [0.1, 20] 1/kg, A/m in [0, 5], 1/I in [1, 300] (the upper end keeps the
+        // model's attitude pole θ̂·k_d inside RK4's stability region at dt = 1 ms), inertia
+        // ratios in [−5, 5], g in [1, 30].
+        let bounds = Bounds {
+            lower: [0.1, 0.0, 1.0, 1.0, 1.0, -5.0, -5.0, -5.0, 1.0],
+            upper: [20.0, 5.0, 300.0, 300.0, 300.0, 5.0, 5.0, 5.0, 30.0],
+        };
+        s.cases.physics.gamma = [8.0, 4.0, 2000.0, 2000.0, 2000.0, 40.0, 40.0, 20.0, 8.0];
+        s.cases.physics.law = UpdateLaw {
+            projection: Some(bounds.clone()),
+            anneal: Some(Anneal {
+                start: 30.0,
+                time: 20.0,
+            }),
+            freeze_until: [0.0, 0.0, 0.0, 0.0, 0.0, 20.0, 20.0, 20.0, 0.0],
+            high_pass_angles: None,
+            normalize: None,
+            least_squares: None,
+        };
+        s.cases.nested.lambda = [5.0, 5.0, 5.0, 20.0, 20.0, 20.0];
+        s.cases.nested.gamma = [20.0, 20.0, 4e4, 4e4, 4e4, 200.0, 200.0, 200.0, 2000.0];
+        s.cases.nested.law = UpdateLaw {
+            projection: Some(bounds),
+            anneal: Some(Anneal {
+                start: 60.0,
+                time: 20.0,
+            }),
+            freeze_until: [0.0; 9],
+            high_pass_angles: None,
+            normalize: None,
+            least_squares: None,
+        };
+        s
+    }
+}

@@ -1,0 +1,170 @@
+//! Validation of the scenario-level fields; each subsystem's own config is checked by its
+//! type (`Gains::validate`, `Reference::validate`, `Excitation::validate`,
+//! `NoiseConfig::validate`, each case's `CaseConfig::validate`).
+
+use super::{InitialEstimate, PlantSpec, Scenario};
+use crate::error::{ConfigError, check_all, check_range};
+use crate::quadcopter::attitude_stiffness;
+
+/// Largest seed accepted: integers above 2⁵³ − 1 do not survive a JavaScript number.
+pub const MAX_SEED: u64 = (1 << 53) - 1;
+/// Largest number of integration steps in one run (bounds the run time).
+pub const MAX_STEPS: f64 = 2e7;
+/// Largest horizon (s).
+pub const MAX_HORIZON: f64 = 3600.0;
+/// RK4 is stable on the negative real axis for h·λ < 2.785; we keep a margin.
+pub const MAX_DT_TIMES_LAMBDA: f64 = 2.0;
+
+impl Scenario {
+    /// The stiffest pole the integrator must resolve (rad/s): the drone's attitude loop
+    /// (≈ θ3·k_d), its position loop, and the enabled cases' filters.
+    pub fn stiffness(&self) -> f64 {
+        let th = self.theta_true();
+        let g = &self.controller;
+        let mut lam: f64 = 0.0;
+        for j in 0..3 {
+            lam = lam.max(attitude_stiffness(th[2 + j], g.kp_att[j], g.kd_att[j]));
+            lam = lam.max(attitude_stiffness(th[0], g.kp_pos[j], g.kd_pos[j]));
+        }
+        for c in self.cases.all().iter().filter(|c| c.enabled()) {
+            lam = lam.max(c.stiffness());
+        }
+        lam
+    }
+
+    /// Checks every field; the error names the first offending one and the allowed range.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        self.validate_plant()?;
+        self.validate_initial_state()?;
+        self.reference.validate("reference")?;
+        self.controller.validate("controller")?;
+        self.validate_timing()?;
+        self.excitation.validate("excitation", self.dt)?;
+        self.noise.validate("noise")?;
+        if self.seed > MAX_SEED {
+            return Err(ConfigError::invalid(
+                "seed",
+                format!("must be an integer in [0, {MAX_SEED}], got {}", self.seed),
+            ));
+        }
+        match &self.initial_estimate {
+            InitialEstimate::Scale(s) => {
+                check_range("initial_estimate.scale", *s, -1e3, 1e3, false)?
+            }
+            InitialEstimate::Values(v) => {
+                check_all("initial_estimate.values", v, -1e6, 1e6, false)?
+            }
+        }
+        self.validate_cases()
+    }
+
+    fn validate_plant(&self) -> Result<(), ConfigError> {
+        match &self.plant {
+            PlantSpec::Theta(t) => {
+                check_all("plant.theta", t, -1e6, 1e6, false)?;
+                for (k, name) in [(0, "1/m"), (2, "1/Ixx"), (3, "1/Iyy"), (4, "1/Izz")] {
+                    check_range(&format!("plant.theta[{k}]"), t[k], 0.0, 1e6, true)
+                        .map_err(|e| e.with_note(format!("θ{} = {name}", k + 1)))?;
+                }
+                check_range("plant.theta[1]", t[1], 0.0, 1e6, false)
+            }
+            PlantSpec::Physical(p) => {
+                check_range("plant.physical.mass", p.mass, 0.0, 1e6, true)?;
+                check_range("plant.physical.drag", p.drag, 0.0, 1e6, false)?;
+                check_range("plant.physical.ixx", p.ixx, 0.0, 1e6, true)?;
+                check_range("plant.physical.iyy", p.iyy, 0.0, 1e6, true)?;
+                check_range("plant.physical.izz", p.izz, 0.0, 1e6, true)?;
+                check_range("plant.physical.g", p.g, -1e3, 1e3, false)
+            }
+        }
+    }
+
+    fn validate_initial_state(&self) -> Result<(), ConfigError> {
+        let q = &self.initial_state.q;
+        check_all("initial_state.q", &q[..3], -1e4, 1e4, false)?;
+        for i in 3..5 {
+            check_range(&format!("initial_state.q[{i}]"), q[i], -1.2, 1.2, false)?;
+        }
+        check_range("initial_state.q[5]", q[5], -10.0, 10.0, false)?;
+        check_all(
+            "initial_state.qdot",
+            &self.initial_state.qdot,
+            -1e3,
+            1e3,
+            false,
+        )
+    }
+
+    /// dt against the stiffest pole, horizon, record_every, metrics_start, monitor_window.
+    fn validate_timing(&self) -> Result<(), ConfigError> {
+        check_range("dt", self.dt, 0.0, 0.01, true)?;
+        let lam = self.stiffness();
+        let dt_max = MAX_DT_TIMES_LAMBDA / lam;
+        if self.dt > dt_max {
+            return Err(ConfigError::relation(
+                "dt",
+                format!(
+                    "must be in (0, {dt_max:.3e}] s for this scenario: its stiffest pole is {lam:.1} rad/s \
+                     and RK4 needs dt·λ ≤ {MAX_DT_TIMES_LAMBDA}; got {}",
+                    self.dt
+                ),
+            ));
+        }
+        check_range("horizon", self.horizon, 0.0, MAX_HORIZON, true)?;
+        if self.horizon / self.dt > MAX_STEPS || self.steps() == 0 {
+            return Err(ConfigError::relation(
+                "horizon",
+                format!(
+                    "horizon/dt must be between 1 and {MAX_STEPS:.0e} steps, got {:.3e}",
+                    self.horizon / self.dt
+                ),
+            ));
+        }
+        if self.record_every == 0 || self.record_every > 1_000_000 {
+            return Err(ConfigError::invalid(
+                "record_every",
+                format!(
+                    "must be an integer in [1, 1000000], got {}",
+                    self.record_every
+                ),
+            ));
+        }
+        check_range(
+            "metrics_start",
+            self.metrics_start,
+            0.0,
+            self.horizon,
+            false,
+        )
+        .map_err(|e| e.with_note("0 ≤ metrics_start ≤ horizon"))?;
+        if !(self.monitor_window.is_finite()
+            && self.monitor_window >= self.dt
+            && self.monitor_window <= MAX_HORIZON)
+        {
+            return Err(ConfigError::relation(
+                "monitor_window",
+                format!(
+                    "must be a finite number in [dt, {MAX_HORIZON}] s, got {}",
+                    self.monitor_window
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// At least one case, and each case's own fields.
+    fn validate_cases(&self) -> Result<(), ConfigError> {
+        let cases = self.cases.all();
+        if !cases.iter().any(|c| c.enabled()) {
+            let keys = crate::estimator::Cases::KEYS.join(", ");
+            return Err(ConfigError::relation(
+                "cases",
+                format!("enable at least one of {keys}"),
+            ));
+        }
+        for c in cases {
+            c.validate(&format!("cases.{}", c.info().key), self.horizon)?;
+        }
+        Ok(())
+    }
+}
