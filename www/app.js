@@ -99,8 +99,8 @@ function pull() {
     for (let k = 0; k < 9; k++) append(store.th[c][k], pg.thetaHat(c, k, Math.min(from, store.th[c][k].length)));
     append(store.lyap[c], pg.lyapunov(c, Math.min(from, store.lyap[c].length)));
     if (state.cases[c] === 1) {
-      append(store.enorm, pg.theory(c, 0, Math.min(from, store.enorm.length)));
-      append(store.mu1, pg.theory(c, 1, Math.min(from, store.mu1.length)));
+      append(store.enorm, pg.theory(c, 1, Math.min(from, store.enorm.length)));
+      append(store.mu1, pg.theory(c, 2, Math.min(from, store.mu1.length)));
     }
   });
   store.n = len;

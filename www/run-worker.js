@@ -25,7 +25,7 @@ self.onmessage = async ({ data }) => {
       w: cases.map((_, c) => [0, 1, 2, 3, 4, 5].map((i) => pg.output(c, i, 0))),
       th: cases.map((_, c) => Array.from({ length: 9 }, (_, k) => pg.thetaHat(c, k, 0))),
       lyap: cases.map((_, c) => pg.lyapunov(c, 0)),
-      theory: cases.map((_, c) => [pg.theory(c, 0, 0), pg.theory(c, 1, 0)]),
+      theory: cases.map((n, c) => (n === 1 ? [pg.theory(c, 1, 0), pg.theory(c, 2, 0)] : [new Float64Array(0), new Float64Array(0)])),
       report: pg.report(),
       cases,
       steps: pg.stepsTaken(),
