@@ -24,7 +24,7 @@ pub const CONFIGS: [(&str, &str); 4] = [
 /// Result for one configuration.
 #[derive(Clone, Debug, Serialize)]
 pub struct BenchResult {
-    /// "case1", "case2", "case3" or "all".
+    /// "case1", "case2", "case3", "all", or "rerunN" (a re-run of case N alone).
     pub config: String,
     /// Enabled cases.
     pub cases: usize,
@@ -89,7 +89,62 @@ pub fn measure(config: &str, preset: &str, reps: usize) -> BenchResult {
     }
 }
 
-/// Benchmarks every configuration of [`CONFIGS`].
+/// Benchmarks an incremental re-run: on a finished, recording run of the paper's three
+/// cases, the time of [`Simulation::update`] after a change of case `number`'s Γ (which
+/// rebuilds and replays that case alone against the recorded drone). Alternates between
+/// two values of Γ_1 so that every update has something to re-run.
+pub fn measure_rerun(number: u8, reps: usize) -> BenchResult {
+    let base = Scenario::paper();
+    let mut sim = Simulation::recording(base.clone()).expect("valid preset");
+    sim.run_to_end();
+    let steps = sim.steps_total();
+    let bytes = history_bytes(&sim);
+    let key = crate::estimator::case_info(number)
+        .expect("a registered case")
+        .key;
+    let variant = |k: usize| {
+        let mut all = serde_json::to_value(&base.cases).expect("cases serialize");
+        let g = all[key]["gamma"][0].as_f64().expect("a gamma");
+        all[key]["gamma"][0] = (g * if k % 2 == 0 { 1.5 } else { 1.0 }).into();
+        let mut s = base.clone();
+        s.cases = serde_json::from_value(all).expect("cases deserialize");
+        s
+    };
+    let _ = sim.update(variant(0));
+    let mut times: Vec<f64> = (1..=reps.max(1))
+        .map(|k| {
+            let next = variant(k);
+            let t0 = Instant::now();
+            let rerun = sim.update(next).expect("valid");
+            let dt = t0.elapsed().as_secs_f64();
+            assert_eq!(rerun.cases, vec![number], "one case re-run");
+            dt
+        })
+        .collect();
+    times.sort_by(f64::total_cmp);
+    let median = times[times.len() / 2];
+    let ns = median * 1e9 / steps as f64;
+    BenchResult {
+        config: format!("rerun{number}"),
+        cases: 1,
+        steps,
+        run_s_median: median,
+        run_s_min: times[0],
+        run_s_max: times[times.len() - 1],
+        ns_per_step: ns,
+        ns_per_case_step: ns,
+        steps_per_s: steps as f64 / median,
+        history_bytes: bytes,
+        reps: times.len(),
+    }
+}
+
+/// Benchmarks every configuration of [`CONFIGS`], then the single-case re-runs
+/// ([`measure_rerun`]) of every registered case.
 pub fn measure_all(reps: usize) -> Vec<BenchResult> {
-    CONFIGS.iter().map(|(c, p)| measure(c, p, reps)).collect()
+    let mut out: Vec<BenchResult> = CONFIGS.iter().map(|(c, p)| measure(c, p, reps)).collect();
+    for info in crate::estimator::case_infos() {
+        out.push(measure_rerun(info.number, reps));
+    }
+    out
 }

@@ -59,6 +59,13 @@ fn stepping_is_allocation_free() {
     assert_eq!(n, 0, "{n} allocations while stepping");
     assert_eq!(sim.history().t.len(), 1001);
 
+    // Recording the drone for re-runs (the page's Playground): the tape is pre-sized too.
+    let mut s = Scenario::paper();
+    s.horizon = 5.0;
+    let mut sim = Simulation::recording(s).unwrap();
+    assert!(sim.is_recording());
+    assert_eq!(allocations(|| sim.run_to_end()), 0);
+
     // History at every step: still pre-sized.
     let mut s = Scenario::preset("case3").unwrap();
     s.horizon = 2.0;

@@ -31,8 +31,10 @@ fn assert_same_as_fresh(mut sim: Simulation, steps: u64, what: &str) {
     );
 }
 
-/// (what, change, cases expected to re-run).
-fn changes() -> Vec<(&'static str, Box<dyn Fn(&mut Scenario)>, Vec<u8>)> {
+/// A change of the scenario: its name, the edit, the cases expected to re-run.
+type Change = (&'static str, Box<dyn Fn(&mut Scenario)>, Vec<u8>);
+
+fn changes() -> Vec<Change> {
     vec![
         (
             "Case 2 Γ",

@@ -1,5 +1,6 @@
-//! Issue 5, "beyond the paper": the persistent-excitation monitor, the "all nine" presets,
-//! projection, and the Lyapunov functions of Theorems 1 and 3.
+//! Beyond the paper: the persistent-excitation monitor, the "all nine" presets, the update-law
+//! options (projection, schedules, normalization, least squares) and the Lyapunov functions and
+//! practical bound of Theorems 1 and 3.
 #![allow(clippy::needless_range_loop)]
 // Test-side reference values may use the platform's math library.
 #![allow(clippy::disallowed_methods)]
