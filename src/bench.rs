@@ -105,7 +105,7 @@ pub fn measure_rerun(number: u8, reps: usize) -> BenchResult {
     let variant = |k: usize| {
         let mut all = serde_json::to_value(&base.cases).expect("cases serialize");
         let g = all[key]["gamma"][0].as_f64().expect("a gamma");
-        all[key]["gamma"][0] = (g * if k % 2 == 0 { 1.5 } else { 1.0 }).into();
+        all[key]["gamma"][0] = (g * if k.is_multiple_of(2) { 1.5 } else { 1.0 }).into();
         let mut s = base.clone();
         s.cases = serde_json::from_value(all).expect("cases deserialize");
         s
