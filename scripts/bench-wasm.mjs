@@ -1,6 +1,9 @@
 // Step throughput of the WebAssembly package in Node, same protocol as `cloe bench`: per
 // configuration one untimed warm-up run, then `--reps` timed full runs of the default
-// scenario (history recording included); median and spread. `--json` for machine output.
+// scenario (history recording included); median and spread; then `rerunN`: on a finished
+// run of the paper's three cases, `update()` after a change of case N's Γ₁ (alternating
+// ×1.5 and ×1), which re-runs that case alone against the recorded drone. `--json` for
+// machine output.
 import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -48,6 +51,35 @@ const results = CONFIGS.map(([config, preset]) => {
     reps,
   };
 });
+
+function rerun(info) {
+  const base = pkg.preset('paper');
+  const pg = new pkg.Playground(base);
+  pg.runToEnd();
+  const variant = (k) => {
+    const s = structuredClone(base);
+    s.cases[info.key].gamma[0] *= k % 2 === 0 ? 1.5 : 1;
+    return s;
+  };
+  pg.update(variant(0));
+  const times = Array.from({ length: reps }, (_, i) => {
+    const next = variant(i + 1);
+    const t0 = performance.now();
+    const r = pg.update(next);
+    const s = (performance.now() - t0) / 1000;
+    if (r.drone || r.cases.join() !== String(info.number)) throw new Error(`rerun${info.number} re-ran ${JSON.stringify(r)}`);
+    return s;
+  }).sort((a, b) => a - b);
+  const steps = pg.stepsTotal();
+  pg.free();
+  const median = times[Math.floor(times.length / 2)];
+  const ns = (median * 1e9) / steps;
+  return {
+    config: `rerun${info.number}`, cases: 1, steps, run_s_median: median, run_s_min: times[0],
+    run_s_max: times[times.length - 1], ns_per_step: ns, ns_per_case_step: ns, steps_per_s: steps / median, reps,
+  };
+}
+for (const info of pkg.caseInfo()) results.push(rerun(info));
 
 if (json) {
   console.log(JSON.stringify(results, null, 2));
