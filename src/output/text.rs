@@ -82,25 +82,30 @@ fn table2(s: &mut String, report: &Report, paper: bool) {
             fmt_num(truth)
         );
         for c in cases {
-            let (est, pct) = (c.theta_hat[k], c.theta_err_pct[k]);
-            match paper_of(c, paper) {
-                Some(p) => {
-                    let pp = theta_error_pct(&THETA_PAPER, &p.table2)[k];
-                    let _ = write!(
-                        s,
-                        " | {:>11} [{:>12}] {:>7} [{:>7}]",
-                        fmt_num(est),
-                        fmt_num(p.table2[k]),
-                        format!("{pct:.2}"),
-                        format!("{pp:.2}")
-                    );
-                }
-                None => {
-                    let _ = write!(s, " | {:>26} {:>17}", fmt_num(est), format!("{pct:.2}"));
-                }
-            }
+            table2_cell(s, c, k, paper);
         }
         s.push('\n');
+    }
+}
+
+/// θ̂_k and |θ̃_k| % of one case, with the paper's values in brackets if shown.
+fn table2_cell(s: &mut String, c: &CaseReport, k: usize, paper: bool) {
+    let (est, pct) = (c.theta_hat[k], c.theta_err_pct[k]);
+    match paper_of(c, paper) {
+        Some(p) => {
+            let pp = theta_error_pct(&THETA_PAPER, &p.table2)[k];
+            let _ = write!(
+                s,
+                " | {:>11} [{:>12}] {:>7} [{:>7}]",
+                fmt_num(est),
+                fmt_num(p.table2[k]),
+                format!("{pct:.2}"),
+                format!("{pp:.2}")
+            );
+        }
+        None => {
+            let _ = write!(s, " | {:>26} {:>17}", fmt_num(est), format!("{pct:.2}"));
+        }
     }
 }
 
