@@ -367,18 +367,28 @@ impl Tape {
         sample_of(k as f64 * self.h, plant, &self.noise[k])
     }
 
-    /// Step `k` as the drone took it, with `exo` from an [`ExoClock`] at step `k`.
-    pub fn step(&self, k: usize, exo: [Exogenous; 3]) -> DroneStep {
-        DroneStep {
-            stages: self.stages[k],
+    /// The truth of step `k` (for the theory monitors) and its start and end times (s).
+    pub fn truth(&self, k: usize) -> (Truth, (f64, f64)) {
+        let truth = Truth {
+            theta: self.theta,
+            qdd0: self.qdd0[k],
+        };
+        (truth, (k as f64 * self.h, (k + 1) as f64 * self.h))
+    }
+
+    /// The estimators' view of step `k` as the drone took it, borrowing the tape (no copy),
+    /// with `exo` from an [`ExoClock`] at step `k` and `truth` from [`Tape::truth`].
+    pub fn context<'a>(
+        &'a self,
+        k: usize,
+        exo: &'a [Exogenous; 3],
+        truth: &'a Truth,
+    ) -> StepContext<'a> {
+        StepContext {
+            plant: &self.stages[k],
             exo,
-            noise: self.noise[k],
-            truth: Truth {
-                theta: self.theta,
-                qdd0: self.qdd0[k],
-            },
-            t: k as f64 * self.h,
-            t_next: (k + 1) as f64 * self.h,
+            noise: &self.noise[k],
+            truth,
         }
     }
 }

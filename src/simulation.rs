@@ -9,11 +9,12 @@
 
 use crate::error::ConfigError;
 use crate::estimator::{
-    Build, CaseConfig, Divergence, Estimator, MAX_THEORY, ModelStart, PlantState, TruthSample,
+    Build, CaseConfig, Divergence, Estimator, MAX_THEORY, ModelStart, PlantState, StepContext,
+    TruthSample,
 };
 use crate::metrics::{CaseMetrics, Peaks};
 use crate::monitor::ExcitationMonitor;
-use crate::plant::{Drone, DroneStep, ExoClock, Sample, Tape};
+use crate::plant::{Drone, ExoClock, Sample, Tape};
 use crate::quadcopter::{N, P, Theta, attitude_stiffness};
 use crate::scenario::{ModelStartChoice, Scenario};
 
@@ -118,22 +119,29 @@ impl CaseRun {
         }
     }
 
-    /// One step of the estimator with its monitor and divergence checks.
-    fn step(&mut self, d: &DroneStep, h: f64, gains: &crate::controller::Gains) {
+    /// One step of the estimator from `t` to `t_next` with its monitor and divergence
+    /// checks.
+    fn step(
+        &mut self,
+        ctx: &StepContext,
+        (t, t_next): (f64, f64),
+        h: f64,
+        gains: &crate::controller::Gains,
+    ) {
         if self.divergence.is_some() {
             return;
         }
-        self.estimator.step(h, &d.context());
-        let gamma = self.estimator.gain().diagonal(d.t);
+        self.estimator.step(h, ctx);
+        let gamma = self.estimator.gain().diagonal(t);
         self.monitor
-            .add(self.estimator.update_regressor(), &gamma, d.t_next);
+            .add(self.estimator.update_regressor(), &gamma, t_next);
         if let Err(reason) = self
             .estimator
             .check()
             .and_then(|()| check_model_stiffness(&self.estimator.theta_hat(), gains, h))
         {
             self.divergence = Some(Divergence {
-                time: d.t_next,
+                time: t_next,
                 reason,
             });
         }
@@ -296,8 +304,9 @@ impl Simulation {
         if let Some(tape) = self.tape.as_mut() {
             tape.record(&d, &self.drone);
         }
+        let ctx = d.context();
         for run in self.cases.iter_mut() {
-            run.step(&d, h, &self.scenario.controller);
+            run.step(&ctx, (d.t, d.t_next), h, &self.scenario.controller);
         }
         if let Some(f) = self.drone.failure() {
             for run in self.cases.iter_mut().filter(|r| r.divergence.is_none()) {
@@ -388,8 +397,10 @@ impl Simulation {
             if k == now {
                 break;
             }
-            let d = tape.step(k, exo.next_step());
-            run.step(&d, h, &self.scenario.controller);
+            let exo = exo.next_step();
+            let (truth, times) = tape.truth(k);
+            let ctx = tape.context(k, &exo, &truth);
+            run.step(&ctx, times, h, &self.scenario.controller);
         }
     }
 
