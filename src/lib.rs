@@ -9,7 +9,7 @@
 //!
 //! 1. [`error`] (configuration errors as data), [`quadcopter`] (Θ, Φ, eq. 1), [`paper`]
 //!    (its Tables II/III), [`jet`], [`integrator`] (RK4), [`noise`];
-//! 2. [`reference`], [`excitation`] (η of Lemma 1), [`controller`] (Section V's PD laws);
+//! 2. [`reference`](mod@reference), [`excitation`] (η of Lemma 1), [`controller`] (Section V's PD laws);
 //! 3. [`monitor`] (persistent excitation, Lyapunov functions, Theorem 1's bound),
 //!    [`metrics`] (accumulators, peaks);
 //! 4. [`estimator`] (the cases: the contract, the registry, one file per case);
@@ -17,8 +17,8 @@
 //! 6. [`plant`] (the simulated drone and its recording);
 //! 7. [`simulation`] (drone + cases stepped together, incremental re-runs);
 //! 8. [`report`] (records), [`sweep`] (statistics across seeds);
-//! 9. [`output`] (text and CSV), [`bench`]; then the CLI (`src/bin/cloe.rs`) and
-//!    [`wasm`] (the WebAssembly layer, wasm32 only).
+//! 9. [`output`] (text and CSV), [`bench`](mod@bench); then the CLI (`src/bin/cloe.rs`) and
+//!    `wasm` (the WebAssembly layer, wasm32 only).
 
 #![deny(missing_docs)]
 // Numerical kernels index several same-length arrays in one loop; iterator zips would hide

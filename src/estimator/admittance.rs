@@ -158,7 +158,7 @@ impl AdmittanceFilter {
         self.transient_of(&e, start)
     }
 
-    /// Λ1 and Λ2 diagonals as one array [λ1 (6), λ2 (6)] (rates of [`Decay`]).
+    /// Λ1 and Λ2 diagonals as one array [λ1 (6), λ2 (6)] (rates of [`super::Decay`]).
     pub fn decay_rates(&self) -> [f64; 2 * N] {
         core::array::from_fn(|i| {
             if i < N {

@@ -35,7 +35,7 @@ impl<const K: usize> Decay<K> {
         &self.now
     }
 
-    /// e^{−λ (τ + STAGE_OFFSET[stage]·h)}.
+    /// e^{−λ (τ + `STAGE_OFFSET[stage]`·h)}.
     #[inline]
     pub fn stage(&self, stage: usize) -> [f64; K] {
         let mut e = self.now;

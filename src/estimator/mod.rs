@@ -4,7 +4,7 @@
 //! description ([`CaseInfo`]: number, names, what it measures, the paper's figures for it),
 //! its construction and its estimator. The rest of the crate sees a case only through the
 //! two traits below, so adding an estimator is one new file plus one line in the
-//! [`registry!`] call at the end of this file (see ARCHITECTURE.md, "How to add an
+//! `registry!` call at the end of this file (see ARCHITECTURE.md, "How to add an
 //! estimator").
 //!
 //! - [`CaseConfig`]: the serde settings of a case (one field of [`Cases`] in the scenario).

@@ -116,7 +116,7 @@ impl NestedFilter {
         self.transient_of(tau, &e, start)
     }
 
-    /// Λ's diagonal (rates of [`Decay`]).
+    /// Λ's diagonal (rates of [`super::Decay`]).
     pub fn decay_rates(&self) -> [f64; N] {
         self.lam
     }

@@ -38,7 +38,7 @@ pub struct UpdateLaw {
     pub projection: Option<Bounds>,
     /// Optional annealing of Γ.
     pub anneal: Option<Anneal>,
-    /// θ̂_k is frozen (Γ_k = 0) while t < freeze_until[k] (s).
+    /// θ̂_k is frozen (Γ_k = 0) while t < `freeze_until[k]` (s).
     pub freeze_until: Theta,
     /// Case 1 only: the angle rows of e + ė and Φ_w enter the update through the high-pass
     /// s/(s + ω) with this ω (rad/s).
