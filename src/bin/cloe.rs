@@ -77,7 +77,8 @@ const USAGE: &str = "usage:
   cloe sweep [--config FILE | --preset NAME] [--seeds N] [--first S] [--json]
   cloe presets
   cloe cases
-  cloe help";
+  cloe help
+exit codes: 0 success, 2 usage, 3 invalid scenario, 4 unreadable or unwritable file";
 
 struct Options {
     json: bool,
