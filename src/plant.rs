@@ -117,7 +117,7 @@ pub struct Sample {
 }
 
 /// One step of the drone as the estimators see it.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 pub struct DroneStep {
     /// Plant state at each RK4 stage.
     pub stages: [PlantState; 4],
@@ -209,14 +209,18 @@ impl Drone {
         sample_of(self.time(), &self.plant, &self.noise)
     }
 
-    /// Advances one step and returns what the estimators see of it. If the drone diverges
-    /// in this step, [`Drone::failure`] is set and no further noise is drawn.
-    pub fn step(&mut self) -> DroneStep {
+    /// Advances one step, writing what the estimators see of it into `out` (a buffer reused
+    /// from step to step: no copy of the stage states). If the drone diverges in this step,
+    /// [`Drone::failure`] is set and no further noise is drawn.
+    pub fn step(&mut self, out: &mut DroneStep) {
         let h = self.h;
-        let t = self.time();
-        let exo = self.exo.next_step();
-        let mut stages = [[0.0; 2 * N]; 4];
+        out.t = self.time();
+        out.t_next = (self.step + 1) as f64 * h;
+        out.exo = self.exo.next_step();
+        out.noise = self.noise;
+        out.truth.theta = self.theta;
         let (gains, theta) = (&self.gains, &self.theta);
+        let (stages, exo) = (&mut out.stages, &out.exo);
         let mut u0 = [0.0; 4];
         let mut qdd0 = [0.0; N];
         rk4_step(&mut self.plant, h, |k, y, dy| {
@@ -228,20 +232,10 @@ impl Drone {
                 qdd0 = cl.accel;
             }
         });
+        out.truth.qdd0 = qdd0;
         for i in 0..4 {
             self.peaks.input[i] = self.peaks.input[i].max(u0[i].abs());
         }
-        let out = DroneStep {
-            stages,
-            exo,
-            noise: self.noise,
-            truth: Truth {
-                theta: self.theta,
-                qdd0,
-            },
-            t,
-            t_next: (self.step + 1) as f64 * h,
-        };
         self.step += 1;
         if let Err(reason) = check_plant(&self.plant) {
             self.failure = Some(Divergence {
@@ -252,7 +246,6 @@ impl Drone {
             self.noise = self.noise_source.draw();
             self.track_angles();
         }
-        out
     }
 
     /// Steps taken.
@@ -342,7 +335,7 @@ impl Tape {
         })
     }
 
-    /// Records one step of `drone` (call right after [`Drone::step`]).
+    /// Records one step of `drone` (call right after [`Drone::step`] wrote `step`).
     pub fn record(&mut self, step: &DroneStep, drone: &Drone) {
         self.stages.push(step.stages);
         self.qdd0.push(step.truth.qdd0);

@@ -14,7 +14,7 @@ use crate::estimator::{
 };
 use crate::metrics::{CaseMetrics, Peaks};
 use crate::monitor::ExcitationMonitor;
-use crate::plant::{Drone, ExoClock, Sample, Tape};
+use crate::plant::{Drone, DroneStep, ExoClock, Sample, Tape};
 use crate::quadcopter::{N, P, Theta, attitude_stiffness};
 use crate::scenario::{ModelStartChoice, Scenario};
 
@@ -169,6 +169,8 @@ pub struct Simulation {
     tape: Option<Tape>,
     cases: Vec<CaseRun>,
     history: History,
+    /// The drone's current step, as the estimators see it (a buffer reused every step).
+    buf: Box<DroneStep>,
 }
 
 impl Simulation {
@@ -206,6 +208,7 @@ impl Simulation {
             record,
             tape,
             cases: Vec::new(),
+            buf: Box::default(),
             scenario,
         };
         let numbers: Vec<u8> = enabled(&sim.scenario).map(|c| c.info().number).collect();
@@ -300,9 +303,10 @@ impl Simulation {
             return;
         }
         let h = self.scenario.dt;
-        let d = self.drone.step();
+        let d = &mut *self.buf;
+        self.drone.step(d);
         if let Some(tape) = self.tape.as_mut() {
-            tape.record(&d, &self.drone);
+            tape.record(d, &self.drone);
         }
         let ctx = d.context();
         for run in self.cases.iter_mut() {

@@ -227,12 +227,15 @@ impl AdmittanceFilter {
 }
 
 impl FilterMath<{ 2 * N }> for AdmittanceFilter {
+    #[inline(always)]
     fn info(&self) -> &'static CaseInfo {
         &INFO
     }
+    #[inline(always)]
     fn decay_rates(&self) -> [f64; 2 * N] {
         AdmittanceFilter::decay_rates(self)
     }
+    #[inline(always)]
     fn transient_from(
         &self,
         _tau: f64,
@@ -241,20 +244,24 @@ impl FilterMath<{ 2 * N }> for AdmittanceFilter {
     ) -> ([f64; N], [f64; N]) {
         self.transient_of(e, start)
     }
+    #[inline(always)]
     fn solution(&self, f: &[f64], tr: &[f64; N], theta: &Theta) -> [f64; N] {
         AdmittanceFilter::solution(self, f, tr, theta)
     }
     /// A·H.
+    #[inline(always)]
     fn regressor(&self, f: &[f64]) -> UpdateRegressor {
         let h = self.h_matrix(f);
         core::array::from_fn(|k| self.a[ROW[k]] * h[k])
     }
     /// Hᵀ A e (22).
+    #[inline(always)]
     fn gradient(&self, f: &[f64], e: &[f64; N]) -> Theta {
         let ae: [f64; N] = core::array::from_fn(|i| self.a[i] * e[i]);
         sparse_apply_transpose(&self.h_matrix(f), &ae)
     }
     /// ẇ = Ṫ + A(−Λ1 l1 + Λ2 l2) + A(−Λ1 h1 + Λ2 h2)Θ̂ + A H Θ̂̇, the exact derivative of (20).
+    #[inline(always)]
     fn rate(&self, y: &[f64], trd: &[f64; N], th: &Theta, thd: &Theta) -> [f64; N] {
         let mut hd = [0.0; NNZ];
         for k in 0..NNZ {
@@ -270,6 +277,7 @@ impl FilterMath<{ 2 * N }> for AdmittanceFilter {
         }
         wd
     }
+    #[inline(always)]
     fn filter_rhs(&self, f: &[f64], q: &[f64; N], qd: &[f64; N], phi: &Regressor, df: &mut [f64]) {
         AdmittanceFilter::filter_rhs(self, f, q, qd, phi, df);
     }

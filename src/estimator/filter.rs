@@ -94,7 +94,7 @@ impl<F: FilterMath<K>, const K: usize> FilterEstimator<F, K> {
         &self.filter
     }
 
-    #[inline]
+    #[inline(always)]
     fn rhs(
         &self,
         tau: f64,

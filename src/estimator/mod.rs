@@ -46,7 +46,7 @@ pub type PlantState = [f64; 2 * N];
 /// What the theory monitors of a case may know of the truth at the start of a step. **No
 /// update law may read it**: it exists so that a case can record its theory series (e.g.
 /// Theorem 1's ε_w, which needs the true q̈ and Θ) beside its estimate.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 pub struct Truth {
     /// The drone's Θ.
     pub theta: Theta,

@@ -174,27 +174,34 @@ impl NestedFilter {
 }
 
 impl FilterMath<N> for NestedFilter {
+    #[inline(always)]
     fn info(&self) -> &'static CaseInfo {
         &INFO
     }
+    #[inline(always)]
     fn decay_rates(&self) -> [f64; N] {
         self.lam
     }
+    #[inline(always)]
     fn transient_from(&self, tau: f64, e: &[f64; N], start: &ModelStart) -> ([f64; N], [f64; N]) {
         self.transient_of(tau, e, start)
     }
+    #[inline(always)]
     fn solution(&self, f: &[f64], tr: &[f64; N], theta: &Theta) -> [f64; N] {
         NestedFilter::solution(self, f, tr, theta)
     }
     /// h3.
+    #[inline(always)]
     fn regressor(&self, f: &[f64]) -> UpdateRegressor {
         *self.h3(f)
     }
     /// h3ᵀ e (28).
+    #[inline(always)]
     fn gradient(&self, f: &[f64], e: &[f64; N]) -> Theta {
         sparse_apply_transpose(self.h3(f), e)
     }
     /// ẇ = Ṫ + (−Λ l3 + l4) + (−Λ h3 + h4)Θ̂ + h3 Θ̂̇, the exact derivative of (27).
+    #[inline(always)]
     fn rate(&self, y: &[f64], trd: &[f64; N], th: &Theta, thd: &Theta) -> [f64; N] {
         let mut h3d = [0.0; NNZ];
         for k in 0..NNZ {
@@ -208,6 +215,7 @@ impl FilterMath<N> for NestedFilter {
         }
         wd
     }
+    #[inline(always)]
     fn filter_rhs(&self, f: &[f64], q: &[f64; N], qd: &[f64; N], phi: &Regressor, df: &mut [f64]) {
         NestedFilter::filter_rhs(self, f, q, qd, phi, df);
     }
