@@ -2,8 +2,8 @@
 // validation errors name (e.g. `cases.admittance.lambda2[2]`), so an error can be shown at
 // its control. Values are never interpreted here: the core validates every change.
 
-const THETA = ['θ1 1/m', 'θ2 A/m', 'θ3 1/Ixx', 'θ4 1/Iyy', 'θ5 1/Izz', 'θ6 (Iyy−Izz)/Ixx', 'θ7 (Izz−Ixx)/Iyy', 'θ8 (Ixx−Iyy)/Izz', 'θ9 g'];
-const COORD = ['x', 'y', 'z', 'φ', 'θ', 'ψ'];
+// The per-case sections are built from the core's caseInfo() and the case's own fields in
+// the scenario, so a case added to the core gets its controls with no edit here.
 const CHANNELS = [
   ['force', 'F'],
   ['tau_phi', 'τφ'],
@@ -40,11 +40,22 @@ function tokens(path) {
   return path.replace(/\[(\d+)\]/g, '.$1').split('.').filter(Boolean).map((k) => (/^\d+$/.test(k) ? Number(k) : k));
 }
 
+/** Headings of the known per-case fields; another field is shown under its own name. */
+const CASE_FIELDS = {
+  gamma: 'Γ (diagonal; 0 freezes)',
+  lambda1: 'Λ1 (1/s)',
+  lambda2: 'Λ2 (1/s), ≠ Λ1',
+  lambda: 'Λ (1/s)',
+};
+
 /**
  * Renders the controls for `scenario` into `root`. `onChange(next, { structural })` is
- * called with a modified deep copy after every committed edit.
+ * called with a modified deep copy after every committed edit. `infos` (caseInfo) and
+ * `labels` (θ and coordinate names) come from the core.
  */
-export function renderControls(root, scenario, onChange) {
+export function renderControls(root, scenario, onChange, { infos, labels }) {
+  const THETA = labels.theta.map((t) => `${t.symbol} ${t.name}`);
+  const COORD = labels.coords.map((c) => c.name);
   const s = structuredClone(scenario);
   root.replaceChildren();
   const commit = (structural = false) => onChange(structuredClone(s), { structural });
@@ -96,7 +107,7 @@ export function renderControls(root, scenario, onChange) {
       number('horizon', 'Horizon (s)'),
       number('dt', 'Step dt (s)'),
       number('metrics_start', 'Metrics from t ≥ (s)'),
-      help('Changing a control re-runs all enabled cases to the horizon.'),
+      help('Changing a control re-runs the scenario to the horizon: a case’s own control re-runs only that case.'),
     ),
   );
 
@@ -184,35 +195,22 @@ export function renderControls(root, scenario, onChange) {
   ie.appendChild(ieValues ? vector('initial_estimate.values', THETA) : number('initial_estimate.scale', 'scale'));
   root.appendChild(section('Initial estimate Θ̂(0)', false, ie));
 
-  // Cases.
-  root.appendChild(
-    section('Case 1: physics', false,
-      checkbox('cases.physics.enabled', 'run Case 1'),
-      el('h4', { text: 'Γ (diagonal; 0 freezes)' }),
-      vector('cases.physics.gamma', THETA),
-      help('Update-law options beyond the paper (projection, annealing, staged start, high-pass of the angle rows) are edited in “Scenario JSON” under cases.physics.law.'),
-    ),
-  );
-  root.appendChild(
-    section('Case 2: admittance', false,
-      checkbox('cases.admittance.enabled', 'run Case 2'),
-      el('h4', { text: 'Γ' }),
-      vector('cases.admittance.gamma', THETA),
-      el('h4', { text: 'Λ1 (1/s)' }),
-      vector('cases.admittance.lambda1', COORD),
-      el('h4', { text: 'Λ2 (1/s), ≠ Λ1' }),
-      vector('cases.admittance.lambda2', COORD),
-    ),
-  );
-  root.appendChild(
-    section('Case 3: nested admittance', false,
-      checkbox('cases.nested.enabled', 'run Case 3'),
-      el('h4', { text: 'Γ' }),
-      vector('cases.nested.gamma', THETA),
-      el('h4', { text: 'Λ (1/s)' }),
-      vector('cases.nested.lambda', COORD),
-    ),
-  );
+  // Cases: enabled, then each numeric vector of the case's settings (9 = per parameter,
+  // 6 = per coordinate); the update law and anything else is edited as JSON.
+  for (const info of infos) {
+    const cfg = s.cases[info.key];
+    if (!cfg) continue;
+    const path = `cases.${info.key}`;
+    const parts = [checkbox(`${path}.enabled`, `run Case ${info.number}`)];
+    for (const [field, value] of Object.entries(cfg)) {
+      const names = Array.isArray(value) && value.length === THETA.length ? THETA
+        : Array.isArray(value) && value.length === COORD.length ? COORD : null;
+      if (names) parts.push(el('h4', { text: CASE_FIELDS[field] ?? field }), vector(`${path}.${field}`, names));
+      else if (typeof value === 'number') parts.push(number(`${path}.${field}`, CASE_FIELDS[field] ?? field));
+    }
+    if ('law' in cfg) parts.push(help(`Update-law options beyond the paper (projection, annealing, staged start, …) are edited in “Scenario JSON” under ${path}.law.`));
+    root.appendChild(section(`Case ${info.number}: ${info.name}`, false, ...parts));
+  }
 
   // Whole scenario as JSON.
   const taId = `c${uid++}`;

@@ -1,16 +1,12 @@
 // Time-series plots on uPlot (legend with hover read-out, click a legend entry to hide a
-// series, drag to zoom, double-click to reset). Colors are shared with the 3-D view.
+// series, drag to zoom, double-click to reset).
 import uPlot from './vendor/uPlot.esm.js';
 
+/** Colours of the truth and the measurements; the cases' come from `caseStyles` (state.js). */
 export const COLORS = {
   truth: '#1f2328',
   measured: 'rgba(120, 130, 140, 0.45)',
-  cases: { 1: '#1f6feb', 2: '#d4730b', 3: '#1a7f37' },
 };
-
-export const CASE_NAMES = { 1: 'Case 1 physics', 2: 'Case 2 admittance', 3: 'Case 3 nested' };
-/** Short legend labels for the small plots. */
-export const CASE_SHORT = { 1: 'C1', 2: 'C2', 3: 'C3' };
 
 function plotWidth(container) {
   return Math.max(220, Math.floor(container.clientWidth || 300));
@@ -67,6 +63,7 @@ export class TimePlot {
   }
 }
 
+/** A number for tables and legends: 4 decimals, or 4 significant digits in exponent form. */
 export function fmt(v) {
   const a = Math.abs(v);
   if (a !== 0 && (a < 1e-3 || a >= 1e5)) return v.toExponential(3);

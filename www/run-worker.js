@@ -1,40 +1,65 @@
-// Web Worker: runs one scenario (usually a subset of the cases) to the horizon and posts the
-// decimated history and the report back, with the arrays transferred, not copied. The page
-// splits the enabled cases over two such workers so that a re-run uses both cores; the drone
-// and the noise do not depend on which cases run, so the merged result is the full run's.
-import init, { Playground } from './pkg/cloe_drone.js';
+// Web Worker: holds the Playground of one group of cases and runs it to the horizon on
+// request, posting back only the series that changed (arrays transferred, not copied).
+// With `Playground.update` the core re-runs only the cases whose settings changed, from the
+// recorded drone; with an older core the page says which cases to run (`only`) and a fresh
+// Playground runs just those (the drone and the noise do not depend on which cases run, so
+// the page's merged result is the full run's, bit for bit).
+//   { type: 'init', module }                 load the shared compiled module
+//   { type: 'run', id, scenario, only }     → { id, rerun: { drone, cases }, history, top, reports, steps, ms }
+//   { type: 'clear' }                        drop the Playground
+import * as core from './core.js';
+import { scenarioWith, enabledCases } from './state.js';
 
 let ready = null;
+let pg = null;
+
+function runLegacy(scenario, only) {
+  pg?.free();
+  pg = null;
+  const cases = only ?? enabledCases(scenario, core.caseInfo());
+  if (!cases.length) return { drone: false, cases: [] };
+  pg = new core.Playground(only ? scenarioWith(scenario, core.caseInfo(), only) : scenario);
+  pg.runToEnd();
+  return { drone: !only, cases };
+}
+
+function run(scenario, only) {
+  if (!core.hasUpdate) return runLegacy(scenario, only);
+  if (!pg) {
+    pg = new core.Playground(scenario);
+    pg.runToEnd();
+    return { drone: true, cases: Array.from(pg.caseNumbers()) };
+  }
+  const r = pg.update(scenario);
+  pg.runToEnd();
+  return r.drone ? { drone: true, cases: Array.from(pg.caseNumbers()) } : { drone: false, cases: Array.from(r.cases) };
+}
 
 self.onmessage = async ({ data }) => {
   if (data.type === 'init') {
-    ready = init({ module_or_path: data.module });
+    ready = core.load(data.module);
+    return;
+  }
+  if (data.type === 'clear') {
+    pg?.free();
+    pg = null;
     return;
   }
   try {
     await ready;
     const t0 = performance.now();
-    const pg = new Playground(data.scenario);
-    pg.runToEnd();
+    const rerun = run(data.scenario, data.only);
     const ms = performance.now() - t0;
-    const cases = Array.from(pg.caseNumbers());
-    const out = {
-      t: pg.t(0),
-      q: [0, 1, 2, 3, 4, 5].map((i) => pg.trueState(i, 0)),
-      y: [0, 1, 2, 3, 4, 5].map((i) => pg.measured(i, 0)),
-      w: cases.map((_, c) => [0, 1, 2, 3, 4, 5].map((i) => pg.output(c, i, 0))),
-      th: cases.map((_, c) => Array.from({ length: 9 }, (_, k) => pg.thetaHat(c, k, 0))),
-      lyap: cases.map((_, c) => pg.lyapunov(c, 0)),
-      theory: cases.map((_, c) => [pg.theory(c, 0, 0), pg.theory(c, 1, 0)]),
-      report: pg.report(),
-      cases,
-      steps: pg.stepsTaken(),
-      ms,
-    };
-    pg.free();
-    const buffers = [out.t, ...out.q, ...out.y, ...out.w.flat(), ...out.th.flat(), ...out.lyap, ...out.theory.flat()].map((a) => a.buffer);
-    self.postMessage({ id: data.id, out }, buffers);
+    if (!pg) {
+      self.postMessage({ id: data.id, rerun, history: { cases: {} }, top: null, reports: {}, steps: 0, ms });
+      return;
+    }
+    const infos = core.enabledInfos(pg);
+    const history = core.readHistory(pg, infos, { only: rerun.cases, drone: rerun.drone });
+    const { cases, ...top } = pg.report();
+    const reports = Object.fromEntries(cases.filter((c) => rerun.cases.includes(c.case)).map((c) => [c.case, c]));
+    self.postMessage({ id: data.id, rerun, history, top, reports, steps: pg.stepsTaken(), ms }, core.buffersOf(history));
   } catch (e) {
-    self.postMessage({ id: data.id, error: String(e?.message ?? e) });
+    self.postMessage({ id: data.id, error: core.coreError(e).message });
   }
 };

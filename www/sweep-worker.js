@@ -1,8 +1,8 @@
 // Web Worker: runs one scenario over several seeds off the main thread (the page stays
 // responsive) and posts each seed's report as it finishes.
-import init, { Playground } from './pkg/cloe_drone.js';
+import { load, Playground, coreError } from './core.js';
 
-const ready = init();
+const ready = load();
 
 self.onmessage = async ({ data }) => {
   await ready;
@@ -15,7 +15,7 @@ self.onmessage = async ({ data }) => {
       report = pg.report();
       pg.free();
     } catch (e) {
-      self.postMessage({ type: 'error', message: String(e?.message ?? e) });
+      self.postMessage({ type: 'error', message: coreError(e).message });
       return;
     }
     self.postMessage({ type: 'seed', seed: seeds[i], index: i, total: seeds.length, report });

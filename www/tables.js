@@ -1,9 +1,10 @@
 // Live Tables II and III beside the paper's values, and the noise attenuation figures.
-// Built with textContent only.
+// Built with textContent only. The figures are the core's (report); only the paper's own
+// |Θ̃| % in brackets and the sweep statistics are computed here (see `renderSweep`).
 import { fmt } from './plots.js';
 
-const THETA = ['θ1 1/m', 'θ2 A/m', 'θ3 1/Ixx', 'θ4 1/Iyy', 'θ5 1/Izz', 'θ6 (Iyy−Izz)/Ixx', 'θ7 (Izz−Ixx)/Iyy', 'θ8 (Ixx−Iyy)/Izz', 'θ9 g'];
-const COORD = ['x', 'y', 'z', 'φ', 'θ', 'ψ'];
+/** Row labels of the parameters, "θ1 1/m", from the core's labels(). */
+export const thetaNames = (labels) => labels.theta.map((t) => `${t.symbol} ${t.name}`);
 
 function cell(tag, text, cls) {
   const c = document.createElement(tag);
@@ -42,26 +43,33 @@ function table(caption, head, rows) {
   return wrap;
 }
 
-/** Renders the report (from the core) into `root`; `paper` from `paperTables()`. */
-export function renderTables(root, report, paper, isPaperScenario) {
+/**
+ * Renders the report (from the core) into `root`. `state` gives `infos` (caseInfo: the
+ * paper's figures per case, null for a case the paper lacks), `labels`, `paper`
+ * (`paperTables()`, for the paper's Θ) and `isPaper` (show the paper's values in brackets).
+ */
+export function renderTables(root, report, { infos, labels, paper, isPaper }) {
   const cases = report.cases;
-  const bracket = (v) => (isPaperScenario ? ` [${v}]` : '');
+  const THETA = thetaNames(labels);
+  const COORD = labels.coords.map((c) => c.name);
+  const figures = (c) => (isPaper ? infos.find((i) => i.number === c.case)?.paper ?? null : null);
+  const bracket = (c, v) => (figures(c) ? ` [${v}]` : '');
   const head2 = ['k', 'true'];
   for (const c of cases) head2.push(`Case ${c.case} θ̂`, '|Θ̃| %');
   const rows2 = THETA.map((name, k) => {
     const r = [cell('th', name), cell('td', fmt(cases[0]?.theta_true[k] ?? paper.theta_true[k]))];
     for (const c of cases) {
-      const p = paper.table2[c.case - 1][k];
-      r.push(cell('td', fmt(c.theta_hat[k]) + bracket(fmt(p))));
+      const p = figures(c)?.table2[k];
+      r.push(cell('td', fmt(c.theta_hat[k]) + bracket(c, p === undefined ? '' : fmt(p))));
       const e = c.theta_err_pct[k];
-      r.push(cell('td', e.toFixed(2) + bracket(pct(paper.theta_true[k], p).toFixed(2)), e < 1 ? 'good' : e < 10 ? 'fair' : 'poor'));
+      r.push(cell('td', e.toFixed(2) + bracket(c, p === undefined ? '' : pct(paper.theta_true[k], p).toFixed(2)), e < 1 ? 'good' : e < 10 ? 'fair' : 'poor'));
     }
     return r;
   });
   const head3 = ['ē', ...cases.map((c) => `Case ${c.case}`)];
   const rows3 = COORD.map((n, i) => [
     cell('th', `e${i + 1} ${n}`),
-    ...cases.map((c) => cell('td', c.mean_abs_error[i].toFixed(4) + bracket(paper.table3[c.case - 1][i].toFixed(4)))),
+    ...cases.map((c) => cell('td', c.mean_abs_error[i].toFixed(4) + bracket(c, figures(c)?.table3[i].toFixed(4)))),
   ]);
   const headA = ['RMS(w − q true)', 'noise RMS', ...cases.map((c) => `Case ${c.case} (ratio)`)];
   const rowsA = COORD.map((n, i) => [
@@ -89,15 +97,21 @@ export function renderTables(root, report, paper, isPaperScenario) {
     ? table(`Persistent excitation (Lemma 1), window ending at t = ${ex[0].excitation.t_end.toFixed(0)} s: Γₖ·Sₖₖ·(1 − R²ₖ), ✓ = excited`, headE, rowsE)
     : null;
   root.replaceChildren(
-    table(`Table II: estimates at t = ${report.time.toFixed(2)} s${isPaperScenario ? ' (paper in brackets)' : ''}`, head2, rows2),
-    table(`Table III: mean |q measured − w|${isPaperScenario ? ' (paper in brackets)' : ''}`, head3, rows3),
+    table(`Table II: estimates at t = ${report.time.toFixed(2)} s${isPaper ? ' (paper in brackets)' : ''}`, head2, rows2),
+    table(`Table III: mean |q measured − w|${isPaper ? ' (paper in brackets)' : ''}`, head3, rows3),
     table('Against the true state; ratio < 1: the model beats the sensors', headA, rowsA),
     ...(exTable ? [exTable] : []),
   );
 }
 
-/** Statistics of a sweep: `reports` = [{ seed, report }]. */
-export function renderSweep(root, reports) {
+/**
+ * Statistics of a sweep: `reports` = [{ seed, report }], `labels` from the core.
+ * The core has no sweep-statistics function in its wasm API (no `sweepStats` in
+ * src/wasm.rs; the CLI's `cloe sweep` computes them natively), so the mean, sd and worst
+ * seed are computed here from the per-seed reports.
+ */
+export function renderSweep(root, reports, labels) {
+  const THETA = thetaNames(labels);
   if (!reports.length) {
     root.replaceChildren();
     return;

@@ -1,0 +1,381 @@
+// Running the scenario: play, step, reset and run to the end on the main-thread Playground,
+// and re-runs to the horizon on two Web Workers that keep their own Playgrounds and re-run
+// only what a change touched. A new run cancels the one in progress at once (AbortController;
+// a superseded worker is terminated and respawned). The core is passed in (`core.js`), so
+// this module imports no wasm and `mergeResults`/`applyReply` can be unit-tested in Node.
+import { emptyStore, appendHistory, splitCases, scenarioWith, changedCases } from './state.js';
+
+/** Time budget of one slice of a main-thread run before yielding to the browser (ms). */
+const SLICE_MS = 60;
+/** Redraw period while playing (ms). */
+const DRAW_MS = 100;
+
+const toArray = (a) => Array.from(a);
+
+/**
+ * A worker's part of the results after a reply, as the page keeps it (a mirror of the
+ * worker's Playground): `{ scenario, group, drone: { t, q, y }, top, cases: { [n]: { w, th,
+ * theory, report } } }`. Pure: returns a new object; the cases of `group` that did not re-run
+ * keep their data from `mirror`, cases outside `group` are dropped.
+ * @param {object | null} mirror the part before the reply
+ * @param {object} reply the worker's reply: `{ rerun: { drone, cases }, history, top, reports }`
+ * @param {object} scenario the scenario the worker ran (its group enabled)
+ * @param {number[]} group the worker's cases
+ */
+export function applyReply(mirror, reply, scenario, group) {
+  const h = reply.history;
+  const drone = h.t ? { t: toArray(h.t), q: h.q.map(toArray), y: h.y.map(toArray) } : mirror?.drone ?? null;
+  const cases = {};
+  for (const n of group) {
+    const d = h.cases[n];
+    if (d) {
+      cases[n] = {
+        w: d.w.map(toArray),
+        th: d.th.map(toArray),
+        theory: Object.fromEntries(Object.entries(d.theory).map(([k, v]) => [k, toArray(v)])),
+        report: reply.reports[n],
+      };
+    } else if (mirror?.cases[n]) {
+      cases[n] = mirror.cases[n];
+    }
+  }
+  return { scenario, group: group.slice(), drone, top: reply.top ?? mirror?.top ?? null, cases };
+}
+
+/**
+ * Merges the workers' parts into one history and one report, in the order `order` (the
+ * enabled case numbers): the drone's series (identical in every part: the drone and the
+ * noise do not depend on the cases) from the first part, each case's series and report from
+ * the part that holds it. Throws if a case is missing or the parts disagree on the drone.
+ * @param {object[]} parts from `applyReply`
+ * @param {number[]} order
+ * @param {object[]} infos caseInfo of the cases in `order`
+ * @returns {{ store: object, report: object }}
+ */
+export function mergeResults(parts, order, infos) {
+  const withDrone = parts.filter((p) => p.drone);
+  if (!withDrone.length) throw new Error('no part has the drone series');
+  const first = withDrone[0];
+  for (const p of withDrone) {
+    if (p.drone.t.length !== first.drone.t.length || p.top.time !== first.top.time) {
+      throw new Error('the workers disagree on the drone (history length or time)');
+    }
+  }
+  const store = emptyStore(infos);
+  store.t = first.drone.t;
+  store.q = first.drone.q;
+  store.y = first.drone.y;
+  store.n = store.t.length;
+  const reports = order.map((n, c) => {
+    const part = parts.find((p) => p.cases[n]);
+    if (!part) throw new Error(`no part holds case ${n}`);
+    const d = part.cases[n];
+    store.w[c] = d.w;
+    store.th[c] = d.th;
+    store.theory[c] = d.theory;
+    return d.report;
+  });
+  const report = { ...first.top, plant_diverged: withDrone.some((p) => p.top.plant_diverged), cases: reports };
+  return { store, report };
+}
+
+class Aborted extends Error {
+  constructor() {
+    super('superseded');
+    this.name = 'AbortError';
+  }
+}
+
+/** One module worker running `run-worker.js`, with the page's mirror of its results. */
+class WorkerSlot {
+  constructor(module) {
+    this.module = module;
+    this.mirror = null;
+    this.spawn();
+  }
+
+  spawn() {
+    this.worker = new Worker(new URL('./run-worker.js', import.meta.url), { type: 'module' });
+    this.worker.postMessage({ type: 'init', module: this.module });
+  }
+
+  /** Abandons whatever the worker is doing: a fresh worker, with no results. */
+  respawn() {
+    this.worker.terminate();
+    this.mirror = null;
+    this.spawn();
+  }
+
+  clear() {
+    this.mirror = null;
+    this.worker.postMessage({ type: 'clear' });
+  }
+
+  /** Posts one run; resolves with the reply, rejects on error or when `signal` aborts. */
+  run(message, signal) {
+    return new Promise((resolve, reject) => {
+      const worker = this.worker;
+      const done = () => {
+        worker.removeEventListener('message', onMessage);
+        worker.removeEventListener('error', onError);
+        signal.removeEventListener('abort', onAbort);
+      };
+      const onMessage = ({ data }) => {
+        done();
+        if (data.error) reject(new Error(data.error));
+        else resolve(data);
+      };
+      const onError = (e) => {
+        done();
+        reject(new Error(e.message || 'worker error'));
+      };
+      const onAbort = () => {
+        done();
+        this.respawn();
+        reject(new Aborted());
+      };
+      worker.addEventListener('message', onMessage);
+      worker.addEventListener('error', onError);
+      signal.addEventListener('abort', onAbort);
+      worker.postMessage(message);
+    });
+  }
+}
+
+/**
+ * Runs the scenario of `state` (see state.js). `hooks`: `started()` when a run begins,
+ * `frame()` to redraw during play/step, `progress()` while a main-thread run advances,
+ * `finished(timing)` when a run to the horizon is done, `failed(message)`.
+ */
+export class Runner {
+  /**
+   * @param {object} core the façade of core.js
+   * @param {object} state from `createState()`
+   * @param {object} hooks
+   */
+  constructor(core, state, hooks) {
+    this.core = core;
+    this.state = state;
+    this.hooks = hooks;
+    this.slots = null;
+    this.controller = null;
+  }
+
+  /** Starts two module workers sharing the compiled `module` (false if unsupported). */
+  startWorkers(module) {
+    try {
+      this.slots = [0, 1].map(() => new WorkerSlot(module));
+      return true;
+    } catch {
+      this.slots = null;
+      return false;
+    }
+  }
+
+  /** Cancels the run in progress (if any) and returns the signal of a new one. */
+  begin() {
+    this.controller?.abort();
+    this.controller = new AbortController();
+    return this.controller.signal;
+  }
+
+  get infos() {
+    return this.state.cases.map((n) => this.state.infos.find((i) => i.number === n));
+  }
+
+  /** Makes a main-thread Playground for the current scenario (not stepped). */
+  load() {
+    const s = this.state;
+    const pg = new this.core.Playground(s.scenario);
+    s.pg?.free();
+    s.pg = pg;
+    s.cases = Array.from(pg.caseNumbers());
+    this.followPg();
+  }
+
+  /** The display follows the main-thread Playground from its current time. */
+  followPg() {
+    const s = this.state;
+    s.source = 'pg';
+    s.report = null;
+    s.store = emptyStore(this.infos);
+  }
+
+  /** Copies what the main-thread Playground recorded since the last pull. */
+  pull() {
+    const { pg, store } = this.state;
+    this.state.report = pg.report();
+    if (pg.historyLength() === store.n) return;
+    const infos = this.infos;
+    const h = this.core.readHistory(pg, infos, {
+      from: store.n,
+      fromOf: (n) => Math.min(store.n, store.w[infos.findIndex((i) => i.number === n)][0].length),
+    });
+    appendHistory(store, infos, h);
+  }
+
+  /** Re-runs the scenario to the horizon: on the workers if there are, else on this thread. */
+  rerun() {
+    return this.slots ? this.runParallel() : this.runToEnd();
+  }
+
+  /**
+   * Runs to the horizon on the workers, each re-running only what changed for its group of
+   * cases since its last run, then merges the parts.
+   */
+  async runParallel() {
+    this.pause();
+    const signal = this.begin();
+    const s = this.state;
+    const t0 = performance.now();
+    this.hooks.started();
+    const infos = this.infos;
+    const groups = splitCases(s.cases, s.infos, s.labels.droneCost);
+    const jobs = this.slots.map((slot, i) => {
+      const group = groups[i] ?? [];
+      if (!group.length) {
+        if (slot.mirror) slot.clear();
+        return null;
+      }
+      const scenario = scenarioWith(s.scenario, s.infos, group);
+      const prev = slot.mirror?.scenario ?? null;
+      if (prev && JSON.stringify(prev) === JSON.stringify(scenario)) return null;
+      const change = changedCases(prev, scenario, s.infos);
+      return slot.run({ type: 'run', scenario, only: change.drone ? null : change.cases }, signal).then((reply) => {
+        slot.mirror = applyReply(slot.mirror, reply, scenario, group);
+        return reply;
+      });
+    });
+    let replies;
+    try {
+      replies = (await Promise.all(jobs)).filter(Boolean);
+    } catch (e) {
+      if (signal.aborted) return;
+      for (const slot of this.slots) slot.worker.terminate();
+      this.slots = null;
+      this.hooks.failed(`The worker run failed (${e.message}); running on the main thread.`);
+      return this.runToEnd();
+    }
+    if (signal.aborted) return;
+    const merged = mergeResults(this.slots.map((x) => x.mirror).filter(Boolean), s.cases, infos);
+    s.store = merged.store;
+    s.report = merged.report;
+    s.source = 'workers';
+    const rerun = new Set();
+    for (const r of replies) for (const n of r.rerun.cases) rerun.add(n);
+    this.hooks.finished({
+      t0,
+      compute: Math.max(0, ...replies.map((r) => r.ms)),
+      steps: Math.max(0, ...replies.map((r) => r.steps)),
+      mode: `${this.slots.length} workers`,
+      rerun: s.cases.filter((n) => rerun.has(n)),
+      drone: replies.some((r) => r.rerun.drone),
+    });
+  }
+
+  /** Runs the main-thread Playground to the horizon in slices, keeping the page responsive. */
+  async runToEnd() {
+    this.pause();
+    const signal = this.begin();
+    const s = this.state;
+    if (s.source !== 'pg') this.followPg();
+    const pg = s.pg;
+    const t0 = performance.now();
+    this.hooks.started(true);
+    let compute = 0;
+    while (!pg.done()) {
+      const s0 = performance.now();
+      while (!pg.done() && performance.now() - s0 < SLICE_MS) pg.step(500);
+      compute += performance.now() - s0;
+      this.hooks.progress();
+      await yieldToBrowser();
+      if (signal.aborted) return;
+    }
+    this.pull();
+    this.hooks.finished({ t0, compute, steps: pg.stepsTaken(), mode: 'main thread', rerun: s.cases.slice(), drone: true });
+  }
+
+  /** Back to the main-thread Playground at t = 0 after a worker run. */
+  toPgStart() {
+    if (this.state.source === 'pg') return;
+    this.followPg();
+    this.state.pg.reset();
+  }
+
+  pause() {
+    this.state.playing = false;
+    this.hooks.playing(false);
+  }
+
+  /** Plays the main-thread Playground in real time at `speed()` × (from its current time). */
+  play(speed) {
+    const s = this.state;
+    this.begin();
+    this.toPgStart();
+    if (s.pg.done()) this.reset();
+    s.playing = true;
+    this.hooks.playing(true);
+    let last = null;
+    let lastDraw = 0;
+    const tick = (ts) => {
+      if (!s.playing) return;
+      if (last !== null) {
+        const wall = Math.min(0.1, (ts - last) / 1000);
+        s.pg.step(Math.max(1, Math.round((speed() * wall) / s.scenario.dt)));
+      }
+      last = ts;
+      if (ts - lastDraw > DRAW_MS || s.pg.done()) {
+        this.pull();
+        this.hooks.frame();
+        lastDraw = ts;
+      } else {
+        this.hooks.progress();
+      }
+      if (s.pg.done()) {
+        this.pause();
+        return;
+      }
+      requestAnimationFrame(tick);
+    };
+    requestAnimationFrame(tick);
+  }
+
+  /** Advances the main-thread Playground by `seconds` of simulated time. */
+  step(seconds) {
+    this.pause();
+    this.begin();
+    this.toPgStart();
+    this.state.pg.step(Math.max(1, Math.round(seconds / this.state.scenario.dt)));
+    this.pull();
+    this.hooks.frame();
+  }
+
+  /** Back to t = 0 on the main-thread Playground. */
+  reset() {
+    this.pause();
+    this.begin();
+    this.state.pg.reset();
+    this.followPg();
+    this.pull();
+    this.hooks.frame();
+  }
+
+  /** The main-thread Playground run to the horizon (for the exports). */
+  finished() {
+    const pg = this.state.pg;
+    if (this.state.source !== 'pg' && !pg.done()) pg.runToEnd();
+    return pg;
+  }
+}
+
+let channel = null;
+const waiting = [];
+
+/** Resolves after the browser has had a chance to handle input and paint. */
+function yieldToBrowser() {
+  if (!channel) {
+    channel = new MessageChannel();
+    channel.port1.onmessage = () => waiting.shift()?.();
+  }
+  return new Promise((r) => { waiting.push(r); channel.port2.postMessage(0); });
+}

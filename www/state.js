@@ -1,0 +1,210 @@
+// The page's state, declared in one place, and small pure helpers on it (no DOM, no wasm:
+// importable in Node for the unit tests).
+
+/**
+ * The one state object of the page. Every field is declared here; other modules assign
+ * fields, never add them.
+ */
+export function createState() {
+  return {
+    /** The current valid scenario (normalized by the core). */
+    scenario: null,
+    /** Whether it is the paper's scenario (the paper's values shown in brackets). */
+    isPaper: false,
+    /** `caseInfo()` of every registered case, and `labels()`, from the core. */
+    infos: [],
+    labels: null,
+    /** The paper's Θ and tables (`paperTables()`). */
+    paper: null,
+    /** Numbers of the enabled cases, in the core's order; Θ of the drone. */
+    cases: [],
+    theta: [],
+    /** The history on display (see `emptyStore`) and the report it belongs to. */
+    store: null,
+    report: null,
+    /** Where the display comes from: 'pg' (the main-thread Playground) or 'workers'. */
+    source: 'pg',
+    /** The main-thread Playground (play, step, exports; and runs with `?workers=0`). */
+    pg: null,
+    /** Playing in real time. */
+    playing: false,
+    /** View options from the URL. */
+    view: { embed: false, plots: [] },
+    /** Messages: from the URL, the last rejected edit, the run (divergence). */
+    messages: { url: [], config: null, run: [] },
+    /** The last run's timing, for #timing: { wall, compute, draw, mode, steps, rerun }. */
+    timing: null,
+    /** The chart objects (built by views.js). */
+    plots: null,
+    path: null,
+  };
+}
+
+// ------------------------------------------------------------- store
+
+/**
+ * An empty history for the enabled cases `numbers`:
+ * `{ n, t, q: [6], y: [6], w: [case][6], th: [case][9], theory: [case]{ name: [] } }`,
+ * indexed by the case's position in `numbers`.
+ * @param {object[]} infos caseInfo of the enabled cases, in order
+ */
+export function emptyStore(infos) {
+  const list = (k) => Array.from({ length: k }, () => []);
+  return {
+    n: 0,
+    t: [],
+    q: list(6),
+    y: list(6),
+    w: infos.map(() => list(6)),
+    th: infos.map(() => list(9)),
+    theory: infos.map((i) => Object.fromEntries(i.theory.map((name) => [name, []]))),
+  };
+}
+
+function append(dst, src) {
+  for (let i = 0; i < src.length; i++) dst.push(src[i]);
+}
+
+/**
+ * Appends a `readHistory` chunk (from `store.n` on for the drone, from each case's own
+ * length for the cases) to `store`, in place.
+ */
+export function appendHistory(store, infos, h) {
+  append(store.t, h.t);
+  for (let i = 0; i < 6; i++) {
+    append(store.q[i], h.q[i]);
+    append(store.y[i], h.y[i]);
+  }
+  infos.forEach((info, c) => {
+    const d = h.cases[info.number];
+    if (!d) return;
+    for (let i = 0; i < 6; i++) append(store.w[c][i], d.w[i]);
+    for (let k = 0; k < 9; k++) append(store.th[c][k], d.th[k]);
+    for (const name of info.theory) append(store.theory[c][name], d.theory[name]);
+  });
+  store.n = store.t.length;
+}
+
+/** `arr` cut or padded with null to length `n` (uPlot wants every series as long as t). */
+export function padded(arr, n) {
+  if (arr.length === n) return arr;
+  const out = Array.prototype.slice.call(arr, 0, n);
+  while (out.length < n) out.push(null);
+  return out;
+}
+
+/**
+ * A hash of every number in the store (their exact bits), for comparing two runs.
+ * @returns {string} 16 hex digits
+ */
+export function digestStore(store) {
+  let h1 = 0x811c9dc5;
+  let h2 = 0x01000193;
+  const f = new Float64Array(1);
+  const u = new Uint32Array(f.buffer);
+  const eat = (a) => {
+    h1 = Math.imul(h1 ^ a.length, 16777619) >>> 0;
+    for (let i = 0; i < a.length; i++) {
+      f[0] = a[i];
+      h1 = Math.imul(h1 ^ u[0], 16777619) >>> 0;
+      h2 = Math.imul(h2 ^ u[1], 2246822519) >>> 0;
+      h2 = (h2 ^ h1) >>> 0;
+    }
+  };
+  eat(store.t);
+  store.q.forEach(eat);
+  store.y.forEach(eat);
+  store.w.forEach((c) => c.forEach(eat));
+  store.th.forEach((c) => c.forEach(eat));
+  store.theory.forEach((c) => Object.keys(c).sort().forEach((k) => eat(c[k])));
+  return h1.toString(16).padStart(8, '0') + h2.toString(16).padStart(8, '0');
+}
+
+// ------------------------------------------------------------- cases
+
+/**
+ * Okabe–Ito colours (colour-blind safe) for the cases, by position in caseInfo; black is
+ * left out (the truth is drawn near-black) and yellow comes last (weak on white).
+ */
+export const CASE_PALETTE = ['#0072B2', '#D55E00', '#009E73', '#CC79A7', '#E69F00', '#56B4E9', '#F0E442'];
+
+/** Display properties of each case, built from caseInfo: `{ [number]: { name, label, color } }`. */
+export function caseStyles(infos) {
+  return Object.fromEntries(infos.map((info, i) => [info.number, {
+    name: `Case ${info.number} ${info.name}`,
+    label: info.label,
+    color: CASE_PALETTE[i % CASE_PALETTE.length],
+  }]));
+}
+
+/** Numbers of the cases enabled in `scenario`, in caseInfo order. */
+export function enabledCases(scenario, infos) {
+  return infos.filter((i) => scenario.cases?.[i.key]?.enabled).map((i) => i.number);
+}
+
+/**
+ * Splits the case numbers `numbers` over `k` = 2 workers so that the slower worker has the
+ * least work: each worker that gets a case pays `droneCost` (its own drone) plus the cost of
+ * its cases. Exact (all 2ⁿ splits) and deterministic: ties go to the smaller difference,
+ * then to the first split found with case `numbers[0]` on the first worker. Returns the
+ * non-empty groups, each in the order of `numbers`.
+ * @param {number[]} numbers enabled cases in caseInfo order
+ * @param {object[]} infos caseInfo (for `cost`)
+ * @param {number} droneCost
+ * @returns {number[][]}
+ */
+export function splitCases(numbers, infos, droneCost) {
+  const cost = numbers.map((n) => infos.find((i) => i.number === n)?.cost ?? 1);
+  if (numbers.length < 2) return numbers.length ? [numbers.slice()] : [];
+  const n = numbers.length;
+  let best = null;
+  // Case 0 stays on worker 0 (the mirror split is the same), so masks of the others only.
+  for (let mask = 0; mask < 1 << (n - 1); mask++) {
+    const load = [droneCost + cost[0], 0];
+    let second = 0;
+    for (let j = 1; j < n; j++) {
+      const w = (mask >> (j - 1)) & 1;
+      load[w] += cost[j];
+      second += w;
+    }
+    if (second === 0) continue;
+    load[1] += droneCost;
+    const max = Math.max(...load);
+    const diff = Math.abs(load[0] - load[1]);
+    if (!best || max < best.max || (max === best.max && diff < best.diff)) best = { max, diff, mask };
+  }
+  const groups = [[numbers[0]], []];
+  for (let j = 1; j < n; j++) groups[(best.mask >> (j - 1)) & 1].push(numbers[j]);
+  return groups;
+}
+
+/** A copy of `scenario` with only the cases `numbers` enabled. */
+export function scenarioWith(scenario, infos, numbers) {
+  const s = structuredClone(scenario);
+  for (const i of infos) if (s.cases[i.key]) s.cases[i.key].enabled = numbers.includes(i.number);
+  return s;
+}
+
+/** Top-level fields that change only the cases' figures, not the drone (see `changedCases`). */
+const CASE_ONLY_FIELDS = ['cases', 'metrics_start', 'monitor_window'];
+
+/**
+ * What a change from scenario `prev` to `next` makes re-run, as `Playground.update` decides:
+ * `{ drone: true, cases: all enabled }` if anything but `cases`, `metrics_start` or
+ * `monitor_window` changed (or there is no `prev`); otherwise `drone: false` and the enabled
+ * cases of `next` whose settings changed or that were newly enabled (every enabled case if
+ * `metrics_start` or `monitor_window` changed).
+ * @returns {{ drone: boolean, cases: number[] }}
+ */
+export function changedCases(prev, next, infos) {
+  const enabled = enabledCases(next, infos);
+  if (!prev) return { drone: true, cases: enabled };
+  const rest = (s) => JSON.stringify(Object.fromEntries(Object.entries(s).filter(([k]) => !CASE_ONLY_FIELDS.includes(k))));
+  if (rest(prev) !== rest(next)) return { drone: true, cases: enabled };
+  const same = (k) => JSON.stringify(prev[k]) === JSON.stringify(next[k]);
+  if (!same('metrics_start') || !same('monitor_window')) return { drone: false, cases: enabled };
+  const key = (n) => infos.find((i) => i.number === n).key;
+  const cases = enabled.filter((n) => !prev.cases?.[key(n)]?.enabled
+    || JSON.stringify(prev.cases[key(n)]) !== JSON.stringify(next.cases[key(n)]));
+  return { drone: false, cases };
+}

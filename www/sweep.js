@@ -1,0 +1,59 @@
+// The seed-sweep panel: runs the current scenario over several seeds in a Web Worker
+// (sweep-worker.js) with a progress bar and a Stop button, and shows the statistics.
+import { renderSweep } from './tables.js';
+
+const $ = (id) => document.getElementById(id);
+
+/**
+ * Wires the sweep panel. `getScenario()` gives the scenario to sweep, `labels` the core's
+ * labels (θ names).
+ * @param {{ getScenario: () => object, labels: object }} opts
+ */
+export function setupSweep({ getScenario, labels }) {
+  let worker = null;
+
+  const stop = (status) => {
+    worker?.terminate();
+    worker = null;
+    $('btn-sweep').disabled = false;
+    $('btn-sweep-stop').disabled = true;
+    if (status) $('sweep-status').textContent = status;
+  };
+
+  const start = () => {
+    stop();
+    const n = Math.round(Number($('sweep-n').value));
+    const first = Math.round(Number($('sweep-first').value));
+    if (!Number.isFinite(n) || n < 2 || n > 50 || !Number.isFinite(first) || first < 0 || first + n > 2 ** 53) {
+      $('sweep-status').textContent = 'Seeds must be an integer in [2, 50], the first seed an integer ≥ 0.';
+      return;
+    }
+    const seeds = Array.from({ length: n }, (_, i) => first + i);
+    const reports = [];
+    const t0 = performance.now();
+    worker = new Worker(new URL('./sweep-worker.js', import.meta.url), { type: 'module' });
+    $('btn-sweep').disabled = true;
+    $('btn-sweep-stop').disabled = false;
+    $('sweep-progress').value = 0;
+    $('sweep-status').textContent = `running ${n} seeds…`;
+    renderSweep($('sweep-table'), [], labels);
+    worker.onmessage = ({ data }) => {
+      if (data.type === 'seed') {
+        reports.push({ seed: data.seed, report: data.report });
+        $('sweep-progress').value = reports.length / n;
+        $('sweep-status').textContent = `${reports.length}/${n} seeds`;
+        renderSweep($('sweep-table'), reports, labels);
+      } else if (data.type === 'done') {
+        stop(`${n} seeds in ${((performance.now() - t0) / 1000).toFixed(1)} s`);
+        document.body.dataset.sweep = 'done';
+      } else if (data.type === 'error') {
+        stop(`sweep failed: ${data.message}`);
+      }
+    };
+    worker.onerror = (e) => stop(`sweep failed: ${e.message}`);
+    worker.postMessage({ scenario: getScenario(), seeds });
+  };
+
+  $('btn-sweep').addEventListener('click', start);
+  $('btn-sweep-stop').addEventListener('click', () => stop('stopped'));
+}

@@ -1,0 +1,210 @@
+// Draws everything from the state (state.js): the charts, the 3-D path, the tables, the
+// messages, the clock and the timing read-out. No simulation here.
+import { TimePlot, COLORS } from './plots.js';
+import { Path3D } from './path3d.js';
+import { renderTables } from './tables.js';
+import { padded, caseStyles } from './state.js';
+
+const $ = (id) => document.getElementById(id);
+
+const visible = (state, name) => state.view.plots.includes(name);
+
+/** Infos of the enabled cases, in order. */
+const enabled = (state) => state.cases.map((n) => state.infos.find((i) => i.number === n));
+
+/** Shows the URL, edit and run messages (text only, never markup). */
+export function renderMessages(state) {
+  const box = $('messages');
+  box.replaceChildren();
+  const add = (kind, text) => {
+    const p = document.createElement('p');
+    p.className = `msg ${kind}`;
+    p.textContent = text;
+    box.appendChild(p);
+  };
+  for (const m of state.messages.url) add('error', m);
+  if (state.messages.config) add('error', state.messages.config);
+  for (const m of state.messages.run) add('warn', m);
+}
+
+function destroyPlots(state) {
+  if (!state.plots) return;
+  for (const p of [...state.plots.states, ...state.plots.theta, ...state.plots.errors]) p.u.destroy();
+  for (const id of ['states-grid', 'theta-grid', 'errors-grid']) $(id).replaceChildren();
+}
+
+/** (Re)builds every chart for the enabled cases (a layout and paint of ≈ 0.1 s). */
+export function buildPlots(state) {
+  destroyPlots(state);
+  const styles = caseStyles(state.infos);
+  const infos = enabled(state);
+  const { theta, coords } = state.labels;
+  const caseSeries = infos.map((i) => ({ label: styles[i.number].label, color: styles[i.number].color, width: 1.6 }));
+  const states = coords.map((c) => new TimePlot($('states-grid'), {
+    title: `${c.name} (${c.unit})`,
+    unit: `${c.name} (${c.unit})`,
+    sync: 'states',
+    series: [
+      { label: 'true', color: COLORS.truth, width: 1.6 },
+      { label: 'meas', color: COLORS.measured, width: 1 },
+      ...caseSeries,
+    ],
+  }));
+  const thetas = theta.map((th) => new TimePlot($('theta-grid'), {
+    title: `${th.symbol} = ${th.name}`,
+    unit: '',
+    height: 170,
+    sync: 'theta',
+    series: [{ label: 'true', color: COLORS.truth, width: 1.2, dash: [6, 4] }, ...caseSeries],
+  }));
+  const errors = [['position', 'm'], ['attitude', 'rad']].map(([what, unit]) => new TimePlot($('errors-grid'), {
+    title: `‖w − q‖ ${what} (${unit})`, unit, sync: 'errors', series: caseSeries,
+  }));
+  // Theorem 1's bound, for each case that records ‖E‖ and μ1.
+  const bounds = infos.filter((i) => i.theory.includes('E_norm') && i.theory.includes('mu1'));
+  for (const i of bounds) {
+    errors.push(new TimePlot($('errors-grid'), {
+      title: `Theorem 1: ‖E‖ of ${i.label} against its practical bound μ1`,
+      unit: 'log scale',
+      sync: 'errors',
+      log: true,
+      series: [
+        { label: '‖E‖', color: styles[i.number].color, width: 1.6 },
+        { label: 'μ1', color: COLORS.truth, width: 1.2, dash: [6, 4] },
+      ],
+    }));
+  }
+  errors.push(new TimePlot($('errors-grid'), {
+    title: 'Lyapunov functions: V (eq. 9) of C1, W (eq. 23) of the admittance cases',
+    unit: 'log scale',
+    sync: 'errors',
+    log: true,
+    series: caseSeries,
+  }));
+  state.path ??= new Path3D($('path3d'));
+  state.plots = { states, theta: thetas, errors, bounds: bounds.map((i) => i.number) };
+  renderLegend(state);
+  resizeAll(state);
+}
+
+function renderLegend(state) {
+  const styles = caseStyles(state.infos);
+  const box = $('path-legend');
+  box.replaceChildren();
+  const items = [['true', COLORS.truth], ['measured (meas)', 'rgb(120,130,140)'],
+    ...state.cases.map((n) => [`${styles[n].label}: ${styles[n].name}`, styles[n].color])];
+  for (const [label, color] of items) {
+    const s = document.createElement('span');
+    const sw = document.createElement('i');
+    sw.style.background = color;
+    s.appendChild(sw);
+    s.appendChild(document.createTextNode(label));
+    box.appendChild(s);
+  }
+}
+
+/** Fits every chart to its box. */
+export function resizeAll(state) {
+  if (!state.plots) return;
+  for (const p of [...state.plots.states, ...state.plots.theta, ...state.plots.errors]) p.resize();
+  state.path?.resize();
+}
+
+/** Inference error ‖w − q_true‖ over coordinates lo…lo+2, per case, as long as t. */
+function errorNorms(store, lo) {
+  return store.w.map((w) => {
+    const out = new Array(store.n).fill(null);
+    const m = w[0].length;
+    for (let j = 0; j < m; j++) {
+      let s = 0;
+      for (let i = lo; i < lo + 3; i++) {
+        const d = w[i][j] - store.q[i][j];
+        s += d * d;
+      }
+      out[j] = Math.sqrt(s);
+    }
+    return out;
+  });
+}
+
+/** Draws the store and the report of `state` into every visible view. */
+export function drawAll(state) {
+  const { store, plots } = state;
+  if (!plots || !store) return;
+  const n = store.n;
+  const t = store.t;
+  const ncases = state.cases.length;
+  const cols = (f) => Array.from({ length: ncases }, (_, c) => f(c));
+  if (visible(state, 'states')) {
+    plots.states.forEach((p, i) => p.setData(t, [store.q[i], store.y[i], ...cols((c) => padded(store.w[c][i], n))]));
+  }
+  if (visible(state, 'theta')) {
+    plots.theta.forEach((p, k) => p.setData(t, [new Array(n).fill(state.theta[k]), ...cols((c) => padded(store.th[c][k], n))]));
+  }
+  if (visible(state, 'errors')) {
+    plots.errors[0].setData(t, errorNorms(store, 0));
+    plots.errors[1].setData(t, errorNorms(store, 3));
+    const positive = (a) => padded(Array.prototype.map.call(a, (v) => (v > 0 ? v : null)), n);
+    let next = 2;
+    for (const num of plots.bounds) {
+      const th = store.theory[state.cases.indexOf(num)];
+      plots.errors[next++].setData(t, [positive(th.E_norm), positive(th.mu1)]);
+    }
+    plots.errors[next].setData(t, cols((c) => positive(store.theory[c].lyapunov)));
+  }
+  if (visible(state, 'path')) {
+    const styles = caseStyles(state.infos);
+    state.path.setData([
+      { label: 'measured', color: 'rgba(120,130,140,0.35)', xs: store.y[0], ys: store.y[1], zs: store.y[2], dots: 3 },
+      { label: 'true', color: COLORS.truth, xs: store.q[0], ys: store.q[1], zs: store.q[2], width: 2 },
+      ...state.cases.map((num, c) => ({ label: styles[num].name, color: styles[num].color, xs: store.w[c][0], ys: store.w[c][1], zs: store.w[c][2], width: 1.4 })),
+    ]);
+  }
+  const report = state.report;
+  if (report) {
+    if (visible(state, 'tables')) renderTables($('tables'), report, state);
+    const styles = caseStyles(state.infos);
+    state.messages.run = report.cases
+      .filter((c) => c.diverged)
+      .map((c) => `Case ${c.case} (${styles[c.case].name}) diverged at t = ${c.divergence.time.toFixed(3)} s and was stopped: ${c.divergence.reason}. Its curves end there.`);
+    if (report.plant_diverged) state.messages.run.push('The simulated drone itself diverged; the run was stopped.');
+  }
+  renderMessages(state);
+}
+
+/** The clock and the progress bar: the main-thread Playground, or the finished worker run. */
+export function updateClock(state) {
+  const fromWorkers = state.source === 'workers' && state.report;
+  const time = fromWorkers ? state.report.time : state.pg.time();
+  $('clock').textContent = `t = ${time.toFixed(2)} s / ${state.scenario.horizon} s`;
+  $('progress').value = fromWorkers ? 1 : state.pg.progress();
+}
+
+/** Marks the page busy: a run to the horizon has started (indeterminate on the workers). */
+export function showBusy(mainThread) {
+  document.body.dataset.state = 'running';
+  $('progress').classList.add('busy');
+  if (!mainThread) $('progress').removeAttribute('value');
+}
+
+/** Marks the run done and shows its timing (also as data-* attributes of #timing). */
+export function showDone(state, { wall, compute, draw, steps, mode, rerun, drone }) {
+  $('progress').classList.remove('busy');
+  const el = $('timing');
+  const all = state.cases.length;
+  const which = rerun.length === all ? `${all} case${all > 1 ? 's' : ''}` : `${rerun.length} of ${all} cases (${rerun.map((n) => state.infos.find((i) => i.number === n)?.label ?? n).join(', ') || 'none'})`;
+  el.textContent = `${which} × ${steps.toLocaleString('en')} steps: ${wall.toFixed(0)} ms`;
+  el.title = `wall time of the re-run ${wall.toFixed(1)} ms (${mode}${drone ? '' : ', drone kept'}): stepping the core ${compute.toFixed(1)} ms, drawing ${draw.toFixed(1)} ms`;
+  el.dataset.drawMs = String(draw);
+  el.dataset.wallMs = String(wall);
+  el.dataset.computeMs = String(compute);
+  el.dataset.mode = mode;
+  el.dataset.rerun = rerun.join(',');
+  document.body.dataset.state = 'done';
+}
+
+/** The play button's look. */
+export function showPlaying(on) {
+  $('btn-play').textContent = on ? '⏸ Pause' : '▶ Play';
+  $('btn-play').setAttribute('aria-pressed', String(on));
+}
