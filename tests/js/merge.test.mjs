@@ -1,0 +1,220 @@
+// Unit tests of the pure parts of the page's runner and state (no browser, no wasm): the
+// merge of the workers' parts, the mirror update after a partial re-run, the worker split
+// by cost and the change detection that decides what re-runs.
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { mergeResults, applyReply } from '../../www/runner.js';
+import { splitCases, changedCases, scenarioWith, emptyStore, appendHistory, digestStore, caseStyles, CASE_PALETTE } from '../../www/state.js';
+
+const INFOS = [
+  { number: 1, key: 'physics', name: 'physics', label: 'C1', theory: ['lyapunov', 'E_norm', 'mu1'], cost: 5400 },
+  { number: 2, key: 'admittance', name: 'admittance', label: 'C2', theory: ['lyapunov'], cost: 9100 },
+  { number: 3, key: 'nested', name: 'nested admittance', label: 'C3', theory: ['lyapunov'], cost: 8200 },
+];
+const DRONE = 8100;
+
+/** A fake history of `n` samples for the drone and the cases `nums`, values tagged by `tag`. */
+function history(n, nums, tag, { drone = true, short = {} } = {}) {
+  const series = (id) => Float64Array.from({ length: n }, (_, j) => tag * 1000 + id + j / 1e3);
+  const cut = (a, num) => (short[num] ? a.slice(0, short[num]) : a);
+  const h = { n, cases: {} };
+  if (drone) {
+    h.t = Float64Array.from({ length: n }, (_, j) => j * 0.02);
+    h.q = [0, 1, 2, 3, 4, 5].map((i) => series(i));
+    h.y = [0, 1, 2, 3, 4, 5].map((i) => series(10 + i));
+  }
+  for (const num of nums) {
+    const info = INFOS.find((i) => i.number === num);
+    h.cases[num] = {
+      w: [0, 1, 2, 3, 4, 5].map((i) => cut(series(100 * num + i), num)),
+      th: Array.from({ length: 9 }, (_, k) => cut(series(100 * num + 20 + k), num)),
+      theory: Object.fromEntries(info.theory.map((name, j) => [name, cut(series(100 * num + 40 + j), num)])),
+    };
+  }
+  return h;
+}
+
+const top = (time, extra = {}) => ({ time, horizon: 100, done: true, plant_diverged: false, ...extra });
+const reply = (h, cases, drone, t = 100) => ({
+  rerun: { drone, cases },
+  history: h,
+  top: top(t),
+  reports: Object.fromEntries(cases.map((c) => [c, { case: c, diverged: false, tag: h.cases[c].w[0][0] }])),
+});
+
+/** The history of one run of all cases, as a main-thread Playground would give it. */
+function fullStore(n, nums, tags) {
+  const infos = nums.map((n2) => INFOS.find((i) => i.number === n2));
+  const store = emptyStore(infos);
+  const h = history(n, [], 0);
+  for (const num of nums) h.cases[num] = history(n, [num], tags[num], { drone: false }).cases[num];
+  appendHistory(store, infos, h);
+  return store;
+}
+
+test('mergeResults puts each case from its part, in the given order, and the drone once', () => {
+  const a = applyReply(null, reply(history(5, [2], 0), [2], true), {}, [2]);
+  const b = applyReply(null, reply(history(5, [1, 3], 0), [1, 3], true), {}, [1, 3]);
+  const { store, report } = mergeResults([a, b], [1, 2, 3], INFOS);
+  assert.equal(store.n, 5);
+  assert.deepEqual(store.t, [0, 0.02, 0.04, 0.06, 0.08]);
+  assert.equal(store.w[0][0][0], 100);
+  assert.equal(store.w[1][0][0], 200);
+  assert.equal(store.w[2][0][0], 300);
+  assert.equal(store.th[2][8][4], 328.004);
+  assert.deepEqual(Object.keys(store.theory[0]), ['lyapunov', 'E_norm', 'mu1']);
+  assert.deepEqual(report.cases.map((c) => c.case), [1, 2, 3]);
+  assert.equal(report.time, 100);
+  assert.equal(report.plant_diverged, false);
+  // The merged store equals the one of a single full run, bit for bit.
+  assert.equal(digestStore(store), digestStore(fullStore(5, [1, 2, 3], { 1: 0, 2: 0, 3: 0 })));
+});
+
+test('a partial re-run replaces only its cases; the others and the drone are kept', () => {
+  const a0 = applyReply(null, reply(history(5, [2], 0), [2], true), {}, [2]);
+  const b0 = applyReply(null, reply(history(5, [1, 3], 0), [1, 3], true), {}, [1, 3]);
+  // Case 3 changes: worker b re-runs case 3 only and sends no drone series.
+  const b1 = applyReply(b0, reply(history(5, [3], 7, { drone: false }), [3], false), { v: 1 }, [1, 3]);
+  assert.equal(b1.drone, b0.drone, 'drone kept');
+  assert.equal(b1.cases[1], b0.cases[1], 'case 1 kept');
+  assert.notEqual(b1.cases[3], b0.cases[3]);
+  assert.deepEqual(b1.scenario, { v: 1 });
+  const { store, report } = mergeResults([a0, b1], [1, 2, 3], INFOS);
+  assert.equal(digestStore(store), digestStore(fullStore(5, [1, 2, 3], { 1: 0, 2: 0, 3: 7 })));
+  assert.equal(report.cases[2].tag, 7300);
+  assert.equal(report.cases[0].tag, 100);
+  // The old part is unchanged (pure).
+  assert.equal(b0.cases[3].w[0][0], 300);
+});
+
+test('cases that leave a group are dropped; a reply without data keeps the mirror', () => {
+  const b0 = applyReply(null, reply(history(5, [1, 3], 0), [1, 3], true), {}, [1, 3]);
+  const b1 = applyReply(b0, { rerun: { drone: false, cases: [] }, history: { cases: {} }, top: null, reports: {} }, {}, [1]);
+  assert.deepEqual(Object.keys(b1.cases), ['1']);
+  assert.equal(b1.drone, b0.drone);
+  assert.deepEqual(b1.top, b0.top, 'top kept when the reply has none');
+  assert.throws(() => mergeResults([b1], [1, 3], INFOS), /no part holds case 3/);
+  const { report } = mergeResults([b1], [1], [INFOS[0]]);
+  assert.deepEqual(report.cases.map((c) => c.case), [1]);
+});
+
+test('a diverged case keeps its shorter series; the drone and the others are full length', () => {
+  const a = applyReply(null, reply(history(6, [2], 0, { short: { 2: 3 } }), [2], true), {}, [2]);
+  const b = applyReply(null, reply(history(6, [1], 0), [1], true), {}, [1]);
+  const { store } = mergeResults([a, b], [1, 2], INFOS.slice(0, 2));
+  assert.equal(store.n, 6);
+  assert.equal(store.w[0][0].length, 6);
+  assert.equal(store.w[1][0].length, 3);
+  assert.equal(store.theory[1].lyapunov.length, 3);
+});
+
+test('mergeResults refuses parts that disagree on the drone', () => {
+  const a = applyReply(null, reply(history(5, [2], 0), [2], true), {}, [2]);
+  const b = applyReply(null, reply(history(4, [1], 0), [1], true), {}, [1]);
+  assert.throws(() => mergeResults([a, b], [1, 2], INFOS), /disagree on the drone/);
+  const c = applyReply(null, reply(history(5, [1], 0), [1], true, 50), {}, [1]);
+  assert.throws(() => mergeResults([a, c], [1, 2], INFOS), /disagree on the drone/);
+  assert.throws(() => mergeResults([], [1], INFOS), /no part has the drone/);
+});
+
+test('mergeResults: the drone diverged in any part marks the report', () => {
+  const a = applyReply(null, reply(history(5, [2], 0), [2], true), {}, [2]);
+  const r = reply(history(5, [1], 0), [1], true);
+  r.top.plant_diverged = true;
+  const b = applyReply(null, r, {}, [1]);
+  assert.equal(mergeResults([a, b], [1, 2], INFOS).report.plant_diverged, true);
+});
+
+test('splitCases balances by cost, each worker paying its drone; deterministic', () => {
+  assert.deepEqual(splitCases([1, 2, 3], INFOS, DRONE), [[1, 3], [2]]);
+  assert.deepEqual(splitCases([1, 2], INFOS, DRONE), [[1], [2]]);
+  assert.deepEqual(splitCases([2], INFOS, DRONE), [[2]]);
+  assert.deepEqual(splitCases([], INFOS, DRONE), []);
+  // A fourth case from the core takes part with no code change.
+  const four = [...INFOS, { number: 4, key: 'extra', cost: 20000, theory: ['lyapunov'] }];
+  assert.deepEqual(splitCases([1, 2, 3, 4], four, DRONE), [[1, 2, 3], [4]]);
+  const even = [1, 2, 3, 4].map((number) => ({ number, cost: 1 }));
+  assert.deepEqual(splitCases([1, 2, 3, 4], even, 0), [[1, 4], [2, 3]]);
+  assert.deepEqual(splitCases([1, 2, 3, 4], even, 0), splitCases([1, 2, 3, 4], even, 0));
+});
+
+const base = () => ({
+  seed: 1,
+  dt: 0.001,
+  metrics_start: 0,
+  monitor_window: 10,
+  noise: { position_mean_abs: [0.1, 0.1, 0.005, 0.005, 0.005, 0.005] },
+  cases: {
+    physics: { enabled: true, gamma: [1, 1, 1, 1, 1, 1, 1, 1, 1] },
+    admittance: { enabled: true, gamma: [2, 2, 2, 2, 2, 2, 2, 2, 2] },
+    nested: { enabled: true, gamma: [3, 3, 3, 3, 3, 3, 3, 3, 3] },
+  },
+});
+
+test('changedCases: a case control re-runs that case only', () => {
+  const a = base();
+  const b = base();
+  b.cases.admittance.gamma[0] = 5;
+  assert.deepEqual(changedCases(a, b, INFOS), { drone: false, cases: [2] });
+  assert.deepEqual(changedCases(a, base(), INFOS), { drone: false, cases: [] });
+});
+
+test('changedCases: the drone, noise, seed, dt re-run everything; metrics every case', () => {
+  for (const edit of [(s) => { s.seed = 2; }, (s) => { s.dt = 0.002; }, (s) => { s.noise.position_mean_abs[3] = 0; }, (s) => { s.horizon = 5; }]) {
+    const b = base();
+    edit(b);
+    assert.deepEqual(changedCases(base(), b, INFOS), { drone: true, cases: [1, 2, 3] });
+  }
+  const m = base();
+  m.metrics_start = 50;
+  assert.deepEqual(changedCases(base(), m, INFOS), { drone: false, cases: [1, 2, 3] });
+  assert.deepEqual(changedCases(null, base(), INFOS), { drone: true, cases: [1, 2, 3] });
+});
+
+test('changedCases: enabling runs the case, disabling runs nothing', () => {
+  const off = base();
+  off.cases.nested.enabled = false;
+  assert.deepEqual(changedCases(base(), off, INFOS), { drone: false, cases: [] });
+  assert.deepEqual(changedCases(off, base(), INFOS), { drone: false, cases: [3] });
+});
+
+test('scenarioWith enables exactly the given cases and leaves the input alone', () => {
+  const s = base();
+  const g = scenarioWith(s, INFOS, [1, 3]);
+  assert.deepEqual([g.cases.physics.enabled, g.cases.admittance.enabled, g.cases.nested.enabled], [true, false, true]);
+  assert.equal(s.cases.admittance.enabled, true);
+});
+
+test('caseStyles: names, labels and Okabe–Ito colours by position in caseInfo', () => {
+  const four = [...INFOS, { number: 4, name: 'extra', label: 'C4' }];
+  const st = caseStyles(four);
+  assert.deepEqual(st[1], { name: 'Case 1 physics', label: 'C1', color: CASE_PALETTE[0] });
+  assert.equal(st[4].color, CASE_PALETTE[3]);
+  assert.equal(new Set(Object.values(st).map((x) => x.color)).size, 4);
+});
+
+test('appendHistory: incremental chunks give the same store as one read', () => {
+  const infos = INFOS;
+  const whole = emptyStore(infos);
+  appendHistory(whole, infos, history(6, [1, 2, 3], 0));
+  const parts = emptyStore(infos);
+  const h = history(6, [1, 2, 3], 0);
+  const slice = (h2, from, to) => ({
+    n: to,
+    t: h2.t.slice(from, to),
+    q: h2.q.map((a) => a.slice(from, to)),
+    y: h2.y.map((a) => a.slice(from, to)),
+    cases: Object.fromEntries(Object.entries(h2.cases).map(([k, c]) => [k, {
+      w: c.w.map((a) => a.slice(from, to)),
+      th: c.th.map((a) => a.slice(from, to)),
+      theory: Object.fromEntries(Object.entries(c.theory).map(([n, a]) => [n, a.slice(from, to)])),
+    }])),
+  });
+  appendHistory(parts, infos, slice(h, 0, 2));
+  appendHistory(parts, infos, slice(h, 2, 6));
+  assert.equal(parts.n, 6);
+  assert.equal(digestStore(parts), digestStore(whole));
+  const other = emptyStore(infos);
+  appendHistory(other, infos, history(6, [1, 2, 3], 1));
+  assert.notEqual(digestStore(other), digestStore(whole));
+});

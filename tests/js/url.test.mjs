@@ -1,0 +1,98 @@
+// Unit tests of www/url.js (no browser, no wasm): hostile and malformed URLs are parsed into
+// data and readable messages, never thrown, never passed on as anything but plain values.
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { readUrl, encodeScenario, PLOTS, MAX_HASH } from '../../www/url.js';
+
+const BASE = 'http://127.0.0.1:8080/cloe-drone/';
+const withHash = (text) => `${BASE}#s=${encodeURIComponent(text)}`;
+
+test('no fragment: defaults, no errors', () => {
+  assert.deepEqual(readUrl(BASE), { scenario: null, errors: [], embed: false, plots: PLOTS });
+});
+
+test('a scenario round-trips through encodeScenario', () => {
+  const s = { seed: 7, horizon: 30, cases: { admittance: { gamma: [1, 2, 3, 4, 5, 6, 7, 8, 9] } }, note: '#&=%?' };
+  const r = readUrl(`${BASE}#${encodeScenario(s)}`);
+  assert.deepEqual(r.scenario, s);
+  assert.deepEqual(r.errors, []);
+});
+
+test('an oversize fragment is refused without parsing', () => {
+  const big = withHash(JSON.stringify({ x: 'a'.repeat(MAX_HASH) }));
+  const r = readUrl(big);
+  assert.equal(r.scenario, null);
+  assert.equal(r.errors.length, 1);
+  assert.match(r.errors[0], /characters long \(at most 40000\); showing the defaults/);
+});
+
+test('a fragment that is not JSON', () => {
+  for (const text of ['<script>alert(1)</script>', '{"seed":', 'NaN', "{'a':1}", '']) {
+    const r = readUrl(withHash(text));
+    assert.equal(r.scenario, null, text);
+    assert.equal(r.errors.length, 1, text);
+    assert.match(r.errors[0], /not valid JSON|not a JSON object/, text);
+  }
+});
+
+test('JSON that is not an object: array, null, number, string', () => {
+  for (const text of ['[1,2,3]', 'null', '42', '"a string"', 'true']) {
+    const r = readUrl(withHash(text));
+    assert.equal(r.scenario, null, text);
+    assert.deepEqual(r.errors, ["The link's scenario is not a JSON object; showing the defaults."], text);
+  }
+});
+
+test('a fragment without s=', () => {
+  const r = readUrl(`${BASE}#x=1`);
+  assert.equal(r.scenario, null);
+  assert.match(r.errors[0], /no scenario \(expected #s=…\)/);
+});
+
+test('markup in keys stays data: the object is returned as parsed, for the core to reject', () => {
+  const key = '<img src=x onerror=alert(1)>';
+  const r = readUrl(withHash(JSON.stringify({ [key]: 1, seed: '<b>2</b>' })));
+  assert.deepEqual(Object.keys(r.scenario), [key, 'seed']);
+  assert.equal(r.scenario.seed, '<b>2</b>');
+  assert.deepEqual(r.errors, []);
+});
+
+test('__proto__ in the JSON does not pollute prototypes', () => {
+  const r = readUrl(withHash('{"__proto__":{"polluted":1},"seed":3}'));
+  assert.equal(r.scenario.seed, 3);
+  assert.equal({}.polluted, undefined);
+  assert.equal(Object.prototype.hasOwnProperty.call(r.scenario, '__proto__'), true);
+});
+
+test('bad embed values are ignored with a message; good ones are read', () => {
+  assert.equal(readUrl(`${BASE}?embed=1`).embed, true);
+  assert.equal(readUrl(`${BASE}?embed=true`).embed, true);
+  for (const v of ['0', 'false']) assert.deepEqual(readUrl(`${BASE}?embed=${v}`), { scenario: null, errors: [], embed: false, plots: PLOTS });
+  const r = readUrl(`${BASE}?embed=${encodeURIComponent('<script>' + 'y'.repeat(500))}`);
+  assert.equal(r.embed, false);
+  assert.equal(r.errors.length, 1);
+  assert.match(r.errors[0], /^Ignored embed=<script>y+…: use embed=1 or embed=0\.$/);
+  assert.ok(r.errors[0].length < 140, 'long values are truncated');
+});
+
+test('plots: unknown names ignored with a message, known ones kept in page order', () => {
+  const r = readUrl(`${BASE}?plots=theta,<b>x</b>,path,,theta`);
+  assert.deepEqual(r.plots, ['path', 'theta']);
+  assert.equal(r.errors.length, 1);
+  assert.match(r.errors[0], /unknown plots <b>x<\/b>; allowed: path, states, theta, errors, sweep, tables/);
+  const none = readUrl(`${BASE}?plots=nothing`);
+  assert.deepEqual(none.plots, PLOTS, 'no valid name: all plots');
+  assert.deepEqual(readUrl(`${BASE}?plots=`).plots, PLOTS);
+});
+
+test('the returned plots list is a copy', () => {
+  const r = readUrl(BASE);
+  r.plots.push('x');
+  assert.deepEqual(PLOTS, ['path', 'states', 'theta', 'errors', 'sweep', 'tables']);
+});
+
+test('an unparsable address', () => {
+  const r = readUrl('not a url');
+  assert.equal(r.scenario, null);
+  assert.deepEqual(r.errors, ['The address could not be parsed.']);
+});
