@@ -90,6 +90,27 @@ async function canvasHash(page, selector) {
 
 const tableText = (page) => page.textContent('#tables');
 
+/** The CSV the page's download button produces. */
+const csvOf = (p) => p.evaluate(() => new Promise((resolve) => {
+  const orig = URL.createObjectURL;
+  URL.createObjectURL = (blob) => { blob.text().then(resolve); URL.createObjectURL = orig; return orig(blob); };
+  document.getElementById('btn-csv').click();
+}));
+
+/** A hash of every number on display (the page's test hook). */
+const digest = (p) => p.evaluate(() => globalThis.cloeTest.digest());
+
+/** Sets the control of field `field` (opening its section) and waits for the re-run. */
+async function setControl(page, field, value) {
+  const sel = `[data-path="${field}"]`;
+  await page.evaluate((s) => document.querySelector(s).closest('details')?.setAttribute('open', ''), sel);
+  await page.fill(sel, String(value));
+  await page.press(sel, 'Enter');
+  await waitDone(page);
+}
+
+const median = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
+
 test('page loads, draws every plot, no errors, only same-origin requests', async () => {
   const { page, problems } = await open(`${origin}${BASE}`);
   assert.deepEqual(problems, []);
@@ -272,8 +293,82 @@ test('a re-run on two workers equals the main-thread run exactly', async () => {
     document.getElementById('btn-csv').click();
   }));
   assert.equal(await csv(a), await csv(b));
+  assert.equal(await digest(a), await digest(b));
   assert.deepEqual(pa, []);
   assert.deepEqual(pb, []);
   await a.close();
   await b.close();
+});
+
+test('a case-2 control re-runs only Case 2, bit-identical to a fresh run of the new URL', async () => {
+  const hash = '#s=' + encodeURIComponent(JSON.stringify({ horizon: 30, seed: 4 }));
+  const { page, problems } = await open(`${origin}${BASE}${hash}`);
+  assert.equal(await page.getAttribute('#timing', 'data-rerun'), '1,2,3');
+  const before = await digest(page);
+  const field = 'cases.admittance.gamma[0]';
+  const g = Number(await page.inputValue(`[data-path="${field}"]`));
+  await setControl(page, field, g * 3);
+  assert.equal(await page.getAttribute('#timing', 'data-rerun'), '2', 'only Case 2 re-ran');
+  assert.equal(await page.getAttribute('#timing', 'data-mode'), '2 workers');
+  assert.notEqual(await digest(page), before, 'the change changed the results');
+  // A Case 1 control: only Case 1 re-runs (it shares a worker with Case 3).
+  await setControl(page, 'cases.physics.gamma[8]', 4);
+  assert.equal(await page.getAttribute('#timing', 'data-rerun'), '1');
+  const url = await page.evaluate(() => location.href);
+  const tables = await tableText(page);
+  const sum = await digest(page);
+  const csv = await csvOf(page);
+  for (const fresh of [url, url.replace('#', '?workers=0#')]) {
+    const { page: other, problems: po } = await open(fresh);
+    assert.equal(await other.getAttribute('#timing', 'data-rerun'), '1,2,3');
+    assert.equal(await tableText(other), tables, fresh);
+    assert.equal(await digest(other), sum, `plots' data differ: ${fresh}`);
+    assert.equal(await csvOf(other), csv);
+    assert.deepEqual(po, []);
+    await other.close();
+  }
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('a new run cancels the one in progress; the result is the last scenario’s', async () => {
+  const { page, problems } = await open(`${origin}${BASE}`);
+  const sel = 'input[data-path="seed"]';
+  await page.fill(sel, '11');
+  await page.press(sel, 'Enter');
+  await page.fill(sel, '12');
+  await page.press(sel, 'Enter');
+  await waitDone(page);
+  assert.match(await page.textContent('#clock'), /t = 100\.00 s/);
+  const { page: other } = await open(await page.evaluate(() => location.href));
+  assert.equal(await other.inputValue(sel), '12');
+  assert.equal(await digest(other), await digest(page));
+  assert.equal(await tableText(other), await tableText(page));
+  assert.deepEqual(problems, []);
+  await page.close();
+  await other.close();
+});
+
+test('timings: one-case control change and full re-run (printed, not asserted)', async () => {
+  const { page, problems } = await open(`${origin}${BASE}`);
+  const field = 'cases.admittance.gamma[0]';
+  const g = Number(await page.inputValue(`[data-path="${field}"]`));
+  const times = async (label, change) => {
+    const walls = [];
+    const computes = [];
+    const draws = [];
+    for (let i = 0; i < 5; i++) {
+      await change(i);
+      walls.push(Number(await page.getAttribute('#timing', 'data-wall-ms')));
+      computes.push(Number(await page.getAttribute('#timing', 'data-compute-ms')));
+      draws.push(Number(await page.getAttribute('#timing', 'data-draw-ms')));
+    }
+    const rerun = await page.getAttribute('#timing', 'data-rerun');
+    console.log(`# ${label} (re-ran ${rerun}): median of 5 ${median(walls).toFixed(0)} ms wall `
+      + `(${median(computes).toFixed(0)} ms stepping, ${median(draws).toFixed(0)} ms drawing); all: ${walls.map((w) => w.toFixed(0)).join(', ')} ms`);
+  };
+  await times('one-case control change (Case 2 Γ1, 3 cases × 100 s)', (i) => setControl(page, field, i % 2 ? g : g * 2));
+  await times('full re-run (seed change, 3 cases × 100 s)', (i) => setControl(page, 'seed', 20 + i));
+  assert.deepEqual(problems, []);
+  await page.close();
 });
