@@ -24,8 +24,8 @@ const state = createState();
 state.view.plots = PLOTS.slice();
 
 const runner = new Runner(core, state, {
-  started: (mainThread) => views.showBusy(mainThread),
-  progress: () => views.updateClock(state),
+  started: (mainThread) => views.showBusy(state, mainThread),
+  progress: (live) => views.updateClock(state, live),
   frame: () => {
     views.drawAll(state);
     views.updateClock(state);

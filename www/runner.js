@@ -111,8 +111,11 @@ class WorkerSlot {
     this.worker.postMessage({ type: 'clear' });
   }
 
-  /** Posts one run; resolves with the reply, rejects on error or when `signal` aborts. */
-  run(message, signal) {
+  /**
+   * Posts one run; resolves with the reply, rejects on error or when `signal` aborts.
+   * `onProgress({ progress, time })` follows the run.
+   */
+  run(message, signal, onProgress) {
     return new Promise((resolve, reject) => {
       const worker = this.worker;
       const done = () => {
@@ -121,6 +124,10 @@ class WorkerSlot {
         signal.removeEventListener('abort', onAbort);
       };
       const onMessage = ({ data }) => {
+        if (data.progress !== undefined) {
+          onProgress(data);
+          return;
+        }
         done();
         if (data.error) reject(new Error(data.error));
         else resolve(data);
@@ -143,9 +150,10 @@ class WorkerSlot {
 }
 
 /**
- * Runs the scenario of `state` (see state.js). `hooks`: `started()` when a run begins,
- * `frame()` to redraw during play/step, `progress()` while a main-thread run advances,
- * `finished(timing)` when a run to the horizon is done, `failed(message)`.
+ * Runs the scenario of `state` (see state.js). `hooks`: `started(mainThread)` when a run to
+ * the horizon begins, `progress(live?)` while it advances (`live` = `{ progress, time }` of
+ * the slowest worker; none on the main thread), `frame()` to redraw during play/step,
+ * `finished(timing)` when a run to the horizon is done, `playing(on)`, `failed(message)`.
  */
 export class Runner {
   /**
@@ -230,6 +238,12 @@ export class Runner {
     const t0 = performance.now();
     this.hooks.started();
     const infos = this.infos;
+    const live = new Map();
+    const onProgress = (i) => (p) => {
+      live.set(i, p);
+      const ps = [...live.values()];
+      this.hooks.progress({ progress: Math.min(...ps.map((x) => x.progress)), time: Math.min(...ps.map((x) => x.time)) });
+    };
     const groups = splitCases(s.cases, s.infos, s.labels.droneCost);
     const jobs = this.slots.map((slot, i) => {
       const group = groups[i] ?? [];
@@ -241,7 +255,9 @@ export class Runner {
       const prev = slot.mirror?.scenario ?? null;
       if (prev && JSON.stringify(prev) === JSON.stringify(scenario)) return null;
       const change = changedCases(prev, scenario, s.infos);
-      return slot.run({ type: 'run', scenario, only: change.drone ? null : change.cases }, signal).then((reply) => {
+      live.set(i, { progress: 0, time: 0 });
+      return slot.run({ type: 'run', scenario, only: change.drone ? null : change.cases }, signal, onProgress(i)).then((reply) => {
+        live.delete(i);
         slot.mirror = applyReply(slot.mirror, reply, scenario, group);
         return reply;
       });

@@ -75,7 +75,7 @@ export function buildPlots(state) {
     }));
   }
   errors.push(new TimePlot($('errors-grid'), {
-    title: 'Lyapunov functions: V (eq. 9) of C1, W (eq. 23) of the admittance cases',
+    title: 'Lyapunov V (eq. 9) / W (eq. 23)',
     unit: 'log scale',
     sync: 'errors',
     log: true,
@@ -172,19 +172,22 @@ export function drawAll(state) {
   renderMessages(state);
 }
 
-/** The clock and the progress bar: the main-thread Playground, or the finished worker run. */
-export function updateClock(state) {
+/**
+ * The clock and the progress bar: of the worker run in progress (`live` = `{ progress,
+ * time }`), else of the finished worker run, else of the main-thread Playground.
+ */
+export function updateClock(state, live) {
   const fromWorkers = state.source === 'workers' && state.report;
-  const time = fromWorkers ? state.report.time : state.pg.time();
+  const time = live ? live.time : fromWorkers ? state.report.time : state.pg.time();
   $('clock').textContent = `t = ${time.toFixed(2)} s / ${state.scenario.horizon} s`;
-  $('progress').value = fromWorkers ? 1 : state.pg.progress();
+  $('progress').value = live ? live.progress : fromWorkers ? 1 : state.pg.progress();
 }
 
-/** Marks the page busy: a run to the horizon has started (indeterminate on the workers). */
-export function showBusy(mainThread) {
+/** Marks the page busy: a run to the horizon has started (from t = 0 on the workers). */
+export function showBusy(state, mainThread) {
   document.body.dataset.state = 'running';
   $('progress').classList.add('busy');
-  if (!mainThread) $('progress').removeAttribute('value');
+  if (!mainThread) updateClock(state, { progress: 0, time: 0 });
 }
 
 /** Marks the run done and shows its timing (also as data-* attributes of #timing). */
