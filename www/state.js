@@ -3,10 +3,10 @@
 
 /**
  * The one state object of the page. Every field is declared here; other modules assign
- * fields, never add them.
+ * fields, never add them (the object is sealed: adding one throws).
  */
 export function createState() {
-  return {
+  return Object.seal({
     /** The current valid scenario (normalized by the core). */
     scenario: null,
     /** Whether it is the paper's scenario (the paper's values shown in brackets). */
@@ -37,7 +37,7 @@ export function createState() {
     /** The chart objects (built by views.js). */
     plots: null,
     path: null,
-  };
+  });
 }
 
 // ------------------------------------------------------------- store

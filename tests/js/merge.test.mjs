@@ -218,3 +218,10 @@ test('appendHistory: incremental chunks give the same store as one read', () => 
   appendHistory(other, infos, history(6, [1, 2, 3], 1));
   assert.notEqual(digestStore(other), digestStore(whole));
 });
+
+test('the state object declares every field up front: adding one throws', async () => {
+  const { createState } = await import('../../www/state.js');
+  const s = createState();
+  s.scenario = {};
+  assert.throws(() => { s.somethingNew = 1; }, TypeError);
+});
