@@ -79,6 +79,24 @@ export function mergeResults(parts, order, infos) {
   return { store, report };
 }
 
+/**
+ * Which worker gets which group: the groups (from `splitCases`) in the order that keeps the
+ * most cases on the worker that already holds them (`held[i]`: the case numbers worker i
+ * holds), so that a change of the split re-runs as little as possible. Ties keep the order.
+ * Returns one group per worker (`[]` for an idle one).
+ * @param {number[][]} groups
+ * @param {number[][]} held
+ * @returns {number[][]}
+ */
+export function assignGroups(groups, held) {
+  const k = held.length;
+  const padded = Array.from({ length: k }, (_, i) => groups[i] ?? []);
+  if (k !== 2) return padded;
+  const keep = (order) => order.reduce((sum, g, i) => sum + g.filter((n) => held[i].includes(n)).length, 0);
+  const swapped = [padded[1], padded[0]];
+  return keep(swapped) > keep(padded) ? swapped : padded;
+}
+
 class Aborted extends Error {
   constructor() {
     super('superseded');
@@ -244,9 +262,10 @@ export class Runner {
       const ps = [...live.values()];
       this.hooks.progress({ progress: Math.min(...ps.map((x) => x.progress)), time: Math.min(...ps.map((x) => x.time)) });
     };
-    const groups = splitCases(s.cases, s.infos, s.labels.droneCost);
+    const held = this.slots.map((x) => (x.mirror ? Object.keys(x.mirror.cases).map(Number) : []));
+    const groups = assignGroups(splitCases(s.cases, s.infos, s.labels.droneCost), held);
     const jobs = this.slots.map((slot, i) => {
-      const group = groups[i] ?? [];
+      const group = groups[i];
       if (!group.length) {
         if (slot.mirror) slot.clear();
         return null;
@@ -282,7 +301,7 @@ export class Runner {
     this.hooks.finished({
       t0,
       compute: Math.max(0, ...replies.map((r) => r.ms)),
-      steps: Math.max(0, ...replies.map((r) => r.steps)),
+      steps: Math.max(s.pg.stepsTotal(), ...replies.map((r) => r.steps)),
       mode: `${this.slots.length} workers`,
       rerun: s.cases.filter((n) => rerun.has(n)),
       drone: replies.some((r) => r.rerun.drone),

@@ -372,3 +372,26 @@ test('timings: one-case control change and full re-run (printed, not asserted)',
   assert.deepEqual(problems, []);
   await page.close();
 });
+
+test('disabling a case re-runs nothing, enabling it re-runs only it; both equal a fresh run', async () => {
+  const hash = '#s=' + encodeURIComponent(JSON.stringify({ horizon: 20, seed: 9 }));
+  const { page, problems } = await open(`${origin}${BASE}${hash}`);
+  const toggle = async () => {
+    const sel = '[data-path="cases.physics.enabled"]';
+    await page.evaluate((s) => document.querySelector(s).closest('details')?.setAttribute('open', ''), sel);
+    await page.click(sel);
+    await waitDone(page);
+  };
+  for (const expected of ['', '1']) {
+    await toggle();
+    assert.equal(await page.getAttribute('#timing', 'data-rerun'), expected);
+    const { page: other, problems: po } = await open(await page.evaluate(() => location.href));
+    assert.equal(await digest(other), await digest(page));
+    assert.equal(await tableText(other), await tableText(page));
+    assert.deepEqual(po, []);
+    await other.close();
+  }
+  assert.match(await tableText(page), /Case 1 θ̂/);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
