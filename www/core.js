@@ -1,41 +1,10 @@
-// A thin façade over the WebAssembly core (./pkg/cloe_drone.js): loading, the case table,
-// the θ and coordinate labels, and reading a Playground's history into plain arrays. Every
-// other page module gets the core through here, so a change of the wasm API is handled in
-// this one file.
+// A thin façade over the WebAssembly core (./pkg/cloe_drone.js): loading, the case table
+// (caseInfo), the θ and coordinate labels, errors, and reading a Playground's history into
+// plain arrays. The page's other modules get the core through here (runner.js gets it
+// passed in), so a change of the wasm API is handled in this one file.
 import init, * as wasm from './pkg/cloe_drone.js';
 
-export const { Playground, preset, normalizeScenario, paperTables } = wasm;
-
-// ------------------------------------------------------------- legacy API (until "wasm API:")
-// The core before `caseInfo()`/`labels()`: the same table, kept here only. Remove once the
-// page runs on a core that exports both (`hasCaseApi`).
-
-/** Relative per-step costs (callgrind instructions, README "Cost model") for the old core. */
-const LEGACY_COST = { drone: 8100, 1: 5400, 2: 9100, 3: 8200 };
-
-function legacyCaseInfo() {
-  const paper = wasm.paperTables();
-  const row = (i) => ({ table2: paper.table2[i], table3: paper.table3[i] });
-  return [
-    { number: 1, key: 'physics', name: 'physics', label: 'C1', measures: 'q, q̇', summary: '', paper: row(0), theory: ['lyapunov', 'E_norm', 'mu1'], cost: LEGACY_COST[1] },
-    { number: 2, key: 'admittance', name: 'admittance', label: 'C2', measures: 'q', summary: '', paper: row(1), theory: ['lyapunov'], cost: LEGACY_COST[2] },
-    { number: 3, key: 'nested', name: 'nested admittance', label: 'C3', measures: 'q', summary: '', paper: row(2), theory: ['lyapunov'], cost: LEGACY_COST[3] },
-  ];
-}
-
-const LEGACY_LABELS = {
-  theta: [['θ1', '1/m'], ['θ2', 'A/m'], ['θ3', '1/Ixx'], ['θ4', '1/Iyy'], ['θ5', '1/Izz'], ['θ6', '(Iyy−Izz)/Ixx'],
-    ['θ7', '(Izz−Ixx)/Iyy'], ['θ8', '(Ixx−Iyy)/Izz'], ['θ9', 'g']].map(([symbol, name]) => ({ symbol, name })),
-  coords: [['x', 'm'], ['y', 'm'], ['z', 'm'], ['φ', 'rad'], ['θ', 'rad'], ['ψ', 'rad']].map(([name, unit]) => ({ name, unit })),
-  droneCost: LEGACY_COST.drone,
-};
-
-/** Whether the loaded core describes its cases itself (`caseInfo`, `labels`). */
-export const hasCaseApi = typeof wasm.caseInfo === 'function' && typeof wasm.labels === 'function';
-/** Whether `Playground.update(scenario)` re-runs only the changed cases. */
-export const hasUpdate = typeof wasm.Playground?.prototype?.update === 'function';
-
-// ------------------------------------------------------------- loading
+export const { Playground, SweepRunner, preset, normalizeScenario, paperTables } = wasm;
 
 /**
  * Loads the core: from a compiled `WebAssembly.Module` (shared with workers) or, without
@@ -58,22 +27,24 @@ let labelCache = null;
  * @returns {object[]}
  */
 export function caseInfo() {
-  infoCache ??= hasCaseApi ? wasm.caseInfo() : legacyCaseInfo();
+  infoCache ??= wasm.caseInfo();
   return infoCache;
 }
 
 /**
- * `{ theta: [{ symbol, name }] (9), coords: [{ name, unit }] (6), droneCost }`.
+ * `{ theta: [{ symbol, name }] (9), coords: [{ name, key, unit }] (6), droneCost }`; the
+ * page's only source of these names.
  * @returns {object}
  */
 export function labels() {
-  labelCache ??= hasCaseApi ? wasm.labels() : LEGACY_LABELS;
+  labelCache ??= wasm.labels();
   return labelCache;
 }
 
 /**
- * The core's error as `{ message, field, kind }`; `field` is the JSON path of the bad field
- * ("" for the whole scenario) or null if the error names none.
+ * The core's error as `{ message, field, kind }`: the core's `Error` carries `.field` (the
+ * JSON path of the bad field, "" for the whole scenario) and `.kind`; anything else thrown
+ * (not from the core) has `field` and `kind` null.
  * @param {unknown} e
  */
 export function coreError(e) {
@@ -81,15 +52,6 @@ export function coreError(e) {
 }
 
 // ------------------------------------------------------------- history
-
-/**
- * One theory series of a case: `which` indexes the case's `caseInfo().theory`.
- * (The old core had `lyapunov()` apart and `theory(c, 0|1)` = ‖E‖, μ1 of Case 1.)
- */
-function theorySeries(pg, c, which, from) {
-  if (hasCaseApi) return pg.theory(c, which, from);
-  return which === 0 ? pg.lyapunov(c, from) : pg.theory(c, which - 1, from);
-}
 
 /**
  * Reads a Playground's recorded history from sample `from` on (0: all of it).
@@ -117,7 +79,7 @@ export function readHistory(pg, cases, { from = 0, only = null, drone = true, fr
     out.cases[info.number] = {
       w: coords.map((i) => pg.output(c, i, f)),
       th: Array.from({ length: 9 }, (_, k) => pg.thetaHat(c, k, f)),
-      theory: Object.fromEntries(info.theory.map((name, j) => [name, theorySeries(pg, c, j, f)])),
+      theory: Object.fromEntries(info.theory.map((name, j) => [name, pg.theory(c, j, f)])),
     };
   });
   return out;

@@ -3,7 +3,7 @@
 // only what a change touched. A new run cancels the one in progress at once (AbortController;
 // a superseded worker is terminated and respawned). The core is passed in (`core.js`), so
 // this module imports no wasm and `mergeResults`/`applyReply` can be unit-tested in Node.
-import { emptyStore, appendHistory, splitCases, scenarioWith, changedCases } from './state.js';
+import { emptyStore, appendHistory, splitCases, scenarioWith } from './state.js';
 
 /** Time budget of one slice of a main-thread run before yielding to the browser (ms). */
 const SLICE_MS = 60;
@@ -185,6 +185,8 @@ export class Runner {
     this.hooks = hooks;
     this.slots = null;
     this.controller = null;
+    /** What the last `load` re-ran on the main thread (`update`'s answer), or null. */
+    this.lastUpdate = null;
   }
 
   /** Starts two module workers sharing the compiled `module` (false if unsupported). */
@@ -209,13 +211,22 @@ export class Runner {
     return this.state.cases.map((n) => this.state.infos.find((i) => i.number === n));
   }
 
-  /** Makes a main-thread Playground for the current scenario (not stepped). */
+  /**
+   * Brings the main-thread Playground to the current scenario: a fresh one (at t = 0), or,
+   * without workers and after a run to the horizon, `update` it, which re-runs only the
+   * changed cases (see `runToEnd`). Throws like the core if the scenario is invalid.
+   */
   load() {
     const s = this.state;
-    const pg = new this.core.Playground(s.scenario);
-    s.pg?.free();
-    s.pg = pg;
-    s.cases = Array.from(pg.caseNumbers());
+    if (!this.slots && s.pg?.done()) {
+      this.lastUpdate = s.pg.update(s.scenario);
+    } else {
+      const pg = new this.core.Playground(s.scenario);
+      s.pg?.free();
+      s.pg = pg;
+      this.lastUpdate = null;
+    }
+    s.cases = Array.from(s.pg.caseNumbers());
     this.followPg();
   }
 
@@ -271,11 +282,10 @@ export class Runner {
         return null;
       }
       const scenario = scenarioWith(s.scenario, s.infos, group);
-      const prev = slot.mirror?.scenario ?? null;
-      if (prev && JSON.stringify(prev) === JSON.stringify(scenario)) return null;
-      const change = changedCases(prev, scenario, s.infos);
+      // Nothing changed for this group: its worker stays idle and its part is kept.
+      if (slot.mirror && JSON.stringify(slot.mirror.scenario) === JSON.stringify(scenario)) return null;
       live.set(i, { progress: 0, time: 0 });
-      return slot.run({ type: 'run', scenario, only: change.drone ? null : change.cases }, signal, onProgress(i)).then((reply) => {
+      return slot.run({ type: 'run', scenario }, signal, onProgress(i)).then((reply) => {
         live.delete(i);
         slot.mirror = applyReply(slot.mirror, reply, scenario, group);
         return reply;
@@ -327,7 +337,10 @@ export class Runner {
       if (signal.aborted) return;
     }
     this.pull();
-    this.hooks.finished({ t0, compute, steps: pg.stepsTaken(), mode: 'main thread', rerun: s.cases.slice(), drone: true });
+    const u = this.lastUpdate;
+    this.lastUpdate = null;
+    const rerun = u && !u.drone ? s.cases.filter((n) => u.cases.includes(n)) : s.cases.slice();
+    this.hooks.finished({ t0, compute, steps: pg.stepsTaken(), mode: 'main thread', rerun, drone: !u || u.drone });
   }
 
   /** Back to the main-thread Playground at t = 0 after a worker run. */

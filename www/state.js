@@ -184,27 +184,3 @@ export function scenarioWith(scenario, infos, numbers) {
   for (const i of infos) if (s.cases[i.key]) s.cases[i.key].enabled = numbers.includes(i.number);
   return s;
 }
-
-/** Top-level fields that change only the cases' figures, not the drone (see `changedCases`). */
-const CASE_ONLY_FIELDS = ['cases', 'metrics_start', 'monitor_window'];
-
-/**
- * What a change from scenario `prev` to `next` makes re-run, as `Playground.update` decides:
- * `{ drone: true, cases: all enabled }` if anything but `cases`, `metrics_start` or
- * `monitor_window` changed (or there is no `prev`); otherwise `drone: false` and the enabled
- * cases of `next` whose settings changed or that were newly enabled (every enabled case if
- * `metrics_start` or `monitor_window` changed).
- * @returns {{ drone: boolean, cases: number[] }}
- */
-export function changedCases(prev, next, infos) {
-  const enabled = enabledCases(next, infos);
-  if (!prev) return { drone: true, cases: enabled };
-  const rest = (s) => JSON.stringify(Object.fromEntries(Object.entries(s).filter(([k]) => !CASE_ONLY_FIELDS.includes(k))));
-  if (rest(prev) !== rest(next)) return { drone: true, cases: enabled };
-  const same = (k) => JSON.stringify(prev[k]) === JSON.stringify(next[k]);
-  if (!same('metrics_start') || !same('monitor_window')) return { drone: false, cases: enabled };
-  const key = (n) => infos.find((i) => i.number === n).key;
-  const cases = enabled.filter((n) => !prev.cases?.[key(n)]?.enabled
-    || JSON.stringify(prev.cases[key(n)]) !== JSON.stringify(next.cases[key(n)]));
-  return { drone: false, cases };
-}

@@ -1,5 +1,5 @@
 // The seed-sweep panel: runs the current scenario over several seeds in a Web Worker
-// (sweep-worker.js) with a progress bar and a Stop button, and shows the statistics.
+// (sweep-worker.js) with a progress bar and a Stop button, and shows the core's statistics.
 import { renderSweep } from './tables.js';
 
 const $ = (id) => document.getElementById(id);
@@ -29,20 +29,20 @@ export function setupSweep({ getScenario, labels }) {
       return;
     }
     const seeds = Array.from({ length: n }, (_, i) => first + i);
-    const reports = [];
+    let done = 0;
     const t0 = performance.now();
     worker = new Worker(new URL('./sweep-worker.js', import.meta.url), { type: 'module' });
     $('btn-sweep').disabled = true;
     $('btn-sweep-stop').disabled = false;
     $('sweep-progress').value = 0;
     $('sweep-status').textContent = `running ${n} seeds…`;
-    renderSweep($('sweep-table'), [], labels);
+    renderSweep($('sweep-table'), null, labels);
     worker.onmessage = ({ data }) => {
       if (data.type === 'seed') {
-        reports.push({ seed: data.seed, report: data.report });
-        $('sweep-progress').value = reports.length / n;
-        $('sweep-status').textContent = `${reports.length}/${n} seeds`;
-        renderSweep($('sweep-table'), reports, labels);
+        done += 1;
+        $('sweep-progress').value = done / n;
+        $('sweep-status').textContent = `${done}/${n} seeds`;
+        renderSweep($('sweep-table'), data.stats, labels);
       } else if (data.type === 'done') {
         stop(`${n} seeds in ${((performance.now() - t0) / 1000).toFixed(1)} s`);
         document.body.dataset.sweep = 'done';

@@ -1,6 +1,7 @@
 // Live Tables II and III beside the paper's values, and the noise attenuation figures.
-// Built with textContent only. The figures are the core's (report); only the paper's own
-// |Θ̃| % in brackets and the sweep statistics are computed here (see `renderSweep`).
+// Built with textContent only. Every figure is the core's (its report, its sweep
+// statistics); only the paper's own |Θ̃| % in brackets is computed here (the core gives
+// the paper's Θ̂, not its error).
 import { fmt } from './plots.js';
 
 /** Row labels of the parameters, "θ1 1/m", from the core's labels(). */
@@ -105,34 +106,26 @@ export function renderTables(root, report, { infos, labels, paper, isPaper }) {
 }
 
 /**
- * Statistics of a sweep: `reports` = [{ seed, report }], `labels` from the core.
- * The core has no sweep-statistics function in its wasm API (no `sweepStats` in
- * src/wasm.rs; the CLI's `cloe sweep` computes them natively), so the mean, sd and worst
- * seed are computed here from the per-seed reports.
+ * The core's statistics of a sweep (`SweepRunner.stats()`, as `cloe sweep --json`:
+ * `{ seeds, cases: [{ case, seeds, diverged_seeds, theta_err_pct: [{ mean, sd, min, max,
+ * worst_seed }] }] }`), or nothing for `null`. Only formatting here.
  */
-export function renderSweep(root, reports, labels) {
-  const THETA = thetaNames(labels);
-  if (!reports.length) {
+export function renderSweep(root, stats, labels) {
+  if (!stats || !stats.seeds.length) {
     root.replaceChildren();
     return;
   }
-  const ncases = reports[0].report.cases.length;
-  const tables = [];
-  for (let c = 0; c < ncases; c++) {
-    const ok = reports.filter((r) => !r.report.cases[c].diverged);
-    const diverged = reports.filter((r) => r.report.cases[c].diverged).map((r) => r.seed);
-    const caseNo = reports[0].report.cases[c].case;
+  const THETA = thetaNames(labels);
+  const tables = stats.cases.map((c) => {
+    const allDiverged = c.diverged_seeds.length === c.seeds;
     const rows = THETA.map((name, k) => {
-      const v = ok.map((r) => [r.seed, r.report.cases[c].theta_err_pct[k]]);
-      if (!v.length) return [cell('th', name), cell('td', 'all diverged'), cell('td', ''), cell('td', '')];
-      const mean = v.reduce((a, x) => a + x[1], 0) / v.length;
-      const sd = v.length > 1 ? Math.sqrt(v.reduce((a, x) => a + (x[1] - mean) ** 2, 0) / (v.length - 1)) : 0;
-      const worst = v.reduce((a, x) => (x[1] > a[1] ? x : a));
-      return [cell('th', name), cell('td', `${mean.toFixed(2)} ± ${sd.toFixed(2)}`, mean < 1 ? 'good' : mean < 10 ? 'fair' : 'poor'),
-        cell('td', worst[1].toFixed(2)), cell('td', String(worst[0]))];
+      if (allDiverged) return [cell('th', name), cell('td', 'all diverged'), cell('td', ''), cell('td', '')];
+      const st = c.theta_err_pct[k];
+      return [cell('th', name), cell('td', `${st.mean.toFixed(2)} ± ${st.sd.toFixed(2)}`, st.mean < 1 ? 'good' : st.mean < 10 ? 'fair' : 'poor'),
+        cell('td', st.max.toFixed(2)), cell('td', String(st.worst_seed))];
     });
-    const cap = `Case ${caseNo}: |Θ̃ₖ| % over ${reports.length} seeds${diverged.length ? ` (diverged: ${diverged.join(', ')})` : ''}`;
-    tables.push(table(cap, ['θ', 'mean ± sd', 'worst', 'seed'], rows));
-  }
+    const diverged = c.diverged_seeds.length ? ` (diverged: ${c.diverged_seeds.join(', ')})` : '';
+    return table(`Case ${c.case}: |Θ̃ₖ| % over ${c.seeds} seeds${diverged}`, ['θ', 'mean ± sd', 'worst', 'seed'], rows);
+  });
   root.replaceChildren(...tables);
 }

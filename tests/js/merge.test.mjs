@@ -1,10 +1,10 @@
 // Unit tests of the pure parts of the page's runner and state (no browser, no wasm): the
 // merge of the workers' parts, the mirror update after a partial re-run, the worker split
-// by cost and the change detection that decides what re-runs.
+// by cost and the assignment of groups to workers.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { mergeResults, applyReply } from '../../www/runner.js';
-import { splitCases, changedCases, scenarioWith, emptyStore, appendHistory, digestStore, caseStyles, CASE_PALETTE } from '../../www/state.js';
+import { splitCases, scenarioWith, emptyStore, appendHistory, digestStore, caseStyles, CASE_PALETTE } from '../../www/state.js';
 
 const INFOS = [
   { number: 1, key: 'physics', name: 'physics', label: 'C1', theory: ['lyapunov', 'E_norm', 'mu1'], cost: 5400 },
@@ -149,33 +149,6 @@ const base = () => ({
     admittance: { enabled: true, gamma: [2, 2, 2, 2, 2, 2, 2, 2, 2] },
     nested: { enabled: true, gamma: [3, 3, 3, 3, 3, 3, 3, 3, 3] },
   },
-});
-
-test('changedCases: a case control re-runs that case only', () => {
-  const a = base();
-  const b = base();
-  b.cases.admittance.gamma[0] = 5;
-  assert.deepEqual(changedCases(a, b, INFOS), { drone: false, cases: [2] });
-  assert.deepEqual(changedCases(a, base(), INFOS), { drone: false, cases: [] });
-});
-
-test('changedCases: the drone, noise, seed, dt re-run everything; metrics every case', () => {
-  for (const edit of [(s) => { s.seed = 2; }, (s) => { s.dt = 0.002; }, (s) => { s.noise.position_mean_abs[3] = 0; }, (s) => { s.horizon = 5; }]) {
-    const b = base();
-    edit(b);
-    assert.deepEqual(changedCases(base(), b, INFOS), { drone: true, cases: [1, 2, 3] });
-  }
-  const m = base();
-  m.metrics_start = 50;
-  assert.deepEqual(changedCases(base(), m, INFOS), { drone: false, cases: [1, 2, 3] });
-  assert.deepEqual(changedCases(null, base(), INFOS), { drone: true, cases: [1, 2, 3] });
-});
-
-test('changedCases: enabling runs the case, disabling runs nothing', () => {
-  const off = base();
-  off.cases.nested.enabled = false;
-  assert.deepEqual(changedCases(base(), off, INFOS), { drone: false, cases: [] });
-  assert.deepEqual(changedCases(off, base(), INFOS), { drone: false, cases: [3] });
 });
 
 test('scenarioWith enables exactly the given cases and leaves the input alone', () => {
