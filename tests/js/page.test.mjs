@@ -395,3 +395,28 @@ test('disabling a case re-runs nothing, enabling it re-runs only it; both equal 
   assert.deepEqual(problems, []);
   await page.close();
 });
+
+test('an invalid control value is reported at its field (the error\'s .field) and the last run stays', async () => {
+  const hash = '#s=' + encodeURIComponent(JSON.stringify({ horizon: 10 }));
+  const { page, problems } = await open(`${origin}${BASE}${hash}`);
+  const tables = await tableText(page);
+  const field = 'cases.admittance.lambda2[0]';
+  const l1 = await page.inputValue('[data-path="cases.admittance.lambda1[0]"]');
+  const sel = `[data-path="${field}"]`;
+  await page.evaluate((s) => document.querySelector(s).closest('details')?.setAttribute('open', ''), sel);
+  await page.fill(sel, l1);
+  await page.press(sel, 'Enter');
+  await page.waitForFunction(() => document.querySelector('[aria-invalid="true"]'));
+  assert.match(await page.textContent('#messages'), /lambda2\[0\]/);
+  assert.deepEqual(await page.evaluate(() => [...document.querySelectorAll('[aria-invalid="true"]')].map((e) => e.dataset.path)), [field]);
+  assert.equal(await tableText(page), tables, 'the last valid run stays on screen');
+  // A valid value clears the mark and the message.
+  await page.fill(sel, String(Number(l1) + 1));
+  await page.press(sel, 'Enter');
+  await waitDone(page);
+  assert.equal(await page.locator('[aria-invalid="true"]').count(), 0);
+  assert.doesNotMatch(await page.textContent('#messages'), /lambda2/);
+  assert.equal(await page.getAttribute('#timing', 'data-rerun'), '2');
+  assert.deepEqual(problems, []);
+  await page.close();
+});
