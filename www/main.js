@@ -1,23 +1,13 @@
 // cloe-drone playground: wiring only. The core (core.js), the state (state.js), running
 // (runner.js), the views (views.js, controls.js, tables.js, sweep.js) and the URL (url.js).
 import * as core from './core.js';
-import { createState, digestStore } from './state.js';
+import { createState, digestStore, presetButtons } from './state.js';
 import { Runner } from './runner.js';
 import { readUrl, encodeScenario, PLOTS } from './url.js';
 import { renderControls, markInvalid } from './controls.js';
 import { setupSweep } from './sweep.js';
 import * as views from './views.js';
 
-const PRESETS = [
-  { id: 'case1', label: 'Paper: Case 1' },
-  { id: 'case2', label: 'Paper: Case 2' },
-  { id: 'case3', label: 'Paper: Case 3' },
-  { id: 'paper', label: 'Paper: all three' },
-  { id: 'nine-case1', label: 'All nine: Case 1' },
-  { id: 'nine-case2', label: 'All nine: Case 2' },
-  { id: 'nine-case3', label: 'All nine: Case 3' },
-  { id: 'nine', label: 'All nine: all three' },
-];
 
 const $ = (id) => document.getElementById(id);
 const state = createState();
@@ -55,7 +45,7 @@ function paperLike(s) {
 
 function matchingPreset(s) {
   const j = JSON.stringify(s);
-  return PRESETS.find((p) => JSON.stringify(core.preset(p.id)) === j)?.id ?? null;
+  return state.presets.find((p) => p.json === j)?.id ?? null;
 }
 
 /**
@@ -114,7 +104,7 @@ function download(name, type, text) {
 }
 
 function wire() {
-  for (const p of PRESETS) {
+  for (const p of state.presets) {
     const b = document.createElement('button');
     b.type = 'button';
     b.dataset.preset = p.id;
@@ -170,6 +160,7 @@ async function main() {
   state.paper = core.paperTables();
   state.infos = core.caseInfo();
   state.labels = core.labels();
+  state.presets = presetButtons(core.presetNames()).map((p) => ({ ...p, json: JSON.stringify(core.preset(p.id)) }));
   if (new URL(location.href).searchParams.get('workers') !== '0') runner.startWorkers(module);
   const view = readUrl(location.href);
   state.view = { embed: view.embed, plots: view.plots };

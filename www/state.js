@@ -14,6 +14,8 @@ export function createState() {
     /** `caseInfo()` of every registered case, and `labels()`, from the core. */
     infos: [],
     labels: null,
+    /** The preset buttons (`presetButtons`) with each preset's JSON. */
+    presets: [],
     /** The paper's Θ and tables (`paperTables()`). */
     paper: null,
     /** Numbers of the enabled cases, in the core's order; Θ of the drone. */
@@ -183,4 +185,35 @@ export function scenarioWith(scenario, infos, numbers) {
   const s = structuredClone(scenario);
   for (const i of infos) if (s.cases[i.key]) s.cases[i.key].enabled = numbers.includes(i.number);
   return s;
+}
+
+const WORDS = ['zero', 'one', 'two', 'three', 'four', 'five', 'six', 'seven', 'eight', 'nine'];
+
+/**
+ * The preset buttons for the core's `presetNames()`: per family (the paper's, "nine"), its
+ * one-case presets (`case2`, `nine-case2`) in case order, then the family's all-cases preset
+ * (`paper`, `nine`); any other name as it is, at the end.
+ * @param {string[]} names
+ * @returns {{ id: string, label: string }[]}
+ */
+export function presetButtons(names) {
+  const families = [['paper', '', 'Paper'], ['nine', 'nine-', 'All nine']];
+  const out = [];
+  const used = new Set();
+  for (const [all, prefix, title] of families) {
+    const single = names
+      .map((id) => [id, new RegExp(`^${prefix}case(\\d+)$`).exec(id)])
+      .filter(([, m]) => m)
+      .sort((a, b) => Number(a[1][1]) - Number(b[1][1]));
+    for (const [id, m] of single) {
+      out.push({ id, label: `${title}: Case ${m[1]}` });
+      used.add(id);
+    }
+    if (names.includes(all)) {
+      out.push({ id: all, label: `${title}: all ${WORDS[single.length] ?? single.length}` });
+      used.add(all);
+    }
+  }
+  for (const id of names) if (!used.has(id)) out.push({ id, label: id });
+  return out;
 }

@@ -208,3 +208,20 @@ test('assignGroups keeps cases on the worker that holds them; ties keep the orde
   assert.deepEqual(assignGroups([[2]], [[1, 3], [2]]), [[], [2]]);
   assert.deepEqual(assignGroups([[2]], [[], []]), [[2], []]);
 });
+
+test('presetButtons: the core\'s preset names in page order with readable labels', async () => {
+  const { presetButtons } = await import('../../www/state.js');
+  const names = ['paper', 'case1', 'case2', 'case3', 'nine', 'nine-case1', 'nine-case2', 'nine-case3'];
+  assert.deepEqual(presetButtons(names), [
+    { id: 'case1', label: 'Paper: Case 1' },
+    { id: 'case2', label: 'Paper: Case 2' },
+    { id: 'case3', label: 'Paper: Case 3' },
+    { id: 'paper', label: 'Paper: all three' },
+    { id: 'nine-case1', label: 'All nine: Case 1' },
+    { id: 'nine-case2', label: 'All nine: Case 2' },
+    { id: 'nine-case3', label: 'All nine: Case 3' },
+    { id: 'nine', label: 'All nine: all three' },
+  ]);
+  const more = presetButtons(['case4', 'paper', 'case1', 'hover']);
+  assert.deepEqual(more.map((b) => b.label), ['Paper: Case 1', 'Paper: Case 4', 'Paper: all two', 'hover']);
+});
