@@ -201,7 +201,7 @@ export function renderControls(root, scenario, onChange, { infos, labels }) {
     const cfg = s.cases[info.key];
     if (!cfg) continue;
     const path = `cases.${info.key}`;
-    const parts = [checkbox(`${path}.enabled`, `run Case ${info.number}`)];
+    const parts = [checkbox(`${path}.enabled`, `run Case ${info.number}`), help(`Measures ${info.measures}; ${info.summary}.`)];
     for (const [field, value] of Object.entries(cfg)) {
       const names = Array.isArray(value) && value.length === THETA.length ? THETA
         : Array.isArray(value) && value.length === COORD.length ? COORD : null;
