@@ -3,7 +3,8 @@
 // only what a change touched. A new run cancels the one in progress at once (AbortController;
 // a superseded worker is terminated and respawned). The core is passed in (`core.js`), so
 // this module imports no wasm and `mergeResults`/`applyReply` can be unit-tested in Node.
-import { emptyStore, appendHistory, splitCases, scenarioWith } from './state.js';
+import { emptyStore, appendHistory, splitCases, assignGroups, scenarioWith } from './state.js';
+import { WorkerSlot } from './workers.js';
 
 /** Time budget of one slice of a main-thread run before yielding to the browser (ms). */
 const SLICE_MS = 60;
@@ -77,94 +78,6 @@ export function mergeResults(parts, order, infos) {
   });
   const report = { ...first.top, plant_diverged: withDrone.some((p) => p.top.plant_diverged), cases: reports };
   return { store, report };
-}
-
-/**
- * Which worker gets which group: the groups (from `splitCases`) in the order that keeps the
- * most cases on the worker that already holds them (`held[i]`: the case numbers worker i
- * holds), so that a change of the split re-runs as little as possible. Ties keep the order.
- * Returns one group per worker (`[]` for an idle one).
- * @param {number[][]} groups
- * @param {number[][]} held
- * @returns {number[][]}
- */
-export function assignGroups(groups, held) {
-  const k = held.length;
-  const padded = Array.from({ length: k }, (_, i) => groups[i] ?? []);
-  if (k !== 2) return padded;
-  const keep = (order) => order.reduce((sum, g, i) => sum + g.filter((n) => held[i].includes(n)).length, 0);
-  const swapped = [padded[1], padded[0]];
-  return keep(swapped) > keep(padded) ? swapped : padded;
-}
-
-class Aborted extends Error {
-  constructor() {
-    super('superseded');
-    this.name = 'AbortError';
-  }
-}
-
-/** One module worker running `run-worker.js`, with the page's mirror of its results. */
-class WorkerSlot {
-  constructor(module) {
-    this.module = module;
-    this.mirror = null;
-    this.spawn();
-  }
-
-  spawn() {
-    this.worker = new Worker(new URL('./run-worker.js', import.meta.url), { type: 'module' });
-    this.worker.postMessage({ type: 'init', module: this.module });
-  }
-
-  /** Abandons whatever the worker is doing: a fresh worker, with no results. */
-  respawn() {
-    this.worker.terminate();
-    this.mirror = null;
-    this.spawn();
-  }
-
-  clear() {
-    this.mirror = null;
-    this.worker.postMessage({ type: 'clear' });
-  }
-
-  /**
-   * Posts one run; resolves with the reply, rejects on error or when `signal` aborts.
-   * `onProgress({ progress, time })` follows the run.
-   */
-  run(message, signal, onProgress) {
-    return new Promise((resolve, reject) => {
-      const worker = this.worker;
-      const done = () => {
-        worker.removeEventListener('message', onMessage);
-        worker.removeEventListener('error', onError);
-        signal.removeEventListener('abort', onAbort);
-      };
-      const onMessage = ({ data }) => {
-        if (data.progress !== undefined) {
-          onProgress(data);
-          return;
-        }
-        done();
-        if (data.error) reject(new Error(data.error));
-        else resolve(data);
-      };
-      const onError = (e) => {
-        done();
-        reject(new Error(e.message || 'worker error'));
-      };
-      const onAbort = () => {
-        done();
-        this.respawn();
-        reject(new Aborted());
-      };
-      worker.addEventListener('message', onMessage);
-      worker.addEventListener('error', onError);
-      signal.addEventListener('abort', onAbort);
-      worker.postMessage(message);
-    });
-  }
 }
 
 /**

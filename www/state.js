@@ -180,6 +180,24 @@ export function splitCases(numbers, infos, droneCost) {
   return groups;
 }
 
+/**
+ * Which worker gets which group: the groups (from `splitCases`) in the order that keeps the
+ * most cases on the worker that already holds them (`held[i]`: the case numbers worker i
+ * holds), so that a change of the split re-runs as little as possible. Ties keep the order.
+ * Returns one group per worker (`[]` for an idle one).
+ * @param {number[][]} groups
+ * @param {number[][]} held
+ * @returns {number[][]}
+ */
+export function assignGroups(groups, held) {
+  const k = held.length;
+  const padded = Array.from({ length: k }, (_, i) => groups[i] ?? []);
+  if (k !== 2) return padded;
+  const keep = (order) => order.reduce((sum, g, i) => sum + g.filter((n) => held[i].includes(n)).length, 0);
+  const swapped = [padded[1], padded[0]];
+  return keep(swapped) > keep(padded) ? swapped : padded;
+}
+
 /** A copy of `scenario` with only the cases `numbers` enabled. */
 export function scenarioWith(scenario, infos, numbers) {
   const s = structuredClone(scenario);

@@ -200,7 +200,7 @@ test('the state object declares every field up front: adding one throws', async 
 });
 
 test('assignGroups keeps cases on the worker that holds them; ties keep the order', async () => {
-  const { assignGroups } = await import('../../www/runner.js');
+  const { assignGroups } = await import('../../www/state.js');
   // Case 1 disabled: the split [[2], [3]] goes to the workers that already hold 2 and 3.
   assert.deepEqual(assignGroups([[2], [3]], [[1, 3], [2]]), [[3], [2]]);
   assert.deepEqual(assignGroups([[1, 3], [2]], [[1, 3], [2]]), [[1, 3], [2]]);
