@@ -98,7 +98,7 @@ export class Runner {
     this.hooks = hooks;
     this.slots = null;
     this.controller = null;
-    /** What the last `load` re-ran on the main thread (`update`'s answer), or null. */
+    /** What the last `load` re-ran on the main thread (`update`'s answer and its ms), or null. */
     this.lastUpdate = null;
   }
 
@@ -132,7 +132,9 @@ export class Runner {
   load() {
     const s = this.state;
     if (!this.slots && s.pg?.done()) {
-      this.lastUpdate = s.pg.update(s.scenario);
+      const t0 = performance.now();
+      const r = s.pg.update(s.scenario);
+      this.lastUpdate = { drone: r.drone, cases: Array.from(r.cases), ms: performance.now() - t0 };
     } else {
       const pg = new this.core.Playground(s.scenario);
       s.pg?.free();
@@ -238,9 +240,13 @@ export class Runner {
     const s = this.state;
     if (s.source !== 'pg') this.followPg();
     const pg = s.pg;
-    const t0 = performance.now();
+    // What `load` re-ran with `update`, and the time it took, belong to this run.
+    const u = this.lastUpdate;
+    this.lastUpdate = null;
+    const replay = u?.ms ?? 0;
+    const t0 = performance.now() - replay;
     this.hooks.started(true);
-    let compute = 0;
+    let compute = replay;
     while (!pg.done()) {
       const s0 = performance.now();
       while (!pg.done() && performance.now() - s0 < SLICE_MS) pg.step(500);
@@ -250,8 +256,6 @@ export class Runner {
       if (signal.aborted) return;
     }
     this.pull();
-    const u = this.lastUpdate;
-    this.lastUpdate = null;
     const rerun = u && !u.drone ? s.cases.filter((n) => u.cases.includes(n)) : s.cases.slice();
     this.hooks.finished({ t0, compute, steps: pg.stepsTaken(), mode: 'main thread', rerun, drone: !u || u.drone });
   }

@@ -420,3 +420,20 @@ test('an invalid control value is reported at its field (the error\'s .field) an
   assert.deepEqual(problems, []);
   await page.close();
 });
+
+test('on the main thread (?workers=0) a case control also re-runs only that case, with the same bits', async () => {
+  const hash = '#s=' + encodeURIComponent(JSON.stringify({ horizon: 20, seed: 5 }));
+  const { page: a, problems: pa } = await open(`${origin}${BASE}?workers=0${hash}`);
+  const { page: b, problems: pb } = await open(`${origin}${BASE}${hash}`);
+  for (const p of [a, b]) await setControl(p, 'cases.nested.lambda[3]', 77);
+  assert.equal(await a.getAttribute('#timing', 'data-mode'), 'main thread');
+  assert.equal(await a.getAttribute('#timing', 'data-rerun'), '3');
+  assert.equal(await b.getAttribute('#timing', 'data-rerun'), '3');
+  assert.equal(await digest(a), await digest(b));
+  assert.equal(await tableText(a), await tableText(b));
+  assert.equal(await csvOf(a), await csvOf(b));
+  assert.deepEqual(pa, []);
+  assert.deepEqual(pb, []);
+  await a.close();
+  await b.close();
+});
