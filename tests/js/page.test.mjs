@@ -368,6 +368,10 @@ test('timings: one-case control change and full re-run (printed, not asserted)',
       + `(${median(computes).toFixed(0)} ms stepping, ${median(draws).toFixed(0)} ms drawing); all: ${walls.map((w) => w.toFixed(0)).join(', ')} ms`);
   };
   await times('one-case control change (Case 2 Γ1, 3 cases × 100 s)', (i) => setControl(page, field, i % 2 ? g : g * 2));
+  for (const [label, f] of [['Case 1 Γ1', 'cases.physics.gamma[0]'], ['Case 3 Γ1', 'cases.nested.gamma[0]']]) {
+    const v = Number(await page.inputValue(`[data-path="${f}"]`));
+    await times(`one-case control change (${label}, 3 cases × 100 s)`, (i) => setControl(page, f, i % 2 ? v : v * 2));
+  }
   await times('full re-run (seed change, 3 cases × 100 s)', (i) => setControl(page, 'seed', 20 + i));
   assert.deepEqual(problems, []);
   await page.close();
