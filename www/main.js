@@ -8,7 +8,6 @@ import { renderControls, markInvalid } from './controls.js';
 import { setupSweep } from './sweep.js';
 import * as views from './views.js';
 
-
 const $ = (id) => document.getElementById(id);
 const state = createState();
 state.view.plots = PLOTS.slice();
