@@ -1,40 +1,71 @@
-// Web Worker: runs one scenario (usually a subset of the cases) to the horizon and posts the
-// decimated history and the report back, with the arrays transferred, not copied. The page
-// splits the enabled cases over two such workers so that a re-run uses both cores; the drone
-// and the noise do not depend on which cases run, so the merged result is the full run's.
-import init, { Playground } from './pkg/cloe_drone.js';
+// Web Worker: holds the Playground of one group of cases and brings it to the horizon on
+// request, posting back only the series that changed (arrays transferred, not copied).
+// `Playground.update` re-runs only the cases whose settings changed, against the recorded
+// drone (or everything from t = 0 if the drone changed); the result is bit for bit a fresh
+// run's, and the drone and the noise do not depend on which cases run, so the page's merge of
+// the workers' parts is the full run's.
+//   { type: 'init', module }           load the shared compiled module
+//   { type: 'run', id, scenario }    → { id, progress, time } now and then, then
+//                                      { id, rerun: { drone, cases }, history, top, reports, steps, ms }
+//   { type: 'clear' }                  drop the Playground
+import * as core from './core.js';
+
+/** Steps per call while running to the horizon, and the period of progress messages (ms). */
+const CHUNK = 2000;
+const PROGRESS_MS = 50;
 
 let ready = null;
+let pg = null;
+
+/** Runs `pg` to the horizon, posting `{ id, progress, time }` now and then. */
+function finish(id) {
+  let last = performance.now();
+  while (!pg.done()) {
+    pg.step(CHUNK);
+    const now = performance.now();
+    if (now - last > PROGRESS_MS) {
+      last = now;
+      self.postMessage({ id, progress: pg.progress(), time: pg.time() });
+    }
+  }
+}
+
+/** Brings `pg` to `scenario` at the horizon; returns what re-ran: `{ drone, cases }`. */
+function run(id, scenario) {
+  let rerun;
+  if (pg) {
+    rerun = pg.update(scenario);
+  } else {
+    pg = new core.Playground(scenario);
+    rerun = { drone: true };
+  }
+  finish(id);
+  return rerun.drone ? { drone: true, cases: Array.from(pg.caseNumbers()) } : { drone: false, cases: Array.from(rerun.cases) };
+}
 
 self.onmessage = async ({ data }) => {
   if (data.type === 'init') {
-    ready = init({ module_or_path: data.module });
+    ready = core.load(data.module);
+    return;
+  }
+  if (data.type === 'clear') {
+    pg?.free();
+    pg = null;
     return;
   }
   try {
     await ready;
     const t0 = performance.now();
-    const pg = new Playground(data.scenario);
-    pg.runToEnd();
+    const rerun = run(data.id, data.scenario);
     const ms = performance.now() - t0;
-    const cases = Array.from(pg.caseNumbers());
-    const out = {
-      t: pg.t(0),
-      q: [0, 1, 2, 3, 4, 5].map((i) => pg.trueState(i, 0)),
-      y: [0, 1, 2, 3, 4, 5].map((i) => pg.measured(i, 0)),
-      w: cases.map((_, c) => [0, 1, 2, 3, 4, 5].map((i) => pg.output(c, i, 0))),
-      th: cases.map((_, c) => Array.from({ length: 9 }, (_, k) => pg.thetaHat(c, k, 0))),
-      lyap: cases.map((_, c) => pg.lyapunov(c, 0)),
-      theory: cases.map((n, c) => (n === 1 ? [pg.theory(c, 1, 0), pg.theory(c, 2, 0)] : [new Float64Array(0), new Float64Array(0)])),
-      report: pg.report(),
-      cases,
-      steps: pg.stepsTaken(),
-      ms,
-    };
-    pg.free();
-    const buffers = [out.t, ...out.q, ...out.y, ...out.w.flat(), ...out.th.flat(), ...out.lyap, ...out.theory.flat()].map((a) => a.buffer);
-    self.postMessage({ id: data.id, out }, buffers);
+    const infos = core.enabledInfos(pg);
+    const history = core.readHistory(pg, infos, { only: rerun.cases, drone: rerun.drone });
+    const { cases, ...top } = pg.report();
+    const reports = Object.fromEntries(cases.filter((c) => rerun.cases.includes(c.case)).map((c) => [c.case, c]));
+    self.postMessage({ id: data.id, rerun, history, top, reports, steps: pg.stepsTaken(), ms }, core.buffersOf(history));
   } catch (e) {
-    self.postMessage({ id: data.id, error: String(e?.message ?? e) });
+    pg?.free();
+    pg = null;
+    self.postMessage({ id: data.id, error: core.coreError(e).message });
   }
 };

@@ -1,0 +1,100 @@
+// A thin façade over the WebAssembly core (./pkg/cloe_drone.js): loading, the case table
+// (caseInfo), the θ and coordinate labels, errors, and reading a Playground's history into
+// plain arrays. The page's other modules get the core through here (runner.js gets it
+// passed in), so a change of the wasm API is handled in this one file.
+import init, * as wasm from './pkg/cloe_drone.js';
+
+export const { Playground, SweepRunner, preset, presetNames, normalizeScenario, paperTables } = wasm;
+
+/**
+ * Loads the core: from a compiled `WebAssembly.Module` (shared with workers) or, without
+ * one, by fetching the .wasm next to the package. Resolves to the module.
+ * @param {WebAssembly.Module} [module]
+ * @returns {Promise<WebAssembly.Module>}
+ */
+export async function load(module) {
+  const m = module ?? await WebAssembly.compileStreaming(fetch(new URL('./pkg/cloe_drone_bg.wasm', import.meta.url)));
+  await init({ module_or_path: m });
+  return m;
+}
+
+let infoCache = null;
+let labelCache = null;
+
+/**
+ * Every registered case, enabled or not, in the core's order:
+ * `{ number, key, name, label, measures, summary, paper: { table2, table3 } | null, theory, cost }`.
+ * @returns {object[]}
+ */
+export function caseInfo() {
+  infoCache ??= wasm.caseInfo();
+  return infoCache;
+}
+
+/**
+ * `{ theta: [{ symbol, name }] (9), coords: [{ name, key, unit }] (6), droneCost }`; the
+ * page's only source of these names.
+ * @returns {object}
+ */
+export function labels() {
+  labelCache ??= wasm.labels();
+  return labelCache;
+}
+
+/**
+ * The core's error as `{ message, field, kind }`: the core's `Error` carries `.field` (the
+ * JSON path of the bad field, "" for the whole scenario) and `.kind`; anything else thrown
+ * (not from the core) has `field` and `kind` null.
+ * @param {unknown} e
+ */
+export function coreError(e) {
+  return { message: String(e?.message ?? e), field: typeof e?.field === 'string' ? e.field : null, kind: e?.kind ?? null };
+}
+
+// ------------------------------------------------------------- history
+
+/**
+ * Reads a Playground's recorded history from sample `from` on (0: all of it).
+ * `cases` lists the enabled cases' `caseInfo()` entries in the Playground's order
+ * (see `enabledInfos`); `only` (case numbers) limits which cases are read.
+ * Returns Float64Arrays (transferable):
+ * `{ n, t, q: [6], y: [6], cases: { [number]: { w: [6], th: [9], theory: { name: series } } } }`.
+ * A case's series can be shorter than `t` (it stopped when it diverged): its `from` is
+ * clamped to its own length by the core.
+ * @param {object} pg a Playground
+ * @param {object[]} cases
+ * @param {{ from?: number, only?: number[] | null, drone?: boolean }} [opts]
+ */
+export function readHistory(pg, cases, { from = 0, only = null, drone = true, fromOf = () => from } = {}) {
+  const coords = [0, 1, 2, 3, 4, 5];
+  const out = { n: pg.historyLength(), cases: {} };
+  if (drone) {
+    out.t = pg.t(from);
+    out.q = coords.map((i) => pg.trueState(i, from));
+    out.y = coords.map((i) => pg.measured(i, from));
+  }
+  cases.forEach((info, c) => {
+    if (only && !only.includes(info.number)) return;
+    const f = fromOf(info.number);
+    out.cases[info.number] = {
+      w: coords.map((i) => pg.output(c, i, f)),
+      th: Array.from({ length: 9 }, (_, k) => pg.thetaHat(c, k, f)),
+      theory: Object.fromEntries(info.theory.map((name, j) => [name, pg.theory(c, j, f)])),
+    };
+  });
+  return out;
+}
+
+/** The `caseInfo()` entries of a Playground's enabled cases, in its order. */
+export function enabledInfos(pg) {
+  const nums = Array.from(pg.caseNumbers());
+  return nums.map((n) => caseInfo().find((i) => i.number === n));
+}
+
+/** The ArrayBuffers of a `readHistory` result, to transfer it to another thread. */
+export function buffersOf(h) {
+  const arrays = [];
+  if (h.t) arrays.push(h.t, ...h.q, ...h.y);
+  for (const c of Object.values(h.cases)) arrays.push(...c.w, ...c.th, ...Object.values(c.theory));
+  return arrays.map((a) => a.buffer);
+}

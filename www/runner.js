@@ -1,0 +1,346 @@
+// Running the scenario: play, step, reset and run to the end on the main-thread Playground,
+// and re-runs to the horizon on two Web Workers that keep their own Playgrounds and re-run
+// only what a change touched. A new run cancels the one in progress at once (AbortController;
+// a superseded worker is terminated and respawned). The core is passed in (`core.js`), so
+// this module imports no wasm and `mergeResults`/`applyReply` can be unit-tested in Node.
+import { emptyStore, appendHistory, splitCases, assignGroups, scenarioWith } from './state.js';
+import { WorkerSlot } from './workers.js';
+
+/** Time budget of one slice of a main-thread run before yielding to the browser (ms). */
+const SLICE_MS = 60;
+/** Redraw period while playing (ms). */
+const DRAW_MS = 100;
+
+const toArray = (a) => Array.from(a);
+
+/**
+ * A worker's part of the results after a reply, as the page keeps it (a mirror of the
+ * worker's Playground): `{ scenario, group, drone: { t, q, y }, top, cases: { [n]: { w, th,
+ * theory, report } } }`. Pure: returns a new object; the cases of `group` that did not re-run
+ * keep their data from `mirror`, cases outside `group` are dropped.
+ * @param {object | null} mirror the part before the reply
+ * @param {object} reply the worker's reply: `{ rerun: { drone, cases }, history, top, reports }`
+ * @param {object} scenario the scenario the worker ran (its group enabled)
+ * @param {number[]} group the worker's cases
+ */
+export function applyReply(mirror, reply, scenario, group) {
+  const h = reply.history;
+  const drone = h.t ? { t: toArray(h.t), q: h.q.map(toArray), y: h.y.map(toArray) } : mirror?.drone ?? null;
+  const cases = {};
+  for (const n of group) {
+    const d = h.cases[n];
+    if (d) {
+      cases[n] = {
+        w: d.w.map(toArray),
+        th: d.th.map(toArray),
+        theory: Object.fromEntries(Object.entries(d.theory).map(([k, v]) => [k, toArray(v)])),
+        report: reply.reports[n],
+      };
+    } else if (mirror?.cases[n]) {
+      cases[n] = mirror.cases[n];
+    }
+  }
+  return { scenario, group: group.slice(), drone, top: reply.top ?? mirror?.top ?? null, cases };
+}
+
+/**
+ * Merges the workers' parts into one history and one report, in the order `order` (the
+ * enabled case numbers): the drone's series (identical in every part: the drone and the
+ * noise do not depend on the cases) from the first part, each case's series and report from
+ * the part that holds it. Throws if a case is missing or the parts disagree on the drone.
+ * @param {object[]} parts from `applyReply`
+ * @param {number[]} order
+ * @param {object[]} infos caseInfo of the cases in `order`
+ * @returns {{ store: object, report: object }}
+ */
+export function mergeResults(parts, order, infos) {
+  const withDrone = parts.filter((p) => p.drone);
+  if (!withDrone.length) throw new Error('no part has the drone series');
+  const first = withDrone[0];
+  for (const p of withDrone) {
+    if (p.drone.t.length !== first.drone.t.length || p.top.time !== first.top.time) {
+      throw new Error('the workers disagree on the drone (history length or time)');
+    }
+  }
+  const store = emptyStore(infos);
+  store.t = first.drone.t;
+  store.q = first.drone.q;
+  store.y = first.drone.y;
+  store.n = store.t.length;
+  const reports = order.map((n, c) => {
+    const part = parts.find((p) => p.cases[n]);
+    if (!part) throw new Error(`no part holds case ${n}`);
+    const d = part.cases[n];
+    store.w[c] = d.w;
+    store.th[c] = d.th;
+    store.theory[c] = d.theory;
+    return d.report;
+  });
+  const report = { ...first.top, plant_diverged: withDrone.some((p) => p.top.plant_diverged), cases: reports };
+  return { store, report };
+}
+
+/**
+ * Runs the scenario of `state` (see state.js). `hooks`: `started(mainThread)` when a run to
+ * the horizon begins, `progress(live?)` while it advances (`live` = `{ progress, time }` of
+ * the slowest worker; none on the main thread), `frame()` to redraw during play/step,
+ * `finished(timing)` when a run to the horizon is done, `playing(on)`, `failed(message)`.
+ */
+export class Runner {
+  /**
+   * @param {object} core the façade of core.js
+   * @param {object} state from `createState()`
+   * @param {object} hooks
+   */
+  constructor(core, state, hooks) {
+    this.core = core;
+    this.state = state;
+    this.hooks = hooks;
+    this.slots = null;
+    this.controller = null;
+    /** What the last `load` re-ran on the main thread (`update`'s answer and its ms), or null. */
+    this.lastUpdate = null;
+  }
+
+  /** Starts two module workers sharing the compiled `module` (false if unsupported). */
+  startWorkers(module) {
+    try {
+      this.slots = [0, 1].map(() => new WorkerSlot(module));
+      return true;
+    } catch {
+      this.slots = null;
+      return false;
+    }
+  }
+
+  /** Cancels the run in progress (if any) and returns the signal of a new one. */
+  begin() {
+    this.controller?.abort();
+    this.controller = new AbortController();
+    return this.controller.signal;
+  }
+
+  get infos() {
+    return this.state.cases.map((n) => this.state.infos.find((i) => i.number === n));
+  }
+
+  /**
+   * Brings the main-thread Playground to the current scenario: a fresh one (at t = 0), or,
+   * without workers and after a run to the horizon, `update` it, which re-runs only the
+   * changed cases (see `runToEnd`). Throws like the core if the scenario is invalid.
+   */
+  load() {
+    const s = this.state;
+    if (!this.slots && s.pg?.done()) {
+      const t0 = performance.now();
+      const r = s.pg.update(s.scenario);
+      this.lastUpdate = { drone: r.drone, cases: Array.from(r.cases), ms: performance.now() - t0 };
+    } else {
+      const pg = new this.core.Playground(s.scenario);
+      s.pg?.free();
+      s.pg = pg;
+      this.lastUpdate = null;
+    }
+    s.cases = Array.from(s.pg.caseNumbers());
+    this.followPg();
+  }
+
+  /** The display follows the main-thread Playground from its current time. */
+  followPg() {
+    const s = this.state;
+    s.source = 'pg';
+    s.report = null;
+    s.store = emptyStore(this.infos);
+  }
+
+  /** Copies what the main-thread Playground recorded since the last pull. */
+  pull() {
+    const { pg, store } = this.state;
+    this.state.report = pg.report();
+    if (pg.historyLength() === store.n) return;
+    const infos = this.infos;
+    const h = this.core.readHistory(pg, infos, {
+      from: store.n,
+      fromOf: (n) => Math.min(store.n, store.w[infos.findIndex((i) => i.number === n)][0].length),
+    });
+    appendHistory(store, infos, h);
+  }
+
+  /** Re-runs the scenario to the horizon: on the workers if there are, else on this thread. */
+  rerun() {
+    return this.slots ? this.runParallel() : this.runToEnd();
+  }
+
+  /**
+   * Runs to the horizon on the workers, each re-running only what changed for its group of
+   * cases since its last run, then merges the parts.
+   */
+  async runParallel() {
+    this.pause();
+    const signal = this.begin();
+    const s = this.state;
+    const t0 = performance.now();
+    this.hooks.started();
+    const infos = this.infos;
+    const live = new Map();
+    const onProgress = (i) => (p) => {
+      live.set(i, p);
+      const ps = [...live.values()];
+      this.hooks.progress({ progress: Math.min(...ps.map((x) => x.progress)), time: Math.min(...ps.map((x) => x.time)) });
+    };
+    const held = this.slots.map((x) => (x.mirror ? Object.keys(x.mirror.cases).map(Number) : []));
+    const groups = assignGroups(splitCases(s.cases, s.infos, s.labels.droneCost), held);
+    const jobs = this.slots.map((slot, i) => {
+      const group = groups[i];
+      if (!group.length) {
+        if (slot.mirror) slot.clear();
+        return null;
+      }
+      const scenario = scenarioWith(s.scenario, s.infos, group);
+      // Nothing changed for this group: its worker stays idle and its part is kept.
+      if (slot.mirror && JSON.stringify(slot.mirror.scenario) === JSON.stringify(scenario)) return null;
+      live.set(i, { progress: 0, time: 0 });
+      return slot.run({ type: 'run', scenario }, signal, onProgress(i)).then((reply) => {
+        live.delete(i);
+        slot.mirror = applyReply(slot.mirror, reply, scenario, group);
+        return reply;
+      });
+    });
+    let replies;
+    try {
+      replies = (await Promise.all(jobs)).filter(Boolean);
+    } catch (e) {
+      if (signal.aborted) return;
+      for (const slot of this.slots) slot.worker.terminate();
+      this.slots = null;
+      this.hooks.failed(`The worker run failed (${e.message}); running on the main thread.`);
+      return this.runToEnd();
+    }
+    if (signal.aborted) return;
+    const merged = mergeResults(this.slots.map((x) => x.mirror).filter(Boolean), s.cases, infos);
+    s.store = merged.store;
+    s.report = merged.report;
+    s.source = 'workers';
+    const rerun = new Set();
+    for (const r of replies) for (const n of r.rerun.cases) rerun.add(n);
+    this.hooks.finished({
+      t0,
+      compute: Math.max(0, ...replies.map((r) => r.ms)),
+      steps: Math.max(s.pg.stepsTotal(), ...replies.map((r) => r.steps)),
+      mode: `${this.slots.length} workers`,
+      rerun: s.cases.filter((n) => rerun.has(n)),
+      drone: replies.some((r) => r.rerun.drone),
+    });
+  }
+
+  /** Runs the main-thread Playground to the horizon in slices, keeping the page responsive. */
+  async runToEnd() {
+    this.pause();
+    const signal = this.begin();
+    const s = this.state;
+    if (s.source !== 'pg') this.followPg();
+    const pg = s.pg;
+    // What `load` re-ran with `update`, and the time it took, belong to this run.
+    const u = this.lastUpdate;
+    this.lastUpdate = null;
+    const replay = u?.ms ?? 0;
+    const t0 = performance.now() - replay;
+    this.hooks.started(true);
+    let compute = replay;
+    while (!pg.done()) {
+      const s0 = performance.now();
+      while (!pg.done() && performance.now() - s0 < SLICE_MS) pg.step(500);
+      compute += performance.now() - s0;
+      this.hooks.progress();
+      await yieldToBrowser();
+      if (signal.aborted) return;
+    }
+    this.pull();
+    const rerun = u && !u.drone ? s.cases.filter((n) => u.cases.includes(n)) : s.cases.slice();
+    this.hooks.finished({ t0, compute, steps: pg.stepsTaken(), mode: 'main thread', rerun, drone: !u || u.drone });
+  }
+
+  /** Back to the main-thread Playground at t = 0 after a worker run. */
+  toPgStart() {
+    if (this.state.source === 'pg') return;
+    this.followPg();
+    this.state.pg.reset();
+  }
+
+  pause() {
+    this.state.playing = false;
+    this.hooks.playing(false);
+  }
+
+  /** Plays the main-thread Playground in real time at `speed()` × (from its current time). */
+  play(speed) {
+    const s = this.state;
+    this.begin();
+    this.toPgStart();
+    if (s.pg.done()) this.reset();
+    s.playing = true;
+    this.hooks.playing(true);
+    let last = null;
+    let lastDraw = 0;
+    const tick = (ts) => {
+      if (!s.playing) return;
+      if (last !== null) {
+        const wall = Math.min(0.1, (ts - last) / 1000);
+        s.pg.step(Math.max(1, Math.round((speed() * wall) / s.scenario.dt)));
+      }
+      last = ts;
+      if (ts - lastDraw > DRAW_MS || s.pg.done()) {
+        this.pull();
+        this.hooks.frame();
+        lastDraw = ts;
+      } else {
+        this.hooks.progress();
+      }
+      if (s.pg.done()) {
+        this.pause();
+        return;
+      }
+      requestAnimationFrame(tick);
+    };
+    requestAnimationFrame(tick);
+  }
+
+  /** Advances the main-thread Playground by `seconds` of simulated time. */
+  step(seconds) {
+    this.pause();
+    this.begin();
+    this.toPgStart();
+    this.state.pg.step(Math.max(1, Math.round(seconds / this.state.scenario.dt)));
+    this.pull();
+    this.hooks.frame();
+  }
+
+  /** Back to t = 0 on the main-thread Playground. */
+  reset() {
+    this.pause();
+    this.begin();
+    this.state.pg.reset();
+    this.followPg();
+    this.pull();
+    this.hooks.frame();
+  }
+
+  /** The main-thread Playground run to the horizon (for the exports). */
+  finished() {
+    const pg = this.state.pg;
+    if (this.state.source !== 'pg' && !pg.done()) pg.runToEnd();
+    return pg;
+  }
+}
+
+let channel = null;
+const waiting = [];
+
+/** Resolves after the browser has had a chance to handle input and paint. */
+function yieldToBrowser() {
+  if (!channel) {
+    channel = new MessageChannel();
+    channel.port1.onmessage = () => waiting.shift()?.();
+  }
+  return new Promise((r) => { waiting.push(r); channel.port2.postMessage(0); });
+}
