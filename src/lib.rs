@@ -15,7 +15,8 @@
 //! 4. [`estimator`] (the cases: the contract, the registry, one file per case);
 //! 5. [`scenario`] (the one config type: defaults, presets, validation);
 //! 6. [`plant`] (the simulated drone and its recording);
-//! 7. [`simulation`] (drone + cases stepped together, incremental re-runs);
+//! 7. [`simulation`] (drone + cases stepped together, incremental re-runs), [`crlb`] (the
+//!    Cramér–Rao bound of a run);
 //! 8. [`report`] (records), [`sweep`] (statistics across seeds);
 //! 9. [`output`] (text and CSV), [`bench`](mod@bench); then the CLI (`src/bin/cloe.rs`) and
 //!    `wasm` (the WebAssembly layer, wasm32 only).
@@ -27,6 +28,7 @@
 
 pub mod bench;
 pub mod controller;
+pub mod crlb;
 pub mod error;
 pub mod estimator;
 pub mod excitation;

@@ -3,10 +3,12 @@
 //! trajectory against the true, noise-free state, the noise attenuation ratio, the
 //! excitation monitor and the drone's peaks. Formatting lives in [`crate::output`].
 
+use crate::crlb::Crlb;
+use crate::estimator::case_info;
 use crate::estimator::{CaseInfo, Divergence};
 use crate::metrics::{CaseMetrics, Peaks, theta_error_pct};
 use crate::monitor::ExcitationReport;
-use crate::quadcopter::{N, Theta};
+use crate::quadcopter::{N, P, Theta};
 use crate::scenario::Scenario;
 use crate::simulation::Simulation;
 use serde::Serialize;
@@ -42,6 +44,13 @@ pub struct CaseReport {
     /// Persistent-excitation monitor of the last completed window (`None` before the
     /// first window ends).
     pub excitation: Option<ExcitationReport>,
+    /// The Cramér–Rao bound of the run for this case's sensors (1 σ, in % as Table II;
+    /// `null` for a parameter the run cannot identify), when computed (`--crlb`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub crlb_pct: Option<[Option<f64>; P]>,
+    /// |θ̂_k − θ_k| / σ_k: the error in units of the bound, when computed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub efficiency: Option<[Option<f64>; P]>,
 }
 
 impl CaseReport {
@@ -71,6 +80,8 @@ impl CaseReport {
             diverged: divergence.is_some(),
             divergence: divergence.cloned(),
             excitation: None,
+            crlb_pct: None,
+            efficiency: None,
         }
     }
 }
@@ -117,6 +128,21 @@ impl Report {
                     r
                 })
                 .collect(),
+        }
+    }
+}
+
+impl Report {
+    /// Adds the Cramér–Rao bound of the run to every case (its own sensor set) and each
+    /// estimate's error in units of it.
+    pub fn add_crlb(&mut self, crlb: &Crlb) {
+        for c in self.cases.iter_mut() {
+            let velocity = case_info(c.case).is_some_and(|i| i.measures_velocity);
+            let b = crlb.for_case(velocity);
+            c.crlb_pct = Some(b.pct(&c.theta_true));
+            c.efficiency = Some(core::array::from_fn(|k| {
+                b.sigma[k].map(|s| (c.theta_hat[k] - c.theta_true[k]).abs() / s)
+            }));
         }
     }
 }

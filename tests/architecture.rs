@@ -14,7 +14,7 @@ const LAYERS: &[&[&str]] = &[
     &["estimator"],
     &["scenario"],
     &["plant"],
-    &["simulation"],
+    &["simulation", "crlb"],
     &["report", "sweep"],
     &["output", "bench"],
     &["wasm"],

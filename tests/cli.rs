@@ -162,3 +162,35 @@ fn presets_are_listed_and_runnable() {
         );
     }
 }
+
+#[test]
+fn crlb_adds_the_bound_and_the_efficiency() {
+    let cfg = temp_file("crlb.json", r#"{"horizon": 10, "seed": 2}"#);
+    let out = cloe(&["run", "--config", cfg.to_str().unwrap(), "--json", "--crlb"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for c in doc["cases"].as_array().unwrap() {
+        let b = c["crlb_pct"].as_array().expect("crlb_pct");
+        let e = c["efficiency"].as_array().expect("efficiency");
+        assert_eq!((b.len(), e.len()), (9, 9));
+        // ψ ≡ 0: θ5…θ7 are not identifiable; θ1 is, with a positive bound.
+        for k in 4..7 {
+            assert!(b[k].is_null() && e[k].is_null(), "θ{}: {}", k + 1, b[k]);
+        }
+        assert!(b[0].as_f64().unwrap() > 0.0 && e[0].as_f64().unwrap() >= 0.0);
+    }
+    // Without --crlb the fields are absent.
+    let out = cloe(&["run", "--config", cfg.to_str().unwrap(), "--json"]);
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(doc["cases"][0].get("crlb_pct").is_none());
+    let text = cloe(&["run", "--config", cfg.to_str().unwrap(), "--crlb"]);
+    assert!(
+        String::from_utf8(text.stdout)
+            .unwrap()
+            .contains("Cramér–Rao bound")
+    );
+}

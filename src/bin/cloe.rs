@@ -1,8 +1,9 @@
 //! `cloe`: command-line driver of the cloe-drone core.
 //!
 //! ```text
-//! cloe paper [--json] [--csv FILE]                        the paper's three cases, Tables II/III
-//! cloe run (--config FILE | --preset NAME) [--json] [--csv FILE]   any scenario
+//! cloe paper [--json] [--csv FILE] [--crlb]               the paper's three cases, Tables II/III
+//! cloe run (--config FILE | --preset NAME) [--json] [--csv FILE] [--crlb]   any scenario
+//!   --crlb adds the Cramér–Rao bound of the run and each estimate's error in units of it
 //! cloe defaults [--preset NAME]                           a scenario as JSON
 //! cloe presets                                            the preset names
 //! cloe cases                                              the registered cases (JSON)
@@ -70,8 +71,8 @@ impl From<ConfigError> for CliError {
 }
 
 const USAGE: &str = "usage:
-  cloe paper [--json] [--csv FILE]
-  cloe run (--config FILE | --preset NAME) [--json] [--csv FILE]
+  cloe paper [--json] [--csv FILE] [--crlb]
+  cloe run (--config FILE | --preset NAME) [--json] [--csv FILE] [--crlb]
   cloe defaults [--preset NAME]
   cloe bench [--json] [--reps N]
   cloe sweep [--config FILE | --preset NAME] [--seeds N] [--first S] [--json]
@@ -82,6 +83,7 @@ exit codes: 0 success, 2 usage, 3 invalid scenario, 4 unreadable or unwritable f
 
 struct Options {
     json: bool,
+    crlb: bool,
     csv: Option<String>,
     config: Option<String>,
     preset: Option<String>,
@@ -93,6 +95,7 @@ struct Options {
 fn parse_options(args: &[String]) -> Result<Options, String> {
     let mut o = Options {
         json: false,
+        crlb: false,
         csv: None,
         config: None,
         preset: None,
@@ -104,6 +107,7 @@ fn parse_options(args: &[String]) -> Result<Options, String> {
     while let Some(a) = it.next() {
         match a.as_str() {
             "--json" => o.json = true,
+            "--crlb" => o.crlb = true,
             "--csv" => {
                 o.csv = Some(it.next().ok_or("--csv needs a file name")?.clone());
             }
@@ -155,7 +159,10 @@ fn json<T: serde::Serialize>(v: &T) -> String {
 fn run(scenario: Scenario, opts: &Options, paper: bool) -> Result<(), CliError> {
     let mut sim = Simulation::new(scenario)?;
     sim.run_to_end();
-    let report = Report::of(&sim);
+    let mut report = Report::of(&sim);
+    if opts.crlb {
+        report.add_crlb(&cloe_drone::crlb::Crlb::of(sim.scenario())?);
+    }
     if let Some(path) = &opts.csv {
         std::fs::write(path, history_csv(&sim))
             .map_err(|e| CliError::Io(format!("cannot write CSV file `{path}`: {e}")))?;

@@ -43,6 +43,7 @@ fn bracket_note(paper: bool) -> &'static str {
 pub fn format_tables(report: &Report, paper: bool) -> String {
     let mut s = String::new();
     table2(&mut s, report, paper);
+    crlb(&mut s, report);
     s.push('\n');
     table3(&mut s, report, paper);
     s.push('\n');
@@ -106,6 +107,35 @@ fn table2_cell(s: &mut String, c: &CaseReport, k: usize, paper: bool) {
         None => {
             let _ = write!(s, " | {:>26} {:>17}", fmt_num(est), format!("{pct:.2}"));
         }
+    }
+}
+
+/// The Cramér–Rao bound and each estimate's error in units of it, if computed.
+fn crlb(s: &mut String, report: &Report) {
+    if report.cases.iter().all(|c| c.crlb_pct.is_none()) {
+        return;
+    }
+    let _ = writeln!(
+        s,
+        "Cramér–Rao bound of the run (1 σ in % as Table II, for each case's sensors; – = not \
+         identifiable) and |θ̃_k|/σ_k:"
+    );
+    for c in &report.cases {
+        let (Some(b), Some(e)) = (&c.crlb_pct, &c.efficiency) else {
+            continue;
+        };
+        let _ = write!(s, "  Case {}:", c.case);
+        for k in 0..P {
+            match (b[k], e[k]) {
+                (Some(b), Some(e)) => {
+                    let _ = write!(s, " θ{}={} ({e:.1}σ)", k + 1, fmt_num(b));
+                }
+                _ => {
+                    let _ = write!(s, " θ{}=–", k + 1);
+                }
+            }
+        }
+        s.push('\n');
     }
 }
 

@@ -1,0 +1,226 @@
+//! The Cramér–Rao lower bound of a run: the smallest standard deviation with which *any*
+//! unbiased estimator could learn each θ_k from the measurements the run produces — the
+//! physical limit against which the estimators' |Θ̃_k| are to be read.
+//!
+//! **Fisher information.** The measurements are y_i(t_j) = x_i(t_j; Θ) + n_ij, one sample per
+//! integration step (the noise is drawn per step, so dt is also the sensor period), with
+//! independent Gaussian n_ij of standard deviation σ_i (the scenario's noise). Then
+//! F = Σ_j Σ_i s_i(t_j) s_i(t_j)ᵀ / σ_i², with s_i = ∂x_i/∂Θ the sensitivity of the drone's
+//! noise-free trajectory. Two sensor sets: positions and angles q (what Cases 2 and 3
+//! measure) and the full state q, q̇ (Case 1). A coordinate without noise is left out (its
+//! information is unbounded; the bound in the directions it informs is 0).
+//!
+//! **Sensitivities** by central differences of whole trajectories: for each θ_k the drone
+//! is flown with Θ ± δ_k e_k (δ_k = [`REL_STEP`]·max(|θ_k|, 1)), all 2·9 drones in lockstep,
+//! and s = (x⁺ − x⁻)/(2δ_k) at every sample. The controller's dependence on Θ (its model in
+//! the desired-angle derivatives) is included, because the perturbed drone is simulated
+//! whole. Truncation error O(δ²) ≈ 1e-10 relative, rounding ≈ ε/δ ≈ 1e-11: far below what
+//! the bound needs.
+//!
+//! **Bound.** With D = diag(max(|θ_k|, 1)), the scaled information F_n = D F D is
+//! eigen-decomposed; directions with eigenvalue below [`NULL_EIGEN`]·λ_max are not excited by
+//! the run. A parameter with more than [`NULL_SHARE`] of its unit vector in those directions
+//! is reported as not identifiable (`None`); the others get σ_k = D_k·((F_n⁺)_kk)^½ (the
+//! pseudo-inverse on the excited subspace).
+
+use crate::error::ConfigError;
+use crate::plant::{Drone, DroneStep};
+use crate::quadcopter::{N, P, Theta};
+use crate::scenario::{PlantSpec, Scenario};
+use nalgebra::{SMatrix, SymmetricEigen};
+use serde::Serialize;
+
+/// Relative step of the central differences.
+pub const REL_STEP: f64 = 1e-5;
+/// Eigenvalues of the scaled information below this fraction of the largest are unexcited.
+pub const NULL_EIGEN: f64 = 1e-10;
+/// Share of a parameter's unit vector in the unexcited directions above which it is not
+/// identifiable.
+pub const NULL_SHARE: f64 = 1e-6;
+
+/// Fisher information of a run for the two sensor sets.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Fisher {
+    /// From positions and angles q only (Cases 2, 3).
+    pub positions: [[f64; P]; P],
+    /// From q and q̇ (Case 1).
+    pub full_state: [[f64; P]; P],
+    /// Samples accumulated.
+    pub samples: u64,
+}
+
+/// The bound per parameter.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Bound {
+    /// 1-σ bound of θ_k (in θ_k's unit); `None` if θ_k is not identifiable from the run.
+    pub sigma: [Option<f64>; P],
+    /// Eigenvalues of the scaled information D F D, ascending.
+    pub eigenvalues: [f64; P],
+}
+
+impl Bound {
+    /// σ_k as Table II measures errors: in % of |θ_k|, or 100·σ_k where θ_k = 0 (θ8).
+    pub fn pct(&self, theta: &Theta) -> [Option<f64>; P] {
+        core::array::from_fn(|k| {
+            self.sigma[k].map(|s| {
+                if theta[k] != 0.0 {
+                    100.0 * s / theta[k].abs()
+                } else {
+                    100.0 * s
+                }
+            })
+        })
+    }
+}
+
+/// The bound of one run for both sensor sets.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Crlb {
+    /// From q only (what Cases 2 and 3 see).
+    pub positions: Bound,
+    /// From q and q̇ (what Case 1 sees).
+    pub full_state: Bound,
+    /// Samples of the run.
+    pub samples: u64,
+}
+
+impl Crlb {
+    /// The bound of a run of scenario `s` (its drone, noise, horizon and dt).
+    pub fn of(s: &Scenario) -> Result<Self, ConfigError> {
+        let theta = s.theta_true();
+        let f = fisher(s)?;
+        Ok(Self {
+            positions: bound(&f.positions, &theta),
+            full_state: bound(&f.full_state, &theta),
+            samples: f.samples,
+        })
+    }
+
+    /// The bound of the sensor set a case uses.
+    pub fn for_case(&self, measures_velocity: bool) -> &Bound {
+        if measures_velocity {
+            &self.full_state
+        } else {
+            &self.positions
+        }
+    }
+}
+
+/// Flies the drone of `s` with Θ ± δ_k e_k for every k in lockstep and calls
+/// `visit(step, sens)` at every sample, `sens[i][k]` = ∂x_i/∂θ_k of state component i
+/// (q then q̇) by central differences. Errs if a perturbed drone diverges.
+pub fn trajectory_sensitivity(
+    s: &Scenario,
+    mut visit: impl FnMut(u64, &[[f64; P]; 2 * N]),
+) -> Result<(), ConfigError> {
+    s.validate()?;
+    let theta = s.theta_true();
+    let delta: Theta = core::array::from_fn(|k| REL_STEP * theta[k].abs().max(1.0));
+    let mut drones = Vec::with_capacity(2 * P);
+    for k in 0..P {
+        for sign in [1.0, -1.0] {
+            let mut p = s.clone();
+            let mut th = theta;
+            th[k] += sign * delta[k];
+            p.plant = PlantSpec::Theta(th);
+            drones.push(Drone::new(&p));
+        }
+    }
+    let mut buf = DroneStep::default();
+    let steps = s.steps();
+    for step in 0..=steps {
+        let mut sens = [[0.0; P]; 2 * N];
+        for k in 0..P {
+            let (a, b) = (drones[2 * k].state(), drones[2 * k + 1].state());
+            for i in 0..2 * N {
+                sens[i][k] = (a[i] - b[i]) / (2.0 * delta[k]);
+            }
+        }
+        visit(step, &sens);
+        if step == steps {
+            break;
+        }
+        for d in drones.iter_mut() {
+            d.step(&mut buf);
+            if let Some(f) = d.failure() {
+                return Err(ConfigError::relation(
+                    "plant",
+                    format!(
+                        "the Cramér–Rao bound needs the drone flown with Θ perturbed by {REL_STEP:e} \
+                         relative, and that drone diverged: {}",
+                        f.reason
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The Fisher information of a run of `s` (see the module documentation). Flies 18 drones
+/// (about 5 times the cost of the drone alone in a run).
+pub fn fisher(s: &Scenario) -> Result<Fisher, ConfigError> {
+    let (std_q, std_qd) = s.noise.std();
+    let w: [f64; 2 * N] = core::array::from_fn(|i| {
+        let sd = if i < N { std_q[i] } else { std_qd[i - N] };
+        if sd > 0.0 { 1.0 / (sd * sd) } else { 0.0 }
+    });
+    let mut out = Fisher {
+        positions: [[0.0; P]; P],
+        full_state: [[0.0; P]; P],
+        samples: 0,
+    };
+    trajectory_sensitivity(s, |_, sens| {
+        for (i, si) in sens.iter().enumerate() {
+            if w[i] == 0.0 {
+                continue;
+            }
+            for a in 0..P {
+                for b in a..P {
+                    let v = w[i] * si[a] * si[b];
+                    out.full_state[a][b] += v;
+                    if i < N {
+                        out.positions[a][b] += v;
+                    }
+                }
+            }
+        }
+        out.samples += 1;
+    })?;
+    for m in [&mut out.positions, &mut out.full_state] {
+        for a in 0..P {
+            for b in 0..a {
+                m[a][b] = m[b][a];
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The bound from a Fisher information `f` of parameters `theta` (see the module
+/// documentation).
+pub fn bound(f: &[[f64; P]; P], theta: &Theta) -> Bound {
+    let d: Theta = theta.map(|t| t.abs().max(1.0));
+    let fnorm = SMatrix::<f64, P, P>::from_fn(|i, j| d[i] * f[i][j] * d[j]);
+    let eig = SymmetricEigen::new(fnorm);
+    let lmax = eig.eigenvalues.max().max(0.0);
+    let excited: [bool; P] =
+        core::array::from_fn(|j| lmax > 0.0 && eig.eigenvalues[j] > NULL_EIGEN * lmax);
+    let sigma = core::array::from_fn(|k| {
+        let null_share: f64 = (0..P)
+            .filter(|&j| !excited[j])
+            .map(|j| eig.eigenvectors[(k, j)].powi(2))
+            .sum();
+        if null_share > NULL_SHARE {
+            return None;
+        }
+        let var: f64 = (0..P)
+            .filter(|&j| excited[j])
+            .map(|j| eig.eigenvectors[(k, j)].powi(2) / eig.eigenvalues[j])
+            .sum();
+        Some(d[k] * var.sqrt())
+    });
+    let mut eigenvalues: Theta = core::array::from_fn(|j| eig.eigenvalues[j]);
+    eigenvalues.sort_by(f64::total_cmp);
+    Bound { sigma, eigenvalues }
+}

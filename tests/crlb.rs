@@ -1,0 +1,126 @@
+//! The Cramér–Rao bound of a run: the trajectory sensitivities against the analytic hover
+//! offset, the bound against the spread of an efficient estimator, and what the paper's run
+//! cannot identify.
+#![allow(clippy::needless_range_loop)]
+
+use cloe_drone::crlb::{Crlb, bound, trajectory_sensitivity};
+use cloe_drone::excitation::Excitation;
+use cloe_drone::noise::Gaussian;
+use cloe_drone::quadcopter::P;
+use cloe_drone::reference::PositionReference;
+use cloe_drone::scenario::Scenario;
+
+/// At hover without excitation the drone settles at z = z^d + (g_c − θ9/θ1)/k_p (the printed
+/// thrust law has no mass factor), so ∂z/∂θ1 → θ9/(θ1² k_p) and ∂z/∂θ9 → −1/(θ1 k_p), and
+/// nothing else moves z.
+#[test]
+fn hover_sensitivities_match_the_analytic_offset() {
+    let mut s = Scenario::paper();
+    s.reference.position = PositionReference::Hover([0.0, 0.0, 1.0]);
+    s.excitation = Excitation::none();
+    s.horizon = 60.0;
+    let th = s.theta_true();
+    let kp = s.controller.kp_pos[2];
+    let mut end = [[0.0; P]; 12];
+    trajectory_sensitivity(&s, |_, sens| end = *sens).unwrap();
+    let dz1 = th[8] / (th[0] * th[0] * kp);
+    let dz9 = -1.0 / (th[0] * kp);
+    assert!(
+        (end[2][0] - dz1).abs() <= 1e-6 * dz1.abs(),
+        "∂z/∂θ1 = {} vs {dz1}",
+        end[2][0]
+    );
+    assert!(
+        (end[2][8] - dz9).abs() <= 1e-6 * dz9.abs(),
+        "∂z/∂θ9 = {} vs {dz9}",
+        end[2][8]
+    );
+    for k in [1, 2, 3, 4, 5, 6, 7] {
+        assert!(end[2][k].abs() < 1e-9, "∂z/∂θ{} = {}", k + 1, end[2][k]);
+    }
+    // At rest, the velocity sensitivities vanish.
+    assert!(end[8][0].abs() < 1e-6 && end[8][8].abs() < 1e-6);
+}
+
+/// Linear regression y = X θ + e with e ~ N(0, σ²): the least-squares estimate is efficient,
+/// its covariance is σ²(XᵀX)⁻¹, exactly the bound of F = XᵀX/σ². Over 400 noise draws the
+/// sample variance of each estimate must match the bound within the χ² spread (6 σ of the
+/// variance ratio for 399 degrees of freedom); a column of zeros is not identifiable.
+#[test]
+fn the_bound_equals_the_spread_of_an_efficient_estimator() {
+    const M: usize = 60;
+    let sigma = 0.3;
+    let theta = [1.7, 0.18, 70.0, 70.0, 35.0, -1.0, 1.0, 0.0, 9.81];
+    // Columns of different scales and some correlation; column 4 (θ5) is zero.
+    let x = |j: usize, k: usize| -> f64 {
+        if k == 4 {
+            return 0.0;
+        }
+        let t = j as f64 * 0.1;
+        libm::sin(t * (k as f64 + 1.0) + 0.3 * k as f64) * 10f64.powi(k as i32 % 3 - 1) + 0.2 * t
+    };
+    let mut f = [[0.0; P]; P];
+    for j in 0..M {
+        for a in 0..P {
+            for b in 0..P {
+                f[a][b] += x(j, a) * x(j, b) / (sigma * sigma);
+            }
+        }
+    }
+    let bd = bound(&f, &theta);
+    assert!(bd.sigma[4].is_none(), "a zero column is not identifiable");
+    // Least squares on the 8 live columns, 400 times.
+    let live: Vec<usize> = (0..P).filter(|&k| k != 4).collect();
+    let xm = nalgebra::DMatrix::from_fn(M, live.len(), |j, c| x(j, live[c]));
+    let pinv = (xm.transpose() * &xm).try_inverse().unwrap() * xm.transpose();
+    let mut g = Gaussian::new(42);
+    let runs = 400;
+    let mut est = vec![Vec::new(); live.len()];
+    for _ in 0..runs {
+        let y = nalgebra::DVector::from_fn(M, |j, _| {
+            live.iter().map(|&k| x(j, k) * theta[k]).sum::<f64>() + sigma * g.sample()
+        });
+        let th = &pinv * y;
+        for c in 0..live.len() {
+            est[c].push(th[c]);
+        }
+    }
+    let dof = (runs - 1) as f64;
+    for (c, &k) in live.iter().enumerate() {
+        let mean = est[c].iter().sum::<f64>() / runs as f64;
+        let var = est[c].iter().map(|v| (v - mean).powi(2)).sum::<f64>() / dof;
+        let ratio = var / bd.sigma[k].unwrap().powi(2);
+        let sd = (2.0 / dof).sqrt();
+        assert!(
+            (ratio - 1.0).abs() < 6.0 * sd,
+            "θ{}: variance / bound² = {ratio}",
+            k + 1
+        );
+    }
+}
+
+/// In the paper's run ψ ≡ 0 and ψ̇ ≡ 0: θ5…θ7 multiply zero columns of Φ and cannot be
+/// learned from any sensor; θ1, θ3, θ4, θ9 can, better with q̇ than without.
+#[test]
+fn the_paper_run_cannot_identify_the_yaw_parameters() {
+    let mut s = Scenario::paper();
+    s.horizon = 30.0;
+    let c = Crlb::of(&s).unwrap();
+    for b in [&c.positions, &c.full_state] {
+        for k in 4..7 {
+            assert!(
+                b.sigma[k].is_none(),
+                "θ{} identifiable: {:?}",
+                k + 1,
+                b.sigma[k]
+            );
+        }
+        for k in [0, 2, 3, 8] {
+            assert!(b.sigma[k].is_some(), "θ{} not identifiable", k + 1);
+        }
+    }
+    for k in [0, 2, 3, 8] {
+        assert!(c.full_state.sigma[k].unwrap() <= c.positions.sigma[k].unwrap());
+    }
+    assert_eq!(c.samples, s.steps() + 1);
+}
