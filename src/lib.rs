@@ -17,7 +17,8 @@
 //! 6. [`plant`] (the simulated drone and its recording);
 //! 7. [`simulation`] (drone + cases stepped together, incremental re-runs), [`crlb`] (the
 //!    Cramér–Rao bound of a run);
-//! 8. [`report`] (records), [`sweep`] (statistics across seeds);
+//! 8. [`report`] (records), [`sweep`] (statistics across seeds), [`family`] (drones
+//!    nobody tuned for);
 //! 9. [`output`] (text and CSV), [`bench`](mod@bench); then the CLI (`src/bin/cloe.rs`) and
 //!    `wasm` (the WebAssembly layer, wasm32 only).
 
@@ -32,6 +33,7 @@ pub mod crlb;
 pub mod error;
 pub mod estimator;
 pub mod excitation;
+pub mod family;
 pub mod integrator;
 pub mod jet;
 pub mod metrics;

@@ -56,6 +56,19 @@ pub struct Physical {
 }
 
 impl Physical {
+    /// Checks each quantity (`field` = its JSON path, e.g. `plant.physical`): mass and
+    /// inertias > 0, drag ≥ 0, |g| ≤ 1000.
+    pub fn validate(&self, field: &str) -> Result<(), crate::error::ConfigError> {
+        use crate::error::check_range;
+        let f = |k: &str| format!("{field}.{k}");
+        check_range(&f("mass"), self.mass, 0.0, 1e6, true)?;
+        check_range(&f("drag"), self.drag, 0.0, 1e6, false)?;
+        check_range(&f("ixx"), self.ixx, 0.0, 1e6, true)?;
+        check_range(&f("iyy"), self.iyy, 0.0, 1e6, true)?;
+        check_range(&f("izz"), self.izz, 0.0, 1e6, true)?;
+        check_range(&f("g"), self.g, -1e3, 1e3, false)
+    }
+
     /// Θ of Section V from the physical quantities.
     pub fn theta(&self) -> Theta {
         let Self {

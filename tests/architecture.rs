@@ -15,7 +15,7 @@ const LAYERS: &[&[&str]] = &[
     &["scenario"],
     &["plant"],
     &["simulation", "crlb"],
-    &["report", "sweep"],
+    &["report", "sweep", "family"],
     &["output", "bench"],
     &["wasm"],
 ];

@@ -8,6 +8,8 @@
 //! cloe presets                                            the preset names
 //! cloe cases                                              the registered cases (JSON)
 //! cloe sweep [--config FILE | --preset NAME] [--seeds N] [--first S] [--json]
+//! cloe family [--config FILE | --preset NAME] [--drones N] [--seed S] [--seeds K] [--json]
+//!                                                         drones nobody tuned for
 //! cloe bench [--json] [--reps N]                          step throughput
 //! cloe help
 //! ```
@@ -15,7 +17,7 @@
 //! (unknown command or option, missing argument), 3 invalid scenario (the message names
 //! the field), 4 a file that cannot be read or written.
 
-use cloe_drone::output::{format_sweep, format_tables, history_csv};
+use cloe_drone::output::{format_family, format_sweep, format_tables, history_csv};
 use cloe_drone::report::RunDocument;
 use cloe_drone::{ConfigError, Report, Scenario, Simulation};
 use std::process::ExitCode;
@@ -76,6 +78,7 @@ const USAGE: &str = "usage:
   cloe defaults [--preset NAME]
   cloe bench [--json] [--reps N]
   cloe sweep [--config FILE | --preset NAME] [--seeds N] [--first S] [--json]
+  cloe family [--config FILE | --preset NAME] [--drones N] [--seed S] [--seeds K] [--first F] [--json]
   cloe presets
   cloe cases
   cloe help
@@ -90,6 +93,8 @@ struct Options {
     reps: usize,
     seeds: u64,
     first: u64,
+    drones: usize,
+    family_seed: u64,
 }
 
 fn parse_options(args: &[String]) -> Result<Options, String> {
@@ -102,6 +107,8 @@ fn parse_options(args: &[String]) -> Result<Options, String> {
         reps: 5,
         seeds: 10,
         first: 1,
+        drones: 8,
+        family_seed: 1,
     };
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -135,6 +142,22 @@ fn parse_options(args: &[String]) -> Result<Options, String> {
                 } else {
                     o.first = n;
                 }
+            }
+            "--drones" => {
+                let v = it.next().ok_or("--drones needs a number")?;
+                o.drones = v
+                    .parse()
+                    .ok()
+                    .filter(|n| (1..=1000).contains(n))
+                    .ok_or_else(|| {
+                        format!("--drones must be an integer in [1, 1000], got `{v}`")
+                    })?;
+            }
+            "--seed" => {
+                let v = it.next().ok_or("--seed needs a number")?;
+                o.family_seed = v
+                    .parse()
+                    .map_err(|_| format!("--seed must be a non-negative integer, got `{v}`"))?;
             }
             "--preset" => {
                 o.preset = Some(
@@ -281,6 +304,27 @@ fn main_inner(args: &[String]) -> Result<(), CliError> {
                 println!("{}", json(&result));
             } else {
                 print!("{}", format_sweep(&result));
+            }
+            Ok(())
+        }
+        "family" => {
+            let scenario = load_scenario(&opts)?.unwrap_or_else(Scenario::paper);
+            let seeds_given = args.iter().any(|a| a == "--seeds");
+            let n = if seeds_given { opts.seeds } else { 1 };
+            let seeds: Vec<u64> = (opts.first..opts.first.saturating_add(n)).collect();
+            let members = cloe_drone::family::draw(opts.drones, opts.family_seed);
+            let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+            let progress = |done: usize, total: usize| {
+                eprint!("\rfamily: {done}/{total} runs");
+                if done == total {
+                    eprintln!();
+                }
+            };
+            let result = cloe_drone::family::run(&scenario, &members, &seeds, threads, &progress)?;
+            if opts.json {
+                println!("{}", json(&result));
+            } else {
+                print!("{}", format_family(&result));
             }
             Ok(())
         }

@@ -4,4 +4,4 @@ pub mod csv;
 pub mod text;
 
 pub use csv::history_csv;
-pub use text::{format_sweep, format_tables};
+pub use text::{format_family, format_sweep, format_tables};

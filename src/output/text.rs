@@ -329,3 +329,56 @@ fn sweep_case(s: &mut String, c: &crate::sweep::CaseSweep) {
         );
     }
 }
+
+/// A family run as text: per case, |Θ̃_k| % median and worst (with its drone and seed),
+/// divergences, and the drones' peak roll/pitch.
+pub fn format_family(f: &crate::family::Family) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "Family of {} drones × {} seeds; largest roll/pitch {:.1}°",
+        f.members.len(),
+        f.seeds.len(),
+        f.peak_roll_pitch_deg
+    );
+    if !f.drone_diverged.is_empty() {
+        let _ = writeln!(
+            s,
+            "  simulated drone diverged (drone, seed): {:?}",
+            f.drone_diverged
+        );
+    }
+    for c in &f.cases {
+        let name = case_info(c.case).map_or("unknown", |i| i.name);
+        let _ = writeln!(s, "\nCase {} ({name}): {} runs", c.case, c.runs);
+        if !c.diverged.is_empty() {
+            let _ = writeln!(
+                s,
+                "  diverged in {} runs (drone, seed): {:?} (left out below)",
+                c.diverged.len(),
+                c.diverged
+            );
+        }
+        let _ = writeln!(
+            s,
+            "  {:<18} {:>12} {:>12} {:>14}",
+            "parameter", "median %", "worst %", "(drone, seed)"
+        );
+        for (k, st) in c.theta_err_pct.iter().enumerate() {
+            let show = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{v:.2}"));
+            let run = st
+                .worst_run
+                .map_or("–".to_string(), |(m, seed)| format!("({m}, {seed})"));
+            let _ = writeln!(
+                s,
+                "  θ{:<2} {:<14} {:>12} {:>12} {:>14}",
+                k + 1,
+                THETA_NAMES[k],
+                show(st.median),
+                show(st.worst),
+                run
+            );
+        }
+    }
+    s
+}

@@ -58,6 +58,9 @@ pub enum InitialEstimate {
     Scale(f64),
     /// Θ̂(t0) given explicitly.
     Values(Theta),
+    /// Θ̂(t0) from a guess of the physical quantities (a prior: what a user knows of a drone
+    /// before identifying it).
+    Physical(Physical),
 }
 
 impl Default for InitialEstimate {
@@ -178,6 +181,7 @@ impl Scenario {
         match &self.initial_estimate {
             InitialEstimate::Scale(s) => self.theta_true().map(|v| s * v),
             InitialEstimate::Values(v) => *v,
+            InitialEstimate::Physical(p) => p.theta(),
         }
     }
 

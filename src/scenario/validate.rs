@@ -54,6 +54,7 @@ impl Scenario {
             InitialEstimate::Values(v) => {
                 check_all("initial_estimate.values", v, -1e6, 1e6, false)?
             }
+            InitialEstimate::Physical(p) => p.validate("initial_estimate.physical")?,
         }
         self.validate_cases()
     }
@@ -68,14 +69,7 @@ impl Scenario {
                 }
                 check_range("plant.theta[1]", t[1], 0.0, 1e6, false)
             }
-            PlantSpec::Physical(p) => {
-                check_range("plant.physical.mass", p.mass, 0.0, 1e6, true)?;
-                check_range("plant.physical.drag", p.drag, 0.0, 1e6, false)?;
-                check_range("plant.physical.ixx", p.ixx, 0.0, 1e6, true)?;
-                check_range("plant.physical.iyy", p.iyy, 0.0, 1e6, true)?;
-                check_range("plant.physical.izz", p.izz, 0.0, 1e6, true)?;
-                check_range("plant.physical.g", p.g, -1e3, 1e3, false)
-            }
+            PlantSpec::Physical(p) => p.validate("plant.physical"),
         }
     }
 

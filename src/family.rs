@@ -1,0 +1,295 @@
+//! A family of drones to evaluate identification on drones nobody tuned it for
+//! (`cloe family`).
+//!
+//! **Draws** (seeded, [`draw`]): mass log-uniform in [0.3, 3] kg, drag/mass (θ2) uniform in
+//! [0.05, 0.5] 1/s, Ixx log-uniform in [0.003, 0.06] kg·m², Iyy/Ixx uniform in [0.8, 1.25],
+//! Izz/Ixx uniform in [1.5, 2.5], g = 9.81; and a **prior** per drone: each physical
+//! quantity (not g) off by a factor log-uniform in [1/2, 2].
+//!
+//! **Adapting a scenario to a drone** ([`adapt`]) uses the prior only, never the true drone:
+//! Θ̂(0) from the prior; η scaled so that the prior's drone would see the accelerations the
+//! paper's drone sees (F by m_prior/m_paper, τφ, τθ, τψ by Ixx, Iyy, Izz of the prior over
+//! the paper's); dt shrunk, if needed, to 1/λ_prior with λ_prior the prior's fastest
+//! attitude pole (so that dt·λ ≤ 2 for a true drone up to 2× stiffer than the prior, the
+//! largest prior error drawn); projection boxes of the update laws replaced by [prior/4,
+//! 4·prior] for θ1…θ5 and θ9 ([0, 4·prior] for θ2, [−5, 5] for θ6…θ8). The drone itself
+//! (`plant`) is the drawn one.
+
+use crate::error::ConfigError;
+use crate::estimator::Bounds;
+use crate::quadcopter::{P, Physical, THETA_PAPER, attitude_stiffness};
+use crate::report::Report;
+use crate::scenario::{InitialEstimate, PlantSpec, Scenario};
+use crate::simulation::Simulation;
+use rand_xoshiro::Xoshiro256PlusPlus;
+use rand_xoshiro::rand_core::{Rng, SeedableRng};
+use serde::Serialize;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// One drawn drone and the prior a user would start from.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Member {
+    /// Index in the family (0-based).
+    pub index: usize,
+    /// The true drone.
+    pub drone: Physical,
+    /// The guess of it.
+    pub prior: Physical,
+}
+
+/// The paper's drone as physical quantities (mass 0.56 kg, Ixx = Iyy = 0.0142, Izz = 0.0284).
+pub fn paper_drone() -> Physical {
+    let t = THETA_PAPER;
+    Physical {
+        mass: 1.0 / t[0],
+        drag: t[1] / t[0],
+        ixx: 1.0 / t[2],
+        iyy: 1.0 / t[3],
+        izz: 1.0 / t[4],
+        g: t[8],
+    }
+}
+
+struct Draws(Xoshiro256PlusPlus);
+
+impl Draws {
+    /// Uniform in [0, 1).
+    fn unit(&mut self) -> f64 {
+        (self.0.next_u64() >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0)
+    }
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+    fn log_uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        libm::exp(self.uniform(libm::log(lo), libm::log(hi)))
+    }
+}
+
+/// `n` drones and their priors drawn from `seed` (see the module documentation).
+pub fn draw(n: usize, seed: u64) -> Vec<Member> {
+    let mut d = Draws(Xoshiro256PlusPlus::seed_from_u64(seed));
+    (0..n)
+        .map(|index| {
+            let mass = d.log_uniform(0.3, 3.0);
+            let drag = mass * d.uniform(0.05, 0.5);
+            let ixx = d.log_uniform(0.003, 0.06);
+            let iyy = ixx * d.uniform(0.8, 1.25);
+            let izz = ixx * d.uniform(1.5, 2.5);
+            let drone = Physical {
+                mass,
+                drag,
+                ixx,
+                iyy,
+                izz,
+                g: 9.81,
+            };
+            let mut off = || d.log_uniform(0.5, 2.0);
+            let prior = Physical {
+                mass: mass * off(),
+                drag: drag * off(),
+                ixx: ixx * off(),
+                iyy: iyy * off(),
+                izz: izz * off(),
+                g: 9.81,
+            };
+            Member {
+                index,
+                drone,
+                prior,
+            }
+        })
+        .collect()
+}
+
+/// `base` adapted to fly `m`'s drone, from `m`'s prior only (see the module documentation).
+pub fn adapt(base: &Scenario, m: &Member) -> Scenario {
+    let mut s = base.clone();
+    let (paper, prior) = (paper_drone(), &m.prior);
+    s.plant = PlantSpec::Physical(m.drone);
+    s.initial_estimate = InitialEstimate::Physical(*prior);
+    let scale = [
+        prior.mass / paper.mass,
+        prior.ixx / paper.ixx,
+        prior.iyy / paper.iyy,
+        prior.izz / paper.izz,
+    ];
+    for (c, channel) in [
+        &mut s.excitation.force,
+        &mut s.excitation.tau_phi,
+        &mut s.excitation.tau_theta,
+        &mut s.excitation.tau_psi,
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        for sine in channel.iter_mut() {
+            sine.amplitude *= scale[c];
+        }
+    }
+    let g = &s.controller;
+    let th = prior.theta();
+    let lam = (0..3)
+        .map(|j| attitude_stiffness(th[2 + j], g.kp_att[j], g.kd_att[j]))
+        .fold(0.0, f64::max);
+    if s.dt * lam > 1.0 {
+        s.dt = 1.0 / lam;
+    }
+    let bounds = Bounds {
+        lower: core::array::from_fn(|k| match k {
+            1 => 0.0,
+            5..=7 => -5.0,
+            _ => th[k] / 4.0,
+        }),
+        upper: core::array::from_fn(|k| match k {
+            5..=7 => 5.0,
+            _ => th[k] * 4.0,
+        }),
+    };
+    for c in [
+        &mut s.cases.physics.law,
+        &mut s.cases.admittance.law,
+        &mut s.cases.nested.law,
+    ] {
+        if c.projection.is_some() {
+            c.projection = Some(bounds.clone());
+        }
+    }
+    s
+}
+
+/// Median and worst of one figure over the family's runs.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Spread {
+    /// Median over the runs that did not diverge (`null` if all did).
+    pub median: Option<f64>,
+    /// Largest value.
+    pub worst: Option<f64>,
+    /// (member, seed) of the largest value.
+    pub worst_run: Option<(usize, u64)>,
+}
+
+impl Spread {
+    fn of(values: &[((usize, u64), f64)]) -> Self {
+        let mut v: Vec<f64> = values.iter().map(|x| x.1).collect();
+        v.sort_by(f64::total_cmp);
+        let worst = values.iter().max_by(|a, b| a.1.total_cmp(&b.1));
+        Self {
+            median: (!v.is_empty()).then(|| v[v.len() / 2]),
+            worst: worst.map(|w| w.1),
+            worst_run: worst.map(|w| w.0),
+        }
+    }
+}
+
+/// The family's statistics for one case.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CaseFamily {
+    /// Case number.
+    pub case: u8,
+    /// Runs (members × seeds).
+    pub runs: usize,
+    /// (member, seed) of the runs where this case diverged (left out of the statistics).
+    pub diverged: Vec<(usize, u64)>,
+    /// |Θ̃_k| in % (Table II's measure), per parameter.
+    pub theta_err_pct: Vec<Spread>,
+}
+
+/// Result of `cloe family`.
+#[derive(Clone, Debug, Serialize)]
+pub struct Family {
+    /// The drones and priors.
+    pub members: Vec<Member>,
+    /// Noise seeds per drone.
+    pub seeds: Vec<u64>,
+    /// Per enabled case.
+    pub cases: Vec<CaseFamily>,
+    /// Largest |φ|, |θ| of any drone (degrees).
+    pub peak_roll_pitch_deg: f64,
+    /// (member, seed) whose simulated drone diverged.
+    pub drone_diverged: Vec<(usize, u64)>,
+}
+
+/// Runs `base` adapted to each of `members`, for each noise seed of `seeds`, on `threads`
+/// threads; `progress(done, total)` after each run.
+pub fn run(
+    base: &Scenario,
+    members: &[Member],
+    seeds: &[u64],
+    threads: usize,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Family, ConfigError> {
+    let mut jobs = Vec::new();
+    for m in members {
+        let s = adapt(base, m);
+        s.validate().map_err(|e| {
+            ConfigError::relation(
+                e.field.clone(),
+                format!("family drone {}: {}", m.index, e.message()),
+            )
+        })?;
+        for &seed in seeds {
+            let mut s = s.clone();
+            s.seed = seed;
+            jobs.push(((m.index, seed), s));
+        }
+    }
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let results: Mutex<Vec<((usize, u64), Report)>> = Mutex::new(Vec::new());
+    std::thread::scope(|scope| {
+        for _ in 0..threads.clamp(1, jobs.len().max(1)) {
+            scope.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some((id, s)) = jobs.get(i) else { break };
+                    let mut sim = Simulation::new(s.clone()).expect("validated");
+                    sim.run_to_end();
+                    results.lock().unwrap().push((*id, Report::of(&sim)));
+                    progress(done.fetch_add(1, Ordering::Relaxed) + 1, jobs.len());
+                }
+            });
+        }
+    });
+    let mut results = results.into_inner().unwrap();
+    results.sort_by_key(|r| r.0);
+    let ncases = results.first().map_or(0, |r| r.1.cases.len());
+    let cases = (0..ncases)
+        .map(|c| {
+            let ok: Vec<_> = results.iter().filter(|r| !r.1.cases[c].diverged).collect();
+            CaseFamily {
+                case: results[0].1.cases[c].case,
+                runs: results.len(),
+                diverged: results
+                    .iter()
+                    .filter(|r| r.1.cases[c].diverged)
+                    .map(|r| r.0)
+                    .collect(),
+                theta_err_pct: (0..P)
+                    .map(|k| {
+                        let v: Vec<_> = ok
+                            .iter()
+                            .map(|r| (r.0, r.1.cases[c].theta_err_pct[k]))
+                            .collect();
+                        Spread::of(&v)
+                    })
+                    .collect(),
+            }
+        })
+        .collect();
+    let peak = results
+        .iter()
+        .map(|r| r.1.peaks.angle_deg[0].max(r.1.peaks.angle_deg[1]))
+        .fold(0.0, f64::max);
+    Ok(Family {
+        members: members.to_vec(),
+        seeds: seeds.to_vec(),
+        cases,
+        peak_roll_pitch_deg: peak,
+        drone_diverged: results
+            .iter()
+            .filter(|r| r.1.plant_diverged)
+            .map(|r| r.0)
+            .collect(),
+    })
+}

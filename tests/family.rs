@@ -1,0 +1,106 @@
+//! Drones nobody tuned for: the family's draws, the adaptation of a scenario from the prior
+//! only, a prior given as physical quantities, and a small family run.
+
+use cloe_drone::family::{adapt, draw, paper_drone, run};
+use cloe_drone::scenario::{InitialEstimate, PlantSpec, Scenario};
+
+#[test]
+fn draws_are_seeded_and_within_their_ranges() {
+    let a = draw(200, 5);
+    assert_eq!(a, draw(200, 5));
+    assert_ne!(a, draw(200, 6));
+    for m in &a {
+        let d = &m.drone;
+        assert!((0.3..=3.0).contains(&d.mass));
+        assert!((0.05..=0.5).contains(&(d.drag / d.mass)));
+        assert!((0.003..=0.06).contains(&d.ixx));
+        assert!((0.8..=1.25).contains(&(d.iyy / d.ixx)));
+        assert!((1.5..=2.5).contains(&(d.izz / d.ixx)));
+        for (p, t) in [
+            (m.prior.mass, d.mass),
+            (m.prior.drag, d.drag),
+            (m.prior.ixx, d.ixx),
+            (m.prior.iyy, d.iyy),
+            (m.prior.izz, d.izz),
+        ] {
+            assert!((0.5..=2.0).contains(&(p / t)), "prior factor {}", p / t);
+        }
+    }
+    // The draws cover their ranges (log-uniform mass: both decades).
+    assert!(a.iter().any(|m| m.drone.mass < 0.6) && a.iter().any(|m| m.drone.mass > 1.5));
+}
+
+#[test]
+fn adaptation_uses_the_prior_never_the_drone() {
+    let base = Scenario::preset("nine").unwrap();
+    let mut m = draw(1, 3).remove(0);
+    let a = adapt(&base, &m);
+    assert_eq!(a.plant, PlantSpec::Physical(m.drone));
+    assert_eq!(a.initial_estimate, InitialEstimate::Physical(m.prior));
+    // Another true drone behind the same prior: everything but the plant is the same.
+    m.drone.mass *= 1.7;
+    m.drone.ixx *= 0.6;
+    let mut b = adapt(&base, &m);
+    assert_ne!(a.plant, b.plant);
+    b.plant = a.plant.clone();
+    assert_eq!(a, b);
+    // With the paper's drone as the prior, the excitation is the preset's.
+    m.prior = paper_drone();
+    let c = adapt(&base, &m);
+    for (x, y) in c
+        .excitation
+        .channels()
+        .iter()
+        .zip(base.excitation.channels())
+    {
+        for (s, t) in x.iter().zip(y.iter()) {
+            assert!((s.amplitude - t.amplitude).abs() <= 1e-12 * t.amplitude.abs());
+        }
+    }
+}
+
+#[test]
+fn every_adapted_scenario_is_valid() {
+    for base in [Scenario::paper(), Scenario::preset("nine").unwrap()] {
+        for m in draw(100, 11) {
+            adapt(&base, &m)
+                .validate()
+                .unwrap_or_else(|e| panic!("drone {}: {e}", m.index));
+        }
+    }
+}
+
+#[test]
+fn a_prior_as_physical_quantities_sets_the_initial_estimate() {
+    let s = Scenario::from_json(
+        r#"{"initial_estimate": {"physical": {"mass": 0.8, "drag": 0.12, "ixx": 0.02, "iyy": 0.025, "izz": 0.04, "g": 9.81}}}"#,
+    )
+    .unwrap();
+    let t = s.theta0();
+    assert!(
+        (t[0] - 1.25).abs() < 1e-12 && (t[2] - 50.0).abs() < 1e-12 && (t[8] - 9.81).abs() < 1e-12
+    );
+    let e = Scenario::from_json(
+        r#"{"initial_estimate": {"physical": {"mass": 0, "drag": 0.12, "ixx": 0.02, "iyy": 0.025, "izz": 0.04, "g": 9.81}}}"#,
+    )
+    .unwrap_err();
+    assert_eq!(e.field, "initial_estimate.physical.mass");
+}
+
+#[test]
+fn a_small_family_runs_and_reports_every_case() {
+    let mut base = Scenario::paper();
+    base.horizon = 5.0;
+    let members = draw(3, 2);
+    let f = run(&base, &members, &[1, 2], 2, &|_, _| {}).unwrap();
+    assert_eq!(f.cases.len(), 3);
+    for c in &f.cases {
+        assert_eq!(c.runs, 6);
+        assert_eq!(c.theta_err_pct.len(), 9);
+        if c.diverged.len() < 6 {
+            let s = &c.theta_err_pct[0];
+            assert!(s.median.unwrap() <= s.worst.unwrap());
+        }
+    }
+    assert!(f.peak_roll_pitch_deg > 0.0);
+}
