@@ -182,6 +182,22 @@ impl Spread {
     }
 }
 
+/// Per parameter, the spread of `f(report)[k]` over `runs` (`None` values left out).
+fn spreads(
+    runs: &[&((usize, u64), Report)],
+    f: impl Fn(&Report) -> [Option<f64>; P],
+) -> Vec<Spread> {
+    (0..P)
+        .map(|k| {
+            let v: Vec<_> = runs
+                .iter()
+                .filter_map(|r| f(&r.1)[k].map(|x| (r.0, x)))
+                .collect();
+            Spread::of(&v)
+        })
+        .collect()
+}
+
 /// The family's statistics for one case.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct CaseFamily {
@@ -193,6 +209,13 @@ pub struct CaseFamily {
     pub diverged: Vec<(usize, u64)>,
     /// |Θ̃_k| in % (Table II's measure), per parameter.
     pub theta_err_pct: Vec<Spread>,
+    /// With `--crlb`: the Cramér–Rao bound of each run for this case's sensors (1 σ, % as
+    /// Table II), per parameter, over the runs where it is identifiable.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub crlb_pct: Option<Vec<Spread>>,
+    /// With `--crlb`: |Θ̃_k|/σ_k, per parameter.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub efficiency: Option<Vec<Spread>>,
 }
 
 /// Result of `cloe family`.
@@ -210,13 +233,44 @@ pub struct Family {
     pub drone_diverged: Vec<(usize, u64)>,
 }
 
+/// Runs `jobs` on `threads` threads, in any order; `progress(done, total)` after each.
+fn parallel<J: Sync, R: Send>(
+    jobs: &[J],
+    threads: usize,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    f: impl Fn(&J) -> R + Sync,
+) -> Vec<(usize, R)> {
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let out = Mutex::new(Vec::with_capacity(jobs.len()));
+    std::thread::scope(|scope| {
+        for _ in 0..threads.clamp(1, jobs.len().max(1)) {
+            scope.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(job) = jobs.get(i) else { break };
+                    let r = f(job);
+                    out.lock().unwrap().push((i, r));
+                    progress(done.fetch_add(1, Ordering::Relaxed) + 1, jobs.len());
+                }
+            });
+        }
+    });
+    let mut out = out.into_inner().unwrap();
+    out.sort_by_key(|r| r.0);
+    out
+}
+
 /// Runs `base` adapted to each of `members`, for each noise seed of `seeds`, on `threads`
-/// threads; `progress(done, total)` after each run.
+/// threads; `progress(done, total)` after each run. With `crlb`, also the Cramér–Rao bound
+/// of each run (about 5 runs' worth of drone simulation per member; the bound does not depend
+/// on the noise seed) and each estimate's error in units of it.
 pub fn run(
     base: &Scenario,
     members: &[Member],
     seeds: &[u64],
     threads: usize,
+    crlb: bool,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Family, ConfigError> {
     let mut jobs = Vec::new();
@@ -234,25 +288,34 @@ pub fn run(
             jobs.push(((m.index, seed), s));
         }
     }
-    let next = AtomicUsize::new(0);
-    let done = AtomicUsize::new(0);
-    let results: Mutex<Vec<((usize, u64), Report)>> = Mutex::new(Vec::new());
-    std::thread::scope(|scope| {
-        for _ in 0..threads.clamp(1, jobs.len().max(1)) {
-            scope.spawn(|| {
-                loop {
-                    let i = next.fetch_add(1, Ordering::Relaxed);
-                    let Some((id, s)) = jobs.get(i) else { break };
-                    let mut sim = Simulation::new(s.clone()).expect("validated");
-                    sim.run_to_end();
-                    results.lock().unwrap().push((*id, Report::of(&sim)));
-                    progress(done.fetch_add(1, Ordering::Relaxed) + 1, jobs.len());
-                }
-            });
+    let scenarios: Vec<Scenario> = members.iter().map(|m| adapt(base, m)).collect();
+    let bounds = if crlb {
+        let b = parallel(&scenarios, threads, progress, crate::crlb::Crlb::of);
+        let mut out = Vec::with_capacity(b.len());
+        for (i, r) in b {
+            out.push(r.map_err(|e| {
+                ConfigError::relation(
+                    e.field.clone(),
+                    format!("family drone {i}: {}", e.message()),
+                )
+            })?);
         }
-    });
-    let mut results = results.into_inner().unwrap();
-    results.sort_by_key(|r| r.0);
+        Some(out)
+    } else {
+        None
+    };
+    let results: Vec<((usize, u64), Report)> = parallel(&jobs, threads, progress, |(id, s)| {
+        let mut sim = Simulation::new(s.clone()).expect("validated");
+        sim.run_to_end();
+        let mut r = Report::of(&sim);
+        if let Some(b) = &bounds {
+            r.add_crlb(&b[id.0]);
+        }
+        (*id, r)
+    })
+    .into_iter()
+    .map(|(_, r)| r)
+    .collect();
     let ncases = results.first().map_or(0, |r| r.1.cases.len());
     let cases = (0..ncases)
         .map(|c| {
@@ -265,15 +328,10 @@ pub fn run(
                     .filter(|r| r.1.cases[c].diverged)
                     .map(|r| r.0)
                     .collect(),
-                theta_err_pct: (0..P)
-                    .map(|k| {
-                        let v: Vec<_> = ok
-                            .iter()
-                            .map(|r| (r.0, r.1.cases[c].theta_err_pct[k]))
-                            .collect();
-                        Spread::of(&v)
-                    })
-                    .collect(),
+                theta_err_pct: spreads(&ok, |r| r.cases[c].theta_err_pct.map(Some)),
+                crlb_pct: crlb.then(|| spreads(&ok, |r| r.cases[c].crlb_pct.unwrap_or([None; P]))),
+                efficiency: crlb
+                    .then(|| spreads(&ok, |r| r.cases[c].efficiency.unwrap_or([None; P]))),
             }
         })
         .collect();

@@ -92,7 +92,7 @@ fn a_small_family_runs_and_reports_every_case() {
     let mut base = Scenario::paper();
     base.horizon = 5.0;
     let members = draw(3, 2);
-    let f = run(&base, &members, &[1, 2], 2, &|_, _| {}).unwrap();
+    let f = run(&base, &members, &[1, 2], 2, true, &|_, _| {}).unwrap();
     assert_eq!(f.cases.len(), 3);
     for c in &f.cases {
         assert_eq!(c.runs, 6);
@@ -100,6 +100,10 @@ fn a_small_family_runs_and_reports_every_case() {
         if c.diverged.len() < 6 {
             let s = &c.theta_err_pct[0];
             assert!(s.median.unwrap() <= s.worst.unwrap());
+            // θ1 is identifiable in every run; θ5…θ7 in none (ψ ≡ 0).
+            let b = c.crlb_pct.as_ref().unwrap();
+            assert!(b[0].median.unwrap() > 0.0 && b[4].median.is_none());
+            assert!(c.efficiency.as_ref().unwrap()[0].worst.unwrap() >= 0.0);
         }
     }
     assert!(f.peak_roll_pitch_deg > 0.0);

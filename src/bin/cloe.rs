@@ -78,7 +78,7 @@ const USAGE: &str = "usage:
   cloe defaults [--preset NAME]
   cloe bench [--json] [--reps N]
   cloe sweep [--config FILE | --preset NAME] [--seeds N] [--first S] [--json]
-  cloe family [--config FILE | --preset NAME] [--drones N] [--seed S] [--seeds K] [--first F] [--json]
+  cloe family [--config FILE | --preset NAME] [--drones N] [--seed S] [--seeds K] [--first F] [--crlb] [--json]
   cloe presets
   cloe cases
   cloe help
@@ -320,7 +320,9 @@ fn main_inner(args: &[String]) -> Result<(), CliError> {
                     eprintln!();
                 }
             };
-            let result = cloe_drone::family::run(&scenario, &members, &seeds, threads, &progress)?;
+            let result = cloe_drone::family::run(
+                &scenario, &members, &seeds, threads, opts.crlb, &progress,
+            )?;
             if opts.json {
                 println!("{}", json(&result));
             } else {

@@ -359,26 +359,50 @@ pub fn format_family(f: &crate::family::Family) -> String {
                 c.diverged
             );
         }
-        let _ = writeln!(
-            s,
-            "  {:<18} {:>12} {:>12} {:>14}",
-            "parameter", "median %", "worst %", "(drone, seed)"
-        );
-        for (k, st) in c.theta_err_pct.iter().enumerate() {
-            let show = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{v:.2}"));
-            let run = st
-                .worst_run
-                .map_or("–".to_string(), |(m, seed)| format!("({m}, {seed})"));
-            let _ = writeln!(
-                s,
-                "  θ{:<2} {:<14} {:>12} {:>12} {:>14}",
-                k + 1,
-                THETA_NAMES[k],
-                show(st.median),
-                show(st.worst),
-                run
-            );
-        }
+        family_case(&mut s, c);
     }
     s
+}
+
+fn family_case(s: &mut String, c: &crate::family::CaseFamily) {
+    let bound = c.crlb_pct.is_some();
+    let _ = write!(
+        s,
+        "  {:<18} {:>10} {:>10} {:>14}",
+        "parameter", "median %", "worst %", "(drone, seed)"
+    );
+    if bound {
+        let _ = write!(
+            s,
+            " {:>12} {:>12} {:>10}",
+            "CRLB med. %", "|θ̃|/σ med.", "worst"
+        );
+    }
+    s.push('\n');
+    let show = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{v:.2}"));
+    for (k, st) in c.theta_err_pct.iter().enumerate() {
+        let run = st
+            .worst_run
+            .map_or("–".to_string(), |(m, seed)| format!("({m}, {seed})"));
+        let _ = write!(
+            s,
+            "  θ{:<2} {:<14} {:>10} {:>10} {:>14}",
+            k + 1,
+            THETA_NAMES[k],
+            show(st.median),
+            show(st.worst),
+            run
+        );
+        if let (Some(b), Some(e)) = (&c.crlb_pct, &c.efficiency) {
+            let show4 = |v: Option<f64>| v.map_or("–".to_string(), fmt_num);
+            let _ = write!(
+                s,
+                " {:>12} {:>12} {:>10}",
+                show4(b[k].median),
+                show(e[k].median),
+                show(e[k].worst)
+            );
+        }
+        s.push('\n');
+    }
 }
