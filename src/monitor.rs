@@ -188,11 +188,16 @@ pub fn lyapunov_v(
     k1: &[f64; N],
     k2: &[f64; N],
 ) -> f64 {
+    lyapunov_v_state(e, ed, k1, k2) + lyapunov_w(theta, theta_hat, gamma)
+}
+
+/// The error part of V (eq. 9): ½ėᵀė + ½eᵀ(K1 + K2)e + eᵀė.
+pub fn lyapunov_v_state(e: &[f64; N], ed: &[f64; N], k1: &[f64; N], k2: &[f64; N]) -> f64 {
     let mut v = 0.0;
     for i in 0..N {
         v += 0.5 * ed[i] * ed[i] + 0.5 * (k1[i] + k2[i]) * e[i] * e[i] + e[i] * ed[i];
     }
-    v + lyapunov_w(theta, theta_hat, gamma)
+    v
 }
 
 /// W of eq. (23), ½Θ̃ᵀΓ⁻¹Θ̃ (frozen parameters left out).

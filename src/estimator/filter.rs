@@ -9,6 +9,11 @@
 //! loop. With Θ̂ frozen this w is exactly the solution of the model ODE (2) (tested against
 //! the plant).
 //!
+//! **Projection.** An update law with a box clips Θ̂ after each step; since w depends on Θ̂
+//! directly (the H Θ̂ term of (20), h3 Θ̂ of (27)), a clipped step moves w by A·H·ΔΘ̂ (h3·ΔΘ̂)
+//! at once, a jump the ẇ of the next step does not contain. It is small for a step small
+//! against the box and absent without projection (the paper's law).
+//!
 //! A case supplies only its filter mathematics ([`FilterMath`]): transients, solution,
 //! filter right-hand sides, the update regressor and gradient, ẇ. The state layout is
 //! `[l_a (6), l_b (6), h_a (13), h_b (13), Θ̂ (9)]` for both cases.
@@ -18,7 +23,6 @@ use super::{
     UpdateRegressor, integrate,
 };
 use crate::controller::{Exogenous, Gains, closed_loop};
-use crate::monitor::lyapunov_w;
 use crate::quadcopter::{N, NNZ, P, Regressor, Theta};
 use std::fmt::Debug;
 
@@ -163,10 +167,9 @@ impl<F: FilterMath<K>, const K: usize> Estimator for FilterEstimator<F, K> {
         &self.y
     }
 
-    /// W of (23) against the true Θ.
+    /// W of (23) against the true Θ (½Θ̃ᵀP⁻¹Θ̃ under least squares).
     fn theory(&self, s: &TruthSample, out: &mut [Option<f64>; MAX_THEORY]) {
-        let gamma = self.gain.diagonal(s.t);
-        out[0] = Some(lyapunov_w(&s.theta, &self.theta_hat(), &gamma));
+        out[0] = Some(self.gain.lyapunov_term(&s.theta, &self.theta_hat(), s.t));
     }
 
     fn clone_box(&self) -> Box<dyn Estimator> {

@@ -13,7 +13,7 @@ use super::{
 };
 use crate::controller::{Gains, closed_loop};
 use crate::error::{ConfigError, check_all};
-use crate::monitor::{PracticalBound, closed_loop_gains, lyapunov_v};
+use crate::monitor::{PracticalBound, closed_loop_gains, lyapunov_v_state};
 use crate::quadcopter::{N, NNZ, P, Theta, sparse_apply, sparse_apply_transpose};
 use serde::{Deserialize, Serialize};
 
@@ -175,7 +175,9 @@ impl Physics {
         let g = sparse_apply_transpose(&m, &s);
         let thd = self.gain.apply(&g, &m, exo.t);
         dy[TH..TH + P].copy_from_slice(&thd);
-        cl.phi.0
+        // The regressor the update used (high-passed angle rows, if so): the excitation
+        // monitor and the least-squares covariance see the same one.
+        m
     }
 
     /// One joint RK4 step; with a bound monitor, also adds the step's ‖ε_w‖ (Theorem 1).
@@ -262,9 +264,9 @@ impl Estimator for Physics {
         let (w, wd, th) = (self.output(), self.output_rate(), self.theta_hat());
         let e: [f64; N] = core::array::from_fn(|i| s.q[i] - w[i]);
         let ed: [f64; N] = core::array::from_fn(|i| s.qd[i] - wd[i]);
-        let gamma = self.gain.diagonal(s.t);
         let (k1, k2) = &self.k;
-        out[0] = Some(lyapunov_v(&e, &ed, &s.theta, &th, &gamma, k1, k2));
+        out[0] =
+            Some(lyapunov_v_state(&e, &ed, k1, k2) + self.gain.lyapunov_term(&s.theta, &th, s.t));
         // sqrt only: f64::hypot is the platform's and would differ between native and
         // WebAssembly builds.
         let sq = |v: &[f64; N]| v.iter().map(|x| x * x).sum::<f64>();

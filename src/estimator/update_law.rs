@@ -119,6 +119,22 @@ impl Gain {
         }
     }
 
+    /// The parameter term of the Lyapunov functions V (9) and W (23) at time `t`: ½Θ̃ᵀΓ⁻¹Θ̃
+    /// with the effective diagonal Γ (frozen parameters left out), or ½Θ̃ᵀP⁻¹Θ̃ under least
+    /// squares, whose gain is the covariance P (Cholesky; the diagonal form if P is not
+    /// positive definite).
+    pub fn lyapunov_term(&self, theta: &Theta, theta_hat: &Theta, t: f64) -> f64 {
+        if let Some(p) = &self.p {
+            use nalgebra::{SMatrix, SVector};
+            let pm = SMatrix::<f64, P, P>::from_fn(|i, j| p[i][j]);
+            if let Some(ch) = pm.cholesky() {
+                let tilde = SVector::<f64, P>::from_fn(|k, _| theta[k] - theta_hat[k]);
+                return 0.5 * tilde.dot(&ch.solve(&tilde));
+            }
+        }
+        crate::monitor::lyapunov_w(theta, theta_hat, &self.diagonal(t))
+    }
+
     /// The least-squares covariance P, if the law has one.
     pub fn covariance(&self) -> Option<&[[f64; P]; P]> {
         self.p.as_ref()
@@ -280,5 +296,46 @@ impl UpdateLaw {
             )?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Under least squares the parameter term of V/W is ½Θ̃ᵀP⁻¹Θ̃ with the covariance P
+    /// (equal to the diagonal form at P(0) = diag Γ, different once P has off-diagonals).
+    #[test]
+    fn lyapunov_term_uses_the_covariance_under_least_squares() {
+        let gamma = [2.0, 3.0, 500.0, 400.0, 300.0, 5.0, 6.0, 7.0, 8.0];
+        let law = UpdateLaw {
+            least_squares: Some(LeastSquares {
+                forgetting: 0.0,
+                max_trace: 1e9,
+            }),
+            ..UpdateLaw::default()
+        };
+        let mut g = Gain::new(gamma, law);
+        let theta = [1.7, 0.18, 70.0, 70.0, 35.0, -1.0, 1.0, 0.0, 9.81];
+        let est = [1.5, 0.2, 60.0, 75.0, 30.0, -0.5, 0.7, 0.1, 9.0];
+        let plain = crate::monitor::lyapunov_w(&theta, &est, &gamma);
+        assert!((g.lyapunov_term(&theta, &est, 0.0) - plain).abs() <= 1e-12 * plain);
+        let m: UpdateRegressor = core::array::from_fn(|k| 0.3 + 0.1 * k as f64);
+        for _ in 0..50 {
+            g.after_step(&m, 1e-3);
+        }
+        let p = g.covariance().unwrap();
+        let pm = nalgebra::SMatrix::<f64, P, P>::from_fn(|i, j| p[i][j]);
+        let tilde = nalgebra::SVector::<f64, P>::from_fn(|k, _| theta[k] - est[k]);
+        let expect = 0.5 * (tilde.transpose() * pm.try_inverse().unwrap() * tilde)[0];
+        let got = g.lyapunov_term(&theta, &est, 0.05);
+        assert!(
+            (got - expect).abs() <= 1e-9 * expect.abs(),
+            "{got} vs {expect}"
+        );
+        assert!(
+            (got - plain).abs() > 1e-6 * plain,
+            "P moved away from diag Γ"
+        );
     }
 }
