@@ -262,9 +262,10 @@ fn parallel<J: Sync, R: Send>(
 }
 
 /// Runs `base` adapted to each of `members`, for each noise seed of `seeds`, on `threads`
-/// threads; `progress(done, total)` after each run. With `crlb`, also the Cramér–Rao bound
+/// threads; `progress(done, total)` after each run (and each bound). With `crlb`, also the Cramér–Rao bound
 /// of each run (about 5 runs' worth of drone simulation per member; the bound does not depend
-/// on the noise seed) and each estimate's error in units of it.
+/// on the noise seed) and each estimate's error in units of it; a member whose drone itself
+/// diverges has none.
 pub fn run(
     base: &Scenario,
     members: &[Member],
@@ -289,27 +290,26 @@ pub fn run(
         }
     }
     let scenarios: Vec<Scenario> = members.iter().map(|m| adapt(base, m)).collect();
-    let bounds = if crlb {
-        let b = parallel(&scenarios, threads, progress, crate::crlb::Crlb::of);
-        let mut out = Vec::with_capacity(b.len());
-        for (i, r) in b {
-            out.push(r.map_err(|e| {
-                ConfigError::relation(
-                    e.field.clone(),
-                    format!("family drone {i}: {}", e.message()),
-                )
-            })?);
-        }
-        Some(out)
-    } else {
-        None
-    };
-    let results: Vec<((usize, u64), Report)> = parallel(&jobs, threads, progress, |(id, s)| {
+    // Progress counts the bounds (one per member, with `crlb`) and then the runs.
+    let total = jobs.len() + if crlb { members.len() } else { 0 };
+    // A member whose drone cannot be flown (it diverges: the printed controller does not
+    // stabilize every drawn drone) gets no bound; its runs report the divergence.
+    let bounds: Option<Vec<Option<crate::crlb::Crlb>>> = crlb.then(|| {
+        parallel(&scenarios, threads, &|d, _| progress(d, total), |s| {
+            crate::crlb::Crlb::of(s).ok()
+        })
+        .into_iter()
+        .map(|(_, b)| b)
+        .collect()
+    });
+    let first = if crlb { members.len() } else { 0 };
+    let on_run = |d: usize, _: usize| progress(first + d, total);
+    let results: Vec<((usize, u64), Report)> = parallel(&jobs, threads, &on_run, |(id, s)| {
         let mut sim = Simulation::new(s.clone()).expect("validated");
         sim.run_to_end();
         let mut r = Report::of(&sim);
-        if let Some(b) = &bounds {
-            r.add_crlb(&b[id.0]);
+        if let Some(Some(b)) = bounds.as_ref().map(|b| &b[id.0]) {
+            r.add_crlb(b);
         }
         (*id, r)
     })
