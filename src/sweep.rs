@@ -70,6 +70,14 @@ pub struct CaseSweep {
     pub mean_abs_error: Vec<Stat>,
     /// RMS(w − q_true), per coordinate.
     pub rms_error_vs_truth: Vec<Stat>,
+    /// With the bound (`cloe sweep --crlb`): the Cramér–Rao bound of the run for this case's
+    /// sensors (1 σ, % as Table II; the same for every seed, which changes only the noise
+    /// draw), per parameter (`null`: not identifiable).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub crlb_pct: Option<[Option<f64>; 9]>,
+    /// With the bound: |Θ̃_k|/σ_k over the seeds (`null` where not identifiable).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub efficiency: Option<Vec<Option<Stat>>>,
 }
 
 /// Result of a sweep.
@@ -88,6 +96,28 @@ pub fn sweep(
     seeds: &[u64],
     threads: usize,
     progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Sweep, ConfigError> {
+    sweep_inner(scenario, seeds, threads, progress, None)
+}
+
+/// As [`sweep`], with the Cramér–Rao bound of the run (computed once: the seed changes only
+/// the noise draw) and each seed's |Θ̃_k|/σ_k.
+pub fn sweep_with_crlb(
+    scenario: &Scenario,
+    seeds: &[u64],
+    threads: usize,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Sweep, ConfigError> {
+    let bound = crate::crlb::Crlb::of(scenario)?;
+    sweep_inner(scenario, seeds, threads, progress, Some(&bound))
+}
+
+fn sweep_inner(
+    scenario: &Scenario,
+    seeds: &[u64],
+    threads: usize,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    bound: Option<&crate::crlb::Crlb>,
 ) -> Result<Sweep, ConfigError> {
     scenario.validate()?;
     if let Some(&s) = seeds.iter().find(|&&s| s > MAX_SEED) {
@@ -109,7 +139,11 @@ pub fn sweep(
                     s.seed = seed;
                     let mut sim = Simulation::new(s).expect("validated scenario");
                     sim.run_to_end();
-                    results.lock().unwrap().push((seed, Report::of(&sim)));
+                    let mut r = Report::of(&sim);
+                    if let Some(b) = bound {
+                        r.add_crlb(b);
+                    }
+                    results.lock().unwrap().push((seed, r));
                     progress(done.fetch_add(1, Ordering::Relaxed) + 1, seeds.len());
                 }
             });
@@ -148,6 +182,20 @@ pub fn aggregate(results: &[(u64, Report)]) -> Sweep {
                 theta_hat: stats(&|r, k| r.theta_hat[k], 9),
                 mean_abs_error: stats(&|r, k| r.mean_abs_error[k], 6),
                 rms_error_vs_truth: stats(&|r, k| r.rms_error_vs_truth[k], 6),
+                crlb_pct: results[0].1.cases[c].crlb_pct,
+                efficiency: results[0].1.cases[c].efficiency.map(|_| {
+                    (0..9)
+                        .map(|k| {
+                            let v: Vec<(u64, f64)> = ok
+                                .iter()
+                                .filter_map(|(s, r)| {
+                                    r.efficiency.and_then(|e| e[k]).map(|e| (*s, e))
+                                })
+                                .collect();
+                            (!v.is_empty()).then(|| Stat::of(&v))
+                        })
+                        .collect()
+                }),
             }
         })
         .collect();

@@ -187,6 +187,17 @@ impl Playground {
         to_js(&Report::of(&self.sim))
     }
 
+    /// As `report()`, with the Cramér–Rao bound of the run for each case's sensors
+    /// (`crlb_pct`) and each estimate's error in units of it (`efficiency`). Flies the drone
+    /// 18 more times (≈ 5 runs of the drone alone): call it in a worker for long runs.
+    #[wasm_bindgen(js_name = reportWithBound)]
+    pub fn report_with_bound(&self) -> Result<JsValue, JsValue> {
+        let bound = crate::crlb::Crlb::of(self.sim.scenario()).map_err(|e| config_error(&e))?;
+        let mut r = Report::of(&self.sim);
+        r.add_crlb(&bound);
+        to_js(&r)
+    }
+
     /// Case numbers of the enabled cases, in the order of the case indices used by the
     /// series getters.
     #[wasm_bindgen(js_name = caseNumbers)]

@@ -124,3 +124,34 @@ fn the_paper_run_cannot_identify_the_yaw_parameters() {
     }
     assert_eq!(c.samples, s.steps() + 1);
 }
+
+/// A sweep with the bound reports the run's bound (seed-independent) and each seed's error in
+/// its units, consistent with the individual reports.
+#[test]
+fn a_sweep_reports_the_efficiency_against_the_bound() {
+    let mut s = Scenario::paper();
+    s.horizon = 8.0;
+    let seeds = [3, 4, 5];
+    let sw = cloe_drone::sweep::sweep_with_crlb(&s, &seeds, 2, &|_, _| {}).unwrap();
+    let bound = Crlb::of(&s).unwrap();
+    let theta = s.theta_true();
+    for c in &sw.cases {
+        let velocity = c.case == 1;
+        assert_eq!(c.crlb_pct.unwrap(), bound.for_case(velocity).pct(&theta));
+        let eff = c.efficiency.as_ref().unwrap();
+        let sigma0 = bound.for_case(velocity).sigma[0].unwrap();
+        // The mean efficiency of θ1 is the mean |θ̃1| (from Table II's %) over σ1.
+        let e0 = eff[0].as_ref().unwrap();
+        let err_pct = &c.theta_err_pct[0];
+        assert!((e0.mean - err_pct.mean / 100.0 * theta[0] / sigma0).abs() <= 1e-9 * e0.mean);
+        assert!(eff[4].is_none(), "θ5 not identifiable");
+    }
+    // Without the bound, no such fields.
+    let plain = cloe_drone::sweep::sweep(&s, &seeds, 2, &|_, _| {}).unwrap();
+    assert!(
+        plain
+            .cases
+            .iter()
+            .all(|c| c.crlb_pct.is_none() && c.efficiency.is_none())
+    );
+}

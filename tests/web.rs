@@ -215,3 +215,34 @@ fn update_reruns_one_case_with_the_bits_of_a_full_run() {
     assert_eq!(get(&rerun, "drone").as_bool(), Some(true));
     assert_eq!(pg.time(), 0.0);
 }
+
+#[wasm_bindgen_test]
+fn report_with_bound_matches_the_native_bound() {
+    let json = r#"{"horizon": 3, "seed": 2}"#;
+    let mut pg = Playground::new(js(json)).unwrap();
+    pg.run_to_end();
+    let r = pg.report_with_bound().unwrap();
+    let mut sim = Simulation::new(Scenario::from_json(json).unwrap()).unwrap();
+    sim.run_to_end();
+    let mut native = cloe_drone::Report::of(&sim);
+    native.add_crlb(&cloe_drone::crlb::Crlb::of(sim.scenario()).unwrap());
+    let text = |v: JsValue| js_sys::JSON::stringify(&v).unwrap().as_string().unwrap();
+    let expect = serde_json::to_string(&native).unwrap();
+    let got: serde_json::Value = serde_json::from_str(&text(r)).unwrap();
+    let expect: serde_json::Value = serde_json::from_str(&expect).unwrap();
+    // Compare the bound's fields (JSON numbers: JS writes -1 where serde writes -1.0).
+    for c in 0..3 {
+        for key in ["crlb_pct", "efficiency"] {
+            let num = |v: &serde_json::Value| -> Vec<Option<f64>> {
+                v.as_array().unwrap().iter().map(|x| x.as_f64()).collect()
+            };
+            assert_eq!(
+                num(&got["cases"][c][key]),
+                num(&expect["cases"][c][key]),
+                "{key}"
+            );
+        }
+    }
+    let c0 = &got["cases"][0];
+    assert!(c0["crlb_pct"][0].as_f64().unwrap() > 0.0 && c0["crlb_pct"][4].is_null());
+}

@@ -77,7 +77,7 @@ const USAGE: &str = "usage:
   cloe run (--config FILE | --preset NAME) [--json] [--csv FILE] [--crlb]
   cloe defaults [--preset NAME]
   cloe bench [--json] [--reps N]
-  cloe sweep [--config FILE | --preset NAME] [--seeds N] [--first S] [--json]
+  cloe sweep [--config FILE | --preset NAME] [--seeds N] [--first S] [--crlb] [--json]
   cloe family [--config FILE | --preset NAME] [--drones N] [--seed S] [--seeds K] [--first F] [--crlb] [--json]
   cloe presets
   cloe cases
@@ -299,7 +299,11 @@ fn main_inner(args: &[String]) -> Result<(), CliError> {
                     eprintln!();
                 }
             };
-            let result = cloe_drone::sweep::sweep(&scenario, &seeds, threads, &progress)?;
+            let result = if opts.crlb {
+                cloe_drone::sweep::sweep_with_crlb(&scenario, &seeds, threads, &progress)?
+            } else {
+                cloe_drone::sweep::sweep(&scenario, &seeds, threads, &progress)?
+            };
             if opts.json {
                 println!("{}", json(&result));
             } else {

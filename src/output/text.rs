@@ -301,7 +301,7 @@ fn sweep_case(s: &mut String, c: &crate::sweep::CaseSweep) {
         "parameter", "|err| % mean ± sd", "worst", "seed"
     );
     for (k, st) in c.theta_err_pct.iter().enumerate() {
-        let _ = writeln!(
+        let _ = write!(
             s,
             "  θ{:<2} {:<14} {:>20} {:>10.2} {:>6}",
             k + 1,
@@ -310,6 +310,22 @@ fn sweep_case(s: &mut String, c: &crate::sweep::CaseSweep) {
             st.max,
             st.worst_seed
         );
+        if let (Some(b), Some(e)) = (&c.crlb_pct, &c.efficiency) {
+            match (b[k], &e[k]) {
+                (Some(b), Some(e)) => {
+                    let _ = write!(
+                        s,
+                        "   CRLB {:>9} %, |θ̃|/σ {:.1} ± {:.1} (worst {:.1})",
+                        fmt_num(b),
+                        e.mean,
+                        e.sd,
+                        e.max
+                    );
+                }
+                _ => s.push_str("   CRLB –"),
+            }
+        }
+        s.push('\n');
     }
     let _ = writeln!(
         s,
