@@ -262,6 +262,7 @@ impl Simulation {
             start_full,
             start_partial,
             monitor_window: s.monitor_window,
+            noise_std: s.noise.std(),
             truth_theta: s.theta_true(),
         };
         let run = CaseRun {

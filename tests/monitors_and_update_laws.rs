@@ -299,3 +299,68 @@ fn case1_error_stays_inside_theorem1_bound() {
     let at = |t: f64| c1.series("mu1")[h.t.iter().position(|&x| x >= t).unwrap()];
     assert!(at(60.0) < at(15.0));
 }
+
+/// The Gauss–Newton law (Case 1, no Γ: P(0) from the prior's uncertainty, weights from the
+/// sensor noise) converges on the excited parameters of a noise-free paper run, keeps P
+/// symmetric positive definite and shrinking, and is refused where it does not apply.
+#[test]
+fn gauss_newton_law_converges_without_a_tuned_gain() {
+    use cloe_drone::estimator::GaussNewton;
+    let mut s = Scenario::preset("case1").unwrap();
+    s.noise = NoiseConfig {
+        position_mean_abs: [0.0; N],
+        velocity_mean_abs: [0.0; N],
+    };
+    s.cases.physics.gamma = [0.0; P]; // unused by the law
+    s.cases.physics.law.gauss_newton = Some(GaussNewton {
+        prior_sd: 0.5,
+        forgetting: 0.0,
+        max_trace_factor: 1.0,
+    });
+    let theta = s.theta_true();
+    let mut sim = Simulation::new(s.clone()).unwrap();
+    let p0 = *sim.cases()[0].estimator.gain().covariance().unwrap();
+    sim.run_to_end();
+    let r = cloe_drone::Report::of(&sim);
+    assert!(!r.cases[0].diverged);
+    for k in [0, 2, 3, 8] {
+        let e = (r.cases[0].theta_hat[k] - theta[k]).abs() / theta[k].abs();
+        assert!(e < 0.01, "θ{}: {:.3} % off", k + 1, 100.0 * e);
+    }
+    let p = *sim.cases()[0].estimator.gain().covariance().unwrap();
+    let pm = nalgebra::SMatrix::<f64, P, P>::from_fn(|i, j| p[i][j]);
+    assert!((pm - pm.transpose()).norm() <= 1e-12 * pm.norm());
+    assert!(pm.cholesky().is_some(), "P positive definite");
+    // The variances of the excited parameters shrink; those of θ5…θ7 (ψ ≡ 0) stay the prior's.
+    for k in [0, 2, 3, 8] {
+        assert!(
+            p[k][k] < 1e-3 * p0[k][k],
+            "θ{}: P {} of {}",
+            k + 1,
+            p[k][k],
+            p0[k][k]
+        );
+    }
+    for k in 4..7 {
+        assert!(
+            (p[k][k] - p0[k][k]).abs() <= 1e-6 * p0[k][k],
+            "θ{}: {}",
+            k + 1,
+            p[k][k]
+        );
+    }
+    // Case 1 only, and not together with least squares.
+    let mut bad = s.clone();
+    bad.cases.nested.law.gauss_newton = s.cases.physics.law.gauss_newton;
+    let e = bad.validate().unwrap_err();
+    assert_eq!(e.field, "cases.nested.law.gauss_newton");
+    let mut bad = s;
+    bad.cases.physics.law.least_squares = Some(cloe_drone::estimator::LeastSquares {
+        forgetting: 0.0,
+        max_trace: 1.0,
+    });
+    assert_eq!(
+        bad.validate().unwrap_err().field,
+        "cases.physics.law.gauss_newton"
+    );
+}

@@ -29,7 +29,7 @@ pub mod update_law;
 
 pub use crate::quadcopter::UpdateRegressor;
 pub use decay::Decay;
-pub use update_law::{Anneal, Bounds, Gain, LeastSquares, UpdateLaw};
+pub use update_law::{Anneal, Bounds, Gain, GaussNewton, LeastSquares, UpdateLaw};
 
 use crate::controller::{Exogenous, Gains};
 use crate::error::ConfigError;
@@ -127,6 +127,9 @@ pub struct Build<'a> {
     pub start_partial: ModelStart,
     /// Window of the theory monitors (s).
     pub monitor_window: f64,
+    /// Standard deviations of the sensor noise on q and q̇ (a sensor's specification, known
+    /// to the observer; used by laws that weight the error by it).
+    pub noise_std: ([f64; N], [f64; N]),
     /// The drone's Θ, for the theory monitors only (never for an update law).
     pub truth_theta: Theta,
 }

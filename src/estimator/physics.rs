@@ -5,7 +5,10 @@
 //! Optionally (`law.high_pass_angles = ω`, beyond the paper) the angle rows of the error
 //! e + ė and of Φ_w enter the update through the high-pass s/(s + ω), removing the slow
 //! components that the attitude loop cancels anyway.
-//! State layout: `[w (6), ẇ (6), Θ̂ (9), low-passed angle rows (9)]`.
+//! Optionally (`law.gauss_newton`, beyond the paper) the update is a Gauss–Newton law with
+//! the sensitivity of the error dynamics (3), ψ̈ + K2 ψ̇ + K1 ψ = Φ_wᵀ, weighted by the sensor
+//! noise (see [`super::GaussNewton`]).
+//! State layout: `[w (6), ẇ (6), Θ̂ (9), low-passed angle rows (9), ψ (13), ψ̇ (13)]`.
 
 use super::{
     Build, CaseConfig, CaseInfo, Estimator, Gain, MAX_THEORY, ModelStart, StepContext, TruthSample,
@@ -75,6 +78,11 @@ impl CaseConfig for PhysicsCase {
             b.theta0,
             &b.start(INFO.measures_velocity),
         );
+        if self.law.gauss_newton.is_some() {
+            e.gain = Gain::with_prior(self.gamma, self.law.clone(), &b.theta0);
+            let w = |s: &[f64; N]| s.map(|v| 1.0 / v.max(GN_SIGMA_FLOOR));
+            e.gn_w = Some((w(&b.noise_std.0), w(&b.noise_std.1)));
+        }
         let (kp, kd) = b.gains.per_coordinate();
         let (k1, k2) = closed_loop_gains(&b.truth_theta, &kp, &kd);
         e.bound = Some(PracticalBound::new(&k1, &k2, b.monitor_window, b.dt));
@@ -91,8 +99,14 @@ const TH: usize = 2 * N;
 const LP: usize = 2 * N + P;
 /// First nonzero of Φᵀ in an angle row.
 const ANGLE_NZ: usize = 7;
+/// Gauss–Newton sensitivity ψ = ∂w/∂Θ̂ (13 nonzeros, the pattern of Φᵀ) and ψ̇.
+const PSI: usize = LP + 3 + (NNZ - ANGLE_NZ);
+const PSID: usize = PSI + NNZ;
 /// Dimension of the Case 1 state.
-pub const DIM: usize = 2 * N + P + 3 + (NNZ - ANGLE_NZ);
+pub const DIM: usize = PSID + NNZ;
+/// Smallest sensor σ a Gauss–Newton weight uses (m, rad; m/s, rad/s), so that a noise-free
+/// scenario keeps a finite gain.
+pub const GN_SIGMA_FLOOR: f64 = 1e-3;
 
 /// Case 1 estimator.
 #[derive(Clone, Debug)]
@@ -109,6 +123,8 @@ pub struct Physics {
     bound: Option<PracticalBound>,
     /// Diagonals of K1, K2 of the error dynamics (3), from the true Θ (monitors only).
     k: ([f64; N], [f64; N]),
+    /// Gauss–Newton weights 1/σ on q and q̇ (set by `build` when the law asks for it).
+    gn_w: Option<([f64; N], [f64; N])>,
 }
 
 impl Physics {
@@ -132,6 +148,7 @@ impl Physics {
             accel: [0.0; N],
             bound: None,
             k: ([0.0; N], [0.0; N]),
+            gn_w: None,
         }
     }
 
@@ -172,12 +189,50 @@ impl Physics {
         } else {
             dy[LP..].fill(0.0);
         }
-        let g = sparse_apply_transpose(&m, &s);
+        let g = match &self.gn_w {
+            Some(wts) => self.gauss_newton_rhs(y, th, &cl.phi, mq, mqd, wts, dy),
+            None => {
+                dy[PSI..].fill(0.0);
+                sparse_apply_transpose(&m, &s)
+            }
+        };
         let thd = self.gain.apply(&g, &m, exo.t);
         dy[TH..TH + P].copy_from_slice(&thd);
         // The regressor the update used (high-passed angle rows, if so): the excitation
         // monitor and the least-squares covariance see the same one.
         m
+    }
+
+    /// The Gauss–Newton sensitivity's derivatives into `dy` and the gradient
+    /// Σ_i ψ_iᵀ e_i/σ_i² + ψ̇_iᵀ ė_i/σ_q̇,i² (e = q − w, ė = q̇ − ẇ measured).
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn gauss_newton_rhs(
+        &self,
+        y: &[f64; DIM],
+        th: &Theta,
+        phi: &crate::quadcopter::Regressor,
+        mq: &[f64; N],
+        mqd: &[f64; N],
+        (wq, wqd): &([f64; N], [f64; N]),
+        dy: &mut [f64; DIM],
+    ) -> Theta {
+        let (kp, kd) = self.gains.per_coordinate();
+        let (k1, k2) = closed_loop_gains(th, &kp, &kd);
+        let mut psi = [0.0; NNZ];
+        let mut psid = [0.0; NNZ];
+        for k in 0..NNZ {
+            let r = crate::quadcopter::ROW[k];
+            psi[k] = y[PSI + k];
+            psid[k] = y[PSID + k];
+            dy[PSI + k] = psid[k];
+            dy[PSID + k] = -k1[r] * psi[k] - k2[r] * psid[k] + phi.0[k];
+        }
+        let e: [f64; N] = core::array::from_fn(|i| (mq[i] - y[W + i]) * wq[i] * wq[i]);
+        let ed: [f64; N] = core::array::from_fn(|i| (mqd[i] - y[WD + i]) * wqd[i] * wqd[i]);
+        let a = sparse_apply_transpose(&psi, &e);
+        let b = sparse_apply_transpose(&psid, &ed);
+        core::array::from_fn(|k| a[k] + b[k])
     }
 
     /// One joint RK4 step; with a bound monitor, also adds the step's ‖ε_w‖ (Theorem 1).
@@ -196,7 +251,16 @@ impl Physics {
             }
             m
         });
-        self.gain.finish(&mut y[TH..TH + P], &m0, h);
+        match &self.gn_w {
+            Some((wq, wqd)) => {
+                // P from the sensitivity at the step's start.
+                let psi: [f64; NNZ] = self.y[PSI..PSI + NNZ].try_into().unwrap();
+                let psid: [f64; NNZ] = self.y[PSID..PSID + NNZ].try_into().unwrap();
+                self.gain.project(&mut y[TH..TH + P]);
+                self.gain.after_step_gauss_newton(&psi, &psid, wq, wqd, h);
+            }
+            None => self.gain.finish(&mut y[TH..TH + P], &m0, h),
+        }
         self.y = y;
         self.regressor = m0;
         self.accel = a0;

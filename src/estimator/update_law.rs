@@ -47,6 +47,33 @@ pub struct UpdateLaw {
     pub normalize: Option<f64>,
     /// Least squares: the update gain is a covariance P (P(0) = diag Γ) instead of Γ.
     pub least_squares: Option<LeastSquares>,
+    /// Case 1 only: a Gauss–Newton (recursive prediction-error) law, scale-free, with no Γ
+    /// (see [`GaussNewton`]).
+    pub gauss_newton: Option<GaussNewton>,
+}
+
+/// A Gauss–Newton law (recursive prediction error, Ljung & Söderström): Θ̂̇ = P Σ_i ψ_iᵀ e_i/σ_i²
+/// over the measured coordinates, P⁻¹ growing by h·Σ_i ψ_iᵀψ_i/σ_i² per step, with ψ the
+/// sensitivity of the predicted measurement to Θ̂ and σ the sensor noise. For Case 1 the
+/// sensitivity is that of the paper's error dynamics (3): ψ̈ + K2 ψ̇ + K1 ψ = Φ_wᵀ with K1, K2
+/// the closed-loop PD gains of the current Θ̂ (`monitor::closed_loop_gains`), for w and ẇ.
+/// P(0) = diag((prior_sd·|θ̂_k(0)|)²): the prior's uncertainty, not a tuned Γ. Forgetting
+/// e^{λh} while trace P < `max_trace_factor`·trace P(0) bounds P from above.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GaussNewton {
+    /// 1-σ uncertainty of the prior Θ̂(0), relative (e.g. 0.5 for a factor of about 1.6).
+    pub prior_sd: f64,
+    /// Forgetting rate λ ≥ 0 (1/s).
+    #[serde(default)]
+    pub forgetting: f64,
+    /// Forgetting stops while trace P ≥ this factor × trace P(0).
+    #[serde(default = "one")]
+    pub max_trace_factor: f64,
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 /// Least-squares gain with bounded covariance: between steps P⁻¹ grows by h·M Mᵀ (the exact
@@ -69,11 +96,33 @@ pub struct Gain {
     law: UpdateLaw,
     /// `law.is_plain()`, cached for the hot path.
     plain: bool,
-    /// Covariance P of the least-squares law.
+    /// Covariance P of the least-squares or Gauss–Newton law.
     p: Option<[[f64; P]; P]>,
+    /// trace P(0) of the Gauss–Newton law.
+    p0_trace: f64,
 }
 
+/// Smallest |θ̂_k(0)| a Gauss–Newton prior scales with (a prior of 0 still gets an
+/// uncertainty).
+pub const GN_FLOOR: f64 = 0.1;
+
 impl Gain {
+    /// The gain for diagonal `gamma` and `law`; under [`GaussNewton`], P(0) from the prior
+    /// `theta0` (Γ unused).
+    pub fn with_prior(gamma: Theta, law: UpdateLaw, theta0: &Theta) -> Self {
+        let mut g = Self::new(gamma, law);
+        if let Some(gn) = g.law.gauss_newton {
+            let mut p = [[0.0; P]; P];
+            for k in 0..P {
+                let s = gn.prior_sd * theta0[k].abs().max(GN_FLOOR);
+                p[k][k] = s * s;
+            }
+            g.p0_trace = (0..P).map(|k| p[k][k]).sum();
+            g.p = Some(p);
+        }
+        g
+    }
+
     /// The gain for diagonal `gamma` and `law`.
     pub fn new(gamma: Theta, law: UpdateLaw) -> Self {
         let p = law.least_squares.map(|_| {
@@ -88,6 +137,7 @@ impl Gain {
             plain: law.is_plain(),
             law,
             p,
+            p0_trace: 0.0,
         }
     }
 
@@ -180,6 +230,43 @@ impl Gain {
         self.law.project(theta);
     }
 
+    /// After a step of `h` seconds, the Gauss–Newton covariance update P⁻¹ += h·MMᵀ with
+    /// M = [ψᵀ/σ_q, ψ̇ᵀ/σ_q̇] (9×12; `psi`, `psid` with the sparsity of Φᵀ; `w_q`, `w_qd` the
+    /// weights 1/σ per coordinate), by the Woodbury identity, then the bounded forgetting.
+    pub fn after_step_gauss_newton(
+        &mut self,
+        psi: &UpdateRegressor,
+        psid: &UpdateRegressor,
+        w_q: &[f64; N],
+        w_qd: &[f64; N],
+        h: f64,
+    ) {
+        let (Some(p), Some(gn)) = (self.p.as_mut(), self.law.gauss_newton) else {
+            return;
+        };
+        use crate::quadcopter::{COL, ROW};
+        use nalgebra::SMatrix;
+        let pm = SMatrix::<f64, P, P>::from_fn(|i, j| p[i][j]);
+        let mut mm = SMatrix::<f64, P, { 2 * N }>::zeros();
+        for k in 0..NNZ {
+            mm[(COL[k], ROW[k])] = psi[k] * w_q[ROW[k]];
+            mm[(COL[k], N + ROW[k])] = psid[k] * w_qd[ROW[k]];
+        }
+        let pmm = pm * mm;
+        let x = SMatrix::<f64, { 2 * N }, { 2 * N }>::identity() / h + mm.transpose() * pmm;
+        let Some(xi) = x.try_inverse() else { return };
+        let mut next = pm - pmm * xi * pmm.transpose();
+        next = (next + next.transpose()) * 0.5;
+        if next.trace() < gn.max_trace_factor * self.p0_trace {
+            next *= libm::exp(gn.forgetting * h);
+        }
+        for i in 0..P {
+            for j in 0..P {
+                p[i][j] = next[(i, j)];
+            }
+        }
+    }
+
     /// End of an estimator step: projects the new Θ̂ and updates the covariance with the
     /// step's regressor `m0`.
     #[inline]
@@ -198,6 +285,7 @@ impl UpdateLaw {
             && self.high_pass_angles.is_none()
             && self.normalize.is_none()
             && self.least_squares.is_none()
+            && self.gauss_newton.is_none()
     }
 
     /// Effective diagonal gain at time `t` (s).
@@ -232,6 +320,44 @@ impl UpdateLaw {
     /// the run's (bounds `freeze_until`), and `high_pass` whether the case supports
     /// `high_pass_angles` (only Case 1 does).
     pub fn validate(&self, field: &str, horizon: f64, high_pass: bool) -> Result<(), ConfigError> {
+        if let Some(gn) = &self.gauss_newton {
+            if !high_pass {
+                return Err(ConfigError::invalid(
+                    format!("{field}.gauss_newton"),
+                    "only Case 1 (cases.physics.law) supports gauss_newton so far",
+                ));
+            }
+            if self.least_squares.is_some()
+                || self.normalize.is_some()
+                || self.high_pass_angles.is_some()
+            {
+                return Err(ConfigError::relation(
+                    format!("{field}.gauss_newton"),
+                    "gauss_newton replaces least_squares, normalize and high_pass_angles: give only one",
+                ));
+            }
+            check_range(
+                &format!("{field}.gauss_newton.prior_sd"),
+                gn.prior_sd,
+                0.0,
+                100.0,
+                true,
+            )?;
+            check_range(
+                &format!("{field}.gauss_newton.forgetting"),
+                gn.forgetting,
+                0.0,
+                1e3,
+                false,
+            )?;
+            check_range(
+                &format!("{field}.gauss_newton.max_trace_factor"),
+                gn.max_trace_factor,
+                0.0,
+                1e6,
+                true,
+            )?;
+        }
         if let Some(b) = &self.projection {
             check_all(
                 &format!("{field}.projection.lower"),

@@ -111,6 +111,7 @@ impl Scenario {
             high_pass_angles: None,
             normalize: None,
             least_squares: None,
+            gauss_newton: None,
         };
         s.cases.nested.lambda = [5.0, 5.0, 5.0, 20.0, 20.0, 20.0];
         s.cases.nested.gamma = [20.0, 20.0, 4e4, 4e4, 4e4, 200.0, 200.0, 200.0, 2000.0];
@@ -124,6 +125,7 @@ impl Scenario {
             high_pass_angles: None,
             normalize: None,
             least_squares: None,
+            gauss_newton: None,
         };
         s
     }
