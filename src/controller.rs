@@ -16,7 +16,7 @@
 //! desired angles, and its jet uses ψ̈ from the same model.
 
 use crate::error::{ConfigError, check_all, check_range};
-use crate::jet::{Dual, Jet};
+use crate::jet::{Dual, Jet, Scalar};
 use crate::quadcopter::{N, Regressor, Theta};
 use crate::reference::ReferenceSample;
 use serde::{Deserialize, Serialize};
@@ -110,13 +110,48 @@ pub fn closed_loop(
     qd: &[f64; N],
     x: &Exogenous,
 ) -> ClosedLoop {
+    let e = closed_loop_in(gains, theta, q, qd, x);
+    ClosedLoop {
+        u: e.u,
+        phi: Regressor::from_parts(&e.b, qd, &e.u),
+        accel: e.accel,
+        desired: e.desired,
+    }
+}
+
+/// The closed loop evaluated in any [`Scalar`]: input, thrust direction, q̈ and desired
+/// angles.
+#[derive(Clone, Copy, Debug)]
+pub struct ClosedLoopIn<S> {
+    /// Input [F, τφ, τθ, τψ] with the excitation.
+    pub u: [S; 4],
+    /// Thrust direction b.
+    pub b: [S; 3],
+    /// q̈ = Φᵀ Θ_model.
+    pub accel: [S; N],
+    /// Desired roll, pitch, yaw with two time derivatives each.
+    pub desired: [Jet<S>; 3],
+}
+
+/// [`closed_loop`] in any [`Scalar`] (with `f64` the same operations, bit for bit; with a
+/// dual number [`crate::ad::Grad`] its derivatives with respect to q, q̇ and Θ).
+pub fn closed_loop_in<S: Scalar>(
+    gains: &Gains,
+    theta: &[S; crate::quadcopter::P],
+    q: &[S; N],
+    qd: &[S; N],
+    x: &Exogenous,
+) -> ClosedLoopIn<S> {
     let g = gains.g;
     let pd = &x.reference.pos;
+    let c = S::cst;
 
     // Yaw loop first: ψ̈ does not depend on the roll/pitch commands.
     let yd = x.reference.yaw;
-    let tau_psi =
-        yd[2] + gains.kd_att[2] * (yd[1] - qd[5]) + gains.kp_att[2] * (yd[0] - q[5]) + x.eta[3];
+    let tau_psi = c(yd[2])
+        + (c(yd[1]) - qd[5]) * gains.kd_att[2]
+        + (c(yd[0]) - q[5]) * gains.kp_att[2]
+        + x.eta[3];
     let psi_acc = theta[4] * tau_psi - theta[7] * qd[3] * qd[4];
 
     // Attitude to first order (Ḟ needs ḃ, not b̈); ψ to second order for the desired angles.
@@ -132,23 +167,25 @@ pub fn closed_loop(
     ];
 
     // Position PD commands r = p̈^d + k_d ė + k_p e.
-    let mut r = [0.0; 3];
+    let mut r = [c(0.0); 3];
     for i in 0..3 {
-        r[i] =
-            pd[i][2] + gains.kd_pos[i] * (pd[i][1] - qd[i]) + gains.kp_pos[i] * (pd[i][0] - q[i]);
+        r[i] = c(pd[i][2])
+            + (c(pd[i][1]) - qd[i]) * gains.kd_pos[i]
+            + (c(pd[i][0]) - q[i]) * gains.kp_pos[i];
     }
     let f = r[0] * b[0].v + r[1] * b[1].v + (r[2] + g) * b[2].v + x.eta[0];
     // p̈ of the vehicle's model.
-    let mut acc = [0.0; 3];
+    let mut acc = [c(0.0); 3];
     for i in 0..3 {
         acc[i] = theta[0] * f * b[i].v - theta[1] * qd[i];
     }
-    acc[2] -= theta[8];
+    acc[2] = acc[2] - theta[8];
     // ṙ, Ḟ and the jerk p⃛.
-    let mut rd = [0.0; 3];
+    let mut rd = [c(0.0); 3];
     for i in 0..3 {
-        rd[i] =
-            pd[i][3] + gains.kd_pos[i] * (pd[i][2] - acc[i]) + gains.kp_pos[i] * (pd[i][1] - qd[i]);
+        rd[i] = c(pd[i][3])
+            + (c(pd[i][2]) - acc[i]) * gains.kd_pos[i]
+            + (c(pd[i][1]) - qd[i]) * gains.kp_pos[i];
     }
     let fd = rd[0] * b[0].v
         + r[0] * b[0].d
@@ -157,11 +194,12 @@ pub fn closed_loop(
         + rd[2] * b[2].v
         + (r[2] + g) * b[2].d
         + x.eta_dot[0];
-    let mut rj = [Jet::constant(0.0); 3];
+    let mut rj = [Jet::constant(c(0.0)); 3];
     for i in 0..3 {
         let jerk = theta[0] * (fd * b[i].v + f * b[i].d) - theta[1] * acc[i];
-        let rdd =
-            pd[i][4] + gains.kd_pos[i] * (pd[i][3] - jerk) + gains.kp_pos[i] * (pd[i][2] - acc[i]);
+        let rdd = c(pd[i][4])
+            + (c(pd[i][3]) - jerk) * gains.kd_pos[i]
+            + (c(pd[i][2]) - acc[i]) * gains.kp_pos[i];
         rj[i] = Jet::new(r[i], rd[i], rdd);
     }
 
@@ -172,29 +210,25 @@ pub fn closed_loop(
     let theta_d = ((rj[0] * cpsi + rj[1] * spsi) / rz).atan();
 
     let tau_phi = phi_d.d2
-        + gains.kd_att[0] * (phi_d.d1 - qd[3])
-        + gains.kp_att[0] * (phi_d.v - q[3])
+        + (phi_d.d1 - qd[3]) * gains.kd_att[0]
+        + (phi_d.v - q[3]) * gains.kp_att[0]
         + x.eta[1];
     let tau_theta = theta_d.d2
-        + gains.kd_att[1] * (theta_d.d1 - qd[4])
-        + gains.kp_att[1] * (theta_d.v - q[4])
+        + (theta_d.d1 - qd[4]) * gains.kd_att[1]
+        + (theta_d.v - q[4]) * gains.kp_att[1]
         + x.eta[2];
 
-    let u = [f, tau_phi, tau_theta, tau_psi];
-    let bv = [b[0].v, b[1].v, b[2].v];
-    let phi = Regressor::from_parts(&bv, qd, &u);
-    let accel = [
-        acc[0],
-        acc[1],
-        acc[2],
-        theta[2] * tau_phi - theta[5] * qd[4] * qd[5],
-        theta[3] * tau_theta - theta[6] * qd[3] * qd[5],
-        psi_acc,
-    ];
-    ClosedLoop {
-        u,
-        phi,
-        accel,
-        desired: [phi_d, theta_d, Jet::new(yd[0], yd[1], yd[2])],
+    ClosedLoopIn {
+        u: [f, tau_phi, tau_theta, tau_psi],
+        b: [b[0].v, b[1].v, b[2].v],
+        accel: [
+            acc[0],
+            acc[1],
+            acc[2],
+            theta[2] * tau_phi - theta[5] * qd[4] * qd[5],
+            theta[3] * tau_theta - theta[6] * qd[3] * qd[5],
+            psi_acc,
+        ],
+        desired: [phi_d, theta_d, Jet::new(c(yd[0]), c(yd[1]), c(yd[2]))],
     }
 }

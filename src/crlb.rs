@@ -157,6 +157,71 @@ pub fn trajectory_sensitivity(
     Ok(())
 }
 
+/// The same sensitivities by the forward sensitivity equations: with z = [q, q̇] and
+/// S = ∂z/∂Θ (12×9), Ṡ = [∂q̇/∂Θ; (∂q̈/∂q) S_q + (∂q̈/∂q̇) S_q̇ + ∂q̈/∂Θ], the Jacobians exact by
+/// forward-mode differentiation of the closed loop ([`crate::ad::closed_loop_jacobian`]),
+/// integrated by the same RK4 step as the drone. Calls `visit(step, sens)` at every sample as
+/// [`trajectory_sensitivity`] does (which it is tested against). One drone, but each stage
+/// evaluates the closed loop in 21-component dual numbers.
+pub fn forward_sensitivity(
+    s: &Scenario,
+    mut visit: impl FnMut(u64, &[[f64; P]; 2 * N]),
+) -> Result<(), ConfigError> {
+    use crate::ad::closed_loop_jacobian;
+    use crate::integrator::{STAGE_TIME, rk4_step};
+    s.validate()?;
+    let theta = s.theta_true();
+    const D: usize = 2 * N + 2 * N * P;
+    let mut y = [0.0; D];
+    y[..N].copy_from_slice(&s.initial_state.q);
+    y[N..2 * N].copy_from_slice(&s.initial_state.qdot);
+    let sens_of = |y: &[f64; D]| -> [[f64; P]; 2 * N] {
+        core::array::from_fn(|i| core::array::from_fn(|k| y[2 * N + i * P + k]))
+    };
+    let mut exo = crate::plant::ExoClock::new(s);
+    let steps = s.steps();
+    for step in 0..=steps {
+        visit(step, &sens_of(&y));
+        if step == steps {
+            break;
+        }
+        let x = exo.next_step();
+        rk4_step(&mut y, s.dt, |k, yk, dy| {
+            let q: [f64; N] = yk[..N].try_into().unwrap();
+            let qd: [f64; N] = yk[N..2 * N].try_into().unwrap();
+            let (acc, jac) =
+                closed_loop_jacobian(&s.controller, &theta, &q, &qd, &x[STAGE_TIME[k]]);
+            dy[..N].copy_from_slice(&qd);
+            dy[N..2 * N].copy_from_slice(&acc);
+            let sk = sens_of(yk);
+            for i in 0..N {
+                for p in 0..P {
+                    // d/dt S_q = S_q̇.
+                    dy[2 * N + i * P + p] = sk[N + i][p];
+                    // d/dt S_q̇ = ∂q̈/∂z · S + ∂q̈/∂Θ.
+                    let mut v = jac[i][2 * N + p];
+                    for j in 0..2 * N {
+                        v += jac[i][j] * sk[j][p];
+                    }
+                    dy[2 * N + (N + i) * P + p] = v;
+                }
+            }
+        });
+        if let Some(i) = y[..2 * N]
+            .iter()
+            .position(|v| !v.is_finite() || v.abs() > 1e5)
+        {
+            return Err(ConfigError::relation(
+                "plant",
+                format!(
+                    "the drone diverged (state component {i}) while integrating its sensitivities"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// The Fisher information of a run of `s` (see the module documentation). Flies 18 drones
 /// (about 5 times the cost of the drone alone in a run).
 pub fn fisher(s: &Scenario) -> Result<Fisher, ConfigError> {

@@ -1,4 +1,6 @@
-//! Second-order Taylor jets: a value with its first and second time derivatives.
+//! Second-order Taylor jets: a value with its first and second time derivatives, over any
+//! [`Scalar`] (plain `f64`, or a forward-mode dual number [`crate::ad::Grad`] carrying
+//! partial derivatives with respect to state and parameters).
 //!
 //! The controller of Section V needs φ̇ᵈ, φ̈ᵈ, θ̇ᵈ, θ̈ᵈ, the time derivatives of the desired
 //! roll and pitch that the position loop produces through `arcsin`/`arctan`. We obtain them
@@ -8,39 +10,98 @@
 //! builds produce the same bits. Square roots use `f64::sqrt`: IEEE 754 requires it to be
 //! correctly rounded, so it is bit-identical everywhere, and it compiles to the hardware
 //! instruction on both targets (libm's `sqrt` is a slow software routine on stable wasm32).
+//!
+//! Every operation is written so that with `S = f64` it performs exactly the floating-point
+//! operations of the original `f64` code (the same operands in the same order; a product
+//! `c · x` with a constant written `x * c`, which IEEE multiplication makes identical).
 
 use core::ops::{Add, Div, Mul, Neg, Sub};
 
-/// `(v, d1, d2)` = value, first and second time derivative of a scalar signal.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Jet {
-    /// Value.
-    pub v: f64,
-    /// First time derivative.
-    pub d1: f64,
-    /// Second time derivative.
-    pub d2: f64,
+/// A real number type the controller can be evaluated in.
+pub trait Scalar:
+    Copy
+    + core::fmt::Debug
+    + PartialEq
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + Add<f64, Output = Self>
+    + Sub<f64, Output = Self>
+    + Mul<f64, Output = Self>
+{
+    /// A constant.
+    fn cst(v: f64) -> Self;
+    /// Its value.
+    fn val(self) -> f64;
+    /// `(sin, cos)`.
+    fn sin_cos(self) -> (Self, Self);
+    /// Square root.
+    fn sqrt(self) -> Self;
+    /// Arcsine.
+    fn asin(self) -> Self;
+    /// Arctangent.
+    fn atan(self) -> Self;
 }
 
-impl Jet {
+impl Scalar for f64 {
+    #[inline]
+    fn cst(v: f64) -> Self {
+        v
+    }
+    #[inline]
+    fn val(self) -> f64 {
+        self
+    }
+    #[inline]
+    fn sin_cos(self) -> (Self, Self) {
+        libm::sincos(self)
+    }
+    #[inline]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
+    #[inline]
+    fn asin(self) -> Self {
+        libm::asin(self)
+    }
+    #[inline]
+    fn atan(self) -> Self {
+        libm::atan(self)
+    }
+}
+
+/// `(v, d1, d2)` = value, first and second time derivative of a scalar signal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Jet<S = f64> {
+    /// Value.
+    pub v: S,
+    /// First time derivative.
+    pub d1: S,
+    /// Second time derivative.
+    pub d2: S,
+}
+
+impl<S: Scalar> Jet<S> {
     /// A jet from its three coefficients.
-    pub const fn new(v: f64, d1: f64, d2: f64) -> Self {
+    pub const fn new(v: S, d1: S, d2: S) -> Self {
         Self { v, d1, d2 }
     }
 
     /// A constant signal.
-    pub const fn constant(v: f64) -> Self {
+    pub fn constant(v: S) -> Self {
         Self {
             v,
-            d1: 0.0,
-            d2: 0.0,
+            d1: S::cst(0.0),
+            d2: S::cst(0.0),
         }
     }
 
     /// Applies a scalar function given its value and first two derivatives at `self.v`
     /// (Faà di Bruno to second order: `(f∘g)'' = f''·g'² + f'·g''`).
     #[inline]
-    fn chain(self, f0: f64, f1: f64, f2: f64) -> Self {
+    fn chain(self, f0: S, f1: S, f2: S) -> Self {
         Self {
             v: f0,
             d1: f1 * self.d1,
@@ -51,7 +112,7 @@ impl Jet {
     /// `(sin, cos)` of the jet.
     #[inline]
     pub fn sin_cos(self) -> (Self, Self) {
-        let (s, c) = libm::sincos(self.v);
+        let (s, c) = self.v.sin_cos();
         (self.chain(s, c, -s), self.chain(c, -s, -c))
     }
 
@@ -59,27 +120,27 @@ impl Jet {
     #[inline]
     pub fn sqrt(self) -> Self {
         let s = self.v.sqrt();
-        let r = 0.5 / s;
+        let r = S::cst(0.5) / s;
         let d1 = self.d1 * r;
         Self {
             v: s,
             d1,
-            d2: (self.d2 - 2.0 * d1 * d1) * r,
+            d2: (self.d2 - d1 * 2.0 * d1) * r,
         }
     }
 
     /// Arcsine; `|v| < 1` for finite derivatives.
     #[inline]
     pub fn asin(self) -> Self {
-        let r = 1.0 / (1.0 - self.v * self.v).sqrt();
-        self.chain(libm::asin(self.v), r, self.v * r * r * r)
+        let r = S::cst(1.0) / (S::cst(1.0) - self.v * self.v).sqrt();
+        self.chain(self.v.asin(), r, self.v * r * r * r)
     }
 
     /// Arctangent.
     #[inline]
     pub fn atan(self) -> Self {
-        let r = 1.0 / (1.0 + self.v * self.v);
-        self.chain(libm::atan(self.v), r, -2.0 * self.v * r * r)
+        let r = S::cst(1.0) / (self.v * self.v + 1.0);
+        self.chain(self.v.atan(), r, self.v * (-2.0) * r * r)
     }
 
     /// Square of the jet.
@@ -91,28 +152,28 @@ impl Jet {
 
 /// `(v, d)` = value and first time derivative (the thrust direction needs no more).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Dual {
+pub struct Dual<S = f64> {
     /// Value.
-    pub v: f64,
+    pub v: S,
     /// First time derivative.
-    pub d: f64,
+    pub d: S,
 }
 
-impl Dual {
+impl<S: Scalar> Dual<S> {
     /// A dual number from value and derivative.
-    pub const fn new(v: f64, d: f64) -> Self {
+    pub const fn new(v: S, d: S) -> Self {
         Self { v, d }
     }
 
     /// `(sin, cos)`.
     #[inline]
     pub fn sin_cos(self) -> (Self, Self) {
-        let (s, c) = libm::sincos(self.v);
+        let (s, c) = self.v.sin_cos();
         (Self::new(s, c * self.d), Self::new(c, -s * self.d))
     }
 }
 
-impl Add for Dual {
+impl<S: Scalar> Add for Dual<S> {
     type Output = Self;
     #[inline]
     fn add(self, o: Self) -> Self {
@@ -120,7 +181,7 @@ impl Add for Dual {
     }
 }
 
-impl Sub for Dual {
+impl<S: Scalar> Sub for Dual<S> {
     type Output = Self;
     #[inline]
     fn sub(self, o: Self) -> Self {
@@ -128,7 +189,7 @@ impl Sub for Dual {
     }
 }
 
-impl Mul for Dual {
+impl<S: Scalar> Mul for Dual<S> {
     type Output = Self;
     #[inline]
     fn mul(self, o: Self) -> Self {
@@ -136,7 +197,7 @@ impl Mul for Dual {
     }
 }
 
-impl Add for Jet {
+impl<S: Scalar> Add for Jet<S> {
     type Output = Self;
     #[inline]
     fn add(self, o: Self) -> Self {
@@ -144,7 +205,7 @@ impl Add for Jet {
     }
 }
 
-impl Add<f64> for Jet {
+impl<S: Scalar> Add<f64> for Jet<S> {
     type Output = Self;
     #[inline]
     fn add(self, o: f64) -> Self {
@@ -152,7 +213,7 @@ impl Add<f64> for Jet {
     }
 }
 
-impl Sub for Jet {
+impl<S: Scalar> Sub for Jet<S> {
     type Output = Self;
     #[inline]
     fn sub(self, o: Self) -> Self {
@@ -160,7 +221,7 @@ impl Sub for Jet {
     }
 }
 
-impl Neg for Jet {
+impl<S: Scalar> Neg for Jet<S> {
     type Output = Self;
     #[inline]
     fn neg(self) -> Self {
@@ -168,19 +229,19 @@ impl Neg for Jet {
     }
 }
 
-impl Mul for Jet {
+impl<S: Scalar> Mul for Jet<S> {
     type Output = Self;
     #[inline]
     fn mul(self, o: Self) -> Self {
         Self::new(
             self.v * o.v,
             self.d1 * o.v + self.v * o.d1,
-            self.d2 * o.v + 2.0 * self.d1 * o.d1 + self.v * o.d2,
+            self.d2 * o.v + self.d1 * 2.0 * o.d1 + self.v * o.d2,
         )
     }
 }
 
-impl Mul<f64> for Jet {
+impl<S: Scalar> Mul<f64> for Jet<S> {
     type Output = Self;
     #[inline]
     fn mul(self, o: f64) -> Self {
@@ -188,14 +249,14 @@ impl Mul<f64> for Jet {
     }
 }
 
-impl Div for Jet {
+impl<S: Scalar> Div for Jet<S> {
     type Output = Self;
     #[inline]
     fn div(self, o: Self) -> Self {
-        let r = 1.0 / o.v;
+        let r = S::cst(1.0) / o.v;
         let v = self.v * r;
         let d1 = (self.d1 - v * o.d1) * r;
-        let d2 = (self.d2 - 2.0 * d1 * o.d1 - v * o.d2) * r;
+        let d2 = (self.d2 - d1 * 2.0 * o.d1 - v * o.d2) * r;
         Self::new(v, d1, d2)
     }
 }

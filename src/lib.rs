@@ -9,7 +9,8 @@
 //!
 //! 1. [`error`] (configuration errors as data), [`quadcopter`] (Θ, Φ, eq. 1), [`paper`]
 //!    (its Tables II/III), [`jet`], [`integrator`] (RK4), [`noise`];
-//! 2. [`reference`](mod@reference), [`excitation`] (η of Lemma 1), [`controller`] (Section V's PD laws);
+//! 2. [`reference`](mod@reference), [`excitation`] (η of Lemma 1), [`controller`] (Section V's PD laws),
+//!    [`ad`] (forward-mode derivatives of the closed loop);
 //! 3. [`monitor`] (persistent excitation, Lyapunov functions, Theorem 1's bound),
 //!    [`metrics`] (accumulators, peaks);
 //! 4. [`estimator`] (the cases: the contract, the registry, one file per case);
@@ -27,6 +28,7 @@
 // the equations' subscripts.
 #![allow(clippy::needless_range_loop)]
 
+pub mod ad;
 pub mod bench;
 pub mod controller;
 pub mod crlb;

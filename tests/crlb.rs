@@ -155,3 +155,86 @@ fn a_sweep_reports_the_efficiency_against_the_bound() {
             .all(|c| c.crlb_pct.is_none() && c.efficiency.is_none())
     );
 }
+
+/// The forward-mode Jacobian of the closed loop equals central differences of the `f64`
+/// closed loop (≤ 1e-6 relative to the column's scale) at states along a flight, for q, q̇
+/// and Θ, the controller's model dependence included; and its value is the `f64` path's.
+#[test]
+fn closed_loop_jacobian_matches_central_differences() {
+    use cloe_drone::ad::closed_loop_jacobian;
+    use cloe_drone::controller::closed_loop;
+    use cloe_drone::plant::exogenous;
+    let mut s = Scenario::preset("nine").unwrap();
+    s.horizon = 4.0;
+    let theta = s.theta_true();
+    let mut sim = cloe_drone::Simulation::new(s.clone()).unwrap();
+    for _ in 0..4 {
+        sim.step_n(900);
+        let st = *sim.plant_state();
+        let q: [f64; 6] = st[..6].try_into().unwrap();
+        let qd: [f64; 6] = st[6..].try_into().unwrap();
+        let x = exogenous(&s, sim.time());
+        let (acc, jac) = closed_loop_jacobian(&s.controller, &theta, &q, &qd, &x);
+        assert_eq!(acc, closed_loop(&s.controller, &theta, &q, &qd, &x).accel);
+        for j in 0..21 {
+            let h = 1e-6
+                * if j < 12 {
+                    1.0
+                } else {
+                    theta[j - 12].abs().max(1.0)
+                };
+            let at = |sign: f64| {
+                let (mut q, mut qd, mut th) = (q, qd, theta);
+                match j {
+                    0..=5 => q[j] += sign * h,
+                    6..=11 => qd[j - 6] += sign * h,
+                    _ => th[j - 12] += sign * h,
+                }
+                closed_loop(&s.controller, &th, &q, &qd, &x).accel
+            };
+            let (a, b) = (at(1.0), at(-1.0));
+            let scale = (0..6).map(|i| jac[i][j].abs()).fold(1.0, f64::max);
+            for i in 0..6 {
+                let fd = (a[i] - b[i]) / (2.0 * h);
+                assert!(
+                    (jac[i][j] - fd).abs() <= 1e-6 * scale,
+                    "∂q̈{i}/∂z{j}: {} vs {fd}",
+                    jac[i][j]
+                );
+            }
+        }
+    }
+}
+
+/// The forward sensitivity equations (exact Jacobians, RK4) give the trajectory sensitivities
+/// of central differences of whole trajectories, ≤ 1e-6 of each parameter's largest value,
+/// along a flight that excites every parameter.
+#[test]
+fn forward_sensitivities_match_trajectory_differences() {
+    use cloe_drone::crlb::forward_sensitivity;
+    let mut s = Scenario::preset("nine").unwrap();
+    s.horizon = 3.0;
+    let mut fd = Vec::new();
+    trajectory_sensitivity(&s, |_, sens| fd.push(*sens)).unwrap();
+    let mut fwd = Vec::new();
+    forward_sensitivity(&s, |_, sens| fwd.push(*sens)).unwrap();
+    assert_eq!(fd.len(), fwd.len());
+    for k in 0..P {
+        let scale = fd
+            .iter()
+            .flat_map(|m| m.iter().map(move |row| row[k].abs()))
+            .fold(0.0, f64::max);
+        assert!(scale > 0.0, "θ{} moves nothing", k + 1);
+        for (a, b) in fd.iter().zip(&fwd) {
+            for i in 0..12 {
+                assert!(
+                    (a[i][k] - b[i][k]).abs() <= 1e-6 * scale,
+                    "∂x{i}/∂θ{}: {} vs {}",
+                    k + 1,
+                    a[i][k],
+                    b[i][k]
+                );
+            }
+        }
+    }
+}

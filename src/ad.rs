@@ -1,0 +1,174 @@
+//! Forward-mode automatic differentiation: [`Grad<K>`], a value with its K partial
+//! derivatives, a [`Scalar`] the controller and the vehicle model can be evaluated in
+//! (`controller::closed_loop_in`), giving their exact Jacobians with respect to the state and
+//! the parameters ([`closed_loop_jacobian`]). Transcendentals come from `libm`, as in the
+//! `f64` path, so native and WebAssembly agree. Fixed-size, no allocation.
+
+use crate::controller::{Exogenous, Gains, closed_loop_in};
+use crate::jet::Scalar;
+use crate::quadcopter::{N, P, Theta};
+use core::ops::{Add, Div, Mul, Neg, Sub};
+
+/// A value and its partial derivatives with respect to K inputs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Grad<const K: usize> {
+    /// Value.
+    pub v: f64,
+    /// ∂v/∂x_k.
+    pub g: [f64; K],
+}
+
+impl<const K: usize> Grad<K> {
+    /// Input number `k` with value `v` (its derivative is the unit vector e_k).
+    pub fn var(v: f64, k: usize) -> Self {
+        let mut g = [0.0; K];
+        g[k] = 1.0;
+        Self { v, g }
+    }
+
+    #[inline]
+    fn chain(self, v: f64, d: f64) -> Self {
+        Self {
+            v,
+            g: self.g.map(|x| d * x),
+        }
+    }
+}
+
+impl<const K: usize> Add for Grad<K> {
+    type Output = Self;
+    #[inline]
+    fn add(self, o: Self) -> Self {
+        Self {
+            v: self.v + o.v,
+            g: core::array::from_fn(|k| self.g[k] + o.g[k]),
+        }
+    }
+}
+
+impl<const K: usize> Sub for Grad<K> {
+    type Output = Self;
+    #[inline]
+    fn sub(self, o: Self) -> Self {
+        Self {
+            v: self.v - o.v,
+            g: core::array::from_fn(|k| self.g[k] - o.g[k]),
+        }
+    }
+}
+
+impl<const K: usize> Mul for Grad<K> {
+    type Output = Self;
+    #[inline]
+    // The product rule adds.
+    #[allow(clippy::suspicious_arithmetic_impl)]
+    fn mul(self, o: Self) -> Self {
+        Self {
+            v: self.v * o.v,
+            g: core::array::from_fn(|k| self.g[k] * o.v + self.v * o.g[k]),
+        }
+    }
+}
+
+impl<const K: usize> Div for Grad<K> {
+    type Output = Self;
+    #[inline]
+    // The quotient rule subtracts and multiplies.
+    #[allow(clippy::suspicious_arithmetic_impl)]
+    fn div(self, o: Self) -> Self {
+        let r = 1.0 / o.v;
+        let v = self.v * r;
+        Self {
+            v,
+            g: core::array::from_fn(|k| (self.g[k] - v * o.g[k]) * r),
+        }
+    }
+}
+
+impl<const K: usize> Neg for Grad<K> {
+    type Output = Self;
+    #[inline]
+    fn neg(self) -> Self {
+        Self {
+            v: -self.v,
+            g: self.g.map(|x| -x),
+        }
+    }
+}
+
+impl<const K: usize> Add<f64> for Grad<K> {
+    type Output = Self;
+    #[inline]
+    fn add(self, o: f64) -> Self {
+        Self {
+            v: self.v + o,
+            g: self.g,
+        }
+    }
+}
+
+impl<const K: usize> Sub<f64> for Grad<K> {
+    type Output = Self;
+    #[inline]
+    fn sub(self, o: f64) -> Self {
+        Self {
+            v: self.v - o,
+            g: self.g,
+        }
+    }
+}
+
+impl<const K: usize> Mul<f64> for Grad<K> {
+    type Output = Self;
+    #[inline]
+    fn mul(self, o: f64) -> Self {
+        Self {
+            v: self.v * o,
+            g: self.g.map(|x| x * o),
+        }
+    }
+}
+
+impl<const K: usize> Scalar for Grad<K> {
+    fn cst(v: f64) -> Self {
+        Self { v, g: [0.0; K] }
+    }
+    fn val(self) -> f64 {
+        self.v
+    }
+    fn sin_cos(self) -> (Self, Self) {
+        let (s, c) = libm::sincos(self.v);
+        (self.chain(s, c), self.chain(c, -s))
+    }
+    fn sqrt(self) -> Self {
+        let s = self.v.sqrt();
+        self.chain(s, 0.5 / s)
+    }
+    fn asin(self) -> Self {
+        self.chain(libm::asin(self.v), 1.0 / (1.0 - self.v * self.v).sqrt())
+    }
+    fn atan(self) -> Self {
+        self.chain(libm::atan(self.v), 1.0 / (1.0 + self.v * self.v))
+    }
+}
+
+/// Number of inputs of the closed-loop Jacobian: q (6), q̇ (6), Θ (9).
+pub const JAC_INPUTS: usize = 2 * N + P;
+
+/// The closed loop's q̈ and its exact Jacobian at (q, q̇, Θ): `(accel, d_accel)` with
+/// `d_accel[i][j]` = ∂q̈_i/∂z_j, z = [q, q̇, Θ] (the controller's dependence on Θ through its
+/// model in the desired-angle derivatives included).
+pub fn closed_loop_jacobian(
+    gains: &Gains,
+    theta: &Theta,
+    q: &[f64; N],
+    qd: &[f64; N],
+    x: &Exogenous,
+) -> ([f64; N], [[f64; JAC_INPUTS]; N]) {
+    type G = Grad<JAC_INPUTS>;
+    let qg: [G; N] = core::array::from_fn(|i| G::var(q[i], i));
+    let qdg: [G; N] = core::array::from_fn(|i| G::var(qd[i], N + i));
+    let tg: [G; P] = core::array::from_fn(|k| G::var(theta[k], 2 * N + k));
+    let out = closed_loop_in(gains, &tg, &qg, &qdg, x);
+    (out.accel.map(|a| a.v), out.accel.map(|a| a.g))
+}
