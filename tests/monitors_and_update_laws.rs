@@ -316,6 +316,7 @@ fn gauss_newton_law_converges_without_a_tuned_gain() {
         prior_sd: 0.5,
         forgetting: 0.0,
         max_trace_factor: 1.0,
+        sensitivity: Default::default(),
     });
     let theta = s.theta_true();
     let mut sim = Simulation::new(s.clone()).unwrap();
@@ -362,5 +363,43 @@ fn gauss_newton_law_converges_without_a_tuned_gain() {
     assert_eq!(
         bad.validate().unwrap_err().field,
         "cases.physics.law.gauss_newton"
+    );
+}
+
+/// With the exact sensitivity (forward-mode Jacobians of the model's closed loop) the
+/// Gauss–Newton law also identifies the drag θ2 on a noise-free paper run, which the
+/// error-dynamics sensitivity leaves biased (8 % at 100 s): every excited parameter within
+/// 0.5 %.
+#[test]
+fn gauss_newton_with_the_exact_sensitivity_identifies_the_drag() {
+    use cloe_drone::estimator::{GaussNewton, Sensitivity};
+    let mut s = Scenario::preset("case1").unwrap();
+    s.noise = NoiseConfig {
+        position_mean_abs: [0.0; N],
+        velocity_mean_abs: [0.0; N],
+    };
+    let law = |sensitivity| GaussNewton {
+        prior_sd: 0.5,
+        forgetting: 0.0,
+        max_trace_factor: 1.0,
+        sensitivity,
+    };
+    let theta = s.theta_true();
+    let err = |sens| {
+        let mut s = s.clone();
+        s.cases.physics.law.gauss_newton = Some(law(sens));
+        let r = cloe_drone::Report::of(&run(s));
+        assert!(!r.cases[0].diverged);
+        r.cases[0].theta_hat
+    };
+    let exact = err(Sensitivity::Exact);
+    for k in [0, 1, 2, 3, 8] {
+        let e = (exact[k] - theta[k]).abs() / theta[k].abs();
+        assert!(e < 0.005, "θ{}: {:.3} % off", k + 1, 100.0 * e);
+    }
+    let approx = err(Sensitivity::ErrorDynamics);
+    assert!(
+        (approx[1] - theta[1]).abs() / theta[1] > 0.02,
+        "the approximation is biased on θ2"
     );
 }

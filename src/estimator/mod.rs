@@ -29,7 +29,7 @@ pub mod update_law;
 
 pub use crate::quadcopter::UpdateRegressor;
 pub use decay::Decay;
-pub use update_law::{Anneal, Bounds, Gain, GaussNewton, LeastSquares, UpdateLaw};
+pub use update_law::{Anneal, Bounds, Gain, GaussNewton, LeastSquares, Sensitivity, UpdateLaw};
 
 use crate::controller::{Exogenous, Gains};
 use crate::error::ConfigError;

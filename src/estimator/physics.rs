@@ -11,8 +11,8 @@
 //! State layout: `[w (6), ẇ (6), Θ̂ (9), low-passed angle rows (9), ψ (13), ψ̇ (13)]`.
 
 use super::{
-    Build, CaseConfig, CaseInfo, Estimator, Gain, MAX_THEORY, ModelStart, StepContext, TruthSample,
-    UpdateLaw, UpdateRegressor, integrate,
+    Build, CaseConfig, CaseInfo, Estimator, Gain, MAX_THEORY, ModelStart, Sensitivity, StepContext,
+    TruthSample, UpdateLaw, UpdateRegressor, integrate,
 };
 use crate::controller::{Gains, closed_loop};
 use crate::error::{ConfigError, check_all};
@@ -71,23 +71,36 @@ impl CaseConfig for PhysicsCase {
         self.law.validate(&format!("{path}.law"), horizon, true)
     }
     fn build(&self, b: &Build) -> Box<dyn Estimator> {
-        let mut e = Physics::new(
+        match self.law.gauss_newton.map(|g| g.sensitivity) {
+            None => Box::new(self.build_sized::<BASE_DIM>(b, GnMode::Off)),
+            Some(Sensitivity::ErrorDynamics) => {
+                Box::new(self.build_sized::<GN_DIM>(b, GnMode::ErrorDynamics))
+            }
+            Some(Sensitivity::Exact) => Box::new(self.build_sized::<EXACT_DIM>(b, GnMode::Exact)),
+        }
+    }
+}
+
+impl PhysicsCase {
+    /// The estimator with a state of `D` components (the law's extra states, if any).
+    fn build_sized<const D: usize>(&self, b: &Build, mode: GnMode) -> Physics<D> {
+        let mut e = Physics::<D>::new(
             b.gains.clone(),
             self.gamma,
             self.law.clone(),
             b.theta0,
             &b.start(INFO.measures_velocity),
         );
-        if self.law.gauss_newton.is_some() {
+        if mode != GnMode::Off {
             e.gain = Gain::with_prior(self.gamma, self.law.clone(), &b.theta0);
             let w = |s: &[f64; N]| s.map(|v| 1.0 / v.max(GN_SIGMA_FLOOR));
-            e.gn_w = Some((w(&b.noise_std.0), w(&b.noise_std.1)));
+            e.gn = Some((mode, w(&b.noise_std.0), w(&b.noise_std.1)));
         }
         let (kp, kd) = b.gains.per_coordinate();
         let (k1, k2) = closed_loop_gains(&b.truth_theta, &kp, &kd);
         e.bound = Some(PracticalBound::new(&k1, &k2, b.monitor_window, b.dt));
         e.k = (k1, k2);
-        Box::new(e)
+        e
     }
 }
 
@@ -99,22 +112,38 @@ const TH: usize = 2 * N;
 const LP: usize = 2 * N + P;
 /// First nonzero of Φᵀ in an angle row.
 const ANGLE_NZ: usize = 7;
-/// Gauss–Newton sensitivity ψ = ∂w/∂Θ̂ (13 nonzeros, the pattern of Φᵀ) and ψ̇.
-const PSI: usize = LP + 3 + (NNZ - ANGLE_NZ);
+/// Dimension of the Case 1 state of the paper's law (and every law but Gauss–Newton).
+pub const BASE_DIM: usize = LP + 3 + (NNZ - ANGLE_NZ);
+/// Gauss–Newton sensitivity of the error dynamics: ψ = ∂w/∂Θ̂ (13 nonzeros, the pattern of
+/// Φᵀ) and ψ̇.
+const PSI: usize = BASE_DIM;
 const PSID: usize = PSI + NNZ;
-/// Dimension of the Case 1 state.
-pub const DIM: usize = PSID + NNZ;
+/// Dimension with the error-dynamics sensitivity.
+pub const GN_DIM: usize = PSID + NNZ;
+/// Exact sensitivity S = ∂[w, ẇ]/∂Θ̂ (12×9, row-major).
+const SENS: usize = BASE_DIM;
+/// Dimension with the exact sensitivity.
+pub const EXACT_DIM: usize = SENS + 2 * N * P;
+
+/// Which Gauss–Newton sensitivity a Case 1 estimator integrates.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum GnMode {
+    Off,
+    ErrorDynamics,
+    Exact,
+}
 /// Smallest sensor σ a Gauss–Newton weight uses (m, rad; m/s, rad/s), so that a noise-free
 /// scenario keeps a finite gain.
 pub const GN_SIGMA_FLOOR: f64 = 1e-3;
 
-/// Case 1 estimator.
+/// Case 1 estimator with a state of `D` components ([`BASE_DIM`], or more for a
+/// Gauss–Newton law's sensitivity).
 #[derive(Clone, Debug)]
-pub struct Physics {
+pub struct Physics<const D: usize = BASE_DIM> {
     gains: Gains,
     /// Γ, its schedule, or a least-squares covariance (eq. 5's Γ).
     gain: Gain,
-    y: [f64; DIM],
+    y: [f64; D],
     /// Φ_w at the start of the last step (for the excitation monitor).
     pub(crate) regressor: UpdateRegressor,
     /// ẅ at the start of the last step (for the Theorem 1 monitor).
@@ -123,11 +152,12 @@ pub struct Physics {
     bound: Option<PracticalBound>,
     /// Diagonals of K1, K2 of the error dynamics (3), from the true Θ (monitors only).
     k: ([f64; N], [f64; N]),
-    /// Gauss–Newton weights 1/σ on q and q̇ (set by `build` when the law asks for it).
-    gn_w: Option<([f64; N], [f64; N])>,
+    /// Gauss–Newton sensitivity and weights 1/σ on q and q̇ (set by `build` when the law
+    /// asks for it).
+    gn: Option<(GnMode, [f64; N], [f64; N])>,
 }
 
-impl Physics {
+impl<const D: usize> Physics<D> {
     /// Starts the model at `start` with estimates `theta0`.
     pub fn new(
         gains: Gains,
@@ -136,7 +166,7 @@ impl Physics {
         theta0: Theta,
         start: &ModelStart,
     ) -> Self {
-        let mut y = [0.0; DIM];
+        let mut y = [0.0; D];
         y[W..W + N].copy_from_slice(&start.q0);
         y[WD..WD + N].copy_from_slice(&start.qd0);
         y[TH..TH + P].copy_from_slice(&theta0);
@@ -148,7 +178,7 @@ impl Physics {
             accel: [0.0; N],
             bound: None,
             k: ([0.0; N], [0.0; N]),
-            gn_w: None,
+            gn: None,
         }
     }
 
@@ -156,11 +186,11 @@ impl Physics {
     #[inline]
     fn rhs(
         &self,
-        y: &[f64; DIM],
+        y: &[f64; D],
         mq: &[f64; N],
         mqd: &[f64; N],
         exo: &crate::controller::Exogenous,
-        dy: &mut [f64; DIM],
+        dy: &mut [f64; D],
     ) -> UpdateRegressor {
         let w: &[f64; N] = y[W..W + N].try_into().unwrap();
         let wd: &[f64; N] = y[WD..WD + N].try_into().unwrap();
@@ -187,14 +217,16 @@ impl Physics {
                 m[k] -= y[LP + j];
             }
         } else {
-            dy[LP..].fill(0.0);
+            dy[LP..BASE_DIM].fill(0.0);
         }
-        let g = match &self.gn_w {
-            Some(wts) => self.gauss_newton_rhs(y, th, &cl.phi, mq, mqd, wts, dy),
-            None => {
-                dy[PSI..].fill(0.0);
-                sparse_apply_transpose(&m, &s)
+        let g = match &self.gn {
+            Some((GnMode::ErrorDynamics, wq, wqd)) => {
+                self.gauss_newton_rhs(y, th, &cl.phi, mq, mqd, &(*wq, *wqd), dy)
             }
+            Some((GnMode::Exact, wq, wqd)) => {
+                self.exact_sensitivity_rhs(y, th, exo, mq, mqd, &(*wq, *wqd), dy)
+            }
+            _ => sparse_apply_transpose(&m, &s),
         };
         let thd = self.gain.apply(&g, &m, exo.t);
         dy[TH..TH + P].copy_from_slice(&thd);
@@ -209,13 +241,13 @@ impl Physics {
     #[inline]
     fn gauss_newton_rhs(
         &self,
-        y: &[f64; DIM],
+        y: &[f64; D],
         th: &Theta,
         phi: &crate::quadcopter::Regressor,
         mq: &[f64; N],
         mqd: &[f64; N],
         (wq, wqd): &([f64; N], [f64; N]),
-        dy: &mut [f64; DIM],
+        dy: &mut [f64; D],
     ) -> Theta {
         let (kp, kd) = self.gains.per_coordinate();
         let (k1, k2) = closed_loop_gains(th, &kp, &kd);
@@ -235,6 +267,41 @@ impl Physics {
         core::array::from_fn(|k| a[k] + b[k])
     }
 
+    /// The exact sensitivity's derivatives into `dy` — Ṡ_w = S_ẇ, Ṡ_ẇ = (∂ẅ/∂z)·S +
+    /// ∂ẅ/∂Θ̂ with the model's closed-loop Jacobian by forward-mode differentiation — and the
+    /// gradient Σ_i S_w,iᵀ e_i/σ_i² + S_ẇ,iᵀ ė_i/σ_q̇,i².
+    #[allow(clippy::too_many_arguments)]
+    fn exact_sensitivity_rhs(
+        &self,
+        y: &[f64; D],
+        th: &Theta,
+        exo: &crate::controller::Exogenous,
+        mq: &[f64; N],
+        mqd: &[f64; N],
+        (wq, wqd): &([f64; N], [f64; N]),
+        dy: &mut [f64; D],
+    ) -> Theta {
+        let w: &[f64; N] = y[W..W + N].try_into().unwrap();
+        let wd: &[f64; N] = y[WD..WD + N].try_into().unwrap();
+        let (_, jac) = crate::ad::closed_loop_jacobian(&self.gains, th, w, wd, exo);
+        let at = |i: usize, p: usize| y[SENS + i * P + p];
+        let mut g = [0.0; P];
+        for i in 0..N {
+            let e = (mq[i] - w[i]) * wq[i] * wq[i];
+            let ed = (mqd[i] - wd[i]) * wqd[i] * wqd[i];
+            for p in 0..P {
+                dy[SENS + i * P + p] = at(N + i, p);
+                let mut v = jac[i][2 * N + p];
+                for j in 0..2 * N {
+                    v += jac[i][j] * at(j, p);
+                }
+                dy[SENS + (N + i) * P + p] = v;
+                g[p] += at(i, p) * e + at(N + i, p) * ed;
+            }
+        }
+        g
+    }
+
     /// One joint RK4 step; with a bound monitor, also adds the step's ‖ε_w‖ (Theorem 1).
     pub fn step(&mut self, h: f64, ctx: &StepContext) {
         // e, ė, Θ̂ at the step's start, for Theorem 1's ε_w.
@@ -251,13 +318,26 @@ impl Physics {
             }
             m
         });
-        match &self.gn_w {
-            Some((wq, wqd)) => {
+        match &self.gn {
+            Some((mode, wq, wqd)) => {
                 // P from the sensitivity at the step's start.
-                let psi: [f64; NNZ] = self.y[PSI..PSI + NNZ].try_into().unwrap();
-                let psid: [f64; NNZ] = self.y[PSID..PSID + NNZ].try_into().unwrap();
+                let mut mm = nalgebra::SMatrix::<f64, P, { 2 * N }>::zeros();
+                if *mode == GnMode::Exact {
+                    for i in 0..2 * N {
+                        let wt = if i < N { wq[i] } else { wqd[i - N] };
+                        for p in 0..P {
+                            mm[(p, i)] = self.y[SENS + i * P + p] * wt;
+                        }
+                    }
+                } else {
+                    use crate::quadcopter::{COL, ROW};
+                    for k in 0..NNZ {
+                        mm[(COL[k], ROW[k])] = self.y[PSI + k] * wq[ROW[k]];
+                        mm[(COL[k], N + ROW[k])] = self.y[PSID + k] * wqd[ROW[k]];
+                    }
+                }
                 self.gain.project(&mut y[TH..TH + P]);
-                self.gain.after_step_gauss_newton(&psi, &psid, wq, wqd, h);
+                self.gain.after_step_gauss_newton(&mm, h);
             }
             None => self.gain.finish(&mut y[TH..TH + P], &m0, h),
         }
@@ -301,7 +381,7 @@ impl Physics {
     }
 }
 
-impl Estimator for Physics {
+impl<const D: usize> Estimator for Physics<D> {
     fn info(&self) -> &'static CaseInfo {
         &INFO
     }

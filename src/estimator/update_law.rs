@@ -70,6 +70,21 @@ pub struct GaussNewton {
     /// Forgetting stops while trace P ≥ this factor × trace P(0).
     #[serde(default = "one")]
     pub max_trace_factor: f64,
+    /// Which sensitivity ψ: of the error dynamics (3) (cheap, approximate) or the exact one
+    /// of the model's closed loop (forward-mode Jacobians; ≈ 16× the cost of Case 1's step).
+    #[serde(default)]
+    pub sensitivity: Sensitivity,
+}
+
+/// The sensitivity a Gauss–Newton law integrates.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Sensitivity {
+    /// ψ̈ + K2 ψ̇ + K1 ψ = Φ_wᵀ, the paper's error dynamics (3) linearized with the current Θ̂.
+    #[default]
+    ErrorDynamics,
+    /// Ṡ = (∂f/∂z) S + ∂f/∂Θ̂ of the model's closed loop, exact.
+    Exact,
 }
 
 fn one() -> f64 {
@@ -231,27 +246,15 @@ impl Gain {
     }
 
     /// After a step of `h` seconds, the Gauss–Newton covariance update P⁻¹ += h·MMᵀ with
-    /// M = [ψᵀ/σ_q, ψ̇ᵀ/σ_q̇] (9×12; `psi`, `psid` with the sparsity of Φᵀ; `w_q`, `w_qd` the
-    /// weights 1/σ per coordinate), by the Woodbury identity, then the bounded forgetting.
-    pub fn after_step_gauss_newton(
-        &mut self,
-        psi: &UpdateRegressor,
-        psid: &UpdateRegressor,
-        w_q: &[f64; N],
-        w_qd: &[f64; N],
-        h: f64,
-    ) {
+    /// M = [ψᵀ/σ_q, ψ̇ᵀ/σ_q̇] (9×12: one column per measured coordinate, the sensitivity
+    /// weighted by 1/σ), by the Woodbury identity, then the bounded forgetting.
+    pub fn after_step_gauss_newton(&mut self, mm: &nalgebra::SMatrix<f64, P, { 2 * N }>, h: f64) {
         let (Some(p), Some(gn)) = (self.p.as_mut(), self.law.gauss_newton) else {
             return;
         };
-        use crate::quadcopter::{COL, ROW};
         use nalgebra::SMatrix;
         let pm = SMatrix::<f64, P, P>::from_fn(|i, j| p[i][j]);
-        let mut mm = SMatrix::<f64, P, { 2 * N }>::zeros();
-        for k in 0..NNZ {
-            mm[(COL[k], ROW[k])] = psi[k] * w_q[ROW[k]];
-            mm[(COL[k], N + ROW[k])] = psid[k] * w_qd[ROW[k]];
-        }
+        let mm = *mm;
         let pmm = pm * mm;
         let x = SMatrix::<f64, { 2 * N }, { 2 * N }>::identity() / h + mm.transpose() * pmm;
         let Some(xi) = x.try_inverse() else { return };
