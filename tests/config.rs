@@ -168,3 +168,39 @@ fn partial_configs_take_defaults_and_presets_are_valid() {
     let t = s.theta_true();
     assert!((t[0] - 1.7857).abs() < 1e-4 && (t[2] - 70.4225).abs() < 1e-3);
 }
+
+#[test]
+fn history_beyond_the_memory_budget_is_refused_naming_record_every() {
+    use cloe_drone::scenario::validate::MAX_HISTORY_BYTES;
+    // Every field within its own range, but 1.8e7 samples × 64 series × 8 bytes ≈ 8.6 GB.
+    let json = r#"{"horizon": 3600, "dt": 0.0002, "record_every": 1}"#;
+    let e = Scenario::from_json(json).expect_err(json);
+    let msg = e.to_string();
+    assert_eq!(e.field, "record_every", "{msg}");
+    for word in ["record_every", "horizon", "dt", "MB", "1000000]"] {
+        assert!(msg.contains(word), "message lacks `{word}`: {msg}");
+    }
+    assert!(!msg.contains('\n'), "one line: {msg}");
+    // The smallest record_every the message names is accepted, one less is not.
+    let lo: u32 = msg
+        .split("must be in [")
+        .nth(1)
+        .and_then(|r| r.split(',').next())
+        .and_then(|n| n.trim().parse().ok())
+        .unwrap_or_else(|| panic!("no lower bound in: {msg}"));
+    let with = |k: u32| format!(r#"{{"horizon": 3600, "dt": 0.0002, "record_every": {k}}}"#);
+    let ok = Scenario::from_json(&with(lo)).expect("the named lower bound is accepted");
+    assert!(ok.history_bytes() <= MAX_HISTORY_BYTES);
+    assert!(Scenario::from_json(&with(lo - 1)).is_err());
+    // The default scenario is far below the budget; its series count is 1 + 12 + per case.
+    let d = Scenario::default();
+    assert!(d.history_bytes() < MAX_HISTORY_BYTES / 100);
+    let per_case: u64 = d
+        .cases
+        .all()
+        .iter()
+        .filter(|c| c.enabled())
+        .map(|c| 15 + c.info().theory.len() as u64)
+        .sum();
+    assert_eq!(d.history_series(), 13 + per_case);
+}

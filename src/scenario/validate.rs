@@ -12,6 +12,9 @@ pub const MAX_SEED: u64 = (1 << 53) - 1;
 pub const MAX_STEPS: f64 = 2e7;
 /// Largest horizon (s).
 pub const MAX_HORIZON: f64 = 3600.0;
+/// Largest memory the recorded history of one run may take (bytes): every series keeps
+/// `steps / record_every + 2` samples of 8 bytes (see [`Scenario::history_bytes`]).
+pub const MAX_HISTORY_BYTES: u64 = 512 << 20;
 /// RK4 is stable on the negative real axis for h·λ < 2.785; we keep a margin.
 pub const MAX_DT_TIMES_LAMBDA: f64 = 2.0;
 
@@ -30,6 +33,28 @@ impl Scenario {
             lam = lam.max(c.stiffness());
         }
         lam
+    }
+
+    /// Number of recorded series: t, q and its measurement (6 + 6), and per enabled case
+    /// its output w (6), its estimate Θ̂ (9) and its theory series.
+    pub fn history_series(&self) -> u64 {
+        let per_case: u64 = self
+            .cases
+            .all()
+            .iter()
+            .filter(|c| c.enabled())
+            .map(|c| 6 + 9 + c.info().theory.len() as u64)
+            .sum();
+        1 + 12 + per_case
+    }
+
+    /// Memory of the recorded history (bytes): samples per series (`steps / record_every + 2`,
+    /// as allocated by the simulation) × series × 8 bytes.
+    pub fn history_bytes(&self) -> u64 {
+        let samples = self.steps() / u64::from(self.record_every.max(1)) + 2;
+        samples
+            .saturating_mul(self.history_series())
+            .saturating_mul(8)
     }
 
     /// Checks every field; the error names the first offending one and the allowed range.
@@ -129,6 +154,7 @@ impl Scenario {
                 ),
             ));
         }
+        self.validate_history_budget()?;
         check_range(
             "metrics_start",
             self.metrics_start,
@@ -150,6 +176,34 @@ impl Scenario {
             ));
         }
         Ok(())
+    }
+
+    /// The recorded history must fit [`MAX_HISTORY_BYTES`]: names `record_every` and the
+    /// smallest value that fits for this horizon and dt.
+    fn validate_history_budget(&self) -> Result<(), ConfigError> {
+        let bytes = self.history_bytes();
+        if bytes <= MAX_HISTORY_BYTES {
+            return Ok(());
+        }
+        let series = self.history_series();
+        let max_samples = MAX_HISTORY_BYTES / (series * 8);
+        // Smallest k with steps / k + 2 ≤ max_samples.
+        let min_every = self.steps() / max_samples.saturating_sub(2).max(1) + 1;
+        let mb = |b: u64| b as f64 / f64::from(1 << 20);
+        Err(ConfigError::relation(
+            "record_every",
+            format!(
+                "must be in [{min_every}, 1000000] for horizon = {} s and dt = {} s: the recorded \
+                 history ({} steps / record_every {} + 2 samples × {series} series × 8 bytes = {:.0} MB) \
+                 must fit the budget of {:.0} MB; raise record_every or dt, or shorten the horizon",
+                self.horizon,
+                self.dt,
+                self.steps(),
+                self.record_every,
+                mb(bytes),
+                mb(MAX_HISTORY_BYTES)
+            ),
+        ))
     }
 
     /// At least one case, and each case's own fields.
