@@ -1,6 +1,11 @@
 // The scenario controls. Every input carries `data-path`, the same field path the core's
 // validation errors name (e.g. `cases.admittance.lambda2[2]`), so an error can be shown at
 // its control. Values are never interpreted here: the core validates every change.
+//
+// One state: every edit starts from the scenario in effect (`ctx.scenario`, the last valid
+// one), changes one field and hands the copy to `onChange`; the JSON editor shows the same
+// scenario (`syncEditor`) and its Apply merges only the fields edited in it (`applyEdits`).
+import { formatJson, applyEdits } from './jsonedit.js';
 
 // The per-case sections are built from the core's caseInfo() and the case's own fields in
 // the scenario, so a case added to the core gets its controls with no edit here.
@@ -29,7 +34,8 @@ export function getPath(obj, path) {
   return tokens(path).reduce((o, k) => (o == null ? undefined : o[k]), obj);
 }
 
-function setPath(obj, path, value) {
+/** Sets `path` like "a.b[2].c" in an object, in place. */
+export function setPath(obj, path, value) {
   const ks = tokens(path);
   let o = obj;
   for (const k of ks.slice(0, -1)) o = o[k];
@@ -49,52 +55,65 @@ const CASE_FIELDS = {
 };
 
 /**
- * Renders the controls for `scenario` into `root`. `onChange(next, { structural })` is
- * called with a modified deep copy after every committed edit. `infos` (caseInfo) and
- * `labels` (θ and coordinate names) come from the core.
+ * Renders the controls for `scenario` into `root`. Every edit calls
+ * `onChange(next, { path, label, structural, text })`: `next` is a deep copy of
+ * `ctx.scenario` (the scenario in effect) with the one edited field changed, `path` and
+ * `label` name the edited control (`label` in words, with its section); a text that is not a
+ * finite number is passed as `next = null` and `text`. The JSON editor calls
+ * `onChange(next, { structural: true, editor: true })`. `ctx.infos` (caseInfo) and
+ * `ctx.labels` (θ and coordinate names) come from the core. Open sections stay open.
+ * @param {HTMLElement} root
+ * @param {object} scenario
+ * @param {Function} onChange
+ * @param {{ infos: object[], labels: object, scenario: object }} ctx
  */
-export function renderControls(root, scenario, onChange, { infos, labels }) {
+export function renderControls(root, scenario, onChange, ctx) {
+  const { infos, labels } = ctx;
   const THETA = labels.theta.map((t) => `${t.symbol} ${t.name}`);
   const COORD = labels.coords.map((c) => c.name);
   const s = structuredClone(scenario);
+  const wasOpen = new Set([...root.querySelectorAll('details[open] > summary')].map((e) => e.textContent));
+  const fresh = root.childElementCount === 0;
   root.replaceChildren();
-  const commit = (structural = false) => onChange(structuredClone(s), { structural });
+  const edit = (mutate, meta = {}) => {
+    const next = structuredClone(ctx.scenario ?? s);
+    mutate(next);
+    onChange(next, meta);
+  };
 
-  const number = (path, label, { step = 'any', title } = {}) => {
+  const number = (path, label, { step = 'any', title, full = label } = {}) => {
     const id = `c${uid++}`;
-    const input = el('input', { id, type: 'number', step, 'data-path': path, title, inputmode: 'decimal' });
+    // type=text keeps what was typed on screen (a number input empties letters and 1e309).
+    const input = el('input', { id, type: 'text', 'data-path': path, 'data-label': full, title, inputmode: 'decimal', autocomplete: 'off', spellcheck: 'false' });
+    if (full !== label) input.setAttribute('aria-label', full);
     const v = getPath(s, path);
     input.value = v === null || v === undefined ? '' : String(v);
     input.addEventListener('change', () => {
       const t = input.value.trim();
       const n = t === '' ? NaN : Number(t);
-      // A non-number is passed on as null: the core names the field in its error.
-      setPath(s, path, Number.isFinite(n) ? n : null);
-      commit();
+      if (!Number.isFinite(n)) onChange(null, { path, label: full, text: t });
+      else edit((o) => setPath(o, path, n), { path, label: full });
     });
     return el('div', { class: 'field' }, el('label', { for: id, text: label }), input);
   };
 
-  const vector = (path, labels, opts) => {
+  const vector = (path, labels, opts = {}) => {
     const box = el('div', { class: 'vector' });
-    labels.forEach((l, i) => box.appendChild(number(`${path}[${i}]`, l, opts)));
+    labels.forEach((l, i) => box.appendChild(number(`${path}[${i}]`, l, { ...opts, full: `${opts.prefix ?? ''}${l}` })));
     return box;
   };
 
   const checkbox = (path, label) => {
     const id = `c${uid++}`;
-    const input = el('input', { id, type: 'checkbox', 'data-path': path });
+    const input = el('input', { id, type: 'checkbox', 'data-path': path, 'data-label': label });
     input.checked = !!getPath(s, path);
-    input.addEventListener('change', () => {
-      setPath(s, path, input.checked);
-      commit();
-    });
+    input.addEventListener('change', () => edit((o) => setPath(o, path, input.checked), { path, label }));
     return el('div', { class: 'field check' }, input, el('label', { for: id, text: label }));
   };
 
   const section = (title, open, ...children) => {
     const d = el('details', { class: 'section' }, el('summary', { text: title }), ...children);
-    d.open = open;
+    d.open = fresh ? open : wasOpen.has(title);
     return d;
   };
 
@@ -119,19 +138,18 @@ export function renderControls(root, scenario, onChange, { infos, labels }) {
     el('option', { value: 'sine', text: 'sine' }));
   const isSine = s.reference.yaw && typeof s.reference.yaw === 'object' && 'sine' in s.reference.yaw;
   yawSel.value = isSine ? 'sine' : 'constant';
-  yawSel.addEventListener('change', () => {
-    s.reference.yaw = yawSel.value === 'sine'
+  yawSel.addEventListener('change', () => edit((o) => {
+    o.reference.yaw = yawSel.value === 'sine'
       ? { sine: { amplitude: 0.5, period: 10, phase: 0, offset: 0 } }
       : { constant: 0 };
-    commit(true);
-  });
+  }, { structural: true }));
   yawBox.appendChild(el('div', { class: 'field' }, el('label', { for: yawId, text: 'ψᵈ' }), yawSel));
   if (isSine) {
     for (const [k, l] of [['amplitude', 'amplitude (rad)'], ['period', 'period (s)'], ['phase', 'phase (rad)'], ['offset', 'offset (rad)']]) {
-      yawBox.appendChild(number(`reference.yaw.sine.${k}`, l));
+      yawBox.appendChild(number(`reference.yaw.sine.${k}`, l, { full: `ψᵈ sine ${l}` }));
     }
   } else {
-    yawBox.appendChild(number('reference.yaw.constant', 'value (rad)'));
+    yawBox.appendChild(number('reference.yaw.constant', 'value (rad)', { full: 'ψᵈ constant (rad)' }));
   }
   root.appendChild(section('Yaw reference ψᵈ', false, yawBox,
     help('With ψᵈ = 0 and no yaw excitation, θ5…θ8 have no effect on the outputs.')));
@@ -141,9 +159,9 @@ export function renderControls(root, scenario, onChange, { infos, labels }) {
     section('Measurement noise', false,
       help('Mean absolute value per coordinate (Gaussian, σ = mean·√(π/2)).'),
       el('h4', { text: 'on q (m, rad)' }),
-      vector('noise.position_mean_abs', COORD),
+      vector('noise.position_mean_abs', COORD, { prefix: 'noise on q: ' }),
       el('h4', { text: 'on q̇ (m/s, rad/s), Case 1 only' }),
-      vector('noise.velocity_mean_abs', COORD),
+      vector('noise.velocity_mean_abs', COORD, { prefix: 'noise on q̇: ' }),
     ),
   );
 
@@ -155,23 +173,17 @@ export function renderControls(root, scenario, onChange, { infos, labels }) {
     table.appendChild(el('h4', { text: `η on ${name}: Σ a·sin(ω t + φ)` }));
     list.forEach((_, i) => {
       const row = el('div', { class: 'sine-row' },
-        number(`excitation.${key}[${i}].amplitude`, 'a'),
-        number(`excitation.${key}[${i}].frequency`, 'ω (rad/s)'),
-        number(`excitation.${key}[${i}].phase`, 'φ (rad)'));
+        number(`excitation.${key}[${i}].amplitude`, 'a', { full: `η on ${name}, sine ${i + 1}: amplitude a` }),
+        number(`excitation.${key}[${i}].frequency`, 'ω (rad/s)', { full: `η on ${name}, sine ${i + 1}: ω (rad/s)` }),
+        number(`excitation.${key}[${i}].phase`, 'φ (rad)', { full: `η on ${name}, sine ${i + 1}: φ (rad)` }));
       const rm = el('button', { type: 'button', class: 'small', title: `Remove this sine from ${name}`, text: '✕' });
       rm.setAttribute('aria-label', `Remove sine ${i + 1} of ${name}`);
-      rm.addEventListener('click', () => {
-        s.excitation[key].splice(i, 1);
-        commit(true);
-      });
+      rm.addEventListener('click', () => edit((o) => o.excitation[key].splice(i, 1), { structural: true }));
       row.appendChild(rm);
       table.appendChild(row);
     });
     const add = el('button', { type: 'button', class: 'small', text: `+ sine on ${name}` });
-    add.addEventListener('click', () => {
-      (s.excitation[key] ||= []).push({ amplitude: 1, frequency: 2, phase: 0 });
-      commit(true);
-    });
+    add.addEventListener('click', () => edit((o) => (o.excitation[key] ||= []).push({ amplitude: 1, frequency: 2, phase: 0 }), { structural: true }));
     table.appendChild(add);
     ex.appendChild(table);
   }
@@ -185,14 +197,13 @@ export function renderControls(root, scenario, onChange, { infos, labels }) {
     el('option', { value: 'values', text: 'values' }));
   const ieValues = s.initial_estimate && 'values' in s.initial_estimate;
   ieSel.value = ieValues ? 'values' : 'scale';
-  ieSel.addEventListener('change', () => {
-    s.initial_estimate = ieSel.value === 'values'
+  ieSel.addEventListener('change', () => edit((o) => {
+    o.initial_estimate = ieSel.value === 'values'
       ? { values: [0.9, 0.09, 35, 35, 17.6, -0.5, 0.5, 0, 4.9] }
       : { scale: 0.5 };
-    commit(true);
-  });
+  }, { structural: true }));
   ie.appendChild(el('div', { class: 'field' }, el('label', { for: ieId, text: 'Θ̂(0)' }), ieSel));
-  ie.appendChild(ieValues ? vector('initial_estimate.values', THETA) : number('initial_estimate.scale', 'scale'));
+  ie.appendChild(ieValues ? vector('initial_estimate.values', THETA, { prefix: 'Θ̂(0) ' }) : number('initial_estimate.scale', 'scale', { full: 'Θ̂(0) scale × Θ' }));
   root.appendChild(section('Initial estimate Θ̂(0)', false, ie));
 
   // Cases: enabled, then each numeric vector of the case's settings (9 = per parameter,
@@ -205,8 +216,9 @@ export function renderControls(root, scenario, onChange, { infos, labels }) {
     for (const [field, value] of Object.entries(cfg)) {
       const names = Array.isArray(value) && value.length === THETA.length ? THETA
         : Array.isArray(value) && value.length === COORD.length ? COORD : null;
-      if (names) parts.push(el('h4', { text: CASE_FIELDS[field] ?? field }), vector(`${path}.${field}`, names));
-      else if (typeof value === 'number') parts.push(number(`${path}.${field}`, CASE_FIELDS[field] ?? field));
+      const head = CASE_FIELDS[field] ?? field;
+      if (names) parts.push(el('h4', { text: head }), vector(`${path}.${field}`, names, { prefix: `Case ${info.number} ${head.split(' (')[0].split(',')[0]} ` }));
+      else if (typeof value === 'number') parts.push(number(`${path}.${field}`, head, { full: `Case ${info.number} ${head}` }));
     }
     if ('law' in cfg) parts.push(help(`Update-law options beyond the paper (projection, annealing, staged start, …) are edited in “Scenario JSON” under ${path}.law.`));
     root.appendChild(section(`Case ${info.number}: ${info.name}`, false, ...parts));
@@ -214,30 +226,83 @@ export function renderControls(root, scenario, onChange, { infos, labels }) {
 
   // Whole scenario as JSON.
   const taId = `c${uid++}`;
-  const ta = el('textarea', { id: taId, rows: '12', spellcheck: 'false', 'data-path': '' });
-  ta.value = JSON.stringify(s, null, 1);
-  const apply = el('button', { type: 'button', text: 'Apply JSON' });
+  const ta = el('textarea', { id: taId, rows: '24', spellcheck: 'false', 'data-path': '', wrap: 'off' });
+  const note = el('span', { class: 'help editor-note', id: `${taId}-note`, 'aria-live': 'polite' });
+  ta.setAttribute('aria-describedby', note.id);
+  ta.addEventListener('input', () => {
+    ta.dataset.dirty = '1';
+    note.textContent = 'Edited: Apply to run it (only the fields you change here are applied).';
+  });
+  const apply = el('button', { type: 'button', id: 'btn-apply-json', text: 'Apply JSON' });
   apply.addEventListener('click', () => {
     let v;
     try {
       v = JSON.parse(ta.value);
     } catch (e) {
-      onChange(null, { error: `The JSON does not parse: ${e.message}` });
+      onChange(null, { error: `The JSON does not parse: ${e.message}`, editor: true });
       return;
     }
-    onChange(v, { structural: true });
+    onChange(applyEdits(JSON.parse(ta.dataset.base), v, ctx.scenario ?? s), { structural: true, editor: true });
   });
-  root.appendChild(section('Scenario JSON', false, el('label', { for: taId, text: 'Full scenario (same format as cloe run --config)' }), ta, apply));
+  const revert = el('button', { type: 'button', id: 'btn-revert-json', text: 'Revert' });
+  revert.addEventListener('click', () => syncEditor(root, ctx.scenario ?? s, { force: true }));
+  root.appendChild(section('Scenario JSON', false,
+    el('label', { for: taId, text: 'Full scenario (same format as cloe run --config); the controls and this editor show the same scenario' }),
+    ta, el('div', { class: 'editor-bar' }, apply, revert, note)));
+  syncEditor(root, s, { force: true });
 }
 
-/** Marks the control whose data-path is `field` (and clears the others). */
-export function markInvalid(root, field) {
-  for (const e of root.querySelectorAll('[aria-invalid]')) e.removeAttribute('aria-invalid');
-  if (!field) return;
-  for (const e of root.querySelectorAll('[data-path]')) {
-    if (e.getAttribute('data-path') === field) {
-      e.setAttribute('aria-invalid', 'true');
-      e.closest('details')?.setAttribute('open', '');
-    }
+/**
+ * Shows `scenario` in the JSON editor of `root`, unless it holds edits not yet applied
+ * (then it keeps them and says so; `force` overwrites them).
+ * @param {HTMLElement} root
+ * @param {object} scenario
+ * @param {{ force?: boolean }} [opts]
+ */
+export function syncEditor(root, scenario, { force = false } = {}) {
+  const ta = root.querySelector('textarea[data-path=""]');
+  if (!ta) return;
+  const note = root.querySelector('.editor-note');
+  if (ta.dataset.dirty === '1' && !force) {
+    note.textContent = 'The controls changed the scenario; your unapplied edits here are kept and Apply merges only them. Revert shows the scenario in effect.';
+    return;
   }
+  ta.value = formatJson(scenario);
+  ta.dataset.base = JSON.stringify(scenario);
+  ta.dataset.dirty = '0';
+  note.textContent = '';
+}
+
+/**
+ * Shows one message per field next to its control: `errors` maps a control's data-path to
+ * its message; those controls (and `extra`, the core's field of an editor error) are marked
+ * invalid, every other mark and message is cleared.
+ * @param {HTMLElement} root
+ * @param {Record<string, string>} errors
+ * @param {string | null} [extra]
+ */
+export function showFieldErrors(root, errors, extra = null) {
+  for (const e of root.querySelectorAll('.field-error')) e.remove();
+  markInvalid(root, null);
+  for (const [path, message] of Object.entries(errors)) {
+    const input = [...root.querySelectorAll('[data-path]')].find((e) => e.getAttribute('data-path') === path);
+    if (!input) continue;
+    mark(input);
+    const p = el('p', { class: 'field-error', id: `${input.id}-error`, text: message });
+    input.setAttribute('aria-describedby', p.id);
+    (input.closest('.field') ?? input).after(p);
+  }
+  if (extra !== null) markInvalid(root, extra, true);
+}
+
+function mark(e) {
+  e.setAttribute('aria-invalid', 'true');
+  e.closest('details')?.setAttribute('open', '');
+}
+
+/** Marks the control whose data-path is `field` (and clears the others unless `keep`). */
+export function markInvalid(root, field, keep = false) {
+  if (!keep) for (const e of root.querySelectorAll('[aria-invalid]')) e.removeAttribute('aria-invalid');
+  if (!field) return;
+  for (const e of root.querySelectorAll('[data-path]')) if (e.getAttribute('data-path') === field) mark(e);
 }

@@ -4,7 +4,7 @@ import * as core from './core.js';
 import { createState, digestStore, presetButtons } from './state.js';
 import { Runner } from './runner.js';
 import { readUrl, encodeScenario, PLOTS } from './url.js';
-import { renderControls, markInvalid } from './controls.js';
+import { renderControls, showFieldErrors, syncEditor, setPath } from './controls.js';
 import { setupSweep } from './sweep.js';
 import * as views from './views.js';
 
@@ -20,9 +20,17 @@ const runner = new Runner(core, state, {
     views.updateClock(state);
   },
   playing: (on) => views.showPlaying(on),
-  failed: (message) => {
-    state.messages.run = [message];
+  failed: (message, error) => {
+    if (error && isTrap(error)) {
+      recover(error);
+      return;
+    }
+    state.messages.core = message;
     views.renderMessages(state);
+  },
+  stopped: (time) => {
+    state.stale = `Stopped at t = ${time.toFixed(2)} s of ${state.scenario.horizon} s: the plots and tables are not those of the controls' scenario. Run to end runs it.`;
+    views.showStopped(state, time);
   },
   finished: (timing) => {
     const d0 = performance.now();
@@ -31,6 +39,9 @@ const runner = new Runner(core, state, {
     views.updateClock(state);
     state.timing = { ...timing, draw, wall: performance.now() - timing.t0 };
     views.showDone(state, state.timing);
+    state.lastGood = state.scenario;
+    traps = 0;
+    refreshStale();
   },
 });
 
@@ -47,50 +58,132 @@ function matchingPreset(s) {
   return state.presets.find((p) => p.json === j)?.id ?? null;
 }
 
+/** Whether `e` is a trap of the WebAssembly module (its instance may be unusable). */
+function isTrap(e) {
+  return e instanceof WebAssembly.RuntimeError || /RuntimeError|unreachable|out of memory|memory access out of bounds/i.test(String(e?.message ?? e));
+}
+
+let traps = 0;
+
+/**
+ * After a trap of the core: a message, fresh workers, and back to the last scenario that
+ * ran to the end (or the defaults), so the page stays usable.
+ */
+function recover(e) {
+  const text = String(e?.message ?? e).split('\n')[0];
+  traps++;
+  state.messages.core = `The WebAssembly core stopped with an internal error (${text}) on this scenario; the page went back to the last valid run. Please report the link if it is reproducible.`;
+  // The trapped Playground may hold a borrow: drop it rather than call into it again.
+  state.pg = null;
+  runner.respawnWorkers();
+  const back = traps < 3 && state.lastGood ? state.lastGood : core.preset('paper');
+  state.lastGood = null;
+  applyScenario(back, { keepCoreMessage: true });
+  views.renderMessages(state);
+}
+
+/** The "stale" marker: shown while a control holds a value not applied, or a run was stopped. */
+function refreshStale() {
+  const invalid = Object.keys(state.messages.fields).length > 0 || state.messages.config !== null;
+  if (invalid) state.stale = 'The controls hold a value that is not valid (marked in red): the plots and tables show the last valid run.';
+  else if (document.body.dataset.state !== 'stopped') state.stale = null;
+  views.showStale(state);
+}
+
+/** The control's message: its label, then the core's text without the field's JSON path. */
+function fieldMessage(label, message) {
+  return `${label}: ${message.replace(/^invalid scenario field `[^`]*`: /, '')}`;
+}
+
+/**
+ * The allowed values of the control at `path`, in the core's words: the core's message for
+ * a value no field accepts (1e300, then 2⁶⁰ for integers), without the value.
+ */
+function allowedRange(path) {
+  for (const probe of [1e300, 2 ** 60]) {
+    const s = structuredClone(state.scenario);
+    setPath(s, path, probe);
+    try {
+      core.normalizeScenario(s);
+    } catch (e) {
+      const err = core.coreError(e);
+      const m = /(must be [^]*?), got /.exec(err.message);
+      if (err.field === path && m) return m[1];
+    }
+  }
+  return 'must be a finite number';
+}
+
 /**
  * Validates `candidate` with the core; on success makes it the scenario, updates URL and
  * controls, and re-runs (only what changed). On failure keeps the current run and shows the
  * error at its field. Returns the error message or null.
  */
-function applyScenario(candidate, { rerender = true, fromUrl = false } = {}) {
+function applyScenario(candidate, { rerender = true, fromUrl = false, path = null, label = null, editor = false, keepCoreMessage = false } = {}) {
   let s;
   try {
     s = core.normalizeScenario(candidate);
   } catch (e) {
     const err = core.coreError(e);
     if (fromUrl) return err.message;
-    state.messages.config = err.message;
+    if (path) state.messages.fields[path] = fieldMessage(label ?? path, err.message);
+    else state.messages.config = err.message;
+    showFieldErrors($('controls'), state.messages.fields, path ? null : err.field);
+    if (editor) $('controls').querySelector('textarea[data-path=""]')?.setAttribute('aria-invalid', 'true');
     views.renderMessages(state);
-    markInvalid($('controls'), err.field);
+    refreshStale();
     return err.message;
   }
+  if (!keepCoreMessage) state.messages.core = null;
   state.messages.config = null;
+  if (path) delete state.messages.fields[path];
+  // Rebuilt controls show the scenario in effect: no control holds a rejected value then.
+  if (rerender) state.messages.fields = {};
   state.scenario = s;
   state.isPaper = paperLike(s);
   const hash = '#' + encodeScenario(s);
   if (location.hash !== hash) history.replaceState(null, '', location.pathname + location.search + hash);
   $('open-full').href = location.pathname + hash;
   if (rerender) renderControls($('controls'), s, onControlChange, state);
-  markInvalid($('controls'), null);
+  syncEditor($('controls'), s, { force: editor });
+  showFieldErrors($('controls'), state.messages.fields);
   const match = matchingPreset(s);
   for (const b of document.querySelectorAll('#preset-buttons button')) b.setAttribute('aria-pressed', String(b.dataset.preset === match));
   const before = state.cases.join();
-  runner.load();
+  try {
+    runner.load();
+  } catch (e) {
+    if (!isTrap(e)) throw e;
+    recover(e);
+    return String(e?.message ?? e);
+  }
   state.theta = state.pg.report().cases[0]?.theta_true ?? state.paper.theta_true;
   // Rebuilding the charts costs a layout and paint of ≈ 0.1 s: only when the case set changes.
   if (!state.plots || before !== state.cases.join()) views.buildPlots(state);
   views.renderMessages(state);
+  refreshStale();
   runner.rerun();
   return null;
 }
 
-function onControlChange(next, { structural, error } = {}) {
+function onControlChange(next, { structural = false, error, path = null, label = null, text, editor = false } = {}) {
   if (error) {
     state.messages.config = error;
+    $('controls').querySelector('textarea[data-path=""]')?.setAttribute('aria-invalid', 'true');
     views.renderMessages(state);
+    refreshStale();
     return;
   }
-  applyScenario(next, { rerender: structural });
+  if (next === null) {
+    // Not a finite number: the core's range for the field, without running anything.
+    const shown = text === '' ? 'an empty field' : `“${text.length > 24 ? text.slice(0, 24) + '…' : text}”`;
+    state.messages.fields[path] = `${label}: ${shown} is not a finite number; ${allowedRange(path)}.`;
+    showFieldErrors($('controls'), state.messages.fields);
+    views.renderMessages(state);
+    refreshStale();
+    return;
+  }
+  applyScenario(next, { rerender: structural, path, label, editor });
 }
 
 function download(name, type, text) {
@@ -117,6 +210,7 @@ function wire() {
   $('btn-play').addEventListener('click', togglePlay);
   $('btn-step').addEventListener('click', () => runner.step(0.1));
   $('btn-reset').addEventListener('click', () => runner.reset());
+  $('btn-stop').addEventListener('click', () => runner.stop());
   $('btn-end').addEventListener('click', () => (state.pg.stepsTaken() === 0 ? runner.rerun() : runner.runToEnd()));
   // Exports need the full run in this thread: after a worker run, it is finished here first.
   $('btn-csv').addEventListener('click', () => download('cloe-run.csv', 'text/csv', runner.finished().csv()));
@@ -145,6 +239,17 @@ function wire() {
     resizeTimer = setTimeout(() => { views.resizeAll(state); views.drawAll(state); }, 120);
   });
   setupSweep({ getScenario: () => state.scenario, labels: state.labels });
+  // Any trap of the core that escaped a handler: recover instead of a dead page.
+  window.addEventListener('unhandledrejection', (e) => {
+    if (!isTrap(e.reason)) return;
+    e.preventDefault();
+    recover(e.reason);
+  });
+  window.addEventListener('error', (e) => {
+    if (!isTrap(e.error ?? e.message)) return;
+    e.preventDefault();
+    recover(e.error ?? e.message);
+  });
 }
 
 async function main() {

@@ -64,8 +64,10 @@ self.onmessage = async ({ data }) => {
     const reports = Object.fromEntries(cases.filter((c) => rerun.cases.includes(c.case)).map((c) => [c.case, c]));
     self.postMessage({ id: data.id, rerun, history, top, reports, steps: pg.stepsTaken(), ms }, core.buffersOf(history));
   } catch (e) {
-    pg?.free();
+    const trap = e instanceof WebAssembly.RuntimeError;
+    // After a trap the Playground may hold a borrow: drop it without calling into it.
+    if (!trap) pg?.free();
     pg = null;
-    self.postMessage({ id: data.id, error: core.coreError(e).message });
+    self.postMessage({ id: data.id, error: `${trap ? 'RuntimeError: ' : ''}${core.coreError(e).message}`, trap });
   }
 };

@@ -84,7 +84,8 @@ export function mergeResults(parts, order, infos) {
  * Runs the scenario of `state` (see state.js). `hooks`: `started(mainThread)` when a run to
  * the horizon begins, `progress(live?)` while it advances (`live` = `{ progress, time }` of
  * the slowest worker; none on the main thread), `frame()` to redraw during play/step,
- * `finished(timing)` when a run to the horizon is done, `playing(on)`, `failed(message)`.
+ * `finished(timing)` when a run to the horizon is done, `playing(on)`, `failed(message, error)`
+ * (`error`: what was thrown, e.g. a trap of the core), `stopped(time)` after `stop()`.
  */
 export class Runner {
   /**
@@ -100,6 +101,29 @@ export class Runner {
     this.controller = null;
     /** What the last `load` re-ran on the main thread (`update`'s answer and its ms), or null. */
     this.lastUpdate = null;
+    /** Simulated time reached by the run in progress (for `stop`), null when none runs. */
+    this.reached = null;
+  }
+
+  /** Fresh workers with no results (after a trap of the core in one of them). */
+  respawnWorkers() {
+    this.controller?.abort();
+    for (const slot of this.slots ?? []) slot.respawn();
+  }
+
+  /**
+   * Stops the run in progress at once (a worker run is abandoned, its workers respawned; a
+   * main-thread run keeps what it computed) and calls `stopped(time)`. No-op when idle.
+   */
+  stop() {
+    const time = this.reached;
+    this.pause();
+    if (time === null) return;
+    this.controller?.abort();
+    this.reached = null;
+    if (this.state.source === 'pg' && this.state.pg) this.pull();
+    this.hooks.frame();
+    this.hooks.stopped(time);
   }
 
   /** Starts two module workers sharing the compiled `module` (false if unsupported). */
@@ -137,7 +161,11 @@ export class Runner {
       this.lastUpdate = { drone: r.drone, cases: Array.from(r.cases), ms: performance.now() - t0 };
     } else {
       const pg = new this.core.Playground(s.scenario);
-      s.pg?.free();
+      try {
+        s.pg?.free();
+      } catch {
+        // A Playground left borrowed by a trap cannot be freed: dropped.
+      }
       s.pg = pg;
       this.lastUpdate = null;
     }
@@ -183,10 +211,13 @@ export class Runner {
     this.hooks.started();
     const infos = this.infos;
     const live = new Map();
+    this.reached = 0;
     const onProgress = (i) => (p) => {
       live.set(i, p);
       const ps = [...live.values()];
-      this.hooks.progress({ progress: Math.min(...ps.map((x) => x.progress)), time: Math.min(...ps.map((x) => x.time)) });
+      const now = { progress: Math.min(...ps.map((x) => x.progress)), time: Math.min(...ps.map((x) => x.time)) };
+      this.reached = now.time;
+      this.hooks.progress(now);
     };
     const held = this.slots.map((x) => (x.mirror ? Object.keys(x.mirror.cases).map(Number) : []));
     const groups = assignGroups(splitCases(s.cases, s.infos, s.labels.droneCost), held);
@@ -211,12 +242,19 @@ export class Runner {
       replies = (await Promise.all(jobs)).filter(Boolean);
     } catch (e) {
       if (signal.aborted) return;
+      this.reached = null;
+      if (e.trap) {
+        // A trap of the core in a worker: fresh workers; the page goes back to a valid run.
+        this.hooks.failed(e.message, e);
+        return;
+      }
       for (const slot of this.slots) slot.worker.terminate();
       this.slots = null;
       this.hooks.failed(`The worker run failed (${e.message}); running on the main thread.`);
       return this.runToEnd();
     }
     if (signal.aborted) return;
+    this.reached = null;
     const merged = mergeResults(this.slots.map((x) => x.mirror).filter(Boolean), s.cases, infos);
     s.store = merged.store;
     s.report = merged.report;
@@ -247,15 +285,24 @@ export class Runner {
     const t0 = performance.now() - replay;
     this.hooks.started(true);
     let compute = replay;
-    while (!pg.done()) {
-      const s0 = performance.now();
-      while (!pg.done() && performance.now() - s0 < SLICE_MS) pg.step(500);
-      compute += performance.now() - s0;
-      this.hooks.progress();
-      await yieldToBrowser();
-      if (signal.aborted) return;
+    this.reached = pg.time();
+    try {
+      while (!pg.done()) {
+        const s0 = performance.now();
+        while (!pg.done() && performance.now() - s0 < SLICE_MS) pg.step(500);
+        compute += performance.now() - s0;
+        this.reached = pg.time();
+        this.hooks.progress();
+        await yieldToBrowser();
+        if (signal.aborted) return;
+      }
+      this.pull();
+    } catch (e) {
+      this.reached = null;
+      this.hooks.failed(String(e?.message ?? e), e);
+      return;
     }
-    this.pull();
+    this.reached = null;
     const rerun = u && !u.drone ? s.cases.filter((n) => u.cases.includes(n)) : s.cases.slice();
     this.hooks.finished({ t0, compute, steps: pg.stepsTaken(), mode: 'main thread', rerun, drone: !u || u.drone });
   }

@@ -9,6 +9,8 @@ export function createState() {
   return Object.seal({
     /** The current valid scenario (normalized by the core). */
     scenario: null,
+    /** The last scenario that ran to the horizon (where a trap of the core goes back to). */
+    lastGood: null,
     /** Whether it is the paper's scenario (the paper's values shown in brackets). */
     isPaper: false,
     /** `caseInfo()` of every registered case, and `labels()`, from the core. */
@@ -32,8 +34,13 @@ export function createState() {
     playing: false,
     /** View options from the URL. */
     view: { embed: false, plots: [] },
-    /** Messages: from the URL, the last rejected edit, the run (divergence). */
-    messages: { url: [], config: null, run: [] },
+    /**
+     * Messages: from the URL, the JSON editor's rejected Apply, the run (divergence, trap),
+     * and one per control holding a value not applied (`fields`: data-path → message).
+     */
+    messages: { url: [], config: null, run: [], fields: {}, core: null },
+    /** Why the plots do not show the controls' scenario (null: they do), for the "stale" marker. */
+    stale: null,
     /** The last run's timing, for #timing: { wall, compute, draw, mode, steps, rerun }. */
     timing: null,
     /** The chart objects (built by views.js). */

@@ -23,8 +23,28 @@ export function renderMessages(state) {
     box.appendChild(p);
   };
   for (const m of state.messages.url) add('error', m);
-  if (state.messages.config) add('error', state.messages.config);
+  if (state.messages.core) add('error', state.messages.core);
+  if (state.messages.config) add('error', `Scenario JSON: ${state.messages.config}`);
+  for (const [path, m] of Object.entries(state.messages.fields)) add('error', `${m} (scenario field ${path})`);
   for (const m of state.messages.run) add('warn', m);
+}
+
+/** The "stale" marker over the plots and tables (`state.stale`: why, or null). */
+export function showStale(state) {
+  const note = $('stale-note');
+  note.hidden = !state.stale;
+  note.textContent = state.stale ? `Stale — ${state.stale}` : '';
+  document.body.classList.toggle('stale', !!state.stale);
+}
+
+/** A run stopped by the user at simulated time `time`. */
+export function showStopped(state, time) {
+  $('progress').classList.remove('busy');
+  $('btn-stop').disabled = true;
+  $('clock').textContent = `t = ${time.toFixed(2)} s / ${state.scenario.horizon} s (stopped)`;
+  $('timing').textContent = 'stopped';
+  document.body.dataset.state = 'stopped';
+  showStale(state);
 }
 
 function destroyPlots(state) {
@@ -187,12 +207,15 @@ export function updateClock(state, live) {
 export function showBusy(state, mainThread) {
   document.body.dataset.state = 'running';
   $('progress').classList.add('busy');
+  $('btn-stop').disabled = false;
+  $('timing').textContent = `running ${state.cases.length} case${state.cases.length > 1 ? 's' : ''} × ${state.scenario.horizon} s…`;
   if (!mainThread) updateClock(state, { progress: 0, time: 0 });
 }
 
 /** Marks the run done and shows its timing (also as data-* attributes of #timing). */
 export function showDone(state, { wall, compute, draw, steps, mode, rerun, drone }) {
   $('progress').classList.remove('busy');
+  $('btn-stop').disabled = true;
   const el = $('timing');
   const all = state.cases.length;
   const which = rerun.length === all ? `${all} case${all > 1 ? 's' : ''}` : `${rerun.length} of ${all} cases (${rerun.map((n) => state.infos.find((i) => i.number === n)?.label ?? n).join(', ') || 'none'})`;

@@ -53,12 +53,13 @@ export class WorkerSlot {
           return;
         }
         done();
-        if (data.error) reject(new Error(data.error));
+        if (data.error) reject(Object.assign(new Error(data.error), { trap: !!data.trap }));
         else resolve(data);
       };
       const onError = (e) => {
         done();
-        reject(new Error(e.message || 'worker error'));
+        // An uncaught error in the worker is a trap of its core (its errors are caught).
+        reject(Object.assign(new Error(e.message || 'worker error'), { trap: /RuntimeError|unreachable|memory/i.test(e.message ?? '') }));
       };
       const onAbort = () => {
         done();
