@@ -16,7 +16,7 @@ export function formatJson(value) {
     if (oneLine(v)) {
       const inner = Array.isArray(v) ? v.map((x) => JSON.stringify(x)).join(', ')
         : Object.entries(v).map(([k, x]) => `${JSON.stringify(k)}: ${JSON.stringify(x)}`).join(', ');
-      return Array.isArray(v) ? `[${inner}]` : `{ ${inner} }`;
+      return Array.isArray(v) ? `[${inner}]` : inner ? `{ ${inner} }` : '{}';
     }
     const pad = indent + '  ';
     const items = Array.isArray(v) ? v.map((x) => pad + out(x, pad))
@@ -35,7 +35,8 @@ const same = (a, b) => JSON.stringify(a) === JSON.stringify(b);
  * editor's text, parsed) onto `current` (the scenario now in effect, which the controls may
  * have changed meanwhile): fields the editor left as they were keep `current`'s value, so an
  * Apply never reverts an edit made elsewhere. Objects are merged field by field; arrays and
- * other values are replaced whole. A field removed in the editor is removed. Pure: returns a
+ * other values are replaced whole, and so is a one-key object whose key changed (a variant:
+ * `{ "constant": 0 }` → `{ "sine": … }`). A field removed in the editor is removed. Pure: returns a
  * new object.
  * @param {unknown} base
  * @param {unknown} edited
@@ -45,6 +46,9 @@ const same = (a, b) => JSON.stringify(a) === JSON.stringify(b);
 export function applyEdits(base, edited, current) {
   if (same(base, edited)) return structuredClone(current);
   if (!isObject(base) || !isObject(edited) || !isObject(current)) return structuredClone(edited);
+  // A one-key object whose key changed is another variant (`{ constant }` → `{ sine }`).
+  const variant = (o) => Object.keys(o).length === 1;
+  if (variant(base) && variant(edited) && Object.keys(base)[0] !== Object.keys(edited)[0]) return structuredClone(edited);
   const out = structuredClone(current);
   for (const k of Object.keys(edited)) {
     if (!(k in base)) out[k] = structuredClone(edited[k]);

@@ -441,3 +441,168 @@ test('on the main thread (?workers=0) a case control also re-runs only that case
   await a.close();
   await b.close();
 });
+
+/** Opens every section of the controls. */
+const openAll = (page) => page.evaluate(() => { for (const d of document.querySelectorAll('#controls details')) d.open = true; });
+const editor = 'textarea[data-path=""]';
+
+test('the JSON editor and the controls show one state; Apply merges only the editor\'s edits', async () => {
+  const hash = '#s=' + encodeURIComponent(JSON.stringify({ horizon: 20 }));
+  const { page, problems } = await open(`${origin}${BASE}${hash}`);
+  await openAll(page);
+  await setControl(page, 'seed', 7);
+  // A control edit shows in the editor at once.
+  assert.equal(JSON.parse(await page.inputValue(editor)).seed, 7);
+  // Edit only the horizon in the editor; meanwhile a control changes the metrics window.
+  const text = await page.inputValue(editor);
+  assert.ok(text.split('\n').length < 120, `editor lines: ${text.split('\n').length}`);
+  await page.fill(editor, text.replace(/"horizon": 20\b/, '"horizon": 12'));
+  await setControl(page, 'metrics_start', 3);
+  await page.click('#btn-apply-json');
+  await waitDone(page);
+  assert.equal(await page.inputValue('[data-path="seed"]'), '7', 'Apply kept the control edit of the seed');
+  assert.equal(await page.inputValue('[data-path="metrics_start"]'), '3', 'Apply kept the later control edit');
+  assert.equal(await page.inputValue('[data-path="horizon"]'), '12');
+  const s = JSON.parse(await page.inputValue(editor));
+  assert.deepEqual([s.seed, s.horizon, s.metrics_start], [7, 12, 3]);
+  assert.equal(await page.evaluate((e) => document.querySelector(e).closest('details').open, editor), true, 'the editor stays open');
+  const box = await page.locator(editor).boundingBox();
+  assert.ok(box.height >= 300, `editor height ${box.height}px`);
+  assert.match(await page.textContent('#clock'), /t = 12\.00 s/);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('bad input: one message per field with its label and range, cleared when valid; stale marker', async () => {
+  const hash = '#s=' + encodeURIComponent(JSON.stringify({ horizon: 10 }));
+  const { page, problems } = await open(`${origin}${BASE}${hash}`);
+  const tables = await tableText(page);
+  assert.equal(await page.isVisible('#stale-note'), false);
+  for (const [field, bad] of [['horizon', 'abc'], ['dt', '1e309']]) {
+    await page.fill(`[data-path="${field}"]`, bad);
+    await page.press(`[data-path="${field}"]`, 'Enter');
+  }
+  // The typed text stays; each field has its own message next to it, with label and range.
+  assert.equal(await page.inputValue('[data-path="horizon"]'), 'abc');
+  const msgs = await page.$$eval('.field-error', (es) => es.map((e) => [e.previousElementSibling.querySelector('[data-path]').dataset.path, e.textContent]));
+  assert.equal(msgs.length, 2, JSON.stringify(msgs));
+  assert.deepEqual(msgs.map((m) => m[0]), ['horizon', 'dt']);
+  assert.match(msgs[0][1], /^Horizon \(s\): .*abc.*\(0, 3600\]/);
+  assert.match(msgs[1][1], /^Step dt \(s\): .*1e309.*\(0, 0\.01\]/);
+  assert.doesNotMatch(await page.textContent('#messages'), /invalid type: null/);
+  assert.equal(await page.isVisible('#stale-note'), true, 'stale marker while a control is invalid');
+  assert.equal(await tableText(page), tables, 'the last valid run stays');
+  // Fixing one field clears only its message; a valid edit elsewhere still applies.
+  await setControl(page, 'horizon', 8);
+  assert.deepEqual(await page.$$eval('.field-error', (es) => es.length), 1);
+  assert.match(await page.textContent('#clock'), /t = 8\.00 s/);
+  assert.equal(await page.isVisible('#stale-note'), true);
+  await setControl(page, 'dt', 0.001);
+  assert.equal(await page.locator('.field-error').count(), 0);
+  assert.equal(await page.locator('[aria-invalid="true"]').count(), 0);
+  assert.equal(await page.isVisible('#stale-note'), false);
+  assert.equal(await page.textContent('#messages'), '');
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('Stop ends a long run at once; a new run cancels it and the clock describes the new run', async () => {
+  const { page, problems } = await open(`${origin}${BASE}`);
+  await page.fill('[data-path="horizon"]', '3600');
+  await page.press('[data-path="horizon"]', 'Enter');
+  await page.waitForFunction(() => /t = [1-9]\d*\.\d\d s \/ 3600 s/.test(document.getElementById('clock').textContent));
+  assert.equal(await page.isEnabled('#btn-stop'), true);
+  assert.doesNotMatch(await page.textContent('#timing'), /100,000 steps/, 'no timing of the previous run while running');
+  await page.click('#btn-stop');
+  await page.waitForFunction(() => document.body.dataset.state === 'stopped');
+  assert.match(await page.textContent('#clock'), /\/ 3600 s \(stopped\)/);
+  assert.equal(await page.isVisible('#stale-note'), true);
+  assert.equal(await page.isEnabled('#btn-stop'), false);
+  // Long run again, then back to 100 s while it runs: the 100 s result, timed as one run.
+  await page.fill('[data-path="horizon"]', '3000');
+  await page.press('[data-path="horizon"]', 'Enter');
+  await page.waitForFunction(() => /\/ 3000 s$/.test(document.getElementById('clock').textContent));
+  await setControl(page, 'horizon', 100);
+  assert.match(await page.textContent('#clock'), /^t = 100\.00 s \/ 100 s$/);
+  assert.match(await page.textContent('#timing'), /100,000 steps/);
+  assert.equal(await page.isVisible('#stale-note'), false);
+  const { page: other } = await open(await page.evaluate(() => location.href));
+  assert.equal(await digest(other), await digest(page));
+  assert.deepEqual(problems, []);
+  await page.close();
+  await other.close();
+});
+
+test('resizing or rotating keeps the clock and the plotted run', async () => {
+  const { page, problems } = await open(`${origin}${BASE}`);
+  const sum = await digest(page);
+  for (const viewport of [{ width: 390, height: 844 }, { width: 844, height: 390 }, { width: 1400, height: 900 }]) {
+    await page.setViewportSize(viewport);
+    // The resize handler redraws after a debounce: wait for the charts to take the new width.
+    await page.waitForFunction(() => Math.abs(document.querySelector('#states-grid .uplot').offsetWidth - document.querySelector('#states-grid .plot').clientWidth) < 30);
+    await page.waitForTimeout(250);
+    assert.equal(await page.textContent('#clock'), 't = 100.00 s / 100 s', JSON.stringify(viewport));
+    assert.equal(await page.evaluate(() => document.getElementById('progress').value), 1);
+    assert.equal(await digest(page), sum);
+  }
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('a link whose history exceeds the memory budget shows a message naming the fields; the page stays usable', async () => {
+  const s = { horizon: 3600, dt: 0.0002, record_every: 1 };
+  const { page, problems } = await open(`${origin}${BASE}#s=${encodeURIComponent(JSON.stringify(s))}`);
+  const msg = await page.textContent('#messages');
+  assert.match(msg, /`record_every`/);
+  assert.match(msg, /horizon = 3600 s and dt = 0\.0002 s/);
+  assert.match(msg, /must be in \[\d+, 1000000\]/);
+  assert.match(msg, /512 MB/);
+  assert.match(msg, /defaults/);
+  assert.match(await page.textContent('#clock'), /t = 100\.00 s \/ 100 s/);
+  // The JSON editor refuses the same history with the same message; the run stays.
+  await openAll(page);
+  const text = await page.inputValue(editor);
+  await page.fill(editor, JSON.stringify({ ...JSON.parse(text), ...s }));
+  await page.click('#btn-apply-json');
+  await page.waitForFunction(() => /Scenario JSON: .*record_every/.test(document.getElementById('messages').textContent));
+  assert.equal(await page.isVisible('#stale-note'), true);
+  assert.match(await page.textContent('#clock'), /t = 100\.00 s \/ 100 s/);
+  await page.click('#btn-revert-json');
+  await setControl(page, 'seed', 3);
+  assert.equal(await page.isVisible('#stale-note'), false);
+  assert.match(await page.textContent('#timing'), /100,000 steps/);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('a trap of the WebAssembly core gives a message and the last valid run', async () => {
+  const hash = '#s=' + encodeURIComponent(JSON.stringify({ horizon: 10, seed: 5 }));
+  const { page, problems } = await open(`${origin}${BASE}${hash}`);
+  const sum = await digest(page);
+  await setControl(page, 'seed', 6);
+  assert.notEqual(await digest(page), sum);
+  // Any RuntimeError that escapes (as a trap inside a call into the core does).
+  await page.evaluate(() => { Promise.reject(new WebAssembly.RuntimeError('unreachable')); });
+  await page.waitForFunction(() => /internal error \(unreachable\)/.test(document.getElementById('messages').textContent));
+  await waitDone(page);
+  assert.match(await page.textContent('#clock'), /t = 10\.00 s/);
+  assert.equal(await page.inputValue('[data-path="seed"]'), '6', 'back to the last valid run');
+  // Still usable: a control change runs.
+  await setControl(page, 'seed', 5);
+  assert.equal(await digest(page), sum);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('phone-size run: plots drawn, transport reachable, no horizontal overflow', async () => {
+  const { page, problems } = await open(`${origin}${BASE}`, { width: 390, height: 844 });
+  const inks = await inkPerCanvas(page);
+  assert.ok(inks.length >= 18, `canvases: ${inks.length}`);
+  for (const c of inks) assert.ok(c.ink > 300, `blank canvas ${c.id}: ${c.ink}`);
+  await setControl(page, 'seed', 2);
+  assert.match(await page.textContent('#clock'), /t = 100\.00 s \/ 100 s/);
+  const overflow = await page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
+  assert.ok(overflow <= 1, `horizontal overflow ${overflow}px`);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
