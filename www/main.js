@@ -7,6 +7,7 @@ import { readUrl, encodeScenario, PLOTS } from './url.js';
 import { renderControls, showFieldErrors, syncEditor, setPath } from './controls.js';
 import { setupSweep } from './sweep.js';
 import * as views from './views.js';
+import { renderExplain, presetSentence } from './explain.js';
 
 const $ = (id) => document.getElementById(id);
 const state = createState();
@@ -201,6 +202,7 @@ function wire() {
     b.type = 'button';
     b.dataset.preset = p.id;
     b.textContent = p.label;
+    b.title = presetSentence(p.id) ?? '';
     b.setAttribute('aria-pressed', 'false');
     b.addEventListener('click', () => applyScenario(core.preset(p.id)));
     $('preset-buttons').appendChild(b);
@@ -272,6 +274,8 @@ async function main() {
   if (view.embed) document.body.classList.add('embed');
   for (const sec of document.querySelectorAll('[data-plot]')) sec.hidden = !state.view.plots.includes(sec.dataset.plot);
   wire();
+  renderExplain($('explain-body'), state.infos, state.presets);
+  $('explain').open = !view.embed && window.innerWidth >= 1000;
   // For the end-to-end tests: a hash of every number on display.
   globalThis.cloeTest = { digest: () => digestStore(state.store) };
 

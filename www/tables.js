@@ -58,7 +58,9 @@ export function renderTables(root, report, { infos, labels, paper, isPaper }) {
   const head2 = ['k', 'true'];
   for (const c of cases) head2.push(`Case ${c.case} θ̂`, '|Θ̃| %');
   const rows2 = THETA.map((name, k) => {
-    const r = [cell('th', name), cell('td', fmt(cases[0]?.theta_true[k] ?? paper.theta_true[k]))];
+    const truth = cases[0]?.theta_true[k] ?? paper.theta_true[k];
+    // A zero truth has no relative error: the core gives 100 × the absolute error (like the paper).
+    const r = [cell('th', truth === 0 ? `${name} (% = 100 × |θ̂ − θ|)` : name), cell('td', fmt(truth))];
     for (const c of cases) {
       const p = figures(c)?.table2[k];
       r.push(cell('td', fmt(c.theta_hat[k]) + bracket(c, p === undefined ? '' : fmt(p))));
@@ -95,10 +97,10 @@ export function renderTables(root, report, { infos, labels, paper, isPaper }) {
     rowsE.push([cell('th', 'cond(Sₙ)'), ...ex.map((c) => cell('td', c.excitation.condition == null ? '∞' : c.excitation.condition.toExponential(2)))]);
   }
   const exTable = ex.length
-    ? table(`Persistent excitation (Lemma 1), window ending at t = ${ex[0].excitation.t_end.toFixed(0)} s: Γₖ·Sₖₖ·(1 − R²ₖ), ✓ = excited`, headE, rowsE)
+    ? table(`Persistent excitation (the paper’s Lemma 1), window ending at t = ${ex[0].excitation.t_end.toFixed(0)} s: e-folds Γₖ·Sₖₖ·(1 − R²ₖ) per window, (1 − R²ₖ) in brackets, ✓ = excited (≥ 1 e-fold)`, headE, rowsE)
     : null;
   root.replaceChildren(
-    table(`Table II: estimates at t = ${report.time.toFixed(2)} s${isPaper ? ' (paper in brackets)' : ''}`, head2, rows2),
+    table(`Table II: estimates at t = ${report.time.toFixed(2)} s; |Θ̃| % = 100·|θ̂ − θ|/|θ|${isPaper ? ' (paper in brackets)' : ''}`, head2, rows2),
     table(`Table III: mean |q measured − w|${isPaper ? ' (paper in brackets)' : ''}`, head3, rows3),
     table('Against the true state; ratio < 1: the model beats the sensors', headA, rowsA),
     ...(exTable ? [exTable] : []),

@@ -183,6 +183,7 @@ export function drawAll(state) {
   const report = state.report;
   if (report) {
     if (visible(state, 'tables')) renderTables($('tables'), report, state);
+    $('tables-note').textContent = state.isPaper ? '; the paper’s values in brackets' : ' (no paper values: this is not the paper’s scenario)';
     const styles = caseStyles(state.infos);
     state.messages.run = report.cases
       .filter((c) => c.diverged)
