@@ -269,7 +269,7 @@ async function main() {
   state.presets = presetButtons(core.presetNames()).map((p) => ({ ...p, json: JSON.stringify(core.preset(p.id)) }));
   if (new URL(location.href).searchParams.get('workers') !== '0') runner.startWorkers(module);
   const view = readUrl(location.href);
-  state.view = { embed: view.embed, plots: view.plots };
+  state.view = { embed: view.embed, plots: view.plots, hidden: [] };
   state.messages.url = view.errors;
   if (view.embed) document.body.classList.add('embed');
   for (const sec of document.querySelectorAll('[data-plot]')) sec.hidden = !state.view.plots.includes(sec.dataset.plot);

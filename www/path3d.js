@@ -41,7 +41,9 @@ export class Path3D {
   }
 
   /**
-   * `paths` = [{ label, color, xs, ys, zs, width?, dots? }]; the first path sets the box.
+   * `paths` = [{ label, color, xs, ys, zs, width?, dash?, dots?, box?, ends? }], drawn in
+   * order; the paths with `box` set the box (all of them if none has), the others are clipped
+   * to it (a diverged case does not rescale it); `ends` marks start (ring) and end (dot).
    */
   setData(paths) {
     this.data = paths;
@@ -60,7 +62,8 @@ export class Path3D {
 
   bounds() {
     const b = [[Infinity, -Infinity], [Infinity, -Infinity], [Infinity, -Infinity]];
-    for (const p of this.data) {
+    const boxed = this.data.some((p) => p.box) ? this.data.filter((p) => p.box) : this.data;
+    for (const p of boxed) {
       [p.xs, p.ys, p.zs].forEach((arr, i) => {
         for (const v of arr) {
           if (v == null || !Number.isFinite(v)) continue;
@@ -92,7 +95,10 @@ export class Path3D {
     const half = Math.max(...b.map((r) => (r[1] - r[0]) / 2));
     const ca = Math.cos(this.az), sa = Math.sin(this.az);
     const ce = Math.cos(this.el), se = Math.sin(this.el);
-    const scale = (Math.min(W, H) * 0.36) / half;
+    const scale = (Math.min(W, H) * 0.37) / half;
+    // Clip what leaves the box by more than a fifth of it (a diverged tail).
+    const pad = b.map((r) => (r[1] - r[0]) * 0.2);
+    const inside = (x, y, z) => [x, y, z].every((v, i) => v >= b[i][0] - pad[i] && v <= b[i][1] + pad[i]);
     const proj = (x, y, z) => {
       const X = x - ctr[0], Y = y - ctr[1], Z = z - ctr[2];
       const u = ca * X - sa * Y;
@@ -121,6 +127,8 @@ export class Path3D {
       const step = niceStep(hi - lo, 4);
       const base = [b[0][0], b[1][0], b[2][0]];
       for (let v = Math.ceil(lo / step) * step; v <= hi + 1e-9; v += step) {
+        // The three axes meet at the corner: only x labels its first tick there.
+        if (axis > 0 && v - lo < step * 0.5) continue;
         const pt = base.slice();
         pt[axis] = v;
         const p = proj(...pt);
@@ -148,18 +156,29 @@ export class Path3D {
       }
       ctx.strokeStyle = path.color;
       ctx.lineWidth = path.width ?? 1.5;
+      ctx.setLineDash(path.dash ?? []);
       ctx.beginPath();
       let pen = false;
       for (let i = 0; i < xs.length; i++) {
-        if (xs[i] == null) { pen = false; continue; }
+        if (xs[i] == null || !inside(xs[i], ys[i], zs[i])) { pen = false; continue; }
         const p = proj(xs[i], ys[i], zs[i]);
         if (pen) ctx.lineTo(p[0], p[1]); else ctx.moveTo(p[0], p[1]);
         pen = true;
       }
       ctx.stroke();
+      ctx.setLineDash([]);
+      if (path.ends && xs.length && xs[0] != null) {
+        const p0 = proj(xs[0], ys[0], zs[0]);
+        ctx.lineWidth = 2;
+        ctx.beginPath();
+        ctx.arc(p0[0], p0[1], 5, 0, 2 * Math.PI);
+        ctx.stroke();
+        ctx.fillStyle = path.color;
+        ctx.fillText('start', p0[0] + 7, p0[1] - 4);
+      }
       // Current position marker.
       for (let i = xs.length - 1; i >= 0; i--) {
-        if (xs[i] == null) continue;
+        if (xs[i] == null || !inside(xs[i], ys[i], zs[i])) continue;
         const p = proj(xs[i], ys[i], zs[i]);
         ctx.fillStyle = path.color;
         ctx.beginPath();

@@ -8,6 +8,16 @@ export const COLORS = {
   measured: 'rgba(120, 130, 140, 0.45)',
 };
 
+/** The truth's dash pattern (drawn last, on top of the cases). */
+export const TRUTH_DASH = [5, 4];
+
+/** The last non-null value of series `si` (what a legend shows while the cursor is away). */
+function lastValue(u, si) {
+  const d = u.data[si] ?? [];
+  for (let i = d.length - 1; i >= 0; i--) if (d[i] != null) return d[i];
+  return null;
+}
+
 function plotWidth(container) {
   return Math.max(220, Math.floor(container.clientWidth || 300));
 }
@@ -34,7 +44,8 @@ export class TimePlot {
         { label: unit, size: 58, labelSize: 16 },
       ],
       series: [
-        { label: 't', value: (u, v) => (v == null ? '–' : v.toFixed(2) + ' s') },
+        // Away from the plot the legend reads the end of the run, not "–".
+        { label: 't', value: (u, v, si, idx) => { const x = idx == null ? lastValue(u, 0) : v; return x == null ? '' : `${x.toFixed(2)} s${idx == null ? ' (end)' : ''}`; } },
         ...series.map((s) => ({
           label: s.label,
           stroke: s.color,
@@ -42,11 +53,16 @@ export class TimePlot {
           dash: s.dash,
           points: { show: false },
           spanGaps: false,
-          value: (u, v) => (v == null ? '–' : fmt(v)),
+          value: (u, v, si, idx) => { const x = idx == null ? lastValue(u, si) : v; return x == null ? '–' : fmt(x); },
         })),
       ],
     };
     this.u = new uPlot(opts, [[], ...series.map(() => [])], this.wrap);
+  }
+
+  /** Shows or hides series `i` (1-based, as uPlot counts: 0 is t). */
+  show(i, on) {
+    if (this.u.series[i] && this.u.series[i].show !== on) this.u.setSeries(i, { show: on });
   }
 
   setData(t, arrays) {

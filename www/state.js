@@ -33,7 +33,7 @@ export function createState() {
     /** Playing in real time. */
     playing: false,
     /** View options from the URL. */
-    view: { embed: false, plots: [] },
+    view: { embed: false, plots: [], hidden: [] },
     /**
      * Messages: from the URL, the JSON editor's rejected Apply, the run (divergence, trap),
      * and one per control holding a value not applied (`fields`: data-path → message).
@@ -137,6 +137,9 @@ export function digestStore(store) {
  */
 export const CASE_PALETTE = ['#0072B2', '#D55E00', '#009E73', '#CC79A7', '#E69F00', '#56B4E9', '#F0E442'];
 
+/** A dash pattern per case position besides its colour (solid, long dash, dots, dash-dot, …). */
+export const CASE_DASHES = [[], [10, 4], [2, 3], [10, 3, 2, 3], [6, 2], [2, 6], [14, 3, 2, 3, 2, 3]];
+
 /** Display properties of each case, built from caseInfo: `{ [number]: { name, label, color } }`. */
 export function caseStyles(infos) {
   return Object.fromEntries(infos.map((info, i) => [info.number, {
@@ -144,6 +147,11 @@ export function caseStyles(infos) {
     label: info.label,
     color: CASE_PALETTE[i % CASE_PALETTE.length],
   }]));
+}
+
+/** The dash pattern of each case, by its position in caseInfo: `{ [number]: number[] }`. */
+export function caseDashes(infos) {
+  return Object.fromEntries(infos.map((info, i) => [info.number, CASE_DASHES[i % CASE_DASHES.length]]));
 }
 
 /** Numbers of the cases enabled in `scenario`, in caseInfo order. */

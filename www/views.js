@@ -1,9 +1,9 @@
 // Draws everything from the state (state.js): the charts, the 3-D path, the tables, the
 // messages, the clock and the timing read-out. No simulation here.
-import { TimePlot, COLORS } from './plots.js';
+import { TimePlot, COLORS, TRUTH_DASH } from './plots.js';
 import { Path3D } from './path3d.js';
 import { renderTables } from './tables.js';
-import { padded, caseStyles } from './state.js';
+import { padded, caseStyles, caseDashes } from './state.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -57,25 +57,24 @@ function destroyPlots(state) {
 export function buildPlots(state) {
   destroyPlots(state);
   const styles = caseStyles(state.infos);
+  const dashes = caseDashes(state.infos);
   const infos = enabled(state);
   const { theta, coords } = state.labels;
-  const caseSeries = infos.map((i) => ({ label: styles[i.number].label, color: styles[i.number].color, width: 1.6 }));
+  const caseSeries = infos.map((i) => ({ label: styles[i.number].label, color: styles[i.number].color, width: 1.6, dash: dashes[i.number] }));
+  // The truth is drawn last (on top of the cases), dashed.
+  const truth = { label: 'true', color: COLORS.truth, width: 1.6, dash: TRUTH_DASH };
   const states = coords.map((c) => new TimePlot($('states-grid'), {
     title: `${c.name} (${c.unit})`,
     unit: `${c.name} (${c.unit})`,
     sync: 'states',
-    series: [
-      { label: 'true', color: COLORS.truth, width: 1.6 },
-      { label: 'meas', color: COLORS.measured, width: 1 },
-      ...caseSeries,
-    ],
+    series: [{ label: 'meas', color: COLORS.measured, width: 1 }, ...caseSeries, truth],
   }));
   const thetas = theta.map((th) => new TimePlot($('theta-grid'), {
     title: `${th.symbol} = ${th.name}`,
-    unit: '',
+    unit: th.symbol,
     height: 170,
     sync: 'theta',
-    series: [{ label: 'true', color: COLORS.truth, width: 1.2, dash: [6, 4] }, ...caseSeries],
+    series: [...caseSeries, truth],
   }));
   const errors = [['position', 'm'], ['attitude', 'rad']].map(([what, unit]) => new TimePlot($('errors-grid'), {
     title: `‖w − q‖ ${what} (${unit})`, unit, sync: 'errors', series: caseSeries,
@@ -84,43 +83,97 @@ export function buildPlots(state) {
   const bounds = infos.filter((i) => i.theory.includes('E_norm') && i.theory.includes('mu1'));
   for (const i of bounds) {
     errors.push(new TimePlot($('errors-grid'), {
-      title: `Theorem 1: ‖E‖ of ${i.label} against its practical bound μ1`,
-      unit: 'log scale',
+      title: `Theorem 1 (the paper): ‖E‖ of ${i.label} against its practical bound μ1`,
+      unit: '‖E‖, μ1 (log scale)',
       sync: 'errors',
       log: true,
       series: [
-        { label: '‖E‖', color: styles[i.number].color, width: 1.6 },
-        { label: 'μ1', color: COLORS.truth, width: 1.2, dash: [6, 4] },
+        { label: '‖E‖', color: styles[i.number].color, width: 1.6, dash: dashes[i.number] },
+        { label: 'μ1', color: COLORS.truth, width: 1.2, dash: TRUTH_DASH },
       ],
     }));
   }
   errors.push(new TimePlot($('errors-grid'), {
-    title: 'Lyapunov V (eq. 9) / W (eq. 23)',
-    unit: 'log scale',
+    title: 'Lyapunov functions V (eq. 9, Case 1) / W (eq. 23, Cases 2/3)',
+    unit: 'V or W (log scale)',
     sync: 'errors',
     log: true,
     series: caseSeries,
   }));
   state.path ??= new Path3D($('path3d'));
   state.plots = { states, theta: thetas, errors, bounds: bounds.map((i) => i.number) };
-  renderLegend(state);
+  state.view.hidden = state.view.hidden.filter((n) => state.cases.includes(n));
+  renderKey(state);
+  applyHidden(state);
   resizeAll(state);
 }
 
-function renderLegend(state) {
-  const styles = caseStyles(state.infos);
-  const box = $('path-legend');
-  box.replaceChildren();
-  const items = [['true', COLORS.truth], ['measured (meas)', 'rgb(120,130,140)'],
-    ...state.cases.map((n) => [`${styles[n].label}: ${styles[n].name}`, styles[n].color])];
-  for (const [label, color] of items) {
-    const s = document.createElement('span');
-    const sw = document.createElement('i');
-    sw.style.background = color;
-    s.appendChild(sw);
-    s.appendChild(document.createTextNode(label));
-    box.appendChild(s);
+/** A line swatch in `color` with the dash pattern `dash` (as a CSS gradient). */
+function swatch(color, dash = []) {
+  const i = document.createElement('i');
+  if (!dash.length) {
+    i.style.background = color;
+    return i;
   }
+  let x = 0;
+  const stops = [];
+  dash.forEach((d, k) => {
+    const c = k % 2 ? 'transparent' : color;
+    stops.push(`${c} ${x}px`, `${c} ${x + d}px`);
+    x += d;
+  });
+  i.style.background = `repeating-linear-gradient(90deg, ${stops.join(', ')})`;
+  return i;
+}
+
+/**
+ * The key of every plot: truth and measurements, and one toggle per case that shows or
+ * hides it in every plot and the 3-D path at once.
+ */
+function renderKey(state) {
+  const styles = caseStyles(state.infos);
+  const dashes = caseDashes(state.infos);
+  const box = $('key');
+  box.replaceChildren();
+  const item = (label, color, dash) => {
+    const s = document.createElement('span');
+    s.className = 'key-item';
+    s.append(swatch(color, dash), label);
+    return s;
+  };
+  box.append(item('true (dashed, on top)', COLORS.truth, TRUTH_DASH), item('measured (meas)', 'rgb(120,130,140)'));
+  for (const n of state.cases) {
+    const b = document.createElement('button');
+    b.type = 'button';
+    b.className = 'case-toggle';
+    b.dataset.case = String(n);
+    b.title = `Show or hide ${styles[n].name} in every plot`;
+    b.setAttribute('aria-pressed', String(!state.view.hidden.includes(n)));
+    b.append(swatch(styles[n].color, dashes[n]), `${styles[n].label}: ${styles[n].name}`);
+    b.addEventListener('click', () => {
+      const h = state.view.hidden;
+      state.view.hidden = h.includes(n) ? h.filter((x) => x !== n) : [...h, n];
+      b.setAttribute('aria-pressed', String(!state.view.hidden.includes(n)));
+      applyHidden(state);
+      drawPath(state);
+    });
+    box.appendChild(b);
+  }
+}
+
+/** Shows or hides each case's series in every chart (`state.view.hidden`: case numbers). */
+function applyHidden(state) {
+  const { plots } = state;
+  if (!plots) return;
+  state.cases.forEach((n, c) => {
+    const on = !state.view.hidden.includes(n);
+    for (const p of plots.states) p.show(2 + c, on);
+    for (const p of plots.theta) p.show(1 + c, on);
+    for (const p of plots.errors.slice(0, 2)) p.show(1 + c, on);
+    plots.errors[plots.errors.length - 1].show(1 + c, on);
+    const b = plots.bounds.indexOf(n);
+    if (b >= 0) plots.errors[2 + b].wrap.hidden = !on;
+  });
 }
 
 /** Fits every chart to its box. */
@@ -156,10 +209,10 @@ export function drawAll(state) {
   const ncases = state.cases.length;
   const cols = (f) => Array.from({ length: ncases }, (_, c) => f(c));
   if (visible(state, 'states')) {
-    plots.states.forEach((p, i) => p.setData(t, [store.q[i], store.y[i], ...cols((c) => padded(store.w[c][i], n))]));
+    plots.states.forEach((p, i) => p.setData(t, [store.y[i], ...cols((c) => padded(store.w[c][i], n)), store.q[i]]));
   }
   if (visible(state, 'theta')) {
-    plots.theta.forEach((p, k) => p.setData(t, [new Array(n).fill(state.theta[k]), ...cols((c) => padded(store.th[c][k], n))]));
+    plots.theta.forEach((p, k) => p.setData(t, [...cols((c) => padded(store.th[c][k], n)), new Array(n).fill(state.theta[k])]));
   }
   if (visible(state, 'errors')) {
     plots.errors[0].setData(t, errorNorms(store, 0));
@@ -172,14 +225,7 @@ export function drawAll(state) {
     }
     plots.errors[next].setData(t, cols((c) => positive(store.theory[c].lyapunov)));
   }
-  if (visible(state, 'path')) {
-    const styles = caseStyles(state.infos);
-    state.path.setData([
-      { label: 'measured', color: 'rgba(120,130,140,0.35)', xs: store.y[0], ys: store.y[1], zs: store.y[2], dots: 3 },
-      { label: 'true', color: COLORS.truth, xs: store.q[0], ys: store.q[1], zs: store.q[2], width: 2 },
-      ...state.cases.map((num, c) => ({ label: styles[num].name, color: styles[num].color, xs: store.w[c][0], ys: store.w[c][1], zs: store.w[c][2], width: 1.4 })),
-    ]);
-  }
+  drawPath(state);
   const report = state.report;
   if (report) {
     if (visible(state, 'tables')) renderTables($('tables'), report, state);
@@ -191,6 +237,19 @@ export function drawAll(state) {
     if (report.plant_diverged) state.messages.run.push('The simulated drone itself diverged; the run was stopped.');
   }
   renderMessages(state);
+}
+
+/** The 3-D path: measurements, the shown cases, the truth on top (the box from truth and measurements). */
+function drawPath(state) {
+  const { store } = state;
+  if (!visible(state, 'path') || !store || !state.path) return;
+  const styles = caseStyles(state.infos);
+  const dashes = caseDashes(state.infos);
+  state.path.setData([
+    { label: 'measured', color: 'rgba(120,130,140,0.35)', xs: store.y[0], ys: store.y[1], zs: store.y[2], dots: 3, box: true },
+    ...state.cases.flatMap((num, c) => (state.view.hidden.includes(num) ? [] : [{ label: styles[num].name, color: styles[num].color, dash: dashes[num], xs: store.w[c][0], ys: store.w[c][1], zs: store.w[c][2], width: 1.4 }])),
+    { label: 'true', color: COLORS.truth, dash: TRUTH_DASH, xs: store.q[0], ys: store.q[1], zs: store.q[2], width: 1.8, box: true, ends: true },
+  ]);
 }
 
 /**
