@@ -10,6 +10,9 @@ import * as views from './views.js';
 import { renderExplain, presetSentence } from './explain.js';
 
 const $ = (id) => document.getElementById(id);
+/** Content-Security-Policy violations seen by this page (for the end-to-end test). */
+const cspViolations = [];
+document.addEventListener('securitypolicyviolation', (e) => cspViolations.push(`${e.violatedDirective}: ${e.blockedURI}`));
 const state = createState();
 state.view.plots = PLOTS.slice();
 
@@ -277,7 +280,7 @@ async function main() {
   renderExplain($('explain-body'), state.infos, state.presets);
   $('explain').open = !view.embed && window.innerWidth >= 1000;
   // For the end-to-end tests: a hash of every number on display.
-  globalThis.cloeTest = { digest: () => digestStore(state.store) };
+  globalThis.cloeTest = { digest: () => digestStore(state.store), cspViolations };
 
   if (view.scenario) {
     const err = applyScenario(view.scenario, { fromUrl: true });

@@ -606,3 +606,52 @@ test('phone-size run: plots drawn, transport reachable, no horizontal overflow',
   assert.deepEqual(problems, []);
   await page.close();
 });
+
+test('one case toggle hides a case in every plot and the 3-D path', async () => {
+  const { page, problems } = await open(`${origin}${BASE}`);
+  const off = () => page.evaluate(() => document.querySelectorAll('.u-legend .u-series.u-off').length);
+  assert.equal(await off(), 0);
+  await page.click('#key button[data-case="2"]');
+  assert.equal(await page.getAttribute('#key button[data-case="2"]', 'aria-pressed'), 'false');
+  // Case 2 is a series of the 6 state plots, the 9 θ̂ plots, the 2 error norms and the Lyapunov plot.
+  assert.equal(await off(), 18);
+  // No pixel of Case 2's colour (Okabe–Ito vermillion #D55E00) left in the 3-D path.
+  const vermillion = await page.evaluate(() => {
+    const c = document.getElementById('path3d');
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) if (Math.abs(d[i] - 213) < 12 && Math.abs(d[i + 1] - 94) < 12 && d[i + 2] < 20) n++;
+    return n;
+  });
+  assert.ok(vermillion < 5, `Case 2 pixels in the 3-D path: ${vermillion}`);
+  await page.click('#key button[data-case="2"]');
+  assert.equal(await off(), 0);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('the page runs and embeds under its Content-Security-Policy with no violation', async () => {
+  const { page, problems } = await open(`${origin}${BASE}`);
+  const csp = await page.getAttribute('meta[http-equiv="Content-Security-Policy"]', 'content');
+  assert.match(csp, /script-src 'self' 'wasm-unsafe-eval'/);
+  assert.doesNotMatch(csp, /'unsafe-inline'|'unsafe-eval'|\*/);
+  assert.equal(await page.locator('script:not([src])').count(), 0, 'no inline script');
+  await setControl(page, 'seed', 4);
+  await page.fill('#sweep-n', '2');
+  await page.click('#btn-sweep');
+  await page.waitForFunction(() => document.body.dataset.sweep === 'done', null, { timeout: 60000 });
+  assert.deepEqual(await page.evaluate(() => globalThis.cloeTest.cspViolations), []);
+  assert.deepEqual(problems, []);
+  await page.close();
+  // Embedded in another page, as the README's iframe snippet does.
+  const host = await browser.newPage({ viewport: { width: 900, height: 700 } });
+  const hostProblems = [];
+  host.on('console', (m) => { if (m.type() === 'error') hostProblems.push(m.text()); });
+  await host.setContent(`<iframe src="${origin}${BASE}?embed=1&plots=path,theta" width="800" height="600" style="border:0"></iframe>`);
+  const frame = await (await host.waitForSelector('iframe')).contentFrame();
+  await frame.waitForFunction(() => document.body.dataset.state === 'done', null, { timeout: 30000 });
+  assert.deepEqual(await frame.evaluate(() => globalThis.cloeTest.cspViolations), []);
+  assert.equal(await frame.isVisible('#panel-theta'), true);
+  assert.deepEqual(hostProblems, []);
+  await host.close();
+});
