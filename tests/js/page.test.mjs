@@ -611,19 +611,27 @@ test('one case toggle hides a case in every plot and the 3-D path', async () => 
   const { page, problems } = await open(`${origin}${BASE}`);
   const off = () => page.evaluate(() => document.querySelectorAll('.u-legend .u-series.u-off').length);
   assert.equal(await off(), 0);
-  await page.click('#key button[data-case="2"]');
-  assert.equal(await page.getAttribute('#key button[data-case="2"]', 'aria-pressed'), 'false');
-  // Case 2 is a series of the 6 state plots, the 9 θ̂ plots, the 2 error norms and the Lyapunov plot.
-  assert.equal(await off(), 18);
-  // No pixel of Case 2's colour (Okabe–Ito vermillion #D55E00) left in the 3-D path.
-  const vermillion = await page.evaluate(() => {
-    const c = document.getElementById('path3d');
-    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+  // Case 2's colour (Okabe–Ito vermillion #D55E00) in the 3-D path, counted in one read-back
+  // of a copy (repeated read-backs of the page's canvas warn).
+  const vermillionOf = () => page.evaluate(() => {
+    const src = document.getElementById('path3d');
+    const c = document.createElement('canvas');
+    c.width = src.width;
+    c.height = src.height;
+    const g = c.getContext('2d', { willReadFrequently: true });
+    g.drawImage(src, 0, 0);
+    const d = g.getImageData(0, 0, c.width, c.height).data;
     let n = 0;
     for (let i = 0; i < d.length; i += 4) if (Math.abs(d[i] - 213) < 12 && Math.abs(d[i + 1] - 94) < 12 && d[i + 2] < 20) n++;
     return n;
   });
-  assert.ok(vermillion < 5, `Case 2 pixels in the 3-D path: ${vermillion}`);
+  assert.ok(await vermillionOf() > 50, 'Case 2 is drawn in the 3-D path');
+  await page.click('#key button[data-case="2"]');
+  assert.equal(await page.getAttribute('#key button[data-case="2"]', 'aria-pressed'), 'false');
+  // Case 2 is a series of the 6 state plots, the 9 θ̂ plots, the 2 error norms and the Lyapunov plot.
+  assert.equal(await off(), 18);
+  const left = await vermillionOf();
+  assert.ok(left < 5, `Case 2 pixels left in the 3-D path: ${left}`);
   await page.click('#key button[data-case="2"]');
   assert.equal(await off(), 0);
   assert.deepEqual(problems, []);
