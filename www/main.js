@@ -3,7 +3,7 @@
 import * as core from './core.js';
 import { createState, digestStore, presetButtons } from './state.js';
 import { Runner } from './runner.js';
-import { readUrl, encodeScenario, PLOTS } from './url.js';
+import { readUrl, readPreset, encodeScenario, PLOTS } from './url.js';
 import { renderControls, showFieldErrors, syncEditor, setPath } from './controls.js';
 import { setupSweep } from './sweep.js';
 import * as views from './views.js';
@@ -257,6 +257,38 @@ function wire() {
   });
 }
 
+/**
+ * An embed with three or more panels shows one at a time, chosen by tabs, so that each fits
+ * the frame (800×600 and up); two panels sit side by side.
+ */
+function embedTabs(plots) {
+  const panels = plots.map((p) => document.querySelector(`[data-plot="${p}"]`)).filter(Boolean);
+  // Two panels sit side by side (style.css); three or more get tabs.
+  if (panels.length === 2) document.body.classList.add('embed-two');
+  if (panels.length < 3) return;
+  const bar = document.createElement('div');
+  bar.id = 'embed-tabs';
+  bar.setAttribute('role', 'tablist');
+  const show = (i) => {
+    panels.forEach((p, j) => { p.hidden = j !== i; });
+    for (const [j, b] of [...bar.children].entries()) b.setAttribute('aria-selected', String(j === i));
+    views.resizeAll(state);
+    views.drawAll(state);
+  };
+  panels.forEach((p, i) => {
+    const b = document.createElement('button');
+    b.type = 'button';
+    b.setAttribute('role', 'tab');
+    b.dataset.tab = p.dataset.plot;
+    b.textContent = p.querySelector('h2')?.firstChild?.textContent.trim() ?? p.dataset.plot;
+    b.addEventListener('click', () => show(i));
+    bar.appendChild(b);
+  });
+  $('key').before(bar);
+  panels.forEach((p, j) => { p.hidden = j !== 0; });
+  bar.firstChild.setAttribute('aria-selected', 'true');
+}
+
 async function main() {
   let module;
   try {
@@ -274,8 +306,11 @@ async function main() {
   const view = readUrl(location.href);
   state.view = { embed: view.embed, plots: view.plots, hidden: [] };
   state.messages.url = view.errors;
+  const named = readPreset(location.href, core.presetNames());
+  if (named.error) state.messages.url.push(named.error);
   if (view.embed) document.body.classList.add('embed');
   for (const sec of document.querySelectorAll('[data-plot]')) sec.hidden = !state.view.plots.includes(sec.dataset.plot);
+  if (view.embed) embedTabs(state.view.plots);
   wire();
   renderExplain($('explain-body'), state.infos, state.presets);
   $('explain').open = !view.embed && window.innerWidth >= 1000;
@@ -287,7 +322,7 @@ async function main() {
     if (err === null) return;
     state.messages.url.push(`The link's scenario is invalid: ${err}. Showing the defaults.`);
   }
-  applyScenario(core.preset('paper'));
+  applyScenario(core.preset(named.preset ?? 'paper'));
 }
 
 main();

@@ -18,8 +18,8 @@ function lastValue(u, si) {
   return null;
 }
 
-function plotWidth(container) {
-  return Math.max(220, Math.floor(container.clientWidth || 300));
+function plotWidth(container, min = 220) {
+  return Math.max(min, Math.floor(container.clientWidth || 300));
 }
 
 /**
@@ -27,19 +27,25 @@ function plotWidth(container) {
  * to `setData` must be as long as `t` (missing samples as null, drawn as gaps).
  */
 export class TimePlot {
-  constructor(container, { title, unit, series, height = 190, sync = null, log = false }) {
+  /**
+   * `compact` (embeds): a third less tall, no legend (the page's key names the series).
+   */
+  constructor(container, { title, unit, series, height = 190, sync = null, log = false, compact = false }) {
+    if (compact) height = Math.round(height * 0.62);
     this.wrap = document.createElement('div');
     this.wrap.className = 'plot';
     container.appendChild(this.wrap);
     this.series = series;
+    this.compact = compact;
     const opts = {
       title,
-      width: plotWidth(this.wrap),
+      width: plotWidth(this.wrap, compact ? 110 : 220),
       height,
       scales: log ? { x: { time: false }, y: { distr: 3 } } : { x: { time: false } },
-      legend: { live: true },
+      legend: { live: true, show: !compact },
       cursor: sync ? { sync: { key: sync } , drag: { x: true, y: false } } : { drag: { x: true, y: false } },
-      axes: [
+      // Compact: no axis labels (the title names the quantity, the key says t is in s).
+      axes: compact ? [{ size: 26 }, { size: 44 }] : [
         { label: 't (s)', size: 36, labelSize: 14 },
         { label: unit, size: 58, labelSize: 16 },
       ],
@@ -70,7 +76,7 @@ export class TimePlot {
   }
 
   resize() {
-    this.u.setSize({ width: plotWidth(this.wrap), height: this.u.height });
+    this.u.setSize({ width: plotWidth(this.wrap, this.compact ? 110 : 220), height: this.u.height });
   }
 
   /** Pixel canvas of the chart (for tests). */

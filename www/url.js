@@ -75,3 +75,21 @@ export function readUrl(href) {
   }
   return { scenario, errors, embed, plots };
 }
+
+/**
+ * The `?preset=NAME` of a URL, checked against the core's `presetNames()`:
+ * `{ preset: NAME | null, error: message | null }` (an unknown name is an error, shown as text).
+ * @param {string} href
+ * @param {string[]} names
+ */
+export function readPreset(href, names) {
+  let raw;
+  try {
+    raw = new URL(href).searchParams.get('preset');
+  } catch {
+    return { preset: null, error: null };
+  }
+  if (raw === null) return { preset: null, error: null };
+  if (names.includes(raw)) return { preset: raw, error: null };
+  return { preset: null, error: `Ignored preset=${truncate(raw, 40)}: use one of ${names.join(', ')}.` };
+}

@@ -60,6 +60,7 @@ export function buildPlots(state) {
   const dashes = caseDashes(state.infos);
   const infos = enabled(state);
   const { theta, coords } = state.labels;
+  const compact = state.view.embed;
   const caseSeries = infos.map((i) => ({ label: styles[i.number].label, color: styles[i.number].color, width: 1.6, dash: dashes[i.number] }));
   // The truth is drawn last (on top of the cases), dashed.
   const truth = { label: 'true', color: COLORS.truth, width: 1.6, dash: TRUTH_DASH };
@@ -67,6 +68,7 @@ export function buildPlots(state) {
     title: `${c.name} (${c.unit})`,
     unit: `${c.name} (${c.unit})`,
     sync: 'states',
+    compact,
     series: [{ label: 'meas', color: COLORS.measured, width: 1 }, ...caseSeries, truth],
   }));
   const thetas = theta.map((th) => new TimePlot($('theta-grid'), {
@@ -74,10 +76,11 @@ export function buildPlots(state) {
     unit: th.symbol,
     height: 170,
     sync: 'theta',
+    compact,
     series: [...caseSeries, truth],
   }));
   const errors = [['position', 'm'], ['attitude', 'rad']].map(([what, unit]) => new TimePlot($('errors-grid'), {
-    title: `‖w − q‖ ${what} (${unit})`, unit, sync: 'errors', series: caseSeries,
+    title: `‖w − q‖ ${what} (${unit})`, unit, sync: 'errors', series: caseSeries, compact,
   }));
   // Theorem 1's bound, for each case that records ‖E‖ and μ1.
   const bounds = infos.filter((i) => i.theory.includes('E_norm') && i.theory.includes('mu1'));
@@ -87,6 +90,7 @@ export function buildPlots(state) {
       unit: '‖E‖, μ1 (log scale)',
       sync: 'errors',
       log: true,
+      compact,
       series: [
         { label: '‖E‖', color: styles[i.number].color, width: 1.6, dash: dashes[i.number] },
         { label: 'μ1', color: COLORS.truth, width: 1.2, dash: TRUTH_DASH },
@@ -98,6 +102,7 @@ export function buildPlots(state) {
     unit: 'V or W (log scale)',
     sync: 'errors',
     log: true,
+    compact,
     series: caseSeries,
   }));
   state.path ??= new Path3D($('path3d'));
@@ -142,6 +147,7 @@ function renderKey(state) {
     return s;
   };
   box.append(item('true (dashed, on top)', COLORS.truth, TRUTH_DASH), item('measured (meas)', 'rgb(120,130,140)'));
+  if (state.view.embed) box.append('time axes: t in s');
   for (const n of state.cases) {
     const b = document.createElement('button');
     b.type = 'button';

@@ -663,3 +663,23 @@ test('the page runs and embeds under its Content-Security-Policy with no violati
   assert.deepEqual(hostProblems, []);
   await host.close();
 });
+
+test('an 800×600 embed of two panels fits its frame; ?preset=NAME picks any preset', async () => {
+  const { page, problems } = await open(`${origin}${BASE}?embed=1&plots=path,theta&preset=nine-case2`, { width: 800, height: 600 });
+  assert.equal(await page.getAttribute('button[data-preset="nine-case2"]', 'aria-pressed'), 'true');
+  assert.match(await page.textContent('#clock'), /\/ 200 s/);
+  const fit = await page.evaluate(() => ({ h: document.documentElement.scrollHeight, w: document.documentElement.scrollWidth }));
+  assert.ok(fit.h <= 600 && fit.w <= 800, `embed overflows its 800×600 frame: ${fit.w}×${fit.h}`);
+  for (const sel of ['#panel-path', '#panel-theta', '#key', '#btn-play']) assert.equal(await page.isVisible(sel), true, sel);
+  const inks = await inkPerCanvas(page);
+  assert.equal(inks.length, 10, 'the path and nine θ̂ plots');
+  for (const c of inks) assert.ok(c.ink > 200, `blank canvas ${c.id}: ${c.ink}`);
+  await page.screenshot({ path: path.join(shots, 'embed-800x600.png') });
+  await page.close();
+  const { page: bad, problems: pb } = await open(`${origin}${BASE}?preset=nope`);
+  assert.match(await bad.textContent('#messages'), /Ignored preset=nope/);
+  assert.equal(await bad.getAttribute('button[data-preset="paper"]', 'aria-pressed'), 'true');
+  assert.deepEqual(problems, []);
+  assert.deepEqual(pb, []);
+  await bad.close();
+});

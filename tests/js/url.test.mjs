@@ -96,3 +96,13 @@ test('an unparsable address', () => {
   assert.equal(r.scenario, null);
   assert.deepEqual(r.errors, ['The address could not be parsed.']);
 });
+
+test('?preset=NAME: a known preset, an unknown one as a readable message, none', async () => {
+  const { readPreset } = await import('../../www/url.js');
+  const names = ['paper', 'case2', 'nine-case2'];
+  assert.deepEqual(readPreset(`${BASE}?preset=nine-case2`, names), { preset: 'nine-case2', error: null });
+  assert.deepEqual(readPreset(BASE, names), { preset: null, error: null });
+  const bad = readPreset(`${BASE}?preset=${encodeURIComponent('<b>x</b>')}`, names);
+  assert.equal(bad.preset, null);
+  assert.match(bad.error, /Ignored preset=<b>x<\/b>: use one of paper, case2, nine-case2/);
+});
