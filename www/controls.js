@@ -119,6 +119,7 @@ export function renderControls(root, scenario, onChange, ctx) {
 
   const help = (text) => el('p', { class: 'help', text });
 
+  root.appendChild(el('h2', { class: 'controls-title', text: 'Scenario controls' }));
   // Run.
   root.appendChild(
     section('Run', true,
@@ -158,9 +159,9 @@ export function renderControls(root, scenario, onChange, ctx) {
   root.appendChild(
     section('Measurement noise', false,
       help('Mean absolute value per coordinate (Gaussian, σ = mean·√(π/2)).'),
-      el('h4', { text: 'on q (m, rad)' }),
+      el('h3', { text: 'on q (m, rad)' }),
       vector('noise.position_mean_abs', COORD, { prefix: 'noise on q: ' }),
-      el('h4', { text: 'on q̇ (m/s, rad/s), Case 1 only' }),
+      el('h3', { text: 'on q̇ (m/s, rad/s), Case 1 only' }),
       vector('noise.velocity_mean_abs', COORD, { prefix: 'noise on q̇: ' }),
     ),
   );
@@ -170,7 +171,7 @@ export function renderControls(root, scenario, onChange, ctx) {
   for (const [key, name] of CHANNELS) {
     const list = s.excitation[key] || [];
     const table = el('div', { class: 'sines' });
-    table.appendChild(el('h4', { text: `η on ${name}: Σ a·sin(ω t + φ)` }));
+    table.appendChild(el('h3', { text: `η on ${name}: Σ a·sin(ω t + φ)` }));
     list.forEach((_, i) => {
       const row = el('div', { class: 'sine-row' },
         number(`excitation.${key}[${i}].amplitude`, 'a', { full: `η on ${name}, sine ${i + 1}: amplitude a` }),
@@ -217,7 +218,7 @@ export function renderControls(root, scenario, onChange, ctx) {
       const names = Array.isArray(value) && value.length === THETA.length ? THETA
         : Array.isArray(value) && value.length === COORD.length ? COORD : null;
       const head = CASE_FIELDS[field] ?? field;
-      if (names) parts.push(el('h4', { text: head }), vector(`${path}.${field}`, names, { prefix: `Case ${info.number} ${head.split(' (')[0].split(',')[0]} ` }));
+      if (names) parts.push(el('h3', { text: head }), vector(`${path}.${field}`, names, { prefix: `Case ${info.number} ${head.split(' (')[0].split(',')[0]} ` }));
       else if (typeof value === 'number') parts.push(number(`${path}.${field}`, head, { full: `Case ${info.number} ${head}` }));
     }
     if ('law' in cfg) parts.push(help(`Update-law options beyond the paper (projection, annealing, staged start, …) are edited in “Scenario JSON” under ${path}.law.`));

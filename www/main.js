@@ -234,7 +234,8 @@ function wire() {
     setTimeout(() => { $('btn-share').textContent = 'Copy link'; }, 1500);
   });
   document.addEventListener('keydown', (e) => {
-    if (e.key !== ' ' || e.target.closest('input, select, textarea, button, a, canvas')) return;
+    // Space plays/pauses anywhere but in a field or on a button (the 3-D view included).
+    if (e.key !== ' ' || e.target.closest('input, select, textarea, button, a, summary')) return;
     e.preventDefault();
     togglePlay();
   });

@@ -16,18 +16,44 @@ export class Path3D {
     this.az = -50 * DEG;
     this.el = 25 * DEG;
     this.data = null;
+    // A mouse or pen drag rotates; on a touch screen one finger scrolls the page (CSS
+    // touch-action: pan-x pan-y) and two fingers rotate (their midpoint's movement).
     let drag = null;
+    const touches = new Map();
+    const mid = () => {
+      const ps = [...touches.values()];
+      return { x: ps.reduce((a, p) => a + p.x, 0) / ps.length, y: ps.reduce((a, p) => a + p.y, 0) / ps.length };
+    };
+    const start = (x, y) => { drag = { x, y, az: this.az, el: this.el }; };
     canvas.addEventListener('pointerdown', (e) => {
-      drag = { x: e.clientX, y: e.clientY, az: this.az, el: this.el };
+      if (e.pointerType === 'touch') {
+        touches.set(e.pointerId, { x: e.clientX, y: e.clientY });
+        if (touches.size === 2) {
+          const m = mid();
+          start(m.x, m.y);
+        }
+        return;
+      }
+      start(e.clientX, e.clientY);
       canvas.setPointerCapture(e.pointerId);
     });
     canvas.addEventListener('pointermove', (e) => {
+      let p = { x: e.clientX, y: e.clientY };
+      if (e.pointerType === 'touch') {
+        if (!touches.has(e.pointerId)) return;
+        touches.set(e.pointerId, p);
+        if (touches.size !== 2) return;
+        p = mid();
+      }
       if (!drag) return;
-      this.az = drag.az - (e.clientX - drag.x) * 0.01;
-      this.el = Math.max(-89 * DEG, Math.min(89 * DEG, drag.el + (e.clientY - drag.y) * 0.01));
+      this.az = drag.az - (p.x - drag.x) * 0.01;
+      this.el = Math.max(-89 * DEG, Math.min(89 * DEG, drag.el + (p.y - drag.y) * 0.01));
       this.draw();
     });
-    const end = () => { drag = null; };
+    const end = (e) => {
+      touches.delete(e.pointerId);
+      if (e.pointerType !== 'touch' || touches.size < 2) drag = null;
+    };
     canvas.addEventListener('pointerup', end);
     canvas.addEventListener('pointercancel', end);
     canvas.addEventListener('keydown', (e) => {

@@ -34,6 +34,10 @@ export class TimePlot {
     if (compact) height = Math.round(height * 0.62);
     this.wrap = document.createElement('div');
     this.wrap.className = 'plot';
+    // Reachable by keyboard: a focusable figure named by its title (the legend reads values).
+    this.wrap.tabIndex = 0;
+    this.wrap.setAttribute('role', 'figure');
+    this.wrap.setAttribute('aria-label', `${title}: chart over time t; its legend lists the values at the end of the run`);
     container.appendChild(this.wrap);
     this.series = series;
     this.compact = compact;

@@ -155,7 +155,7 @@ function renderKey(state) {
     b.dataset.case = String(n);
     b.title = `Show or hide ${styles[n].name} in every plot`;
     b.setAttribute('aria-pressed', String(!state.view.hidden.includes(n)));
-    b.append(swatch(styles[n].color, dashes[n]), `${styles[n].label}: ${styles[n].name}`);
+    b.append(swatch(styles[n].color, dashes[n]), `${styles[n].label} ${state.infos.find((i) => i.number === n)?.name ?? ""}`);
     b.addEventListener('click', () => {
       const h = state.view.hidden;
       state.view.hidden = h.includes(n) ? h.filter((x) => x !== n) : [...h, n];
@@ -297,6 +297,7 @@ export function showDone(state, { wall, compute, draw, steps, mode, rerun, drone
 
 /** The play button's look. */
 export function showPlaying(on) {
-  $('btn-play').textContent = on ? '⏸ Pause' : '▶ Play';
+  // ▮▮ (U+25AE) renders in common fonts, unlike ⏸.
+  $('btn-play').textContent = on ? '▮▮ Pause' : '▶ Play';
   $('btn-play').setAttribute('aria-pressed', String(on));
 }

@@ -603,6 +603,24 @@ test('phone-size run: plots drawn, transport reachable, no horizontal overflow',
   assert.match(await page.textContent('#clock'), /t = 100\.00 s \/ 100 s/);
   const overflow = await page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
   assert.ok(overflow <= 1, `horizontal overflow ${overflow}px`);
+  // The first plot starts on the first screen; the play bar stays reachable at the bottom.
+  assert.ok(await page.evaluate(() => document.getElementById('path3d').getBoundingClientRect().top) < 844);
+  await page.evaluate(() => window.scrollTo(0, document.documentElement.scrollHeight));
+  const bar = await page.evaluate(() => document.getElementById('btn-play').getBoundingClientRect());
+  assert.ok(bar.top >= 0 && bar.bottom <= 844, `play button off screen after scrolling: ${JSON.stringify(bar)}`);
+  // Touch targets of the play bar ≥ 44 px; one finger on the 3-D view scrolls the page.
+  const small = await page.evaluate(() => [...document.querySelectorAll('#transport button, #transport select')]
+    .filter((e) => e.offsetParent !== null && e.getBoundingClientRect().height < 44).map((e) => e.id || e.textContent));
+  assert.deepEqual(small, []);
+  assert.equal(await page.evaluate(() => getComputedStyle(document.getElementById('path3d')).touchAction), 'pan-x pan-y');
+  // Headings do not skip a level; no two inputs share an accessible name.
+  const levels = await page.evaluate(() => [...document.querySelectorAll('h1, h2, h3, h4, h5, h6')].map((h) => Number(h.tagName[1])));
+  levels.reduce((prev, l) => { assert.ok(l <= prev + 1, `heading h${l} after h${prev}`); return l; }, 0);
+  const names = await page.evaluate(() => [...document.querySelectorAll('#controls input, #controls select')]
+    .map((e) => e.getAttribute('aria-label') || e.labels?.[0]?.textContent));
+  const dup = names.filter((n, i) => names.indexOf(n) !== i);
+  assert.deepEqual(dup, [], 'inputs with the same name');
+  await page.screenshot({ path: path.join(shots, 'phone-run.png') });
   assert.deepEqual(problems, []);
   await page.close();
 });
