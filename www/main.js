@@ -3,7 +3,8 @@
 import * as core from './core.js';
 import { createState, digestStore, presetButtons } from './state.js';
 import { Runner } from './runner.js';
-import { readUrl, readPreset, encodeScenario, PLOTS } from './url.js';
+import { readUrl, readPreset, encodeScenario, overlay, PLOTS } from './url.js';
+import { linkFor, setupEmbed } from './share.js';
 import { renderControls, showFieldErrors, syncEditor, setPath } from './controls.js';
 import { setupSweep } from './sweep.js';
 import * as views from './views.js';
@@ -218,17 +219,28 @@ function wire() {
   $('btn-stop').addEventListener('click', () => runner.stop());
   $('btn-end').addEventListener('click', () => (state.pg.stepsTaken() === 0 ? runner.rerun() : runner.runToEnd()));
   // Exports need the full run in this thread: after a worker run, it is finished here first.
-  $('btn-csv').addEventListener('click', () => download('cloe-run.csv', 'text/csv', runner.finished().csv()));
+  $('btn-csv').addEventListener('click', () => {
+    const pg = runner.finished();
+    // After Pause or Step the main-thread run is not at the horizon: say the file is partial.
+    if (!pg.done()) {
+      state.messages.core = `The CSV holds the run up to t = ${pg.time().toFixed(2)} s of ${state.scenario.horizon} s (paused): partial. Run to end first for the whole run.`;
+      views.renderMessages(state);
+    }
+    download(pg.done() ? 'cloe-run.csv' : `cloe-run-partial-${pg.time().toFixed(1)}s.csv`, 'text/csv', pg.csv());
+  });
   $('btn-json').addEventListener('click', () => {
     const pg = runner.finished();
     download('cloe-run.json', 'application/json', JSON.stringify({ scenario: pg.scenario(), report: pg.report() }, null, 2));
   });
+  // The short link: the nearest preset and only the fields that differ from it.
   $('btn-share').addEventListener('click', async () => {
+    const link = linkFor(state.scenario, state.presets);
+    $('btn-share').dataset.link = link;
     try {
-      await navigator.clipboard.writeText(location.href);
+      await navigator.clipboard.writeText(link);
       $('btn-share').textContent = 'Link copied';
     } catch {
-      state.messages.run = [`Copy this link: ${location.href}`];
+      state.messages.core = `Copy this link: ${link}`;
       views.renderMessages(state);
     }
     setTimeout(() => { $('btn-share').textContent = 'Copy link'; }, 1500);
@@ -244,6 +256,7 @@ function wire() {
     clearTimeout(resizeTimer);
     resizeTimer = setTimeout(() => { views.resizeAll(state); views.drawAll(state); }, 120);
   });
+  setupEmbed($('btn-embed'), $('embed-dialog'), () => state);
   setupSweep({ getScenario: () => state.scenario, labels: state.labels });
   // Any trap of the core that escaped a handler: recover instead of a dead page.
   window.addEventListener('unhandledrejection', (e) => {
@@ -319,7 +332,8 @@ async function main() {
   globalThis.cloeTest = { digest: () => digestStore(state.store), cspViolations };
 
   if (view.scenario) {
-    const err = applyScenario(view.scenario, { fromUrl: true });
+    // A short link's hash holds only the fields that differ from its ?preset=.
+    const err = applyScenario(named.preset ? overlay(core.preset(named.preset), view.scenario) : view.scenario, { fromUrl: true });
     if (err === null) return;
     state.messages.url.push(`The link's scenario is invalid: ${err}. Showing the defaults.`);
   }

@@ -93,3 +93,60 @@ export function readPreset(href, names) {
   if (names.includes(raw)) return { preset: raw, error: null };
   return { preset: null, error: `Ignored preset=${truncate(raw, 40)}: use one of ${names.join(', ')}.` };
 }
+
+const isObj = (v) => v !== null && typeof v === 'object' && !Array.isArray(v);
+
+/**
+ * `partial` laid over `base`: objects field by field, anything else (arrays too) replaced;
+ * a one-key object whose key differs from `base`'s (another variant) replaces it whole.
+ * How a short link's `#s=` is read with `?preset=`.
+ * @param {unknown} base
+ * @param {unknown} partial
+ */
+export function overlay(base, partial) {
+  if (!isObj(base) || !isObj(partial)) return structuredClone(partial);
+  const keys = Object.keys(partial);
+  if (Object.keys(base).length === 1 && keys.length === 1 && !(keys[0] in base)) return structuredClone(partial);
+  const out = structuredClone(base);
+  for (const k of keys) out[k] = k in base ? overlay(base[k], partial[k]) : structuredClone(partial[k]);
+  return out;
+}
+
+/**
+ * The fields of `s` that differ from `base` (objects field by field, arrays whole), so that
+ * `overlay(base, diff(base, s))` equals `s`; `{}` when equal. Both are normalized scenarios
+ * (the same fields).
+ */
+export function diff(base, s) {
+  if (!isObj(base) || !isObj(s)) return structuredClone(s);
+  const out = {};
+  for (const k of Object.keys(s)) {
+    if (JSON.stringify(base[k]) === JSON.stringify(s[k])) continue;
+    out[k] = k in base && isObj(base[k]) && isObj(s[k]) && !(Object.keys(s[k]).length === 1 && !(Object.keys(s[k])[0] in base[k])) ? diff(base[k], s[k]) : structuredClone(s[k]);
+  }
+  return out;
+}
+
+/**
+ * The shortest share link for `scenario`: the preset (of `presets`, `{ id: scenario }`)
+ * it differs least from, as `?preset=ID`, and only the differing fields in `#s=`. `query`
+ * holds other query parameters to keep (e.g. embed=1&plots=…).
+ * @param {string} base the page's address without query and hash
+ * @param {object} scenario
+ * @param {Record<string, object>} presets
+ * @param {URLSearchParams} [query]
+ */
+export function shortLink(base, scenario, presets, query = new URLSearchParams()) {
+  let best = null;
+  for (const [id, p] of Object.entries(presets)) {
+    const d = diff(p, scenario);
+    const len = JSON.stringify(d).length;
+    if (!best || len < best.len) best = { id, d, len };
+  }
+  const q = new URLSearchParams(query);
+  q.delete('preset');
+  if (best) q.set('preset', best.id);
+  const qs = q.toString();
+  const hash = best && Object.keys(best.d).length === 0 ? '' : '#' + encodeScenario(best ? best.d : scenario);
+  return `${base}${qs ? '?' + qs : ''}${hash}`;
+}

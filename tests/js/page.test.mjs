@@ -701,3 +701,32 @@ test('an 800×600 embed of two panels fits its frame; ?preset=NAME picks any pre
   assert.deepEqual(pb, []);
   await bad.close();
 });
+
+test('Copy link writes only what differs from the nearest preset; Embed writes the iframe snippet', async () => {
+  const { page, problems } = await open(`${origin}${BASE}?preset=nine-case2`);
+  await setControl(page, 'seed', 7);
+  await page.evaluate(() => { navigator.clipboard.writeText = async (t) => { globalThis.copied = t; }; });
+  await page.click('#btn-share');
+  const link = await page.evaluate(() => globalThis.copied);
+  const u = new URL(link);
+  assert.equal(u.searchParams.get('preset'), 'nine-case2');
+  assert.deepEqual(JSON.parse(decodeURIComponent(u.hash.slice(3))), { seed: 7 });
+  assert.ok(link.length < 120, link);
+  const { page: other, problems: po } = await open(link);
+  assert.equal(await digest(other), await digest(page), 'the short link reproduces the run');
+  assert.equal(await tableText(other), await tableText(page));
+  await other.close();
+  await page.click('#btn-embed');
+  const snippet = await page.inputValue('#embed-snippet');
+  assert.match(snippet, /^<iframe src="[^"]*\?embed=1&amp;plots=path%2Ctheta&amp;preset=nine-case2#s=[^"]*" width="800" height="600"/);
+  await page.click('#embed-dialog label:has-text("tables") input');
+  assert.match(await page.inputValue('#embed-snippet'), /plots=path%2Ctheta%2Ctables/);
+  await page.click('.embed-close');
+  // Exporting after a pause says the file is partial.
+  await page.click('#btn-step');
+  await csvOf(page);
+  assert.match(await page.textContent('#messages'), /partial/);
+  assert.deepEqual(problems, []);
+  assert.deepEqual(po, []);
+  await page.close();
+});

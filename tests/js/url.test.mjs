@@ -106,3 +106,26 @@ test('?preset=NAME: a known preset, an unknown one as a readable message, none',
   assert.equal(bad.preset, null);
   assert.match(bad.error, /Ignored preset=<b>x<\/b>: use one of paper, case2, nine-case2/);
 });
+
+test('short links: the nearest preset and only the differing fields; overlay reads them back', async () => {
+  const { shortLink, overlay, diff } = await import('../../www/url.js');
+  const paper = { seed: 1, horizon: 100, reference: { yaw: { constant: 0 } }, cases: { a: { enabled: true, g: [1, 2] }, b: { enabled: true } } };
+  const nine = { ...structuredClone(paper), horizon: 200, reference: { yaw: { sine: { amplitude: 0.5 } } } };
+  const presets = { paper, nine };
+  const s = structuredClone(nine);
+  s.seed = 7;
+  s.cases.a.g = [1, 5];
+  const link = shortLink('http://h/p/', s, presets, new URLSearchParams('embed=1'));
+  const u = new URL(link);
+  assert.equal(u.searchParams.get('preset'), 'nine');
+  assert.equal(u.searchParams.get('embed'), '1');
+  const part = JSON.parse(decodeURIComponent(u.hash.slice(3)));
+  assert.deepEqual(part, { seed: 7, cases: { a: { g: [1, 5] } } });
+  assert.deepEqual(overlay(nine, part), s);
+  // Equal to a preset: no hash at all.
+  assert.equal(shortLink('http://h/p/', structuredClone(paper), presets), 'http://h/p/?preset=paper');
+  // Another variant of a one-key object round-trips.
+  const t = structuredClone(paper);
+  t.reference.yaw = { sine: { amplitude: 1 } };
+  assert.deepEqual(overlay(paper, diff(paper, t)), t);
+});
