@@ -256,6 +256,8 @@ function wire() {
     clearTimeout(resizeTimer);
     resizeTimer = setTimeout(() => { views.resizeAll(state); views.drawAll(state); }, 120);
   });
+  $('btn-view-3d').addEventListener('click', () => state.path?.look(-50, 25));
+  $('btn-view-top').addEventListener('click', () => state.path?.look(0, 89));
   setupEmbed($('btn-embed'), $('embed-dialog'), () => state);
   setupSweep({ getScenario: () => state.scenario, labels: state.labels });
   // Any trap of the core that escaped a handler: recover instead of a dead page.

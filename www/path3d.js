@@ -76,6 +76,13 @@ export class Path3D {
     this.draw();
   }
 
+  /** Looks from azimuth `az` and elevation `el` (degrees): `(0, 89)` is the top view. */
+  look(az, el) {
+    this.az = az * DEG;
+    this.el = el * DEG;
+    this.draw();
+  }
+
   resize() {
     const dpr = window.devicePixelRatio || 1;
     const w = Math.max(240, this.canvas.clientWidth || 480);
@@ -123,16 +130,23 @@ export class Path3D {
     const half = Math.max(...b.map((r) => (r[1] - r[0]) / 2));
     const ca = Math.cos(this.az), sa = Math.sin(this.az);
     const ce = Math.cos(this.el), se = Math.sin(this.el);
-    const scale = (Math.min(W, H) * 0.37) / half;
     // Clip what leaves the box by more than a fifth of it (a diverged tail).
     const pad = b.map((r) => (r[1] - r[0]) * 0.2);
     const inside = (x, y, z) => [x, y, z].every((v, i) => v >= b[i][0] - pad[i] && v <= b[i][1] + pad[i]);
-    const proj = (x, y, z) => {
+    const view = (x, y, z) => {
       const X = x - ctr[0], Y = y - ctr[1], Z = z - ctr[2];
-      const u = ca * X - sa * Y;
-      const v = sa * X + ca * Y;
-      const sy = Z * ce - v * se;
-      return [W / 2 + u * scale, H / 2 - sy * scale];
+      return [ca * X - sa * Y, Z * ce - (sa * X + ca * Y) * se];
+    };
+    // The projected box fills the canvas (margins for the tick and axis labels).
+    const ext = [[Infinity, -Infinity], [Infinity, -Infinity]];
+    for (const x of b[0]) for (const y of b[1]) for (const z of b[2]) {
+      view(x, y, z).forEach((v, i) => { ext[i][0] = Math.min(ext[i][0], v); ext[i][1] = Math.max(ext[i][1], v); });
+    }
+    const scale = Math.min((W - 90) / Math.max(1e-9, ext[0][1] - ext[0][0]), (H - 70) / Math.max(1e-9, ext[1][1] - ext[1][0]), (Math.min(W, H) * 0.6) / half);
+    const mid = [(ext[0][0] + ext[0][1]) / 2, (ext[1][0] + ext[1][1]) / 2];
+    const proj = (x, y, z) => {
+      const [u, sy] = view(x, y, z);
+      return [W / 2 + (u - mid[0]) * scale, H / 2 - (sy - mid[1]) * scale];
     };
     // Box edges and ticks.
     ctx.strokeStyle = '#d0d7de';
