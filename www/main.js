@@ -34,7 +34,7 @@ const runner = new Runner(core, state, {
     views.renderMessages(state);
   },
   stopped: (time) => {
-    state.stale = `Stopped at t = ${time.toFixed(2)} s of ${state.scenario.horizon} s: the plots and tables are not those of the controls' scenario. Run to end runs it.`;
+    state.stale = `Stopped at t = ${time.toFixed(2)} s of ${state.scenario.horizon} s: the plots and tables do not show the controls' scenario to its horizon. Run to end runs it.`;
     views.showStopped(state, time);
   },
   finished: (timing) => {
@@ -78,6 +78,12 @@ function recover(e) {
   const text = String(e?.message ?? e).split('\n')[0];
   traps++;
   state.messages.core = `The WebAssembly core stopped with an internal error (${text}) on this scenario; the page went back to the last valid run. Please report the link if it is reproducible.`;
+  if (traps > 5) {
+    // Even the defaults trap: stop trying, say so.
+    state.messages.core += ' The core keeps failing: reload the page.';
+    views.renderMessages(state);
+    return;
+  }
   // The trapped Playground may hold a borrow: drop it rather than call into it again.
   state.pg = null;
   runner.respawnWorkers();
