@@ -206,6 +206,47 @@ function download(name, type, text) {
   setTimeout(() => { URL.revokeObjectURL(a.href); a.remove(); }, 0);
 }
 
+/**
+ * The whole run's CSV, computed in a Web Worker (the page stays responsive), with the
+ * progress on the CSV button; on the main thread if workers are unavailable.
+ */
+function exportCsv(scenario) {
+  const button = $('btn-csv');
+  let worker;
+  try {
+    worker = new Worker(new URL('./export-worker.js', import.meta.url), { type: 'module' });
+  } catch {
+    download('cloe-run.csv', 'text/csv', runner.finished().csv());
+    return;
+  }
+  button.disabled = true;
+  button.textContent = 'CSV 0 %';
+  const done = () => {
+    worker.terminate();
+    button.disabled = false;
+    button.textContent = 'CSV';
+  };
+  worker.onmessage = ({ data }) => {
+    if (data.progress !== undefined) {
+      button.textContent = `CSV ${Math.floor(data.progress * 100)} %`;
+      return;
+    }
+    done();
+    if (data.error) {
+      state.messages.core = `The CSV export failed: ${data.error}`;
+      views.renderMessages(state);
+    } else {
+      download('cloe-run.csv', 'text/csv', data.csv);
+    }
+  };
+  worker.onerror = (e) => {
+    done();
+    state.messages.core = `The CSV export failed (${e.message}).`;
+    views.renderMessages(state);
+  };
+  worker.postMessage({ scenario });
+}
+
 function wire() {
   for (const p of state.presets) {
     const b = document.createElement('button');
@@ -226,13 +267,19 @@ function wire() {
   $('btn-end').addEventListener('click', () => (state.pg.stepsTaken() === 0 ? runner.rerun() : runner.runToEnd()));
   // Exports need the full run in this thread: after a worker run, it is finished here first.
   $('btn-csv').addEventListener('click', () => {
-    const pg = runner.finished();
+    const pg = state.pg;
     // After Pause or Step the main-thread run is not at the horizon: say the file is partial.
-    if (!pg.done()) {
+    if (state.source === 'pg' && pg.stepsTaken() > 0 && !pg.done()) {
       state.messages.core = `The CSV holds the run up to t = ${pg.time().toFixed(2)} s of ${state.scenario.horizon} s (paused): partial. Run to end first for the whole run.`;
       views.renderMessages(state);
+      download(`cloe-run-partial-${pg.time().toFixed(1)}s.csv`, 'text/csv', pg.csv());
+      return;
     }
-    download(pg.done() ? 'cloe-run.csv' : `cloe-run-partial-${pg.time().toFixed(1)}s.csv`, 'text/csv', pg.csv());
+    if (pg.done()) {
+      download('cloe-run.csv', 'text/csv', pg.csv());
+      return;
+    }
+    exportCsv(state.scenario);
   });
   $('btn-json').addEventListener('click', () => {
     const pg = runner.finished();

@@ -730,3 +730,22 @@ test('Copy link writes only what differs from the nearest preset; Embed writes t
   assert.deepEqual(po, []);
   await page.close();
 });
+
+test('the CSV of a worker run is written in a Web Worker with progress, equal to the main thread\'s', async () => {
+  const hash = '#s=' + encodeURIComponent(JSON.stringify({ horizon: 60, seed: 3 }));
+  const { page, problems } = await open(`${origin}${BASE}${hash}`);
+  const { page: main, problems: pm } = await open(`${origin}${BASE}?workers=0${hash}`);
+  const pending = csvOf(page);
+  // The click returned at once: the button shows the export's progress while the worker runs.
+  assert.match(await page.textContent('#btn-csv'), /^CSV \d+ %$/);
+  assert.equal(await page.isDisabled('#btn-csv'), true);
+  const csv = await pending;
+  assert.equal(csv, await csvOf(main));
+  assert.equal(csv.trim().split('\n').length, 1 + 60000 / 20 + 1, 'header and every recorded sample');
+  await page.waitForFunction(() => document.getElementById('btn-csv').textContent === 'CSV');
+  assert.equal(await page.isDisabled('#btn-csv'), false);
+  assert.deepEqual(problems, []);
+  assert.deepEqual(pm, []);
+  await page.close();
+  await main.close();
+});
