@@ -16,18 +16,44 @@ export class Path3D {
     this.az = -50 * DEG;
     this.el = 25 * DEG;
     this.data = null;
+    // A mouse or pen drag rotates; on a touch screen one finger scrolls the page (CSS
+    // touch-action: pan-x pan-y) and two fingers rotate (their midpoint's movement).
     let drag = null;
+    const touches = new Map();
+    const mid = () => {
+      const ps = [...touches.values()];
+      return { x: ps.reduce((a, p) => a + p.x, 0) / ps.length, y: ps.reduce((a, p) => a + p.y, 0) / ps.length };
+    };
+    const start = (x, y) => { drag = { x, y, az: this.az, el: this.el }; };
     canvas.addEventListener('pointerdown', (e) => {
-      drag = { x: e.clientX, y: e.clientY, az: this.az, el: this.el };
+      if (e.pointerType === 'touch') {
+        touches.set(e.pointerId, { x: e.clientX, y: e.clientY });
+        if (touches.size === 2) {
+          const m = mid();
+          start(m.x, m.y);
+        }
+        return;
+      }
+      start(e.clientX, e.clientY);
       canvas.setPointerCapture(e.pointerId);
     });
     canvas.addEventListener('pointermove', (e) => {
+      let p = { x: e.clientX, y: e.clientY };
+      if (e.pointerType === 'touch') {
+        if (!touches.has(e.pointerId)) return;
+        touches.set(e.pointerId, p);
+        if (touches.size !== 2) return;
+        p = mid();
+      }
       if (!drag) return;
-      this.az = drag.az - (e.clientX - drag.x) * 0.01;
-      this.el = Math.max(-89 * DEG, Math.min(89 * DEG, drag.el + (e.clientY - drag.y) * 0.01));
+      this.az = drag.az - (p.x - drag.x) * 0.01;
+      this.el = Math.max(-89 * DEG, Math.min(89 * DEG, drag.el + (p.y - drag.y) * 0.01));
       this.draw();
     });
-    const end = () => { drag = null; };
+    const end = (e) => {
+      touches.delete(e.pointerId);
+      if (e.pointerType !== 'touch' || touches.size < 2) drag = null;
+    };
     canvas.addEventListener('pointerup', end);
     canvas.addEventListener('pointercancel', end);
     canvas.addEventListener('keydown', (e) => {
@@ -41,17 +67,28 @@ export class Path3D {
   }
 
   /**
-   * `paths` = [{ label, color, xs, ys, zs, width?, dots? }]; the first path sets the box.
+   * `paths` = [{ label, color, xs, ys, zs, width?, dash?, dots?, box?, ends? }], drawn in
+   * order; the paths with `box` set the box (all of them if none has), the others are clipped
+   * to it (a diverged case does not rescale it); `ends` marks start (ring) and end (dot).
    */
   setData(paths) {
     this.data = paths;
     this.draw();
   }
 
+  /** Looks from azimuth `az` and elevation `el` (degrees): `(0, 89)` is the top view. */
+  look(az, el) {
+    this.az = az * DEG;
+    this.el = el * DEG;
+    this.draw();
+  }
+
   resize() {
     const dpr = window.devicePixelRatio || 1;
     const w = Math.max(240, this.canvas.clientWidth || 480);
-    const h = Math.round(Math.min(480, Math.max(260, w * 0.62)));
+    let h = Math.round(Math.min(480, Math.max(260, w * 0.62)));
+    // In an embed the path fits the frame below it (transport bar and key above).
+    if (document.body.classList.contains('embed')) h = Math.max(200, Math.min(h, window.innerHeight - this.canvas.getBoundingClientRect().top - window.scrollY - 12));
     this.canvas.width = Math.round(w * dpr);
     this.canvas.height = Math.round(h * dpr);
     this.canvas.style.height = h + 'px';
@@ -60,7 +97,8 @@ export class Path3D {
 
   bounds() {
     const b = [[Infinity, -Infinity], [Infinity, -Infinity], [Infinity, -Infinity]];
-    for (const p of this.data) {
+    const boxed = this.data.some((p) => p.box) ? this.data.filter((p) => p.box) : this.data;
+    for (const p of boxed) {
       [p.xs, p.ys, p.zs].forEach((arr, i) => {
         for (const v of arr) {
           if (v == null || !Number.isFinite(v)) continue;
@@ -92,13 +130,23 @@ export class Path3D {
     const half = Math.max(...b.map((r) => (r[1] - r[0]) / 2));
     const ca = Math.cos(this.az), sa = Math.sin(this.az);
     const ce = Math.cos(this.el), se = Math.sin(this.el);
-    const scale = (Math.min(W, H) * 0.36) / half;
-    const proj = (x, y, z) => {
+    // Clip what leaves the box by more than a fifth of it (a diverged tail).
+    const pad = b.map((r) => (r[1] - r[0]) * 0.2);
+    const inside = (x, y, z) => [x, y, z].every((v, i) => v >= b[i][0] - pad[i] && v <= b[i][1] + pad[i]);
+    const view = (x, y, z) => {
       const X = x - ctr[0], Y = y - ctr[1], Z = z - ctr[2];
-      const u = ca * X - sa * Y;
-      const v = sa * X + ca * Y;
-      const sy = Z * ce - v * se;
-      return [W / 2 + u * scale, H / 2 - sy * scale];
+      return [ca * X - sa * Y, Z * ce - (sa * X + ca * Y) * se];
+    };
+    // The projected box fills the canvas (margins for the tick and axis labels).
+    const ext = [[Infinity, -Infinity], [Infinity, -Infinity]];
+    for (const x of b[0]) for (const y of b[1]) for (const z of b[2]) {
+      view(x, y, z).forEach((v, i) => { ext[i][0] = Math.min(ext[i][0], v); ext[i][1] = Math.max(ext[i][1], v); });
+    }
+    const scale = Math.min((W - 90) / Math.max(1e-9, ext[0][1] - ext[0][0]), (H - 70) / Math.max(1e-9, ext[1][1] - ext[1][0]), (Math.min(W, H) * 0.6) / half);
+    const mid = [(ext[0][0] + ext[0][1]) / 2, (ext[1][0] + ext[1][1]) / 2];
+    const proj = (x, y, z) => {
+      const [u, sy] = view(x, y, z);
+      return [W / 2 + (u - mid[0]) * scale, H / 2 - (sy - mid[1]) * scale];
     };
     // Box edges and ticks.
     ctx.strokeStyle = '#d0d7de';
@@ -121,6 +169,8 @@ export class Path3D {
       const step = niceStep(hi - lo, 4);
       const base = [b[0][0], b[1][0], b[2][0]];
       for (let v = Math.ceil(lo / step) * step; v <= hi + 1e-9; v += step) {
+        // The three axes meet at the corner: only x labels its first tick there.
+        if (axis > 0 && v - lo < step * 0.5) continue;
         const pt = base.slice();
         pt[axis] = v;
         const p = proj(...pt);
@@ -148,18 +198,29 @@ export class Path3D {
       }
       ctx.strokeStyle = path.color;
       ctx.lineWidth = path.width ?? 1.5;
+      ctx.setLineDash(path.dash ?? []);
       ctx.beginPath();
       let pen = false;
       for (let i = 0; i < xs.length; i++) {
-        if (xs[i] == null) { pen = false; continue; }
+        if (xs[i] == null || !inside(xs[i], ys[i], zs[i])) { pen = false; continue; }
         const p = proj(xs[i], ys[i], zs[i]);
         if (pen) ctx.lineTo(p[0], p[1]); else ctx.moveTo(p[0], p[1]);
         pen = true;
       }
       ctx.stroke();
+      ctx.setLineDash([]);
+      if (path.ends && xs.length && xs[0] != null) {
+        const p0 = proj(xs[0], ys[0], zs[0]);
+        ctx.lineWidth = 2;
+        ctx.beginPath();
+        ctx.arc(p0[0], p0[1], 5, 0, 2 * Math.PI);
+        ctx.stroke();
+        ctx.fillStyle = path.color;
+        ctx.fillText('start', p0[0] + 7, p0[1] - 4);
+      }
       // Current position marker.
       for (let i = xs.length - 1; i >= 0; i--) {
-        if (xs[i] == null) continue;
+        if (xs[i] == null || !inside(xs[i], ys[i], zs[i])) continue;
         const p = proj(xs[i], ys[i], zs[i]);
         ctx.fillStyle = path.color;
         ctx.beginPath();

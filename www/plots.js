@@ -8,8 +8,18 @@ export const COLORS = {
   measured: 'rgba(120, 130, 140, 0.45)',
 };
 
-function plotWidth(container) {
-  return Math.max(220, Math.floor(container.clientWidth || 300));
+/** The truth's dash pattern (drawn last, on top of the cases). */
+export const TRUTH_DASH = [5, 4];
+
+/** The last non-null value of series `si` (what a legend shows while the cursor is away). */
+function lastValue(u, si) {
+  const d = u.data[si] ?? [];
+  for (let i = d.length - 1; i >= 0; i--) if (d[i] != null) return d[i];
+  return null;
+}
+
+function plotWidth(container, min = 220) {
+  return Math.max(min, Math.floor(container.clientWidth || 300));
 }
 
 /**
@@ -17,24 +27,35 @@ function plotWidth(container) {
  * to `setData` must be as long as `t` (missing samples as null, drawn as gaps).
  */
 export class TimePlot {
-  constructor(container, { title, unit, series, height = 190, sync = null, log = false }) {
+  /**
+   * `compact` (embeds): a third less tall, no legend (the page's key names the series).
+   */
+  constructor(container, { title, unit, series, height = 190, sync = null, log = false, compact = false }) {
+    if (compact) height = Math.round(height * 0.62);
     this.wrap = document.createElement('div');
     this.wrap.className = 'plot';
+    // Reachable by keyboard: a focusable figure named by its title (the legend reads values).
+    this.wrap.tabIndex = 0;
+    this.wrap.setAttribute('role', 'figure');
+    this.wrap.setAttribute('aria-label', `${title}: chart over time t; its legend lists the values at the end of the run`);
     container.appendChild(this.wrap);
     this.series = series;
+    this.compact = compact;
     const opts = {
       title,
-      width: plotWidth(this.wrap),
+      width: plotWidth(this.wrap, compact ? 110 : 220),
       height,
       scales: log ? { x: { time: false }, y: { distr: 3 } } : { x: { time: false } },
-      legend: { live: true },
+      legend: { live: true, show: !compact },
       cursor: sync ? { sync: { key: sync } , drag: { x: true, y: false } } : { drag: { x: true, y: false } },
-      axes: [
+      // Compact: no axis labels (the title names the quantity, the key says t is in s).
+      axes: compact ? [{ size: 26 }, { size: 44 }] : [
         { label: 't (s)', size: 36, labelSize: 14 },
         { label: unit, size: 58, labelSize: 16 },
       ],
       series: [
-        { label: 't', value: (u, v) => (v == null ? '–' : v.toFixed(2) + ' s') },
+        // Away from the plot the legend reads the end of the run, not "–".
+        { label: 't', value: (u, v, si, idx) => { const x = idx == null ? lastValue(u, 0) : v; return x == null ? '' : `${x.toFixed(2)} s${idx == null ? ' (end)' : ''}`; } },
         ...series.map((s) => ({
           label: s.label,
           stroke: s.color,
@@ -42,11 +63,16 @@ export class TimePlot {
           dash: s.dash,
           points: { show: false },
           spanGaps: false,
-          value: (u, v) => (v == null ? '–' : fmt(v)),
+          value: (u, v, si, idx) => { const x = idx == null ? lastValue(u, si) : v; return x == null ? '–' : fmt(x); },
         })),
       ],
     };
     this.u = new uPlot(opts, [[], ...series.map(() => [])], this.wrap);
+  }
+
+  /** Shows or hides series `i` (1-based, as uPlot counts: 0 is t). */
+  show(i, on) {
+    if (this.u.series[i] && this.u.series[i].show !== on) this.u.setSeries(i, { show: on });
   }
 
   setData(t, arrays) {
@@ -54,7 +80,7 @@ export class TimePlot {
   }
 
   resize() {
-    this.u.setSize({ width: plotWidth(this.wrap), height: this.u.height });
+    this.u.setSize({ width: plotWidth(this.wrap, this.compact ? 110 : 220), height: this.u.height });
   }
 
   /** Pixel canvas of the chart (for tests). */

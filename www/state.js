@@ -9,6 +9,8 @@ export function createState() {
   return Object.seal({
     /** The current valid scenario (normalized by the core). */
     scenario: null,
+    /** The last scenario that ran to the horizon (where a trap of the core goes back to). */
+    lastGood: null,
     /** Whether it is the paper's scenario (the paper's values shown in brackets). */
     isPaper: false,
     /** `caseInfo()` of every registered case, and `labels()`, from the core. */
@@ -31,9 +33,14 @@ export function createState() {
     /** Playing in real time. */
     playing: false,
     /** View options from the URL. */
-    view: { embed: false, plots: [] },
-    /** Messages: from the URL, the last rejected edit, the run (divergence). */
-    messages: { url: [], config: null, run: [] },
+    view: { embed: false, plots: [], hidden: [] },
+    /**
+     * Messages: from the URL, the JSON editor's rejected Apply, the run (divergence, trap),
+     * and one per control holding a value not applied (`fields`: data-path → message).
+     */
+    messages: { url: [], config: null, run: [], fields: {}, core: null },
+    /** Why the plots do not show the controls' scenario (null: they do), for the "stale" marker. */
+    stale: null,
     /** The last run's timing, for #timing: { wall, compute, draw, mode, steps, rerun }. */
     timing: null,
     /** The chart objects (built by views.js). */
@@ -130,6 +137,9 @@ export function digestStore(store) {
  */
 export const CASE_PALETTE = ['#0072B2', '#D55E00', '#009E73', '#CC79A7', '#E69F00', '#56B4E9', '#F0E442'];
 
+/** A dash pattern per case position besides its colour (solid, long dash, dots, dash-dot, …). */
+export const CASE_DASHES = [[], [10, 4], [2, 3], [10, 3, 2, 3], [6, 2], [2, 6], [14, 3, 2, 3, 2, 3]];
+
 /** Display properties of each case, built from caseInfo: `{ [number]: { name, label, color } }`. */
 export function caseStyles(infos) {
   return Object.fromEntries(infos.map((info, i) => [info.number, {
@@ -137,6 +147,11 @@ export function caseStyles(infos) {
     label: info.label,
     color: CASE_PALETTE[i % CASE_PALETTE.length],
   }]));
+}
+
+/** The dash pattern of each case, by its position in caseInfo: `{ [number]: number[] }`. */
+export function caseDashes(infos) {
+  return Object.fromEntries(infos.map((info, i) => [info.number, CASE_DASHES[i % CASE_DASHES.length]]));
 }
 
 /** Numbers of the cases enabled in `scenario`, in caseInfo order. */

@@ -441,3 +441,311 @@ test('on the main thread (?workers=0) a case control also re-runs only that case
   await a.close();
   await b.close();
 });
+
+/** Opens every section of the controls. */
+const openAll = (page) => page.evaluate(() => { for (const d of document.querySelectorAll('#controls details')) d.open = true; });
+const editor = 'textarea[data-path=""]';
+
+test('the JSON editor and the controls show one state; Apply merges only the editor\'s edits', async () => {
+  const hash = '#s=' + encodeURIComponent(JSON.stringify({ horizon: 20 }));
+  const { page, problems } = await open(`${origin}${BASE}${hash}`);
+  await openAll(page);
+  await setControl(page, 'seed', 7);
+  // A control edit shows in the editor at once.
+  assert.equal(JSON.parse(await page.inputValue(editor)).seed, 7);
+  // Edit only the horizon in the editor; meanwhile a control changes the metrics window.
+  const text = await page.inputValue(editor);
+  assert.ok(text.split('\n').length < 120, `editor lines: ${text.split('\n').length}`);
+  await page.fill(editor, text.replace(/"horizon": 20\b/, '"horizon": 12'));
+  await setControl(page, 'metrics_start', 3);
+  await page.click('#btn-apply-json');
+  await waitDone(page);
+  assert.equal(await page.inputValue('[data-path="seed"]'), '7', 'Apply kept the control edit of the seed');
+  assert.equal(await page.inputValue('[data-path="metrics_start"]'), '3', 'Apply kept the later control edit');
+  assert.equal(await page.inputValue('[data-path="horizon"]'), '12');
+  const s = JSON.parse(await page.inputValue(editor));
+  assert.deepEqual([s.seed, s.horizon, s.metrics_start], [7, 12, 3]);
+  assert.equal(await page.evaluate((e) => document.querySelector(e).closest('details').open, editor), true, 'the editor stays open');
+  const box = await page.locator(editor).boundingBox();
+  assert.ok(box.height >= 300, `editor height ${box.height}px`);
+  assert.match(await page.textContent('#clock'), /t = 12\.00 s/);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('bad input: one message per field with its label and range, cleared when valid; stale marker', async () => {
+  const hash = '#s=' + encodeURIComponent(JSON.stringify({ horizon: 10 }));
+  const { page, problems } = await open(`${origin}${BASE}${hash}`);
+  const tables = await tableText(page);
+  assert.equal(await page.isVisible('#stale-note'), false);
+  for (const [field, bad] of [['horizon', 'abc'], ['dt', '1e309']]) {
+    await page.fill(`[data-path="${field}"]`, bad);
+    await page.press(`[data-path="${field}"]`, 'Enter');
+  }
+  // The typed text stays; each field has its own message next to it, with label and range.
+  assert.equal(await page.inputValue('[data-path="horizon"]'), 'abc');
+  const msgs = await page.$$eval('.field-error', (es) => es.map((e) => [e.previousElementSibling.querySelector('[data-path]').dataset.path, e.textContent]));
+  assert.equal(msgs.length, 2, JSON.stringify(msgs));
+  assert.deepEqual(msgs.map((m) => m[0]), ['horizon', 'dt']);
+  assert.match(msgs[0][1], /^Horizon \(s\): .*abc.*\(0, 3600\]/);
+  assert.match(msgs[1][1], /^Step dt \(s\): .*1e309.*\(0, 0\.01\]/);
+  assert.doesNotMatch(await page.textContent('#messages'), /invalid type: null/);
+  assert.equal(await page.isVisible('#stale-note'), true, 'stale marker while a control is invalid');
+  assert.equal(await tableText(page), tables, 'the last valid run stays');
+  // Fixing one field clears only its message; a valid edit elsewhere still applies.
+  await setControl(page, 'horizon', 8);
+  assert.deepEqual(await page.$$eval('.field-error', (es) => es.length), 1);
+  assert.match(await page.textContent('#clock'), /t = 8\.00 s/);
+  assert.equal(await page.isVisible('#stale-note'), true);
+  await setControl(page, 'dt', 0.001);
+  assert.equal(await page.locator('.field-error').count(), 0);
+  assert.equal(await page.locator('[aria-invalid="true"]').count(), 0);
+  assert.equal(await page.isVisible('#stale-note'), false);
+  assert.equal(await page.textContent('#messages'), '');
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('Stop ends a long run at once; a new run cancels it and the clock describes the new run', async () => {
+  const { page, problems } = await open(`${origin}${BASE}`);
+  await page.fill('[data-path="horizon"]', '3600');
+  await page.press('[data-path="horizon"]', 'Enter');
+  await page.waitForFunction(() => /t = [1-9]\d*\.\d\d s \/ 3600 s/.test(document.getElementById('clock').textContent));
+  assert.equal(await page.isEnabled('#btn-stop'), true);
+  assert.doesNotMatch(await page.textContent('#timing'), /100,000 steps/, 'no timing of the previous run while running');
+  await page.click('#btn-stop');
+  await page.waitForFunction(() => document.body.dataset.state === 'stopped');
+  assert.match(await page.textContent('#clock'), /\/ 3600 s \(stopped\)/);
+  assert.equal(await page.isVisible('#stale-note'), true);
+  assert.equal(await page.isEnabled('#btn-stop'), false);
+  // Long run again, then back to 100 s while it runs: the 100 s result, timed as one run.
+  await page.fill('[data-path="horizon"]', '3000');
+  await page.press('[data-path="horizon"]', 'Enter');
+  await page.waitForFunction(() => /\/ 3000 s$/.test(document.getElementById('clock').textContent));
+  await setControl(page, 'horizon', 100);
+  assert.match(await page.textContent('#clock'), /^t = 100\.00 s \/ 100 s$/);
+  assert.match(await page.textContent('#timing'), /100,000 steps/);
+  assert.equal(await page.isVisible('#stale-note'), false);
+  const { page: other } = await open(await page.evaluate(() => location.href));
+  assert.equal(await digest(other), await digest(page));
+  assert.deepEqual(problems, []);
+  await page.close();
+  await other.close();
+});
+
+test('resizing or rotating keeps the clock and the plotted run', async () => {
+  const { page, problems } = await open(`${origin}${BASE}`);
+  const sum = await digest(page);
+  for (const viewport of [{ width: 390, height: 844 }, { width: 844, height: 390 }, { width: 1400, height: 900 }]) {
+    await page.setViewportSize(viewport);
+    // The resize handler redraws after a debounce: wait for the charts to take the new width.
+    await page.waitForFunction(() => Math.abs(document.querySelector('#states-grid .uplot').offsetWidth - document.querySelector('#states-grid .plot').clientWidth) < 30);
+    await page.waitForTimeout(250);
+    assert.equal(await page.textContent('#clock'), 't = 100.00 s / 100 s', JSON.stringify(viewport));
+    assert.equal(await page.evaluate(() => document.getElementById('progress').value), 1);
+    assert.equal(await digest(page), sum);
+  }
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('a link whose history exceeds the memory budget shows a message naming the fields; the page stays usable', async () => {
+  const s = { horizon: 3600, dt: 0.0002, record_every: 1 };
+  const { page, problems } = await open(`${origin}${BASE}#s=${encodeURIComponent(JSON.stringify(s))}`);
+  const msg = await page.textContent('#messages');
+  assert.match(msg, /`record_every`/);
+  assert.match(msg, /horizon = 3600 s and dt = 0\.0002 s/);
+  assert.match(msg, /must be in \[\d+, 1000000\]/);
+  assert.match(msg, /512 MB/);
+  assert.match(msg, /defaults/);
+  assert.match(await page.textContent('#clock'), /t = 100\.00 s \/ 100 s/);
+  // The JSON editor refuses the same history with the same message; the run stays.
+  await openAll(page);
+  const text = await page.inputValue(editor);
+  await page.fill(editor, JSON.stringify({ ...JSON.parse(text), ...s }));
+  await page.click('#btn-apply-json');
+  await page.waitForFunction(() => /Scenario JSON: .*record_every/.test(document.getElementById('messages').textContent));
+  assert.equal(await page.isVisible('#stale-note'), true);
+  assert.match(await page.textContent('#clock'), /t = 100\.00 s \/ 100 s/);
+  await page.click('#btn-revert-json');
+  await setControl(page, 'seed', 3);
+  assert.equal(await page.isVisible('#stale-note'), false);
+  assert.match(await page.textContent('#timing'), /100,000 steps/);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('a trap of the WebAssembly core gives a message and the last valid run', async () => {
+  const hash = '#s=' + encodeURIComponent(JSON.stringify({ horizon: 10, seed: 5 }));
+  const { page, problems } = await open(`${origin}${BASE}${hash}`);
+  const sum = await digest(page);
+  await setControl(page, 'seed', 6);
+  assert.notEqual(await digest(page), sum);
+  // Any RuntimeError that escapes (as a trap inside a call into the core does).
+  await page.evaluate(() => { Promise.reject(new WebAssembly.RuntimeError('unreachable')); });
+  await page.waitForFunction(() => /internal error \(unreachable\)/.test(document.getElementById('messages').textContent));
+  await waitDone(page);
+  assert.match(await page.textContent('#clock'), /t = 10\.00 s/);
+  assert.equal(await page.inputValue('[data-path="seed"]'), '6', 'back to the last valid run');
+  // Still usable: a control change runs.
+  await setControl(page, 'seed', 5);
+  assert.equal(await digest(page), sum);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('phone-size run: plots drawn, transport reachable, no horizontal overflow', async () => {
+  const { page, problems } = await open(`${origin}${BASE}`, { width: 390, height: 844 });
+  const inks = await inkPerCanvas(page);
+  assert.ok(inks.length >= 18, `canvases: ${inks.length}`);
+  for (const c of inks) assert.ok(c.ink > 300, `blank canvas ${c.id}: ${c.ink}`);
+  await setControl(page, 'seed', 2);
+  assert.match(await page.textContent('#clock'), /t = 100\.00 s \/ 100 s/);
+  const overflow = await page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
+  assert.ok(overflow <= 1, `horizontal overflow ${overflow}px`);
+  // The first plot starts on the first screen; the play bar stays reachable at the bottom.
+  assert.ok(await page.evaluate(() => document.getElementById('path3d').getBoundingClientRect().top) < 844);
+  await page.evaluate(() => window.scrollTo(0, document.documentElement.scrollHeight));
+  const bar = await page.evaluate(() => document.getElementById('btn-play').getBoundingClientRect());
+  assert.ok(bar.top >= 0 && bar.bottom <= 844, `play button off screen after scrolling: ${JSON.stringify(bar)}`);
+  // Touch targets of the play bar ≥ 44 px; one finger on the 3-D view scrolls the page.
+  const small = await page.evaluate(() => [...document.querySelectorAll('#transport button, #transport select')]
+    .filter((e) => e.offsetParent !== null && e.getBoundingClientRect().height < 44).map((e) => e.id || e.textContent));
+  assert.deepEqual(small, []);
+  assert.equal(await page.evaluate(() => getComputedStyle(document.getElementById('path3d')).touchAction), 'pan-x pan-y');
+  // Headings do not skip a level; no two inputs share an accessible name.
+  const levels = await page.evaluate(() => [...document.querySelectorAll('h1, h2, h3, h4, h5, h6')].map((h) => Number(h.tagName[1])));
+  levels.reduce((prev, l) => { assert.ok(l <= prev + 1, `heading h${l} after h${prev}`); return l; }, 0);
+  const names = await page.evaluate(() => [...document.querySelectorAll('#controls input, #controls select')]
+    .map((e) => e.getAttribute('aria-label') || e.labels?.[0]?.textContent));
+  const dup = names.filter((n, i) => names.indexOf(n) !== i);
+  assert.deepEqual(dup, [], 'inputs with the same name');
+  await page.screenshot({ path: path.join(shots, 'phone-run.png') });
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('one case toggle hides a case in every plot and the 3-D path', async () => {
+  const { page, problems } = await open(`${origin}${BASE}`);
+  const off = () => page.evaluate(() => document.querySelectorAll('.u-legend .u-series.u-off').length);
+  assert.equal(await off(), 0);
+  // Case 2's colour (Okabe–Ito vermillion #D55E00) in the 3-D path, counted in one read-back
+  // of a copy (repeated read-backs of the page's canvas warn).
+  const vermillionOf = () => page.evaluate(() => {
+    const src = document.getElementById('path3d');
+    const c = document.createElement('canvas');
+    c.width = src.width;
+    c.height = src.height;
+    const g = c.getContext('2d', { willReadFrequently: true });
+    g.drawImage(src, 0, 0);
+    const d = g.getImageData(0, 0, c.width, c.height).data;
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) if (Math.abs(d[i] - 213) < 12 && Math.abs(d[i + 1] - 94) < 12 && d[i + 2] < 20) n++;
+    return n;
+  });
+  assert.ok(await vermillionOf() > 50, 'Case 2 is drawn in the 3-D path');
+  await page.click('#key button[data-case="2"]');
+  assert.equal(await page.getAttribute('#key button[data-case="2"]', 'aria-pressed'), 'false');
+  // Case 2 is a series of the 6 state plots, the 9 θ̂ plots, the 2 error norms and the Lyapunov plot.
+  assert.equal(await off(), 18);
+  const left = await vermillionOf();
+  assert.ok(left < 5, `Case 2 pixels left in the 3-D path: ${left}`);
+  await page.click('#key button[data-case="2"]');
+  assert.equal(await off(), 0);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('the page runs and embeds under its Content-Security-Policy with no violation', async () => {
+  const { page, problems } = await open(`${origin}${BASE}`);
+  const csp = await page.getAttribute('meta[http-equiv="Content-Security-Policy"]', 'content');
+  assert.match(csp, /script-src 'self' 'wasm-unsafe-eval'/);
+  assert.doesNotMatch(csp, /'unsafe-inline'|'unsafe-eval'|\*/);
+  assert.equal(await page.locator('script:not([src])').count(), 0, 'no inline script');
+  await setControl(page, 'seed', 4);
+  await page.fill('#sweep-n', '2');
+  await page.click('#btn-sweep');
+  await page.waitForFunction(() => document.body.dataset.sweep === 'done', null, { timeout: 60000 });
+  assert.deepEqual(await page.evaluate(() => globalThis.cloeTest.cspViolations), []);
+  assert.deepEqual(problems, []);
+  await page.close();
+  // Embedded in another page, as the README's iframe snippet does.
+  const host = await browser.newPage({ viewport: { width: 900, height: 700 } });
+  const hostProblems = [];
+  host.on('console', (m) => { if (m.type() === 'error') hostProblems.push(m.text()); });
+  await host.setContent(`<iframe src="${origin}${BASE}?embed=1&plots=path,theta" width="800" height="600" style="border:0"></iframe>`);
+  const frame = await (await host.waitForSelector('iframe')).contentFrame();
+  await frame.waitForFunction(() => document.body.dataset.state === 'done', null, { timeout: 30000 });
+  assert.deepEqual(await frame.evaluate(() => globalThis.cloeTest.cspViolations), []);
+  assert.equal(await frame.isVisible('#panel-theta'), true);
+  assert.deepEqual(hostProblems, []);
+  await host.close();
+});
+
+test('an 800×600 embed of two panels fits its frame; ?preset=NAME picks any preset', async () => {
+  const { page, problems } = await open(`${origin}${BASE}?embed=1&plots=path,theta&preset=nine-case2`, { width: 800, height: 600 });
+  assert.equal(await page.getAttribute('button[data-preset="nine-case2"]', 'aria-pressed'), 'true');
+  assert.match(await page.textContent('#clock'), /\/ 200 s/);
+  const fit = await page.evaluate(() => ({ h: document.documentElement.scrollHeight, w: document.documentElement.scrollWidth }));
+  assert.ok(fit.h <= 600 && fit.w <= 800, `embed overflows its 800×600 frame: ${fit.w}×${fit.h}`);
+  for (const sel of ['#panel-path', '#panel-theta', '#key', '#btn-play']) assert.equal(await page.isVisible(sel), true, sel);
+  const inks = await inkPerCanvas(page);
+  assert.equal(inks.length, 10, 'the path and nine θ̂ plots');
+  for (const c of inks) assert.ok(c.ink > 200, `blank canvas ${c.id}: ${c.ink}`);
+  await page.screenshot({ path: path.join(shots, 'embed-800x600.png') });
+  await page.close();
+  const { page: bad, problems: pb } = await open(`${origin}${BASE}?preset=nope`);
+  assert.match(await bad.textContent('#messages'), /Ignored preset=nope/);
+  assert.equal(await bad.getAttribute('button[data-preset="paper"]', 'aria-pressed'), 'true');
+  assert.deepEqual(problems, []);
+  assert.deepEqual(pb, []);
+  await bad.close();
+});
+
+test('Copy link writes only what differs from the nearest preset; Embed writes the iframe snippet', async () => {
+  const { page, problems } = await open(`${origin}${BASE}?preset=nine-case2`);
+  await setControl(page, 'seed', 7);
+  await page.evaluate(() => { navigator.clipboard.writeText = async (t) => { globalThis.copied = t; }; });
+  await page.click('#btn-share');
+  const link = await page.evaluate(() => globalThis.copied);
+  const u = new URL(link);
+  assert.equal(u.searchParams.get('preset'), 'nine-case2');
+  assert.deepEqual(JSON.parse(decodeURIComponent(u.hash.slice(3))), { seed: 7 });
+  assert.ok(link.length < 120, link);
+  const { page: other, problems: po } = await open(link);
+  assert.equal(await digest(other), await digest(page), 'the short link reproduces the run');
+  assert.equal(await tableText(other), await tableText(page));
+  await other.close();
+  await page.click('#btn-embed');
+  const snippet = await page.inputValue('#embed-snippet');
+  assert.match(snippet, /^<iframe src="[^"]*\?embed=1&amp;plots=path%2Ctheta&amp;preset=nine-case2#s=[^"]*" width="800" height="600"/);
+  await page.click('#embed-dialog label:has-text("tables") input');
+  assert.match(await page.inputValue('#embed-snippet'), /plots=path%2Ctheta%2Ctables/);
+  await page.click('.embed-close');
+  // Exporting after a pause says the file is partial.
+  await page.click('#btn-step');
+  await csvOf(page);
+  assert.match(await page.textContent('#messages'), /partial/);
+  assert.deepEqual(problems, []);
+  assert.deepEqual(po, []);
+  await page.close();
+});
+
+test('the CSV of a worker run is written in a Web Worker with progress, equal to the main thread\'s', async () => {
+  const hash = '#s=' + encodeURIComponent(JSON.stringify({ horizon: 60, seed: 3 }));
+  const { page, problems } = await open(`${origin}${BASE}${hash}`);
+  const { page: main, problems: pm } = await open(`${origin}${BASE}?workers=0${hash}`);
+  const pending = csvOf(page);
+  // The click returned at once: the button shows the export's progress while the worker runs.
+  assert.match(await page.textContent('#btn-csv'), /^CSV \d+ %$/);
+  assert.equal(await page.isDisabled('#btn-csv'), true);
+  const csv = await pending;
+  assert.equal(csv, await csvOf(main));
+  assert.equal(csv.trim().split('\n').length, 1 + 60000 / 20 + 1, 'header and every recorded sample');
+  await page.waitForFunction(() => document.getElementById('btn-csv').textContent === 'CSV');
+  assert.equal(await page.isDisabled('#btn-csv'), false);
+  assert.deepEqual(problems, []);
+  assert.deepEqual(pm, []);
+  await page.close();
+  await main.close();
+});
