@@ -195,16 +195,28 @@ export function renderControls(root, scenario, onChange, ctx) {
   const ieId = `c${uid++}`;
   const ieSel = el('select', { id: ieId, 'data-path': 'initial_estimate' },
     el('option', { value: 'scale', text: 'scale × Θ' }),
-    el('option', { value: 'values', text: 'values' }));
-  const ieValues = s.initial_estimate && 'values' in s.initial_estimate;
-  ieSel.value = ieValues ? 'values' : 'scale';
+    el('option', { value: 'values', text: 'values' }),
+    el('option', { value: 'physical', text: 'prior (physical)' }));
+  const ieKind = ['values', 'physical'].find((k) => s.initial_estimate && k in s.initial_estimate) ?? 'scale';
+  ieSel.value = ieKind;
   ieSel.addEventListener('change', () => edit((o) => {
-    o.initial_estimate = ieSel.value === 'values'
-      ? { values: [0.9, 0.09, 35, 35, 17.6, -0.5, 0.5, 0, 4.9] }
-      : { scale: 0.5 };
+    o.initial_estimate = {
+      values: { values: [0.9, 0.09, 35, 35, 17.6, -0.5, 0.5, 0, 4.9] },
+      // A guess of the drone (the paper's drone 20 % heavier, 30 % more inertia).
+      physical: { physical: { mass: 0.672, drag: 0.12, ixx: 0.0185, iyy: 0.0185, izz: 0.0369, g: 9.81 } },
+      scale: { scale: 0.5 },
+    }[ieSel.value];
   }, { structural: true }));
   ie.appendChild(el('div', { class: 'field' }, el('label', { for: ieId, text: 'Θ̂(0)' }), ieSel));
-  ie.appendChild(ieValues ? vector('initial_estimate.values', THETA, { prefix: 'Θ̂(0) ' }) : number('initial_estimate.scale', 'scale', { full: 'Θ̂(0) scale × Θ' }));
+  if (ieKind === 'values') {
+    ie.appendChild(vector('initial_estimate.values', THETA, { prefix: 'Θ̂(0) ' }));
+  } else if (ieKind === 'physical') {
+    for (const [k, l] of [['mass', 'mass (kg)'], ['drag', 'drag A (kg/s)'], ['ixx', 'Ixx (kg m²)'], ['iyy', 'Iyy (kg m²)'], ['izz', 'Izz (kg m²)'], ['g', 'g (m/s²)']]) {
+      ie.appendChild(number(`initial_estimate.physical.${k}`, l, { full: `prior ${l}` }));
+    }
+  } else {
+    ie.appendChild(number('initial_estimate.scale', 'scale', { full: 'Θ̂(0) scale × Θ' }));
+  }
   root.appendChild(section('Initial estimate Θ̂(0)', false, ie));
 
   // Cases: enabled, then each numeric vector of the case's settings (9 = per parameter,
