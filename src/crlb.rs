@@ -114,6 +114,7 @@ pub fn trajectory_sensitivity(
     mut visit: impl FnMut(u64, &[[f64; P]; 2 * N]),
 ) -> Result<(), ConfigError> {
     s.validate()?;
+    let s = &s.effective();
     let theta = s.theta_true();
     let delta: Theta = core::array::from_fn(|k| REL_STEP * theta[k].abs().max(1.0));
     let mut drones = Vec::with_capacity(2 * P);
@@ -170,6 +171,7 @@ pub fn forward_sensitivity(
     use crate::ad::closed_loop_jacobian;
     use crate::integrator::{STAGE_TIME, rk4_step};
     s.validate()?;
+    let s = &s.effective();
     let theta = s.theta_true();
     const D: usize = 2 * N + 2 * N * P;
     let mut y = [0.0; D];
@@ -225,7 +227,7 @@ pub fn forward_sensitivity(
 /// The Fisher information of a run of `s` (see the module documentation). Flies 18 drones
 /// (about 5 times the cost of the drone alone in a run).
 pub fn fisher(s: &Scenario) -> Result<Fisher, ConfigError> {
-    let (std_q, std_qd) = s.noise.std();
+    let (std_q, std_qd) = s.effective().noise.std();
     let w: [f64; 2 * N] = core::array::from_fn(|i| {
         let sd = if i < N { std_q[i] } else { std_qd[i - N] };
         if sd > 0.0 { 1.0 / (sd * sd) } else { 0.0 }

@@ -6,18 +6,15 @@
 //! Izz/Ixx uniform in [1.5, 2.5], g = 9.81; and a **prior** per drone: each physical
 //! quantity (not g) off by a factor log-uniform in [1/2, 2].
 //!
-//! **Adapting a scenario to a drone** ([`adapt`]) uses the prior only, never the true drone:
-//! Θ̂(0) from the prior; η scaled so that the prior's drone would see the accelerations the
-//! paper's drone sees (F by m_prior/m_paper, τφ, τθ, τψ by Ixx, Iyy, Izz of the prior over
-//! the paper's); dt shrunk, if needed, to 1/λ_prior with λ_prior the prior's fastest
-//! attitude pole (so that dt·λ ≤ 2 for a true drone up to 2× stiffer than the prior, the
-//! largest prior error drawn); projection boxes of the update laws replaced by [prior/4,
-//! 4·prior] for θ1…θ5 and θ9 ([0, 4·prior] for θ2, [−5, 5] for θ6…θ8). The drone itself
-//! (`plant`) is the drawn one.
+//! **Adapting a scenario to a drone** ([`adapt`]) sets the drawn drone as `plant`, its prior
+//! as `initial_estimate` and turns `prior_adapted` on: everything else that depends on the
+//! drone is then derived from the prior only, never from the true drone (see
+//! [`Scenario::effective`]: η scaled by the prior's mass and inertias, dt from the prior's
+//! fastest attitude pole — dt·λ ≤ 2 for a true drone up to 2× stiffer than the prior, the
+//! largest prior error drawn — and projection boxes around the prior).
 
 use crate::error::ConfigError;
-use crate::estimator::Bounds;
-use crate::quadcopter::{P, Physical, THETA_PAPER, attitude_stiffness};
+use crate::quadcopter::{P, Physical};
 use crate::report::Report;
 use crate::scenario::{InitialEstimate, PlantSpec, Scenario};
 use crate::simulation::Simulation;
@@ -38,18 +35,7 @@ pub struct Member {
     pub prior: Physical,
 }
 
-/// The paper's drone as physical quantities (mass 0.56 kg, Ixx = Iyy = 0.0142, Izz = 0.0284).
-pub fn paper_drone() -> Physical {
-    let t = THETA_PAPER;
-    Physical {
-        mass: 1.0 / t[0],
-        drag: t[1] / t[0],
-        ixx: 1.0 / t[2],
-        iyy: 1.0 / t[3],
-        izz: 1.0 / t[4],
-        g: t[8],
-    }
-}
+pub use crate::scenario::prior::paper_drone;
 
 struct Draws(Xoshiro256PlusPlus);
 
@@ -102,59 +88,14 @@ pub fn draw(n: usize, seed: u64) -> Vec<Member> {
         .collect()
 }
 
-/// `base` adapted to fly `m`'s drone, from `m`'s prior only (see the module documentation).
+/// `base` set to fly `m`'s drone from `m`'s prior: `plant` the drawn drone,
+/// `initial_estimate` its prior, `prior_adapted` on, so that everything else that depends on
+/// the drone is derived from the prior ([`Scenario::effective`]).
 pub fn adapt(base: &Scenario, m: &Member) -> Scenario {
     let mut s = base.clone();
-    let (paper, prior) = (paper_drone(), &m.prior);
     s.plant = PlantSpec::Physical(m.drone);
-    s.initial_estimate = InitialEstimate::Physical(*prior);
-    let scale = [
-        prior.mass / paper.mass,
-        prior.ixx / paper.ixx,
-        prior.iyy / paper.iyy,
-        prior.izz / paper.izz,
-    ];
-    for (c, channel) in [
-        &mut s.excitation.force,
-        &mut s.excitation.tau_phi,
-        &mut s.excitation.tau_theta,
-        &mut s.excitation.tau_psi,
-    ]
-    .into_iter()
-    .enumerate()
-    {
-        for sine in channel.iter_mut() {
-            sine.amplitude *= scale[c];
-        }
-    }
-    let g = &s.controller;
-    let th = prior.theta();
-    let lam = (0..3)
-        .map(|j| attitude_stiffness(th[2 + j], g.kp_att[j], g.kd_att[j]))
-        .fold(0.0, f64::max);
-    if s.dt * lam > 1.0 {
-        s.dt = 1.0 / lam;
-    }
-    let bounds = Bounds {
-        lower: core::array::from_fn(|k| match k {
-            1 => 0.0,
-            5..=7 => -5.0,
-            _ => th[k] / 4.0,
-        }),
-        upper: core::array::from_fn(|k| match k {
-            5..=7 => 5.0,
-            _ => th[k] * 4.0,
-        }),
-    };
-    for c in [
-        &mut s.cases.physics.law,
-        &mut s.cases.admittance.law,
-        &mut s.cases.nested.law,
-    ] {
-        if c.projection.is_some() {
-            c.projection = Some(bounds.clone());
-        }
-    }
+    s.initial_estimate = InitialEstimate::Physical(m.prior);
+    s.prior_adapted = true;
     s
 }
 

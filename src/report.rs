@@ -109,7 +109,7 @@ impl Report {
         let theta = sim.theta_true();
         Self {
             time: sim.time(),
-            horizon: sim.steps_total() as f64 * sim.scenario().dt,
+            horizon: sim.steps_total() as f64 * sim.effective_scenario().dt,
             done: sim.done(),
             plant_diverged: sim.plant_failure().is_some(),
             peaks: sim.peaks(),

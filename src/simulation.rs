@@ -160,6 +160,9 @@ pub struct Rerun {
 /// A running scenario.
 #[derive(Clone, Debug)]
 pub struct Simulation {
+    /// The scenario as given (what [`Simulation::scenario`] returns).
+    given: Scenario,
+    /// What the run uses: [`Scenario::effective`] of `given`.
     scenario: Scenario,
     steps: u64,
     drone: Drone,
@@ -185,8 +188,9 @@ impl Simulation {
         Self::build(scenario, true)
     }
 
-    fn build(scenario: Scenario, record: bool) -> Result<Self, ConfigError> {
-        scenario.validate()?;
+    fn build(given: Scenario, record: bool) -> Result<Self, ConfigError> {
+        given.validate()?;
+        let scenario = given.effective();
         let drone = Drone::new(&scenario);
         let steps = scenario.steps();
         let tape = if record {
@@ -209,6 +213,7 @@ impl Simulation {
             tape,
             cases: Vec::new(),
             buf: Box::default(),
+            given,
             scenario,
         };
         let numbers: Vec<u8> = enabled(&sim.scenario).map(|c| c.info().number).collect();
@@ -330,9 +335,11 @@ impl Simulation {
     /// is bit for bit that of a fresh run of `next` stepped to the same time (tested).
     pub fn update(&mut self, next: Scenario) -> Result<Rerun, ConfigError> {
         next.validate()?;
+        let given = next;
+        let next = given.effective();
         let replay = self.tape.is_some() && self.scenario.same_drone(&next);
         if !replay {
-            *self = Self::build(next, self.record)?;
+            *self = Self::build(given, self.record)?;
             return Ok(Rerun {
                 drone: true,
                 cases: self.case_numbers(),
@@ -347,6 +354,7 @@ impl Simulation {
             .map(Some)
             .collect();
         self.scenario = next;
+        self.given = given;
         let mut rerun = Vec::new();
         let numbers: Vec<(u8, &'static str)> = enabled(&self.scenario)
             .map(|c| (c.info().number, c.info().key))
@@ -448,8 +456,16 @@ impl Simulation {
         self.steps
     }
 
-    /// The scenario.
+    /// The scenario as given.
+    // The given scenario, not the effective one the field `scenario` holds.
+    #[allow(clippy::misnamed_getters)]
     pub fn scenario(&self) -> &Scenario {
+        &self.given
+    }
+
+    /// The scenario the run uses ([`Scenario::effective`] of the given one: the same unless
+    /// `prior_adapted`).
+    pub fn effective_scenario(&self) -> &Scenario {
         &self.scenario
     }
 

@@ -204,3 +204,25 @@ fn history_beyond_the_memory_budget_is_refused_naming_record_every() {
         .sum();
     assert_eq!(d.history_series(), 13 + per_case);
 }
+
+/// Numbers survive the scenario's JSON exactly (serde_json's `float_roundtrip`): without it
+/// a value such as 0.010650005325002663 came back one unit in the last place off, so a shared
+/// link or a saved scenario could change a run.
+#[test]
+fn numbers_round_trip_through_json_exactly() {
+    let vals = [
+        0.010650005325002663,
+        0.1 + 0.2,
+        1.0 / 3.0,
+        2.0f64.sqrt(),
+        1e-300,
+        6.02e5,
+        0.7280058240465923,
+        0.035499967340030046,
+        0.019880009940004967,
+    ];
+    let mut s = Scenario::paper();
+    s.initial_estimate = cloe_drone::scenario::InitialEstimate::Values(vals);
+    let back = Scenario::from_json(&s.to_json()).unwrap();
+    assert_eq!(back, s);
+}

@@ -37,16 +37,21 @@ fn adaptation_uses_the_prior_never_the_drone() {
     let a = adapt(&base, &m);
     assert_eq!(a.plant, PlantSpec::Physical(m.drone));
     assert_eq!(a.initial_estimate, InitialEstimate::Physical(m.prior));
+    assert!(a.prior_adapted);
+    let ea = a.effective();
+    assert!(!ea.prior_adapted);
+    assert_eq!(ea.effective(), ea, "effective is idempotent");
     // Another true drone behind the same prior: everything but the plant is the same.
     m.drone.mass *= 1.7;
     m.drone.ixx *= 0.6;
-    let mut b = adapt(&base, &m);
-    assert_ne!(a.plant, b.plant);
-    b.plant = a.plant.clone();
-    assert_eq!(a, b);
-    // With the paper's drone as the prior, the excitation is the preset's.
+    let mut eb = adapt(&base, &m).effective();
+    assert_ne!(ea.plant, eb.plant);
+    eb.plant = ea.plant.clone();
+    assert_eq!(ea, eb);
+    // With the paper's drone as the prior, the excitation is the preset's; a lighter prior
+    // scales the force, a prior with less inertia the torques.
     m.prior = paper_drone();
-    let c = adapt(&base, &m);
+    let c = adapt(&base, &m).effective();
     for (x, y) in c
         .excitation
         .channels()
@@ -57,6 +62,33 @@ fn adaptation_uses_the_prior_never_the_drone() {
             assert!((s.amplitude - t.amplitude).abs() <= 1e-12 * t.amplitude.abs());
         }
     }
+    m.prior.mass *= 0.5;
+    m.prior.ixx *= 0.25;
+    let d = adapt(&base, &m).effective();
+    let ratio = |x: &[cloe_drone::excitation::Sine], y: &[cloe_drone::excitation::Sine]| {
+        x[0].amplitude / y[0].amplitude
+    };
+    assert!((ratio(&d.excitation.force, &base.excitation.force) - 0.5).abs() < 1e-12);
+    assert!((ratio(&d.excitation.tau_phi, &base.excitation.tau_phi) - 0.25).abs() < 1e-12);
+    // Its attitude pole is 4× faster: dt shrinks to 1/λ_prior.
+    assert!(d.dt < base.dt);
+}
+
+/// `prior_adapted` needs a physical prior, and a run uses the effective scenario while
+/// reporting the given one.
+#[test]
+fn a_prior_adapted_run_uses_the_effective_scenario() {
+    let mut s = Scenario::paper();
+    s.prior_adapted = true;
+    assert_eq!(s.validate().unwrap_err().field, "prior_adapted");
+    let m = draw(1, 4).remove(0);
+    let mut base = Scenario::paper();
+    base.horizon = 2.0;
+    let a = adapt(&base, &m);
+    let sim = cloe_drone::Simulation::new(a.clone()).unwrap();
+    assert_eq!(sim.scenario(), &a);
+    assert_eq!(sim.effective_scenario(), &a.effective());
+    assert_eq!(sim.steps_total(), a.effective().steps());
 }
 
 #[test]

@@ -24,6 +24,7 @@ export function presetSentence(id) {
   if (id === 'nine') return 'All nine: all three — beyond the paper, a 200 s flight with a yaw sine and excitation on every channel, tuned so that Case 1 identifies all nine parameters.';
   if (one && !one[1]) return `Paper: Case ${one[2]} — the paper\u2019s simulation with Case ${one[2]} only.`;
   if (one) return `All nine: Case ${one[2]} — the all-nine flight with Case ${one[2]} only.`;
+  if (id === 'robust') return 'Robust: Case 1 (Gauss–Newton) — identifying a drone from a prior guess (Initial estimate: prior), no gain to tune: replace the drone (scenario JSON “plant”) and the prior, keep the rest.';
   return null;
 }
 

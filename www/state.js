@@ -247,6 +247,7 @@ export function presetButtons(names) {
       used.add(all);
     }
   }
-  for (const id of names) if (!used.has(id)) out.push({ id, label: id });
+  const LABELS = { robust: 'Robust: Case 1 (Gauss–Newton)' };
+  for (const id of names) if (!used.has(id)) out.push({ id, label: LABELS[id] ?? id });
   return out;
 }

@@ -10,6 +10,7 @@
 //! each case's `CaseConfig::validate`).
 
 pub mod presets;
+pub mod prior;
 pub mod validate;
 
 pub use crate::error::{ConfigError, ErrorKind};
@@ -114,6 +115,13 @@ pub struct Scenario {
     pub initial_estimate: InitialEstimate,
     /// w(t0), ẇ(t0).
     pub model_start: ModelStartChoice,
+    /// Derive what depends on the drone from the prior (`initial_estimate.physical`), never
+    /// from `plant`: η scaled by the prior's mass and inertias (relative to the paper's
+    /// drone), dt shrunk to 1/λ_prior if needed (λ_prior the prior's fastest attitude pole),
+    /// the update laws' projection boxes around the prior. The run uses
+    /// [`Scenario::effective`]; a user identifying a new drone replaces only `plant` and
+    /// `initial_estimate`.
+    pub prior_adapted: bool,
     /// Estimators.
     pub cases: Cases,
 }
@@ -135,6 +143,7 @@ impl Default for Scenario {
             monitor_window: 10.0,
             initial_estimate: InitialEstimate::default(),
             model_start: ModelStartChoice::default(),
+            prior_adapted: false,
             cases: Cases::default(),
         }
     }
@@ -205,6 +214,8 @@ impl Scenario {
             && self.dt == other.dt
             && self.horizon == other.horizon
             && self.record_every == other.record_every
+            && self.prior_adapted == other.prior_adapted
+            && (!self.prior_adapted || self.initial_estimate == other.initial_estimate)
     }
 
     /// True if the settings every case shares (`initial_estimate`, `model_start`,

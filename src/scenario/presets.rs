@@ -26,12 +26,13 @@ impl Scenario {
             "nine-case1" => only(Self::all_nine(), 1),
             "nine-case2" => only(Self::all_nine(), 2),
             "nine-case3" => only(Self::all_nine(), 3),
+            "robust" => Self::robust(),
             _ => return None,
         })
     }
 
     /// Names accepted by [`Scenario::preset`].
-    pub const PRESETS: [&'static str; 8] = [
+    pub const PRESETS: [&'static str; 9] = [
         "paper",
         "case1",
         "case2",
@@ -40,6 +41,7 @@ impl Scenario {
         "nine-case1",
         "nine-case2",
         "nine-case3",
+        "robust",
     ];
 
     /// The "all nine" scenario: excitation and ψ^d designed from the loop dynamics so that
@@ -126,6 +128,41 @@ impl Scenario {
             normalize: None,
             least_squares: None,
             gauss_newton: None,
+        };
+        s
+    }
+
+    /// The `robust` preset: identifying a drone from a prior, the settings of which a user
+    /// keeps for a new drone, replacing only `plant` and `initial_estimate`. The paper's flight
+    /// and excitation adapted to the prior (`prior_adapted`), Case 1 with the Gauss–Newton law
+    /// and the exact sensitivity (`prior_sd` 0.5: the prior is believed within a factor of
+    /// about 1.6), no projection (a box around the prior was measured to make the family's
+    /// results worse: 14 divergences of 60 instead of 12). The drone is the paper's; the prior
+    /// a guess off by 20–40 % on each quantity.
+    pub fn robust() -> Self {
+        use crate::estimator::{GaussNewton, Sensitivity};
+        use crate::quadcopter::Physical;
+        use crate::scenario::{InitialEstimate, PlantSpec};
+        let paper = super::prior::paper_drone();
+        let mut s = Self::paper().only_case(1);
+        s.plant = PlantSpec::Physical(paper);
+        s.initial_estimate = InitialEstimate::Physical(Physical {
+            mass: paper.mass * 1.3,
+            drag: paper.drag * 0.7,
+            ixx: paper.ixx * 1.4,
+            iyy: paper.iyy * 0.75,
+            izz: paper.izz * 1.25,
+            g: paper.g,
+        });
+        s.prior_adapted = true;
+        s.cases.physics.law = UpdateLaw {
+            gauss_newton: Some(GaussNewton {
+                prior_sd: 0.5,
+                forgetting: 0.0,
+                max_trace_factor: 1.0,
+                sensitivity: Sensitivity::Exact,
+            }),
+            ..UpdateLaw::default()
         };
         s
     }

@@ -58,7 +58,23 @@ impl Scenario {
     }
 
     /// Checks every field; the error names the first offending one and the allowed range.
+    /// With `prior_adapted`, the prior must be physical and the effective scenario (what the
+    /// run uses, [`Scenario::effective`]) is checked.
     pub fn validate(&self) -> Result<(), ConfigError> {
+        if self.prior_adapted {
+            let InitialEstimate::Physical(p) = &self.initial_estimate else {
+                return Err(ConfigError::relation(
+                    "prior_adapted",
+                    "needs a prior as physical quantities: initial_estimate {\"physical\": {…}}",
+                ));
+            };
+            p.validate("initial_estimate.physical")?;
+            return self.effective().validate();
+        }
+        self.validate_fields()
+    }
+
+    fn validate_fields(&self) -> Result<(), ConfigError> {
         self.validate_plant()?;
         self.validate_initial_state()?;
         self.reference.validate("reference")?;

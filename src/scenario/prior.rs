@@ -1,0 +1,90 @@
+//! A scenario adapted to its prior (`prior_adapted`): everything that depends on the drone is
+//! derived from the user's guess of it (`initial_estimate.physical`), never from the true
+//! drone (`plant`), so that the same settings serve any drone.
+
+use super::{InitialEstimate, Scenario};
+use crate::estimator::Bounds;
+use crate::quadcopter::{Physical, THETA_PAPER, attitude_stiffness};
+
+/// The paper's drone as physical quantities (mass 0.56 kg, Ixx = Iyy = 0.0142, Izz = 0.0284).
+pub fn paper_drone() -> Physical {
+    let t = THETA_PAPER;
+    Physical {
+        mass: 1.0 / t[0],
+        drag: t[1] / t[0],
+        ixx: 1.0 / t[2],
+        iyy: 1.0 / t[3],
+        izz: 1.0 / t[4],
+        g: t[8],
+    }
+}
+
+impl Scenario {
+    /// The scenario the run uses: itself, or with `prior_adapted` what depends on the drone
+    /// derived from the prior — η scaled so that the prior's drone would see the accelerations
+    /// the paper's drone sees (F by m_prior/m_paper, τφ, τθ, τψ by Ixx, Iyy, Izz of the prior
+    /// over the paper's); dt shrunk, if needed, to 1/λ_prior (so that dt·λ ≤ 2 for a true
+    /// drone up to 2× stiffer than the prior); every projection box replaced by [prior/4,
+    /// 4·prior] for θ1…θ5 and θ9 ([0, 4·prior] for θ2, [−5, 5] for θ6…θ8). The result has
+    /// `prior_adapted` false. Without a physical prior it is returned unchanged (validation
+    /// refuses that combination).
+    pub fn effective(&self) -> Scenario {
+        let mut s = self.clone();
+        let InitialEstimate::Physical(prior) = self.initial_estimate else {
+            return s;
+        };
+        if !self.prior_adapted {
+            return s;
+        }
+        s.prior_adapted = false;
+        let paper = paper_drone();
+        let scale = [
+            prior.mass / paper.mass,
+            prior.ixx / paper.ixx,
+            prior.iyy / paper.iyy,
+            prior.izz / paper.izz,
+        ];
+        for (c, channel) in [
+            &mut s.excitation.force,
+            &mut s.excitation.tau_phi,
+            &mut s.excitation.tau_theta,
+            &mut s.excitation.tau_psi,
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            for sine in channel.iter_mut() {
+                sine.amplitude *= scale[c];
+            }
+        }
+        let g = &s.controller;
+        let th = prior.theta();
+        let lam = (0..3)
+            .map(|j| attitude_stiffness(th[2 + j], g.kp_att[j], g.kd_att[j]))
+            .fold(0.0, f64::max);
+        if s.dt * lam > 1.0 {
+            s.dt = 1.0 / lam;
+        }
+        let bounds = Bounds {
+            lower: core::array::from_fn(|k| match k {
+                1 => 0.0,
+                5..=7 => -5.0,
+                _ => th[k] / 4.0,
+            }),
+            upper: core::array::from_fn(|k| match k {
+                5..=7 => 5.0,
+                _ => th[k] * 4.0,
+            }),
+        };
+        for c in [
+            &mut s.cases.physics.law,
+            &mut s.cases.admittance.law,
+            &mut s.cases.nested.law,
+        ] {
+            if c.projection.is_some() {
+                c.projection = Some(bounds.clone());
+            }
+        }
+        s
+    }
+}
