@@ -20,7 +20,7 @@ if (!Number.isInteger(reps) || reps < 1 || reps > 1000) {
   console.error(`bench-wasm: --reps must be an integer in [1, 1000], got ${args[repsAt + 1]}`);
   process.exit(2);
 }
-const CONFIGS = [['case1', 'case1'], ['case2', 'case2'], ['case3', 'case3'], ['all', 'paper']];
+const CONFIGS = [['case1', 'case1'], ['case2', 'case2'], ['case3', 'case3'], ['all', 'paper'], ['gn', 'robust']];
 
 function once(scenario) {
   const pg = new pkg.Playground(scenario);

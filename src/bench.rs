@@ -14,17 +14,19 @@ use serde::Serialize;
 use std::time::Instant;
 
 /// Configurations measured, in order: name and preset.
-pub const CONFIGS: [(&str, &str); 4] = [
+pub const CONFIGS: [(&str, &str); 5] = [
     ("case1", "case1"),
     ("case2", "case2"),
     ("case3", "case3"),
     ("all", "paper"),
+    ("gn", "robust"),
 ];
 
 /// Result for one configuration.
 #[derive(Clone, Debug, Serialize)]
 pub struct BenchResult {
-    /// "case1", "case2", "case3", "all", or "rerunN" (a re-run of case N alone).
+    /// "case1", "case2", "case3", "all", "gn" (the `robust` preset: Case 1 with the
+    /// Gauss–Newton law and the exact sensitivity), or "rerunN" (a re-run of case N alone).
     pub config: String,
     /// Enabled cases.
     pub cases: usize,
