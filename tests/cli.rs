@@ -64,7 +64,19 @@ fn run_json_has_the_documented_fields_and_csv_is_written() {
     assert_eq!(doc["scenario"]["seed"].as_u64(), Some(3));
     let text = std::fs::read_to_string(&csv).unwrap();
     let lines: Vec<&str> = text.lines().collect();
-    assert!(lines[0].starts_with("t,x_true,"));
+    // Units in the names, the angles as roll/pitch/yaw (no clash with the parameters θ_k),
+    // times with the decimals of dt.
+    assert!(lines[0].starts_with("t_s,x_true_m,"), "{}", lines[0]);
+    assert!(lines[0].contains(",pitch_true_rad,") && lines[0].contains(",case1_theta1,"));
+    assert!(!lines[0].contains("theta_true"));
+    assert!(
+        lines
+            .iter()
+            .skip(1)
+            .all(|l| l.split(',').next().unwrap().len() <= 8),
+        "{}",
+        lines[40]
+    );
     // 2 s at dt = 1 ms, one row every 20 steps, plus the header and the final sample.
     assert_eq!(lines.len(), 1 + 101);
     assert_eq!(lines[1].split(',').count(), lines[0].split(',').count());

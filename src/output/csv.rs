@@ -1,25 +1,48 @@
 //! The decimated history as CSV.
 
-use crate::quadcopter::{COORD_NAMES, N, P};
+use crate::quadcopter::{N, P};
 use crate::simulation::Simulation;
 use std::fmt::Write as _;
 
-/// The decimated history as CSV: t, true q, measured q, then per case w, Θ̂ and its theory
-/// series (`case{n}_lyapunov`: V for Case 1, W for Cases 2/3, against the truth; Case 1
-/// also `case1_E_norm` and `case1_mu1`, Theorem 1's ‖E‖ and practical bound). A diverged
-/// case's cells are empty after it stopped.
+/// Column names of the coordinates with their units: the angles as roll, pitch, yaw, so that
+/// no column of the pitch angle θ reads like one of the parameters θ_k.
+pub const COLUMNS: [&str; N] = ["x_m", "y_m", "z_m", "roll_rad", "pitch_rad", "yaw_rad"];
+
+/// Decimals that write every multiple of `dt` exactly (3 for dt = 1 ms), at most 12.
+fn decimals(dt: f64) -> usize {
+    let mut x = dt;
+    for d in 0..12 {
+        if (x - x.round()).abs() <= 1e-9 * x.abs().max(1.0) {
+            return d;
+        }
+        x *= 10.0;
+    }
+    12
+}
+
+/// The decimated history as CSV, units in the column names: `t_s`, the true and measured
+/// coordinates (`x_true_m` … `yaw_meas_rad`), then per case n its output (`casen_w_x_m` …),
+/// its estimates `casen_theta1` … `casen_theta9` (in θ_k's own units, see the README) and its
+/// theory series (`casen_lyapunov`: V for Case 1, W for Cases 2/3, against the truth; Case 1
+/// also `case1_E_norm` and `case1_mu1`, Theorem 1's ‖E‖ and practical bound). Times are
+/// written with the decimals of dt (3.82, not 3.8200000000000003); every other number in the
+/// shortest form that reads back to the same f64. A diverged case's cells are empty after it
+/// stopped.
 pub fn history_csv(sim: &Simulation) -> String {
     let h = sim.history();
     let cases = sim.case_numbers();
-    let mut s = String::from("t");
-    for n in COORD_NAMES {
-        let _ = write!(s, ",{n}_true");
+    let td = decimals(sim.effective_scenario().dt);
+    let mut s = String::from("t_s");
+    for n in COLUMNS {
+        let (name, unit) = n.split_once('_').expect("name_unit");
+        let _ = write!(s, ",{name}_true_{unit}");
     }
-    for n in COORD_NAMES {
-        let _ = write!(s, ",{n}_meas");
+    for n in COLUMNS {
+        let (name, unit) = n.split_once('_').expect("name_unit");
+        let _ = write!(s, ",{name}_meas_{unit}");
     }
     for (c, ch) in cases.iter().zip(&h.cases) {
-        for n in COORD_NAMES {
+        for n in COLUMNS {
             let _ = write!(s, ",case{c}_w_{n}");
         }
         for k in 0..P {
@@ -31,7 +54,7 @@ pub fn history_csv(sim: &Simulation) -> String {
     }
     s.push('\n');
     for r in 0..h.t.len() {
-        let _ = write!(s, "{}", h.t[r]);
+        let _ = write!(s, "{:.td$}", h.t[r]);
         for i in 0..N {
             let _ = write!(s, ",{}", h.q[i][r]);
         }
