@@ -239,7 +239,7 @@ export function drawAll(state) {
     const styles = caseStyles(state.infos);
     state.messages.run = report.cases
       .filter((c) => c.diverged)
-      .map((c) => `Case ${c.case} (${styles[c.case].name}) diverged at t = ${c.divergence.time.toFixed(3)} s and was stopped: ${c.divergence.reason}. Its curves end there.`);
+      .map((c) => `${styles[c.case].name} diverged at t = ${c.divergence.time.toFixed(3)} s and was stopped: ${c.divergence.reason}. Its curves end there.`);
     if (report.plant_diverged) state.messages.run.push('The simulated drone itself diverged; the run was stopped.');
   }
   renderMessages(state);

@@ -224,7 +224,8 @@ test('a diverging case stops with a visible message', async () => {
   const s = { horizon: 5, cases: { physics: { gamma: Array(9).fill(1e7) } } };
   const { page, problems } = await open(`${origin}${BASE}#s=${encodeURIComponent(JSON.stringify(s))}`);
   const msg = await page.textContent('#messages');
-  assert.match(msg, /Case 1 \(Case 1 physics\) diverged at t = /);
+  assert.match(msg, /Case 1 physics diverged at t = /);
+  assert.doesNotMatch(msg, /Case 1 \(Case 1/, "the case named once");
   assert.doesNotMatch(await tableText(page), /NaN/);
   assert.deepEqual(problems, []);
   await page.close();
