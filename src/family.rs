@@ -215,9 +215,9 @@ pub fn run(
     crlb: bool,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Family, ConfigError> {
+    let scenarios: Vec<Scenario> = members.iter().map(|m| adapt(base, m)).collect();
     let mut jobs = Vec::new();
-    for m in members {
-        let s = adapt(base, m);
+    for (pos, (m, s)) in members.iter().zip(&scenarios).enumerate() {
         s.validate().map_err(|e| {
             ConfigError::relation(
                 e.field.clone(),
@@ -227,10 +227,9 @@ pub fn run(
         for &seed in seeds {
             let mut s = s.clone();
             s.seed = seed;
-            jobs.push(((m.index, seed), s));
+            jobs.push(((m.index, seed), pos, s));
         }
     }
-    let scenarios: Vec<Scenario> = members.iter().map(|m| adapt(base, m)).collect();
     // Progress counts the bounds (one per member, with `crlb`) and then the runs.
     let total = jobs.len() + if crlb { members.len() } else { 0 };
     // A member whose drone cannot be flown (it diverges: the printed controller does not
@@ -245,11 +244,11 @@ pub fn run(
     });
     let first = if crlb { members.len() } else { 0 };
     let on_run = |d: usize, _: usize| progress(first + d, total);
-    let results: Vec<((usize, u64), Report)> = parallel(&jobs, threads, &on_run, |(id, s)| {
+    let results: Vec<((usize, u64), Report)> = parallel(&jobs, threads, &on_run, |(id, pos, s)| {
         let mut sim = Simulation::new(s.clone()).expect("validated");
         sim.run_to_end();
         let mut r = Report::of(&sim);
-        if let Some(Some(b)) = bounds.as_ref().map(|b| &b[id.0]) {
+        if let Some(Some(b)) = bounds.as_ref().map(|b| &b[*pos]) {
             r.add_crlb(b);
         }
         (*id, r)

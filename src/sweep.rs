@@ -4,6 +4,7 @@
 //! Worker instead.
 
 use crate::error::ConfigError;
+use crate::quadcopter::P;
 use crate::report::{CaseReport, Report};
 use crate::scenario::{MAX_SEED, Scenario};
 use crate::simulation::Simulation;
@@ -74,7 +75,7 @@ pub struct CaseSweep {
     /// sensors (1 σ, % as Table II; the same for every seed, which changes only the noise
     /// draw), per parameter (`null`: not identifiable).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub crlb_pct: Option<[Option<f64>; 9]>,
+    pub crlb_pct: Option<[Option<f64>; P]>,
     /// With the bound: |Θ̃_k|/σ_k over the seeds (`null` where not identifiable).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub efficiency: Option<Vec<Option<Stat>>>,
@@ -184,7 +185,7 @@ pub fn aggregate(results: &[(u64, Report)]) -> Sweep {
                 rms_error_vs_truth: stats(&|r, k| r.rms_error_vs_truth[k], 6),
                 crlb_pct: results[0].1.cases[c].crlb_pct,
                 efficiency: results[0].1.cases[c].efficiency.map(|_| {
-                    (0..9)
+                    (0..P)
                         .map(|k| {
                             let v: Vec<(u64, f64)> = ok
                                 .iter()

@@ -72,18 +72,17 @@ impl CaseConfig for PhysicsCase {
     }
     fn build(&self, b: &Build) -> Box<dyn Estimator> {
         match self.law.gauss_newton.map(|g| g.sensitivity) {
-            None => Box::new(self.build_sized::<BASE_DIM>(b, GnMode::Off)),
-            Some(Sensitivity::ErrorDynamics) => {
-                Box::new(self.build_sized::<GN_DIM>(b, GnMode::ErrorDynamics))
-            }
-            Some(Sensitivity::Exact) => Box::new(self.build_sized::<EXACT_DIM>(b, GnMode::Exact)),
+            None => Box::new(self.build_sized::<BASE_DIM>(b)),
+            Some(Sensitivity::ErrorDynamics) => Box::new(self.build_sized::<GN_DIM>(b)),
+            Some(Sensitivity::Exact) => Box::new(self.build_sized::<EXACT_DIM>(b)),
         }
     }
 }
 
 impl PhysicsCase {
     /// The estimator with a state of `D` components (the law's extra states, if any).
-    fn build_sized<const D: usize>(&self, b: &Build, mode: GnMode) -> Physics<D> {
+    /// `D` must hold the law's sensitivity (see [`PhysicsCase::build`]).
+    fn build_sized<const D: usize>(&self, b: &Build) -> Physics<D> {
         let mut e = Physics::<D>::new(
             b.gains.clone(),
             self.gamma,
@@ -91,10 +90,10 @@ impl PhysicsCase {
             b.theta0,
             &b.start(INFO.measures_velocity),
         );
-        if mode != GnMode::Off {
+        if let Some(gn) = self.law.gauss_newton {
             e.gain = Gain::with_prior(self.gamma, self.law.clone(), &b.theta0);
             let w = |s: &[f64; N]| s.map(|v| 1.0 / v.max(GN_SIGMA_FLOOR));
-            e.gn = Some((mode, w(&b.noise_std.0), w(&b.noise_std.1)));
+            e.gn = Some((gn.sensitivity, w(&b.noise_std.0), w(&b.noise_std.1)));
         }
         let (kp, kd) = b.gains.per_coordinate();
         let (k1, k2) = closed_loop_gains(&b.truth_theta, &kp, &kd);
@@ -125,13 +124,6 @@ const SENS: usize = BASE_DIM;
 /// Dimension with the exact sensitivity.
 pub const EXACT_DIM: usize = SENS + 2 * N * P;
 
-/// Which Gauss–Newton sensitivity a Case 1 estimator integrates.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum GnMode {
-    Off,
-    ErrorDynamics,
-    Exact,
-}
 /// Smallest sensor σ a Gauss–Newton weight uses (m, rad; m/s, rad/s), so that a noise-free
 /// scenario keeps a finite gain.
 pub const GN_SIGMA_FLOOR: f64 = 1e-3;
@@ -154,7 +146,7 @@ pub struct Physics<const D: usize = BASE_DIM> {
     k: ([f64; N], [f64; N]),
     /// Gauss–Newton sensitivity and weights 1/σ on q and q̇ (set by `build` when the law
     /// asks for it).
-    gn: Option<(GnMode, [f64; N], [f64; N])>,
+    gn: Option<(Sensitivity, [f64; N], [f64; N])>,
 }
 
 impl<const D: usize> Physics<D> {
@@ -220,10 +212,10 @@ impl<const D: usize> Physics<D> {
             dy[LP..BASE_DIM].fill(0.0);
         }
         let g = match &self.gn {
-            Some((GnMode::ErrorDynamics, wq, wqd)) => {
+            Some((Sensitivity::ErrorDynamics, wq, wqd)) => {
                 self.gauss_newton_rhs(y, th, &cl.phi, mq, mqd, &(*wq, *wqd), dy)
             }
-            Some((GnMode::Exact, wq, wqd)) => {
+            Some((Sensitivity::Exact, wq, wqd)) => {
                 self.exact_sensitivity_rhs(y, th, exo, mq, mqd, &(*wq, *wqd), dy)
             }
             _ => sparse_apply_transpose(&m, &s),
@@ -322,7 +314,7 @@ impl<const D: usize> Physics<D> {
             Some((mode, wq, wqd)) => {
                 // P from the sensitivity at the step's start.
                 let mut mm = nalgebra::SMatrix::<f64, P, { 2 * N }>::zeros();
-                if *mode == GnMode::Exact {
+                if *mode == Sensitivity::Exact {
                     for i in 0..2 * N {
                         let wt = if i < N { wq[i] } else { wqd[i - N] };
                         for p in 0..P {

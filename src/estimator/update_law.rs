@@ -117,6 +117,33 @@ pub struct Gain {
     p0_trace: f64,
 }
 
+/// One covariance step of the least-squares and Gauss–Newton laws: P⁻¹ += h·MMᵀ by the
+/// Woodbury identity (P − PM(I/h + MᵀPM)⁻¹MᵀP, symmetrized), then P ·= e^{λh} while
+/// trace P < `max_trace`. Unchanged if I/h + MᵀPM is singular.
+fn covariance_step<const C: usize>(
+    p: &mut [[f64; P]; P],
+    mm: &nalgebra::SMatrix<f64, P, C>,
+    h: f64,
+    max_trace: f64,
+    forgetting: f64,
+) {
+    use nalgebra::SMatrix;
+    let pm = SMatrix::<f64, P, P>::from_fn(|i, j| p[i][j]);
+    let pmm = pm * mm;
+    let x = SMatrix::<f64, C, C>::identity() / h + mm.transpose() * pmm;
+    let Some(xi) = x.try_inverse() else { return };
+    let mut next = pm - pmm * xi * pmm.transpose();
+    next = (next + next.transpose()) * 0.5;
+    if next.trace() < max_trace {
+        next *= libm::exp(forgetting * h);
+    }
+    for i in 0..P {
+        for j in 0..P {
+            p[i][j] = next[(i, j)];
+        }
+    }
+}
+
 /// Smallest |θ̂_k(0)| a Gauss–Newton prior scales with (a prior of 0 still gets an
 /// uncertainty).
 pub const GN_FLOOR: f64 = 0.1;
@@ -218,25 +245,11 @@ impl Gain {
         let (Some(p), Some(ls)) = (self.p.as_mut(), self.law.least_squares) else {
             return;
         };
-        use nalgebra::SMatrix;
-        let pm = SMatrix::<f64, P, P>::from_fn(|i, j| p[i][j]);
-        let mut mm = SMatrix::<f64, P, N>::zeros();
+        let mut mm = nalgebra::SMatrix::<f64, P, N>::zeros();
         for k in 0..NNZ {
             mm[(crate::quadcopter::COL[k], crate::quadcopter::ROW[k])] = m[k];
         }
-        let pmm = pm * mm;
-        let x = SMatrix::<f64, N, N>::identity() / h + mm.transpose() * pmm;
-        let Some(xi) = x.try_inverse() else { return };
-        let mut next = pm - pmm * xi * pmm.transpose();
-        next = (next + next.transpose()) * 0.5;
-        if next.trace() < ls.max_trace {
-            next *= libm::exp(ls.forgetting * h);
-        }
-        for i in 0..P {
-            for j in 0..P {
-                p[i][j] = next[(i, j)];
-            }
-        }
+        covariance_step(p, &mm, h, ls.max_trace, ls.forgetting);
     }
 
     /// Projects `theta` onto the law's box, if any.
@@ -252,22 +265,7 @@ impl Gain {
         let (Some(p), Some(gn)) = (self.p.as_mut(), self.law.gauss_newton) else {
             return;
         };
-        use nalgebra::SMatrix;
-        let pm = SMatrix::<f64, P, P>::from_fn(|i, j| p[i][j]);
-        let mm = *mm;
-        let pmm = pm * mm;
-        let x = SMatrix::<f64, { 2 * N }, { 2 * N }>::identity() / h + mm.transpose() * pmm;
-        let Some(xi) = x.try_inverse() else { return };
-        let mut next = pm - pmm * xi * pmm.transpose();
-        next = (next + next.transpose()) * 0.5;
-        if next.trace() < gn.max_trace_factor * self.p0_trace {
-            next *= libm::exp(gn.forgetting * h);
-        }
-        for i in 0..P {
-            for j in 0..P {
-                p[i][j] = next[(i, j)];
-            }
-        }
+        covariance_step(p, mm, h, gn.max_trace_factor * self.p0_trace, gn.forgetting);
     }
 
     /// End of an estimator step: projects the new Θ̂ and updates the covariance with the
