@@ -181,6 +181,18 @@ fn parallel<J: Sync, R: Send>(
     progress: &(dyn Fn(usize, usize) + Sync),
     f: impl Fn(&J) -> R + Sync,
 ) -> Vec<(usize, R)> {
+    if threads <= 1 {
+        // In this thread (also where threads cannot be spawned: WebAssembly).
+        return jobs
+            .iter()
+            .enumerate()
+            .map(|(i, job)| {
+                let r = f(job);
+                progress(i + 1, jobs.len());
+                (i, r)
+            })
+            .collect();
+    }
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
     let out = Mutex::new(Vec::with_capacity(jobs.len()));
@@ -202,60 +214,46 @@ fn parallel<J: Sync, R: Send>(
     out
 }
 
-/// Runs `base` adapted to each of `members`, for each noise seed of `seeds`, on `threads`
-/// threads; `progress(done, total)` after each run (and each bound). With `crlb`, also the Cramér–Rao bound
-/// of each run (about 5 runs' worth of drone simulation per member; the bound does not depend
-/// on the noise seed) and each estimate's error in units of it; a member whose drone itself
-/// diverges has none.
-pub fn run(
-    base: &Scenario,
+/// `base` adapted to each of `members` ([`adapt`]), each validated: an invalid one is an
+/// error naming the field and the drone.
+pub fn prepare(base: &Scenario, members: &[Member]) -> Result<Vec<Scenario>, ConfigError> {
+    members
+        .iter()
+        .map(|m| {
+            let s = adapt(base, m);
+            s.validate().map_err(|e| {
+                ConfigError::relation(
+                    e.field.clone(),
+                    format!("family drone {}: {}", m.index, e.message()),
+                )
+            })?;
+            Ok(s)
+        })
+        .collect()
+}
+
+/// One run of a family: `adapted` (from [`prepare`]) with noise seed `seed`, to the horizon,
+/// with the bound `bound` added to its report if given.
+pub fn run_one(adapted: &Scenario, seed: u64, bound: Option<&crate::crlb::Crlb>) -> Report {
+    let mut s = adapted.clone();
+    s.seed = seed;
+    let mut sim = Simulation::new(s).expect("validated by prepare");
+    sim.run_to_end();
+    let mut r = Report::of(&sim);
+    if let Some(b) = bound {
+        r.add_crlb(b);
+    }
+    r
+}
+
+/// The family's statistics from its runs (`results`: ((member index, seed), report), in
+/// job order; `crlb`: whether the reports carry the bound). With no run, no case.
+pub fn aggregate(
     members: &[Member],
     seeds: &[u64],
-    threads: usize,
+    results: &[((usize, u64), Report)],
     crlb: bool,
-    progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<Family, ConfigError> {
-    let scenarios: Vec<Scenario> = members.iter().map(|m| adapt(base, m)).collect();
-    let mut jobs = Vec::new();
-    for (pos, (m, s)) in members.iter().zip(&scenarios).enumerate() {
-        s.validate().map_err(|e| {
-            ConfigError::relation(
-                e.field.clone(),
-                format!("family drone {}: {}", m.index, e.message()),
-            )
-        })?;
-        for &seed in seeds {
-            let mut s = s.clone();
-            s.seed = seed;
-            jobs.push(((m.index, seed), pos, s));
-        }
-    }
-    // Progress counts the bounds (one per member, with `crlb`) and then the runs.
-    let total = jobs.len() + if crlb { members.len() } else { 0 };
-    // A member whose drone cannot be flown (it diverges: the printed controller does not
-    // stabilize every drawn drone) gets no bound; its runs report the divergence.
-    let bounds: Option<Vec<Option<crate::crlb::Crlb>>> = crlb.then(|| {
-        parallel(&scenarios, threads, &|d, _| progress(d, total), |s| {
-            crate::crlb::Crlb::of(s).ok()
-        })
-        .into_iter()
-        .map(|(_, b)| b)
-        .collect()
-    });
-    let first = if crlb { members.len() } else { 0 };
-    let on_run = |d: usize, _: usize| progress(first + d, total);
-    let results: Vec<((usize, u64), Report)> = parallel(&jobs, threads, &on_run, |(id, pos, s)| {
-        let mut sim = Simulation::new(s.clone()).expect("validated");
-        sim.run_to_end();
-        let mut r = Report::of(&sim);
-        if let Some(Some(b)) = bounds.as_ref().map(|b| &b[*pos]) {
-            r.add_crlb(b);
-        }
-        (*id, r)
-    })
-    .into_iter()
-    .map(|(_, r)| r)
-    .collect();
+) -> Family {
     let ncases = results.first().map_or(0, |r| r.1.cases.len());
     let cases = (0..ncases)
         .map(|c| {
@@ -279,7 +277,7 @@ pub fn run(
         .iter()
         .map(|r| r.1.peaks.angle_deg[0].max(r.1.peaks.angle_deg[1]))
         .fold(0.0, f64::max);
-    Ok(Family {
+    Family {
         members: members.to_vec(),
         seeds: seeds.to_vec(),
         cases,
@@ -289,5 +287,50 @@ pub fn run(
             .filter(|r| r.1.plant_diverged)
             .map(|r| r.0)
             .collect(),
-    })
+    }
+}
+
+/// Runs `base` adapted to each of `members`, for each noise seed of `seeds`, on `threads`
+/// threads (1: in this thread); `progress(done, total)` after each run (and each bound). With `crlb`, also the Cramér–Rao bound
+/// of each run (about 5 runs' worth of drone simulation per member; the bound does not depend
+/// on the noise seed) and each estimate's error in units of it; a member whose drone itself
+/// diverges has none.
+pub fn run(
+    base: &Scenario,
+    members: &[Member],
+    seeds: &[u64],
+    threads: usize,
+    crlb: bool,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Family, ConfigError> {
+    let scenarios = prepare(base, members)?;
+    let mut jobs = Vec::new();
+    for (pos, m) in members.iter().enumerate() {
+        for &seed in seeds {
+            jobs.push(((m.index, seed), pos));
+        }
+    }
+    // Progress counts the bounds (one per member, with `crlb`) and then the runs.
+    let total = jobs.len() + if crlb { members.len() } else { 0 };
+    // A member whose drone cannot be flown (it diverges: the printed controller does not
+    // stabilize every drawn drone) gets no bound; its runs report the divergence.
+    let bounds: Option<Vec<Option<crate::crlb::Crlb>>> = crlb.then(|| {
+        parallel(&scenarios, threads, &|d, _| progress(d, total), |s| {
+            crate::crlb::Crlb::of(s).ok()
+        })
+        .into_iter()
+        .map(|(_, b)| b)
+        .collect()
+    });
+    let first = if crlb { members.len() } else { 0 };
+    let on_run = |d: usize, _: usize| progress(first + d, total);
+    let results: Vec<((usize, u64), Report)> =
+        parallel(&jobs, threads, &on_run, |&((index, seed), pos)| {
+            let bound = bounds.as_ref().and_then(|b| b[pos].as_ref());
+            ((index, seed), run_one(&scenarios[pos], seed, bound))
+        })
+        .into_iter()
+        .map(|(_, r)| r)
+        .collect();
+    Ok(aggregate(members, seeds, &results, crlb))
 }

@@ -137,12 +137,39 @@ impl Report {
     /// estimate's error in units of it.
     pub fn add_crlb(&mut self, crlb: &Crlb) {
         for c in self.cases.iter_mut() {
-            let velocity = case_info(c.case).is_some_and(|i| i.measures_velocity);
-            let b = crlb.for_case(velocity);
-            c.crlb_pct = Some(b.pct(&c.theta_true));
-            c.efficiency = Some(core::array::from_fn(|k| {
-                b.sigma[k].map(|s| (c.theta_hat[k] - c.theta_true[k]).abs() / s)
-            }));
+            let b = BoundColumns::of(crlb, c.case, &c.theta_true, &c.theta_hat);
+            c.crlb_pct = Some(b.crlb_pct);
+            c.efficiency = Some(b.efficiency);
+        }
+    }
+}
+
+/// The bound's two columns of Table II for one case: σ_k in % (as Table II) for the case's
+/// own sensors, and |θ̂_k − θ_k|/σ_k; `None` where θ_k is not identifiable from the run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BoundColumns {
+    /// Case number.
+    pub case: u8,
+    /// Whether the case's sensors include q̇ (then the bound is the full state's).
+    pub measures_velocity: bool,
+    /// σ_k in % of |θ_k| (100·σ_k where θ_k = 0).
+    pub crlb_pct: [Option<f64>; P],
+    /// |θ̂_k − θ_k| / σ_k.
+    pub efficiency: [Option<f64>; P],
+}
+
+impl BoundColumns {
+    /// The columns of case `case` with estimate `theta_hat` of `theta_true`.
+    pub fn of(crlb: &Crlb, case: u8, theta_true: &Theta, theta_hat: &Theta) -> Self {
+        let measures_velocity = case_info(case).is_some_and(|i| i.measures_velocity);
+        let b = crlb.for_case(measures_velocity);
+        Self {
+            case,
+            measures_velocity,
+            crlb_pct: b.pct(theta_true),
+            efficiency: core::array::from_fn(|k| {
+                b.sigma[k].map(|s| (theta_hat[k] - theta_true[k]).abs() / s)
+            }),
         }
     }
 }

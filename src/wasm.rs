@@ -15,7 +15,8 @@
 //! ```
 //!
 //! Exports: `Playground` (stepwise runs, history getters, `update`), `SweepRunner` (one
-//! scenario over seeds, with the core's statistics), and the free functions
+//! scenario over seeds, with the core's statistics), `CramerRao` (the bound of a run, applied
+//! to estimates), `FamilyRunner` (`cloe family`, one run at a time), and the free functions
 //! `defaultScenario`, `preset` (every name of `presetNames`), `presetNames`,
 //! `validateScenario`, `normalizeScenario`, `caseInfo`, `labels`, `paperTables`.
 //!
@@ -315,6 +316,184 @@ impl SweepRunner {
         let mut r = self.results.clone();
         r.sort_by_key(|x| x.0);
         to_js(&crate::sweep::aggregate(&r))
+    }
+}
+
+/// The Cramér–Rao bound of a run (`crate::crlb`), computed once and applied to the estimates
+/// of any run it covers (the same drone: a change of seed or of a case's settings keeps it).
+#[wasm_bindgen]
+pub struct CramerRao {
+    scenario: Scenario,
+    crlb: crate::crlb::Crlb,
+}
+
+#[derive(serde::Deserialize)]
+struct EstimateIn {
+    case: u8,
+    theta_hat: [f64; P],
+}
+
+#[derive(serde::Deserialize)]
+struct ReportIn {
+    cases: Vec<EstimateIn>,
+}
+
+#[wasm_bindgen]
+impl CramerRao {
+    /// Computes the bound of a run of `scenario`: flies the drone 18 more times (Θ ± δ per
+    /// parameter; ≈ 5 runs of the drone alone), so call it in a worker. Throws an `Error`
+    /// with `.field` for an invalid scenario, or `field` "plant" if a perturbed drone diverges.
+    #[wasm_bindgen(constructor)]
+    pub fn new(scenario: JsValue) -> Result<CramerRao, JsValue> {
+        let scenario = scenario_from_js(scenario).map_err(|e| config_error(&e))?;
+        let crlb = crate::crlb::Crlb::of(&scenario).map_err(|e| config_error(&e))?;
+        Ok(Self { scenario, crlb })
+    }
+
+    /// Whether the bound is also that of a run of `scenario` (`Scenario::same_bound`).
+    pub fn covers(&self, scenario: JsValue) -> Result<bool, JsValue> {
+        let s = scenario_from_js(scenario).map_err(|e| config_error(&e))?;
+        Ok(self.scenario.same_bound(&s))
+    }
+
+    /// Table II's bound columns for the cases of `report` (a `report()` of a run this bound
+    /// covers; only `cases[i].case` and `.theta_hat` are read): `[{ case, measures_velocity,
+    /// crlb_pct: [9], efficiency: [9] }]`, `null` entries for a parameter that is not
+    /// identifiable.
+    pub fn columns(&self, report: JsValue) -> Result<JsValue, JsValue> {
+        let r: ReportIn = serde_wasm_bindgen::from_value(report).map_err(|e| {
+            js_error(
+                &format!("the report must have cases with case and theta_hat: {e}"),
+                "report",
+                "wrong_type",
+            )
+        })?;
+        let theta = self.scenario.theta_true();
+        let cols: Vec<_> = r
+            .cases
+            .iter()
+            .map(|c| crate::report::BoundColumns::of(&self.crlb, c.case, &theta, &c.theta_hat))
+            .collect();
+        to_js(&cols)
+    }
+
+    /// Samples the Fisher information sums over (the run's integration steps + 1).
+    pub fn samples(&self) -> f64 {
+        self.crlb.samples as f64
+    }
+}
+
+/// Largest family the page's `FamilyRunner` accepts, and most noise seeds per drone.
+const MAX_DRONES: f64 = 50.0;
+const MAX_FAMILY_SEEDS: f64 = 10.0;
+
+/// The drone family of `cloe family`, one run at a time (so a worker can report progress and
+/// be stopped), with the core's statistics (`cloe family --json`'s, without the bound).
+#[wasm_bindgen]
+pub struct FamilyRunner {
+    members: Vec<crate::family::Member>,
+    adapted: Vec<Scenario>,
+    seeds: Vec<u64>,
+    results: Vec<((usize, u64), Report)>,
+}
+
+fn integer_arg(name: &str, v: f64, lo: f64, hi: f64) -> Result<f64, JsValue> {
+    if v >= lo && v <= hi && v.fract() == 0.0 {
+        Ok(v)
+    } else {
+        let msg = format!("{name} must be an integer in [{lo}, {hi}], got {v}");
+        Err(js_error(&msg, name, "out_of_range"))
+    }
+}
+
+#[wasm_bindgen]
+impl FamilyRunner {
+    /// `drones` drones (an integer in [1, 50]) drawn from `family_seed` (as `cloe family
+    /// --seed`), each flown by `config` adapted to it from its prior, for `seeds` noise seeds
+    /// (an integer in [1, 10]) from `config.seed` on (as `--first`). Throws an `Error` with
+    /// `.field` (`drones`, `family_seed`, `seeds`, or the scenario field, for a drone whose
+    /// adapted scenario is invalid).
+    #[wasm_bindgen(constructor)]
+    pub fn new(
+        config: JsValue,
+        drones: f64,
+        family_seed: f64,
+        seeds: f64,
+    ) -> Result<FamilyRunner, JsValue> {
+        let base = scenario_from_js(config).map_err(|e| config_error(&e))?;
+        let n = integer_arg("drones", drones, 1.0, MAX_DRONES)? as usize;
+        let fs = integer_arg(
+            "family_seed",
+            family_seed,
+            0.0,
+            crate::scenario::MAX_SEED as f64,
+        )? as u64;
+        let k = integer_arg("seeds", seeds, 1.0, MAX_FAMILY_SEEDS)? as u64;
+        let members = crate::family::draw(n, fs);
+        let adapted = crate::family::prepare(&base, &members).map_err(|e| config_error(&e))?;
+        let seeds = (0..k).map(|i| base.seed.saturating_add(i)).collect();
+        Ok(Self {
+            members,
+            adapted,
+            seeds,
+            results: Vec::new(),
+        })
+    }
+
+    /// The drones and priors: `[{ index, drone: { mass, drag, ixx, iyy, izz, g }, prior }]`.
+    pub fn members(&self) -> Result<JsValue, JsValue> {
+        to_js(&self.members)
+    }
+
+    /// The noise seeds of each drone.
+    pub fn seeds(&self) -> Vec<f64> {
+        self.seeds.iter().map(|&s| s as f64).collect()
+    }
+
+    /// Runs in all (drones × seeds).
+    pub fn total(&self) -> usize {
+        self.members.len() * self.seeds.len()
+    }
+
+    /// Runs done so far.
+    #[wasm_bindgen(js_name = runsDone)]
+    pub fn runs_done(&self) -> usize {
+        self.results.len()
+    }
+
+    /// Runs the next (drone, seed) to the horizon, in the order of `cloe family` (drone by
+    /// drone, seeds within); returns `{ member, seed }` of the run, or `null` when all are done.
+    #[wasm_bindgen(js_name = runNext)]
+    pub fn run_next(&mut self) -> Result<JsValue, JsValue> {
+        let i = self.results.len();
+        if i >= self.total() {
+            return Ok(JsValue::NULL);
+        }
+        let (pos, seed) = (i / self.seeds.len(), self.seeds[i % self.seeds.len()]);
+        let r = crate::family::run_one(&self.adapted[pos], seed, None);
+        let id = (self.members[pos].index, seed);
+        self.results.push((id, r));
+        #[derive(Serialize)]
+        struct Done {
+            member: usize,
+            seed: u64,
+        }
+        to_js(&Done {
+            member: id.0,
+            seed: id.1,
+        })
+    }
+
+    /// Statistics over the runs done so far (as `cloe family --json`): `{ members, seeds,
+    /// cases: [{ case, runs, diverged, theta_err_pct: [{ median, worst, worst_run }] }],
+    /// peak_roll_pitch_deg, drone_diverged }`.
+    pub fn stats(&self) -> Result<JsValue, JsValue> {
+        to_js(&crate::family::aggregate(
+            &self.members,
+            &self.seeds,
+            &self.results,
+            false,
+        ))
     }
 }
 

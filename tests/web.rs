@@ -246,3 +246,107 @@ fn report_with_bound_matches_the_native_bound() {
     let c0 = &got["cases"][0];
     assert!(c0["crlb_pct"][0].as_f64().unwrap() > 0.0 && c0["crlb_pct"][4].is_null());
 }
+
+#[wasm_bindgen_test]
+fn cramer_rao_columns_equal_report_with_bound_and_cover_a_seed_change() {
+    let json = r#"{"horizon": 3, "seed": 2}"#;
+    let mut pg = Playground::new(js(json)).unwrap();
+    pg.run_to_end();
+    let text = |v: &JsValue| js_sys::JSON::stringify(v).unwrap().as_string().unwrap();
+    let with = pg.report_with_bound().unwrap();
+    let cr = cloe_drone::wasm::CramerRao::new(js(json)).unwrap();
+    let cols = js_sys::Array::from(&cr.columns(pg.report().unwrap()).unwrap());
+    let cases = js_sys::Array::from(&get(&with, "cases"));
+    assert_eq!(cols.length(), 3);
+    for c in 0..3 {
+        let (col, case) = (cols.get(c), cases.get(c));
+        assert_eq!(get(&col, "case").as_f64(), get(&case, "case").as_f64());
+        assert_eq!(text(&get(&col, "crlb_pct")), text(&get(&case, "crlb_pct")));
+        assert_eq!(
+            text(&get(&col, "efficiency")),
+            text(&get(&case, "efficiency"))
+        );
+    }
+    assert_eq!(get(&cols.get(0), "measures_velocity").as_bool(), Some(true));
+    // The seed and the cases' settings do not change the bound; the drone does.
+    assert!(cr.covers(js(r#"{"horizon": 3, "seed": 9}"#)).unwrap());
+    assert!(
+        cr.covers(js(
+            r#"{"horizon": 3, "seed": 2, "cases": {"physics": {"enabled": false}}}"#
+        ))
+        .unwrap()
+    );
+    assert!(!cr.covers(js(r#"{"horizon": 4, "seed": 2}"#)).unwrap());
+    let err = cloe_drone::wasm::CramerRao::new(js(r#"{"dt": 0}"#))
+        .err()
+        .expect("throws");
+    assert_eq!(get(&err, "field").as_string().as_deref(), Some("dt"));
+}
+
+#[wasm_bindgen_test]
+fn family_runner_equals_the_core_family_run() {
+    use cloe_drone::wasm::FamilyRunner;
+    let json = r#"{"horizon": 4, "seed": 3}"#;
+    let mut fr = FamilyRunner::new(js(json), 2.0, 7.0, 2.0).unwrap();
+    assert_eq!(fr.total(), 4);
+    assert_eq!(fr.seeds(), vec![3.0, 4.0]);
+    let mut order = Vec::new();
+    while let Some(done) = Some(fr.run_next().unwrap()).filter(|v| !v.is_null()) {
+        order.push((
+            get(&done, "member").as_f64().unwrap(),
+            get(&done, "seed").as_f64().unwrap(),
+        ));
+    }
+    assert_eq!(order, vec![(0.0, 3.0), (0.0, 4.0), (1.0, 3.0), (1.0, 4.0)]);
+    assert_eq!(fr.runs_done(), 4);
+    let base = Scenario::from_json(json).unwrap();
+    let members = cloe_drone::family::draw(2, 7);
+    let native = cloe_drone::family::run(&base, &members, &[3, 4], 1, false, &|_, _| {}).unwrap();
+    let got: serde_json::Value = serde_json::from_str(
+        &js_sys::JSON::stringify(&fr.stats().unwrap())
+            .unwrap()
+            .as_string()
+            .unwrap(),
+    )
+    .unwrap();
+    let expect: serde_json::Value =
+        serde_json::from_str(&serde_json::to_string(&native).unwrap()).unwrap();
+    // JSON numbers compared as f64 (JS writes 9.81 where serde may write 9.81, 3 for 3.0).
+    fn same(a: &serde_json::Value, b: &serde_json::Value) -> bool {
+        use serde_json::Value::*;
+        match (a, b) {
+            (Number(x), Number(y)) => x.as_f64() == y.as_f64(),
+            (Array(x), Array(y)) => x.len() == y.len() && x.iter().zip(y).all(|(p, q)| same(p, q)),
+            (Object(x), Object(y)) => {
+                x.len() == y.len() && x.iter().all(|(k, v)| y.get(k).is_some_and(|w| same(v, w)))
+            }
+            _ => a == b,
+        }
+    }
+    assert!(same(&got, &expect), "{got}\n{expect}");
+}
+
+#[wasm_bindgen_test]
+fn family_runner_errors_carry_the_field() {
+    use cloe_drone::wasm::FamilyRunner;
+    for (json, drones, seed, seeds, field) in [
+        ("{}", 0.0, 1.0, 1.0, "drones"),
+        ("{}", 2.5, 1.0, 1.0, "drones"),
+        ("{}", 51.0, 1.0, 1.0, "drones"),
+        ("{}", 2.0, -1.0, 1.0, "family_seed"),
+        ("{}", 2.0, 1.0, 11.0, "seeds"),
+        ("{}", 2.0, 1.0, f64::NAN, "seeds"),
+        (r#"{"dt": 0}"#, 2.0, 1.0, 1.0, "dt"),
+    ] {
+        let err = FamilyRunner::new(js(json), drones, seed, seeds)
+            .err()
+            .expect("throws");
+        assert_eq!(
+            get(&err, "field").as_string().as_deref(),
+            Some(field),
+            "{json} {drones} {seed} {seeds}"
+        );
+        let text = js_sys::Error::from(err).message().as_string().unwrap();
+        assert!(text.contains(field), "{text}");
+    }
+}

@@ -218,6 +218,16 @@ impl Scenario {
             && (!self.prior_adapted || self.initial_estimate == other.initial_estimate)
     }
 
+    /// True if a run of `other` has the same Cramér–Rao bound ([`crate::crlb`]) as a run of
+    /// this one: the same drone ([`Scenario::same_drone`]) but for the noise seed and the
+    /// recording period, which the noise-free trajectory and the noise's size do not depend on.
+    pub fn same_bound(&self, other: &Self) -> bool {
+        let mut o = other.clone();
+        o.seed = self.seed;
+        o.record_every = self.record_every;
+        self.same_drone(&o)
+    }
+
     /// True if the settings every case shares (`initial_estimate`, `model_start`,
     /// `metrics_start`, `monitor_window`) are equal.
     pub fn same_case_context(&self, other: &Self) -> bool {
