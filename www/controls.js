@@ -131,6 +131,8 @@ export function renderControls(root, scenario, onChange, ctx) {
     ),
   );
 
+  root.appendChild(droneSection(s, { number, checkbox, section, help, edit, ctx }));
+
   // Yaw reference.
   const yawBox = el('div');
   const yawId = `c${uid++}`;
@@ -263,6 +265,63 @@ export function renderControls(root, scenario, onChange, ctx) {
     el('label', { for: taId, text: 'Full scenario (same format as cloe run --config); the controls and this editor show the same scenario' }),
     ta, el('div', { class: 'editor-bar' }, apply, revert, note)));
   syncEditor(root, s, { force: true });
+}
+
+/** The physical quantities of a drone (`Physical` in the core), with their units. */
+const PHYSICAL = [
+  ['mass', 'mass m (kg)'],
+  ['drag', 'drag A (kg/s)'],
+  ['ixx', 'Ixx (kg·m²)'],
+  ['iyy', 'Iyy (kg·m²)'],
+  ['izz', 'Izz (kg·m²)'],
+  ['g', 'g (m/s²)'],
+];
+
+/**
+ * “Your drone”: the true drone (`plant.physical`) and the prior (`initial_estimate.physical`)
+ * as physical quantities, each field validated by the core like every control; buttons to
+ * describe a Θ-given drone physically, to start from a prior, or from the `robust` preset
+ * (from `ctx.presets`, the core's presets).
+ */
+function droneSection(s, { number, checkbox, section, help, edit, ctx }) {
+  const robust = JSON.parse(ctx.presets?.find((p) => p.id === 'robust')?.json ?? 'null');
+  const parts = [help('The simulated drone (the truth) and your guess of it (the prior). The estimators only ever see the prior: Θ̂(0) is the prior, and with “adapt to the prior” on (prior_adapted) the excitation amplitudes, the step dt and the projection boxes are derived from the prior, never from the true drone.')];
+  const actions = el('div', { class: 'drone-actions' });
+  if (robust) {
+    const b = el('button', { type: 'button', class: 'small', id: 'btn-robust', text: 'Start from the robust preset', title: 'The paper’s drone with a prior 20–40 % off, Case 1 with the Gauss–Newton law, adapted to the prior: then replace only the drone and the prior.' });
+    b.addEventListener('click', () => edit((o) => { for (const k of Object.keys(o)) delete o[k]; Object.assign(o, structuredClone(robust)); }, { structural: true }));
+    actions.appendChild(b);
+  }
+  const grid = el('div', { class: 'drone-grid' });
+  const column = (title, base, spec, convert) => {
+    const box = el('div', {}, el('h3', { text: title }));
+    if (spec && typeof spec === 'object' && 'physical' in spec) {
+      for (const [k, l] of PHYSICAL) box.appendChild(number(`${base}.physical.${k}`, l, { full: `${title}: ${l}` }));
+    } else if (convert) {
+      box.appendChild(help(convert.text));
+      const b = el('button', { type: 'button', class: 'small', text: convert.button, title: convert.title });
+      b.addEventListener('click', () => edit(convert.apply, { structural: true }));
+      box.appendChild(b);
+    }
+    return box;
+  };
+  grid.appendChild(column('True drone (simulated)', 'plant', s.plant, robust && {
+    text: 'Given as Θ (θ1…θ9), edited in “Scenario JSON” under plant.theta.',
+    button: 'Describe it physically',
+    title: 'Replaces Θ by the paper’s drone as mass, drag, inertias and g (the robust preset’s drone), editable here.',
+    apply: (o) => { o.plant = structuredClone(robust.plant); },
+  }));
+  grid.appendChild(column('Prior (what the estimators see)', 'initial_estimate', s.initial_estimate, robust && {
+    text: `No prior: Θ̂(0) is ${'scale' in (s.initial_estimate ?? {}) ? `${s.initial_estimate.scale} × the true Θ` : 'given as values'} (initial_estimate).`,
+    button: 'Start from a prior',
+    title: 'The robust preset’s prior (the paper’s drone off by 20–40 % on each quantity), with the scenario adapted to it.',
+    apply: (o) => { o.initial_estimate = structuredClone(robust.initial_estimate); o.prior_adapted = true; },
+  }));
+  parts.push(actions, grid);
+  if (s.initial_estimate && typeof s.initial_estimate === 'object' && 'physical' in s.initial_estimate) {
+    parts.push(checkbox('prior_adapted', 'Adapt excitation, dt and projection boxes to the prior (prior_adapted)'));
+  }
+  return section('Your drone: the truth and the prior', true, ...parts);
 }
 
 /**

@@ -7,6 +7,8 @@ import { readUrl, readPreset, encodeScenario, overlay, PLOTS } from './url.js';
 import { linkFor, setupEmbed } from './share.js';
 import { renderControls, showFieldErrors, syncEditor, setPath } from './controls.js';
 import { setupSweep } from './sweep.js';
+import { setupFamily } from './family.js';
+import { BoundSlot } from './bound.js';
 import * as views from './views.js';
 import { renderExplain, presetSentence } from './explain.js';
 
@@ -16,13 +18,31 @@ const cspViolations = [];
 document.addEventListener('securitypolicyviolation', (e) => cspViolations.push(`${e.violatedDirective}: ${e.blockedURI}`));
 const state = createState();
 state.view.plots = PLOTS.slice();
+const bound = new BoundSlot(state, () => views.drawTables(state));
+
+/**
+ * Table II's bound follows the report on display: computed (in a worker) for a run at its
+ * horizon, cancelled for a partial one (play, step, stop).
+ */
+function syncBound() {
+  const r = state.report;
+  if (!r || !r.done) {
+    if (state.bound || bound.busy) bound.cancel();
+    return;
+  }
+  if (state.bound?.report !== r) bound.request(state.scenario, r);
+}
 
 const runner = new Runner(core, state, {
-  started: (mainThread) => views.showBusy(state, mainThread),
+  started: (mainThread) => {
+    bound.cancel();
+    views.showBusy(state, mainThread);
+  },
   progress: (live) => views.updateClock(state, live),
   frame: () => {
     views.drawAll(state);
     views.updateClock(state);
+    syncBound();
   },
   playing: (on) => views.showPlaying(on),
   failed: (message, error) => {
@@ -47,6 +67,7 @@ const runner = new Runner(core, state, {
     state.lastGood = state.scenario;
     traps = 0;
     refreshStale();
+    syncBound();
   },
 });
 
@@ -313,6 +334,7 @@ function wire() {
   $('btn-view-top').addEventListener('click', () => state.path?.look(0, 89));
   setupEmbed($('btn-embed'), $('embed-dialog'), () => state);
   setupSweep({ getScenario: () => state.scenario, labels: state.labels });
+  setupFamily({ getScenario: () => state.scenario, labels: state.labels, infos: state.infos });
   // Any trap of the core that escaped a handler: recover instead of a dead page.
   window.addEventListener('unhandledrejection', (e) => {
     if (!isTrap(e.reason)) return;

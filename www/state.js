@@ -43,6 +43,11 @@ export function createState() {
     stale: null,
     /** The last run's timing, for #timing: { wall, compute, draw, mode, steps, rerun }. */
     timing: null,
+    /**
+     * Table II's Cramér–Rao bound (bound.js): `{ report, status, columns, ms, reused,
+     * message }` for the report it belongs to, or null.
+     */
+    bound: null,
     /** The chart objects (built by views.js). */
     plots: null,
     path: null,

@@ -1,6 +1,6 @@
 // Live Tables II and III beside the paper's values, and the noise attenuation figures.
-// Built with textContent only. Every figure is the core's (its report, its sweep
-// statistics); only the paper's own |Θ̃| % in brackets is computed here (the core gives
+// Built with textContent only. Every figure is the core's (its report, its sweep and family
+// statistics, its Cramér–Rao bound); only the paper's own |Θ̃| % in brackets is computed here (the core gives
 // the paper's Θ̂, not its error).
 import { fmt } from './plots.js';
 
@@ -25,11 +25,19 @@ function pct(truth, est) {
   return truth !== 0 ? (100 * d) / Math.abs(truth) : 100 * d;
 }
 
-function table(caption, head, rows) {
+/** A header cell: a string, or `{ text, title }` (the title is its tooltip). */
+function headCell(h) {
+  if (typeof h === 'string') return cell('th', h);
+  const c = cell('th', h.text);
+  c.title = h.title;
+  return c;
+}
+
+function table(caption, head, rows, note = null) {
   const t = document.createElement('table');
   t.appendChild(cell('caption', caption));
   const thead = document.createElement('thead');
-  thead.appendChild(row(head.map((h) => cell('th', h))));
+  thead.appendChild(row(head.map(headCell)));
   t.appendChild(thead);
   const tb = document.createElement('tbody');
   for (const r of rows) tb.appendChild(row(r));
@@ -41,7 +49,49 @@ function table(caption, head, rows) {
   wrap.setAttribute('role', 'region');
   wrap.setAttribute('aria-label', caption);
   wrap.appendChild(t);
+  if (note) wrap.appendChild(note);
   return wrap;
+}
+
+/** What the Cramér–Rao column means, in one sentence (its header's tooltip and the table's note). */
+export const BOUND_MEANING = 'Cramér–Rao bound σₖ: the smallest 1-σ error any unbiased estimator could reach from this run’s measurements (each case its own sensors: q and q̇ for Case 1, q for Cases 2/3), in % like |Θ̃|; in brackets the estimate’s error in units of it, |Θ̃ₖ|/σₖ.';
+
+/** Significant digits for a bound or an efficiency (they span many decades). */
+function sig(v) {
+  if (v === 0) return '0';
+  const a = Math.abs(v);
+  return a >= 1e5 || a < 1e-3 ? v.toExponential(1) : a >= 100 ? v.toFixed(0) : v.toPrecision(2);
+}
+
+/**
+ * The bound cell of case `c`, parameter `k`, from `bound` (state.bound, see bound.js) if it
+ * belongs to `report`.
+ */
+function boundCell(bound, report, c, k) {
+  if (!report.done) return cell('td', '—', 'muted');
+  if (!bound || bound.report !== report) return cell('td', '…', 'muted');
+  if (bound.status === 'computing') return cell('td', 'computing…', 'muted');
+  if (bound.status !== 'done') return cell('td', 'n/a', 'muted');
+  const col = bound.columns[c.case];
+  const s = col?.crlb_pct[k];
+  if (s === null || s === undefined) return cell('td', 'not identifiable', 'poor');
+  const e = col.efficiency[k];
+  return cell('td', `${sig(s)} (${sig(e)}σ)`, e <= 3 ? 'good' : e <= 30 ? 'fair' : 'poor');
+}
+
+/** The line under Table II: the bound's state in words. */
+function boundNote(bound, report) {
+  const p = document.createElement('p');
+  p.className = 'help bound-note';
+  p.id = 'bound-status';
+  let status;
+  if (!report.done) status = 'The bound is computed once a run reaches its horizon (Run to end).';
+  else if (!bound || bound.report !== report || bound.status === 'computing') status = 'Computing the bound in a Web Worker (18 extra flights of the drone)…';
+  else if (bound.status === 'done') status = bound.reused ? `Bound kept from the previous run (same drone and noise; ${(bound.ms / 1000).toFixed(2)} s for the efficiencies).` : `Bound computed in ${(bound.ms / 1000).toFixed(1)} s in a Web Worker (18 extra flights of the drone).`;
+  else status = `No bound: ${bound.message}.`;
+  p.textContent = `${BOUND_MEANING} ${status}`;
+  if (bound?.report === report && bound.status === 'done') p.dataset.boundMs = String(bound.ms);
+  return p;
 }
 
 /**
@@ -49,14 +99,14 @@ function table(caption, head, rows) {
  * paper's figures per case, null for a case the paper lacks), `labels`, `paper`
  * (`paperTables()`, for the paper's Θ) and `isPaper` (show the paper's values in brackets).
  */
-export function renderTables(root, report, { infos, labels, paper, isPaper }) {
+export function renderTables(root, report, { infos, labels, paper, isPaper, bound }) {
   const cases = report.cases;
   const THETA = thetaNames(labels);
   const COORD = labels.coords.map((c) => c.name);
   const figures = (c) => (isPaper ? infos.find((i) => i.number === c.case)?.paper ?? null : null);
   const bracket = (c, v) => (figures(c) ? ` [${v}]` : '');
   const head2 = ['k', 'true'];
-  for (const c of cases) head2.push(`Case ${c.case} θ̂`, '|Θ̃| %');
+  for (const c of cases) head2.push(`Case ${c.case} θ̂`, '|Θ̃| %', { text: 'CR σ % (|Θ̃|/σ)', title: BOUND_MEANING });
   const rows2 = THETA.map((name, k) => {
     const truth = cases[0]?.theta_true[k] ?? paper.theta_true[k];
     // A zero truth has no relative error: the core gives 100 × the absolute error (like the paper).
@@ -66,6 +116,7 @@ export function renderTables(root, report, { infos, labels, paper, isPaper }) {
       r.push(cell('td', fmt(c.theta_hat[k]) + bracket(c, p === undefined ? '' : fmt(p))));
       const e = c.theta_err_pct[k];
       r.push(cell('td', e.toFixed(2) + bracket(c, p === undefined ? '' : pct(paper.theta_true[k], p).toFixed(2)), e < 1 ? 'good' : e < 10 ? 'fair' : 'poor'));
+      r.push(boundCell(bound, report, c, k));
     }
     return r;
   });
@@ -100,7 +151,7 @@ export function renderTables(root, report, { infos, labels, paper, isPaper }) {
     ? table(`Persistent excitation (the paper’s Lemma 1), window ending at t = ${ex[0].excitation.t_end.toFixed(0)} s: e-folds Γₖ·Sₖₖ·(1 − R²ₖ) per window, (1 − R²ₖ) in brackets, ✓ = excited (≥ 1 e-fold)`, headE, rowsE)
     : null;
   root.replaceChildren(
-    table(`Table II: estimates at t = ${report.time.toFixed(2)} s; |Θ̃| % = 100·|θ̂ − θ|/|θ|${isPaper ? ' (paper in brackets)' : ''}`, head2, rows2),
+    table(`Table II: estimates at t = ${report.time.toFixed(2)} s; |Θ̃| % = 100·|θ̂ − θ|/|θ|${isPaper ? ' (paper in brackets)' : ''}; CR σ: the Cramér–Rao bound`, head2, rows2, boundNote(bound, report)),
     table(`Table III: mean |q measured − w|${isPaper ? ' (paper in brackets)' : ''}`, head3, rows3),
     table('Against the true state; ratio < 1: the model beats the sensors', headA, rowsA),
     ...(exTable ? [exTable] : []),
@@ -130,4 +181,44 @@ export function renderSweep(root, stats, labels) {
     return table(`Case ${c.case}: |Θ̃ₖ| % over ${c.seeds} seeds${diverged}`, ['θ', 'mean ± sd', 'worst', 'seed'], rows);
   });
   root.replaceChildren(...tables);
+}
+
+/**
+ * The core's statistics of a drone family (`FamilyRunner.stats()`, as `cloe family --json`:
+ * `{ members: [{ index, drone, prior }], seeds, cases: [{ case, runs, diverged: [[drone,
+ * seed]], theta_err_pct: [{ median, worst, worst_run: [drone, seed] }] }],
+ * peak_roll_pitch_deg, drone_diverged }`), or nothing for `null`. Only formatting here.
+ * `infos`: caseInfo (case names).
+ */
+export function renderFamily(root, stats, labels, infos) {
+  if (!stats || !stats.cases.length) {
+    root.replaceChildren();
+    return;
+  }
+  const THETA = thetaNames(labels);
+  const run = (r) => `drone ${r[0]}, seed ${r[1]}`;
+  const tables = stats.cases.map((c) => {
+    const info = infos.find((i) => i.number === c.case);
+    const rows = THETA.map((name, k) => {
+      const st = c.theta_err_pct[k];
+      if (st.median === null) return [cell('th', name), cell('td', 'all diverged'), cell('td', ''), cell('td', '')];
+      return [cell('th', name), cell('td', st.median.toFixed(2), st.median < 1 ? 'good' : st.median < 10 ? 'fair' : 'poor'),
+        cell('td', st.worst.toFixed(2), st.worst < 1 ? 'good' : st.worst < 10 ? 'fair' : 'poor'), cell('td', run(st.worst_run))];
+    });
+    const div = c.diverged.length ? `; diverged ${c.diverged.length} (${c.diverged.map(run).join('; ')}), left out` : '; none diverged';
+    return table(`Case ${c.case} ${info?.name ?? ''}: |Θ̃ₖ| % over ${c.runs} runs${div}`, ['θ', 'median', 'worst', 'worst run'], rows);
+  });
+  const q = (v) => (v >= 100 ? v.toFixed(0) : v.toPrecision(3));
+  const members = table(
+    'The drones: true (prior)',
+    ['drone', 'mass kg', 'drag kg/s', 'Ixx kg·m²', 'Iyy kg·m²', 'Izz kg·m²'],
+    stats.members.map((m) => [cell('th', String(m.index)),
+      ...['mass', 'drag', 'ixx', 'iyy', 'izz'].map((f) => cell('td', `${q(m.drone[f])} (${q(m.prior[f])})`))]),
+  );
+  const summary = document.createElement('p');
+  summary.id = 'family-summary';
+  summary.className = 'help';
+  const plant = stats.drone_diverged.length ? ` The simulated drone itself diverged in ${stats.drone_diverged.map(run).join('; ')}.` : '';
+  summary.textContent = `Largest roll/pitch of any drone: ${stats.peak_roll_pitch_deg.toFixed(1)}°.${plant}`;
+  root.replaceChildren(summary, ...tables, members);
 }

@@ -245,6 +245,11 @@ export function drawAll(state) {
   renderMessages(state);
 }
 
+/** Redraws only the tables (after the Cramér–Rao bound arrives or is cancelled). */
+export function drawTables(state) {
+  if (state.report && visible(state, 'tables')) renderTables($('tables'), state.report, state);
+}
+
 /** The 3-D path: measurements, the shown cases, the truth on top (the box from truth and measurements). */
 function drawPath(state) {
   const { store } = state;

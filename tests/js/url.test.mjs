@@ -79,7 +79,7 @@ test('plots: unknown names ignored with a message, known ones kept in page order
   const r = readUrl(`${BASE}?plots=theta,<b>x</b>,path,,theta`);
   assert.deepEqual(r.plots, ['path', 'theta']);
   assert.equal(r.errors.length, 1);
-  assert.match(r.errors[0], /unknown plots <b>x<\/b>; allowed: path, states, theta, errors, sweep, tables/);
+  assert.match(r.errors[0], /unknown plots <b>x<\/b>; allowed: path, states, theta, errors, sweep, family, tables/);
   const none = readUrl(`${BASE}?plots=nothing`);
   assert.deepEqual(none.plots, PLOTS, 'no valid name: all plots');
   assert.deepEqual(readUrl(`${BASE}?plots=`).plots, PLOTS);
@@ -88,7 +88,7 @@ test('plots: unknown names ignored with a message, known ones kept in page order
 test('the returned plots list is a copy', () => {
   const r = readUrl(BASE);
   r.plots.push('x');
-  assert.deepEqual(PLOTS, ['path', 'states', 'theta', 'errors', 'sweep', 'tables']);
+  assert.deepEqual(PLOTS, ['path', 'states', 'theta', 'errors', 'sweep', 'family', 'tables']);
 });
 
 test('an unparsable address', () => {
