@@ -292,31 +292,39 @@ function droneSection(s, { number, checkbox, section, help, edit, ctx }) {
     b.addEventListener('click', () => edit((o) => { for (const k of Object.keys(o)) delete o[k]; Object.assign(o, structuredClone(robust)); }, { structural: true }));
     actions.appendChild(b);
   }
-  const grid = el('div', { class: 'drone-grid' });
-  const column = (title, base, spec, convert) => {
-    const box = el('div', {}, el('h3', { text: title }));
+  // One row per quantity: its name, the truth, the prior (a column that is not physical
+  // holds its explanation and a button instead).
+  const grid = el('div', { class: 'drone-grid', role: 'group', 'aria-label': 'True drone and prior' });
+  const place = (node, col, row, rows = 1) => {
+    node.style.gridColumn = String(col);
+    node.style.gridRow = rows > 1 ? `${row} / span ${rows}` : String(row);
+    grid.appendChild(node);
+  };
+  const columns = [
+    ['True drone (simulated)', 'plant', s.plant, robust && {
+      text: 'Given as Θ (θ1…θ9), edited in “Scenario JSON” under plant.theta.',
+      button: 'Describe it physically',
+      title: 'Replaces Θ by the paper’s drone as mass, drag, inertias and g (the robust preset’s drone), editable here.',
+      apply: (o) => { o.plant = structuredClone(robust.plant); },
+    }],
+    ['Prior (what the estimators see)', 'initial_estimate', s.initial_estimate, robust && {
+      text: `No prior: Θ̂(0) is ${'scale' in (s.initial_estimate ?? {}) ? `${s.initial_estimate.scale} × the true Θ` : 'given as values'} (initial_estimate).`,
+      button: 'Start from a prior',
+      title: 'The robust preset’s prior (the paper’s drone off by 20–40 % on each quantity), with the scenario adapted to it.',
+      apply: (o) => { o.initial_estimate = structuredClone(robust.initial_estimate); o.prior_adapted = true; },
+    }],
+  ];
+  PHYSICAL.forEach(([, l], r) => place(el('span', { class: 'drone-qty', text: l }), 1, r + 2));
+  columns.forEach(([title, base, spec, convert], c) => {
+    place(el('h3', { text: title }), c + 2, 1);
     if (spec && typeof spec === 'object' && 'physical' in spec) {
-      for (const [k, l] of PHYSICAL) box.appendChild(number(`${base}.physical.${k}`, l, { full: `${title}: ${l}` }));
+      PHYSICAL.forEach(([k, l], r) => place(el('div', { class: 'drone-cell' }, number(`${base}.physical.${k}`, l, { full: `${title}: ${l}` })), c + 2, r + 2));
     } else if (convert) {
-      box.appendChild(help(convert.text));
       const b = el('button', { type: 'button', class: 'small', text: convert.button, title: convert.title });
       b.addEventListener('click', () => edit(convert.apply, { structural: true }));
-      box.appendChild(b);
+      place(el('div', { class: 'drone-cell' }, help(convert.text), b), c + 2, 2, PHYSICAL.length);
     }
-    return box;
-  };
-  grid.appendChild(column('True drone (simulated)', 'plant', s.plant, robust && {
-    text: 'Given as Θ (θ1…θ9), edited in “Scenario JSON” under plant.theta.',
-    button: 'Describe it physically',
-    title: 'Replaces Θ by the paper’s drone as mass, drag, inertias and g (the robust preset’s drone), editable here.',
-    apply: (o) => { o.plant = structuredClone(robust.plant); },
-  }));
-  grid.appendChild(column('Prior (what the estimators see)', 'initial_estimate', s.initial_estimate, robust && {
-    text: `No prior: Θ̂(0) is ${'scale' in (s.initial_estimate ?? {}) ? `${s.initial_estimate.scale} × the true Θ` : 'given as values'} (initial_estimate).`,
-    button: 'Start from a prior',
-    title: 'The robust preset’s prior (the paper’s drone off by 20–40 % on each quantity), with the scenario adapted to it.',
-    apply: (o) => { o.initial_estimate = structuredClone(robust.initial_estimate); o.prior_adapted = true; },
-  }));
+  });
   parts.push(actions, grid);
   if (s.initial_estimate && typeof s.initial_estimate === 'object' && 'physical' in s.initial_estimate) {
     parts.push(checkbox('prior_adapted', 'Adapt excitation, dt and projection boxes to the prior (prior_adapted)'));

@@ -109,6 +109,11 @@ async function setControl(page, field, value) {
   await waitDone(page);
 }
 
+/** Waits for Table II's Cramér–Rao bound of the run on display (computed in a worker). */
+async function waitBound(page) {
+  await page.waitForFunction(() => ['done', 'failed'].includes(document.body.dataset.bound), null, { timeout: 60000 });
+}
+
 const median = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
 
 test('page loads, draws every plot, no errors, only same-origin requests', async () => {
@@ -133,6 +138,7 @@ test('page loads, draws every plot, no errors, only same-origin requests', async
     const compute = Number(await page.getAttribute('#timing', 'data-compute-ms'));
     console.log(`# re-run after a control change: ${wall.toFixed(0)} ms wall (${compute.toFixed(0)} ms stepping)`);
   }
+  await waitBound(page);
   await page.screenshot({ path: path.join(shots, 'desktop.png'), fullPage: true });
   await page.close();
 });
@@ -749,4 +755,114 @@ test('the CSV of a worker run is written in a Web Worker with progress, equal to
   assert.deepEqual(pm, []);
   await page.close();
   await main.close();
+});
+
+test('Table II shows the Cramér–Rao bound of the run, computed in a worker; kept for a seed change, recomputed for another drone', async () => {
+  const { page, problems } = await open(`${origin}${BASE}#s=${encodeURIComponent(JSON.stringify({ horizon: 10 }))}`);
+  await waitBound(page);
+  assert.equal(await page.evaluate(() => document.body.dataset.bound), 'done');
+  const status = () => page.textContent('#bound-status');
+  assert.match(await status(), /smallest 1-σ error any unbiased estimator could reach from this run’s measurements/);
+  const ms = Number(await page.getAttribute('#bound-status', 'data-bound-ms'));
+  console.log(`# Cramér–Rao bound of 3 cases × 10 s in the page's worker: ${ms.toFixed(0)} ms`);
+  const text = await tableText(page);
+  assert.match(text, /CR σ % \(\|Θ̃\|\/σ\)/);
+  // θ5…θ7 do not act without yaw motion: not identifiable; the others have σ and |Θ̃|/σ.
+  assert.match(text, /not identifiable/);
+  assert.match(text, /θ1 1\/m[^θ]*\d(\.\d+)?(e-?\d+)? \(\d[\d.e+-]*σ\)/);
+  assert.doesNotMatch(text, /NaN|computing/);
+  assert.match(await page.getAttribute('#tables th[title]', 'title'), /smallest 1-σ error any unbiased estimator/);
+  // A seed change: the same drone, so the bound is kept and only |Θ̃|/σ recomputed.
+  await setControl(page, 'seed', 4);
+  await waitBound(page);
+  assert.match(await status(), /kept from the previous run/);
+  // Another drone (horizon): the bound is recomputed, never the old one shown meanwhile.
+  await page.fill('[data-path="horizon"]', '12');
+  await page.press('[data-path="horizon"]', 'Enter');
+  await page.waitForFunction(() => document.body.dataset.state === 'done' && document.body.dataset.bound !== 'none');
+  const during = await tableText(page);
+  if (await page.evaluate(() => document.body.dataset.bound) === 'computing') assert.match(during, /computing…/);
+  await waitBound(page);
+  assert.doesNotMatch(await status(), /kept/);
+  assert.match(await tableText(page), /t = 12\.00 s/);
+  // Step: a partial run has no bound.
+  await page.click('#btn-step');
+  await page.waitForFunction(() => document.body.dataset.bound === 'none');
+  assert.match(await status(), /once a run reaches its horizon/);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('your drone: the truth and the prior as physical quantities, in the URL; an invalid mass names plant.physical.mass', async () => {
+  const { page, problems } = await open(`${origin}${BASE}#s=${encodeURIComponent(JSON.stringify({ horizon: 5 }))}`);
+  assert.match(await page.textContent('#controls'), /The estimators only ever see the prior/);
+  // The paper's drone is given as Θ: no physical fields until asked for.
+  assert.equal(await page.locator('[data-path="plant.physical.mass"]').count(), 0);
+  await page.click('#btn-robust');
+  await waitDone(page);
+  const hash = () => page.evaluate(() => JSON.parse(decodeURIComponent(location.hash.slice(3))));
+  let s = await hash();
+  assert.equal(s.prior_adapted, true);
+  assert.ok(s.plant.physical && s.initial_estimate.physical, 'robust: a physical drone and prior');
+  assert.equal(await page.inputValue('[data-path="initial_estimate.physical.mass"]'), String(s.initial_estimate.physical.mass));
+  await setControl(page, 'horizon', 5);
+  await setControl(page, 'plant.physical.mass', 0.7);
+  await setControl(page, 'initial_estimate.physical.izz', 0.03);
+  s = await hash();
+  assert.equal(s.plant.physical.mass, 0.7);
+  assert.equal(s.initial_estimate.physical.izz, 0.03);
+  const tables = await tableText(page);
+  const sel = '[data-path="plant.physical.mass"]';
+  await page.fill(sel, '-1');
+  await page.press(sel, 'Enter');
+  await page.waitForFunction(() => document.querySelector('[aria-invalid="true"]'));
+  const msg = await page.textContent('#messages');
+  assert.match(msg, /plant\.physical\.mass/);
+  assert.match(msg, /True drone \(simulated\): mass m \(kg\): must be .*\(0, /);
+  assert.match(await page.textContent('#controls .field-error'), /mass/);
+  assert.equal(await tableText(page), tables, 'the last valid run stays');
+  assert.equal((await hash()).plant.physical.mass, 0.7, 'the URL keeps the valid scenario');
+  await page.fill(sel, 'abc');
+  await page.press(sel, 'Enter');
+  await page.waitForFunction(() => /is not a finite number/.test(document.getElementById('messages').textContent));
+  assert.match(await page.textContent('#messages'), /plant\.physical\.mass/);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('the drone family runs in a worker with progress and a table; bad sizes name the field; Stop ends it', async () => {
+  const { page, problems } = await open(`${origin}${BASE}#s=${encodeURIComponent(JSON.stringify({ horizon: 5 }))}`);
+  await page.fill('#family-drones', '2');
+  await page.click('#btn-family');
+  // The page keeps handling input meanwhile.
+  await page.click('#btn-step');
+  await page.waitForFunction(() => document.body.dataset.family === 'done', null, { timeout: 60000 });
+  const text = await page.textContent('#family-table');
+  assert.match(text, /Case 1 physics: \|Θ̃ₖ\| % over 2 runs/);
+  assert.match(text, /Case 3 nested admittance/);
+  assert.match(text, /The drones: true \(prior\)/);
+  assert.match(text, /Largest roll\/pitch of any drone: \d+\.\d°/);
+  assert.doesNotMatch(text, /NaN|undefined/);
+  const per = Number(await page.getAttribute('#family-status', 'data-ms-per-run'));
+  console.log(`# family in the page's worker: ${per.toFixed(0)} ms per run (3 cases × 5 s)`);
+  assert.match(await page.textContent('#family-status'), /2 runs in [\d.]+ s/);
+  // A bad size: the core's message names the field and its range.
+  await page.fill('#family-drones', '0');
+  await page.click('#btn-family');
+  await page.waitForFunction(() => document.body.dataset.family === 'error');
+  assert.match(await page.textContent('#family-status'), /Drones: must be an integer in \[1, 50\], got 0/);
+  assert.equal(await page.getAttribute('#family-drones', 'aria-invalid'), 'true');
+  // Stop: a long family ends at once and the panel is ready again.
+  await page.fill('#family-drones', '50');
+  await page.fill('#family-seeds', '10');
+  await page.click('#btn-family');
+  await page.waitForFunction(() => Number(document.getElementById('family-progress').value) > 0, null, { timeout: 60000 });
+  await page.click('#btn-family-stop');
+  assert.equal(await page.evaluate(() => document.body.dataset.family), 'stopped');
+  assert.match(await page.textContent('#family-status'), /stopped/);
+  assert.equal(await page.isEnabled('#btn-family'), true);
+  assert.equal(await page.isDisabled('#btn-family-stop'), true);
+  assert.match(await page.textContent('#family-table'), /over \d+ runs/);
+  assert.deepEqual(problems, []);
+  await page.close();
 });
