@@ -22,6 +22,8 @@ self.onmessage = async ({ data }) => {
     const columns = held.columns(report);
     self.postMessage({ id, columns, ms: performance.now() - t0, reused });
   } catch (e) {
+    // After a trap the held bound may be unusable: drop it without calling into it.
+    if (e instanceof WebAssembly.RuntimeError) held = null;
     const err = coreError(e);
     self.postMessage({ id, error: err.message, field: err.field });
   }
