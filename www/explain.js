@@ -24,7 +24,7 @@ export function presetSentence(id) {
   if (id === 'nine') return 'All nine: all three — beyond the paper, a 200 s flight with a yaw sine and excitation on every channel, tuned so that Case 1 identifies all nine parameters.';
   if (one && !one[1]) return `Paper: Case ${one[2]} — the paper\u2019s simulation with Case ${one[2]} only.`;
   if (one) return `All nine: Case ${one[2]} — the all-nine flight with Case ${one[2]} only.`;
-  if (id === 'robust') return 'Robust: Case 1 (Gauss–Newton) — identifying a drone from a prior guess (Initial estimate: prior), no gain to tune: replace the drone (scenario JSON “plant”) and the prior, keep the rest.';
+  if (id === 'robust') return 'Robust: Case 1 (Gauss–Newton) — identifying a drone from a prior guess, no gain to tune: replace the drone and the prior (“Your drone” in the controls), keep the rest.';
   return null;
 }
 
@@ -62,5 +62,6 @@ export function renderExplain(root, infos, presets) {
   if (families.length) box.appendChild(el('p', `Presets: “Paper” is ${families[0]}${families[1] ? ` “All nine” is ${families[1]}` : ''} “Case N” runs that case alone; hover a preset for its sentence.`, 'explain-presets'));
   box.appendChild(el('p', 'Why θ̂3…θ̂7 stay flat in Cases 2/3: with ψᵈ = 0 and no yaw excitation, yaw stays 0 and the regressor columns of θ5…θ8 vanish (in every case); the filters scale θ3, θ4\u2019s torque columns by ≈ 1/(λ1λ2) (Case 2) or 1/λ² (Case 3) and the model\u2019s attitude loop absorbs the error, so they get under one e-fold per window.'));
   box.appendChild(el('p', 'Excitation table (the paper\u2019s Lemma 1): an e-fold is a shrinking of a parameter\u2019s error by the factor e ≈ 2.7; the table gives how many a decoupled gradient law could make in the last window, Γₖ·Sₖₖ·(1 − R²ₖ), with 1 − R²ₖ (how independent that regressor column is of the others) in brackets. ✓ = at least 1 e-fold per window (excited); without ✓ an estimate is not identified, however small its error.'));
+  box.appendChild(el('p', 'Cramér–Rao column of Table II (computed after each run): the smallest 1-σ error any unbiased estimator could reach from this run\u2019s measurements, and each estimate\u2019s error in units of it (|Θ̃|/σ near 1: as good as the data allow; “not identifiable”: the run says nothing about that parameter). “Your drone” (controls) holds the true drone and your prior of it; the drone-family panel flies the scenario on random drones from their priors only, as cloe family does.'));
   root.replaceChildren(box);
 }

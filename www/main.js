@@ -20,9 +20,14 @@ const state = createState();
 state.view.plots = PLOTS.slice();
 const bound = new BoundSlot(state, () => views.drawTables(state));
 
+/** The last run to the horizon: `{ report, scenario }` (the scenario that report is of). */
+let lastRun = null;
+
 /**
  * Table II's bound follows the report on display: computed (in a worker) for a run at its
- * horizon, cancelled for a partial one (play, step, stop).
+ * horizon, cancelled for a partial one (play, step, stop). A worker run's report is that of
+ * the scenario it finished with (after a Stop the previous run stays on display, stale); the
+ * main-thread Playground's is that of the current scenario.
  */
 function syncBound() {
   const r = state.report;
@@ -30,7 +35,9 @@ function syncBound() {
     if (state.bound || bound.busy) bound.cancel();
     return;
   }
-  if (state.bound?.report !== r) bound.request(state.scenario, r);
+  if (state.bound?.report === r) return;
+  const scenario = lastRun?.report === r ? lastRun.scenario : state.source === 'pg' ? state.scenario : null;
+  if (scenario) bound.request(scenario, r);
 }
 
 const runner = new Runner(core, state, {
@@ -65,6 +72,7 @@ const runner = new Runner(core, state, {
     state.timing = { ...timing, draw, wall: performance.now() - timing.t0 };
     views.showDone(state, state.timing);
     state.lastGood = state.scenario;
+    lastRun = { report: state.report, scenario: state.scenario };
     traps = 0;
     refreshStale();
     syncBound();

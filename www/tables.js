@@ -33,7 +33,7 @@ function headCell(h) {
   return c;
 }
 
-function table(caption, head, rows, note = null) {
+function table(caption, head, rows) {
   const t = document.createElement('table');
   t.appendChild(cell('caption', caption));
   const thead = document.createElement('thead');
@@ -49,7 +49,6 @@ function table(caption, head, rows, note = null) {
   wrap.setAttribute('role', 'region');
   wrap.setAttribute('aria-label', caption);
   wrap.appendChild(t);
-  if (note) wrap.appendChild(note);
   return wrap;
 }
 
@@ -79,19 +78,20 @@ function boundCell(bound, report, c, k) {
   return cell('td', `${sig(s)} (${sig(e)}σ)`, e <= 3 ? 'good' : e <= 30 ? 'fair' : 'poor');
 }
 
-/** The line under Table II: the bound's state in words. */
-function boundNote(bound, report) {
-  const p = document.createElement('p');
-  p.className = 'help bound-note';
-  p.id = 'bound-status';
+/**
+ * The line under the tables (`p`, #bound-status): what the bound is and its state in words,
+ * with `data-bound-ms` once computed. Outside #tables, so that the tables' text is the same
+ * for the same run however long the bound took.
+ */
+export function renderBoundNote(p, report, bound) {
   let status;
   if (!report.done) status = 'The bound is computed once a run reaches its horizon (Run to end).';
   else if (!bound || bound.report !== report || bound.status === 'computing') status = 'Computing the bound in a Web Worker (18 extra flights of the drone)…';
   else if (bound.status === 'done') status = bound.reused ? `Bound kept from the previous run (same drone and noise; ${(bound.ms / 1000).toFixed(2)} s for the efficiencies).` : `Bound computed in ${(bound.ms / 1000).toFixed(1)} s in a Web Worker (18 extra flights of the drone).`;
   else status = `No bound: ${bound.message}.`;
-  p.textContent = `${BOUND_MEANING} ${status}`;
+  p.textContent = `Table II, CR σ — ${BOUND_MEANING} ${status}`;
   if (bound?.report === report && bound.status === 'done') p.dataset.boundMs = String(bound.ms);
-  return p;
+  else delete p.dataset.boundMs;
 }
 
 /**
@@ -151,7 +151,7 @@ export function renderTables(root, report, { infos, labels, paper, isPaper, boun
     ? table(`Persistent excitation (the paper’s Lemma 1), window ending at t = ${ex[0].excitation.t_end.toFixed(0)} s: e-folds Γₖ·Sₖₖ·(1 − R²ₖ) per window, (1 − R²ₖ) in brackets, ✓ = excited (≥ 1 e-fold)`, headE, rowsE)
     : null;
   root.replaceChildren(
-    table(`Table II: estimates at t = ${report.time.toFixed(2)} s; |Θ̃| % = 100·|θ̂ − θ|/|θ|${isPaper ? ' (paper in brackets)' : ''}; CR σ: the Cramér–Rao bound`, head2, rows2, boundNote(bound, report)),
+    table(`Table II: estimates at t = ${report.time.toFixed(2)} s; |Θ̃| % = 100·|θ̂ − θ|/|θ|${isPaper ? ' (paper in brackets)' : ''}; CR σ: the Cramér–Rao bound`, head2, rows2),
     table(`Table III: mean |q measured − w|${isPaper ? ' (paper in brackets)' : ''}`, head3, rows3),
     table('Against the true state; ratio < 1: the model beats the sensors', headA, rowsA),
     ...(exTable ? [exTable] : []),

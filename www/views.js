@@ -2,7 +2,7 @@
 // messages, the clock and the timing read-out. No simulation here.
 import { TimePlot, COLORS, TRUTH_DASH } from './plots.js';
 import { Path3D } from './path3d.js';
-import { renderTables } from './tables.js';
+import { renderTables, renderBoundNote } from './tables.js';
 import { padded, caseStyles, caseDashes } from './state.js';
 
 const $ = (id) => document.getElementById(id);
@@ -234,7 +234,10 @@ export function drawAll(state) {
   drawPath(state);
   const report = state.report;
   if (report) {
-    if (visible(state, 'tables')) renderTables($('tables'), report, state);
+    if (visible(state, 'tables')) {
+      renderTables($('tables'), report, state);
+      renderBoundNote($('bound-status'), report, state.bound);
+    }
     $('tables-note').textContent = state.isPaper ? '; the paper’s values in brackets' : ' (no paper values: this is not the paper’s scenario)';
     const styles = caseStyles(state.infos);
     state.messages.run = report.cases
@@ -247,7 +250,9 @@ export function drawAll(state) {
 
 /** Redraws only the tables (after the Cramér–Rao bound arrives or is cancelled). */
 export function drawTables(state) {
-  if (state.report && visible(state, 'tables')) renderTables($('tables'), state.report, state);
+  if (!state.report || !visible(state, 'tables')) return;
+  renderTables($('tables'), state.report, state);
+  renderBoundNote($('bound-status'), state.report, state.bound);
 }
 
 /** The 3-D path: measurements, the shown cases, the truth on top (the box from truth and measurements). */

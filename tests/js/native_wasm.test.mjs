@@ -59,3 +59,18 @@ for (const [name, scenario] of Object.entries(scenarios)) {
     pg.free();
   });
 }
+
+test('native and wasm agree bit for bit: a drone family (cloe family vs FamilyRunner)', () => {
+  const scenario = { horizon: 4, seed: 3 };
+  const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'cloe-nw-'));
+  const cfg = path.join(dir, 'cfg.json');
+  fs.writeFileSync(cfg, JSON.stringify(scenario));
+  const out = execFileSync(path.join(root, 'target/release/cloe'),
+    ['family', '--config', cfg, '--drones', '2', '--seed', '7', '--seeds', '2', '--first', '3', '--json'],
+    { stdio: ['ignore', 'pipe', 'ignore'] });
+  const native = JSON.parse(out.toString());
+  const fr = new pkg.FamilyRunner(scenario, 2, 7, 2);
+  while (fr.runNext() !== null);
+  assert.deepEqual(fr.stats(), native);
+  fr.free();
+});

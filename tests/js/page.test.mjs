@@ -88,7 +88,11 @@ async function canvasHash(page, selector) {
   }, selector);
 }
 
-const tableText = (page) => page.textContent('#tables');
+/** The tables' text once Table II's Cramér–Rao column has settled (its bound is computed in a worker). */
+const tableText = async (page) => {
+  await page.waitForFunction(() => document.body.dataset.bound !== 'computing', null, { timeout: 60000 });
+  return page.textContent('#tables');
+};
 
 /** The CSV the page's download button produces. */
 const csvOf = (p) => p.evaluate(() => new Promise((resolve) => {
@@ -780,7 +784,7 @@ test('Table II shows the Cramér–Rao bound of the run, computed in a worker; k
   await page.fill('[data-path="horizon"]', '12');
   await page.press('[data-path="horizon"]', 'Enter');
   await page.waitForFunction(() => document.body.dataset.state === 'done' && document.body.dataset.bound !== 'none');
-  const during = await tableText(page);
+  const during = await page.textContent('#tables');
   if (await page.evaluate(() => document.body.dataset.bound) === 'computing') assert.match(during, /computing…/);
   await waitBound(page);
   assert.doesNotMatch(await status(), /kept/);
