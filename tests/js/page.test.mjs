@@ -850,6 +850,7 @@ test('the drone family runs in a worker with progress and a table; bad sizes nam
   const per = Number(await page.getAttribute('#family-status', 'data-ms-per-run'));
   console.log(`# family in the page's worker: ${per.toFixed(0)} ms per run (3 cases × 5 s)`);
   assert.match(await page.textContent('#family-status'), /2 runs in [\d.]+ s/);
+  await page.locator('#panel-family').screenshot({ path: path.join(shots, 'family.png') });
   // A bad size: the core's message names the field and its range.
   await page.fill('#family-drones', '0');
   await page.click('#btn-family');
