@@ -35,7 +35,8 @@ function syncBound() {
     if (state.bound || bound.busy) bound.cancel();
     return;
   }
-  if (state.bound?.report === r) return;
+  // Nothing shows the bound (an embed without the tables): not computed.
+  if (state.bound?.report === r || !state.view.plots.includes('tables')) return;
   const scenario = lastRun?.report === r ? lastRun.scenario : state.source === 'pg' ? state.scenario : null;
   if (scenario) bound.request(scenario, r);
 }

@@ -53,7 +53,7 @@ function table(caption, head, rows) {
 }
 
 /** What the Cramér–Rao column means, in one sentence (its header's tooltip and the table's note). */
-export const BOUND_MEANING = 'Cramér–Rao bound σₖ: the smallest 1-σ error any unbiased estimator could reach from this run’s measurements (each case its own sensors: q and q̇ for Case 1, q for Cases 2/3), in % like |Θ̃|; in brackets the estimate’s error in units of it, |Θ̃ₖ|/σₖ.';
+export const BOUND_MEANING = 'Cramér–Rao bound σₖ: the smallest 1-σ error any unbiased estimator could reach from this run’s measurements (each case its own sensors: q and q̇ for Case 1, q for Cases 2/3), in % like |Θ̃|; then, in parentheses, the estimate’s error in units of it, |Θ̃ₖ|/σₖ (green: within 3σ, amber: within 30σ).';
 
 /** Significant digits for a bound or an efficiency (they span many decades). */
 function sig(v) {
