@@ -47,7 +47,8 @@ export function applyReply(mirror, reply, scenario, group) {
  * Merges the workers' parts into one history and one report, in the order `order` (the
  * enabled case numbers): the drone's series (identical in every part: the drone and the
  * noise do not depend on the cases) from the first part, each case's series and report from
- * the part that holds it. Throws if a case is missing or the parts disagree on the drone.
+ * the part that holds it (from the longest part if one stopped early because all its cases
+ * diverged). Throws if a case is missing or the parts disagree on the drone.
  * @param {object[]} parts from `applyReply`
  * @param {number[]} order
  * @param {object[]} infos caseInfo of the cases in `order`
@@ -56,11 +57,18 @@ export function applyReply(mirror, reply, scenario, group) {
 export function mergeResults(parts, order, infos) {
   const withDrone = parts.filter((p) => p.drone);
   if (!withDrone.length) throw new Error('no part has the drone series');
-  const first = withDrone[0];
+  // A run stops when every one of its cases has stopped: a part whose cases all diverged
+  // stops early, with a prefix of the drone. The longest part flew the drone as far as the
+  // run of all cases does.
+  const first = withDrone.reduce((a, p) => (p.drone.t.length > a.drone.t.length ? p : a));
+  const len = first.drone.t.length;
   for (const p of withDrone) {
-    if (p.drone.t.length !== first.drone.t.length || p.top.time !== first.top.time) {
-      throw new Error('the workers disagree on the drone (history length or time)');
-    }
+    const n = p.drone.t.length;
+    const same = n === len && p.top.time === first.top.time;
+    const stoppedEarly = n < len && p.top.time < first.top.time
+      && Object.values(p.cases).every((c) => c.report?.diverged)
+      && (n < 2 || p.drone.t[n - 2] === first.drone.t[n - 2]);
+    if (!same && !stoppedEarly) throw new Error('the workers disagree on the drone (history length or time)');
   }
   const store = emptyStore(infos);
   store.t = first.drone.t;
@@ -255,7 +263,16 @@ export class Runner {
     }
     if (signal.aborted) return;
     this.reached = null;
-    const merged = mergeResults(this.slots.map((x) => x.mirror).filter(Boolean), s.cases, infos);
+    let merged;
+    try {
+      merged = mergeResults(this.slots.map((x) => x.mirror).filter(Boolean), s.cases, infos);
+    } catch (e) {
+      // Never a page stuck "running": the main thread runs it instead, and says so.
+      this.reached = null;
+      this.respawnWorkers();
+      this.hooks.failed(`The workers' results could not be merged (${e.message}); running on the main thread.`);
+      return this.runToEnd();
+    }
     s.store = merged.store;
     s.report = merged.report;
     s.source = 'workers';

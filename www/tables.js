@@ -74,6 +74,8 @@ function boundCell(bound, report, c, k) {
   const col = bound.columns[c.case];
   const s = col?.crlb_pct[k];
   if (s === null || s === undefined) return cell('td', 'not identifiable', 'poor');
+  // A diverged estimate has no meaningful error in units of the bound.
+  if (c.diverged) return cell('td', `${sig(s)} (diverged)`, 'poor');
   const e = col.efficiency[k];
   return cell('td', `${sig(s)} (${sig(e)}σ)`, e <= 3 ? 'good' : e <= 30 ? 'fair' : 'poor');
 }

@@ -108,6 +108,20 @@ test('a diverged case keeps its shorter series; the drone and the others are ful
   assert.equal(store.theory[1].lyapunov.length, 3);
 });
 
+test('a part whose cases all diverged stops early: the longest part has the run\'s drone', () => {
+  const short = reply(history(4, [2], 0, { short: { 2: 4 } }), [2], true, 0.06);
+  short.reports[2].diverged = true;
+  const a = applyReply(null, short, {}, [2]);
+  const b = applyReply(null, reply(history(6, [1], 0), [1], true, 0.1), {}, [1]);
+  const { store, report } = mergeResults([a, b], [1, 2], INFOS.slice(0, 2));
+  assert.equal(store.n, 6);
+  assert.equal(store.w[1][0].length, 4);
+  assert.equal(report.time, 0.1);
+  // Not when the short part's cases are still running: that is a real disagreement.
+  const c = applyReply(null, reply(history(4, [2], 0), [2], true, 0.06), {}, [2]);
+  assert.throws(() => mergeResults([c, b], [1, 2], INFOS.slice(0, 2)), /disagree on the drone/);
+});
+
 test('mergeResults refuses parts that disagree on the drone', () => {
   const a = applyReply(null, reply(history(5, [2], 0), [2], true), {}, [2]);
   const b = applyReply(null, reply(history(4, [1], 0), [1], true), {}, [1]);

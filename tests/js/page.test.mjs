@@ -871,3 +871,18 @@ test('the drone family runs in a worker with progress and a table; bad sizes nam
   assert.deepEqual(problems, []);
   await page.close();
 });
+
+test('a drone whose every case diverges early (g = 900 m/s² in the drone panel) ends with messages, not a stuck page', async () => {
+  const drone = { mass: 0.56, drag: 0.1, ixx: 0.0142, iyy: 0.0142, izz: 0.0284, g: 900 };
+  const { page, problems } = await open(`${origin}${BASE}#s=${encodeURIComponent(JSON.stringify({ horizon: 5, plant: { physical: drone } }))}`);
+  // Case 2 runs alone on its worker and stops before the other worker's cases do.
+  const msg = await page.textContent('#messages');
+  for (const n of [1, 2, 3]) assert.match(msg, new RegExp(`Case ${n} [a-z ]+ diverged at t = `));
+  assert.equal(await page.getAttribute('#timing', 'data-mode'), '2 workers');
+  assert.equal(await page.inputValue('[data-path="plant.physical.g"]'), '900');
+  const text = await tableText(page);
+  assert.match(text, /\(diverged\)/);
+  assert.doesNotMatch(text, /NaN/);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
