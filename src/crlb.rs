@@ -87,13 +87,18 @@ pub struct Crlb {
 impl Crlb {
     /// The bound of a run of scenario `s` (its drone, noise, horizon and dt).
     pub fn of(s: &Scenario) -> Result<Self, ConfigError> {
-        let theta = s.theta_true();
-        let f = fisher(s)?;
-        Ok(Self {
-            positions: bound(&f.positions, &theta),
-            full_state: bound(&f.full_state, &theta),
+        let mut run = FisherRun::new(s)?;
+        while !run.advance(u64::MAX)? {}
+        Ok(run.bound())
+    }
+
+    /// The bound from the Fisher information `f` of a run of parameters `theta`.
+    pub fn from_fisher(f: &Fisher, theta: &Theta) -> Self {
+        Self {
+            positions: bound(&f.positions, theta),
+            full_state: bound(&f.full_state, theta),
             samples: f.samples,
-        })
+        }
     }
 
     /// The bound of the sensor set a case uses.
@@ -106,43 +111,58 @@ impl Crlb {
     }
 }
 
-/// Flies the drone of `s` with Θ ± δ_k e_k for every k in lockstep and calls
-/// `visit(step, sens)` at every sample, `sens[i][k]` = ∂x_i/∂θ_k of state component i
-/// (q then q̇) by central differences. Errs if a perturbed drone diverges.
-pub fn trajectory_sensitivity(
-    s: &Scenario,
-    mut visit: impl FnMut(u64, &[[f64; P]; 2 * N]),
-) -> Result<(), ConfigError> {
-    s.validate()?;
-    let s = &s.effective();
-    let theta = s.theta_true();
-    let delta: Theta = core::array::from_fn(|k| REL_STEP * theta[k].abs().max(1.0));
-    let mut drones = Vec::with_capacity(2 * P);
-    for k in 0..P {
-        for sign in [1.0, -1.0] {
-            let mut p = s.clone();
-            let mut th = theta;
-            th[k] += sign * delta[k];
-            p.plant = PlantSpec::Theta(th);
-            drones.push(Drone::new(&p));
-        }
-    }
-    let mut buf = DroneStep::default();
-    let steps = s.steps();
-    for step in 0..=steps {
-        let mut sens = [[0.0; P]; 2 * N];
+/// The drone of a scenario flown with Θ ± δ_k e_k for every k, in lockstep, one step at a
+/// time: the central differences of their states are the trajectory sensitivities.
+struct Perturbed {
+    delta: Theta,
+    drones: Vec<Drone>,
+    buf: DroneStep,
+    step: u64,
+    steps: u64,
+}
+
+impl Perturbed {
+    /// `s` validated; its effective scenario's drone perturbed.
+    fn new(s: &Scenario) -> Result<Self, ConfigError> {
+        s.validate()?;
+        let s = &s.effective();
+        let theta = s.theta_true();
+        let delta: Theta = core::array::from_fn(|k| REL_STEP * theta[k].abs().max(1.0));
+        let mut drones = Vec::with_capacity(2 * P);
         for k in 0..P {
-            let (a, b) = (drones[2 * k].state(), drones[2 * k + 1].state());
-            for i in 0..2 * N {
-                sens[i][k] = (a[i] - b[i]) / (2.0 * delta[k]);
+            for sign in [1.0, -1.0] {
+                let mut p = s.clone();
+                let mut th = theta;
+                th[k] += sign * delta[k];
+                p.plant = PlantSpec::Theta(th);
+                drones.push(Drone::new(&p));
             }
         }
-        visit(step, &sens);
-        if step == steps {
-            break;
+        Ok(Self {
+            delta,
+            drones,
+            buf: DroneStep::default(),
+            step: 0,
+            steps: s.steps(),
+        })
+    }
+
+    /// `sens[i][k]` = ∂x_i/∂θ_k of state component i (q then q̇) at the current sample.
+    fn sensitivities(&self) -> [[f64; P]; 2 * N] {
+        let mut sens = [[0.0; P]; 2 * N];
+        for k in 0..P {
+            let (a, b) = (self.drones[2 * k].state(), self.drones[2 * k + 1].state());
+            for i in 0..2 * N {
+                sens[i][k] = (a[i] - b[i]) / (2.0 * self.delta[k]);
+            }
         }
-        for d in drones.iter_mut() {
-            d.step(&mut buf);
+        sens
+    }
+
+    /// One step of every perturbed drone; errs if one diverges.
+    fn advance(&mut self) -> Result<(), ConfigError> {
+        for d in self.drones.iter_mut() {
+            d.step(&mut self.buf);
             if let Some(f) = d.failure() {
                 return Err(ConfigError::relation(
                     "plant",
@@ -154,8 +174,26 @@ pub fn trajectory_sensitivity(
                 ));
             }
         }
+        self.step += 1;
+        Ok(())
     }
-    Ok(())
+}
+
+/// Flies the drone of `s` with Θ ± δ_k e_k for every k in lockstep and calls
+/// `visit(step, sens)` at every sample, `sens[i][k]` = ∂x_i/∂θ_k of state component i
+/// (q then q̇) by central differences. Errs if a perturbed drone diverges.
+pub fn trajectory_sensitivity(
+    s: &Scenario,
+    mut visit: impl FnMut(u64, &[[f64; P]; 2 * N]),
+) -> Result<(), ConfigError> {
+    let mut p = Perturbed::new(s)?;
+    loop {
+        visit(p.step, &p.sensitivities());
+        if p.step == p.steps {
+            return Ok(());
+        }
+        p.advance()?;
+    }
 }
 
 /// The same sensitivities by the forward sensitivity equations: with z = [q, q̇] and
@@ -227,41 +265,105 @@ pub fn forward_sensitivity(
 /// The Fisher information of a run of `s` (see the module documentation). Flies 18 drones
 /// (about 5 times the cost of the drone alone in a run).
 pub fn fisher(s: &Scenario) -> Result<Fisher, ConfigError> {
-    let (std_q, std_qd) = s.effective().noise.std();
-    let w: [f64; 2 * N] = core::array::from_fn(|i| {
-        let sd = if i < N { std_q[i] } else { std_qd[i - N] };
-        if sd > 0.0 { 1.0 / (sd * sd) } else { 0.0 }
-    });
-    let mut out = Fisher {
-        positions: [[0.0; P]; P],
-        full_state: [[0.0; P]; P],
-        samples: 0,
-    };
-    trajectory_sensitivity(s, |_, sens| {
-        for (i, si) in sens.iter().enumerate() {
-            if w[i] == 0.0 {
-                continue;
-            }
-            for a in 0..P {
-                for b in a..P {
-                    let v = w[i] * si[a] * si[b];
-                    out.full_state[a][b] += v;
-                    if i < N {
-                        out.positions[a][b] += v;
+    let mut run = FisherRun::new(s)?;
+    while !run.advance(u64::MAX)? {}
+    Ok(run.fisher())
+}
+
+/// The Fisher information of a run accumulated a few steps at a time ([`FisherRun::advance`]),
+/// so that a caller (the page's worker) can report progress and be stopped between chunks.
+/// The result equals [`fisher`]'s bit for bit, whatever the chunks.
+pub struct FisherRun {
+    theta: Theta,
+    weights: [f64; 2 * N],
+    drones: Perturbed,
+    /// Upper triangles until done.
+    sums: Fisher,
+    done: bool,
+}
+
+impl FisherRun {
+    /// Validates `s` and prepares the 18 perturbed drones (no step taken yet).
+    pub fn new(s: &Scenario) -> Result<Self, ConfigError> {
+        let drones = Perturbed::new(s)?;
+        let (std_q, std_qd) = s.effective().noise.std();
+        let weights = core::array::from_fn(|i| {
+            let sd = if i < N { std_q[i] } else { std_qd[i - N] };
+            if sd > 0.0 { 1.0 / (sd * sd) } else { 0.0 }
+        });
+        Ok(Self {
+            theta: s.theta_true(),
+            weights,
+            drones,
+            sums: Fisher {
+                positions: [[0.0; P]; P],
+                full_state: [[0.0; P]; P],
+                samples: 0,
+            },
+            done: false,
+        })
+    }
+
+    /// Accumulates up to `n` more samples (each one step of the 18 drones); true when the run
+    /// is complete. Errs if a perturbed drone diverges.
+    pub fn advance(&mut self, n: u64) -> Result<bool, ConfigError> {
+        let mut left = n;
+        while !self.done && left > 0 {
+            let sens = self.drones.sensitivities();
+            let out = &mut self.sums;
+            for (i, si) in sens.iter().enumerate() {
+                let w = self.weights[i];
+                if w == 0.0 {
+                    continue;
+                }
+                for a in 0..P {
+                    for b in a..P {
+                        let v = w * si[a] * si[b];
+                        out.full_state[a][b] += v;
+                        if i < N {
+                            out.positions[a][b] += v;
+                        }
                     }
                 }
             }
-        }
-        out.samples += 1;
-    })?;
-    for m in [&mut out.positions, &mut out.full_state] {
-        for a in 0..P {
-            for b in 0..a {
-                m[a][b] = m[b][a];
+            out.samples += 1;
+            left -= 1;
+            if self.drones.step == self.drones.steps {
+                self.done = true;
+            } else {
+                self.drones.advance()?;
             }
         }
+        Ok(self.done)
     }
-    Ok(out)
+
+    /// Fraction of the samples accumulated, in [0, 1].
+    pub fn progress(&self) -> f64 {
+        self.sums.samples as f64 / (self.drones.steps + 1) as f64
+    }
+
+    /// Whether every sample has been accumulated.
+    pub fn is_done(&self) -> bool {
+        self.done
+    }
+
+    /// The information accumulated so far (the run's, once done), symmetric.
+    pub fn fisher(&self) -> Fisher {
+        let mut out = self.sums.clone();
+        for m in [&mut out.positions, &mut out.full_state] {
+            for a in 0..P {
+                for b in 0..a {
+                    m[a][b] = m[b][a];
+                }
+            }
+        }
+        out
+    }
+
+    /// The bound of the information accumulated so far (the run's, once done).
+    pub fn bound(&self) -> Crlb {
+        Crlb::from_fisher(&self.fisher(), &self.theta)
+    }
 }
 
 /// The bound from a Fisher information `f` of parameters `theta` (see the module

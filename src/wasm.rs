@@ -15,8 +15,8 @@
 //! ```
 //!
 //! Exports: `Playground` (stepwise runs, history getters, `update`), `SweepRunner` (one
-//! scenario over seeds, with the core's statistics), `CramerRao` (the bound of a run, applied
-//! to estimates), `FamilyRunner` (`cloe family`, one run at a time), and the free functions
+//! scenario over seeds, with the core's statistics), `CramerRao` (the bound of a run, stepwise,
+//! applied to estimates), `FamilyRunner` (`cloe family`, one run at a time), and the free functions
 //! `defaultScenario`, `preset` (every name of `presetNames`), `presetNames`,
 //! `validateScenario`, `normalizeScenario`, `caseInfo`, `labels`, `paperTables`.
 //!
@@ -319,12 +319,15 @@ impl SweepRunner {
     }
 }
 
-/// The Cramér–Rao bound of a run (`crate::crlb`), computed once and applied to the estimates
-/// of any run it covers (the same drone: a change of seed or of a case's settings keeps it).
+/// The Cramér–Rao bound of a run (`crate::crlb`), computed a chunk of steps at a time
+/// (`step`, so that a worker can report progress and be stopped) and then applied to the
+/// estimates of any run it covers (the same drone: a change of seed or of a case's settings
+/// keeps it).
 #[wasm_bindgen]
 pub struct CramerRao {
     scenario: Scenario,
-    crlb: crate::crlb::Crlb,
+    run: crate::crlb::FisherRun,
+    crlb: Option<crate::crlb::Crlb>,
 }
 
 #[derive(serde::Deserialize)]
@@ -340,14 +343,37 @@ struct ReportIn {
 
 #[wasm_bindgen]
 impl CramerRao {
-    /// Computes the bound of a run of `scenario`: flies the drone 18 more times (Θ ± δ per
-    /// parameter; ≈ 5 runs of the drone alone), so call it in a worker. Throws an `Error`
-    /// with `.field` for an invalid scenario, or `field` "plant" if a perturbed drone diverges.
+    /// Prepares the bound of a run of `scenario` (validates it; no flight yet): then `step`
+    /// until it returns true. Throws an `Error` with `.field` for an invalid scenario.
     #[wasm_bindgen(constructor)]
     pub fn new(scenario: JsValue) -> Result<CramerRao, JsValue> {
         let scenario = scenario_from_js(scenario).map_err(|e| config_error(&e))?;
-        let crlb = crate::crlb::Crlb::of(&scenario).map_err(|e| config_error(&e))?;
-        Ok(Self { scenario, crlb })
+        let run = crate::crlb::FisherRun::new(&scenario).map_err(|e| config_error(&e))?;
+        Ok(Self {
+            scenario,
+            run,
+            crlb: None,
+        })
+    }
+
+    /// Flies the 18 perturbed drones up to `n` more steps (the whole bound costs about 5 runs
+    /// of the drone alone); true once the bound is computed. Throws with `field` "plant" if a
+    /// perturbed drone diverges. The result equals `reportWithBound()`'s whatever the chunks.
+    pub fn step(&mut self, n: u32) -> Result<bool, JsValue> {
+        if self.crlb.is_none() && self.run.advance(n as u64).map_err(|e| config_error(&e))? {
+            self.crlb = Some(self.run.bound());
+        }
+        Ok(self.crlb.is_some())
+    }
+
+    /// Whether the bound is computed.
+    pub fn done(&self) -> bool {
+        self.crlb.is_some()
+    }
+
+    /// Fraction of the flight done, in [0, 1].
+    pub fn progress(&self) -> f64 {
+        self.run.progress()
     }
 
     /// Whether the bound is also that of a run of `scenario` (`Scenario::same_bound`).
@@ -359,8 +385,15 @@ impl CramerRao {
     /// Table II's bound columns for the cases of `report` (a `report()` of a run this bound
     /// covers; only `cases[i].case` and `.theta_hat` are read): `[{ case, measures_velocity,
     /// crlb_pct: [9], efficiency: [9] }]`, `null` entries for a parameter that is not
-    /// identifiable.
+    /// identifiable. Throws before the bound is computed.
     pub fn columns(&self, report: JsValue) -> Result<JsValue, JsValue> {
+        let Some(crlb) = &self.crlb else {
+            return Err(js_error(
+                "the bound is not computed yet: call step() until it returns true",
+                "",
+                "invalid_value",
+            ));
+        };
         let r: ReportIn = serde_wasm_bindgen::from_value(report).map_err(|e| {
             js_error(
                 &format!("the report must have cases with case and theta_hat: {e}"),
@@ -372,14 +405,15 @@ impl CramerRao {
         let cols: Vec<_> = r
             .cases
             .iter()
-            .map(|c| crate::report::BoundColumns::of(&self.crlb, c.case, &theta, &c.theta_hat))
+            .map(|c| crate::report::BoundColumns::of(crlb, c.case, &theta, &c.theta_hat))
             .collect();
         to_js(&cols)
     }
 
-    /// Samples the Fisher information sums over (the run's integration steps + 1).
+    /// Samples the Fisher information sums over so far (the run's integration steps + 1 once
+    /// done).
     pub fn samples(&self) -> f64 {
-        self.crlb.samples as f64
+        self.run.fisher().samples as f64
     }
 }
 

@@ -238,3 +238,22 @@ fn forward_sensitivities_match_trajectory_differences() {
         }
     }
 }
+
+#[test]
+fn the_bound_in_chunks_equals_the_bound_in_one_go() {
+    use cloe_drone::crlb::FisherRun;
+    let s = Scenario::from_json(r#"{"horizon": 2, "seed": 3}"#).unwrap();
+    let whole = Crlb::of(&s).unwrap();
+    let mut run = FisherRun::new(&s).unwrap();
+    let mut chunks = 0;
+    while !run.advance(333).unwrap() {
+        chunks += 1;
+        assert!(run.progress() > 0.0 && run.progress() < 1.0 && !run.is_done());
+    }
+    assert!(chunks >= 5, "{chunks}");
+    assert_eq!(run.progress(), 1.0);
+    assert_eq!(run.bound(), whole);
+    // Nothing more to do once done.
+    assert!(run.advance(10).unwrap());
+    assert_eq!(run.bound(), whole);
+}

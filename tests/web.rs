@@ -254,7 +254,20 @@ fn cramer_rao_columns_equal_report_with_bound_and_cover_a_seed_change() {
     pg.run_to_end();
     let text = |v: &JsValue| js_sys::JSON::stringify(v).unwrap().as_string().unwrap();
     let with = pg.report_with_bound().unwrap();
-    let cr = cloe_drone::wasm::CramerRao::new(js(json)).unwrap();
+    let mut cr = cloe_drone::wasm::CramerRao::new(js(json)).unwrap();
+    assert!(!cr.done());
+    assert!(
+        cr.columns(pg.report().unwrap()).is_err(),
+        "no columns before the bound"
+    );
+    // In uneven chunks: the same bits as reportWithBound's one-go bound.
+    let mut chunks = 0;
+    while !cr.step(777).unwrap() {
+        chunks += 1;
+        assert!(cr.progress() > 0.0 && cr.progress() < 1.0);
+    }
+    assert!(chunks > 3 && cr.done() && cr.progress() == 1.0);
+    assert_eq!(cr.samples(), 3001.0);
     let cols = js_sys::Array::from(&cr.columns(pg.report().unwrap()).unwrap());
     let cases = js_sys::Array::from(&get(&with, "cases"));
     assert_eq!(cols.length(), 3);

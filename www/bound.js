@@ -1,22 +1,28 @@
 // Table II's Cramér–Rao column: the bound of the run on display, computed in a Web Worker
 // (bound-worker.js) after a run to the horizon ends, never blocking the page. A new run
-// cancels a bound in progress (its worker is terminated and respawned); the state
+// cancels a bound in progress (the worker stops within a chunk of its steps); the state
 // (`state.bound`) says which report the bound belongs to, so a stale bound is never shown.
 
 /**
  * The bound's state for `report`: `{ report, status: 'computing' | 'done' | 'failed' |
- * 'unavailable', columns: { [case]: { crlb_pct, efficiency, measures_velocity } }, ms,
- * reused, message }`.
+ * 'unavailable', progress (0…1 while computing), columns: { [case]: { crlb_pct, efficiency,
+ * measures_velocity } }, ms, reused, message }`.
  */
 function pending(report) {
-  return { report, status: 'computing', columns: null, ms: null, reused: false, message: null };
+  return { report, status: 'computing', progress: 0, columns: null, ms: null, reused: false, message: null };
 }
 
 export class BoundSlot {
-  /** `changed()` is called whenever `state.bound` changes (to redraw Table II). */
-  constructor(state, changed) {
+  /**
+   * `changed()` is called whenever `state.bound` changes (to redraw Table II), `progressed()`
+   * when only its progress does (to update the line under the tables).
+   */
+  constructor(state, changed, progressed = changed) {
     this.state = state;
     this.changed = changed;
+    this.progressed = progressed;
+    /** The page's compiled core, shared with the worker (set once loaded). */
+    this.module = null;
     this.worker = null;
     this.busy = false;
     this.id = 0;
@@ -29,6 +35,7 @@ export class BoundSlot {
       this.worker = null;
       return;
     }
+    if (this.module) this.worker.postMessage({ type: 'init', module: this.module });
     this.worker.onmessage = ({ data }) => this.reply(data);
     this.worker.onerror = (e) => {
       this.busy = false;
@@ -42,14 +49,16 @@ export class BoundSlot {
     };
   }
 
-  /** Forgets the bound on display; a bound in progress is abandoned at once. */
+  /**
+   * Forgets the bound on display; a bound in progress stops within a chunk of its steps (the
+   * worker, and the last bound it computed, are kept).
+   */
   cancel() {
-    this.id++;
     if (this.busy) {
-      this.worker?.terminate();
-      this.worker = null;
+      this.worker?.postMessage({ type: 'cancel', id: this.id });
       this.busy = false;
     }
+    this.id++;
     document.body.dataset.bound = 'none';
     if (this.state.bound) {
       this.state.bound = null;
@@ -75,8 +84,15 @@ export class BoundSlot {
 
   reply(data) {
     if (data.id !== this.id) return;
-    this.busy = false;
     const b = this.state.bound;
+    if (data.progress !== undefined) {
+      if (b?.status === 'computing') {
+        this.state.bound = { ...b, progress: data.progress };
+        this.progressed();
+      }
+      return;
+    }
+    this.busy = false;
     if (!b) return;
     if (data.error) {
       this.state.bound = { ...b, status: 'failed', message: data.error };

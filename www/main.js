@@ -18,7 +18,7 @@ const cspViolations = [];
 document.addEventListener('securitypolicyviolation', (e) => cspViolations.push(`${e.violatedDirective}: ${e.blockedURI}`));
 const state = createState();
 state.view.plots = PLOTS.slice();
-const bound = new BoundSlot(state, () => views.drawTables(state));
+const bound = new BoundSlot(state, () => views.drawTables(state), () => views.drawBoundNote(state));
 
 /** The last run to the horizon: `{ report, scenario }` (the scenario that report is of). */
 let lastRun = null;
@@ -403,6 +403,7 @@ async function main() {
   state.labels = core.labels();
   state.presets = presetButtons(core.presetNames()).map((p) => ({ ...p, json: JSON.stringify(core.preset(p.id)) }));
   if (new URL(location.href).searchParams.get('workers') !== '0') runner.startWorkers(module);
+  bound.module = module;
   const view = readUrl(location.href);
   state.view = { embed: view.embed, plots: view.plots, hidden: [] };
   state.messages.url = view.errors;

@@ -88,7 +88,7 @@ function boundCell(bound, report, c, k) {
 export function renderBoundNote(p, report, bound) {
   let status;
   if (!report.done) status = 'The bound is computed once a run reaches its horizon (Run to end).';
-  else if (!bound || bound.report !== report || bound.status === 'computing') status = 'Computing the bound in a Web Worker (18 extra flights of the drone)…';
+  else if (!bound || bound.report !== report || bound.status === 'computing') status = `Computing the bound in a Web Worker (18 extra flights of the drone)… ${Math.floor(100 * (bound?.report === report ? bound.progress ?? 0 : 0))} %`;
   else if (bound.status === 'done') status = bound.reused ? `Bound kept from the previous run (same drone and noise; ${(bound.ms / 1000).toFixed(2)} s for the efficiencies).` : `Bound computed in ${(bound.ms / 1000).toFixed(1)} s in a Web Worker (18 extra flights of the drone).`;
   else status = `No bound: ${bound.message}.`;
   p.textContent = `Table II, CR σ — ${BOUND_MEANING} ${status}`;

@@ -248,6 +248,11 @@ export function drawAll(state) {
   renderMessages(state);
 }
 
+/** Updates the line under the tables (the bound's progress). */
+export function drawBoundNote(state) {
+  if (state.report && visible(state, 'tables')) renderBoundNote($('bound-status'), state.report, state.bound);
+}
+
 /** Redraws only the tables (after the Cramér–Rao bound arrives or is cancelled). */
 export function drawTables(state) {
   if (!state.report || !visible(state, 'tables')) return;
