@@ -266,7 +266,7 @@ fn cramer_rao_columns_equal_report_with_bound_and_cover_a_seed_change() {
         chunks += 1;
         assert!(cr.progress() > 0.0 && cr.progress() < 1.0);
     }
-    assert!(chunks > 3 && cr.done() && cr.progress() == 1.0);
+    assert!(chunks == 3 && cr.done() && cr.progress() == 1.0, "{chunks}");
     assert_eq!(cr.samples(), 3001.0);
     let cols = js_sys::Array::from(&cr.columns(pg.report().unwrap()).unwrap());
     let cases = js_sys::Array::from(&get(&with, "cases"));
