@@ -132,9 +132,9 @@ impl CaseRun {
             return;
         }
         self.estimator.step(h, ctx);
-        let gamma = self.estimator.gain().diagonal(t);
-        self.monitor
-            .add(self.estimator.update_regressor(), &gamma, t_next);
+        if let Some((gain, regressor)) = self.estimator.update_law() {
+            self.monitor.add(regressor, &gain.diagonal(t), t_next);
+        }
         if let Err(reason) = self
             .estimator
             .check()

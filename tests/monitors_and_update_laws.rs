@@ -247,7 +247,13 @@ fn least_squares_covariance_stays_bounded_and_positive() {
     let mut traces = Vec::new();
     while !sim.done() {
         sim.step_n(1000);
-        let p = *sim.cases()[0].estimator.gain().covariance().unwrap();
+        let p = *sim.cases()[0]
+            .estimator
+            .update_law()
+            .unwrap()
+            .0
+            .covariance()
+            .unwrap();
         let m = SMatrix::<f64, P, P>::from_fn(|i, j| p[i][j]);
         for i in 0..P {
             for j in 0..P {
@@ -320,7 +326,13 @@ fn gauss_newton_law_converges_without_a_tuned_gain() {
     });
     let theta = s.theta_true();
     let mut sim = Simulation::new(s.clone()).unwrap();
-    let p0 = *sim.cases()[0].estimator.gain().covariance().unwrap();
+    let p0 = *sim.cases()[0]
+        .estimator
+        .update_law()
+        .unwrap()
+        .0
+        .covariance()
+        .unwrap();
     sim.run_to_end();
     let r = cloe_drone::Report::of(&sim);
     assert!(!r.cases[0].diverged);
@@ -328,7 +340,13 @@ fn gauss_newton_law_converges_without_a_tuned_gain() {
         let e = (r.cases[0].theta_hat[k] - theta[k]).abs() / theta[k].abs();
         assert!(e < 0.01, "θ{}: {:.3} % off", k + 1, 100.0 * e);
     }
-    let p = *sim.cases()[0].estimator.gain().covariance().unwrap();
+    let p = *sim.cases()[0]
+        .estimator
+        .update_law()
+        .unwrap()
+        .0
+        .covariance()
+        .unwrap();
     let pm = nalgebra::SMatrix::<f64, P, P>::from_fn(|i, j| p[i][j]);
     assert!((pm - pm.transpose()).norm() <= 1e-12 * pm.norm());
     assert!(pm.cholesky().is_some(), "P positive definite");

@@ -155,12 +155,8 @@ impl<F: FilterMath<K>, const K: usize> Estimator for FilterEstimator<F, K> {
         self.y[TH..TH + P].try_into().unwrap()
     }
 
-    fn gain(&self) -> &Gain {
-        &self.gain
-    }
-
-    fn update_regressor(&self) -> &UpdateRegressor {
-        &self.regressor
+    fn update_law(&self) -> Option<(&Gain, &UpdateRegressor)> {
+        Some((&self.gain, &self.regressor))
     }
 
     fn state(&self) -> &[f64] {

@@ -13,7 +13,8 @@
 //!
 //! Registered: [`physics`] (Case 1, eq. 2–5, full state measured), [`admittance`] (Case 2,
 //! eq. 13–22) and [`nested`] (Case 3, eq. 24–28); the two admittance cases share the filter
-//! estimator of [`filter`].
+//! estimator of [`filter`]. Beyond the paper, the comparators [`kalman_full`] (Case 4) and
+//! [`kalman_position`] (Case 5) share the extended Kalman filter of [`kalman`].
 //!
 //! All estimators are stepped by the same joint RK4 step as the plant (see
 //! [`crate::integrator`]): stage `k` of an estimator sees the plant's stage-`k` state plus the
@@ -23,6 +24,9 @@
 pub mod admittance;
 pub mod decay;
 pub mod filter;
+pub mod kalman;
+pub mod kalman_full;
+pub mod kalman_position;
 pub mod nested;
 pub mod physics;
 pub mod update_law;
@@ -203,10 +207,10 @@ pub trait Estimator: Debug + Send {
     fn output(&self) -> [f64; N];
     /// Current Θ̂.
     fn theta_hat(&self) -> Theta;
-    /// The update law's gain.
-    fn gain(&self) -> &Gain;
-    /// The update regressor M at the start of the last step (see [`UpdateRegressor`]).
-    fn update_regressor(&self) -> &UpdateRegressor;
+    /// The update law's gain Γ and the update regressor M at the start of the last step
+    /// (see [`UpdateRegressor`]), which the excitation monitor analyses; `None` for an
+    /// estimator without a gradient update law (a Kalman filter), which has no monitor.
+    fn update_law(&self) -> Option<(&Gain, &UpdateRegressor)>;
     /// Whole continuous state (for finiteness checks and determinism tests).
     fn state(&self) -> &[f64];
     /// The theory series of [`CaseInfo::theory`] at a history sample, in that order, into
@@ -234,6 +238,10 @@ pub struct Divergence {
     /// Human-readable reason naming the offending quantity.
     pub reason: String,
 }
+
+/// Smallest sensor σ an estimator weighting by the noise uses (m, rad; m/s, rad/s), so that
+/// a noise-free scenario keeps a finite gain.
+pub const SIGMA_FLOOR: f64 = 1e-3;
 
 /// Largest |w| (m or rad) accepted before a case is declared diverged.
 pub const OUTPUT_LIMIT: f64 = 1e4;
@@ -323,6 +331,10 @@ registry! {
     admittance: admittance::AdmittanceCase,
     /// Case 3, nested admittance parameterization.
     nested: nested::NestedCase,
+    /// Case 4, extended Kalman filter measuring q and q̇ (not in the paper).
+    kalman_full: kalman_full::KalmanFullCase,
+    /// Case 5, extended Kalman filter measuring q (not in the paper).
+    kalman_position: kalman_position::KalmanPositionCase,
 }
 
 /// Descriptions of every registered case, in case-number order.

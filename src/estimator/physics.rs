@@ -124,9 +124,8 @@ const SENS: usize = BASE_DIM;
 /// Dimension with the exact sensitivity.
 pub const EXACT_DIM: usize = SENS + 2 * N * P;
 
-/// Smallest sensor σ a Gauss–Newton weight uses (m, rad; m/s, rad/s), so that a noise-free
-/// scenario keeps a finite gain.
-pub const GN_SIGMA_FLOOR: f64 = 1e-3;
+/// Smallest sensor σ a Gauss–Newton weight uses (see [`super::SIGMA_FLOOR`]).
+pub const GN_SIGMA_FLOOR: f64 = super::SIGMA_FLOOR;
 
 /// Case 1 estimator with a state of `D` components ([`BASE_DIM`], or more for a
 /// Gauss–Newton law's sensitivity).
@@ -386,11 +385,8 @@ impl<const D: usize> Estimator for Physics<D> {
     fn theta_hat(&self) -> Theta {
         Physics::theta_hat(self)
     }
-    fn gain(&self) -> &Gain {
-        &self.gain
-    }
-    fn update_regressor(&self) -> &UpdateRegressor {
-        &self.regressor
+    fn update_law(&self) -> Option<(&Gain, &UpdateRegressor)> {
+        Some((&self.gain, &self.regressor))
     }
     fn state(&self) -> &[f64] {
         &self.y

@@ -13,8 +13,10 @@ impl Scenario {
     }
 
     /// Named presets: `paper` (all three cases), `case1`, `case2`, `case3` (one case each),
-    /// and the "all nine" presets `nine` (all three), `nine-case1`, `nine-case2`,
-    /// `nine-case3` (see [`Scenario::all_nine`]).
+    /// the "all nine" presets `nine` (all three), `nine-case1`, `nine-case2`,
+    /// `nine-case3` (see [`Scenario::all_nine`]), `robust` (see [`Scenario::robust`]), and
+    /// `compare`, `compare-nine`, `compare-robust`: `paper`, `nine`, `robust` with the Kalman
+    /// comparators (see [`Scenario::with_kalman`]).
     pub fn preset(name: &str) -> Option<Self> {
         let only = |s: Self, k: u8| s.only_case(k);
         Some(match name {
@@ -27,12 +29,15 @@ impl Scenario {
             "nine-case2" => only(Self::all_nine(), 2),
             "nine-case3" => only(Self::all_nine(), 3),
             "robust" => Self::robust(),
+            "compare" => Self::paper().with_kalman(),
+            "compare-nine" => Self::all_nine().with_kalman(),
+            "compare-robust" => Self::robust().with_kalman(),
             _ => return None,
         })
     }
 
     /// Names accepted by [`Scenario::preset`].
-    pub const PRESETS: [&'static str; 9] = [
+    pub const PRESETS: [&'static str; 12] = [
         "paper",
         "case1",
         "case2",
@@ -42,7 +47,19 @@ impl Scenario {
         "nine-case2",
         "nine-case3",
         "robust",
+        "compare",
+        "compare-nine",
+        "compare-robust",
     ];
+
+    /// The same scenario with both Kalman comparators (Cases 4 and 5, default settings)
+    /// switched on beside its cases: the `compare`, `compare-nine` and `compare-robust`
+    /// presets (`paper`, `nine`, `robust` + the comparators).
+    pub fn with_kalman(mut self) -> Self {
+        self.cases.kalman_full.enabled = true;
+        self.cases.kalman_position.enabled = true;
+        self
+    }
 
     /// The "all nine" scenario: excitation and ψ^d designed from the loop dynamics so that
     /// every parameter influences the outputs (README "Beyond the paper").

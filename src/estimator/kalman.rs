@@ -1,0 +1,507 @@
+//! The augmented-state extended Kalman filter shared by the two Kalman comparator cases
+//! ([`super::kalman_full`]: measures q and q̇, like Case 1; [`super::kalman_position`]:
+//! measures q only, like Cases 2 and 3). Not in the paper: it is what a user would pick
+//! instead of CLOE, run on the same drone, noise draw and information.
+//!
+//! **State** x = [q (6), q̇ (6), Θ (9)] (21). **Model**: d/dt [q, q̇, Θ] = [q̇, q̈(q, q̇, Θ), 0],
+//! with q̈ the closed loop of the same controller structure the CLOE models use,
+//! `v = K f(q^d − q̂) + η`, evaluated on the filter's own estimate (never the drone's u), with
+//! the known reference and excitation η: eq. (1)–(2) with Θ̂ as a state.
+//!
+//! **Why extended, not unscented**: the closed loop is smooth and its Jacobian is exact by
+//! forward-mode differentiation ([`crate::ad::closed_loop_jacobian`]); over one step of 1 ms
+//! the linearization error of the mean is far below the noise, and an unscented filter
+//! would fly 2·21 + 1 = 43 sigma points through the closed loop per step (about 10× the cost
+//! of the four Jacobians here) for no accuracy it could show at this step size.
+//!
+//! **Discretization consistent with the RK4 step**: the mean is propagated by the same
+//! classical RK4 as everything else (stage k sees the exogenous inputs of RK4 stage k), and
+//! the transition matrix F = ∂x_{k+1}/∂x_k is the exact Jacobian of that RK4 map (the
+//! variational equation Ṡ = A(x) S integrated by the same RK4 stages with A evaluated at the
+//! stage states). Process noise: white q̈ noise of spectral density σ_a² per coordinate
+//! (discretized exactly for a double integrator: h³/3, h²/2, h) and a random walk on Θ
+//! (σ_θ,k² h).
+//!
+//! **Measurement update**: at each step's start, the sample z_k (the measured q, and q̇ for
+//! the full variant, exactly what the CLOE cases see at stage 0), R = diag(σ²) from the
+//! sensors' specification ([`Build::noise_std`], floored at [`SIGMA_FLOOR`]). The channels
+//! are independent, so the update is done channel by channel (exactly the batch update for a
+//! diagonal R), each in **Joseph form** (I − K h)P(I − K h)ᵀ + K r Kᵀ as an explicit product,
+//! then symmetrized: P stays symmetric positive definite. The first sample, from which the
+//! model start x(0) is taken, is not used twice.
+//!
+//! Fixed-size nalgebra matrices, no allocation per step.
+
+use super::{
+    Build, CaseConfig, CaseInfo, Estimator, Gain, MAX_THEORY, ModelStart, SIGMA_FLOOR, StepContext,
+    TruthSample, UpdateRegressor,
+};
+use crate::ad::closed_loop_jacobian;
+use crate::controller::{Exogenous, Gains};
+use crate::error::{ConfigError, check_all, check_range};
+use crate::integrator::{STAGE_OFFSET, STAGE_TIME};
+use crate::quadcopter::{N, P, Theta};
+use nalgebra::{SMatrix, SVector};
+use serde::{Deserialize, Serialize};
+use std::fmt::Debug;
+use std::marker::PhantomData;
+
+/// Dimension of the filter state x = [q, q̇, Θ].
+pub const NX: usize = 2 * N + P;
+/// Dimension of the motion part [q, q̇].
+pub const NM: usize = 2 * N;
+/// Storage columns: x, then P.
+const COLS: usize = NX + 1;
+
+/// Covariance of the filter state.
+pub type Cov = SMatrix<f64, NX, NX>;
+/// Sensitivity of [q, q̇] at a step's end to x at its start (rows 0…11 of the RK4 map's
+/// Jacobian; the rows of Θ are [0 I]).
+pub type Sens = SMatrix<f64, NM, NX>;
+
+/// A second-order model with constant parameters: q̈ = a(stage, x) and its Jacobian
+/// ∂q̈/∂x (6×21), at RK4 stage `stage` of the current step. The drone's closed loop is one;
+/// a linear model is another (for the tests against a hand-written Kalman filter).
+pub trait AccelModel {
+    /// q̈ and ∂q̈/∂x at stage `stage` and filter state `x`.
+    fn accel(&self, stage: usize, x: &[f64; NX]) -> ([f64; N], [[f64; NX]; N]);
+}
+
+/// One RK4 step of the mean and of the transition's motion rows: returns x(t + h) and
+/// S = ∂[q, q̇](t + h)/∂x(t), the exact Jacobian of the RK4 map.
+pub fn propagate(x: &[f64; NX], h: f64, model: &impl AccelModel) -> ([f64; NX], Sens) {
+    let s0 = Sens::identity();
+    let mut xs = *x;
+    let mut ss = s0;
+    let mut acc_x = [0.0; NM];
+    let mut acc_s = Sens::zeros();
+    const WEIGHT: [f64; 4] = [1.0, 2.0, 2.0, 1.0];
+    for stage in 0..4 {
+        let (a, jac) = model.accel(stage, &xs);
+        // Slopes: d[q, q̇] = [q̇, a]; dS = A_top · [S; 0 I].
+        let mut kx = [0.0; NM];
+        let mut ks = Sens::zeros();
+        for i in 0..N {
+            kx[i] = xs[N + i];
+            kx[N + i] = a[i];
+            for j in 0..NX {
+                ks[(i, j)] = ss[(N + i, j)];
+                let mut v = if j >= NM { jac[i][j] } else { 0.0 };
+                for (l, jl) in jac[i].iter().enumerate().take(NM) {
+                    v += jl * ss[(l, j)];
+                }
+                ks[(N + i, j)] = v;
+            }
+        }
+        for i in 0..NM {
+            acc_x[i] += WEIGHT[stage] * kx[i];
+        }
+        acc_s += ks * WEIGHT[stage];
+        if stage < 3 {
+            let c = STAGE_OFFSET[stage + 1] * h;
+            for i in 0..NM {
+                xs[i] = x[i] + c * kx[i];
+            }
+            ss = s0 + ks * c;
+        }
+    }
+    let mut next = *x;
+    for i in 0..NM {
+        next[i] = x[i] + h / 6.0 * acc_x[i];
+    }
+    (next, s0 + acc_s * (h / 6.0))
+}
+
+/// The full transition matrix F = [S; 0 I] of a [`Sens`].
+pub fn transition(s: &Sens) -> Cov {
+    let mut f = Cov::identity();
+    f.fixed_view_mut::<NM, NX>(0, 0).copy_from(s);
+    f
+}
+
+/// P⁻ = F P Fᵀ + Q_d with F = [S; 0 I], using the structure (Θ rows of F are [0 I]):
+/// T = S P; P⁻ = [[T Sᵀ, T_Θ], [T_Θᵀ, P_ΘΘ]] + Q_d, symmetrized.
+pub fn predict_covariance(p: &Cov, s: &Sens, qd: &Cov) -> Cov {
+    let t: SMatrix<f64, NM, NX> = s * p;
+    let tl: SMatrix<f64, NM, NM> = t * s.transpose();
+    let mut out = *p;
+    for i in 0..NM {
+        for j in 0..NM {
+            out[(i, j)] = 0.5 * (tl[(i, j)] + tl[(j, i)]);
+        }
+        for j in NM..NX {
+            out[(i, j)] = t[(i, j)];
+            out[(j, i)] = t[(i, j)];
+        }
+    }
+    out + qd
+}
+
+/// Measurement update with the scalar observation z = x_i + v, v ~ N(0, r), in Joseph form:
+/// K = P e_i / (P_ii + r), x ← x + K (z − x_i), P ← (I − K e_iᵀ) P (I − K e_iᵀ)ᵀ + r K Kᵀ
+/// (computed as the product, then symmetrized). Returns the normalized innovation squared
+/// (z − x_i)²/(P_ii + r).
+pub fn update_scalar(x: &mut [f64; NX], p: &mut Cov, i: usize, z: f64, r: f64) -> f64 {
+    let s = p[(i, i)] + r;
+    let k: SVector<f64, NX> = p.column(i) / s;
+    let nu = z - x[i];
+    for (a, ka) in k.iter().enumerate() {
+        x[a] += ka * nu;
+    }
+    // M = (I − K e_iᵀ) P = P − K P_i,: ; then M (I − K e_iᵀ)ᵀ = M − M_:,i Kᵀ.
+    let row = p.row(i).into_owned();
+    let m: Cov = *p - k * row;
+    let mi = m.column(i).into_owned();
+    let joseph = m - mi * k.transpose() + k * k.transpose() * r;
+    *p = (joseph + joseph.transpose()) * 0.5;
+    nu * nu / s
+}
+
+/// Discretized process noise of one step of size `h`: white q̈ noise of spectral density
+/// `accel_sd²` per coordinate ([[h³/3, h²/2], [h²/2, h]]·σ_a²) and a random walk of
+/// intensity `walk_sd²` on each θ_k (h·σ_θ²).
+pub fn process_noise(h: f64, accel_sd: &[f64; N], walk_sd: &Theta) -> Cov {
+    let mut q = Cov::zeros();
+    for i in 0..N {
+        let s2 = accel_sd[i] * accel_sd[i];
+        q[(i, i)] = s2 * h * h * h / 3.0;
+        q[(i, N + i)] = s2 * h * h / 2.0;
+        q[(N + i, i)] = s2 * h * h / 2.0;
+        q[(N + i, N + i)] = s2 * h;
+    }
+    for k in 0..P {
+        q[(NM + k, NM + k)] = walk_sd[k] * walk_sd[k] * h;
+    }
+    q
+}
+
+/// One filter step: the measurement update with `z` (channel i of `z` observes x_i, with
+/// variance `r[i]`; `None`: no measurement this step), then the prediction over `h` with
+/// `model` and the process noise `qd`. Returns the summed normalized innovations squared
+/// of the update (0 without one). This is the whole step of [`KalmanEstimator`], exposed so
+/// that the tests can run it on a linear model against a hand-written Kalman filter.
+pub fn filter_step(
+    x: &mut [f64; NX],
+    p: &mut Cov,
+    z: Option<&[f64]>,
+    r: &[f64],
+    h: f64,
+    model: &impl AccelModel,
+    qd: &Cov,
+) -> f64 {
+    let mut nis = 0.0;
+    if let Some(z) = z {
+        for (i, (&zi, &ri)) in z.iter().zip(r).enumerate() {
+            nis += update_scalar(x, p, i, zi, ri);
+        }
+    }
+    let (next, sens) = propagate(x, h, model);
+    *x = next;
+    *p = predict_covariance(p, &sens, qd);
+    nis
+}
+
+/// Which Kalman comparator: its description (number, key, what it measures).
+pub trait Variant: Clone + Copy + Debug + Default + PartialEq + Send + Sync + 'static {
+    /// The case's description; `measures_velocity` chooses the measured channels (q, q̇ or q).
+    const INFO: &'static CaseInfo;
+}
+
+/// Settings of a Kalman comparator case (defaults documented per field; none is derived
+/// from the true drone).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields, bound = "")]
+pub struct KalmanCase<V: Variant> {
+    /// Run this case (default off: the paper presets stay as they are).
+    pub enabled: bool,
+    /// 1-σ of Θ(0) relative to the prior |Θ̂_k(0)| (default 0.5: 50 %).
+    pub prior_sd_relative: f64,
+    /// Smallest 1-σ of Θ(0), absolute, for a parameter whose prior is (near) 0, e.g. θ8 of a
+    /// drone with Ixx = Iyy (default 0.1).
+    pub prior_sd_absolute: f64,
+    /// 1-σ of q̇(0) when q̇ is not measured (default 1 m/s and 1 rad/s: the model starts at
+    /// ẇ = 0).
+    pub initial_velocity_sd: f64,
+    /// Spectral density σ_a of the white process noise on q̈: x, y, z (m/s²/√Hz) and φ, θ, ψ
+    /// (rad/s²/√Hz) (default 0.001: the drone is in the model class; this covers rounding
+    /// and linearization only).
+    pub accel_noise: [f64; N],
+    /// Random walk on Θ: σ_θ,k = `parameter_walk`·(1-σ of θ_k(0)) per √s (default 0:
+    /// constant parameters, as the drone's are).
+    pub parameter_walk: f64,
+    #[serde(skip)]
+    variant: PhantomData<V>,
+}
+
+impl<V: Variant> Default for KalmanCase<V> {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            prior_sd_relative: 0.5,
+            prior_sd_absolute: 0.1,
+            initial_velocity_sd: 1.0,
+            accel_noise: [1e-3; N],
+            parameter_walk: 0.0,
+            variant: PhantomData,
+        }
+    }
+}
+
+impl<V: Variant> KalmanCase<V> {
+    /// 1-σ of each θ_k(0) around the prior `theta0`.
+    pub fn prior_sd(&self, theta0: &Theta) -> Theta {
+        theta0.map(|t| (self.prior_sd_relative * t.abs()).max(self.prior_sd_absolute))
+    }
+}
+
+impl<V: Variant> CaseConfig for KalmanCase<V> {
+    fn info(&self) -> &'static CaseInfo {
+        V::INFO
+    }
+    fn enabled(&self) -> bool {
+        self.enabled
+    }
+    fn set_enabled(&mut self, on: bool) {
+        self.enabled = on;
+    }
+    fn validate(&self, path: &str, _horizon: f64) -> Result<(), ConfigError> {
+        check_range(
+            &format!("{path}.prior_sd_relative"),
+            self.prior_sd_relative,
+            0.0,
+            1e3,
+            true,
+        )?;
+        check_range(
+            &format!("{path}.prior_sd_absolute"),
+            self.prior_sd_absolute,
+            0.0,
+            1e6,
+            true,
+        )?;
+        check_range(
+            &format!("{path}.initial_velocity_sd"),
+            self.initial_velocity_sd,
+            0.0,
+            1e3,
+            true,
+        )?;
+        check_all(
+            &format!("{path}.accel_noise"),
+            &self.accel_noise,
+            0.0,
+            1e3,
+            false,
+        )?;
+        check_range(
+            &format!("{path}.parameter_walk"),
+            self.parameter_walk,
+            0.0,
+            10.0,
+            false,
+        )
+    }
+    fn build(&self, b: &Build) -> Box<dyn Estimator> {
+        Box::new(KalmanEstimator::<V>::new(self, b))
+    }
+}
+
+/// The drone's closed loop (the controller structure evaluated on the filter's estimate,
+/// the known reference and η) as an [`AccelModel`] over one step: `exo` holds the
+/// exogenous inputs at t, t + h/2, t + h.
+#[derive(Clone, Copy, Debug)]
+pub struct ClosedLoopModel<'a> {
+    /// The controller's gains.
+    pub gains: &'a Gains,
+    /// Reference and η at the step's three distinct stage times.
+    pub exo: &'a [Exogenous; 3],
+}
+
+impl AccelModel for ClosedLoopModel<'_> {
+    fn accel(&self, stage: usize, x: &[f64; NX]) -> ([f64; N], [[f64; NX]; N]) {
+        let q: &[f64; N] = x[..N].try_into().unwrap();
+        let qd: &[f64; N] = x[N..NM].try_into().unwrap();
+        let th: &Theta = x[NM..].try_into().unwrap();
+        closed_loop_jacobian(self.gains, th, q, qd, &self.exo[STAGE_TIME[stage]])
+    }
+}
+
+/// A running Kalman comparator.
+#[derive(Clone, Debug)]
+pub struct KalmanEstimator<V: Variant> {
+    gains: Gains,
+    /// Column 0: x̂ (the prediction at the current time); columns 1…21: its covariance P.
+    s: SMatrix<f64, NX, COLS>,
+    /// Measurement variances of q (and q̇), floored.
+    r: [f64; NM],
+    /// Process noise intensities: σ_a per q̈ coordinate, σ_θ per parameter.
+    accel_sd: [f64; N],
+    walk_sd: Theta,
+    /// Steps taken (the first sample is the model start and is not used again).
+    steps: u64,
+    /// Sum of the normalized innovations squared of the last update (for diagnostics).
+    nis: f64,
+    variant: PhantomData<V>,
+}
+
+impl<V: Variant> KalmanEstimator<V> {
+    /// The filter at t = 0: x(0) = [w(0), ẇ(0), Θ̂(0)] from the model start and the prior,
+    /// P(0) = diag(σ_q², σ_q̇² or `initial_velocity_sd`², prior σ²).
+    pub fn new(cfg: &KalmanCase<V>, b: &Build) -> Self {
+        let start: ModelStart = b.start(V::INFO.measures_velocity);
+        let (sq, sqd) = b.noise_std;
+        let mut r = [0.0; NM];
+        for i in 0..N {
+            r[i] = sq[i].max(SIGMA_FLOOR).powi(2);
+            r[N + i] = sqd[i].max(SIGMA_FLOOR).powi(2);
+        }
+        let prior = cfg.prior_sd(&b.theta0);
+        let mut s = SMatrix::<f64, NX, COLS>::zeros();
+        for i in 0..N {
+            s[(i, 0)] = start.q0[i];
+            s[(N + i, 0)] = start.qd0[i];
+            s[(i, 1 + i)] = r[i];
+            s[(N + i, 1 + N + i)] = if V::INFO.measures_velocity {
+                r[N + i]
+            } else {
+                cfg.initial_velocity_sd.powi(2)
+            };
+        }
+        for k in 0..P {
+            s[(NM + k, 0)] = b.theta0[k];
+            s[(NM + k, 1 + NM + k)] = prior[k] * prior[k];
+        }
+        Self {
+            gains: b.gains.clone(),
+            s,
+            r,
+            accel_sd: cfg.accel_noise,
+            walk_sd: prior.map(|p| p * cfg.parameter_walk),
+            steps: 0,
+            nis: 0.0,
+            variant: PhantomData,
+        }
+    }
+
+    /// x̂ (the prediction at the current time).
+    pub fn mean(&self) -> [f64; NX] {
+        core::array::from_fn(|i| self.s[(i, 0)])
+    }
+
+    /// P of x̂.
+    pub fn covariance(&self) -> Cov {
+        self.s.fixed_view::<NX, NX>(0, 1).into_owned()
+    }
+
+    /// Normalized innovation squared of the last measurement update, summed over channels.
+    pub fn nis(&self) -> f64 {
+        self.nis
+    }
+
+    /// Number of measured channels (12: q and q̇; 6: q).
+    pub const fn channels() -> usize {
+        if V::INFO.measures_velocity { NM } else { N }
+    }
+
+    /// x̃ᵀ P⁻¹ x̃ over the components `from..to` of x̃ = x_true − x̂ (the normalized
+    /// estimation error squared; `None` if that block of P is not positive definite).
+    /// Computed on the correlation matrix (P scaled by its diagonal), whose condition is far
+    /// better than P's (whose entries span 1e-9 to 1e3).
+    fn nees(&self, truth: &[f64; NX], from: usize, to: usize) -> Option<f64> {
+        let p = self.covariance();
+        let x = self.mean();
+        let mut a = SMatrix::<f64, NX, NX>::identity();
+        let mut e = SVector::<f64, NX>::zeros();
+        let n = to - from;
+        let sd: [f64; NX] = core::array::from_fn(|i| p[(i, i)].sqrt());
+        for i in 0..n {
+            let (r, si) = (from + i, sd[from + i]);
+            e[i] = (truth[r] - x[r]) / si;
+            for j in 0..n {
+                a[(i, j)] = p[(r, from + j)] / (si * sd[from + j]);
+            }
+        }
+        // The unused trailing block stays the identity and e is 0 there.
+        let chol = a.cholesky()?;
+        Some(e.dot(&chol.solve(&e)))
+    }
+}
+
+impl<V: Variant> Estimator for KalmanEstimator<V> {
+    fn info(&self) -> &'static CaseInfo {
+        V::INFO
+    }
+
+    fn step(&mut self, h: f64, ctx: &StepContext) {
+        let mut x = self.mean();
+        let mut p = self.covariance();
+        let (mq, mqd) = ctx.measured(0);
+        let mut z = [0.0; NM];
+        z[..N].copy_from_slice(&mq);
+        z[N..].copy_from_slice(&mqd);
+        // The first sample is the model start: not used twice.
+        let z = (self.steps > 0).then_some(&z[..Self::channels()]);
+        let model = ClosedLoopModel {
+            gains: &self.gains,
+            exo: ctx.exo,
+        };
+        let qd = process_noise(h, &self.accel_sd, &self.walk_sd);
+        let nis = filter_step(&mut x, &mut p, z, &self.r, h, &model, &qd);
+        if z.is_some() {
+            self.nis = nis;
+        }
+        let next = x;
+        for i in 0..NX {
+            self.s[(i, 0)] = next[i];
+        }
+        self.s.fixed_view_mut::<NX, NX>(0, 1).copy_from(&p);
+        self.steps += 1;
+    }
+
+    fn output(&self) -> [f64; N] {
+        core::array::from_fn(|i| self.s[(i, 0)])
+    }
+
+    fn theta_hat(&self) -> Theta {
+        core::array::from_fn(|k| self.s[(NM + k, 0)])
+    }
+
+    /// None: a Kalman filter has no update-law gain Γ (its gain is K = P Hᵀ S⁻¹), so the
+    /// excitation monitor, which measures e-folds of Γ-weighted regressor energy, is not run.
+    fn update_law(&self) -> Option<(&Gain, &UpdateRegressor)> {
+        None
+    }
+
+    fn state(&self) -> &[f64] {
+        self.s.as_slice()
+    }
+
+    /// `lyapunov`: x̃ᵀP⁻¹x̃ over all 21 states (the normalized estimation error squared,
+    /// NEES, which is also the stochastic Lyapunov function of the EKF's convergence
+    /// analysis, Reif et al. 1999), `nees_motion` over [q, q̇] (12), `nees_theta` over Θ (9),
+    /// against the truth.
+    fn theory(&self, s: &TruthSample, out: &mut [Option<f64>; MAX_THEORY]) {
+        let mut truth = [0.0; NX];
+        truth[..N].copy_from_slice(&s.q);
+        truth[N..NM].copy_from_slice(&s.qd);
+        truth[NM..].copy_from_slice(&s.theta);
+        out[0] = self.nees(&truth, 0, NX);
+        out[1] = self.nees(&truth, 0, NM);
+        out[2] = self.nees(&truth, NM, NX);
+    }
+
+    fn clone_box(&self) -> Box<dyn Estimator> {
+        Box::new(self.clone())
+    }
+
+    fn check(&self) -> Result<(), String> {
+        super::check_sane(&self.output(), &self.theta_hat(), self.state())?;
+        match (0..NX).find(|&i| self.s[(i, 1 + i)] <= 0.0) {
+            Some(i) => Err(format!(
+                "covariance P[{i}][{i}] = {:.3e} is not positive",
+                self.s[(i, 1 + i)]
+            )),
+            None => Ok(()),
+        }
+    }
+}
