@@ -1,9 +1,9 @@
 // Step throughput of the WebAssembly package in Node, same protocol as `cloe bench`: per
 // configuration one untimed warm-up run, then `--reps` timed full runs of the default
 // scenario (history recording included); median and spread; then `rerunN`: on a finished
-// run of the paper's three cases, `update()` after a change of case N's Γ₁ (alternating
-// ×1.5 and ×1), which re-runs that case alone against the recorded drone. `--json` for
-// machine output.
+// run of every case of the `compare` preset, `update()` re-enabling case N after it was
+// switched off, which re-runs that case alone against the recorded drone (src/bench.rs).
+// `--json` for machine output.
 import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -20,7 +20,17 @@ if (!Number.isInteger(reps) || reps < 1 || reps > 1000) {
   console.error(`bench-wasm: --reps must be an integer in [1, 1000], got ${args[repsAt + 1]}`);
   process.exit(2);
 }
-const CONFIGS = [['case1', 'case1'], ['case2', 'case2'], ['case3', 'case3'], ['all', 'paper'], ['gn', 'robust']];
+// As src/bench.rs's CONFIGS: name, preset, the one case kept (0: the preset's cases).
+const CONFIGS = [['case1', 'case1', 0], ['case2', 'case2', 0], ['case3', 'case3', 0], ['all', 'paper', 0],
+  ['gn', 'robust', 0], ['ekf_qqd', 'compare', 4], ['ekf_q', 'compare', 5]];
+const INFOS = pkg.caseInfo();
+
+/// The preset with only case `only` enabled (0: as it is).
+function scenarioOf(preset, only) {
+  const s = pkg.preset(preset);
+  if (only) for (const info of INFOS) s.cases[info.key].enabled = info.number === only;
+  return s;
+}
 
 function once(scenario) {
   const pg = new pkg.Playground(scenario);
@@ -32,8 +42,8 @@ function once(scenario) {
   return out;
 }
 
-const results = CONFIGS.map(([config, preset]) => {
-  const scenario = pkg.preset(preset);
+const results = CONFIGS.map(([config, preset, only]) => {
+  const scenario = scenarioOf(preset, only);
   const warm = once(scenario);
   const times = Array.from({ length: reps }, () => once(scenario).s).sort((a, b) => a - b);
   const median = times[Math.floor(times.length / 2)];
@@ -53,17 +63,14 @@ const results = CONFIGS.map(([config, preset]) => {
 });
 
 function rerun(info) {
-  const base = pkg.preset('paper');
-  const pg = new pkg.Playground(base);
+  const on = pkg.preset('compare');
+  const off = structuredClone(on);
+  off.cases[info.key].enabled = false;
+  const pg = new pkg.Playground(on);
   pg.runToEnd();
-  const variant = (k) => {
-    const s = structuredClone(base);
-    s.cases[info.key].gamma[0] *= k % 2 === 0 ? 1.5 : 1;
-    return s;
-  };
-  pg.update(variant(0));
-  const times = Array.from({ length: reps }, (_, i) => {
-    const next = variant(i + 1);
+  const times = Array.from({ length: reps }, () => {
+    pg.update(structuredClone(off));
+    const next = structuredClone(on);
     const t0 = performance.now();
     const r = pg.update(next);
     const s = (performance.now() - t0) / 1000;
@@ -79,13 +86,13 @@ function rerun(info) {
     run_s_max: times[times.length - 1], ns_per_step: ns, ns_per_case_step: ns, steps_per_s: steps / median, reps,
   };
 }
-for (const info of pkg.caseInfo()) results.push(rerun(info));
+for (const info of INFOS) results.push(rerun(info));
 
 if (json) {
   console.log(JSON.stringify(results, null, 2));
 } else {
-  console.log('config cases     steps      ns/step   ns/(case·step)        steps/s   full run s (min–max)');
+  console.log('config  cases     steps      ns/step   ns/(case·step)        steps/s   full run s (min–max)');
   for (const r of results) {
-    console.log(`${r.config.padEnd(6)} ${String(r.cases).padStart(5)} ${String(r.steps).padStart(9)} ${r.ns_per_step.toFixed(0).padStart(12)} ${r.ns_per_case_step.toFixed(0).padStart(16)} ${r.steps_per_s.toFixed(0).padStart(14)} ${`${r.run_s_median.toFixed(3)} (${r.run_s_min.toFixed(3)}–${r.run_s_max.toFixed(3)})`.padStart(22)}`);
+    console.log(`${r.config.padEnd(7)} ${String(r.cases).padStart(5)} ${String(r.steps).padStart(9)} ${r.ns_per_step.toFixed(0).padStart(12)} ${r.ns_per_case_step.toFixed(0).padStart(16)} ${r.steps_per_s.toFixed(0).padStart(14)} ${`${r.run_s_median.toFixed(3)} (${r.run_s_min.toFixed(3)}–${r.run_s_max.toFixed(3)})`.padStart(22)}`);
   }
 }

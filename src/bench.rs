@@ -13,20 +13,31 @@ use crate::simulation::Simulation;
 use serde::Serialize;
 use std::time::Instant;
 
-/// Configurations measured, in order: name and preset.
-pub const CONFIGS: [(&str, &str); 5] = [
-    ("case1", "case1"),
-    ("case2", "case2"),
-    ("case3", "case3"),
-    ("all", "paper"),
-    ("gn", "robust"),
+/// Configurations measured, in order: name, preset, and the one case kept (0: the preset's
+/// cases as they are).
+pub const CONFIGS: [(&str, &str, u8); 7] = [
+    ("case1", "case1", 0),
+    ("case2", "case2", 0),
+    ("case3", "case3", 0),
+    ("all", "paper", 0),
+    ("gn", "robust", 0),
+    ("ekf_qqd", "compare", 4),
+    ("ekf_q", "compare", 5),
 ];
+
+/// The scenario of a configuration of [`CONFIGS`].
+pub fn scenario(preset: &str, only: u8) -> Scenario {
+    let s = Scenario::preset(preset).expect("known preset");
+    if only == 0 { s } else { s.only_case(only) }
+}
 
 /// Result for one configuration.
 #[derive(Clone, Debug, Serialize)]
 pub struct BenchResult {
     /// "case1", "case2", "case3", "all", "gn" (the `robust` preset: Case 1 with the
-    /// Gauss–Newton law and the exact sensitivity), or "rerunN" (a re-run of case N alone).
+    /// Gauss–Newton law and the exact sensitivity), "ekf_qqd", "ekf_q" (Case 4 or 5, the
+    /// Kalman comparators, alone on the paper's flight), or "rerunN" (a re-run of case N
+    /// alone).
     pub config: String,
     /// Enabled cases.
     pub cases: usize,
@@ -58,9 +69,9 @@ fn history_bytes(sim: &Simulation) -> usize {
     series * h.t.len() * core::mem::size_of::<f64>()
 }
 
-/// Benchmarks one preset.
-pub fn measure(config: &str, preset: &str, reps: usize) -> BenchResult {
-    let scenario = Scenario::preset(preset).expect("known preset");
+/// Benchmarks one configuration: `preset`, with only case `only` if not 0.
+pub fn measure(config: &str, preset: &str, only: u8, reps: usize) -> BenchResult {
+    let scenario = scenario(preset, only);
     let run = || {
         let mut sim = Simulation::new(scenario.clone()).expect("valid preset");
         let t0 = Instant::now();
@@ -91,31 +102,26 @@ pub fn measure(config: &str, preset: &str, reps: usize) -> BenchResult {
     }
 }
 
-/// Benchmarks an incremental re-run: on a finished, recording run of the paper's three
-/// cases, the time of [`Simulation::update`] after a change of case `number`'s Γ (which
-/// rebuilds and replays that case alone against the recorded drone). Alternates between
-/// two values of Γ_1 so that every update has something to re-run.
+/// Benchmarks an incremental re-run: on a finished, recording run of every case of the
+/// `compare` preset (the paper's flight), the time of [`Simulation::update`] re-enabling case
+/// `number` after it was switched off (which rebuilds and replays that case alone against the
+/// recorded drone; the same work as after a change of its settings).
 pub fn measure_rerun(number: u8, reps: usize) -> BenchResult {
-    let base = Scenario::paper();
-    let mut sim = Simulation::recording(base.clone()).expect("valid preset");
+    let on = Scenario::preset("compare").expect("known preset");
+    let mut off = on.clone();
+    for c in off.cases.all_mut() {
+        if c.info().number == number {
+            c.set_enabled(false);
+        }
+    }
+    let mut sim = Simulation::recording(on.clone()).expect("valid preset");
     sim.run_to_end();
     let steps = sim.steps_total();
     let bytes = history_bytes(&sim);
-    let key = crate::estimator::case_info(number)
-        .expect("a registered case")
-        .key;
-    let variant = |k: usize| {
-        let mut all = serde_json::to_value(&base.cases).expect("cases serialize");
-        let g = all[key]["gamma"][0].as_f64().expect("a gamma");
-        all[key]["gamma"][0] = (g * if k.is_multiple_of(2) { 1.5 } else { 1.0 }).into();
-        let mut s = base.clone();
-        s.cases = serde_json::from_value(all).expect("cases deserialize");
-        s
-    };
-    let _ = sim.update(variant(0));
-    let mut times: Vec<f64> = (1..=reps.max(1))
-        .map(|k| {
-            let next = variant(k);
+    let mut times: Vec<f64> = (0..reps.max(1))
+        .map(|_| {
+            let _ = sim.update(off.clone()).expect("valid");
+            let next = on.clone();
             let t0 = Instant::now();
             let rerun = sim.update(next).expect("valid");
             let dt = t0.elapsed().as_secs_f64();
@@ -144,7 +150,10 @@ pub fn measure_rerun(number: u8, reps: usize) -> BenchResult {
 /// Benchmarks every configuration of [`CONFIGS`], then the single-case re-runs
 /// ([`measure_rerun`]) of every registered case.
 pub fn measure_all(reps: usize) -> Vec<BenchResult> {
-    let mut out: Vec<BenchResult> = CONFIGS.iter().map(|(c, p)| measure(c, p, reps)).collect();
+    let mut out: Vec<BenchResult> = CONFIGS
+        .iter()
+        .map(|(c, p, only)| measure(c, p, *only, reps))
+        .collect();
     for info in crate::estimator::case_infos() {
         out.push(measure_rerun(info.number, reps));
     }

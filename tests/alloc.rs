@@ -66,6 +66,13 @@ fn stepping_is_allocation_free() {
     assert!(sim.is_recording());
     assert_eq!(allocations(|| sim.run_to_end()), 0);
 
+    // The Kalman comparators beside the three cases (`compare`).
+    let mut s = Scenario::preset("compare").unwrap();
+    s.horizon = 2.0;
+    let mut sim = Simulation::new(s).unwrap();
+    assert_eq!(sim.cases().len(), 5);
+    assert_eq!(allocations(|| sim.run_to_end()), 0);
+
     // History at every step: still pre-sized.
     let mut s = Scenario::preset("case3").unwrap();
     s.horizon = 2.0;

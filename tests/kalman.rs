@@ -201,7 +201,8 @@ fn the_transition_matrix_is_the_jacobian_of_the_rk4_map() {
         let (mut xp, mut xm) = (x, x);
         xp[c] += d;
         xm[c] -= d;
-        let (fp, fm) = (propagate(&xp, h, &model).0, propagate(&xm, h, &model).0);
+        let step = |x: &[f64; NX]| propagate(x, h, &model).0;
+        let (fp, fm) = (step(&xp), step(&xm));
         for r in 0..NM {
             let fd = (fp[r] - fm[r]) / (2.0 * d);
             let got = sens[(r, c)];

@@ -86,6 +86,23 @@ fn a_changed_case_is_rerun_alone_and_equals_a_fresh_run() {
 }
 
 #[test]
+fn a_kalman_comparator_is_rerun_alone_and_equals_a_fresh_run() {
+    let compare = || {
+        let mut s = base().with_kalman();
+        s.horizon = 1.0;
+        s
+    };
+    let mut sim = Simulation::recording(compare()).unwrap();
+    sim.step_n(600);
+    let mut next = compare();
+    next.cases.kalman_position.accel_noise[2] = 0.01;
+    let rerun = sim.update(next).unwrap();
+    assert!(!rerun.drone);
+    assert_eq!(rerun.cases, vec![5]);
+    assert_same_as_fresh(sim, 600, "Case 5 process noise");
+}
+
+#[test]
 fn enabling_a_case_replays_it_from_the_start() {
     let sub = base().only_case(2);
     let mut sim = Simulation::recording(sub).unwrap();

@@ -26,8 +26,8 @@
 //! the full variant, exactly what the CLOE cases see at stage 0), R = diag(σ²) from the
 //! sensors' specification ([`Build::noise_std`], floored at [`SIGMA_FLOOR`]). The channels
 //! are independent, so the update is done channel by channel (exactly the batch update for a
-//! diagonal R), each in **Joseph form** (I − K h)P(I − K h)ᵀ + K r Kᵀ as an explicit product,
-//! then symmetrized: P stays symmetric positive definite. The first sample, from which the
+//! diagonal R), each in **Joseph form** (I − K h)P(I − K h)ᵀ + K r Kᵀ (valid for any gain K),
+//! evaluated on one triangle and mirrored: P stays symmetric positive definite. The first sample, from which the
 //! model start x(0) is taken, is not used twice.
 //!
 //! Fixed-size nalgebra matrices, no allocation per step.
@@ -68,48 +68,64 @@ pub trait AccelModel {
 }
 
 /// One RK4 step of the mean and of the transition's motion rows: returns x(t + h) and
-/// S = ∂[q, q̇](t + h)/∂x(t), the exact Jacobian of the RK4 map.
+/// S = ∂[q, q̇](t + h)/∂x(t), the exact Jacobian of the RK4 map (the Jacobian of the model
+/// at each of the four stage states). Freezing it at the step's start instead (one Jacobian
+/// per step) was measured to change entries of the roll and pitch rate rows of F by up to
+/// 20 % at the state of the transition test (tests/kalman.rs): the attitude loop is too fast
+/// for that at dt = 1 ms.
 pub fn propagate(x: &[f64; NX], h: f64, model: &impl AccelModel) -> ([f64; NX], Sens) {
-    let s0 = Sens::identity();
+    // S as rows (row-major arrays): S0 = [I 0].
+    let s0: [[f64; NX]; NM] =
+        core::array::from_fn(|i| core::array::from_fn(|j| (i == j) as u8 as f64));
     let mut xs = *x;
     let mut ss = s0;
     let mut acc_x = [0.0; NM];
-    let mut acc_s = Sens::zeros();
+    let mut acc_s = [[0.0; NX]; NM];
     const WEIGHT: [f64; 4] = [1.0, 2.0, 2.0, 1.0];
     for stage in 0..4 {
         let (a, jac) = model.accel(stage, &xs);
-        // Slopes: d[q, q̇] = [q̇, a]; dS = A_top · [S; 0 I].
+        // Slopes: d[q, q̇] = [q̇, a]; dS = A_top · [S; 0 I] (rows of q: S's rows of q̇; rows
+        // of q̇: J_[q,q̇]·S + [0, J_Θ]).
         let mut kx = [0.0; NM];
-        let mut ks = Sens::zeros();
+        let mut ks = [[0.0; NX]; NM];
         for i in 0..N {
             kx[i] = xs[N + i];
             kx[N + i] = a[i];
-            for j in 0..NX {
-                ks[(i, j)] = ss[(N + i, j)];
-                let mut v = if j >= NM { jac[i][j] } else { 0.0 };
-                for (l, jl) in jac[i].iter().enumerate().take(NM) {
-                    v += jl * ss[(l, j)];
+            ks[i] = ss[N + i];
+            let row = &mut ks[N + i];
+            row[NM..].copy_from_slice(&jac[i][NM..]);
+            for (jl, sl) in jac[i][..NM].iter().zip(&ss) {
+                for (v, s) in row.iter_mut().zip(sl) {
+                    *v += jl * s;
                 }
-                ks[(N + i, j)] = v;
             }
         }
+        let w = WEIGHT[stage];
         for i in 0..NM {
-            acc_x[i] += WEIGHT[stage] * kx[i];
+            acc_x[i] += w * kx[i];
+            for (acc, k) in acc_s[i].iter_mut().zip(&ks[i]) {
+                *acc += w * k;
+            }
         }
-        acc_s += ks * WEIGHT[stage];
         if stage < 3 {
             let c = STAGE_OFFSET[stage + 1] * h;
             for i in 0..NM {
                 xs[i] = x[i] + c * kx[i];
+                for ((v, s), k) in ss[i].iter_mut().zip(&s0[i]).zip(&ks[i]) {
+                    *v = s + c * k;
+                }
             }
-            ss = s0 + ks * c;
         }
     }
     let mut next = *x;
+    let mut sens = Sens::zeros();
     for i in 0..NM {
         next[i] = x[i] + h / 6.0 * acc_x[i];
+        for j in 0..NX {
+            sens[(i, j)] = s0[i][j] + h / 6.0 * acc_s[i][j];
+        }
     }
-    (next, s0 + acc_s * (h / 6.0))
+    (next, sens)
 }
 
 /// The full transition matrix F = [S; 0 I] of a [`Sens`].
@@ -138,22 +154,27 @@ pub fn predict_covariance(p: &Cov, s: &Sens, qd: &Cov) -> Cov {
 }
 
 /// Measurement update with the scalar observation z = x_i + v, v ~ N(0, r), in Joseph form:
-/// K = P e_i / (P_ii + r), x ← x + K (z − x_i), P ← (I − K e_iᵀ) P (I − K e_iᵀ)ᵀ + r K Kᵀ
-/// (computed as the product, then symmetrized). Returns the normalized innovation squared
-/// (z − x_i)²/(P_ii + r).
+/// K = P e_i / s with s = P_ii + r, x ← x + K (z − x_i),
+/// P ← (I − K e_iᵀ) P (I − K e_iᵀ)ᵀ + r K Kᵀ = P − K pᵀ − p Kᵀ + s K Kᵀ (p = P e_i; the
+/// expansion holds for any K, which is what makes Joseph's form robust to a rounded gain),
+/// evaluated on the upper triangle and mirrored, so P stays exactly symmetric; O(n²).
+/// Returns the normalized innovation squared (z − x_i)²/s.
 pub fn update_scalar(x: &mut [f64; NX], p: &mut Cov, i: usize, z: f64, r: f64) -> f64 {
     let s = p[(i, i)] + r;
-    let k: SVector<f64, NX> = p.column(i) / s;
+    let col: [f64; NX] = core::array::from_fn(|a| p[(a, i)]);
+    let k: [f64; NX] = col.map(|v| v / s);
     let nu = z - x[i];
-    for (a, ka) in k.iter().enumerate() {
-        x[a] += ka * nu;
+    for (xa, ka) in x.iter_mut().zip(&k) {
+        *xa += ka * nu;
     }
-    // M = (I − K e_iᵀ) P = P − K P_i,: ; then M (I − K e_iᵀ)ᵀ = M − M_:,i Kᵀ.
-    let row = p.row(i).into_owned();
-    let m: Cov = *p - k * row;
-    let mi = m.column(i).into_owned();
-    let joseph = m - mi * k.transpose() + k * k.transpose() * r;
-    *p = (joseph + joseph.transpose()) * 0.5;
+    // Column by column; each entry's expression is symmetric in (a, b) bit for bit
+    // (k_a p_b + p_a k_b and s (k_a k_b) commute), so a symmetric P stays exactly symmetric.
+    for (b, column) in p.as_mut_slice().chunks_exact_mut(NX).enumerate() {
+        let (pb, kb) = (col[b], k[b]);
+        for ((v, ka), pa) in column.iter_mut().zip(&k).zip(&col) {
+            *v = *v - (ka * pb + pa * kb) + s * (ka * kb);
+        }
+    }
     nu * nu / s
 }
 
@@ -337,6 +358,8 @@ pub struct KalmanEstimator<V: Variant> {
     /// Process noise intensities: σ_a per q̈ coordinate, σ_θ per parameter.
     accel_sd: [f64; N],
     walk_sd: Theta,
+    /// The step size `qd` was computed for, and Q_d (see [`process_noise`]).
+    qd: (f64, Cov),
     /// Steps taken (the first sample is the model start and is not used again).
     steps: u64,
     /// Sum of the normalized innovations squared of the last update (for diagnostics).
@@ -377,6 +400,14 @@ impl<V: Variant> KalmanEstimator<V> {
             r,
             accel_sd: cfg.accel_noise,
             walk_sd: prior.map(|p| p * cfg.parameter_walk),
+            qd: (
+                b.dt,
+                process_noise(
+                    b.dt,
+                    &cfg.accel_noise,
+                    &prior.map(|p| p * cfg.parameter_walk),
+                ),
+            ),
             steps: 0,
             nis: 0.0,
             variant: PhantomData,
@@ -445,8 +476,10 @@ impl<V: Variant> Estimator for KalmanEstimator<V> {
             gains: &self.gains,
             exo: ctx.exo,
         };
-        let qd = process_noise(h, &self.accel_sd, &self.walk_sd);
-        let nis = filter_step(&mut x, &mut p, z, &self.r, h, &model, &qd);
+        if self.qd.0 != h {
+            self.qd = (h, process_noise(h, &self.accel_sd, &self.walk_sd));
+        }
+        let nis = filter_step(&mut x, &mut p, z, &self.r, h, &model, &self.qd.1);
         if z.is_some() {
             self.nis = nis;
         }
