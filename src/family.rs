@@ -123,12 +123,13 @@ impl Spread {
     }
 }
 
-/// Per parameter, the spread of `f(report)[k]` over `runs` (`None` values left out).
-fn spreads(
+/// Per component (parameter or coordinate), the spread of `f(report)[k]` over `runs`
+/// (`None` values left out).
+fn spreads<const K: usize>(
     runs: &[&((usize, u64), Report)],
-    f: impl Fn(&Report) -> [Option<f64>; P],
+    f: impl Fn(&Report) -> [Option<f64>; K],
 ) -> Vec<Spread> {
-    (0..P)
+    (0..K)
         .map(|k| {
             let v: Vec<_> = runs
                 .iter()
@@ -157,6 +158,9 @@ pub struct CaseFamily {
     /// With `--crlb`: |Θ̃_k|/σ_k, per parameter.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub efficiency: Option<Vec<Spread>>,
+    /// RMS(w − q_true)/RMS(y − q_true) per coordinate (< 1: the inferred trajectory is closer
+    /// to the truth than the sensors), over the runs where the coordinate is noisy.
+    pub noise_attenuation: Vec<Spread>,
 }
 
 /// Result of `cloe family`.
@@ -272,6 +276,7 @@ pub fn run(
                 crlb_pct: crlb.then(|| spreads(&ok, |r| r.cases[c].crlb_pct.unwrap_or([None; P]))),
                 efficiency: crlb
                     .then(|| spreads(&ok, |r| r.cases[c].efficiency.unwrap_or([None; P]))),
+                noise_attenuation: spreads(&ok, |r| r.cases[c].noise_attenuation),
             }
         })
         .collect();

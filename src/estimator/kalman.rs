@@ -156,26 +156,47 @@ pub fn predict_covariance(p: &Cov, s: &Sens, qd: &Cov) -> Cov {
 /// Measurement update with the scalar observation z = x_i + v, v ~ N(0, r), in Joseph form:
 /// K = P e_i / s with s = P_ii + r, x ← x + K (z − x_i),
 /// P ← (I − K e_iᵀ) P (I − K e_iᵀ)ᵀ + r K Kᵀ = P − K pᵀ − p Kᵀ + s K Kᵀ (p = P e_i; the
-/// expansion holds for any K, which is what makes Joseph's form robust to a rounded gain),
-/// evaluated on the upper triangle and mirrored, so P stays exactly symmetric; O(n²).
-/// Returns the normalized innovation squared (z − x_i)²/s.
-pub fn update_scalar(x: &mut [f64; NX], p: &mut Cov, i: usize, z: f64, r: f64) -> f64 {
-    let s = p[(i, i)] + r;
-    let col: [f64; NX] = core::array::from_fn(|a| p[(a, i)]);
+/// expansion holds for any K, which is what makes Joseph's form robust to a rounded gain).
+/// Reads and writes only the **upper triangle** of `p` (entries (a, b), a ≤ b; the lower one
+/// is left stale): call [`mirror_upper`] after the last update. O(n²/2). Returns the
+/// normalized innovation squared (z − x_i)²/s.
+pub fn update_scalar_upper(x: &mut [f64; NX], p: &mut Cov, i: usize, z: f64, r: f64) -> f64 {
+    let ps = p.as_mut_slice();
+    // p = P e_i from the upper triangle: P(a, i) = P(min, max).
+    let col: [f64; NX] = core::array::from_fn(|a| {
+        let (lo, hi) = if a <= i { (a, i) } else { (i, a) };
+        ps[lo + hi * NX]
+    });
+    let s = col[i] + r;
     let k: [f64; NX] = col.map(|v| v / s);
     let nu = z - x[i];
     for (xa, ka) in x.iter_mut().zip(&k) {
         *xa += ka * nu;
     }
-    // Column by column; each entry's expression is symmetric in (a, b) bit for bit
-    // (k_a p_b + p_a k_b and s (k_a k_b) commute), so a symmetric P stays exactly symmetric.
-    for (b, column) in p.as_mut_slice().chunks_exact_mut(NX).enumerate() {
+    for (b, column) in ps.chunks_exact_mut(NX).enumerate() {
         let (pb, kb) = (col[b], k[b]);
-        for ((v, ka), pa) in column.iter_mut().zip(&k).zip(&col) {
+        for ((v, ka), pa) in column[..=b].iter_mut().zip(&k).zip(&col) {
             *v = *v - (ka * pb + pa * kb) + s * (ka * kb);
         }
     }
     nu * nu / s
+}
+
+/// Copies the upper triangle of `p` onto its lower one (P exactly symmetric).
+pub fn mirror_upper(p: &mut Cov) {
+    for b in 0..NX {
+        for a in 0..b {
+            p[(b, a)] = p[(a, b)];
+        }
+    }
+}
+
+/// [`update_scalar_upper`] followed by [`mirror_upper`]: one scalar update of a full,
+/// symmetric P.
+pub fn update_scalar(x: &mut [f64; NX], p: &mut Cov, i: usize, z: f64, r: f64) -> f64 {
+    let nis = update_scalar_upper(x, p, i, z, r);
+    mirror_upper(p);
+    nis
 }
 
 /// Discretized process noise of one step of size `h`: white q̈ noise of spectral density
@@ -213,8 +234,9 @@ pub fn filter_step(
     let mut nis = 0.0;
     if let Some(z) = z {
         for (i, (&zi, &ri)) in z.iter().zip(r).enumerate() {
-            nis += update_scalar(x, p, i, zi, ri);
+            nis += update_scalar_upper(x, p, i, zi, ri);
         }
+        mirror_upper(p);
     }
     let (next, sens) = propagate(x, h, model);
     *x = next;

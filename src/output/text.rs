@@ -421,4 +421,15 @@ fn family_case(s: &mut String, c: &crate::family::CaseFamily) {
         }
         s.push('\n');
     }
+    let _ = write!(s, "  RMS(w − q_true)/RMS(y − q_true), median / worst:");
+    for (i, st) in c.noise_attenuation.iter().enumerate() {
+        let _ = write!(
+            s,
+            " {}={}/{}",
+            COORD_NAMES[i],
+            st.median.map_or("–".into(), |v| format!("{v:.3}")),
+            st.worst.map_or("–".into(), |v| format!("{v:.3}"))
+        );
+    }
+    s.push('\n');
 }

@@ -13,7 +13,7 @@ const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '.
 const pkg = await import(path.join(root, 'www/pkg/cloe_drone.js'));
 pkg.initSync({ module: fs.readFileSync(path.join(root, 'www/pkg/cloe_drone_bg.wasm')) });
 
-// Exercises every code path: all cases, yaw motion (θ5…θ8 excited), noise, a moving start.
+// Exercises every code path: all cases (the Kalman comparators in kalman_yaw), yaw motion (θ5…θ8 excited), noise, a moving start.
 const scenarios = {
   paper_20s: { horizon: 20, seed: 5 },
   yaw_moving: {
@@ -25,6 +25,15 @@ const scenarios = {
     excitation: { tau_psi: [{ amplitude: 2, frequency: 5.3, phase: 1 }] },
   },
   diverging: { horizon: 3, cases: { physics: { gamma: Array(9).fill(1e7) } } },
+  // The Kalman comparators (Cases 4 and 5) on the moving-yaw flight.
+  kalman_yaw: {
+    horizon: 4,
+    seed: 3,
+    initial_state: { q: [0.3, -0.2, 0.5, 0.05, -0.04, 0.1], qdot: [0.2, -0.1, 0.3, 0.1, 0.05, -0.1] },
+    reference: { yaw: { sine: { amplitude: 0.5, period: 10, phase: 0, offset: 0 } } },
+    excitation: { tau_psi: [{ amplitude: 2, frequency: 5.3, phase: 1 }] },
+    cases: { kalman_full: { enabled: true }, kalman_position: { enabled: true, parameter_walk: 0.01 } },
+  },
 };
 
 function native(scenario) {

@@ -1,0 +1,80 @@
+// The comparison of the CLOE cases with the Kalman comparators (Cases 4 and 5), as the README
+// reports it: runs the native CLI (target/release/cloe, built by scripts/run.sh or
+// `cargo build --release`) and prints one markdown table per scenario. Every number comes
+// from `cloe sweep --crlb --json` or `cloe family --crlb --json` of the named preset; nothing
+// is tuned here. Usage: node scripts/compare.mjs [--seeds N] [--drones N] [--only NAME]
+//   (defaults: 10 seeds, 20 drones × 3 seeds, family seed 1; about 20 min on 2 cores).
+import { execFileSync } from 'node:child_process';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
+const cloe = path.join(root, 'target/release/cloe');
+const args = process.argv.slice(2);
+const opt = (name, dflt) => {
+  const i = args.indexOf(name);
+  return i >= 0 ? args[i + 1] : dflt;
+};
+const seeds = opt('--seeds', '10');
+const drones = opt('--drones', '20');
+const only = opt('--only', null);
+const THETA = ['θ1', 'θ2', 'θ3', 'θ4', 'θ5', 'θ6', 'θ7', 'θ8', 'θ9'];
+
+const run = (cli) => JSON.parse(execFileSync(cloe, [...cli, '--json'], { stdio: ['ignore', 'pipe', 'ignore'], maxBuffer: 1 << 28 }).toString());
+const f = (v, d = 2) => (v == null ? '–' : v >= 1000 ? v.toFixed(0) : v.toFixed(d));
+const med = (xs) => {
+  const s = xs.filter((x) => x != null).sort((a, b) => a - b);
+  return s.length ? s[Math.floor(s.length / 2)] : null;
+};
+const max = (xs) => (xs.some((x) => x != null) ? Math.max(...xs.filter((x) => x != null)) : null);
+// Case 1 runs the paper's law except in the robust presets (Gauss–Newton, exact sensitivity).
+let law1 = "paper's law";
+const caseName = (n) => ({ 1: `Case 1 (${law1})`, 2: "Case 2 (paper's law)", 3: "Case 3 (paper's law)", 4: 'EKF q, q̇ (Case 4)', 5: 'EKF q (Case 5)' })[n] ?? `Case ${n}`;
+
+/** A sweep over seeds: per case, efficiency over the identifiable θ, errors, RMS. */
+function sweep(preset) {
+  law1 = preset.includes('robust') ? 'Gauss–Newton' : "paper's law";
+  const d = run(['sweep', '--preset', preset, '--seeds', seeds, '--crlb']);
+  console.log(`\n### \`${preset}\`, seeds 1–${seeds} (\`cloe sweep --preset ${preset} --seeds ${seeds} --crlb\`)\n`);
+  console.log('| case | diverged | identifiable θ | mean \\|Θ̃\\|/σ, median over θ (worst θ) | worst \\|Θ̃\\|/σ (θ) | \\|Θ̃\\| % θ1 / θ3 / θ9 (mean) | RMS(w − q_true) x m / φ rad (mean) |');
+  console.log('|---|---|---|---|---|---|---|');
+  for (const c of d.cases) {
+    const ident = c.crlb_pct.map((b, k) => (b == null ? null : k)).filter((k) => k != null);
+    const effMean = ident.map((k) => c.efficiency[k]?.mean);
+    const effMax = ident.map((k) => c.efficiency[k]?.max);
+    const worstK = ident[effMean.indexOf(max(effMean))];
+    const worstMaxK = ident[effMax.indexOf(max(effMax))];
+    console.log(`| ${caseName(c.case)} | ${c.diverged_seeds.length} | ${ident.map((k) => THETA[k]).join(' ')} | ${f(med(effMean), 1)} (${f(max(effMean), 1)}, ${THETA[worstK]}) | ${f(max(effMax), 1)} (${THETA[worstMaxK]}) | ${[0, 2, 8].map((k) => f(c.theta_err_pct[k]?.mean, 3)).join(' / ')} | ${f(c.rms_error_vs_truth[0]?.mean, 4)} / ${f(c.rms_error_vs_truth[3]?.mean, 5)} |`);
+  }
+}
+
+/** The drone family: per case, divergences, efficiency, errors, attenuation. */
+function family(preset) {
+  law1 = preset.includes('robust') ? 'Gauss–Newton' : "paper's law";
+  const d = run(['family', '--preset', preset, '--drones', drones, '--seed', '1', '--seeds', '3', '--crlb']);
+  const runs = d.cases[0]?.runs;
+  console.log(`\n### drone family: \`${preset}\`, ${drones} drones (family seed 1) × 3 noise seeds = ${runs} runs (\`cloe family --preset ${preset} --drones ${drones} --seed 1 --seeds 3 --crlb\`)\n`);
+  console.log(`largest roll/pitch ${f(d.peak_roll_pitch_deg, 1)}°; runs whose drone diverged: ${d.drone_diverged.length}\n`);
+  console.log('| case | diverged runs | median \\|Θ̃\\|/σ, median over θ1…θ4, θ9 | worst \\|Θ̃\\|/σ (θ) | \\|Θ̃\\| % θ1 / θ3 / θ9 median (worst) | RMS(w − q_true)/RMS(y − q_true) x / φ median (worst) |');
+  console.log('|---|---|---|---|---|---|');
+  for (const c of d.cases) {
+    const ks = [0, 1, 2, 3, 8];
+    const eff = ks.map((k) => c.efficiency?.[k]?.median);
+    const worst = ks.map((k) => c.efficiency?.[k]?.worst);
+    const wk = ks[worst.indexOf(max(worst))];
+    const pct = [0, 2, 8].map((k) => `${f(c.theta_err_pct[k].median, 2)} (${f(c.theta_err_pct[k].worst, 1)})`).join(' / ');
+    const att = [0, 3].map((i) => `${f(c.noise_attenuation[i].median, 3)} (${f(c.noise_attenuation[i].worst, 2)})`).join(' / ');
+    console.log(`| ${caseName(c.case)} | ${c.diverged.length} | ${f(med(eff), 1)} | ${f(max(worst), 1)} (${THETA[wk]}) | ${pct} | ${att} |`);
+  }
+}
+
+const jobs = {
+  compare: () => sweep('compare'),
+  'compare-nine': () => sweep('compare-nine'),
+  'compare-robust': () => sweep('compare-robust'),
+  family: () => family('compare-robust'),
+};
+for (const [name, job] of Object.entries(jobs)) {
+  if (only && only !== name) continue;
+  job();
+}
