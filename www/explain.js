@@ -24,6 +24,9 @@ export function presetSentence(id) {
   if (id === 'nine') return 'All nine: all three — beyond the paper, a 200 s flight with a yaw sine and excitation on every channel, tuned so that Case 1 identifies all nine parameters.';
   if (one && !one[1]) return `Paper: Case ${one[2]} — the paper\u2019s simulation with Case ${one[2]} only.`;
   if (one) return `All nine: Case ${one[2]} — the all-nine flight with Case ${one[2]} only.`;
+  if (id === 'compare') return 'Compare: the paper\u2019s flight and its three cases beside two extended Kalman filters on x = [q, q̇, Θ] (Case 4 measures q and q̇ like Case 1, Case 5 q only like Cases 2/3): same drone, noise and information.';
+  if (id === 'compare-nine') return 'Compare: the all-nine flight and its three cases beside the two Kalman filters (Cases 4 and 5).';
+  if (id === 'compare-robust') return 'Compare: the robust preset (Case 1 Gauss–Newton, a prior instead of the answer) beside the two Kalman filters (Cases 4 and 5).';
   if (id === 'robust') return 'Robust: Case 1 (Gauss–Newton) — identifying a drone from a prior guess (Initial estimate: prior), no gain to tune: replace the drone (scenario JSON “plant”) and the prior, keep the rest.';
   return null;
 }

@@ -247,7 +247,12 @@ export function presetButtons(names) {
       used.add(all);
     }
   }
-  const LABELS = { robust: 'Robust: Case 1 (Gauss–Newton)' };
+  const LABELS = {
+    robust: 'Robust: Case 1 (Gauss–Newton)',
+    compare: 'Compare: paper + Kalman',
+    'compare-nine': 'Compare: all nine + Kalman',
+    'compare-robust': 'Compare: robust + Kalman',
+  };
   for (const id of names) if (!used.has(id)) out.push({ id, label: LABELS[id] ?? id });
   return out;
 }

@@ -98,7 +98,7 @@ export function buildPlots(state) {
     }));
   }
   errors.push(new TimePlot($('errors-grid'), {
-    title: 'Lyapunov functions V (eq. 9, Case 1) / W (eq. 23, Cases 2/3)',
+    title: 'Lyapunov functions V (eq. 9, Case 1) / W (eq. 23, Cases 2/3); x̃ᵀP⁻¹x̃ (NEES) for the Kalman filters',
     unit: 'V or W (log scale)',
     sync: 'errors',
     log: true,
