@@ -3,8 +3,11 @@
 // `cargo build --release`) and prints one markdown table per scenario. Every number comes
 // from `cloe sweep --crlb --json` or `cloe family --crlb --json` of the named preset; nothing
 // is tuned here. Usage: node scripts/compare.mjs [--seeds N] [--drones N] [--only NAME]
-//   (defaults: 10 seeds, 20 drones × 3 seeds, family seed 1; about 20 min on 2 cores).
+//   (defaults: 10 seeds, 20 drones × 3 seeds, family seed 1; about 25 min on 2 cores; NAME one
+//   of compare, compare-nine, compare-robust, family, noise3x, bias, drag).
 import { execFileSync } from 'node:child_process';
+import fs from 'node:fs';
+import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 
@@ -21,7 +24,7 @@ const only = opt('--only', null);
 const THETA = ['θ1', 'θ2', 'θ3', 'θ4', 'θ5', 'θ6', 'θ7', 'θ8', 'θ9'];
 
 const run = (cli) => JSON.parse(execFileSync(cloe, [...cli, '--json'], { stdio: ['ignore', 'pipe', 'ignore'], maxBuffer: 1 << 28 }).toString());
-const f = (v, d = 2) => (v == null ? '–' : v >= 1000 ? v.toFixed(0) : v.toFixed(d));
+const f = (v, d = 2) => (v == null ? '–' : v >= 1000 ? v.toFixed(0) : v !== 0 && Math.abs(v) < 0.1 ? v.toPrecision(2) : v.toFixed(d));
 const med = (xs) => {
   const s = xs.filter((x) => x != null).sort((a, b) => a - b);
   return s.length ? s[Math.floor(s.length / 2)] : null;
@@ -31,11 +34,24 @@ const max = (xs) => (xs.some((x) => x != null) ? Math.max(...xs.filter((x) => x 
 let law1 = "paper's law";
 const caseName = (n) => ({ 1: `Case 1 (${law1})`, 2: "Case 2 (paper's law)", 3: "Case 3 (paper's law)", 4: 'EKF q, q̇ (Case 4)', 5: 'EKF q (Case 5)' })[n] ?? `Case ${n}`;
 
-/** A sweep over seeds: per case, efficiency over the identifiable θ, errors, RMS. */
-function sweep(preset) {
+/**
+ * A sweep over seeds: per case, efficiency over the identifiable θ, errors, RMS. `mutate`
+ * (optional) edits the preset's scenario first, `what` says how.
+ */
+function sweep(preset, what = null, mutate = null) {
   law1 = preset.includes('robust') ? 'Gauss–Newton' : "paper's law";
-  const d = run(['sweep', '--preset', preset, '--seeds', seeds, '--crlb']);
-  console.log(`\n### \`${preset}\`, seeds 1–${seeds} (\`cloe sweep --preset ${preset} --seeds ${seeds} --crlb\`)\n`);
+  let source = ['--preset', preset];
+  if (mutate) {
+    const s = JSON.parse(execFileSync(cloe, ['defaults', '--preset', preset]).toString());
+    mutate(s);
+    const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'cloe-compare-'));
+    const file = path.join(dir, 'scenario.json');
+    fs.writeFileSync(file, JSON.stringify(s));
+    source = ['--config', file];
+  }
+  const d = run(['sweep', ...source, '--seeds', seeds, '--crlb']);
+  const cmd = mutate ? `the \`${preset}\` preset with ${what}` : `\`${preset}\``;
+  console.log(`\n### ${cmd}, seeds 1–${seeds} (\`cloe sweep --preset ${preset} --seeds ${seeds} --crlb\`${mutate ? ', edited' : ''})\n`);
   console.log('| case | diverged | identifiable θ | mean \\|Θ̃\\|/σ, median over θ (worst θ) | worst \\|Θ̃\\|/σ (θ) | \\|Θ̃\\| % θ1 / θ3 / θ9 (mean) | RMS(w − q_true) x m / φ rad (mean) |');
   console.log('|---|---|---|---|---|---|---|');
   for (const c of d.cases) {
@@ -73,6 +89,19 @@ const jobs = {
   'compare-nine': () => sweep('compare-nine'),
   'compare-robust': () => sweep('compare-robust'),
   family: () => family('compare-robust'),
+  // Robustness to a wrong model (the paper's argument for CLOE): the estimators are not told.
+  noise3x: () => sweep('compare', 'noise 3× what the estimators assume (`noise` ×3, `noise.assumed_scale` 1/3)', (s) => {
+    s.noise.position_mean_abs = s.noise.position_mean_abs.map((v) => 3 * v);
+    s.noise.velocity_mean_abs = s.noise.velocity_mean_abs.map((v) => 3 * v);
+    s.noise.assumed_scale = 1 / 3;
+  }),
+  bias: () => sweep('compare', 'a roll-sensor bias of 0.01 rad (1.6 σ of its noise; `noise.bias[3]`)', (s) => {
+    s.noise.bias = Array(12).fill(0);
+    s.noise.bias[3] = 0.01;
+  }),
+  drag: () => sweep('compare', 'an unmodelled quadratic drag −c‖v‖v, c = 0.05 kg/m (`plant.quadratic_drag`)', (s) => {
+    s.plant.quadratic_drag = 0.05;
+  }),
 };
 for (const [name, job] of Object.entries(jobs)) {
   if (only && only !== name) continue;
