@@ -123,7 +123,7 @@ pub fn trajectory_sensitivity(
             let mut p = s.clone();
             let mut th = theta;
             th[k] += sign * delta[k];
-            p.plant = PlantSpec::Theta(th);
+            p.plant.spec = PlantSpec::Theta(th);
             drones.push(Drone::new(&p));
         }
     }

@@ -93,7 +93,7 @@ pub fn draw(n: usize, seed: u64) -> Vec<Member> {
 /// the drone is derived from the prior ([`Scenario::effective`]).
 pub fn adapt(base: &Scenario, m: &Member) -> Scenario {
     let mut s = base.clone();
-    s.plant = PlantSpec::Physical(m.drone);
+    s.plant = PlantSpec::Physical(m.drone).into();
     s.initial_estimate = InitialEstimate::Physical(m.prior);
     s.prior_adapted = true;
     s

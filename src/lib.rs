@@ -10,7 +10,8 @@
 //! 1. [`error`] (configuration errors as data), [`quadcopter`] (Θ, Φ, eq. 1), [`paper`]
 //!    (its Tables II/III), [`jet`], [`integrator`] (RK4), [`noise`];
 //! 2. [`reference`](mod@reference), [`excitation`] (η of Lemma 1), [`controller`] (Section V's PD laws),
-//!    [`ad`] (forward-mode derivatives of the closed loop);
+//!    [`ad`] (forward-mode derivatives of the closed loop), [`schedule`] (the drone's
+//!    parameter schedule Θ(t));
 //! 3. [`monitor`] (persistent excitation, Lyapunov functions, Theorem 1's bound),
 //!    [`metrics`] (accumulators, peaks);
 //! 4. [`estimator`] (the cases: the contract, the registry, one file per case);
@@ -48,6 +49,7 @@ pub mod quadcopter;
 pub mod reference;
 pub mod report;
 pub mod scenario;
+pub mod schedule;
 pub mod simulation;
 pub mod sweep;
 #[cfg(target_arch = "wasm32")]

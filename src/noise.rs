@@ -23,6 +23,23 @@ pub struct NoiseConfig {
     pub position_mean_abs: [f64; 6],
     /// Mean |noise| on ẋ, ẏ, ż (m/s) and φ̇, θ̇, ψ̇ (rad/s); only Case 1 measures q̇.
     pub velocity_mean_abs: [f64; 6],
+    /// A constant bias b added to every measurement: b[0..6] on q (m, rad), b[6..12] on q̇
+    /// (m/s, rad/s); default 0 (unbiased sensors). The estimators are not told.
+    #[serde(skip_serializing_if = "is_zero_bias")]
+    pub bias: [f64; 12],
+    /// The noise level the estimators are told, as a factor on the true σ: their `noise_std`
+    /// is assumed_scale·σ (default 1: they know it; 1/3: the real noise is 3× what they
+    /// assume). Only laws that weight the error by σ (Gauss–Newton) use it.
+    #[serde(skip_serializing_if = "is_one")]
+    pub assumed_scale: f64,
+}
+
+fn is_zero_bias(b: &[f64; 12]) -> bool {
+    b.iter().all(|&v| v == 0.0)
+}
+
+fn is_one(v: &f64) -> bool {
+    *v == 1.0
 }
 
 impl Default for NoiseConfig {
@@ -33,6 +50,8 @@ impl Default for NoiseConfig {
         Self {
             position_mean_abs: n,
             velocity_mean_abs: n,
+            bias: [0.0; 12],
+            assumed_scale: 1.0,
         }
     }
 }
@@ -46,8 +65,38 @@ impl NoiseConfig {
         )
     }
 
-    /// Checks both lists (`field` = `noise`).
+    /// The standard deviations the estimators are told: assumed_scale × [`NoiseConfig::std`].
+    pub fn assumed_std(&self) -> ([f64; 6], [f64; 6]) {
+        let (q, qd) = self.std();
+        if self.assumed_scale == 1.0 {
+            return (q, qd);
+        }
+        let k = self.assumed_scale;
+        (q.map(|v| k * v), qd.map(|v| k * v))
+    }
+
+    /// The bias on q and on q̇, or `None` when it is zero.
+    pub fn bias_parts(&self) -> Option<([f64; 6], [f64; 6])> {
+        if is_zero_bias(&self.bias) {
+            return None;
+        }
+        let b = &self.bias;
+        Some((
+            core::array::from_fn(|i| b[i]),
+            core::array::from_fn(|i| b[6 + i]),
+        ))
+    }
+
+    /// Checks the lists, the bias and the assumed scale (`field` = `noise`).
     pub fn validate(&self, field: &str) -> Result<(), ConfigError> {
+        check_all(&format!("{field}.bias"), &self.bias, -1e3, 1e3, false)?;
+        crate::error::check_range(
+            &format!("{field}.assumed_scale"),
+            self.assumed_scale,
+            0.0,
+            1e3,
+            true,
+        )?;
         check_all(
             &format!("{field}.position_mean_abs"),
             &self.position_mean_abs,
@@ -110,7 +159,7 @@ impl Gaussian {
     }
 }
 
-/// Noise added to one sample of the measurements.
+/// Noise added to one sample of the measurements (with `noise.bias`, the bias included).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct MeasurementNoise {
     /// Added to q.
@@ -125,6 +174,7 @@ pub struct NoiseSource {
     gauss: Gaussian,
     std_q: [f64; 6],
     std_qd: [f64; 6],
+    bias: Option<([f64; 6], [f64; 6])>,
 }
 
 impl NoiseSource {
@@ -134,7 +184,14 @@ impl NoiseSource {
             gauss: Gaussian::new(seed),
             std_q,
             std_qd,
+            bias: None,
         }
+    }
+
+    /// Adds a constant bias (on q, on q̇) to every sample.
+    pub fn with_bias(mut self, bias: Option<([f64; 6], [f64; 6])>) -> Self {
+        self.bias = bias;
+        self
     }
 
     /// The next sample (12 draws).
@@ -145,6 +202,12 @@ impl NoiseSource {
         }
         for i in 0..6 {
             n.qd[i] = self.std_qd[i] * self.gauss.sample();
+        }
+        if let Some((bq, bqd)) = &self.bias {
+            for i in 0..6 {
+                n.q[i] += bq[i];
+                n.qd[i] += bqd[i];
+            }
         }
         n
     }

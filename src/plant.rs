@@ -16,9 +16,10 @@ use crate::noise::{MeasurementNoise, NoiseSource};
 use crate::quadcopter::{N, Theta};
 use crate::reference::{Reference, ReferenceSample};
 use crate::scenario::Scenario;
+use crate::schedule::Schedule;
 
 /// The drone's closed-loop vector field: d/dt [q, q̇] = [q̇, Φ(q, q̇, u)ᵀ Θ] with u from the
-/// controller of Section V.
+/// controller of Section V (the model class of the estimators: no unmodelled drag).
 #[inline]
 pub fn plant_derivative(
     gains: &Gains,
@@ -26,14 +27,26 @@ pub fn plant_derivative(
     y: &PlantState,
     exo: &Exogenous,
 ) -> PlantState {
-    plant_closed_loop(gains, theta, y, exo).0
+    plant_closed_loop(gains, theta, 0.0, y, exo).0
 }
 
-/// [`plant_derivative`] together with the controller's evaluation (u, Φ, q̈) it came from.
+/// The acceleration of the unmodelled drag force −c·‖v‖·v (c in kg/m, v = [ẋ, ẏ, ż] in m/s)
+/// on a drone with θ1 = 1/m: −c·θ1·‖v‖·v (m/s²).
+#[inline]
+pub fn quadratic_drag_accel(c: f64, theta1: f64, v: &[f64; 3]) -> [f64; 3] {
+    let speed = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    v.map(|vi| -c * theta1 * speed * vi)
+}
+
+/// The drone's vector field with an unmodelled quadratic drag c (kg/m; 0 = none, then
+/// exactly [`plant_derivative`]), together with the controller's evaluation (u, Φ, and
+/// q̈ = ΦᵀΘ of the model class, without the drag) it came from. The controller does not
+/// know the drag: its desired-angle derivatives use ΦᵀΘ.
 #[inline]
 pub fn plant_closed_loop(
     gains: &Gains,
     theta: &Theta,
+    quadratic_drag: f64,
     y: &PlantState,
     exo: &Exogenous,
 ) -> (PlantState, ClosedLoop) {
@@ -43,6 +56,12 @@ pub fn plant_closed_loop(
     let mut dy = [0.0; 2 * N];
     dy[..N].copy_from_slice(qd);
     dy[N..].copy_from_slice(&cl.accel);
+    if quadratic_drag != 0.0 {
+        let d = quadratic_drag_accel(quadratic_drag, theta[0], &[qd[0], qd[1], qd[2]]);
+        for i in 0..3 {
+            dy[N + i] += d[i];
+        }
+    }
     (dy, cl)
 }
 
@@ -161,7 +180,10 @@ fn check_plant(y: &PlantState) -> Result<(), String> {
 #[derive(Clone, Debug)]
 pub struct Drone {
     gains: Gains,
+    /// Θ of the current step (from `schedule`).
     theta: Theta,
+    schedule: Schedule,
+    quadratic_drag: f64,
     h: f64,
     step: u64,
     plant: PlantState,
@@ -176,7 +198,8 @@ impl Drone {
     /// The drone of a (validated) scenario at t = 0, its first noise sample drawn.
     pub fn new(s: &Scenario) -> Self {
         let (std_q, std_qd) = s.noise.std();
-        let mut noise_source = NoiseSource::new(s.seed, std_q, std_qd);
+        let mut noise_source =
+            NoiseSource::new(s.seed, std_q, std_qd).with_bias(s.noise.bias_parts());
         let noise = noise_source.draw();
         let mut plant = [0.0; 2 * N];
         plant[..N].copy_from_slice(&s.initial_state.q);
@@ -184,6 +207,8 @@ impl Drone {
         let mut d = Self {
             gains: s.controller.clone(),
             theta: s.theta_true(),
+            schedule: s.schedule(),
+            quadratic_drag: s.plant.quadratic_drag,
             h: s.dt,
             step: 0,
             plant,
@@ -219,17 +244,17 @@ impl Drone {
         out.exo = self.exo.next_step();
         out.noise = self.noise;
         out.truth.theta = self.theta;
-        let (gains, theta) = (&self.gains, &self.theta);
+        let (gains, theta, c) = (&self.gains, &self.theta, self.quadratic_drag);
         let (stages, exo) = (&mut out.stages, &out.exo);
         let mut u0 = [0.0; 4];
         let mut qdd0 = [0.0; N];
         rk4_step(&mut self.plant, h, |k, y, dy| {
             stages[k] = *y;
             let cl;
-            (*dy, cl) = plant_closed_loop(gains, theta, y, &exo[STAGE_TIME[k]]);
+            (*dy, cl) = plant_closed_loop(gains, theta, c, y, &exo[STAGE_TIME[k]]);
             if k == 0 {
                 u0 = cl.u;
-                qdd0 = cl.accel;
+                qdd0.copy_from_slice(&dy[N..]);
             }
         });
         out.truth.qdd0 = qdd0;
@@ -237,6 +262,9 @@ impl Drone {
             self.peaks.input[i] = self.peaks.input[i].max(u0[i].abs());
         }
         self.step += 1;
+        if !self.schedule.is_constant() {
+            self.theta = self.schedule.theta_at(self.step);
+        }
         if let Err(reason) = check_plant(&self.plant) {
             self.failure = Some(Divergence {
                 time: out.t_next,
@@ -263,7 +291,7 @@ impl Drone {
         &self.plant
     }
 
-    /// The true Θ.
+    /// The true Θ now (of the current step; it follows `plant.events`).
     pub fn theta(&self) -> &Theta {
         &self.theta
     }
@@ -311,7 +339,7 @@ pub struct Tape {
     stages: Vec<[PlantState; 4]>,
     qdd0: Vec<[f64; N]>,
     noise: Vec<MeasurementNoise>,
-    theta: Theta,
+    schedule: Schedule,
     h: f64,
 }
 
@@ -330,7 +358,7 @@ impl Tape {
             stages: Vec::with_capacity(n),
             qdd0: Vec::with_capacity(n),
             noise,
-            theta: drone.theta,
+            schedule: drone.schedule.clone(),
             h: drone.h,
         })
     }
@@ -363,10 +391,15 @@ impl Tape {
     /// The truth of step `k` (for the theory monitors) and its start and end times (s).
     pub fn truth(&self, k: usize) -> (Truth, (f64, f64)) {
         let truth = Truth {
-            theta: self.theta,
+            theta: self.theta(k),
             qdd0: self.qdd0[k],
         };
         (truth, (k as f64 * self.h, (k + 1) as f64 * self.h))
+    }
+
+    /// The drone's true Θ at step `k`.
+    pub fn theta(&self, k: usize) -> Theta {
+        self.schedule.theta_at(k as u64)
     }
 
     /// The estimators' view of step `k` as the drone took it, borrowing the tape (no copy),

@@ -63,6 +63,9 @@ pub struct History {
     pub q: [Vec<f64>; N],
     /// Measured q.
     pub y: [Vec<f64>; N],
+    /// The drone's true Θ(t), one series per parameter — recorded only when it changes
+    /// (`plant.events`); empty otherwise (Θ is then the report's `theta_true` throughout).
+    pub theta_true: [Vec<f64>; P],
     /// Per enabled case, in case order.
     pub cases: Vec<CaseHistory>,
 }
@@ -200,11 +203,13 @@ impl Simulation {
         };
         let capacity = history_capacity(&scenario);
         let series = || Vec::with_capacity(capacity);
+        let varying = !scenario.plant.events.is_empty();
         let mut sim = Self {
             history: History {
                 t: series(),
                 q: core::array::from_fn(|_| series()),
                 y: core::array::from_fn(|_| series()),
+                theta_true: core::array::from_fn(|_| Vec::new()),
                 cases: Vec::new(),
             },
             steps,
@@ -221,6 +226,9 @@ impl Simulation {
             let (run, hist) = sim.new_case(n);
             sim.cases.push(run);
             sim.history.cases.push(hist);
+        }
+        if varying {
+            sim.history.theta_true = core::array::from_fn(|_| series());
         }
         sim.observe();
         Ok(sim)
@@ -267,7 +275,7 @@ impl Simulation {
             start_full,
             start_partial,
             monitor_window: s.monitor_window,
-            noise_std: s.noise.std(),
+            noise_std: s.noise.assumed_std(),
             truth_theta: s.theta_true(),
         };
         let run = CaseRun {
@@ -289,15 +297,20 @@ impl Simulation {
         let step = self.drone.steps_taken();
         let record = self.record_due(step);
         let s = self.drone.sample();
+        let theta = *self.drone.theta();
         if record {
             self.history.t.push(s.t);
             for i in 0..N {
                 self.history.q[i].push(s.q[i]);
                 self.history.y[i].push(s.y[i]);
             }
+            if !self.scenario.plant.events.is_empty() {
+                for k in 0..P {
+                    self.history.theta_true[k].push(theta[k]);
+                }
+            }
         }
         let in_window = s.t >= self.scenario.metrics_start;
-        let theta = *self.drone.theta();
         for (run, hist) in self.cases.iter_mut().zip(self.history.cases.iter_mut()) {
             run.observe(&s, &theta, in_window, record.then_some(hist));
         }
@@ -392,7 +405,6 @@ impl Simulation {
     fn replay(&self, run: &mut CaseRun, hist: &mut CaseHistory) {
         let tape = self.tape.as_ref().expect("replay needs a tape");
         let now = self.drone.steps_taken() as usize;
-        let theta = *self.drone.theta();
         let h = self.scenario.dt;
         let mut exo = ExoClock::new(&self.scenario);
         for k in 0..=now {
@@ -404,6 +416,7 @@ impl Simulation {
                 break;
             }
             let s = tape.sample(k, self.drone.state());
+            let theta = tape.theta(k);
             let in_window = s.t >= self.scenario.metrics_start;
             let record = self.record_due(k as u64);
             run.observe(&s, &theta, in_window, record.then_some(&mut *hist));
@@ -474,7 +487,7 @@ impl Simulation {
         self.drone.state()
     }
 
-    /// The drone's true Θ.
+    /// The drone's true Θ now (at the end of the run: the final truth, Table II's).
     pub fn theta_true(&self) -> &Theta {
         self.drone.theta()
     }

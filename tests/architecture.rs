@@ -9,7 +9,7 @@ use std::path::Path;
 /// lower layer only.
 const LAYERS: &[&[&str]] = &[
     &["error", "quadcopter", "paper", "jet", "integrator", "noise"],
-    &["reference", "excitation", "controller", "ad"],
+    &["reference", "excitation", "controller", "ad", "schedule"],
     &["monitor", "metrics"],
     &["estimator"],
     &["scenario"],

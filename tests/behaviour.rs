@@ -12,6 +12,7 @@ fn noise_free(s: &mut Scenario) {
     s.noise = NoiseConfig {
         position_mean_abs: [0.0; N],
         velocity_mean_abs: [0.0; N],
+        ..NoiseConfig::default()
     };
 }
 

@@ -37,6 +37,7 @@ fn noise_free() -> NoiseConfig {
     NoiseConfig {
         position_mean_abs: [0.0; N],
         velocity_mean_abs: [0.0; N],
+        ..NoiseConfig::default()
     }
 }
 

@@ -20,6 +20,7 @@ fn noise_free(s: &mut Scenario) {
     s.noise = NoiseConfig {
         position_mean_abs: [0.0; N],
         velocity_mean_abs: [0.0; N],
+        ..NoiseConfig::default()
     };
 }
 
@@ -310,6 +311,7 @@ fn gauss_newton_law_converges_without_a_tuned_gain() {
     s.noise = NoiseConfig {
         position_mean_abs: [0.0; N],
         velocity_mean_abs: [0.0; N],
+        ..NoiseConfig::default()
     };
     s.cases.physics.gamma = [0.0; P]; // unused by the law
     s.cases.physics.law.gauss_newton = Some(GaussNewton {
@@ -377,6 +379,7 @@ fn gauss_newton_with_the_exact_sensitivity_identifies_the_drag() {
     s.noise = NoiseConfig {
         position_mean_abs: [0.0; N],
         velocity_mean_abs: [0.0; N],
+        ..NoiseConfig::default()
     };
     let law = |sensitivity| GaussNewton {
         prior_sd: 0.5,

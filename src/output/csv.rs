@@ -21,7 +21,8 @@ fn decimals(dt: f64) -> usize {
 }
 
 /// The decimated history as CSV, units in the column names: `t_s`, the true and measured
-/// coordinates (`x_true_m` … `yaw_meas_rad`), then per case n its output (`casen_w_x_m` …),
+/// coordinates (`x_true_m` … `yaw_meas_rad`), with `plant.events` the true Θ(t)
+/// (`theta1_true` … `theta9_true`), then per case n its output (`casen_w_x_m` …),
 /// its estimates `casen_theta1` … `casen_theta9` (in θ_k's own units, see the README) and its
 /// theory series (`casen_lyapunov`: V for Case 1, W for Cases 2/3, against the truth; Case 1
 /// also `case1_E_norm` and `case1_mu1`, Theorem 1's ‖E‖ and practical bound). Times are
@@ -40,6 +41,12 @@ pub fn history_csv(sim: &Simulation) -> String {
     for n in COLUMNS {
         let (name, unit) = n.split_once('_').expect("name_unit");
         let _ = write!(s, ",{name}_meas_{unit}");
+    }
+    let varying = !h.theta_true[0].is_empty();
+    if varying {
+        for k in 0..P {
+            let _ = write!(s, ",theta{}_true", k + 1);
+        }
     }
     for (c, ch) in cases.iter().zip(&h.cases) {
         for n in COLUMNS {
@@ -60,6 +67,11 @@ pub fn history_csv(sim: &Simulation) -> String {
         }
         for i in 0..N {
             let _ = write!(s, ",{}", h.y[i][r]);
+        }
+        if varying {
+            for k in 0..P {
+                let _ = write!(s, ",{}", h.theta_true[k][r]);
+            }
         }
         for ch in &h.cases {
             for series in ch.w.iter().chain(ch.theta.iter()).chain(ch.theory.iter()) {

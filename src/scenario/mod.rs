@@ -9,6 +9,7 @@
 //! config beside its type: `Gains::validate`, `Excitation::validate`, `UpdateLaw::validate`,
 //! each case's `CaseConfig::validate`).
 
+pub mod drone;
 pub mod presets;
 pub mod prior;
 pub mod validate;
@@ -16,6 +17,7 @@ pub mod validate;
 pub use crate::error::{ConfigError, ErrorKind};
 pub use crate::estimator::Cases;
 pub use crate::noise::NoiseConfig;
+pub use drone::Plant;
 pub use validate::{MAX_DT_TIMES_LAMBDA, MAX_HORIZON, MAX_SEED, MAX_STEPS};
 
 use crate::controller::Gains;
@@ -86,8 +88,8 @@ pub enum ModelStartChoice {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Scenario {
-    /// The drone's true parameters.
-    pub plant: PlantSpec,
+    /// The drone: its true parameters at t = 0, their schedule, unmodelled drag.
+    pub plant: Plant,
     /// The drone's initial state.
     pub initial_state: InitialState,
     /// q^d.
@@ -129,7 +131,7 @@ pub struct Scenario {
 impl Default for Scenario {
     fn default() -> Self {
         Self {
-            plant: PlantSpec::default(),
+            plant: Plant::default(),
             initial_state: InitialState::default(),
             reference: Reference::default(),
             controller: Gains::default(),
@@ -177,12 +179,23 @@ impl Scenario {
         serde_json::to_string_pretty(self).expect("scenario serializes")
     }
 
-    /// The drone's true Θ.
+    /// The drone's true Θ at t = 0 (with `plant.events` it then follows
+    /// [`Scenario::schedule`]).
     pub fn theta_true(&self) -> Theta {
-        match &self.plant {
+        match &self.plant.spec {
             PlantSpec::Theta(t) => *t,
             PlantSpec::Physical(p) => p.theta(),
         }
+    }
+
+    /// The drone's Θ(t) step by step (`plant.events`).
+    pub fn schedule(&self) -> crate::schedule::Schedule {
+        crate::schedule::Schedule::new(self.theta_true(), &self.plant.events, self.dt)
+    }
+
+    /// The drone's true Θ at the horizon (Table II's truth).
+    pub fn theta_final(&self) -> Theta {
+        self.schedule().theta_at(self.steps())
     }
 
     /// Θ̂(t0).

@@ -145,7 +145,7 @@ impl Scenario {
         use crate::scenario::{InitialEstimate, PlantSpec};
         let paper = super::prior::paper_drone();
         let mut s = Self::paper().only_case(1);
-        s.plant = PlantSpec::Physical(paper);
+        s.plant = PlantSpec::Physical(paper).into();
         s.initial_estimate = InitialEstimate::Physical(Physical {
             mass: paper.mass * 1.3,
             drag: paper.drag * 0.7,

@@ -22,12 +22,14 @@ impl Scenario {
     /// The stiffest pole the integrator must resolve (rad/s): the drone's attitude loop
     /// (≈ θ3·k_d), its position loop, and the enabled cases' filters.
     pub fn stiffness(&self) -> f64 {
-        let th = self.theta_true();
         let g = &self.controller;
         let mut lam: f64 = 0.0;
-        for j in 0..3 {
-            lam = lam.max(attitude_stiffness(th[2 + j], g.kp_att[j], g.kd_att[j]));
-            lam = lam.max(attitude_stiffness(th[0], g.kp_pos[j], g.kd_pos[j]));
+        // With `plant.events`, Θ moves between the values at the events' ends.
+        for th in self.schedule().extremes() {
+            for j in 0..3 {
+                lam = lam.max(attitude_stiffness(th[2 + j], g.kp_att[j], g.kd_att[j]));
+                lam = lam.max(attitude_stiffness(th[0], g.kp_pos[j], g.kd_pos[j]));
+            }
         }
         for c in self.cases.all().iter().filter(|c| c.enabled()) {
             lam = lam.max(c.stiffness());
@@ -35,8 +37,9 @@ impl Scenario {
         lam
     }
 
-    /// Number of recorded series: t, q and its measurement (6 + 6), and per enabled case
-    /// its output w (6), its estimate Θ̂ (9) and its theory series.
+    /// Number of recorded series: t, q and its measurement (6 + 6), the true Θ(t) (9, only
+    /// with `plant.events`), and per enabled case its output w (6), its estimate Θ̂ (9) and
+    /// its theory series.
     pub fn history_series(&self) -> u64 {
         let per_case: u64 = self
             .cases
@@ -45,7 +48,8 @@ impl Scenario {
             .filter(|c| c.enabled())
             .map(|c| 6 + 9 + c.info().theory.len() as u64)
             .sum();
-        1 + 12 + per_case
+        let truth = if self.plant.events.is_empty() { 0 } else { 9 };
+        1 + 12 + truth + per_case
     }
 
     /// Memory of the recorded history (bytes): samples per series (`steps / record_every + 2`,
@@ -101,7 +105,20 @@ impl Scenario {
     }
 
     fn validate_plant(&self) -> Result<(), ConfigError> {
-        match &self.plant {
+        self.validate_plant_spec()?;
+        crate::schedule::validate_events("plant.events", &self.plant.events, self.horizon)?;
+        check_range(
+            "plant.quadratic_drag",
+            self.plant.quadratic_drag,
+            0.0,
+            1e3,
+            false,
+        )
+        .map_err(|e| e.with_note("c in kg/m of the drag force −c·‖v‖·v"))
+    }
+
+    fn validate_plant_spec(&self) -> Result<(), ConfigError> {
+        match &self.plant.spec {
             PlantSpec::Theta(t) => {
                 check_all("plant.theta", t, -1e6, 1e6, false)?;
                 for (k, name) in [(0, "1/m"), (2, "1/Ixx"), (3, "1/Iyy"), (4, "1/Izz")] {

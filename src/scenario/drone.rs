@@ -1,0 +1,85 @@
+//! The drone's configuration (`plant`): its parameters (Θ or physical quantities), their
+//! schedule over the flight (`events`, see [`crate::schedule`]) and an unmodelled quadratic
+//! drag (`quadratic_drag`). Only the simulated drone uses `events` and `quadratic_drag`; the
+//! estimators' model class does not have them.
+
+use super::PlantSpec;
+use crate::quadcopter::{Physical, Theta};
+use crate::schedule::PlantEvent;
+use serde::{Deserialize, Serialize};
+
+/// The simulated drone's configuration.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "PlantJson", into = "PlantJson")]
+pub struct Plant {
+    /// Its parameters at t = 0 (`{"theta": [9]}` or `{"physical": {…}}`).
+    pub spec: PlantSpec,
+    /// Steps and ramps of its physical quantities (default none: Θ constant).
+    pub events: Vec<PlantEvent>,
+    /// c (kg/m) of an unmodelled drag force −c·‖v‖·v on the translational dynamics (v = ṗ):
+    /// the drone's q̈ gets −c·θ1·‖v‖·v on x, y, z (θ1 = 1/m of the moment); 0 = none.
+    pub quadratic_drag: f64,
+}
+
+impl From<PlantSpec> for Plant {
+    fn from(spec: PlantSpec) -> Self {
+        Self {
+            spec,
+            ..Self::default()
+        }
+    }
+}
+
+/// The JSON form: one object with `theta` or `physical`, and the optional fields.
+#[derive(Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct PlantJson {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    theta: Option<Theta>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    physical: Option<Physical>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    events: Vec<PlantEvent>,
+    #[serde(skip_serializing_if = "is_zero")]
+    quadratic_drag: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
+
+impl TryFrom<PlantJson> for Plant {
+    type Error = String;
+    fn try_from(j: PlantJson) -> Result<Self, String> {
+        let spec = match (j.theta, j.physical) {
+            (Some(t), None) => PlantSpec::Theta(t),
+            (None, Some(p)) => PlantSpec::Physical(p),
+            _ => {
+                return Err(
+                    "the plant needs exactly one of `theta` (9 numbers) or `physical` ({mass, drag, ixx, iyy, izz, g})"
+                        .into(),
+                );
+            }
+        };
+        Ok(Self {
+            spec,
+            events: j.events,
+            quadratic_drag: j.quadratic_drag,
+        })
+    }
+}
+
+impl From<Plant> for PlantJson {
+    fn from(p: Plant) -> Self {
+        let (theta, physical) = match p.spec {
+            PlantSpec::Theta(t) => (Some(t), None),
+            PlantSpec::Physical(p) => (None, Some(p)),
+        };
+        Self {
+            theta,
+            physical,
+            events: p.events,
+            quadratic_drag: p.quadratic_drag,
+        }
+    }
+}
