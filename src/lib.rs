@@ -20,7 +20,7 @@
 //! 7. [`simulation`] (drone + cases stepped together, incremental re-runs), [`crlb`] (the
 //!    Cramér–Rao bound of a run);
 //! 8. [`report`] (records), [`sweep`] (statistics across seeds), [`family`] (drones
-//!    nobody tuned for);
+//!    nobody tuned for), [`tracking`] (how the cases follow the drone's parameter changes);
 //! 9. [`output`] (text and CSV), [`bench`](mod@bench); then the CLI (`src/bin/cloe.rs`) and
 //!    `wasm` (the WebAssembly layer, wasm32 only).
 
@@ -52,6 +52,7 @@ pub mod scenario;
 pub mod schedule;
 pub mod simulation;
 pub mod sweep;
+pub mod tracking;
 #[cfg(target_arch = "wasm32")]
 pub mod wasm;
 

@@ -156,4 +156,7 @@ pub struct RunDocument<'a> {
     /// `--json` contract wants.
     #[serde(flatten)]
     pub report: &'a Report,
+    /// How each case tracked the drone's parameter changes (only with `plant.events`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tracking: Option<Vec<crate::tracking::EventTracking>>,
 }

@@ -15,7 +15,7 @@ const LAYERS: &[&[&str]] = &[
     &["scenario"],
     &["plant"],
     &["simulation", "crlb"],
-    &["report", "sweep", "family"],
+    &["report", "sweep", "family", "tracking"],
     &["output", "bench"],
     &["wasm"],
 ];

@@ -190,14 +190,20 @@ fn run(scenario: Scenario, opts: &Options, paper: bool) -> Result<(), CliError> 
         std::fs::write(path, history_csv(&sim))
             .map_err(|e| CliError::Io(format!("cannot write CSV file `{path}`: {e}")))?;
     }
+    let events = !sim.effective_scenario().plant.events.is_empty();
+    let tracking = events.then(|| cloe_drone::tracking::tracking(&sim));
     if opts.json {
         let doc = RunDocument {
             scenario: sim.scenario(),
             report: &report,
+            tracking,
         };
         println!("{}", json(&doc));
     } else {
         print!("{}", format_tables(&report, paper));
+        if let Some(t) = &tracking {
+            print!("{}", cloe_drone::output::format_tracking(t));
+        }
     }
     if report.plant_diverged || report.cases.iter().any(|c| c.diverged) {
         eprintln!("warning: at least one case diverged and was stopped (see the report)");

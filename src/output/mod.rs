@@ -2,6 +2,8 @@
 
 pub mod csv;
 pub mod text;
+pub mod tracking;
 
 pub use csv::history_csv;
 pub use text::{format_family, format_sweep, format_tables};
+pub use tracking::format_tracking;

@@ -27,12 +27,13 @@ impl Scenario {
             "nine-case2" => only(Self::all_nine(), 2),
             "nine-case3" => only(Self::all_nine(), 3),
             "robust" => Self::robust(),
+            "payload" => Self::payload(),
             _ => return None,
         })
     }
 
     /// Names accepted by [`Scenario::preset`].
-    pub const PRESETS: [&'static str; 9] = [
+    pub const PRESETS: [&'static str; 10] = [
         "paper",
         "case1",
         "case2",
@@ -42,6 +43,7 @@ impl Scenario {
         "nine-case2",
         "nine-case3",
         "robust",
+        "payload",
     ];
 
     /// The "all nine" scenario: excitation and ψ^d designed from the loop dynamics so that
@@ -166,4 +168,49 @@ impl Scenario {
         };
         s
     }
+
+    /// The `payload` preset: the paper's drone carrying a payload of 30 % of its take-off
+    /// mass, which it drops at t = 60 s, flown as the `robust` preset (Case 1, Gauss–Newton
+    /// law, prior-adapted). The payload is modelled as carried with the airframe's own mass
+    /// distribution (the same radii of gyration), so the inertias scale with the mass: before
+    /// the drop m, Ixx, Iyy, Izz are the paper drone's / 0.7, at the drop all × 0.7 (the
+    /// paper's drone after it; the inertia ratios θ6…θ8 and the drag coefficient A do not
+    /// change, θ2 = A/m rises by 1/0.7). The prior (Θ̂(0), and what sizes η) is the `robust`
+    /// preset's guess of the bare drone. The drone's controller is the paper's (no mass or
+    /// inertia factor); the estimators are not told of the drop. (Measured: with η sized for
+    /// the loaded drone, or dropping 30 % from the paper's drone, the paper's controller flips
+    /// the lighter drone within ≈ 5 s of the drop; 20 % is the largest drop it survives
+    /// there.)
+    pub fn payload() -> Self {
+        use crate::quadcopter::Physical;
+        use crate::scenario::PlantSpec;
+        use crate::schedule::{PlantEvent, Scale};
+        let mut s = Self::robust();
+        let k = PAYLOAD_KEPT;
+        let loaded = |p: Physical| Physical {
+            mass: p.mass / k,
+            ixx: p.ixx / k,
+            iyy: p.iyy / k,
+            izz: p.izz / k,
+            ..p
+        };
+        s.plant.spec = PlantSpec::Physical(loaded(super::prior::paper_drone()));
+        let f = Some(k);
+        s.plant.events = vec![PlantEvent::step(
+            PAYLOAD_DROP_S,
+            Scale {
+                mass: f,
+                drag: None,
+                ixx: f,
+                iyy: f,
+                izz: f,
+            },
+        )];
+        s
+    }
 }
+
+/// Time of the `payload` preset's drop (s).
+pub const PAYLOAD_DROP_S: f64 = 60.0;
+/// Fraction of the mass (and inertias) the drone keeps after the drop.
+pub const PAYLOAD_KEPT: f64 = 0.7;

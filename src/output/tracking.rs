@@ -1,0 +1,45 @@
+//! The tracking of the drone's parameter changes (`plant.events`) as a text table.
+
+use crate::quadcopter::THETA_NAMES;
+use crate::tracking::{EventTracking, RECOVERY_BAND_PCT};
+use std::fmt::Write as _;
+
+/// One row per event, case and changed parameter: the truth before and after, the recovery
+/// time (within [`RECOVERY_BAND_PCT`] % and staying), the peak and the integrated error.
+pub fn format_tracking(events: &[EventTracking]) -> String {
+    let mut s = String::new();
+    if events.is_empty() {
+        return s;
+    }
+    let _ = writeln!(
+        s,
+        "\nTracking of the drone's parameter changes (recovery: back within {RECOVERY_BAND_PCT} % \
+         of the new truth and staying, from the event's end)"
+    );
+    let _ = writeln!(
+        s,
+        "{:<22} {:>5} {:<15} {:>11} {:>11} {:>10} {:>10} {:>12}",
+        "event (s)", "case", "θ_k", "before", "after", "recovery s", "peak %", "∫ err %·s"
+    );
+    for e in events {
+        let span = if e.start == e.end {
+            format!("#{} step at {}", e.event, e.start)
+        } else {
+            format!("#{} ramp {}–{}", e.event, e.start, e.end)
+        };
+        for c in &e.cases {
+            for p in &c.params {
+                let rec = p
+                    .recovery_s
+                    .map_or_else(|| "not".to_string(), |r| format!("{r:.2}"));
+                let name = format!("θ{} {}", p.theta, THETA_NAMES[p.theta - 1]);
+                let _ = writeln!(
+                    s,
+                    "{span:<22} {:>5} {name:<15} {:>11.5} {:>11.5} {rec:>10} {:>10.2} {:>12.2}",
+                    c.case, p.truth_before, p.truth_after, p.peak_error_pct, p.integrated_error_pct_s
+                );
+            }
+        }
+    }
+    s
+}
