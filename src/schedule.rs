@@ -302,7 +302,11 @@ mod tests {
         };
         let (a, b) = (scaled_theta(&p.theta(), &f), q.theta());
         for k in 0..P {
-            assert!((a[k] - b[k]).abs() <= 1e-12 * b[k].abs().max(1.0), "θ{}", k + 1);
+            assert!(
+                (a[k] - b[k]).abs() <= 1e-12 * b[k].abs().max(1.0),
+                "θ{}",
+                k + 1
+            );
         }
         assert_eq!(scaled_theta(&p.theta(), &[1.0; 5]), p.theta());
     }

@@ -131,10 +131,7 @@ fn param(
     complete: bool,
 ) -> ParamTracking {
     let peak = errs.iter().map(|e| e.1).fold(0.0, f64::max);
-    let integrated = errs
-        .windows(2)
-        .map(|w| w[0].1 * (w[1].0 - w[0].0))
-        .sum();
+    let integrated = errs.windows(2).map(|w| w[0].1 * (w[1].0 - w[0].0)).sum();
     // The last sample outside the band; recovered at the next one.
     let last_bad = errs.iter().rposition(|e| e.1 > RECOVERY_BAND_PCT);
     let recovery_s = match last_bad {

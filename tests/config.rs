@@ -67,7 +67,79 @@ const BAD: &[(&str, &str, &str)] = &[
         "plant.physical",
         "missing field",
     ),
-    (r#"{"plant": {"mass": 1}}"#, "plant", "unknown variant"),
+    (r#"{"plant": {"mass": 1}}"#, "plant.mass", "unknown field"),
+    (
+        r#"{"plant": {"theta": [1.7857,0.1786,70.4225,70.4225,35.2113,-1,1,0,9.81], "events": [{"at": -1, "scale": {"mass": 0.7}}]}}"#,
+        "plant.events[0].at",
+        "[0,",
+    ),
+    (
+        r#"{"plant": {"theta": [1.7857,0.1786,70.4225,70.4225,35.2113,-1,1,0,9.81], "events": [{"at": 200, "scale": {"mass": 0.7}}]}}"#,
+        "plant.events[0].at",
+        "horizon",
+    ),
+    (
+        r#"{"plant": {"theta": [1.7857,0.1786,70.4225,70.4225,35.2113,-1,1,0,9.81], "events": [{"at": 10, "scale": {"weight": 0.7}}]}}"#,
+        "plant.events[0].scale.weight",
+        "unknown field",
+    ),
+    (
+        r#"{"plant": {"theta": [1.7857,0.1786,70.4225,70.4225,35.2113,-1,1,0,9.81], "events": [{"at": 10, "scale": {"mass": 0}}]}}"#,
+        "plant.events[0].scale.mass",
+        "(0",
+    ),
+    (
+        r#"{"plant": {"theta": [1.7857,0.1786,70.4225,70.4225,35.2113,-1,1,0,9.81], "events": [{"at": 10, "scale": {"ixx": -0.5}}]}}"#,
+        "plant.events[0].scale.ixx",
+        "(0",
+    ),
+    (
+        r#"{"plant": {"theta": [1.7857,0.1786,70.4225,70.4225,35.2113,-1,1,0,9.81], "events": [{"at": 10, "scale": {}}]}}"#,
+        "plant.events[0].scale",
+        "at least one",
+    ),
+    (
+        r#"{"plant": {"theta": [1.7857,0.1786,70.4225,70.4225,35.2113,-1,1,0,9.81], "events": [{"at": 50, "scale": {"mass": 0.7}}, {"at": 10, "scale": {"mass": 1.2}}]}}"#,
+        "plant.events[1]",
+        "sorted",
+    ),
+    (
+        r#"{"plant": {"theta": [1.7857,0.1786,70.4225,70.4225,35.2113,-1,1,0,9.81], "events": [{"from": 10, "to": 30, "scale": {"drag": 2}}, {"at": 20, "scale": {"mass": 0.7}}]}}"#,
+        "plant.events[1]",
+        "overlap",
+    ),
+    (
+        r#"{"plant": {"theta": [1.7857,0.1786,70.4225,70.4225,35.2113,-1,1,0,9.81], "events": [{"from": 30, "to": 10, "scale": {"drag": 2}}]}}"#,
+        "plant.events[0].to",
+        "from < to",
+    ),
+    (
+        r#"{"plant": {"theta": [1.7857,0.1786,70.4225,70.4225,35.2113,-1,1,0,9.81], "events": [{"at": 5, "from": 10, "to": 30, "scale": {"drag": 2}}]}}"#,
+        "plant.events[0]",
+        "a step",
+    ),
+    (
+        r#"{"plant": {"theta": [1.7857,0.1786,70.4225,70.4225,35.2113,-1,1,0,9.81], "events": [{"to": 30, "scale": {"drag": 2}}]}}"#,
+        "plant.events[0]",
+        "a ramp",
+    ),
+    (
+        r#"{"plant": {"theta": [1.7857,0.1786,70.4225,70.4225,35.2113,-1,1,0,9.81], "quadratic_drag": -0.1}}"#,
+        "plant.quadratic_drag",
+        "[0,",
+    ),
+    (r#"{"plant": {}}"#, "plant", "exactly one"),
+    (
+        r#"{"noise": {"bias": [0,0,0,0,0,0,0,0,0,0,0,1e9]}}"#,
+        "noise.bias[11]",
+        "1000",
+    ),
+    (r#"{"noise": {"bias": [0,0,0]}}"#, "noise.bias", "length"),
+    (
+        r#"{"noise": {"assumed_scale": 0}}"#,
+        "noise.assumed_scale",
+        "(0",
+    ),
     (
         r#"{"initial_state": {"q": [0,0,0,2,0,0]}}"#,
         "initial_state.q[3]",

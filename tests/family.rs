@@ -35,7 +35,7 @@ fn adaptation_uses_the_prior_never_the_drone() {
     let base = Scenario::preset("nine").unwrap();
     let mut m = draw(1, 3).remove(0);
     let a = adapt(&base, &m);
-    assert_eq!(a.plant, PlantSpec::Physical(m.drone));
+    assert_eq!(a.plant.spec, PlantSpec::Physical(m.drone));
     assert_eq!(a.initial_estimate, InitialEstimate::Physical(m.prior));
     assert!(a.prior_adapted);
     let ea = a.effective();

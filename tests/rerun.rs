@@ -118,6 +118,18 @@ fn a_changed_drone_reruns_everything_from_the_start() {
         |s: &mut Scenario| s.excitation.force[0].amplitude = 3.0,
         |s: &mut Scenario| s.controller.kp_pos[0] = 0.8,
         |s: &mut Scenario| s.horizon = 2.0,
+        |s: &mut Scenario| s.plant.quadratic_drag = 0.1,
+        |s: &mut Scenario| s.noise.bias[7] = 0.01,
+        |s: &mut Scenario| s.noise.assumed_scale = 0.5,
+        |s: &mut Scenario| {
+            s.plant.events = vec![cloe_drone::schedule::PlantEvent::step(
+                1.0,
+                cloe_drone::schedule::Scale {
+                    mass: Some(0.9),
+                    ..Default::default()
+                },
+            )]
+        },
     ] {
         let mut next = base();
         change(&mut next);

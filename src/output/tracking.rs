@@ -36,7 +36,11 @@ pub fn format_tracking(events: &[EventTracking]) -> String {
                 let _ = writeln!(
                     s,
                     "{span:<22} {:>5} {name:<15} {:>11.5} {:>11.5} {rec:>10} {:>10.2} {:>12.2}",
-                    c.case, p.truth_before, p.truth_after, p.peak_error_pct, p.integrated_error_pct_s
+                    c.case,
+                    p.truth_before,
+                    p.truth_after,
+                    p.peak_error_pct,
+                    p.integrated_error_pct_s
                 );
             }
         }

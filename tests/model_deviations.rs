@@ -1,0 +1,185 @@
+//! Deviations from the estimators' model class and wrong noise models: an unmodelled
+//! quadratic drag on the drone (`plant.quadratic_drag`), biased sensors (`noise.bias`) and a
+//! noise level the estimators are told wrongly (`noise.assumed_scale`).
+
+use cloe_drone::estimator::{GaussNewton, Sensitivity, UpdateLaw};
+use cloe_drone::noise::NoiseSource;
+use cloe_drone::plant::{exogenous, plant_closed_loop, plant_derivative, quadratic_drag_accel};
+use cloe_drone::quadcopter::{N, Physical};
+use cloe_drone::{Report, Scenario, Simulation};
+
+/// A state with a velocity in every direction.
+fn state() -> [f64; 2 * N] {
+    [
+        1.0, -2.0, 5.0, 0.1, -0.05, 0.3, 3.0, -4.0, 1.5, 0.2, 0.1, -0.3,
+    ]
+}
+
+#[test]
+fn the_drones_acceleration_differs_from_the_regressors_by_exactly_the_drag_term() {
+    let s = Scenario::paper();
+    let theta = s.theta_true();
+    let y = state();
+    let exo = exogenous(&s, 12.3);
+    let c = 0.05;
+    let (dy, cl) = plant_closed_loop(&s.controller, &theta, c, &y, &exo);
+    // The model class: q̈ = Φ(q, q̇, u)ᵀ Θ, without the drag.
+    let model = cl.phi.apply(&theta);
+    for i in 0..N {
+        assert!((cl.accel[i] - model[i]).abs() <= 1e-12 * model[i].abs().max(1.0));
+    }
+    let v = [y[6], y[7], y[8]];
+    let d = quadratic_drag_accel(c, theta[0], &v);
+    for i in 0..3 {
+        assert_eq!(dy[N + i], cl.accel[i] + d[i], "coordinate {i}");
+    }
+    for i in 3..N {
+        assert_eq!(
+            dy[N + i],
+            cl.accel[i],
+            "the drag does not act on the angles"
+        );
+    }
+    // The drag term is −c/m·‖v‖·v: opposite to v, quadratic in the speed.
+    let speed = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    for i in 0..3 {
+        let want = -c * theta[0] * speed * v[i];
+        assert!((d[i] - want).abs() <= 1e-15 * want.abs());
+        assert!(d[i] * v[i] < 0.0);
+    }
+    // In physical terms, on the paper's drone: the Section V equations plus −c‖v‖v/m.
+    let p = Physical {
+        mass: 1.0 / theta[0],
+        drag: theta[1] / theta[0],
+        ixx: 1.0 / theta[2],
+        iyy: 1.0 / theta[3],
+        izz: 1.0 / theta[4],
+        g: theta[8],
+    };
+    let q: [f64; N] = y[..N].try_into().unwrap();
+    let qd: [f64; N] = y[N..].try_into().unwrap();
+    let phys = p.acceleration(&q, &qd, &cl.u);
+    for i in 0..3 {
+        let want = phys[i] - c / p.mass * speed * v[i];
+        assert!((dy[N + i] - want).abs() < 1e-9, "coordinate {i}");
+    }
+    // c = 0 is the model class exactly.
+    let (dy0, _) = plant_closed_loop(&s.controller, &theta, 0.0, &y, &exo);
+    assert_eq!(dy0, plant_derivative(&s.controller, &theta, &y, &exo));
+}
+
+#[test]
+fn quadratic_drag_changes_the_flight_and_defaults_to_none() {
+    let mut s = Scenario::paper().only_case(1);
+    s.horizon = 5.0;
+    let run = |s: &Scenario| {
+        let mut sim = Simulation::new(s.clone()).unwrap();
+        sim.run_to_end();
+        (sim.history().clone(), Report::of(&sim))
+    };
+    let (h0, r0) = run(&s);
+    s.plant.quadratic_drag = 0.0;
+    assert_eq!(run(&s).0, h0);
+    s.plant.quadratic_drag = 0.2;
+    let (h1, r1) = run(&s);
+    assert_ne!(h1.q, h0.q);
+    assert_ne!(r1.cases[0].theta_hat, r0.cases[0].theta_hat);
+}
+
+#[test]
+fn a_bias_shifts_every_measurement_by_exactly_the_bias() {
+    let (sq, sqd) = ([0.1, 0.1, 0.005, 0.005, 0.005, 0.005], [0.05; 6]);
+    let bias: [f64; 12] = core::array::from_fn(|i| 0.01 * (i as f64 + 1.0) - 0.05);
+    let bq: [f64; 6] = core::array::from_fn(|i| bias[i]);
+    let bqd: [f64; 6] = core::array::from_fn(|i| bias[6 + i]);
+    let mut plain = NoiseSource::new(3, sq, sqd);
+    let mut biased = NoiseSource::new(3, sq, sqd).with_bias(Some((bq, bqd)));
+    for _ in 0..100 {
+        let (a, b) = (plain.draw(), biased.draw());
+        for i in 0..6 {
+            assert_eq!(b.q[i], a.q[i] + bq[i]);
+            assert_eq!(b.qd[i], a.qd[i] + bqd[i]);
+        }
+    }
+    // Through a run: the drone is the same, each measured q is shifted by its bias.
+    let mut s = Scenario::paper().only_case(2);
+    s.horizon = 2.0;
+    let mut sb = s.clone();
+    sb.noise.bias = bias;
+    assert!(
+        !s.same_drone(&sb),
+        "the bias is part of the drone's sensors"
+    );
+    let (mut a, mut b) = (
+        Simulation::new(s).unwrap(),
+        Simulation::new(sb.clone()).unwrap(),
+    );
+    a.run_to_end();
+    b.run_to_end();
+    let (ha, hb) = (a.history(), b.history());
+    assert_eq!(ha.q, hb.q);
+    for i in 0..N {
+        for r in 0..ha.t.len() {
+            let shift = hb.y[i][r] - ha.y[i][r];
+            assert!(
+                (shift - bias[i]).abs() < 1e-12,
+                "q{i} at sample {r}: {shift}"
+            );
+        }
+    }
+    // Table III's noise RMS sees the bias: RMS(y − q) ≥ |b| per coordinate.
+    let rb = Report::of(&b);
+    for i in 0..N {
+        assert!(rb.cases[0].rms_noise[i] >= bias[i].abs() * 0.99);
+    }
+    // A zero bias is the default, and leaves the scenario's JSON as it was.
+    let json = Scenario::paper().to_json();
+    assert!(!json.contains("bias") && !json.contains("assumed_scale"));
+    assert!(sb.to_json().contains("bias"));
+}
+
+#[test]
+fn the_assumed_noise_level_reaches_the_estimators_and_only_them() {
+    let mut s = Scenario::paper().only_case(1);
+    s.horizon = 20.0;
+    let noise = s.noise.clone();
+    let mut told = noise.clone();
+    told.assumed_scale = 1.0 / 3.0;
+    let (q, qd) = noise.std();
+    let (tq, tqd) = told.assumed_std();
+    for i in 0..6 {
+        assert_eq!(tq[i], q[i] / 3.0);
+        assert_eq!(tqd[i], qd[i] / 3.0);
+    }
+    assert_eq!(noise.assumed_std(), noise.std());
+    let run = |s: &Scenario| {
+        let mut sim = Simulation::new(s.clone()).unwrap();
+        sim.run_to_end();
+        (sim.history().clone(), Report::of(&sim))
+    };
+    // The paper's law does not weight by σ: the assumed level changes nothing.
+    let mut paper_told = s.clone();
+    paper_told.noise = told.clone();
+    let (h0, r0) = run(&s);
+    let (h1, r1) = run(&paper_told);
+    assert_eq!(h0, h1);
+    assert_eq!(r0, r1);
+    // The Gauss–Newton law weights the error by 1/σ: the same drone and measurements, other
+    // estimates.
+    s.cases.physics.law = UpdateLaw {
+        gauss_newton: Some(GaussNewton {
+            prior_sd: 0.5,
+            forgetting: 0.0,
+            max_trace_factor: 1.0,
+            sensitivity: Sensitivity::Exact,
+        }),
+        ..UpdateLaw::default()
+    };
+    let mut gn_told = s.clone();
+    gn_told.noise = told;
+    let (h2, r2) = run(&s);
+    let (h3, r3) = run(&gn_told);
+    assert_eq!(h2.q, h3.q);
+    assert_eq!(h2.y, h3.y);
+    assert_ne!(r2.cases[0].theta_hat, r3.cases[0].theta_hat);
+}
