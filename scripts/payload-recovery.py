@@ -1,0 +1,35 @@
+#!/usr/bin/env python3
+"""θ1 recovery (within 5 % of the new truth and staying) after the payload preset's drop,
+per seed, for Case 1 laws: the preset's Gauss–Newton law, with forgetting, and the paper's.
+Usage: python3 scripts/payload-recovery.py [CLOE_BINARY]  (default target/release/cloe)"""
+import json, subprocess, sys, tempfile, os
+
+cloe = sys.argv[1] if len(sys.argv) > 1 else "target/release/cloe"
+base = json.loads(subprocess.run([cloe, "defaults", "--preset", "payload"], capture_output=True, text=True, check=True).stdout)
+gn = base["cases"]["physics"]["law"]["gauss_newton"]
+variants = [("gauss-newton (preset)", dict(base["cases"]["physics"]["law"]))]
+for lam in [0.05, 0.2, 0.5]:
+    law = json.loads(json.dumps(base["cases"]["physics"]["law"]))
+    law["gauss_newton"]["forgetting"] = lam
+    variants.append((f"gauss-newton forgetting {lam}/s", law))
+variants.append(("paper's law (Table I Γ)", {}))
+for name, law in variants:
+    rec, fin, div = [], [], 0
+    for seed in range(1, 11):
+        s = json.loads(json.dumps(base))
+        s["seed"] = seed
+        s["cases"]["physics"]["law"] = law
+        with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+            json.dump(s, f)
+        out = subprocess.run([cloe, "run", "--config", f.name, "--json"], capture_output=True, text=True).stdout
+        os.unlink(f.name)
+        d = json.loads(out)
+        c = d["cases"][0]
+        div += c["diverged"]
+        p = [p for p in d["tracking"][0]["cases"][0]["params"] if p["theta"] == 1][0]
+        rec.append(p["recovery_s"])
+        fin.append(c["theta_err_pct"][0])
+    ok = [r for r in rec if r is not None]
+    worst = "not recovered" if len(ok) < len(rec) else f"{max(ok):.2f} s"
+    print(f"{name:32} θ1 recovery per seed 1–10: {['—' if r is None else round(r, 2) for r in rec]}; worst {worst}; "
+          f"final |θ̃1| % median {sorted(fin)[5]:.2f}; diverged {div}/10")
