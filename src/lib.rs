@@ -13,7 +13,7 @@
 //!    [`ad`] (forward-mode derivatives of the closed loop), [`schedule`] (the drone's
 //!    parameter schedule Θ(t));
 //! 3. [`monitor`] (persistent excitation, Lyapunov functions, Theorem 1's bound),
-//!    [`metrics`] (accumulators, peaks);
+//!    [`metrics`] (accumulators, peaks), [`alarm`] (the intent-change detector);
 //! 4. [`estimator`] (the cases: the contract, the registry, one file per case);
 //! 5. [`scenario`] (the one config type: defaults, presets, validation);
 //! 6. [`plant`] (the simulated drone and its recording);
@@ -30,6 +30,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod ad;
+pub mod alarm;
 pub mod bench;
 pub mod controller;
 pub mod crlb;

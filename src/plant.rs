@@ -87,10 +87,13 @@ pub struct ExoClock {
     next: ReferenceSample,
     h: f64,
     step: u64,
+    /// The drone's reference (with `reference.switch`), not the estimators'.
+    flown: bool,
 }
 
 impl ExoClock {
-    /// At step 0 of scenario `s`.
+    /// At step 0 of scenario `s`, as the estimators see it (the reference without its
+    /// `switch`).
     pub fn new(s: &Scenario) -> Self {
         Self {
             clock: StageClock::new(&s.excitation, s.dt),
@@ -98,6 +101,24 @@ impl ExoClock {
             next: s.reference.sample(0.0),
             h: s.dt,
             step: 0,
+            flown: false,
+        }
+    }
+
+    /// At step 0 of scenario `s`, as the drone flies it (with `reference.switch`).
+    pub fn flown(s: &Scenario) -> Self {
+        Self {
+            next: s.reference.sample_flown(0.0),
+            flown: true,
+            ..Self::new(s)
+        }
+    }
+
+    fn reference_at(&self, t: f64) -> ReferenceSample {
+        if self.flown {
+            self.reference.sample_flown(t)
+        } else {
+            self.reference.sample(t)
         }
     }
 
@@ -108,8 +129,8 @@ impl ExoClock {
         let eta = self.clock.next_step();
         let reference = [
             self.next,
-            self.reference.sample(t + 0.5 * h),
-            self.reference.sample(t + h),
+            self.reference_at(t + 0.5 * h),
+            self.reference_at(t + h),
         ];
         self.next = reference[2];
         self.step += 1;
@@ -184,6 +205,9 @@ pub struct Drone {
     theta: Theta,
     schedule: Schedule,
     quadratic_drag: f64,
+    /// The exogenous inputs the drone flies with, when they differ from the estimators'
+    /// (`reference.switch`).
+    flown: Option<ExoClock>,
     h: f64,
     step: u64,
     plant: PlantState,
@@ -209,6 +233,7 @@ impl Drone {
             theta: s.theta_true(),
             schedule: s.schedule(),
             quadratic_drag: s.plant.quadratic_drag,
+            flown: s.reference.switch.as_ref().map(|_| ExoClock::flown(s)),
             h: s.dt,
             step: 0,
             plant,
@@ -245,7 +270,9 @@ impl Drone {
         out.noise = self.noise;
         out.truth.theta = self.theta;
         let (gains, theta, c) = (&self.gains, &self.theta, self.quadratic_drag);
-        let (stages, exo) = (&mut out.stages, &out.exo);
+        let own = self.flown.as_mut().map(ExoClock::next_step);
+        let stages = &mut out.stages;
+        let exo = own.as_ref().unwrap_or(&out.exo);
         let mut u0 = [0.0; 4];
         let mut qdd0 = [0.0; N];
         rk4_step(&mut self.plant, h, |k, y, dy| {

@@ -42,6 +42,20 @@ pub struct Reference {
     pub position: PositionReference,
     /// Desired yaw.
     pub yaw: YawReference,
+    /// An intent change: from `at` on, the drone flies another position reference, while the
+    /// estimators' models keep this one (what the observer assumes). Default none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub switch: Option<ReferenceSwitch>,
+}
+
+/// The drone's new position reference from time `at` (s) on (`reference.switch`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceSwitch {
+    /// Time of the switch (s), in [0, horizon].
+    pub at: f64,
+    /// The position reference flown from then on (yaw unchanged).
+    pub position: PositionReference,
 }
 
 impl Default for Reference {
@@ -49,6 +63,7 @@ impl Default for Reference {
         Self {
             position: PositionReference::Paper,
             yaw: YawReference::Constant(0.0),
+            switch: None,
         }
     }
 }
@@ -73,6 +88,12 @@ impl Reference {
         if let PositionReference::Hover(p) = &self.position {
             check_all(&format!("{field}.position.hover"), p, -1e4, 1e4, false)?;
         }
+        if let Some(sw) = &self.switch {
+            check_range(&format!("{field}.switch.at"), sw.at, 0.0, 1e6, false)?;
+            if let PositionReference::Hover(p) = &sw.position {
+                check_all(&format!("{field}.switch.position.hover"), p, -1e4, 1e4, false)?;
+            }
+        }
         match self.yaw {
             YawReference::Constant(v) => {
                 check_range(&format!("{field}.yaw.constant"), v, -10.0, 10.0, false)
@@ -92,9 +113,22 @@ impl Reference {
         }
     }
 
-    /// The reference and its derivatives at time `t` (s).
+    /// The reference and its derivatives at time `t` (s), as the estimators' models assume
+    /// it (without the `switch`).
     pub fn sample(&self, t: f64) -> ReferenceSample {
-        let pos = match &self.position {
+        self.sample_with(&self.position, t)
+    }
+
+    /// The reference the drone flies at `t` (s): with a `switch`, its position from `at` on.
+    pub fn sample_flown(&self, t: f64) -> ReferenceSample {
+        match &self.switch {
+            Some(sw) if t >= sw.at => self.sample_with(&sw.position, t),
+            _ => self.sample(t),
+        }
+    }
+
+    fn sample_with(&self, position: &PositionReference, t: f64) -> ReferenceSample {
+        let pos = match position {
             PositionReference::Paper => {
                 let w = 2.0 * core::f64::consts::PI / CIRCLE_PERIOD;
                 let (s, c) = libm::sincos(w * t);
@@ -161,6 +195,7 @@ mod tests {
     #[test]
     fn derivatives_match_central_differences() {
         let r = Reference {
+            switch: None,
             position: PositionReference::Paper,
             yaw: YawReference::Sine {
                 amplitude: 0.5,

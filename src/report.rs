@@ -3,6 +3,7 @@
 //! trajectory against the true, noise-free state, the noise attenuation ratio, the
 //! excitation monitor and the drone's peaks. Formatting lives in [`crate::output`].
 
+use crate::alarm::AlarmSummary;
 use crate::crlb::Crlb;
 use crate::estimator::case_info;
 use crate::estimator::{CaseInfo, Divergence};
@@ -51,6 +52,10 @@ pub struct CaseReport {
     /// |θ̂_k − θ_k| / σ_k: the error in units of the bound, when computed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub efficiency: Option<[Option<f64>; P]>,
+    /// The intent-change alarms of this case against the reference switch (with
+    /// `alarm.enabled`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub alarm: Option<AlarmSummary>,
 }
 
 impl CaseReport {
@@ -82,6 +87,7 @@ impl CaseReport {
             excitation: None,
             crlb_pct: None,
             efficiency: None,
+            alarm: None,
         }
     }
 }
@@ -107,6 +113,14 @@ impl Report {
     /// Tables II/III and the extra metrics of `sim` at its current time.
     pub fn of(sim: &Simulation) -> Self {
         let theta = sim.theta_true();
+        let s = sim.effective_scenario();
+        let switch_at = s.reference.switch.as_ref().map(|sw| sw.at);
+        let alarms = |i: usize| {
+            s.alarm.enabled.then(|| {
+                let times = &sim.history().cases[i].alarms;
+                AlarmSummary::new(times, s.alarm.start, switch_at, sim.time())
+            })
+        };
         Self {
             time: sim.time(),
             horizon: sim.steps_total() as f64 * sim.effective_scenario().dt,
@@ -116,7 +130,8 @@ impl Report {
             cases: sim
                 .cases()
                 .iter()
-                .map(|c| {
+                .enumerate()
+                .map(|(i, c)| {
                     let mut r = CaseReport::new(
                         c.estimator.info(),
                         theta,
@@ -125,6 +140,7 @@ impl Report {
                         c.divergence.as_ref(),
                     );
                     r.excitation = c.monitor.last().cloned();
+                    r.alarm = alarms(i);
                     r
                 })
                 .collect(),
@@ -159,4 +175,28 @@ pub struct RunDocument<'a> {
     /// How each case tracked the drone's parameter changes (only with `plant.events`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tracking: Option<Vec<crate::tracking::EventTracking>>,
+    /// Every intent-change alarm in time order (only with `alarm.enabled`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub alarms: Option<Vec<Alarm>>,
+}
+
+/// One intent-change alarm.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Alarm {
+    /// Time (s).
+    pub time: f64,
+    /// The case whose output error raised it.
+    pub case: u8,
+}
+
+/// Every alarm of `sim`'s cases in time order (then by case).
+pub fn alarms(sim: &Simulation) -> Vec<Alarm> {
+    let mut out: Vec<Alarm> = sim
+        .case_numbers()
+        .iter()
+        .zip(&sim.history().cases)
+        .flat_map(|(&case, h)| h.alarms.iter().map(move |&time| Alarm { time, case }))
+        .collect();
+    out.sort_by(|a, b| a.time.total_cmp(&b.time).then(a.case.cmp(&b.case)));
+    out
 }

@@ -7,6 +7,7 @@
 //! every live estimator take one joint RK4 step to t_{k+1}, the estimators seeing
 //! q(t) + n_k over the step. The run takes `steps()` steps and samples N + 1 instants.
 
+use crate::alarm::Detector;
 use crate::error::ConfigError;
 use crate::estimator::{
     Build, CaseConfig, Divergence, Estimator, MAX_THEORY, ModelStart, PlantState, StepContext,
@@ -32,6 +33,9 @@ pub struct CaseHistory {
     pub theory: Vec<Vec<f64>>,
     /// The names of `theory`.
     pub theory_names: &'static [&'static str],
+    /// Times (s) of the intent-change alarms raised on this case (`alarm`; every step is
+    /// tested, not only the recorded samples).
+    pub alarms: Vec<f64>,
 }
 
 impl CaseHistory {
@@ -42,6 +46,7 @@ impl CaseHistory {
             theta: core::array::from_fn(|_| series()),
             theory: names.iter().map(|_| series()).collect(),
             theory_names: names,
+            alarms: Vec::new(),
         }
     }
 
@@ -81,6 +86,8 @@ pub struct CaseRun {
     pub divergence: Option<Divergence>,
     /// Persistent-excitation monitor of its update regressor.
     pub monitor: ExcitationMonitor,
+    /// Intent-change detector on its output error (with `alarm.enabled`).
+    pub detector: Option<Detector>,
 }
 
 impl CaseRun {
@@ -90,7 +97,8 @@ impl CaseRun {
         s: &Sample,
         theta: &Theta,
         in_window: bool,
-        hist: Option<&mut CaseHistory>,
+        hist: &mut CaseHistory,
+        record: bool,
     ) {
         if self.divergence.is_some() {
             return;
@@ -99,7 +107,14 @@ impl CaseRun {
         if in_window {
             self.metrics.add(&s.q, &s.y, &w);
         }
-        let Some(hist) = hist else { return };
+        if let Some(d) = self.detector.as_mut()
+            && d.observe(s.t, &s.y, &w)
+        {
+            hist.alarms.push(s.t);
+        }
+        if !record {
+            return;
+        }
         let th = self.estimator.theta_hat();
         for i in 0..N {
             hist.w[i].push(w[i]);
@@ -283,6 +298,10 @@ impl Simulation {
             metrics: CaseMetrics::default(),
             divergence: None,
             monitor: ExcitationMonitor::new(s.monitor_window, s.dt),
+            detector: s
+                .alarm
+                .enabled
+                .then(|| Detector::new(&s.alarm, &s.noise.assumed_std().0, s.dt)),
         };
         let hist = CaseHistory::new(config.info().theory, history_capacity(s));
         (run, hist)
@@ -312,7 +331,7 @@ impl Simulation {
         }
         let in_window = s.t >= self.scenario.metrics_start;
         for (run, hist) in self.cases.iter_mut().zip(self.history.cases.iter_mut()) {
-            run.observe(&s, &theta, in_window, record.then_some(hist));
+            run.observe(&s, &theta, in_window, hist, record);
         }
     }
 
@@ -419,7 +438,7 @@ impl Simulation {
             let theta = tape.theta(k);
             let in_window = s.t >= self.scenario.metrics_start;
             let record = self.record_due(k as u64);
-            run.observe(&s, &theta, in_window, record.then_some(&mut *hist));
+            run.observe(&s, &theta, in_window, hist, record);
             if k == now {
                 break;
             }

@@ -10,7 +10,7 @@ use std::path::Path;
 const LAYERS: &[&[&str]] = &[
     &["error", "quadcopter", "paper", "jet", "integrator", "noise"],
     &["reference", "excitation", "controller", "ad", "schedule"],
-    &["monitor", "metrics"],
+    &["monitor", "metrics", "alarm"],
     &["estimator"],
     &["scenario"],
     &["plant"],

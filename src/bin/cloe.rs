@@ -197,6 +197,11 @@ fn run(scenario: Scenario, opts: &Options, paper: bool) -> Result<(), CliError> 
             scenario: sim.scenario(),
             report: &report,
             tracking,
+            alarms: sim
+                .effective_scenario()
+                .alarm
+                .enabled
+                .then(|| cloe_drone::report::alarms(&sim)),
         };
         println!("{}", json(&doc));
     } else {
@@ -204,6 +209,7 @@ fn run(scenario: Scenario, opts: &Options, paper: bool) -> Result<(), CliError> 
         if let Some(t) = &tracking {
             print!("{}", cloe_drone::output::format_tracking(t));
         }
+        print!("{}", cloe_drone::output::format_alarms(&report));
     }
     if report.plant_diverged || report.cases.iter().any(|c| c.diverged) {
         eprintln!("warning: at least one case diverged and was stopped (see the report)");

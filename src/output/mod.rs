@@ -6,4 +6,4 @@ pub mod tracking;
 
 pub use csv::history_csv;
 pub use text::{format_family, format_sweep, format_tables};
-pub use tracking::format_tracking;
+pub use tracking::{format_alarms, format_tracking};

@@ -1,6 +1,8 @@
-//! The tracking of the drone's parameter changes (`plant.events`) as a text table.
+//! The tracking of the drone's parameter changes (`plant.events`) and the intent-change
+//! alarms (`alarm`) as text tables.
 
 use crate::quadcopter::THETA_NAMES;
+use crate::report::Report;
 use crate::tracking::{EventTracking, RECOVERY_BAND_PCT};
 use std::fmt::Write as _;
 
@@ -44,6 +46,39 @@ pub fn format_tracking(events: &[EventTracking]) -> String {
                 );
             }
         }
+    }
+    s
+}
+
+/// Per case with the detector on: its alarms, the detection delay after the reference
+/// switch and the false alarms (before it) per hour monitored. Empty with the detector off.
+pub fn format_alarms(report: &Report) -> String {
+    let mut s = String::new();
+    for c in &report.cases {
+        let Some(a) = &c.alarm else { continue };
+        if s.is_empty() {
+            s.push_str("\nIntent-change alarms (windowed χ² of the output error against its baseline)\n");
+        }
+        let delay = match (a.switch_at, a.detection_delay_s) {
+            (None, _) => "no switch".to_string(),
+            (Some(t), Some(d)) => format!("switch at {t} s detected after {d:.3} s"),
+            (Some(t), None) => format!("switch at {t} s not detected"),
+        };
+        let rate = if a.monitored_h > 0.0 {
+            format!("{:.2}/h", a.false_alarms as f64 / a.monitored_h)
+        } else {
+            "n/a".to_string()
+        };
+        let times: Vec<String> = a.times.iter().take(10).map(|t| format!("{t}")).collect();
+        let more = if a.times.len() > 10 { ", …" } else { "" };
+        let _ = writeln!(
+            s,
+            "  Case {}: {delay}; {} false alarm(s) in {:.4} h monitored ({rate}); alarms at [{}{more}] s",
+            c.case,
+            a.false_alarms,
+            a.monitored_h,
+            times.join(", ")
+        );
     }
     s
 }

@@ -20,6 +20,7 @@ pub use crate::noise::NoiseConfig;
 pub use drone::Plant;
 pub use validate::{MAX_DT_TIMES_LAMBDA, MAX_HORIZON, MAX_SEED, MAX_STEPS};
 
+use crate::alarm::AlarmConfig;
 use crate::controller::Gains;
 use crate::excitation::Excitation;
 use crate::quadcopter::{N, Physical, THETA_PAPER, Theta};
@@ -124,6 +125,9 @@ pub struct Scenario {
     /// [`Scenario::effective`]; a user identifying a new drone replaces only `plant` and
     /// `initial_estimate`.
     pub prior_adapted: bool,
+    /// The intent-change detector run on every case's output error (default off).
+    #[serde(skip_serializing_if = "AlarmConfig::is_default")]
+    pub alarm: AlarmConfig,
     /// Estimators.
     pub cases: Cases,
 }
@@ -146,6 +150,7 @@ impl Default for Scenario {
             initial_estimate: InitialEstimate::default(),
             model_start: ModelStartChoice::default(),
             prior_adapted: false,
+            alarm: AlarmConfig::default(),
             cases: Cases::default(),
         }
     }
@@ -232,9 +237,10 @@ impl Scenario {
     }
 
     /// True if the settings every case shares (`initial_estimate`, `model_start`,
-    /// `metrics_start`, `monitor_window`) are equal.
+    /// `metrics_start`, `monitor_window`, `alarm`) are equal.
     pub fn same_case_context(&self, other: &Self) -> bool {
-        self.initial_estimate == other.initial_estimate
+        self.alarm == other.alarm
+            && self.initial_estimate == other.initial_estimate
             && self.model_start == other.model_start
             && self.metrics_start == other.metrics_start
             && self.monitor_window == other.monitor_window

@@ -82,10 +82,15 @@ impl Scenario {
         self.validate_plant()?;
         self.validate_initial_state()?;
         self.reference.validate("reference")?;
+        if let Some(sw) = &self.reference.switch {
+            check_range("reference.switch.at", sw.at, 0.0, self.horizon, false)
+                .map_err(|e| e.with_note("0 ≤ at ≤ horizon"))?;
+        }
         self.controller.validate("controller")?;
         self.validate_timing()?;
         self.excitation.validate("excitation", self.dt)?;
         self.noise.validate("noise")?;
+        self.alarm.validate("alarm", self.dt, self.horizon)?;
         if self.seed > MAX_SEED {
             return Err(ConfigError::invalid(
                 "seed",

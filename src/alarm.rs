@@ -1,0 +1,219 @@
+//! Intent-change alarm: a detector on a case's output error e = q_meas − w, generic over
+//! cases (it sees only the measurements and the case's output w), raising an alarm when the
+//! error becomes much larger than the case usually makes it — e.g. when the drone's
+//! reference switched (`reference.switch`) and the model, which keeps the old one, no
+//! longer explains the measurements.
+//!
+//! The test, per sample k (every integration step): s_k = (1/6) Σ_i (e_i/σ_i)², the
+//! output error normalized by the noise σ the estimators are told (`noise.assumed_scale` ×
+//! σ, floored at `floor` for noise-free coordinates); a **windowed χ² statistic** S_k =
+//! mean of s over the last `window` seconds (with a white, exactly modelled residual S ≈ 1
+//! with a spread of √(2/(6·window/dt))); and a **baseline** B_k, an exponentially weighted
+//! mean of s with time constant `baseline` (the case's usual misfit, at least 1). An alarm is
+//! raised when S_k > `threshold`·max(B_{k−1}, 1) at t ≥ `start` (the warm-up in which the
+//! baseline forms); it re-arms once the statistic has stayed below that level for a whole
+//! window. The baseline is frozen while the statistic is above the threshold, so that a
+//! persistent change is not absorbed into it.
+
+use crate::error::{ConfigError, check_all, check_range};
+use crate::quadcopter::N;
+use serde::{Deserialize, Serialize};
+
+/// The detector's settings (`alarm` in the scenario).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AlarmConfig {
+    /// Run the detector on every case (default false).
+    pub enabled: bool,
+    /// Window of the χ² statistic (s).
+    pub window: f64,
+    /// Time constant of the baseline (s).
+    pub baseline: f64,
+    /// Alarm when the statistic exceeds threshold × the baseline (> 1).
+    pub threshold: f64,
+    /// No alarm before this time (s): the warm-up.
+    pub start: f64,
+    /// Smallest σ per coordinate (m, rad) the error is normalized by (for noise-free
+    /// coordinates).
+    pub floor: [f64; N],
+}
+
+impl Default for AlarmConfig {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            window: 0.2,
+            baseline: 20.0,
+            threshold: 4.0,
+            start: 10.0,
+            floor: [1e-3, 1e-3, 1e-3, 1e-4, 1e-4, 1e-4],
+        }
+    }
+}
+
+impl AlarmConfig {
+    /// True if every field is at its default (then the scenario's JSON omits `alarm`).
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+
+    /// Checks the fields (`field` = `alarm`) against dt and the horizon (s).
+    pub fn validate(&self, field: &str, dt: f64, horizon: f64) -> Result<(), ConfigError> {
+        let f = |k: &str| format!("{field}.{k}");
+        check_range(&f("window"), self.window, dt, 60.0, false)
+            .map_err(|e| e.with_note("dt ≤ window ≤ 60 s"))?;
+        check_range(&f("baseline"), self.baseline, self.window, 3600.0, false)
+            .map_err(|e| e.with_note("window ≤ baseline ≤ 3600 s"))?;
+        check_range(&f("threshold"), self.threshold, 1.0, 1e6, true)?;
+        check_range(&f("start"), self.start, 0.0, horizon, false)
+            .map_err(|e| e.with_note("0 ≤ start ≤ horizon"))?;
+        check_all(&f("floor"), &self.floor, 0.0, 1e3, true)
+    }
+}
+
+/// One running detector (one per case).
+#[derive(Clone, Debug)]
+pub struct Detector {
+    inv_var: [f64; N],
+    ring: Vec<f64>,
+    pos: usize,
+    filled: usize,
+    sum: f64,
+    baseline: f64,
+    /// dt / baseline time constant.
+    alpha: f64,
+    threshold: f64,
+    start: f64,
+    armed: bool,
+    below: usize,
+    statistic: f64,
+}
+
+impl Detector {
+    /// A detector with settings `c`, the noise σ per coordinate the estimators are told
+    /// (m, rad) and the step `dt` (s). Allocates its window here, never while stepping.
+    pub fn new(c: &AlarmConfig, sigma: &[f64; N], dt: f64) -> Self {
+        let n = ((c.window / dt).round() as usize).max(1);
+        Self {
+            inv_var: core::array::from_fn(|i| 1.0 / sigma[i].max(c.floor[i]).powi(2)),
+            ring: vec![0.0; n],
+            pos: 0,
+            filled: 0,
+            sum: 0.0,
+            baseline: 1.0,
+            alpha: (dt / c.baseline).min(1.0),
+            threshold: c.threshold,
+            start: c.start,
+            armed: true,
+            below: 0,
+            statistic: 0.0,
+        }
+    }
+
+    /// The windowed statistic S relative to the baseline, at the last sample.
+    pub fn statistic(&self) -> f64 {
+        self.statistic
+    }
+
+    /// Takes the sample at `t` (s) of the measured q `y` and the case's output `w`; true
+    /// when it raises an alarm.
+    pub fn observe(&mut self, t: f64, y: &[f64; N], w: &[f64; N]) -> bool {
+        let s = (0..N)
+            .map(|i| (y[i] - w[i]).powi(2) * self.inv_var[i])
+            .sum::<f64>()
+            / N as f64;
+        let n = self.ring.len();
+        let old = core::mem::replace(&mut self.ring[self.pos], s);
+        self.sum += s - old;
+        self.pos += 1;
+        if self.pos == n {
+            // Re-sum once per window: no drift of the running sum.
+            self.pos = 0;
+            self.sum = self.ring.iter().sum();
+        }
+        self.filled = (self.filled + 1).min(n);
+        let mean = self.sum / self.filled as f64;
+        let level = self.baseline.max(1.0);
+        self.statistic = mean / level;
+        let above = self.statistic > self.threshold;
+        if !above {
+            self.baseline += self.alpha * (s - self.baseline);
+        }
+        if !s.is_finite() {
+            return false;
+        }
+        if above {
+            self.below = 0;
+            if self.armed && t >= self.start && self.filled == n {
+                self.armed = false;
+                return true;
+            }
+        } else {
+            self.below += 1;
+            if self.below >= n {
+                self.armed = true;
+            }
+        }
+        false
+    }
+}
+
+/// What the alarms of one case say about a run: against the switch (if any), the detection
+/// delay and the false alarms (those before it), per hour of monitored flight.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct AlarmSummary {
+    /// Every alarm (s).
+    pub times: Vec<f64>,
+    /// The switch time (s), if the scenario has one.
+    pub switch_at: Option<f64>,
+    /// First alarm at or after the switch minus the switch time (s); `None` if none.
+    pub detection_delay_s: Option<f64>,
+    /// Alarms before the switch (all alarms without one), at t ≥ `start`.
+    pub false_alarms: usize,
+    /// Hours of flight monitored for false alarms: from `start` to the switch (or the end).
+    pub monitored_h: f64,
+}
+
+impl AlarmSummary {
+    /// From the alarm times of a run that reached `end` (s).
+    pub fn new(times: &[f64], start: f64, switch_at: Option<f64>, end: f64) -> Self {
+        let until = switch_at.unwrap_or(end).min(end);
+        Self {
+            times: times.to_vec(),
+            switch_at,
+            detection_delay_s: switch_at
+                .and_then(|s| times.iter().find(|&&t| t >= s).map(|t| t - s)),
+            false_alarms: times.iter().filter(|&&t| t < until).count(),
+            monitored_h: (until - start).max(0.0) / 3600.0,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn white_residual_stays_quiet_and_a_jump_alarms_once() {
+        let c = AlarmConfig {
+            enabled: true,
+            start: 1.0,
+            ..AlarmConfig::default()
+        };
+        let sigma = [0.1; N];
+        let dt = 1e-3;
+        let mut d = Detector::new(&c, &sigma, dt);
+        let mut g = crate::noise::Gaussian::new(5);
+        let mut alarms = Vec::new();
+        for k in 0..20_000 {
+            let t = k as f64 * dt;
+            let jump = if t >= 15.0 { 0.5 } else { 0.0 };
+            let y: [f64; N] = core::array::from_fn(|_| 0.1 * g.sample() + jump);
+            if d.observe(t, &y, &[0.0; N]) {
+                alarms.push(t);
+            }
+        }
+        assert_eq!(alarms.len(), 1, "{alarms:?}");
+        assert!(alarms[0] >= 15.0 && alarms[0] < 15.1, "{alarms:?}");
+    }
+}
