@@ -31,7 +31,8 @@ pub struct AlarmConfig {
     pub baseline: f64,
     /// Alarm when the statistic exceeds threshold × the baseline (> 1).
     pub threshold: f64,
-    /// No alarm before this time (s): the warm-up.
+    /// No alarm before this time (s): the warm-up (default 30 s: the paper's climb and the
+    /// estimates' first convergence).
     pub start: f64,
     /// Smallest σ per coordinate (m, rad) the error is normalized by (for noise-free
     /// coordinates).
@@ -42,10 +43,10 @@ impl Default for AlarmConfig {
     fn default() -> Self {
         Self {
             enabled: false,
-            window: 0.2,
+            window: 0.5,
             baseline: 20.0,
             threshold: 4.0,
-            start: 10.0,
+            start: 30.0,
             floor: [1e-3, 1e-3, 1e-3, 1e-4, 1e-4, 1e-4],
         }
     }
@@ -65,11 +66,14 @@ impl AlarmConfig {
         check_range(&f("baseline"), self.baseline, self.window, 3600.0, false)
             .map_err(|e| e.with_note("window ≤ baseline ≤ 3600 s"))?;
         check_range(&f("threshold"), self.threshold, 1.0, 1e6, true)?;
-        check_range(&f("start"), self.start, 0.0, horizon, false)
-            .map_err(|e| e.with_note("0 ≤ start ≤ horizon"))?;
+        check_range(&f("start"), self.start, 0.0, horizon.max(MAX_START), false)?;
         check_all(&f("floor"), &self.floor, 0.0, 1e3, true)
     }
 }
+
+/// Largest warm-up (s) accepted, whatever the horizon (a start beyond the horizon raises no
+/// alarm).
+pub const MAX_START: f64 = 3600.0;
 
 /// One running detector (one per case).
 #[derive(Clone, Debug)]
@@ -189,6 +193,69 @@ impl AlarmSummary {
     }
 }
 
+/// Detection delay bound of the statistics across seeds (s): the target.
+pub const DELAY_TARGET_S: f64 = 1.0;
+
+/// The alarms of one case across seeds (`cloe sweep`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct AlarmSweep {
+    /// Seeds run.
+    pub seeds: usize,
+    /// Seeds whose scenario has a reference switch.
+    pub switch_seeds: usize,
+    /// Seeds with an alarm at or after the switch.
+    pub detected: usize,
+    /// Seeds detected within [`DELAY_TARGET_S`] of the switch.
+    pub detected_within_1s: usize,
+    /// Mean detection delay over the detected seeds (s).
+    pub delay_mean_s: Option<f64>,
+    /// Largest detection delay (s) and its seed.
+    pub delay_worst_s: Option<(f64, u64)>,
+    /// Seeds not detected.
+    pub missed_seeds: Vec<u64>,
+    /// False alarms summed over the seeds.
+    pub false_alarms: usize,
+    /// Flight monitored for them, summed over the seeds (h).
+    pub monitored_h: f64,
+    /// false_alarms / monitored_h (`None` without monitored flight).
+    pub false_alarms_per_h: Option<f64>,
+}
+
+impl AlarmSweep {
+    /// From (seed, summary) pairs.
+    pub fn of(runs: &[(u64, &AlarmSummary)]) -> Self {
+        let with_switch: Vec<&(u64, &AlarmSummary)> =
+            runs.iter().filter(|r| r.1.switch_at.is_some()).collect();
+        let delays: Vec<(u64, f64)> = with_switch
+            .iter()
+            .filter_map(|r| r.1.detection_delay_s.map(|d| (r.0, d)))
+            .collect();
+        let false_alarms = runs.iter().map(|r| r.1.false_alarms).sum();
+        let monitored_h: f64 = runs.iter().map(|r| r.1.monitored_h).sum();
+        Self {
+            seeds: runs.len(),
+            switch_seeds: with_switch.len(),
+            detected: delays.len(),
+            detected_within_1s: delays.iter().filter(|d| d.1 <= DELAY_TARGET_S).count(),
+            delay_mean_s: (!delays.is_empty())
+                .then(|| delays.iter().map(|d| d.1).sum::<f64>() / delays.len() as f64),
+            delay_worst_s: delays
+                .iter()
+                .copied()
+                .max_by(|a, b| a.1.total_cmp(&b.1))
+                .map(|(s, d)| (d, s)),
+            missed_seeds: with_switch
+                .iter()
+                .filter(|r| r.1.detection_delay_s.is_none())
+                .map(|r| r.0)
+                .collect(),
+            false_alarms,
+            monitored_h,
+            false_alarms_per_h: (monitored_h > 0.0).then(|| false_alarms as f64 / monitored_h),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -198,6 +265,7 @@ mod tests {
         let c = AlarmConfig {
             enabled: true,
             start: 1.0,
+            window: 0.2,
             ..AlarmConfig::default()
         };
         let sigma = [0.1; N];

@@ -3,6 +3,7 @@
 //! compiles for wasm32, where threads are unavailable; the page runs its sweep in a Web
 //! Worker instead.
 
+use crate::alarm::{AlarmSummary, AlarmSweep};
 use crate::error::ConfigError;
 use crate::quadcopter::P;
 use crate::report::{CaseReport, Report};
@@ -79,6 +80,10 @@ pub struct CaseSweep {
     /// With the bound: |Θ̃_k|/σ_k over the seeds (`null` where not identifiable).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub efficiency: Option<Vec<Option<Stat>>>,
+    /// Intent-change alarms across the seeds (every seed, also diverged ones; with
+    /// `alarm.enabled`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub alarm: Option<AlarmSweep>,
 }
 
 /// Result of a sweep.
@@ -196,6 +201,13 @@ pub fn aggregate(results: &[(u64, Report)]) -> Sweep {
                             (!v.is_empty()).then(|| Stat::of(&v))
                         })
                         .collect()
+                }),
+                alarm: results[0].1.cases[c].alarm.as_ref().map(|_| {
+                    let runs: Vec<(u64, &AlarmSummary)> = results
+                        .iter()
+                        .filter_map(|r| r.1.cases[c].alarm.as_ref().map(|a| (r.0, a)))
+                        .collect();
+                    AlarmSweep::of(&runs)
                 }),
             }
         })

@@ -286,12 +286,44 @@ pub fn format_sweep(sw: &Sweep) -> String {
                 c.diverged_seeds
             );
         }
+        if let Some(a) = &c.alarm {
+            sweep_alarm(&mut s, a);
+        }
         if c.diverged_seeds.len() == c.seeds {
             continue;
         }
         sweep_case(&mut s, c);
     }
     s
+}
+
+fn sweep_alarm(s: &mut String, a: &crate::alarm::AlarmSweep) {
+    if a.switch_seeds > 0 {
+        let delay = match (a.delay_mean_s, a.delay_worst_s) {
+            (Some(m), Some((w, seed))) => format!(", delay mean {m:.3} s, worst {w:.3} s (seed {seed})"),
+            _ => String::new(),
+        };
+        let _ = writeln!(
+            s,
+            "  intent-change alarm: switch detected in {}/{} seeds, within 1 s in {}{delay}{}",
+            a.detected,
+            a.switch_seeds,
+            a.detected_within_1s,
+            if a.missed_seeds.is_empty() {
+                String::new()
+            } else {
+                format!("; missed seeds {:?}", a.missed_seeds)
+            }
+        );
+    }
+    let rate = a
+        .false_alarms_per_h
+        .map_or_else(|| "n/a".to_string(), |r| format!("{r:.2}/h"));
+    let _ = writeln!(
+        s,
+        "  false alarms: {} in {:.3} h of monitored flight ({rate})",
+        a.false_alarms, a.monitored_h
+    );
 }
 
 fn sweep_case(s: &mut String, c: &crate::sweep::CaseSweep) {

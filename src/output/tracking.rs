@@ -69,7 +69,7 @@ pub fn format_alarms(report: &Report) -> String {
         } else {
             "n/a".to_string()
         };
-        let times: Vec<String> = a.times.iter().take(10).map(|t| format!("{t}")).collect();
+        let times: Vec<String> = a.times.iter().take(10).map(|t| format!("{t:.3}")).collect();
         let more = if a.times.len() > 10 { ", …" } else { "" };
         let _ = writeln!(
             s,

@@ -28,12 +28,13 @@ impl Scenario {
             "nine-case3" => only(Self::all_nine(), 3),
             "robust" => Self::robust(),
             "payload" => Self::payload(),
+            "intent" => Self::intent(),
             _ => return None,
         })
     }
 
     /// Names accepted by [`Scenario::preset`].
-    pub const PRESETS: [&'static str; 10] = [
+    pub const PRESETS: [&'static str; 11] = [
         "paper",
         "case1",
         "case2",
@@ -44,6 +45,7 @@ impl Scenario {
         "nine-case3",
         "robust",
         "payload",
+        "intent",
     ];
 
     /// The "all nine" scenario: excitation and ψ^d designed from the loop dynamics so that
@@ -209,6 +211,26 @@ impl Scenario {
         s
     }
 }
+
+impl Scenario {
+    /// The `intent` preset: the paper's flight and its three cases with the intent-change
+    /// detector on (`alarm`, default settings); at t = 60 s the drone abandons the circle and
+    /// flies to a hover at (−2, 0, 2) m (the circle's centre, 1 m higher), while the
+    /// estimators' models keep the circle.
+    pub fn intent() -> Self {
+        use crate::reference::{PositionReference, ReferenceSwitch};
+        let mut s = Self::paper();
+        s.alarm.enabled = true;
+        s.reference.switch = Some(ReferenceSwitch {
+            at: INTENT_SWITCH_S,
+            position: PositionReference::Hover([-2.0, 0.0, 2.0]),
+        });
+        s
+    }
+}
+
+/// Time of the `intent` preset's reference switch (s).
+pub const INTENT_SWITCH_S: f64 = 60.0;
 
 /// Time of the `payload` preset's drop (s).
 pub const PAYLOAD_DROP_S: f64 = 60.0;
