@@ -12,8 +12,8 @@
 //! mean of s with time constant `baseline` (the case's usual misfit, at least 1). An alarm is
 //! raised when S_k > `threshold`·max(B_{k−1}, 1) at t ≥ `start` (the warm-up in which the
 //! baseline forms); it re-arms once the statistic has stayed below that level for a whole
-//! window. The baseline is frozen while the statistic is above the threshold, so that a
-//! persistent change is not absorbed into it.
+//! window. After the warm-up the baseline is frozen while the statistic is above the
+//! threshold, so that a persistent change is not absorbed into it.
 
 use crate::error::{ConfigError, check_all, check_range};
 use crate::quadcopter::N;
@@ -140,7 +140,7 @@ impl Detector {
         let level = self.baseline.max(1.0);
         self.statistic = mean / level;
         let above = self.statistic > self.threshold;
-        if !above {
+        if !above || t < self.start {
             self.baseline += self.alpha * (s - self.baseline);
         }
         if !s.is_finite() {

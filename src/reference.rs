@@ -91,7 +91,13 @@ impl Reference {
         if let Some(sw) = &self.switch {
             check_range(&format!("{field}.switch.at"), sw.at, 0.0, 1e6, false)?;
             if let PositionReference::Hover(p) = &sw.position {
-                check_all(&format!("{field}.switch.position.hover"), p, -1e4, 1e4, false)?;
+                check_all(
+                    &format!("{field}.switch.position.hover"),
+                    p,
+                    -1e4,
+                    1e4,
+                    false,
+                )?;
             }
         }
         match self.yaw {

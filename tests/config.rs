@@ -69,6 +69,33 @@ const BAD: &[(&str, &str, &str)] = &[
     ),
     (r#"{"plant": {"mass": 1}}"#, "plant.mass", "unknown field"),
     (
+        r#"{"reference": {"position": "paper", "yaw": {"constant": 0}, "switch": {"at": 500, "position": {"hover": [0,0,1]}}}}"#,
+        "reference.switch.at",
+        "horizon",
+    ),
+    (
+        r#"{"reference": {"position": "paper", "yaw": {"constant": 0}, "switch": {"at": 5, "position": {"hover": [0,0,1e9]}}}}"#,
+        "reference.switch.position.hover[2]",
+        "[-10000",
+    ),
+    (r#"{"alarm": {"threshold": 1}}"#, "alarm.threshold", "(1"),
+    (r#"{"alarm": {"window": 0.0001}}"#, "alarm.window", "window"),
+    (
+        r#"{"alarm": {"window": 1, "baseline": 0.5}}"#,
+        "alarm.baseline",
+        "baseline",
+    ),
+    (
+        r#"{"alarm": {"floor": [0,1,1,1,1,1]}}"#,
+        "alarm.floor[0]",
+        "(0",
+    ),
+    (
+        r#"{"alarm": {"treshold": 5}}"#,
+        "alarm.treshold",
+        "unknown field",
+    ),
+    (
         r#"{"plant": {"theta": [1.7857,0.1786,70.4225,70.4225,35.2113,-1,1,0,9.81], "events": [{"at": -1, "scale": {"mass": 0.7}}]}}"#,
         "plant.events[0].at",
         "[0,",

@@ -300,7 +300,9 @@ pub fn format_sweep(sw: &Sweep) -> String {
 fn sweep_alarm(s: &mut String, a: &crate::alarm::AlarmSweep) {
     if a.switch_seeds > 0 {
         let delay = match (a.delay_mean_s, a.delay_worst_s) {
-            (Some(m), Some((w, seed))) => format!(", delay mean {m:.3} s, worst {w:.3} s (seed {seed})"),
+            (Some(m), Some((w, seed))) => {
+                format!(", delay mean {m:.3} s, worst {w:.3} s (seed {seed})")
+            }
             _ => String::new(),
         };
         let _ = writeln!(

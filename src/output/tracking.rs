@@ -57,7 +57,9 @@ pub fn format_alarms(report: &Report) -> String {
     for c in &report.cases {
         let Some(a) = &c.alarm else { continue };
         if s.is_empty() {
-            s.push_str("\nIntent-change alarms (windowed χ² of the output error against its baseline)\n");
+            s.push_str(
+                "\nIntent-change alarms (windowed χ² of the output error against its baseline)\n",
+            );
         }
         let delay = match (a.switch_at, a.detection_delay_s) {
             (None, _) => "no switch".to_string(),

@@ -1,0 +1,123 @@
+//! The intent-change alarm: a reference switch the drone follows and the estimators' models
+//! do not, and the detector on each case's output error (`src/alarm.rs`).
+
+use cloe_drone::plant::{Drone, DroneStep, ExoClock};
+use cloe_drone::quadcopter::N;
+use cloe_drone::reference::{PositionReference, ReferenceSwitch};
+use cloe_drone::scenario::NoiseConfig;
+use cloe_drone::{Report, Scenario, Simulation};
+
+fn noise_free(mut s: Scenario) -> Scenario {
+    s.noise = NoiseConfig {
+        position_mean_abs: [0.0; N],
+        velocity_mean_abs: [0.0; N],
+        ..NoiseConfig::default()
+    };
+    s
+}
+
+fn nominal() -> Scenario {
+    let mut s = noise_free(Scenario::paper());
+    s.alarm.enabled = true;
+    s
+}
+
+fn switched(mut s: Scenario, at: f64) -> Scenario {
+    s.reference.switch = Some(ReferenceSwitch {
+        at,
+        position: PositionReference::Hover([-2.0, 0.0, 2.0]),
+    });
+    s
+}
+
+#[test]
+fn the_drone_flies_the_switch_and_the_estimators_see_the_old_reference() {
+    let mut a = Scenario::paper();
+    a.horizon = 3.0;
+    let b = switched(a.clone(), 1.0);
+    assert!(!a.same_drone(&b));
+    let (mut da, mut db) = (Drone::new(&a), Drone::new(&b));
+    let (mut sa, mut sb) = (DroneStep::default(), DroneStep::default());
+    let mut old = ExoClock::new(&a);
+    for k in 0..3000 {
+        da.step(&mut sa);
+        db.step(&mut sb);
+        // What the estimators are given is the reference without the switch.
+        assert_eq!(sb.exo, old.next_step(), "step {k}");
+        if k < 999 {
+            assert_eq!(
+                da.state(),
+                db.state(),
+                "same flight before the switch, step {k}"
+            );
+        }
+    }
+    assert_ne!(
+        da.state(),
+        db.state(),
+        "the drone followed the new reference"
+    );
+}
+
+/// Measured (2026-12-14, noise-free paper flight from Θ̂(0) = 0.5·Θ, switch to a hover at
+/// (−2, 0, 2) m at 60 s): no alarm before the switch; alarms 0.15 s (Case 1), 0.18 s (Case 2),
+/// 0.18 s (Case 3) after it.
+#[test]
+fn noise_free_no_alarm_in_nominal_flight_and_the_switch_is_detected_within_half_a_second() {
+    let mut sim = Simulation::new(nominal()).unwrap();
+    sim.run_to_end();
+    for (c, h) in sim.case_numbers().iter().zip(&sim.history().cases) {
+        assert!(h.alarms.is_empty(), "Case {c}: {:?}", h.alarms);
+    }
+    let r = Report::of(&sim);
+    assert!(
+        r.cases
+            .iter()
+            .all(|c| c.alarm.as_ref().unwrap().false_alarms == 0)
+    );
+
+    let mut sim = Simulation::new(switched(nominal(), 60.0)).unwrap();
+    sim.run_to_end();
+    for (c, h) in sim.case_numbers().iter().zip(&sim.history().cases) {
+        let first = *h
+            .alarms
+            .first()
+            .unwrap_or_else(|| panic!("Case {c}: no alarm"));
+        assert!(
+            (60.0..=60.5).contains(&first),
+            "Case {c}: first alarm at {first} s"
+        );
+    }
+    let r = Report::of(&sim);
+    for c in &r.cases {
+        let a = c.alarm.as_ref().unwrap();
+        assert_eq!(a.switch_at, Some(60.0));
+        assert_eq!(a.false_alarms, 0);
+        let d = a.detection_delay_s.unwrap();
+        assert!(d > 0.05 && d <= 0.5, "Case {}: {d}", c.case);
+    }
+}
+
+#[test]
+fn without_the_detector_there_are_no_alarms_and_the_switch_alone_changes_only_the_drone() {
+    let mut s = switched(Scenario::paper(), 1.0);
+    s.horizon = 2.0;
+    let mut sim = Simulation::new(s.clone()).unwrap();
+    sim.run_to_end();
+    assert!(sim.history().cases.iter().all(|h| h.alarms.is_empty()));
+    assert!(Report::of(&sim).cases.iter().all(|c| c.alarm.is_none()));
+    // The detector settings are the cases' (a shared case setting): a change re-runs every
+    // case against the recorded drone, and equals a fresh run.
+    let mut rec = Simulation::recording(s.clone()).unwrap();
+    rec.run_to_end();
+    let mut on = s.clone();
+    on.alarm.enabled = true;
+    on.alarm.start = 0.5;
+    let rerun = rec.update(on.clone()).unwrap();
+    assert!(!rerun.drone);
+    assert_eq!(rerun.cases, vec![1, 2, 3]);
+    let mut fresh = Simulation::new(on).unwrap();
+    fresh.run_to_end();
+    assert_eq!(rec.history(), fresh.history());
+    assert_eq!(Report::of(&rec), Report::of(&fresh));
+}
