@@ -1,5 +1,6 @@
 //! The intent-change alarm: a reference switch the drone follows and the estimators' models
 //! do not, and the detector on each case's output error (`src/alarm.rs`).
+#![allow(clippy::needless_range_loop)]
 
 use cloe_drone::plant::{Drone, DroneStep, ExoClock};
 use cloe_drone::quadcopter::N;

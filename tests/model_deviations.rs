@@ -1,6 +1,7 @@
 //! Deviations from the estimators' model class and wrong noise models: an unmodelled
 //! quadratic drag on the drone (`plant.quadratic_drag`), biased sensors (`noise.bias`) and a
 //! noise level the estimators are told wrongly (`noise.assumed_scale`).
+#![allow(clippy::needless_range_loop)]
 
 use cloe_drone::estimator::{GaussNewton, Sensitivity, UpdateLaw};
 use cloe_drone::noise::NoiseSource;

@@ -1,6 +1,7 @@
 //! The drone's parameter schedule (`plant.events`): Θ(t) follows it at step granularity,
 //! Table II is against the final truth, a tracking estimator recovers after a step, and a
 //! schedule re-flies the drone on re-runs while one-case re-runs replay its Θ(t).
+#![allow(clippy::needless_range_loop)]
 
 use cloe_drone::quadcopter::{N, THETA_PAPER};
 use cloe_drone::scenario::NoiseConfig;
