@@ -65,8 +65,9 @@ pub fn plant_closed_loop(
     (dy, cl)
 }
 
-/// Reference and excitation of scenario `s` at time `t` (s), evaluated directly (the
-/// simulation itself uses the equivalent [`ExoClock`]).
+/// Reference and excitation of scenario `s` at time `t` (s), evaluated directly, as the
+/// estimators see them (without `reference.switch`; the simulation itself uses the
+/// equivalent [`ExoClock`]).
 pub fn exogenous(s: &Scenario, t: f64) -> Exogenous {
     let (eta, eta_dot) = s.excitation.eval(t);
     Exogenous {
@@ -161,7 +162,8 @@ pub struct Sample {
 pub struct DroneStep {
     /// Plant state at each RK4 stage.
     pub stages: [PlantState; 4],
-    /// Exogenous inputs at t, t + h/2, t + h.
+    /// Exogenous inputs at t, t + h/2, t + h as the estimators see them (the reference
+    /// without `reference.switch`).
     pub exo: [Exogenous; 3],
     /// Noise of the sample at the step's start, held over the step.
     pub noise: MeasurementNoise,
@@ -230,7 +232,7 @@ impl Drone {
         plant[N..].copy_from_slice(&s.initial_state.qdot);
         let mut d = Self {
             gains: s.controller.clone(),
-            theta: s.theta_true(),
+            theta: s.schedule().theta_at(0),
             schedule: s.schedule(),
             quadratic_drag: s.plant.quadratic_drag,
             flown: s.reference.switch.as_ref().map(|_| ExoClock::flown(s)),

@@ -149,3 +149,42 @@ fn param(
         integrated_error_pct_s: integrated,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn errs(v: &[f64]) -> Vec<(f64, f64)> {
+        v.iter().enumerate().map(|(i, &e)| (i as f64, e)).collect()
+    }
+
+    #[test]
+    fn recovery_is_after_the_last_sample_outside_the_band() {
+        let th = [1.0; P];
+        // Out at 1 s, back at 2 s, out again at 3 s, back for good at 4 s.
+        let p = param(
+            0,
+            &th,
+            &th,
+            &errs(&[1.0, 20.0, 4.0, 6.0, 4.9, 1.0]),
+            0.5,
+            true,
+        );
+        assert_eq!(p.recovery_s, Some(3.5));
+        assert_eq!(p.peak_error_pct, 20.0);
+        assert_eq!(p.integrated_error_pct_s, 1.0 + 20.0 + 4.0 + 6.0 + 4.9);
+        // Never out: 0; out at the end, or a stopped case: not recovered.
+        assert_eq!(
+            param(0, &th, &th, &errs(&[1.0, 2.0]), 0.0, true).recovery_s,
+            Some(0.0)
+        );
+        assert_eq!(
+            param(0, &th, &th, &errs(&[1.0, 9.0]), 0.0, true).recovery_s,
+            None
+        );
+        assert_eq!(
+            param(0, &th, &th, &errs(&[9.0, 1.0]), 0.0, false).recovery_s,
+            None
+        );
+    }
+}
