@@ -229,6 +229,14 @@ impl Playground {
         Ok(slice_from(&self.sim.history().y[coord], from))
     }
 
+    /// The drone's true θ_k (k = 0…8) from index `from`, when it changes during the run
+    /// (`plant.events`); empty otherwise (the truth is then the report's `theta_true`).
+    #[wasm_bindgen(js_name = thetaTrue)]
+    pub fn theta_true(&self, k: usize, from: usize) -> Result<Float64Array, JsValue> {
+        check_index("k", k, P)?;
+        Ok(slice_from(&self.sim.history().theta_true[k], from))
+    }
+
     /// Model output w_coord of case index `case` (see `caseNumbers`) from index `from`.
     /// A diverged case's series ends where it stopped.
     pub fn output(&self, case: usize, coord: usize, from: usize) -> Result<Float64Array, JsValue> {

@@ -76,6 +76,29 @@ fn series_and_report_equal_the_native_core() {
 }
 
 #[wasm_bindgen_test]
+fn the_true_theta_series_follows_the_schedule_and_is_empty_without_one() {
+    let json = r#"{"horizon": 0.5, "record_every": 5, "plant": {"theta": [1.7857,0.1786,70.4225,70.4225,35.2113,-1,1,0,9.81], "events": [{"at": 0.2, "scale": {"mass": 0.8}}]}}"#;
+    let mut pg = Playground::new(js(json)).unwrap();
+    pg.run_to_end();
+    let mut sim = Simulation::new(Scenario::from_json(json).unwrap()).unwrap();
+    sim.run_to_end();
+    for k in 0..9 {
+        assert_eq!(
+            pg.theta_true(k, 0).unwrap().to_vec(),
+            sim.history().theta_true[k]
+        );
+    }
+    let th1 = pg.theta_true(0, 0).unwrap().to_vec();
+    assert_eq!(th1.len(), pg.history_length());
+    assert_eq!(th1[0], 1.7857);
+    assert_eq!(*th1.last().unwrap(), 1.7857 / 0.8);
+    assert!(pg.theta_true(9, 0).is_err());
+    let mut plain = Playground::new(js(r#"{"horizon": 0.1}"#)).unwrap();
+    plain.run_to_end();
+    assert!(plain.theta_true(0, 0).unwrap().to_vec().is_empty());
+}
+
+#[wasm_bindgen_test]
 fn bad_input_throws_errors_naming_the_field() {
     for (json, field) in [
         (r#"{"dt": 0}"#, "`dt`"),

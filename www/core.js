@@ -58,7 +58,7 @@ export function coreError(e) {
  * `cases` lists the enabled cases' `caseInfo()` entries in the Playground's order
  * (see `enabledInfos`); `only` (case numbers) limits which cases are read.
  * Returns Float64Arrays (transferable):
- * `{ n, t, q: [6], y: [6], cases: { [number]: { w: [6], th: [9], theory: { name: series } } } }`.
+ * `{ n, t, q: [6], y: [6], tt: [9] (true Θ(t), empty when constant), cases: { [number]: { w: [6], th: [9], theory: { name: series } } } }`.
  * A case's series can be shorter than `t` (it stopped when it diverged): its `from` is
  * clamped to its own length by the core.
  * @param {object} pg a Playground
@@ -72,6 +72,8 @@ export function readHistory(pg, cases, { from = 0, only = null, drone = true, fr
     out.t = pg.t(from);
     out.q = coords.map((i) => pg.trueState(i, from));
     out.y = coords.map((i) => pg.measured(i, from));
+    // The true Θ(t): empty unless the drone's parameters change (plant.events).
+    out.tt = Array.from({ length: 9 }, (_, k) => pg.thetaTrue(k, from));
   }
   cases.forEach((info, c) => {
     if (only && !only.includes(info.number)) return;
@@ -94,7 +96,7 @@ export function enabledInfos(pg) {
 /** The ArrayBuffers of a `readHistory` result, to transfer it to another thread. */
 export function buffersOf(h) {
   const arrays = [];
-  if (h.t) arrays.push(h.t, ...h.q, ...h.y);
+  if (h.t) arrays.push(h.t, ...h.q, ...h.y, ...(h.tt ?? []));
   for (const c of Object.values(h.cases)) arrays.push(...c.w, ...c.th, ...Object.values(c.theory));
   return arrays.map((a) => a.buffer);
 }

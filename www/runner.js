@@ -25,7 +25,7 @@ const toArray = (a) => Array.from(a);
  */
 export function applyReply(mirror, reply, scenario, group) {
   const h = reply.history;
-  const drone = h.t ? { t: toArray(h.t), q: h.q.map(toArray), y: h.y.map(toArray) } : mirror?.drone ?? null;
+  const drone = h.t ? { t: toArray(h.t), q: h.q.map(toArray), y: h.y.map(toArray), tt: (h.tt ?? []).map(toArray) } : mirror?.drone ?? null;
   const cases = {};
   for (const n of group) {
     const d = h.cases[n];
@@ -66,6 +66,7 @@ export function mergeResults(parts, order, infos) {
   store.t = first.drone.t;
   store.q = first.drone.q;
   store.y = first.drone.y;
+  if (first.drone.tt?.length) store.tt = first.drone.tt;
   store.n = store.t.length;
   const reports = order.map((n, c) => {
     const part = parts.find((p) => p.cases[n]);

@@ -53,7 +53,7 @@ export function createState() {
 
 /**
  * An empty history for the enabled cases `numbers`:
- * `{ n, t, q: [6], y: [6], w: [case][6], th: [case][9], theory: [case]{ name: [] } }`,
+ * `{ n, t, q: [6], y: [6], tt: [9] (true Θ(t), empty when constant), w: [case][6], th: [case][9], theory: [case]{ name: [] } }`,
  * indexed by the case's position in `numbers`.
  * @param {object[]} infos caseInfo of the enabled cases, in order
  */
@@ -64,6 +64,7 @@ export function emptyStore(infos) {
     t: [],
     q: list(6),
     y: list(6),
+    tt: list(9),
     w: infos.map(() => list(6)),
     th: infos.map(() => list(9)),
     theory: infos.map((i) => Object.fromEntries(i.theory.map((name) => [name, []]))),
@@ -84,6 +85,7 @@ export function appendHistory(store, infos, h) {
     append(store.q[i], h.q[i]);
     append(store.y[i], h.y[i]);
   }
+  if (h.tt) for (let k = 0; k < 9; k++) append(store.tt[k], h.tt[k]);
   infos.forEach((info, c) => {
     const d = h.cases[info.number];
     if (!d) return;
@@ -123,6 +125,8 @@ export function digestStore(store) {
   eat(store.t);
   store.q.forEach(eat);
   store.y.forEach(eat);
+  // The true Θ(t) only when it changes (an empty series would change every digest).
+  (store.tt ?? []).forEach((a) => a.length && eat(a));
   store.w.forEach((c) => c.forEach(eat));
   store.th.forEach((c) => c.forEach(eat));
   store.theory.forEach((c) => Object.keys(c).sort().forEach((k) => eat(c[k])));

@@ -218,7 +218,9 @@ export function drawAll(state) {
     plots.states.forEach((p, i) => p.setData(t, [store.y[i], ...cols((c) => padded(store.w[c][i], n)), store.q[i]]));
   }
   if (visible(state, 'theta')) {
-    plots.theta.forEach((p, k) => p.setData(t, [...cols((c) => padded(store.th[c][k], n)), new Array(n).fill(state.theta[k])]));
+    // The truth: Θ(t) when the drone's parameters change (plant.events), else the constant.
+    const truth = (k) => (store.tt?.[k]?.length ? padded(store.tt[k], n) : new Array(n).fill(state.theta[k]));
+    plots.theta.forEach((p, k) => p.setData(t, [...cols((c) => padded(store.th[c][k], n)), truth(k)]));
   }
   if (visible(state, 'errors')) {
     plots.errors[0].setData(t, errorNorms(store, 0));
