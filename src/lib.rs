@@ -10,16 +10,17 @@
 //! 1. [`error`] (configuration errors as data), [`quadcopter`] (Θ, Φ, eq. 1), [`paper`]
 //!    (its Tables II/III), [`jet`], [`integrator`] (RK4), [`noise`];
 //! 2. [`reference`](mod@reference), [`excitation`] (η of Lemma 1), [`controller`] (Section V's PD laws),
-//!    [`ad`] (forward-mode derivatives of the closed loop);
+//!    [`ad`] (forward-mode derivatives of the closed loop), [`schedule`] (the drone's
+//!    parameter schedule Θ(t));
 //! 3. [`monitor`] (persistent excitation, Lyapunov functions, Theorem 1's bound),
-//!    [`metrics`] (accumulators, peaks);
+//!    [`metrics`] (accumulators, peaks), [`alarm`] (the intent-change detector);
 //! 4. [`estimator`] (the cases: the contract, the registry, one file per case);
 //! 5. [`scenario`] (the one config type: defaults, presets, validation);
 //! 6. [`plant`] (the simulated drone and its recording);
 //! 7. [`simulation`] (drone + cases stepped together, incremental re-runs), [`crlb`] (the
 //!    Cramér–Rao bound of a run);
 //! 8. [`report`] (records), [`sweep`] (statistics across seeds), [`family`] (drones
-//!    nobody tuned for);
+//!    nobody tuned for), [`tracking`] (how the cases follow the drone's parameter changes);
 //! 9. [`output`] (text and CSV), [`bench`](mod@bench); then the CLI (`src/bin/cloe.rs`) and
 //!    `wasm` (the WebAssembly layer, wasm32 only).
 
@@ -29,6 +30,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod ad;
+pub mod alarm;
 pub mod bench;
 pub mod controller;
 pub mod crlb;
@@ -48,8 +50,10 @@ pub mod quadcopter;
 pub mod reference;
 pub mod report;
 pub mod scenario;
+pub mod schedule;
 pub mod simulation;
 pub mod sweep;
+pub mod tracking;
 #[cfg(target_arch = "wasm32")]
 pub mod wasm;
 

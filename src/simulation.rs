@@ -7,6 +7,7 @@
 //! every live estimator take one joint RK4 step to t_{k+1}, the estimators seeing
 //! q(t) + n_k over the step. The run takes `steps()` steps and samples N + 1 instants.
 
+use crate::alarm::Detector;
 use crate::error::ConfigError;
 use crate::estimator::{
     Build, CaseConfig, Divergence, Estimator, MAX_THEORY, ModelStart, PlantState, StepContext,
@@ -32,6 +33,9 @@ pub struct CaseHistory {
     pub theory: Vec<Vec<f64>>,
     /// The names of `theory`.
     pub theory_names: &'static [&'static str],
+    /// Times (s) of the intent-change alarms raised on this case (`alarm`; every step is
+    /// tested, not only the recorded samples).
+    pub alarms: Vec<f64>,
 }
 
 impl CaseHistory {
@@ -42,6 +46,7 @@ impl CaseHistory {
             theta: core::array::from_fn(|_| series()),
             theory: names.iter().map(|_| series()).collect(),
             theory_names: names,
+            alarms: Vec::new(),
         }
     }
 
@@ -63,6 +68,9 @@ pub struct History {
     pub q: [Vec<f64>; N],
     /// Measured q.
     pub y: [Vec<f64>; N],
+    /// The drone's true Θ(t), one series per parameter — recorded only when it changes
+    /// (`plant.events`); empty otherwise (Θ is then the report's `theta_true` throughout).
+    pub theta_true: [Vec<f64>; P],
     /// Per enabled case, in case order.
     pub cases: Vec<CaseHistory>,
 }
@@ -78,6 +86,8 @@ pub struct CaseRun {
     pub divergence: Option<Divergence>,
     /// Persistent-excitation monitor of its update regressor.
     pub monitor: ExcitationMonitor,
+    /// Intent-change detector on its output error (with `alarm.enabled`).
+    pub detector: Option<Detector>,
 }
 
 impl CaseRun {
@@ -87,7 +97,8 @@ impl CaseRun {
         s: &Sample,
         theta: &Theta,
         in_window: bool,
-        hist: Option<&mut CaseHistory>,
+        hist: &mut CaseHistory,
+        record: bool,
     ) {
         if self.divergence.is_some() {
             return;
@@ -96,7 +107,14 @@ impl CaseRun {
         if in_window {
             self.metrics.add(&s.q, &s.y, &w);
         }
-        let Some(hist) = hist else { return };
+        if let Some(d) = self.detector.as_mut()
+            && d.observe(s.t, &s.y, &w)
+        {
+            hist.alarms.push(s.t);
+        }
+        if !record {
+            return;
+        }
         let th = self.estimator.theta_hat();
         for i in 0..N {
             hist.w[i].push(w[i]);
@@ -200,11 +218,13 @@ impl Simulation {
         };
         let capacity = history_capacity(&scenario);
         let series = || Vec::with_capacity(capacity);
+        let varying = !scenario.plant.events.is_empty();
         let mut sim = Self {
             history: History {
                 t: series(),
                 q: core::array::from_fn(|_| series()),
                 y: core::array::from_fn(|_| series()),
+                theta_true: core::array::from_fn(|_| Vec::new()),
                 cases: Vec::new(),
             },
             steps,
@@ -221,6 +241,9 @@ impl Simulation {
             let (run, hist) = sim.new_case(n);
             sim.cases.push(run);
             sim.history.cases.push(hist);
+        }
+        if varying {
+            sim.history.theta_true = core::array::from_fn(|_| series());
         }
         sim.observe();
         Ok(sim)
@@ -267,7 +290,7 @@ impl Simulation {
             start_full,
             start_partial,
             monitor_window: s.monitor_window,
-            noise_std: s.noise.std(),
+            noise_std: s.noise.assumed_std(),
             truth_theta: s.theta_true(),
         };
         let run = CaseRun {
@@ -275,6 +298,10 @@ impl Simulation {
             metrics: CaseMetrics::default(),
             divergence: None,
             monitor: ExcitationMonitor::new(s.monitor_window, s.dt),
+            detector: s
+                .alarm
+                .enabled
+                .then(|| Detector::new(&s.alarm, &s.noise.assumed_std().0, s.dt)),
         };
         let hist = CaseHistory::new(config.info().theory, history_capacity(s));
         (run, hist)
@@ -289,17 +316,22 @@ impl Simulation {
         let step = self.drone.steps_taken();
         let record = self.record_due(step);
         let s = self.drone.sample();
+        let theta = *self.drone.theta();
         if record {
             self.history.t.push(s.t);
             for i in 0..N {
                 self.history.q[i].push(s.q[i]);
                 self.history.y[i].push(s.y[i]);
             }
+            if !self.scenario.plant.events.is_empty() {
+                for k in 0..P {
+                    self.history.theta_true[k].push(theta[k]);
+                }
+            }
         }
         let in_window = s.t >= self.scenario.metrics_start;
-        let theta = *self.drone.theta();
         for (run, hist) in self.cases.iter_mut().zip(self.history.cases.iter_mut()) {
-            run.observe(&s, &theta, in_window, record.then_some(hist));
+            run.observe(&s, &theta, in_window, hist, record);
         }
     }
 
@@ -392,7 +424,6 @@ impl Simulation {
     fn replay(&self, run: &mut CaseRun, hist: &mut CaseHistory) {
         let tape = self.tape.as_ref().expect("replay needs a tape");
         let now = self.drone.steps_taken() as usize;
-        let theta = *self.drone.theta();
         let h = self.scenario.dt;
         let mut exo = ExoClock::new(&self.scenario);
         for k in 0..=now {
@@ -404,9 +435,10 @@ impl Simulation {
                 break;
             }
             let s = tape.sample(k, self.drone.state());
+            let theta = tape.theta(k);
             let in_window = s.t >= self.scenario.metrics_start;
             let record = self.record_due(k as u64);
-            run.observe(&s, &theta, in_window, record.then_some(&mut *hist));
+            run.observe(&s, &theta, in_window, hist, record);
             if k == now {
                 break;
             }
@@ -474,7 +506,7 @@ impl Simulation {
         self.drone.state()
     }
 
-    /// The drone's true Θ.
+    /// The drone's true Θ now (at the end of the run: the final truth, Table II's).
     pub fn theta_true(&self) -> &Theta {
         self.drone.theta()
     }

@@ -9,13 +9,13 @@ use std::path::Path;
 /// lower layer only.
 const LAYERS: &[&[&str]] = &[
     &["error", "quadcopter", "paper", "jet", "integrator", "noise"],
-    &["reference", "excitation", "controller", "ad"],
-    &["monitor", "metrics"],
+    &["reference", "excitation", "controller", "ad", "schedule"],
+    &["monitor", "metrics", "alarm"],
     &["estimator"],
     &["scenario"],
     &["plant"],
     &["simulation", "crlb"],
-    &["report", "sweep", "family"],
+    &["report", "sweep", "family", "tracking"],
     &["output", "bench"],
     &["wasm"],
 ];

@@ -16,7 +16,8 @@ impl Scenario {
     /// the "all nine" presets `nine` (all three), `nine-case1`, `nine-case2`,
     /// `nine-case3` (see [`Scenario::all_nine`]), `robust` (see [`Scenario::robust`]), and
     /// `compare`, `compare-nine`, `compare-robust`: `paper`, `nine`, `robust` with the Kalman
-    /// comparators (see [`Scenario::with_kalman`]).
+    /// comparators (see [`Scenario::with_kalman`]), `payload` and `intent` (see
+    /// [`Scenario::payload`], [`Scenario::intent`]).
     pub fn preset(name: &str) -> Option<Self> {
         let only = |s: Self, k: u8| s.only_case(k);
         Some(match name {
@@ -32,12 +33,14 @@ impl Scenario {
             "compare" => Self::paper().with_kalman(),
             "compare-nine" => Self::all_nine().with_kalman(),
             "compare-robust" => Self::robust().with_kalman(),
+            "payload" => Self::payload(),
+            "intent" => Self::intent(),
             _ => return None,
         })
     }
 
     /// Names accepted by [`Scenario::preset`].
-    pub const PRESETS: [&'static str; 12] = [
+    pub const PRESETS: [&'static str; 14] = [
         "paper",
         "case1",
         "case2",
@@ -50,6 +53,8 @@ impl Scenario {
         "compare",
         "compare-nine",
         "compare-robust",
+        "payload",
+        "intent",
     ];
 
     /// The same scenario with both Kalman comparators (Cases 4 and 5, default settings)
@@ -162,7 +167,7 @@ impl Scenario {
         use crate::scenario::{InitialEstimate, PlantSpec};
         let paper = super::prior::paper_drone();
         let mut s = Self::paper().only_case(1);
-        s.plant = PlantSpec::Physical(paper);
+        s.plant = PlantSpec::Physical(paper).into();
         s.initial_estimate = InitialEstimate::Physical(Physical {
             mass: paper.mass * 1.3,
             drag: paper.drag * 0.7,
@@ -183,4 +188,69 @@ impl Scenario {
         };
         s
     }
+
+    /// The `payload` preset: the paper's drone carrying a payload of 30 % of its take-off
+    /// mass, which it drops at t = 60 s, flown as the `robust` preset (Case 1, Gauss–Newton
+    /// law, prior-adapted). The payload is modelled as carried with the airframe's own mass
+    /// distribution (the same radii of gyration), so the inertias scale with the mass: before
+    /// the drop m, Ixx, Iyy, Izz are the paper drone's / 0.7, at the drop all × 0.7 (the
+    /// paper's drone after it; the inertia ratios θ6…θ8 and the drag coefficient A do not
+    /// change, θ2 = A/m rises by 1/0.7). The prior (Θ̂(0), and what sizes η) is the `robust`
+    /// preset's guess of the bare drone. The drone's controller is the paper's (no mass or
+    /// inertia factor); the estimators are not told of the drop. (Measured: with η sized for
+    /// the loaded drone, or dropping 30 % from the paper's drone, the paper's controller flips
+    /// the lighter drone within ≈ 5 s of the drop; 20 % is the largest drop it survives
+    /// there.)
+    pub fn payload() -> Self {
+        use crate::quadcopter::Physical;
+        use crate::scenario::PlantSpec;
+        use crate::schedule::{PlantEvent, Scale};
+        let mut s = Self::robust();
+        let k = PAYLOAD_KEPT;
+        let loaded = |p: Physical| Physical {
+            mass: p.mass / k,
+            ixx: p.ixx / k,
+            iyy: p.iyy / k,
+            izz: p.izz / k,
+            ..p
+        };
+        s.plant.spec = PlantSpec::Physical(loaded(super::prior::paper_drone()));
+        let f = Some(k);
+        s.plant.events = vec![PlantEvent::step(
+            PAYLOAD_DROP_S,
+            Scale {
+                mass: f,
+                drag: None,
+                ixx: f,
+                iyy: f,
+                izz: f,
+            },
+        )];
+        s
+    }
 }
+
+impl Scenario {
+    /// The `intent` preset: the paper's flight and its three cases with the intent-change
+    /// detector on (`alarm`, default settings); at t = 60 s the drone abandons the circle and
+    /// flies to a hover at (−2, 0, 2) m (the circle's centre, 1 m higher), while the
+    /// estimators' models keep the circle.
+    pub fn intent() -> Self {
+        use crate::reference::{PositionReference, ReferenceSwitch};
+        let mut s = Self::paper();
+        s.alarm.enabled = true;
+        s.reference.switch = Some(ReferenceSwitch {
+            at: INTENT_SWITCH_S,
+            position: PositionReference::Hover([-2.0, 0.0, 2.0]),
+        });
+        s
+    }
+}
+
+/// Time of the `intent` preset's reference switch (s).
+pub const INTENT_SWITCH_S: f64 = 60.0;
+
+/// Time of the `payload` preset's drop (s).
+pub const PAYLOAD_DROP_S: f64 = 60.0;
+/// Fraction of the mass (and inertias) the drone keeps after the drop.
+pub const PAYLOAD_KEPT: f64 = 0.7;
