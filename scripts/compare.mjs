@@ -51,7 +51,8 @@ function sweep(preset, what = null, mutate = null) {
   }
   const d = run(['sweep', ...source, '--seeds', seeds, '--crlb']);
   const cmd = mutate ? `the \`${preset}\` preset with ${what}` : `\`${preset}\``;
-  console.log(`\n### ${cmd}, seeds 1–${seeds} (\`cloe sweep --preset ${preset} --seeds ${seeds} --crlb\`${mutate ? ', edited' : ''})\n`);
+  const how = mutate ? `\`cloe sweep --config F --seeds ${seeds} --crlb\`, F = \`cloe defaults --preset ${preset}\` so edited` : `\`cloe sweep --preset ${preset} --seeds ${seeds} --crlb\``;
+  console.log(`\n### ${cmd}, seeds 1–${seeds} (${how})\n`);
   console.log('| case | diverged | identifiable θ | mean \\|Θ̃\\|/σ, median over θ (worst θ) | worst \\|Θ̃\\|/σ (θ) | \\|Θ̃\\| % θ1 / θ3 / θ9 (mean) | RMS(w − q_true) x m / φ rad (mean) |');
   console.log('|---|---|---|---|---|---|---|');
   for (const c of d.cases) {
