@@ -24,6 +24,8 @@ export function presetSentence(id) {
   if (id === 'nine') return 'All nine: all three — beyond the paper, a 200 s flight with a yaw sine and excitation on every channel, tuned so that Case 1 identifies all nine parameters.';
   if (one && !one[1]) return `Paper: Case ${one[2]} — the paper\u2019s simulation with Case ${one[2]} only.`;
   if (one) return `All nine: Case ${one[2]} — the all-nine flight with Case ${one[2]} only.`;
+  if (id === 'payload') return 'Payload: Case 1 (Gauss–Newton) — the drone drops 30 % of its mass (and inertia) at t = 60 s; the estimators are not told. The θ̂ plots draw the changing truth; compare the robust law with the paper\u2019s (scenario JSON “law”).';
+  if (id === 'intent') return 'Intent change: all three — at t = 60 s the drone leaves the circle for a hover while the models keep the circle; the cases\u2019 output errors grow; the intent-change alarm that detects it runs in cloe run --preset intent (the page does not show alarms yet).';
   if (id === 'robust') return 'Robust: Case 1 (Gauss–Newton) — identifying a drone from a prior guess (Initial estimate: prior), no gain to tune: replace the drone (scenario JSON “plant”) and the prior, keep the rest.';
   return null;
 }

@@ -251,7 +251,7 @@ export function presetButtons(names) {
       used.add(all);
     }
   }
-  const LABELS = { robust: 'Robust: Case 1 (Gauss–Newton)' };
+  const LABELS = { robust: 'Robust: Case 1 (Gauss–Newton)', payload: 'Payload drop: Case 1 (Gauss–Newton)', intent: 'Intent change: all three' };
   for (const id of names) if (!used.has(id)) out.push({ id, label: LABELS[id] ?? id });
   return out;
 }
