@@ -10,7 +10,7 @@ pub const INFO: CaseInfo = CaseInfo {
     number: 4,
     key: "kalman_full",
     name: "EKF on q, q̇",
-    label: "EKF qq̇",
+    label: "K4",
     measures: "q, q̇",
     measures_velocity: true,
     summary: "extended Kalman filter on x = [q, q̇, Θ]: RK4 mean, exact RK4 Jacobian, Joseph update (not in the paper)",

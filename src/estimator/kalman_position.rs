@@ -10,7 +10,7 @@ pub const INFO: CaseInfo = CaseInfo {
     number: 5,
     key: "kalman_position",
     name: "EKF on q",
-    label: "EKF q",
+    label: "K5",
     measures: "q",
     measures_velocity: false,
     summary: "extended Kalman filter on x = [q, q̇, Θ] measuring q only (not in the paper)",
