@@ -886,3 +886,21 @@ test('a drone whose every case diverges early (g = 900 m/s² in the drone panel)
   assert.deepEqual(problems, []);
   await page.close();
 });
+
+test('the compare preset shows the Kalman comparators (Cases 4 and 5) beside the three cases, each with its toggle', async () => {
+  const { page, problems } = await open(`${origin}${BASE}?preset=compare&workers=0`);
+  await waitDone(page);
+  const keys = await page.$$eval('#key button[data-case]', (bs) => bs.map((b) => b.dataset.case));
+  assert.deepEqual(keys, ['1', '2', '3', '4', '5']);
+  const head = await page.$$eval('#tables th', (ths) => ths.map((t) => t.textContent.trim()));
+  assert.ok(head.includes('Case 4') && head.includes('Case 5'), `table columns: ${head.join(', ')}`);
+  // A Kalman case toggles like the others: its series in the 6 state plots, 9 θ̂ plots, the 2
+  // error norms and the Lyapunov (NEES) plot.
+  const off = () => page.evaluate(() => document.querySelectorAll('.u-legend .u-series.u-off').length);
+  await page.click('#key button[data-case="5"]');
+  assert.equal(await off(), 18);
+  await page.click('#key button[data-case="5"]');
+  assert.equal(await off(), 0);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
