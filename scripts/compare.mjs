@@ -4,7 +4,7 @@
 // from `cloe sweep --crlb --json` or `cloe family --crlb --json` of the named preset; nothing
 // is tuned here. Usage: node scripts/compare.mjs [--seeds N] [--drones N] [--only NAME]
 //   (defaults: 10 seeds, 20 drones × 3 seeds, family seed 1; about 25 min on 2 cores; NAME one
-//   of compare, compare-nine, compare-robust, family, noise3x, bias, drag).
+//   of compare, compare-nine, compare-robust, family, noise3x, bias, drag, forecast).
 import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
@@ -85,11 +85,53 @@ function family(preset) {
   }
 }
 
+/**
+ * Forecasts (issue 11): `preset` with `forecast` on (every 1 s from 50 s, horizons 1, 2, 5 s),
+ * seeds 1…N through `cloe run --json`; per case and horizon the mean over seeds of the RMS
+ * position error of the forecast, of the same inferred state with the true Θ, and of the
+ * constant-velocity extrapolation, and the worst seed's ratios at 2 s.
+ */
+function forecast(preset) {
+  const s = JSON.parse(execFileSync(cloe, ['defaults', '--preset', preset]).toString());
+  s.forecast = { enabled: true, every: 1, horizons: [1, 2, 5], start: 50 };
+  const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'cloe-forecast-'));
+  const rows = new Map();
+  for (let seed = 1; seed <= Number(seeds); seed++) {
+    s.seed = seed;
+    const file = path.join(dir, `s${seed}.json`);
+    fs.writeFileSync(file, JSON.stringify(s));
+    const d = run(['run', '--config', file]);
+    for (const c of d.cases) {
+      if (!rows.has(c.case)) rows.set(c.case, { diverged: 0, h: c.forecast.map(() => ({ m: [], t: [], v: [] })) });
+      const r = rows.get(c.case);
+      if (c.diverged) { r.diverged++; continue; }
+      c.forecast.forEach((h, j) => {
+        r.h[j].m.push(h.rms_position_m);
+        r.h[j].t.push(h.rms_position_true_theta_m);
+        r.h[j].v.push(h.rms_position_constant_velocity_m);
+      });
+    }
+  }
+  law1 = preset.includes('robust') ? 'Gauss–Newton' : "paper's law";
+  const mean = (xs) => xs.reduce((a, b) => a + b, 0) / xs.length;
+  console.log(`\n### forecasts on \`${preset}\`, seeds 1–${seeds} (\`cloe run --json\` with \`"forecast": {"enabled": true, "every": 1, "horizons": [1, 2, 5], "start": 50}\`)\n`);
+  console.log('| case | diverged seeds | RMS ‖p̂ − p‖ m at 1 / 2 / 5 s (mean over seeds) | same state, true Θ | constant velocity | at 2 s, worst seed: forecast / true Θ, forecast / constant velocity |');
+  console.log('|---|---|---|---|---|---|');
+  for (const [c, r] of rows) {
+    const col = (k) => r.h.map((h) => f(mean(h[k]), 4)).join(' / ');
+    const h2 = r.h[1];
+    const worstT = max(h2.m.map((m, i) => m / h2.t[i]));
+    const worstV = max(h2.m.map((m, i) => m / h2.v[i]));
+    console.log(`| ${caseName(c)} | ${r.diverged} | ${col('m')} | ${col('t')} | ${col('v')} | ${f(worstT, 2)}, ${f(worstV, 3)} |`);
+  }
+}
+
 const jobs = {
   compare: () => sweep('compare'),
   'compare-nine': () => sweep('compare-nine'),
   'compare-robust': () => sweep('compare-robust'),
   family: () => family('compare-robust'),
+  forecast: () => forecast('compare-robust'),
   // Robustness to a wrong model (the paper's argument for CLOE): the estimators are not told.
   noise3x: () => sweep('compare', 'noise 3× what the estimators assume (`noise` ×3, `noise.assumed_scale` 1/3)', (s) => {
     s.noise.position_mean_abs = s.noise.position_mean_abs.map((v) => 3 * v);

@@ -179,6 +179,8 @@ pub struct StageClock {
     terms: Vec<Phasor>,
     h: f64,
     step: u64,
+    /// Re-evaluate the phasors at the next step (after a [`StageClock::seek`]).
+    resync_next: bool,
 }
 
 impl StageClock {
@@ -198,13 +200,25 @@ impl StageClock {
                 });
             }
         }
-        Self { terms, h, step: 0 }
+        Self {
+            terms,
+            h,
+            step: 0,
+            resync_next: false,
+        }
+    }
+
+    /// Positions the clock at step `k` (its phasors re-evaluated at the next step).
+    pub fn seek(&mut self, k: u64) {
+        self.step = k;
+        self.resync_next = true;
     }
 
     /// (η, η̇) at t_k, t_k + h/2, t_k + h for the current step k; then moves to step k + 1.
     pub fn next_step(&mut self) -> [([f64; 4], [f64; 4]); 3] {
         let mut out = [([0.0; 4], [0.0; 4]); 3];
-        let resync = self.step.is_multiple_of(RESYNC_STEPS);
+        let resync = self.resync_next || self.step.is_multiple_of(RESYNC_STEPS);
+        self.resync_next = false;
         let t = self.step as f64 * self.h;
         for p in self.terms.iter_mut() {
             if resync {

@@ -38,6 +38,7 @@ pub mod error;
 pub mod estimator;
 pub mod excitation;
 pub mod family;
+pub mod forecast;
 pub mod integrator;
 pub mod jet;
 pub mod metrics;

@@ -123,6 +123,13 @@ impl ExoClock {
         }
     }
 
+    /// Positions the clock at step `k` (for a forecast from that step).
+    pub fn seek(&mut self, k: u64) {
+        self.clock.seek(k);
+        self.step = k;
+        self.next = self.reference_at(k as f64 * self.h);
+    }
+
     /// Exogenous inputs at t_k, t_k + h/2, t_k + h of the current step k; moves to k + 1.
     pub fn next_step(&mut self) -> [Exogenous; 3] {
         let h = self.h;

@@ -7,6 +7,7 @@ use crate::alarm::AlarmSummary;
 use crate::crlb::Crlb;
 use crate::estimator::case_info;
 use crate::estimator::{CaseInfo, Divergence};
+use crate::forecast::HorizonReport;
 use crate::metrics::{CaseMetrics, Peaks, theta_error_pct};
 use crate::monitor::ExcitationReport;
 use crate::quadcopter::{N, P, Theta};
@@ -56,6 +57,9 @@ pub struct CaseReport {
     /// `alarm.enabled`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub alarm: Option<AlarmSummary>,
+    /// Forecast errors per horizon, with their anchors (with `forecast.enabled`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub forecast: Option<Vec<HorizonReport>>,
 }
 
 impl CaseReport {
@@ -88,6 +92,7 @@ impl CaseReport {
             crlb_pct: None,
             efficiency: None,
             alarm: None,
+            forecast: None,
         }
     }
 }
@@ -141,6 +146,7 @@ impl Report {
                     );
                     r.excitation = c.monitor.last().cloned();
                     r.alarm = alarms(i);
+                    r.forecast = c.forecaster.as_ref().map(|f| f.report());
                     r
                 })
                 .collect(),

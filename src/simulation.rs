@@ -13,6 +13,7 @@ use crate::estimator::{
     Build, CaseConfig, Divergence, Estimator, MAX_THEORY, ModelStart, PlantState, StepContext,
     TruthSample,
 };
+use crate::forecast::Forecaster;
 use crate::metrics::{CaseMetrics, Peaks};
 use crate::monitor::ExcitationMonitor;
 use crate::plant::{Drone, DroneStep, ExoClock, Sample, Tape};
@@ -88,6 +89,8 @@ pub struct CaseRun {
     pub monitor: ExcitationMonitor,
     /// Intent-change detector on its output error (with `alarm.enabled`).
     pub detector: Option<Detector>,
+    /// Forecasts of its inferred trajectory (with `forecast.enabled`).
+    pub forecaster: Option<Forecaster>,
 }
 
 impl CaseRun {
@@ -148,6 +151,9 @@ impl CaseRun {
     ) {
         if self.divergence.is_some() {
             return;
+        }
+        if let Some(f) = self.forecaster.as_mut() {
+            f.at_step(t, ctx, &*self.estimator);
         }
         self.estimator.step(h, ctx);
         if let Some((gain, regressor)) = self.estimator.update_law() {
@@ -302,6 +308,7 @@ impl Simulation {
                 .alarm
                 .enabled
                 .then(|| Detector::new(&s.alarm, &s.noise.assumed_std().0, s.dt)),
+            forecaster: s.forecast.enabled.then(|| Forecaster::new(s)),
         };
         let hist = CaseHistory::new(config.info().theory, history_capacity(s));
         (run, hist)

@@ -73,6 +73,23 @@ fn stepping_is_allocation_free() {
     assert_eq!(sim.cases().len(), 5);
     assert_eq!(allocations(|| sim.run_to_end()), 0);
 
+    // Forecasts of every case: their roll-outs and pending forecasts are pre-sized.
+    let mut s = Scenario::preset("compare").unwrap();
+    s.horizon = 3.0;
+    s.forecast = cloe_drone::forecast::ForecastConfig {
+        enabled: true,
+        every: 0.1,
+        horizons: vec![0.1, 0.5, 1.0],
+        start: 0.5,
+    };
+    let mut sim = Simulation::new(s).unwrap();
+    assert_eq!(allocations(|| sim.run_to_end()), 0);
+    let f = cloe_drone::Report::of(&sim).cases[4]
+        .forecast
+        .clone()
+        .unwrap();
+    assert!(f.iter().all(|h| h.forecasts > 0));
+
     // History at every step: still pre-sized.
     let mut s = Scenario::preset("case3").unwrap();
     s.horizon = 2.0;

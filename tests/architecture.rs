@@ -14,7 +14,7 @@ const LAYERS: &[&[&str]] = &[
     &["estimator"],
     &["scenario"],
     &["plant"],
-    &["simulation", "crlb"],
+    &["simulation", "crlb", "forecast"],
     &["report", "sweep", "family", "tracking"],
     &["output", "bench"],
     &["wasm"],

@@ -62,6 +62,18 @@ fn changes() -> Vec<Change> {
             vec![1, 2, 3],
         ),
         (
+            "forecasts",
+            Box::new(|s| {
+                s.forecast = cloe_drone::forecast::ForecastConfig {
+                    enabled: true,
+                    every: 0.3,
+                    horizons: vec![0.2, 0.9],
+                    start: 0.5,
+                }
+            }),
+            vec![1, 2, 3],
+        ),
+        (
             "metrics window",
             Box::new(|s| s.metrics_start = 1.0),
             vec![1, 2, 3],

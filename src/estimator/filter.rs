@@ -155,6 +155,14 @@ impl<F: FilterMath<K>, const K: usize> Estimator for FilterEstimator<F, K> {
         self.y[TH..TH + P].try_into().unwrap()
     }
 
+    fn velocity(&self) -> [f64; N] {
+        let (_, trd) = self
+            .filter
+            .transient_from(self.decay.tau(), self.decay.now(), &self.start);
+        self.filter
+            .rate(&self.y, &trd, &self.theta_hat(), &[0.0; P])
+    }
+
     fn update_law(&self) -> Option<(&Gain, &UpdateRegressor)> {
         Some((&self.gain, &self.regressor))
     }

@@ -521,6 +521,10 @@ impl<V: Variant> Estimator for KalmanEstimator<V> {
         core::array::from_fn(|k| self.s[(NM + k, 0)])
     }
 
+    fn velocity(&self) -> [f64; N] {
+        core::array::from_fn(|i| self.s[(N + i, 0)])
+    }
+
     /// None: a Kalman filter has no update-law gain Γ (its gain is K = P Hᵀ S⁻¹), so the
     /// excitation monitor, which measures e-folds of Γ-weighted regressor energy, is not run.
     fn update_law(&self) -> Option<(&Gain, &UpdateRegressor)> {

@@ -205,6 +205,9 @@ pub trait Estimator: Debug + Send {
     fn step(&mut self, h: f64, ctx: &StepContext);
     /// Model output w at the current time.
     fn output(&self) -> [f64; N];
+    /// Its rate ẇ at the current time (for a filter case, the solution's derivative with Θ̂
+    /// held), the inferred velocity a forecast starts from.
+    fn velocity(&self) -> [f64; N];
     /// Current Θ̂.
     fn theta_hat(&self) -> Theta;
     /// The update law's gain Γ and the update regressor M at the start of the last step

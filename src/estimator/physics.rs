@@ -382,6 +382,9 @@ impl<const D: usize> Estimator for Physics<D> {
     fn output(&self) -> [f64; N] {
         Physics::output(self)
     }
+    fn velocity(&self) -> [f64; N] {
+        self.output_rate()
+    }
     fn theta_hat(&self) -> Theta {
         Physics::theta_hat(self)
     }

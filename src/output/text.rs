@@ -48,10 +48,43 @@ pub fn format_tables(report: &Report, paper: bool) -> String {
     table3(&mut s, report, paper);
     s.push('\n');
     attenuation(&mut s, report);
+    forecasts(&mut s, report);
     excitation(&mut s, report);
     divergences(&mut s, report);
     peaks(&mut s, report);
     s
+}
+
+/// Forecast errors per case and horizon (with `forecast.enabled`).
+fn forecasts(s: &mut String, report: &Report) {
+    if report.cases.iter().all(|c| c.forecast.is_none()) {
+        return;
+    }
+    let _ = writeln!(
+        s,
+        "Forecasts: RMS of the position error ‖p̂ − p‖ (m) at each horizon [forecasts scored; \
+         diverged], beside the same inferred state with the true Θ and the constant-velocity \
+         extrapolation q_meas + H·q̇_meas:"
+    );
+    let m = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{v:.4}"));
+    for c in &report.cases {
+        let Some(f) = &c.forecast else { continue };
+        let _ = write!(s, "  Case {}:", c.case);
+        for h in f {
+            let _ = write!(
+                s,
+                " H={} s {} (true Θ {}, const. velocity {}) [{}; {}]",
+                h.horizon_s,
+                m(h.rms_position_m),
+                m(h.rms_position_true_theta_m),
+                m(h.rms_position_constant_velocity_m),
+                h.forecasts,
+                h.diverged
+            );
+        }
+        s.push('\n');
+    }
+    s.push('\n');
 }
 
 /// Table II: Θ̂ and |Θ̃| % per case.

@@ -10,6 +10,7 @@
 //! each case's `CaseConfig::validate`).
 
 pub mod drone;
+pub mod forecast;
 pub mod presets;
 pub mod prior;
 pub mod validate;
@@ -25,6 +26,7 @@ use crate::controller::Gains;
 use crate::excitation::Excitation;
 use crate::quadcopter::{N, Physical, THETA_PAPER, Theta};
 use crate::reference::Reference;
+pub use forecast::ForecastConfig;
 use serde::{Deserialize, Serialize};
 
 /// The drone's true parameters, as Θ or as physical quantities.
@@ -128,6 +130,9 @@ pub struct Scenario {
     /// The intent-change detector run on every case's output error (default off).
     #[serde(skip_serializing_if = "AlarmConfig::is_default")]
     pub alarm: AlarmConfig,
+    /// Forecasts of every case's inferred trajectory (default off; see [`crate::forecast`]).
+    #[serde(skip_serializing_if = "ForecastConfig::is_default")]
+    pub forecast: ForecastConfig,
     /// Estimators.
     pub cases: Cases,
 }
@@ -151,6 +156,7 @@ impl Default for Scenario {
             model_start: ModelStartChoice::default(),
             prior_adapted: false,
             alarm: AlarmConfig::default(),
+            forecast: ForecastConfig::default(),
             cases: Cases::default(),
         }
     }
@@ -247,9 +253,10 @@ impl Scenario {
     }
 
     /// True if the settings every case shares (`initial_estimate`, `model_start`,
-    /// `metrics_start`, `monitor_window`, `alarm`) are equal.
+    /// `metrics_start`, `monitor_window`, `alarm`, `forecast`) are equal.
     pub fn same_case_context(&self, other: &Self) -> bool {
         self.alarm == other.alarm
+            && self.forecast == other.forecast
             && self.initial_estimate == other.initial_estimate
             && self.model_start == other.model_start
             && self.metrics_start == other.metrics_start

@@ -91,6 +91,7 @@ impl Scenario {
         self.excitation.validate("excitation", self.dt)?;
         self.noise.validate("noise")?;
         self.alarm.validate("alarm", self.dt, self.horizon)?;
+        self.forecast.validate("forecast", self.dt, self.horizon)?;
         if self.seed > MAX_SEED {
             return Err(ConfigError::invalid(
                 "seed",
