@@ -152,10 +152,32 @@ export function renderTables(root, report, { infos, labels, paper, isPaper, boun
   const exTable = ex.length
     ? table(`Persistent excitation (the paper’s Lemma 1), window ending at t = ${ex[0].excitation.t_end.toFixed(0)} s: e-folds Γₖ·Sₖₖ·(1 − R²ₖ) per window, (1 − R²ₖ) in brackets, ✓ = excited (≥ 1 e-fold)`, headE, rowsE)
     : null;
+  // Forecasts (scenario `forecast`) and intent-change alarms (`alarm`), when the run has them.
+  const fc = cases.filter((c) => c.forecast);
+  const m = (v) => (v == null ? '–' : v.toFixed(4));
+  const fcTable = fc.length
+    ? table('Forecasts: RMS of the position error ‖p̂ − p‖ (m) of each case’s forecast, of the same inferred state rolled forward with the true Θ, and of the constant-velocity extrapolation q_meas + H·q̇_meas',
+      ['case', 'horizon (s)', 'forecast', 'true Θ', 'constant velocity', 'scored', 'diverged'],
+      fc.flatMap((c) => c.forecast.map((h) => [cell('th', `Case ${c.case}`), cell('td', String(h.horizon_s)),
+        cell('td', m(h.rms_position_m), h.rms_position_m != null && h.rms_position_true_theta_m != null && h.rms_position_m <= 2 * h.rms_position_true_theta_m ? 'good' : 'fair'),
+        cell('td', m(h.rms_position_true_theta_m)), cell('td', m(h.rms_position_constant_velocity_m)),
+        cell('td', String(h.forecasts)), cell('td', String(h.diverged))])))
+    : null;
+  const al = cases.filter((c) => c.alarm);
+  const alTable = al.length
+    ? table('Intent-change alarm (scenario “alarm”): alarms on each case’s output error',
+      ['case', 'alarms', 'switch at (s)', 'detection delay (s)', 'false alarms', 'monitored (h)'],
+      al.map((c) => [cell('th', `Case ${c.case}`), cell('td', String(c.alarm.times.length)),
+        cell('td', c.alarm.switch_at == null ? '–' : String(c.alarm.switch_at)),
+        cell('td', c.alarm.detection_delay_s == null ? '–' : c.alarm.detection_delay_s.toFixed(3)),
+        cell('td', String(c.alarm.false_alarms), c.alarm.false_alarms ? 'poor' : 'good'), cell('td', c.alarm.monitored_h.toFixed(3))]))
+    : null;
   root.replaceChildren(
     table(`Table II: estimates at t = ${report.time.toFixed(2)} s; |Θ̃| % = 100·|θ̂ − θ|/|θ|${isPaper ? ' (paper in brackets)' : ''}; CR σ: the Cramér–Rao bound`, head2, rows2),
     table(`Table III: mean |q measured − w|${isPaper ? ' (paper in brackets)' : ''}`, head3, rows3),
     table('Against the true state; ratio < 1: the model beats the sensors', headA, rowsA),
+    ...(fcTable ? [fcTable] : []),
+    ...(alTable ? [alTable] : []),
     ...(exTable ? [exTable] : []),
   );
 }

@@ -904,3 +904,27 @@ test('the compare preset shows the Kalman comparators (Cases 4 and 5) beside the
   assert.deepEqual(problems, []);
   await page.close();
 });
+
+test('forecasts and intent-change alarms of the run appear as tables when the scenario has them', async () => {
+  const s = {
+    horizon: 12,
+    forecast: { enabled: true, every: 1, horizons: [1, 2], start: 4 },
+    alarm: { enabled: true, start: 5 },
+    reference: { switch: { at: 8, position: { hover: [0, 0, 1] } } },
+  };
+  const { page, problems } = await open(`${origin}${BASE}#s=${encodeURIComponent(JSON.stringify(s))}`);
+  await waitDone(page);
+  const text = await tableText(page);
+  assert.match(text, /Forecasts: RMS of the position error/);
+  assert.match(text, /Intent-change alarm/);
+  // One forecast row per case and horizon, each with numbers (no NaN).
+  const rows = await page.$$eval('#tables table', (ts) => {
+    const t = ts.find((x) => /Forecasts/.test(x.textContent));
+    return [...t.querySelectorAll('tbody tr')].map((r) => [...r.children].map((c) => c.textContent));
+  });
+  assert.equal(rows.length, 3 * 2);
+  for (const r of rows) assert.match(r[2], /^\d+\.\d{4}$/, `forecast cell ${r[2]}`);
+  assert.doesNotMatch(text, /NaN/);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
