@@ -3,7 +3,7 @@
 // `cargo build --release`) and prints one markdown table per scenario. Every number comes
 // from `cloe sweep --crlb --json` or `cloe family --crlb --json` of the named preset; nothing
 // is tuned here. Usage: node scripts/compare.mjs [--seeds N] [--drones N] [--only NAME]
-//   (defaults: 10 seeds, 20 drones × 3 seeds, family seed 1; about 25 min on 2 cores; NAME one
+//   (defaults: 10 seeds, 20 drones × 3 seeds, family seed 1; about 30 min on 2 cores; NAME one
 //   of compare, compare-nine, compare-robust, family, noise3x, bias, drag, forecast).
 import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
