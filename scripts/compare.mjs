@@ -71,7 +71,7 @@ function family(preset) {
   const d = run(['family', '--preset', preset, '--drones', drones, '--seed', '1', '--seeds', '3', '--crlb']);
   const runs = d.cases[0]?.runs;
   console.log(`\n### drone family: \`${preset}\`, ${drones} drones (family seed 1) × 3 noise seeds = ${runs} runs (\`cloe family --preset ${preset} --drones ${drones} --seed 1 --seeds 3 --crlb\`)\n`);
-  console.log(`largest roll/pitch ${f(d.peak_roll_pitch_deg, 1)}°; runs whose drone diverged: ${d.drone_diverged.length}\n`);
+  console.log(`largest roll/pitch ${f(d.peak_roll_pitch_deg, 1)}° (of the runs whose simulated drone did not diverge); runs whose drone diverged: ${d.drone_diverged.length}\n`);
   console.log('| case | diverged runs | median \\|Θ̃\\|/σ, median over θ1…θ4, θ9 | worst \\|Θ̃\\|/σ (θ) | \\|Θ̃\\| % θ1 / θ3 / θ9 median (worst) | RMS(w − q_true)/RMS(y − q_true) x / φ median (worst) |');
   console.log('|---|---|---|---|---|---|');
   for (const c of d.cases) {

@@ -172,7 +172,8 @@ pub struct Family {
     pub seeds: Vec<u64>,
     /// Per enabled case.
     pub cases: Vec<CaseFamily>,
-    /// Largest |φ|, |θ| of any drone (degrees).
+    /// Largest |φ|, |θ| of any drone (degrees) in the runs whose simulated drone did not
+    /// diverge (a diverging drone's angles say only that it flipped; 0 if every drone did).
     pub peak_roll_pitch_deg: f64,
     /// (member, seed) whose simulated drone diverged.
     pub drone_diverged: Vec<(usize, u64)>,
@@ -280,6 +281,7 @@ pub fn aggregate(
         .collect();
     let peak = results
         .iter()
+        .filter(|r| !r.1.plant_diverged)
         .map(|r| r.1.peaks.angle_deg[0].max(r.1.peaks.angle_deg[1]))
         .fold(0.0, f64::max);
     Family {

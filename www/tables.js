@@ -243,6 +243,6 @@ export function renderFamily(root, stats, labels, infos) {
   summary.id = 'family-summary';
   summary.className = 'help';
   const plant = stats.drone_diverged.length ? ` The simulated drone itself diverged in ${stats.drone_diverged.map(run).join('; ')}.` : '';
-  summary.textContent = `Largest roll/pitch of any drone: ${stats.peak_roll_pitch_deg.toFixed(1)}°.${plant}`;
+  summary.textContent = `Largest roll/pitch of any drone that did not diverge: ${stats.peak_roll_pitch_deg.toFixed(1)}°.${plant}`;
   root.replaceChildren(summary, ...tables, members);
 }

@@ -419,7 +419,7 @@ pub fn format_family(f: &crate::family::Family) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "Family of {} drones × {} seeds; largest roll/pitch {:.1}°",
+        "Family of {} drones × {} seeds; largest roll/pitch {:.1}° (of the drones that did not diverge)",
         f.members.len(),
         f.seeds.len(),
         f.peak_roll_pitch_deg
