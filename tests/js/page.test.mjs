@@ -845,7 +845,7 @@ test('the drone family runs in a worker with progress and a table; bad sizes nam
   assert.match(text, /Case 1 physics: \|Θ̃ₖ\| % over 2 runs/);
   assert.match(text, /Case 3 nested admittance/);
   assert.match(text, /The drones: true \(prior\)/);
-  assert.match(text, /Largest roll\/pitch of any drone: \d+\.\d°/);
+  assert.match(text, /Largest roll\/pitch of any drone that did not diverge: \d+\.\d°/);
   assert.doesNotMatch(text, /NaN|undefined/);
   const per = Number(await page.getAttribute('#family-status', 'data-ms-per-run'));
   console.log(`# family in the page's worker: ${per.toFixed(0)} ms per run (3 cases × 5 s)`);
