@@ -128,13 +128,6 @@ pub fn propagate(x: &[f64; NX], h: f64, model: &impl AccelModel) -> ([f64; NX], 
     (next, sens)
 }
 
-/// The full transition matrix F = [S; 0 I] of a [`Sens`].
-pub fn transition(s: &Sens) -> Cov {
-    let mut f = Cov::identity();
-    f.fixed_view_mut::<NM, NX>(0, 0).copy_from(s);
-    f
-}
-
 /// P⁻ = F P Fᵀ + Q_d with F = [S; 0 I], using the structure (Θ rows of F are [0 I]):
 /// T = S P; P⁻ = [[T Sᵀ, T_Θ], [T_Θᵀ, P_ΘΘ]] + Q_d, symmetrized.
 pub fn predict_covariance(p: &Cov, s: &Sens, qd: &Cov) -> Cov {
@@ -189,14 +182,6 @@ pub fn mirror_upper(p: &mut Cov) {
             p[(b, a)] = p[(a, b)];
         }
     }
-}
-
-/// [`update_scalar_upper`] followed by [`mirror_upper`]: one scalar update of a full,
-/// symmetric P.
-pub fn update_scalar(x: &mut [f64; NX], p: &mut Cov, i: usize, z: f64, r: f64) -> f64 {
-    let nis = update_scalar_upper(x, p, i, z, r);
-    mirror_upper(p);
-    nis
 }
 
 /// Discretized process noise of one step of size `h`: white q̈ noise of spectral density
@@ -384,8 +369,6 @@ pub struct KalmanEstimator<V: Variant> {
     qd: (f64, Cov),
     /// Steps taken (the first sample is the model start and is not used again).
     steps: u64,
-    /// Sum of the normalized innovations squared of the last update (for diagnostics).
-    nis: f64,
     variant: PhantomData<V>,
 }
 
@@ -401,6 +384,7 @@ impl<V: Variant> KalmanEstimator<V> {
             r[N + i] = sqd[i].max(SIGMA_FLOOR).powi(2);
         }
         let prior = cfg.prior_sd(&b.theta0);
+        let walk_sd = prior.map(|p| p * cfg.parameter_walk);
         let mut s = SMatrix::<f64, NX, COLS>::zeros();
         for i in 0..N {
             s[(i, 0)] = start.q0[i];
@@ -421,17 +405,9 @@ impl<V: Variant> KalmanEstimator<V> {
             s,
             r,
             accel_sd: cfg.accel_noise,
-            walk_sd: prior.map(|p| p * cfg.parameter_walk),
-            qd: (
-                b.dt,
-                process_noise(
-                    b.dt,
-                    &cfg.accel_noise,
-                    &prior.map(|p| p * cfg.parameter_walk),
-                ),
-            ),
+            walk_sd,
+            qd: (b.dt, process_noise(b.dt, &cfg.accel_noise, &walk_sd)),
             steps: 0,
-            nis: 0.0,
             variant: PhantomData,
         }
     }
@@ -444,11 +420,6 @@ impl<V: Variant> KalmanEstimator<V> {
     /// P of x̂.
     pub fn covariance(&self) -> Cov {
         self.s.fixed_view::<NX, NX>(0, 1).into_owned()
-    }
-
-    /// Normalized innovation squared of the last measurement update, summed over channels.
-    pub fn nis(&self) -> f64 {
-        self.nis
     }
 
     /// Number of measured channels (12: q and q̇; 6: q).
@@ -501,13 +472,9 @@ impl<V: Variant> Estimator for KalmanEstimator<V> {
         if self.qd.0 != h {
             self.qd = (h, process_noise(h, &self.accel_sd, &self.walk_sd));
         }
-        let nis = filter_step(&mut x, &mut p, z, &self.r, h, &model, &self.qd.1);
-        if z.is_some() {
-            self.nis = nis;
-        }
-        let next = x;
+        filter_step(&mut x, &mut p, z, &self.r, h, &model, &self.qd.1);
         for i in 0..NX {
-            self.s[(i, 0)] = next[i];
+            self.s[(i, 0)] = x[i];
         }
         self.s.fixed_view_mut::<NX, NX>(0, 1).copy_from(&p);
         self.steps += 1;
