@@ -98,15 +98,12 @@ impl CaseConfig for AdmittanceCase {
             .fold(0.0, |m, v| m.max(*v))
     }
     fn build(&self, b: &Build) -> Box<dyn Estimator> {
-        Box::new(Admittance::new(
-            b.dt,
-            b.gains.clone(),
+        super::filter::build(
+            b,
             self.gamma,
-            self.law.clone(),
+            &self.law,
             AdmittanceFilter::new(self.lambda1, self.lambda2),
-            b.theta0,
-            &b.start(INFO.measures_velocity),
-        ))
+        )
     }
 }
 

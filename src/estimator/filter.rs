@@ -14,13 +14,24 @@
 //! at once, a jump the ẇ of the next step does not contain. It is small for a step small
 //! against the box and absent without projection (the paper's law).
 //!
+//! **Gauss–Newton law** (`law.gauss_newton`, beyond the paper): with Θ̂ held, w is the
+//! solution of the model's closed loop, so its sensitivity to Θ̂ is that closed loop's,
+//! S = ∂[w, ẇ]/∂Θ̂ ([`super::sensitivity`]), integrated alongside the filters at the
+//! filters' (w, ẇ). The update is Θ̂̇ = P Σ_i S_w,iᵀ e_i/σ_i² over the measured positions and
+//! angles, P⁻¹ growing by h·Σ_i S_w,iᵀ S_w,i/σ_i² per step, P(0) from the prior. It replaces
+//! the paper's gradient Mᵀe (M = A·H or h3 is the sensitivity of the solution's explicit
+//! Θ term alone: it leaves out that a changed Θ̂ changes w, hence v and Φ_w, through the
+//! controller's feedback).
+//!
 //! A case supplies only its filter mathematics ([`FilterMath`]): transients, solution,
 //! filter right-hand sides, the update regressor and gradient, ẇ. The state layout is
-//! `[l_a (6), l_b (6), h_a (13), h_b (13), Θ̂ (9)]` for both cases.
+//! `[l_a (6), l_b (6), h_a (13), h_b (13), Θ̂ (9)]` for both cases, followed under the
+//! Gauss–Newton law by S (108, row-major).
 
+use super::sensitivity::{self, Weights};
 use super::{
-    CaseInfo, Decay, Estimator, Gain, MAX_THEORY, ModelStart, StepContext, TruthSample, UpdateLaw,
-    UpdateRegressor, integrate,
+    Build, CaseInfo, Decay, Estimator, Gain, MAX_THEORY, ModelStart, StepContext, TruthSample,
+    UpdateLaw, UpdateRegressor, integrate,
 };
 use crate::controller::{Exogenous, Gains, closed_loop};
 use crate::quadcopter::{N, NNZ, P, Regressor, Theta};
@@ -31,6 +42,10 @@ pub const FILTER_DIM: usize = 2 * N + 2 * NNZ;
 const TH: usize = FILTER_DIM;
 /// Dimension of a filter estimator's state.
 pub const DIM: usize = FILTER_DIM + P;
+/// Offset of the Gauss–Newton law's sensitivity S.
+const SENS: usize = DIM;
+/// Dimension of a filter estimator's state under the Gauss–Newton law.
+pub const GN_DIM: usize = DIM + sensitivity::DIM;
 
 /// The filter mathematics of an admittance parameterization with `K` decaying transients.
 pub trait FilterMath<const K: usize>: Clone + Debug + Send + 'static {
@@ -53,9 +68,10 @@ pub trait FilterMath<const K: usize>: Clone + Debug + Send + 'static {
     fn filter_rhs(&self, f: &[f64], q: &[f64; N], qd: &[f64; N], phi: &Regressor, df: &mut [f64]);
 }
 
-/// A filter estimator (Case 2 or 3).
+/// A filter estimator (Case 2 or 3) with a state of `D` components ([`DIM`], or [`GN_DIM`]
+/// under the Gauss–Newton law).
 #[derive(Clone, Debug)]
-pub struct FilterEstimator<F: FilterMath<K>, const K: usize> {
+pub struct FilterEstimator<F: FilterMath<K>, const K: usize, const D: usize = DIM> {
     gains: Gains,
     /// Γ, its schedule, or a least-squares covariance.
     gain: Gain,
@@ -63,14 +79,51 @@ pub struct FilterEstimator<F: FilterMath<K>, const K: usize> {
     start: ModelStart,
     /// The transients' exponentials at the stage times.
     decay: Decay<K>,
-    y: [f64; DIM],
+    y: [f64; D],
     /// M at the start of the last step (for the excitation monitor).
     regressor: UpdateRegressor,
+    /// Weights 1/σ_q of the Gauss–Newton law (S in `y` from [`SENS`]), if it is the law.
+    gn: Option<Weights>,
 }
 
-impl<F: FilterMath<K>, const K: usize> FilterEstimator<F, K> {
+/// The filter estimator of a case's settings: [`DIM`] states under the paper's law (and
+/// every option but Gauss–Newton), [`GN_DIM`] with the Gauss–Newton law's sensitivity.
+pub fn build<F: FilterMath<K>, const K: usize>(
+    b: &Build,
+    gamma: Theta,
+    law: &UpdateLaw,
+    filter: F,
+) -> Box<dyn Estimator> {
+    let start = b.start(filter.info().measures_velocity);
+    if law.gauss_newton.is_some() {
+        let mut e = FilterEstimator::<F, K, GN_DIM>::new(
+            b.dt,
+            b.gains.clone(),
+            gamma,
+            law.clone(),
+            filter,
+            b.theta0,
+            &start,
+        );
+        e.gn = Some(Weights::new(&b.noise_std, false));
+        Box::new(e)
+    } else {
+        Box::new(FilterEstimator::<F, K, DIM>::new(
+            b.dt,
+            b.gains.clone(),
+            gamma,
+            law.clone(),
+            filter,
+            b.theta0,
+            &start,
+        ))
+    }
+}
+
+impl<F: FilterMath<K>, const K: usize, const D: usize> FilterEstimator<F, K, D> {
     /// Starts the model at `start` (the q(t0), q̇(t0) of the solution) with estimates
-    /// `theta0`, for steps of `h` seconds.
+    /// `theta0`, for steps of `h` seconds. Under a Gauss–Newton law P(0) comes from
+    /// `theta0` (the prior); `D` must then be [`GN_DIM`] and the weights set (see [`build`]).
     pub fn new(
         h: f64,
         gains: Gains,
@@ -80,16 +133,17 @@ impl<F: FilterMath<K>, const K: usize> FilterEstimator<F, K> {
         theta0: Theta,
         start: &ModelStart,
     ) -> Self {
-        let mut y = [0.0; DIM];
+        let mut y = [0.0; D];
         y[TH..TH + P].copy_from_slice(&theta0);
         Self {
             gains,
-            gain: Gain::new(gamma, law),
+            gain: Gain::with_prior(gamma, law, &theta0),
             decay: Decay::new(filter.decay_rates(), h),
             filter,
             start: *start,
             y,
             regressor: [0.0; NNZ],
+            gn: None,
         }
     }
 
@@ -103,28 +157,36 @@ impl<F: FilterMath<K>, const K: usize> FilterEstimator<F, K> {
         &self,
         tau: f64,
         decay: &[f64; K],
-        y: &[f64; DIM],
+        y: &[f64; D],
         mq: &[f64; N],
         exo: &Exogenous,
-        dy: &mut [f64; DIM],
+        dy: &mut [f64; D],
     ) -> UpdateRegressor {
         let fl = &self.filter;
         let th: &Theta = y[TH..TH + P].try_into().unwrap();
         let (tr, trd) = fl.transient_from(tau, decay, &self.start);
         let w = fl.solution(y, &tr, th);
         let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i]);
-        let grad = fl.gradient(y, &e);
         let m = fl.regressor(y);
+        let grad = match &self.gn {
+            Some(wt) => sensitivity::gradient(&y[SENS..SENS + sensitivity::DIM], &e, &[0.0; N], wt),
+            None => fl.gradient(y, &e),
+        };
         let thd = self.gain.apply(&grad, &m, exo.t);
         let wd = fl.rate(y, &trd, th, &thd);
         let cl = closed_loop(&self.gains, th, &w, &wd, exo);
         fl.filter_rhs(y, &w, &wd, &cl.phi, dy);
         dy[TH..TH + P].copy_from_slice(&thd);
+        if self.gn.is_some() {
+            let (_, jac) = crate::ad::closed_loop_jacobian(&self.gains, th, &w, &wd, exo);
+            let (s, ds) = (&y[SENS..SENS + sensitivity::DIM], &mut dy[SENS..]);
+            sensitivity::derivative(&jac, s, ds);
+        }
         m
     }
 }
 
-impl<F: FilterMath<K>, const K: usize> Estimator for FilterEstimator<F, K> {
+impl<F: FilterMath<K>, const K: usize, const D: usize> Estimator for FilterEstimator<F, K, D> {
     fn info(&self) -> &'static CaseInfo {
         self.filter.info()
     }
@@ -132,12 +194,21 @@ impl<F: FilterMath<K>, const K: usize> Estimator for FilterEstimator<F, K> {
     /// One joint RK4 step (of the `h` given at construction).
     fn step(&mut self, h: f64, ctx: &StepContext) {
         let tau0 = self.decay.tau();
+        if let Some(wt) = &self.gn {
+            // The step's information first (from S at its start), so that the update over
+            // the step uses the covariance that includes it (see [`super::GaussNewton`]).
+            let mm = sensitivity::columns::<N>(&self.y[SENS..SENS + sensitivity::DIM], wt);
+            self.gain.after_step_gauss_newton(&mm, h);
+        }
         let (mut y, m0) = integrate(&self.y, h, |k, yk, dy| {
             let (mq, _) = ctx.measured(k);
             let tau = tau0 + crate::integrator::STAGE_OFFSET[k] * h;
             self.rhs(tau, &self.decay.stage(k), yk, &mq, ctx.exo(k), dy)
         });
-        self.gain.finish(&mut y[TH..TH + P], &m0, h);
+        match &self.gn {
+            Some(_) => self.gain.project(&mut y[TH..TH + P]),
+            None => self.gain.finish(&mut y[TH..TH + P], &m0, h),
+        }
         self.y = y;
         self.regressor = m0;
         self.decay.advance();

@@ -29,6 +29,7 @@ pub mod kalman_full;
 pub mod kalman_position;
 pub mod nested;
 pub mod physics;
+pub mod sensitivity;
 pub mod update_law;
 
 pub use crate::quadcopter::UpdateRegressor;

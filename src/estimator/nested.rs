@@ -76,15 +76,7 @@ impl CaseConfig for NestedCase {
         self.lambda.iter().fold(0.0, |m, v| m.max(*v))
     }
     fn build(&self, b: &Build) -> Box<dyn Estimator> {
-        Box::new(Nested::new(
-            b.dt,
-            b.gains.clone(),
-            self.gamma,
-            self.law.clone(),
-            NestedFilter::new(self.lambda),
-            b.theta0,
-            &b.start(INFO.measures_velocity),
-        ))
+        super::filter::build(b, self.gamma, &self.law, NestedFilter::new(self.lambda))
     }
 }
 

@@ -10,6 +10,7 @@
 //! noise (see [`super::GaussNewton`]).
 //! State layout: `[w (6), ẇ (6), Θ̂ (9), low-passed angle rows (9), ψ (13), ψ̇ (13)]`.
 
+use super::sensitivity::{self, Weights};
 use super::{
     Build, CaseConfig, CaseInfo, Estimator, Gain, MAX_THEORY, ModelStart, Sensitivity, StepContext,
     TruthSample, UpdateLaw, UpdateRegressor, integrate,
@@ -92,8 +93,7 @@ impl PhysicsCase {
         );
         if let Some(gn) = self.law.gauss_newton {
             e.gain = Gain::with_prior(self.gamma, self.law.clone(), &b.theta0);
-            let w = |s: &[f64; N]| s.map(|v| 1.0 / v.max(GN_SIGMA_FLOOR));
-            e.gn = Some((gn.sensitivity, w(&b.noise_std.0), w(&b.noise_std.1)));
+            e.gn = Some((gn.sensitivity, Weights::new(&b.noise_std, true)));
         }
         let (kp, kd) = b.gains.per_coordinate();
         let (k1, k2) = closed_loop_gains(&b.truth_theta, &kp, &kd);
@@ -119,13 +119,10 @@ const PSI: usize = BASE_DIM;
 const PSID: usize = PSI + NNZ;
 /// Dimension with the error-dynamics sensitivity.
 pub const GN_DIM: usize = PSID + NNZ;
-/// Exact sensitivity S = ∂[w, ẇ]/∂Θ̂ (12×9, row-major).
+/// Exact sensitivity S = ∂[w, ẇ]/∂Θ̂ (12×9, row-major, [`super::sensitivity`]).
 const SENS: usize = BASE_DIM;
 /// Dimension with the exact sensitivity.
-pub const EXACT_DIM: usize = SENS + 2 * N * P;
-
-/// Smallest sensor σ a Gauss–Newton weight uses (see [`super::SIGMA_FLOOR`]).
-pub const GN_SIGMA_FLOOR: f64 = super::SIGMA_FLOOR;
+pub const EXACT_DIM: usize = SENS + sensitivity::DIM;
 
 /// Case 1 estimator with a state of `D` components ([`BASE_DIM`], or more for a
 /// Gauss–Newton law's sensitivity).
@@ -145,7 +142,7 @@ pub struct Physics<const D: usize = BASE_DIM> {
     k: ([f64; N], [f64; N]),
     /// Gauss–Newton sensitivity and weights 1/σ on q and q̇ (set by `build` when the law
     /// asks for it).
-    gn: Option<(Sensitivity, [f64; N], [f64; N])>,
+    gn: Option<(Sensitivity, Weights)>,
 }
 
 impl<const D: usize> Physics<D> {
@@ -211,11 +208,12 @@ impl<const D: usize> Physics<D> {
             dy[LP..BASE_DIM].fill(0.0);
         }
         let g = match &self.gn {
-            Some((Sensitivity::ErrorDynamics, wq, wqd)) => {
-                self.gauss_newton_rhs(y, th, &cl.phi, mq, mqd, &(*wq, *wqd), dy)
+            Some((Sensitivity::ErrorDynamics, wt)) => {
+                let wqd = wt.qd.unwrap_or_default();
+                self.gauss_newton_rhs(y, th, &cl.phi, mq, mqd, &(wt.q, wqd), dy)
             }
-            Some((Sensitivity::Exact, wq, wqd)) => {
-                self.exact_sensitivity_rhs(y, th, exo, mq, mqd, &(*wq, *wqd), dy)
+            Some((Sensitivity::Exact, wt)) => {
+                self.exact_sensitivity_rhs(y, th, exo, mq, mqd, wt, dy)
             }
             _ => sparse_apply_transpose(&m, &s),
         };
@@ -258,8 +256,7 @@ impl<const D: usize> Physics<D> {
         core::array::from_fn(|k| a[k] + b[k])
     }
 
-    /// The exact sensitivity's derivatives into `dy` — Ṡ_w = S_ẇ, Ṡ_ẇ = (∂ẅ/∂z)·S +
-    /// ∂ẅ/∂Θ̂ with the model's closed-loop Jacobian by forward-mode differentiation — and the
+    /// The exact sensitivity's derivatives into `dy` ([`super::sensitivity`]) and the
     /// gradient Σ_i S_w,iᵀ e_i/σ_i² + S_ẇ,iᵀ ė_i/σ_q̇,i².
     #[allow(clippy::too_many_arguments)]
     fn exact_sensitivity_rhs(
@@ -269,28 +266,17 @@ impl<const D: usize> Physics<D> {
         exo: &crate::controller::Exogenous,
         mq: &[f64; N],
         mqd: &[f64; N],
-        (wq, wqd): &([f64; N], [f64; N]),
+        wt: &Weights,
         dy: &mut [f64; D],
     ) -> Theta {
         let w: &[f64; N] = y[W..W + N].try_into().unwrap();
         let wd: &[f64; N] = y[WD..WD + N].try_into().unwrap();
         let (_, jac) = crate::ad::closed_loop_jacobian(&self.gains, th, w, wd, exo);
-        let at = |i: usize, p: usize| y[SENS + i * P + p];
-        let mut g = [0.0; P];
-        for i in 0..N {
-            let e = (mq[i] - w[i]) * wq[i] * wq[i];
-            let ed = (mqd[i] - wd[i]) * wqd[i] * wqd[i];
-            for p in 0..P {
-                dy[SENS + i * P + p] = at(N + i, p);
-                let mut v = jac[i][2 * N + p];
-                for j in 0..2 * N {
-                    v += jac[i][j] * at(j, p);
-                }
-                dy[SENS + (N + i) * P + p] = v;
-                g[p] += at(i, p) * e + at(N + i, p) * ed;
-            }
-        }
-        g
+        let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i]);
+        let ed: [f64; N] = core::array::from_fn(|i| mqd[i] - wd[i]);
+        let s = &y[SENS..SENS + sensitivity::DIM];
+        sensitivity::derivative(&jac, s, &mut dy[SENS..]);
+        sensitivity::gradient(s, &e, &ed, wt)
     }
 
     /// One joint RK4 step; with a bound monitor, also adds the step's ‖ε_w‖ (Theorem 1).
@@ -300,6 +286,23 @@ impl<const D: usize> Physics<D> {
             .bound
             .is_some()
             .then(|| (self.output(), self.output_rate(), self.theta_hat()));
+        if let Some((mode, wt)) = &self.gn {
+            // The step's information first (from the sensitivity at its start), so that the
+            // update over the step uses the covariance that includes it (see
+            // [`super::GaussNewton`]).
+            let mut mm = nalgebra::SMatrix::<f64, P, { 2 * N }>::zeros();
+            if *mode == Sensitivity::Exact {
+                mm = sensitivity::columns(&self.y[SENS..SENS + sensitivity::DIM], wt);
+            } else {
+                use crate::quadcopter::{COL, ROW};
+                let (wq, wqd) = (wt.q, wt.qd.unwrap_or_default());
+                for k in 0..NNZ {
+                    mm[(COL[k], ROW[k])] = self.y[PSI + k] * wq[ROW[k]];
+                    mm[(COL[k], N + ROW[k])] = self.y[PSID + k] * wqd[ROW[k]];
+                }
+            }
+            self.gain.after_step_gauss_newton(&mm, h);
+        }
         let mut a0 = [0.0; N];
         let (mut y, m0) = integrate(&self.y, h, |k, yk, dy| {
             let (mq, mqd) = ctx.measured(k);
@@ -310,26 +313,7 @@ impl<const D: usize> Physics<D> {
             m
         });
         match &self.gn {
-            Some((mode, wq, wqd)) => {
-                // P from the sensitivity at the step's start.
-                let mut mm = nalgebra::SMatrix::<f64, P, { 2 * N }>::zeros();
-                if *mode == Sensitivity::Exact {
-                    for i in 0..2 * N {
-                        let wt = if i < N { wq[i] } else { wqd[i - N] };
-                        for p in 0..P {
-                            mm[(p, i)] = self.y[SENS + i * P + p] * wt;
-                        }
-                    }
-                } else {
-                    use crate::quadcopter::{COL, ROW};
-                    for k in 0..NNZ {
-                        mm[(COL[k], ROW[k])] = self.y[PSI + k] * wq[ROW[k]];
-                        mm[(COL[k], N + ROW[k])] = self.y[PSID + k] * wqd[ROW[k]];
-                    }
-                }
-                self.gain.project(&mut y[TH..TH + P]);
-                self.gain.after_step_gauss_newton(&mm, h);
-            }
+            Some(_) => self.gain.project(&mut y[TH..TH + P]),
             None => self.gain.finish(&mut y[TH..TH + P], &m0, h),
         }
         self.y = y;

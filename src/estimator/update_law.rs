@@ -47,8 +47,8 @@ pub struct UpdateLaw {
     pub normalize: Option<f64>,
     /// Least squares: the update gain is a covariance P (P(0) = diag Γ) instead of Γ.
     pub least_squares: Option<LeastSquares>,
-    /// Case 1 only: a Gauss–Newton (recursive prediction-error) law, scale-free, with no Γ
-    /// (see [`GaussNewton`]).
+    /// A Gauss–Newton (recursive prediction-error) law, scale-free, with no Γ (see
+    /// [`GaussNewton`]); Cases 2/3 with the exact sensitivity only.
     pub gauss_newton: Option<GaussNewton>,
 }
 
@@ -70,6 +70,14 @@ pub struct GaussNewton {
     /// Forgetting stops while trace P ≥ this factor × trace P(0).
     #[serde(default = "one")]
     pub max_trace_factor: f64,
+    /// Stabilized forgetting at rate λ ≥ 0 (1/s; 0: off; replaces `forgetting`): the
+    /// information P⁻¹ decays toward the prior's, Ṗ⁻¹ = −λ(P⁻¹ − P(0)⁻¹) + Σ_i ψ_iᵀψ_i/σ_i²,
+    /// so the law remembers about the last 1/λ seconds and P never exceeds P(0) — unlike
+    /// `forgetting`, which inflates the whole P, the directions the run does not excite stay
+    /// at the prior. For a drone whose parameters change (a payload dropped); it costs
+    /// variance on a drone that does not change.
+    #[serde(default)]
+    pub stabilized_forgetting: f64,
     /// Which sensitivity ψ: of the error dynamics (3) (cheap, approximate) or the exact one
     /// of the model's closed loop (forward-mode Jacobians; ≈ 16× the cost of Case 1's step).
     #[serde(default)]
@@ -115,6 +123,8 @@ pub struct Gain {
     p: Option<[[f64; P]; P]>,
     /// trace P(0) of the Gauss–Newton law.
     p0_trace: f64,
+    /// Under stabilized forgetting: the information P⁻¹ and the prior's, diag P(0)⁻¹.
+    info: Option<Box<([[f64; P]; P], Theta)>>,
 }
 
 /// One covariance step of the least-squares and Gauss–Newton laws: P⁻¹ += h·MMᵀ by the
@@ -160,6 +170,14 @@ impl Gain {
                 p[k][k] = s * s;
             }
             g.p0_trace = (0..P).map(|k| p[k][k]).sum();
+            if gn.stabilized_forgetting > 0.0 {
+                let r0: Theta = core::array::from_fn(|k| 1.0 / p[k][k]);
+                let mut r = [[0.0; P]; P];
+                for k in 0..P {
+                    r[k][k] = r0[k];
+                }
+                g.info = Some(Box::new((r, r0)));
+            }
             g.p = Some(p);
         }
         g
@@ -180,6 +198,7 @@ impl Gain {
             law,
             p,
             p0_trace: 0.0,
+            info: None,
         }
     }
 
@@ -259,13 +278,41 @@ impl Gain {
     }
 
     /// After a step of `h` seconds, the Gauss–Newton covariance update P⁻¹ += h·MMᵀ with
-    /// M = [ψᵀ/σ_q, ψ̇ᵀ/σ_q̇] (9×12: one column per measured coordinate, the sensitivity
-    /// weighted by 1/σ), by the Woodbury identity, then the bounded forgetting.
-    pub fn after_step_gauss_newton(&mut self, mm: &nalgebra::SMatrix<f64, P, { 2 * N }>, h: f64) {
+    /// M = [ψᵀ/σ_q, ψ̇ᵀ/σ_q̇] (9×C: one column per measured coordinate, the sensitivity
+    /// weighted by 1/σ; C = 12 with q̇ measured, 6 without), by the Woodbury identity, then
+    /// the bounded forgetting; under stabilized forgetting (rate λ > 0)
+    /// P⁻¹ ← f P⁻¹ + (1 − f) P(0)⁻¹ + h MMᵀ with f = e^{−λh}, and P its inverse (Cholesky;
+    /// unchanged if not positive definite).
+    pub fn after_step_gauss_newton<const C: usize>(
+        &mut self,
+        mm: &nalgebra::SMatrix<f64, P, C>,
+        h: f64,
+    ) {
         let (Some(p), Some(gn)) = (self.p.as_mut(), self.law.gauss_newton) else {
             return;
         };
-        covariance_step(p, mm, h, gn.max_trace_factor * self.p0_trace, gn.forgetting);
+        let Some(info) = self.info.as_mut() else {
+            covariance_step(p, mm, h, gn.max_trace_factor * self.p0_trace, gn.forgetting);
+            return;
+        };
+        use nalgebra::SMatrix;
+        let (r, r0) = &mut **info;
+        let f = libm::exp(-gn.stabilized_forgetting * h);
+        let add = mm * mm.transpose() * h;
+        for i in 0..P {
+            for j in 0..P {
+                r[i][j] = f * r[i][j] + add[(i, j)] + if i == j { (1.0 - f) * r0[i] } else { 0.0 };
+            }
+        }
+        let rm = SMatrix::<f64, P, P>::from_fn(|i, j| 0.5 * (r[i][j] + r[j][i]));
+        if let Some(ch) = rm.cholesky() {
+            let pm = ch.inverse();
+            for i in 0..P {
+                for j in 0..P {
+                    p[i][j] = 0.5 * (pm[(i, j)] + pm[(j, i)]);
+                }
+            }
+        }
     }
 
     /// End of an estimator step: projects the new Θ̂ and updates the covariance with the
@@ -318,14 +365,15 @@ impl UpdateLaw {
 
 impl UpdateLaw {
     /// Checks every option; `field` is the law's path (e.g. `cases.physics.law`), `horizon`
-    /// the run's (bounds `freeze_until`), and `high_pass` whether the case supports
-    /// `high_pass_angles` (only Case 1 does).
-    pub fn validate(&self, field: &str, horizon: f64, high_pass: bool) -> Result<(), ConfigError> {
+    /// the run's (bounds `freeze_until`), and `case1` whether the case is Case 1, the only
+    /// one with `high_pass_angles` and the error-dynamics Gauss–Newton sensitivity.
+    pub fn validate(&self, field: &str, horizon: f64, case1: bool) -> Result<(), ConfigError> {
+        let high_pass = case1;
         if let Some(gn) = &self.gauss_newton {
-            if !high_pass {
+            if !case1 && gn.sensitivity != Sensitivity::Exact {
                 return Err(ConfigError::invalid(
-                    format!("{field}.gauss_newton"),
-                    "only Case 1 (cases.physics.law) supports gauss_newton so far",
+                    format!("{field}.gauss_newton.sensitivity"),
+                    "Cases 2 and 3 support only \"exact\" (the error-dynamics sensitivity is Case 1's)",
                 ));
             }
             if self.least_squares.is_some()
@@ -351,6 +399,19 @@ impl UpdateLaw {
                 1e3,
                 false,
             )?;
+            check_range(
+                &format!("{field}.gauss_newton.stabilized_forgetting"),
+                gn.stabilized_forgetting,
+                0.0,
+                1e3,
+                false,
+            )?;
+            if gn.stabilized_forgetting > 0.0 && gn.forgetting > 0.0 {
+                return Err(ConfigError::relation(
+                    format!("{field}.gauss_newton.stabilized_forgetting"),
+                    "stabilized forgetting replaces forgetting: give only one (set forgetting to 0)",
+                ));
+            }
             check_range(
                 &format!("{field}.gauss_newton.max_trace_factor"),
                 gn.max_trace_factor,

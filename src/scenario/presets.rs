@@ -182,6 +182,7 @@ impl Scenario {
                 prior_sd: 0.5,
                 forgetting: 0.0,
                 max_trace_factor: 1.0,
+                stabilized_forgetting: 0.0,
                 sensitivity: Sensitivity::Exact,
             }),
             ..UpdateLaw::default()

@@ -1,0 +1,257 @@
+//! The Gauss–Newton law with the exact sensitivity in every CLOE case: the sensitivity each
+//! case integrates against central differences of its own model, identification from
+//! positions and angles alone (Cases 2/3), and the settings' validation.
+#![allow(clippy::needless_range_loop)]
+
+use cloe_drone::estimator::{GaussNewton, Sensitivity, UpdateLaw};
+use cloe_drone::quadcopter::{N, P, Theta};
+use cloe_drone::scenario::{InitialEstimate, NoiseConfig};
+use cloe_drone::{Report, Scenario, Simulation};
+
+fn law(prior_sd: f64) -> UpdateLaw {
+    UpdateLaw {
+        gauss_newton: Some(GaussNewton {
+            prior_sd,
+            forgetting: 0.0,
+            max_trace_factor: 1.0,
+            stabilized_forgetting: 0.0,
+            sensitivity: Sensitivity::Exact,
+        }),
+        ..UpdateLaw::default()
+    }
+}
+
+/// The paper's flight with case `case` alone, for `horizon` s, starting from `theta0`.
+fn one_case(case: u8, horizon: f64, theta0: Theta, law: UpdateLaw) -> Scenario {
+    let mut s = Scenario::preset(&format!("case{case}")).unwrap();
+    s.horizon = horizon;
+    s.initial_estimate = InitialEstimate::Values(theta0);
+    s.cases.physics.law = law.clone();
+    s.cases.admittance.law = law.clone();
+    s.cases.nested.law = law;
+    s
+}
+
+/// Offset of S in a case's state under the Gauss–Newton law with the exact sensitivity.
+fn sens_offset(case: u8) -> usize {
+    match case {
+        1 => cloe_drone::estimator::physics::BASE_DIM,
+        _ => cloe_drone::estimator::filter::DIM,
+    }
+}
+
+/// With Θ̂ held (P(0) ≈ 0: prior σ 1e-12 relative), the S = ∂w/∂Θ̂ a case integrates equals
+/// central differences of that case's model output w with respect to Θ̂(0), the model run
+/// with the paper's law and Γ = 0, after 3 s of the paper's flight: to 1e-6 of each
+/// column's largest entry. For Cases 2/3 w is formed by their filters (20)/(27), so this
+/// also checks that S, the closed loop's sensitivity, is that of the filter-formed output.
+#[test]
+fn each_case_integrates_the_sensitivity_of_its_own_model() {
+    for case in 1..=3u8 {
+        let s = one_case(
+            case,
+            3.0,
+            Scenario::preset("paper").unwrap().theta0(),
+            law(1e-12),
+        );
+        let theta0 = s.theta0();
+        let mut sim = Simulation::new(s).unwrap();
+        sim.run_to_end();
+        let est = &sim.cases()[0].estimator;
+        let th = est.theta_hat();
+        for k in 0..P {
+            assert!(
+                (th[k] - theta0[k]).abs() <= 1e-9 * theta0[k].abs().max(1.0),
+                "Θ̂ held"
+            );
+        }
+        let off = sens_offset(case);
+        let sens: Vec<f64> = est.state()[off..off + 2 * N * P].to_vec();
+        let output = |theta: Theta| {
+            let mut s = one_case(case, 3.0, theta, UpdateLaw::default());
+            s.cases.physics.gamma = [0.0; P];
+            s.cases.admittance.gamma = [0.0; P];
+            s.cases.nested.gamma = [0.0; P];
+            let mut sim = Simulation::new(s).unwrap();
+            sim.run_to_end();
+            sim.cases()[0].estimator.output()
+        };
+        // Central differences, column p: ∂w/∂θ_p.
+        let fd: Vec<[f64; N]> = (0..P)
+            .map(|p| {
+                let d = 1e-5 * theta0[p].abs().max(0.1);
+                let (mut up, mut down) = (theta0, theta0);
+                up[p] += d;
+                down[p] -= d;
+                let (wu, wl) = (output(up), output(down));
+                core::array::from_fn(|i| (wu[i] - wl[i]) / (2.0 * d))
+            })
+            .collect();
+        // Compared as the effect of a relative change of each θ_p (S_ip·|θ_p|, the columns'
+        // natural scale), to 1e-6 of the row's largest: an unexcited column (θ5…θ7 here,
+        // ~1e-7 of the others) is checked against the excited ones, not its own rounding.
+        let mag = |p: usize| theta0[p].abs().max(0.1);
+        for i in 0..N {
+            let scale = (0..P).fold(1e-12_f64, |m, p| m.max((fd[p][i] * mag(p)).abs()));
+            for p in 0..P {
+                let got = sens[i * P + p];
+                assert!(
+                    ((got - fd[p][i]) * mag(p)).abs() <= 1e-6 * scale,
+                    "Case {case}: ∂w{i}/∂θ{}: S {got:.9e}, central difference {:.9e} (row scale {scale:.3e})",
+                    p + 1,
+                    fd[p][i]
+                );
+            }
+        }
+    }
+}
+
+/// The `robust` preset's flight (the paper's drone, a prior off by 20–40 % per physical
+/// quantity, the paper's noise, seed 1) with the Gauss–Newton law in Cases 2 and 3, which see
+/// positions and angles only: 1/m, A/m and g within 1 % (the robust-identification targets
+/// for these cases); θ6, θ7, which this flight leaves unexcited (ψ̇ ≈ 0), do not move.
+#[test]
+fn gauss_newton_identifies_from_positions_and_angles_alone() {
+    let mut s = Scenario::preset("robust").unwrap();
+    s.cases.physics.enabled = false;
+    s.cases.admittance.enabled = true;
+    s.cases.nested.enabled = true;
+    s.cases.admittance.law = law(0.5);
+    s.cases.nested.law = law(0.5);
+    let theta = s.theta_true();
+    let theta0 = s.theta0();
+    let mut sim = Simulation::new(s).unwrap();
+    sim.run_to_end();
+    let r = Report::of(&sim);
+    for c in &r.cases {
+        assert!(!c.diverged, "Case {} diverged", c.case);
+        let th = c.theta_hat;
+        for k in [0, 1, 8] {
+            let rel = (th[k] - theta[k]).abs() / theta[k].abs();
+            assert!(
+                rel < 0.01,
+                "Case {}: θ{} {:.3} % off",
+                c.case,
+                k + 1,
+                100.0 * rel
+            );
+        }
+        // θ6, θ7 multiply θ̇ψ̇ and φ̇ψ̇, ψ̇ ≈ 0 here (θ5 is excited a little, through θ8φ̇θ̇).
+        for k in 5..7 {
+            assert!(
+                (th[k] - theta0[k]).abs() <= 1e-5 * theta0[k].abs(),
+                "Case {}: θ{} moved",
+                c.case,
+                k + 1
+            );
+        }
+    }
+}
+
+/// The covariance takes the step's information before the step's update of Θ̂ (as a
+/// discrete recursive least squares does), so that the gain over a step never exceeds what
+/// the information allows: noise-free (σ floored at 1e-3), the `robust` preset's Case 1
+/// converges to 0.1 % on θ1, θ3, θ4, θ9 and 0.5 % on θ2 — with the update taken first it diverged at
+/// t = 0.125 s (θ̂5 driven to −426, the model's attitude pole beyond RK4's stability limit).
+#[test]
+fn noise_free_gauss_newton_case1_converges_from_the_robust_prior() {
+    let mut s = Scenario::preset("robust").unwrap();
+    s.noise = NoiseConfig {
+        position_mean_abs: [0.0; N],
+        velocity_mean_abs: [0.0; N],
+        ..NoiseConfig::default()
+    };
+    let theta = s.theta_true();
+    let mut sim = Simulation::new(s).unwrap();
+    sim.run_to_end();
+    let r = Report::of(&sim);
+    assert!(!r.cases[0].diverged, "{:?}", r.cases[0].divergence);
+    for (k, tol) in [(0, 1e-3), (1, 5e-3), (2, 1e-3), (3, 1e-3), (8, 1e-3)] {
+        let rel = (r.cases[0].theta_hat[k] - theta[k]).abs() / theta[k].abs();
+        assert!(rel < tol, "θ{} {:.4} % off", k + 1, 100.0 * rel);
+    }
+}
+
+/// Stabilized forgetting (`stabilized_forgetting` λ): P never exceeds P(0) (P(0) − P positive
+/// semidefinite), the directions the flight does not excite (θ6, θ7) stay at the prior, and on the
+/// `payload` preset (30 % of the mass dropped at 60 s) θ̂1 comes back within 5 % of the new
+/// truth, which the law without forgetting never does (its P has collapsed by then).
+#[test]
+fn stabilized_forgetting_bounds_the_covariance_and_tracks_a_payload_drop() {
+    let recovery = |lambda: f64| {
+        let mut s = Scenario::preset("payload").unwrap();
+        s.cases
+            .physics
+            .law
+            .gauss_newton
+            .as_mut()
+            .unwrap()
+            .stabilized_forgetting = lambda;
+        let mut sim = Simulation::new(s).unwrap();
+        let gain = |sim: &Simulation| {
+            *sim.cases()[0]
+                .estimator
+                .update_law()
+                .unwrap()
+                .0
+                .covariance()
+                .unwrap()
+        };
+        let p0 = gain(&sim);
+        sim.run_to_end();
+        let p = gain(&sim);
+        let r = Report::of(&sim);
+        assert!(!r.cases[0].diverged);
+        let d = nalgebra::SMatrix::<f64, P, P>::from_fn(|i, j| p0[i][j] - p[i][j]);
+        let min_eig = d.symmetric_eigen().eigenvalues.min();
+        let scale = (0..P).fold(0.0_f64, |m, k| m.max(p0[k][k]));
+        let tracking = cloe_drone::tracking::tracking(&sim);
+        let rec = tracking[0].cases[0]
+            .params
+            .iter()
+            .find(|q| q.theta == 1)
+            .unwrap()
+            .recovery_s;
+        (min_eig / scale, p, p0, rec)
+    };
+    let (min_eig, p, p0, rec) = recovery(0.3);
+    assert!(
+        min_eig >= -1e-9,
+        "P exceeds P(0): λ_min(P(0) − P) = {min_eig:.3e}·max P(0)"
+    );
+    for k in 5..7 {
+        assert!(
+            (p[k][k] - p0[k][k]).abs() <= 1e-6 * p0[k][k],
+            "θ{} left its prior: {} of {}",
+            k + 1,
+            p[k][k],
+            p0[k][k]
+        );
+    }
+    let rec = rec.expect("θ̂1 recovers with stabilized forgetting");
+    assert!(rec < 30.0, "recovery {rec} s");
+    let (.., none) = recovery(0.0);
+    assert_eq!(none, None, "without forgetting θ̂1 does not recover");
+}
+
+/// Cases 2/3 take only the exact sensitivity (the error-dynamics one is Case 1's); the
+/// error names the field.
+#[test]
+fn filter_cases_reject_the_error_dynamics_sensitivity() {
+    let mut s = Scenario::preset("paper").unwrap();
+    let mut l = law(0.5);
+    l.gauss_newton.as_mut().unwrap().sensitivity = Sensitivity::ErrorDynamics;
+    s.cases.admittance.law = l.clone();
+    let e = s.validate().unwrap_err();
+    assert_eq!(e.field, "cases.admittance.law.gauss_newton.sensitivity");
+    assert!(e.to_string().contains("exact"), "{e}");
+    let mut s = Scenario::preset("paper").unwrap();
+    s.cases.nested.law = l;
+    assert_eq!(
+        s.validate().unwrap_err().field,
+        "cases.nested.law.gauss_newton.sensitivity"
+    );
+    let mut s = Scenario::preset("paper").unwrap();
+    s.cases.nested.law = law(0.5);
+    s.validate().unwrap();
+}
