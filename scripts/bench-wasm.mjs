@@ -22,7 +22,7 @@ if (!Number.isInteger(reps) || reps < 1 || reps > 1000) {
 }
 // As src/bench.rs's CONFIGS: name, preset, the one case kept (0: the preset's cases).
 const CONFIGS = [['case1', 'case1', 0], ['case2', 'case2', 0], ['case3', 'case3', 0], ['all', 'paper', 0],
-  ['gn', 'robust', 0], ['ekf_qqd', 'compare', 4], ['ekf_q', 'compare', 5]];
+  ['gn', 'robust', 1], ['gn2', 'robust', 2], ['gn3', 'robust', 3], ['ekf_qqd', 'compare', 4], ['ekf_q', 'compare', 5]];
 const INFOS = pkg.caseInfo();
 
 /// The preset with only case `only` enabled (0: as it is).

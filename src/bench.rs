@@ -15,12 +15,14 @@ use std::time::Instant;
 
 /// Configurations measured, in order: name, preset, and the one case kept (0: the preset's
 /// cases as they are).
-pub const CONFIGS: [(&str, &str, u8); 7] = [
+pub const CONFIGS: [(&str, &str, u8); 9] = [
     ("case1", "case1", 0),
     ("case2", "case2", 0),
     ("case3", "case3", 0),
     ("all", "paper", 0),
-    ("gn", "robust", 0),
+    ("gn", "robust", 1),
+    ("gn2", "robust", 2),
+    ("gn3", "robust", 3),
     ("ekf_qqd", "compare", 4),
     ("ekf_q", "compare", 5),
 ];
@@ -34,8 +36,8 @@ pub fn scenario(preset: &str, only: u8) -> Scenario {
 /// Result for one configuration.
 #[derive(Clone, Debug, Serialize)]
 pub struct BenchResult {
-    /// "case1", "case2", "case3", "all", "gn" (the `robust` preset: Case 1 with the
-    /// Gauss–Newton law and the exact sensitivity), "ekf_qqd", "ekf_q" (Case 4 or 5, the
+    /// "case1", "case2", "case3", "all", "gn", "gn2", "gn3" (the `robust` preset with Case 1,
+    /// 2 or 3 alone: the Gauss–Newton law and the exact sensitivity), "ekf_qqd", "ekf_q" (Case 4 or 5, the
     /// Kalman comparators, alone on the paper's flight), or "rerunN" (a re-run of case N
     /// alone).
     pub config: String,

@@ -156,8 +156,8 @@ impl Scenario {
 
     /// The `robust` preset: identifying a drone from a prior, the settings of which a user
     /// keeps for a new drone, replacing only `plant` and `initial_estimate`. The paper's flight
-    /// and excitation adapted to the prior (`prior_adapted`), Case 1 with the Gauss–Newton law
-    /// and the exact sensitivity (`prior_sd` 0.5: the prior is believed within a factor of
+    /// and excitation adapted to the prior (`prior_adapted`), the three CLOE cases with the
+    /// Gauss–Newton law and the exact sensitivity (`prior_sd` 0.5: the prior is believed within a factor of
     /// about 1.6), no projection (a box around the prior was measured to make the family's
     /// results worse: 14 divergences of 60 instead of 12). The drone is the paper's; the prior
     /// a guess off by 20–40 % on each quantity.
@@ -166,7 +166,7 @@ impl Scenario {
         use crate::quadcopter::Physical;
         use crate::scenario::{InitialEstimate, PlantSpec};
         let paper = super::prior::paper_drone();
-        let mut s = Self::paper().only_case(1);
+        let mut s = Self::paper();
         s.plant = PlantSpec::Physical(paper).into();
         s.initial_estimate = InitialEstimate::Physical(Physical {
             mass: paper.mass * 1.3,
@@ -177,7 +177,7 @@ impl Scenario {
             g: paper.g,
         });
         s.prior_adapted = true;
-        s.cases.physics.law = UpdateLaw {
+        let law = UpdateLaw {
             gauss_newton: Some(GaussNewton {
                 prior_sd: 0.5,
                 forgetting: 0.0,
@@ -187,6 +187,9 @@ impl Scenario {
             }),
             ..UpdateLaw::default()
         };
+        s.cases.physics.law = law.clone();
+        s.cases.admittance.law = law.clone();
+        s.cases.nested.law = law;
         s
     }
 
