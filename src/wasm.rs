@@ -188,6 +188,13 @@ impl Playground {
         to_js(&Report::of(&self.sim))
     }
 
+    /// How each case tracked the drone's parameter changes so far (`cloe run --json`'s
+    /// `tracking`: per event of `plant.events` its `start`, `end`, `window_end` and per case
+    /// and changed parameter the recovery time, peak and integrated error); `[]` without events.
+    pub fn tracking(&self) -> Result<JsValue, JsValue> {
+        to_js(&crate::tracking::tracking(&self.sim))
+    }
+
     /// As `report()`, with the Cramér–Rao bound of the run for each case's sensors
     /// (`crlb_pct`) and each estimate's error in units of it (`efficiency`). Flies the drone
     /// 18 more times (≈ 5 runs of the drone alone): call it in a worker for long runs.

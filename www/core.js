@@ -51,6 +51,27 @@ export function coreError(e) {
   return { message: String(e?.message ?? e), field: typeof e?.field === 'string' ? e.field : null, kind: e?.kind ?? null };
 }
 
+// ------------------------------------------------------------- report
+
+/**
+ * A Playground's report (`pg.report()`) with each case's part of the tracking of the
+ * drone's parameter changes (`pg.tracking()`, only with `plant.events`) as that case's
+ * `tracking`: `[{ event, start, end, window_end, params: [{ theta, truth_before,
+ * truth_after, recovery_s, peak_error_pct, integrated_error_pct_s }] }]`. Per case, so that
+ * the page's merge of the workers' parts (each its own cases) keeps it with the case.
+ * @param {object} pg a Playground
+ */
+export function reportOf(pg) {
+  const r = pg.report();
+  const events = pg.tracking();
+  if (events.length) {
+    for (const c of r.cases) {
+      c.tracking = events.map(({ cases, ...e }) => ({ ...e, params: cases.find((x) => x.case === c.case)?.params ?? [] }));
+    }
+  }
+  return r;
+}
+
 // ------------------------------------------------------------- history
 
 /**

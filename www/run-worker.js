@@ -60,7 +60,7 @@ self.onmessage = async ({ data }) => {
     const ms = performance.now() - t0;
     const infos = core.enabledInfos(pg);
     const history = core.readHistory(pg, infos, { only: rerun.cases, drone: rerun.drone });
-    const { cases, ...top } = pg.report();
+    const { cases, ...top } = core.reportOf(pg);
     const reports = Object.fromEntries(cases.filter((c) => rerun.cases.includes(c.case)).map((c) => [c.case, c]));
     self.postMessage({ id: data.id, rerun, history, top, reports, steps: pg.stepsTaken(), ms }, core.buffersOf(history));
   } catch (e) {

@@ -193,7 +193,7 @@ export class Runner {
   /** Copies what the main-thread Playground recorded since the last pull. */
   pull() {
     const { pg, store } = this.state;
-    this.state.report = pg.report();
+    this.state.report = this.core.reportOf(pg);
     if (pg.historyLength() === store.n) return;
     const infos = this.infos;
     const h = this.core.readHistory(pg, infos, {

@@ -172,14 +172,47 @@ export function renderTables(root, report, { infos, labels, paper, isPaper, boun
         cell('td', c.alarm.detection_delay_s == null ? '–' : c.alarm.detection_delay_s.toFixed(3)),
         cell('td', String(c.alarm.false_alarms), c.alarm.false_alarms ? 'poor' : 'good'), cell('td', c.alarm.monitored_h.toFixed(3))]))
     : null;
+  const trTable = trackingTable(cases, THETA);
   root.replaceChildren(
     table(`Table II: estimates at t = ${report.time.toFixed(2)} s; |Θ̃| % = 100·|θ̂ − θ|/|θ|${isPaper ? ' (paper in brackets)' : ''}; CR σ: the Cramér–Rao bound`, head2, rows2),
     table(`Table III: mean |q measured − w|${isPaper ? ' (paper in brackets)' : ''}`, head3, rows3),
     table('Against the true state; ratio < 1: the model beats the sensors', headA, rowsA),
+    ...(trTable ? [trTable] : []),
     ...(fcTable ? [fcTable] : []),
     ...(alTable ? [alTable] : []),
     ...(exTable ? [exTable] : []),
   );
+}
+
+/** The recovery band of the core's tracking (`RECOVERY_BAND_PCT` in src/tracking.rs). */
+const RECOVERY_BAND_PCT = 5;
+
+/**
+ * The tracking of the drone's parameter changes (`plant.events`; each case's `tracking`, see
+ * core.js `reportOf`): one row per event, case and changed parameter, or null without events.
+ * `THETA`: the parameters' row names.
+ */
+function trackingTable(cases, THETA) {
+  const tc = cases.filter((c) => c.tracking?.length);
+  if (!tc.length) return null;
+  const rows = [];
+  const n = tc[0].tracking.length;
+  for (let e = 0; e < n; e++) {
+    for (const c of tc) {
+      const ev = c.tracking[e];
+      const span = ev.start === ev.end ? `Event ${ev.event + 1}: step at ${ev.start} s` : `Event ${ev.event + 1}: ramp ${ev.start}–${ev.end} s`;
+      for (const p of ev.params) {
+        const rec = p.recovery_s;
+        rows.push([cell('th', span), cell('th', `Case ${c.case}`), cell('td', THETA[p.theta - 1] ?? `θ${p.theta}`),
+          cell('td', `${fmt(p.truth_before)} → ${fmt(p.truth_after)}`),
+          cell('td', rec == null ? 'not recovered' : rec.toFixed(2), rec == null ? 'poor' : rec <= 10 ? 'good' : 'fair'),
+          cell('td', p.peak_error_pct.toFixed(2)), cell('td', p.integrated_error_pct_s.toFixed(2))]);
+      }
+    }
+  }
+  if (!rows.length) return null;
+  return table(`Tracking of the drone’s parameter changes (plant.events): per event, case and changed parameter, the time from the event’s end until θ̂ is back within ${RECOVERY_BAND_PCT} % of the new truth and stays there (to the next event or the end of the run), the peak error and the error integrated over that window`,
+    ['event', 'case', 'θ', 'truth before → after', 'recovery (s)', 'peak error %', '∫ error (%·s)'], rows);
 }
 
 /**
