@@ -6,6 +6,7 @@
 // one), changes one field and hands the copy to `onChange`; the JSON editor shows the same
 // scenario (`syncEditor`) and its Apply merges only the fields edited in it (`applyEdits`).
 import { formatJson, applyEdits } from './jsonedit.js';
+import { extraSections, fillDefaults } from './extras.js';
 
 // The per-case sections are built from the core's caseInfo() and the case's own fields in
 // the scenario, so a case added to the core gets its controls with no edit here.
@@ -86,18 +87,20 @@ export function renderControls(root, scenario, onChange, ctx) {
     onChange(next, meta);
   };
 
-  const number = (path, label, { step = 'any', title, full = label } = {}) => {
+  // `scenario`: where the shown value is read (default: the scenario); `fill`: a field the
+  // normalized scenario leaves out at its defaults (extras.js), filled in before the edit.
+  const number = (path, label, { step = 'any', title, full = label, scenario: view = s, fill } = {}) => {
     const id = `c${uid++}`;
     // type=text keeps what was typed on screen (a number input empties letters and 1e309).
     const input = el('input', { id, type: 'text', 'data-path': path, 'data-label': full, title, inputmode: 'decimal', autocomplete: 'off', spellcheck: 'false' });
     if (full !== label) input.setAttribute('aria-label', full);
-    const v = getPath(s, path);
+    const v = getPath(view, path);
     input.value = v === null || v === undefined ? '' : String(v);
     input.addEventListener('change', () => {
       const t = input.value.trim();
       const n = t === '' ? NaN : Number(t);
       if (!Number.isFinite(n)) onChange(null, { path, label: full, text: t });
-      else edit((o) => setPath(o, path, n), { path, label: full });
+      else edit((o) => { fillDefaults(o, fill); setPath(o, path, n); }, { path, label: full });
     });
     return el('div', { class: 'field' }, el('label', { for: id, text: label }), input);
   };
@@ -108,11 +111,15 @@ export function renderControls(root, scenario, onChange, ctx) {
     return box;
   };
 
-  const checkbox = (path, label) => {
+  const checkbox = (path, label, { scenario: view = s, fill, then } = {}) => {
     const id = `c${uid++}`;
     const input = el('input', { id, type: 'checkbox', 'data-path': path, 'data-label': label });
-    input.checked = !!getPath(s, path);
-    input.addEventListener('change', () => edit((o) => setPath(o, path, input.checked), { path, label }));
+    input.checked = !!getPath(view, path);
+    input.addEventListener('change', () => edit((o) => {
+      fillDefaults(o, fill);
+      setPath(o, path, input.checked);
+      then?.(o, input.checked);
+    }, { path, label }));
     return el('div', { class: 'field check' }, input, el('label', { for: id, text: label }));
   };
 
@@ -225,6 +232,9 @@ export function renderControls(root, scenario, onChange, ctx) {
     ie.appendChild(number('initial_estimate.scale', 'scale', { full: 'Θ̂(0) scale × Θ' }));
   }
   root.appendChild(section('Initial estimate Θ̂(0)', false, ie));
+
+  // The drone's parameter changes, the forecasts and the intent-change alarm (extras.js).
+  for (const sec of extraSections(s, { el, number, checkbox, section, help, edit, onChange, uid: () => uid++ })) root.appendChild(sec);
 
   // Cases: enabled, then each numeric vector of the case's settings (9 = per parameter,
   // 6 = per coordinate); the update law and anything else is edited as JSON.

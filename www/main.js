@@ -131,9 +131,13 @@ function refreshStale() {
   views.showStale(state);
 }
 
-/** The control's message: its label, then the core's text without the field's JSON path. */
-function fieldMessage(label, message) {
-  return `${label}: ${message.replace(/^invalid scenario field `[^`]*`: /, '')}`;
+/**
+ * The control's message: its label, then the core's text without the field's JSON path —
+ * kept when the core names another field than the control's (e.g. a list's item, or the
+ * relation between two fields).
+ */
+function fieldMessage(label, message, same = true) {
+  return `${label}: ${same ? message.replace(/^invalid scenario field `[^`]*`: /, '') : message}`;
 }
 
 /**
@@ -167,7 +171,7 @@ function applyScenario(candidate, { rerender = true, fromUrl = false, path = nul
   } catch (e) {
     const err = core.coreError(e);
     if (fromUrl) return err.message;
-    if (path) state.messages.fields[path] = fieldMessage(label ?? path, err.message);
+    if (path) state.messages.fields[path] = fieldMessage(label ?? path, err.message, err.field === path);
     else state.messages.config = err.message;
     showFieldErrors($('controls'), state.messages.fields, path ? null : err.field);
     if (editor) $('controls').querySelector('textarea[data-path=""]')?.setAttribute('aria-invalid', 'true');
@@ -207,7 +211,7 @@ function applyScenario(candidate, { rerender = true, fromUrl = false, path = nul
   return null;
 }
 
-function onControlChange(next, { structural = false, error, path = null, label = null, text, editor = false } = {}) {
+function onControlChange(next, { structural = false, error, path = null, label = null, text, message, editor = false } = {}) {
   if (error) {
     state.messages.config = error;
     $('controls').querySelector('textarea[data-path=""]')?.setAttribute('aria-invalid', 'true');
@@ -218,7 +222,7 @@ function onControlChange(next, { structural = false, error, path = null, label =
   if (next === null) {
     // Not a finite number: the core's range for the field, without running anything.
     const shown = text === '' ? 'an empty field' : `“${text.length > 24 ? text.slice(0, 24) + '…' : text}”`;
-    state.messages.fields[path] = `${label}: ${shown} is not a finite number; ${allowedRange(path)}.`;
+    state.messages.fields[path] = message ? `${label}: ${message}.` : `${label}: ${shown} is not a finite number; ${allowedRange(path)}.`;
     showFieldErrors($('controls'), state.messages.fields);
     views.renderMessages(state);
     refreshStale();

@@ -8,7 +8,8 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
-import { spawn } from 'node:child_process';
+import os from 'node:os';
+import { spawn, execFileSync } from 'node:child_process';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
 
@@ -925,6 +926,130 @@ test('forecasts and intent-change alarms of the run appear as tables when the sc
   assert.equal(rows.length, 3 * 2);
   for (const r of rows) assert.match(r[2], /^\d+\.\d{4}$/, `forecast cell ${r[2]}`);
   assert.doesNotMatch(text, /NaN/);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+/** The scenario in the page's URL (`#s=`, the complete normalized scenario). */
+const hashOf = (page) => page.evaluate(() => JSON.parse(decodeURIComponent(location.hash.slice(3))));
+
+/** The rows (cell texts) of the table of `#tables` whose caption matches `re`, or null. */
+const tableRows = (page, re) => page.$$eval('#tables table', (ts, src) => {
+  const t = ts.find((x) => new RegExp(src).test(x.querySelector('caption')?.textContent ?? ''));
+  return t ? [...t.querySelectorAll('tbody tr')].map((r) => [...r.children].map((c) => c.textContent)) : null;
+}, re.source);
+
+/** `cloe run --json` of `scenario` (the native CLI, built by scripts/test.sh). */
+function cliRun(scenario) {
+  const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'cloe-e2e-'));
+  const file = path.join(dir, 'scenario.json');
+  fs.writeFileSync(file, JSON.stringify(scenario));
+  try {
+    return JSON.parse(execFileSync(path.join(root, 'target/release/cloe'), ['run', '--config', file, '--json'], { encoding: 'utf8', maxBuffer: 1 << 26 }));
+  } finally {
+    fs.rmSync(dir, { recursive: true, force: true });
+  }
+}
+
+test('the payload preset shows the tracking of the drone’s parameter change, equal to cloe run --json', async () => {
+  // The payload drop moved to t = 12 s of a 25 s run (short for the test).
+  const events = [{ at: 12, scale: { mass: 0.7, ixx: 0.7, iyy: 0.7, izz: 0.7 } }];
+  const { page, problems } = await open(`${origin}${BASE}?preset=payload#s=${encodeURIComponent(JSON.stringify({ horizon: 25, plant: { events } }))}`);
+  const rows = await tableRows(page, /^Tracking of the drone’s parameter changes/);
+  assert.ok(rows, 'a tracking table');
+  const cli = cliRun(await hashOf(page)).tracking;
+  const want = cli.flatMap((e) => e.cases.flatMap((c) => c.params.map((p) => [
+    `Event ${e.event + 1}: step at ${e.start} s`, `Case ${c.case}`, p.theta,
+    p.recovery_s == null ? 'not recovered' : p.recovery_s.toFixed(2), p.peak_error_pct.toFixed(2), p.integrated_error_pct_s.toFixed(2)])));
+  assert.ok(want.length >= 5, 'mass and inertias changed: θ1…θ5 at least');
+  assert.deepEqual(rows.map((r) => [r[0], r[1], Number(/^θ(\d)/.exec(r[2])[1]), r[4], r[5], r[6]]), want);
+  for (const r of rows) assert.match(r[3], /^-?\d+\.\d+ → -?\d+\.\d+$/);
+  // Without events, no tracking table.
+  const other = await open(`${origin}${BASE}?preset=payload#s=${encodeURIComponent(JSON.stringify({ horizon: 5, plant: { events: [] } }))}`);
+  assert.equal(await tableRows(other.page, /^Tracking/), null);
+  assert.deepEqual([...problems, ...other.problems], []);
+  await other.page.close();
+  await page.close();
+});
+
+test('controls of forecasts, alarm and drone changes: in the URL, restored on reload, reflected by the run; errors name the field', async () => {
+  const { page, problems } = await open(`${origin}${BASE}#s=${encodeURIComponent(JSON.stringify({ horizon: 12 }))}`);
+  const openSection = (title) => page.evaluate((t) => [...document.querySelectorAll('#controls details')].find((d) => d.querySelector('summary').textContent.startsWith(t)).open = true, title);
+  await openSection('Forecasts');
+  await openSection('Intent-change alarm');
+  await openSection('Drone changes');
+  assert.equal((await hashOf(page)).forecast, undefined, 'defaults: not in the scenario');
+  assert.equal(await tableRows(page, /^Forecasts/), null);
+  // Forecasts on: from the core's defaults, starting at half the 12 s horizon.
+  await page.check('[data-path="forecast.enabled"]');
+  await waitDone(page);
+  assert.deepEqual((await hashOf(page)).forecast, { enabled: true, every: 1, horizons: [1, 2, 5], start: 6 });
+  await setControl(page, 'forecast.horizons', '1, 3');
+  await setControl(page, 'forecast.every', 0.5);
+  assert.deepEqual((await hashOf(page)).forecast, { enabled: true, every: 0.5, horizons: [1, 3], start: 6 });
+  let rows = await tableRows(page, /^Forecasts/);
+  assert.deepEqual(rows.map((r) => [r[0], r[1]]), [1, 2, 3].flatMap((n) => [[`Case ${n}`, '1'], [`Case ${n}`, '3']]));
+  // Issued at 6, 6.5, … s and scored when due before the 12 s horizon (one due at exactly
+  // 12 s is not: the run's last step starts before it): 6 at 3 s (6.0 … 8.5 s), 10 at 1 s (6.0 … 10.5 s).
+  assert.deepEqual([rows[0][5], rows[1][5]], ['10', '6']);
+  // A bad list item and a decreasing list: messages naming the field; the URL keeps the valid scenario.
+  await setControl(page, 'forecast.horizons', '1, x');
+  assert.match(await page.textContent('#messages'), /Forecasts: horizons \(s, comma list\): item 2, “x”, is not a finite number.*\(scenario field forecast\.horizons\)/);
+  await setControl(page, 'forecast.horizons', '3, 1');
+  assert.match(await page.textContent('#messages'), /forecast\.horizons\[1\].*must increase/);
+  assert.deepEqual((await hashOf(page)).forecast.horizons, [1, 3]);
+  await setControl(page, 'forecast.horizons', '1, 3');
+  // The alarm: on, a threshold and a window; its table appears.
+  await page.check('[data-path="alarm.enabled"]');
+  await waitDone(page);
+  await setControl(page, 'alarm.threshold', 6);
+  await setControl(page, 'alarm.window', 0.4);
+  await setControl(page, 'alarm.start', 5);
+  const alarm = (await hashOf(page)).alarm;
+  assert.deepEqual([alarm.enabled, alarm.threshold, alarm.window, alarm.start], [true, 6, 0.4, 5]);
+  assert.ok(await tableRows(page, /^Intent-change alarm/), 'an alarm table');
+  await setControl(page, 'alarm.threshold', 0.5);
+  assert.match(await page.textContent('#messages'), /Alarm: threshold \(× baseline\): must be .*\(scenario field alarm\.threshold\)/);
+  await setControl(page, 'alarm.threshold', 6);
+  // A drone change: a step, then its mass factor; the tracking table follows.
+  await page.click('[data-add-event="step"]');
+  await waitDone(page);
+  assert.deepEqual((await hashOf(page)).plant.events, [{ at: 6, scale: { mass: 0.7 } }]);
+  await setControl(page, 'plant.events[0].scale.mass', 0.8);
+  await setControl(page, 'plant.events[0].scale.drag', 1.2);
+  await setControl(page, 'plant.events[0].at', 4);
+  assert.deepEqual((await hashOf(page)).plant.events, [{ at: 4, scale: { mass: 0.8, drag: 1.2 } }]);
+  rows = await tableRows(page, /^Tracking/);
+  // Mass and drag changed: θ1 = 1/m and θ2 = A/m, for each of the three cases.
+  assert.deepEqual(rows.map((r) => [r[0], r[1], r[2].split(' ')[0]]), [1, 2, 3].flatMap((n) => [['Event 1: step at 4 s', `Case ${n}`, 'θ1'], ['Event 1: step at 4 s', `Case ${n}`, 'θ2']]));
+  await setControl(page, 'plant.events[0].scale.drag', -1);
+  assert.match(await page.textContent('#messages'), /Event 1: drag factor: must be .*\[0, 100\].*\(scenario field plant\.events\[0\]\.scale\.drag\)/);
+  await setControl(page, 'plant.events[0].scale.drag', 1.2);
+  await page.click('[data-add-event="ramp"]');
+  await waitDone(page);
+  const ramp = (await hashOf(page)).plant.events[1];
+  assert.ok(ramp.from >= 4 && ramp.to > ramp.from && ramp.to <= 12 && ramp.scale.drag === 1.5, JSON.stringify(ramp));
+  assert.doesNotMatch(await page.textContent('#tables'), /NaN|undefined/);
+  // Reload: the controls and the run come back from the URL.
+  const before = { hash: await hashOf(page), tables: await tableText(page), digest: await digest(page) };
+  await page.reload();
+  await waitDone(page);
+  assert.deepEqual(await hashOf(page), before.hash);
+  assert.equal(await tableText(page), before.tables);
+  assert.equal(await digest(page), before.digest);
+  assert.equal(await page.inputValue('[data-path="forecast.horizons"]'), '1, 3');
+  assert.equal(await page.inputValue('[data-path="alarm.threshold"]'), '6');
+  assert.equal(await page.inputValue('[data-path="plant.events[0].scale.mass"]'), '0.8');
+  assert.equal(await page.inputValue('[data-path="plant.events[0].scale.ixx"]'), '');
+  assert.equal(await page.isChecked('[data-path="forecast.enabled"]'), true);
+  // Remove both events: no tracking table, no events in the URL.
+  await openSection('Drone changes');
+  await page.click('button[aria-label="Remove event 2"]');
+  await waitDone(page);
+  await page.click('button[aria-label="Remove event 1"]');
+  await waitDone(page);
+  assert.equal((await hashOf(page)).plant.events, undefined);
+  assert.equal(await tableRows(page, /^Tracking/), null);
   assert.deepEqual(problems, []);
   await page.close();
 });
