@@ -23,21 +23,23 @@ function plotWidth(container, min = 220) {
 }
 
 /**
- * One uPlot chart. `series` = [{ label, color, width?, dash?, points? }]; data arrays given
+ * One uPlot chart. `series` = [{ label, color, width?, dash?, points? }] (`points`: mark
+ * each sample, for sparse series); data arrays given
  * to `setData` must be as long as `t` (missing samples as null, drawn as gaps).
  */
 export class TimePlot {
   /**
    * `compact` (embeds): a third less tall, no legend (the page's key names the series).
+   * `x`: the x axis' name and label (default time, `{ name: 't', label: 't (s)' }`).
    */
-  constructor(container, { title, unit, series, height = 190, sync = null, log = false, compact = false }) {
+  constructor(container, { title, unit, series, height = 190, sync = null, log = false, compact = false, x = { name: 't', label: 't (s)' } }) {
     if (compact) height = Math.round(height * 0.62);
     this.wrap = document.createElement('div');
     this.wrap.className = 'plot';
     // Reachable by keyboard: a focusable figure named by its title (the legend reads values).
     this.wrap.tabIndex = 0;
     this.wrap.setAttribute('role', 'figure');
-    this.wrap.setAttribute('aria-label', `${title}: chart over time t; its legend lists the values at the end of the run`);
+    this.wrap.setAttribute('aria-label', x.name === 't' ? `${title}: chart over time t; its legend lists the values at the end of the run` : `${title}: chart against ${x.name}; its legend lists the values at the largest ${x.name}`);
     container.appendChild(this.wrap);
     this.series = series;
     this.compact = compact;
@@ -50,18 +52,18 @@ export class TimePlot {
       cursor: sync ? { sync: { key: sync } , drag: { x: true, y: false } } : { drag: { x: true, y: false } },
       // Compact: no axis labels (the title names the quantity, the key says t is in s).
       axes: compact ? [{ size: 26 }, { size: 44 }] : [
-        { label: 't (s)', size: 36, labelSize: 14 },
+        { label: x.label, size: 36, labelSize: 14 },
         { label: unit, size: 58, labelSize: 16 },
       ],
       series: [
         // Away from the plot the legend reads the end of the run, not "–".
-        { label: 't', value: (u, v, si, idx) => { const x = idx == null ? lastValue(u, 0) : v; return x == null ? '' : `${x.toFixed(2)} s${idx == null ? ' (end)' : ''}`; } },
+        { label: x.name, value: (u, v, si, idx) => { const t = idx == null ? lastValue(u, 0) : v; return t == null ? '' : `${t.toFixed(2)} s${idx == null ? (x.name === 't' ? ' (end)' : ' (largest)') : ''}`; } },
         ...series.map((s) => ({
           label: s.label,
           stroke: s.color,
           width: s.width ?? 1.5,
           dash: s.dash,
-          points: { show: false },
+          points: s.points ? { show: true, size: 6, fill: s.color } : { show: false },
           spanGaps: false,
           value: (u, v, si, idx) => { const x = idx == null ? lastValue(u, si) : v; return x == null ? '–' : fmt(x); },
         })),

@@ -2,7 +2,7 @@
 // snippet for the chosen panels. Text only (textContent / value), no markup from the URL.
 import { shortLink, PLOTS } from './url.js';
 
-const NAMES = { path: '3-D path', states: 'position and orientation', theta: 'θ̂ against the truth', errors: 'inference error', sweep: 'seed sweep', family: 'drone family', tables: 'tables' };
+const NAMES = { path: '3-D path', states: 'position and orientation', theta: 'θ̂ against the truth', errors: 'inference error', forecast: 'forecast error against horizon', sweep: 'seed sweep', family: 'drone family', tables: 'tables' };
 
 /**
  * The short link of `scenario` (nearest preset + the differing fields), keeping the page's

@@ -1,10 +1,10 @@
 // Shareable state: the complete scenario lives in the URL hash as `#s=<URI-encoded JSON>`;
-// the view options live in the query: `?embed=1&plots=path,states,theta,errors,sweep,family,tables`.
+// the view options live in the query: `?embed=1&plots=path,states,theta,errors,forecast,sweep,family,tables`.
 // Nothing read from the URL is ever inserted as HTML: it is parsed here, validated by the
 // WebAssembly core, and shown only through textContent.
 
 /** Plots that `?plots=` may select, in page order. */
-export const PLOTS = ['path', 'states', 'theta', 'errors', 'sweep', 'family', 'tables'];
+export const PLOTS = ['path', 'states', 'theta', 'errors', 'forecast', 'sweep', 'family', 'tables'];
 
 /** Longest hash accepted (characters); a complete scenario is about 3 000. */
 export const MAX_HASH = 40000;

@@ -49,8 +49,8 @@ export function showStopped(state, time) {
 
 function destroyPlots(state) {
   if (!state.plots) return;
-  for (const p of [...state.plots.states, ...state.plots.theta, ...state.plots.errors]) p.u.destroy();
-  for (const id of ['states-grid', 'theta-grid', 'errors-grid']) $(id).replaceChildren();
+  for (const p of [...state.plots.states, ...state.plots.theta, ...state.plots.errors, state.plots.forecast]) p.u.destroy();
+  for (const id of ['states-grid', 'theta-grid', 'errors-grid', 'forecast-grid']) $(id).replaceChildren();
 }
 
 /** (Re)builds every chart for the enabled cases (a layout and paint of ≈ 0.1 s). */
@@ -105,8 +105,26 @@ export function buildPlots(state) {
     compact,
     series: caseSeries,
   }));
+  // Forecast error against horizon (scenario `forecast`): per case its forecast (solid, with
+  // points) and its true-Θ anchor (thin, dashed, the same colour); the constant-velocity
+  // extrapolation of the measurements is the same for every case (grey).
+  const forecast = new TimePlot($('forecast-grid'), {
+    title: 'RMS position error ‖p̂ − p‖ of the forecasts (m, log scale) against the horizon',
+    unit: 'RMS ‖p̂ − p‖ (m)',
+    log: true,
+    compact,
+    height: 300,
+    x: { name: 'horizon', label: 'horizon (s)' },
+    series: [
+      ...infos.flatMap((i) => [
+        { label: `${styles[i.number].label} forecast`, color: styles[i.number].color, width: 2, dash: dashes[i.number], points: true },
+        { label: `${styles[i.number].label} true Θ`, color: styles[i.number].color, width: 1, dash: [3, 3], points: true },
+      ]),
+      { label: 'constant velocity', color: 'rgb(120,130,140)', width: 1.6, dash: [8, 3, 2, 3], points: true },
+    ],
+  });
   state.path ??= new Path3D($('path3d'));
-  state.plots = { states, theta: thetas, errors, bounds: bounds.map((i) => i.number) };
+  state.plots = { states, theta: thetas, errors, forecast, bounds: bounds.map((i) => i.number) };
   state.view.hidden = state.view.hidden.filter((n) => state.cases.includes(n));
   renderKey(state);
   applyHidden(state);
@@ -177,6 +195,8 @@ function applyHidden(state) {
     for (const p of plots.theta) p.show(1 + c, on);
     for (const p of plots.errors.slice(0, 2)) p.show(1 + c, on);
     plots.errors[plots.errors.length - 1].show(1 + c, on);
+    plots.forecast.show(1 + 2 * c, on);
+    plots.forecast.show(2 + 2 * c, on);
     const b = plots.bounds.indexOf(n);
     if (b >= 0) plots.errors[2 + b].wrap.hidden = !on;
   });
@@ -185,7 +205,7 @@ function applyHidden(state) {
 /** Fits every chart to its box. */
 export function resizeAll(state) {
   if (!state.plots) return;
-  for (const p of [...state.plots.states, ...state.plots.theta, ...state.plots.errors]) p.resize();
+  for (const p of [...state.plots.states, ...state.plots.theta, ...state.plots.errors, state.plots.forecast]) p.resize();
   state.path?.resize();
 }
 
@@ -233,6 +253,7 @@ export function drawAll(state) {
     }
     plots.errors[next].setData(t, cols((c) => positive(store.theory[c].lyapunov)));
   }
+  if (visible(state, 'forecast')) drawForecast(state);
   drawPath(state);
   const report = state.report;
   if (report) {
@@ -250,6 +271,38 @@ export function drawAll(state) {
   renderMessages(state);
 }
 
+/**
+ * The forecast error against horizon from the report's per-case `forecast` (RMS position
+ * error of the forecast, of the true-Θ anchor and of the constant-velocity anchor per
+ * horizon); the chart is hidden and a note says why when the run has no forecasts.
+ */
+function drawForecast(state) {
+  const p = state.plots.forecast;
+  const cases = state.report?.cases ?? [];
+  const fc = cases.filter((c) => c.forecast);
+  const note = $('forecast-note');
+  const scored = fc.some((c) => c.forecast.some((h) => h.forecasts > 0));
+  p.wrap.hidden = !scored;
+  if (!scored) {
+    note.textContent = !state.report ? '' : fc.length
+      ? 'No forecast has come due yet (run further: a forecast is scored when the run reaches its horizon).'
+      : 'This run makes no forecasts: turn them on under “Forecasts” in the controls (or set forecast.enabled in the scenario JSON).';
+    p.setData([], state.cases.flatMap(() => [[], []]).concat([[]]));
+    return;
+  }
+  note.textContent = `Forecasts every ${state.scenario.forecast?.every ?? '–'} s from t = ${state.scenario.forecast?.start ?? '–'} s, each scored against the drone’s true position when the run reaches its time. Per case (its colour): thick with dots, its forecast; thin dashed, the same inferred state rolled forward with the true Θ; grey dash-dot, the constant-velocity extrapolation of the measurements.`;
+  const hs = fc[0].forecast.map((h) => h.horizon_s);
+  const pos = (v) => (v != null && v > 0 ? v : null);
+  const byCase = (n) => cases.find((c) => c.case === n)?.forecast ?? [];
+  const arrays = state.cases.flatMap((n) => {
+    const f = byCase(n);
+    return [hs.map((_, j) => pos(f[j]?.rms_position_m)), hs.map((_, j) => pos(f[j]?.rms_position_true_theta_m))];
+  });
+  arrays.push(hs.map((_, j) => pos(fc[0].forecast[j].rms_position_constant_velocity_m)));
+  p.setData(hs, arrays);
+}
+
+/** Updates the line under the tables (the bound's progress). */
 /** Updates the line under the tables (the bound's progress). */
 export function drawBoundNote(state) {
   if (state.report && visible(state, 'tables')) renderBoundNote($('bound-status'), state.report, state.bound);

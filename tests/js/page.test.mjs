@@ -1053,3 +1053,30 @@ test('controls of forecasts, alarm and drone changes: in the URL, restored on re
   assert.deepEqual(problems, []);
   await page.close();
 });
+
+test('the forecast error against horizon: the core’s RMS per case and its two anchors; ?embed=1&plots=forecast shows it alone', async () => {
+  const s = { horizon: 12, forecast: { enabled: true, every: 0.5, horizons: [0.5, 1, 2], start: 4 } };
+  const { page, problems } = await open(`${origin}${BASE}?embed=1&plots=forecast#s=${encodeURIComponent(JSON.stringify(s))}`, { width: 800, height: 600 });
+  const shown = await page.$$eval('[data-plot]', (ps) => ps.filter((p) => !p.hidden).map((p) => p.dataset.plot));
+  assert.deepEqual(shown, ['forecast']);
+  const inks = await inkPerCanvas(page);
+  assert.equal(inks.length, 1, 'one chart');
+  assert.ok(inks[0].ink > 2000, `forecast chart ink ${inks[0].ink}`);
+  // The plotted numbers are the core's, bit for bit (cloe run --json of the same scenario).
+  const data = await page.evaluate(() => globalThis.cloeTest.forecastPlot());
+  const cli = cliRun(await hashOf(page));
+  assert.deepEqual(data[0], [0.5, 1, 2]);
+  const want = cli.cases.flatMap((c) => [c.forecast.map((h) => h.rms_position_m), c.forecast.map((h) => h.rms_position_true_theta_m)]);
+  want.push(cli.cases[0].forecast.map((h) => h.rms_position_constant_velocity_m));
+  assert.deepEqual(data.slice(1), want);
+  assert.equal(data.length, 1 + 3 * 2 + 1, 'horizons, 3 cases × (forecast, true Θ), constant velocity');
+  for (const series of data.slice(1)) for (const v of series) assert.ok(Number.isFinite(v) && v > 0, JSON.stringify(series));
+  await page.screenshot({ path: path.join(shots, 'embed-forecast-800x600.png') });
+  // Without forecasts: no chart, a note saying how to turn them on.
+  const other = await open(`${origin}${BASE}?embed=1&plots=forecast#s=${encodeURIComponent(JSON.stringify({ horizon: 3 }))}`, { width: 800, height: 600 });
+  assert.equal((await inkPerCanvas(other.page)).length, 0);
+  assert.match(await other.page.textContent('#forecast-note'), /no forecasts: turn them on under “Forecasts”/);
+  assert.deepEqual([...problems, ...other.problems], []);
+  await other.page.close();
+  await page.close();
+});

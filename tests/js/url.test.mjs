@@ -88,7 +88,7 @@ test('plots: unknown names ignored with a message, known ones kept in page order
 test('the returned plots list is a copy', () => {
   const r = readUrl(BASE);
   r.plots.push('x');
-  assert.deepEqual(PLOTS, ['path', 'states', 'theta', 'errors', 'sweep', 'family', 'tables']);
+  assert.deepEqual(PLOTS, ['path', 'states', 'theta', 'errors', 'forecast', 'sweep', 'family', 'tables']);
 });
 
 test('an unparsable address', () => {
