@@ -79,7 +79,7 @@ test('plots: unknown names ignored with a message, known ones kept in page order
   const r = readUrl(`${BASE}?plots=theta,<b>x</b>,path,,theta`);
   assert.deepEqual(r.plots, ['path', 'theta']);
   assert.equal(r.errors.length, 1);
-  assert.match(r.errors[0], /unknown plots <b>x<\/b>; allowed: path, states, theta, errors, sweep, family, tables/);
+  assert.match(r.errors[0], /unknown plots <b>x<\/b>; allowed: path, states, theta, errors, forecast, sweep, family, tables/);
   const none = readUrl(`${BASE}?plots=nothing`);
   assert.deepEqual(none.plots, PLOTS, 'no valid name: all plots');
   assert.deepEqual(readUrl(`${BASE}?plots=`).plots, PLOTS);
