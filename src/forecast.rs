@@ -13,6 +13,12 @@
 //! and exogenous inputs as the drone, so with the true Θ and the true state it reproduces
 //! the drone's future up to the excitation clock's rounding). ẇ of a filter case (2, 3) is
 //! its solution's derivative with Θ̂ held. Allocation-free after set-up.
+//!
+//! For the page's ghost curves each case also records the **paths** of its forecasts of the
+//! longest horizon: the position (x, y, z) of the model's roll-out every `record_every` steps
+//! (the history's sampling) and at the horizon, see [`ForecastPaths`]. Recording reads the
+//! roll-out only (no number of the run changes); its buffers are sized at set-up for every
+//! forecast of the run (every m-th forecast beyond [`MAX_PATH_VALUES`]).
 
 use crate::controller::{Gains, closed_loop};
 use crate::estimator::{Estimator, OUTPUT_LIMIT, StepContext};
@@ -58,6 +64,37 @@ pub struct Forecaster {
     clock: ExoClock,
     pending: Vec<Pending>,
     sums: Vec<Sums>,
+    /// Steps between the recorded points of a path (the history's `record_every`).
+    path_every: u64,
+    /// Points per recorded path.
+    path_points: usize,
+    /// Record every `path_stride`-th forecast (1 unless the run has very many).
+    path_stride: u64,
+    /// Issue times (s) of the recorded paths, and their points (x, y, z per point, path after
+    /// path); pre-allocated.
+    path_times: Vec<f64>,
+    path_values: Vec<f64>,
+}
+
+/// Largest number of values (3 per point) of the recorded forecast paths of one case (8 MB).
+pub const MAX_PATH_VALUES: usize = 1 << 20;
+
+/// The recorded paths of one case's forecasts of the longest horizon: path `i` was issued at
+/// `times[i]` (s) from the case's inferred state then; its `points` points are
+/// `values[3·(i·points + j) ..][..3]` = (x, y, z) (m) at `times[i] + step(j)`, where the
+/// j-th point is `j·record_every` steps ahead and the last one at the longest horizon
+/// (exactly the forecast that is scored there). A roll-out that left the model's range is NaN
+/// from there on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ForecastPaths<'a> {
+    /// Issue times (s).
+    pub times: &'a [f64],
+    /// Points per path.
+    pub points: usize,
+    /// Steps between points (the last interval may be shorter: it ends at the horizon).
+    pub every_steps: u64,
+    /// (x, y, z) per point, path after path.
+    pub values: &'a [f64],
 }
 
 impl Forecaster {
@@ -72,16 +109,46 @@ impl Forecaster {
         let every = (f.every / s.dt).round().max(1.0) as u64;
         // At most ceil(H_max / every) + 1 forecasts of each horizon are in flight.
         let cap = steps.len() * (steps.iter().max().copied().unwrap_or(1) / every + 2) as usize;
+        let start = (f.start / s.dt).round() as u64;
+        // Forecasts issued at the starts of steps start, start + every, … < the run's steps.
+        let total = s.steps();
+        let issued = if start < total {
+            ((total - 1 - start) / every + 1) as usize
+        } else {
+            0
+        };
+        let last = steps.last().copied().unwrap_or(0);
+        let path_every = (s.record_every as u64).max(1);
+        let path_points = (last / path_every) as usize + 1 + usize::from(last % path_every != 0);
+        let per_path = 3 * path_points;
+        let fit = (MAX_PATH_VALUES / per_path).max(1);
+        let path_stride = issued.div_ceil(fit).max(1) as u64;
+        let recorded = issued.div_ceil(path_stride as usize);
         Self {
             gains: s.controller.clone(),
             dt: s.dt,
             every,
-            start: (f.start / s.dt).round() as u64,
+            start,
             horizons: f.horizons.clone(),
             steps,
             clock: ExoClock::new(s),
             pending: Vec::with_capacity(cap),
             sums: vec![Sums::default(); f.horizons.len()],
+            path_every,
+            path_points,
+            path_stride,
+            path_times: Vec::with_capacity(recorded),
+            path_values: Vec::with_capacity(recorded * per_path),
+        }
+    }
+
+    /// The recorded forecast paths so far (see [`ForecastPaths`]).
+    pub fn paths(&self) -> ForecastPaths<'_> {
+        ForecastPaths {
+            times: &self.path_times,
+            points: self.path_points,
+            every_steps: self.path_every,
+            values: &self.path_values,
         }
     }
 
@@ -112,7 +179,13 @@ impl Forecaster {
             return;
         }
         let (w, wd, th) = (est.output(), est.velocity(), est.theta_hat());
-        let model = self.roll(k, &w, &wd, &th);
+        let record = ((k - self.start) / self.every).is_multiple_of(self.path_stride)
+            && self.path_times.len() < self.path_times.capacity()
+            && self.path_values.len() + 3 * self.path_points <= self.path_values.capacity();
+        if record {
+            self.path_times.push(t);
+        }
+        let model = self.roll_inner(k, &w, &wd, &th, record);
         let truth = self.roll(k, &w, &wd, &ctx.truth.theta);
         let (mq, mqd) = ctx.measured(0);
         for (j, &n) in self.steps.iter().enumerate() {
@@ -146,7 +219,23 @@ impl Forecaster {
         wd: &[f64; N],
         theta: &Theta,
     ) -> [[f64; N]; MAX_HORIZONS] {
+        self.roll_inner(k, w, wd, theta, false)
+    }
+
+    /// [`Self::roll`], recording the path's points (`record`) into the pre-allocated buffer.
+    fn roll_inner(
+        &mut self,
+        k: u64,
+        w: &[f64; N],
+        wd: &[f64; N],
+        theta: &Theta,
+        record: bool,
+    ) -> [[f64; N]; MAX_HORIZONS] {
         let mut out = [[0.0; N]; MAX_HORIZONS];
+        let first = self.path_values.len();
+        if record {
+            self.path_values.extend_from_slice(&w[..3]);
+        }
         let mut y = [0.0; 2 * N];
         y[..N].copy_from_slice(w);
         y[N..].copy_from_slice(wd);
@@ -166,7 +255,14 @@ impl Forecaster {
                 for o in out.iter_mut().skip(j) {
                     *o = [f64::NAN; N];
                 }
+                if record {
+                    let end = first + 3 * self.path_points;
+                    self.path_values.resize(end, f64::NAN);
+                }
                 return out;
+            }
+            if record && (n.is_multiple_of(self.path_every) || n == last) {
+                self.path_values.extend_from_slice(&y[..3]);
             }
             while j < self.steps.len() && self.steps[j] == n {
                 out[j].copy_from_slice(&y[..N]);

@@ -281,6 +281,28 @@ impl Playground {
         Ok(slice_from(&c.theory[which], from))
     }
 
+    /// The recorded paths of case index `case`'s forecasts of the longest horizon (with
+    /// `forecast.enabled`; see `forecast::ForecastPaths`), as one `Float64Array`:
+    /// `[n, m, t_0, …, t_{n−1}, x, y, z, x, y, z, …]` — `n` paths of `m` points each, path i
+    /// issued at `t_i` (s) from the case's inferred position (its first point), points every
+    /// `record_every` steps ahead and the last one at the longest horizon; `[0, 0]` without
+    /// forecasts. NaN where a roll-out left the model's range.
+    #[wasm_bindgen(js_name = forecastPaths)]
+    pub fn forecast_paths(&self, case: usize) -> Result<Float64Array, JsValue> {
+        let cases = self.sim.cases();
+        check_index("case", case, cases.len())?;
+        let Some(f) = cases[case].forecaster.as_ref() else {
+            return Ok(Float64Array::from(&[0.0, 0.0][..]));
+        };
+        let p = f.paths();
+        let mut out = Vec::with_capacity(2 + p.times.len() + p.values.len());
+        out.push(p.times.len() as f64);
+        out.push(p.points as f64);
+        out.extend_from_slice(p.times);
+        out.extend_from_slice(p.values);
+        Ok(Float64Array::from(&out[..]))
+    }
+
     /// The decimated history as CSV (same format as `cloe --csv`).
     pub fn csv(&self) -> String {
         history_csv(&self.sim)

@@ -89,6 +89,12 @@ fn stepping_is_allocation_free() {
         .clone()
         .unwrap();
     assert!(f.iter().all(|h| h.forecasts > 0));
+    // … and so are the recorded paths of the page's ghost curves (25 issued at 0.5 … 2.9 s).
+    for run in sim.cases() {
+        let p = run.forecaster.as_ref().unwrap().paths();
+        assert_eq!(p.times.len(), 25);
+        assert_eq!(p.values.len(), 25 * p.points * 3);
+    }
 
     // History at every step: still pre-sized.
     let mut s = Scenario::preset("case3").unwrap();

@@ -122,3 +122,78 @@ fn bad_forecast_fields_are_named() {
     s.horizon = 3.0;
     assert!(s.validate().is_ok());
 }
+
+/// The forecast paths of the page's ghost curves (`Forecaster::paths`): each recorded path of
+/// the longest horizon starts at the case's inferred position at its issue time, has a point
+/// every `record_every` steps and one at the horizon, and that one is the forecast scored there.
+#[test]
+fn the_recorded_forecast_paths_start_at_the_inferred_position_and_end_at_the_scored_forecast() {
+    let mut s = Scenario::paper();
+    s.cases.kalman_full.enabled = true;
+    s.horizon = 20.0;
+    s.record_every = 20;
+    // 2.37 s = 2370 steps: not a multiple of record_every, so the last interval is shorter.
+    s.forecast = ForecastConfig {
+        enabled: true,
+        every: 1.0,
+        horizons: vec![0.5, 2.37],
+        start: 5.0,
+    };
+    let mut sim = Simulation::new(s.clone()).unwrap();
+    sim.run_to_end();
+    let h = sim.history();
+    assert_eq!(sim.cases().len(), 4);
+    for (c, run) in sim.cases().iter().enumerate() {
+        let p = run.forecaster.as_ref().expect("forecast on").paths();
+        // Issued at 5, 6, …, 19 s (the steps of the run), every one recorded.
+        assert_eq!(p.times, (5..20).map(f64::from).collect::<Vec<_>>());
+        assert_eq!(p.points, 2370 / 20 + 2);
+        assert_eq!(p.every_steps, 20);
+        assert_eq!(p.values.len(), p.times.len() * p.points * 3);
+        for (i, &t) in p.times.iter().enumerate() {
+            let r =
+                h.t.iter()
+                    .position(|&x| (x - t).abs() < 1e-9)
+                    .expect("a sample");
+            let first = &p.values[3 * i * p.points..][..3];
+            for (k, v) in first.iter().enumerate() {
+                let w = h.cases[c].w[k][r];
+                assert!(
+                    (v - w).abs() <= 1e-12,
+                    "case {c}, path {i}, coordinate {k}: {v} vs {w}"
+                );
+            }
+            let path = &p.values[3 * i * p.points..][..3 * p.points];
+            assert!(path.iter().all(|v| v.is_finite()), "case {c}, path {i}");
+        }
+    }
+    // One forecast (at 5.01 s, due at 7.38 s, a history sample): its path's last point is the
+    // forecast scored at 2.37 s, |p̂ − q| = the RMS of that one forecast.
+    s.forecast.start = 5.01;
+    s.forecast.every = 100.0;
+    let mut sim = Simulation::new(s).unwrap();
+    sim.run_to_end();
+    let r = Report::of(&sim);
+    let h = sim.history();
+    let due =
+        h.t.iter()
+            .position(|&x| (x - 7.38).abs() < 1e-9)
+            .expect("a sample");
+    for (c, run) in sim.cases().iter().enumerate() {
+        let p = run.forecaster.as_ref().unwrap().paths();
+        assert_eq!(p.times, [5.01]);
+        let last = &p.values[3 * (p.points - 1)..][..3];
+        let scored = &r.cases[c].forecast.as_ref().unwrap()[1];
+        assert_eq!(scored.forecasts, 1);
+        let rms = scored.rms.unwrap();
+        for (k, v) in last.iter().enumerate() {
+            let err = (v - h.q[k][due]).abs();
+            assert!(
+                (err - rms[k]).abs() <= 1e-12,
+                "case {}, coordinate {k}: |p̂ − q| = {err}, scored {}",
+                r.cases[c].case,
+                rms[k]
+            );
+        }
+    }
+}
