@@ -79,7 +79,9 @@ export function reportOf(pg) {
  * `cases` lists the enabled cases' `caseInfo()` entries in the Playground's order
  * (see `enabledInfos`); `only` (case numbers) limits which cases are read.
  * Returns Float64Arrays (transferable):
- * `{ n, t, q: [6], y: [6], tt: [9] (true Θ(t), empty when constant), cases: { [number]: { w: [6], th: [9], theory: { name: series } } } }`.
+ * `{ n, t, q: [6], y: [6], tt: [9] (true Θ(t), empty when constant), cases: { [number]: { w: [6], th: [9], theory: { name: series }, fp } } }`,
+ * `fp` the case's recorded forecast paths, whole (`pg.forecastPaths`: `[n, m, t_0…t_{n−1},
+ * x, y, z, …]`, `[0, 0]` without forecasts; see `forecastAt`).
  * A case's series can be shorter than `t` (it stopped when it diverged): its `from` is
  * clamped to its own length by the core.
  * @param {object} pg a Playground
@@ -103,6 +105,7 @@ export function readHistory(pg, cases, { from = 0, only = null, drone = true, fr
       w: coords.map((i) => pg.output(c, i, f)),
       th: Array.from({ length: 9 }, (_, k) => pg.thetaHat(c, k, f)),
       theory: Object.fromEntries(info.theory.map((name, j) => [name, pg.theory(c, j, f)])),
+      fp: pg.forecastPaths(c),
     };
   });
   return out;
@@ -118,6 +121,6 @@ export function enabledInfos(pg) {
 export function buffersOf(h) {
   const arrays = [];
   if (h.t) arrays.push(h.t, ...h.q, ...h.y, ...(h.tt ?? []));
-  for (const c of Object.values(h.cases)) arrays.push(...c.w, ...c.th, ...Object.values(c.theory));
+  for (const c of Object.values(h.cases)) arrays.push(...c.w, ...c.th, ...Object.values(c.theory), ...(c.fp ? [c.fp] : []));
   return arrays.map((a) => a.buffer);
 }

@@ -420,7 +420,7 @@ async function main() {
   renderExplain($('explain-body'), state.infos, state.presets);
   $('explain').open = !view.embed && window.innerWidth >= 1000;
   // For the end-to-end tests: a hash of every number on display.
-  globalThis.cloeTest = { digest: () => digestStore(state.store), cspViolations, forecastPlot: () => state.plots?.forecast.u.data.map((a) => Array.from(a)) };
+  globalThis.cloeTest = { digest: () => digestStore(state.store), cspViolations, forecastPlot: () => state.plots?.forecast.u.data.map((a) => Array.from(a)), ghosts: () => state.ghosts.slice() };
 
   if (view.scenario) {
     // A short link's hash holds only the fields that differ from its ?preset=.

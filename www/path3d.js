@@ -67,9 +67,10 @@ export class Path3D {
   }
 
   /**
-   * `paths` = [{ label, color, xs, ys, zs, width?, dash?, dots?, box?, ends? }], drawn in
-   * order; the paths with `box` set the box (all of them if none has), the others are clipped
-   * to it (a diverged case does not rescale it); `ends` marks start (ring) and end (dot).
+   * `paths` = [{ label, color, xs, ys, zs, width?, dash?, dots?, box?, ends?, marker? }],
+   * drawn in order; the paths with `box` set the box (all of them if none has), the others are
+   * clipped to it (a diverged case does not rescale it); `ends` marks start (ring) and end
+   * (dot); the last point is marked by a dot, or by a ring with `marker: 'ring'` (a forecast's end).
    */
   setData(paths) {
     this.data = paths;
@@ -218,14 +219,20 @@ export class Path3D {
         ctx.fillStyle = path.color;
         ctx.fillText('start', p0[0] + 7, p0[1] - 4);
       }
-      // Current position marker.
+      // Current position marker (a forecast's end: a ring).
       for (let i = xs.length - 1; i >= 0; i--) {
         if (xs[i] == null || !inside(xs[i], ys[i], zs[i])) continue;
         const p = proj(xs[i], ys[i], zs[i]);
-        ctx.fillStyle = path.color;
         ctx.beginPath();
         ctx.arc(p[0], p[1], 3.5, 0, 2 * Math.PI);
-        ctx.fill();
+        if (path.marker === 'ring') {
+          ctx.strokeStyle = path.color;
+          ctx.lineWidth = 1.5;
+          ctx.stroke();
+        } else {
+          ctx.fillStyle = path.color;
+          ctx.fill();
+        }
         break;
       }
     }

@@ -34,6 +34,7 @@ export function applyReply(mirror, reply, scenario, group) {
         w: d.w.map(toArray),
         th: d.th.map(toArray),
         theory: Object.fromEntries(Object.entries(d.theory).map(([k, v]) => [k, toArray(v)])),
+        fp: d.fp ?? null,
         report: reply.reports[n],
       };
     } else if (mirror?.cases[n]) {
@@ -83,6 +84,7 @@ export function mergeResults(parts, order, infos) {
     store.w[c] = d.w;
     store.th[c] = d.th;
     store.theory[c] = d.theory;
+    store.fp[c] = d.fp ?? null;
     return d.report;
   });
   const report = { ...first.top, plant_diverged: withDrone.some((p) => p.top.plant_diverged), cases: reports };

@@ -51,6 +51,8 @@ export function createState() {
     /** The chart objects (built by views.js). */
     plots: null,
     path: null,
+    /** The forecast ghost curves on the 3-D path as last drawn (their labels). */
+    ghosts: [],
   });
 }
 
@@ -58,7 +60,8 @@ export function createState() {
 
 /**
  * An empty history for the enabled cases `numbers`:
- * `{ n, t, q: [6], y: [6], tt: [9] (true Θ(t), empty when constant), w: [case][6], th: [case][9], theory: [case]{ name: [] } }`,
+ * `{ n, t, q: [6], y: [6], tt: [9] (true Θ(t), empty when constant), w: [case][6], th: [case][9], theory: [case]{ name: [] }, fp: [case] }`
+ * (`fp`: the case's forecast paths, see `forecastAt`, or null),
  * indexed by the case's position in `numbers`.
  * @param {object[]} infos caseInfo of the enabled cases, in order
  */
@@ -73,7 +76,35 @@ export function emptyStore(infos) {
     w: infos.map(() => list(6)),
     th: infos.map(() => list(9)),
     theory: infos.map((i) => Object.fromEntries(i.theory.map((name) => [name, []]))),
+    fp: infos.map(() => null),
   };
+}
+
+/**
+ * From a case's forecast paths (`[n, m, t_0…t_{n−1}, x, y, z, …]`, the core's
+ * `forecastPaths`): the latest path issued at or before `time` (s), as `{ t, xs, ys, zs }`,
+ * or null (none yet, or no forecasts).
+ * @param {ArrayLike<number> | null} fp
+ * @param {number} time
+ */
+export function forecastAt(fp, time) {
+  if (!fp || fp.length < 2 || !(fp[0] > 0)) return null;
+  const n = fp[0];
+  const m = fp[1];
+  let i = -1;
+  // Issue times increase: the last one ≤ time (a hair of rounding allowed).
+  for (let j = 0; j < n; j++) if (fp[2 + j] <= time + 1e-9) i = j; else break;
+  if (i < 0) return null;
+  const base = 2 + n + 3 * m * i;
+  const xs = new Array(m);
+  const ys = new Array(m);
+  const zs = new Array(m);
+  for (let j = 0; j < m; j++) {
+    xs[j] = fp[base + 3 * j];
+    ys[j] = fp[base + 3 * j + 1];
+    zs[j] = fp[base + 3 * j + 2];
+  }
+  return { t: fp[2 + i], xs, ys, zs };
 }
 
 function append(dst, src) {
@@ -97,6 +128,7 @@ export function appendHistory(store, infos, h) {
     for (let i = 0; i < 6; i++) append(store.w[c][i], d.w[i]);
     for (let k = 0; k < 9; k++) append(store.th[c][k], d.th[k]);
     for (const name of info.theory) append(store.theory[c][name], d.theory[name]);
+    if (d.fp) store.fp[c] = d.fp;
   });
   store.n = store.t.length;
 }
@@ -135,6 +167,8 @@ export function digestStore(store) {
   store.w.forEach((c) => c.forEach(eat));
   store.th.forEach((c) => c.forEach(eat));
   store.theory.forEach((c) => Object.keys(c).sort().forEach((k) => eat(c[k])));
+  // The forecast paths only when there are (a run without forecasts keeps its digest).
+  (store.fp ?? []).forEach((a) => a?.[0] > 0 && eat(a));
   return h1.toString(16).padStart(8, '0') + h2.toString(16).padStart(8, '0');
 }
 

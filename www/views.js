@@ -3,7 +3,7 @@
 import { TimePlot, COLORS, TRUTH_DASH } from './plots.js';
 import { Path3D } from './path3d.js';
 import { renderTables, renderBoundNote } from './tables.js';
-import { padded, caseStyles, caseDashes } from './state.js';
+import { padded, caseStyles, caseDashes, forecastAt } from './state.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -315,15 +315,31 @@ export function drawTables(state) {
   renderBoundNote($('bound-status'), state.report, state.bound);
 }
 
-/** The 3-D path: measurements, the shown cases, the truth on top (the box from truth and measurements). */
+/**
+ * The 3-D path: measurements, the shown cases, the truth on top (the box from truth and
+ * measurements); with forecasts, each shown case's latest forecast issued at or before the
+ * playhead (the store's last time) as a ghost curve ahead of it: translucent, dashed, its end
+ * marked by a ring.
+ */
 function drawPath(state) {
   const { store } = state;
   if (!visible(state, 'path') || !store || !state.path) return;
   const styles = caseStyles(state.infos);
   const dashes = caseDashes(state.infos);
+  const now = store.n ? store.t[store.n - 1] : -Infinity;
+  const ghosts = state.cases.flatMap((num, c) => {
+    const f = state.view.hidden.includes(num) ? null : forecastAt(store.fp?.[c], now);
+    return f ? [{ label: `${styles[num].name} forecast from t = ${f.t} s`, color: `${styles[num].color}b3`, dash: [6, 4], xs: f.xs, ys: f.ys, zs: f.zs, width: 2.2, marker: 'ring', issued: f.t }] : [];
+  });
+  state.ghosts = ghosts.map((g) => g.label);
+  const h = state.scenario?.forecast?.horizons;
+  $('path-note').textContent = ghosts.length
+    ? `Ghost curves (translucent, dashed, a ring at the end): each shown case’s latest forecast, issued at t = ${ghosts[0].issued} s, ${h ? h[h.length - 1] : '?'} s ahead along its model.`
+    : '';
   state.path.setData([
     { label: 'measured', color: 'rgba(120,130,140,0.35)', xs: store.y[0], ys: store.y[1], zs: store.y[2], dots: 3, box: true },
     ...state.cases.flatMap((num, c) => (state.view.hidden.includes(num) ? [] : [{ label: styles[num].name, color: styles[num].color, dash: dashes[num], xs: store.w[c][0], ys: store.w[c][1], zs: store.w[c][2], width: 1.4 }])),
+    ...ghosts,
     { label: 'true', color: COLORS.truth, dash: TRUTH_DASH, xs: store.q[0], ys: store.q[1], zs: store.q[2], width: 1.8, box: true, ends: true },
   ]);
 }

@@ -1,6 +1,7 @@
 // Unit tests of www/extras.js (the controls of plant.events, forecast and alarm) against the
 // core in Node: the page's defaults of the fields the normalized scenario omits are the core's,
-// and the horizon list parser. Needs www/pkg (scripts/build-web.sh).
+// and the horizon list parser; and the core's forecast paths (the ghost curves' data) as the
+// page reads them. Needs www/pkg (scripts/build-web.sh).
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
@@ -40,4 +41,28 @@ test('parseList reads a comma list and names a bad item', () => {
   assert.match(parseList('1, x, 3').error, /item 2, “x”, is not a finite number/);
   assert.match(parseList('1, 1e999').error, /item 2/);
   assert.match(parseList('  ').error, /at least one number/);
+});
+
+test('Playground.forecastPaths: [n, m, issue times, x y z …], each path from the case’s inferred position', () => {
+  const pg = new pkg.Playground({ horizon: 10, record_every: 20, forecast: { enabled: true, every: 2, horizons: [0.5, 3], start: 2 } });
+  pg.runToEnd();
+  const t = pg.t(0);
+  const cases = Array.from(pg.caseNumbers());
+  assert.equal(cases.length, 3);
+  cases.forEach((_, c) => {
+    const fp = pg.forecastPaths(c);
+    const [n, m] = fp;
+    // Issued at 2, 4, 6, 8 s; 3 s = 150 samples of 20 steps ahead, plus the start.
+    assert.deepEqual([n, m], [4, 151]);
+    assert.deepEqual(Array.from(fp.slice(2, 2 + n)), [2, 4, 6, 8]);
+    assert.equal(fp.length, 2 + n + 3 * n * m);
+    for (let i = 0; i < n; i++) {
+      const r = t.findIndex((x) => Math.abs(x - fp[2 + i]) < 1e-9);
+      const at = 2 + n + 3 * m * i;
+      for (let k = 0; k < 3; k++) assert.equal(fp[at + k], pg.output(c, k, r)[0], `case ${c} path ${i} coordinate ${k}`);
+      for (let j = 0; j < 3 * m; j++) assert.ok(Number.isFinite(fp[at + j]));
+    }
+  });
+  assert.deepEqual(Array.from(new pkg.Playground({ horizon: 1 }).forecastPaths(0)), [0, 0]);
+  assert.throws(() => pg.forecastPaths(3), (e) => e.field === 'case');
 });

@@ -1080,3 +1080,31 @@ test('the forecast error against horizon: the core’s RMS per case and its two 
   await other.page.close();
   await page.close();
 });
+
+test('forecast ghost curves on the 3-D path: each shown case’s latest forecast at or before the playhead', async () => {
+  const s = { horizon: 20, forecast: { enabled: true, every: 1, horizons: [1, 3], start: 4 } };
+  const { page, problems } = await open(`${origin}${BASE}?plots=path#s=${encodeURIComponent(JSON.stringify(s))}`);
+  const ghosts = () => page.evaluate(() => globalThis.cloeTest.ghosts());
+  // At the end of the run (t = 20 s) the latest forecast was issued at 19 s.
+  assert.deepEqual(await ghosts(), [1, 2, 3].map((n) => `Case ${n} ${['physics', 'admittance', 'nested admittance'][n - 1]} forecast from t = 19 s`));
+  assert.match(await page.textContent('#path-note'), /issued at t = 19 s, 3 s ahead/);
+  const withGhosts = await canvasHash(page, '#path3d');
+  await page.locator('#panel-path').screenshot({ path: path.join(shots, 'path-forecast.png') });
+  // A hidden case has no ghost.
+  await page.click('#key button[data-case="2"]');
+  assert.equal((await ghosts()).length, 2);
+  await page.click('#key button[data-case="2"]');
+  // Stepping from the start: the ghost follows the playhead (4.5 s: the forecast of 4 s).
+  await page.click('#btn-reset');
+  for (let i = 0; i < 45; i++) await page.click('#btn-step');
+  await page.waitForFunction(() => /t = 4\.50 s/.test(document.getElementById('clock').textContent));
+  assert.ok((await ghosts()).every((g) => / from t = 4 s$/.test(g)), JSON.stringify(await ghosts()));
+  // The same run without forecasts draws the same flight without them.
+  const other = await open(`${origin}${BASE}?plots=path#s=${encodeURIComponent(JSON.stringify({ horizon: 20 }))}`);
+  assert.deepEqual(await other.page.evaluate(() => globalThis.cloeTest.ghosts()), []);
+  assert.notEqual(await canvasHash(other.page, '#path3d'), withGhosts);
+  assert.equal(await other.page.textContent('#path-note'), '');
+  assert.deepEqual([...problems, ...other.problems], []);
+  await other.page.close();
+  await page.close();
+});
