@@ -658,8 +658,9 @@ test('one case toggle hides a case in every plot and the 3-D path', async () => 
   assert.ok(await vermillionOf() > 50, 'Case 2 is drawn in the 3-D path');
   await page.click('#key button[data-case="2"]');
   assert.equal(await page.getAttribute('#key button[data-case="2"]', 'aria-pressed'), 'false');
-  // Case 2 is a series of the 6 state plots, the 9 θ̂ plots, the 2 error norms and the Lyapunov plot.
-  assert.equal(await off(), 18);
+  // Case 2 is a series of the 6 state plots, the 9 θ̂ plots, the 2 error norms and the Lyapunov
+  // plot, and two of the forecast-error plot (its forecast and its true-Θ anchor).
+  assert.equal(await off(), 20);
   const left = await vermillionOf();
   assert.ok(left < 5, `Case 2 pixels left in the 3-D path: ${left}`);
   await page.click('#key button[data-case="2"]');
@@ -896,10 +897,10 @@ test('the compare preset shows the Kalman comparators (Cases 4 and 5) beside the
   const head = await page.$$eval('#tables th', (ths) => ths.map((t) => t.textContent.trim()));
   assert.ok(head.includes('Case 4') && head.includes('Case 5'), `table columns: ${head.join(', ')}`);
   // A Kalman case toggles like the others: its series in the 6 state plots, 9 θ̂ plots, the 2
-  // error norms and the Lyapunov (NEES) plot.
+  // error norms and the Lyapunov (NEES) plot, and two of the forecast-error plot.
   const off = () => page.evaluate(() => document.querySelectorAll('.u-legend .u-series.u-off').length);
   await page.click('#key button[data-case="5"]');
-  assert.equal(await off(), 18);
+  assert.equal(await off(), 20);
   await page.click('#key button[data-case="5"]');
   assert.equal(await off(), 0);
   assert.deepEqual(problems, []);
