@@ -1,6 +1,6 @@
 // Native vs WebAssembly agreement: the same scenario through the native CLI and through the
 // wasm package (as the page loads it) must give the same bits: identical CSV history and
-// identical report numbers. Needs target/release/cloe and www/pkg (scripts/test.sh builds both).
+// identical report numbers (with forecasts, alarms and the tracking of the drone's changes). Needs target/release/cloe and www/pkg (scripts/test.sh builds both).
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
@@ -34,6 +34,15 @@ const scenarios = {
     excitation: { tau_psi: [{ amplitude: 2, frequency: 5.3, phase: 1 }] },
     cases: { kalman_full: { enabled: true }, kalman_position: { enabled: true, parameter_walk: 0.01 } },
   },
+  // The paper's future work: a step and a ramp of the drone, forecasts, the alarm and a switch.
+  events_forecast_alarm: {
+    horizon: 12,
+    seed: 4,
+    plant: { theta: [1.7857, 0.1786, 70.4225, 70.4225, 35.2113, -1, 1, 0, 9.81], events: [{ at: 4, scale: { mass: 0.8 } }, { from: 6, to: 9, scale: { drag: 1.5, ixx: 1.1 } }] },
+    forecast: { enabled: true, every: 0.7, horizons: [0.5, 2], start: 3 },
+    alarm: { enabled: true, start: 3 },
+    reference: { switch: { at: 10, position: { hover: [0, 0, 1] } } },
+  },
 };
 
 function native(scenario) {
@@ -63,7 +72,13 @@ for (const [name, scenario] of Object.entries(scenarios)) {
       }
       assert.equal(a.diverged, b.diverged);
       assert.deepEqual(a.divergence, b.divergence);
+      if (scenario.forecast) assert.ok(a.forecast?.every((h) => h.forecasts > 0), `case ${a.case}: forecasts scored`);
+      assert.deepEqual(a.forecast, b.forecast, `case ${a.case} forecast`);
+      assert.deepEqual(a.alarm, b.alarm, `case ${a.case} alarm`);
     }
+    // The tracking of the drone's changes (the page's tracking table): `[]` in wasm without events.
+    assert.deepEqual(pg.tracking(), n.doc.tracking ?? []);
+    if (scenario.plant?.events) assert.ok(n.doc.tracking.length === scenario.plant.events.length);
     assert.equal(report.time, n.doc.time);
     pg.free();
   });
