@@ -196,8 +196,12 @@ export class Runner {
   pull() {
     const { pg, store } = this.state;
     this.state.report = this.core.reportOf(pg);
-    if (pg.historyLength() === store.n) return;
     const infos = this.infos;
+    if (pg.historyLength() === store.n) {
+      // A forecast may be issued between two history samples: its path is new all the same.
+      infos.forEach((_, c) => { store.fp[c] = pg.forecastPaths(c); });
+      return;
+    }
     const h = this.core.readHistory(pg, infos, {
       from: store.n,
       fromOf: (n) => Math.min(store.n, store.w[infos.findIndex((i) => i.number === n)][0].length),
