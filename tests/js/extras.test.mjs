@@ -66,3 +66,20 @@ test('Playground.forecastPaths: [n, m, issue times, x y z …], each path from t
   assert.deepEqual(Array.from(new pkg.Playground({ horizon: 1 }).forecastPaths(0)), [0, 0]);
   assert.throws(() => pg.forecastPaths(3), (e) => e.field === 'case');
 });
+
+test('forecastAt picks the latest path issued at or before the playhead', async () => {
+  const { forecastAt } = await import('../../www/state.js');
+  // Two paths of two points: issued at 1 s and 3 s.
+  const fp = [2, 2, 1, 3, 10, 11, 12, 13, 14, 15, 20, 21, 22, 23, 24, 25];
+  assert.equal(forecastAt(fp, 0.5), null);
+  assert.deepEqual(forecastAt(fp, 1), { t: 1, xs: [10, 13], ys: [11, 14], zs: [12, 15] });
+  assert.deepEqual(forecastAt(fp, 2.9).t, 1);
+  assert.deepEqual(forecastAt(fp, 100), { t: 3, xs: [20, 23], ys: [21, 24], zs: [22, 25] });
+  assert.equal(forecastAt([0, 0], 5), null);
+  assert.equal(forecastAt(null, 5), null);
+  // The core's own layout: the path issued at 4 s of a real run is the one shown at 4.5 s.
+  const pg = new pkg.Playground({ horizon: 6, forecast: { enabled: true, every: 1, horizons: [1], start: 2 } });
+  pg.runToEnd();
+  assert.equal(forecastAt(pg.forecastPaths(0), 4.5).t, 4);
+  assert.equal(forecastAt(pg.forecastPaths(0), 4.5).xs[0], pg.output(0, 0, pg.t(0).findIndex((x) => Math.abs(x - 4) < 1e-9))[0]);
+});
