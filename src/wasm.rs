@@ -188,6 +188,13 @@ impl Playground {
         to_js(&Report::of(&self.sim))
     }
 
+    /// How each case tracked the drone's parameter changes so far (`cloe run --json`'s
+    /// `tracking`: per event of `plant.events` its `start`, `end`, `window_end` and per case
+    /// and changed parameter the recovery time, peak and integrated error); `[]` without events.
+    pub fn tracking(&self) -> Result<JsValue, JsValue> {
+        to_js(&crate::tracking::tracking(&self.sim))
+    }
+
     /// As `report()`, with the Cramér–Rao bound of the run for each case's sensors
     /// (`crlb_pct`) and each estimate's error in units of it (`efficiency`). Flies the drone
     /// 18 more times (≈ 5 runs of the drone alone): call it in a worker for long runs.
@@ -272,6 +279,28 @@ impl Playground {
         let c = &h.cases[case];
         check_index("which", which, c.theory.len())?;
         Ok(slice_from(&c.theory[which], from))
+    }
+
+    /// The recorded paths of case index `case`'s forecasts of the longest horizon (with
+    /// `forecast.enabled`; see `forecast::ForecastPaths`), as one `Float64Array`:
+    /// `[n, m, t_0, …, t_{n−1}, x, y, z, x, y, z, …]` — `n` paths of `m` points each, path i
+    /// issued at `t_i` (s) from the case's inferred position (its first point), points every
+    /// `record_every` steps ahead and the last one at the longest horizon; `[0, 0]` without
+    /// forecasts. NaN where a roll-out left the model's range.
+    #[wasm_bindgen(js_name = forecastPaths)]
+    pub fn forecast_paths(&self, case: usize) -> Result<Float64Array, JsValue> {
+        let cases = self.sim.cases();
+        check_index("case", case, cases.len())?;
+        let Some(f) = cases[case].forecaster.as_ref() else {
+            return Ok(Float64Array::from(&[0.0, 0.0][..]));
+        };
+        let p = f.paths();
+        let mut out = Vec::with_capacity(2 + p.times.len() + p.values.len());
+        out.push(p.times.len() as f64);
+        out.push(p.points as f64);
+        out.extend_from_slice(p.times);
+        out.extend_from_slice(p.values);
+        Ok(Float64Array::from(&out[..]))
     }
 
     /// The decimated history as CSV (same format as `cloe --csv`).

@@ -34,6 +34,7 @@ export function applyReply(mirror, reply, scenario, group) {
         w: d.w.map(toArray),
         th: d.th.map(toArray),
         theory: Object.fromEntries(Object.entries(d.theory).map(([k, v]) => [k, toArray(v)])),
+        fp: d.fp ?? null,
         report: reply.reports[n],
       };
     } else if (mirror?.cases[n]) {
@@ -83,6 +84,7 @@ export function mergeResults(parts, order, infos) {
     store.w[c] = d.w;
     store.th[c] = d.th;
     store.theory[c] = d.theory;
+    store.fp[c] = d.fp ?? null;
     return d.report;
   });
   const report = { ...first.top, plant_diverged: withDrone.some((p) => p.top.plant_diverged), cases: reports };
@@ -193,9 +195,13 @@ export class Runner {
   /** Copies what the main-thread Playground recorded since the last pull. */
   pull() {
     const { pg, store } = this.state;
-    this.state.report = pg.report();
-    if (pg.historyLength() === store.n) return;
+    this.state.report = this.core.reportOf(pg);
     const infos = this.infos;
+    if (pg.historyLength() === store.n) {
+      // A forecast may be issued between two history samples: its path is new all the same.
+      infos.forEach((_, c) => { store.fp[c] = pg.forecastPaths(c); });
+      return;
+    }
     const h = this.core.readHistory(pg, infos, {
       from: store.n,
       fromOf: (n) => Math.min(store.n, store.w[infos.findIndex((i) => i.number === n)][0].length),
