@@ -3,6 +3,7 @@
 // `cargo build --release`) and prints one markdown table per scenario. Every number comes
 // from `cloe sweep --crlb --json` or `cloe family --crlb --json` of the named preset; nothing
 // is tuned here. Usage: node scripts/compare.mjs [--seeds N] [--drones N] [--only NAME]
+// (CLOE_BIN: another cloe binary than target/release/cloe)
 //   (defaults: 10 seeds, 20 drones × 3 seeds, family seed 1; about 30 min on 2 cores; NAME one
 //   of compare, compare-nine, compare-robust, family, noise3x, bias, drag, forecast).
 import { execFileSync } from 'node:child_process';
@@ -12,7 +13,7 @@ import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 
 const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
-const cloe = path.join(root, 'target/release/cloe');
+const cloe = process.env.CLOE_BIN ?? path.join(root, 'target/release/cloe');
 const args = process.argv.slice(2);
 const opt = (name, dflt) => {
   const i = args.indexOf(name);
@@ -30,9 +31,10 @@ const med = (xs) => {
   return s.length ? s[Math.floor(s.length / 2)] : null;
 };
 const max = (xs) => (xs.some((x) => x != null) ? Math.max(...xs.filter((x) => x != null)) : null);
-// Case 1 runs the paper's law except in the robust presets (Gauss–Newton, exact sensitivity).
+// The CLOE cases run the paper's laws except in the robust presets (Gauss–Newton, exact
+// sensitivity).
 let law1 = "paper's law";
-const caseName = (n) => ({ 1: `Case 1 (${law1})`, 2: "Case 2 (paper's law)", 3: "Case 3 (paper's law)", 4: 'EKF q, q̇ (Case 4)', 5: 'EKF q (Case 5)' })[n] ?? `Case ${n}`;
+const caseName = (n) => ({ 1: `Case 1 (${law1})`, 2: `Case 2 (${law1})`, 3: `Case 3 (${law1})`, 4: 'EKF q, q̇ (Case 4)', 5: 'EKF q (Case 5)' })[n] ?? `Case ${n}`;
 
 /**
  * A sweep over seeds: per case, efficiency over the identifiable θ, errors, RMS. `mutate`

@@ -1,6 +1,8 @@
 #!/usr/bin/env python3
 """θ1 recovery (within 5 % of the new truth and staying) after the payload preset's drop,
-per seed, for Case 1 laws: the preset's Gauss–Newton law, with forgetting, and the paper's.
+per seed, for Case 1 laws: the preset's Gauss–Newton law, with forgetting (P inflated) or
+stabilized forgetting (P⁻¹ decaying toward the prior's; λ = 0.3 1/s was chosen on seeds
+101–105, these are seeds 1–10), and the paper's.
 Usage: python3 scripts/payload-recovery.py [CLOE_BINARY]  (default target/release/cloe)"""
 import json, subprocess, sys, tempfile, os
 
@@ -8,10 +10,14 @@ cloe = sys.argv[1] if len(sys.argv) > 1 else "target/release/cloe"
 base = json.loads(subprocess.run([cloe, "defaults", "--preset", "payload"], capture_output=True, text=True, check=True).stdout)
 gn = base["cases"]["physics"]["law"]["gauss_newton"]
 variants = [("gauss-newton (preset)", dict(base["cases"]["physics"]["law"]))]
-for lam in [0.05, 0.2, 0.5]:
+for lam in [0.2]:
     law = json.loads(json.dumps(base["cases"]["physics"]["law"]))
     law["gauss_newton"]["forgetting"] = lam
     variants.append((f"gauss-newton forgetting {lam}/s", law))
+for lam in [0.1, 0.3, 0.5]:
+    law = json.loads(json.dumps(base["cases"]["physics"]["law"]))
+    law["gauss_newton"]["stabilized_forgetting"] = lam
+    variants.append((f"gauss-newton stabilized forgetting {lam}/s", law))
 variants.append(("paper's law (Table I Γ)", {}))
 for name, law in variants:
     rec, fin, div = [], [], 0
@@ -19,6 +25,8 @@ for name, law in variants:
         s = json.loads(json.dumps(base))
         s["seed"] = seed
         s["cases"]["physics"]["law"] = law
+        s["cases"]["admittance"]["enabled"] = False
+        s["cases"]["nested"]["enabled"] = False
         with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
             json.dump(s, f)
         out = subprocess.run([cloe, "run", "--config", f.name, "--json"], capture_output=True, text=True).stdout

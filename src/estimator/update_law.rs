@@ -54,11 +54,28 @@ pub struct UpdateLaw {
 
 /// A Gauss–Newton law (recursive prediction error, Ljung & Söderström): Θ̂̇ = P Σ_i ψ_iᵀ e_i/σ_i²
 /// over the measured coordinates, P⁻¹ growing by h·Σ_i ψ_iᵀψ_i/σ_i² per step, with ψ the
-/// sensitivity of the predicted measurement to Θ̂ and σ the sensor noise. For Case 1 the
-/// sensitivity is that of the paper's error dynamics (3): ψ̈ + K2 ψ̇ + K1 ψ = Φ_wᵀ with K1, K2
-/// the closed-loop PD gains of the current Θ̂ (`monitor::closed_loop_gains`), for w and ẇ.
+/// sensitivity of the predicted measurement to Θ̂ and σ the sensor noise. Case 1 measures q
+/// and q̇ and may use either sensitivity (see [`Sensitivity`]); Cases 2/3 measure q and use the
+/// exact one, that of the closed loop their filters solve (see [`super::filter`]).
 /// P(0) = diag((prior_sd·|θ̂_k(0)|)²): the prior's uncertainty, not a tuned Γ. Forgetting
-/// e^{λh} while trace P < `max_trace_factor`·trace P(0) bounds P from above.
+/// e^{λh} while trace P < `max_trace_factor`·trace P(0) bounds P from above; stabilized
+/// forgetting instead lets P⁻¹ decay toward P(0)⁻¹.
+///
+/// **Order within a step**: the covariance takes the step's information (from ψ at the
+/// step's start) before Θ̂ is updated over the step, so the update uses P(t + h) — the gain
+/// of a discrete recursive least squares, P_{k+1}ψ/σ² = P_kψ(σ² + ψᵀP_kψ)⁻¹, which never
+/// exceeds what the information allows. With P(t) instead, a step's gain P·ψᵀψ·h/σ² can be
+/// ≫ 1 while P is still the prior's, and the law diverged on noise-free runs.
+///
+/// **What P is.** The weights treat the sensor noise as a continuous-time white noise of
+/// intensity σ² (per second). The sensors are sampled every dt with variance σ², which
+/// carries 1/dt times more information per second; so P overstates the covariance of Θ̂ by
+/// 1/dt once the data dominate it (×1000 at dt = 1 ms: P's σ is √1000 ≈ 32× the
+/// Cramér–Rao bound), and against the data the prior weighs as if its σ were
+/// prior_sd·√dt (≈ 1.6 % for prior_sd 0.5 at 1 ms). Measured: weighting by the sampled
+/// noise (1/(σ√dt)) makes every case diverge within 2 s on the `robust` preset (with the
+/// same prior); a prior that loose lets the first, noise-dominated steps throw Θ̂ far
+/// enough that the model's loop goes unstable.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GaussNewton {
