@@ -341,3 +341,155 @@ pub fn run(
         .collect();
     Ok(aggregate(members, seeds, &results, crlb))
 }
+
+/// What one call of [`Stepwise::step`] did.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Work {
+    /// Advanced the Cramér–Rao bound of drone `member`: `progress` of it done (in [0, 1]),
+    /// `done` once it is settled (computed, or none because a perturbed drone diverged).
+    Bound {
+        /// Index of the drone.
+        member: usize,
+        /// Fraction of this bound's flight done.
+        progress: f64,
+        /// Whether the bound is settled.
+        done: bool,
+    },
+    /// Ran (drone `member`, noise seed `seed`) to the horizon.
+    Run {
+        /// Index of the drone.
+        member: usize,
+        /// Noise seed.
+        seed: u64,
+    },
+}
+
+/// [`run`] one piece of work at a time, in one thread, so that a caller (the page's worker)
+/// can report progress and stop between pieces: drone by drone, with `crlb` first its bound
+/// (the same computation as [`run`]'s, a chunk of integration steps of the 18 perturbed drones
+/// per [`step`](Stepwise::step)), then its runs seed by seed. [`family`](Stepwise::family)
+/// equals [`run`]'s result, bit for bit, once every piece is done, whatever the chunks.
+pub struct Stepwise {
+    members: Vec<Member>,
+    adapted: Vec<Scenario>,
+    seeds: Vec<u64>,
+    crlb: bool,
+    /// The settled bounds, of members 0, 1, … in order.
+    bounds: Vec<Option<crate::crlb::Crlb>>,
+    /// The bound in progress (of member `bounds.len()`).
+    fisher: Option<crate::crlb::FisherRun>,
+    results: Vec<((usize, u64), Report)>,
+}
+
+impl Stepwise {
+    /// `base` adapted to each of `members` ([`prepare`]: an invalid one is an error naming
+    /// the field and the drone), for each noise seed of `seeds`, with the bound if `crlb`.
+    pub fn new(
+        base: &Scenario,
+        members: &[Member],
+        seeds: &[u64],
+        crlb: bool,
+    ) -> Result<Self, ConfigError> {
+        Ok(Self {
+            adapted: prepare(base, members)?,
+            members: members.to_vec(),
+            seeds: seeds.to_vec(),
+            crlb,
+            bounds: Vec::new(),
+            fisher: None,
+            results: Vec::new(),
+        })
+    }
+
+    /// The drones and priors.
+    pub fn members(&self) -> &[Member] {
+        &self.members
+    }
+
+    /// The noise seeds of each drone.
+    pub fn seeds(&self) -> &[u64] {
+        &self.seeds
+    }
+
+    /// Whether the bound is computed.
+    pub fn with_bound(&self) -> bool {
+        self.crlb
+    }
+
+    /// Runs in all (drones × seeds).
+    pub fn total_runs(&self) -> usize {
+        self.members.len() * self.seeds.len()
+    }
+
+    /// Runs done.
+    pub fn runs_done(&self) -> usize {
+        self.results.len()
+    }
+
+    /// Bounds in all (one per drone with the bound, else 0).
+    pub fn total_bounds(&self) -> usize {
+        if self.crlb { self.members.len() } else { 0 }
+    }
+
+    /// Bounds settled, plus the fraction done of the one in progress.
+    pub fn bounds_done(&self) -> f64 {
+        self.bounds.len() as f64 + self.fisher.as_ref().map_or(0.0, |f| f.progress())
+    }
+
+    /// Whether every piece is done.
+    pub fn is_done(&self) -> bool {
+        self.results.len() == self.total_runs()
+    }
+
+    /// Does the next piece of work: with the bound, up to `bound_steps` integration steps
+    /// (at least 1) of the next drone's bound if its runs are next and it is not settled;
+    /// else the next run. `None` when everything is done.
+    pub fn step(&mut self, bound_steps: u64) -> Option<Work> {
+        let i = self.results.len();
+        if i >= self.total_runs() {
+            return None;
+        }
+        let pos = i / self.seeds.len();
+        if self.crlb && self.bounds.len() == pos {
+            // As `Crlb::of(s).ok()` in `run`, a chunk at a time.
+            let settled = match &mut self.fisher {
+                None => match crate::crlb::FisherRun::new(&self.adapted[pos]) {
+                    Ok(f) => {
+                        self.fisher = Some(f);
+                        None
+                    }
+                    Err(_) => Some(None),
+                },
+                Some(f) => match f.advance(bound_steps.max(1)) {
+                    Ok(true) => Some(Some(f.bound())),
+                    Ok(false) => None,
+                    Err(_) => Some(None),
+                },
+            };
+            let progress = self.fisher.as_ref().map_or(1.0, |f| f.progress());
+            let done = settled.is_some();
+            if let Some(b) = settled {
+                self.bounds.push(b);
+                self.fisher = None;
+            }
+            return Some(Work::Bound {
+                member: self.members[pos].index,
+                progress: if done { 1.0 } else { progress },
+                done,
+            });
+        }
+        let seed = self.seeds[i % self.seeds.len()];
+        let bound = self.bounds.get(pos).and_then(|b| b.as_ref());
+        let id = (self.members[pos].index, seed);
+        self.results
+            .push((id, run_one(&self.adapted[pos], seed, bound)));
+        Some(Work::Run { member: id.0, seed })
+    }
+
+    /// The family's statistics over the runs done so far ([`aggregate`]; with the bound,
+    /// `crlb_pct` and `efficiency` per case and parameter).
+    pub fn family(&self) -> Family {
+        aggregate(&self.members, &self.seeds, &self.results, self.crlb)
+    }
+}

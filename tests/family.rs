@@ -140,3 +140,60 @@ fn a_small_family_runs_and_reports_every_case() {
     }
     assert!(f.peak_roll_pitch_deg > 0.0);
 }
+
+#[test]
+fn stepwise_with_the_bound_equals_run_whatever_the_chunks() {
+    use cloe_drone::family::{Stepwise, Work};
+    let mut base = Scenario::paper();
+    base.horizon = 2.0;
+    let members = draw(2, 3);
+    let seeds = [4, 5];
+    let expect =
+        serde_json::to_string(&run(&base, &members, &seeds, 2, true, &|_, _| {}).unwrap()).unwrap();
+    assert!(expect.contains("crlb_pct") && expect.contains("efficiency"));
+    for chunk in [1_u64, 733, u64::MAX] {
+        let mut f = Stepwise::new(&base, &members, &seeds, true).unwrap();
+        assert_eq!((f.total_runs(), f.total_bounds()), (4, 2));
+        let (mut bounds, mut runs) = (0, Vec::new());
+        while let Some(w) = f.step(chunk) {
+            match w {
+                Work::Bound {
+                    member,
+                    done,
+                    progress,
+                } => {
+                    // A drone's bound comes before its runs.
+                    assert_eq!(member, runs.len() / seeds.len());
+                    assert!((0.0..=1.0).contains(&progress));
+                    bounds += usize::from(done);
+                }
+                Work::Run { member, seed } => {
+                    assert_eq!(
+                        bounds,
+                        member + 1,
+                        "the bound of drone {member} is settled first"
+                    );
+                    runs.push((member, seed));
+                }
+            }
+        }
+        assert_eq!(runs, vec![(0, 4), (0, 5), (1, 4), (1, 5)]);
+        assert!(f.is_done() && f.bounds_done() == 2.0);
+        assert_eq!(
+            serde_json::to_string(&f.family()).unwrap(),
+            expect,
+            "chunk {chunk}"
+        );
+    }
+    // Without the bound: no bound work, and the statistics of `run` without it.
+    let mut f = Stepwise::new(&base, &members, &seeds, false).unwrap();
+    while let Some(w) = f.step(1) {
+        assert!(matches!(w, Work::Run { .. }));
+    }
+    let plain = run(&base, &members, &seeds, 1, false, &|_, _| {}).unwrap();
+    assert_eq!(
+        serde_json::to_string(&f.family()).unwrap(),
+        serde_json::to_string(&plain).unwrap()
+    );
+    assert!(!serde_json::to_string(&plain).unwrap().contains("crlb_pct"));
+}

@@ -323,7 +323,7 @@ fn cramer_rao_columns_equal_report_with_bound_and_cover_a_seed_change() {
 fn family_runner_equals_the_core_family_run() {
     use cloe_drone::wasm::FamilyRunner;
     let json = r#"{"horizon": 4, "seed": 3}"#;
-    let mut fr = FamilyRunner::new(js(json), 2.0, 7.0, 2.0).unwrap();
+    let mut fr = FamilyRunner::new(js(json), 2.0, 7.0, 2.0, JsValue::UNDEFINED).unwrap();
     assert_eq!(fr.total(), 4);
     assert_eq!(fr.seeds(), vec![3.0, 4.0]);
     let mut order = Vec::new();
@@ -338,16 +338,16 @@ fn family_runner_equals_the_core_family_run() {
     let base = Scenario::from_json(json).unwrap();
     let members = cloe_drone::family::draw(2, 7);
     let native = cloe_drone::family::run(&base, &members, &[3, 4], 1, false, &|_, _| {}).unwrap();
-    let got: serde_json::Value = serde_json::from_str(
-        &js_sys::JSON::stringify(&fr.stats().unwrap())
-            .unwrap()
-            .as_string()
-            .unwrap(),
-    )
-    .unwrap();
+    assert_same_json(&fr.stats().unwrap(), &native);
+}
+
+/// `got` (a JS value) and `expect` (a core value) as the same JSON, numbers compared as f64
+/// (JS writes 3 where serde writes 3.0).
+fn assert_same_json(got: &JsValue, expect: &impl serde::Serialize) {
+    let got: serde_json::Value =
+        serde_json::from_str(&js_sys::JSON::stringify(got).unwrap().as_string().unwrap()).unwrap();
     let expect: serde_json::Value =
-        serde_json::from_str(&serde_json::to_string(&native).unwrap()).unwrap();
-    // JSON numbers compared as f64 (JS writes 9.81 where serde may write 9.81, 3 for 3.0).
+        serde_json::from_str(&serde_json::to_string(expect).unwrap()).unwrap();
     fn same(a: &serde_json::Value, b: &serde_json::Value) -> bool {
         use serde_json::Value::*;
         match (a, b) {
@@ -363,6 +363,53 @@ fn family_runner_equals_the_core_family_run() {
 }
 
 #[wasm_bindgen_test]
+fn family_runner_with_the_bound_in_chunks_equals_the_core_family_run() {
+    use cloe_drone::wasm::FamilyRunner;
+    let json = r#"{"horizon": 3, "seed": 5}"#;
+    let mut fr = FamilyRunner::new(js(json), 2.0, 4.0, 1.0, JsValue::TRUE).unwrap();
+    assert!(fr.with_bound());
+    assert_eq!(fr.bounds_total(), 2);
+    let mut kinds = String::new();
+    let mut last = -1.0;
+    loop {
+        let w = fr.step(997.0).unwrap();
+        if w.is_null() {
+            break;
+        }
+        let kind = get(&w, "kind").as_string().unwrap();
+        kinds.push(if kind == "bound" { 'b' } else { 'r' });
+        // Progress counts the bounds' work, monotonically.
+        let done = fr.bounds_done() + fr.runs_done() as f64;
+        assert!(done >= last, "{done} < {last}");
+        last = done;
+    }
+    // Per drone: its bound (a creation step, then chunks of 997 samples), then its run.
+    let groups: Vec<&str> = kinds.split_terminator('r').collect();
+    assert_eq!(groups.len(), 2, "{kinds}");
+    assert!(
+        groups
+            .iter()
+            .all(|g| g.len() >= 2 && g.chars().all(|c| c == 'b')),
+        "{kinds}"
+    );
+    assert_eq!(fr.bounds_done(), 2.0);
+    let base = Scenario::from_json(json).unwrap();
+    let members = cloe_drone::family::draw(2, 4);
+    let native = cloe_drone::family::run(&base, &members, &[5], 1, true, &|_, _| {}).unwrap();
+    assert!(native.cases[0].crlb_pct.is_some());
+    assert_same_json(&fr.stats().unwrap(), &native);
+    // Bad arguments name their field.
+    let err = fr.step(0.0).err().expect("throws");
+    assert_eq!(get(&err, "field").as_string().as_deref(), Some("n"));
+    let err = FamilyRunner::new(js(json), 2.0, 4.0, 1.0, JsValue::from_f64(1.0))
+        .err()
+        .expect("throws");
+    assert_eq!(get(&err, "field").as_string().as_deref(), Some("crlb"));
+    let text = js_sys::Error::from(err).message().as_string().unwrap();
+    assert!(text.contains("crlb must be true or false"), "{text}");
+}
+
+#[wasm_bindgen_test]
 fn family_runner_errors_carry_the_field() {
     use cloe_drone::wasm::FamilyRunner;
     for (json, drones, seed, seeds, field) in [
@@ -374,7 +421,7 @@ fn family_runner_errors_carry_the_field() {
         ("{}", 2.0, 1.0, f64::NAN, "seeds"),
         (r#"{"dt": 0}"#, 2.0, 1.0, 1.0, "dt"),
     ] {
-        let err = FamilyRunner::new(js(json), drones, seed, seeds)
+        let err = FamilyRunner::new(js(json), drones, seed, seeds, JsValue::UNDEFINED)
             .err()
             .expect("throws");
         assert_eq!(
