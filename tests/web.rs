@@ -399,7 +399,7 @@ fn family_runner_with_the_bound_in_chunks_equals_the_core_family_run() {
     assert!(native.cases[0].crlb_pct.is_some());
     assert_same_json(&fr.stats().unwrap(), &native);
     // Bad arguments name their field.
-    let err = fr.step(0.0).err().expect("throws");
+    let err = fr.step(0.0).expect_err("throws");
     assert_eq!(get(&err, "field").as_string().as_deref(), Some("n"));
     let err = FamilyRunner::new(js(json), 2.0, 4.0, 1.0, JsValue::from_f64(1.0))
         .err()
