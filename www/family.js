@@ -1,6 +1,8 @@
 // The drone-family panel: the current scenario flown on drones nobody tuned it for (the core's
 // FamilyRunner, as `cloe family`) in a Web Worker (family-worker.js), with progress, the time
-// per run, a Stop button, and the core's statistics per case and parameter.
+// per run, a Stop button, and the core's statistics per case and parameter; with the box
+// ticked also each drone's Cramér–Rao bound (as `cloe family --crlb`: the bound's σ % and
+// |Θ̃|/σ per parameter), its work counted in the progress and its measured time per drone.
 import { renderFamily } from './tables.js';
 
 const $ = (id) => document.getElementById(id);
@@ -41,9 +43,33 @@ export function setupFamily({ getScenario, labels, infos }) {
     stop();
     for (const id of Object.values(INPUTS)) $(id).removeAttribute('aria-invalid');
     const args = { drones: read(INPUTS.drones), familySeed: read(INPUTS.family_seed), seeds: read(INPUTS.seeds) };
+    const crlb = $('family-crlb').checked;
     const t0 = performance.now();
-    let total = 0;
-    let computeMs = 0;
+    // Work done and its measured cost: runs, and with the bound the drones' bounds (a
+    // fraction for the one in progress).
+    const w = { total: 0, bounds: 0, runs: 0, runMs: 0, boundsDone: 0, boundMs: 0, current: 0 };
+    const secs = (ms) => (ms / 1000).toFixed(1);
+    const perRun = () => (w.runs ? w.runMs / w.runs : null);
+    const perBound = () => (w.boundsDone > 0 ? (w.boundMs + w.current) / w.boundsDone : null);
+    /** The status line: counts, measured cost per piece, and the time left once both costs are known. */
+    const describe = (prefix = '') => {
+      const parts = [`${w.runs}/${w.total} runs`];
+      if (w.bounds) parts.push(`${Math.floor(w.boundsDone + 1e-9)}/${w.bounds} bounds`);
+      const pr = perRun();
+      const pb = perBound();
+      if (pr !== null) parts.push(`${secs(pr)} s per run`);
+      if (pb !== null) parts.push(`${secs(pb)} s per bound`);
+      const runsLeft = w.total - w.runs;
+      const boundsLeft = w.bounds - w.boundsDone;
+      if ((runsLeft || boundsLeft > 1e-9) && (pr !== null || !runsLeft) && (pb !== null || boundsLeft <= 1e-9)) {
+        const left = (pr ?? 0) * runsLeft + (pb ?? 0) * boundsLeft;
+        parts.push(`about ${(left / 1000).toFixed(0)} s left`);
+      }
+      return prefix + parts.join(', ');
+    };
+    const progressed = () => {
+      $('family-progress').value = (w.runs + w.boundsDone) / Math.max(1, w.total + w.bounds);
+    };
     try {
       worker = new Worker(new URL('./family-worker.js', import.meta.url), { type: 'module' });
     } catch {
@@ -54,22 +80,38 @@ export function setupFamily({ getScenario, labels, infos }) {
     $('btn-family-stop').disabled = false;
     $('family-progress').value = 0;
     delete document.body.dataset.family;
+    delete status.dataset.msPerRun;
+    delete status.dataset.msPerBound;
     say('drawing the drones…');
     renderFamily($('family-table'), null, labels, infos);
     worker.onmessage = ({ data }) => {
       if (data.type === 'start') {
-        total = data.total;
-        say(`0/${total} runs…`);
+        w.total = data.total;
+        w.bounds = data.bounds;
+        say(describe() + '…');
+      } else if (data.type === 'bound') {
+        if (data.done) {
+          w.boundMs += data.ms;
+          w.current = 0;
+        } else {
+          w.current = data.ms;
+        }
+        w.boundsDone = data.boundsDone;
+        progressed();
+        const pb = perBound();
+        if (pb !== null) status.dataset.msPerBound = String(pb);
+        say(describe(data.done ? '' : `bound of drone ${data.member}: ${(100 * data.progress).toFixed(0)} %; `));
       } else if (data.type === 'run') {
-        computeMs += data.ms;
-        const per = computeMs / data.done;
-        $('family-progress').value = data.done / data.total;
-        const left = (per * (data.total - data.done)) / 1000;
-        say(`${data.done}/${data.total} runs, ${(per / 1000).toFixed(1)} s per run${data.done < data.total ? `, about ${left.toFixed(0)} s left` : ''}`);
-        status.dataset.msPerRun = String(per);
+        w.runMs += data.ms;
+        w.runs = data.done;
+        progressed();
+        status.dataset.msPerRun = String(perRun());
+        say(describe());
         renderFamily($('family-table'), data.stats, labels, infos);
       } else if (data.type === 'done') {
-        stop(`${total} runs in ${((performance.now() - t0) / 1000).toFixed(1)} s (${(computeMs / total / 1000).toFixed(1)} s per run)`);
+        const bounds = w.bounds ? ` and ${w.bounds} bounds` : '';
+        const per = w.bounds ? `, ${secs(perBound())} s per bound` : '';
+        stop(`${w.total} runs${bounds} in ${secs(performance.now() - t0)} s (${secs(perRun())} s per run${per})`);
         document.body.dataset.family = 'done';
       } else if (data.type === 'error') {
         const input = INPUTS[data.field];
@@ -86,7 +128,7 @@ export function setupFamily({ getScenario, labels, infos }) {
       stop(`The family run failed (${e.message}).`, true);
       document.body.dataset.family = 'error';
     };
-    worker.postMessage({ scenario: getScenario(), ...args });
+    worker.postMessage({ scenario: getScenario(), ...args, crlb });
   };
 
   $('btn-family').addEventListener('click', start);

@@ -55,6 +55,9 @@ function table(caption, head, rows) {
 /** What the Cramér–Rao column means, in one sentence (its header's tooltip and the table's note). */
 export const BOUND_MEANING = 'Cramér–Rao bound σₖ: the smallest 1-σ error any unbiased estimator could reach from this run’s measurements (each case its own sensors: q and q̇ for Case 1, q for Cases 2/3), in % like |Θ̃|; then, in parentheses, the estimate’s error in units of it, |Θ̃ₖ|/σₖ (green: within 3σ, amber: within 30σ).';
 
+/** What the family's bound columns mean (their headers' tooltip). */
+const FAMILY_BOUND_MEANING = 'Cramér–Rao bound σₖ of each run for the case’s sensors (1 σ, % like |Θ̃|), its median over the runs where θₖ is identifiable; and the estimate’s error in units of it, |Θ̃ₖ|/σₖ, median and worst (green: within 3σ, amber: within 30σ), as cloe family --crlb.';
+
 /** Significant digits for a bound or an efficiency (they span many decades). */
 function sig(v) {
   if (v === 0) return '0';
@@ -243,8 +246,9 @@ export function renderSweep(root, stats, labels) {
 /**
  * The core's statistics of a drone family (`FamilyRunner.stats()`, as `cloe family --json`:
  * `{ members: [{ index, drone, prior }], seeds, cases: [{ case, runs, diverged: [[drone,
- * seed]], theta_err_pct: [{ median, worst, worst_run: [drone, seed] }] }],
- * peak_roll_pitch_deg, drone_diverged }`), or nothing for `null`. Only formatting here.
+ * seed]], theta_err_pct: [{ median, worst, worst_run: [drone, seed] }], and with the bound
+ * (`--crlb`) crlb_pct and efficiency in the same form }], peak_roll_pitch_deg,
+ * drone_diverged }`), or nothing for `null`. Only formatting here.
  * `infos`: caseInfo (case names).
  */
 export function renderFamily(root, stats, labels, infos) {
@@ -256,14 +260,29 @@ export function renderFamily(root, stats, labels, infos) {
   const run = (r) => `drone ${r[0]}, seed ${r[1]}`;
   const tables = stats.cases.map((c) => {
     const info = infos.find((i) => i.number === c.case);
+    // With the bound (`cloe family --crlb`): the median σ % and the median and worst |Θ̃|/σ.
+    const withBound = !!c.crlb_pct;
+    const boundCells = (k) => {
+      if (!withBound) return [];
+      const s = c.crlb_pct[k];
+      const e = c.efficiency[k];
+      if (s.median === null) return [cell('td', 'not identifiable', 'poor'), cell('td', ''), cell('td', '')];
+      const grade = (v) => (v <= 3 ? 'good' : v <= 30 ? 'fair' : 'poor');
+      const eff = (v) => (v === null ? cell('td', '–') : cell('td', `${sig(v)}σ`, grade(v)));
+      return [cell('td', sig(s.median)), eff(e.median), eff(e.worst)];
+    };
     const rows = THETA.map((name, k) => {
       const st = c.theta_err_pct[k];
-      if (st.median === null) return [cell('th', name), cell('td', 'all diverged'), cell('td', ''), cell('td', '')];
+      if (st.median === null) return [cell('th', name), cell('td', 'all diverged'), cell('td', ''), cell('td', ''), ...(withBound ? [cell('td', ''), cell('td', ''), cell('td', '')] : [])];
       return [cell('th', name), cell('td', st.median.toFixed(2), st.median < 1 ? 'good' : st.median < 10 ? 'fair' : 'poor'),
-        cell('td', st.worst.toFixed(2), st.worst < 1 ? 'good' : st.worst < 10 ? 'fair' : 'poor'), cell('td', run(st.worst_run))];
+        cell('td', st.worst.toFixed(2), st.worst < 1 ? 'good' : st.worst < 10 ? 'fair' : 'poor'), cell('td', run(st.worst_run)), ...boundCells(k)];
     });
     const div = c.diverged.length ? `; diverged ${c.diverged.length} (${c.diverged.map(run).join('; ')}), left out` : '; none diverged';
-    return table(`Case ${c.case} ${info?.name ?? ''}: |Θ̃ₖ| % over ${c.runs} runs${div}`, ['θ', 'median', 'worst', 'worst run'], rows);
+    const head = ['θ', 'median', 'worst', 'worst run'];
+    if (withBound) {
+      head.push({ text: 'bound σ % median', title: FAMILY_BOUND_MEANING }, { text: '|Θ̃|/σ median', title: FAMILY_BOUND_MEANING }, { text: '|Θ̃|/σ worst', title: FAMILY_BOUND_MEANING });
+    }
+    return table(`Case ${c.case} ${info?.name ?? ''}: |Θ̃ₖ| % over ${c.runs} runs${div}`, head, rows);
   });
   const q = (v) => (v >= 100 ? v.toFixed(0) : v.toPrecision(3));
   const members = table(

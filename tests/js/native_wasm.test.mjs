@@ -98,3 +98,22 @@ test('native and wasm agree bit for bit: a drone family (cloe family vs FamilyRu
   assert.deepEqual(fr.stats(), native);
   fr.free();
 });
+
+test('native and wasm agree bit for bit: a drone family with the bound (cloe family --crlb vs FamilyRunner in chunks)', () => {
+  const scenario = { horizon: 5, seed: 2 };
+  const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'cloe-nw-'));
+  const cfg = path.join(dir, 'cfg.json');
+  fs.writeFileSync(cfg, JSON.stringify(scenario));
+  const out = execFileSync(path.join(root, 'target/release/cloe'),
+    ['family', '--config', cfg, '--drones', '2', '--seed', '11', '--seeds', '1', '--first', '2', '--crlb', '--json'],
+    { stdio: ['ignore', 'pipe', 'ignore'] });
+  const native = JSON.parse(out.toString());
+  // The bound is in the document (so the comparison covers it).
+  for (const c of native.cases) assert.ok(c.crlb_pct[0].median > 0 && c.efficiency[0].worst >= 0, `case ${c.case}`);
+  const fr = new pkg.FamilyRunner(scenario, 2, 11, 1, true);
+  let bounds = 0;
+  for (let w; (w = fr.step(1234)) !== null;) if (w.kind === 'bound' && w.done) bounds++;
+  assert.equal(bounds, 2);
+  assert.deepEqual(fr.stats(), native);
+  fr.free();
+});

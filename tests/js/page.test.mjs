@@ -874,6 +874,66 @@ test('the drone family runs in a worker with progress and a table; bad sizes nam
   await page.close();
 });
 
+test('the drone family with the Cramér–Rao bound: the bound columns, its work in the progress, Stop within a bound', async () => {
+  const { page, problems } = await open(`${origin}${BASE}#s=${encodeURIComponent(JSON.stringify({ horizon: 5 }))}`);
+  await page.fill('#family-drones', '2');
+  await page.check('#family-crlb');
+  await page.click('#btn-family');
+  await page.waitForFunction(() => document.body.dataset.family === 'done', null, { timeout: 60000 });
+  const text = await page.textContent('#family-table');
+  assert.match(text, /Case 1 physics: \|Θ̃ₖ\| % over 2 runs/);
+  assert.doesNotMatch(text, /NaN|undefined|null/);
+  // Every case's table has the bound's columns; θ1 (identifiable in every run) has a number
+  // and its median and worst |Θ̃|/σ, the worst not below the median.
+  const cases = await page.$$eval('#family-table table', (ts) => ts.filter((t) => /^Case /.test(t.caption.textContent)).map((t) => ({
+    head: [...t.tHead.rows[0].cells].map((c) => c.textContent),
+    theta1: [...t.tBodies[0].rows[0].cells].map((c) => c.textContent),
+  })));
+  assert.equal(cases.length, 3);
+  for (const c of cases) {
+    assert.deepEqual(c.head.slice(4), ['bound σ % median', '|Θ̃|/σ median', '|Θ̃|/σ worst']);
+    assert.match(c.theta1[4], /^\d[\d.e+-]*$/, `θ1 bound: ${c.theta1}`);
+    const [med, worst] = [c.theta1[5], c.theta1[6]].map((v) => Number(v.replace(/σ$/, '')));
+    assert.ok(Number.isFinite(med) && worst >= med, `θ1 efficiency: ${c.theta1}`);
+  }
+  const status = await page.textContent('#family-status');
+  assert.match(status, /^2 runs and 2 bounds in [\d.]+ s \([\d.]+ s per run, [\d.]+ s per bound\)$/);
+  const perBound = Number(await page.getAttribute('#family-status', 'data-ms-per-bound'));
+  const perRun = Number(await page.getAttribute('#family-status', 'data-ms-per-run'));
+  assert.ok(perBound > 0 && perRun > 0);
+  console.log(`# family's bound in the page's worker: ${perBound.toFixed(0)} ms per drone, ${perRun.toFixed(0)} ms per run (3 cases × 5 s)`);
+  // Unticked: the table without the bound.
+  await page.uncheck('#family-crlb');
+  await page.fill('#family-drones', '1');
+  await page.click('#btn-family');
+  await page.waitForFunction(() => document.body.dataset.family === 'done', null, { timeout: 60000 });
+  assert.doesNotMatch(await page.textContent('#family-table'), /bound σ|Θ̃|\/σ/);
+  assert.match(await page.textContent('#family-status'), /^1 runs in /);
+  assert.deepEqual(problems, []);
+  await page.close();
+  // Stop while a bound is being computed (before any run; 40 s flights, so that a bound lasts
+  // several progress messages): its work shows in the progress, and Stop ends it at once.
+  const second = await open(`${origin}${BASE}#s=${encodeURIComponent(JSON.stringify({ horizon: 40 }))}`);
+  const p2 = second.page;
+  await p2.check('#family-crlb');
+  await p2.fill('#family-drones', '50');
+  await p2.fill('#family-seeds', '10');
+  await p2.click('#btn-family');
+  await p2.waitForFunction(() => /^bound of drone 0: \d+ %; 0\/500 runs, 0\/50 bounds/.test(document.getElementById('family-status').textContent), null, { timeout: 60000 });
+  const progress = await p2.evaluate(() => document.getElementById('family-progress').value);
+  assert.ok(progress > 0 && progress < 1 / 550, `progress ${progress}`);
+  await p2.click('#btn-family-stop');
+  assert.equal(await p2.evaluate(() => document.body.dataset.family), 'stopped');
+  const stopped = await p2.textContent('#family-status');
+  assert.match(stopped, /stopped/);
+  assert.equal(await p2.isEnabled('#btn-family'), true);
+  assert.equal(await p2.isDisabled('#btn-family-stop'), true);
+  await p2.waitForTimeout(300);
+  assert.equal(await p2.textContent('#family-status'), stopped, 'nothing arrives after Stop');
+  assert.deepEqual(second.problems, []);
+  await p2.close();
+});
+
 test('a drone whose every case diverges early (g = 900 m/s² in the drone panel) ends with messages, not a stuck page', async () => {
   const drone = { mass: 0.56, drag: 0.1, ixx: 0.0142, iyy: 0.0142, izz: 0.0284, g: 900 };
   const { page, problems } = await open(`${origin}${BASE}#s=${encodeURIComponent(JSON.stringify({ horizon: 5, plant: { physical: drone } }))}`);
