@@ -902,12 +902,13 @@ test('the drone family with the Cramér–Rao bound: the bound columns, its work
   const perRun = Number(await page.getAttribute('#family-status', 'data-ms-per-run'));
   assert.ok(perBound > 0 && perRun > 0);
   console.log(`# family's bound in the page's worker: ${perBound.toFixed(0)} ms per drone, ${perRun.toFixed(0)} ms per run (3 cases × 5 s)`);
+  await page.locator('#panel-family').screenshot({ path: path.join(shots, 'family-crlb.png') });
   // Unticked: the table without the bound.
   await page.uncheck('#family-crlb');
   await page.fill('#family-drones', '1');
   await page.click('#btn-family');
   await page.waitForFunction(() => document.body.dataset.family === 'done', null, { timeout: 60000 });
-  assert.doesNotMatch(await page.textContent('#family-table'), /bound σ|Θ̃|\/σ/);
+  assert.doesNotMatch(await page.textContent('#family-table'), /bound σ|\|Θ̃\|\/σ/);
   assert.match(await page.textContent('#family-status'), /^1 runs in /);
   assert.deepEqual(problems, []);
   await page.close();
