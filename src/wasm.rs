@@ -16,7 +16,8 @@
 //!
 //! Exports: `Playground` (stepwise runs, history getters, `update`), `SweepRunner` (one
 //! scenario over seeds, with the core's statistics), `CramerRao` (the bound of a run, stepwise,
-//! applied to estimates), `FamilyRunner` (`cloe family`, one run at a time), and the free functions
+//! applied to estimates), `FamilyRunner` (`cloe family`, one run or
+//! chunk of a drone's bound at a time), and the free functions
 //! `defaultScenario`, `preset` (every name of `presetNames`), `presetNames`,
 //! `validateScenario`, `normalizeScenario`, `caseInfo`, `labels`, `paperTables`.
 //!
