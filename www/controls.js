@@ -303,7 +303,7 @@ function droneSection(s, { number, checkbox, section, help, edit, ctx }) {
   const parts = [help('The simulated drone (the truth) and your guess of it (the prior). The estimators only ever see the prior: Θ̂(0) is the prior, and with “adapt to the prior” on (prior_adapted) the excitation amplitudes, the step dt and the projection boxes are derived from the prior, never from the true drone.')];
   const actions = el('div', { class: 'drone-actions' });
   if (robust) {
-    const b = el('button', { type: 'button', class: 'small', id: 'btn-robust', text: 'Start from the robust preset', title: 'The paper’s drone with a prior 20–40 % off, Case 1 with the Gauss–Newton law, adapted to the prior: then replace only the drone and the prior.' });
+    const b = el('button', { type: 'button', class: 'small', id: 'btn-robust', text: 'Start from the robust preset', title: 'The paper’s drone with a prior 20–40 % off, the three CLOE cases with the Gauss–Newton law, adapted to the prior: then replace only the drone and the prior.' });
     b.addEventListener('click', () => edit((o) => { for (const k of Object.keys(o)) delete o[k]; Object.assign(o, structuredClone(robust)); }, { structural: true }));
     actions.appendChild(b);
   }

@@ -26,10 +26,10 @@ export function presetSentence(id) {
   if (one) return `All nine: Case ${one[2]} — the all-nine flight with Case ${one[2]} only.`;
   if (id === 'compare') return 'Compare: the paper\u2019s flight and its three cases beside two extended Kalman filters on x = [q, q̇, Θ] (Case 4 measures q and q̇ like Case 1, Case 5 q only like Cases 2/3): same drone, noise and information.';
   if (id === 'compare-nine') return 'Compare: the all-nine flight and its three cases beside the two Kalman filters (Cases 4 and 5).';
-  if (id === 'compare-robust') return 'Compare: the robust preset (Case 1 Gauss–Newton, a prior instead of the answer) beside the two Kalman filters (Cases 4 and 5).';
-  if (id === 'payload') return 'Payload: Case 1 (Gauss–Newton) — the drone drops 30 % of its mass (and inertia) at t = 60 s; the estimators are not told. The θ̂ plots draw the changing truth; compare the robust law with the paper\u2019s (scenario JSON “law”).';
+  if (id === 'compare-robust') return 'Compare: the robust preset (the three cases with the Gauss–Newton law, a prior instead of the answer) beside the two Kalman filters (Cases 4 and 5).';
+  if (id === 'payload') return 'Payload: all three (Gauss–Newton) — the drone drops 30 % of its mass (and inertia) at t = 60 s; the estimators are not told. The θ̂ plots draw the changing truth; compare the robust law with the paper\u2019s (scenario JSON “law”).';
   if (id === 'intent') return 'Intent change: all three — at t = 60 s the drone leaves the circle for a hover while the models keep the circle; the cases\u2019 output errors grow; the intent-change alarm that detects it is listed in the alarm table under the tables.';
-  if (id === 'robust') return 'Robust: Case 1 (Gauss–Newton) — identifying a drone from a prior guess, no gain to tune: replace the drone and the prior (“Your drone” in the controls), keep the rest.';
+  if (id === 'robust') return 'Robust: all three (Gauss–Newton) — identifying a drone from a prior guess, no gain to tune: replace the drone and the prior (“Your drone” in the controls), keep the rest.';
   return null;
 }
 

@@ -291,8 +291,8 @@ export function presetButtons(names) {
     }
   }
   const LABELS = {
-    robust: 'Robust: Case 1 (Gauss–Newton)',
-    payload: 'Payload drop: Case 1 (Gauss–Newton)',
+    robust: 'Robust: all three (Gauss–Newton)',
+    payload: 'Payload drop: all three (Gauss–Newton)',
     intent: 'Intent change: all three',
     compare: 'Compare: paper + Kalman',
     'compare-nine': 'Compare: all nine + Kalman',
