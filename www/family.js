@@ -111,7 +111,7 @@ export function setupFamily({ getScenario, labels, infos }) {
       } else if (data.type === 'done') {
         const bounds = w.bounds ? ` and ${w.bounds} bounds` : '';
         const per = w.bounds ? `, ${secs(perBound())} s per bound` : '';
-        stop(`${w.total} runs${bounds} in ${secs(performance.now() - t0)} s (${secs(perRun())} s per run${per})`);
+        stop(`${w.total} run${w.total === 1 ? '' : 's'}${bounds} in ${secs(performance.now() - t0)} s (${secs(perRun())} s per run${per})`);
         document.body.dataset.family = 'done';
       } else if (data.type === 'error') {
         const input = INPUTS[data.field];

@@ -7,9 +7,9 @@
 //! cloe defaults [--preset NAME]                           a scenario as JSON
 //! cloe presets                                            the preset names
 //! cloe cases                                              the registered cases (JSON)
-//! cloe sweep [--config FILE | --preset NAME] [--seeds N] [--first S] [--json]
-//! cloe family [--config FILE | --preset NAME] [--drones N] [--seed S] [--seeds K] [--json]
-//!                                                         drones nobody tuned for
+//! cloe sweep [--config FILE | --preset NAME] [--seeds N] [--first S] [--crlb] [--json]
+//! cloe family [--config FILE | --preset NAME] [--drones N] [--seed S] [--seeds K]
+//!             [--first F] [--crlb] [--json]               drones nobody tuned for
 //! cloe bench [--json] [--reps N]                          step throughput
 //! cloe help
 //! ```
