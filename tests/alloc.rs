@@ -73,6 +73,21 @@ fn stepping_is_allocation_free() {
     assert_eq!(sim.cases().len(), 5);
     assert_eq!(allocations(|| sim.run_to_end()), 0);
 
+    // The Gauss–Newton law in the three CLOE cases (`robust`), with stabilized forgetting
+    // (its information matrix and Cholesky inverse are on the stack).
+    let mut s = Scenario::preset("robust").unwrap();
+    s.horizon = 2.0;
+    for law in [
+        &mut s.cases.physics.law,
+        &mut s.cases.admittance.law,
+        &mut s.cases.nested.law,
+    ] {
+        law.gauss_newton.as_mut().unwrap().stabilized_forgetting = 0.3;
+    }
+    let mut sim = Simulation::new(s).unwrap();
+    assert_eq!(sim.cases().len(), 3);
+    assert_eq!(allocations(|| sim.run_to_end()), 0);
+
     // Forecasts of every case: their roll-outs and pending forecasts are pre-sized.
     let mut s = Scenario::preset("compare").unwrap();
     s.horizon = 3.0;

@@ -34,6 +34,17 @@ const scenarios = {
     excitation: { tau_psi: [{ amplitude: 2, frequency: 5.3, phase: 1 }] },
     cases: { kalman_full: { enabled: true }, kalman_position: { enabled: true, parameter_walk: 0.01 } },
   },
+  // The Gauss–Newton law in the three CLOE cases (exact sensitivity; Case 1 with stabilized
+  // forgetting: exp, a Cholesky inverse per step).
+  gauss_newton_all: {
+    horizon: 4,
+    seed: 6,
+    cases: {
+      physics: { law: { gauss_newton: { prior_sd: 0.5, sensitivity: 'exact', stabilized_forgetting: 0.3 } } },
+      admittance: { law: { gauss_newton: { prior_sd: 0.5, sensitivity: 'exact' } } },
+      nested: { law: { gauss_newton: { prior_sd: 0.5, sensitivity: 'exact' } } },
+    },
+  },
   // The paper's future work: a step and a ramp of the drone, forecasts, the alarm and a switch.
   events_forecast_alarm: {
     horizon: 12,
