@@ -15,6 +15,7 @@ fn law(prior_sd: f64) -> UpdateLaw {
             forgetting: 0.0,
             max_trace_factor: 1.0,
             stabilized_forgetting: 0.0,
+            tempering: 0.0,
             sensitivity: Sensitivity::Exact,
         }),
         ..UpdateLaw::default()
@@ -180,13 +181,10 @@ fn noise_free_gauss_newton_case1_converges_from_the_robust_prior() {
 fn stabilized_forgetting_bounds_the_covariance_and_tracks_a_payload_drop() {
     let recovery = |lambda: f64| {
         let mut s = Scenario::preset("payload").unwrap();
-        s.cases
-            .physics
-            .law
-            .gauss_newton
-            .as_mut()
-            .unwrap()
-            .stabilized_forgetting = lambda;
+        let gn = s.cases.physics.law.gauss_newton.as_mut().unwrap();
+        gn.stabilized_forgetting = lambda;
+        // Forgetting alone (the preset also tempers Case 1's data weight).
+        gn.tempering = 0.0;
         let mut sim = Simulation::new(s).unwrap();
         let gain = |sim: &Simulation| {
             *sim.cases()[0]
@@ -254,4 +252,65 @@ fn filter_cases_reject_the_error_dynamics_sensitivity() {
     let mut s = Scenario::preset("paper").unwrap();
     s.cases.nested.law = law(0.5);
     s.validate().unwrap();
+}
+
+/// Tempering's data weight: 1 at t = 0 and without tempering, the sampled sensors' 1/dt from
+/// t = T on, linear in between.
+#[test]
+fn tempering_ramps_the_data_weight_to_the_sampled_noise() {
+    use cloe_drone::estimator::sensitivity::data_weight;
+    let dt = 1e-3;
+    assert_eq!(data_weight(0.0, dt, 60.0), 1.0);
+    assert_eq!(data_weight(37.0, dt, 0.0), 1.0);
+    assert!((data_weight(30.0, dt, 60.0) - (1.0 + 999.0 / 2.0)).abs() < 1e-9);
+    assert!((data_weight(60.0, dt, 60.0) - 1000.0).abs() < 1e-9);
+    assert!((data_weight(90.0, dt, 60.0) - 1000.0).abs() < 1e-9);
+    let mut s = Scenario::preset("robust").unwrap();
+    s.cases.physics.law.gauss_newton.as_mut().unwrap().tempering = -1.0;
+    assert_eq!(
+        s.validate().unwrap_err().field,
+        "cases.physics.law.gauss_newton.tempering"
+    );
+}
+
+/// With tempering (60 s), the `robust` preset's flight (seed 1): every case — Cases 2/3 from
+/// q alone — is within 4 σ of the run's Cramér–Rao bound on every parameter the run
+/// identifies (measured: at most 1.9 σ), where without it Case 1 is 30–50 σ off on θ1, θ2, θ9
+/// and Cases 2/3 6–7 σ off on θ3, θ4 (their prior outweighs their data). And the law's P is
+/// then the covariance the sampled noise implies: its σ is within a factor 3 of the bound.
+#[test]
+fn tempered_gauss_newton_reaches_the_cramer_rao_bound_on_the_robust_flight() {
+    let mut s = Scenario::preset("robust").unwrap();
+    for law in [
+        &mut s.cases.physics.law,
+        &mut s.cases.admittance.law,
+        &mut s.cases.nested.law,
+    ] {
+        law.gauss_newton.as_mut().unwrap().tempering = 60.0;
+    }
+    let bound = cloe_drone::crlb::Crlb::of(&s).unwrap();
+    let mut sim = Simulation::new(s).unwrap();
+    sim.run_to_end();
+    let mut r = Report::of(&sim);
+    r.add_crlb(&bound);
+    for (c, run) in r.cases.iter().zip(sim.cases()) {
+        assert!(!c.diverged, "Case {} diverged", c.case);
+        let eff = c.efficiency.unwrap();
+        let sigma = &bound.for_case(c.case == 1).sigma;
+        let p = run.estimator.update_law().unwrap().0.covariance().unwrap();
+        for k in 0..P {
+            let (Some(e), Some(sd)) = (eff[k], sigma[k]) else {
+                continue;
+            };
+            assert!(e < 4.0, "Case {}: θ{} {e:.1} σ of the bound", c.case, k + 1);
+            let ratio = p[k][k].sqrt() / sd;
+            assert!(
+                (1.0 / 3.0..3.0).contains(&ratio),
+                "Case {}: θ{}: P's σ {:.3e} against the bound {sd:.3e}",
+                c.case,
+                k + 1,
+                p[k][k].sqrt()
+            );
+        }
+    }
 }

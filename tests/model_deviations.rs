@@ -173,6 +173,7 @@ fn the_assumed_noise_level_reaches_the_estimators_and_only_them() {
             forgetting: 0.0,
             max_trace_factor: 1.0,
             stabilized_forgetting: 0.0,
+            tempering: 0.0,
             sensitivity: Sensitivity::Exact,
         }),
         ..UpdateLaw::default()

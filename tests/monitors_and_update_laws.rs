@@ -325,6 +325,7 @@ fn gauss_newton_law_converges_without_a_tuned_gain() {
         forgetting: 0.0,
         max_trace_factor: 1.0,
         stabilized_forgetting: 0.0,
+        tempering: 0.0,
         sensitivity: Default::default(),
     });
     let theta = s.theta_true();
@@ -408,6 +409,7 @@ fn gauss_newton_with_the_exact_sensitivity_identifies_the_drag() {
         forgetting: 0.0,
         max_trace_factor: 1.0,
         stabilized_forgetting: 0.0,
+        tempering: 0.0,
         sensitivity,
     };
     let theta = s.theta_true();

@@ -84,6 +84,8 @@ pub struct FilterEstimator<F: FilterMath<K>, const K: usize, const D: usize = DI
     regressor: UpdateRegressor,
     /// Weights 1/σ_q of the Gauss–Newton law (S in `y` from [`SENS`]), if it is the law.
     gn: Option<Weights>,
+    /// The Gauss–Newton data weight c² of the current step (tempering; 1 without).
+    data_weight: f64,
 }
 
 /// The filter estimator of a case's settings: [`DIM`] states under the paper's law (and
@@ -144,6 +146,7 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> FilterEstimator<F, K, D> 
             y,
             regressor: [0.0; NNZ],
             gn: None,
+            data_weight: 1.0,
         }
     }
 
@@ -169,7 +172,14 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> FilterEstimator<F, K, D> 
         let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i]);
         let m = fl.regressor(y);
         let grad = match &self.gn {
-            Some(wt) => sensitivity::gradient(&y[SENS..SENS + sensitivity::DIM], &e, &[0.0; N], wt),
+            Some(wt) => {
+                let g = sensitivity::gradient(&y[SENS..SENS + sensitivity::DIM], &e, &[0.0; N], wt);
+                if self.data_weight != 1.0 {
+                    g.map(|v| v * self.data_weight)
+                } else {
+                    g
+                }
+            }
             None => fl.gradient(y, &e),
         };
         let thd = self.gain.apply(&grad, &m, exo.t);
@@ -194,10 +204,14 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> Estimator for FilterEstim
     /// One joint RK4 step (of the `h` given at construction).
     fn step(&mut self, h: f64, ctx: &StepContext) {
         let tau0 = self.decay.tau();
-        if let Some(wt) = &self.gn {
+        if let (Some(wt), Some(gn)) = (&self.gn, self.gain.law().gauss_newton) {
+            self.data_weight = sensitivity::data_weight(ctx.exo(0).t, h, gn.tempering);
             // The step's information first (from S at its start), so that the update over
             // the step uses the covariance that includes it (see [`super::GaussNewton`]).
-            let mm = sensitivity::columns::<N>(&self.y[SENS..SENS + sensitivity::DIM], wt);
+            let mut mm = sensitivity::columns::<N>(&self.y[SENS..SENS + sensitivity::DIM], wt);
+            if self.data_weight != 1.0 {
+                mm *= self.data_weight.sqrt();
+            }
             self.gain.after_step_gauss_newton(&mm, h);
         }
         let (mut y, m0) = integrate(&self.y, h, |k, yk, dy| {

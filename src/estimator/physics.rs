@@ -143,6 +143,8 @@ pub struct Physics<const D: usize = BASE_DIM> {
     /// Gauss–Newton sensitivity and weights 1/σ on q and q̇ (set by `build` when the law
     /// asks for it).
     gn: Option<(Sensitivity, Weights)>,
+    /// The Gauss–Newton data weight c² of the current step (tempering; 1 without).
+    data_weight: f64,
 }
 
 impl<const D: usize> Physics<D> {
@@ -167,6 +169,7 @@ impl<const D: usize> Physics<D> {
             bound: None,
             k: ([0.0; N], [0.0; N]),
             gn: None,
+            data_weight: 1.0,
         }
     }
 
@@ -216,6 +219,11 @@ impl<const D: usize> Physics<D> {
                 self.exact_sensitivity_rhs(y, th, exo, mq, mqd, wt, dy)
             }
             _ => sparse_apply_transpose(&m, &s),
+        };
+        let g = if self.data_weight != 1.0 {
+            g.map(|v| v * self.data_weight)
+        } else {
+            g
         };
         let thd = self.gain.apply(&g, &m, exo.t);
         dy[TH..TH + P].copy_from_slice(&thd);
@@ -286,6 +294,9 @@ impl<const D: usize> Physics<D> {
             .bound
             .is_some()
             .then(|| (self.output(), self.output_rate(), self.theta_hat()));
+        if let (Some(_), Some(gn)) = (&self.gn, self.gain.law().gauss_newton) {
+            self.data_weight = sensitivity::data_weight(ctx.exo(0).t, h, gn.tempering);
+        }
         if let Some((mode, wt)) = &self.gn {
             // The step's information first (from the sensitivity at its start), so that the
             // update over the step uses the covariance that includes it (see
@@ -300,6 +311,9 @@ impl<const D: usize> Physics<D> {
                     mm[(COL[k], ROW[k])] = self.y[PSI + k] * wq[ROW[k]];
                     mm[(COL[k], N + ROW[k])] = self.y[PSID + k] * wqd[ROW[k]];
                 }
+            }
+            if self.data_weight != 1.0 {
+                mm *= self.data_weight.sqrt();
             }
             self.gain.after_step_gauss_newton(&mm, h);
         }

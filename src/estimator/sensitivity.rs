@@ -43,6 +43,17 @@ impl Weights {
     }
 }
 
+/// The data weight c(t)² of a Gauss–Newton law with tempering `tempering` (s; 0: off, c = 1)
+/// at time `t` for sensors sampled every `dt` s: 1 + (1/dt − 1)·min(t/T, 1).
+#[inline]
+pub fn data_weight(t: f64, dt: f64, tempering: f64) -> f64 {
+    if tempering > 0.0 {
+        1.0 + (1.0 / dt - 1.0) * (t / tempering).min(1.0)
+    } else {
+        1.0
+    }
+}
+
 /// Ṡ into `ds` (both [`DIM`] long, `s` the current S) given the closed loop's Jacobian
 /// `jac[i][j]` = ∂ẅ_i/∂z_j, z = [w, ẇ, Θ̂], at the model's (w, ẇ, Θ̂).
 #[inline]

@@ -95,6 +95,14 @@ pub struct GaussNewton {
     /// variance on a drone that does not change.
     #[serde(default)]
     pub stabilized_forgetting: f64,
+    /// Tempering T ≥ 0 (s; 0: off): the data's weight grows from the continuous-noise
+    /// weighting 1/σ² at t = 0 to the sampled sensors' 1/(σ² dt) at t ≥ T, linearly in t:
+    /// every weight is multiplied by c(t)² = 1 + (1/dt − 1)·min(t/T, 1). Early, when the
+    /// sensitivity is small and the linearization far from the truth, the prior holds Θ̂;
+    /// from T on P is the covariance the sampled noise implies and the prior weighs what
+    /// `prior_sd` says (see "What P is" above).
+    #[serde(default)]
+    pub tempering: f64,
     /// Which sensitivity ψ: of the error dynamics (3) (cheap, approximate) or the exact one
     /// of the model's closed loop (forward-mode Jacobians; ≈ 16× the cost of Case 1's step).
     #[serde(default)]
@@ -421,6 +429,13 @@ impl UpdateLaw {
                 gn.stabilized_forgetting,
                 0.0,
                 1e3,
+                false,
+            )?;
+            check_range(
+                &format!("{field}.gauss_newton.tempering"),
+                gn.tempering,
+                0.0,
+                1e6,
                 false,
             )?;
             if gn.stabilized_forgetting > 0.0 && gn.forgetting > 0.0 {

@@ -157,7 +157,7 @@ impl Scenario {
     /// The `robust` preset: identifying a drone from a prior, the settings of which a user
     /// keeps for a new drone, replacing only `plant` and `initial_estimate`. The paper's flight
     /// and excitation adapted to the prior (`prior_adapted`), the three CLOE cases with the
-    /// Gauss–Newton law and the exact sensitivity (`prior_sd` 0.5: the prior is believed within a factor of
+    /// Gauss–Newton law and the exact sensitivity, Case 1 tempered over 60 s (`prior_sd` 0.5: the prior is believed within a factor of
     /// about 1.6), no projection (a box around the prior was measured to make the family's
     /// results worse: 14 divergences of 60 instead of 12). The drone is the paper's; the prior
     /// a guess off by 20–40 % on each quantity.
@@ -183,13 +183,21 @@ impl Scenario {
                 forgetting: 0.0,
                 max_trace_factor: 1.0,
                 stabilized_forgetting: 0.0,
+                tempering: 0.0,
                 sensitivity: Sensitivity::Exact,
             }),
             ..UpdateLaw::default()
         };
-        s.cases.physics.law = law.clone();
         s.cases.admittance.law = law.clone();
-        s.cases.nested.law = law;
+        s.cases.nested.law = law.clone();
+        // Case 1 tempered over 60 s (chosen on family seed 2 among 30 and 60 s: no
+        // divergence in 10 drones, median θ1 at 7 σ of the bound); Cases 2/3 untempered
+        // (tempered over 30–100 s they diverged on 3–5 of those 10 drones, against 1).
+        let mut tempered = law;
+        if let Some(gn) = tempered.gauss_newton.as_mut() {
+            gn.tempering = 60.0;
+        }
+        s.cases.physics.law = tempered;
         s
     }
 
