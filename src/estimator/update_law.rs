@@ -73,9 +73,10 @@ pub struct UpdateLaw {
 /// 1/dt once the data dominate it (×1000 at dt = 1 ms: P's σ is √1000 ≈ 32× the
 /// Cramér–Rao bound), and against the data the prior weighs as if its σ were
 /// prior_sd·√dt (≈ 1.6 % for prior_sd 0.5 at 1 ms). Measured: weighting by the sampled
-/// noise (1/(σ√dt)) makes every case diverge within 2 s on the `robust` preset (with the
-/// same prior); a prior that loose lets the first, noise-dominated steps throw Θ̂ far
-/// enough that the model's loop goes unstable.
+/// noise (1/(σ√dt)) from the start makes every case diverge within 2 s on the `robust`
+/// preset (with the same prior); a prior that loose lets the first, noise-dominated steps
+/// throw Θ̂ far enough that the model's loop goes unstable. `tempering` reaches that
+/// weighting gradually, and then P is the covariance the sampled noise implies.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GaussNewton {
