@@ -233,7 +233,8 @@ export function renderControls(root, scenario, onChange, ctx) {
   }
   root.appendChild(section('Initial estimate Θ̂(0)', false, ie));
 
-  // The drone's parameter changes, the forecasts and the intent-change alarm (extras.js).
+  // The drone's parameter changes, the forecasts, the intent-change alarm and the intent
+  // change (reference.switch) (extras.js).
   for (const sec of extraSections(s, { el, number, checkbox, section, help, edit, onChange, uid: () => uid++ })) root.appendChild(sec);
 
   // Cases: enabled, then each numeric vector of the case's settings (9 = per parameter,

@@ -1,10 +1,11 @@
 // Controls of the paper's future work (issue 11): the drone's parameter changes
-// (`plant.events`), the forecasts (`forecast`) and the intent-change detector (`alarm`). Built
+// (`plant.events`), the forecasts (`forecast`), the intent-change detector (`alarm`) and the
+// intent change it detects (`reference.switch`). Built
 // with the helpers of controls.js (the same fields, `data-path` and messages), and, like
 // every control, only through the one scenario state: each edit changes a copy of the
 // scenario in effect, the core validates it, the URL carries it. Nothing is interpreted here.
-// Importable in Node (no DOM at module level): `DEFAULTS` and `parseList` are unit-tested
-// against the core.
+// Importable in Node (no DOM at module level): `DEFAULTS`, `parseList` and `newSwitch` are
+// unit-tested against the core.
 
 /**
  * The core's defaults of the fields the normalized scenario leaves out while they are at
@@ -24,6 +25,19 @@ export const FACTORS = [
   ['iyy', 'Iyy ×'],
   ['izz', 'Izz ×'],
 ];
+
+/** The `intent` preset's new position (src/scenario/presets.rs): a hover at the circle's centre, 1 m up (m). */
+export const SWITCH_HOVER = Object.freeze([-2, 0, 2]);
+
+/**
+ * The reference switch the “Intent change” control turns on (`reference.switch`): at 60 % of
+ * the horizon (the intent preset's 60 s of 100 s), to a hover at `SWITCH_HOVER`.
+ * @param {number} horizon (s)
+ * @returns {{ at: number, position: { hover: number[] } }}
+ */
+export function newSwitch(horizon) {
+  return { at: Math.round(horizon * 0.6 * 100) / 100, position: { hover: [...SWITCH_HOVER] } };
+}
 
 /**
  * A comma (or space) separated list of numbers, "1, 2, 5" → `{ values: [1, 2, 5] }`; an item
@@ -64,14 +78,14 @@ function newEvent(s, kind) {
 }
 
 /**
- * The three sections. `h`: the helpers of `renderControls` (`el`, `number`, `checkbox`,
+ * The four sections. `h`: the helpers of `renderControls` (`el`, `number`, `checkbox`,
  * `section`, `help`, `edit`, `onChange`, `uid`).
  * @param {object} s the scenario in effect (a copy)
  * @param {object} h
  * @returns {HTMLElement[]}
  */
 export function extraSections(s, h) {
-  return [eventsSection(s, h), forecastSection(s, h), alarmSection(s, h)];
+  return [eventsSection(s, h), forecastSection(s, h), alarmSection(s, h), switchSection(s, h)];
 }
 
 /** A text field for a number that may be absent (empty = the field is left out). */
@@ -188,11 +202,47 @@ function alarmSection(s, h) {
   const view = structuredClone(s);
   view.alarm = { ...DEFAULTS.alarm, ...(s.alarm ?? {}) };
   return section('Intent-change alarm (alarm)', false,
-    help('A windowed χ² test on each case’s output error, normalized by its own baseline: an alarm when the statistic over “window” exceeds “threshold” × the baseline, from “start” on. Give the drone a reference switch (reference.switch, in the JSON editor; the intent preset has one) to see a detection delay.'),
+    help('A windowed χ² test on each case’s output error, normalized by its own baseline: an alarm when the statistic over “window” exceeds “threshold” × the baseline, from “start” on. Give the drone an intent change (the next section, reference.switch; the intent preset has one) to see a detection delay.'),
     checkbox('alarm.enabled', 'run the detector on every case', { scenario: view, fill: 'alarm' }),
     number('alarm.threshold', 'threshold (× baseline)', { full: 'Alarm: threshold (× baseline)', scenario: view, fill: 'alarm' }),
     number('alarm.window', 'window (s)', { full: 'Alarm: window (s)', scenario: view, fill: 'alarm' }),
     number('alarm.start', 'from t ≥ (s)', { full: 'Alarm: first at t (s)', scenario: view, fill: 'alarm' }));
+}
+
+/** The position references a switch may fly (`PositionReference` in src/reference.rs). */
+const SWITCH_POSITIONS = [['hover', 'hover at (x, y, z)'], ['paper', 'the paper’s circle']];
+
+function switchSection(s, h) {
+  const { el, number, section, help, edit, uid } = h;
+  const sw = s.reference.switch;
+  const parts = [help('From time T on, the simulated drone flies another position reference (ψᵈ unchanged) while every estimator’s model keeps the assumed one: the intent change the alarm detects (with the alarm on, its table gives the detection delay). Off: no switch, the field is not in the scenario. T must lie within the horizon.')];
+  const id = `c${uid()}`;
+  const label = 'Intent change: the drone switches its reference at T';
+  const box = el('input', { id, type: 'checkbox', 'data-path': 'reference.switch', 'data-label': label });
+  box.checked = !!sw;
+  box.addEventListener('change', () => edit((o) => {
+    if (box.checked) o.reference.switch = newSwitch(o.horizon);
+    else delete o.reference.switch;
+  }, { path: 'reference.switch', label, structural: true }));
+  parts.push(el('div', { class: 'field check' }, box, el('label', { for: id, text: 'the drone switches its reference at T' })));
+  if (sw) {
+    parts.push(number('reference.switch.at', 'at T (s)', { full: 'Intent change: switch at T (s)' }));
+    const hover = sw.position && typeof sw.position === 'object' && 'hover' in sw.position;
+    const selId = `c${uid()}`;
+    const sel = el('select', { id: selId, 'data-path': 'reference.switch.position', 'aria-label': 'Intent change: new position reference' },
+      ...SWITCH_POSITIONS.map(([value, text]) => el('option', { value, text })));
+    sel.value = hover ? 'hover' : 'paper';
+    sel.addEventListener('change', () => edit((o) => {
+      o.reference.switch.position = sel.value === 'hover' ? { hover: [...SWITCH_HOVER] } : 'paper';
+    }, { structural: true }));
+    parts.push(el('div', { class: 'field' }, el('label', { for: selId, text: 'then flies' }), sel));
+    if (hover) {
+      const v = el('div', { class: 'vector' });
+      ['x', 'y', 'z'].forEach((c, i) => v.appendChild(number(`reference.switch.position.hover[${i}]`, `${c} (m)`, { full: `Intent change: hover ${c} (m)` })));
+      parts.push(v);
+    }
+  }
+  return section('Intent change (the drone leaves the assumed mission)', false, ...parts);
 }
 
 /** For controls.js: makes `o[fill]` a full object (the core's defaults under it) before an edit. */

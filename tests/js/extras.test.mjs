@@ -7,7 +7,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { DEFAULTS, parseList, FACTORS } from '../../www/extras.js';
+import { DEFAULTS, parseList, FACTORS, newSwitch, SWITCH_HOVER } from '../../www/extras.js';
 
 const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
 const pkg = await import(path.join(root, 'www/pkg/cloe_drone.js'));
@@ -32,6 +32,28 @@ test('every factor of an event is a field of the core’s Scale', () => {
   }
   assert.throws(() => pkg.normalizeScenario({ plant: { theta: pkg.defaultScenario().plant.theta, events: [{ at: 10, scale: { mass: -1 } }] } }),
     (e) => e.field === 'plant.events[0].scale.mass' && /must be/.test(e.message));
+});
+
+test('newSwitch: the intent preset’s switch at the default horizon, inside any horizon; the core names reference.switch.at beyond it', () => {
+  const intent = pkg.preset('intent');
+  assert.deepEqual(newSwitch(intent.horizon), intent.reference.switch);
+  assert.deepEqual(SWITCH_HOVER, [-2, 0, 2]);
+  for (const horizon of [0.5, 7, 12, 33.3, 250]) {
+    const sw = newSwitch(horizon);
+    assert.ok(sw.at >= 0 && sw.at <= horizon, `${horizon}: ${sw.at}`);
+    // Valid as it is, and the core keeps it unchanged.
+    assert.deepEqual(pkg.normalizeScenario({ horizon, reference: { switch: sw } }).reference.switch, sw);
+  }
+  // Not a shared array: editing one switch's hover leaves the next one alone.
+  newSwitch(10).position.hover[0] = 5;
+  assert.deepEqual(newSwitch(10).position.hover, [-2, 0, 2]);
+  // Off = absent; a switch time beyond the horizon and a bad hover are errors naming the field.
+  assert.equal('switch' in pkg.normalizeScenario({ horizon: 10 }).reference, false);
+  assert.throws(() => pkg.normalizeScenario({ horizon: 10, reference: { switch: { at: 11, position: { hover: [0, 0, 1] } } } }),
+    (e) => e.field === 'reference.switch.at' && /0 ≤ at ≤ horizon/.test(e.message));
+  assert.throws(() => pkg.normalizeScenario({ horizon: 10, reference: { switch: { at: 5, position: { hover: [0, 0, 1e5] } } } }),
+    (e) => e.field === 'reference.switch.position.hover[2]');
+  assert.equal(pkg.normalizeScenario({ horizon: 10, reference: { switch: { at: 5, position: 'paper' } } }).reference.switch.position, 'paper');
 });
 
 test('parseList reads a comma list and names a bad item', () => {
