@@ -1116,6 +1116,62 @@ test('controls of forecasts, alarm and drone changes: in the URL, restored on re
   await page.close();
 });
 
+test('the intent-change control: the preset’s switch, in the URL, restored on reload, reflected by the alarm table; off = absent; errors name the field', async () => {
+  const { page, problems } = await open(`${origin}${BASE}?preset=intent`);
+  const openSection = (title) => page.evaluate((t) => [...document.querySelectorAll('#controls details')].find((d) => d.querySelector('summary').textContent.startsWith(t)).open = true, title);
+  const hover = () => Promise.all([0, 1, 2].map((i) => page.inputValue(`[data-path="reference.switch.position.hover[${i}]"]`)));
+  await openSection('Intent change');
+  // The preset's switch: at 60 s to a hover at (−2, 0, 2) m.
+  assert.equal(await page.isChecked('[data-path="reference.switch"]'), true);
+  assert.equal(await page.inputValue('[data-path="reference.switch.at"]'), '60');
+  assert.equal(await page.inputValue('[data-path="reference.switch.position"]'), 'hover');
+  assert.deepEqual(await hover(), ['-2', '0', '2']);
+  // A short flight: the switch at 8 s of 12 s, the alarm armed from 5 s.
+  await setControl(page, 'reference.switch.at', 8);
+  assert.equal((await hashOf(page)).reference.switch.at, 8);
+  await setControl(page, 'horizon', 12);
+  await setControl(page, 'alarm.start', 5);
+  await setControl(page, 'reference.switch.position.hover[2]', 1.5);
+  assert.deepEqual((await hashOf(page)).reference.switch, { at: 8, position: { hover: [-2, 0, 1.5] } });
+  // Reload: the control and the run come back from the URL.
+  const before = { hash: await hashOf(page), tables: await tableText(page), digest: await digest(page) };
+  await page.reload();
+  await waitDone(page);
+  assert.deepEqual(await hashOf(page), before.hash);
+  assert.equal(await tableText(page), before.tables);
+  assert.equal(await digest(page), before.digest);
+  assert.equal(await page.inputValue('[data-path="reference.switch.at"]'), '8');
+  assert.deepEqual(await hover(), ['-2', '0', '1.5']);
+  // The alarm table: the switch at 8 s on every case, monitored from 5 s to it, as cloe run --json says.
+  let rows = await tableRows(page, /^Intent-change alarm/);
+  assert.deepEqual(rows.map((r) => [r[0], r[2], r[5]]), [1, 2, 3].map((n) => [`Case ${n}`, '8', (3 / 3600).toFixed(3)]));
+  const cli = cliRun(await hashOf(page)).cases;
+  assert.deepEqual(rows.map((r) => [r[1], r[3]]), cli.map((c) => [String(c.alarm.times.length), c.alarm.detection_delay_s == null ? '–' : c.alarm.detection_delay_s.toFixed(3)]));
+  assert.ok(cli.every((c) => c.alarm.switch_at === 8) && cli.some((c) => c.alarm.detection_delay_s > 0), JSON.stringify(cli.map((c) => c.alarm)));
+  // A switch beyond the horizon: the core's message naming the field; the URL keeps the valid switch.
+  await setControl(page, 'reference.switch.at', 20);
+  assert.match(await page.textContent('#messages'), /Intent change: switch at T \(s\): .*\(scenario field reference\.switch\.at\)/);
+  assert.equal(await page.getAttribute('[data-path="reference.switch.at"]', 'aria-invalid'), 'true');
+  assert.equal((await hashOf(page)).reference.switch.at, 8);
+  await setControl(page, 'reference.switch.at', 8);
+  assert.doesNotMatch(await page.textContent('#messages'), /reference\.switch/);
+  // The paper's circle as the new reference: no hover fields.
+  await page.selectOption('[data-path="reference.switch.position"]', 'paper');
+  await waitDone(page);
+  assert.equal((await hashOf(page)).reference.switch.position, 'paper');
+  assert.equal(await page.$('[data-path="reference.switch.position.hover[0]"]'), null);
+  // Off: no switch in the scenario, the alarm table has no switch time.
+  await page.uncheck('[data-path="reference.switch"]');
+  await waitDone(page);
+  assert.equal('switch' in (await hashOf(page)).reference, false);
+  assert.equal(await page.$('[data-path="reference.switch.at"]'), null);
+  rows = await tableRows(page, /^Intent-change alarm/);
+  assert.deepEqual(rows.map((r) => r[2]), ['–', '–', '–']);
+  assert.doesNotMatch(await page.textContent('#tables'), /NaN|undefined/);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
 test('the forecast error against horizon: the core’s RMS per case and its two anchors; ?embed=1&plots=forecast shows it alone', async () => {
   const s = { horizon: 12, forecast: { enabled: true, every: 0.5, horizons: [0.5, 1, 2], start: 4 } };
   const { page, problems } = await open(`${origin}${BASE}?embed=1&plots=forecast#s=${encodeURIComponent(JSON.stringify(s))}`, { width: 800, height: 600 });
