@@ -3,7 +3,7 @@
 import * as core from './core.js';
 import { createState, digestStore, presetButtons } from './state.js';
 import { Runner } from './runner.js';
-import { readUrl, readPreset, encodeScenario, overlay, PLOTS } from './url.js';
+import { readUrl, readPreset, encodeScenario, overlay, carries, PLOTS } from './url.js';
 import { linkFor, setupEmbed } from './share.js';
 import { renderControls, showFieldErrors, syncEditor, setPath } from './controls.js';
 import { setupSweep } from './sweep.js';
@@ -187,7 +187,13 @@ function applyScenario(candidate, { rerender = true, fromUrl = false, path = nul
   state.scenario = s;
   state.isPaper = paperLike(s);
   const hash = '#' + encodeScenario(s);
-  if (location.hash !== hash) history.replaceState(null, '', location.pathname + location.search + hash);
+  // The hash is read over the link's ?preset=: dropped when that preset has a field the
+  // scenario lacks (e.g. intent's reference.switch turned off), which reloading would restore.
+  const query = new URLSearchParams(location.search);
+  const named = query.get('preset');
+  if (named !== null && core.presetNames().includes(named) && !carries(core.preset(named), s, s)) query.delete('preset');
+  const search = query.get('preset') === named ? location.search : (query.toString() ? `?${query}` : '');
+  if (location.hash !== hash || search !== location.search) history.replaceState(null, '', location.pathname + search + hash);
   $('open-full').href = location.pathname + hash;
   if (rerender) renderControls($('controls'), s, onControlChange, state);
   syncEditor($('controls'), s, { force: editor });

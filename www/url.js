@@ -113,6 +113,33 @@ export function overlay(base, partial) {
 }
 
 /**
+ * Deep equality of two JSON values, objects field by field whatever their key order.
+ * @param {unknown} a
+ * @param {unknown} b
+ */
+export function sameValue(a, b) {
+  if (Array.isArray(a) || Array.isArray(b)) return Array.isArray(a) && Array.isArray(b) && a.length === b.length && a.every((x, i) => sameValue(x, b[i]));
+  if (isObj(a) || isObj(b)) {
+    if (!isObj(a) || !isObj(b)) return false;
+    const ka = Object.keys(a);
+    return ka.length === Object.keys(b).length && ka.every((k) => Object.hasOwn(b, k) && sameValue(a[k], b[k]));
+  }
+  return a === b;
+}
+
+/**
+ * Whether `overlay(base, partial)` is `s`: a field of `base` that `s` lacks (an optional
+ * field removed, e.g. the intent preset's `reference.switch` turned off) cannot be written
+ * as a partial over `base`, so such a `base` cannot carry `s`.
+ * @param {unknown} base
+ * @param {unknown} partial
+ * @param {unknown} s
+ */
+export function carries(base, partial, s) {
+  return sameValue(overlay(base, partial), s);
+}
+
+/**
  * The fields of `s` that differ from `base` (objects field by field, arrays whole), so that
  * `overlay(base, diff(base, s))` equals `s`; `{}` when equal. Both are normalized scenarios
  * (the same fields).
@@ -129,7 +156,8 @@ export function diff(base, s) {
 
 /**
  * The shortest share link for `scenario`: the preset (of `presets`, `{ id: scenario }`)
- * it differs least from, as `?preset=ID`, and only the differing fields in `#s=`. `query`
+ * it differs least from, as `?preset=ID`, and only the differing fields in `#s=` (a preset
+ * with a field the scenario lacks cannot carry it: the whole scenario, no preset). `query`
  * holds other query parameters to keep (e.g. embed=1&plots=…).
  * @param {string} base the page's address without query and hash
  * @param {object} scenario
@@ -140,6 +168,7 @@ export function shortLink(base, scenario, presets, query = new URLSearchParams()
   let best = null;
   for (const [id, p] of Object.entries(presets)) {
     const d = diff(p, scenario);
+    if (!carries(p, d, scenario)) continue;
     const len = JSON.stringify(d).length;
     if (!best || len < best.len) best = { id, d, len };
   }

@@ -1168,6 +1168,12 @@ test('the intent-change control: the preset’s switch, in the URL, restored on 
   rows = await tableRows(page, /^Intent-change alarm/);
   assert.deepEqual(rows.map((r) => r[2]), ['–', '–', '–']);
   assert.doesNotMatch(await page.textContent('#tables'), /NaN|undefined/);
+  // Still off after a reload: the URL no longer names the preset whose switch it removed.
+  assert.equal(new URL(page.url()).searchParams.get('preset'), null);
+  await page.reload();
+  await waitDone(page);
+  assert.equal('switch' in (await hashOf(page)).reference, false);
+  assert.equal(await page.isChecked('[data-path="reference.switch"]'), false);
   assert.deepEqual(problems, []);
   await page.close();
 });

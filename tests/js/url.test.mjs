@@ -128,4 +128,22 @@ test('short links: the nearest preset and only the differing fields; overlay rea
   const t = structuredClone(paper);
   t.reference.yaw = { sine: { amplitude: 1 } };
   assert.deepEqual(overlay(paper, diff(paper, t)), t);
+  // A preset with a field the scenario lacks (the intent preset's switch, turned off) cannot
+  // carry it: the whole scenario, no preset.
+  const intent = { ...structuredClone(paper), reference: { yaw: { constant: 0 }, switch: { at: 60 } } };
+  const off = structuredClone(paper);
+  off.seed = 2;
+  const { carries, sameValue } = await import('../../www/url.js');
+  assert.equal(carries(intent, diff(intent, off), off), false);
+  assert.equal(carries(paper, diff(paper, off), off), true);
+  const only = shortLink('http://h/p/', off, { intent });
+  assert.equal(new URL(only).searchParams.get('preset'), null);
+  assert.deepEqual(JSON.parse(decodeURIComponent(new URL(only).hash.slice(3))), off);
+  assert.equal(new URL(shortLink('http://h/p/', off, { intent, paper })).searchParams.get('preset'), 'paper');
+  // sameValue: key order does not matter, types and lengths do.
+  assert.equal(sameValue({ a: 1, b: [1, { c: 2 }] }, { b: [1, { c: 2 }], a: 1 }), true);
+  assert.equal(sameValue({ a: 1 }, { a: 1, b: undefined }), false);
+  assert.equal(sameValue([1, 2], [1, 2, 3]), false);
+  assert.equal(sameValue({ a: '1' }, { a: 1 }), false);
+  assert.equal(sameValue(null, {}), false);
 });
