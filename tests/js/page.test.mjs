@@ -909,7 +909,7 @@ test('the drone family with the Cramér–Rao bound: the bound columns, its work
   await page.click('#btn-family');
   await page.waitForFunction(() => document.body.dataset.family === 'done', null, { timeout: 60000 });
   assert.doesNotMatch(await page.textContent('#family-table'), /bound σ|\|Θ̃\|\/σ/);
-  assert.match(await page.textContent('#family-status'), /^1 runs in /);
+  assert.match(await page.textContent('#family-status'), /^1 run in /);
   assert.deepEqual(problems, []);
   await page.close();
   // Stop while a bound is being computed (before any run; 40 s flights, so that a bound lasts
