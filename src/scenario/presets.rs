@@ -202,8 +202,8 @@ impl Scenario {
     }
 
     /// The `payload` preset: the paper's drone carrying a payload of 30 % of its take-off
-    /// mass, which it drops at t = 60 s, flown as the `robust` preset (Case 1, Gauss–Newton
-    /// law, prior-adapted). The payload is modelled as carried with the airframe's own mass
+    /// mass, which it drops at t = 60 s, flown as the `robust` preset (Gauss–Newton law,
+    /// prior-adapted) but with Case 1 untempered. The payload is modelled as carried with the airframe's own mass
     /// distribution (the same radii of gyration), so the inertias scale with the mass: before
     /// the drop m, Ixx, Iyy, Izz are the paper drone's / 0.7, at the drop all × 0.7 (the
     /// paper's drone after it; the inertia ratios θ6…θ8 and the drag coefficient A do not
@@ -218,6 +218,12 @@ impl Scenario {
         use crate::scenario::PlantSpec;
         use crate::schedule::{PlantEvent, Scale};
         let mut s = Self::robust();
+        // Untempered: with the robust preset's tempering Case 1 diverged after the drop in 4
+        // of 10 seeds (its P, then the sampled noise's, is small and the law aggressive when
+        // the drone changes).
+        if let Some(gn) = s.cases.physics.law.gauss_newton.as_mut() {
+            gn.tempering = 0.0;
+        }
         let k = PAYLOAD_KEPT;
         let loaded = |p: Physical| Physical {
             mass: p.mass / k,
