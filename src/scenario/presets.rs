@@ -157,10 +157,11 @@ impl Scenario {
     /// The `robust` preset: identifying a drone from a prior, the settings of which a user
     /// keeps for a new drone, replacing only `plant` and `initial_estimate`. The paper's flight
     /// and excitation adapted to the prior (`prior_adapted`), the three CLOE cases with the
-    /// Gauss–Newton law and the exact sensitivity, Case 1 tempered over 60 s (`prior_sd` 0.5: the prior is believed within a factor of
-    /// about 1.6), no projection (a box around the prior was measured to make the family's
-    /// results worse: 14 divergences of 60 instead of 12). The drone is the paper's; the prior
-    /// a guess off by 20–40 % on each quantity.
+    /// Gauss–Newton law and the exact sensitivity, Case 1 tempered over 60 s (`prior_sd` 0.5:
+    /// the prior's stated 1-σ, a factor of about 1.6; untempered, the data weigh it as if it
+    /// were 1.6 %, see [`GaussNewton`]), no projection (a box around the prior was measured to
+    /// make the family's results worse: 14 divergences of 60 instead of 12). The drone is the
+    /// paper's; the prior a guess off by 20–40 % on each quantity.
     pub fn robust() -> Self {
         use crate::estimator::{GaussNewton, Sensitivity};
         use crate::quadcopter::Physical;
