@@ -159,7 +159,7 @@ impl Scenario {
     /// and excitation adapted to the prior (`prior_adapted`), the three CLOE cases with the
     /// Gauss–Newton law and the exact sensitivity, Case 1 tempered over 60 s (`prior_sd` 0.5:
     /// the prior's stated 1-σ, a factor of about 1.6; untempered, the data weigh it as if it
-    /// were 1.6 %, see [`GaussNewton`]), no projection (a box around the prior was measured to
+    /// were 1.6 %, see [`crate::estimator::GaussNewton`]), no projection (a box around the prior was measured to
     /// make the family's results worse: 14 divergences of 60 instead of 12). The drone is the
     /// paper's; the prior a guess off by 20–40 % on each quantity.
     pub fn robust() -> Self {
