@@ -96,30 +96,35 @@ pub fn build<F: FilterMath<K>, const K: usize>(
     law: &UpdateLaw,
     filter: F,
 ) -> Box<dyn Estimator> {
-    let start = b.start(filter.info().measures_velocity);
     if law.gauss_newton.is_some() {
-        let mut e = FilterEstimator::<F, K, GN_DIM>::new(
-            b.dt,
-            b.gains.clone(),
-            gamma,
-            law.clone(),
-            filter,
-            b.theta0,
-            &start,
-        );
-        e.gn = Some(Weights::new(&b.noise_std, false));
-        Box::new(e)
+        Box::new(build_sized::<F, K, GN_DIM>(b, gamma, law, filter))
     } else {
-        Box::new(FilterEstimator::<F, K, DIM>::new(
-            b.dt,
-            b.gains.clone(),
-            gamma,
-            law.clone(),
-            filter,
-            b.theta0,
-            &start,
-        ))
+        Box::new(build_sized::<F, K, DIM>(b, gamma, law, filter))
     }
+}
+
+/// The estimator with a state of `D` components, which must hold the law's sensitivity (see
+/// [`build`]); under a Gauss–Newton law with its weights 1/σ_q.
+fn build_sized<F: FilterMath<K>, const K: usize, const D: usize>(
+    b: &Build,
+    gamma: Theta,
+    law: &UpdateLaw,
+    filter: F,
+) -> FilterEstimator<F, K, D> {
+    let start = b.start(filter.info().measures_velocity);
+    let mut e = FilterEstimator::<F, K, D>::new(
+        b.dt,
+        b.gains.clone(),
+        gamma,
+        law.clone(),
+        filter,
+        b.theta0,
+        &start,
+    );
+    if law.gauss_newton.is_some() {
+        e.gn = Some(Weights::new(&b.noise_std, false));
+    }
+    e
 }
 
 impl<F: FilterMath<K>, const K: usize, const D: usize> FilterEstimator<F, K, D> {
