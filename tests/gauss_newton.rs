@@ -10,14 +10,7 @@ use cloe_drone::{Report, Scenario, Simulation};
 
 fn law(prior_sd: f64) -> UpdateLaw {
     UpdateLaw {
-        gauss_newton: Some(GaussNewton {
-            prior_sd,
-            forgetting: 0.0,
-            max_trace_factor: 1.0,
-            stabilized_forgetting: 0.0,
-            tempering: 0.0,
-            sensitivity: Sensitivity::Exact,
-        }),
+        gauss_newton: Some(GaussNewton::new(prior_sd, Sensitivity::Exact)),
         ..UpdateLaw::default()
     }
 }

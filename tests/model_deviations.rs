@@ -168,14 +168,7 @@ fn the_assumed_noise_level_reaches_the_estimators_and_only_them() {
     // The Gauss–Newton law weights the error by 1/σ: the same drone and measurements, other
     // estimates.
     s.cases.physics.law = UpdateLaw {
-        gauss_newton: Some(GaussNewton {
-            prior_sd: 0.5,
-            forgetting: 0.0,
-            max_trace_factor: 1.0,
-            stabilized_forgetting: 0.0,
-            tempering: 0.0,
-            sensitivity: Sensitivity::Exact,
-        }),
+        gauss_newton: Some(GaussNewton::new(0.5, Sensitivity::Exact)),
         ..UpdateLaw::default()
     };
     let mut gn_told = s.clone();

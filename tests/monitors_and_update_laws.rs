@@ -320,14 +320,7 @@ fn gauss_newton_law_converges_without_a_tuned_gain() {
         ..NoiseConfig::default()
     };
     s.cases.physics.gamma = [0.0; P]; // unused by the law
-    s.cases.physics.law.gauss_newton = Some(GaussNewton {
-        prior_sd: 0.5,
-        forgetting: 0.0,
-        max_trace_factor: 1.0,
-        stabilized_forgetting: 0.0,
-        tempering: 0.0,
-        sensitivity: Default::default(),
-    });
+    s.cases.physics.law.gauss_newton = Some(GaussNewton::new(0.5, Default::default()));
     let theta = s.theta_true();
     let mut sim = Simulation::new(s.clone()).unwrap();
     let p0 = *sim.cases()[0]
@@ -404,14 +397,7 @@ fn gauss_newton_with_the_exact_sensitivity_identifies_the_drag() {
         velocity_mean_abs: [0.0; N],
         ..NoiseConfig::default()
     };
-    let law = |sensitivity| GaussNewton {
-        prior_sd: 0.5,
-        forgetting: 0.0,
-        max_trace_factor: 1.0,
-        stabilized_forgetting: 0.0,
-        tempering: 0.0,
-        sensitivity,
-    };
+    let law = |sensitivity| GaussNewton::new(0.5, sensitivity);
     let theta = s.theta_true();
     let err = |sens| {
         let mut s = s.clone();

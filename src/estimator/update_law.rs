@@ -110,6 +110,22 @@ pub struct GaussNewton {
     pub sensitivity: Sensitivity,
 }
 
+impl GaussNewton {
+    /// The law with prior uncertainty `prior_sd` and `sensitivity`, every option (forgetting,
+    /// stabilized forgetting, tempering) off — what a scenario gets from
+    /// `{"gauss_newton": {"prior_sd": …, "sensitivity": …}}`.
+    pub fn new(prior_sd: f64, sensitivity: Sensitivity) -> Self {
+        Self {
+            prior_sd,
+            forgetting: 0.0,
+            max_trace_factor: one(),
+            stabilized_forgetting: 0.0,
+            tempering: 0.0,
+            sensitivity,
+        }
+    }
+}
+
 /// The sensitivity a Gauss–Newton law integrates.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

@@ -179,14 +179,7 @@ impl Scenario {
         });
         s.prior_adapted = true;
         let law = UpdateLaw {
-            gauss_newton: Some(GaussNewton {
-                prior_sd: 0.5,
-                forgetting: 0.0,
-                max_trace_factor: 1.0,
-                stabilized_forgetting: 0.0,
-                tempering: 0.0,
-                sensitivity: Sensitivity::Exact,
-            }),
+            gauss_newton: Some(GaussNewton::new(0.5, Sensitivity::Exact)),
             ..UpdateLaw::default()
         };
         s.cases.admittance.law = law.clone();
