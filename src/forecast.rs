@@ -30,14 +30,21 @@ use serde::Serialize;
 
 pub use crate::scenario::forecast::{ForecastConfig, MAX_HORIZONS};
 
+/// One value per coordinate for the model's forecast and for its two anchors (the same state
+/// rolled out with the true Θ, and the constant-velocity extrapolation).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct WithAnchors {
+    model: [f64; N],
+    true_theta: [f64; N],
+    constant_velocity: [f64; N],
+}
+
 /// Squared-error sums of one horizon.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct Sums {
     n: u64,
     diverged: u64,
-    model: [f64; N],
-    true_theta: [f64; N],
-    constant_velocity: [f64; N],
+    sq: WithAnchors,
 }
 
 /// A forecast waiting for the drone to reach its time.
@@ -45,9 +52,7 @@ struct Sums {
 struct Pending {
     due: u64,
     horizon: usize,
-    model: [f64; N],
-    true_theta: [f64; N],
-    constant_velocity: [f64; N],
+    q: WithAnchors,
 }
 
 /// The forecasts of one case.
@@ -167,9 +172,9 @@ impl Forecaster {
                 s.n += 1;
                 for c in 0..N {
                     let sq = |v: f64| (v - q_true[c]) * (v - q_true[c]);
-                    s.model[c] += sq(p.model[c]);
-                    s.true_theta[c] += sq(p.true_theta[c]);
-                    s.constant_velocity[c] += sq(p.constant_velocity[c]);
+                    s.sq.model[c] += sq(p.q.model[c]);
+                    s.sq.true_theta[c] += sq(p.q.true_theta[c]);
+                    s.sq.constant_velocity[c] += sq(p.q.constant_velocity[c]);
                 }
             } else {
                 i += 1;
@@ -203,9 +208,11 @@ impl Forecaster {
             self.pending.push(Pending {
                 due: k + n,
                 horizon: j,
-                model: model[j],
-                true_theta: truth[j],
-                constant_velocity: core::array::from_fn(|c| mq[c] + hz * mqd[c]),
+                q: WithAnchors {
+                    model: model[j],
+                    true_theta: truth[j],
+                    constant_velocity: core::array::from_fn(|c| mq[c] + hz * mqd[c]),
+                },
             });
         }
     }
@@ -285,12 +292,12 @@ impl Forecaster {
                     horizon_s: h,
                     forecasts: s.n,
                     diverged: s.diverged,
-                    rms: rms(&s.model),
-                    rms_true_theta: rms(&s.true_theta),
-                    rms_constant_velocity: rms(&s.constant_velocity),
-                    rms_position_m: pos(&s.model),
-                    rms_position_true_theta_m: pos(&s.true_theta),
-                    rms_position_constant_velocity_m: pos(&s.constant_velocity),
+                    rms: rms(&s.sq.model),
+                    rms_true_theta: rms(&s.sq.true_theta),
+                    rms_constant_velocity: rms(&s.sq.constant_velocity),
+                    rms_position_m: pos(&s.sq.model),
+                    rms_position_true_theta_m: pos(&s.sq.true_theta),
+                    rms_position_constant_velocity_m: pos(&s.sq.constant_velocity),
                 }
             })
             .collect()
