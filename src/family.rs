@@ -161,6 +161,9 @@ pub struct CaseFamily {
     /// RMS(w − q_true)/RMS(y − q_true) per coordinate (< 1: the inferred trajectory is closer
     /// to the truth than the sensors), over the runs where the coordinate is noisy.
     pub noise_attenuation: Vec<Spread>,
+    /// The same ratio over the second half of each run (samples at t ≥ horizon/2, the
+    /// report's `noise_attenuation_late`), past the initial transient.
+    pub noise_attenuation_late: Vec<Spread>,
 }
 
 /// Result of `cloe family`.
@@ -276,6 +279,7 @@ pub fn aggregate(
                 efficiency: crlb
                     .then(|| spreads(&ok, |r| r.cases[c].efficiency.unwrap_or([None; P]))),
                 noise_attenuation: spreads(&ok, |r| r.cases[c].noise_attenuation),
+                noise_attenuation_late: spreads(&ok, |r| r.cases[c].noise_attenuation_late),
             }
         })
         .collect();

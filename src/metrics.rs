@@ -4,7 +4,9 @@
 use crate::quadcopter::{N, Theta};
 use serde::Serialize;
 
-/// Running sums over the samples of one case.
+/// Running sums over the samples of one case: the whole run's (every sample from
+/// `metrics_start` on) and, in [`CaseMetrics::late`], the same squared errors over the
+/// samples of its second half.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct CaseMetrics {
     /// Number of samples.
@@ -15,17 +17,52 @@ pub struct CaseMetrics {
     pub sum_sq_truth: [f64; N],
     /// Σ (y − q)² (the noise actually drawn).
     pub sum_sq_noise: [f64; N],
+    /// The squared errors over the samples above whose time t also satisfies
+    /// t ≥ horizon/2 (the second half of the run, past the initial transient).
+    pub late: SquareSums,
+}
+
+/// Σ (w − q)² and Σ (y − q)² over a subset of the samples.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SquareSums {
+    /// Number of samples.
+    pub n: u64,
+    /// Σ (w − q)².
+    pub sum_sq_truth: [f64; N],
+    /// Σ (y − q)².
+    pub sum_sq_noise: [f64; N],
+}
+
+impl SquareSums {
+    /// RMS(w − q) and RMS(y − q) per coordinate (0 with no sample).
+    pub fn rms(&self) -> ([f64; N], [f64; N]) {
+        let n = self.n.max(1) as f64;
+        (
+            self.sum_sq_truth.map(|v| (v / n).sqrt()),
+            self.sum_sq_noise.map(|v| (v / n).sqrt()),
+        )
+    }
 }
 
 impl CaseMetrics {
-    /// Adds one sample: true q, measured y, model output w.
+    /// Adds one sample: true q, measured y, model output w; `late`: the sample is also one of
+    /// the second half's ([`CaseMetrics::late`]).
     #[inline]
-    pub fn add(&mut self, q: &[f64; N], y: &[f64; N], w: &[f64; N]) {
+    pub fn add(&mut self, q: &[f64; N], y: &[f64; N], w: &[f64; N], late: bool) {
         self.n += 1;
+        if late {
+            self.late.n += 1;
+        }
         for i in 0..N {
+            let e_truth = (w[i] - q[i]) * (w[i] - q[i]);
+            let e_noise = (y[i] - q[i]) * (y[i] - q[i]);
             self.sum_abs_meas[i] += (y[i] - w[i]).abs();
-            self.sum_sq_truth[i] += (w[i] - q[i]) * (w[i] - q[i]);
-            self.sum_sq_noise[i] += (y[i] - q[i]) * (y[i] - q[i]);
+            self.sum_sq_truth[i] += e_truth;
+            self.sum_sq_noise[i] += e_noise;
+            if late {
+                self.late.sum_sq_truth[i] += e_truth;
+                self.late.sum_sq_noise[i] += e_noise;
+            }
         }
     }
 

@@ -30,15 +30,26 @@ pub struct CaseReport {
     pub theta_err_pct: Theta,
     /// Table III: mean |y − w| per coordinate.
     pub mean_abs_error: [f64; N],
-    /// RMS(w − q_true) per coordinate.
+    /// RMS(w − q_true) per coordinate (m, rad), over every sample from `metrics_start` on.
     pub rms_error_vs_truth: [f64; N],
-    /// RMS(y − q_true): the noise that was drawn.
+    /// RMS(y − q_true) (m, rad): the noise that was drawn, over the same samples.
     pub rms_noise: [f64; N],
-    /// RMS(w − q_true) / RMS(y − q_true); below 1 means the model attenuates the noise.
-    /// `None` (JSON `null`) for a noise-free coordinate.
+    /// RMS(w − q_true) / RMS(y − q_true) (dimensionless); below 1 means the model attenuates
+    /// the noise. `None` (JSON `null`) for a noise-free coordinate.
     pub noise_attenuation: [Option<f64>; N],
+    /// RMS(w − q_true) per coordinate (m, rad) over the second half of the run: the samples
+    /// of `rms_error_vs_truth` whose time t (= step·dt) is ≥ horizon/2 (horizon = steps·dt,
+    /// [`Report::horizon`]), so past the initial transient. 0 before any such sample.
+    pub rms_error_vs_truth_late: [f64; N],
+    /// RMS(y − q_true) (m, rad) over the same second-half samples.
+    pub rms_noise_late: [f64; N],
+    /// `rms_error_vs_truth_late / rms_noise_late` (dimensionless) over the second half;
+    /// `None` (JSON `null`) for a noise-free coordinate or before any such sample.
+    pub noise_attenuation_late: [Option<f64>; N],
     /// Number of samples the metrics cover.
     pub samples: u64,
+    /// Number of those in the second half (t ≥ horizon/2).
+    pub samples_late: u64,
     /// True if the case was stopped.
     pub diverged: bool,
     /// Why and when, if stopped.
@@ -73,6 +84,10 @@ impl CaseReport {
     ) -> Self {
         let rms_truth = m.per_sample(|i| m.sum_sq_truth[i]).map(f64::sqrt);
         let rms_noise = m.per_sample(|i| m.sum_sq_noise[i]).map(f64::sqrt);
+        let (rms_truth_late, rms_noise_late) = m.late.rms();
+        let ratio = |truth: &[f64; N], noise: &[f64; N]| -> [Option<f64>; N] {
+            core::array::from_fn(|i| (noise[i] > 0.0).then(|| truth[i] / noise[i]))
+        };
         Self {
             case: info.number,
             name: info.name,
@@ -82,10 +97,12 @@ impl CaseReport {
             mean_abs_error: m.per_sample(|i| m.sum_abs_meas[i]),
             rms_error_vs_truth: rms_truth,
             rms_noise,
-            noise_attenuation: core::array::from_fn(|i| {
-                (rms_noise[i] > 0.0).then(|| rms_truth[i] / rms_noise[i])
-            }),
+            noise_attenuation: ratio(&rms_truth, &rms_noise),
+            rms_error_vs_truth_late: rms_truth_late,
+            rms_noise_late,
+            noise_attenuation_late: ratio(&rms_truth_late, &rms_noise_late),
             samples: m.n,
+            samples_late: m.late.n,
             diverged: divergence.is_some(),
             divergence: divergence.cloned(),
             excitation: None,

@@ -94,12 +94,13 @@ pub struct CaseRun {
 }
 
 impl CaseRun {
-    /// Accumulates the metrics of a sample and, when `record`, its history.
+    /// Accumulates the metrics of a sample (as `window` says) and, when `record`, its
+    /// history.
     fn observe(
         &mut self,
         s: &Sample,
         theta: &Theta,
-        in_window: bool,
+        window: Window,
         hist: &mut CaseHistory,
         record: bool,
     ) {
@@ -107,8 +108,8 @@ impl CaseRun {
             return;
         }
         let w = self.estimator.output();
-        if in_window {
-            self.metrics.add(&s.q, &s.y, &w);
+        if window.metrics {
+            self.metrics.add(&s.q, &s.y, &w, window.late);
         }
         if let Some(d) = self.detector.as_mut()
             && d.observe(s.t, &s.y, &w)
@@ -170,6 +171,16 @@ impl CaseRun {
             });
         }
     }
+}
+
+/// Which of a case's sums a sample enters.
+#[derive(Clone, Copy, Debug)]
+struct Window {
+    /// The whole run's: t ≥ `metrics_start`.
+    metrics: bool,
+    /// Also the second half's ([`CaseMetrics::late`]): t ≥ `metrics_start` and
+    /// t ≥ horizon/2.
+    late: bool,
 }
 
 /// What [`Simulation::update`] re-ran.
@@ -318,6 +329,22 @@ impl Simulation {
         step.is_multiple_of(self.scenario.record_every as u64) || step == self.steps
     }
 
+    /// The sums a sample at time `t` (= step·dt) enters: the whole run's from
+    /// `metrics_start` on, the second half's where also t ≥ horizon/2 (horizon = steps·dt,
+    /// the report's).
+    fn window(&self, t: f64) -> Window {
+        let metrics = t >= self.scenario.metrics_start;
+        Window {
+            metrics,
+            late: metrics && t >= self.late_start(),
+        }
+    }
+
+    /// Start of the second half of the run: horizon/2 (s), horizon = steps·dt.
+    pub fn late_start(&self) -> f64 {
+        self.steps as f64 * self.scenario.dt / 2.0
+    }
+
     /// Accumulates metrics of the current sample and records history when due.
     fn observe(&mut self) {
         let step = self.drone.steps_taken();
@@ -336,9 +363,9 @@ impl Simulation {
                 }
             }
         }
-        let in_window = s.t >= self.scenario.metrics_start;
+        let window = self.window(s.t);
         for (run, hist) in self.cases.iter_mut().zip(self.history.cases.iter_mut()) {
-            run.observe(&s, &theta, in_window, hist, record);
+            run.observe(&s, &theta, window, hist, record);
         }
     }
 
@@ -443,9 +470,9 @@ impl Simulation {
             }
             let s = tape.sample(k, self.drone.state());
             let theta = tape.theta(k);
-            let in_window = s.t >= self.scenario.metrics_start;
+            let window = self.window(s.t);
             let record = self.record_due(k as u64);
-            run.observe(&s, &theta, in_window, hist, record);
+            run.observe(&s, &theta, window, hist, record);
             if k == now {
                 break;
             }

@@ -597,7 +597,7 @@ impl FamilyRunner {
     /// Statistics over the runs done so far (as `cloe family --json`, with the bound as
     /// `cloe family --crlb --json`): `{ members, seeds, cases: [{ case, runs, diverged,
     /// theta_err_pct: [{ median, worst, worst_run }], crlb_pct?, efficiency?,
-    /// noise_attenuation }], peak_roll_pitch_deg, drone_diverged }`.
+    /// noise_attenuation, noise_attenuation_late }], peak_roll_pitch_deg, drone_diverged }`.
     pub fn stats(&self) -> Result<JsValue, JsValue> {
         to_js(&self.family.family())
     }

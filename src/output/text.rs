@@ -208,7 +208,8 @@ fn table3(s: &mut String, report: &Report, paper: bool) {
     }
 }
 
-/// RMS(w − q_true)/RMS(y − q_true) per case and coordinate.
+/// RMS(w − q_true)/RMS(y − q_true) per case and coordinate, over the whole run and then
+/// over its second half (t ≥ horizon/2).
 fn attenuation(s: &mut String, report: &Report) {
     let _ = writeln!(
         s,
@@ -218,6 +219,29 @@ fn attenuation(s: &mut String, report: &Report) {
         let _ = write!(s, "  Case {}:", c.case);
         for i in 0..N {
             match c.noise_attenuation[i] {
+                Some(a) => {
+                    let _ = write!(s, " {}={a:.3}", COORD_NAMES[i]);
+                }
+                None => {
+                    let _ = write!(s, " {}=n/a (no noise)", COORD_NAMES[i]);
+                }
+            }
+        }
+        s.push('\n');
+    }
+    let half = report.horizon / 2.0;
+    let _ = writeln!(
+        s,
+        "  second half, samples at t ≥ {half} s (past the initial transient):"
+    );
+    for c in &report.cases {
+        let _ = write!(s, "  Case {}:", c.case);
+        if c.samples_late == 0 {
+            let _ = writeln!(s, " no sample at t ≥ {half} s");
+            continue;
+        }
+        for i in 0..N {
+            match c.noise_attenuation_late[i] {
                 Some(a) => {
                     let _ = write!(s, " {}={a:.3}", COORD_NAMES[i]);
                 }
@@ -488,15 +512,20 @@ fn family_case(s: &mut String, c: &crate::family::CaseFamily) {
         }
         s.push('\n');
     }
+    let spreads = |s: &mut String, v: &[crate::family::Spread]| {
+        for (i, st) in v.iter().enumerate() {
+            let _ = write!(
+                s,
+                " {}={}/{}",
+                COORD_NAMES[i],
+                st.median.map_or("–".into(), |v| format!("{v:.3}")),
+                st.worst.map_or("–".into(), |v| format!("{v:.3}"))
+            );
+        }
+        s.push('\n');
+    };
     let _ = write!(s, "  RMS(w − q_true)/RMS(y − q_true), median / worst:");
-    for (i, st) in c.noise_attenuation.iter().enumerate() {
-        let _ = write!(
-            s,
-            " {}={}/{}",
-            COORD_NAMES[i],
-            st.median.map_or("–".into(), |v| format!("{v:.3}")),
-            st.worst.map_or("–".into(), |v| format!("{v:.3}"))
-        );
-    }
-    s.push('\n');
+    spreads(s, &c.noise_attenuation);
+    let _ = write!(s, "    second half (t ≥ horizon/2), median / worst:  ");
+    spreads(s, &c.noise_attenuation_late);
 }
