@@ -176,7 +176,8 @@ pub struct Family {
     /// Per enabled case.
     pub cases: Vec<CaseFamily>,
     /// Largest |φ|, |θ| of any drone (degrees) in the runs whose simulated drone did not
-    /// diverge (a diverging drone's angles say only that it flipped; 0 if every drone did).
+    /// diverge (0 if every drone did). A drone that tilts beyond 90° has diverged (it
+    /// flipped), so this is at most 90°.
     pub peak_roll_pitch_deg: f64,
     /// (member, seed) whose simulated drone diverged.
     pub drone_diverged: Vec<(usize, u64)>,

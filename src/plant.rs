@@ -197,10 +197,26 @@ impl DroneStep {
 /// Largest |q| (m or rad) of the drone before the run is stopped.
 const PLANT_LIMIT: f64 = 1e5;
 
+/// Largest |φ|, |θ| (rad) of the drone before the run is stopped: beyond 90° the thrust points
+/// down and the PD attitude law cannot bring the drone back (it flips).
+pub const TILT_LIMIT: f64 = core::f64::consts::FRAC_PI_2;
+
+/// The drone's own divergence check: every state component finite and within
+/// [`PLANT_LIMIT`], and roll φ, pitch θ (state components 3, 4) within ±[`TILT_LIMIT`].
 fn check_plant(y: &PlantState) -> Result<(), String> {
     for (i, v) in y.iter().enumerate() {
         if !v.is_finite() || v.abs() > PLANT_LIMIT {
             return Err(format!("state component {i} = {v:.3e}"));
+        }
+    }
+    for (i, name) in [(3, "roll φ"), (4, "pitch θ")] {
+        if y[i].abs() > TILT_LIMIT {
+            return Err(format!(
+                "{name} = {:.1}° beyond ±{:.0}° (flipped: the thrust points down, the attitude \
+                 law cannot recover)",
+                y[i].to_degrees(),
+                TILT_LIMIT.to_degrees()
+            ));
         }
     }
     Ok(())
@@ -342,7 +358,8 @@ impl Drone {
         self.peaks
     }
 
-    /// Set when the drone itself diverged.
+    /// Set when the drone itself diverged: a state component non-finite or beyond 10⁵, or
+    /// |φ| or |θ| beyond 90° (it flipped).
     pub fn failure(&self) -> Option<&Divergence> {
         self.failure.as_ref()
     }
@@ -459,3 +476,27 @@ impl Tape {
 /// callgrind, x86-64, comparable to `CaseInfo::cost` (for sharing cases among workers,
 /// each of which simulates its own drone).
 pub const DRONE_COST: u32 = 7300;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_drone_tilted_beyond_90_degrees_has_diverged() {
+        let mut y = [0.0; 2 * N];
+        y[3] = 89.9_f64.to_radians();
+        y[4] = -89.9_f64.to_radians();
+        assert_eq!(check_plant(&y), Ok(()));
+        y[3] = 91.0_f64.to_radians();
+        let e = check_plant(&y).unwrap_err();
+        assert!(e.starts_with("roll φ = 91.0° beyond ±90°"), "{e}");
+        y[3] = 0.0;
+        y[4] = -247.0_f64.to_radians();
+        let e = check_plant(&y).unwrap_err();
+        assert!(e.starts_with("pitch θ = -247.0° beyond ±90°"), "{e}");
+        // Yaw may turn freely.
+        y[4] = 0.0;
+        y[5] = 4.0;
+        assert_eq!(check_plant(&y), Ok(()));
+    }
+}

@@ -123,7 +123,8 @@ pub struct Report {
     pub horizon: f64,
     /// Whether the run is over.
     pub done: bool,
-    /// True if the simulated drone itself diverged.
+    /// True if the simulated drone itself diverged (a state non-finite or beyond 10⁵, or
+    /// |φ| or |θ| beyond 90°: it flipped).
     pub plant_diverged: bool,
     /// Peak inputs and angles of the drone.
     pub peaks: Peaks,

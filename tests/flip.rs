@@ -1,0 +1,55 @@
+//! A flipped drone is a diverged drone: beyond 90° of roll or pitch the thrust points down
+//! and the printed PD controller cannot recover, so the drone's own check stops the run
+//! (`plant_diverged`, with the angle in the reason) and the family's largest roll/pitch of
+//! the drones that did not diverge stays ≤ 90°.
+
+use cloe_drone::family::{adapt, draw, run};
+use cloe_drone::{Report, Scenario, Simulation};
+
+/// Drone 6 of `cloe family --preset robust --seed 1`, which the printed controller cannot fly
+/// (it flips at t ≈ 2 s), over a short horizon.
+fn flipping() -> Scenario {
+    let mut base = Scenario::preset("robust").unwrap();
+    base.horizon = 4.0;
+    base.seed = 1;
+    adapt(&base, &draw(7, 1)[6])
+}
+
+#[test]
+fn a_drone_that_flips_is_reported_as_diverged_with_its_angle() {
+    let mut sim = Simulation::new(flipping()).unwrap();
+    sim.run_to_end();
+    let f = sim.plant_failure().expect("the drone flips");
+    assert!(
+        f.reason
+            .starts_with("the simulated drone itself diverged: roll φ = ")
+            || f.reason
+                .starts_with("the simulated drone itself diverged: pitch θ = "),
+        "{}",
+        f.reason
+    );
+    assert!(f.reason.contains("° beyond ±90°"), "{}", f.reason);
+    assert!(f.time > 1.0 && f.time < 3.0, "flipped at {} s", f.time);
+    let r = Report::of(&sim);
+    assert!(r.plant_diverged && r.done);
+    assert!(r.cases.iter().all(|c| c.diverged));
+    // The peaks are of the states that passed the check.
+    assert!(r.peaks.angle_deg[0].max(r.peaks.angle_deg[1]) <= 90.0);
+}
+
+#[test]
+fn the_family_peak_roll_pitch_stays_within_90_degrees() {
+    let mut base = Scenario::preset("robust").unwrap();
+    base.horizon = 4.0;
+    let members = draw(7, 1);
+    let f = run(&base, &members[5..7], &[1], 1, false, &|_, _| {}).unwrap();
+    assert_eq!(f.drone_diverged, vec![(6, 1)]);
+    assert!(
+        f.peak_roll_pitch_deg > 0.0 && f.peak_roll_pitch_deg <= 90.0,
+        "{}",
+        f.peak_roll_pitch_deg
+    );
+    for c in &f.cases {
+        assert!(c.diverged.contains(&(6, 1)), "case {}", c.case);
+    }
+}
