@@ -20,6 +20,27 @@ fn fmt_num(v: f64) -> String {
     }
 }
 
+/// From this magnitude on, [`fmt_fixed`] writes a number in scientific notation.
+pub(crate) const SCIENTIFIC_FROM: f64 = 1e6;
+
+/// `v` with `decimals` decimals, right-aligned in `width` columns (0: no padding); from
+/// |v| ≥ [`SCIENTIFIC_FROM`] on (a diverged run's figures) in scientific notation instead, with
+/// as many mantissa digits (3 at most) as fit in `width`, so that the column stays readable
+/// and, where the notation fits, as wide as before. Below that, exactly `{v:>width$.decimals$}`.
+pub(crate) fn fmt_fixed(v: f64, decimals: usize, width: usize) -> String {
+    if !v.is_finite() || v.abs() < SCIENTIFIC_FROM {
+        return format!("{v:>width$.decimals$}");
+    }
+    let mut text = format!("{v:.3e}");
+    for digits in (0..3).rev() {
+        if width == 0 || text.chars().count() <= width {
+            break;
+        }
+        text = format!("{v:.digits$e}");
+    }
+    format!("{text:>width$}")
+}
+
 /// The paper's figures for a reported case, when they are to be shown.
 fn paper_of(c: &CaseReport, paper: bool) -> Option<PaperFigures> {
     if paper {
@@ -66,7 +87,7 @@ fn forecasts(s: &mut String, report: &Report) {
          diverged], beside the same inferred state with the true Θ and the constant-velocity \
          extrapolation q_meas + H·q̇_meas:"
     );
-    let m = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{v:.4}"));
+    let m = |v: Option<f64>| v.map_or("–".to_string(), |v| fmt_fixed(v, 4, 0));
     for c in &report.cases {
         let Some(f) = &c.forecast else { continue };
         let _ = write!(s, "  Case {}:", c.case);
@@ -133,12 +154,12 @@ fn table2_cell(s: &mut String, c: &CaseReport, k: usize, paper: bool) {
                 " | {:>11} [{:>12}] {:>7} [{:>7}]",
                 fmt_num(est),
                 fmt_num(p.table2[k]),
-                format!("{pct:.2}"),
-                format!("{pp:.2}")
+                fmt_fixed(pct, 2, 7),
+                fmt_fixed(pp, 2, 7)
             );
         }
         None => {
-            let _ = write!(s, " | {:>26} {:>17}", fmt_num(est), format!("{pct:.2}"));
+            let _ = write!(s, " | {:>26} {:>17}", fmt_num(est), fmt_fixed(pct, 2, 17));
         }
     }
 }
@@ -161,7 +182,7 @@ fn crlb(s: &mut String, report: &Report) {
         for k in 0..P {
             match (b[k], e[k]) {
                 (Some(b), Some(e)) => {
-                    let _ = write!(s, " θ{}={} ({e:.1}σ)", k + 1, fmt_num(b));
+                    let _ = write!(s, " θ{}={} ({}σ)", k + 1, fmt_num(b), fmt_fixed(e, 1, 0));
                 }
                 _ => {
                     let _ = write!(s, " θ{}=–", k + 1);
@@ -191,19 +212,24 @@ fn table3(s: &mut String, report: &Report, paper: bool) {
         for c in cases {
             match paper_of(c, paper) {
                 Some(p) => {
-                    let _ = write!(s, " | {:>8.4} [{:>8.4}]", c.mean_abs_error[i], p.table3[i]);
+                    let _ = write!(
+                        s,
+                        " | {} [{}]",
+                        fmt_fixed(c.mean_abs_error[i], 4, 8),
+                        fmt_fixed(p.table3[i], 4, 8)
+                    );
                 }
                 None => {
-                    let _ = write!(s, " | {:>19.4}", c.mean_abs_error[i]);
+                    let _ = write!(s, " | {}", fmt_fixed(c.mean_abs_error[i], 4, 19));
                 }
             }
         }
         let _ = write!(s, " ||");
         for c in cases {
-            let _ = write!(s, " {:>8.4}", c.rms_error_vs_truth[i]);
+            let _ = write!(s, " {}", fmt_fixed(c.rms_error_vs_truth[i], 4, 8));
         }
         let noise = cases.first().map_or(f64::NAN, |c| c.rms_noise[i]);
-        let _ = write!(s, "; {noise:>8.4}");
+        let _ = write!(s, "; {}", fmt_fixed(noise, 4, 8));
         s.push('\n');
     }
 }
@@ -220,7 +246,7 @@ fn attenuation(s: &mut String, report: &Report) {
         for i in 0..N {
             match c.noise_attenuation[i] {
                 Some(a) => {
-                    let _ = write!(s, " {}={a:.3}", COORD_NAMES[i]);
+                    let _ = write!(s, " {}={}", COORD_NAMES[i], fmt_fixed(a, 3, 0));
                 }
                 None => {
                     let _ = write!(s, " {}=n/a (no noise)", COORD_NAMES[i]);
@@ -243,7 +269,7 @@ fn attenuation(s: &mut String, report: &Report) {
         for i in 0..N {
             match c.noise_attenuation_late[i] {
                 Some(a) => {
-                    let _ = write!(s, " {}={a:.3}", COORD_NAMES[i]);
+                    let _ = write!(s, " {}={}", COORD_NAMES[i], fmt_fixed(a, 3, 0));
                 }
                 None => {
                     let _ = write!(s, " {}=n/a (no noise)", COORD_NAMES[i]);
@@ -307,14 +333,14 @@ fn peaks(s: &mut String, report: &Report) {
     let p = &report.peaks;
     let _ = writeln!(
         s,
-        "\nDrone peaks: |F| {:.2}, |τφ| {:.2}, |τθ| {:.2}, |τψ| {:.2}; |φ| {:.1}°, |θ| {:.1}°, |ψ| {:.1}°",
-        p.input[0],
-        p.input[1],
-        p.input[2],
-        p.input[3],
-        p.angle_deg[0],
-        p.angle_deg[1],
-        p.angle_deg[2]
+        "\nDrone peaks: |F| {}, |τφ| {}, |τθ| {}, |τψ| {}; |φ| {}°, |θ| {}°, |ψ| {}°",
+        fmt_fixed(p.input[0], 2, 0),
+        fmt_fixed(p.input[1], 2, 0),
+        fmt_fixed(p.input[2], 2, 0),
+        fmt_fixed(p.input[3], 2, 0),
+        fmt_fixed(p.angle_deg[0], 1, 0),
+        fmt_fixed(p.angle_deg[1], 1, 0),
+        fmt_fixed(p.angle_deg[2], 1, 0)
     );
     if report.plant_diverged {
         let _ = writeln!(
@@ -394,11 +420,11 @@ fn sweep_case(s: &mut String, c: &crate::sweep::CaseSweep) {
     for (k, st) in c.theta_err_pct.iter().enumerate() {
         let _ = write!(
             s,
-            "  θ{:<2} {:<14} {:>20} {:>10.2} {:>6}",
+            "  θ{:<2} {:<14} {:>20} {} {:>6}",
             k + 1,
             THETA_NAMES[k],
-            format!("{:.2} ± {:.2}", st.mean, st.sd),
-            st.max,
+            format!("{} ± {}", fmt_fixed(st.mean, 2, 0), fmt_fixed(st.sd, 2, 0)),
+            fmt_fixed(st.max, 2, 10),
             st.worst_seed
         );
         if let (Some(b), Some(e)) = (&c.crlb_pct, &c.efficiency) {
@@ -406,11 +432,11 @@ fn sweep_case(s: &mut String, c: &crate::sweep::CaseSweep) {
                 (Some(b), Some(e)) => {
                     let _ = write!(
                         s,
-                        "   CRLB {:>9} %, |θ̃|/σ {:.1} ± {:.1} (worst {:.1})",
+                        "   CRLB {:>9} %, |θ̃|/σ {} ± {} (worst {})",
                         fmt_num(b),
-                        e.mean,
-                        e.sd,
-                        e.max
+                        fmt_fixed(e.mean, 1, 0),
+                        fmt_fixed(e.sd, 1, 0),
+                        fmt_fixed(e.max, 1, 0)
                     );
                 }
                 _ => s.push_str("   CRLB –"),
@@ -427,12 +453,12 @@ fn sweep_case(s: &mut String, c: &crate::sweep::CaseSweep) {
         let (m, r) = (&c.mean_abs_error[i], &c.rms_error_vs_truth[i]);
         let _ = writeln!(
             s,
-            "  e{} {:<15} {:>20} {:>10.4} {:>22}",
+            "  e{} {:<15} {:>20} {} {:>22}",
             i + 1,
             COORD_NAMES[i],
-            format!("{:.4} ± {:.4}", m.mean, m.sd),
-            m.max,
-            format!("{:.4} ± {:.4}", r.mean, r.sd)
+            format!("{} ± {}", fmt_fixed(m.mean, 4, 0), fmt_fixed(m.sd, 4, 0)),
+            fmt_fixed(m.max, 4, 10),
+            format!("{} ± {}", fmt_fixed(r.mean, 4, 0), fmt_fixed(r.sd, 4, 0))
         );
     }
 }
@@ -486,7 +512,7 @@ fn family_case(s: &mut String, c: &crate::family::CaseFamily) {
         );
     }
     s.push('\n');
-    let show = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{v:.2}"));
+    let show = |v: Option<f64>| v.map_or("–".to_string(), |v| fmt_fixed(v, 2, 0));
     for (k, st) in c.theta_err_pct.iter().enumerate() {
         let run = st
             .worst_run
@@ -518,8 +544,8 @@ fn family_case(s: &mut String, c: &crate::family::CaseFamily) {
                 s,
                 " {}={}/{}",
                 COORD_NAMES[i],
-                st.median.map_or("–".into(), |v| format!("{v:.3}")),
-                st.worst.map_or("–".into(), |v| format!("{v:.3}"))
+                st.median.map_or("–".into(), |v| fmt_fixed(v, 3, 0)),
+                st.worst.map_or("–".into(), |v| fmt_fixed(v, 3, 0))
             );
         }
         s.push('\n');
@@ -528,4 +554,68 @@ fn family_case(s: &mut String, c: &crate::family::CaseFamily) {
     spreads(s, &c.noise_attenuation);
     let _ = write!(s, "    second half (t ≥ horizon/2), median / worst:  ");
     spreads(s, &c.noise_attenuation_late);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fixed_point_below_a_million_scientific_above_within_the_width() {
+        // Below 1e6: exactly the fixed-point format, padded.
+        assert_eq!(fmt_fixed(12.345678, 2, 7), format!("{:>7.2}", 12.345678));
+        assert_eq!(
+            fmt_fixed(999_999.994, 2, 17),
+            format!("{:>17.2}", 999_999.994)
+        );
+        assert_eq!(fmt_fixed(-0.5, 4, 8), format!("{:>8.4}", -0.5));
+        assert_eq!(fmt_fixed(0.1234, 3, 0), "0.123");
+        assert_eq!(fmt_fixed(f64::NAN, 2, 6), format!("{:>6.2}", f64::NAN));
+        assert_eq!(fmt_fixed(f64::INFINITY, 2, 6), "   inf");
+        // From 1e6 on: scientific, in the column's width.
+        assert_eq!(fmt_fixed(1e6, 2, 17), format!("{:>17}", "1.000e6"));
+        let huge = 1.5405714940005195e88;
+        assert_eq!(fmt_fixed(huge, 2, 17), format!("{:>17}", "1.541e88"));
+        assert_eq!(fmt_fixed(huge, 2, 7), "1.54e88");
+        assert_eq!(fmt_fixed(-huge, 4, 8), "-1.54e88");
+        assert_eq!(fmt_fixed(-huge, 4, 7), "-1.5e88");
+        assert_eq!(fmt_fixed(-huge, 4, 5), "-2e88");
+        assert_eq!(fmt_fixed(huge, 3, 0), "1.541e88");
+        for w in [7, 8, 10, 17, 19] {
+            assert_eq!(fmt_fixed(5.196e85, 2, w).chars().count(), w);
+        }
+    }
+
+    /// The report of a 10 ms run of the paper's scenario.
+    fn short_report() -> Report {
+        let mut s = crate::scenario::Scenario::paper();
+        s.horizon = 0.01;
+        let mut sim = crate::simulation::Simulation::new(s).unwrap();
+        sim.run_to_end();
+        Report::of(&sim)
+    }
+
+    #[test]
+    fn a_diverged_case_keeps_table_two_and_three_readable() {
+        let plain = format_tables(&short_report(), false);
+        let mut r = short_report();
+        r.cases[0].theta_err_pct[0] = 1.5405714940005195e88;
+        r.cases[0].mean_abs_error[0] = 5.196e85;
+        r.cases[0].rms_error_vs_truth[0] = 3.0e120;
+        r.cases[0].noise_attenuation[0] = Some(2.0e119);
+        let text = format_tables(&r, false);
+        assert!(text.lines().all(|l| l.chars().count() < 400), "{text}");
+        let widths = |text: &str, start: &str| {
+            text.lines()
+                .find(|l| l.starts_with(start))
+                .map(|l| l.chars().count())
+                .unwrap()
+        };
+        // The rows keep their widths.
+        assert_eq!(widths(&text, "θ1 "), widths(&plain, "θ1 "), "{text}");
+        assert_eq!(widths(&text, "e1 "), widths(&plain, "e1 "), "{text}");
+        assert!(text.contains("1.541e88"), "{text}");
+        assert!(text.contains("5.196e85"), "{text}");
+        assert!(text.contains("x=2.000e119"), "{text}");
+    }
 }

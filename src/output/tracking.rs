@@ -1,6 +1,7 @@
 //! The tracking of the drone's parameter changes (`plant.events`) and the intent-change
 //! alarms (`alarm`) as text tables.
 
+use super::text::fmt_fixed;
 use crate::quadcopter::THETA_NAMES;
 use crate::report::Report;
 use crate::tracking::{EventTracking, RECOVERY_BAND_PCT};
@@ -37,12 +38,12 @@ pub fn format_tracking(events: &[EventTracking]) -> String {
                 let name = format!("θ{} {}", p.theta, THETA_NAMES[p.theta - 1]);
                 let _ = writeln!(
                     s,
-                    "{span:<22} {:>5} {name:<15} {:>11.5} {:>11.5} {rec:>10} {:>10.2} {:>12.2}",
+                    "{span:<22} {:>5} {name:<15} {} {} {rec:>10} {} {}",
                     c.case,
-                    p.truth_before,
-                    p.truth_after,
-                    p.peak_error_pct,
-                    p.integrated_error_pct_s
+                    fmt_fixed(p.truth_before, 5, 11),
+                    fmt_fixed(p.truth_after, 5, 11),
+                    fmt_fixed(p.peak_error_pct, 2, 10),
+                    fmt_fixed(p.integrated_error_pct_s, 2, 12)
                 );
             }
         }
