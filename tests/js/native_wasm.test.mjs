@@ -78,7 +78,7 @@ for (const [name, scenario] of Object.entries(scenarios)) {
     for (let c = 0; c < report.cases.length; c++) {
       const a = report.cases[c];
       const b = n.doc.cases[c];
-      for (const key of ['theta_hat', 'theta_err_pct', 'mean_abs_error', 'rms_error_vs_truth', 'rms_noise', 'noise_attenuation']) {
+      for (const key of ['theta_hat', 'theta_err_pct', 'mean_abs_error', 'rms_error_vs_truth', 'rms_noise', 'noise_attenuation', 'rms_error_vs_truth_late', 'rms_noise_late', 'noise_attenuation_late', 'samples_late']) {
         assert.deepEqual(a[key], b[key], `case ${a.case} ${key}`);
       }
       assert.equal(a.diverged, b.diverged);
