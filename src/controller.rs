@@ -35,6 +35,15 @@ pub struct Gains {
     pub kd_att: [f64; 3],
     /// g used inside the control law (m/s²); the plant's g is θ9.
     pub g: f64,
+    /// **Not in the paper:** the mass m_c (kg) the thrust law is scaled by,
+    /// F = m_c·(r_x b_x + r_y b_y + (r_z + g) b_z) + η_F (a hover feed-forward: a drone of mass
+    /// m_c hovers at the z reference, and its position loop has the gains k_p, k_d). `None`
+    /// (JSON: absent) is the printed law, with no mass factor (a drone of mass m hovers
+    /// g(m − 1 kg)/k_pz below the reference: 6.1 m above it for the paper's 0.56 kg, and the
+    /// desired pitch arctan(·/(r_z + g)) is singular where r_z + g crosses 0, which a light
+    /// drone's climb reaches). Under `prior_adapted` a given m_c is replaced by the prior's mass.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mass: Option<f64>,
 }
 
 impl Default for Gains {
@@ -48,6 +57,7 @@ impl Default for Gains {
             kp_att: [1.8597; 3],
             kd_att: [6.9177; 3],
             g: 9.81,
+            mass: None,
         }
     }
 }
@@ -59,7 +69,11 @@ impl Gains {
         check_all(&format!("{field}.kd_pos"), &self.kd_pos, 0.0, 1e4, true)?;
         check_all(&format!("{field}.kp_att"), &self.kp_att, 0.0, 1e4, true)?;
         check_all(&format!("{field}.kd_att"), &self.kd_att, 0.0, 1e4, true)?;
-        check_range(&format!("{field}.g"), self.g, 0.0, 1e3, true)
+        check_range(&format!("{field}.g"), self.g, 0.0, 1e3, true)?;
+        if let Some(m) = self.mass {
+            check_range(&format!("{field}.mass"), m, 0.0, 1e6, true)?;
+        }
+        Ok(())
     }
 
     /// (k_p, k_d) per coordinate of q = [x, y, z, φ, θ, ψ].
@@ -173,7 +187,11 @@ pub fn closed_loop_in<S: Scalar>(
             + (c(pd[i][1]) - qd[i]) * gains.kd_pos[i]
             + (c(pd[i][0]) - q[i]) * gains.kp_pos[i];
     }
-    let f = r[0] * b[0].v + r[1] * b[1].v + (r[2] + g) * b[2].v + x.eta[0];
+    let f0 = r[0] * b[0].v + r[1] * b[1].v + (r[2] + g) * b[2].v;
+    let f = match gains.mass {
+        Some(m) => f0 * m + x.eta[0],
+        None => f0 + x.eta[0],
+    };
     // p̈ of the vehicle's model.
     let mut acc = [c(0.0); 3];
     for i in 0..3 {
@@ -187,13 +205,16 @@ pub fn closed_loop_in<S: Scalar>(
             + (c(pd[i][2]) - acc[i]) * gains.kd_pos[i]
             + (c(pd[i][1]) - qd[i]) * gains.kp_pos[i];
     }
-    let fd = rd[0] * b[0].v
+    let fd0 = rd[0] * b[0].v
         + r[0] * b[0].d
         + rd[1] * b[1].v
         + r[1] * b[1].d
         + rd[2] * b[2].v
-        + (r[2] + g) * b[2].d
-        + x.eta_dot[0];
+        + (r[2] + g) * b[2].d;
+    let fd = match gains.mass {
+        Some(m) => fd0 * m + x.eta_dot[0],
+        None => fd0 + x.eta_dot[0],
+    };
     let mut rj = [Jet::constant(c(0.0)); 3];
     for i in 0..3 {
         let jerk = theta[0] * (fd * b[i].v + f * b[i].d) - theta[1] * acc[i];

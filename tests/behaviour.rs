@@ -123,6 +123,53 @@ fn printed_thrust_law_hovers_above_the_reference() {
     assert!((mean - expected).abs() < 0.05, "mean offset {mean}");
 }
 
+/// With the thrust law scaled by a mass m_c (`controller.mass`), hover needs
+/// θ1·m_c·(r_z + g) = θ9, i.e. k_pz (z^d − z) = g(m/m_c − 1): the drone hovers at the z
+/// reference when m_c is its mass m, and g/(2 k_pz) above it when m_c = 2m. Scaling by
+/// m_c = 1 kg is the printed law bit for bit; a bad m_c is refused naming the field.
+#[test]
+fn mass_scaled_thrust_law_hovers_at_the_reference() {
+    let hover = |mass: Option<f64>| {
+        let mut s = Scenario::preset("case1").unwrap();
+        noise_free(&mut s);
+        s.excitation = Excitation::none();
+        s.reference.position = PositionReference::Hover([0.5, -0.5, 1.0]);
+        s.horizon = 60.0;
+        s.controller.mass = mass;
+        let th = s.theta_true();
+        let kpz = s.controller.kp_pos[2];
+        let sim = run(s);
+        (sim.plant_state()[2], th, kpz)
+    };
+    let (_, th, kpz) = hover(None);
+    let m = 1.0 / th[0];
+    let (z, ..) = hover(Some(m));
+    assert!((z - 1.0).abs() < 1e-6, "m_c = m: z = {z}");
+    let (z, ..) = hover(Some(2.0 * m));
+    let up = th[8] / (2.0 * kpz);
+    assert!(
+        (z - 1.0 - up).abs() < 1e-6,
+        "m_c = 2m: z = {z}, expected {}",
+        1.0 + up
+    );
+    // m_c = 1 kg is the printed law, bit for bit.
+    let mut a = Scenario::preset("case1").unwrap();
+    a.horizon = 5.0;
+    let mut b = a.clone();
+    b.controller.mass = Some(1.0);
+    assert_eq!(bits(&run(a)), bits(&run(b)));
+    let mut s = Scenario::preset("case1").unwrap();
+    s.controller.mass = Some(-1.0);
+    assert_eq!(s.validate().unwrap_err().field, "controller.mass");
+    // Under `prior_adapted` a given m_c is the prior's mass (never the true drone's).
+    let mut r = Scenario::preset("robust").unwrap();
+    r.controller.mass = Some(123.0);
+    let InitialEstimate::Physical(prior) = r.initial_estimate else {
+        panic!("robust has a physical prior")
+    };
+    assert_eq!(r.effective().controller.mass, Some(prior.mass));
+}
+
 fn bits(sim: &Simulation) -> Vec<u64> {
     let h = sim.history();
     let mut v: Vec<u64> = h.t.iter().map(|x| x.to_bits()).collect();

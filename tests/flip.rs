@@ -6,11 +6,20 @@
 use cloe_drone::family::{adapt, draw, run};
 use cloe_drone::{Report, Scenario, Simulation};
 
-/// Drone 6 of `cloe family --preset robust --seed 1`, which the printed controller cannot fly
-/// (it flips at t ≈ 2 s), over a short horizon.
-fn flipping() -> Scenario {
+/// The `robust` preset flown with the printed thrust law (no mass factor) and the paper's
+/// full thrust excitation, as it was before the preset scaled both: family seed 1's drone 6
+/// (0.45 kg, a prior of 0.75 kg) then flips at t ≈ 2 s. (The preset itself flies it.)
+fn printed_base() -> Scenario {
     let mut base = Scenario::preset("robust").unwrap();
+    base.controller.mass = None;
+    base.excitation.force = Scenario::paper().excitation.force;
     base.horizon = 4.0;
+    base
+}
+
+/// Drone 6 of family seed 1 under [`printed_base`], over a short horizon.
+fn flipping() -> Scenario {
+    let mut base = printed_base();
     base.seed = 1;
     adapt(&base, &draw(7, 1)[6])
 }
@@ -39,8 +48,7 @@ fn a_drone_that_flips_is_reported_as_diverged_with_its_angle() {
 
 #[test]
 fn the_family_peak_roll_pitch_stays_within_90_degrees() {
-    let mut base = Scenario::preset("robust").unwrap();
-    base.horizon = 4.0;
+    let base = printed_base();
     let members = draw(7, 1);
     let f = run(&base, &members[5..7], &[1], 1, false, &|_, _| {}).unwrap();
     assert_eq!(f.drone_diverged, vec![(6, 1)]);

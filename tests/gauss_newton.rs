@@ -100,18 +100,19 @@ fn each_case_integrates_the_sensitivity_of_its_own_model() {
     }
 }
 
-/// The `robust` preset's flight (the paper's drone, a prior off by 20–40 % per physical
-/// quantity, the paper's noise, seed 1) with the Gauss–Newton law in Cases 2 and 3, which see
-/// positions and angles only: 1/m, A/m and g within 1 % (the robust-identification targets
-/// for these cases); θ6, θ7, which this flight leaves unexcited (ψ̇ ≈ 0), do not move.
+/// The `robust` preset (the paper's drone, a prior off by 20–40 % per physical quantity, the
+/// paper's noise, seed 1) with its Gauss–Newton law (stabilized forgetting 0.1 1/s) in Cases 2
+/// and 3, which see positions and angles only: 1/m, A/m and g within 1 % (the
+/// robust-identification targets for these cases; measured 0.002 %, 0.05 %, 0.003 %);
+/// θ6, θ7, which this flight leaves unexcited (ψ̇ ≈ 0), do not move.
 #[test]
 fn gauss_newton_identifies_from_positions_and_angles_alone() {
     let mut s = Scenario::preset("robust").unwrap();
     s.cases.physics.enabled = false;
     s.cases.admittance.enabled = true;
     s.cases.nested.enabled = true;
-    s.cases.admittance.law = law(0.5);
-    s.cases.nested.law = law(0.5);
+    assert!(s.cases.admittance.law.gauss_newton.is_some());
+    assert!(s.cases.nested.law.gauss_newton.is_some());
     let theta = s.theta_true();
     let theta0 = s.theta0();
     let mut sim = Simulation::new(s).unwrap();
@@ -266,7 +267,7 @@ fn tempering_ramps_the_data_weight_to_the_sampled_noise() {
     );
 }
 
-/// With tempering (60 s), the `robust` preset's flight (seed 1): every case — Cases 2/3 from
+/// With tempering (60 s), the `robust` preset's flight as it was on 2026-12-13 (seed 1): every case — Cases 2/3 from
 /// q alone — is within 4 σ of the run's Cramér–Rao bound on every parameter the run
 /// identifies (measured: at most 1.9 σ), where without it Case 1 is 30–50 σ off on θ1, θ2, θ9
 /// and Cases 2/3 6–7 σ off on θ3, θ4 (their prior outweighs their data). And the law's P is
@@ -274,12 +275,20 @@ fn tempering_ramps_the_data_weight_to_the_sampled_noise() {
 #[test]
 fn tempered_gauss_newton_reaches_the_cramer_rao_bound_on_the_robust_flight() {
     let mut s = Scenario::preset("robust").unwrap();
+    // The flight `robust` had when this was measured: the printed thrust law and the paper's
+    // thrust excitation (on today's preset, with 3.5 N of thrust excitation instead of 6 N,
+    // tempering alone leaves Case 1's θ2 at 5.5 σ; the preset adds forgetting).
+    s.controller.mass = None;
+    s.excitation.force = Scenario::paper().excitation.force;
     for law in [
         &mut s.cases.physics.law,
         &mut s.cases.admittance.law,
         &mut s.cases.nested.law,
     ] {
-        law.gauss_newton.as_mut().unwrap().tempering = 60.0;
+        let gn = law.gauss_newton.as_mut().unwrap();
+        gn.tempering = 60.0;
+        // Tempering alone: the preset's forgetting keeps P at a 10-s window's covariance.
+        gn.stabilized_forgetting = 0.0;
     }
     let bound = cloe_drone::crlb::Crlb::of(&s).unwrap();
     let mut sim = Simulation::new(s).unwrap();

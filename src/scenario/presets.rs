@@ -6,6 +6,13 @@ use crate::estimator::UpdateLaw;
 use crate::excitation::Excitation;
 use crate::reference::YawReference;
 
+/// The `robust` preset's factors on the paper's three thrust sines (1.3, 3.7, 9.1 Hz): see
+/// [`Scenario::robust`].
+pub const ROBUST_THRUST_CUT: [f64; 3] = [0.25, 0.5, 1.0];
+
+/// The `robust` preset's stabilized forgetting (1/s), every CLOE case.
+pub const ROBUST_FORGETTING: f64 = 0.1;
+
 impl Scenario {
     /// The paper's setting with all three cases (the default).
     pub fn paper() -> Self {
@@ -156,12 +163,34 @@ impl Scenario {
 
     /// The `robust` preset: identifying a drone from a prior, the settings of which a user
     /// keeps for a new drone, replacing only `plant` and `initial_estimate`. The paper's flight
-    /// and excitation adapted to the prior (`prior_adapted`), the three CLOE cases with the
-    /// Gauss–Newton law and the exact sensitivity, Case 1 tempered over 60 s (`prior_sd` 0.5:
-    /// the prior's stated 1-σ, a factor of about 1.6; untempered, the data weigh it as if it
-    /// were 1.6 %, see [`crate::estimator::GaussNewton`]), no projection (a box around the prior was measured to
-    /// make the family's results worse: 14 divergences of 60 instead of 12). The drone is the
-    /// paper's; the prior a guess off by 20–40 % on each quantity.
+    /// adapted to the prior (`prior_adapted`), the three CLOE cases with the Gauss–Newton law
+    /// and the exact sensitivity (`prior_sd` 0.5: the prior's stated 1-σ, a factor of about
+    /// 1.6; untempered, the data weigh it as if it were 1.6 %, see
+    /// [`crate::estimator::GaussNewton`]), no projection (a box around the prior was measured
+    /// to make the family's results worse: 14 divergences of 60 instead of 12). The drone is
+    /// the paper's; the prior a guess off by 20–40 % on each quantity. Three choices, each
+    /// made on family seed 2 (20 drones) and reported on family seed 1 (README, "`robust`
+    /// preset"):
+    ///
+    /// - **The thrust law scaled by the prior's mass** (`controller.mass`, replaced by the
+    ///   prior's under `prior_adapted`): without it a drone of mass m hovers g(m − 1 kg)/k_pz
+    ///   off the reference (27 m for a 3 kg drone) and a light drone's climb drives r_z + g
+    ///   through 0, where the desired pitch is singular.
+    /// - **A smaller thrust excitation**, the paper's three sines × 0.25, 0.5, 1 (1.3, 3.7,
+    ///   9.1 Hz; 3.5 N peak instead of 6 N on the paper's drone, whose hover thrust is 5.5 N).
+    ///   The paper's excitation peaks above the hover thrust; the position loop's reply then
+    ///   commands r_z + g ≈ 0, where the exact derivatives of the desired angles blow up: the
+    ///   closed loop's stiffest eigenvalue rose from 1 200 to 26 000 rad/s on one family drone
+    ///   at t = 20.8 s, beyond RK4's stability at dt = 1 ms, and the drone or the models
+    ///   diverged (the divergences near t ≈ 2 s and 20.7 s). The low-frequency sines are cut
+    ///   most: they move the drone most (displacement ∝ amplitude/ω²).
+    /// - **Stabilized forgetting 0.1 1/s** in every case: the information gathered while Θ̂
+    ///   was far off (wrong linearizations) is forgotten, instead of pinning Θ̂ along the
+    ///   weakly excited 1/m–g direction (error decaying as 1/t; 9 % left on θ1 at 100 s).
+    ///
+    /// Case 1 is tempered over 60 s (chosen on family seed 2 among 30 and 60 s before the
+    /// three choices above); Cases 2/3 untempered (tempered over 30–100 s they diverged on 3–5
+    /// of those 10 drones, against 1).
     pub fn robust() -> Self {
         use crate::estimator::{GaussNewton, Sensitivity};
         use crate::quadcopter::Physical;
@@ -169,24 +198,28 @@ impl Scenario {
         let paper = super::prior::paper_drone();
         let mut s = Self::paper();
         s.plant = PlantSpec::Physical(paper).into();
-        s.initial_estimate = InitialEstimate::Physical(Physical {
+        let prior = Physical {
             mass: paper.mass * 1.3,
             drag: paper.drag * 0.7,
             ixx: paper.ixx * 1.4,
             iyy: paper.iyy * 0.75,
             izz: paper.izz * 1.25,
             g: paper.g,
-        });
+        };
+        s.initial_estimate = InitialEstimate::Physical(prior);
         s.prior_adapted = true;
+        s.controller.mass = Some(prior.mass);
+        for (sine, cut) in s.excitation.force.iter_mut().zip(ROBUST_THRUST_CUT) {
+            sine.amplitude *= cut;
+        }
+        let mut gn = GaussNewton::new(0.5, Sensitivity::Exact);
+        gn.stabilized_forgetting = ROBUST_FORGETTING;
         let law = UpdateLaw {
-            gauss_newton: Some(GaussNewton::new(0.5, Sensitivity::Exact)),
+            gauss_newton: Some(gn),
             ..UpdateLaw::default()
         };
         s.cases.admittance.law = law.clone();
         s.cases.nested.law = law.clone();
-        // Case 1 tempered over 60 s (chosen on family seed 2 among 30 and 60 s: no
-        // divergence in 10 drones, median θ1 at 7 σ of the bound); Cases 2/3 untempered
-        // (tempered over 30–100 s they diverged on 3–5 of those 10 drones, against 1).
         let mut tempered = law;
         if let Some(gn) = tempered.gauss_newton.as_mut() {
             gn.tempering = 60.0;
@@ -196,8 +229,9 @@ impl Scenario {
     }
 
     /// The `payload` preset: the paper's drone carrying a payload of 30 % of its take-off
-    /// mass, which it drops at t = 60 s, flown as the `robust` preset (Gauss–Newton law,
-    /// prior-adapted) but with Case 1 untempered. The payload is modelled as carried with the airframe's own mass
+    /// mass, which it drops at t = 60 s, flown as the `robust` preset was before 2026-12-14
+    /// (Gauss–Newton law, prior-adapted; the printed thrust law, the paper's thrust excitation,
+    /// no forgetting) and with Case 1 untempered. The payload is modelled as carried with the airframe's own mass
     /// distribution (the same radii of gyration), so the inertias scale with the mass: before
     /// the drop m, Ixx, Iyy, Izz are the paper drone's / 0.7, at the drop all × 0.7 (the
     /// paper's drone after it; the inertia ratios θ6…θ8 and the drag coefficient A do not
@@ -212,11 +246,24 @@ impl Scenario {
         use crate::scenario::PlantSpec;
         use crate::schedule::{PlantEvent, Scale};
         let mut s = Self::robust();
+        // The flight and laws `robust` had before it scaled the thrust law and excitation and
+        // turned stabilized forgetting on (2026-12-14): with those, every case diverged after
+        // the drop (measured on seed 1). So the printed thrust law, the paper's thrust
+        // excitation and no forgetting.
+        s.controller.mass = None;
+        s.excitation.force = Self::paper().excitation.force;
         // Untempered: with the robust preset's tempering Case 1 diverged after the drop in 4
         // of 10 seeds (its P, then the sampled noise's, is small and the law aggressive when
         // the drone changes).
-        if let Some(gn) = s.cases.physics.law.gauss_newton.as_mut() {
-            gn.tempering = 0.0;
+        for law in [
+            &mut s.cases.physics.law,
+            &mut s.cases.admittance.law,
+            &mut s.cases.nested.law,
+        ] {
+            if let Some(gn) = law.gauss_newton.as_mut() {
+                gn.tempering = 0.0;
+                gn.stabilized_forgetting = 0.0;
+            }
         }
         let k = PAYLOAD_KEPT;
         let loaded = |p: Physical| Physical {

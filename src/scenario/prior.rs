@@ -25,7 +25,8 @@ impl Scenario {
     /// the paper's drone sees (F by m_prior/m_paper, τφ, τθ, τψ by Ixx, Iyy, Izz of the prior
     /// over the paper's); dt shrunk, if needed, to 1/λ_prior (so that dt·λ ≤ 2 for a true
     /// drone up to 2× stiffer than the prior); every projection box replaced by [prior/4,
-    /// 4·prior] for θ1…θ5 and θ9 ([0, 4·prior] for θ2, [−5, 5] for θ6…θ8). The result has
+    /// 4·prior] for θ1…θ5 and θ9 ([0, 4·prior] for θ2, [−5, 5] for θ6…θ8); a given
+    /// controller mass m_c (`controller.mass`) replaced by the prior's mass. The result has
     /// `prior_adapted` false. Without a physical prior it is returned unchanged (validation
     /// refuses that combination).
     pub fn effective(&self) -> Scenario {
@@ -56,6 +57,9 @@ impl Scenario {
             for sine in channel.iter_mut() {
                 sine.amplitude *= scale[c];
             }
+        }
+        if s.controller.mass.is_some() {
+            s.controller.mass = Some(prior.mass);
         }
         let g = &s.controller;
         let th = prior.theta();
