@@ -6,7 +6,7 @@ use crate::estimator::UpdateLaw;
 use crate::excitation::Excitation;
 use crate::reference::YawReference;
 
-/// The `robust` preset's factors on the paper's three thrust sines (1.3, 3.7, 9.1 Hz): see
+/// The `robust` preset's factors on the paper's three thrust sines (1.3, 3.7, 9.1 rad/s): see
 /// [`Scenario::robust`].
 pub const ROBUST_THRUST_CUT: [f64; 3] = [0.25, 0.5, 1.0];
 
@@ -177,8 +177,8 @@ impl Scenario {
     ///   off the reference (27 m for a 3 kg drone) and a light drone's climb drives r_z + g
     ///   through 0, where the desired pitch is singular.
     /// - **A smaller thrust excitation**, the paper's three sines × 0.25, 0.5, 1 (1.3, 3.7,
-    ///   9.1 Hz; 3.5 N peak instead of 6 N on the paper's drone, whose hover thrust is 5.5 N).
-    ///   The paper's excitation peaks above the hover thrust; the position loop's reply then
+    ///   9.1 rad/s; at most 3.5 N instead of 6 N on the paper's drone, whose hover thrust is 5.5 N).
+    ///   The paper's excitation reaches 5.5 N (t ≈ 20.7 s); the position loop's reply then
     ///   commands r_z + g ≈ 0, where the exact derivatives of the desired angles blow up: the
     ///   closed loop's stiffest eigenvalue rose from 1 200 to 26 000 rad/s on one family drone
     ///   at t = 20.8 s, beyond RK4's stability at dt = 1 ms, and the drone or the models
