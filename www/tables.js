@@ -130,14 +130,17 @@ export function renderTables(root, report, { infos, labels, paper, isPaper, boun
     cell('th', `e${i + 1} ${n}`),
     ...cases.map((c) => cell('td', c.mean_abs_error[i].toFixed(4) + bracket(c, figures(c)?.table3[i].toFixed(4)))),
   ]);
-  const headA = ['RMS(w − q true)', 'noise RMS', ...cases.map((c) => `Case ${c.case} (ratio)`)];
+  // Whole run, then the second half (the core's samples at t ≥ horizon/2: past the initial
+  // transient; '–' until the run gets there or for a case stopped before it).
+  const half = report.horizon / 2;
+  const ratioCell = (rms, a) => cell('td', `${rms.toFixed(4)} (${a == null ? 'n/a' : a.toFixed(3)})`, a == null ? '' : a < 1 ? 'good' : 'poor');
+  const headA = ['RMS(w − q true)', 'noise RMS', ...cases.map((c) => `Case ${c.case} (ratio)`),
+    ...cases.map((c) => ({ text: `Case ${c.case}, t ≥ ${+half.toFixed(2)} s`, title: 'The same over the second half of the run (t ≥ horizon/2), past the initial transient' }))];
   const rowsA = COORD.map((n, i) => [
     cell('th', n),
     cell('td', (cases[0]?.rms_noise[i] ?? 0).toFixed(4)),
-    ...cases.map((c) => {
-      const a = c.noise_attenuation[i];
-      return cell('td', `${c.rms_error_vs_truth[i].toFixed(4)} (${a == null ? 'n/a' : a.toFixed(3)})`, a == null ? '' : a < 1 ? 'good' : 'poor');
-    }),
+    ...cases.map((c) => ratioCell(c.rms_error_vs_truth[i], c.noise_attenuation[i])),
+    ...cases.map((c) => (c.samples_late > 0 ? ratioCell(c.rms_error_vs_truth_late[i], c.noise_attenuation_late[i]) : cell('td', '–'))),
   ]);
   const ex = cases.filter((c) => c.excitation);
   const headE = ['θ', ...ex.map((c) => `Case ${c.case}: e-folds (indep.)`)];

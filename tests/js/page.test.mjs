@@ -1232,3 +1232,31 @@ test('forecast ghost curves on the 3-D path: each shown case’s latest forecast
   await other.page.close();
   await page.close();
 });
+
+test('the truth table shows the second half (t ≥ horizon/2) beside the whole run, as the core computes it', async () => {
+  const { page, problems } = await open(`${origin}${BASE}`);
+  await waitDone(page);
+  const scenario = await hashOf(page);
+  const native = cliRun(scenario);
+  const head = await page.$$eval('#tables table', (ts) => {
+    const t = ts.find((x) => /Against the true state/.test(x.querySelector('caption')?.textContent ?? ''));
+    return [...t.querySelectorAll('thead th')].map((c) => c.textContent);
+  });
+  const half = native.horizon / 2;
+  const cases = native.cases;
+  assert.deepEqual(head.slice(2 + cases.length), cases.map((c) => `Case ${c.case}, t ≥ ${+half.toFixed(2)} s`));
+  const rows = await tableRows(page, /Against the true state/);
+  assert.equal(rows.length, 6);
+  rows.forEach((r, i) => {
+    cases.forEach((c, j) => {
+      const late = `${c.rms_error_vs_truth_late[i].toFixed(4)} (${c.noise_attenuation_late[i].toFixed(3)})`;
+      assert.equal(r[2 + cases.length + j], late, `coordinate ${i}, Case ${c.case}`);
+      const whole = `${c.rms_error_vs_truth[i].toFixed(4)} (${c.noise_attenuation[i].toFixed(3)})`;
+      assert.equal(r[2 + j], whole, `coordinate ${i}, Case ${c.case}, whole run`);
+    });
+  });
+  // Past the transient the paper's Case 1 model is closer to the truth than over the whole run.
+  assert.ok(cases[0].noise_attenuation_late[2] < cases[0].noise_attenuation[2]);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
