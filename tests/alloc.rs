@@ -77,11 +77,7 @@ fn stepping_is_allocation_free() {
     // (its information matrix and Cholesky inverse are on the stack).
     let mut s = Scenario::preset("robust").unwrap();
     s.horizon = 2.0;
-    for law in [
-        &mut s.cases.physics.law,
-        &mut s.cases.admittance.law,
-        &mut s.cases.nested.law,
-    ] {
+    for law in s.cases.cloe_laws_mut() {
         law.gauss_newton.as_mut().unwrap().stabilized_forgetting = 0.3;
     }
     let mut sim = Simulation::new(s).unwrap();

@@ -341,6 +341,17 @@ registry! {
     kalman_position: kalman_position::KalmanPositionCase,
 }
 
+impl Cases {
+    /// The update laws of the three CLOE cases (1, 2, 3), mutable, in case-number order.
+    pub fn cloe_laws_mut(&mut self) -> [&mut UpdateLaw; 3] {
+        [
+            &mut self.physics.law,
+            &mut self.admittance.law,
+            &mut self.nested.law,
+        ]
+    }
+}
+
 /// Descriptions of every registered case, in case-number order.
 pub fn case_infos() -> [&'static CaseInfo; Cases::COUNT] {
     Cases::default().all().map(|c| c.info())

@@ -228,6 +228,14 @@ impl Scenario {
         s
     }
 
+    /// Flies the printed thrust law (no `controller.mass`) with the paper's thrust excitation:
+    /// the flight the `robust` preset had before it scaled both (2026-12-14), kept by `payload`
+    /// and by the tests measured on that flight.
+    pub fn fly_printed_thrust(&mut self) {
+        self.controller.mass = None;
+        self.excitation.force = Self::paper().excitation.force;
+    }
+
     /// The `payload` preset: the paper's drone carrying a payload of 30 % of its take-off
     /// mass, which it drops at t = 60 s, flown as the `robust` preset was before 2026-12-14
     /// (Gauss–Newton law, prior-adapted; the printed thrust law, the paper's thrust excitation,
@@ -250,16 +258,11 @@ impl Scenario {
         // turned stabilized forgetting on (2026-12-14): with those, every case diverged after
         // the drop (measured on seed 1). So the printed thrust law, the paper's thrust
         // excitation and no forgetting.
-        s.controller.mass = None;
-        s.excitation.force = Self::paper().excitation.force;
+        s.fly_printed_thrust();
         // Untempered: with the robust preset's tempering Case 1 diverged after the drop in 4
         // of 10 seeds (its P, then the sampled noise's, is small and the law aggressive when
         // the drone changes).
-        for law in [
-            &mut s.cases.physics.law,
-            &mut s.cases.admittance.law,
-            &mut s.cases.nested.law,
-        ] {
+        for law in s.cases.cloe_laws_mut() {
             if let Some(gn) = law.gauss_newton.as_mut() {
                 gn.tempering = 0.0;
                 gn.stabilized_forgetting = 0.0;

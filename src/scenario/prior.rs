@@ -80,11 +80,7 @@ impl Scenario {
                 _ => th[k] * 4.0,
             }),
         };
-        for c in [
-            &mut s.cases.physics.law,
-            &mut s.cases.admittance.law,
-            &mut s.cases.nested.law,
-        ] {
+        for c in s.cases.cloe_laws_mut() {
             if c.projection.is_some() {
                 c.projection = Some(bounds.clone());
             }

@@ -95,15 +95,19 @@ for (const [name, scenario] of Object.entries(scenarios)) {
   });
 }
 
-test('native and wasm agree bit for bit: a drone family (cloe family vs FamilyRunner)', () => {
-  const scenario = { horizon: 4, seed: 3 };
+/** `cloe family --config F … --json` of `scenario` with the options `args` (the native CLI). */
+function nativeFamily(scenario, args) {
   const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'cloe-nw-'));
   const cfg = path.join(dir, 'cfg.json');
   fs.writeFileSync(cfg, JSON.stringify(scenario));
-  const out = execFileSync(path.join(root, 'target/release/cloe'),
-    ['family', '--config', cfg, '--drones', '2', '--seed', '7', '--seeds', '2', '--first', '3', '--json'],
+  const out = execFileSync(path.join(root, 'target/release/cloe'), ['family', '--config', cfg, ...args, '--json'],
     { stdio: ['ignore', 'pipe', 'ignore'] });
-  const native = JSON.parse(out.toString());
+  return JSON.parse(out.toString());
+}
+
+test('native and wasm agree bit for bit: a drone family (cloe family vs FamilyRunner)', () => {
+  const scenario = { horizon: 4, seed: 3 };
+  const native = nativeFamily(scenario, ['--drones', '2', '--seed', '7', '--seeds', '2', '--first', '3']);
   const fr = new pkg.FamilyRunner(scenario, 2, 7, 2);
   while (fr.runNext() !== null);
   assert.deepEqual(fr.stats(), native);
@@ -112,13 +116,7 @@ test('native and wasm agree bit for bit: a drone family (cloe family vs FamilyRu
 
 test('native and wasm agree bit for bit: a drone family with the bound (cloe family --crlb vs FamilyRunner in chunks)', () => {
   const scenario = { horizon: 5, seed: 2 };
-  const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'cloe-nw-'));
-  const cfg = path.join(dir, 'cfg.json');
-  fs.writeFileSync(cfg, JSON.stringify(scenario));
-  const out = execFileSync(path.join(root, 'target/release/cloe'),
-    ['family', '--config', cfg, '--drones', '2', '--seed', '11', '--seeds', '1', '--first', '2', '--crlb', '--json'],
-    { stdio: ['ignore', 'pipe', 'ignore'] });
-  const native = JSON.parse(out.toString());
+  const native = nativeFamily(scenario, ['--drones', '2', '--seed', '11', '--seeds', '1', '--first', '2', '--crlb']);
   // The bound is in the document (so the comparison covers it).
   for (const c of native.cases) assert.ok(c.crlb_pct[0].median > 0 && c.efficiency[0].worst >= 0, `case ${c.case}`);
   const fr = new pkg.FamilyRunner(scenario, 2, 11, 1, true);
