@@ -82,6 +82,9 @@ pub struct Crlb {
     pub full_state: Bound,
     /// Samples of the run.
     pub samples: u64,
+    /// The Fisher information and Θ it came from (for the bounds given held parameters).
+    #[serde(skip)]
+    source: Option<Box<(Fisher, Theta)>>,
 }
 
 impl Crlb {
@@ -98,6 +101,27 @@ impl Crlb {
             positions: bound(&f.positions, theta),
             full_state: bound(&f.full_state, theta),
             samples: f.samples,
+            source: Some(Box::new((f.clone(), *theta))),
+        }
+    }
+
+    /// The bound of the sensor set a case uses, for an estimator that holds the parameters
+    /// `held` at their true values (g known): the bound of the others given those
+    /// (the inverse of the information's block of the others), `None` for the held ones.
+    /// Equal to [`Crlb::for_case`] when nothing is held.
+    pub fn for_case_given(&self, measures_velocity: bool, held: &[bool; P]) -> Bound {
+        let plain = self.for_case(measures_velocity);
+        match &self.source {
+            Some(src) if held.iter().any(|&h| h) => {
+                let (f, theta) = &**src;
+                let f = if measures_velocity {
+                    &f.full_state
+                } else {
+                    &f.positions
+                };
+                bound_given(f, theta, held)
+            }
+            _ => plain.clone(),
         }
     }
 
@@ -364,6 +388,35 @@ impl FisherRun {
     pub fn bound(&self) -> Crlb {
         Crlb::from_fisher(&self.fisher(), &self.theta)
     }
+}
+
+/// The bound of the parameters not `held`, given the held ones (their σ `None`): the bound of
+/// the information's block of the others. In the scaled information the held rows and
+/// columns are replaced by those of λ_max·I, which leaves the others' eigen-decomposition,
+/// and so their σ, that of their own block.
+pub fn bound_given(f: &[[f64; P]; P], theta: &Theta, held: &[bool; P]) -> Bound {
+    let d: Theta = theta.map(|t| t.abs().max(1.0));
+    let mut fg = [[0.0; P]; P];
+    let lmax = SymmetricEigen::new(SMatrix::<f64, P, P>::from_fn(|i, j| d[i] * f[i][j] * d[j]))
+        .eigenvalues
+        .max()
+        .max(1.0);
+    for i in 0..P {
+        for j in 0..P {
+            fg[i][j] = match (held[i], held[j]) {
+                (false, false) => f[i][j],
+                _ if i == j => lmax / (d[i] * d[i]),
+                _ => 0.0,
+            };
+        }
+    }
+    let mut b = bound(&fg, theta);
+    for k in 0..P {
+        if held[k] {
+            b.sigma[k] = None;
+        }
+    }
+    b
 }
 
 /// The bound from a Fisher information `f` of parameters `theta` (see the module

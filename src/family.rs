@@ -151,6 +151,10 @@ pub struct CaseFamily {
     pub diverged: Vec<(usize, u64)>,
     /// |Θ̃_k| in % (Table II's measure), per parameter.
     pub theta_err_pct: Vec<Spread>,
+    /// The parameters the case holds at the prior (θ9 = g when it knows gravity; its bound
+    /// and efficiency are then absent and the others' are given it); only present when one is.
+    #[serde(skip_serializing_if = "crate::report::none_held")]
+    pub held: [bool; P],
     /// With `--crlb`: the Cramér–Rao bound of each run for this case's sensors (1 σ, % as
     /// Table II), per parameter, over the runs where it is identifiable.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -276,6 +280,7 @@ pub fn aggregate(
                     .map(|r| r.0)
                     .collect(),
                 theta_err_pct: spreads(&ok, |r| r.cases[c].theta_err_pct.map(Some)),
+                held: results[0].1.cases[c].held,
                 crlb_pct: crlb.then(|| spreads(&ok, |r| r.cases[c].crlb_pct.unwrap_or([None; P]))),
                 efficiency: crlb
                     .then(|| spreads(&ok, |r| r.cases[c].efficiency.unwrap_or([None; P]))),

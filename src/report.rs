@@ -57,8 +57,13 @@ pub struct CaseReport {
     /// Persistent-excitation monitor of the last completed window (`None` before the
     /// first window ends).
     pub excitation: Option<ExcitationReport>,
+    /// The parameters the case holds at the prior instead of estimating (θ9 = g when its
+    /// settings say gravity is known); only present when one is.
+    #[serde(skip_serializing_if = "none_held")]
+    pub held: [bool; P],
     /// The Cramér–Rao bound of the run for this case's sensors (1 σ, in % as Table II;
-    /// `null` for a parameter the run cannot identify), when computed (`--crlb`).
+    /// `null` for a parameter the run cannot identify or the case holds, given those it
+    /// holds), when computed (`--crlb`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub crlb_pct: Option<[Option<f64>; P]>,
     /// |θ̂_k − θ_k| / σ_k: the error in units of the bound, when computed.
@@ -73,8 +78,12 @@ pub struct CaseReport {
     pub forecast: Option<Vec<HorizonReport>>,
 }
 
+pub(crate) fn none_held(h: &[bool; P]) -> bool {
+    !h.iter().any(|&v| v)
+}
+
 impl CaseReport {
-    /// Builds the report of one case.
+    /// Builds the report of one case (holding nothing; see [`CaseReport::held`]).
     pub fn new(
         info: &CaseInfo,
         truth: &Theta,
@@ -106,6 +115,7 @@ impl CaseReport {
             diverged: divergence.is_some(),
             divergence: divergence.cloned(),
             excitation: None,
+            held: [false; P],
             crlb_pct: None,
             efficiency: None,
             alarm: None,
@@ -163,6 +173,7 @@ impl Report {
                         c.divergence.as_ref(),
                     );
                     r.excitation = c.monitor.last().cloned();
+                    r.held = s.cases.held(r.case);
                     r.alarm = alarms(i);
                     r.forecast = c.forecaster.as_ref().map(|f| f.report());
                     r
@@ -177,7 +188,7 @@ impl Report {
     /// estimate's error in units of it.
     pub fn add_crlb(&mut self, crlb: &Crlb) {
         for c in self.cases.iter_mut() {
-            let b = BoundColumns::of(crlb, c.case, &c.theta_true, &c.theta_hat);
+            let b = BoundColumns::of(crlb, c.case, &c.theta_true, &c.theta_hat, &c.held);
             c.crlb_pct = Some(b.crlb_pct);
             c.efficiency = Some(b.efficiency);
         }
@@ -192,6 +203,8 @@ pub struct BoundColumns {
     pub case: u8,
     /// Whether the case's sensors include q̇ (then the bound is the full state's).
     pub measures_velocity: bool,
+    /// The parameters the case holds (their σ `None`).
+    pub held: [bool; P],
     /// σ_k in % of |θ_k| (100·σ_k where θ_k = 0).
     pub crlb_pct: [Option<f64>; P],
     /// |θ̂_k − θ_k| / σ_k.
@@ -199,13 +212,21 @@ pub struct BoundColumns {
 }
 
 impl BoundColumns {
-    /// The columns of case `case` with estimate `theta_hat` of `theta_true`.
-    pub fn of(crlb: &Crlb, case: u8, theta_true: &Theta, theta_hat: &Theta) -> Self {
+    /// The columns of case `case` with estimate `theta_hat` of `theta_true`, the case holding
+    /// the parameters `held` (the bound is then the others' given those).
+    pub fn of(
+        crlb: &Crlb,
+        case: u8,
+        theta_true: &Theta,
+        theta_hat: &Theta,
+        held: &[bool; P],
+    ) -> Self {
         let measures_velocity = case_info(case).is_some_and(|i| i.measures_velocity);
-        let b = crlb.for_case(measures_velocity);
+        let b = crlb.for_case_given(measures_velocity, held);
         Self {
             case,
             measures_velocity,
+            held: *held,
             crlb_pct: b.pct(theta_true),
             efficiency: core::array::from_fn(|k| {
                 b.sigma[k].map(|s| (theta_hat[k] - theta_true[k]).abs() / s)

@@ -443,7 +443,10 @@ impl CramerRao {
         let cols: Vec<_> = r
             .cases
             .iter()
-            .map(|c| crate::report::BoundColumns::of(crlb, c.case, &theta, &c.theta_hat))
+            .map(|c| {
+                let held = self.scenario.cases.held(c.case);
+                crate::report::BoundColumns::of(crlb, c.case, &theta, &c.theta_hat, &held)
+            })
             .collect();
         to_js(&cols)
     }

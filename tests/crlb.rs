@@ -257,3 +257,51 @@ fn the_bound_in_chunks_equals_the_bound_in_one_go() {
     assert!(run.advance(10).unwrap());
     assert_eq!(run.bound(), whole);
 }
+
+/// The bound given a held parameter (an estimator that knows g) is the bound of the others'
+/// block of the information alone: σ_k = ((F_uu)⁻¹)_kk^½, here against a direct inverse of
+/// that block, never above the bound without the parameter held, and `None` for the held one.
+#[test]
+fn the_bound_given_g_is_that_of_the_other_parameters_block() {
+    use cloe_drone::crlb::bound_given;
+    let theta = [1.7, 0.18, 70.0, 70.0, 35.0, -1.0, 1.0, 0.1, 9.81];
+    // An information with strong correlation between θ1 and θ9 (the hover's 1/m–g direction).
+    let col = |k: usize, j: usize| -> f64 {
+        let t = j as f64 * 0.05;
+        let base = libm::sin(t * (k as f64 + 1.3) + 0.7 * k as f64);
+        if k == 8 {
+            0.95 * libm::sin(t * 1.3) + 0.05 * base
+        } else {
+            base
+        }
+    };
+    let mut f = [[0.0; P]; P];
+    for j in 0..200 {
+        for a in 0..P {
+            for b in 0..P {
+                f[a][b] += col(a, j) * col(b, j) * 1e4;
+            }
+        }
+    }
+    let mut held = [false; P];
+    held[8] = true;
+    let given = bound_given(&f, &theta, &held);
+    let plain = bound(&f, &theta);
+    assert!(given.sigma[8].is_none());
+    let fuu = nalgebra::DMatrix::from_fn(8, 8, |i, j| f[i][j]);
+    let inv = fuu.try_inverse().unwrap();
+    for k in 0..8 {
+        let want = inv[(k, k)].sqrt();
+        let got = given.sigma[k].unwrap();
+        assert!(
+            (got - want).abs() <= 1e-8 * want,
+            "θ{}: {got} vs {want}",
+            k + 1
+        );
+        assert!(got <= plain.sigma[k].unwrap() * (1.0 + 1e-12));
+    }
+    // θ1 is strongly correlated with θ9: knowing g tightens its bound several-fold.
+    assert!(given.sigma[0].unwrap() < 0.5 * plain.sigma[0].unwrap());
+    // Nothing held: the plain bound.
+    assert_eq!(bound_given(&f, &theta, &[false; P]), plain);
+}

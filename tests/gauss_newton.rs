@@ -272,6 +272,7 @@ fn tempering_ramps_the_data_weight_to_the_sampled_noise() {
 /// identifies (measured: at most 1.9 σ), where without it Case 1 is 30–50 σ off on θ1, θ2, θ9
 /// and Cases 2/3 6–7 σ off on θ3, θ4 (their prior outweighs their data). And the law's P is
 /// then the covariance the sampled noise implies: its σ is within a factor 3 of the bound.
+/// Since 2026-12-14 the preset knows g (θ̂9 held): the bound is that of θ1…θ8 given g.
 #[test]
 fn tempered_gauss_newton_reaches_the_cramer_rao_bound_on_the_robust_flight() {
     let mut s = Scenario::preset("robust").unwrap();
@@ -293,7 +294,8 @@ fn tempered_gauss_newton_reaches_the_cramer_rao_bound_on_the_robust_flight() {
     for (c, run) in r.cases.iter().zip(sim.cases()) {
         assert!(!c.diverged, "Case {} diverged", c.case);
         let eff = c.efficiency.unwrap();
-        let sigma = &bound.for_case(c.case == 1).sigma;
+        // The preset knows g: the bound of the others given it, as the efficiencies use.
+        let sigma = &bound.for_case_given(c.case == 1, &c.held).sigma;
         let p = run.estimator.update_law().unwrap().0.covariance().unwrap();
         for k in 0..P {
             let (Some(e), Some(sd)) = (eff[k], sigma[k]) else {
@@ -310,4 +312,41 @@ fn tempered_gauss_newton_reaches_the_cramer_rao_bound_on_the_robust_flight() {
             );
         }
     }
+}
+
+/// The `robust` preset knows g: every CLOE case and both Kalman comparators (`compare-robust`)
+/// hold θ̂9 at the prior's 9.81 m/s² bit for bit, and the report says which parameter each
+/// case holds (only then is `held` in the JSON).
+#[test]
+fn the_robust_preset_holds_g_in_every_case() {
+    let mut s = Scenario::preset("compare-robust").unwrap();
+    s.horizon = 3.0;
+    let g = s.theta0()[8];
+    let mut sim = Simulation::new(s).unwrap();
+    sim.run_to_end();
+    let r = Report::of(&sim);
+    assert_eq!(r.cases.len(), 5);
+    for c in &r.cases {
+        assert!(!c.diverged, "Case {} diverged", c.case);
+        assert_eq!(c.theta_hat[8], g, "Case {}", c.case);
+        assert!(
+            c.held[8] && !c.held[..8].iter().any(|&h| h),
+            "Case {}",
+            c.case
+        );
+        assert!(
+            c.theta_hat[0] != sim.scenario().theta0()[0],
+            "Case {} learned 1/m",
+            c.case
+        );
+    }
+    let json = serde_json::to_value(&r).unwrap();
+    assert!(json["cases"][0]["held"][8].as_bool().unwrap());
+    // The paper's preset holds nothing, and says nothing about it.
+    let mut p = Scenario::paper();
+    p.horizon = 0.1;
+    let mut sim = Simulation::new(p).unwrap();
+    sim.run_to_end();
+    let json = serde_json::to_value(Report::of(&sim)).unwrap();
+    assert!(json["cases"][0].get("held").is_none());
 }

@@ -75,6 +75,7 @@ function boundCell(bound, report, c, k) {
   if (bound.status === 'computing') return cell('td', 'computing…', 'muted');
   if (bound.status !== 'done') return cell('td', 'n/a', 'muted');
   const col = bound.columns[c.case];
+  if (col?.held?.[k]) return cell('td', 'held (known)', 'muted');
   const s = col?.crlb_pct[k];
   if (s === null || s === undefined) return cell('td', 'not identifiable', 'poor');
   // A diverged estimate has no meaningful error in units of the bound.
@@ -267,6 +268,7 @@ export function renderFamily(root, stats, labels, infos) {
     const withBound = !!c.crlb_pct;
     const boundCells = (k) => {
       if (!withBound) return [];
+      if (c.held?.[k]) return [cell('td', 'held (known)', 'muted'), cell('td', ''), cell('td', '')];
       const s = c.crlb_pct[k];
       const e = c.efficiency[k];
       if (s.median === null) return [cell('td', 'not identifiable', 'poor'), cell('td', ''), cell('td', '')];

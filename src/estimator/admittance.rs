@@ -105,6 +105,9 @@ impl CaseConfig for AdmittanceCase {
             AdmittanceFilter::new(self.lambda1, self.lambda2),
         )
     }
+    fn held(&self) -> [bool; crate::quadcopter::P] {
+        self.law.held()
+    }
 }
 
 /// Case 2 estimator: the filter estimator over the admittance filters.

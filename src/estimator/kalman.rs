@@ -247,6 +247,11 @@ pub struct KalmanCase<V: Variant> {
     /// Smallest 1-σ of Θ(0), absolute, for a parameter whose prior is (near) 0, e.g. θ8 of a
     /// drone with Ixx = Iyy (default 0.1).
     pub prior_sd_absolute: f64,
+    /// 1-σ of g (θ9(0)) relative to the prior's, ≥ 0, replacing the two above for θ9
+    /// (default absent: as every θ_k). 0: g is known, held at the prior's (as the
+    /// Gauss–Newton law's `prior_sd_g`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub prior_sd_g: Option<f64>,
     /// 1-σ of q̇(0) when q̇ is not measured (default 1 m/s and 1 rad/s: the model starts at
     /// ẇ = 0).
     pub initial_velocity_sd: f64,
@@ -267,6 +272,7 @@ impl<V: Variant> Default for KalmanCase<V> {
             enabled: false,
             prior_sd_relative: 0.5,
             prior_sd_absolute: 0.1,
+            prior_sd_g: None,
             initial_velocity_sd: 1.0,
             accel_noise: [1e-3; N],
             parameter_walk: 0.0,
@@ -278,7 +284,10 @@ impl<V: Variant> Default for KalmanCase<V> {
 impl<V: Variant> KalmanCase<V> {
     /// 1-σ of each θ_k(0) around the prior `theta0`.
     pub fn prior_sd(&self, theta0: &Theta) -> Theta {
-        theta0.map(|t| (self.prior_sd_relative * t.abs()).max(self.prior_sd_absolute))
+        core::array::from_fn(|k| match self.prior_sd_g {
+            Some(g) if k == P - 1 => g * theta0[k].abs(),
+            _ => (self.prior_sd_relative * theta0[k].abs()).max(self.prior_sd_absolute),
+        })
     }
 }
 
@@ -307,6 +316,9 @@ impl<V: Variant> CaseConfig for KalmanCase<V> {
             1e6,
             true,
         )?;
+        if let Some(g) = self.prior_sd_g {
+            check_range(&format!("{path}.prior_sd_g"), g, 0.0, 1e3, false)?;
+        }
         check_range(
             &format!("{path}.initial_velocity_sd"),
             self.initial_velocity_sd,
@@ -331,6 +343,9 @@ impl<V: Variant> CaseConfig for KalmanCase<V> {
     }
     fn build(&self, b: &Build) -> Box<dyn Estimator> {
         Box::new(KalmanEstimator::<V>::new(self, b))
+    }
+    fn held(&self) -> [bool; P] {
+        core::array::from_fn(|k| k == P - 1 && self.prior_sd_g == Some(0.0))
     }
 }
 
@@ -369,6 +384,9 @@ pub struct KalmanEstimator<V: Variant> {
     qd: (f64, Cov),
     /// Steps taken (the first sample is the model start and is not used again).
     steps: u64,
+    /// g known (`prior_sd_g` = 0): θ9's variance is 0 from the start, and stays so exactly
+    /// (its rows of the transition and of the gain are 0).
+    held_g: bool,
     variant: PhantomData<V>,
 }
 
@@ -408,6 +426,7 @@ impl<V: Variant> KalmanEstimator<V> {
             walk_sd,
             qd: (b.dt, process_noise(b.dt, &cfg.accel_noise, &walk_sd)),
             steps: 0,
+            held_g: cfg.prior_sd_g == Some(0.0),
             variant: PhantomData,
         }
     }
@@ -428,7 +447,8 @@ impl<V: Variant> KalmanEstimator<V> {
     }
 
     /// x̃ᵀ P⁻¹ x̃ over the components `from..to` of x̃ = x_true − x̂ (the normalized
-    /// estimation error squared; `None` if that block of P is not positive definite).
+    /// estimation error squared; `None` if that block of P is not positive definite), a
+    /// component of zero variance (held) left out.
     /// Computed on the correlation matrix (P scaled by its diagonal), whose condition is far
     /// better than P's (whose entries span 1e-9 to 1e3).
     fn nees(&self, truth: &[f64; NX], from: usize, to: usize) -> Option<f64> {
@@ -438,11 +458,21 @@ impl<V: Variant> KalmanEstimator<V> {
         let mut e = SVector::<f64, NX>::zeros();
         let n = to - from;
         let sd: [f64; NX] = core::array::from_fn(|i| p[(i, i)].sqrt());
+        // A component held exactly (σ = 0: g known) is left out: its row and column are the
+        // identity's and its error 0.
         for i in 0..n {
             let (r, si) = (from + i, sd[from + i]);
+            if si == 0.0 {
+                continue;
+            }
             e[i] = (truth[r] - x[r]) / si;
             for j in 0..n {
-                a[(i, j)] = p[(r, from + j)] / (si * sd[from + j]);
+                let sj = sd[from + j];
+                a[(i, j)] = if sj == 0.0 {
+                    0.0
+                } else {
+                    p[(r, from + j)] / (si * sj)
+                };
             }
         }
         // The unused trailing block stays the identity and e is 0 there.
@@ -522,7 +552,10 @@ impl<V: Variant> Estimator for KalmanEstimator<V> {
 
     fn check(&self) -> Result<(), String> {
         super::check_sane(&self.output(), &self.theta_hat(), self.state())?;
-        match (0..NX).find(|&i| self.s[(i, 1 + i)] <= 0.0) {
+        // A held parameter (σ = 0 from the start: g known) keeps a zero variance; any other
+        // non-positive diagonal means the filter lost its covariance.
+        let held = |i: usize| i == NM + P - 1 && self.held_g;
+        match (0..NX).find(|&i| self.s[(i, 1 + i)] <= 0.0 && !held(i)) {
             Some(i) => Err(format!(
                 "covariance P[{i}][{i}] = {:.3e} is not positive",
                 self.s[(i, 1 + i)]

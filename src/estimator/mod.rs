@@ -196,6 +196,12 @@ pub trait CaseConfig: Debug + Send + Sync {
     }
     /// Builds the estimator at t = 0.
     fn build(&self, b: &Build) -> Box<dyn Estimator>;
+    /// The parameters it holds at the prior instead of estimating (g, when its settings say
+    /// gravity is known); the Cramér–Rao bound it is measured against is then the bound of
+    /// the others given those.
+    fn held(&self) -> [bool; crate::quadcopter::P] {
+        [false; crate::quadcopter::P]
+    }
 }
 
 /// A running estimator.
@@ -349,6 +355,17 @@ impl Cases {
             &mut self.admittance.law,
             &mut self.nested.law,
         ]
+    }
+}
+
+impl Cases {
+    /// The parameters case number `number` holds (see [`CaseConfig::held`]); none for an
+    /// unknown case.
+    pub fn held(&self, number: u8) -> [bool; crate::quadcopter::P] {
+        self.all()
+            .into_iter()
+            .find(|c| c.info().number == number)
+            .map_or([false; crate::quadcopter::P], |c| c.held())
     }
 }
 

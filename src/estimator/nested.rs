@@ -78,6 +78,9 @@ impl CaseConfig for NestedCase {
     fn build(&self, b: &Build) -> Box<dyn Estimator> {
         super::filter::build(b, self.gamma, &self.law, NestedFilter::new(self.lambda))
     }
+    fn held(&self) -> [bool; crate::quadcopter::P] {
+        self.law.held()
+    }
 }
 
 /// Case 3 estimator: the filter estimator over the nested filters.

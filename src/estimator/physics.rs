@@ -78,6 +78,9 @@ impl CaseConfig for PhysicsCase {
             Some(Sensitivity::Exact) => Box::new(self.build_sized::<EXACT_DIM>(b)),
         }
     }
+    fn held(&self) -> [bool; crate::quadcopter::P] {
+        self.law.held()
+    }
 }
 
 impl PhysicsCase {

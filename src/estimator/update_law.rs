@@ -82,6 +82,14 @@ pub struct UpdateLaw {
 pub struct GaussNewton {
     /// 1-σ uncertainty of the prior Θ̂(0), relative (e.g. 0.5 for a factor of about 1.6).
     pub prior_sd: f64,
+    /// 1-σ uncertainty of the prior's g (θ̂9(0)), relative, ≥ 0; absent: `prior_sd`. 0: g is
+    /// known and θ̂9 held at the prior's (P's row and column 9 are 0, and P is the covariance
+    /// of θ1…θ8 given g). Gravity is known: anywhere on the Earth's surface it is within
+    /// 0.3 % of 9.81 m/s². A small σ > 0 does not hold θ̂9: the law has no pull toward the
+    /// prior, and a large output error moves θ̂9 by many σ through its correlations in P
+    /// (measured: θ̂9 1.4 % off with σ = 0.01 %).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub prior_sd_g: Option<f64>,
     /// Forgetting rate λ ≥ 0 (1/s).
     #[serde(default)]
     pub forgetting: f64,
@@ -117,6 +125,7 @@ impl GaussNewton {
     pub fn new(prior_sd: f64, sensitivity: Sensitivity) -> Self {
         Self {
             prior_sd,
+            prior_sd_g: None,
             forgetting: 0.0,
             max_trace_factor: one(),
             stabilized_forgetting: 0.0,
@@ -167,6 +176,8 @@ pub struct Gain {
     p0_trace: f64,
     /// Under stabilized forgetting: the information P⁻¹ and the prior's, diag P(0)⁻¹.
     info: Option<Box<([[f64; P]; P], Theta)>>,
+    /// Parameters the Gauss–Newton law holds at the prior (θ9 with `prior_sd_g` = 0).
+    known: [bool; P],
 }
 
 /// One covariance step of the least-squares and Gauss–Newton laws: P⁻¹ += h·MMᵀ by the
@@ -208,12 +219,20 @@ impl Gain {
         if let Some(gn) = g.law.gauss_newton {
             let mut p = [[0.0; P]; P];
             for k in 0..P {
-                let s = gn.prior_sd * theta0[k].abs().max(GN_FLOOR);
+                let sd = match gn.prior_sd_g {
+                    Some(g) if k == P - 1 => g,
+                    _ => gn.prior_sd,
+                };
+                let s = sd * theta0[k].abs().max(GN_FLOOR);
                 p[k][k] = s * s;
             }
             g.p0_trace = (0..P).map(|k| p[k][k]).sum();
+            g.known = core::array::from_fn(|k| p[k][k] == 0.0);
             if gn.stabilized_forgetting > 0.0 {
-                let r0: Theta = core::array::from_fn(|k| 1.0 / p[k][k]);
+                // A held parameter's row and column of the information are replaced by the
+                // identity's before inversion (see `after_step_gauss_newton`).
+                let r0: Theta =
+                    core::array::from_fn(|k| if g.known[k] { 1.0 } else { 1.0 / p[k][k] });
                 let mut r = [[0.0; P]; P];
                 for k in 0..P {
                     r[k][k] = r0[k];
@@ -241,6 +260,7 @@ impl Gain {
             p,
             p0_trace: 0.0,
             info: None,
+            known: [false; P],
         }
     }
 
@@ -275,13 +295,22 @@ impl Gain {
     /// The parameter term of the Lyapunov functions V (9) and W (23) at time `t`: ½Θ̃ᵀΓ⁻¹Θ̃
     /// with the effective diagonal Γ (frozen parameters left out), or ½Θ̃ᵀP⁻¹Θ̃ under least
     /// squares, whose gain is the covariance P (Cholesky; the diagonal form if P is not
-    /// positive definite).
+    /// positive definite); a parameter the law holds is left out.
     pub fn lyapunov_term(&self, theta: &Theta, theta_hat: &Theta, t: f64) -> f64 {
         if let Some(p) = &self.p {
             use nalgebra::{SMatrix, SVector};
-            let pm = SMatrix::<f64, P, P>::from_fn(|i, j| p[i][j]);
+            let kn = &self.known;
+            let pm = SMatrix::<f64, P, P>::from_fn(|i, j| match (kn[i], kn[j]) {
+                (false, false) => p[i][j],
+                _ => f64::from(u8::from(i == j)),
+            });
             if let Some(ch) = pm.cholesky() {
-                let tilde = SVector::<f64, P>::from_fn(|k, _| theta[k] - theta_hat[k]);
+                let tilde =
+                    SVector::<f64, P>::from_fn(
+                        |k, _| {
+                            if kn[k] { 0.0 } else { theta[k] - theta_hat[k] }
+                        },
+                    );
                 return 0.5 * tilde.dot(&ch.solve(&tilde));
             }
         }
@@ -346,12 +375,22 @@ impl Gain {
                 r[i][j] = f * r[i][j] + add[(i, j)] + if i == j { (1.0 - f) * r0[i] } else { 0.0 };
             }
         }
-        let rm = SMatrix::<f64, P, P>::from_fn(|i, j| 0.5 * (r[i][j] + r[j][i]));
+        // A held parameter's row and column are the identity's: the inverse's other block is
+        // then the covariance of the rest given it; its own row and column of P stay 0.
+        let kn = &self.known;
+        let rm = SMatrix::<f64, P, P>::from_fn(|i, j| match (kn[i], kn[j]) {
+            (false, false) => 0.5 * (r[i][j] + r[j][i]),
+            _ => f64::from(u8::from(i == j)),
+        });
         if let Some(ch) = rm.cholesky() {
             let pm = ch.inverse();
             for i in 0..P {
                 for j in 0..P {
-                    p[i][j] = 0.5 * (pm[(i, j)] + pm[(j, i)]);
+                    p[i][j] = if kn[i] || kn[j] {
+                        0.0
+                    } else {
+                        0.5 * (pm[(i, j)] + pm[(j, i)])
+                    };
                 }
             }
         }
@@ -367,6 +406,15 @@ impl Gain {
 }
 
 impl UpdateLaw {
+    /// The parameters the law holds at the prior: θ9 under a Gauss–Newton law with
+    /// `prior_sd_g` = 0.
+    pub fn held(&self) -> [bool; P] {
+        let g = self
+            .gauss_newton
+            .is_some_and(|gn| gn.prior_sd_g == Some(0.0));
+        core::array::from_fn(|k| g && k == P - 1)
+    }
+
     /// True for the paper's law.
     pub fn is_plain(&self) -> bool {
         self.projection.is_none()
@@ -434,6 +482,15 @@ impl UpdateLaw {
                 100.0,
                 true,
             )?;
+            if let Some(g) = gn.prior_sd_g {
+                check_range(
+                    &format!("{field}.gauss_newton.prior_sd_g"),
+                    g,
+                    0.0,
+                    100.0,
+                    false,
+                )?;
+            }
             check_range(
                 &format!("{field}.gauss_newton.forgetting"),
                 gn.forgetting,
@@ -574,5 +631,80 @@ mod tests {
             (got - plain).abs() > 1e-6 * plain,
             "P moved away from diag Γ"
         );
+    }
+
+    /// With `prior_sd_g` = 0 the Gauss–Newton law holds θ̂9: P's row and column 9 stay 0 and
+    /// the rest of P is the inverse of the information of θ1…θ8 alone (given g), with and
+    /// without stabilized forgetting; the update never moves θ̂9.
+    #[test]
+    fn a_known_g_is_held_and_p_is_the_covariance_given_it() {
+        use nalgebra::{DMatrix, SMatrix};
+        let theta0 = [1.7, 0.18, 70.0, 70.0, 35.0, -1.0, 1.0, 0.1, 9.81];
+        for lambda in [0.0, 0.3] {
+            let mut gn = GaussNewton::new(0.5, Sensitivity::Exact);
+            gn.prior_sd_g = Some(0.0);
+            gn.stabilized_forgetting = lambda;
+            let law = UpdateLaw {
+                gauss_newton: Some(gn),
+                ..UpdateLaw::default()
+            };
+            assert_eq!(
+                law.held(),
+                [false, false, false, false, false, false, false, false, true]
+            );
+            let mut g = Gain::with_prior([1.0; P], law, &theta0);
+            let h = 1e-3;
+            let m = |step: usize| {
+                SMatrix::<f64, P, 6>::from_fn(|p, c| {
+                    libm::sin(0.37 * (step * 6 + c) as f64 + 1.1 * p as f64) * (1.0 + p as f64)
+                })
+            };
+            // The information of θ1…θ8: prior, forgotten toward it, plus the data.
+            let r0 = DMatrix::<f64>::from_fn(8, 8, |i, j| {
+                if i == j {
+                    1.0 / (0.5 * theta0[i].abs().max(GN_FLOOR)).powi(2)
+                } else {
+                    0.0
+                }
+            });
+            let mut r = r0.clone();
+            let f = libm::exp(-lambda * h);
+            for step in 0..200 {
+                let mm = m(step);
+                g.after_step_gauss_newton(&mm, h);
+                let mu = DMatrix::<f64>::from_fn(8, 6, |i, c| mm[(i, c)]);
+                r = if lambda > 0.0 {
+                    &r * f + &r0 * (1.0 - f) + &mu * mu.transpose() * h
+                } else {
+                    &r + &mu * mu.transpose() * h
+                };
+            }
+            let p = g.covariance().unwrap();
+            let want = r.try_inverse().unwrap();
+            for i in 0..P {
+                for j in 0..P {
+                    if i == 8 || j == 8 {
+                        assert_eq!(p[i][j], 0.0, "P[{i}][{j}] (λ = {lambda})");
+                    } else {
+                        let w = want[(i, j)];
+                        let tol = 1e-7 * (want[(i, i)] * want[(j, j)]).sqrt();
+                        assert!(
+                            (p[i][j] - w).abs() <= tol,
+                            "P[{i}][{j}] = {} vs {w}",
+                            p[i][j]
+                        );
+                    }
+                }
+            }
+            let grad: Theta = core::array::from_fn(|k| 1.0 + k as f64);
+            let d = g.apply(&grad, &[0.0; NNZ], 1.0);
+            assert_eq!(d[8], 0.0);
+            assert!(d[0] != 0.0);
+            // V's parameter term leaves θ9 out (finite, not NaN, with P singular there).
+            let mut off = theta0;
+            off[8] = 9.0;
+            let v = g.lyapunov_term(&theta0, &off, 1.0);
+            assert_eq!(v, 0.0);
+        }
     }
 }

@@ -171,8 +171,8 @@ fn crlb(s: &mut String, report: &Report) {
     }
     let _ = writeln!(
         s,
-        "Cramér–Rao bound of the run (1 σ in % as Table II, for each case's sensors; – = not \
-         identifiable) and |θ̃_k|/σ_k:"
+        "Cramér–Rao bound of the run (1 σ in % as Table II, for each case's sensors, given \
+         what the case holds; – = not identifiable) and |θ̃_k|/σ_k:"
     );
     for c in &report.cases {
         let (Some(b), Some(e)) = (&c.crlb_pct, &c.efficiency) else {
@@ -181,6 +181,9 @@ fn crlb(s: &mut String, report: &Report) {
         let _ = write!(s, "  Case {}:", c.case);
         for k in 0..P {
             match (b[k], e[k]) {
+                _ if c.held[k] => {
+                    let _ = write!(s, " θ{}=held", k + 1);
+                }
                 (Some(b), Some(e)) => {
                     let _ = write!(s, " θ{}={} ({}σ)", k + 1, fmt_num(b), fmt_fixed(e, 1, 0));
                 }
@@ -526,7 +529,9 @@ fn family_case(s: &mut String, c: &crate::family::CaseFamily) {
             show(st.worst),
             run
         );
-        if let (Some(b), Some(e)) = (&c.crlb_pct, &c.efficiency) {
+        if c.held[k] && bound {
+            let _ = write!(s, " {:>12}", "held");
+        } else if let (Some(b), Some(e)) = (&c.crlb_pct, &c.efficiency) {
             let show4 = |v: Option<f64>| v.map_or("–".to_string(), fmt_num);
             let _ = write!(
                 s,

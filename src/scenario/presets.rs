@@ -168,7 +168,7 @@ impl Scenario {
     /// 1.6; untempered, the data weigh it as if it were 1.6 %, see
     /// [`crate::estimator::GaussNewton`]), no projection (a box around the prior was measured
     /// to make the family's results worse: 14 divergences of 60 instead of 12). The drone is
-    /// the paper's; the prior a guess off by 20–40 % on each quantity. Three choices, each
+    /// the paper's; the prior a guess off by 20–40 % on each quantity. Four choices, each
     /// made on family seed 2 (20 drones) and reported on family seed 1 (README, "`robust`
     /// preset"):
     ///
@@ -187,10 +187,20 @@ impl Scenario {
     /// - **Stabilized forgetting 0.1 1/s** in every case: the information gathered while Θ̂
     ///   was far off (wrong linearizations) is forgotten, instead of pinning Θ̂ along the
     ///   weakly excited 1/m–g direction (error decaying as 1/t; 9 % left on θ1 at 100 s).
+    /// - **g known** (`prior_sd_g` = 0, in the Kalman comparators too): θ̂9 is held at the
+    ///   prior's 9.81 m/s² — gravity is not a property of the drone, and anywhere on the
+    ///   Earth's surface it is within 0.3 % of that. With g free, 1/m and g are told apart
+    ///   only by the thrust's variation (in a hover θ1·F − θ9 is what the data fix), and on
+    ///   drones whose prior mass was half the truth the estimates hunted along that direction
+    ///   (θ̂9 between 7 and 17 m/s² within 15 s) until the models diverged. On family seed 2
+    ///   this took the divergences from 2 / 2 / 0 to 0 / 0 / 0 of 60 runs (Cases 1 / 2 / 3).
+    ///   A small σ instead (0.5 %, 0.01 %) did not hold θ̂9 (see
+    ///   [`crate::estimator::GaussNewton::prior_sd_g`]).
     ///
     /// Case 1 is tempered over 60 s (chosen on family seed 2 among 30 and 60 s before the
-    /// three choices above); Cases 2/3 untempered (tempered over 30–100 s they diverged on 3–5
-    /// of those 10 drones, against 1).
+    /// choices above); Cases 2/3 untempered (tempered over 30–100 s they diverged on 3–5
+    /// of those 10 drones, against 1; tempered over 60 s with g known, in 16 and 23 of the
+    /// 60 runs of family seed 2, against 0).
     pub fn robust() -> Self {
         use crate::estimator::{GaussNewton, Sensitivity};
         use crate::quadcopter::Physical;
@@ -214,6 +224,10 @@ impl Scenario {
         }
         let mut gn = GaussNewton::new(0.5, Sensitivity::Exact);
         gn.stabilized_forgetting = ROBUST_FORGETTING;
+        gn.prior_sd_g = Some(0.0);
+        // The Kalman comparators (off here; on in `compare-robust`) know g too.
+        s.cases.kalman_full.prior_sd_g = Some(0.0);
+        s.cases.kalman_position.prior_sd_g = Some(0.0);
         let law = UpdateLaw {
             gauss_newton: Some(gn),
             ..UpdateLaw::default()
@@ -239,7 +253,7 @@ impl Scenario {
     /// The `payload` preset: the paper's drone carrying a payload of 30 % of its take-off
     /// mass, which it drops at t = 60 s, flown as the `robust` preset was before 2026-12-14
     /// (Gauss–Newton law, prior-adapted; the printed thrust law, the paper's thrust excitation,
-    /// no forgetting) and with Case 1 untempered. The payload is modelled as carried with the airframe's own mass
+    /// no forgetting, g estimated) and with Case 1 untempered. The payload is modelled as carried with the airframe's own mass
     /// distribution (the same radii of gyration), so the inertias scale with the mass: before
     /// the drop m, Ixx, Iyy, Izz are the paper drone's / 0.7, at the drop all × 0.7 (the
     /// paper's drone after it; the inertia ratios θ6…θ8 and the drag coefficient A do not
@@ -266,8 +280,11 @@ impl Scenario {
             if let Some(gn) = law.gauss_newton.as_mut() {
                 gn.tempering = 0.0;
                 gn.stabilized_forgetting = 0.0;
+                gn.prior_sd_g = None;
             }
         }
+        s.cases.kalman_full.prior_sd_g = None;
+        s.cases.kalman_position.prior_sd_g = None;
         let k = PAYLOAD_KEPT;
         let loaded = |p: Physical| Physical {
             mass: p.mass / k,
