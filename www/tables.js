@@ -289,6 +289,22 @@ export function renderFamily(root, stats, labels, infos) {
     }
     return table(`Case ${c.case} ${info?.name ?? ''}: |Θ̃ₖ| % over ${c.runs} runs${div}`, head, rows);
   });
+  // The inferred trajectory against the truth over each run's second half (t ≥ horizon/2, past
+  // the initial transient): RMS(w − q_true)/RMS(y − q_true) per coordinate, median / worst over
+  // the runs that did not diverge (< 1: closer to the truth than the sensors).
+  const COORDS = ['x', 'y', 'z', 'φ', 'θ', 'ψ'];
+  const ratio = (v) => (v === null || v === undefined ? '–' : v >= 100 ? v.toFixed(0) : v.toPrecision(2));
+  const late = table(
+    'Inferred trajectory against the truth, second half of each run (t ≥ horizon/2): RMS(w − q_true)/RMS(y − q_true), median / worst',
+    ['case', ...COORDS],
+    stats.cases.map((c) => [cell('th', `Case ${c.case}`),
+      ...COORDS.map((_, i) => {
+        const st = c.noise_attenuation_late?.[i];
+        if (!st || st.median === null) return cell('td', '–', 'muted');
+        return cell('td', `${ratio(st.median)} / ${ratio(st.worst)}`, st.worst < 1 ? 'good' : st.worst < 3 ? 'fair' : 'poor');
+      })]),
+  );
+  late.id = 'family-late';
   const q = (v) => (v >= 100 ? v.toFixed(0) : v.toPrecision(3));
   const members = table(
     'The drones: true (prior)',
@@ -301,5 +317,5 @@ export function renderFamily(root, stats, labels, infos) {
   summary.className = 'help';
   const plant = stats.drone_diverged.length ? ` The simulated drone itself diverged in ${stats.drone_diverged.map(run).join('; ')}.` : '';
   summary.textContent = `Largest roll/pitch of any drone that did not diverge: ${stats.peak_roll_pitch_deg.toFixed(1)}°.${plant}`;
-  root.replaceChildren(summary, ...tables, members);
+  root.replaceChildren(summary, ...tables, late, members);
 }

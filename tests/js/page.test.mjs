@@ -849,6 +849,13 @@ test('the drone family runs in a worker with progress and a table; bad sizes nam
   assert.match(text, /The drones: true \(prior\)/);
   assert.match(text, /Largest roll\/pitch of any drone that did not diverge: \d+\.\d°/);
   assert.doesNotMatch(text, /NaN|undefined/);
+  // The second-half trajectory table: one row per case, median / worst per coordinate.
+  const late = await page.$$eval('#family-late tbody tr', (rs) => rs.map((r) => [...r.cells].map((c) => c.textContent)));
+  assert.equal(late.length, 3);
+  for (const r of late) {
+    assert.equal(r.length, 7);
+    for (const v of r.slice(1)) assert.match(v, /^[\d.e+-]+ \/ [\d.e+-]+$/, `second-half cell ${v} of ${r}`);
+  }
   const per = Number(await page.getAttribute('#family-status', 'data-ms-per-run'));
   console.log(`# family in the page's worker: ${per.toFixed(0)} ms per run (3 cases × 5 s)`);
   assert.match(await page.textContent('#family-status'), /2 runs in [\d.]+ s/);
