@@ -254,11 +254,15 @@ fn filter_cases_reject_the_error_dynamics_sensitivity() {
 fn tempering_ramps_the_data_weight_to_the_sampled_noise() {
     use cloe_drone::estimator::sensitivity::data_weight;
     let dt = 1e-3;
-    assert_eq!(data_weight(0.0, dt, 60.0), 1.0);
-    assert_eq!(data_weight(37.0, dt, 0.0), 1.0);
-    assert!((data_weight(30.0, dt, 60.0) - (1.0 + 999.0 / 2.0)).abs() < 1e-9);
-    assert!((data_weight(60.0, dt, 60.0) - 1000.0).abs() < 1e-9);
-    assert!((data_weight(90.0, dt, 60.0) - 1000.0).abs() < 1e-9);
+    assert_eq!(data_weight(0.0, dt, 60.0, 1.0), 1.0);
+    assert_eq!(data_weight(37.0, dt, 0.0, 1.0), 1.0);
+    assert!((data_weight(30.0, dt, 60.0, 1.0) - (1.0 + 999.0 / 2.0)).abs() < 1e-9);
+    assert!((data_weight(60.0, dt, 60.0, 1.0) - 1000.0).abs() < 1e-9);
+    assert!((data_weight(90.0, dt, 60.0, 1.0) - 1000.0).abs() < 1e-9);
+    // A quadratic ramp: a quarter of the way at half the time, the same end.
+    assert!((data_weight(30.0, dt, 60.0, 2.0) - (1.0 + 999.0 / 4.0)).abs() < 1e-9);
+    assert!((data_weight(60.0, dt, 60.0, 2.0) - 1000.0).abs() < 1e-9);
+    assert_eq!(data_weight(0.0, dt, 60.0, 2.0), 1.0);
     let mut s = Scenario::preset("robust").unwrap();
     s.cases.physics.law.gauss_newton.as_mut().unwrap().tempering = -1.0;
     assert_eq!(
@@ -272,7 +276,8 @@ fn tempering_ramps_the_data_weight_to_the_sampled_noise() {
 /// identifies (measured: at most 1.9 σ), where without it Case 1 is 30–50 σ off on θ1, θ2, θ9
 /// and Cases 2/3 6–7 σ off on θ3, θ4 (their prior outweighs their data). And the law's P is
 /// then the covariance the sampled noise implies: its σ is within a factor 3 of the bound.
-/// Since 2026-12-14 the preset knows g (θ̂9 held): the bound is that of θ1…θ8 given g.
+/// Since 2026-12-14 the preset knows g (θ̂9 held): the bound is that of θ1…θ8 given g; and
+/// Case 1 keeps the preset's quadratic ramp (`tempering_power` 2), Cases 2/3 the linear one.
 #[test]
 fn tempered_gauss_newton_reaches_the_cramer_rao_bound_on_the_robust_flight() {
     let mut s = Scenario::preset("robust").unwrap();

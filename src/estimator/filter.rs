@@ -210,7 +210,8 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> Estimator for FilterEstim
     fn step(&mut self, h: f64, ctx: &StepContext) {
         let tau0 = self.decay.tau();
         if let (Some(wt), Some(gn)) = (&self.gn, self.gain.law().gauss_newton) {
-            self.data_weight = sensitivity::data_weight(ctx.exo(0).t, h, gn.tempering);
+            self.data_weight =
+                sensitivity::data_weight(ctx.exo(0).t, h, gn.tempering, gn.tempering_power);
             // The step's information first (from S at its start), so that the update over
             // the step uses the covariance that includes it (see [`super::GaussNewton`]).
             let mut mm = sensitivity::columns::<N>(&self.y[SENS..SENS + sensitivity::DIM], wt);

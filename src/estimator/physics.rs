@@ -298,7 +298,8 @@ impl<const D: usize> Physics<D> {
             .is_some()
             .then(|| (self.output(), self.output_rate(), self.theta_hat()));
         if let (Some(_), Some(gn)) = (&self.gn, self.gain.law().gauss_newton) {
-            self.data_weight = sensitivity::data_weight(ctx.exo(0).t, h, gn.tempering);
+            self.data_weight =
+                sensitivity::data_weight(ctx.exo(0).t, h, gn.tempering, gn.tempering_power);
         }
         if let Some((mode, wt)) = &self.gn {
             // The step's information first (from the sensitivity at its start), so that the

@@ -44,11 +44,14 @@ impl Weights {
 }
 
 /// The data weight c(t)² of a Gauss–Newton law with tempering `tempering` (s; 0: off, c = 1)
-/// at time `t` for sensors sampled every `dt` s: 1 + (1/dt − 1)·min(t/T, 1).
+/// and ramp shape `power` at time `t` for sensors sampled every `dt` s:
+/// 1 + (1/dt − 1)·min(t/T, 1)^p.
 #[inline]
-pub fn data_weight(t: f64, dt: f64, tempering: f64) -> f64 {
+pub fn data_weight(t: f64, dt: f64, tempering: f64, power: f64) -> f64 {
     if tempering > 0.0 {
-        1.0 + (1.0 / dt - 1.0) * (t / tempering).min(1.0)
+        let r = (t / tempering).min(1.0);
+        let r = if power == 1.0 { r } else { libm::pow(r, power) };
+        1.0 + (1.0 / dt - 1.0) * r
     } else {
         1.0
     }

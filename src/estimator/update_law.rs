@@ -112,6 +112,12 @@ pub struct GaussNewton {
     /// `prior_sd` says (see "What P is" above).
     #[serde(default)]
     pub tempering: f64,
+    /// Shape p ≥ 1 of the tempering ramp (default 1: linear): c(t)² = 1 + (1/dt − 1)·min(t/T, 1)^p,
+    /// so p = 2 stays near the continuous-noise weighting for the first seconds (c² ≈ 1.5 at
+    /// t = 0.85 s for T = 60 s and dt = 1 ms, against 15 for p = 1) and reaches the sampled
+    /// noise's at T all the same.
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub tempering_power: f64,
     /// Which sensitivity ψ: of the error dynamics (3) (cheap, approximate) or the exact one
     /// of the model's closed loop (forward-mode Jacobians; ≈ 16× the cost of Case 1's step).
     #[serde(default)]
@@ -130,6 +136,7 @@ impl GaussNewton {
             max_trace_factor: one(),
             stabilized_forgetting: 0.0,
             tempering: 0.0,
+            tempering_power: 1.0,
             sensitivity,
         }
     }
@@ -148,6 +155,10 @@ pub enum Sensitivity {
 
 fn one() -> f64 {
     1.0
+}
+
+fn is_one(v: &f64) -> bool {
+    *v == 1.0
 }
 
 /// Least-squares gain with bounded covariance: between steps P⁻¹ grows by h·M Mᵀ (the exact
@@ -510,6 +521,13 @@ impl UpdateLaw {
                 gn.tempering,
                 0.0,
                 1e6,
+                false,
+            )?;
+            check_range(
+                &format!("{field}.gauss_newton.tempering_power"),
+                gn.tempering_power,
+                1.0,
+                10.0,
                 false,
             )?;
             if gn.stabilized_forgetting > 0.0 && gn.forgetting > 0.0 {

@@ -198,7 +198,10 @@ impl Scenario {
     ///   [`crate::estimator::GaussNewton::prior_sd_g`]).
     ///
     /// Case 1 is tempered over 60 s (chosen on family seed 2 among 30 and 60 s before the
-    /// choices above); Cases 2/3 untempered (tempered over 30–100 s they diverged on 3–5
+    /// choices above) along a quadratic ramp (`tempering_power` 2, chosen on family seeds 2
+    /// and 3 with g known: no divergence against 0 and 1 for the linear ramp, whose data
+    /// weight reached c² ≈ 15–36 within the first second, when on small-inertia drones θ̂3 or
+    /// θ̂4 ran below 0); Cases 2/3 untempered (tempered over 30–100 s they diverged on 3–5
     /// of those 10 drones, against 1; tempered over 60 s with g known, in 16 and 23 of the
     /// 60 runs of family seed 2, against 0).
     pub fn robust() -> Self {
@@ -237,6 +240,7 @@ impl Scenario {
         let mut tempered = law;
         if let Some(gn) = tempered.gauss_newton.as_mut() {
             gn.tempering = 60.0;
+            gn.tempering_power = 2.0;
         }
         s.cases.physics.law = tempered;
         s
@@ -279,6 +283,7 @@ impl Scenario {
         for law in s.cases.cloe_laws_mut() {
             if let Some(gn) = law.gauss_newton.as_mut() {
                 gn.tempering = 0.0;
+                gn.tempering_power = 1.0;
                 gn.stabilized_forgetting = 0.0;
                 gn.prior_sd_g = None;
             }
