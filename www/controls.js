@@ -55,6 +55,7 @@ const CASE_FIELDS = {
   lambda: 'Λ (1/s)',
   prior_sd_relative: 'prior 1-σ of Θ(0), relative to |Θ̂(0)|',
   prior_sd_absolute: 'prior 1-σ of Θ(0), smallest (absolute)',
+  prior_sd_g: 'prior 1-σ of g, relative (0: g known, held at the prior)',
   initial_velocity_sd: '1-σ of q̇(0) when q̇ is not measured',
   accel_noise: 'process noise σ_a on q̈ (per √Hz)',
   parameter_walk: 'random walk on Θ (prior σ per √s)',
