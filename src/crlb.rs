@@ -392,15 +392,17 @@ impl FisherRun {
 
 /// The bound of the parameters not `held`, given the held ones (their σ `None`): the bound of
 /// the information's block of the others. In the scaled information the held rows and
-/// columns are replaced by those of λ_max·I, which leaves the others' eigen-decomposition,
-/// and so their σ, that of their own block.
+/// columns are replaced by those of λ_max·I (λ_max of the whole scaled information, so the
+/// threshold of the unexcited directions is the same), which leaves the others'
+/// eigen-decomposition, and so their σ, that of their own block; the returned eigenvalues
+/// include λ_max once per held parameter.
 pub fn bound_given(f: &[[f64; P]; P], theta: &Theta, held: &[bool; P]) -> Bound {
     let d: Theta = theta.map(|t| t.abs().max(1.0));
     let mut fg = [[0.0; P]; P];
     let lmax = SymmetricEigen::new(SMatrix::<f64, P, P>::from_fn(|i, j| d[i] * f[i][j] * d[j]))
         .eigenvalues
-        .max()
-        .max(1.0);
+        .max();
+    let lmax = if lmax > 0.0 { lmax } else { 1.0 };
     for i in 0..P {
         for j in 0..P {
             fg[i][j] = match (held[i], held[j]) {
