@@ -63,7 +63,7 @@ function sweep(preset, what = null, mutate = null) {
     const effMax = ident.map((k) => c.efficiency[k]?.max);
     const worstK = ident[effMean.indexOf(max(effMean))];
     const worstMaxK = ident[effMax.indexOf(max(effMax))];
-    console.log(`| ${caseName(c.case)} | ${c.diverged_seeds.length} | ${ident.map((k) => THETA[k]).join(' ')} | ${f(med(effMean), 1)} (${f(max(effMean), 1)}, ${THETA[worstK]}) | ${f(max(effMax), 1)} (${THETA[worstMaxK]}) | ${[0, 2, 8].map((k) => f(c.theta_err_pct[k]?.mean, 3)).join(' / ')} | ${f(c.rms_error_vs_truth[0]?.mean, 4)} / ${f(c.rms_error_vs_truth[3]?.mean, 5)} |`);
+    console.log(`| ${caseName(c.case)} | ${c.diverged_seeds.length} | ${ident.map((k) => THETA[k]).join(' ')} | ${f(med(effMean), 1)} (${f(max(effMean), 1)}, ${THETA[worstK]}) | ${f(max(effMax), 1)} (${THETA[worstMaxK]}) | ${[0, 2, 8].map((k) => (c.held?.[k] ? 'held' : f(c.theta_err_pct[k]?.mean, 3))).join(' / ')} | ${f(c.rms_error_vs_truth[0]?.mean, 4)} / ${f(c.rms_error_vs_truth[3]?.mean, 5)} |`);
   }
 }
 

@@ -66,6 +66,10 @@ pub struct CaseSweep {
     pub diverged_seeds: Vec<u64>,
     /// |Θ̃_k| in % (Table II), per parameter.
     pub theta_err_pct: Vec<Stat>,
+    /// The parameters the case holds at the prior (θ9 = g when it knows gravity: no bound, no
+    /// efficiency); only present when one is.
+    #[serde(skip_serializing_if = "crate::report::none_held")]
+    pub held: [bool; P],
     /// Θ̂_k, per parameter.
     pub theta_hat: Vec<Stat>,
     /// Table III, per coordinate.
@@ -185,6 +189,7 @@ pub fn aggregate(results: &[(u64, Report)]) -> Sweep {
                     .map(|r| r.0)
                     .collect(),
                 theta_err_pct: stats(&|r, k| r.theta_err_pct[k], 9),
+                held: results[0].1.cases[c].held,
                 theta_hat: stats(&|r, k| r.theta_hat[k], 9),
                 mean_abs_error: stats(&|r, k| r.mean_abs_error[k], 6),
                 rms_error_vs_truth: stats(&|r, k| r.rms_error_vs_truth[k], 6),

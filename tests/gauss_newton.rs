@@ -347,6 +347,9 @@ fn the_robust_preset_holds_g_in_every_case() {
     }
     let json = serde_json::to_value(&r).unwrap();
     assert!(json["cases"][0]["held"][8].as_bool().unwrap());
+    // The sweep's statistics say so too.
+    let sweep = cloe_drone::sweep::aggregate(&[(1, r.clone())]);
+    assert!(sweep.cases.iter().all(|c| c.held[8]));
     // The paper's preset holds nothing, and says nothing about it.
     let mut p = Scenario::paper();
     p.horizon = 0.1;

@@ -237,6 +237,7 @@ export function renderSweep(root, stats, labels) {
     const allDiverged = c.diverged_seeds.length === c.seeds;
     const rows = THETA.map((name, k) => {
       if (allDiverged) return [cell('th', name), cell('td', 'all diverged'), cell('td', ''), cell('td', '')];
+      if (c.held?.[k]) return [cell('th', name), cell('td', 'held (known)', 'muted'), cell('td', ''), cell('td', '')];
       const st = c.theta_err_pct[k];
       return [cell('th', name), cell('td', `${st.mean.toFixed(2)} ± ${st.sd.toFixed(2)}`, st.mean < 1 ? 'good' : st.mean < 10 ? 'fair' : 'poor'),
         cell('td', st.max.toFixed(2)), cell('td', String(st.worst_seed))];

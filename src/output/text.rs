@@ -442,6 +442,7 @@ fn sweep_case(s: &mut String, c: &crate::sweep::CaseSweep) {
                         fmt_fixed(e.max, 1, 0)
                     );
                 }
+                _ if c.held[k] => s.push_str("   held (known)"),
                 _ => s.push_str("   CRLB –"),
             }
         }
