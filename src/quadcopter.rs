@@ -11,6 +11,8 @@ use serde::{Deserialize, Serialize};
 pub const N: usize = 6;
 /// Number of parameters `p`.
 pub const P: usize = 9;
+/// Index of g (θ9) in Θ: the parameter a case may hold when gravity is known.
+pub const THETA_G: usize = P - 1;
 
 /// Parameter vector Θ = [1/m, A/m, 1/Ixx, 1/Iyy, 1/Izz, (Iyy−Izz)/Ixx, (Izz−Ixx)/Iyy,
 /// (Ixx−Iyy)/Izz, g] (Section V).

@@ -40,7 +40,7 @@ use crate::ad::closed_loop_jacobian;
 use crate::controller::{Exogenous, Gains};
 use crate::error::{ConfigError, check_all, check_range};
 use crate::integrator::{STAGE_OFFSET, STAGE_TIME};
-use crate::quadcopter::{N, P, Theta};
+use crate::quadcopter::{N, P, THETA_G, Theta};
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 use std::fmt::Debug;
@@ -285,7 +285,7 @@ impl<V: Variant> KalmanCase<V> {
     /// 1-σ of each θ_k(0) around the prior `theta0`.
     pub fn prior_sd(&self, theta0: &Theta) -> Theta {
         core::array::from_fn(|k| match self.prior_sd_g {
-            Some(g) if k == P - 1 => g * theta0[k].abs(),
+            Some(g) if k == THETA_G => g * theta0[k].abs(),
             _ => (self.prior_sd_relative * theta0[k].abs()).max(self.prior_sd_absolute),
         })
     }
@@ -345,7 +345,7 @@ impl<V: Variant> CaseConfig for KalmanCase<V> {
         Box::new(KalmanEstimator::<V>::new(self, b))
     }
     fn held(&self) -> [bool; P] {
-        core::array::from_fn(|k| k == P - 1 && self.prior_sd_g == Some(0.0))
+        core::array::from_fn(|k| k == THETA_G && self.prior_sd_g == Some(0.0))
     }
 }
 
@@ -554,7 +554,7 @@ impl<V: Variant> Estimator for KalmanEstimator<V> {
         super::check_sane(&self.output(), &self.theta_hat(), self.state())?;
         // A held parameter (σ = 0 from the start: g known) keeps a zero variance; any other
         // non-positive diagonal means the filter lost its covariance.
-        let held = |i: usize| i == NM + P - 1 && self.held_g;
+        let held = |i: usize| i == NM + THETA_G && self.held_g;
         match (0..NX).find(|&i| self.s[(i, 1 + i)] <= 0.0 && !held(i)) {
             Some(i) => Err(format!(
                 "covariance P[{i}][{i}] = {:.3e} is not positive",

@@ -356,9 +356,7 @@ impl Cases {
             &mut self.nested.law,
         ]
     }
-}
 
-impl Cases {
     /// The parameters case number `number` holds (see [`CaseConfig::held`]); none for an
     /// unknown case.
     pub fn held(&self, number: u8) -> [bool; crate::quadcopter::P] {

@@ -4,7 +4,7 @@
 //! gain type every estimator steps with.
 
 use crate::error::{ConfigError, check_all, check_range};
-use crate::quadcopter::{N, NNZ, P, Theta, UpdateRegressor};
+use crate::quadcopter::{N, NNZ, P, THETA_G, Theta, UpdateRegressor};
 use serde::{Deserialize, Serialize};
 
 /// Box constraints for parameter projection.
@@ -218,6 +218,18 @@ fn covariance_step<const C: usize>(
     }
 }
 
+/// The P×P matrix `m(i, j)` with the rows and columns of the `held` parameters replaced by
+/// the identity's: its inverse's other block is the inverse of `m`'s block of the others.
+fn held_as_identity(
+    held: &[bool; P],
+    m: impl Fn(usize, usize) -> f64,
+) -> nalgebra::SMatrix<f64, P, P> {
+    nalgebra::SMatrix::<f64, P, P>::from_fn(|i, j| match (held[i], held[j]) {
+        (false, false) => m(i, j),
+        _ => f64::from(u8::from(i == j)),
+    })
+}
+
 /// Smallest |θ̂_k(0)| a Gauss–Newton prior scales with (a prior of 0 still gets an
 /// uncertainty).
 pub const GN_FLOOR: f64 = 0.1;
@@ -231,14 +243,14 @@ impl Gain {
             let mut p = [[0.0; P]; P];
             for k in 0..P {
                 let sd = match gn.prior_sd_g {
-                    Some(g) if k == P - 1 => g,
+                    Some(g) if k == THETA_G => g,
                     _ => gn.prior_sd,
                 };
                 let s = sd * theta0[k].abs().max(GN_FLOOR);
                 p[k][k] = s * s;
             }
             g.p0_trace = (0..P).map(|k| p[k][k]).sum();
-            g.known = core::array::from_fn(|k| p[k][k] == 0.0);
+            g.known = g.law.held();
             if gn.stabilized_forgetting > 0.0 {
                 // A held parameter's row and column of the information are replaced by the
                 // identity's before inversion (see `after_step_gauss_newton`).
@@ -309,12 +321,9 @@ impl Gain {
     /// positive definite); a parameter the law holds is left out.
     pub fn lyapunov_term(&self, theta: &Theta, theta_hat: &Theta, t: f64) -> f64 {
         if let Some(p) = &self.p {
-            use nalgebra::{SMatrix, SVector};
+            use nalgebra::SVector;
             let kn = &self.known;
-            let pm = SMatrix::<f64, P, P>::from_fn(|i, j| match (kn[i], kn[j]) {
-                (false, false) => p[i][j],
-                _ => f64::from(u8::from(i == j)),
-            });
+            let pm = held_as_identity(kn, |i, j| p[i][j]);
             if let Some(ch) = pm.cholesky() {
                 let tilde =
                     SVector::<f64, P>::from_fn(
@@ -377,7 +386,6 @@ impl Gain {
             covariance_step(p, mm, h, gn.max_trace_factor * self.p0_trace, gn.forgetting);
             return;
         };
-        use nalgebra::SMatrix;
         let (r, r0) = &mut **info;
         let f = libm::exp(-gn.stabilized_forgetting * h);
         let add = mm * mm.transpose() * h;
@@ -389,10 +397,7 @@ impl Gain {
         // A held parameter's row and column are the identity's: the inverse's other block is
         // then the covariance of the rest given it; its own row and column of P stay 0.
         let kn = &self.known;
-        let rm = SMatrix::<f64, P, P>::from_fn(|i, j| match (kn[i], kn[j]) {
-            (false, false) => 0.5 * (r[i][j] + r[j][i]),
-            _ => f64::from(u8::from(i == j)),
-        });
+        let rm = held_as_identity(kn, |i, j| 0.5 * (r[i][j] + r[j][i]));
         if let Some(ch) = rm.cholesky() {
             let pm = ch.inverse();
             for i in 0..P {
@@ -423,7 +428,7 @@ impl UpdateLaw {
         let g = self
             .gauss_newton
             .is_some_and(|gn| gn.prior_sd_g == Some(0.0));
-        core::array::from_fn(|k| g && k == P - 1)
+        core::array::from_fn(|k| g && k == THETA_G)
     }
 
     /// True for the paper's law.
