@@ -99,6 +99,11 @@ pub fn adapt(base: &Scenario, m: &Member) -> Scenario {
     s
 }
 
+/// A bound (1 σ, %) below which a run is said to determine a parameter
+/// ([`CaseFamily::efficiency_determined`]); above it the prior (off by up to 2×, σ ≈ 50 %)
+/// still weighs, and an estimate is pulled toward it, not held to the bound.
+pub const WELL_DETERMINED_PCT: f64 = 5.0;
+
 /// Median and worst of one figure over the family's runs.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Spread {
@@ -162,6 +167,11 @@ pub struct CaseFamily {
     /// With `--crlb`: |Θ̃_k|/σ_k, per parameter.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub efficiency: Option<Vec<Spread>>,
+    /// With `--crlb`: |Θ̃_k|/σ_k over the runs where the bound σ_k is below
+    /// [`WELL_DETERMINED_PCT`] — where a run determines θ_k at all (the identification
+    /// issue's targets count those).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub efficiency_determined: Option<Vec<Spread>>,
     /// RMS(w − q_true)/RMS(y − q_true) per coordinate (< 1: the inferred trajectory is closer
     /// to the truth than the sensors), over the runs where the coordinate is noisy.
     pub noise_attenuation: Vec<Spread>,
@@ -284,6 +294,17 @@ pub fn aggregate(
                 crlb_pct: crlb.then(|| spreads(&ok, |r| r.cases[c].crlb_pct.unwrap_or([None; P]))),
                 efficiency: crlb
                     .then(|| spreads(&ok, |r| r.cases[c].efficiency.unwrap_or([None; P]))),
+                efficiency_determined: crlb.then(|| {
+                    spreads::<P>(&ok, |r| {
+                        let (e, b) = (r.cases[c].efficiency, r.cases[c].crlb_pct);
+                        core::array::from_fn(|k| {
+                            match (e.and_then(|e| e[k]), b.and_then(|b| b[k])) {
+                                (Some(e), Some(b)) if b < WELL_DETERMINED_PCT => Some(e),
+                                _ => None,
+                            }
+                        })
+                    })
+                }),
                 noise_attenuation: spreads(&ok, |r| r.cases[c].noise_attenuation),
                 noise_attenuation_late: spreads(&ok, |r| r.cases[c].noise_attenuation_late),
             }

@@ -3,6 +3,7 @@
 //! positions and angles alone (Cases 2/3), and the settings' validation.
 #![allow(clippy::needless_range_loop)]
 
+use cloe_drone::estimator::update_law::GN_FLOOR;
 use cloe_drone::estimator::{GaussNewton, Sensitivity, UpdateLaw};
 use cloe_drone::quadcopter::{N, P, Theta};
 use cloe_drone::scenario::{InitialEstimate, NoiseConfig};
@@ -101,10 +102,14 @@ fn each_case_integrates_the_sensitivity_of_its_own_model() {
 }
 
 /// The `robust` preset (the paper's drone, a prior off by 20–40 % per physical quantity, the
-/// paper's noise, seed 1) with its Gauss–Newton law (stabilized forgetting 0.1 1/s) in Cases 2
-/// and 3, which see positions and angles only: 1/m, A/m and g within 1 % (the
-/// robust-identification targets for these cases; measured 0.002 %, 0.05 %, 0.003 %);
-/// θ6, θ7, which this flight leaves unexcited (ψ̇ ≈ 0), do not move.
+/// paper's noise, seed 1) with its Gauss–Newton law (stabilized forgetting 0.03 1/s with the
+/// prior's pull, the residual gate, tempered over 60 s) in Cases 2 and 3, which see
+/// positions and angles only: 1/m, A/m and g within 1 % (the robust-identification targets
+/// for these cases; measured 0.0002 % and 0.015–0.018 %, g held); θ6, θ7, which this flight
+/// leaves unexcited (ψ̇ ≈ 0; the bound calls them not identifiable), move by less than 10⁻³
+/// of their prior σ (measured 3·10⁻⁴: with the sampled noise's data weight from 60 s on,
+/// 1000× the untempered one, the tiny information they do get moves them; untempered they
+/// moved below 10⁻⁵ of their value).
 #[test]
 fn gauss_newton_identifies_from_positions_and_angles_alone() {
     let mut s = Scenario::preset("robust").unwrap();
@@ -113,6 +118,7 @@ fn gauss_newton_identifies_from_positions_and_angles_alone() {
     s.cases.nested.enabled = true;
     assert!(s.cases.admittance.law.gauss_newton.is_some());
     assert!(s.cases.nested.law.gauss_newton.is_some());
+    let gn_sd = s.cases.admittance.law.gauss_newton.unwrap().prior_sd;
     let theta = s.theta_true();
     let theta0 = s.theta0();
     let mut sim = Simulation::new(s).unwrap();
@@ -132,10 +138,12 @@ fn gauss_newton_identifies_from_positions_and_angles_alone() {
             );
         }
         // θ6, θ7 multiply θ̇ψ̇ and φ̇ψ̇, ψ̇ ≈ 0 here (θ5 is excited a little, through θ8φ̇θ̇).
+        let prior_sd: Theta = theta0.map(|v| gn_sd * v.abs().max(GN_FLOOR));
         for k in 5..7 {
+            let moved = (th[k] - theta0[k]).abs() / prior_sd[k];
             assert!(
-                (th[k] - theta0[k]).abs() <= 1e-5 * theta0[k].abs(),
-                "Case {}: θ{} moved",
+                moved <= 1e-3,
+                "Case {}: θ{} moved {moved:.2e} prior σ",
                 c.case,
                 k + 1
             );
@@ -269,6 +277,21 @@ fn tempering_ramps_the_data_weight_to_the_sampled_noise() {
         s.validate().unwrap_err().field,
         "cases.physics.law.gauss_newton.tempering"
     );
+    // The residual gate: κ ≥ 1, a window in (0, horizon].
+    for (ratio, window, field) in [
+        (0.5, 1.0, "ratio"),
+        (2.0, 0.0, "window"),
+        (2.0, 1e4, "window"),
+    ] {
+        let mut s = Scenario::preset("robust").unwrap();
+        let gn = s.cases.nested.law.gauss_newton.as_mut().unwrap();
+        gn.residual_gate = Some(cloe_drone::estimator::ResidualGate { ratio, window });
+        let err = s.validate().unwrap_err();
+        assert_eq!(
+            err.field,
+            format!("cases.nested.law.gauss_newton.residual_gate.{field}")
+        );
+    }
 }
 
 /// With tempering (60 s), the `robust` preset's flight as it was on 2026-12-13 (seed 1): every case — Cases 2/3 from
@@ -277,7 +300,8 @@ fn tempering_ramps_the_data_weight_to_the_sampled_noise() {
 /// and Cases 2/3 6–7 σ off on θ3, θ4 (their prior outweighs their data). And the law's P is
 /// then the covariance the sampled noise implies: its σ is within a factor 3 of the bound.
 /// Since 2026-12-14 the preset knows g (θ̂9 held): the bound is that of θ1…θ8 given g; and
-/// Case 1 keeps the preset's quadratic ramp (`tempering_power` 2), Cases 2/3 the linear one.
+/// every case keeps the preset's quadratic ramp (`tempering_power` 2) and residual gate
+/// (since the fifth session; before it, Cases 2/3 here ramped linearly, ungated).
 #[test]
 fn tempered_gauss_newton_reaches_the_cramer_rao_bound_on_the_robust_flight() {
     let mut s = Scenario::preset("robust").unwrap();
@@ -316,6 +340,32 @@ fn tempered_gauss_newton_reaches_the_cramer_rao_bound_on_the_robust_flight() {
                 p[k][k].sqrt()
             );
         }
+    }
+}
+
+/// The `robust` preset as it is, on its own drone (seed 1): every case within 4 σ of the
+/// run's Cramér–Rao bound (given g) on every parameter the run identifies — Cases 2/3 from
+/// positions and angles alone, θ3 and θ4 included (measured: at most 2.0 σ, on θ8; θ3, θ4
+/// 0.02–1.4 σ). Before the fifth session's law (the prior's pull, the residual gate, Cases
+/// 2/3 tempered) Cases 2/3 were 6.7–7.5 σ off on θ3, θ4, held near the prior.
+#[test]
+fn the_robust_preset_reaches_the_bound_in_every_case() {
+    let s = Scenario::preset("robust").unwrap();
+    let bound = cloe_drone::crlb::Crlb::of(&s).unwrap();
+    let mut sim = Simulation::new(s).unwrap();
+    sim.run_to_end();
+    let mut r = Report::of(&sim);
+    r.add_crlb(&bound);
+    for c in &r.cases {
+        assert!(!c.diverged, "Case {} diverged", c.case);
+        let eff = c.efficiency.unwrap();
+        for k in 0..P {
+            if let Some(e) = eff[k] {
+                assert!(e < 4.0, "Case {}: θ{} {e:.2} σ of the bound", c.case, k + 1);
+            }
+        }
+        // θ3 and θ4 are identified from this flight by every case.
+        assert!(eff[2].is_some() && eff[3].is_some(), "Case {}", c.case);
     }
 }
 

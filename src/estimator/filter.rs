@@ -18,7 +18,9 @@
 //! solution of the model's closed loop, so its sensitivity to Θ̂ is that closed loop's,
 //! S = ∂[w, ẇ]/∂Θ̂ ([`super::sensitivity`]), integrated alongside the filters at the
 //! filters' (w, ẇ). The update is Θ̂̇ = P Σ_i S_w,iᵀ e_i/σ_i² over the measured positions and
-//! angles, P⁻¹ growing by h·Σ_i S_w,iᵀ S_w,i/σ_i² per step, P(0) from the prior. It replaces
+//! angles, P⁻¹ growing by h·Σ_i S_w,iᵀ S_w,i/σ_i² per step, P(0) from the prior (plus, under
+//! stabilized forgetting, the prior's pull, and under a [`super::ResidualGate`] each σ_i
+//! raised to the error level the model actually leaves on coordinate i). It replaces
 //! the paper's gradient Mᵀe (M = A·H or h3 is the sensitivity of the solution's explicit
 //! Θ term alone: it leaves out that a changed Θ̂ changes w, hence v and Φ_w, through the
 //! controller's feedback).
@@ -28,7 +30,7 @@
 //! `[l_a (6), l_b (6), h_a (13), h_b (13), Θ̂ (9)]` for both cases, followed under the
 //! Gauss–Newton law by S (108, row-major).
 
-use super::sensitivity::{self, Weights};
+use super::sensitivity::{self, DataWeights, Weights};
 use super::{
     Build, CaseInfo, Decay, Estimator, Gain, MAX_THEORY, ModelStart, StepContext, TruthSample,
     UpdateLaw, UpdateRegressor, integrate,
@@ -82,8 +84,9 @@ pub struct FilterEstimator<F: FilterMath<K>, const K: usize, const D: usize = DI
     y: [f64; D],
     /// M at the start of the last step (for the excitation monitor).
     regressor: UpdateRegressor,
-    /// Weights 1/σ_q of the Gauss–Newton law (S in `y` from [`SENS`]), if it is the law.
-    gn: Option<Weights>,
+    /// Weights 1/σ_q of the Gauss–Newton law (S in `y` from [`SENS`]), if it is the law,
+    /// with its residual gate.
+    gn: Option<DataWeights>,
     /// The Gauss–Newton data weight c² of the current step (tempering; 1 without).
     data_weight: f64,
 }
@@ -121,8 +124,11 @@ fn build_sized<F: FilterMath<K>, const K: usize, const D: usize>(
         b.theta0,
         &start,
     );
-    if law.gauss_newton.is_some() {
-        e.gn = Some(Weights::new(&b.noise_std, false));
+    if let Some(gn) = &law.gauss_newton {
+        e.gn = Some(DataWeights::new(
+            Weights::new(&b.noise_std, false),
+            gn.residual_gate,
+        ));
     }
     e
 }
@@ -178,12 +184,13 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> FilterEstimator<F, K, D> 
         let m = fl.regressor(y);
         let grad = match &self.gn {
             Some(wt) => {
-                let g = sensitivity::gradient(&y[SENS..SENS + sensitivity::DIM], &e, &[0.0; N], wt);
+                let s = &y[SENS..SENS + sensitivity::DIM];
+                let mut g = sensitivity::gradient(s, &e, &[0.0; N], &wt.now);
                 if self.data_weight != 1.0 {
-                    g.map(|v| v * self.data_weight)
-                } else {
-                    g
+                    g = g.map(|v| v * self.data_weight);
                 }
+                self.gain.add_prior_pull(th, &mut g);
+                g
             }
             None => fl.gradient(y, &e),
         };
@@ -209,12 +216,21 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> Estimator for FilterEstim
     /// One joint RK4 step (of the `h` given at construction).
     fn step(&mut self, h: f64, ctx: &StepContext) {
         let tau0 = self.decay.tau();
+        if self.gn.as_ref().is_some_and(DataWeights::gated) {
+            let (mq, _) = ctx.measured(0);
+            let w = self.output();
+            let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i]);
+            if let Some(wt) = self.gn.as_mut() {
+                wt.observe(&e, &[0.0; N], h);
+            }
+        }
         if let (Some(wt), Some(gn)) = (&self.gn, self.gain.law().gauss_newton) {
             self.data_weight =
                 sensitivity::data_weight(ctx.exo(0).t, h, gn.tempering, gn.tempering_power);
             // The step's information first (from S at its start), so that the update over
             // the step uses the covariance that includes it (see [`super::GaussNewton`]).
-            let mut mm = sensitivity::columns::<N>(&self.y[SENS..SENS + sensitivity::DIM], wt);
+            let s = &self.y[SENS..SENS + sensitivity::DIM];
+            let mut mm = sensitivity::columns::<N>(s, &wt.now);
             if self.data_weight != 1.0 {
                 mm *= self.data_weight.sqrt();
             }

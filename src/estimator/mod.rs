@@ -34,7 +34,9 @@ pub mod update_law;
 
 pub use crate::quadcopter::UpdateRegressor;
 pub use decay::Decay;
-pub use update_law::{Anneal, Bounds, Gain, GaussNewton, LeastSquares, Sensitivity, UpdateLaw};
+pub use update_law::{
+    Anneal, Bounds, Gain, GaussNewton, LeastSquares, ResidualGate, Sensitivity, UpdateLaw,
+};
 
 use crate::controller::{Exogenous, Gains};
 use crate::error::ConfigError;

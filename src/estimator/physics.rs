@@ -10,7 +10,7 @@
 //! noise (see [`super::GaussNewton`]).
 //! State layout: `[w (6), ẇ (6), Θ̂ (9), low-passed angle rows (9), ψ (13), ψ̇ (13)]`.
 
-use super::sensitivity::{self, Weights};
+use super::sensitivity::{self, DataWeights, Weights};
 use super::{
     Build, CaseConfig, CaseInfo, Estimator, Gain, MAX_THEORY, ModelStart, Sensitivity, StepContext,
     TruthSample, UpdateLaw, UpdateRegressor, integrate,
@@ -96,7 +96,8 @@ impl PhysicsCase {
         );
         if let Some(gn) = self.law.gauss_newton {
             e.gain = Gain::with_prior(self.gamma, self.law.clone(), &b.theta0);
-            e.gn = Some((gn.sensitivity, Weights::new(&b.noise_std, true)));
+            let weights = Weights::new(&b.noise_std, true);
+            e.gn = Some((gn.sensitivity, DataWeights::new(weights, gn.residual_gate)));
         }
         let (kp, kd) = b.gains.per_coordinate();
         let (k1, k2) = closed_loop_gains(&b.truth_theta, &kp, &kd);
@@ -145,7 +146,7 @@ pub struct Physics<const D: usize = BASE_DIM> {
     k: ([f64; N], [f64; N]),
     /// Gauss–Newton sensitivity and weights 1/σ on q and q̇ (set by `build` when the law
     /// asks for it).
-    gn: Option<(Sensitivity, Weights)>,
+    gn: Option<(Sensitivity, DataWeights)>,
     /// The Gauss–Newton data weight c² of the current step (tempering; 1 without).
     data_weight: f64,
 }
@@ -215,19 +216,23 @@ impl<const D: usize> Physics<D> {
         }
         let g = match &self.gn {
             Some((Sensitivity::ErrorDynamics, wt)) => {
+                let wt = &wt.now;
                 let wqd = wt.qd.unwrap_or_default();
                 self.gauss_newton_rhs(y, th, &cl.phi, mq, mqd, &(wt.q, wqd), dy)
             }
             Some((Sensitivity::Exact, wt)) => {
-                self.exact_sensitivity_rhs(y, th, exo, mq, mqd, wt, dy)
+                self.exact_sensitivity_rhs(y, th, exo, mq, mqd, &wt.now, dy)
             }
             _ => sparse_apply_transpose(&m, &s),
         };
-        let g = if self.data_weight != 1.0 {
+        let mut g = if self.data_weight != 1.0 {
             g.map(|v| v * self.data_weight)
         } else {
             g
         };
+        if self.gn.is_some() {
+            self.gain.add_prior_pull(th, &mut g);
+        }
         let thd = self.gain.apply(&g, &m, exo.t);
         dy[TH..TH + P].copy_from_slice(&thd);
         // The regressor the update used (high-passed angle rows, if so): the excitation
@@ -301,7 +306,15 @@ impl<const D: usize> Physics<D> {
             self.data_weight =
                 sensitivity::data_weight(ctx.exo(0).t, h, gn.tempering, gn.tempering_power);
         }
+        if let Some((_, wt)) = self.gn.as_mut().filter(|(_, wt)| wt.gated()) {
+            let (mq, mqd) = ctx.measured(0);
+            let (w, wd) = (&self.y[W..W + N], &self.y[WD..WD + N]);
+            let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i]);
+            let ed: [f64; N] = core::array::from_fn(|i| mqd[i] - wd[i]);
+            wt.observe(&e, &ed, h);
+        }
         if let Some((mode, wt)) = &self.gn {
+            let wt = &wt.now;
             // The step's information first (from the sensitivity at its start), so that the
             // update over the step uses the covariance that includes it (see
             // [`super::GaussNewton`]).

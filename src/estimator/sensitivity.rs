@@ -43,6 +43,61 @@ impl Weights {
     }
 }
 
+/// The weights a Gauss–Newton law steps with: the sensors' 1/σ (`base`) and, under a
+/// [`super::ResidualGate`], those weights reduced per coordinate by the gate (`now`; equal
+/// to `base` without a gate).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DataWeights {
+    base: Weights,
+    /// The weights of the current step.
+    pub now: Weights,
+    gate: Option<super::ResidualGate>,
+    /// r_i: the windowed mean of (e_i/σ_i)², q's coordinates then q̇'s.
+    power: [f64; 2 * N],
+}
+
+impl DataWeights {
+    /// The sensors' weights `base`, gated by `gate` if given.
+    pub fn new(base: Weights, gate: Option<super::ResidualGate>) -> Self {
+        Self {
+            base,
+            now: base,
+            gate,
+            power: [1.0; 2 * N],
+        }
+    }
+
+    /// Whether a gate needs the output errors (see [`DataWeights::observe`]).
+    #[inline]
+    pub fn gated(&self) -> bool {
+        self.gate.is_some()
+    }
+
+    /// Takes the output errors `e` = q − w (and `ed` = q̇ − ẇ, used only if q̇ is measured) at
+    /// a step's start into r_i over a step of `h` s, and sets `now`: 1/σ_i divided by
+    /// √max(1, r_i/κ). No-op without a gate.
+    pub fn observe(&mut self, e: &[f64; N], ed: &[f64; N], h: f64) {
+        let Some(gate) = self.gate else {
+            return;
+        };
+        let a = (h / gate.window).min(1.0);
+        let step = |r: &mut f64, err: f64, w: f64| {
+            let z = err * w;
+            *r += a * (z * z - *r);
+            w / (*r / gate.ratio).max(1.0).sqrt()
+        };
+        let (lo, hi) = self.power.split_at_mut(N);
+        for i in 0..N {
+            self.now.q[i] = step(&mut lo[i], e[i], self.base.q[i]);
+        }
+        if let (Some(base), Some(now)) = (&self.base.qd, self.now.qd.as_mut()) {
+            for i in 0..N {
+                now[i] = step(&mut hi[i], ed[i], base[i]);
+            }
+        }
+    }
+}
+
 /// The data weight c(t)² of a Gauss–Newton law with tempering `tempering` (s; 0: off, c = 1)
 /// and ramp shape `power` at time `t` for sensors sampled every `dt` s:
 /// 1 + (1/dt − 1)·min(t/T, 1)^p.
@@ -113,4 +168,59 @@ pub fn columns<const C: usize>(s: &[f64], wt: &Weights) -> nalgebra::SMatrix<f64
         }
     }
     mm
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::estimator::ResidualGate;
+
+    /// The gate leaves a coordinate explained to within the noise alone, divides the weight²
+    /// of one the model misses by 10 σ by r/κ = 100/2 once the window has filled, and gives
+    /// it back when the errors return to the noise's level; q and q̇ separately.
+    #[test]
+    fn the_residual_gate_weighs_a_missed_coordinate_by_its_error_level() {
+        let sigma = ([0.5; N], [0.25; N]);
+        let base = Weights::new(&sigma, true);
+        let gate = ResidualGate {
+            ratio: 2.0,
+            window: 1.0,
+        };
+        let mut w = DataWeights::new(base, Some(gate));
+        let h = 1e-3;
+        // Errors of ±1 σ (r → 1 < κ): untouched.
+        for k in 0..5000 {
+            let s = if k % 2 == 0 { 1.0 } else { -1.0 };
+            w.observe(&[0.5 * s; N], &[0.25 * s; N], h);
+        }
+        assert_eq!(w.now, base);
+        // z missed by 10 σ and ẋ by 10 σ for 20 windows: weights ÷ √50, the rest untouched.
+        for _ in 0..20_000 {
+            let mut e = [0.5; N];
+            e[2] = 5.0;
+            let mut ed = [0.25; N];
+            ed[0] = 2.5;
+            w.observe(&e, &ed, h);
+        }
+        let want = 1.0 / 50f64.sqrt();
+        assert!(
+            (w.now.q[2] / base.q[2] - want).abs() < 1e-6,
+            "{}",
+            w.now.q[2]
+        );
+        assert!((w.now.qd.unwrap()[0] / base.qd.unwrap()[0] - want).abs() < 1e-6);
+        for i in [0, 1, 3, 4, 5] {
+            assert_eq!(w.now.q[i], base.q[i]);
+        }
+        // Back to the noise: the weight returns.
+        for _ in 0..20_000 {
+            w.observe(&[0.5; N], &[0.25; N], h);
+        }
+        assert_eq!(w.now, base);
+        // Without a gate, `observe` changes nothing.
+        let mut off = DataWeights::new(base, None);
+        off.observe(&[100.0; N], &[100.0; N], h);
+        assert_eq!(off.now, base);
+        assert!(!off.gated());
+    }
 }

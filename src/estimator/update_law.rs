@@ -102,8 +102,22 @@ pub struct GaussNewton {
     /// `forgetting`, which inflates the whole P, the directions the run does not excite stay
     /// at the prior. For a drone whose parameters change (a payload dropped); it costs
     /// variance on a drone that does not change.
+    ///
+    /// This P⁻¹ is the Hessian of J_t(Θ) = ∫₀ᵗ e^{−λ(t−s)} Σ_i c²(s)(e_i(s)/σ_i)² ds +
+    /// (Θ − Θ̂(0))ᵀ P(0)⁻¹ (Θ − Θ̂(0)) (the data forgotten, the prior not), and the
+    /// recursive minimizer of that cost is (linearized, differentiating P⁻¹Θ* = b)
+    /// Θ̂̇ = P [Σ_i c² ψ_iᵀ e_i/σ_i² − λ P(0)⁻¹ (Θ̂ − Θ̂(0))]: the update carries a pull back
+    /// toward the prior, of rate λ where the data have left P at P(0) and negligible where they
+    /// dominate it. (Before 2026-12-14, fifth session, the pull was missing: in directions a
+    /// run barely excites Θ̂ then random-walked under the data weight with nothing to bring
+    /// it back — measured: θ̂3 from 215 to 600 within 10 s on a small-inertia drone whose
+    /// θ3 has no bound, until the model's attitude loop left RK4's stability region.)
     #[serde(default)]
     pub stabilized_forgetting: f64,
+    /// A residual gate (absent: off): coordinate i's data weight is divided by
+    /// max(1, r_i/κ), r_i the windowed mean of (e_i/σ_i)² (see [`ResidualGate`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub residual_gate: Option<ResidualGate>,
     /// Tempering T ≥ 0 (s; 0: off): the data's weight grows from the continuous-noise
     /// weighting 1/σ² at t = 0 to the sampled sensors' 1/(σ² dt) at t ≥ T, linearly in t:
     /// every weight is multiplied by c(t)² = 1 + (1/dt − 1)·min(t/T, 1). Early, when the
@@ -135,11 +149,35 @@ impl GaussNewton {
             forgetting: 0.0,
             max_trace_factor: one(),
             stabilized_forgetting: 0.0,
+            residual_gate: None,
             tempering: 0.0,
             tempering_power: 1.0,
             sensitivity,
         }
     }
+}
+
+/// The residual gate of a Gauss–Newton law: r_i, the exponentially windowed mean of
+/// (e_i/σ_i)² over `window` seconds (r_i(0) = 1, the noise's own level; e_i the case's
+/// output error of measured coordinate i, q − w, and q̇ − ẇ where q̇ is measured), divides
+/// that coordinate's data weight — in the gradient and in the information alike — by
+/// max(1, r_i/κ). While the model explains a coordinate to within the noise (r_i ≈ 1) its
+/// weight is untouched; while it is κ× or more off (r_i > κ), its error is treated as
+/// noise of variance r_i σ_i²/κ, the level it actually has. Gauss–Newton is the
+/// small-residual approximation of Newton's method (it drops Σ e·∂²w/∂Θ²): a coordinate the
+/// model misses by tens of σ — z while 1/m and A/m are still being learnt — otherwise drives
+/// every parameter through its (then poor) linearization. Measured on tuning family seed 2
+/// (Cases 2/3 tempered over 60 s, quadratic ramp): a drone whose z error stayed 35–107 σ for
+/// 10 s, where θ̂3 went from 55 to 366 (truth 30) and the model diverged, ends 0.7 % off with
+/// the gate.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ResidualGate {
+    /// κ ≥ 1: the mean squared normalized error a coordinate may reach before its weight is
+    /// reduced.
+    pub ratio: f64,
+    /// Window of the exponential mean (s, > 0).
+    pub window: f64,
 }
 
 /// The sensitivity a Gauss–Newton law integrates.
@@ -189,6 +227,8 @@ pub struct Gain {
     info: Option<Box<([[f64; P]; P], Theta)>>,
     /// Parameters the Gauss–Newton law holds at the prior (θ9 with `prior_sd_g` = 0).
     known: [bool; P],
+    /// The prior Θ̂(0) of the Gauss–Newton law (its stabilized forgetting pulls toward it).
+    prior: Theta,
 }
 
 /// One covariance step of the least-squares and Gauss–Newton laws: P⁻¹ += h·MMᵀ by the
@@ -250,6 +290,7 @@ impl Gain {
                 p[k][k] = s * s;
             }
             g.p0_trace = (0..P).map(|k| p[k][k]).sum();
+            g.prior = *theta0;
             g.known = g.law.held();
             if gn.stabilized_forgetting > 0.0 {
                 // A held parameter's row and column of the information are replaced by the
@@ -284,6 +325,23 @@ impl Gain {
             p0_trace: 0.0,
             info: None,
             known: [false; P],
+            prior: [0.0; P],
+        }
+    }
+
+    /// Under stabilized forgetting (rate λ), adds the prior's pull −λ P(0)⁻¹ (Θ̂ − Θ̂(0)) to
+    /// the Gauss–Newton gradient `grad` (held parameters left alone), so that P·`grad` is
+    /// the recursive minimizer of the cost whose Hessian P⁻¹ is (see
+    /// [`GaussNewton::stabilized_forgetting`]). No-op under any other law.
+    #[inline]
+    pub fn add_prior_pull(&self, theta_hat: &Theta, grad: &mut Theta) {
+        if let (Some(info), Some(gn)) = (&self.info, &self.law.gauss_newton) {
+            let (lambda, r0) = (gn.stabilized_forgetting, &info.1);
+            for k in 0..P {
+                if !self.known[k] {
+                    grad[k] -= lambda * r0[k] * (theta_hat[k] - self.prior[k]);
+                }
+            }
         }
     }
 
@@ -535,6 +593,22 @@ impl UpdateLaw {
                 10.0,
                 false,
             )?;
+            if let Some(gate) = &gn.residual_gate {
+                check_range(
+                    &format!("{field}.gauss_newton.residual_gate.ratio"),
+                    gate.ratio,
+                    1.0,
+                    1e6,
+                    false,
+                )?;
+                check_range(
+                    &format!("{field}.gauss_newton.residual_gate.window"),
+                    gate.window,
+                    0.0,
+                    horizon.max(1e-3),
+                    true,
+                )?;
+            }
             if gn.stabilized_forgetting > 0.0 && gn.forgetting > 0.0 {
                 return Err(ConfigError::relation(
                     format!("{field}.gauss_newton.stabilized_forgetting"),
@@ -729,5 +803,87 @@ mod tests {
             let v = g.lyapunov_term(&theta0, &off, 1.0);
             assert_eq!(v, 0.0);
         }
+    }
+
+    /// Stabilized forgetting with the prior's pull is the recursive minimizer of its cost:
+    /// on a linear regression y = ψᵀΘ (one measured coordinate), the law stepped through the
+    /// public API (the information first, then Θ̂ += h·P(g + pull)) stays within O(h) of the
+    /// batch minimizer Θ* = R⁻¹b of the discrete cost with the same forgetting, R and b
+    /// recursed directly. θ2 is excited only in the first 5 s: the data move it ≥ half a prior
+    /// σ toward its truth, then, forgotten, the minimizer returns to the prior, and so does Θ̂.
+    #[test]
+    fn stabilized_forgetting_with_the_pull_is_the_minimizer_of_its_cost() {
+        use nalgebra::{DMatrix, DVector, SMatrix};
+        let theta0 = [1.7, 0.18, 70.0, 70.0, 35.0, -1.0, 1.0, 0.1, 9.81];
+        let truth: Theta = core::array::from_fn(|k| theta0[k] * if k < 3 { 1.4 } else { 1.0 });
+        let lambda = 0.3;
+        let mut gn = GaussNewton::new(0.5, Sensitivity::Exact);
+        gn.stabilized_forgetting = lambda;
+        let law = UpdateLaw {
+            gauss_newton: Some(gn),
+            ..UpdateLaw::default()
+        };
+        let mut g = Gain::with_prior([1.0; P], law, &theta0);
+        let (h, steps) = (1e-3, 40_000);
+        let sd0: Theta = core::array::from_fn(|k| 0.5 * theta0[k].abs().max(GN_FLOOR));
+        let r0 =
+            DMatrix::<f64>::from_fn(P, P, |i, j| if i == j { 1.0 / sd0[i].powi(2) } else { 0.0 });
+        let th0 = DVector::<f64>::from_column_slice(&theta0);
+        let (mut r, mut b) = (r0.clone(), &r0 * &th0);
+        let f = libm::exp(-lambda * h);
+        let mut theta = theta0;
+        let mut after_excitation = 0.0;
+        for step in 0..steps {
+            let t = step as f64 * h;
+            let mut psi = [0.0; P];
+            psi[0] = 5.0 * (1.0 + libm::sin(1.3 * t));
+            psi[2] = 0.002 * libm::cos(0.7 * t);
+            if t < 5.0 {
+                psi[1] = 30.0 * libm::sin(2.1 * t);
+            }
+            let y: f64 = (0..P).map(|k| psi[k] * truth[k]).sum();
+            let mm = SMatrix::<f64, P, 1>::from_fn(|k, _| psi[k]);
+            g.after_step_gauss_newton(&mm, h);
+            let pred: f64 = (0..P).map(|k| psi[k] * theta[k]).sum();
+            let mut grad: Theta = core::array::from_fn(|k| psi[k] * (y - pred));
+            g.add_prior_pull(&theta, &mut grad);
+            let d = g.apply(&grad, &[0.0; NNZ], t);
+            for k in 0..P {
+                theta[k] += h * d[k];
+            }
+            let pv = DVector::<f64>::from_column_slice(&psi);
+            r = &r * f + &r0 * (1.0 - f) + &pv * pv.transpose() * h;
+            b = &b * f + &r0 * &th0 * (1.0 - f) + &pv * (y * h);
+            if (t - 5.0).abs() < 0.5 * h {
+                after_excitation = (theta[1] - theta0[1]) / sd0[1];
+            }
+        }
+        let best = r.clone().try_inverse().unwrap() * &b;
+        assert!(
+            after_excitation > 0.5,
+            "θ̂2 moved {after_excitation} prior σ by 5 s"
+        );
+        for k in 0..P {
+            let dev = (theta[k] - best[k]).abs() / sd0[k];
+            assert!(
+                dev < 2e-3,
+                "θ̂{} = {} vs the minimizer {} ({dev} prior σ)",
+                k + 1,
+                theta[k],
+                best[k]
+            );
+        }
+        let back = (theta[1] - theta0[1]).abs() / sd0[1];
+        assert!(
+            back < 0.01,
+            "θ̂2 {back} prior σ from the prior after its data were forgotten"
+        );
+        // θ1 is excited throughout: it sits at its truth, not at the prior.
+        let off = (theta[0] - truth[0]).abs() / (truth[0] - theta0[0]);
+        assert!(
+            off < 0.05,
+            "θ̂1 = {} ({off} of the prior's error left)",
+            theta[0]
+        );
     }
 }

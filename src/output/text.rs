@@ -511,8 +511,8 @@ fn family_case(s: &mut String, c: &crate::family::CaseFamily) {
     if bound {
         let _ = write!(
             s,
-            " {:>12} {:>12} {:>10}",
-            "CRLB med. %", "|θ̃|/σ med.", "worst"
+            " {:>12} {:>12} {:>10} {:>13}",
+            "CRLB med. %", "|θ̃|/σ med.", "worst", "worst, σ < 5%"
         );
     }
     s.push('\n');
@@ -534,12 +534,14 @@ fn family_case(s: &mut String, c: &crate::family::CaseFamily) {
             let _ = write!(s, " {:>12}", "held");
         } else if let (Some(b), Some(e)) = (&c.crlb_pct, &c.efficiency) {
             let show4 = |v: Option<f64>| v.map_or("–".to_string(), fmt_num);
+            let determined = c.efficiency_determined.as_ref().and_then(|d| d[k].worst);
             let _ = write!(
                 s,
-                " {:>12} {:>12} {:>10}",
+                " {:>12} {:>12} {:>10} {:>13}",
                 show4(b[k].median),
                 show(e[k].median),
-                show(e[k].worst)
+                show(e[k].worst),
+                show(determined)
             );
         }
         s.push('\n');

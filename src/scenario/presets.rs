@@ -11,7 +11,13 @@ use crate::reference::YawReference;
 pub const ROBUST_THRUST_CUT: [f64; 3] = [0.25, 0.5, 1.0];
 
 /// The `robust` preset's stabilized forgetting (1/s), every CLOE case.
-pub const ROBUST_FORGETTING: f64 = 0.1;
+pub const ROBUST_FORGETTING: f64 = 0.03;
+
+/// The `robust` preset's residual gate (κ = 2 over a 1-s window), every CLOE case.
+pub const ROBUST_GATE: crate::estimator::ResidualGate = crate::estimator::ResidualGate {
+    ratio: 2.0,
+    window: 1.0,
+};
 
 impl Scenario {
     /// The paper's setting with all three cases (the default).
@@ -184,9 +190,13 @@ impl Scenario {
     ///   at t = 20.8 s, beyond RK4's stability at dt = 1 ms, and the drone or the models
     ///   diverged (the divergences near t ≈ 2 s and 20.7 s). The low-frequency sines are cut
     ///   most: they move the drone most (displacement ∝ amplitude/ω²).
-    /// - **Stabilized forgetting 0.1 1/s** in every case: the information gathered while Θ̂
-    ///   was far off (wrong linearizations) is forgotten, instead of pinning Θ̂ along the
-    ///   weakly excited 1/m–g direction (error decaying as 1/t; 9 % left on θ1 at 100 s).
+    /// - **Stabilized forgetting** in every case: the information gathered while Θ̂ was far
+    ///   off (wrong linearizations) is forgotten, instead of pinning Θ̂ along the weakly
+    ///   excited 1/m–g direction (error decaying as 1/t; 9 % left on θ1 at 100 s). 0.1 1/s
+    ///   until 2026-12-14 (fifth session), now 0.03 1/s with the prior's pull (see
+    ///   [`crate::estimator::GaussNewton::stabilized_forgetting`]) and the residual gate: a
+    ///   memory of 10 s kept every case's efficiency near √(100 s/10 s) ≈ 3 times the run's
+    ///   bound (Case 1's worst θ3, θ4 5.5 σ on family seed 2; 2.9–3.3 σ at 0.03).
     /// - **g known** (`prior_sd_g` = 0, in the Kalman comparators too): θ̂9 is held at the
     ///   prior's 9.81 m/s² — gravity is not a property of the drone, and anywhere on the
     ///   Earth's surface it is within 0.3 % of that. With g free, 1/m and g are told apart
@@ -197,13 +207,18 @@ impl Scenario {
     ///   A small σ instead (0.5 %, 0.01 %) did not hold θ̂9 (see
     ///   [`crate::estimator::GaussNewton::prior_sd_g`]).
     ///
-    /// Case 1 is tempered over 60 s (chosen on family seed 2 among 30 and 60 s before the
-    /// choices above) along a quadratic ramp (`tempering_power` 2, chosen on family seeds 2
-    /// and 3 with g known: no divergence against 0 and 1 for the linear ramp, whose data
-    /// weight reached c² ≈ 15–36 within the first second, when on small-inertia drones θ̂3 or
-    /// θ̂4 ran below 0); Cases 2/3 untempered (tempered over 30–100 s they diverged on 3–5
-    /// of those 10 drones, against 1; tempered over 60 s with g known, in 16 and 23 of the
-    /// 60 runs of family seed 2, against 0).
+    /// - **A residual gate** (κ = 2 over 1 s, every case; see
+    ///   [`crate::estimator::ResidualGate`]): a coordinate the model misses by more than √2
+    ///   times the noise weighs less, so that a large z error early on does not drive the
+    ///   attitude parameters through a poor linearization.
+    ///
+    /// Every case is tempered over 60 s along a quadratic ramp (`tempering_power` 2). Case 1's
+    /// ramp was chosen on family seeds 2 and 3 with g known (no divergence against 0 and 1 for
+    /// the linear ramp, whose data weight reached c² ≈ 15–36 within the first second, when on
+    /// small-inertia drones θ̂3 or θ̂4 ran below 0). Cases 2/3 were untempered until
+    /// 2026-12-14 (fifth session): tempered without the prior's pull and the gate, 16 and 23
+    /// of the 60 runs of family seed 2 diverged; with both, none on seeds 2 and 3 — and
+    /// untempered, their θ3, θ4 stayed near the prior (5.5–9 σ of the bound).
     pub fn robust() -> Self {
         use crate::estimator::{GaussNewton, Sensitivity};
         use crate::quadcopter::Physical;
@@ -228,6 +243,9 @@ impl Scenario {
         let mut gn = GaussNewton::new(0.5, Sensitivity::Exact);
         gn.stabilized_forgetting = ROBUST_FORGETTING;
         gn.prior_sd_g = Some(0.0);
+        gn.residual_gate = Some(ROBUST_GATE);
+        gn.tempering = 60.0;
+        gn.tempering_power = 2.0;
         // The Kalman comparators (off here; on in `compare-robust`) know g too.
         s.cases.kalman_full.prior_sd_g = Some(0.0);
         s.cases.kalman_position.prior_sd_g = Some(0.0);
@@ -237,12 +255,7 @@ impl Scenario {
         };
         s.cases.admittance.law = law.clone();
         s.cases.nested.law = law.clone();
-        let mut tempered = law;
-        if let Some(gn) = tempered.gauss_newton.as_mut() {
-            gn.tempering = 60.0;
-            gn.tempering_power = 2.0;
-        }
-        s.cases.physics.law = tempered;
+        s.cases.physics.law = law;
         s
     }
 
@@ -257,7 +270,7 @@ impl Scenario {
     /// The `payload` preset: the paper's drone carrying a payload of 30 % of its take-off
     /// mass, which it drops at t = 60 s, flown as the `robust` preset was before 2026-12-14
     /// (Gauss–Newton law, prior-adapted; the printed thrust law, the paper's thrust excitation,
-    /// no forgetting, g estimated) and with Case 1 untempered. The payload is modelled as carried with the airframe's own mass
+    /// no forgetting, g estimated, no residual gate), every case untempered. The payload is modelled as carried with the airframe's own mass
     /// distribution (the same radii of gyration), so the inertias scale with the mass: before
     /// the drop m, Ixx, Iyy, Izz are the paper drone's / 0.7, at the drop all × 0.7 (the
     /// paper's drone after it; the inertia ratios θ6…θ8 and the drag coefficient A do not
@@ -286,6 +299,7 @@ impl Scenario {
                 gn.tempering_power = 1.0;
                 gn.stabilized_forgetting = 0.0;
                 gn.prior_sd_g = None;
+                gn.residual_gate = None;
             }
         }
         s.cases.kalman_full.prior_sd_g = None;
