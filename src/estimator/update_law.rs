@@ -170,6 +170,11 @@ impl GaussNewton {
 /// (Cases 2/3 tempered over 60 s, quadratic ramp): a drone whose z error stayed 35–107 σ for
 /// 10 s, where θ̂3 went from 55 to 366 (truth 30) and the model diverged, ends 0.7 % off with
 /// the gate.
+///
+/// **Not for a drone that changes**: after a payload drop the model misses z by many σ for
+/// as long as Θ̂ is wrong, and the gate treats that error as noise, so Θ̂ never learns the
+/// change (measured on the `payload` flight with the `robust` laws: θ1 stays 30 % off in
+/// every case). The `payload` preset has no gate.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ResidualGate {

@@ -174,7 +174,7 @@ impl Scenario {
     /// 1.6; untempered, the data weigh it as if it were 1.6 %, see
     /// [`crate::estimator::GaussNewton`]), no projection (a box around the prior was measured
     /// to make the family's results worse: 14 divergences of 60 instead of 12). The drone is
-    /// the paper's; the prior a guess off by 20–40 % on each quantity. Four choices, each
+    /// the paper's; the prior a guess off by 20–40 % on each quantity. Five choices, each
     /// made on family seed 2 (20 drones) and reported on family seed 1 (README, "`robust`
     /// preset"):
     ///
