@@ -942,6 +942,33 @@ test('the drone family with the Cramér–Rao bound: the bound columns, its work
   await p2.close();
 });
 
+test('a preset that knows g (robust) shows θ9 as held (known) in the family, its bound columns and the sweep', async () => {
+  // The robust preset holds θ̂9 at the prior's g in every case: no error, no bound.
+  const { page, problems } = await open(`${origin}${BASE}?preset=robust#s=${encodeURIComponent(JSON.stringify({ horizon: 2 }))}`);
+  await page.fill('#family-drones', '1');
+  await page.fill('#family-seeds', '1');
+  await page.check('#family-crlb');
+  await page.click('#btn-family');
+  await page.waitForFunction(() => document.body.dataset.family === 'done', null, { timeout: 120000 });
+  const rows = await page.$$eval('#family-table table', (ts) => ts.filter((t) => /^Case /.test(t.caption.textContent)).map((t) => ({
+    theta1: [...t.tBodies[0].rows[0].cells].map((c) => c.textContent),
+    theta9: [...t.tBodies[0].rows[8].cells].map((c) => c.textContent),
+  })));
+  assert.equal(rows.length, 3);
+  for (const r of rows) {
+    assert.equal(r.theta9[4], 'held (known)', `θ9's bound cells: ${r.theta9}`);
+    assert.notEqual(r.theta1[4], 'held (known)', `θ1 is estimated: ${r.theta1}`);
+  }
+  await page.fill('#sweep-n', '2');
+  await page.click('#btn-sweep');
+  await page.waitForFunction(() => document.body.dataset.sweep === 'done', null, { timeout: 120000 });
+  const sweep = await page.$$eval('#sweep-table table', (ts) => ts.map((t) => [...t.tBodies[0].rows[8].cells].map((c) => c.textContent)));
+  assert.ok(sweep.length >= 3);
+  for (const r of sweep) assert.equal(r[1], 'held (known)', `sweep θ9: ${r}`);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
 test('a drone whose every case diverges early (g = 900 m/s² in the drone panel) ends with messages, not a stuck page', async () => {
   const drone = { mass: 0.56, drag: 0.1, ixx: 0.0142, iyy: 0.0142, izz: 0.0284, g: 900 };
   const { page, problems } = await open(`${origin}${BASE}#s=${encodeURIComponent(JSON.stringify({ horizon: 5, plant: { physical: drone } }))}`);
