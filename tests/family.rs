@@ -136,6 +136,22 @@ fn a_small_family_runs_and_reports_every_case() {
             let b = c.crlb_pct.as_ref().unwrap();
             assert!(b[0].median.unwrap() > 0.0 && b[4].median.is_none());
             assert!(c.efficiency.as_ref().unwrap()[0].worst.unwrap() >= 0.0);
+            // The efficiency where the bound is below 5 % is that of a subset of the runs: never
+            // worse than over all of them, the same where every bound is below 5 %, absent
+            // where none is.
+            let (e, d) = (
+                c.efficiency.as_ref().unwrap(),
+                c.efficiency_determined.as_ref().unwrap(),
+            );
+            for k in 0..9 {
+                match (b[k].worst, d[k].worst) {
+                    (None, got) => assert_eq!(got, None, "θ{}", k + 1),
+                    (Some(bw), got) if bw < cloe_drone::family::WELL_DETERMINED_PCT => {
+                        assert_eq!(got, e[k].worst, "θ{}", k + 1)
+                    }
+                    (Some(_), got) => assert!(got.unwrap_or(0.0) <= e[k].worst.unwrap()),
+                }
+            }
         }
     }
     assert!(f.peak_roll_pitch_deg > 0.0);
