@@ -85,9 +85,10 @@ pub struct GaussNewton {
     /// 1-σ uncertainty of the prior's g (θ̂9(0)), relative, ≥ 0; absent: `prior_sd`. 0: g is
     /// known and θ̂9 held at the prior's (P's row and column 9 are 0, and P is the covariance
     /// of θ1…θ8 given g). Gravity is known: anywhere on the Earth's surface it is within
-    /// 0.3 % of 9.81 m/s². A small σ > 0 does not hold θ̂9: the law has no pull toward the
+    /// 0.3 % of 9.81 m/s². A small σ > 0 did not hold θ̂9: the law had no pull toward the
     /// prior, and a large output error moves θ̂9 by many σ through its correlations in P
-    /// (measured: θ̂9 1.4 % off with σ = 0.01 %).
+    /// (measured: θ̂9 1.4 % off with σ = 0.01 %; before the prior's pull of stabilized
+    /// forgetting, which acts at its rate λ only, and not re-measured with it).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub prior_sd_g: Option<f64>,
     /// Forgetting rate λ ≥ 0 (1/s).
