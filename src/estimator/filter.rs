@@ -185,12 +185,8 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> FilterEstimator<F, K, D> 
         let grad = match &self.gn {
             Some(wt) => {
                 let s = &y[SENS..SENS + sensitivity::DIM];
-                let mut g = sensitivity::gradient(s, &e, &[0.0; N], &wt.now);
-                if self.data_weight != 1.0 {
-                    g = g.map(|v| v * self.data_weight);
-                }
-                self.gain.add_prior_pull(th, &mut g);
-                g
+                let data = sensitivity::gradient(s, &e, &[0.0; N], &wt.now);
+                self.gain.gauss_newton_gradient(data, self.data_weight, th)
             }
             None => fl.gradient(y, &e),
         };

@@ -225,14 +225,10 @@ impl<const D: usize> Physics<D> {
             }
             _ => sparse_apply_transpose(&m, &s),
         };
-        let mut g = if self.data_weight != 1.0 {
-            g.map(|v| v * self.data_weight)
-        } else {
-            g
+        let g = match self.gn {
+            Some(_) => self.gain.gauss_newton_gradient(g, self.data_weight, th),
+            None => g,
         };
-        if self.gn.is_some() {
-            self.gain.add_prior_pull(th, &mut g);
-        }
         let thd = self.gain.apply(&g, &m, exo.t);
         dy[TH..TH + P].copy_from_slice(&thd);
         // The regressor the update used (high-passed angle rows, if so): the excitation

@@ -335,12 +335,18 @@ impl Gain {
         }
     }
 
-    /// Under stabilized forgetting (rate λ), adds the prior's pull −λ P(0)⁻¹ (Θ̂ − Θ̂(0)) to
-    /// the Gauss–Newton gradient `grad` (held parameters left alone), so that P·`grad` is
-    /// the recursive minimizer of the cost whose Hessian P⁻¹ is (see
-    /// [`GaussNewton::stabilized_forgetting`]). No-op under any other law.
+    /// The Gauss–Newton law's gradient of its cost from the data's gradient `data`
+    /// (Σ_i ψ_iᵀ e_i/σ_i²) at the data weight `c2` (tempering; 1 without): c²·`data`, and under
+    /// stabilized forgetting (rate λ) plus the prior's pull −λ P(0)⁻¹ (Θ̂ − Θ̂(0)) (held
+    /// parameters left alone), so that P times it is the recursive minimizer of the cost whose
+    /// Hessian P⁻¹ is (see [`GaussNewton::stabilized_forgetting`]).
     #[inline]
-    pub fn add_prior_pull(&self, theta_hat: &Theta, grad: &mut Theta) {
+    pub fn gauss_newton_gradient(&self, data: Theta, c2: f64, theta_hat: &Theta) -> Theta {
+        let mut grad = if c2 != 1.0 {
+            data.map(|v| v * c2)
+        } else {
+            data
+        };
         if let (Some(info), Some(gn)) = (&self.info, &self.law.gauss_newton) {
             let (lambda, r0) = (gn.stabilized_forgetting, &info.1);
             for k in 0..P {
@@ -349,6 +355,7 @@ impl Gain {
                 }
             }
         }
+        grad
     }
 
     /// The law's options.
@@ -851,8 +858,8 @@ mod tests {
             let mm = SMatrix::<f64, P, 1>::from_fn(|k, _| psi[k]);
             g.after_step_gauss_newton(&mm, h);
             let pred: f64 = (0..P).map(|k| psi[k] * theta[k]).sum();
-            let mut grad: Theta = core::array::from_fn(|k| psi[k] * (y - pred));
-            g.add_prior_pull(&theta, &mut grad);
+            let data: Theta = core::array::from_fn(|k| psi[k] * (y - pred));
+            let grad = g.gauss_newton_gradient(data, 1.0, &theta);
             let d = g.apply(&grad, &[0.0; NNZ], t);
             for k in 0..P {
                 theta[k] += h * d[k];
