@@ -1,8 +1,10 @@
-//! Configuration errors as data: the field (a JSON path such as `cases.admittance.lambda1[2]`)
-//! and what is wrong with it ([`ErrorKind`]), so that the CLI prints one line, the wasm layer
+//! Errors as data. Configuration errors name the field (a JSON path such as
+//! `cases.admittance.lambda1[2]`) and what is wrong with it ([`ErrorKind`]), so that the CLI prints one line, the wasm layer
 //! throws an `Error` carrying `.field` and `.kind`, and the page marks the control. Each
-//! subsystem validates its own config beside its type with the helpers here.
+//! subsystem validates its own config beside its type with the helpers here. A case or drone that
+//! diverges during a run is stopped with a [`Divergence`] (when and why).
 
+use serde::Serialize;
 use std::fmt;
 
 /// What is wrong with a field.
@@ -177,4 +179,13 @@ pub fn check_all(
         check_range(&format!("{field}[{i}]"), v, lo, hi, open_lo)?;
     }
     Ok(())
+}
+
+/// Why a case was stopped.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Divergence {
+    /// Time at which the state was found non-finite or exploding (s).
+    pub time: f64,
+    /// Human-readable reason naming the offending quantity.
+    pub reason: String,
 }

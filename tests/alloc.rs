@@ -87,7 +87,7 @@ fn stepping_is_allocation_free() {
     // Forecasts of every case: their roll-outs and pending forecasts are pre-sized.
     let mut s = Scenario::preset("compare").unwrap();
     s.horizon = 3.0;
-    s.forecast = cloe_drone::forecast::ForecastConfig {
+    s.forecast = cloe_drone::sim::forecast::ForecastConfig {
         enabled: true,
         every: 0.1,
         horizons: vec![0.1, 0.5, 1.0],

@@ -2,9 +2,9 @@
 //! printed thrust law, determinism, divergence handling.
 #![allow(clippy::needless_range_loop)]
 
-use cloe_drone::excitation::Excitation;
-use cloe_drone::quadcopter::{N, P};
-use cloe_drone::reference::PositionReference;
+use cloe_drone::inputs::excitation::Excitation;
+use cloe_drone::inputs::reference::PositionReference;
+use cloe_drone::model::quadcopter::{N, P};
 use cloe_drone::scenario::{InitialEstimate, NoiseConfig};
 use cloe_drone::{Scenario, Simulation};
 
@@ -254,11 +254,11 @@ fn sweep_statistics_match_individual_runs() {
     s.horizon = 3.0;
     let seeds = [4u64, 9, 2];
     let none = |_: usize, _: usize| {};
-    let a = cloe_drone::sweep::sweep(&s, &seeds, 2, &none).unwrap();
-    let b = cloe_drone::sweep::sweep(&s, &seeds, 1, &none).unwrap();
+    let a = cloe_drone::analysis::sweep::sweep(&s, &seeds, 2, &none).unwrap();
+    let b = cloe_drone::analysis::sweep::sweep(&s, &seeds, 1, &none).unwrap();
     assert_eq!(a.cases, b.cases);
     assert_eq!(a.seeds, vec![2, 4, 9]);
-    let runs: Vec<(u64, cloe_drone::report::Report)> = seeds
+    let runs: Vec<(u64, cloe_drone::analysis::report::Report)> = seeds
         .iter()
         .map(|&seed| {
             let mut s = s.clone();
@@ -284,7 +284,7 @@ fn sweep_statistics_match_individual_runs() {
     let mut bad = s.clone();
     bad.dt = 0.0;
     assert_eq!(
-        cloe_drone::sweep::sweep(&bad, &seeds, 2, &none)
+        cloe_drone::analysis::sweep::sweep(&bad, &seeds, 2, &none)
             .unwrap_err()
             .field,
         "dt"

@@ -3,11 +3,11 @@
 //! cannot identify.
 #![allow(clippy::needless_range_loop)]
 
-use cloe_drone::crlb::{Crlb, bound, trajectory_sensitivity};
-use cloe_drone::excitation::Excitation;
-use cloe_drone::noise::Gaussian;
-use cloe_drone::quadcopter::P;
-use cloe_drone::reference::PositionReference;
+use cloe_drone::analysis::crlb::{Crlb, bound, trajectory_sensitivity};
+use cloe_drone::inputs::excitation::Excitation;
+use cloe_drone::inputs::noise::Gaussian;
+use cloe_drone::inputs::reference::PositionReference;
+use cloe_drone::model::quadcopter::P;
 use cloe_drone::scenario::Scenario;
 
 /// At hover without excitation the drone settles at z = z^d + (g_c − θ9/θ1)/k_p (the printed
@@ -132,7 +132,7 @@ fn a_sweep_reports_the_efficiency_against_the_bound() {
     let mut s = Scenario::paper();
     s.horizon = 8.0;
     let seeds = [3, 4, 5];
-    let sw = cloe_drone::sweep::sweep_with_crlb(&s, &seeds, 2, &|_, _| {}).unwrap();
+    let sw = cloe_drone::analysis::sweep::sweep_with_crlb(&s, &seeds, 2, &|_, _| {}).unwrap();
     let bound = Crlb::of(&s).unwrap();
     let theta = s.theta_true();
     for c in &sw.cases {
@@ -147,7 +147,7 @@ fn a_sweep_reports_the_efficiency_against_the_bound() {
         assert!(eff[4].is_none(), "θ5 not identifiable");
     }
     // Without the bound, no such fields.
-    let plain = cloe_drone::sweep::sweep(&s, &seeds, 2, &|_, _| {}).unwrap();
+    let plain = cloe_drone::analysis::sweep::sweep(&s, &seeds, 2, &|_, _| {}).unwrap();
     assert!(
         plain
             .cases
@@ -161,9 +161,9 @@ fn a_sweep_reports_the_efficiency_against_the_bound() {
 /// and Θ, the controller's model dependence included; and its value is the `f64` path's.
 #[test]
 fn closed_loop_jacobian_matches_central_differences() {
-    use cloe_drone::ad::closed_loop_jacobian;
-    use cloe_drone::controller::closed_loop;
-    use cloe_drone::plant::exogenous;
+    use cloe_drone::model::ad::closed_loop_jacobian;
+    use cloe_drone::model::controller::closed_loop;
+    use cloe_drone::sim::drone::exogenous;
     let mut s = Scenario::preset("nine").unwrap();
     s.horizon = 4.0;
     let theta = s.theta_true();
@@ -211,7 +211,7 @@ fn closed_loop_jacobian_matches_central_differences() {
 /// along a flight that excites every parameter.
 #[test]
 fn forward_sensitivities_match_trajectory_differences() {
-    use cloe_drone::crlb::forward_sensitivity;
+    use cloe_drone::analysis::crlb::forward_sensitivity;
     let mut s = Scenario::preset("nine").unwrap();
     s.horizon = 3.0;
     let mut fd = Vec::new();
@@ -241,7 +241,7 @@ fn forward_sensitivities_match_trajectory_differences() {
 
 #[test]
 fn the_bound_in_chunks_equals_the_bound_in_one_go() {
-    use cloe_drone::crlb::FisherRun;
+    use cloe_drone::analysis::crlb::FisherRun;
     let s = Scenario::from_json(r#"{"horizon": 2, "seed": 3}"#).unwrap();
     let whole = Crlb::of(&s).unwrap();
     let mut run = FisherRun::new(&s).unwrap();
@@ -263,7 +263,7 @@ fn the_bound_in_chunks_equals_the_bound_in_one_go() {
 /// that block, never above the bound without the parameter held, and `None` for the held one.
 #[test]
 fn the_bound_given_g_is_that_of_the_other_parameters_block() {
-    use cloe_drone::crlb::bound_given;
+    use cloe_drone::analysis::crlb::bound_given;
     let theta = [1.7, 0.18, 70.0, 70.0, 35.0, -1.0, 1.0, 0.1, 9.81];
     // An information with strong correlation between θ1 and θ9 (the hover's 1/m–g direction).
     let col = |k: usize, j: usize| -> f64 {

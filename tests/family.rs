@@ -1,7 +1,7 @@
 //! Drones nobody tuned for: the family's draws, the adaptation of a scenario from the prior
 //! only, a prior given as physical quantities, and a small family run.
 
-use cloe_drone::family::{adapt, draw, paper_drone, run};
+use cloe_drone::analysis::family::{adapt, draw, paper_drone, run};
 use cloe_drone::scenario::{InitialEstimate, PlantSpec, Scenario};
 
 #[test]
@@ -65,7 +65,8 @@ fn adaptation_uses_the_prior_never_the_drone() {
     m.prior.mass *= 0.5;
     m.prior.ixx *= 0.25;
     let d = adapt(&base, &m).effective();
-    let ratio = |x: &[cloe_drone::excitation::Sine], y: &[cloe_drone::excitation::Sine]| {
+    let ratio = |x: &[cloe_drone::inputs::excitation::Sine],
+                 y: &[cloe_drone::inputs::excitation::Sine]| {
         x[0].amplitude / y[0].amplitude
     };
     assert!((ratio(&d.excitation.force, &base.excitation.force) - 0.5).abs() < 1e-12);
@@ -146,7 +147,7 @@ fn a_small_family_runs_and_reports_every_case() {
             for k in 0..9 {
                 match (b[k].worst, d[k].worst) {
                     (None, got) => assert_eq!(got, None, "θ{}", k + 1),
-                    (Some(bw), got) if bw < cloe_drone::family::WELL_DETERMINED_PCT => {
+                    (Some(bw), got) if bw < cloe_drone::analysis::family::WELL_DETERMINED_PCT => {
                         assert_eq!(got, e[k].worst, "θ{}", k + 1)
                     }
                     (Some(_), got) => assert!(got.unwrap_or(0.0) <= e[k].worst.unwrap()),
@@ -159,7 +160,7 @@ fn a_small_family_runs_and_reports_every_case() {
 
 #[test]
 fn stepwise_with_the_bound_equals_run_whatever_the_chunks() {
-    use cloe_drone::family::{Stepwise, Work};
+    use cloe_drone::analysis::family::{Stepwise, Work};
     let mut base = Scenario::paper();
     base.horizon = 2.0;
     let members = draw(2, 3);

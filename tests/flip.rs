@@ -3,7 +3,7 @@
 //! (`plant_diverged`, with the angle in the reason) and the family's largest roll/pitch of
 //! the drones that did not diverge stays ≤ 90°.
 
-use cloe_drone::family::{adapt, draw, run};
+use cloe_drone::analysis::family::{adapt, draw, run};
 use cloe_drone::{Report, Scenario, Simulation};
 
 /// The `robust` preset flown with the printed thrust law (no mass factor) and the paper's

@@ -3,8 +3,8 @@
 //! same state; the constant-velocity anchor is exact on a straight constant-velocity flight
 //! segment's definition; bad fields are named.
 
-use cloe_drone::forecast::ForecastConfig;
 use cloe_drone::scenario::{InitialEstimate, ModelStartChoice};
+use cloe_drone::sim::forecast::ForecastConfig;
 use cloe_drone::{Report, Scenario, Simulation};
 
 fn noise_free(mut s: Scenario) -> Scenario {

@@ -5,7 +5,7 @@
 
 use cloe_drone::estimator::update_law::GN_FLOOR;
 use cloe_drone::estimator::{GaussNewton, Sensitivity, UpdateLaw};
-use cloe_drone::quadcopter::{N, P, Theta};
+use cloe_drone::model::quadcopter::{N, P, Theta};
 use cloe_drone::scenario::{InitialEstimate, NoiseConfig};
 use cloe_drone::{Report, Scenario, Simulation};
 
@@ -205,7 +205,7 @@ fn stabilized_forgetting_bounds_the_covariance_and_tracks_a_payload_drop() {
         let d = nalgebra::SMatrix::<f64, P, P>::from_fn(|i, j| p0[i][j] - p[i][j]);
         let min_eig = d.symmetric_eigen().eigenvalues.min();
         let scale = (0..P).fold(0.0_f64, |m, k| m.max(p0[k][k]));
-        let tracking = cloe_drone::tracking::tracking(&sim);
+        let tracking = cloe_drone::analysis::tracking::tracking(&sim);
         let rec = tracking[0].cases[0]
             .params
             .iter()
@@ -315,7 +315,7 @@ fn tempered_gauss_newton_reaches_the_cramer_rao_bound_on_the_robust_flight() {
         // Tempering alone: the preset's forgetting keeps P at a 10-s window's covariance.
         gn.stabilized_forgetting = 0.0;
     }
-    let bound = cloe_drone::crlb::Crlb::of(&s).unwrap();
+    let bound = cloe_drone::analysis::crlb::Crlb::of(&s).unwrap();
     let mut sim = Simulation::new(s).unwrap();
     sim.run_to_end();
     let mut r = Report::of(&sim);
@@ -351,7 +351,7 @@ fn tempered_gauss_newton_reaches_the_cramer_rao_bound_on_the_robust_flight() {
 #[test]
 fn the_robust_preset_reaches_the_bound_in_every_case() {
     let s = Scenario::preset("robust").unwrap();
-    let bound = cloe_drone::crlb::Crlb::of(&s).unwrap();
+    let bound = cloe_drone::analysis::crlb::Crlb::of(&s).unwrap();
     let mut sim = Simulation::new(s).unwrap();
     sim.run_to_end();
     let mut r = Report::of(&sim);
@@ -398,7 +398,7 @@ fn the_robust_preset_holds_g_in_every_case() {
     let json = serde_json::to_value(&r).unwrap();
     assert!(json["cases"][0]["held"][8].as_bool().unwrap());
     // The sweep's statistics say so too.
-    let sweep = cloe_drone::sweep::aggregate(&[(1, r.clone())]);
+    let sweep = cloe_drone::analysis::sweep::aggregate(&[(1, r.clone())]);
     assert!(sweep.cases.iter().all(|c| c.held[8]));
     // The paper's preset holds nothing, and says nothing about it.
     let mut p = Scenario::paper();

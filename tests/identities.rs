@@ -5,17 +5,17 @@
 // Test-side reference values may use the platform's math library.
 #![allow(clippy::disallowed_methods)]
 
-use cloe_drone::controller::closed_loop;
 use cloe_drone::estimator::ModelStart;
 use cloe_drone::estimator::admittance::{self, AdmittanceFilter};
 use cloe_drone::estimator::nested::{self, NestedFilter};
-use cloe_drone::excitation::{Excitation, Sine};
-use cloe_drone::integrator::{STAGE_OFFSET, rk4_step};
-use cloe_drone::noise::Gaussian;
-use cloe_drone::plant::{exogenous, plant_derivative};
-use cloe_drone::quadcopter::{N, P, Physical, Regressor};
-use cloe_drone::reference::YawReference;
+use cloe_drone::inputs::excitation::{Excitation, Sine};
+use cloe_drone::inputs::noise::Gaussian;
+use cloe_drone::inputs::reference::YawReference;
+use cloe_drone::model::controller::closed_loop;
+use cloe_drone::model::integrator::{STAGE_OFFSET, rk4_step};
+use cloe_drone::model::quadcopter::{N, P, Physical, Regressor};
 use cloe_drone::scenario::{InitialEstimate, ModelStartChoice, NoiseConfig};
+use cloe_drone::sim::drone::{exogenous, plant_derivative};
 use cloe_drone::{Scenario, Simulation};
 
 const PLANT_DIM: usize = 2 * N;

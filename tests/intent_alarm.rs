@@ -2,10 +2,10 @@
 //! do not, and the detector on each case's output error (`src/alarm.rs`).
 #![allow(clippy::needless_range_loop)]
 
-use cloe_drone::plant::{Drone, DroneStep, ExoClock};
-use cloe_drone::quadcopter::N;
-use cloe_drone::reference::{PositionReference, ReferenceSwitch};
+use cloe_drone::inputs::reference::{PositionReference, ReferenceSwitch};
+use cloe_drone::model::quadcopter::N;
 use cloe_drone::scenario::NoiseConfig;
+use cloe_drone::sim::drone::{Drone, DroneStep, ExoClock};
 use cloe_drone::{Report, Scenario, Simulation};
 
 fn noise_free(mut s: Scenario) -> Scenario {

@@ -5,11 +5,11 @@
 
 use cloe_drone::Scenario;
 use cloe_drone::Simulation;
-use cloe_drone::controller::{Exogenous, Gains};
 use cloe_drone::estimator::kalman::{
     AccelModel, ClosedLoopModel, Cov, NM, NX, filter_step, process_noise, propagate,
 };
-use cloe_drone::quadcopter::N;
+use cloe_drone::model::controller::{Exogenous, Gains};
+use cloe_drone::model::quadcopter::N;
 use cloe_drone::scenario::InitialEstimate;
 use nalgebra::{DMatrix, DVector, SMatrix};
 

@@ -4,9 +4,11 @@
 #![allow(clippy::needless_range_loop)]
 
 use cloe_drone::estimator::{GaussNewton, Sensitivity, UpdateLaw};
-use cloe_drone::noise::NoiseSource;
-use cloe_drone::plant::{exogenous, plant_closed_loop, plant_derivative, quadratic_drag_accel};
-use cloe_drone::quadcopter::{N, Physical};
+use cloe_drone::inputs::noise::NoiseSource;
+use cloe_drone::model::quadcopter::{N, Physical};
+use cloe_drone::sim::drone::{
+    exogenous, plant_closed_loop, plant_derivative, quadratic_drag_accel,
+};
 use cloe_drone::{Report, Scenario, Simulation};
 
 /// A state with a velocity in every direction.

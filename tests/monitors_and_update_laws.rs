@@ -6,7 +6,7 @@
 #![allow(clippy::disallowed_methods)]
 
 use cloe_drone::estimator::{Anneal, Bounds, UpdateLaw};
-use cloe_drone::quadcopter::{N, P};
+use cloe_drone::model::quadcopter::{N, P};
 use cloe_drone::scenario::{InitialEstimate, NoiseConfig};
 use cloe_drone::{Scenario, Simulation};
 

@@ -3,11 +3,11 @@
 //! schedule re-flies the drone on re-runs while one-case re-runs replay its Θ(t).
 #![allow(clippy::needless_range_loop)]
 
-use cloe_drone::quadcopter::{N, THETA_PAPER};
+use cloe_drone::analysis::tracking::tracking;
+use cloe_drone::inputs::schedule::{PlantEvent, Scale};
+use cloe_drone::model::quadcopter::{N, THETA_PAPER};
 use cloe_drone::scenario::NoiseConfig;
 use cloe_drone::scenario::prior::paper_drone;
-use cloe_drone::schedule::{PlantEvent, Scale};
-use cloe_drone::tracking::tracking;
 use cloe_drone::{Report, Scenario, Simulation};
 
 fn mass(f: f64) -> Scale {

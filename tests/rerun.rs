@@ -64,7 +64,7 @@ fn changes() -> Vec<Change> {
         (
             "forecasts",
             Box::new(|s| {
-                s.forecast = cloe_drone::forecast::ForecastConfig {
+                s.forecast = cloe_drone::sim::forecast::ForecastConfig {
                     enabled: true,
                     every: 0.3,
                     horizons: vec![0.2, 0.9],
@@ -151,9 +151,9 @@ fn a_changed_drone_reruns_everything_from_the_start() {
         |s: &mut Scenario| s.noise.bias[7] = 0.01,
         |s: &mut Scenario| s.noise.assumed_scale = 0.5,
         |s: &mut Scenario| {
-            s.plant.events = vec![cloe_drone::schedule::PlantEvent::step(
+            s.plant.events = vec![cloe_drone::inputs::schedule::PlantEvent::step(
                 1.0,
-                cloe_drone::schedule::Scale {
+                cloe_drone::inputs::schedule::Scale {
                     mass: Some(0.9),
                     ..Default::default()
                 },

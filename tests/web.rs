@@ -248,7 +248,7 @@ fn report_with_bound_matches_the_native_bound() {
     let mut sim = Simulation::new(Scenario::from_json(json).unwrap()).unwrap();
     sim.run_to_end();
     let mut native = cloe_drone::Report::of(&sim);
-    native.add_crlb(&cloe_drone::crlb::Crlb::of(sim.scenario()).unwrap());
+    native.add_crlb(&cloe_drone::analysis::crlb::Crlb::of(sim.scenario()).unwrap());
     let text = |v: JsValue| js_sys::JSON::stringify(&v).unwrap().as_string().unwrap();
     let expect = serde_json::to_string(&native).unwrap();
     let got: serde_json::Value = serde_json::from_str(&text(r)).unwrap();
@@ -336,8 +336,9 @@ fn family_runner_equals_the_core_family_run() {
     assert_eq!(order, vec![(0.0, 3.0), (0.0, 4.0), (1.0, 3.0), (1.0, 4.0)]);
     assert_eq!(fr.runs_done(), 4);
     let base = Scenario::from_json(json).unwrap();
-    let members = cloe_drone::family::draw(2, 7);
-    let native = cloe_drone::family::run(&base, &members, &[3, 4], 1, false, &|_, _| {}).unwrap();
+    let members = cloe_drone::analysis::family::draw(2, 7);
+    let native =
+        cloe_drone::analysis::family::run(&base, &members, &[3, 4], 1, false, &|_, _| {}).unwrap();
     assert_same_json(&fr.stats().unwrap(), &native);
 }
 
@@ -394,8 +395,9 @@ fn family_runner_with_the_bound_in_chunks_equals_the_core_family_run() {
     );
     assert_eq!(fr.bounds_done(), 2.0);
     let base = Scenario::from_json(json).unwrap();
-    let members = cloe_drone::family::draw(2, 4);
-    let native = cloe_drone::family::run(&base, &members, &[5], 1, true, &|_, _| {}).unwrap();
+    let members = cloe_drone::analysis::family::draw(2, 4);
+    let native =
+        cloe_drone::analysis::family::run(&base, &members, &[5], 1, true, &|_, _| {}).unwrap();
     assert!(native.cases[0].crlb_pct.is_some());
     assert_same_json(&fr.stats().unwrap(), &native);
     // Bad arguments name their field.

@@ -17,8 +17,8 @@
 //! (unknown command or option, missing argument), 3 invalid scenario (the message names
 //! the field), 4 a file that cannot be read or written.
 
+use cloe_drone::analysis::report::RunDocument;
 use cloe_drone::output::{format_family, format_sweep, format_tables, history_csv};
-use cloe_drone::report::RunDocument;
 use cloe_drone::{ConfigError, Report, Scenario, Simulation};
 use std::process::ExitCode;
 
@@ -184,14 +184,14 @@ fn run(scenario: Scenario, opts: &Options, paper: bool) -> Result<(), CliError> 
     sim.run_to_end();
     let mut report = Report::of(&sim);
     if opts.crlb {
-        report.add_crlb(&cloe_drone::crlb::Crlb::of(sim.scenario())?);
+        report.add_crlb(&cloe_drone::analysis::crlb::Crlb::of(sim.scenario())?);
     }
     if let Some(path) = &opts.csv {
         std::fs::write(path, history_csv(&sim))
             .map_err(|e| CliError::Io(format!("cannot write CSV file `{path}`: {e}")))?;
     }
     let events = !sim.effective_scenario().plant.events.is_empty();
-    let tracking = events.then(|| cloe_drone::tracking::tracking(&sim));
+    let tracking = events.then(|| cloe_drone::analysis::tracking::tracking(&sim));
     if opts.json {
         let doc = RunDocument {
             scenario: sim.scenario(),
@@ -201,7 +201,7 @@ fn run(scenario: Scenario, opts: &Options, paper: bool) -> Result<(), CliError> 
                 .effective_scenario()
                 .alarm
                 .enabled
-                .then(|| cloe_drone::report::alarms(&sim)),
+                .then(|| cloe_drone::analysis::report::alarms(&sim)),
         };
         println!("{}", json(&doc));
     } else {
@@ -267,7 +267,7 @@ fn main_inner(args: &[String]) -> Result<(), CliError> {
             Ok(())
         }
         "bench" => {
-            let results = cloe_drone::bench::measure_all(opts.reps);
+            let results = cloe_drone::analysis::bench::measure_all(opts.reps);
             if opts.json {
                 println!("{}", json(&results));
             } else {
@@ -312,9 +312,9 @@ fn main_inner(args: &[String]) -> Result<(), CliError> {
                 }
             };
             let result = if opts.crlb {
-                cloe_drone::sweep::sweep_with_crlb(&scenario, &seeds, threads, &progress)?
+                cloe_drone::analysis::sweep::sweep_with_crlb(&scenario, &seeds, threads, &progress)?
             } else {
-                cloe_drone::sweep::sweep(&scenario, &seeds, threads, &progress)?
+                cloe_drone::analysis::sweep::sweep(&scenario, &seeds, threads, &progress)?
             };
             if opts.json {
                 println!("{}", json(&result));
@@ -328,7 +328,7 @@ fn main_inner(args: &[String]) -> Result<(), CliError> {
             let seeds_given = args.iter().any(|a| a == "--seeds");
             let n = if seeds_given { opts.seeds } else { 1 };
             let seeds: Vec<u64> = (opts.first..opts.first.saturating_add(n)).collect();
-            let members = cloe_drone::family::draw(opts.drones, opts.family_seed);
+            let members = cloe_drone::analysis::family::draw(opts.drones, opts.family_seed);
             let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
             let progress = |done: usize, total: usize| {
                 eprint!("\rfamily: {done}/{total} runs");
@@ -336,7 +336,7 @@ fn main_inner(args: &[String]) -> Result<(), CliError> {
                     eprintln!();
                 }
             };
-            let result = cloe_drone::family::run(
+            let result = cloe_drone::analysis::family::run(
                 &scenario, &members, &seeds, threads, opts.crlb, &progress,
             )?;
             if opts.json {

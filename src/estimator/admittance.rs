@@ -16,10 +16,14 @@
 //! Update law (22): Θ̂̇ = Γ Hᵀ A e with e = q − w (positions and angles only).
 //! State layout: `[l1 (6), l2 (6), h1 (13), h2 (13), Θ̂ (9)]`.
 
+use super::contract::{Build, CaseConfig, CaseInfo, Estimator, ModelStart};
 use super::filter::{FilterEstimator, FilterMath};
-use super::{Build, CaseConfig, CaseInfo, Estimator, ModelStart, UpdateLaw, UpdateRegressor};
+use super::update_law::UpdateLaw;
 use crate::error::{ConfigError, check_all};
-use crate::quadcopter::{N, NNZ, ROW, Regressor, Theta, sparse_apply, sparse_apply_transpose};
+use crate::model::quadcopter::UpdateRegressor;
+use crate::model::quadcopter::{
+    N, NNZ, ROW, Regressor, Theta, sparse_apply, sparse_apply_transpose,
+};
 use serde::{Deserialize, Serialize};
 
 /// Case 2's description.
@@ -31,7 +35,7 @@ pub const INFO: CaseInfo = CaseInfo {
     measures: "q",
     measures_velocity: false,
     summary: "w = right-hand side of (20) with filters Λ1, Λ2 (17), update Θ̂̇ = Γ Hᵀ A e (eq. 22)",
-    paper: Some(crate::paper::CASE2),
+    paper: Some(crate::model::paper::CASE2),
     theory: &["lyapunov"],
     cost: 9100,
 };
@@ -105,7 +109,7 @@ impl CaseConfig for AdmittanceCase {
             AdmittanceFilter::new(self.lambda1, self.lambda2),
         )
     }
-    fn held(&self) -> [bool; crate::quadcopter::P] {
+    fn held(&self) -> [bool; crate::model::quadcopter::P] {
         self.law.held()
     }
 }
@@ -158,7 +162,7 @@ impl AdmittanceFilter {
         self.transient_of(&e, start)
     }
 
-    /// Λ1 and Λ2 diagonals as one array [λ1 (6), λ2 (6)] (rates of [`super::Decay`]).
+    /// Λ1 and Λ2 diagonals as one array [λ1 (6), λ2 (6)] (rates of [`super::decay::Decay`]).
     pub fn decay_rates(&self) -> [f64; 2 * N] {
         core::array::from_fn(|i| {
             if i < N {

@@ -2,7 +2,7 @@
 
 /// Exponential decays e^{−λ_i τ} of the transient terms of (20) and (27) at the RK4 stage
 /// times, advanced by exact multiplications with e^{−λ_i h/2} and re-evaluated with `exp`
-/// every [`crate::excitation::RESYNC_STEPS`] steps: 0 instead of 4·K `exp` calls per step,
+/// every [`crate::inputs::excitation::RESYNC_STEPS`] steps: 0 instead of 4·K `exp` calls per step,
 /// the same bits natively and in WebAssembly.
 #[derive(Clone, Debug)]
 pub struct Decay<const K: usize> {
@@ -53,7 +53,10 @@ impl<const K: usize> Decay<K> {
     pub fn advance(&mut self) {
         self.now = self.stage(3).map(|e| if e < 1e-250 { 0.0 } else { e });
         self.steps += 1;
-        if self.steps.is_multiple_of(crate::excitation::RESYNC_STEPS) {
+        if self
+            .steps
+            .is_multiple_of(crate::inputs::excitation::RESYNC_STEPS)
+        {
             let tau = self.tau();
             self.now = self
                 .rates

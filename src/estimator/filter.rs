@@ -19,7 +19,7 @@
 //! S = ∂[w, ẇ]/∂Θ̂ ([`super::sensitivity`]), integrated alongside the filters at the
 //! filters' (w, ẇ). The update is Θ̂̇ = P Σ_i S_w,iᵀ e_i/σ_i² over the measured positions and
 //! angles, P⁻¹ growing by h·Σ_i S_w,iᵀ S_w,i/σ_i² per step, P(0) from the prior (plus, under
-//! stabilized forgetting, the prior's pull, and under a [`super::ResidualGate`] each σ_i
+//! stabilized forgetting, the prior's pull, and under a [`super::update_law::ResidualGate`] each σ_i
 //! raised to the error level the model actually leaves on coordinate i). It replaces
 //! the paper's gradient Mᵀe (M = A·H or h3 is the sensitivity of the solution's explicit
 //! Θ term alone: it leaves out that a changed Θ̂ changes w, hence v and Φ_w, through the
@@ -30,13 +30,14 @@
 //! `[l_a (6), l_b (6), h_a (13), h_b (13), Θ̂ (9)]` for both cases, followed under the
 //! Gauss–Newton law by S (108, row-major).
 
+use super::contract::{Build, CaseInfo, Estimator, MAX_THEORY, ModelStart, integrate};
+use super::decay::Decay;
 use super::sensitivity::{self, DataWeights, Weights};
-use super::{
-    Build, CaseInfo, Decay, Estimator, Gain, MAX_THEORY, ModelStart, StepContext, TruthSample,
-    UpdateLaw, UpdateRegressor, integrate,
-};
-use crate::controller::{Exogenous, Gains, closed_loop};
-use crate::quadcopter::{N, NNZ, P, Regressor, Theta};
+use super::update_law::{Gain, UpdateLaw};
+use crate::inputs::step::{StepContext, TruthSample};
+use crate::model::controller::{Exogenous, Gains, closed_loop};
+use crate::model::quadcopter::UpdateRegressor;
+use crate::model::quadcopter::{N, NNZ, P, Regressor, Theta};
 use std::fmt::Debug;
 
 /// Dimension of the filter state [l_a, l_b, h_a, h_b].
@@ -196,7 +197,7 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> FilterEstimator<F, K, D> 
         fl.filter_rhs(y, &w, &wd, &cl.phi, dy);
         dy[TH..TH + P].copy_from_slice(&thd);
         if self.gn.is_some() {
-            let (_, jac) = crate::ad::closed_loop_jacobian(&self.gains, th, &w, &wd, exo);
+            let (_, jac) = crate::model::ad::closed_loop_jacobian(&self.gains, th, &w, &wd, exo);
             let (s, ds) = (&y[SENS..SENS + sensitivity::DIM], &mut dy[SENS..]);
             sensitivity::derivative(&jac, s, ds);
         }
@@ -224,7 +225,7 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> Estimator for FilterEstim
             self.data_weight =
                 sensitivity::data_weight(ctx.exo(0).t, h, gn.tempering, gn.tempering_power);
             // The step's information first (from S at its start), so that the update over
-            // the step uses the covariance that includes it (see [`super::GaussNewton`]).
+            // the step uses the covariance that includes it (see [`super::update_law::GaussNewton`]).
             let s = &self.y[SENS..SENS + sensitivity::DIM];
             let mut mm = sensitivity::columns::<N>(s, &wt.now);
             if self.data_weight != 1.0 {
@@ -234,7 +235,7 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> Estimator for FilterEstim
         }
         let (mut y, m0) = integrate(&self.y, h, |k, yk, dy| {
             let (mq, _) = ctx.measured(k);
-            let tau = tau0 + crate::integrator::STAGE_OFFSET[k] * h;
+            let tau = tau0 + crate::model::integrator::STAGE_OFFSET[k] * h;
             self.rhs(tau, &self.decay.stage(k), yk, &mq, ctx.exo(k), dy)
         });
         match &self.gn {

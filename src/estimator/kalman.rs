@@ -9,7 +9,7 @@
 //! the known reference and excitation η: eq. (1)–(2) with Θ̂ as a state.
 //!
 //! **Why extended, not unscented**: the closed loop is smooth and its Jacobian is exact by
-//! forward-mode differentiation ([`crate::ad::closed_loop_jacobian`]); over one step of 1 ms
+//! forward-mode differentiation ([`crate::model::ad::closed_loop_jacobian`]); over one step of 1 ms
 //! the linearization error of the mean is far below the noise, and an unscented filter
 //! would fly 2·21 + 1 = 43 sigma points through the closed loop per step (about 10× the cost
 //! of the four Jacobians here) for no accuracy it could show at this step size.
@@ -32,15 +32,17 @@
 //!
 //! Fixed-size nalgebra matrices, no allocation per step.
 
-use super::{
-    Build, CaseConfig, CaseInfo, Estimator, Gain, MAX_THEORY, ModelStart, SIGMA_FLOOR, StepContext,
-    TruthSample, UpdateRegressor,
+use super::contract::{
+    Build, CaseConfig, CaseInfo, Estimator, MAX_THEORY, ModelStart, SIGMA_FLOOR,
 };
-use crate::ad::closed_loop_jacobian;
-use crate::controller::{Exogenous, Gains};
+use super::update_law::Gain;
 use crate::error::{ConfigError, check_all, check_range};
-use crate::integrator::{STAGE_OFFSET, STAGE_TIME};
-use crate::quadcopter::{N, P, THETA_G, Theta};
+use crate::inputs::step::{StepContext, TruthSample};
+use crate::model::ad::closed_loop_jacobian;
+use crate::model::controller::{Exogenous, Gains};
+use crate::model::integrator::{STAGE_OFFSET, STAGE_TIME};
+use crate::model::quadcopter::UpdateRegressor;
+use crate::model::quadcopter::{N, P, THETA_G, Theta};
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 use std::fmt::Debug;
@@ -551,7 +553,7 @@ impl<V: Variant> Estimator for KalmanEstimator<V> {
     }
 
     fn check(&self) -> Result<(), String> {
-        super::check_sane(&self.output(), &self.theta_hat(), self.state())?;
+        super::contract::check_sane(&self.output(), &self.theta_hat(), self.state())?;
         // A held parameter (σ = 0 from the start: g known) keeps a zero variance; any other
         // non-positive diagonal means the filter lost its covariance.
         let held = |i: usize| i == NM + THETA_G && self.held_g;

@@ -2,7 +2,7 @@
 //! [`super::kalman`] measuring q and q̇ — the comparator of Case 1 (same sensors, same
 //! prior, same controller structure and excitation).
 
-use super::CaseInfo;
+use super::contract::CaseInfo;
 use super::kalman::{KalmanCase, Variant};
 
 /// Case 4's description.

@@ -2,7 +2,7 @@
 //! [`super::kalman`] measuring q only — the comparator of Cases 2 and 3 (same sensors, same
 //! prior, same controller structure and excitation; q̇ is inferred).
 
-use super::CaseInfo;
+use super::contract::CaseInfo;
 use super::kalman::{KalmanCase, Variant};
 
 /// Case 5's description.

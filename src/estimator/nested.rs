@@ -12,10 +12,14 @@
 //! Update law (28): Θ̂̇ = Γ h3ᵀ e.
 //! State layout: `[l3 (6), l4 (6), h3 (13), h4 (13), Θ̂ (9)]`.
 
+use super::contract::{Build, CaseConfig, CaseInfo, Estimator, ModelStart};
 use super::filter::{FilterEstimator, FilterMath};
-use super::{Build, CaseConfig, CaseInfo, Estimator, ModelStart, UpdateLaw, UpdateRegressor};
+use super::update_law::UpdateLaw;
 use crate::error::{ConfigError, check_all};
-use crate::quadcopter::{N, NNZ, ROW, Regressor, Theta, sparse_apply, sparse_apply_transpose};
+use crate::model::quadcopter::UpdateRegressor;
+use crate::model::quadcopter::{
+    N, NNZ, ROW, Regressor, Theta, sparse_apply, sparse_apply_transpose,
+};
 use serde::{Deserialize, Serialize};
 
 /// Case 3's description.
@@ -27,7 +31,7 @@ pub const INFO: CaseInfo = CaseInfo {
     measures: "q",
     measures_velocity: false,
     summary: "w = right-hand side of (27) with nested filters Λ (26), update Θ̂̇ = Γ h3ᵀ e (eq. 28)",
-    paper: Some(crate::paper::CASE3),
+    paper: Some(crate::model::paper::CASE3),
     theory: &["lyapunov"],
     cost: 8200,
 };
@@ -78,7 +82,7 @@ impl CaseConfig for NestedCase {
     fn build(&self, b: &Build) -> Box<dyn Estimator> {
         super::filter::build(b, self.gamma, &self.law, NestedFilter::new(self.lambda))
     }
-    fn held(&self) -> [bool; crate::quadcopter::P] {
+    fn held(&self) -> [bool; crate::model::quadcopter::P] {
         self.law.held()
     }
 }
@@ -111,7 +115,7 @@ impl NestedFilter {
         self.transient_of(tau, &e, start)
     }
 
-    /// Λ's diagonal (rates of [`super::Decay`]).
+    /// Λ's diagonal (rates of [`super::decay::Decay`]).
     pub fn decay_rates(&self) -> [f64; N] {
         self.lam
     }

@@ -7,18 +7,18 @@
 //! components that the attitude loop cancels anyway.
 //! Optionally (`law.gauss_newton`, beyond the paper) the update is a Gauss–Newton law with
 //! the sensitivity of the error dynamics (3), ψ̈ + K2 ψ̇ + K1 ψ = Φ_wᵀ, weighted by the sensor
-//! noise (see [`super::GaussNewton`]).
+//! noise (see [`super::update_law::GaussNewton`]).
 //! State layout: `[w (6), ẇ (6), Θ̂ (9), low-passed angle rows (9), ψ (13), ψ̇ (13)]`.
 
+use super::contract::{Build, CaseConfig, CaseInfo, Estimator, MAX_THEORY, ModelStart, integrate};
 use super::sensitivity::{self, DataWeights, Weights};
-use super::{
-    Build, CaseConfig, CaseInfo, Estimator, Gain, MAX_THEORY, ModelStart, Sensitivity, StepContext,
-    TruthSample, UpdateLaw, UpdateRegressor, integrate,
-};
-use crate::controller::{Gains, closed_loop};
+use super::update_law::{Gain, Sensitivity, UpdateLaw};
 use crate::error::{ConfigError, check_all};
-use crate::monitor::{PracticalBound, closed_loop_gains, lyapunov_v_state};
-use crate::quadcopter::{N, NNZ, P, Theta, sparse_apply, sparse_apply_transpose};
+use crate::inputs::step::{StepContext, TruthSample};
+use crate::model::controller::{Gains, closed_loop};
+use crate::model::quadcopter::UpdateRegressor;
+use crate::model::quadcopter::{N, NNZ, P, Theta, sparse_apply, sparse_apply_transpose};
+use crate::monitor::theory::{PracticalBound, closed_loop_gains, lyapunov_v_state};
 use serde::{Deserialize, Serialize};
 
 /// Case 1's description.
@@ -30,7 +30,7 @@ pub const INFO: CaseInfo = CaseInfo {
     measures: "q, q̇",
     measures_velocity: true,
     summary: "model ẅ = Φ(w, ẇ, v)ᵀΘ̂ (eq. 2), update Θ̂̇ = Γ Φ_w (e + ė) (eq. 5)",
-    paper: Some(crate::paper::CASE1),
+    paper: Some(crate::model::paper::CASE1),
     theory: &["lyapunov", "E_norm", "mu1"],
     cost: 5400,
 };
@@ -78,7 +78,7 @@ impl CaseConfig for PhysicsCase {
             Some(Sensitivity::Exact) => Box::new(self.build_sized::<EXACT_DIM>(b)),
         }
     }
-    fn held(&self) -> [bool; crate::quadcopter::P] {
+    fn held(&self) -> [bool; crate::model::quadcopter::P] {
         self.law.held()
     }
 }
@@ -184,7 +184,7 @@ impl<const D: usize> Physics<D> {
         y: &[f64; D],
         mq: &[f64; N],
         mqd: &[f64; N],
-        exo: &crate::controller::Exogenous,
+        exo: &crate::model::controller::Exogenous,
         dy: &mut [f64; D],
     ) -> UpdateRegressor {
         let w: &[f64; N] = y[W..W + N].try_into().unwrap();
@@ -244,7 +244,7 @@ impl<const D: usize> Physics<D> {
         &self,
         y: &[f64; D],
         th: &Theta,
-        phi: &crate::quadcopter::Regressor,
+        phi: &crate::model::quadcopter::Regressor,
         mq: &[f64; N],
         mqd: &[f64; N],
         (wq, wqd): &([f64; N], [f64; N]),
@@ -255,7 +255,7 @@ impl<const D: usize> Physics<D> {
         let mut psi = [0.0; NNZ];
         let mut psid = [0.0; NNZ];
         for k in 0..NNZ {
-            let r = crate::quadcopter::ROW[k];
+            let r = crate::model::quadcopter::ROW[k];
             psi[k] = y[PSI + k];
             psid[k] = y[PSID + k];
             dy[PSI + k] = psid[k];
@@ -275,7 +275,7 @@ impl<const D: usize> Physics<D> {
         &self,
         y: &[f64; D],
         th: &Theta,
-        exo: &crate::controller::Exogenous,
+        exo: &crate::model::controller::Exogenous,
         mq: &[f64; N],
         mqd: &[f64; N],
         wt: &Weights,
@@ -283,7 +283,7 @@ impl<const D: usize> Physics<D> {
     ) -> Theta {
         let w: &[f64; N] = y[W..W + N].try_into().unwrap();
         let wd: &[f64; N] = y[WD..WD + N].try_into().unwrap();
-        let (_, jac) = crate::ad::closed_loop_jacobian(&self.gains, th, w, wd, exo);
+        let (_, jac) = crate::model::ad::closed_loop_jacobian(&self.gains, th, w, wd, exo);
         let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i]);
         let ed: [f64; N] = core::array::from_fn(|i| mqd[i] - wd[i]);
         let s = &y[SENS..SENS + sensitivity::DIM];
@@ -313,12 +313,12 @@ impl<const D: usize> Physics<D> {
             let wt = &wt.now;
             // The step's information first (from the sensitivity at its start), so that the
             // update over the step uses the covariance that includes it (see
-            // [`super::GaussNewton`]).
+            // [`super::update_law::GaussNewton`]).
             let mut mm = nalgebra::SMatrix::<f64, P, { 2 * N }>::zeros();
             if *mode == Sensitivity::Exact {
                 mm = sensitivity::columns(&self.y[SENS..SENS + sensitivity::DIM], wt);
             } else {
-                use crate::quadcopter::{COL, ROW};
+                use crate::model::quadcopter::{COL, ROW};
                 let (wq, wqd) = (wt.q, wt.qd.unwrap_or_default());
                 for k in 0..NNZ {
                     mm[(COL[k], ROW[k])] = self.y[PSI + k] * wq[ROW[k]];

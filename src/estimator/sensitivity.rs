@@ -1,5 +1,5 @@
 //! The exact output sensitivity of an estimated model, for the Gauss–Newton laws
-//! ([`super::GaussNewton`] with [`super::Sensitivity::Exact`]).
+//! ([`super::update_law::GaussNewton`] with [`super::Sensitivity::Exact`]).
 //!
 //! Every CLOE model is, with Θ̂ held, the closed loop ẅ = Φ(w, ẇ, v)ᵀ Θ̂ with
 //! v = K f(q^d − w) + η (eq. 2; Cases 2/3 form the same solution through their filters,
@@ -10,20 +10,20 @@
 //! Ṡ_w = S_ẇ,   Ṡ_ẇ = (∂ẅ/∂[w, ẇ]) S + ∂ẅ/∂Θ̂,   S(t0) = 0,
 //! ```
 //!
-//! with the closed loop's Jacobian by forward-mode dual numbers ([`crate::ad`]), the
+//! with the closed loop's Jacobian by forward-mode dual numbers ([`crate::model::ad`]), the
 //! controller's dependence on Θ̂ included. It is integrated by the same RK4 step as the
 //! model, stored row-major (`S[i][p]` at `i·P + p`, rows w then ẇ) inside the estimator's
 //! state. The Gauss–Newton gradient is Σ_i S_iᵀ e_i/σ_i² over the measured coordinates and
 //! the information added per step is h·Σ_i S_iᵀ S_i/σ_i².
 
-use crate::ad::JAC_INPUTS;
-use crate::quadcopter::{N, P, Theta};
+use crate::model::ad::JAC_INPUTS;
+use crate::model::quadcopter::{N, P, Theta};
 
 /// Number of state components of S (12×9).
 pub const DIM: usize = 2 * N * P;
 
 /// Weights 1/σ of the measured coordinates: positions and angles, and their rates if
-/// measured. σ is floored at [`super::SIGMA_FLOOR`].
+/// measured. σ is floored at [`super::contract::SIGMA_FLOOR`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Weights {
     /// 1/σ_q.
@@ -35,7 +35,7 @@ pub struct Weights {
 impl Weights {
     /// From the sensors' σ on q and q̇ (`velocity`: whether q̇ is measured).
     pub fn new(noise_std: &([f64; N], [f64; N]), velocity: bool) -> Self {
-        let w = |s: &[f64; N]| s.map(|v| 1.0 / v.max(super::SIGMA_FLOOR));
+        let w = |s: &[f64; N]| s.map(|v| 1.0 / v.max(super::contract::SIGMA_FLOOR));
         Self {
             q: w(&noise_std.0),
             qd: velocity.then(|| w(&noise_std.1)),
@@ -44,21 +44,21 @@ impl Weights {
 }
 
 /// The weights a Gauss–Newton law steps with: the sensors' 1/σ (`base`) and, under a
-/// [`super::ResidualGate`], those weights reduced per coordinate by the gate (`now`; equal
+/// [`super::update_law::ResidualGate`], those weights reduced per coordinate by the gate (`now`; equal
 /// to `base` without a gate).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DataWeights {
     base: Weights,
     /// The weights of the current step.
     pub now: Weights,
-    gate: Option<super::ResidualGate>,
+    gate: Option<super::update_law::ResidualGate>,
     /// r_i: the windowed mean of (e_i/σ_i)², q's coordinates then q̇'s.
     power: [f64; 2 * N],
 }
 
 impl DataWeights {
     /// The sensors' weights `base`, gated by `gate` if given.
-    pub fn new(base: Weights, gate: Option<super::ResidualGate>) -> Self {
+    pub fn new(base: Weights, gate: Option<super::update_law::ResidualGate>) -> Self {
         Self {
             base,
             now: base,

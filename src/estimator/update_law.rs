@@ -4,7 +4,7 @@
 //! gain type every estimator steps with.
 
 use crate::error::{ConfigError, check_all, check_range};
-use crate::quadcopter::{N, NNZ, P, THETA_G, Theta, UpdateRegressor};
+use crate::model::quadcopter::{N, NNZ, P, THETA_G, Theta, UpdateRegressor};
 use serde::{Deserialize, Serialize};
 
 /// Box constraints for parameter projection.
@@ -405,7 +405,7 @@ impl Gain {
                 return 0.5 * tilde.dot(&ch.solve(&tilde));
             }
         }
-        crate::monitor::lyapunov_w(theta, theta_hat, &self.diagonal(t))
+        crate::monitor::theory::lyapunov_w(theta, theta_hat, &self.diagonal(t))
     }
 
     /// The least-squares covariance P, if the law has one.
@@ -428,7 +428,10 @@ impl Gain {
         };
         let mut mm = nalgebra::SMatrix::<f64, P, N>::zeros();
         for k in 0..NNZ {
-            mm[(crate::quadcopter::COL[k], crate::quadcopter::ROW[k])] = m[k];
+            mm[(
+                crate::model::quadcopter::COL[k],
+                crate::model::quadcopter::ROW[k],
+            )] = m[k];
         }
         covariance_step(p, &mm, h, ls.max_trace, ls.forgetting);
     }
@@ -722,7 +725,7 @@ mod tests {
         let mut g = Gain::new(gamma, law);
         let theta = [1.7, 0.18, 70.0, 70.0, 35.0, -1.0, 1.0, 0.0, 9.81];
         let est = [1.5, 0.2, 60.0, 75.0, 30.0, -0.5, 0.7, 0.1, 9.0];
-        let plain = crate::monitor::lyapunov_w(&theta, &est, &gamma);
+        let plain = crate::monitor::theory::lyapunov_w(&theta, &est, &gamma);
         assert!((g.lyapunov_term(&theta, &est, 0.0) - plain).abs() <= 1e-12 * plain);
         let m: UpdateRegressor = core::array::from_fn(|k| 0.3 + 0.1 * k as f64);
         for _ in 0..50 {

@@ -1,7 +1,7 @@
 //! The decimated history as CSV.
 
-use crate::quadcopter::{N, P};
-use crate::simulation::Simulation;
+use crate::model::quadcopter::{N, P};
+use crate::sim::simulation::Simulation;
 use std::fmt::Write as _;
 
 /// Column names of the coordinates with their units: the angles as roll, pitch, yaw, so that

@@ -1,11 +1,11 @@
 //! Reports and sweeps as text tables (the CLI's output), one function per table.
 
+use crate::analysis::report::{CaseReport, Report};
+use crate::analysis::sweep::Sweep;
 use crate::estimator::case_info;
-use crate::metrics::theta_error_pct;
-use crate::paper::PaperFigures;
-use crate::quadcopter::{COORD_NAMES, N, P, THETA_NAMES, THETA_PAPER};
-use crate::report::{CaseReport, Report};
-use crate::sweep::Sweep;
+use crate::model::paper::PaperFigures;
+use crate::model::quadcopter::{COORD_NAMES, N, P, THETA_NAMES, THETA_PAPER};
+use crate::monitor::metrics::theta_error_pct;
 use std::fmt::Write as _;
 
 fn fmt_num(v: f64) -> String {
@@ -294,7 +294,7 @@ fn excitation(s: &mut String, report: &Report) {
         s,
         "\nPersistent excitation of the update regressor (Lemma 1), last {window} window: \
          effective e-folds Γ_k·S_kk·(1 − R²_k) per parameter (≥ {} = excited, *)",
-        crate::monitor::EXCITED_EFOLDS
+        crate::monitor::theory::EXCITED_EFOLDS
     );
     for c in cases {
         let Some(e) = &c.excitation else { continue };
@@ -383,7 +383,7 @@ pub fn format_sweep(sw: &Sweep) -> String {
     s
 }
 
-fn sweep_alarm(s: &mut String, a: &crate::alarm::AlarmSweep) {
+fn sweep_alarm(s: &mut String, a: &crate::monitor::alarm::AlarmSweep) {
     if a.switch_seeds > 0 {
         let delay = match (a.delay_mean_s, a.delay_worst_s) {
             (Some(m), Some((w, seed))) => {
@@ -414,7 +414,7 @@ fn sweep_alarm(s: &mut String, a: &crate::alarm::AlarmSweep) {
     );
 }
 
-fn sweep_case(s: &mut String, c: &crate::sweep::CaseSweep) {
+fn sweep_case(s: &mut String, c: &crate::analysis::sweep::CaseSweep) {
     let _ = writeln!(
         s,
         "  {:<18} {:>20} {:>10} {:>6}",
@@ -469,7 +469,7 @@ fn sweep_case(s: &mut String, c: &crate::sweep::CaseSweep) {
 
 /// A family run as text: per case, |Θ̃_k| % median and worst (with its drone and seed),
 /// divergences, and the drones' peak roll/pitch.
-pub fn format_family(f: &crate::family::Family) -> String {
+pub fn format_family(f: &crate::analysis::family::Family) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -501,7 +501,7 @@ pub fn format_family(f: &crate::family::Family) -> String {
     s
 }
 
-fn family_case(s: &mut String, c: &crate::family::CaseFamily) {
+fn family_case(s: &mut String, c: &crate::analysis::family::CaseFamily) {
     let bound = c.crlb_pct.is_some();
     let _ = write!(
         s,
@@ -546,7 +546,7 @@ fn family_case(s: &mut String, c: &crate::family::CaseFamily) {
         }
         s.push('\n');
     }
-    let spreads = |s: &mut String, v: &[crate::family::Spread]| {
+    let spreads = |s: &mut String, v: &[crate::analysis::family::Spread]| {
         for (i, st) in v.iter().enumerate() {
             let _ = write!(
                 s,
@@ -598,7 +598,7 @@ mod tests {
     fn short_report() -> Report {
         let mut s = crate::scenario::Scenario::paper();
         s.horizon = 0.01;
-        let mut sim = crate::simulation::Simulation::new(s).unwrap();
+        let mut sim = crate::sim::simulation::Simulation::new(s).unwrap();
         sim.run_to_end();
         Report::of(&sim)
     }

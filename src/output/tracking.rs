@@ -2,9 +2,9 @@
 //! alarms (`alarm`) as text tables.
 
 use super::text::fmt_fixed;
-use crate::quadcopter::THETA_NAMES;
-use crate::report::Report;
-use crate::tracking::{EventTracking, RECOVERY_BAND_PCT};
+use crate::analysis::report::Report;
+use crate::analysis::tracking::{EventTracking, RECOVERY_BAND_PCT};
+use crate::model::quadcopter::THETA_NAMES;
 use std::fmt::Write as _;
 
 /// One row per event, case and changed parameter: the truth before and after, the recovery

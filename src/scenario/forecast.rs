@@ -1,5 +1,5 @@
 //! `forecast` in the scenario: when and how far every case's inferred trajectory is
-//! forecast (the forecasts themselves: [`crate::forecast`]).
+//! forecast (the forecasts themselves: [`crate::sim::forecast`]).
 
 use crate::error::{ConfigError, check_range};
 use serde::{Deserialize, Serialize};

@@ -1,10 +1,10 @@
 //! Named presets: the paper's setting (all three cases or one each) and the "all nine"
 //! scenario.
 
-use super::Scenario;
+use super::config::Scenario;
 use crate::estimator::UpdateLaw;
-use crate::excitation::Excitation;
-use crate::reference::YawReference;
+use crate::inputs::excitation::Excitation;
+use crate::inputs::reference::YawReference;
 
 /// The `robust` preset's factors on the paper's three thrust sines (1.3, 3.7, 9.1 rad/s): see
 /// [`Scenario::robust`].
@@ -96,7 +96,7 @@ impl Scenario {
     ///   that helps it).
     pub fn all_nine() -> Self {
         use crate::estimator::{Anneal, Bounds};
-        use crate::excitation::Sine;
+        use crate::inputs::excitation::Sine;
         let mut s = Self::paper();
         s.horizon = 200.0;
         s.reference.yaw = YawReference::Sine {
@@ -220,9 +220,10 @@ impl Scenario {
     /// of the 60 runs of family seed 2 diverged; with both, none on seeds 2 and 3 — and
     /// untempered, their θ3, θ4 stayed near the prior (5.5–9 σ of the bound).
     pub fn robust() -> Self {
+        use super::config::InitialEstimate;
+        use super::plant::PlantSpec;
         use crate::estimator::{GaussNewton, Sensitivity};
-        use crate::quadcopter::Physical;
-        use crate::scenario::{InitialEstimate, PlantSpec};
+        use crate::model::quadcopter::Physical;
         let paper = super::prior::paper_drone();
         let mut s = Self::paper();
         s.plant = PlantSpec::Physical(paper).into();
@@ -281,9 +282,9 @@ impl Scenario {
     /// the lighter drone within ≈ 5 s of the drop; 20 % is the largest drop it survives
     /// there.)
     pub fn payload() -> Self {
-        use crate::quadcopter::Physical;
-        use crate::scenario::PlantSpec;
-        use crate::schedule::{PlantEvent, Scale};
+        use super::plant::PlantSpec;
+        use crate::inputs::schedule::{PlantEvent, Scale};
+        use crate::model::quadcopter::Physical;
         let mut s = Self::robust();
         // The flight and laws `robust` had before it scaled the thrust law and excitation and
         // turned stabilized forgetting on (2026-12-14): with those, every case diverged after
@@ -334,7 +335,7 @@ impl Scenario {
     /// flies to a hover at (−2, 0, 2) m (the circle's centre, 1 m higher), while the
     /// estimators' models keep the circle.
     pub fn intent() -> Self {
-        use crate::reference::{PositionReference, ReferenceSwitch};
+        use crate::inputs::reference::{PositionReference, ReferenceSwitch};
         let mut s = Self::paper();
         s.alarm.enabled = true;
         s.reference.switch = Some(ReferenceSwitch {

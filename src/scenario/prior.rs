@@ -2,9 +2,9 @@
 //! derived from the user's guess of it (`initial_estimate.physical`), never from the true
 //! drone (`plant`), so that the same settings serve any drone.
 
-use super::{InitialEstimate, Scenario};
+use super::config::{InitialEstimate, Scenario};
 use crate::estimator::Bounds;
-use crate::quadcopter::{Physical, THETA_PAPER, attitude_stiffness};
+use crate::model::quadcopter::{Physical, THETA_PAPER, attitude_stiffness};
 
 /// The paper's drone as physical quantities (mass 0.56 kg, Ixx = Iyy = 0.0142, Izz = 0.0284).
 pub fn paper_drone() -> Physical {

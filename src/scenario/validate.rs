@@ -2,9 +2,10 @@
 //! type (`Gains::validate`, `Reference::validate`, `Excitation::validate`,
 //! `NoiseConfig::validate`, each case's `CaseConfig::validate`).
 
-use super::{InitialEstimate, PlantSpec, Scenario};
+use super::config::{InitialEstimate, Scenario};
+use super::plant::PlantSpec;
 use crate::error::{ConfigError, check_all, check_range};
-use crate::quadcopter::attitude_stiffness;
+use crate::model::quadcopter::attitude_stiffness;
 
 /// Largest seed accepted: integers above 2⁵³ − 1 do not survive a JavaScript number.
 pub const MAX_SEED: u64 = (1 << 53) - 1;
@@ -112,7 +113,7 @@ impl Scenario {
 
     fn validate_plant(&self) -> Result<(), ConfigError> {
         self.validate_plant_spec()?;
-        crate::schedule::validate_events("plant.events", &self.plant.events, self.horizon)?;
+        crate::inputs::schedule::validate_events("plant.events", &self.plant.events, self.horizon)?;
         check_range(
             "plant.quadratic_drag",
             self.plant.quadratic_drag,

@@ -20,12 +20,13 @@
 //! roll-out only (no number of the run changes); its buffers are sized at set-up for every
 //! forecast of the run (every m-th forecast beyond [`MAX_PATH_VALUES`]).
 
-use crate::controller::{Gains, closed_loop};
-use crate::estimator::{Estimator, OUTPUT_LIMIT, StepContext};
-use crate::integrator::{STAGE_TIME, rk4_step};
-use crate::plant::ExoClock;
-use crate::quadcopter::{N, Theta};
+use crate::estimator::{Estimator, OUTPUT_LIMIT};
+use crate::inputs::step::StepContext;
+use crate::model::controller::{Gains, closed_loop};
+use crate::model::integrator::{STAGE_TIME, rk4_step};
+use crate::model::quadcopter::{N, Theta};
 use crate::scenario::Scenario;
+use crate::sim::drone::ExoClock;
 use serde::Serialize;
 
 pub use crate::scenario::forecast::{ForecastConfig, MAX_HORIZONS};

@@ -13,11 +13,11 @@
 //! fastest attitude pole — dt·λ ≤ 2 for a true drone up to 2× stiffer than the prior, the
 //! largest prior error drawn — and projection boxes around the prior).
 
+use crate::analysis::report::Report;
 use crate::error::ConfigError;
-use crate::quadcopter::{P, Physical};
-use crate::report::Report;
+use crate::model::quadcopter::{P, Physical};
 use crate::scenario::{InitialEstimate, PlantSpec, Scenario};
-use crate::simulation::Simulation;
+use crate::sim::simulation::Simulation;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use rand_xoshiro::rand_core::{Rng, SeedableRng};
 use serde::Serialize;
@@ -158,7 +158,7 @@ pub struct CaseFamily {
     pub theta_err_pct: Vec<Spread>,
     /// The parameters the case holds at the prior (θ9 = g when it knows gravity; its bound
     /// and efficiency are then absent and the others' are given it); only present when one is.
-    #[serde(skip_serializing_if = "crate::report::none_held")]
+    #[serde(skip_serializing_if = "crate::analysis::report::none_held")]
     pub held: [bool; P],
     /// With `--crlb`: the Cramér–Rao bound of each run for this case's sensors (1 σ, % as
     /// Table II), per parameter, over the runs where it is identifiable.
@@ -257,7 +257,11 @@ pub fn prepare(base: &Scenario, members: &[Member]) -> Result<Vec<Scenario>, Con
 
 /// One run of a family: `adapted` (from [`prepare`]) with noise seed `seed`, to the horizon,
 /// with the bound `bound` added to its report if given.
-pub fn run_one(adapted: &Scenario, seed: u64, bound: Option<&crate::crlb::Crlb>) -> Report {
+pub fn run_one(
+    adapted: &Scenario,
+    seed: u64,
+    bound: Option<&crate::analysis::crlb::Crlb>,
+) -> Report {
     let mut s = adapted.clone();
     s.seed = seed;
     let mut sim = Simulation::new(s).expect("validated by prepare");
@@ -352,9 +356,9 @@ pub fn run(
     let total = jobs.len() + if crlb { members.len() } else { 0 };
     // A member whose drone cannot be flown (it diverges: the printed controller does not
     // stabilize every drawn drone) gets no bound; its runs report the divergence.
-    let bounds: Option<Vec<Option<crate::crlb::Crlb>>> = crlb.then(|| {
+    let bounds: Option<Vec<Option<crate::analysis::crlb::Crlb>>> = crlb.then(|| {
         parallel(&scenarios, threads, &|d, _| progress(d, total), |s| {
-            crate::crlb::Crlb::of(s).ok()
+            crate::analysis::crlb::Crlb::of(s).ok()
         })
         .into_iter()
         .map(|(_, b)| b)
@@ -407,9 +411,9 @@ pub struct Stepwise {
     seeds: Vec<u64>,
     crlb: bool,
     /// The settled bounds, of members 0, 1, … in order.
-    bounds: Vec<Option<crate::crlb::Crlb>>,
+    bounds: Vec<Option<crate::analysis::crlb::Crlb>>,
     /// The bound in progress (of member `bounds.len()`).
-    fisher: Option<crate::crlb::FisherRun>,
+    fisher: Option<crate::analysis::crlb::FisherRun>,
     results: Vec<((usize, u64), Report)>,
 }
 
@@ -485,7 +489,7 @@ impl Stepwise {
         if self.crlb && self.bounds.len() == pos {
             // As `Crlb::of(s).ok()` in `run`, a chunk at a time.
             let settled = match &mut self.fisher {
-                None => match crate::crlb::FisherRun::new(&self.adapted[pos]) {
+                None => match crate::analysis::crlb::FisherRun::new(&self.adapted[pos]) {
                     Ok(f) => {
                         self.fisher = Some(f);
                         None

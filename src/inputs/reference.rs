@@ -2,6 +2,7 @@
 //! fourth, which the exact desired-angle derivatives need) and the user-defined yaw ψ^d.
 
 use crate::error::{ConfigError, check_all, check_range};
+pub use crate::model::controller::ReferenceSample;
 use serde::{Deserialize, Serialize};
 
 /// Desired position trajectory.
@@ -66,15 +67,6 @@ impl Default for Reference {
             switch: None,
         }
     }
-}
-
-/// The reference evaluated at one instant.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ReferenceSample {
-    /// `pos[i][k]` = k-th time derivative of the i-th desired position, k = 0…4.
-    pub pos: [[f64; 5]; 3],
-    /// ψ^d, ψ̇^d, ψ̈^d.
-    pub yaw: [f64; 3],
 }
 
 /// Period of the paper's circle (s).

@@ -2,7 +2,7 @@
 //! |e_i|) for each of its three cases, shown beside ours for the paper's scenario. A case
 //! the paper does not cover has no figures ([`crate::estimator::CaseInfo::paper`] is `None`).
 
-use crate::quadcopter::{N, Theta};
+use crate::model::quadcopter::{N, Theta};
 use serde::Serialize;
 
 /// One case's row of Tables II and III.

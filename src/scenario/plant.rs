@@ -1,12 +1,27 @@
 //! The drone's configuration (`plant`): its parameters (Θ or physical quantities), their
-//! schedule over the flight (`events`, see [`crate::schedule`]) and an unmodelled quadratic
+//! schedule over the flight (`events`, see [`crate::inputs::schedule`]) and an unmodelled quadratic
 //! drag (`quadratic_drag`). Only the simulated drone uses `events` and `quadratic_drag`; the
 //! estimators' model class does not have them.
 
-use super::PlantSpec;
-use crate::quadcopter::{Physical, Theta};
-use crate::schedule::PlantEvent;
+use crate::inputs::schedule::PlantEvent;
+use crate::model::quadcopter::{Physical, THETA_PAPER, Theta};
 use serde::{Deserialize, Serialize};
+
+/// The drone's true parameters, as Θ or as physical quantities.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum PlantSpec {
+    /// Θ directly (θ1…θ9 of Section V).
+    Theta(Theta),
+    /// Mass, drag, inertias and g; Θ is computed from them.
+    Physical(Physical),
+}
+
+impl Default for PlantSpec {
+    fn default() -> Self {
+        Self::Theta(THETA_PAPER)
+    }
+}
 
 /// The simulated drone's configuration.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]

@@ -5,10 +5,10 @@
 //! error measure (|θ̂_k − θ_k|/|θ_k| in %, 100·|θ̂_k − θ_k| for a zero truth) against the
 //! truth of each sample.
 
-use crate::metrics::theta_error_pct;
-use crate::quadcopter::{P, Theta};
-use crate::schedule::changed;
-use crate::simulation::Simulation;
+use crate::inputs::schedule::changed;
+use crate::model::quadcopter::{P, Theta};
+use crate::monitor::metrics::theta_error_pct;
+use crate::sim::simulation::Simulation;
 use serde::Serialize;
 
 /// The band (%) within which an estimate counts as recovered.

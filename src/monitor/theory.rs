@@ -15,8 +15,8 @@
 //! **Lyapunov functions**: V of Theorem 1 (eq. 9) for Case 1 and W of Theorem 3 (eq. 23) for
 //! Cases 2/3, evaluated against the true Θ and the true, noise-free state.
 
-use crate::quadcopter::UpdateRegressor;
-use crate::quadcopter::{COL, N, NNZ, P, ROW, Theta};
+use crate::model::quadcopter::UpdateRegressor;
+use crate::model::quadcopter::{COL, N, NNZ, P, ROW, Theta};
 use nalgebra::{SMatrix, SymmetricEigen};
 use serde::Serialize;
 

@@ -1,5 +1,5 @@
 //! Second-order Taylor jets: a value with its first and second time derivatives, over any
-//! [`Scalar`] (plain `f64`, or a forward-mode dual number [`crate::ad::Grad`] carrying
+//! [`Scalar`] (plain `f64`, or a forward-mode dual number [`crate::model::ad::Grad`] carrying
 //! partial derivatives with respect to state and parameters).
 //!
 //! The controller of Section V needs φ̇ᵈ, φ̈ᵈ, θ̇ᵈ, θ̈ᵈ, the time derivatives of the desired

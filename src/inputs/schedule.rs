@@ -17,7 +17,7 @@
 //! alike by cyclic permutation, θ9 = θ9⁰ (g does not change).
 
 use crate::error::{ConfigError, check_range};
-use crate::quadcopter::{P, Theta};
+use crate::model::quadcopter::{P, Theta};
 use serde::{Deserialize, Serialize};
 
 /// Factors on the physical quantities (1 = unchanged; absent = 1).
@@ -279,7 +279,7 @@ pub fn changed(a: &Theta, b: &Theta) -> Vec<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::quadcopter::Physical;
+    use crate::model::quadcopter::Physical;
 
     #[test]
     fn scaled_theta_is_the_scaled_drone() {

@@ -7,18 +7,17 @@
 //! every live estimator take one joint RK4 step to t_{k+1}, the estimators seeing
 //! q(t) + n_k over the step. The run takes `steps()` steps and samples N + 1 instants.
 
-use crate::alarm::Detector;
 use crate::error::ConfigError;
-use crate::estimator::{
-    Build, CaseConfig, Divergence, Estimator, MAX_THEORY, ModelStart, PlantState, StepContext,
-    TruthSample,
-};
-use crate::forecast::Forecaster;
-use crate::metrics::{CaseMetrics, Peaks};
-use crate::monitor::ExcitationMonitor;
-use crate::plant::{Drone, DroneStep, ExoClock, Sample, Tape};
-use crate::quadcopter::{N, P, Theta, attitude_stiffness};
+use crate::error::Divergence;
+use crate::estimator::{Build, CaseConfig, Estimator, MAX_THEORY, ModelStart};
+use crate::inputs::step::{PlantState, StepContext, TruthSample};
+use crate::model::quadcopter::{N, P, Theta, attitude_stiffness};
+use crate::monitor::alarm::Detector;
+use crate::monitor::metrics::{CaseMetrics, Peaks};
+use crate::monitor::theory::ExcitationMonitor;
 use crate::scenario::{ModelStartChoice, Scenario};
+use crate::sim::drone::{Drone, DroneStep, ExoClock, Sample, Tape};
+use crate::sim::forecast::Forecaster;
 
 /// Decimated time series of one case. A diverged case stops recording, so its series may be
 /// shorter than [`History::t`].
@@ -148,7 +147,7 @@ impl CaseRun {
         ctx: &StepContext,
         (t, t_next): (f64, f64),
         h: f64,
-        gains: &crate::controller::Gains,
+        gains: &crate::model::controller::Gains,
     ) {
         if self.divergence.is_some() {
             return;
@@ -595,7 +594,7 @@ const RK4_REAL_LIMIT: f64 = 2.785;
 /// region would blow up within a few steps: stop the case now with the reason.
 fn check_model_stiffness(
     th: &Theta,
-    gains: &crate::controller::Gains,
+    gains: &crate::model::controller::Gains,
     h: f64,
 ) -> Result<(), String> {
     for j in 0..3 {

@@ -3,12 +3,12 @@
 //! compiles for wasm32, where threads are unavailable; the page runs its sweep in a Web
 //! Worker instead.
 
-use crate::alarm::{AlarmSummary, AlarmSweep};
+use crate::analysis::report::{CaseReport, Report};
 use crate::error::ConfigError;
-use crate::quadcopter::P;
-use crate::report::{CaseReport, Report};
+use crate::model::quadcopter::P;
+use crate::monitor::alarm::{AlarmSummary, AlarmSweep};
 use crate::scenario::{MAX_SEED, Scenario};
-use crate::simulation::Simulation;
+use crate::sim::simulation::Simulation;
 use serde::Serialize;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -68,7 +68,7 @@ pub struct CaseSweep {
     pub theta_err_pct: Vec<Stat>,
     /// The parameters the case holds at the prior (θ9 = g when it knows gravity: no bound, no
     /// efficiency); only present when one is.
-    #[serde(skip_serializing_if = "crate::report::none_held")]
+    #[serde(skip_serializing_if = "crate::analysis::report::none_held")]
     pub held: [bool; P],
     /// Θ̂_k, per parameter.
     pub theta_hat: Vec<Stat>,
@@ -118,7 +118,7 @@ pub fn sweep_with_crlb(
     threads: usize,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Sweep, ConfigError> {
-    let bound = crate::crlb::Crlb::of(scenario)?;
+    let bound = crate::analysis::crlb::Crlb::of(scenario)?;
     sweep_inner(scenario, seeds, threads, progress, Some(&bound))
 }
 
@@ -127,7 +127,7 @@ fn sweep_inner(
     seeds: &[u64],
     threads: usize,
     progress: &(dyn Fn(usize, usize) + Sync),
-    bound: Option<&crate::crlb::Crlb>,
+    bound: Option<&crate::analysis::crlb::Crlb>,
 ) -> Result<Sweep, ConfigError> {
     scenario.validate()?;
     if let Some(&s) = seeds.iter().find(|&&s| s > MAX_SEED) {

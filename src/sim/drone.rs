@@ -7,16 +7,17 @@
 //! takes one RK4 step to t_{k+1}; the estimators step with q(t) + n_k held over the step;
 //! then n_{k+1} is drawn (unless the drone diverged).
 
-use crate::controller::{ClosedLoop, Exogenous, Gains, closed_loop};
-use crate::estimator::{Divergence, PlantState, StepContext, Truth};
-use crate::excitation::StageClock;
-use crate::integrator::{STAGE_TIME, rk4_step};
-use crate::metrics::Peaks;
-use crate::noise::{MeasurementNoise, NoiseSource};
-use crate::quadcopter::{N, Theta};
-use crate::reference::{Reference, ReferenceSample};
+use crate::error::Divergence;
+use crate::inputs::excitation::StageClock;
+use crate::inputs::noise::{MeasurementNoise, NoiseSource};
+use crate::inputs::reference::{Reference, ReferenceSample};
+use crate::inputs::schedule::Schedule;
+use crate::inputs::step::{PlantState, StepContext, Truth};
+use crate::model::controller::{ClosedLoop, Exogenous, Gains, closed_loop};
+use crate::model::integrator::{STAGE_TIME, rk4_step};
+use crate::model::quadcopter::{N, Theta};
+use crate::monitor::metrics::Peaks;
 use crate::scenario::Scenario;
-use crate::schedule::Schedule;
 
 /// The drone's closed-loop vector field: d/dt [q, q̇] = [q̇, Φ(q, q̇, u)ᵀ Θ] with u from the
 /// controller of Section V (the model class of the estimators: no unmodelled drag).

@@ -9,7 +9,7 @@
 //! machine: compare ratios measured in one run (scripts/bench.sh), not absolute figures.
 
 use crate::scenario::Scenario;
-use crate::simulation::Simulation;
+use crate::sim::simulation::Simulation;
 use serde::Serialize;
 use std::time::Instant;
 

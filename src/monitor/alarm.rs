@@ -16,7 +16,7 @@
 //! threshold, so that a persistent change is not absorbed into it.
 
 use crate::error::{ConfigError, check_all, check_range};
-use crate::quadcopter::N;
+use crate::model::quadcopter::N;
 use serde::{Deserialize, Serialize};
 
 /// The detector's settings (`alarm` in the scenario).
@@ -271,7 +271,7 @@ mod tests {
         let sigma = [0.1; N];
         let dt = 1e-3;
         let mut d = Detector::new(&c, &sigma, dt);
-        let mut g = crate::noise::Gaussian::new(5);
+        let mut g = crate::inputs::noise::Gaussian::new(5);
         let mut alarms = Vec::new();
         for k in 0..20_000 {
             let t = k as f64 * dt;

@@ -3,16 +3,17 @@
 //! trajectory against the true, noise-free state, the noise attenuation ratio, the
 //! excitation monitor and the drone's peaks. Formatting lives in [`crate::output`].
 
-use crate::alarm::AlarmSummary;
-use crate::crlb::Crlb;
+use crate::analysis::crlb::Crlb;
+use crate::error::Divergence;
+use crate::estimator::CaseInfo;
 use crate::estimator::case_info;
-use crate::estimator::{CaseInfo, Divergence};
-use crate::forecast::HorizonReport;
-use crate::metrics::{CaseMetrics, Peaks, theta_error_pct};
-use crate::monitor::ExcitationReport;
-use crate::quadcopter::{N, P, Theta};
+use crate::model::quadcopter::{N, P, Theta};
+use crate::monitor::alarm::AlarmSummary;
+use crate::monitor::metrics::{CaseMetrics, Peaks, theta_error_pct};
+use crate::monitor::theory::ExcitationReport;
 use crate::scenario::Scenario;
-use crate::simulation::Simulation;
+use crate::sim::forecast::HorizonReport;
+use crate::sim::simulation::Simulation;
 use serde::Serialize;
 
 /// Report of one case.
@@ -246,7 +247,7 @@ pub struct RunDocument<'a> {
     pub report: &'a Report,
     /// How each case tracked the drone's parameter changes (only with `plant.events`).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub tracking: Option<Vec<crate::tracking::EventTracking>>,
+    pub tracking: Option<Vec<crate::analysis::tracking::EventTracking>>,
     /// Every intent-change alarm in time order (only with `alarm.enabled`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub alarms: Option<Vec<Alarm>>,

@@ -1,7 +1,7 @@
 //! Running accumulators of a run: the error sums of each case (Table III, RMS against the
 //! truth, the noise drawn) and the drone's peak inputs and angles.
 
-use crate::quadcopter::{N, Theta};
+use crate::model::quadcopter::{N, Theta};
 use serde::Serialize;
 
 /// Running sums over the samples of one case: the whole run's (every sample from

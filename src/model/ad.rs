@@ -4,9 +4,9 @@
 //! the parameters ([`closed_loop_jacobian`]). Transcendentals come from `libm`, as in the
 //! `f64` path, so native and WebAssembly agree. Fixed-size, no allocation.
 
-use crate::controller::{Exogenous, Gains, closed_loop_in};
-use crate::jet::Scalar;
-use crate::quadcopter::{N, P, Theta};
+use crate::model::controller::{Exogenous, Gains, closed_loop_in};
+use crate::model::jet::Scalar;
+use crate::model::quadcopter::{N, P, Theta};
 use core::ops::{Add, Div, Mul, Neg, Sub};
 
 /// A value and its partial derivatives with respect to K inputs.

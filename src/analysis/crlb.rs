@@ -24,9 +24,9 @@
 //! pseudo-inverse on the excited subspace).
 
 use crate::error::ConfigError;
-use crate::plant::{Drone, DroneStep};
-use crate::quadcopter::{N, P, Theta};
+use crate::model::quadcopter::{N, P, Theta};
 use crate::scenario::{PlantSpec, Scenario};
+use crate::sim::drone::{Drone, DroneStep};
 use nalgebra::{SMatrix, SymmetricEigen};
 use serde::Serialize;
 
@@ -222,7 +222,7 @@ pub fn trajectory_sensitivity(
 
 /// The same sensitivities by the forward sensitivity equations: with z = [q, q̇] and
 /// S = ∂z/∂Θ (12×9), Ṡ = [∂q̇/∂Θ; (∂q̈/∂q) S_q + (∂q̈/∂q̇) S_q̇ + ∂q̈/∂Θ], the Jacobians exact by
-/// forward-mode differentiation of the closed loop ([`crate::ad::closed_loop_jacobian`]),
+/// forward-mode differentiation of the closed loop ([`crate::model::ad::closed_loop_jacobian`]),
 /// integrated by the same RK4 step as the drone. Calls `visit(step, sens)` at every sample as
 /// [`trajectory_sensitivity`] does (which it is tested against). One drone, but each stage
 /// evaluates the closed loop in 21-component dual numbers.
@@ -230,8 +230,8 @@ pub fn forward_sensitivity(
     s: &Scenario,
     mut visit: impl FnMut(u64, &[[f64; P]; 2 * N]),
 ) -> Result<(), ConfigError> {
-    use crate::ad::closed_loop_jacobian;
-    use crate::integrator::{STAGE_TIME, rk4_step};
+    use crate::model::ad::closed_loop_jacobian;
+    use crate::model::integrator::{STAGE_TIME, rk4_step};
     s.validate()?;
     let s = &s.effective();
     let theta = s.theta_true();
@@ -242,7 +242,7 @@ pub fn forward_sensitivity(
     let sens_of = |y: &[f64; D]| -> [[f64; P]; 2 * N] {
         core::array::from_fn(|i| core::array::from_fn(|k| y[2 * N + i * P + k]))
     };
-    let mut exo = crate::plant::ExoClock::new(s);
+    let mut exo = crate::sim::drone::ExoClock::new(s);
     let steps = s.steps();
     for step in 0..=steps {
         visit(step, &sens_of(&y));

@@ -9,16 +9,15 @@
 //!
 //! **Choice (paper silent): derivatives of φ^d and θ^d.** They are the exact time derivatives
 //! along the vehicle's own trajectory, obtained by propagating Taylor jets
-//! ([`crate::jet::Jet`]) through the closed forms above. That needs ṙ and r̈, hence the
+//! ([`crate::model::jet::Jet`]) through the closed forms above. That needs ṙ and r̈, hence the
 //! vehicle's acceleration p̈ and jerk p⃛, which the controller computes from the vehicle's
 //! model `q̈ = Φᵀ Θ_model` with Θ_model = Θ for the drone and Θ̂ (held constant within the
 //! derivative) for an estimated model. ψ (the measured yaw of the vehicle, not ψ^d) enters the
 //! desired angles, and its jet uses ψ̈ from the same model.
 
 use crate::error::{ConfigError, check_all, check_range};
-use crate::jet::{Dual, Jet, Scalar};
-use crate::quadcopter::{N, Regressor, Theta};
-use crate::reference::ReferenceSample;
+use crate::model::jet::{Dual, Jet, Scalar};
+use crate::model::quadcopter::{N, Regressor, Theta};
 use serde::{Deserialize, Serialize};
 
 /// PD gains of Section V and the controller's own (known, fixed) gravity constant.
@@ -87,6 +86,16 @@ impl Gains {
     }
 }
 
+/// The reference q^d evaluated at one instant (made by `inputs::reference`), the
+/// controller's input.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ReferenceSample {
+    /// `pos[i][k]` = k-th time derivative of the i-th desired position, k = 0…4.
+    pub pos: [[f64; 5]; 3],
+    /// ψ^d, ψ̇^d, ψ̈^d.
+    pub yaw: [f64; 3],
+}
+
 /// Everything time-dependent and state-independent at one instant: the reference and η.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Exogenous {
@@ -148,10 +157,10 @@ pub struct ClosedLoopIn<S> {
 }
 
 /// [`closed_loop`] in any [`Scalar`] (with `f64` the same operations, bit for bit; with a
-/// dual number [`crate::ad::Grad`] its derivatives with respect to q, q̇ and Θ).
+/// dual number [`crate::model::ad::Grad`] its derivatives with respect to q, q̇ and Θ).
 pub fn closed_loop_in<S: Scalar>(
     gains: &Gains,
-    theta: &[S; crate::quadcopter::P],
+    theta: &[S; crate::model::quadcopter::P],
     q: &[S; N],
     qd: &[S; N],
     x: &Exogenous,

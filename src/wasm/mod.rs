@@ -30,13 +30,13 @@
 //! Series getters copy the decimated history from index `from` on (so a page can fetch
 //! only what is new since its last frame) into a fresh `Float64Array`.
 
+use crate::analysis::report::Report;
 use crate::error::{ConfigError, ErrorKind};
 use crate::estimator::case_infos;
+use crate::model::quadcopter::{COORD_NAMES, N, P, THETA_NAMES};
 use crate::output::history_csv;
-use crate::quadcopter::{COORD_NAMES, N, P, THETA_NAMES};
-use crate::report::Report;
 use crate::scenario::Scenario;
-use crate::simulation::Simulation;
+use crate::sim::simulation::Simulation;
 use js_sys::Float64Array;
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
@@ -193,7 +193,7 @@ impl Playground {
     /// `tracking`: per event of `plant.events` its `start`, `end`, `window_end` and per case
     /// and changed parameter the recovery time, peak and integrated error); `[]` without events.
     pub fn tracking(&self) -> Result<JsValue, JsValue> {
-        to_js(&crate::tracking::tracking(&self.sim))
+        to_js(&crate::analysis::tracking::tracking(&self.sim))
     }
 
     /// As `report()`, with the Cramér–Rao bound of the run for each case's sensors
@@ -201,7 +201,8 @@ impl Playground {
     /// 18 more times (≈ 5 runs of the drone alone): call it in a worker for long runs.
     #[wasm_bindgen(js_name = reportWithBound)]
     pub fn report_with_bound(&self) -> Result<JsValue, JsValue> {
-        let bound = crate::crlb::Crlb::of(self.sim.scenario()).map_err(|e| config_error(&e))?;
+        let bound =
+            crate::analysis::crlb::Crlb::of(self.sim.scenario()).map_err(|e| config_error(&e))?;
         let mut r = Report::of(&self.sim);
         r.add_crlb(&bound);
         to_js(&r)
@@ -353,19 +354,19 @@ impl SweepRunner {
     pub fn stats(&self) -> Result<JsValue, JsValue> {
         let mut r = self.results.clone();
         r.sort_by_key(|x| x.0);
-        to_js(&crate::sweep::aggregate(&r))
+        to_js(&crate::analysis::sweep::aggregate(&r))
     }
 }
 
-/// The Cramér–Rao bound of a run (`crate::crlb`), computed a chunk of steps at a time
+/// The Cramér–Rao bound of a run (`crate::analysis::crlb`), computed a chunk of steps at a time
 /// (`step`, so that a worker can report progress and be stopped) and then applied to the
 /// estimates of any run it covers (the same drone: a change of seed or of a case's settings
 /// keeps it).
 #[wasm_bindgen]
 pub struct CramerRao {
     scenario: Scenario,
-    run: crate::crlb::FisherRun,
-    crlb: Option<crate::crlb::Crlb>,
+    run: crate::analysis::crlb::FisherRun,
+    crlb: Option<crate::analysis::crlb::Crlb>,
 }
 
 #[derive(serde::Deserialize)]
@@ -386,7 +387,7 @@ impl CramerRao {
     #[wasm_bindgen(constructor)]
     pub fn new(scenario: JsValue) -> Result<CramerRao, JsValue> {
         let scenario = scenario_from_js(scenario).map_err(|e| config_error(&e))?;
-        let run = crate::crlb::FisherRun::new(&scenario).map_err(|e| config_error(&e))?;
+        let run = crate::analysis::crlb::FisherRun::new(&scenario).map_err(|e| config_error(&e))?;
         Ok(Self {
             scenario,
             run,
@@ -445,7 +446,7 @@ impl CramerRao {
             .iter()
             .map(|c| {
                 let held = self.scenario.cases.held(c.case);
-                crate::report::BoundColumns::of(crlb, c.case, &theta, &c.theta_hat, &held)
+                crate::analysis::report::BoundColumns::of(crlb, c.case, &theta, &c.theta_hat, &held)
             })
             .collect();
         to_js(&cols)
@@ -463,11 +464,11 @@ const MAX_DRONES: f64 = 50.0;
 const MAX_FAMILY_SEEDS: f64 = 10.0;
 
 /// The drone family of `cloe family`, one piece of work at a time (so a worker can report
-/// progress and be stopped; `crate::family::Stepwise`), with the core's statistics (`cloe
+/// progress and be stopped; `crate::analysis::family::Stepwise`), with the core's statistics (`cloe
 /// family --json`'s, and with the bound `cloe family --crlb --json`'s).
 #[wasm_bindgen]
 pub struct FamilyRunner {
-    family: crate::family::Stepwise,
+    family: crate::analysis::family::Stepwise,
 }
 
 fn integer_arg(name: &str, v: f64, lo: f64, hi: f64) -> Result<f64, JsValue> {
@@ -516,9 +517,9 @@ impl FamilyRunner {
                 js_error(&msg, "crlb", "wrong_type")
             })?
         };
-        let members = crate::family::draw(n, fs);
+        let members = crate::analysis::family::draw(n, fs);
         let seeds: Vec<u64> = (0..k).map(|i| base.seed.saturating_add(i)).collect();
-        let family = crate::family::Stepwise::new(&base, &members, &seeds, crlb)
+        let family = crate::analysis::family::Stepwise::new(&base, &members, &seeds, crlb)
             .map_err(|e| config_error(&e))?;
         Ok(Self { family })
     }
@@ -584,7 +585,7 @@ impl FamilyRunner {
         loop {
             match self.family.step(u64::MAX) {
                 None => return Ok(JsValue::NULL),
-                Some(crate::family::Work::Run { member, seed }) => {
+                Some(crate::analysis::family::Work::Run { member, seed }) => {
                     #[derive(Serialize)]
                     struct Done {
                         member: usize,
@@ -592,7 +593,7 @@ impl FamilyRunner {
                     }
                     return to_js(&Done { member, seed });
                 }
-                Some(crate::family::Work::Bound { .. }) => {}
+                Some(crate::analysis::family::Work::Bound { .. }) => {}
             }
         }
     }
@@ -697,7 +698,7 @@ pub fn labels() -> Result<JsValue, JsValue> {
                 unit: UNITS[i],
             })
             .collect(),
-        drone_cost: crate::plant::DRONE_COST,
+        drone_cost: crate::sim::drone::DRONE_COST,
     })
 }
 
@@ -714,7 +715,7 @@ struct PaperTables {
 pub fn paper_tables() -> Result<JsValue, JsValue> {
     let figures: Vec<_> = case_infos().iter().filter_map(|i| i.paper).collect();
     to_js(&PaperTables {
-        theta_true: crate::quadcopter::THETA_PAPER,
+        theta_true: crate::model::quadcopter::THETA_PAPER,
         table2: figures.iter().map(|f| f.table2).collect(),
         table3: figures.iter().map(|f| f.table3).collect(),
     })
