@@ -69,8 +69,14 @@ const MODULES: &[(&str, &[&[&str]])] = &[
             &["sweep", "family"],
         ],
     ),
-    ("output", &[&["text", "csv"], &["tracking"]]),
-    ("wasm", &[&["*"]]),
+    (
+        "output",
+        &[
+            &["numbers", "csv"],
+            &["tables", "sweep", "family", "tracking"],
+        ],
+    ),
+    ("wasm", &[&["convert"], &["*"]]),
 ];
 
 fn folder_layer(folder: &str) -> usize {

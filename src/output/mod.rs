@@ -1,9 +1,14 @@
 //! Text and CSV output of reports, histories and sweeps (for the CLI and the wasm layer).
 
 pub mod csv;
-pub mod text;
+pub mod family;
+pub mod numbers;
+pub mod sweep;
+pub mod tables;
 pub mod tracking;
 
 pub use csv::history_csv;
-pub use text::{format_family, format_sweep, format_tables};
+pub use family::format_family;
+pub use sweep::format_sweep;
+pub use tables::format_tables;
 pub use tracking::{format_alarms, format_tracking};

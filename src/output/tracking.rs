@@ -1,7 +1,7 @@
 //! The tracking of the drone's parameter changes (`plant.events`) and the intent-change
 //! alarms (`alarm`) as text tables.
 
-use super::text::fmt_fixed;
+use super::numbers::fmt_fixed;
 use crate::analysis::report::Report;
 use crate::analysis::tracking::{EventTracking, RECOVERY_BAND_PCT};
 use crate::model::quadcopter::THETA_NAMES;

@@ -1,0 +1,103 @@
+//! A drone family's statistics as text (`cloe family`).
+
+use super::numbers::{fmt_fixed, fmt_num};
+use crate::estimator::case_info;
+use crate::model::quadcopter::{COORD_NAMES, THETA_NAMES};
+use std::fmt::Write as _;
+
+/// A family run as text: per case, |Θ̃_k| % median and worst (with its drone and seed),
+/// divergences, and the drones' peak roll/pitch.
+pub fn format_family(f: &crate::analysis::family::Family) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "Family of {} drones × {} seeds; largest roll/pitch {:.1}° (of the drones that did not diverge)",
+        f.members.len(),
+        f.seeds.len(),
+        f.peak_roll_pitch_deg
+    );
+    if !f.drone_diverged.is_empty() {
+        let _ = writeln!(
+            s,
+            "  simulated drone diverged (drone, seed): {:?}",
+            f.drone_diverged
+        );
+    }
+    for c in &f.cases {
+        let name = case_info(c.case).map_or("unknown", |i| i.name);
+        let _ = writeln!(s, "\nCase {} ({name}): {} runs", c.case, c.runs);
+        if !c.diverged.is_empty() {
+            let _ = writeln!(
+                s,
+                "  diverged in {} runs (drone, seed): {:?} (left out below)",
+                c.diverged.len(),
+                c.diverged
+            );
+        }
+        family_case(&mut s, c);
+    }
+    s
+}
+
+fn family_case(s: &mut String, c: &crate::analysis::family::CaseFamily) {
+    let bound = c.crlb_pct.is_some();
+    let _ = write!(
+        s,
+        "  {:<18} {:>10} {:>10} {:>14}",
+        "parameter", "median %", "worst %", "(drone, seed)"
+    );
+    if bound {
+        let _ = write!(
+            s,
+            " {:>12} {:>12} {:>10} {:>13}",
+            "CRLB med. %", "|θ̃|/σ med.", "worst", "worst, σ < 5%"
+        );
+    }
+    s.push('\n');
+    let show = |v: Option<f64>| v.map_or("–".to_string(), |v| fmt_fixed(v, 2, 0));
+    for (k, st) in c.theta_err_pct.iter().enumerate() {
+        let run = st
+            .worst_run
+            .map_or("–".to_string(), |(m, seed)| format!("({m}, {seed})"));
+        let _ = write!(
+            s,
+            "  θ{:<2} {:<14} {:>10} {:>10} {:>14}",
+            k + 1,
+            THETA_NAMES[k],
+            show(st.median),
+            show(st.worst),
+            run
+        );
+        if c.held[k] && bound {
+            let _ = write!(s, " {:>12}", "held");
+        } else if let (Some(b), Some(e)) = (&c.crlb_pct, &c.efficiency) {
+            let show4 = |v: Option<f64>| v.map_or("–".to_string(), fmt_num);
+            let determined = c.efficiency_determined.as_ref().and_then(|d| d[k].worst);
+            let _ = write!(
+                s,
+                " {:>12} {:>12} {:>10} {:>13}",
+                show4(b[k].median),
+                show(e[k].median),
+                show(e[k].worst),
+                show(determined)
+            );
+        }
+        s.push('\n');
+    }
+    let spreads = |s: &mut String, v: &[crate::analysis::family::Spread]| {
+        for (i, st) in v.iter().enumerate() {
+            let _ = write!(
+                s,
+                " {}={}/{}",
+                COORD_NAMES[i],
+                st.median.map_or("–".into(), |v| fmt_fixed(v, 3, 0)),
+                st.worst.map_or("–".into(), |v| fmt_fixed(v, 3, 0))
+            );
+        }
+        s.push('\n');
+    };
+    let _ = write!(s, "  RMS(w − q_true)/RMS(y − q_true), median / worst:");
+    spreads(s, &c.noise_attenuation);
+    let _ = write!(s, "    second half (t ≥ horizon/2), median / worst:  ");
+    spreads(s, &c.noise_attenuation_late);
+}
