@@ -60,7 +60,15 @@ const MODULES: &[(&str, &[&[&str]])] = &[
             &["presets"],
         ],
     ),
-    ("sim", &[&["drone"], &["forecast"], &["simulation"]]),
+    (
+        "sim",
+        &[
+            &["drone", "history"],
+            &["forecast"],
+            &["case_run"],
+            &["simulation"],
+        ],
+    ),
     (
         "analysis",
         &[

@@ -9,178 +9,17 @@
 
 use crate::error::ConfigError;
 use crate::error::Divergence;
-use crate::estimator::{Build, CaseConfig, Estimator, MAX_THEORY, ModelStart};
-use crate::inputs::step::{PlantState, StepContext, TruthSample};
-use crate::model::quadcopter::{N, P, Theta, attitude_stiffness};
+use crate::estimator::{Build, CaseConfig, ModelStart};
+use crate::inputs::step::PlantState;
+use crate::model::quadcopter::{N, P, Theta};
 use crate::monitor::alarm::Detector;
 use crate::monitor::metrics::{CaseMetrics, Peaks};
 use crate::monitor::theory::ExcitationMonitor;
 use crate::scenario::{ModelStartChoice, Scenario};
-use crate::sim::drone::{Drone, DroneStep, ExoClock, Sample, Tape};
+use crate::sim::case_run::{CaseRun, Window};
+use crate::sim::drone::{Drone, DroneStep, ExoClock, Tape};
 use crate::sim::forecast::Forecaster;
-
-/// Decimated time series of one case. A diverged case stops recording, so its series may be
-/// shorter than [`History::t`].
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct CaseHistory {
-    /// Model output w, one series per coordinate.
-    pub w: [Vec<f64>; N],
-    /// Θ̂, one series per parameter.
-    pub theta: [Vec<f64>; P],
-    /// The case's theory series, in the order of its `CaseInfo::theory` names (the first is
-    /// its Lyapunov function: V of (9) for Case 1, W of (23) for Cases 2/3, against the
-    /// truth). A series without values (e.g. μ1 where Theorem 1 does not apply) is empty.
-    pub theory: Vec<Vec<f64>>,
-    /// The names of `theory`.
-    pub theory_names: &'static [&'static str],
-    /// Times (s) of the intent-change alarms raised on this case (`alarm`; every step is
-    /// tested, not only the recorded samples).
-    pub alarms: Vec<f64>,
-}
-
-impl CaseHistory {
-    fn new(names: &'static [&'static str], capacity: usize) -> Self {
-        let series = || Vec::with_capacity(capacity);
-        Self {
-            w: core::array::from_fn(|_| series()),
-            theta: core::array::from_fn(|_| series()),
-            theory: names.iter().map(|_| series()).collect(),
-            theory_names: names,
-            alarms: Vec::new(),
-        }
-    }
-
-    /// The theory series called `name` (empty if the case has none of that name).
-    pub fn series(&self, name: &str) -> &[f64] {
-        self.theory_names
-            .iter()
-            .position(|n| *n == name)
-            .map_or(&[], |i| &self.theory[i])
-    }
-}
-
-/// Decimated time series of a run.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct History {
-    /// Sample times (s).
-    pub t: Vec<f64>,
-    /// True q.
-    pub q: [Vec<f64>; N],
-    /// Measured q.
-    pub y: [Vec<f64>; N],
-    /// The drone's true Θ(t), one series per parameter — recorded only when it changes
-    /// (`plant.events`); empty otherwise (Θ is then the report's `theta_true` throughout).
-    pub theta_true: [Vec<f64>; P],
-    /// Per enabled case, in case order.
-    pub cases: Vec<CaseHistory>,
-}
-
-/// One running estimator with its bookkeeping.
-#[derive(Clone, Debug)]
-pub struct CaseRun {
-    /// The estimator.
-    pub estimator: Box<dyn Estimator>,
-    /// Error sums.
-    pub metrics: CaseMetrics,
-    /// Set when the case was stopped.
-    pub divergence: Option<Divergence>,
-    /// Persistent-excitation monitor of its update regressor.
-    pub monitor: ExcitationMonitor,
-    /// Intent-change detector on its output error (with `alarm.enabled`).
-    pub detector: Option<Detector>,
-    /// Forecasts of its inferred trajectory (with `forecast.enabled`).
-    pub forecaster: Option<Forecaster>,
-}
-
-impl CaseRun {
-    /// Accumulates the metrics of a sample (as `window` says) and, when `record`, its
-    /// history.
-    fn observe(
-        &mut self,
-        s: &Sample,
-        theta: &Theta,
-        window: Window,
-        hist: &mut CaseHistory,
-        record: bool,
-    ) {
-        if self.divergence.is_some() {
-            return;
-        }
-        let w = self.estimator.output();
-        if window.metrics {
-            self.metrics.add(&s.q, &s.y, &w, window.late);
-        }
-        if let Some(d) = self.detector.as_mut()
-            && d.observe(s.t, &s.y, &w)
-        {
-            hist.alarms.push(s.t);
-        }
-        if !record {
-            return;
-        }
-        let th = self.estimator.theta_hat();
-        for i in 0..N {
-            hist.w[i].push(w[i]);
-        }
-        for k in 0..P {
-            hist.theta[k].push(th[k]);
-        }
-        let truth = TruthSample {
-            t: s.t,
-            q: s.q,
-            qd: s.qd,
-            theta: *theta,
-        };
-        let mut out = [None; MAX_THEORY];
-        self.estimator.theory(&truth, &mut out);
-        for (series, v) in hist.theory.iter_mut().zip(out) {
-            if let Some(v) = v {
-                series.push(v);
-            }
-        }
-    }
-
-    /// One step of the estimator from `t` to `t_next` with its monitor and divergence
-    /// checks.
-    fn step(
-        &mut self,
-        ctx: &StepContext,
-        (t, t_next): (f64, f64),
-        h: f64,
-        gains: &crate::model::controller::Gains,
-    ) {
-        if self.divergence.is_some() {
-            return;
-        }
-        if let Some(f) = self.forecaster.as_mut() {
-            f.at_step(t, ctx, &*self.estimator);
-        }
-        self.estimator.step(h, ctx);
-        if let Some((gain, regressor)) = self.estimator.update_law() {
-            self.monitor.add(regressor, &gain.diagonal(t), t_next);
-        }
-        if let Err(reason) = self
-            .estimator
-            .check()
-            .and_then(|()| check_model_stiffness(&self.estimator.theta_hat(), gains, h))
-        {
-            self.divergence = Some(Divergence {
-                time: t_next,
-                reason,
-            });
-        }
-    }
-}
-
-/// Which of a case's sums a sample enters.
-#[derive(Clone, Copy, Debug)]
-struct Window {
-    /// The whole run's: t ≥ `metrics_start`.
-    metrics: bool,
-    /// Also the second half's ([`CaseMetrics::late`]): t ≥ `metrics_start` and
-    /// t ≥ horizon/2.
-    late: bool,
-}
+use crate::sim::history::{CaseHistory, History};
 
 /// What [`Simulation::update`] re-ran.
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
@@ -585,29 +424,4 @@ fn enabled(s: &Scenario) -> impl Iterator<Item = &dyn CaseConfig> {
 
 fn history_capacity(s: &Scenario) -> usize {
     (s.steps() / s.record_every as u64 + 2) as usize
-}
-
-/// RK4's stability limit on the negative real axis (h·λ).
-const RK4_REAL_LIMIT: f64 = 2.785;
-
-/// An estimate θ̂3…θ̂5 so large that the model's attitude pole θ̂·k_d leaves RK4's stability
-/// region would blow up within a few steps: stop the case now with the reason.
-fn check_model_stiffness(
-    th: &Theta,
-    gains: &crate::model::controller::Gains,
-    h: f64,
-) -> Result<(), String> {
-    for j in 0..3 {
-        let lam = attitude_stiffness(th[2 + j], gains.kp_att[j], gains.kd_att[j]);
-        if lam * h > RK4_REAL_LIMIT {
-            return Err(format!(
-                "estimate θ̂{} = {:.4e} puts the model's attitude pole at {lam:.1} rad/s, beyond \
-                 RK4's stability limit {:.1} rad/s for dt = {h}",
-                j + 3,
-                th[2 + j],
-                RK4_REAL_LIMIT / h
-            ));
-        }
-    }
-    Ok(())
 }
