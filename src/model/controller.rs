@@ -165,10 +165,7 @@ pub fn closed_loop_in<S: Scalar>(
     qd: &[S; N],
     x: &Exogenous,
 ) -> ClosedLoopIn<S> {
-    let g = gains.g;
-    let pd = &x.reference.pos;
     let c = S::cst;
-
     // Yaw loop first: ψ̈ does not depend on the roll/pitch commands.
     let yd = x.reference.yaw;
     let tau_psi = c(yd[2])
@@ -176,20 +173,68 @@ pub fn closed_loop_in<S: Scalar>(
         + (c(yd[0]) - q[5]) * gains.kp_att[2]
         + x.eta[3];
     let psi_acc = theta[4] * tau_psi - theta[7] * qd[3] * qd[4];
+    let (b, spsi, cpsi) = thrust_direction(q, qd, psi_acc);
+    let (f, acc, rj) = position_loop(gains, theta, q, qd, x, &b);
+    let (phi_d, theta_d) = desired_roll_pitch(&rj, spsi, cpsi, gains.g);
 
-    // Attitude to first order (Ḟ needs ḃ, not b̈); ψ to second order for the desired angles.
+    let tau_phi = phi_d.d2
+        + (phi_d.d1 - qd[3]) * gains.kd_att[0]
+        + (phi_d.v - q[3]) * gains.kp_att[0]
+        + x.eta[1];
+    let tau_theta = theta_d.d2
+        + (theta_d.d1 - qd[4]) * gains.kd_att[1]
+        + (theta_d.v - q[4]) * gains.kp_att[1]
+        + x.eta[2];
+
+    ClosedLoopIn {
+        u: [f, tau_phi, tau_theta, tau_psi],
+        b: [b[0].v, b[1].v, b[2].v],
+        accel: [
+            acc[0],
+            acc[1],
+            acc[2],
+            theta[2] * tau_phi - theta[5] * qd[4] * qd[5],
+            theta[3] * tau_theta - theta[6] * qd[3] * qd[5],
+            psi_acc,
+        ],
+        desired: [phi_d, theta_d, Jet::new(c(yd[0]), c(yd[1]), c(yd[2]))],
+    }
+}
+
+/// The thrust direction b with ḃ, and sin ψ, cos ψ to second order (for the desired angles).
+/// Attitude to first order: Ḟ needs ḃ, not b̈.
+#[inline(always)]
+fn thrust_direction<S: Scalar>(
+    q: &[S; N],
+    qd: &[S; N],
+    psi_acc: S,
+) -> ([Dual<S>; 3], Jet<S>, Jet<S>) {
     let (sphi, cphi) = Dual::new(q[3], qd[3]).sin_cos();
     let (sth, cth) = Dual::new(q[4], qd[4]).sin_cos();
     let (spsi, cpsi) = Jet::new(q[5], qd[5], psi_acc).sin_cos();
     let (spsi1, cpsi1) = (Dual::new(spsi.v, spsi.d1), Dual::new(cpsi.v, cpsi.d1));
-    // Thrust direction b and ḃ.
     let b = [
         cpsi1 * sth * cphi + spsi1 * sphi,
         spsi1 * sth * cphi - cpsi1 * sphi,
         cth * cphi,
     ];
+    (b, spsi, cpsi)
+}
 
-    // Position PD commands r = p̈^d + k_d ė + k_p e.
+/// The position loop: thrust F, the model's p̈, and the PD commands r = p̈^d + k_d ė + k_p e
+/// as jets (r, ṙ, r̈), which the desired roll and pitch need to second order.
+#[inline(always)]
+fn position_loop<S: Scalar>(
+    gains: &Gains,
+    theta: &[S; crate::model::quadcopter::P],
+    q: &[S; N],
+    qd: &[S; N],
+    x: &Exogenous,
+    b: &[Dual<S>; 3],
+) -> (S, [S; 3], [Jet<S>; 3]) {
+    let g = gains.g;
+    let pd = &x.reference.pos;
+    let c = S::cst;
     let mut r = [c(0.0); 3];
     for i in 0..3 {
         r[i] = c(pd[i][2])
@@ -232,33 +277,20 @@ pub fn closed_loop_in<S: Scalar>(
             + (c(pd[i][2]) - acc[i]) * gains.kp_pos[i];
         rj[i] = Jet::new(r[i], rd[i], rdd);
     }
+    (f, acc, rj)
+}
 
-    // Desired roll and pitch with exact derivatives.
+/// Desired roll and pitch with exact derivatives, from the position commands and ψ.
+#[inline(always)]
+fn desired_roll_pitch<S: Scalar>(
+    rj: &[Jet<S>; 3],
+    spsi: Jet<S>,
+    cpsi: Jet<S>,
+    g: f64,
+) -> (Jet<S>, Jet<S>) {
     let rz = rj[2] + g;
     let norm = (rj[0].sq() + rj[1].sq() + rz.sq()).sqrt();
     let phi_d = ((rj[0] * spsi - rj[1] * cpsi) / norm).asin();
     let theta_d = ((rj[0] * cpsi + rj[1] * spsi) / rz).atan();
-
-    let tau_phi = phi_d.d2
-        + (phi_d.d1 - qd[3]) * gains.kd_att[0]
-        + (phi_d.v - q[3]) * gains.kp_att[0]
-        + x.eta[1];
-    let tau_theta = theta_d.d2
-        + (theta_d.d1 - qd[4]) * gains.kd_att[1]
-        + (theta_d.v - q[4]) * gains.kp_att[1]
-        + x.eta[2];
-
-    ClosedLoopIn {
-        u: [f, tau_phi, tau_theta, tau_psi],
-        b: [b[0].v, b[1].v, b[2].v],
-        accel: [
-            acc[0],
-            acc[1],
-            acc[2],
-            theta[2] * tau_phi - theta[5] * qd[4] * qd[5],
-            theta[3] * tau_theta - theta[6] * qd[3] * qd[5],
-            psi_acc,
-        ],
-        desired: [phi_d, theta_d, Jet::new(c(yd[0]), c(yd[1]), c(yd[2]))],
-    }
+    (phi_d, theta_d)
 }
