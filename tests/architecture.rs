@@ -276,3 +276,125 @@ fn the_registry_is_consistent() {
         assert_eq!(run.estimator.info(), info);
     }
 }
+
+/// Longest source file allowed (lines), in `src/` and `www/`.
+const MAX_FILE_LINES: usize = 600;
+/// Longest function allowed (lines from its first to its closing line, nested functions
+/// included), in `src/` and `www/`.
+const MAX_FUNCTION_LINES: usize = 80;
+
+/// The spans (first line number, length) of the functions of a source text, read by
+/// indentation (the formatters, rustfmt and the page's style, close a block at its opening
+/// line's indentation): a Rust `fn` with a body; a JS `function`, a method, or an arrow
+/// function whose body opens at the end of its line.
+fn function_spans(text: &str, js: bool) -> Vec<(usize, usize)> {
+    let lines: Vec<&str> = text.lines().collect();
+    let indent = |l: &str| l.len() - l.trim_start().len();
+    let opens = |l: &str| -> bool {
+        let t = l.trim();
+        let code = t.split(" //").next().unwrap().trim_end();
+        if js {
+            let keyword = [
+                "if ", "if(", "for ", "for(", "while ", "switch ", "catch", "else", "do ", "try",
+                "} ",
+            ]
+            .iter()
+            .any(|k| code.starts_with(k));
+            code.ends_with('{')
+                && !keyword
+                && (code.contains("function")
+                    || code.contains("=> {")
+                    || (code.ends_with(") {")
+                        && !code.contains('=')
+                        && !code.starts_with("return")))
+        } else {
+            let words: Vec<&str> = code.split_whitespace().collect();
+            words.iter().position(|w| *w == "fn").is_some_and(|i| {
+                words[..i].iter().all(|w| {
+                    w.starts_with("pub")
+                        || ["const", "async", "unsafe", "extern", "\"C\""].contains(w)
+                })
+            })
+        }
+    };
+    let mut spans = Vec::new();
+    for (i, l) in lines.iter().enumerate() {
+        if !opens(l) {
+            continue;
+        }
+        let ind = indent(l);
+        // A Rust signature may span lines; a declaration without a body ends with `;`.
+        let body = lines[i..].iter().position(|s| {
+            let s = s.trim_end();
+            s.ends_with('{') || s.ends_with(';')
+        });
+        let Some(b) = body.filter(|b| lines[i + b].trim_end().ends_with('{')) else {
+            continue;
+        };
+        if let Some(end) = lines[i + b + 1..]
+            .iter()
+            .position(|s| indent(s) == ind && s.trim_start().starts_with('}'))
+        {
+            spans.push((i + 1, b + end + 2));
+        }
+    }
+    spans
+}
+
+/// Every `.rs` file under `src/` and `.js` file of `www/` (not the built `pkg/`, `vendor/`).
+fn source_files() -> Vec<std::path::PathBuf> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = Vec::new();
+    fn walk(p: &Path, out: &mut Vec<std::path::PathBuf>) {
+        for e in std::fs::read_dir(p).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                walk(&p, out);
+            } else if p.extension().is_some_and(|x| x == "rs") {
+                out.push(p);
+            }
+        }
+    }
+    walk(&root.join("src"), &mut files);
+    for e in std::fs::read_dir(root.join("www")).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "js") {
+            files.push(p);
+        }
+    }
+    files
+}
+
+#[test]
+fn the_function_span_reader_finds_functions() {
+    let rust = "pub fn a(\n    x: u8,\n) -> u8 {\n    x\n}\n\ntrait T {\n    fn b(&self);\n}\n";
+    assert_eq!(function_spans(rust, false), vec![(1, 5)]);
+    let js = "export function f(a) {\n  if (a) {\n    return 1;\n  }\n  const g = () => {\n    return 2;\n  };\n}\nclass C {\n  m(x) {\n    return x;\n  }\n}\n";
+    assert_eq!(function_spans(js, true), vec![(1, 8), (5, 3), (10, 3)]);
+}
+
+#[test]
+fn no_source_file_over_600_lines_and_no_function_over_80() {
+    let mut long = Vec::new();
+    let files = source_files();
+    assert!(files.len() > 60, "{}", files.len());
+    for path in files {
+        let text = std::fs::read_to_string(&path).unwrap();
+        let name = path
+            .strip_prefix(env!("CARGO_MANIFEST_DIR"))
+            .unwrap()
+            .display()
+            .to_string();
+        let n = text.lines().count();
+        if n > MAX_FILE_LINES {
+            long.push(format!("{name}: {n} lines"));
+        }
+        let js = path.extension().is_some_and(|x| x == "js");
+        for (line, len) in function_spans(&text, js) {
+            if len > MAX_FUNCTION_LINES {
+                long.push(format!("{name}:{line}: a function of {len} lines"));
+            }
+        }
+    }
+    assert!(long.is_empty(), "too long:\n{}", long.join("\n"));
+}
