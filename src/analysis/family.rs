@@ -168,8 +168,8 @@ pub struct CaseFamily {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub efficiency: Option<Vec<Spread>>,
     /// With `--crlb`: |Θ̃_k|/σ_k over the runs where the bound σ_k is below
-    /// [`WELL_DETERMINED_PCT`] — where a run determines θ_k at all (the identification
-    /// issue's targets count those).
+    /// [`WELL_DETERMINED_PCT`]: where a run determines θ_k at all, so that a run whose
+    /// flight does not excite θ_k does not count against the estimator.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub efficiency_determined: Option<Vec<Spread>>,
     /// RMS(w − q_true)/RMS(y − q_true) per coordinate (< 1: the inferred trajectory is closer

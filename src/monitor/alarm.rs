@@ -193,7 +193,9 @@ impl AlarmSummary {
     }
 }
 
-/// Detection delay bound of the statistics across seeds (s): the target.
+/// Detection delay counted as prompt in the statistics across seeds (s): twice the
+/// detector's default window (0.5 s), the shortest delay its windowed statistic allows with
+/// margin, and a twentieth of the reference's circle period (20 s).
 pub const DELAY_TARGET_S: f64 = 1.0;
 
 /// The alarms of one case across seeds (`cloe sweep`).
