@@ -206,3 +206,201 @@ fn crlb_adds_the_bound_and_the_efficiency() {
             .contains("Cramér–Rao bound")
     );
 }
+
+/// Each command's options, as its `--help` must list them (and no other command's).
+const OPTIONS: [(&str, &[&str]); 8] = [
+    ("paper", &["--json", "--csv", "--crlb"]),
+    (
+        "run",
+        &["--config", "--preset", "--json", "--csv", "--crlb"],
+    ),
+    ("defaults", &["--config", "--preset"]),
+    ("presets", &[]),
+    ("cases", &[]),
+    (
+        "sweep",
+        &[
+            "--config", "--preset", "--seeds", "--first", "--crlb", "--json",
+        ],
+    ),
+    (
+        "family",
+        &[
+            "--config", "--preset", "--drones", "--seed", "--seeds", "--first", "--crlb", "--json",
+        ],
+    ),
+    ("bench", &["--json", "--reps"]),
+];
+
+/// The `--long` options of a help text's option lines (those that begin with `-`).
+fn listed_options(help: &str) -> Vec<String> {
+    let mut found: Vec<String> = help
+        .lines()
+        .map(str::trim_start)
+        .filter(|l| l.starts_with('-'))
+        .filter_map(|l| l.split([' ', ',']).find(|w| w.starts_with("--")))
+        .map(str::to_string)
+        .filter(|o| o != "--help" && o != "--version")
+        .collect();
+    found.dedup();
+    found
+}
+
+#[test]
+fn each_command_help_lists_its_options_and_exits_0() {
+    for (command, options) in OPTIONS {
+        let out = cloe(&[command, "--help"]);
+        assert_eq!(out.status.code(), Some(0), "{command}");
+        let help = String::from_utf8(out.stdout).unwrap();
+        assert!(help.contains(&format!("Usage: cloe {command}")), "{help}");
+        assert_eq!(listed_options(&help), options.to_vec(), "{command}: {help}");
+        // Every option's line says what it does.
+        for line in help.lines().filter(|l| l.trim_start().starts_with("--")) {
+            assert!(
+                line.split("  ").filter(|w| !w.is_empty()).count() >= 2,
+                "{line}"
+            );
+        }
+        // `cloe help COMMAND` prints the same text.
+        let again = cloe(&["help", command]);
+        assert_eq!(again.status.code(), Some(0), "help {command}");
+        assert_eq!(String::from_utf8(again.stdout).unwrap(), help);
+    }
+    let help = cloe(&["sweep", "--help"]).stdout;
+    let help = String::from_utf8(help).unwrap();
+    assert!(
+        help.contains("1–10000") && help.contains("[default: 10]"),
+        "{help}"
+    );
+}
+
+#[test]
+fn top_level_help_and_version_exit_0() {
+    for args in [vec!["--help"], vec!["help"], vec!["-h"]] {
+        let out = cloe(&args);
+        assert_eq!(out.status.code(), Some(0), "{args:?}");
+        let help = String::from_utf8(out.stdout).unwrap();
+        for (command, _) in OPTIONS {
+            assert!(help.contains(&format!("  {command} ")), "{command}: {help}");
+        }
+        assert!(help.contains("Exit codes: 0 success, 2 usage"), "{help}");
+        assert!(out.stderr.is_empty());
+    }
+    let out = cloe(&["--version"]);
+    assert_eq!(out.status.code(), Some(0));
+    assert!(String::from_utf8(out.stdout).unwrap().starts_with("cloe "));
+}
+
+#[test]
+fn help_does_not_depend_on_the_terminal_width() {
+    let help = |columns: &str| {
+        Command::new(env!("CARGO_BIN_EXE_cloe"))
+            .args(["help", "family"])
+            .env("COLUMNS", columns)
+            .output()
+            .expect("cloe runs")
+            .stdout
+    };
+    let wide = help("250");
+    assert_eq!(help("40"), wide);
+    assert!(
+        String::from_utf8(wide)
+            .unwrap()
+            .lines()
+            .all(|l| l.chars().count() <= 100)
+    );
+}
+
+/// Runs `cloe args`, expecting a usage error: exit 2, nothing on stdout, one line on stderr
+/// beginning `cloe: error:`; returns that line.
+fn usage_error(args: &[&str]) -> String {
+    let out = cloe(args);
+    assert_eq!(out.status.code(), Some(2), "{args:?}");
+    assert!(out.stdout.is_empty(), "{args:?}");
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+    assert!(err.starts_with("cloe: error: "), "{err}");
+    err
+}
+
+#[test]
+fn an_unknown_option_exits_2_naming_it() {
+    for args in [
+        vec!["paper", "--bogus"],
+        vec!["sweep", "--bogus"],
+        vec!["family", "--bogus", "3"],
+        vec!["presets", "--bogus"],
+        vec!["bench", "--json", "--bogus"],
+    ] {
+        let err = usage_error(&args);
+        assert!(err.contains("'--bogus'"), "{err}");
+    }
+    // An option of another command is unknown here.
+    assert!(usage_error(&["paper", "--preset", "robust"]).contains("'--preset'"));
+    assert!(usage_error(&["bench", "--seeds", "2"]).contains("'--seeds'"));
+    assert!(usage_error(&["frobnicate"]).contains("'frobnicate'"));
+}
+
+#[test]
+fn out_of_range_and_malformed_numbers_exit_2_naming_the_range() {
+    for (args, range) in [
+        (vec!["bench", "--reps", "0"], "1..=1000"),
+        (vec!["bench", "--reps", "1001"], "1..=1000"),
+        (vec!["sweep", "--seeds", "0"], "1..=10000"),
+        (vec!["family", "--seeds", "10001"], "1..=10000"),
+        (vec!["family", "--drones", "0"], "1..=1000"),
+    ] {
+        let err = usage_error(&args);
+        assert!(err.contains(range) && err.contains(args[1]), "{err}");
+    }
+    // The message names the option, or the value taken for an option (`-1`).
+    for (args, named) in [
+        (vec!["bench", "--reps", "x"], "'--reps <N>'"),
+        (vec!["family", "--seed", "-1"], "'-1'"),
+        (vec!["sweep", "--first", "1.5"], "'--first <S>'"),
+        (vec!["sweep", "--seeds"], "'--seeds <N>'"),
+    ] {
+        let err = usage_error(&args);
+        assert!(err.contains(named), "{err}");
+    }
+}
+
+#[test]
+fn config_with_preset_exits_2() {
+    let cfg = temp_file("either.json", r#"{"horizon": 1}"#);
+    let cfg = cfg.to_str().unwrap();
+    for command in ["run", "defaults", "sweep", "family"] {
+        let err = usage_error(&[command, "--config", cfg, "--preset", "paper"]);
+        assert!(
+            err.contains("--config") && err.contains("--preset"),
+            "{err}"
+        );
+    }
+    assert!(usage_error(&["paper", "--config", cfg]).contains("takes no --config"));
+}
+
+#[test]
+fn progress_is_silent_when_stderr_is_a_file() {
+    let cfg = temp_file("quiet.json", r#"{"horizon": 1}"#);
+    let cfg = cfg.to_str().unwrap();
+    for (name, args) in [
+        ("sweep", vec!["sweep", "--config", cfg, "--seeds", "3"]),
+        ("family", vec!["family", "--config", cfg, "--drones", "2"]),
+        ("crlb", vec!["run", "--config", cfg, "--crlb"]),
+    ] {
+        let path =
+            std::env::temp_dir().join(format!("cloe-cli-{}-{name}.stderr", std::process::id()));
+        let file = std::fs::File::create(&path).unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_cloe"))
+            .args(&args)
+            .stderr(file)
+            .output()
+            .expect("cloe runs");
+        assert!(out.status.success(), "{args:?}");
+        assert!(!out.stdout.is_empty(), "{args:?}");
+        let err = std::fs::read_to_string(&path).unwrap();
+        assert!(!err.contains('\r'), "{args:?}: {err:?}");
+        assert!(err.is_empty(), "{args:?}: {err:?}");
+        std::fs::remove_file(&path).unwrap();
+    }
+}
