@@ -3,6 +3,7 @@
 # toolchain, Node and npm). Idempotent: every step checks first and skips what is present.
 #   - rustfmt/clippy components, the wasm32-unknown-unknown target
 #   - wasm-bindgen-cli at exactly the version of wasm-bindgen in Cargo.lock, wasm-pack
+#   - mdBook 0.5.4 (the documentation book in docs/, scripts/build-book.sh)
 #   - npm packages of package-lock.json (uplot for the page, playwright-core for e2e tests)
 #   - Debian's chromium and chromium-driver (end-to-end tests)
 # SETUP_SKIP_BROWSER=1 skips the browser (e.g. for the run command only).
@@ -36,6 +37,11 @@ fi
 if ! have wasm-pack; then
   log "installing wasm-pack (about 2 minutes)"
   cargo install wasm-pack --locked
+fi
+mdbook_version=0.5.4
+if ! mdbook --version 2>/dev/null | grep -q "v${mdbook_version}\$"; then
+  log "installing mdbook ${mdbook_version} (about 3 minutes on 2 cores)"
+  cargo install mdbook --version "=${mdbook_version}" --locked
 fi
 
 # Every package of package-lock.json present at its locked version?

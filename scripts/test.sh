@@ -2,8 +2,8 @@
 # The README's test command (and what .ci/run calls): sets up (idempotent), then runs every
 # check and test suite:
 #   fmt, clippy (native and wasm32), cargo test (native), wasm-bindgen-test in Node
-#   (tests/web.rs), native-vs-wasm bit agreement and the headless-Chromium end-to-end test
-#   of the page (node --test tests/js).
+#   (tests/web.rs), the book (mdbook build, internal links), native-vs-wasm bit agreement
+#   and the headless-Chromium end-to-end test of the page (node --test tests/js).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -19,6 +19,8 @@ echo "== cargo test (native)"
 cargo test --locked
 echo "== wasm-pack test --node (tests/web.rs)"
 wasm-pack test --node --mode no-install -- --locked --test web
+echo "== the book (mdbook build, internal links)"
+bash scripts/build-book.sh
 echo "== build: native CLI and the web site"
 cargo build --release --locked --bin cloe
 bash scripts/build-web.sh
