@@ -71,17 +71,26 @@ for (const file of files.filter((f) => f.endsWith('.html'))) {
     const [, tag, url] = m;
     if (external(url) && !/^(?:data|blob):/i.test(url)) foreign.push(`${from}: <${tag}> loads ${url}`);
   }
+  // mdBook's Rust playground buttons fetch play.rust-lang.org (book.js, for `.playground`).
+  if (/class="[^"]*\bplayground\b/.test(html)) foreign.push(`${from}: a Rust playground block (book.js fetches play.rust-lang.org)`);
+  // A page with <base href="/…"> (mdBook's 404.html: site-url) resolves its links from the
+  // folder the book is served at, which is the book's root here.
+  // Its fragment-only links (the heading's own anchor) are checked against the page itself.
+  const baseHref = (html.match(/<base\s+href="(\/[^"]*)"/) || [])[1];
+  const based = baseHref !== undefined;
   for (const m of html.matchAll(/\s(href|src)="([^"]*)"/g)) {
     const url = m[2].replace(/&amp;/g, '&');
     if (url === '' || url === '#' || external(url)) continue;
     checked += 1;
     const [beforeHash, hash = ''] = url.split('#', 2);
-    const [rel, query = ''] = beforeHash.split('?', 2);
-    if (rel.startsWith('/')) {
+    let [rel, query = ''] = beforeHash.split('?', 2);
+    if (rel.startsWith('/') && !based) {
       broken.push(`${from}: ${url} (absolute path: use a relative link)`);
       continue;
     }
-    const target = rel === '' ? file : path.resolve(path.dirname(file), decode(rel));
+    if (based && rel.startsWith(baseHref)) rel = rel.slice(baseHref.length) || 'index.html';
+    else if (based) rel = rel.replace(/^\/+/, '');
+    const target = rel === '' ? file : path.resolve(based ? book : path.dirname(file), decode(rel));
     if (target === book || target.startsWith(book + path.sep)) {
       const f = asFile(target);
       if (!fs.existsSync(f)) broken.push(`${from}: ${url} (no file ${path.relative(repo, f)})`);
