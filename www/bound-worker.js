@@ -9,6 +9,7 @@
 //   { id, scenario, report }      →   { id, progress } now and then, then
 //                                     { id, columns, ms, reused } | { id, error, field }
 import { load, CramerRao, coreError } from './core.js';
+import { yieldToEventLoop } from './util.js';
 
 /** Steps of the 18 drones per call (≈ 25 ms), and the period of progress messages (ms). */
 const CHUNK = 1000;
@@ -18,12 +19,6 @@ let ready = null;
 let held = null;
 /** The request being served; an older one stops at its next chunk. */
 let current = null;
-
-const channel = new MessageChannel();
-const waiting = [];
-channel.port1.onmessage = () => waiting.shift()?.();
-/** Lets this worker handle its messages (a cancel, a newer request) between chunks. */
-const yieldTask = () => new Promise((r) => { waiting.push(r); channel.port2.postMessage(0); });
 
 self.onmessage = async ({ data }) => {
   if (data.type === 'init') {
@@ -50,7 +45,8 @@ self.onmessage = async ({ data }) => {
           last = now;
           self.postMessage({ id, progress: cr.progress() });
         }
-        await yieldTask();
+        // Lets this worker handle its messages (a cancel, a newer request) between chunks.
+        await yieldToEventLoop();
         if (current !== id) {
           cr.free();
           return;

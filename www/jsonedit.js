@@ -1,5 +1,6 @@
 // The scenario JSON editor's pure helpers (no DOM, no wasm: unit-tested in Node): a compact
 // layout for the editor and the merge of the editor's edits into the current scenario.
+import { isObject } from './util.js';
 
 /**
  * `value` as JSON indented by two spaces, with every array of numbers, strings or booleans
@@ -27,7 +28,6 @@ export function formatJson(value) {
   return out(value, '');
 }
 
-const isObject = (v) => v !== null && typeof v === 'object' && !Array.isArray(v);
 const same = (a, b) => JSON.stringify(a) === JSON.stringify(b);
 
 /**

@@ -5,6 +5,7 @@
 // this module imports no wasm and `mergeResults`/`applyReply` can be unit-tested in Node.
 import { emptyStore, appendHistory, splitCases, assignGroups, scenarioWith } from './state.js';
 import { WorkerSlot } from './workers.js';
+import { yieldToEventLoop } from './util.js';
 
 /** Time budget of one slice of a main-thread run before yielding to the browser (ms). */
 const SLICE_MS = 60;
@@ -317,7 +318,7 @@ export class Runner {
         compute += performance.now() - s0;
         this.reached = pg.time();
         this.hooks.progress();
-        await yieldToBrowser();
+        await yieldToEventLoop();
         if (signal.aborted) return;
       }
       this.pull();
@@ -402,16 +403,4 @@ export class Runner {
     if (this.state.source !== 'pg' && !pg.done()) pg.runToEnd();
     return pg;
   }
-}
-
-let channel = null;
-const waiting = [];
-
-/** Resolves after the browser has had a chance to handle input and paint. */
-function yieldToBrowser() {
-  if (!channel) {
-    channel = new MessageChannel();
-    channel.port1.onmessage = () => waiting.shift()?.();
-  }
-  return new Promise((r) => { waiting.push(r); channel.port2.postMessage(0); });
 }

@@ -2,6 +2,7 @@
 // the view options live in the query: `?embed=1&plots=path,states,theta,errors,forecast,sweep,family,tables`.
 // Nothing read from the URL is ever inserted as HTML: it is parsed here, validated by the
 // WebAssembly core, and shown only through textContent.
+import { isObject } from './util.js';
 
 /** Plots that `?plots=` may select, in page order. */
 export const PLOTS = ['path', 'states', 'theta', 'errors', 'forecast', 'sweep', 'family', 'tables'];
@@ -94,8 +95,6 @@ export function readPreset(href, names) {
   return { preset: null, error: `Ignored preset=${truncate(raw, 40)}: use one of ${names.join(', ')}.` };
 }
 
-const isObj = (v) => v !== null && typeof v === 'object' && !Array.isArray(v);
-
 /**
  * `partial` laid over `base`: objects field by field, anything else (arrays too) replaced;
  * a one-key object whose key differs from `base`'s (another variant) replaces it whole.
@@ -104,7 +103,7 @@ const isObj = (v) => v !== null && typeof v === 'object' && !Array.isArray(v);
  * @param {unknown} partial
  */
 export function overlay(base, partial) {
-  if (!isObj(base) || !isObj(partial)) return structuredClone(partial);
+  if (!isObject(base) || !isObject(partial)) return structuredClone(partial);
   const keys = Object.keys(partial);
   if (Object.keys(base).length === 1 && keys.length === 1 && !(keys[0] in base)) return structuredClone(partial);
   const out = structuredClone(base);
@@ -119,8 +118,8 @@ export function overlay(base, partial) {
  */
 export function sameValue(a, b) {
   if (Array.isArray(a) || Array.isArray(b)) return Array.isArray(a) && Array.isArray(b) && a.length === b.length && a.every((x, i) => sameValue(x, b[i]));
-  if (isObj(a) || isObj(b)) {
-    if (!isObj(a) || !isObj(b)) return false;
+  if (isObject(a) || isObject(b)) {
+    if (!isObject(a) || !isObject(b)) return false;
     const ka = Object.keys(a);
     return ka.length === Object.keys(b).length && ka.every((k) => Object.hasOwn(b, k) && sameValue(a[k], b[k]));
   }
@@ -145,11 +144,11 @@ export function carries(base, partial, s) {
  * (the same fields).
  */
 export function diff(base, s) {
-  if (!isObj(base) || !isObj(s)) return structuredClone(s);
+  if (!isObject(base) || !isObject(s)) return structuredClone(s);
   const out = {};
   for (const k of Object.keys(s)) {
     if (JSON.stringify(base[k]) === JSON.stringify(s[k])) continue;
-    out[k] = k in base && isObj(base[k]) && isObj(s[k]) && !(Object.keys(s[k]).length === 1 && !(Object.keys(s[k])[0] in base[k])) ? diff(base[k], s[k]) : structuredClone(s[k]);
+    out[k] = k in base && isObject(base[k]) && isObject(s[k]) && !(Object.keys(s[k]).length === 1 && !(Object.keys(s[k])[0] in base[k])) ? diff(base[k], s[k]) : structuredClone(s[k]);
   }
   return out;
 }
