@@ -79,8 +79,8 @@ export function reportOf(pg) {
  * `cases` lists the enabled cases' `caseInfo()` entries in the Playground's order
  * (see `enabledInfos`); `only` (case numbers) limits which cases are read.
  * Returns Float64Arrays (transferable):
- * `{ n, t, q: [6], y: [6], tt: [9] (true Θ(t), empty when constant), cases: { [number]: { w: [6], th: [9], theory: { name: series }, fp } } }`,
- * `fp` the case's recorded forecast paths, whole (`pg.forecastPaths`: `[n, m, t_0…t_{n−1},
+ * `{ n, t, q: [6], y: [6], thetaTrue: [9] (true Θ(t), empty when constant), cases: { [number]: { w: [6], thetaHat: [9], theory: { name: series }, forecastPaths } } }`,
+ * `forecastPaths` the case's recorded forecast paths, whole (`pg.forecastPaths`: `[n, m, t_0…t_{n−1},
  * x, y, z, …]`, `[0, 0]` without forecasts; see `forecastAt`).
  * A case's series can be shorter than `t` (it stopped when it diverged): its `from` is
  * clamped to its own length by the core.
@@ -96,16 +96,16 @@ export function readHistory(pg, cases, { from = 0, only = null, drone = true, fr
     out.q = coords.map((i) => pg.trueState(i, from));
     out.y = coords.map((i) => pg.measured(i, from));
     // The true Θ(t): empty unless the drone's parameters change (plant.events).
-    out.tt = Array.from({ length: 9 }, (_, k) => pg.thetaTrue(k, from));
+    out.thetaTrue = Array.from({ length: 9 }, (_, k) => pg.thetaTrue(k, from));
   }
   cases.forEach((info, c) => {
     if (only && !only.includes(info.number)) return;
     const f = fromOf(info.number);
     out.cases[info.number] = {
       w: coords.map((i) => pg.output(c, i, f)),
-      th: Array.from({ length: 9 }, (_, k) => pg.thetaHat(c, k, f)),
+      thetaHat: Array.from({ length: 9 }, (_, k) => pg.thetaHat(c, k, f)),
       theory: Object.fromEntries(info.theory.map((name, j) => [name, pg.theory(c, j, f)])),
-      fp: pg.forecastPaths(c),
+      forecastPaths: pg.forecastPaths(c),
     };
   });
   return out;
@@ -120,7 +120,7 @@ export function enabledInfos(pg) {
 /** The ArrayBuffers of a `readHistory` result, to transfer it to another thread. */
 export function buffersOf(h) {
   const arrays = [];
-  if (h.t) arrays.push(h.t, ...h.q, ...h.y, ...(h.tt ?? []));
-  for (const c of Object.values(h.cases)) arrays.push(...c.w, ...c.th, ...Object.values(c.theory), ...(c.fp ? [c.fp] : []));
+  if (h.t) arrays.push(h.t, ...h.q, ...h.y, ...(h.thetaTrue ?? []));
+  for (const c of Object.values(h.cases)) arrays.push(...c.w, ...c.thetaHat, ...Object.values(c.theory), ...(c.forecastPaths ? [c.forecastPaths] : []));
   return arrays.map((a) => a.buffer);
 }

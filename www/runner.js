@@ -16,8 +16,8 @@ const toArray = (a) => Array.from(a);
 
 /**
  * A worker's part of the results after a reply, as the page keeps it (a mirror of the
- * worker's Playground): `{ scenario, group, drone: { t, q, y }, top, cases: { [n]: { w, th,
- * theory, report } } }`. Pure: returns a new object; the cases of `group` that did not re-run
+ * worker's Playground): `{ scenario, group, drone: { t, q, y, thetaTrue }, top, cases: { [n]: { w, thetaHat,
+ * theory, forecastPaths, report } } }`. Pure: returns a new object; the cases of `group` that did not re-run
  * keep their data from `mirror`, cases outside `group` are dropped.
  * @param {object | null} mirror the part before the reply
  * @param {object} reply the worker's reply: `{ rerun: { drone, cases }, history, top, reports }`
@@ -26,16 +26,16 @@ const toArray = (a) => Array.from(a);
  */
 export function applyReply(mirror, reply, scenario, group) {
   const h = reply.history;
-  const drone = h.t ? { t: toArray(h.t), q: h.q.map(toArray), y: h.y.map(toArray), tt: (h.tt ?? []).map(toArray) } : mirror?.drone ?? null;
+  const drone = h.t ? { t: toArray(h.t), q: h.q.map(toArray), y: h.y.map(toArray), thetaTrue: (h.thetaTrue ?? []).map(toArray) } : mirror?.drone ?? null;
   const cases = {};
   for (const n of group) {
     const d = h.cases[n];
     if (d) {
       cases[n] = {
         w: d.w.map(toArray),
-        th: d.th.map(toArray),
+        thetaHat: d.thetaHat.map(toArray),
         theory: Object.fromEntries(Object.entries(d.theory).map(([k, v]) => [k, toArray(v)])),
-        fp: d.fp ?? null,
+        forecastPaths: d.forecastPaths ?? null,
         report: reply.reports[n],
       };
     } else if (mirror?.cases[n]) {
@@ -76,16 +76,16 @@ export function mergeResults(parts, order, infos) {
   store.t = first.drone.t;
   store.q = first.drone.q;
   store.y = first.drone.y;
-  if (first.drone.tt?.length) store.tt = first.drone.tt;
+  if (first.drone.thetaTrue?.length) store.thetaTrue = first.drone.thetaTrue;
   store.n = store.t.length;
   const reports = order.map((n, c) => {
     const part = parts.find((p) => p.cases[n]);
     if (!part) throw new Error(`no part holds case ${n}`);
     const d = part.cases[n];
     store.w[c] = d.w;
-    store.th[c] = d.th;
+    store.thetaHat[c] = d.thetaHat;
     store.theory[c] = d.theory;
-    store.fp[c] = d.fp ?? null;
+    store.forecastPaths[c] = d.forecastPaths ?? null;
     return d.report;
   });
   const report = { ...first.top, plant_diverged: withDrone.some((p) => p.top.plant_diverged), cases: reports };
@@ -200,7 +200,7 @@ export class Runner {
     const infos = this.infos;
     if (pg.historyLength() === store.n) {
       // A forecast may be issued between two history samples: its path is new all the same.
-      infos.forEach((_, c) => { store.fp[c] = pg.forecastPaths(c); });
+      infos.forEach((_, c) => { store.forecastPaths[c] = pg.forecastPaths(c); });
       return;
     }
     const h = this.core.readHistory(pg, infos, {

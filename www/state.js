@@ -60,8 +60,11 @@ export function createState() {
 
 /**
  * An empty history for the enabled cases `numbers`:
- * `{ n, t, q: [6], y: [6], tt: [9] (true Θ(t), empty when constant), w: [case][6], th: [case][9], theory: [case]{ name: [] }, fp: [case] }`
- * (`fp`: the case's forecast paths, see `forecastAt`, or null),
+ * `{ n, t, q: [6], y: [6], thetaTrue: [9], w: [case][6], thetaHat: [case][9], theory: [case]{ name: [] }, forecastPaths: [case] }`:
+ * the time `t`, the drone's true state `q` and its measurements `y`, the true Θ(t)
+ * `thetaTrue` (empty when constant), each case's model output `w` and estimate Θ̂(t)
+ * `thetaHat`, its theory series (Lyapunov function, ‖E‖, μ1: `caseInfo().theory`) and its
+ * forecast paths (see `forecastAt`, or null),
  * indexed by the case's position in `numbers`.
  * @param {object[]} infos caseInfo of the enabled cases, in order
  */
@@ -72,11 +75,11 @@ export function emptyStore(infos) {
     t: [],
     q: list(6),
     y: list(6),
-    tt: list(9),
+    thetaTrue: list(9),
     w: infos.map(() => list(6)),
-    th: infos.map(() => list(9)),
+    thetaHat: infos.map(() => list(9)),
     theory: infos.map((i) => Object.fromEntries(i.theory.map((name) => [name, []]))),
-    fp: infos.map(() => null),
+    forecastPaths: infos.map(() => null),
   };
 }
 
@@ -84,27 +87,27 @@ export function emptyStore(infos) {
  * From a case's forecast paths (`[n, m, t_0…t_{n−1}, x, y, z, …]`, the core's
  * `forecastPaths`): the latest path issued at or before `time` (s), as `{ t, xs, ys, zs }`,
  * or null (none yet, or no forecasts).
- * @param {ArrayLike<number> | null} fp
+ * @param {ArrayLike<number> | null} paths
  * @param {number} time
  */
-export function forecastAt(fp, time) {
-  if (!fp || fp.length < 2 || !(fp[0] > 0)) return null;
-  const n = fp[0];
-  const m = fp[1];
+export function forecastAt(paths, time) {
+  if (!paths || paths.length < 2 || !(paths[0] > 0)) return null;
+  const n = paths[0];
+  const m = paths[1];
   let i = -1;
   // Issue times increase: the last one ≤ time (a hair of rounding allowed).
-  for (let j = 0; j < n; j++) if (fp[2 + j] <= time + 1e-9) i = j; else break;
+  for (let j = 0; j < n; j++) if (paths[2 + j] <= time + 1e-9) i = j; else break;
   if (i < 0) return null;
   const base = 2 + n + 3 * m * i;
   const xs = new Array(m);
   const ys = new Array(m);
   const zs = new Array(m);
   for (let j = 0; j < m; j++) {
-    xs[j] = fp[base + 3 * j];
-    ys[j] = fp[base + 3 * j + 1];
-    zs[j] = fp[base + 3 * j + 2];
+    xs[j] = paths[base + 3 * j];
+    ys[j] = paths[base + 3 * j + 1];
+    zs[j] = paths[base + 3 * j + 2];
   }
-  return { t: fp[2 + i], xs, ys, zs };
+  return { t: paths[2 + i], xs, ys, zs };
 }
 
 function append(dst, src) {
@@ -121,14 +124,14 @@ export function appendHistory(store, infos, h) {
     append(store.q[i], h.q[i]);
     append(store.y[i], h.y[i]);
   }
-  if (h.tt) for (let k = 0; k < 9; k++) append(store.tt[k], h.tt[k]);
+  if (h.thetaTrue) for (let k = 0; k < 9; k++) append(store.thetaTrue[k], h.thetaTrue[k]);
   infos.forEach((info, c) => {
     const d = h.cases[info.number];
     if (!d) return;
     for (let i = 0; i < 6; i++) append(store.w[c][i], d.w[i]);
-    for (let k = 0; k < 9; k++) append(store.th[c][k], d.th[k]);
+    for (let k = 0; k < 9; k++) append(store.thetaHat[c][k], d.thetaHat[k]);
     for (const name of info.theory) append(store.theory[c][name], d.theory[name]);
-    if (d.fp) store.fp[c] = d.fp;
+    if (d.forecastPaths) store.forecastPaths[c] = d.forecastPaths;
   });
   store.n = store.t.length;
 }
@@ -163,12 +166,12 @@ export function digestStore(store) {
   store.q.forEach(eat);
   store.y.forEach(eat);
   // The true Θ(t) only when it changes (an empty series would change every digest).
-  (store.tt ?? []).forEach((a) => a.length && eat(a));
+  (store.thetaTrue ?? []).forEach((a) => a.length && eat(a));
   store.w.forEach((c) => c.forEach(eat));
-  store.th.forEach((c) => c.forEach(eat));
+  store.thetaHat.forEach((c) => c.forEach(eat));
   store.theory.forEach((c) => Object.keys(c).sort().forEach((k) => eat(c[k])));
   // The forecast paths only when there are (a run without forecasts keeps its digest).
-  (store.fp ?? []).forEach((a) => a?.[0] > 0 && eat(a));
+  (store.forecastPaths ?? []).forEach((a) => a?.[0] > 0 && eat(a));
   return h1.toString(16).padStart(8, '0') + h2.toString(16).padStart(8, '0');
 }
 
@@ -195,11 +198,6 @@ export function caseStyles(infos) {
 /** The dash pattern of each case, by its position in caseInfo: `{ [number]: number[] }`. */
 export function caseDashes(infos) {
   return Object.fromEntries(infos.map((info, i) => [info.number, CASE_DASHES[i % CASE_DASHES.length]]));
-}
-
-/** Numbers of the cases enabled in `scenario`, in caseInfo order. */
-export function enabledCases(scenario, infos) {
-  return infos.filter((i) => scenario.cases?.[i.key]?.enabled).map((i) => i.number);
 }
 
 /**

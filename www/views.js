@@ -239,8 +239,8 @@ export function drawAll(state) {
   }
   if (visible(state, 'theta')) {
     // The truth: Θ(t) when the drone's parameters change (plant.events), else the constant.
-    const truth = (k) => (store.tt?.[k]?.length ? padded(store.tt[k], n) : new Array(n).fill(state.theta[k]));
-    plots.theta.forEach((p, k) => p.setData(t, [...cols((c) => padded(store.th[c][k], n)), truth(k)]));
+    const truth = (k) => (store.thetaTrue?.[k]?.length ? padded(store.thetaTrue[k], n) : new Array(n).fill(state.theta[k]));
+    plots.theta.forEach((p, k) => p.setData(t, [...cols((c) => padded(store.thetaHat[c][k], n)), truth(k)]));
   }
   if (visible(state, 'errors')) {
     plots.errors[0].setData(t, errorNorms(store, 0));
@@ -248,8 +248,8 @@ export function drawAll(state) {
     const positive = (a) => padded(Array.prototype.map.call(a, (v) => (v > 0 ? v : null)), n);
     let next = 2;
     for (const num of plots.bounds) {
-      const th = store.theory[state.cases.indexOf(num)];
-      plots.errors[next++].setData(t, [positive(th.E_norm), positive(th.mu1)]);
+      const theory = store.theory[state.cases.indexOf(num)];
+      plots.errors[next++].setData(t, [positive(theory.E_norm), positive(theory.mu1)]);
     }
     plots.errors[next].setData(t, cols((c) => positive(store.theory[c].lyapunov)));
   }
@@ -328,7 +328,7 @@ function drawPath(state) {
   const dashes = caseDashes(state.infos);
   const now = store.n ? store.t[store.n - 1] : -Infinity;
   const ghosts = state.cases.flatMap((num, c) => {
-    const f = state.view.hidden.includes(num) ? null : forecastAt(store.fp?.[c], now);
+    const f = state.view.hidden.includes(num) ? null : forecastAt(store.forecastPaths?.[c], now);
     return f ? [{ label: `${styles[num].name} forecast from t = ${f.t} s`, color: `${styles[num].color}b3`, dash: [6, 4], xs: f.xs, ys: f.ys, zs: f.zs, width: 2.2, marker: 'ring', issued: f.t }] : [];
   });
   state.ghosts = ghosts.map((g) => g.label);

@@ -27,7 +27,7 @@ function history(n, nums, tag, { drone = true, short = {} } = {}) {
     const info = INFOS.find((i) => i.number === num);
     h.cases[num] = {
       w: [0, 1, 2, 3, 4, 5].map((i) => cut(series(100 * num + i), num)),
-      th: Array.from({ length: 9 }, (_, k) => cut(series(100 * num + 20 + k), num)),
+      thetaHat: Array.from({ length: 9 }, (_, k) => cut(series(100 * num + 20 + k), num)),
       theory: Object.fromEntries(info.theory.map((name, j) => [name, cut(series(100 * num + 40 + j), num)])),
     };
   }
@@ -61,7 +61,7 @@ test('mergeResults puts each case from its part, in the given order, and the dro
   assert.equal(store.w[0][0][0], 100);
   assert.equal(store.w[1][0][0], 200);
   assert.equal(store.w[2][0][0], 300);
-  assert.equal(store.th[2][8][4], 328.004);
+  assert.equal(store.thetaHat[2][8][4], 328.004);
   assert.deepEqual(Object.keys(store.theory[0]), ['lyapunov', 'E_norm', 'mu1']);
   assert.deepEqual(report.cases.map((c) => c.case), [1, 2, 3]);
   assert.equal(report.time, 100);
@@ -193,7 +193,7 @@ test('appendHistory: incremental chunks give the same store as one read', () => 
     y: h2.y.map((a) => a.slice(from, to)),
     cases: Object.fromEntries(Object.entries(h2.cases).map(([k, c]) => [k, {
       w: c.w.map((a) => a.slice(from, to)),
-      th: c.th.map((a) => a.slice(from, to)),
+      thetaHat: c.thetaHat.map((a) => a.slice(from, to)),
       theory: Object.fromEntries(Object.entries(c.theory).map(([n, a]) => [n, a.slice(from, to)])),
     }])),
   });
