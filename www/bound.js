@@ -66,6 +66,25 @@ export class BoundSlot {
     }
   }
 
+  /**
+   * Makes the bound follow the report on display: computed for a run at its horizon,
+   * cancelled for a partial one (play, step, stop). A worker run's report is that of the
+   * scenario it finished with (`state.lastRun`; after a Stop the previous run stays on
+   * display, stale); the main-thread Playground's is that of the current scenario. Nothing
+   * shows the bound in an embed without the tables: not computed then.
+   */
+  follow() {
+    const s = this.state;
+    const r = s.report;
+    if (!r || !r.done) {
+      if (s.bound || this.busy) this.cancel();
+      return;
+    }
+    if (s.bound?.report === r || !s.view.plots.includes('tables')) return;
+    const scenario = s.lastRun?.report === r ? s.lastRun.scenario : s.source === 'pg' ? s.scenario : null;
+    if (scenario) this.request(scenario, r);
+  }
+
   /** Computes the bound of `report`, a finished run of `scenario`. */
   request(scenario, report) {
     this.cancel();

@@ -51,6 +51,15 @@ export function coreError(e) {
   return { message: String(e?.message ?? e), field: typeof e?.field === 'string' ? e.field : null, kind: e?.kind ?? null };
 }
 
+/**
+ * Whether `e` is a trap of the WebAssembly module (a panic, out of memory, a bad access):
+ * after one its instance may be unusable (recover.js).
+ * @param {unknown} e
+ */
+export function isTrap(e) {
+  return e instanceof WebAssembly.RuntimeError || /RuntimeError|unreachable|out of memory|memory access out of bounds/i.test(String(e?.message ?? e));
+}
+
 // ------------------------------------------------------------- report
 
 /**

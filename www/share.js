@@ -17,6 +17,28 @@ export function linkFor(scenario, presets, query = new URLSearchParams(location.
 }
 
 /**
+ * Wires the "Copy link" button: copies the short link of the current scenario (also kept in
+ * the button's `data-link`); where the clipboard is refused, `say(text)` shows the link.
+ * @param {HTMLButtonElement} button
+ * @param {() => { scenario: object, presets: object[] }} get
+ * @param {(text: string) => void} say
+ */
+export function setupCopyLink(button, get, say) {
+  button.addEventListener('click', async () => {
+    const { scenario, presets } = get();
+    const link = linkFor(scenario, presets);
+    button.dataset.link = link;
+    try {
+      await navigator.clipboard.writeText(link);
+      button.textContent = 'Link copied';
+    } catch {
+      say(`Copy this link: ${link}`);
+    }
+    setTimeout(() => { button.textContent = 'Copy link'; }, 1500);
+  });
+}
+
+/**
  * Wires the "Embed" button: a dialog with a checkbox per panel and the iframe snippet
  * (800×600, `?embed=1&plots=…` and the short link of the current scenario).
  * @param {HTMLButtonElement} button

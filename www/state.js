@@ -11,6 +11,18 @@ export function createState() {
     scenario: null,
     /** The last scenario that ran to the horizon (where a trap of the core goes back to). */
     lastGood: null,
+    /**
+     * The last run to the horizon, `{ report, scenario }`: the report and the scenario it is
+     * of (a worker run's report may be of an earlier scenario than `scenario` after a Stop),
+     * for Table II's bound (bound.js `follow`).
+     */
+    lastRun: null,
+    /**
+     * Traps of the core since the last run that reached its horizon (recover.js): from the
+     * third on the page goes back to the paper's preset rather than `lastGood`; after the
+     * fifth it stops trying.
+     */
+    traps: 0,
     /** Whether it is the paper's scenario (the paper's values shown in brackets). */
     isPaper: false,
     /** `caseInfo()` of every registered case, and `labels()`, from the core. */
@@ -53,7 +65,29 @@ export function createState() {
     path: null,
     /** The forecast ghost curves on the 3-D path as last drawn (their labels). */
     ghosts: [],
+    /** The number in the next control's element id (`c0`, `c1`, …; controls.js): ids stay unique across re-renders. */
+    nextControlId: 0,
+    /** The seed sweep's Web Worker while a sweep runs (sweep.js), else null. */
+    sweepWorker: null,
+    /** The drone family's Web Worker while a family runs (family.js), else null. */
+    familyWorker: null,
   });
+}
+
+let registered = null;
+
+/**
+ * Makes `state` the page's state for code outside the page's modules that reads it: the
+ * end-to-end test's hook (test-hook.js, never loaded by the page). main.js calls it once.
+ * @param {object} state from `createState()`
+ */
+export function registerPageState(state) {
+  registered = state;
+}
+
+/** The state given to `registerPageState` (null before). */
+export function pageState() {
+  return registered;
 }
 
 // ------------------------------------------------------------- store

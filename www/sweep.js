@@ -5,16 +5,14 @@ import { renderSweep } from './tables.js';
 const $ = (id) => document.getElementById(id);
 
 /**
- * Wires the sweep panel. `getScenario()` gives the scenario to sweep, `labels` the core's
- * labels (θ names).
- * @param {{ getScenario: () => object, labels: object }} opts
+ * Wires the sweep panel: it sweeps `state.scenario` (the one in effect when Run sweep is
+ * pressed), its worker in `state.sweepWorker` while it runs; `state.labels` names the θ.
+ * @param {object} state from `createState()`
  */
-export function setupSweep({ getScenario, labels }) {
-  let worker = null;
-
+export function setupSweep(state) {
   const stop = (status) => {
-    worker?.terminate();
-    worker = null;
+    state.sweepWorker?.terminate();
+    state.sweepWorker = null;
     $('btn-sweep').disabled = false;
     $('btn-sweep-stop').disabled = true;
     if (status) $('sweep-status').textContent = status;
@@ -31,7 +29,9 @@ export function setupSweep({ getScenario, labels }) {
     const seeds = Array.from({ length: n }, (_, i) => first + i);
     let done = 0;
     const t0 = performance.now();
-    worker = new Worker(new URL('./sweep-worker.js', import.meta.url), { type: 'module' });
+    const { labels } = state;
+    const worker = new Worker(new URL('./sweep-worker.js', import.meta.url), { type: 'module' });
+    state.sweepWorker = worker;
     $('btn-sweep').disabled = true;
     $('btn-sweep-stop').disabled = false;
     $('sweep-progress').value = 0;
@@ -51,7 +51,7 @@ export function setupSweep({ getScenario, labels }) {
       }
     };
     worker.onerror = (e) => stop(`sweep failed: ${e.message}`);
-    worker.postMessage({ scenario: getScenario(), seeds });
+    worker.postMessage({ scenario: state.scenario, seeds });
   };
 
   $('btn-sweep').addEventListener('click', start);

@@ -29,6 +29,12 @@ export function renderMessages(state) {
   for (const m of state.messages.run) add('warn', m);
 }
 
+/** Shows `text` as the page's message about the core or a download (`state.messages.core`). */
+export function showMessage(state, text) {
+  state.messages.core = text;
+  renderMessages(state);
+}
+
 /** The "stale" marker over the plots and tables (`state.stale`: why, or null). */
 export function showStale(state) {
   const note = $('stale-note');
@@ -302,7 +308,6 @@ function drawForecast(state) {
   p.setData(hs, arrays);
 }
 
-/** Updates the line under the tables (the bound's progress). */
 /** Updates the line under the tables (the bound's progress). */
 export function drawBoundNote(state) {
   if (state.report && visible(state, 'tables')) renderBoundNote($('bound-status'), state.report, state.bound);

@@ -49,9 +49,28 @@ after(async () => {
   server?.kill();
 });
 
+/**
+ * Runs in every page and frame the test opens, before any of its scripts: collects the
+ * page's Content-Security-Policy violations from its first moment and, in the playground,
+ * loads the test hook (www/test-hook.js, which the page itself never loads) that defines
+ * the rest of `globalThis.cloeTest`.
+ */
+function testHook(base) {
+  const hook = (globalThis.cloeTest = { cspViolations: [] });
+  document.addEventListener('securitypolicyviolation', (e) => hook.cspViolations.push(`${e.violatedDirective}: ${e.blockedURI}`));
+  if (location.pathname.startsWith(base)) import(new URL('test-hook.js', location.href).href);
+}
+
+/** A fresh page with the test hook. */
+async function newPage(viewport) {
+  const page = await browser.newPage({ viewport });
+  await page.addInitScript(testHook, BASE);
+  return page;
+}
+
 /** Opens `url` in a fresh page; collects console errors and foreign requests. */
 async function open(url, viewport = { width: 1400, height: 900 }) {
-  const page = await browser.newPage({ viewport });
+  const page = await newPage(viewport);
   const problems = [];
   page.on('console', (m) => { if (m.type() === 'error' || m.type() === 'warning') problems.push(`console ${m.type()}: ${m.text()}`); });
   page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
@@ -683,7 +702,7 @@ test('the page runs and embeds under its Content-Security-Policy with no violati
   assert.deepEqual(problems, []);
   await page.close();
   // Embedded in another page, as the README's iframe snippet does.
-  const host = await browser.newPage({ viewport: { width: 900, height: 700 } });
+  const host = await newPage({ width: 900, height: 700 });
   const hostProblems = [];
   host.on('console', (m) => { if (m.type() === 'error') hostProblems.push(m.text()); });
   await host.setContent(`<iframe src="${origin}${BASE}?embed=1&plots=path,theta" width="800" height="600" style="border:0"></iframe>`);
