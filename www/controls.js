@@ -17,8 +17,6 @@ const CHANNELS = [
   ['tau_psi', 'τψ'],
 ];
 
-let uid = 0;
-
 function el(tag, attrs = {}, ...children) {
   const e = document.createElement(tag);
   for (const [k, v] of Object.entries(attrs)) {
@@ -68,20 +66,48 @@ const CASE_FIELDS = {
  * `label` name the edited control (`label` in words, with its section); a text that is not a
  * finite number is passed as `next = null` and `text`. The JSON editor calls
  * `onChange(next, { structural: true, editor: true })`. `ctx.infos` (caseInfo) and
- * `ctx.labels` (θ and coordinate names) come from the core. Open sections stay open.
+ * `ctx.labels` (θ and coordinate names) come from the core; `ctx.nextControlId` numbers the
+ * controls' ids. Open sections stay open.
  * @param {HTMLElement} root
  * @param {object} scenario
  * @param {Function} onChange
- * @param {{ infos: object[], labels: object, scenario: object }} ctx
+ * @param {{ infos: object[], labels: object, scenario: object, presets: object[], nextControlId: number }} ctx the page's state
  */
 export function renderControls(root, scenario, onChange, ctx) {
-  const { infos, labels } = ctx;
-  const THETA = labels.theta.map((t) => `${t.symbol} ${t.name}`);
-  const COORD = labels.coords.map((c) => c.name);
   const s = structuredClone(scenario);
+  const h = controlKit(root, s, onChange, ctx);
+  root.replaceChildren();
+  // Built in page order (the controls' ids are numbered in it).
+  root.append(
+    el('h2', { class: 'controls-title', text: 'Scenario controls' }),
+    runSection(h),
+    droneSection(s, h),
+    yawSection(s, h),
+    noiseSection(h),
+    excitationSection(s, h),
+    initialEstimateSection(s, h),
+    // The drone's parameter changes, the forecasts, the intent-change alarm and the intent
+    // change (reference.switch) (extras.js).
+    ...extraSections(s, h),
+    ...caseSections(s, h),
+    jsonSection(root, s, h),
+  );
+  syncEditor(root, s, { force: true });
+}
+
+/**
+ * The helpers every section is built with (extras.js's too), for the scenario `s` (a copy of
+ * the one shown) in `root`: `el`; `number(path, label, opts)`, `vector(path, labels, opts)`
+ * and `checkbox(path, label, opts)`, fields that edit `path`; `section(title, open,
+ * ...children)`, a collapsible section that stays open across re-renders; `help(text)`;
+ * `edit(mutate, meta)`, an edit of a copy of the scenario in effect handed to `onChange`;
+ * `uid()`, the next control id's number; `THETA` and `COORD`, the parameters' and the
+ * coordinates' names; `ctx` and `onChange` as given.
+ */
+function controlKit(root, s, onChange, ctx) {
   const wasOpen = new Set([...root.querySelectorAll('details[open] > summary')].map((e) => e.textContent));
   const fresh = root.childElementCount === 0;
-  root.replaceChildren();
+  const uid = () => ctx.nextControlId++;
   const edit = (mutate, meta = {}) => {
     const next = structuredClone(ctx.scenario ?? s);
     mutate(next);
@@ -91,7 +117,7 @@ export function renderControls(root, scenario, onChange, ctx) {
   // `scenario`: where the shown value is read (default: the scenario); `fill`: a field the
   // normalized scenario leaves out at its defaults (extras.js), filled in before the edit.
   const number = (path, label, { step = 'any', title, full = label, scenario: view = s, fill } = {}) => {
-    const id = `c${uid++}`;
+    const id = `c${uid()}`;
     // type=text keeps what was typed on screen (a number input empties letters and 1e309).
     const input = el('input', { id, type: 'text', 'data-path': path, 'data-label': full, title, inputmode: 'decimal', autocomplete: 'off', spellcheck: 'false' });
     if (full !== label) input.setAttribute('aria-label', full);
@@ -113,7 +139,7 @@ export function renderControls(root, scenario, onChange, ctx) {
   };
 
   const checkbox = (path, label, { scenario: view = s, fill, then } = {}) => {
-    const id = `c${uid++}`;
+    const id = `c${uid()}`;
     const input = el('input', { id, type: 'checkbox', 'data-path': path, 'data-label': label });
     input.checked = !!getPath(view, path);
     input.addEventListener('change', () => edit((o) => {
@@ -131,57 +157,64 @@ export function renderControls(root, scenario, onChange, ctx) {
   };
 
   const help = (text) => el('p', { class: 'help', text });
+  const THETA = ctx.labels.theta.map((t) => `${t.symbol} ${t.name}`);
+  const COORD = ctx.labels.coords.map((c) => c.name);
+  return { el, number, vector, checkbox, section, help, edit, onChange, uid, ctx, THETA, COORD };
+}
 
-  root.appendChild(el('h2', { class: 'controls-title', text: 'Scenario controls' }));
-  // Run.
-  root.appendChild(
-    section('Run', true,
-      number('seed', 'Noise seed', { step: '1' }),
-      number('horizon', 'Horizon (s)'),
-      number('dt', 'Step dt (s)'),
-      number('metrics_start', 'Metrics from t ≥ (s)'),
-      help('Changing a control re-runs the scenario to the horizon: a case’s own control re-runs only that case.'),
-    ),
+/** A `<select>` of `options` (`[value, text]`) with its label, for the field `path`. */
+function choice(h, path, label, options, value) {
+  const id = `c${h.uid()}`;
+  const select = el('select', { id, 'data-path': path }, ...options.map(([v, text]) => el('option', { value: v, text })));
+  select.value = value;
+  return { select, field: el('div', { class: 'field' }, el('label', { for: id, text: label }), select) };
+}
+
+function runSection({ number, section, help }) {
+  return section('Run', true,
+    number('seed', 'Noise seed', { step: '1' }),
+    number('horizon', 'Horizon (s)'),
+    number('dt', 'Step dt (s)'),
+    number('metrics_start', 'Metrics from t ≥ (s)'),
+    help('Changing a control re-runs the scenario to the horizon: a case’s own control re-runs only that case.'),
   );
+}
 
-  root.appendChild(droneSection(s, { number, checkbox, section, help, edit, ctx }));
-
-  // Yaw reference.
-  const yawBox = el('div');
-  const yawId = `c${uid++}`;
-  const yawSel = el('select', { id: yawId, 'data-path': 'reference.yaw' },
-    el('option', { value: 'constant', text: 'constant' }),
-    el('option', { value: 'sine', text: 'sine' }));
+/** The yaw reference ψᵈ: constant or a sine, and its numbers. */
+function yawSection(s, h) {
+  const { number, section, help, edit } = h;
+  const box = el('div');
   const isSine = s.reference.yaw && typeof s.reference.yaw === 'object' && 'sine' in s.reference.yaw;
-  yawSel.value = isSine ? 'sine' : 'constant';
-  yawSel.addEventListener('change', () => edit((o) => {
-    o.reference.yaw = yawSel.value === 'sine'
+  const { select, field } = choice(h, 'reference.yaw', 'ψᵈ', [['constant', 'constant'], ['sine', 'sine']], isSine ? 'sine' : 'constant');
+  select.addEventListener('change', () => edit((o) => {
+    o.reference.yaw = select.value === 'sine'
       ? { sine: { amplitude: 0.5, period: 10, phase: 0, offset: 0 } }
       : { constant: 0 };
   }, { structural: true }));
-  yawBox.appendChild(el('div', { class: 'field' }, el('label', { for: yawId, text: 'ψᵈ' }), yawSel));
+  box.appendChild(field);
   if (isSine) {
     for (const [k, l] of [['amplitude', 'amplitude (rad)'], ['period', 'period (s)'], ['phase', 'phase (rad)'], ['offset', 'offset (rad)']]) {
-      yawBox.appendChild(number(`reference.yaw.sine.${k}`, l, { full: `ψᵈ sine ${l}` }));
+      box.appendChild(number(`reference.yaw.sine.${k}`, l, { full: `ψᵈ sine ${l}` }));
     }
   } else {
-    yawBox.appendChild(number('reference.yaw.constant', 'value (rad)', { full: 'ψᵈ constant (rad)' }));
+    box.appendChild(number('reference.yaw.constant', 'value (rad)', { full: 'ψᵈ constant (rad)' }));
   }
-  root.appendChild(section('Yaw reference ψᵈ', false, yawBox,
-    help('With ψᵈ = 0 and no yaw excitation, θ5…θ8 have no effect on the outputs.')));
+  return section('Yaw reference ψᵈ', false, box,
+    help('With ψᵈ = 0 and no yaw excitation, θ5…θ8 have no effect on the outputs.'));
+}
 
-  // Noise.
-  root.appendChild(
-    section('Measurement noise', false,
-      help('Mean absolute value per coordinate (Gaussian, σ = mean·√(π/2)).'),
-      el('h3', { text: 'on q (m, rad)' }),
-      vector('noise.position_mean_abs', COORD, { prefix: 'noise on q: ' }),
-      el('h3', { text: 'on q̇ (m/s, rad/s), Case 1 only' }),
-      vector('noise.velocity_mean_abs', COORD, { prefix: 'noise on q̇: ' }),
-    ),
+function noiseSection({ vector, section, help, COORD }) {
+  return section('Measurement noise', false,
+    help('Mean absolute value per coordinate (Gaussian, σ = mean·√(π/2)).'),
+    el('h3', { text: 'on q (m, rad)' }),
+    vector('noise.position_mean_abs', COORD, { prefix: 'noise on q: ' }),
+    el('h3', { text: 'on q̇ (m/s, rad/s), Case 1 only' }),
+    vector('noise.velocity_mean_abs', COORD, { prefix: 'noise on q̇: ' }),
   );
+}
 
-  // Excitation.
+/** The excitation η: per channel its list of sines, each removable, and a button to add one. */
+function excitationSection(s, { number, section, edit }) {
   const ex = el('div');
   for (const [key, name] of CHANNELS) {
     const list = s.excitation[key] || [];
@@ -203,44 +236,47 @@ export function renderControls(root, scenario, onChange, ctx) {
     table.appendChild(add);
     ex.appendChild(table);
   }
-  root.appendChild(section('Excitation η', false, ex));
+  return section('Excitation η', false, ex);
+}
 
-  // Initial estimate.
+/** What a new Θ̂(0) of each kind starts from. */
+const INITIAL_ESTIMATES = {
+  values: { values: [0.9, 0.09, 35, 35, 17.6, -0.5, 0.5, 0, 4.9] },
+  // A guess of the drone (the paper's drone 20 % heavier, 30 % more inertia).
+  physical: { physical: { mass: 0.672, drag: 0.12, ixx: 0.0185, iyy: 0.0185, izz: 0.0369, g: 9.81 } },
+  scale: { scale: 0.5 },
+};
+
+/** The initial estimate Θ̂(0): a scale of the true Θ, its values, or a prior of the drone. */
+function initialEstimateSection(s, h) {
+  const { number, vector, section, edit, THETA } = h;
   const ie = el('div');
-  const ieId = `c${uid++}`;
-  const ieSel = el('select', { id: ieId, 'data-path': 'initial_estimate' },
-    el('option', { value: 'scale', text: 'scale × Θ' }),
-    el('option', { value: 'values', text: 'values' }),
-    el('option', { value: 'physical', text: 'prior (physical)' }));
-  const ieKind = ['values', 'physical'].find((k) => s.initial_estimate && k in s.initial_estimate) ?? 'scale';
-  ieSel.value = ieKind;
-  ieSel.addEventListener('change', () => edit((o) => {
-    o.initial_estimate = {
-      values: { values: [0.9, 0.09, 35, 35, 17.6, -0.5, 0.5, 0, 4.9] },
-      // A guess of the drone (the paper's drone 20 % heavier, 30 % more inertia).
-      physical: { physical: { mass: 0.672, drag: 0.12, ixx: 0.0185, iyy: 0.0185, izz: 0.0369, g: 9.81 } },
-      scale: { scale: 0.5 },
-    }[ieSel.value];
+  const kind = ['values', 'physical'].find((k) => s.initial_estimate && k in s.initial_estimate) ?? 'scale';
+  const { select, field } = choice(h, 'initial_estimate', 'Θ̂(0)', [['scale', 'scale × Θ'], ['values', 'values'], ['physical', 'prior (physical)']], kind);
+  select.addEventListener('change', () => edit((o) => {
+    o.initial_estimate = structuredClone(INITIAL_ESTIMATES[select.value]);
   }, { structural: true }));
-  ie.appendChild(el('div', { class: 'field' }, el('label', { for: ieId, text: 'Θ̂(0)' }), ieSel));
-  if (ieKind === 'values') {
+  ie.appendChild(field);
+  if (kind === 'values') {
     ie.appendChild(vector('initial_estimate.values', THETA, { prefix: 'Θ̂(0) ' }));
-  } else if (ieKind === 'physical') {
+  } else if (kind === 'physical') {
     for (const [k, l] of [['mass', 'mass (kg)'], ['drag', 'drag A (kg/s)'], ['ixx', 'Ixx (kg m²)'], ['iyy', 'Iyy (kg m²)'], ['izz', 'Izz (kg m²)'], ['g', 'g (m/s²)']]) {
       ie.appendChild(number(`initial_estimate.physical.${k}`, l, { full: `prior ${l}` }));
     }
   } else {
     ie.appendChild(number('initial_estimate.scale', 'scale', { full: 'Θ̂(0) scale × Θ' }));
   }
-  root.appendChild(section('Initial estimate Θ̂(0)', false, ie));
+  return section('Initial estimate Θ̂(0)', false, ie);
+}
 
-  // The drone's parameter changes, the forecasts, the intent-change alarm and the intent
-  // change (reference.switch) (extras.js).
-  for (const sec of extraSections(s, { el, number, checkbox, section, help, edit, onChange, uid: () => uid++ })) root.appendChild(sec);
-
-  // Cases: enabled, then each numeric vector of the case's settings (9 = per parameter,
-  // 6 = per coordinate); the update law and anything else is edited as JSON.
-  for (const info of infos) {
+/**
+ * One section per case of the scenario: enabled, then each numeric vector of the case's
+ * settings (9 = per parameter, 6 = per coordinate) and each number; the update law and
+ * anything else is edited as JSON.
+ */
+function caseSections(s, { number, vector, checkbox, section, help, ctx, THETA, COORD }) {
+  const out = [];
+  for (const info of ctx.infos) {
     const cfg = s.cases[info.key];
     if (!cfg) continue;
     const path = `cases.${info.key}`;
@@ -253,11 +289,17 @@ export function renderControls(root, scenario, onChange, ctx) {
       else if (typeof value === 'number') parts.push(number(`${path}.${field}`, head, { full: `Case ${info.number} ${head}` }));
     }
     if ('law' in cfg) parts.push(help(`Update-law options beyond the paper (projection, annealing, staged start, …) are edited in “Scenario JSON” under ${path}.law.`));
-    root.appendChild(section(`Case ${info.number}: ${info.name}`, false, ...parts));
+    out.push(section(`Case ${info.number}: ${info.name}`, false, ...parts));
   }
+  return out;
+}
 
-  // Whole scenario as JSON.
-  const taId = `c${uid++}`;
+/**
+ * The whole scenario as JSON: Apply merges only the fields edited there into the scenario in
+ * effect (`applyEdits`), Revert shows the scenario in effect again.
+ */
+function jsonSection(root, s, { section, onChange, uid, ctx }) {
+  const taId = `c${uid()}`;
   const ta = el('textarea', { id: taId, rows: '24', spellcheck: 'false', 'data-path': '', wrap: 'off' });
   const note = el('span', { class: 'help editor-note', id: `${taId}-note`, 'aria-live': 'polite' });
   ta.setAttribute('aria-describedby', note.id);
@@ -278,10 +320,9 @@ export function renderControls(root, scenario, onChange, ctx) {
   });
   const revert = el('button', { type: 'button', id: 'btn-revert-json', text: 'Revert' });
   revert.addEventListener('click', () => syncEditor(root, ctx.scenario ?? s, { force: true }));
-  root.appendChild(section('Scenario JSON', false,
+  return section('Scenario JSON', false,
     el('label', { for: taId, text: 'Full scenario (same format as cloe run --config); the controls and this editor show the same scenario' }),
-    ta, el('div', { class: 'editor-bar' }, apply, revert, note)));
-  syncEditor(root, s, { force: true });
+    ta, el('div', { class: 'editor-bar' }, apply, revert, note));
 }
 
 /** The physical quantities of a drone (`Physical` in the core), with their units. */

@@ -111,9 +111,28 @@ export function renderTables(root, report, { infos, labels, paper, isPaper, boun
   const COORD = labels.coords.map((c) => c.name);
   const figures = (c) => (isPaper ? infos.find((i) => i.number === c.case)?.paper ?? null : null);
   const bracket = (c, v) => (figures(c) ? ` [${v}]` : '');
-  const head2 = ['k', 'true'];
-  for (const c of cases) head2.push(`Case ${c.case} θ̂`, '|Θ̃| %', { text: 'CR σ % (|Θ̃|/σ)', title: BOUND_MEANING });
-  const rows2 = THETA.map((name, k) => {
+  const shown = [
+    table2(report, { THETA, paper, isPaper, bound, figures, bracket }),
+    table3(cases, { COORD, isPaper, figures, bracket }),
+    truthTable(report, COORD),
+    trackingTable(cases, THETA),
+    forecastTable(cases),
+    alarmTable(cases),
+    excitationTable(cases, THETA),
+  ];
+  root.replaceChildren(...shown.filter(Boolean));
+}
+
+/**
+ * Table II: per parameter the truth, and per case θ̂, |Θ̃| % (the paper's in brackets) and the
+ * Cramér–Rao column. `figures(c)`: the paper's figures of case `c` when shown, `bracket(c, v)`:
+ * `v` in brackets when they are.
+ */
+function table2(report, { THETA, paper, isPaper, bound, figures, bracket }) {
+  const cases = report.cases;
+  const head = ['k', 'true'];
+  for (const c of cases) head.push(`Case ${c.case} θ̂`, '|Θ̃| %', { text: 'CR σ % (|Θ̃|/σ)', title: BOUND_MEANING });
+  const rows = THETA.map((name, k) => {
     const truth = cases[0]?.theta_true[k] ?? paper.theta_true[k];
     // A zero truth has no relative error: the core gives 100 × the absolute error (like the paper).
     const r = [cell('th', truth === 0 ? `${name} (% = 100 × |θ̂ − θ|)` : name), cell('td', fmt(truth))];
@@ -126,26 +145,46 @@ export function renderTables(root, report, { infos, labels, paper, isPaper, boun
     }
     return r;
   });
-  const head3 = ['ē', ...cases.map((c) => `Case ${c.case}`)];
-  const rows3 = COORD.map((n, i) => [
+  return table(`Table II: estimates at t = ${report.time.toFixed(2)} s; |Θ̃| % = 100·|θ̂ − θ|/|θ|${isPaper ? ' (paper in brackets)' : ''}; CR σ: the Cramér–Rao bound`, head, rows);
+}
+
+/** Table III: per coordinate each case's mean |q measured − w| (the paper's in brackets). */
+function table3(cases, { COORD, isPaper, figures, bracket }) {
+  const head = ['ē', ...cases.map((c) => `Case ${c.case}`)];
+  const rows = COORD.map((n, i) => [
     cell('th', `e${i + 1} ${n}`),
     ...cases.map((c) => cell('td', c.mean_abs_error[i].toFixed(4) + bracket(c, figures(c)?.table3[i].toFixed(4)))),
   ]);
-  // Whole run, then the second half (the core's samples at t ≥ horizon/2: past the initial
-  // transient; '–' until the run gets there or for a case stopped before it).
+  return table(`Table III: mean |q measured − w|${isPaper ? ' (paper in brackets)' : ''}`, head, rows);
+}
+
+/**
+ * Against the true state: per coordinate the noise's RMS and each case's RMS(w − q true) with
+ * its ratio to the noise, over the whole run, then over the second half (the core's samples
+ * at t ≥ horizon/2: past the initial transient; '–' until the run gets there or for a case
+ * stopped before it).
+ */
+function truthTable(report, COORD) {
+  const cases = report.cases;
   const half = report.horizon / 2;
   const ratioCell = (rms, a) => cell('td', `${rms.toFixed(4)} (${a == null ? 'n/a' : a.toFixed(3)})`, a == null ? '' : a < 1 ? 'good' : 'poor');
-  const headA = ['RMS(w − q true)', 'noise RMS', ...cases.map((c) => `Case ${c.case} (ratio)`),
+  const head = ['RMS(w − q true)', 'noise RMS', ...cases.map((c) => `Case ${c.case} (ratio)`),
     ...cases.map((c) => ({ text: `Case ${c.case}, t ≥ ${+half.toFixed(2)} s`, title: 'The same over the second half of the run (t ≥ horizon/2), past the initial transient' }))];
-  const rowsA = COORD.map((n, i) => [
+  const rows = COORD.map((n, i) => [
     cell('th', n),
     cell('td', (cases[0]?.rms_noise[i] ?? 0).toFixed(4)),
     ...cases.map((c) => ratioCell(c.rms_error_vs_truth[i], c.noise_attenuation[i])),
     ...cases.map((c) => (c.samples_late > 0 ? ratioCell(c.rms_error_vs_truth_late[i], c.noise_attenuation_late[i]) : cell('td', '–'))),
   ]);
+  return table('Against the true state; ratio < 1: the model beats the sensors', head, rows);
+}
+
+/** The persistent excitation (the paper's Lemma 1) of the cases that report it, or null. */
+function excitationTable(cases, THETA) {
   const ex = cases.filter((c) => c.excitation);
-  const headE = ['θ', ...ex.map((c) => `Case ${c.case}: e-folds (indep.)`)];
-  const rowsE = THETA.map((name, k) => [
+  if (!ex.length) return null;
+  const head = ['θ', ...ex.map((c) => `Case ${c.case}: e-folds (indep.)`)];
+  const rows = THETA.map((name, k) => [
     cell('th', name),
     ...ex.map((c) => {
       const e = c.excitation;
@@ -153,42 +192,33 @@ export function renderTables(root, report, { infos, labels, paper, isPaper, boun
       return cell('td', `${eff >= 1e-3 && eff < 1e4 ? eff.toFixed(3) : eff.toExponential(1)} (${e.independent[k].toFixed(2)})${e.excited[k] ? ' ✓' : ''}`, e.excited[k] ? 'good' : 'poor');
     }),
   ]);
-  if (ex.length) {
-    rowsE.push([cell('th', 'cond(Sₙ)'), ...ex.map((c) => cell('td', c.excitation.condition == null ? '∞' : c.excitation.condition.toExponential(2)))]);
-  }
-  const exTable = ex.length
-    ? table(`Persistent excitation (the paper’s Lemma 1), window ending at t = ${ex[0].excitation.t_end.toFixed(0)} s: e-folds Γₖ·Sₖₖ·(1 − R²ₖ) per window, (1 − R²ₖ) in brackets, ✓ = excited (≥ 1 e-fold)`, headE, rowsE)
-    : null;
-  // Forecasts (scenario `forecast`) and intent-change alarms (`alarm`), when the run has them.
+  rows.push([cell('th', 'cond(Sₙ)'), ...ex.map((c) => cell('td', c.excitation.condition == null ? '∞' : c.excitation.condition.toExponential(2)))]);
+  return table(`Persistent excitation (the paper’s Lemma 1), window ending at t = ${ex[0].excitation.t_end.toFixed(0)} s: e-folds Γₖ·Sₖₖ·(1 − R²ₖ) per window, (1 − R²ₖ) in brackets, ✓ = excited (≥ 1 e-fold)`, head, rows);
+}
+
+/** The forecasts' scores (scenario `forecast`) per case and horizon, or null without forecasts. */
+function forecastTable(cases) {
   const fc = cases.filter((c) => c.forecast);
+  if (!fc.length) return null;
   const m = (v) => (v == null ? '–' : v.toFixed(4));
-  const fcTable = fc.length
-    ? table('Forecasts: RMS of the position error ‖p̂ − p‖ (m) of each case’s forecast, of the same inferred state rolled forward with the true Θ, and of the constant-velocity extrapolation q_meas + H·q̇_meas',
-      ['case', 'horizon (s)', 'forecast', 'true Θ', 'constant velocity', 'scored', 'diverged'],
-      fc.flatMap((c) => c.forecast.map((h) => [cell('th', `Case ${c.case}`), cell('td', String(h.horizon_s)),
-        cell('td', m(h.rms_position_m), h.rms_position_m != null && h.rms_position_true_theta_m != null && h.rms_position_m <= 2 * h.rms_position_true_theta_m ? 'good' : 'fair'),
-        cell('td', m(h.rms_position_true_theta_m)), cell('td', m(h.rms_position_constant_velocity_m)),
-        cell('td', String(h.forecasts)), cell('td', String(h.diverged))])))
-    : null;
+  return table('Forecasts: RMS of the position error ‖p̂ − p‖ (m) of each case’s forecast, of the same inferred state rolled forward with the true Θ, and of the constant-velocity extrapolation q_meas + H·q̇_meas',
+    ['case', 'horizon (s)', 'forecast', 'true Θ', 'constant velocity', 'scored', 'diverged'],
+    fc.flatMap((c) => c.forecast.map((h) => [cell('th', `Case ${c.case}`), cell('td', String(h.horizon_s)),
+      cell('td', m(h.rms_position_m), h.rms_position_m != null && h.rms_position_true_theta_m != null && h.rms_position_m <= 2 * h.rms_position_true_theta_m ? 'good' : 'fair'),
+      cell('td', m(h.rms_position_true_theta_m)), cell('td', m(h.rms_position_constant_velocity_m)),
+      cell('td', String(h.forecasts)), cell('td', String(h.diverged))])));
+}
+
+/** The intent-change alarms (scenario `alarm`) per case, or null without the alarm. */
+function alarmTable(cases) {
   const al = cases.filter((c) => c.alarm);
-  const alTable = al.length
-    ? table('Intent-change alarm (scenario “alarm”): alarms on each case’s output error',
-      ['case', 'alarms', 'switch at (s)', 'detection delay (s)', 'false alarms', 'monitored (h)'],
-      al.map((c) => [cell('th', `Case ${c.case}`), cell('td', String(c.alarm.times.length)),
-        cell('td', c.alarm.switch_at == null ? '–' : String(c.alarm.switch_at)),
-        cell('td', c.alarm.detection_delay_s == null ? '–' : c.alarm.detection_delay_s.toFixed(3)),
-        cell('td', String(c.alarm.false_alarms), c.alarm.false_alarms ? 'poor' : 'good'), cell('td', c.alarm.monitored_h.toFixed(3))]))
-    : null;
-  const trTable = trackingTable(cases, THETA);
-  root.replaceChildren(
-    table(`Table II: estimates at t = ${report.time.toFixed(2)} s; |Θ̃| % = 100·|θ̂ − θ|/|θ|${isPaper ? ' (paper in brackets)' : ''}; CR σ: the Cramér–Rao bound`, head2, rows2),
-    table(`Table III: mean |q measured − w|${isPaper ? ' (paper in brackets)' : ''}`, head3, rows3),
-    table('Against the true state; ratio < 1: the model beats the sensors', headA, rowsA),
-    ...(trTable ? [trTable] : []),
-    ...(fcTable ? [fcTable] : []),
-    ...(alTable ? [alTable] : []),
-    ...(exTable ? [exTable] : []),
-  );
+  if (!al.length) return null;
+  return table('Intent-change alarm (scenario “alarm”): alarms on each case’s output error',
+    ['case', 'alarms', 'switch at (s)', 'detection delay (s)', 'false alarms', 'monitored (h)'],
+    al.map((c) => [cell('th', `Case ${c.case}`), cell('td', String(c.alarm.times.length)),
+      cell('td', c.alarm.switch_at == null ? '–' : String(c.alarm.switch_at)),
+      cell('td', c.alarm.detection_delay_s == null ? '–' : c.alarm.detection_delay_s.toFixed(3)),
+      cell('td', String(c.alarm.false_alarms), c.alarm.false_alarms ? 'poor' : 'good'), cell('td', c.alarm.monitored_h.toFixed(3))]));
 }
 
 /** The recovery band of the core's tracking (`RECOVERY_BAND_PCT` in src/tracking.rs). */
