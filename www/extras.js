@@ -1,4 +1,4 @@
-// Controls of the paper's future work (issue 11): the drone's parameter changes
+// Controls of the paper's future work: the drone's parameter changes
 // (`plant.events`), the forecasts (`forecast`), the intent-change detector (`alarm`) and the
 // intent change it detects (`reference.switch`). Built
 // with the helpers of controls.js (the same fields, `data-path` and messages), and, like
@@ -78,8 +78,9 @@ function newEvent(s, kind) {
 }
 
 /**
- * The four sections. `h`: the helpers of `renderControls` (`el`, `number`, `checkbox`,
- * `section`, `help`, `edit`, `onChange`, `uid`).
+ * The four sections. `h`: the helpers every section of the controls is built with
+ * (controls.js `controlKit`: `el`, `number`, `checkbox`, `section`, `help`, `edit`,
+ * `onChange`, `uid`, …).
  * @param {object} s the scenario in effect (a copy)
  * @param {object} h
  * @returns {HTMLElement[]}
