@@ -3,7 +3,7 @@
 //! cannot identify.
 #![allow(clippy::needless_range_loop)]
 
-use cloe_drone::analysis::crlb::{Crlb, bound, trajectory_sensitivity};
+use cloe_drone::analysis::crlb::{CramerRaoBound, bound, trajectory_sensitivity};
 use cloe_drone::inputs::excitation::Excitation;
 use cloe_drone::inputs::noise::Gaussian;
 use cloe_drone::inputs::reference::PositionReference;
@@ -105,7 +105,7 @@ fn the_bound_equals_the_spread_of_an_efficient_estimator() {
 fn the_paper_run_cannot_identify_the_yaw_parameters() {
     let mut s = Scenario::paper();
     s.horizon = 30.0;
-    let c = Crlb::of(&s).unwrap();
+    let c = CramerRaoBound::of(&s).unwrap();
     for b in [&c.positions, &c.full_state] {
         for k in 4..7 {
             assert!(
@@ -133,7 +133,7 @@ fn a_sweep_reports_the_efficiency_against_the_bound() {
     s.horizon = 8.0;
     let seeds = [3, 4, 5];
     let sw = cloe_drone::analysis::sweep::sweep_with_crlb(&s, &seeds, 2, &|_, _| {}).unwrap();
-    let bound = Crlb::of(&s).unwrap();
+    let bound = CramerRaoBound::of(&s).unwrap();
     let theta = s.theta_true();
     for c in &sw.cases {
         let velocity = c.case == 1;
@@ -243,7 +243,7 @@ fn forward_sensitivities_match_trajectory_differences() {
 fn the_bound_in_chunks_equals_the_bound_in_one_go() {
     use cloe_drone::analysis::crlb::FisherRun;
     let s = Scenario::from_json(r#"{"horizon": 2, "seed": 3}"#).unwrap();
-    let whole = Crlb::of(&s).unwrap();
+    let whole = CramerRaoBound::of(&s).unwrap();
     let mut run = FisherRun::new(&s).unwrap();
     let mut chunks = 0;
     while !run.advance(333).unwrap() {

@@ -315,7 +315,7 @@ fn tempered_gauss_newton_reaches_the_cramer_rao_bound_on_the_robust_flight() {
         // Tempering alone: the preset's forgetting keeps P at a 10-s window's covariance.
         gn.stabilized_forgetting = 0.0;
     }
-    let bound = cloe_drone::analysis::crlb::Crlb::of(&s).unwrap();
+    let bound = cloe_drone::analysis::crlb::CramerRaoBound::of(&s).unwrap();
     let mut sim = Simulation::new(s).unwrap();
     sim.run_to_end();
     let mut r = Report::of(&sim);
@@ -351,7 +351,7 @@ fn tempered_gauss_newton_reaches_the_cramer_rao_bound_on_the_robust_flight() {
 #[test]
 fn the_robust_preset_reaches_the_bound_in_every_case() {
     let s = Scenario::preset("robust").unwrap();
-    let bound = cloe_drone::analysis::crlb::Crlb::of(&s).unwrap();
+    let bound = cloe_drone::analysis::crlb::CramerRaoBound::of(&s).unwrap();
     let mut sim = Simulation::new(s).unwrap();
     sim.run_to_end();
     let mut r = Report::of(&sim);

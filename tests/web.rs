@@ -248,7 +248,7 @@ fn report_with_bound_matches_the_native_bound() {
     let mut sim = Simulation::new(Scenario::from_json(json).unwrap()).unwrap();
     sim.run_to_end();
     let mut native = cloe_drone::Report::of(&sim);
-    native.add_crlb(&cloe_drone::analysis::crlb::Crlb::of(sim.scenario()).unwrap());
+    native.add_crlb(&cloe_drone::analysis::crlb::CramerRaoBound::of(sim.scenario()).unwrap());
     let text = |v: JsValue| js_sys::JSON::stringify(&v).unwrap().as_string().unwrap();
     let expect = serde_json::to_string(&native).unwrap();
     let got: serde_json::Value = serde_json::from_str(&text(r)).unwrap();

@@ -49,16 +49,16 @@ pub struct Fisher {
     pub samples: u64,
 }
 
-/// The bound per parameter.
+/// The Cramér–Rao bound from one sensor set (q, or q and q̇), per parameter.
 #[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Bound {
+pub struct SensorBound {
     /// 1-σ bound of θ_k (in θ_k's unit); `None` if θ_k is not identifiable from the run.
     pub sigma: [Option<f64>; P],
     /// Eigenvalues of the scaled information D F D, ascending.
     pub eigenvalues: [f64; P],
 }
 
-impl Bound {
+impl SensorBound {
     /// σ_k as Table II measures errors: in % of |θ_k|, or 100·σ_k where θ_k = 0 (θ8).
     pub fn pct(&self, theta: &Theta) -> [Option<f64>; P] {
         core::array::from_fn(|k| {
@@ -73,13 +73,13 @@ impl Bound {
     }
 }
 
-/// The bound of one run for both sensor sets.
+/// The Cramér–Rao bound of one run, for both sensor sets.
 #[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Crlb {
+pub struct CramerRaoBound {
     /// From q only (what Cases 2 and 3 see).
-    pub positions: Bound,
+    pub positions: SensorBound,
     /// From q and q̇ (what Case 1 sees).
-    pub full_state: Bound,
+    pub full_state: SensorBound,
     /// Samples of the run.
     pub samples: u64,
     /// The Fisher information and Θ it came from (for the bounds given held parameters).
@@ -87,7 +87,7 @@ pub struct Crlb {
     source: Option<Box<(Fisher, Theta)>>,
 }
 
-impl Crlb {
+impl CramerRaoBound {
     /// The bound of a run of scenario `s` (its drone, noise, horizon and dt).
     pub fn of(s: &Scenario) -> Result<Self, ConfigError> {
         let mut run = FisherRun::new(s)?;
@@ -108,8 +108,8 @@ impl Crlb {
     /// The bound of the sensor set a case uses, for an estimator that holds the parameters
     /// `held` at their true values (g known): the bound of the others given those
     /// (the inverse of the information's block of the others), `None` for the held ones.
-    /// Equal to [`Crlb::for_case`] when nothing is held.
-    pub fn for_case_given(&self, measures_velocity: bool, held: &[bool; P]) -> Bound {
+    /// Equal to [`CramerRaoBound::for_case`] when nothing is held.
+    pub fn for_case_given(&self, measures_velocity: bool, held: &[bool; P]) -> SensorBound {
         let plain = self.for_case(measures_velocity);
         match &self.source {
             Some(src) if held.iter().any(|&h| h) => {
@@ -126,7 +126,7 @@ impl Crlb {
     }
 
     /// The bound of the sensor set a case uses.
-    pub fn for_case(&self, measures_velocity: bool) -> &Bound {
+    pub fn for_case(&self, measures_velocity: bool) -> &SensorBound {
         if measures_velocity {
             &self.full_state
         } else {
@@ -385,8 +385,8 @@ impl FisherRun {
     }
 
     /// The bound of the information accumulated so far (the run's, once done).
-    pub fn bound(&self) -> Crlb {
-        Crlb::from_fisher(&self.fisher(), &self.theta)
+    pub fn bound(&self) -> CramerRaoBound {
+        CramerRaoBound::from_fisher(&self.fisher(), &self.theta)
     }
 }
 
@@ -396,7 +396,7 @@ impl FisherRun {
 /// threshold of the unexcited directions is the same), which leaves the others'
 /// eigen-decomposition, and so their σ, that of their own block; the returned eigenvalues
 /// include λ_max once per held parameter.
-pub fn bound_given(f: &[[f64; P]; P], theta: &Theta, held: &[bool; P]) -> Bound {
+pub fn bound_given(f: &[[f64; P]; P], theta: &Theta, held: &[bool; P]) -> SensorBound {
     let d: Theta = theta.map(|t| t.abs().max(1.0));
     let mut fg = [[0.0; P]; P];
     let lmax = SymmetricEigen::new(SMatrix::<f64, P, P>::from_fn(|i, j| d[i] * f[i][j] * d[j]))
@@ -423,7 +423,7 @@ pub fn bound_given(f: &[[f64; P]; P], theta: &Theta, held: &[bool; P]) -> Bound 
 
 /// The bound from a Fisher information `f` of parameters `theta` (see the module
 /// documentation).
-pub fn bound(f: &[[f64; P]; P], theta: &Theta) -> Bound {
+pub fn bound(f: &[[f64; P]; P], theta: &Theta) -> SensorBound {
     let d: Theta = theta.map(|t| t.abs().max(1.0));
     let fnorm = SMatrix::<f64, P, P>::from_fn(|i, j| d[i] * f[i][j] * d[j]);
     let eig = SymmetricEigen::new(fnorm);
@@ -446,5 +446,5 @@ pub fn bound(f: &[[f64; P]; P], theta: &Theta) -> Bound {
     });
     let mut eigenvalues: Theta = core::array::from_fn(|j| eig.eigenvalues[j]);
     eigenvalues.sort_by(f64::total_cmp);
-    Bound { sigma, eigenvalues }
+    SensorBound { sigma, eigenvalues }
 }

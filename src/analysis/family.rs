@@ -260,7 +260,7 @@ pub fn prepare(base: &Scenario, members: &[Member]) -> Result<Vec<Scenario>, Con
 pub fn run_one(
     adapted: &Scenario,
     seed: u64,
-    bound: Option<&crate::analysis::crlb::Crlb>,
+    bound: Option<&crate::analysis::crlb::CramerRaoBound>,
 ) -> Report {
     let mut s = adapted.clone();
     s.seed = seed;
@@ -356,9 +356,9 @@ pub fn run(
     let total = jobs.len() + if crlb { members.len() } else { 0 };
     // A member whose drone cannot be flown (it diverges: the printed controller does not
     // stabilize every drawn drone) gets no bound; its runs report the divergence.
-    let bounds: Option<Vec<Option<crate::analysis::crlb::Crlb>>> = crlb.then(|| {
+    let bounds: Option<Vec<Option<crate::analysis::crlb::CramerRaoBound>>> = crlb.then(|| {
         parallel(&scenarios, threads, &|d, _| progress(d, total), |s| {
-            crate::analysis::crlb::Crlb::of(s).ok()
+            crate::analysis::crlb::CramerRaoBound::of(s).ok()
         })
         .into_iter()
         .map(|(_, b)| b)
@@ -411,7 +411,7 @@ pub struct Stepwise {
     seeds: Vec<u64>,
     crlb: bool,
     /// The settled bounds, of members 0, 1, … in order.
-    bounds: Vec<Option<crate::analysis::crlb::Crlb>>,
+    bounds: Vec<Option<crate::analysis::crlb::CramerRaoBound>>,
     /// The bound in progress (of member `bounds.len()`).
     fisher: Option<crate::analysis::crlb::FisherRun>,
     results: Vec<((usize, u64), Report)>,
@@ -487,7 +487,7 @@ impl Stepwise {
         }
         let pos = i / self.seeds.len();
         if self.crlb && self.bounds.len() == pos {
-            // As `Crlb::of(s).ok()` in `run`, a chunk at a time.
+            // As `CramerRaoBound::of(s).ok()` in `run`, a chunk at a time.
             let settled = match &mut self.fisher {
                 None => match crate::analysis::crlb::FisherRun::new(&self.adapted[pos]) {
                     Ok(f) => {

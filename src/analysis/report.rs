@@ -3,7 +3,7 @@
 //! trajectory against the true, noise-free state, the noise attenuation ratio, the
 //! excitation monitor and the drone's peaks. Formatting lives in [`crate::output`].
 
-use crate::analysis::crlb::Crlb;
+use crate::analysis::crlb::CramerRaoBound;
 use crate::error::Divergence;
 use crate::estimator::CaseInfo;
 use crate::estimator::case_info;
@@ -187,7 +187,7 @@ impl Report {
 impl Report {
     /// Adds the Cramér–Rao bound of the run to every case (its own sensor set) and each
     /// estimate's error in units of it.
-    pub fn add_crlb(&mut self, crlb: &Crlb) {
+    pub fn add_crlb(&mut self, crlb: &CramerRaoBound) {
         for c in self.cases.iter_mut() {
             let b = BoundColumns::of(crlb, c.case, &c.theta_true, &c.theta_hat, &c.held);
             c.crlb_pct = Some(b.crlb_pct);
@@ -216,7 +216,7 @@ impl BoundColumns {
     /// The columns of case `case` with estimate `theta_hat` of `theta_true`, the case holding
     /// the parameters `held` (the bound is then the others' given those).
     pub fn of(
-        crlb: &Crlb,
+        crlb: &CramerRaoBound,
         case: u8,
         theta_true: &Theta,
         theta_hat: &Theta,

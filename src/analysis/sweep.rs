@@ -118,7 +118,7 @@ pub fn sweep_with_crlb(
     threads: usize,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Sweep, ConfigError> {
-    let bound = crate::analysis::crlb::Crlb::of(scenario)?;
+    let bound = crate::analysis::crlb::CramerRaoBound::of(scenario)?;
     sweep_inner(scenario, seeds, threads, progress, Some(&bound))
 }
 
@@ -127,7 +127,7 @@ fn sweep_inner(
     seeds: &[u64],
     threads: usize,
     progress: &(dyn Fn(usize, usize) + Sync),
-    bound: Option<&crate::analysis::crlb::Crlb>,
+    bound: Option<&crate::analysis::crlb::CramerRaoBound>,
 ) -> Result<Sweep, ConfigError> {
     scenario.validate()?;
     if let Some(&s) = seeds.iter().find(|&&s| s > MAX_SEED) {

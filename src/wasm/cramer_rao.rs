@@ -14,7 +14,7 @@ use wasm_bindgen::prelude::*;
 pub struct CramerRao {
     scenario: Scenario,
     run: crate::analysis::crlb::FisherRun,
-    crlb: Option<crate::analysis::crlb::Crlb>,
+    crlb: Option<crate::analysis::crlb::CramerRaoBound>,
 }
 
 #[derive(serde::Deserialize)]

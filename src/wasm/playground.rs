@@ -112,8 +112,8 @@ impl Playground {
     /// 18 more times (≈ 5 runs of the drone alone): call it in a worker for long runs.
     #[wasm_bindgen(js_name = reportWithBound)]
     pub fn report_with_bound(&self) -> Result<JsValue, JsValue> {
-        let bound =
-            crate::analysis::crlb::Crlb::of(self.sim.scenario()).map_err(|e| config_error(&e))?;
+        let bound = crate::analysis::crlb::CramerRaoBound::of(self.sim.scenario())
+            .map_err(|e| config_error(&e))?;
         let mut r = Report::of(&self.sim);
         r.add_crlb(&bound);
         to_js(&r)

@@ -18,7 +18,7 @@ mod progress;
 
 use args::{Cli, Command};
 use clap::{CommandFactory, Parser};
-use cloe_drone::analysis::crlb::{Crlb, FisherRun};
+use cloe_drone::analysis::crlb::{CramerRaoBound, FisherRun};
 use cloe_drone::analysis::report::RunDocument;
 use cloe_drone::output::{format_family, format_sweep, format_tables, history_csv};
 use cloe_drone::{ConfigError, Report, Scenario, Simulation};
@@ -135,9 +135,9 @@ fn load_scenario(source: &args::Source) -> Result<Option<Scenario>, CliError> {
 /// Integration steps of the bound's 18 drones between two updates of its progress bar.
 const BOUND_CHUNK: u64 = 500;
 
-/// The Cramér–Rao bound of a run of `s`, as [`Crlb::of`] (bit for bit: the Fisher run's
+/// The Cramér–Rao bound of a run of `s`, as [`CramerRaoBound::of`] (bit for bit: the Fisher run's
 /// result does not depend on the chunks), with a progress bar.
-fn bound(s: &Scenario) -> Result<Crlb, ConfigError> {
+fn bound(s: &Scenario) -> Result<CramerRaoBound, ConfigError> {
     let mut fisher = FisherRun::new(s)?;
     let bar = Bar::fraction("bound");
     while !fisher.advance(BOUND_CHUNK)? {
