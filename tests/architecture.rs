@@ -44,7 +44,9 @@ const MODULES: &[(&str, &[&[&str]])] = &[
     (
         "estimator",
         &[
-            &["decay", "update_law"],
+            &["decay", "gauss_newton"],
+            &["update_law"],
+            &["gain", "law_validation"],
             &["contract"],
             &["sensitivity", "registry"],
             &["filter", "kalman"],

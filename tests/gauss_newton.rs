@@ -3,7 +3,7 @@
 //! positions and angles alone (Cases 2/3), and the settings' validation.
 #![allow(clippy::needless_range_loop)]
 
-use cloe_drone::estimator::update_law::GN_FLOOR;
+use cloe_drone::estimator::GN_FLOOR;
 use cloe_drone::estimator::{GaussNewton, Sensitivity, UpdateLaw};
 use cloe_drone::model::quadcopter::{N, P, Theta};
 use cloe_drone::scenario::{InitialEstimate, NoiseConfig};

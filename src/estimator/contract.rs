@@ -21,7 +21,7 @@
 //! noise of the current sample, which is held over the step (sample-and-hold of white noise
 //! at rate 1/dt).
 
-use super::update_law::Gain;
+use super::gain::Gain;
 use crate::error::ConfigError;
 use crate::inputs::step::{StepContext, TruthSample};
 use crate::model::controller::Gains;

@@ -19,7 +19,7 @@
 //! S = ∂[w, ẇ]/∂Θ̂ ([`super::sensitivity`]), integrated alongside the filters at the
 //! filters' (w, ẇ). The update is Θ̂̇ = P Σ_i S_w,iᵀ e_i/σ_i² over the measured positions and
 //! angles, P⁻¹ growing by h·Σ_i S_w,iᵀ S_w,i/σ_i² per step, P(0) from the prior (plus, under
-//! stabilized forgetting, the prior's pull, and under a [`super::update_law::ResidualGate`] each σ_i
+//! stabilized forgetting, the prior's pull, and under a [`super::gauss_newton::ResidualGate`] each σ_i
 //! raised to the error level the model actually leaves on coordinate i). It replaces
 //! the paper's gradient Mᵀe (M = A·H or h3 is the sensitivity of the solution's explicit
 //! Θ term alone: it leaves out that a changed Θ̂ changes w, hence v and Φ_w, through the
@@ -32,8 +32,9 @@
 
 use super::contract::{Build, CaseInfo, Estimator, MAX_THEORY, ModelStart, integrate};
 use super::decay::Decay;
+use super::gain::Gain;
 use super::sensitivity::{self, DataWeights, Weights};
-use super::update_law::{Gain, UpdateLaw};
+use super::update_law::UpdateLaw;
 use crate::inputs::step::{StepContext, TruthSample};
 use crate::model::controller::{Exogenous, Gains, closed_loop};
 use crate::model::quadcopter::UpdateRegressor;
@@ -225,7 +226,7 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> Estimator for FilterEstim
             self.data_weight =
                 sensitivity::data_weight(ctx.exo(0).t, h, gn.tempering, gn.tempering_power);
             // The step's information first (from S at its start), so that the update over
-            // the step uses the covariance that includes it (see [`super::update_law::GaussNewton`]).
+            // the step uses the covariance that includes it (see [`super::gauss_newton::GaussNewton`]).
             let s = &self.y[SENS..SENS + sensitivity::DIM];
             let mut mm = sensitivity::columns::<N>(s, &wt.now);
             if self.data_weight != 1.0 {

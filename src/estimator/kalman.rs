@@ -35,7 +35,7 @@
 use super::contract::{
     Build, CaseConfig, CaseInfo, Estimator, MAX_THEORY, ModelStart, SIGMA_FLOOR,
 };
-use super::update_law::Gain;
+use super::gain::Gain;
 use crate::error::{ConfigError, check_all, check_range};
 use crate::inputs::step::{StepContext, TruthSample};
 use crate::model::ad::closed_loop_jacobian;

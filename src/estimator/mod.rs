@@ -4,9 +4,12 @@ pub mod admittance;
 pub mod contract;
 pub mod decay;
 pub mod filter;
+pub mod gain;
+pub mod gauss_newton;
 pub mod kalman;
 pub mod kalman_full;
 pub mod kalman_position;
+pub mod law_validation;
 pub mod nested;
 pub mod physics;
 pub mod registry;
@@ -15,10 +18,10 @@ pub mod update_law;
 
 pub use contract::*;
 pub use decay::Decay;
+pub use gain::Gain;
+pub use gauss_newton::{GN_FLOOR, GaussNewton, ResidualGate, Sensitivity};
 pub use registry::{case_info, case_infos};
-pub use update_law::{
-    Anneal, Bounds, Gain, GaussNewton, LeastSquares, ResidualGate, Sensitivity, UpdateLaw,
-};
+pub use update_law::{Anneal, Bounds, LeastSquares, UpdateLaw};
 
 use serde::{Deserialize, Serialize};
 

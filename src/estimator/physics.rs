@@ -7,12 +7,14 @@
 //! components that the attitude loop cancels anyway.
 //! Optionally (`law.gauss_newton`, beyond the paper) the update is a Gauss–Newton law with
 //! the sensitivity of the error dynamics (3), ψ̈ + K2 ψ̇ + K1 ψ = Φ_wᵀ, weighted by the sensor
-//! noise (see [`super::update_law::GaussNewton`]).
+//! noise (see [`super::gauss_newton::GaussNewton`]).
 //! State layout: `[w (6), ẇ (6), Θ̂ (9), low-passed angle rows (9), ψ (13), ψ̇ (13)]`.
 
 use super::contract::{Build, CaseConfig, CaseInfo, Estimator, MAX_THEORY, ModelStart, integrate};
+use super::gain::Gain;
+use super::gauss_newton::Sensitivity;
 use super::sensitivity::{self, DataWeights, Weights};
-use super::update_law::{Gain, Sensitivity, UpdateLaw};
+use super::update_law::UpdateLaw;
 use crate::error::{ConfigError, check_all};
 use crate::inputs::step::{StepContext, TruthSample};
 use crate::model::controller::{Gains, closed_loop};
@@ -313,7 +315,7 @@ impl<const D: usize> Physics<D> {
             let wt = &wt.now;
             // The step's information first (from the sensitivity at its start), so that the
             // update over the step uses the covariance that includes it (see
-            // [`super::update_law::GaussNewton`]).
+            // [`super::gauss_newton::GaussNewton`]).
             let mut mm = nalgebra::SMatrix::<f64, P, { 2 * N }>::zeros();
             if *mode == Sensitivity::Exact {
                 mm = sensitivity::columns(&self.y[SENS..SENS + sensitivity::DIM], wt);

@@ -1,5 +1,5 @@
 //! The exact output sensitivity of an estimated model, for the Gauss–Newton laws
-//! ([`super::update_law::GaussNewton`] with [`super::Sensitivity::Exact`]).
+//! ([`super::gauss_newton::GaussNewton`] with [`super::Sensitivity::Exact`]).
 //!
 //! Every CLOE model is, with Θ̂ held, the closed loop ẅ = Φ(w, ẇ, v)ᵀ Θ̂ with
 //! v = K f(q^d − w) + η (eq. 2; Cases 2/3 form the same solution through their filters,
@@ -44,21 +44,21 @@ impl Weights {
 }
 
 /// The weights a Gauss–Newton law steps with: the sensors' 1/σ (`base`) and, under a
-/// [`super::update_law::ResidualGate`], those weights reduced per coordinate by the gate (`now`; equal
+/// [`super::gauss_newton::ResidualGate`], those weights reduced per coordinate by the gate (`now`; equal
 /// to `base` without a gate).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DataWeights {
     base: Weights,
     /// The weights of the current step.
     pub now: Weights,
-    gate: Option<super::update_law::ResidualGate>,
+    gate: Option<super::gauss_newton::ResidualGate>,
     /// r_i: the windowed mean of (e_i/σ_i)², q's coordinates then q̇'s.
     power: [f64; 2 * N],
 }
 
 impl DataWeights {
     /// The sensors' weights `base`, gated by `gate` if given.
-    pub fn new(base: Weights, gate: Option<super::update_law::ResidualGate>) -> Self {
+    pub fn new(base: Weights, gate: Option<super::gauss_newton::ResidualGate>) -> Self {
         Self {
             base,
             now: base,

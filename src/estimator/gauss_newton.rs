@@ -1,0 +1,162 @@
+//! The settings of a Gauss–Newton update law: the law itself ([`GaussNewton`]: prior, forgetting,
+//! stabilized forgetting and the prior's pull, tempering and its ramp, a held g), its residual
+//! gate ([`ResidualGate`]) and the sensitivity it integrates ([`Sensitivity`]).
+
+use serde::{Deserialize, Serialize};
+
+/// A Gauss–Newton law (recursive prediction error, Ljung & Söderström): Θ̂̇ = P Σ_i ψ_iᵀ e_i/σ_i²
+/// over the measured coordinates, P⁻¹ growing by h·Σ_i ψ_iᵀψ_i/σ_i² per step, with ψ the
+/// sensitivity of the predicted measurement to Θ̂ and σ the sensor noise. Case 1 measures q
+/// and q̇ and may use either sensitivity (see [`Sensitivity`]); Cases 2/3 measure q and use the
+/// exact one, that of the closed loop their filters solve (see [`super::filter`]).
+/// P(0) = diag((prior_sd·|θ̂_k(0)|)²): the prior's uncertainty, not a tuned Γ. Forgetting
+/// e^{λh} while trace P < `max_trace_factor`·trace P(0) bounds P from above; stabilized
+/// forgetting instead lets P⁻¹ decay toward P(0)⁻¹.
+///
+/// **Order within a step**: the covariance takes the step's information (from ψ at the
+/// step's start) before Θ̂ is updated over the step, so the update uses P(t + h) — the gain
+/// of a discrete recursive least squares, P_{k+1}ψ/σ² = P_kψ(σ² + ψᵀP_kψ)⁻¹, which never
+/// exceeds what the information allows. With P(t) instead, a step's gain P·ψᵀψ·h/σ² can be
+/// ≫ 1 while P is still the prior's, and the law diverged on noise-free runs.
+///
+/// **What P is.** The weights treat the sensor noise as a continuous-time white noise of
+/// intensity σ² (per second). The sensors are sampled every dt with variance σ², which
+/// carries 1/dt times more information per second; so P overstates the covariance of Θ̂ by
+/// 1/dt once the data dominate it (×1000 at dt = 1 ms: P's σ is √1000 ≈ 32× the
+/// Cramér–Rao bound), and against the data the prior weighs as if its σ were
+/// prior_sd·√dt (≈ 1.6 % for prior_sd 0.5 at 1 ms). Measured: weighting by the sampled
+/// noise (1/(σ√dt)) from the start makes every case diverge within 2 s on the `robust`
+/// preset (with the same prior); a prior that loose lets the first, noise-dominated steps
+/// throw Θ̂ far enough that the model's loop goes unstable. `tempering` reaches that
+/// weighting gradually, and then P is the covariance the sampled noise implies.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GaussNewton {
+    /// 1-σ uncertainty of the prior Θ̂(0), relative (e.g. 0.5 for a factor of about 1.6).
+    pub prior_sd: f64,
+    /// 1-σ uncertainty of the prior's g (θ̂9(0)), relative, ≥ 0; absent: `prior_sd`. 0: g is
+    /// known and θ̂9 held at the prior's (P's row and column 9 are 0, and P is the covariance
+    /// of θ1…θ8 given g). Gravity is known: anywhere on the Earth's surface it is within
+    /// 0.3 % of 9.81 m/s². A small σ > 0 did not hold θ̂9: the law had no pull toward the
+    /// prior, and a large output error moves θ̂9 by many σ through its correlations in P
+    /// (measured: θ̂9 1.4 % off with σ = 0.01 %; before the prior's pull of stabilized
+    /// forgetting, which acts at its rate λ only, and not re-measured with it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub prior_sd_g: Option<f64>,
+    /// Forgetting rate λ ≥ 0 (1/s).
+    #[serde(default)]
+    pub forgetting: f64,
+    /// Forgetting stops while trace P ≥ this factor × trace P(0).
+    #[serde(default = "one")]
+    pub max_trace_factor: f64,
+    /// Stabilized forgetting at rate λ ≥ 0 (1/s; 0: off; replaces `forgetting`): the
+    /// information P⁻¹ decays toward the prior's, Ṗ⁻¹ = −λ(P⁻¹ − P(0)⁻¹) + Σ_i ψ_iᵀψ_i/σ_i²,
+    /// so the law remembers about the last 1/λ seconds and P never exceeds P(0) — unlike
+    /// `forgetting`, which inflates the whole P, the directions the run does not excite stay
+    /// at the prior. For a drone whose parameters change (a payload dropped); it costs
+    /// variance on a drone that does not change.
+    ///
+    /// This P⁻¹ is the Hessian of J_t(Θ) = ∫₀ᵗ e^{−λ(t−s)} Σ_i c²(s)(e_i(s)/σ_i)² ds +
+    /// (Θ − Θ̂(0))ᵀ P(0)⁻¹ (Θ − Θ̂(0)) (the data forgotten, the prior not), and the
+    /// recursive minimizer of that cost is (linearized, differentiating P⁻¹Θ* = b)
+    /// Θ̂̇ = P [Σ_i c² ψ_iᵀ e_i/σ_i² − λ P(0)⁻¹ (Θ̂ − Θ̂(0))]: the update carries a pull back
+    /// toward the prior, of rate λ where the data have left P at P(0) and negligible where they
+    /// dominate it. (Before 2026-12-14, fifth session, the pull was missing: in directions a
+    /// run barely excites Θ̂ then random-walked under the data weight with nothing to bring
+    /// it back — measured: θ̂3 from 215 to 600 within 10 s on a small-inertia drone whose
+    /// θ3 has no bound, until the model's attitude loop left RK4's stability region.)
+    #[serde(default)]
+    pub stabilized_forgetting: f64,
+    /// A residual gate (absent: off): coordinate i's data weight is divided by
+    /// max(1, r_i/κ), r_i the windowed mean of (e_i/σ_i)² (see [`ResidualGate`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub residual_gate: Option<ResidualGate>,
+    /// Tempering T ≥ 0 (s; 0: off): the data's weight grows from the continuous-noise
+    /// weighting 1/σ² at t = 0 to the sampled sensors' 1/(σ² dt) at t ≥ T, linearly in t:
+    /// every weight is multiplied by c(t)² = 1 + (1/dt − 1)·min(t/T, 1). Early, when the
+    /// sensitivity is small and the linearization far from the truth, the prior holds Θ̂;
+    /// from T on P is the covariance the sampled noise implies and the prior weighs what
+    /// `prior_sd` says (see "What P is" above).
+    #[serde(default)]
+    pub tempering: f64,
+    /// Shape p ≥ 1 of the tempering ramp (default 1: linear): c(t)² = 1 + (1/dt − 1)·min(t/T, 1)^p,
+    /// so p = 2 stays near the continuous-noise weighting for the first seconds (c² ≈ 1.5 at
+    /// t = 0.85 s for T = 60 s and dt = 1 ms, against 15 for p = 1) and reaches the sampled
+    /// noise's at T all the same.
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub tempering_power: f64,
+    /// Which sensitivity ψ: of the error dynamics (3) (cheap, approximate) or the exact one
+    /// of the model's closed loop (forward-mode Jacobians; ≈ 16× the cost of Case 1's step).
+    #[serde(default)]
+    pub sensitivity: Sensitivity,
+}
+
+impl GaussNewton {
+    /// The law with prior uncertainty `prior_sd` and `sensitivity`, every option (forgetting,
+    /// stabilized forgetting, tempering) off — what a scenario gets from
+    /// `{"gauss_newton": {"prior_sd": …, "sensitivity": …}}`.
+    pub fn new(prior_sd: f64, sensitivity: Sensitivity) -> Self {
+        Self {
+            prior_sd,
+            prior_sd_g: None,
+            forgetting: 0.0,
+            max_trace_factor: one(),
+            stabilized_forgetting: 0.0,
+            residual_gate: None,
+            tempering: 0.0,
+            tempering_power: 1.0,
+            sensitivity,
+        }
+    }
+}
+
+/// The residual gate of a Gauss–Newton law: r_i, the exponentially windowed mean of
+/// (e_i/σ_i)² over `window` seconds (r_i(0) = 1, the noise's own level; e_i the case's
+/// output error of measured coordinate i, q − w, and q̇ − ẇ where q̇ is measured), divides
+/// that coordinate's data weight — in the gradient and in the information alike — by
+/// max(1, r_i/κ). While the model explains a coordinate to within the noise (r_i ≈ 1) its
+/// weight is untouched; while it is κ× or more off (r_i > κ), its error is treated as
+/// noise of variance r_i σ_i²/κ, the level it actually has. Gauss–Newton is the
+/// small-residual approximation of Newton's method (it drops Σ e·∂²w/∂Θ²): a coordinate the
+/// model misses by tens of σ — z while 1/m and A/m are still being learnt — otherwise drives
+/// every parameter through its (then poor) linearization. Measured on tuning family seed 2
+/// (Cases 2/3 tempered over 60 s, quadratic ramp): a drone whose z error stayed 35–107 σ for
+/// 10 s, where θ̂3 went from 55 to 366 (truth 30) and the model diverged, ends 0.7 % off with
+/// the gate.
+///
+/// **Not for a drone that changes**: after a payload drop the model misses z by many σ for
+/// as long as Θ̂ is wrong, and the gate treats that error as noise, so Θ̂ never learns the
+/// change (measured on the `payload` flight with the `robust` laws: θ1 stays 30 % off in
+/// every case). The `payload` preset has no gate.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ResidualGate {
+    /// κ ≥ 1: the mean squared normalized error a coordinate may reach before its weight is
+    /// reduced.
+    pub ratio: f64,
+    /// Window of the exponential mean (s, > 0).
+    pub window: f64,
+}
+
+/// The sensitivity a Gauss–Newton law integrates.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Sensitivity {
+    /// ψ̈ + K2 ψ̇ + K1 ψ = Φ_wᵀ, the paper's error dynamics (3) linearized with the current Θ̂.
+    #[default]
+    ErrorDynamics,
+    /// Ṡ = (∂f/∂z) S + ∂f/∂Θ̂ of the model's closed loop, exact.
+    Exact,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+fn is_one(v: &f64) -> bool {
+    *v == 1.0
+}
+
+/// Smallest |θ̂_k(0)| a Gauss–Newton prior scales with (a prior of 0 still gets an
+/// uncertainty).
+pub const GN_FLOOR: f64 = 0.1;
