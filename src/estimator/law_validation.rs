@@ -1,7 +1,9 @@
-//! The checks of an update law's settings ([`UpdateLaw::validate`]).
+//! The checks of an update law's settings ([`UpdateLaw::validate`]): one function per option
+//! group, called in a fixed order so that a law with several faults reports the same first
+//! one every time.
 
-use super::gauss_newton::Sensitivity;
-use super::update_law::UpdateLaw;
+use super::gauss_newton::{GaussNewton, ResidualGate, Sensitivity};
+use super::update_law::{Bounds, LeastSquares, UpdateLaw};
 use crate::error::{ConfigError, check_all, check_range};
 use crate::model::quadcopter::P;
 
@@ -9,122 +11,59 @@ impl UpdateLaw {
     /// Checks every option; `field` is the law's path (e.g. `cases.physics.law`), `horizon`
     /// the run's (bounds `freeze_until`), and `case1` whether the case is Case 1, the only
     /// one with `high_pass_angles` and the error-dynamics Gauss–Newton sensitivity.
+    ///
+    /// Order of the checks: the Gauss–Newton law, the projection box, the schedules
+    /// (annealing, `freeze_until`), `high_pass_angles`, normalization, least squares.
     pub fn validate(&self, field: &str, horizon: f64, case1: bool) -> Result<(), ConfigError> {
-        let high_pass = case1;
         if let Some(gn) = &self.gauss_newton {
-            if !case1 && gn.sensitivity != Sensitivity::Exact {
-                return Err(ConfigError::invalid(
-                    format!("{field}.gauss_newton.sensitivity"),
-                    "Cases 2 and 3 support only \"exact\" (the error-dynamics sensitivity is Case 1's)",
-                ));
-            }
-            if self.least_squares.is_some()
-                || self.normalize.is_some()
-                || self.high_pass_angles.is_some()
-            {
-                return Err(ConfigError::relation(
-                    format!("{field}.gauss_newton"),
-                    "gauss_newton replaces least_squares, normalize and high_pass_angles: give only one",
-                ));
-            }
-            check_range(
-                &format!("{field}.gauss_newton.prior_sd"),
-                gn.prior_sd,
-                0.0,
-                100.0,
-                true,
-            )?;
-            if let Some(g) = gn.prior_sd_g {
-                check_range(
-                    &format!("{field}.gauss_newton.prior_sd_g"),
-                    g,
-                    0.0,
-                    100.0,
-                    false,
-                )?;
-            }
-            check_range(
-                &format!("{field}.gauss_newton.forgetting"),
-                gn.forgetting,
-                0.0,
-                1e3,
-                false,
-            )?;
-            check_range(
-                &format!("{field}.gauss_newton.stabilized_forgetting"),
-                gn.stabilized_forgetting,
-                0.0,
-                1e3,
-                false,
-            )?;
-            check_range(
-                &format!("{field}.gauss_newton.tempering"),
-                gn.tempering,
-                0.0,
-                1e6,
-                false,
-            )?;
-            check_range(
-                &format!("{field}.gauss_newton.tempering_power"),
-                gn.tempering_power,
-                1.0,
-                10.0,
-                false,
-            )?;
-            if let Some(gate) = &gn.residual_gate {
-                check_range(
-                    &format!("{field}.gauss_newton.residual_gate.ratio"),
-                    gate.ratio,
-                    1.0,
-                    1e6,
-                    false,
-                )?;
-                check_range(
-                    &format!("{field}.gauss_newton.residual_gate.window"),
-                    gate.window,
-                    0.0,
-                    horizon.max(1e-3),
-                    true,
-                )?;
-            }
-            if gn.stabilized_forgetting > 0.0 && gn.forgetting > 0.0 {
-                return Err(ConfigError::relation(
-                    format!("{field}.gauss_newton.stabilized_forgetting"),
-                    "stabilized forgetting replaces forgetting: give only one (set forgetting to 0)",
-                ));
-            }
-            check_range(
-                &format!("{field}.gauss_newton.max_trace_factor"),
-                gn.max_trace_factor,
-                0.0,
-                1e6,
-                true,
-            )?;
+            self.validate_gauss_newton_choice(gn, field, case1)?;
+            gn.validate(&format!("{field}.gauss_newton"), horizon)?;
         }
         if let Some(b) = &self.projection {
-            check_all(
-                &format!("{field}.projection.lower"),
-                &b.lower,
-                -1e6,
-                1e6,
-                false,
-            )?;
-            check_all(
-                &format!("{field}.projection.upper"),
-                &b.upper,
-                -1e6,
-                1e6,
-                false,
-            )?;
-            for k in 0..P {
-                if b.lower[k] > b.upper[k] {
-                    return Err(ConfigError::relation(
-                        format!("{field}.projection.upper[{k}]"),
-                        format!("must be ≥ lower[{k}] = {}, got {}", b.lower[k], b.upper[k]),
-                    ));
-                }
-            }
+            b.validate(&format!("{field}.projection"))?;
         }
+        self.validate_schedules(field, horizon)?;
+        if let Some(w) = self.high_pass_angles {
+            validate_high_pass_angles(&format!("{field}.high_pass_angles"), w, case1)?;
+        }
+        if let Some(mu) = self.normalize {
+            check_range(&format!("{field}.normalize"), mu, 0.0, 1e9, false)?;
+        }
+        if let Some(ls) = &self.least_squares {
+            ls.validate(&format!("{field}.least_squares"))?;
+        }
+        Ok(())
+    }
+
+    /// A Gauss–Newton law's place in the law: its sensitivity is one the case supports (Cases
+    /// 2 and 3 only the exact one), and it is the only law (no least squares, normalization
+    /// or high-pass besides it).
+    fn validate_gauss_newton_choice(
+        &self,
+        gn: &GaussNewton,
+        field: &str,
+        case1: bool,
+    ) -> Result<(), ConfigError> {
+        if !case1 && gn.sensitivity != Sensitivity::Exact {
+            return Err(ConfigError::invalid(
+                format!("{field}.gauss_newton.sensitivity"),
+                "Cases 2 and 3 support only \"exact\" (the error-dynamics sensitivity is Case 1's)",
+            ));
+        }
+        if self.least_squares.is_some()
+            || self.normalize.is_some()
+            || self.high_pass_angles.is_some()
+        {
+            return Err(ConfigError::relation(
+                format!("{field}.gauss_newton"),
+                "gauss_newton replaces least_squares, normalize and high_pass_angles: give only one",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The gain's schedules: annealing, then `freeze_until` (within the horizon + 10⁶ s).
+    fn validate_schedules(&self, field: &str, horizon: f64) -> Result<(), ConfigError> {
         if let Some(a) = &self.anneal {
             check_range(&format!("{field}.anneal.start"), a.start, 0.0, 1e6, false)?;
             check_range(&format!("{field}.anneal.time"), a.time, 0.0, 1e6, true)?;
@@ -135,35 +74,127 @@ impl UpdateLaw {
             0.0,
             horizon.max(0.0) + 1e6,
             false,
+        )
+    }
+}
+
+/// `high_pass_angles` = `w` at `path`: Case 1's option only, with 0 < ω ≤ 10³ rad/s.
+fn validate_high_pass_angles(path: &str, w: f64, case1: bool) -> Result<(), ConfigError> {
+    if !case1 {
+        return Err(ConfigError::invalid(
+            path,
+            "only Case 1 (cases.physics.law) supports high_pass_angles",
+        ));
+    }
+    check_range(path, w, 0.0, 1e3, true)
+}
+
+impl GaussNewton {
+    /// The ranges of the law's numbers and the one relation between them (stabilized
+    /// forgetting replaces forgetting); `path` is the law's (`….gauss_newton`), `horizon` the
+    /// run's (bounds the residual gate's window).
+    fn validate(&self, path: &str, horizon: f64) -> Result<(), ConfigError> {
+        check_range(&format!("{path}.prior_sd"), self.prior_sd, 0.0, 100.0, true)?;
+        if let Some(g) = self.prior_sd_g {
+            check_range(&format!("{path}.prior_sd_g"), g, 0.0, 100.0, false)?;
+        }
+        check_range(
+            &format!("{path}.forgetting"),
+            self.forgetting,
+            0.0,
+            1e3,
+            false,
         )?;
-        if let Some(w) = self.high_pass_angles {
-            if !high_pass {
-                return Err(ConfigError::invalid(
-                    format!("{field}.high_pass_angles"),
-                    "only Case 1 (cases.physics.law) supports high_pass_angles",
+        check_range(
+            &format!("{path}.stabilized_forgetting"),
+            self.stabilized_forgetting,
+            0.0,
+            1e3,
+            false,
+        )?;
+        check_range(
+            &format!("{path}.tempering"),
+            self.tempering,
+            0.0,
+            1e6,
+            false,
+        )?;
+        check_range(
+            &format!("{path}.tempering_power"),
+            self.tempering_power,
+            1.0,
+            10.0,
+            false,
+        )?;
+        if let Some(gate) = &self.residual_gate {
+            gate.validate(&format!("{path}.residual_gate"), horizon)?;
+        }
+        if self.stabilized_forgetting > 0.0 && self.forgetting > 0.0 {
+            return Err(ConfigError::relation(
+                format!("{path}.stabilized_forgetting"),
+                "stabilized forgetting replaces forgetting: give only one (set forgetting to 0)",
+            ));
+        }
+        check_range(
+            &format!("{path}.max_trace_factor"),
+            self.max_trace_factor,
+            0.0,
+            1e6,
+            true,
+        )
+    }
+}
+
+impl ResidualGate {
+    /// κ in [1, 10⁶], the window in (0, horizon] (at least 1 ms).
+    fn validate(&self, path: &str, horizon: f64) -> Result<(), ConfigError> {
+        check_range(&format!("{path}.ratio"), self.ratio, 1.0, 1e6, false)?;
+        check_range(
+            &format!("{path}.window"),
+            self.window,
+            0.0,
+            horizon.max(1e-3),
+            true,
+        )
+    }
+}
+
+impl Bounds {
+    /// Both corners finite within ±10⁶, and lower ≤ upper in every parameter.
+    fn validate(&self, path: &str) -> Result<(), ConfigError> {
+        check_all(&format!("{path}.lower"), &self.lower, -1e6, 1e6, false)?;
+        check_all(&format!("{path}.upper"), &self.upper, -1e6, 1e6, false)?;
+        for k in 0..P {
+            if self.lower[k] > self.upper[k] {
+                return Err(ConfigError::relation(
+                    format!("{path}.upper[{k}]"),
+                    format!(
+                        "must be ≥ lower[{k}] = {}, got {}",
+                        self.lower[k], self.upper[k]
+                    ),
                 ));
             }
-            check_range(&format!("{field}.high_pass_angles"), w, 0.0, 1e3, true)?;
-        }
-        if let Some(mu) = self.normalize {
-            check_range(&format!("{field}.normalize"), mu, 0.0, 1e9, false)?;
-        }
-        if let Some(ls) = &self.least_squares {
-            check_range(
-                &format!("{field}.least_squares.forgetting"),
-                ls.forgetting,
-                0.0,
-                1e3,
-                false,
-            )?;
-            check_range(
-                &format!("{field}.least_squares.max_trace"),
-                ls.max_trace,
-                0.0,
-                1e12,
-                true,
-            )?;
         }
         Ok(())
+    }
+}
+
+impl LeastSquares {
+    /// Forgetting in [0, 10³] 1/s, the trace bound in (0, 10¹²].
+    fn validate(&self, path: &str) -> Result<(), ConfigError> {
+        check_range(
+            &format!("{path}.forgetting"),
+            self.forgetting,
+            0.0,
+            1e3,
+            false,
+        )?;
+        check_range(
+            &format!("{path}.max_trace"),
+            self.max_trace,
+            0.0,
+            1e12,
+            true,
+        )
     }
 }
