@@ -5,7 +5,7 @@
 // Test-side reference values may use the platform's math library.
 #![allow(clippy::disallowed_methods)]
 
-use cloe_drone::estimator::{Anneal, Bounds, UpdateLaw};
+use cloe_drone::estimator::{Anneal, ProjectionBox, UpdateLaw};
 use cloe_drone::model::quadcopter::{N, P};
 use cloe_drone::scenario::{InitialEstimate, NoiseConfig};
 use cloe_drone::{Scenario, Simulation};
@@ -90,7 +90,7 @@ fn noise_free_all_nine_case1_converges_on_all_nine() {
     }
 }
 
-fn tight_box(theta: &[f64; P]) -> Bounds {
+fn tight_box(theta: &[f64; P]) -> ProjectionBox {
     let lower = core::array::from_fn(|k| {
         if theta[k] == 0.0 {
             -0.01
@@ -105,7 +105,7 @@ fn tight_box(theta: &[f64; P]) -> Bounds {
             theta[k] + 0.05 * theta[k].abs()
         }
     });
-    Bounds { lower, upper }
+    ProjectionBox { lower, upper }
 }
 
 /// Starting at the truth with the paper's Case 1 law, noise drives θ̂ out of a ±5 % box;

@@ -3,7 +3,7 @@
 //! one every time.
 
 use super::gauss_newton::{GaussNewton, ResidualGate, Sensitivity};
-use super::update_law::{Bounds, LeastSquares, UpdateLaw};
+use super::update_law::{LeastSquares, ProjectionBox, UpdateLaw};
 use crate::error::{ConfigError, check_all, check_range};
 use crate::model::quadcopter::P;
 
@@ -159,7 +159,7 @@ impl ResidualGate {
     }
 }
 
-impl Bounds {
+impl ProjectionBox {
     /// Both corners finite within ±10⁶, and lower ≤ upper in every parameter.
     fn validate(&self, path: &str) -> Result<(), ConfigError> {
         check_all(&format!("{path}.lower"), &self.lower, -1e6, 1e6, false)?;

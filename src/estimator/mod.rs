@@ -21,7 +21,7 @@ pub use decay::Decay;
 pub use gain::Gain;
 pub use gauss_newton::{GN_FLOOR, GaussNewton, ResidualGate, Sensitivity};
 pub use registry::{case_info, case_infos};
-pub use update_law::{Anneal, Bounds, LeastSquares, UpdateLaw};
+pub use update_law::{Anneal, LeastSquares, ProjectionBox, UpdateLaw};
 
 use serde::{Deserialize, Serialize};
 

@@ -8,10 +8,11 @@ use super::gauss_newton::GaussNewton;
 use crate::model::quadcopter::{P, THETA_G, Theta};
 use serde::{Deserialize, Serialize};
 
-/// Box constraints for parameter projection.
+/// The box of `UpdateLaw::projection`: after each step θ̂_k is clipped to [lower_k, upper_k]
+/// (JSON `projection: {lower, upper}`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Bounds {
+pub struct ProjectionBox {
     /// Lower bounds of θ̂1…θ̂9.
     pub lower: Theta,
     /// Upper bounds of θ̂1…θ̂9.
@@ -36,7 +37,7 @@ pub struct Anneal {
 pub struct UpdateLaw {
     /// After each step Θ̂ is projected (clipped) onto [lower, upper]; with a box, the update
     /// is the projection of the gradient law onto it (for a step small against the box).
-    pub projection: Option<Bounds>,
+    pub projection: Option<ProjectionBox>,
     /// Optional annealing of Γ.
     pub anneal: Option<Anneal>,
     /// θ̂_k is frozen (Γ_k = 0) while t < `freeze_until[k]` (s).

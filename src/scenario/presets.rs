@@ -95,7 +95,7 @@ impl Scenario {
     ///   projection, annealing after 60 s; Case 2 keeps Table I's gains (no variant found
     ///   that helps it).
     pub fn all_nine() -> Self {
-        use crate::estimator::{Anneal, Bounds};
+        use crate::estimator::{Anneal, ProjectionBox};
         use crate::inputs::excitation::Sine;
         let mut s = Self::paper();
         s.horizon = 200.0;
@@ -133,7 +133,7 @@ impl Scenario {
         // 1/m in [0.1, 20] 1/kg, A/m in [0, 5], 1/I in [1, 300] (the upper end keeps the
         // model's attitude pole θ̂·k_d inside RK4's stability region at dt = 1 ms), inertia
         // ratios in [−5, 5], g in [1, 30].
-        let bounds = Bounds {
+        let bounds = ProjectionBox {
             lower: [0.1, 0.0, 1.0, 1.0, 1.0, -5.0, -5.0, -5.0, 1.0],
             upper: [20.0, 5.0, 300.0, 300.0, 300.0, 5.0, 5.0, 5.0, 30.0],
         };

@@ -3,7 +3,7 @@
 //! drone (`plant`), so that the same settings serve any drone.
 
 use super::config::{InitialEstimate, Scenario};
-use crate::estimator::Bounds;
+use crate::estimator::ProjectionBox;
 use crate::model::quadcopter::{Physical, THETA_PAPER, attitude_stiffness};
 
 /// The paper's drone as physical quantities (mass 0.56 kg, Ixx = Iyy = 0.0142, Izz = 0.0284).
@@ -69,7 +69,7 @@ impl Scenario {
         if s.dt * lam > 1.0 {
             s.dt = 1.0 / lam;
         }
-        let bounds = Bounds {
+        let bounds = ProjectionBox {
             lower: core::array::from_fn(|k| match k {
                 1 => 0.0,
                 5..=7 => -5.0,
