@@ -208,19 +208,19 @@ fn high_pass_option_still_converges() {
 
 #[test]
 fn normalized_gradient_divides_the_plain_update() {
-    use cloe_drone::estimator::Gain;
+    use cloe_drone::estimator::AdaptationGain;
     let gamma = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0];
     let grad = [0.5, -1.0, 2.0, 0.1, -0.3, 0.7, 1.1, -2.0, 0.25];
     let m = [
         1.0, -2.0, 0.5, 3.0, 1.5, -1.0, 2.0, 0.3, 0.2, -0.4, 0.6, 1.0, -1.5,
     ];
-    let plain = Gain::new(gamma, UpdateLaw::default()).apply(&grad, &m, 3.0);
+    let plain = AdaptationGain::new(gamma, UpdateLaw::default()).apply(&grad, &m, 3.0);
     let mu = 0.01;
     let law = UpdateLaw {
         normalize: Some(mu),
         ..UpdateLaw::default()
     };
-    let ng = Gain::new(gamma, law).apply(&grad, &m, 3.0);
+    let ng = AdaptationGain::new(gamma, law).apply(&grad, &m, 3.0);
     let norm2: f64 = m.iter().map(|v| v * v).sum();
     for k in 0..P {
         assert!((ng[k] - plain[k] / (1.0 + mu * norm2)).abs() < 1e-15 * plain[k].abs().max(1.0));

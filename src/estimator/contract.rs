@@ -21,7 +21,7 @@
 //! noise of the current sample, which is held over the step (sample-and-hold of white noise
 //! at rate 1/dt).
 
-use super::gain::Gain;
+use super::gain::AdaptationGain;
 use crate::error::ConfigError;
 use crate::inputs::step::{StepContext, TruthSample};
 use crate::model::controller::Gains;
@@ -142,7 +142,7 @@ pub trait Estimator: Debug + Send {
     /// The update law's gain Γ and the update regressor M at the start of the last step
     /// (see [`UpdateRegressor`]), which the excitation monitor analyses; `None` for an
     /// estimator without a gradient update law (a Kalman filter), which has no monitor.
-    fn update_law(&self) -> Option<(&Gain, &UpdateRegressor)>;
+    fn update_law(&self) -> Option<(&AdaptationGain, &UpdateRegressor)>;
     /// Whole continuous state (for finiteness checks and determinism tests).
     fn state(&self) -> &[f64];
     /// The theory series of [`CaseInfo::theory`] at a history sample, in that order, into
@@ -197,7 +197,7 @@ pub fn check_sane(w: &[f64; N], theta: &Theta, state: &[f64]) -> Result<(), Stri
 
 /// One RK4 step of an estimator's state `y`: `rhs(stage, y_stage, dy)` writes the
 /// derivative and returns the stage's update regressor. Returns the new state and the
-/// stage-0 regressor (at the step's start); the caller then calls [`Gain::finish`].
+/// stage-0 regressor (at the step's start); the caller then calls [`AdaptationGain::finish`].
 #[inline]
 pub(crate) fn integrate<const D: usize>(
     y: &[f64; D],

@@ -32,7 +32,7 @@
 
 use super::contract::{Build, CaseInfo, Estimator, MAX_THEORY, ModelStart, integrate};
 use super::decay::Decay;
-use super::gain::Gain;
+use super::gain::AdaptationGain;
 use super::sensitivity::{self, DataWeights, Weights};
 use super::update_law::UpdateLaw;
 use crate::inputs::step::{StepContext, TruthSample};
@@ -78,7 +78,7 @@ pub trait FilterMath<const K: usize>: Clone + Debug + Send + 'static {
 pub struct FilterEstimator<F: FilterMath<K>, const K: usize, const D: usize = DIM> {
     gains: Gains,
     /// Γ, its schedule, or a least-squares covariance.
-    gain: Gain,
+    gain: AdaptationGain,
     filter: F,
     start: ModelStart,
     /// The transients' exponentials at the stage times.
@@ -152,7 +152,7 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> FilterEstimator<F, K, D> 
         y[TH..TH + P].copy_from_slice(&theta0);
         Self {
             gains,
-            gain: Gain::with_prior(gamma, law, &theta0),
+            gain: AdaptationGain::with_prior(gamma, law, &theta0),
             decay: Decay::new(filter.decay_rates(), h),
             filter,
             start: *start,
@@ -268,7 +268,7 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> Estimator for FilterEstim
             .rate(&self.y, &trd, &self.theta_hat(), &[0.0; P])
     }
 
-    fn update_law(&self) -> Option<(&Gain, &UpdateRegressor)> {
+    fn update_law(&self) -> Option<(&AdaptationGain, &UpdateRegressor)> {
         Some((&self.gain, &self.regressor))
     }
 

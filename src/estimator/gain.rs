@@ -1,15 +1,17 @@
-//! [`Gain`], the running gain every estimator steps with: the diagonal Γ of the paper's law
-//! (eq. 5, 22, 28) with its schedule and normalization, or the covariance P of a least-squares
-//! or Gauss–Newton law with its covariance step.
+//! [`AdaptationGain`], the running gain of the update law every estimator steps with: the
+//! diagonal Γ of the paper's law (eq. 5, 22, 28) with its schedule and normalization, or the
+//! covariance P of a least-squares or Gauss–Newton law with its covariance step.
 
 use super::gauss_newton::GN_FLOOR;
 use super::update_law::UpdateLaw;
 use crate::model::quadcopter::{N, NNZ, P, THETA_G, Theta, UpdateRegressor};
 
-/// The gain of an update law: Γ (diagonal) with its schedule, normalization, or a
-/// least-squares covariance. Stepping does not allocate.
+/// The adaptation gain of an update law, the Γ of Θ̂̇ = Γ·(gradient) (eq. 5, 22, 28): the
+/// diagonal Γ with its schedule and normalization, or the covariance P of a least-squares or
+/// Gauss–Newton law. Not the controller's PD gains ([`crate::model::controller::Gains`]).
+/// Stepping does not allocate.
 #[derive(Clone, Debug)]
-pub struct Gain {
+pub struct AdaptationGain {
     gamma: Theta,
     law: UpdateLaw,
     /// `law.is_plain()`, cached for the hot path.
@@ -65,7 +67,7 @@ fn held_as_identity(
     })
 }
 
-impl Gain {
+impl AdaptationGain {
     /// The gain for diagonal `gamma` and `law`; under [`GaussNewton`](super::gauss_newton::GaussNewton), P(0) from the prior
     /// `theta0` (Γ unused).
     pub fn with_prior(gamma: Theta, law: UpdateLaw, theta0: &Theta) -> Self {
@@ -299,7 +301,7 @@ mod tests {
             }),
             ..UpdateLaw::default()
         };
-        let mut g = Gain::new(gamma, law);
+        let mut g = AdaptationGain::new(gamma, law);
         let theta = [1.7, 0.18, 70.0, 70.0, 35.0, -1.0, 1.0, 0.0, 9.81];
         let est = [1.5, 0.2, 60.0, 75.0, 30.0, -0.5, 0.7, 0.1, 9.0];
         let plain = crate::monitor::theory::lyapunov_w(&theta, &est, &gamma);
@@ -342,7 +344,7 @@ mod tests {
                 law.held(),
                 [false, false, false, false, false, false, false, false, true]
             );
-            let mut g = Gain::with_prior([1.0; P], law, &theta0);
+            let mut g = AdaptationGain::with_prior([1.0; P], law, &theta0);
             let h = 1e-3;
             let m = |step: usize| {
                 SMatrix::<f64, P, 6>::from_fn(|p, c| {
@@ -416,7 +418,7 @@ mod tests {
             gauss_newton: Some(gn),
             ..UpdateLaw::default()
         };
-        let mut g = Gain::with_prior([1.0; P], law, &theta0);
+        let mut g = AdaptationGain::with_prior([1.0; P], law, &theta0);
         let (h, steps) = (1e-3, 40_000);
         let sd0: Theta = core::array::from_fn(|k| 0.5 * theta0[k].abs().max(GN_FLOOR));
         let r0 =

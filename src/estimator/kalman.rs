@@ -35,7 +35,7 @@
 use super::contract::{
     Build, CaseConfig, CaseInfo, Estimator, MAX_THEORY, ModelStart, SIGMA_FLOOR,
 };
-use super::gain::Gain;
+use super::gain::AdaptationGain;
 use crate::error::{ConfigError, check_all, check_range};
 use crate::inputs::step::{StepContext, TruthSample};
 use crate::model::ad::closed_loop_jacobian;
@@ -526,7 +526,7 @@ impl<V: Variant> Estimator for KalmanEstimator<V> {
 
     /// None: a Kalman filter has no update-law gain Γ (its gain is K = P Hᵀ S⁻¹), so the
     /// excitation monitor, which measures e-folds of Γ-weighted regressor energy, is not run.
-    fn update_law(&self) -> Option<(&Gain, &UpdateRegressor)> {
+    fn update_law(&self) -> Option<(&AdaptationGain, &UpdateRegressor)> {
         None
     }
 

@@ -11,7 +11,7 @@
 //! State layout: `[w (6), ẇ (6), Θ̂ (9), low-passed angle rows (9), ψ (13), ψ̇ (13)]`.
 
 use super::contract::{Build, CaseConfig, CaseInfo, Estimator, MAX_THEORY, ModelStart, integrate};
-use super::gain::Gain;
+use super::gain::AdaptationGain;
 use super::gauss_newton::Sensitivity;
 use super::sensitivity::{self, DataWeights, Weights};
 use super::update_law::UpdateLaw;
@@ -97,7 +97,7 @@ impl PhysicsCase {
             &b.start(INFO.measures_velocity),
         );
         if let Some(gn) = self.law.gauss_newton {
-            e.gain = Gain::with_prior(self.gamma, self.law.clone(), &b.theta0);
+            e.gain = AdaptationGain::with_prior(self.gamma, self.law.clone(), &b.theta0);
             let weights = Weights::new(&b.noise_std, true);
             e.gn = Some((gn.sensitivity, DataWeights::new(weights, gn.residual_gate)));
         }
@@ -136,7 +136,7 @@ pub const EXACT_DIM: usize = SENS + sensitivity::DIM;
 pub struct Physics<const D: usize = BASE_DIM> {
     gains: Gains,
     /// Γ, its schedule, or a least-squares covariance (eq. 5's Γ).
-    gain: Gain,
+    gain: AdaptationGain,
     y: [f64; D],
     /// Φ_w at the start of the last step (for the excitation monitor).
     pub(crate) regressor: UpdateRegressor,
@@ -168,7 +168,7 @@ impl<const D: usize> Physics<D> {
         y[TH..TH + P].copy_from_slice(&theta0);
         Self {
             gains,
-            gain: Gain::new(gamma, law),
+            gain: AdaptationGain::new(gamma, law),
             y,
             regressor: [0.0; NNZ],
             accel: [0.0; N],
@@ -401,7 +401,7 @@ impl<const D: usize> Estimator for Physics<D> {
     fn theta_hat(&self) -> Theta {
         Physics::theta_hat(self)
     }
-    fn update_law(&self) -> Option<(&Gain, &UpdateRegressor)> {
+    fn update_law(&self) -> Option<(&AdaptationGain, &UpdateRegressor)> {
         Some((&self.gain, &self.regressor))
     }
     fn state(&self) -> &[f64] {
