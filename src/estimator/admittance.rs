@@ -18,6 +18,7 @@
 
 use super::contract::{Build, CaseConfig, CaseInfo, Estimator, ModelStart};
 use super::filter::{FilterEstimator, FilterMath};
+use super::law_validation::LawTarget;
 use super::update_law::UpdateLaw;
 use crate::error::{ConfigError, check_all};
 use crate::model::quadcopter::UpdateRegressor;
@@ -93,7 +94,8 @@ impl CaseConfig for AdmittanceCase {
                 ));
             }
         }
-        self.law.validate(&format!("{path}.law"), horizon, false)
+        self.law
+            .validate(&format!("{path}.law"), horizon, LawTarget::Filter)
     }
     fn stiffness(&self) -> f64 {
         self.lambda1

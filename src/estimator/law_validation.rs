@@ -7,16 +7,32 @@ use super::update_law::{LeastSquares, ProjectionBox, UpdateLaw};
 use crate::error::{ConfigError, check_all, check_range};
 use crate::model::quadcopter::P;
 
+/// What an update law updates, which decides the options it may use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LawTarget {
+    /// Case 1's physics model (eq. 2–5), which measures q and q̇: it may use
+    /// `high_pass_angles` and the error-dynamics Gauss–Newton sensitivity.
+    Physics,
+    /// The filter model of Cases 2 and 3 (eq. 17–22, 26–28), which measures q only: no
+    /// `high_pass_angles`, and only the exact Gauss–Newton sensitivity.
+    Filter,
+}
+
 impl UpdateLaw {
     /// Checks every option; `field` is the law's path (e.g. `cases.physics.law`), `horizon`
-    /// the run's (bounds `freeze_until`), and `case1` whether the case is Case 1, the only
-    /// one with `high_pass_angles` and the error-dynamics Gauss–Newton sensitivity.
+    /// the run's (bounds `freeze_until`), and `target` what the law updates (Case 1's physics
+    /// model alone allows `high_pass_angles` and the error-dynamics Gauss–Newton sensitivity).
     ///
     /// Order of the checks: the Gauss–Newton law, the projection box, the schedules
     /// (annealing, `freeze_until`), `high_pass_angles`, normalization, least squares.
-    pub fn validate(&self, field: &str, horizon: f64, case1: bool) -> Result<(), ConfigError> {
+    pub fn validate(
+        &self,
+        field: &str,
+        horizon: f64,
+        target: LawTarget,
+    ) -> Result<(), ConfigError> {
         if let Some(gn) = &self.gauss_newton {
-            self.validate_gauss_newton_choice(gn, field, case1)?;
+            self.validate_gauss_newton_choice(gn, field, target)?;
             gn.validate(&format!("{field}.gauss_newton"), horizon)?;
         }
         if let Some(b) = &self.projection {
@@ -24,7 +40,7 @@ impl UpdateLaw {
         }
         self.validate_schedules(field, horizon)?;
         if let Some(w) = self.high_pass_angles {
-            validate_high_pass_angles(&format!("{field}.high_pass_angles"), w, case1)?;
+            validate_high_pass_angles(&format!("{field}.high_pass_angles"), w, target)?;
         }
         if let Some(mu) = self.normalize {
             check_range(&format!("{field}.normalize"), mu, 0.0, 1e9, false)?;
@@ -42,9 +58,9 @@ impl UpdateLaw {
         &self,
         gn: &GaussNewton,
         field: &str,
-        case1: bool,
+        target: LawTarget,
     ) -> Result<(), ConfigError> {
-        if !case1 && gn.sensitivity != Sensitivity::Exact {
+        if target == LawTarget::Filter && gn.sensitivity != Sensitivity::Exact {
             return Err(ConfigError::invalid(
                 format!("{field}.gauss_newton.sensitivity"),
                 "Cases 2 and 3 support only \"exact\" (the error-dynamics sensitivity is Case 1's)",
@@ -79,8 +95,8 @@ impl UpdateLaw {
 }
 
 /// `high_pass_angles` = `w` at `path`: Case 1's option only, with 0 < ω ≤ 10³ rad/s.
-fn validate_high_pass_angles(path: &str, w: f64, case1: bool) -> Result<(), ConfigError> {
-    if !case1 {
+fn validate_high_pass_angles(path: &str, w: f64, target: LawTarget) -> Result<(), ConfigError> {
+    if target == LawTarget::Filter {
         return Err(ConfigError::invalid(
             path,
             "only Case 1 (cases.physics.law) supports high_pass_angles",

@@ -14,6 +14,7 @@
 
 use super::contract::{Build, CaseConfig, CaseInfo, Estimator, ModelStart};
 use super::filter::{FilterEstimator, FilterMath};
+use super::law_validation::LawTarget;
 use super::update_law::UpdateLaw;
 use crate::error::{ConfigError, check_all};
 use crate::model::quadcopter::UpdateRegressor;
@@ -74,7 +75,8 @@ impl CaseConfig for NestedCase {
     fn validate(&self, path: &str, horizon: f64) -> Result<(), ConfigError> {
         check_all(&format!("{path}.gamma"), &self.gamma, 0.0, 1e7, false)?;
         check_all(&format!("{path}.lambda"), &self.lambda, 0.0, 1e4, true)?;
-        self.law.validate(&format!("{path}.law"), horizon, false)
+        self.law
+            .validate(&format!("{path}.law"), horizon, LawTarget::Filter)
     }
     fn stiffness(&self) -> f64 {
         self.lambda.iter().fold(0.0, |m, v| m.max(*v))

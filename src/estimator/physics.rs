@@ -13,6 +13,7 @@
 use super::contract::{Build, CaseConfig, CaseInfo, Estimator, MAX_THEORY, ModelStart, integrate};
 use super::gain::AdaptationGain;
 use super::gauss_newton::Sensitivity;
+use super::law_validation::LawTarget;
 use super::sensitivity::{self, DataWeights, Weights};
 use super::update_law::UpdateLaw;
 use crate::error::{ConfigError, check_all};
@@ -71,7 +72,8 @@ impl CaseConfig for PhysicsCase {
     }
     fn validate(&self, path: &str, horizon: f64) -> Result<(), ConfigError> {
         check_all(&format!("{path}.gamma"), &self.gamma, 0.0, 1e7, false)?;
-        self.law.validate(&format!("{path}.law"), horizon, true)
+        self.law
+            .validate(&format!("{path}.law"), horizon, LawTarget::Physics)
     }
     fn build(&self, b: &Build) -> Box<dyn Estimator> {
         match self.law.gauss_newton.map(|g| g.sensitivity) {
