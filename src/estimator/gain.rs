@@ -23,7 +23,7 @@ pub struct AdaptationGain {
     /// Under stabilized forgetting: the information P⁻¹ and the prior's, diag P(0)⁻¹.
     info: Option<Box<([[f64; P]; P], Theta)>>,
     /// Parameters the Gauss–Newton law holds at the prior (θ9 with `prior_sd_g` = 0).
-    known: [bool; P],
+    held: [bool; P],
     /// The prior Θ̂(0) of the Gauss–Newton law (its stabilized forgetting pulls toward it).
     prior: Theta,
 }
@@ -84,12 +84,12 @@ impl AdaptationGain {
             }
             g.p0_trace = (0..P).map(|k| p[k][k]).sum();
             g.prior = *theta0;
-            g.known = g.law.held();
+            g.held = g.law.held();
             if gn.stabilized_forgetting > 0.0 {
                 // A held parameter's row and column of the information are replaced by the
                 // identity's before inversion (see `after_step_gauss_newton`).
                 let r0: Theta =
-                    core::array::from_fn(|k| if g.known[k] { 1.0 } else { 1.0 / p[k][k] });
+                    core::array::from_fn(|k| if g.held[k] { 1.0 } else { 1.0 / p[k][k] });
                 let mut r = [[0.0; P]; P];
                 for k in 0..P {
                     r[k][k] = r0[k];
@@ -117,7 +117,7 @@ impl AdaptationGain {
             p,
             p0_trace: 0.0,
             info: None,
-            known: [false; P],
+            held: [false; P],
             prior: [0.0; P],
         }
     }
@@ -138,7 +138,7 @@ impl AdaptationGain {
         if let (Some(info), Some(gn)) = (&self.info, &self.law.gauss_newton) {
             let (lambda, r0) = (gn.stabilized_forgetting, &info.1);
             for k in 0..P {
-                if !self.known[k] {
+                if !self.held[k] {
                     grad[k] -= lambda * r0[k] * (theta_hat[k] - self.prior[k]);
                 }
             }
@@ -181,15 +181,16 @@ impl AdaptationGain {
     pub fn lyapunov_term(&self, theta: &Theta, theta_hat: &Theta, t: f64) -> f64 {
         if let Some(p) = &self.p {
             use nalgebra::SVector;
-            let kn = &self.known;
-            let pm = held_as_identity(kn, |i, j| p[i][j]);
+            let held = &self.held;
+            let pm = held_as_identity(held, |i, j| p[i][j]);
             if let Some(ch) = pm.cholesky() {
-                let tilde =
-                    SVector::<f64, P>::from_fn(
-                        |k, _| {
-                            if kn[k] { 0.0 } else { theta[k] - theta_hat[k] }
-                        },
-                    );
+                let tilde = SVector::<f64, P>::from_fn(|k, _| {
+                    if held[k] {
+                        0.0
+                    } else {
+                        theta[k] - theta_hat[k]
+                    }
+                });
                 return 0.5 * tilde.dot(&ch.solve(&tilde));
             }
         }
@@ -258,13 +259,13 @@ impl AdaptationGain {
         }
         // A held parameter's row and column are the identity's: the inverse's other block is
         // then the covariance of the rest given it; its own row and column of P stay 0.
-        let kn = &self.known;
-        let rm = held_as_identity(kn, |i, j| 0.5 * (r[i][j] + r[j][i]));
+        let held = &self.held;
+        let rm = held_as_identity(held, |i, j| 0.5 * (r[i][j] + r[j][i]));
         if let Some(ch) = rm.cholesky() {
             let pm = ch.inverse();
             for i in 0..P {
                 for j in 0..P {
-                    p[i][j] = if kn[i] || kn[j] {
+                    p[i][j] = if held[i] || held[j] {
                         0.0
                     } else {
                         0.5 * (pm[(i, j)] + pm[(j, i)])
