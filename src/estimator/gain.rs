@@ -21,7 +21,7 @@ pub struct AdaptationGain {
     /// trace P(0) of the Gauss–Newton law.
     p0_trace: f64,
     /// Under stabilized forgetting: the information P⁻¹ and the prior's, diag P(0)⁻¹.
-    info: Option<Box<([[f64; P]; P], Theta)>>,
+    information: Option<Box<([[f64; P]; P], Theta)>>,
     /// Parameters the Gauss–Newton law holds at the prior (θ9 with `prior_sd_g` = 0).
     held: [bool; P],
     /// The prior Θ̂(0) of the Gauss–Newton law (its stabilized forgetting pulls toward it).
@@ -94,7 +94,7 @@ impl AdaptationGain {
                 for k in 0..P {
                     r[k][k] = r0[k];
                 }
-                g.info = Some(Box::new((r, r0)));
+                g.information = Some(Box::new((r, r0)));
             }
             g.p = Some(p);
         }
@@ -116,7 +116,7 @@ impl AdaptationGain {
             law,
             p,
             p0_trace: 0.0,
-            info: None,
+            information: None,
             held: [false; P],
             prior: [0.0; P],
         }
@@ -135,8 +135,8 @@ impl AdaptationGain {
         } else {
             data
         };
-        if let (Some(info), Some(gn)) = (&self.info, &self.law.gauss_newton) {
-            let (lambda, r0) = (gn.stabilized_forgetting, &info.1);
+        if let (Some(information), Some(gn)) = (&self.information, &self.law.gauss_newton) {
+            let (lambda, r0) = (gn.stabilized_forgetting, &information.1);
             for k in 0..P {
                 if !self.held[k] {
                     grad[k] -= lambda * r0[k] * (theta_hat[k] - self.prior[k]);
@@ -245,11 +245,11 @@ impl AdaptationGain {
         let (Some(p), Some(gn)) = (self.p.as_mut(), self.law.gauss_newton) else {
             return;
         };
-        let Some(info) = self.info.as_mut() else {
+        let Some(information) = self.information.as_mut() else {
             covariance_step(p, mm, h, gn.max_trace_factor * self.p0_trace, gn.forgetting);
             return;
         };
-        let (r, r0) = &mut **info;
+        let (r, r0) = &mut **information;
         let f = libm::exp(-gn.stabilized_forgetting * h);
         let add = mm * mm.transpose() * h;
         for i in 0..P {
