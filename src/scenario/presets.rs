@@ -11,7 +11,7 @@ use crate::inputs::reference::YawReference;
 pub const ROBUST_THRUST_CUT: [f64; 3] = [0.25, 0.5, 1.0];
 
 /// The `robust` preset's stabilized forgetting (1/s), every CLOE case.
-pub const ROBUST_FORGETTING: f64 = 0.03;
+pub const ROBUST_STABILIZED_FORGETTING: f64 = 0.03;
 
 /// The `robust` preset's residual gate (κ = 2 over a 1-s window), every CLOE case.
 pub const ROBUST_GATE: crate::estimator::ResidualGate = crate::estimator::ResidualGate {
@@ -242,7 +242,7 @@ impl Scenario {
             sine.amplitude *= cut;
         }
         let mut gn = GaussNewton::new(0.5, Sensitivity::Exact);
-        gn.stabilized_forgetting = ROBUST_FORGETTING;
+        gn.stabilized_forgetting = ROBUST_STABILIZED_FORGETTING;
         gn.prior_sd_g = Some(0.0);
         gn.residual_gate = Some(ROBUST_GATE);
         gn.tempering = 60.0;
