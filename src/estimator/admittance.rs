@@ -16,9 +16,9 @@
 //! Update law (22): Θ̂̇ = Γ Hᵀ A e with e = q − w (positions and angles only).
 //! State layout: `[l1 (6), l2 (6), h1 (13), h2 (13), Θ̂ (9)]`.
 
-use super::contract::{Build, CaseConfig, CaseInfo, Estimator, ModelStart};
+use super::contract::{Build, CaseConfig, CaseInfo, Estimator, ModelStart, case_basics};
 use super::filter::{FilterEstimator, FilterMath};
-use super::law_validation::LawTarget;
+use super::law_validation::{LawTarget, validate_gamma};
 use super::update_law::UpdateLaw;
 use crate::error::{ConfigError, check_all};
 use crate::model::quadcopter::UpdateRegressor;
@@ -70,17 +70,9 @@ impl Default for AdmittanceCase {
 }
 
 impl CaseConfig for AdmittanceCase {
-    fn info(&self) -> &'static CaseInfo {
-        &INFO
-    }
-    fn enabled(&self) -> bool {
-        self.enabled
-    }
-    fn set_enabled(&mut self, on: bool) {
-        self.enabled = on;
-    }
+    case_basics!(&INFO, held_by: law);
     fn validate(&self, path: &str, horizon: f64) -> Result<(), ConfigError> {
-        check_all(&format!("{path}.gamma"), &self.gamma, 0.0, 1e7, false)?;
+        validate_gamma(path, &self.gamma)?;
         check_all(&format!("{path}.lambda1"), &self.lambda1, 0.0, 1e4, true)?;
         check_all(&format!("{path}.lambda2"), &self.lambda2, 0.0, 1e4, true)?;
         for i in 0..N {
@@ -110,9 +102,6 @@ impl CaseConfig for AdmittanceCase {
             &self.law,
             AdmittanceFilter::new(self.lambda1, self.lambda2),
         )
-    }
-    fn held(&self) -> [bool; crate::model::quadcopter::P] {
-        self.law.held()
     }
 }
 

@@ -126,6 +126,33 @@ pub trait CaseConfig: Debug + Send + Sync {
     }
 }
 
+/// The [`CaseConfig`] methods every case writes alike, inside its `impl CaseConfig`: `info`
+/// (returns `$info`, the case's `&'static CaseInfo`), `enabled` and `set_enabled` (read and
+/// write its settings' `enabled: bool` field); with `held_by: law`, also `held` (the
+/// parameters its settings' update law `law` holds, [`UpdateLaw::held`]).
+///
+/// [`UpdateLaw::held`]: super::update_law::UpdateLaw::held
+macro_rules! case_basics {
+    ($info:expr) => {
+        fn info(&self) -> &'static $crate::estimator::contract::CaseInfo {
+            $info
+        }
+        fn enabled(&self) -> bool {
+            self.enabled
+        }
+        fn set_enabled(&mut self, on: bool) {
+            self.enabled = on;
+        }
+    };
+    ($info:expr, held_by: $law:ident) => {
+        $crate::estimator::contract::case_basics!($info);
+        fn held(&self) -> [bool; $crate::model::quadcopter::P] {
+            self.$law.held()
+        }
+    };
+}
+pub(crate) use case_basics;
+
 /// A running estimator.
 pub trait Estimator: Debug + Send {
     /// The case's description.

@@ -33,7 +33,7 @@
 //! Fixed-size nalgebra matrices, no allocation per step.
 
 use super::contract::{
-    Build, CaseConfig, CaseInfo, Estimator, MAX_THEORY, ModelStart, SIGMA_FLOOR,
+    Build, CaseConfig, CaseInfo, Estimator, MAX_THEORY, ModelStart, SIGMA_FLOOR, case_basics,
 };
 use super::gain::AdaptationGain;
 use crate::error::{ConfigError, check_all, check_range};
@@ -294,15 +294,7 @@ impl<V: Variant> KalmanCase<V> {
 }
 
 impl<V: Variant> CaseConfig for KalmanCase<V> {
-    fn info(&self) -> &'static CaseInfo {
-        V::INFO
-    }
-    fn enabled(&self) -> bool {
-        self.enabled
-    }
-    fn set_enabled(&mut self, on: bool) {
-        self.enabled = on;
-    }
+    case_basics!(V::INFO);
     fn validate(&self, path: &str, _horizon: f64) -> Result<(), ConfigError> {
         check_range(
             &format!("{path}.prior_sd_relative"),

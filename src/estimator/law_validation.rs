@@ -5,7 +5,7 @@
 use super::gauss_newton::{GaussNewton, ResidualGate, Sensitivity};
 use super::update_law::{LeastSquares, ProjectionBox, UpdateLaw};
 use crate::error::{ConfigError, check_all, check_range};
-use crate::model::quadcopter::P;
+use crate::model::quadcopter::{P, Theta};
 
 /// What an update law updates, which decides the options it may use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -92,6 +92,12 @@ impl UpdateLaw {
             false,
         )
     }
+}
+
+/// The diagonal of a case's Γ at `{path}.gamma` (`path` the case's, `cases.<key>`): each entry
+/// in [0, 10⁷], a zero freezing that parameter.
+pub fn validate_gamma(path: &str, gamma: &Theta) -> Result<(), ConfigError> {
+    check_all(&format!("{path}.gamma"), gamma, 0.0, 1e7, false)
 }
 
 /// `high_pass_angles` = `w` at `path`: Case 1's option only, with 0 < ω ≤ 10³ rad/s.

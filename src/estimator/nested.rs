@@ -12,9 +12,9 @@
 //! Update law (28): Θ̂̇ = Γ h3ᵀ e.
 //! State layout: `[l3 (6), l4 (6), h3 (13), h4 (13), Θ̂ (9)]`.
 
-use super::contract::{Build, CaseConfig, CaseInfo, Estimator, ModelStart};
+use super::contract::{Build, CaseConfig, CaseInfo, Estimator, ModelStart, case_basics};
 use super::filter::{FilterEstimator, FilterMath};
-use super::law_validation::LawTarget;
+use super::law_validation::{LawTarget, validate_gamma};
 use super::update_law::UpdateLaw;
 use crate::error::{ConfigError, check_all};
 use crate::model::quadcopter::UpdateRegressor;
@@ -63,17 +63,9 @@ impl Default for NestedCase {
 }
 
 impl CaseConfig for NestedCase {
-    fn info(&self) -> &'static CaseInfo {
-        &INFO
-    }
-    fn enabled(&self) -> bool {
-        self.enabled
-    }
-    fn set_enabled(&mut self, on: bool) {
-        self.enabled = on;
-    }
+    case_basics!(&INFO, held_by: law);
     fn validate(&self, path: &str, horizon: f64) -> Result<(), ConfigError> {
-        check_all(&format!("{path}.gamma"), &self.gamma, 0.0, 1e7, false)?;
+        validate_gamma(path, &self.gamma)?;
         check_all(&format!("{path}.lambda"), &self.lambda, 0.0, 1e4, true)?;
         self.law
             .validate(&format!("{path}.law"), horizon, LawTarget::Filter)
@@ -83,9 +75,6 @@ impl CaseConfig for NestedCase {
     }
     fn build(&self, b: &Build) -> Box<dyn Estimator> {
         super::filter::build(b, self.gamma, &self.law, NestedFilter::new(self.lambda))
-    }
-    fn held(&self) -> [bool; crate::model::quadcopter::P] {
-        self.law.held()
     }
 }
 

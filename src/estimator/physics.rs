@@ -10,13 +10,15 @@
 //! noise (see [`super::gauss_newton::GaussNewton`]).
 //! State layout: `[w (6), ẇ (6), Θ̂ (9), low-passed angle rows (9), ψ (13), ψ̇ (13)]`.
 
-use super::contract::{Build, CaseConfig, CaseInfo, Estimator, MAX_THEORY, ModelStart, integrate};
+use super::contract::{
+    Build, CaseConfig, CaseInfo, Estimator, MAX_THEORY, ModelStart, case_basics, integrate,
+};
 use super::gain::AdaptationGain;
 use super::gauss_newton::Sensitivity;
-use super::law_validation::LawTarget;
+use super::law_validation::{LawTarget, validate_gamma};
 use super::sensitivity::{self, DataWeights, Weights};
 use super::update_law::UpdateLaw;
-use crate::error::{ConfigError, check_all};
+use crate::error::ConfigError;
 use crate::inputs::step::{StepContext, TruthSample};
 use crate::model::controller::{Gains, closed_loop};
 use crate::model::quadcopter::UpdateRegressor;
@@ -61,17 +63,9 @@ impl Default for PhysicsCase {
 }
 
 impl CaseConfig for PhysicsCase {
-    fn info(&self) -> &'static CaseInfo {
-        &INFO
-    }
-    fn enabled(&self) -> bool {
-        self.enabled
-    }
-    fn set_enabled(&mut self, on: bool) {
-        self.enabled = on;
-    }
+    case_basics!(&INFO, held_by: law);
     fn validate(&self, path: &str, horizon: f64) -> Result<(), ConfigError> {
-        check_all(&format!("{path}.gamma"), &self.gamma, 0.0, 1e7, false)?;
+        validate_gamma(path, &self.gamma)?;
         self.law
             .validate(&format!("{path}.law"), horizon, LawTarget::Physics)
     }
@@ -81,9 +75,6 @@ impl CaseConfig for PhysicsCase {
             Some(Sensitivity::ErrorDynamics) => Box::new(self.build_sized::<GN_DIM>(b)),
             Some(Sensitivity::Exact) => Box::new(self.build_sized::<EXACT_DIM>(b)),
         }
-    }
-    fn held(&self) -> [bool; crate::model::quadcopter::P] {
-        self.law.held()
     }
 }
 
