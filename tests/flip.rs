@@ -11,7 +11,7 @@ use cloe_drone::{Report, Scenario, Simulation};
 /// (0.45 kg, a prior of 0.75 kg) then flips at t ≈ 2 s. (The preset itself flies it.)
 fn printed_base() -> Scenario {
     let mut base = Scenario::preset("robust").unwrap();
-    base.fly_printed_thrust();
+    base.use_paper_thrust();
     base.horizon = 4.0;
     base
 }

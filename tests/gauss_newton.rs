@@ -308,7 +308,7 @@ fn tempered_gauss_newton_reaches_the_cramer_rao_bound_on_the_robust_flight() {
     // The flight `robust` had when this was measured: the printed thrust law and the paper's
     // thrust excitation (on today's preset, with 3.5 N of thrust excitation instead of 6 N,
     // tempering alone leaves Case 1's θ2 at 5.5 σ; the preset adds forgetting).
-    s.fly_printed_thrust();
+    s.use_paper_thrust();
     for law in s.cases.cloe_laws_mut() {
         let gn = law.gauss_newton.as_mut().unwrap();
         gn.tempering = 60.0;

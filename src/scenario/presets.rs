@@ -260,10 +260,12 @@ impl Scenario {
         s
     }
 
-    /// Flies the printed thrust law (no `controller.mass`) with the paper's thrust excitation:
-    /// the flight the `robust` preset had before it scaled both (2026-12-14), kept by `payload`
-    /// and by the tests measured on that flight.
-    pub fn fly_printed_thrust(&mut self) {
+    /// Makes the scenario's thrust the paper's: the thrust law as printed (no `controller.mass`,
+    /// so F has no mass factor) and the paper's thrust excitation (undoing the `robust` preset's
+    /// [`ROBUST_THRUST_CUT`]). The `payload` preset flies it (with `robust`'s thrust every case
+    /// diverged after the drop, see [`Scenario::payload`]), and so do the tests that measure the
+    /// `robust` laws on the paper's thrust.
+    pub fn use_paper_thrust(&mut self) {
         self.controller.mass = None;
         self.excitation.force = Self::paper().excitation.force;
     }
@@ -290,7 +292,7 @@ impl Scenario {
         // turned stabilized forgetting on (2026-12-14): with those, every case diverged after
         // the drop (measured on seed 1). So the printed thrust law, the paper's thrust
         // excitation and no forgetting.
-        s.fly_printed_thrust();
+        s.use_paper_thrust();
         // Untempered: with the robust preset's tempering Case 1 diverged after the drop in 4
         // of 10 seeds (its P, then the sampled noise's, is small and the law aggressive when
         // the drone changes).
