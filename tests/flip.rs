@@ -6,9 +6,10 @@
 use cloe_drone::analysis::family::{adapt, draw, run};
 use cloe_drone::{Report, Scenario, Simulation};
 
-/// The `robust` preset flown with the printed thrust law (no mass factor) and the paper's
-/// full thrust excitation, as it was before the preset scaled both: family seed 1's drone 6
-/// (0.45 kg, a prior of 0.75 kg) then flips at t ≈ 2 s. (The preset itself flies it.)
+/// The `robust` preset flown on the paper's thrust (`Scenario::use_paper_thrust`: the printed
+/// thrust law, no mass factor, and the paper's full thrust excitation): family seed 1's drone 6
+/// (0.45 kg, a prior of 0.75 kg) then flips at t ≈ 2 s. (On the preset's own thrust no drone
+/// of that family diverges.)
 fn printed_base() -> Scenario {
     let mut base = Scenario::preset("robust").unwrap();
     base.use_paper_thrust();

@@ -294,20 +294,20 @@ fn tempering_ramps_the_data_weight_to_the_sampled_noise() {
     }
 }
 
-/// With tempering (60 s), the `robust` preset's flight as it was on 2026-12-13 (seed 1): every case — Cases 2/3 from
-/// q alone — is within 4 σ of the run's Cramér–Rao bound on every parameter the run
-/// identifies (measured: at most 1.9 σ), where without it Case 1 is 30–50 σ off on θ1, θ2, θ9
-/// and Cases 2/3 6–7 σ off on θ3, θ4 (their prior outweighs their data). And the law's P is
-/// then the covariance the sampled noise implies: its σ is within a factor 3 of the bound.
-/// Since 2026-12-14 the preset knows g (θ̂9 held): the bound is that of θ1…θ8 given g; and
-/// every case keeps the preset's quadratic ramp (`tempering_power` 2) and residual gate
-/// (since the fifth session; before it, Cases 2/3 here ramped linearly, ungated).
+/// With tempering (60 s) and no stabilized forgetting, the `robust` laws on the paper's thrust
+/// (`Scenario::use_paper_thrust`: the printed thrust law and the paper's thrust excitation;
+/// seed 1): every case — Cases 2/3 from q alone — is within 4 σ of the run's Cramér–Rao bound
+/// on every parameter the run identifies (measured: at most 1.9 σ), where untempered (measured
+/// with g estimated) Case 1 is 30–50 σ off on θ1, θ2, θ9 and Cases 2/3 6–7 σ off on θ3, θ4
+/// (their prior outweighs their data). And the law's P is then the covariance the sampled
+/// noise implies: its σ is within a factor 3 of the bound. The preset knows g (θ̂9 held), so
+/// the bound is that of θ1…θ8 given g; every case keeps the preset's quadratic ramp
+/// (`tempering_power` 2) and residual gate.
 #[test]
 fn tempered_gauss_newton_reaches_the_cramer_rao_bound_on_the_robust_flight() {
     let mut s = Scenario::preset("robust").unwrap();
-    // The flight `robust` had when this was measured: the printed thrust law and the paper's
-    // thrust excitation (on today's preset, with 3.5 N of thrust excitation instead of 6 N,
-    // tempering alone leaves Case 1's θ2 at 5.5 σ; the preset adds forgetting).
+    // The paper's thrust: on the preset's own (3.5 N of thrust excitation instead of 6 N)
+    // tempering alone leaves Case 1's θ2 at 5.5 σ, and the preset adds forgetting.
     s.use_paper_thrust();
     for law in s.cases.cloe_laws_mut() {
         let gn = law.gauss_newton.as_mut().unwrap();
@@ -346,8 +346,9 @@ fn tempered_gauss_newton_reaches_the_cramer_rao_bound_on_the_robust_flight() {
 /// The `robust` preset as it is, on its own drone (seed 1): every case within 4 σ of the
 /// run's Cramér–Rao bound (given g) on every parameter the run identifies — Cases 2/3 from
 /// positions and angles alone, θ3 and θ4 included (measured: at most 2.0 σ, on θ8; θ3, θ4
-/// 0.02–1.4 σ). Before the fifth session's law (the prior's pull, the residual gate, Cases
-/// 2/3 tempered) Cases 2/3 were 6.7–7.5 σ off on θ3, θ4, held near the prior.
+/// 0.02–1.4 σ). With stabilized forgetting at 0.1 1/s and without the prior's pull, the
+/// residual gate and Cases 2/3's tempering, Cases 2/3 are 6.7–7.5 σ off on θ3, θ4, held near
+/// the prior.
 #[test]
 fn the_robust_preset_reaches_the_bound_in_every_case() {
     let s = Scenario::preset("robust").unwrap();

@@ -37,10 +37,10 @@ pub struct GaussNewton {
     /// 1-σ uncertainty of the prior's g (θ̂9(0)), relative, ≥ 0; absent: `prior_sd`. 0: g is
     /// known and θ̂9 held at the prior's (P's row and column 9 are 0, and P is the covariance
     /// of θ1…θ8 given g). Gravity is known: anywhere on the Earth's surface it is within
-    /// 0.3 % of 9.81 m/s². A small σ > 0 did not hold θ̂9: the law had no pull toward the
-    /// prior, and a large output error moves θ̂9 by many σ through its correlations in P
-    /// (measured: θ̂9 1.4 % off with σ = 0.01 %; before the prior's pull of stabilized
-    /// forgetting, which acts at its rate λ only, and not re-measured with it).
+    /// 0.3 % of 9.81 m/s². A small σ > 0 does not hold θ̂9: without stabilized forgetting the
+    /// law has no pull toward the prior (that pull acts at forgetting's rate λ only), and a
+    /// large output error moves θ̂9 by many σ through its correlations in P (measured without
+    /// the pull: θ̂9 1.4 % off with σ = 0.01 %).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub prior_sd_g: Option<f64>,
     /// Forgetting rate λ ≥ 0 (1/s).
@@ -61,10 +61,10 @@ pub struct GaussNewton {
     /// recursive minimizer of that cost is (linearized, differentiating P⁻¹Θ* = b)
     /// Θ̂̇ = P [Σ_i c² ψ_iᵀ e_i/σ_i² − λ P(0)⁻¹ (Θ̂ − Θ̂(0))]: the update carries a pull back
     /// toward the prior, of rate λ where the data have left P at P(0) and negligible where they
-    /// dominate it. (Before 2026-12-14, fifth session, the pull was missing: in directions a
-    /// run barely excites Θ̂ then random-walked under the data weight with nothing to bring
-    /// it back — measured: θ̂3 from 215 to 600 within 10 s on a small-inertia drone whose
-    /// θ3 has no bound, until the model's attitude loop left RK4's stability region.)
+    /// dominate it. Without the pull, in directions a run barely excites Θ̂ random-walks under
+    /// the data weight with nothing to bring it back (measured without it: θ̂3 from 215 to 600
+    /// within 10 s on a small-inertia drone whose θ3 has no bound, until the model's attitude
+    /// loop left RK4's stability region).
     #[serde(default)]
     pub stabilized_forgetting: f64,
     /// A residual gate (absent: off): coordinate i's data weight is divided by

@@ -20,7 +20,9 @@ pub const ROBUST_GATE: crate::estimator::ResidualGate = crate::estimator::Residu
 };
 
 impl Scenario {
-    /// The paper's setting with all three cases (the default).
+    /// The paper's setting with all three cases (the default, what `cloe paper` runs): the
+    /// paper's drone, flight, excitation and noise, Table I's gains, Θ̂(0) = 0.5·Θ and the
+    /// paper's update laws.
     pub fn paper() -> Self {
         Self::default()
     }
@@ -88,7 +90,8 @@ impl Scenario {
     /// - ψ^d = 0.5 sin(2πt/10) and the yaw excitation make ψ̇ ≠ 0, without which θ5…θ8 have no
     ///   effect at all. Thrust: three sines around the altitude loop's bandwidth.
     /// - Horizon 200 s. Roll/pitch stay within ≈ 15°, yaw within ≈ ±1.3 rad.
-    /// - Update laws (tuned on seeds 101–110, never on the test seeds 1–20): Case 1
+    /// - Update laws, tuned on seeds 101–110 and measured on the test seeds 1–20
+    ///   (`cloe sweep --preset nine --seeds 20`; README, "All nine" presets): Case 1
     ///   Γ = diag(8, 4, 2000, 2000, 2000, 40, 40, 20, 8), θ6…θ8 frozen for t < 20 s, Γ annealed
     ///   as 1/(1 + (t − 30)/20) after 30 s, projection onto a physical box; Case 3
     ///   Λ = diag(5, 5, 5, 20, 20, 20), Γ = diag(20, 20, 4e4, 4e4, 4e4, 200, 200, 200, 2000),
@@ -167,58 +170,63 @@ impl Scenario {
         s
     }
 
-    /// The `robust` preset: identifying a drone from a prior, the settings of which a user
-    /// keeps for a new drone, replacing only `plant` and `initial_estimate`. The paper's flight
-    /// adapted to the prior (`prior_adapted`), the three CLOE cases with the Gauss–Newton law
-    /// and the exact sensitivity (`prior_sd` 0.5: the prior's stated 1-σ, a factor of about
-    /// 1.6; untempered, the data weigh it as if it were 1.6 %, see
-    /// [`crate::estimator::GaussNewton`]), no projection (a box around the prior was measured
-    /// to make the family's results worse: 14 divergences of 60 instead of 12). The drone is
-    /// the paper's; the prior a guess off by 20–40 % on each quantity. Five choices, each
-    /// made on family seed 2 (20 drones) and reported on family seed 1 (README, "`robust`
-    /// preset"):
+    /// The `robust` preset: identifying a drone from a prior, with settings a user keeps for a
+    /// new drone, replacing only `plant` and `initial_estimate`. The drone is the paper's, the
+    /// prior a guess off by 20–40 % on each quantity, the flight the paper's adapted to the prior
+    /// (`prior_adapted`), and the three CLOE cases run the Gauss–Newton law with the exact
+    /// sensitivity and `prior_sd` 0.5 (the prior's stated 1-σ, a factor of about 1.6;
+    /// untempered, the data weigh it as if it were 1.6 %, see [`crate::estimator::GaussNewton`]).
+    ///
+    /// On drones nobody tuned it for (`cloe family --preset robust --drones 20 --seed 1 --seeds 3
+    /// --crlb`, 60 runs): 0 / 0 / 0 divergences (Cases 1 / 2 / 3), roll and pitch ≤ 25.1°
+    /// (README, "`robust` preset"). Each choice below was made on the tuning family (the same
+    /// command with `--seed 2`, and `--config` of `cloe defaults --preset robust` with the
+    /// alternative for the alternatives), which the figures are from:
     ///
     /// - **The thrust law scaled by the prior's mass** (`controller.mass`, replaced by the
-    ///   prior's under `prior_adapted`): without it a drone of mass m hovers g(m − 1 kg)/k_pz
-    ///   off the reference (27 m for a 3 kg drone) and a light drone's climb drives r_z + g
-    ///   through 0, where the desired pitch is singular.
-    /// - **A smaller thrust excitation**, the paper's three sines × 0.25, 0.5, 1 (1.3, 3.7,
-    ///   9.1 rad/s; at most 3.5 N instead of 6 N on the paper's drone, whose hover thrust is 5.5 N).
-    ///   The paper's excitation reaches 5.5 N (t ≈ 20.7 s); the position loop's reply then
-    ///   commands r_z + g ≈ 0, where the exact derivatives of the desired angles blow up: the
-    ///   closed loop's stiffest eigenvalue rose from 1 200 to 26 000 rad/s on one family drone
-    ///   at t = 20.8 s, beyond RK4's stability at dt = 1 ms, and the drone or the models
-    ///   diverged (the divergences near t ≈ 2 s and 20.7 s). The low-frequency sines are cut
-    ///   most: they move the drone most (displacement ∝ amplitude/ω²).
-    /// - **Stabilized forgetting** in every case: the information gathered while Θ̂ was far
-    ///   off (wrong linearizations) is forgotten, instead of pinning Θ̂ along the weakly
-    ///   excited 1/m–g direction (error decaying as 1/t; 9 % left on θ1 at 100 s). 0.1 1/s
-    ///   until 2026-12-14 (fifth session), now 0.03 1/s with the prior's pull (see
-    ///   [`crate::estimator::GaussNewton::stabilized_forgetting`]) and the residual gate: a
-    ///   memory of 10 s kept every case's efficiency near √(100 s/10 s) ≈ 3 times the run's
-    ///   bound (Case 1's worst θ3, θ4 5.5 σ on family seed 2; 2.9–3.3 σ at 0.03).
+    ///   prior's under `prior_adapted`): with the printed law a drone of mass m hovers
+    ///   g(m − 1 kg)/k_pz off the reference (27 m for a 3 kg drone), and a light drone's climb
+    ///   drives r_z + g through 0, where the desired pitch is singular.
+    /// - **A smaller thrust excitation**, the paper's three sines × [`ROBUST_THRUST_CUT`] (0.25,
+    ///   0.5, 1 on 1.3, 3.7, 9.1 rad/s; at most 3.5 N instead of 6 N on the paper's drone, whose
+    ///   hover thrust is 5.5 N). The paper's excitation reaches 5.5 N (t ≈ 20.7 s); the position
+    ///   loop's reply then commands r_z + g ≈ 0, where the exact derivatives of the desired
+    ///   angles blow up: the closed loop's stiffest eigenvalue rises from 1 200 to 26 000 rad/s
+    ///   on one family drone at t = 20.8 s, beyond RK4's stability at dt = 1 ms, and the drone
+    ///   or the models diverge (near t ≈ 2 s and 20.7 s). The low-frequency sines are cut most:
+    ///   they move the drone most (displacement ∝ amplitude/ω²).
+    /// - **Stabilized forgetting**, [`ROBUST_STABILIZED_FORGETTING`] = 0.03 1/s in every case,
+    ///   with the prior's pull (see [`crate::estimator::GaussNewton::stabilized_forgetting`]):
+    ///   the information gathered while Θ̂ was far off (wrong linearizations) is forgotten,
+    ///   instead of pinning Θ̂ along the weakly excited 1/m–g direction (without forgetting the
+    ///   error there decays as 1/t; 9 % left on θ1 at 100 s). With the pull and the residual
+    ///   gate, Case 1's worst θ3, θ4 are 2.9–3.3 σ at 0.03 1/s against 5.5 σ at 0.1 1/s, whose
+    ///   memory of 10 s keeps the efficiency near √(100 s/10 s) ≈ 3 times the run's bound;
+    ///   0.01 1/s gives 2.6–3.0 σ, but Case 3's unidentified θ4 wanders farther (worst 311 %
+    ///   against 110 %) and the law remembers a drone that changes longer.
     /// - **g known** (`prior_sd_g` = 0, in the Kalman comparators too): θ̂9 is held at the
     ///   prior's 9.81 m/s² — gravity is not a property of the drone, and anywhere on the
-    ///   Earth's surface it is within 0.3 % of that. With g free, 1/m and g are told apart
-    ///   only by the thrust's variation (in a hover θ1·F − θ9 is what the data fix), and on
-    ///   drones whose prior mass was half the truth the estimates hunted along that direction
-    ///   (θ̂9 between 7 and 17 m/s² within 15 s) until the models diverged. On family seed 2
-    ///   this took the divergences from 2 / 2 / 0 to 0 / 0 / 0 of 60 runs (Cases 1 / 2 / 3).
-    ///   A small σ instead (0.5 %, 0.01 %) did not hold θ̂9 (see
-    ///   [`crate::estimator::GaussNewton::prior_sd_g`]).
-    ///
-    /// - **A residual gate** (κ = 2 over 1 s, every case; see
+    ///   Earth's surface it is within 0.3 % of that. With g free, 1/m and g are told apart only
+    ///   by the thrust's variation (in a hover θ1·F − θ9 is what the data fix), and on drones
+    ///   whose prior mass was half the truth the estimates hunt along that direction (θ̂9
+    ///   between 7 and 17 m/s² within 15 s) until the models diverge: holding g takes the
+    ///   divergences from 2 / 2 / 0 to 0 / 0 / 0 of 60 runs. A small σ instead (0.5 %, 0.01 %)
+    ///   does not hold θ̂9 (see [`crate::estimator::GaussNewton::prior_sd_g`]).
+    /// - **A residual gate**, [`ROBUST_GATE`] (κ = 2 over 1 s, every case; see
     ///   [`crate::estimator::ResidualGate`]): a coordinate the model misses by more than √2
     ///   times the noise weighs less, so that a large z error early on does not drive the
-    ///   attitude parameters through a poor linearization.
-    ///
-    /// Every case is tempered over 60 s along a quadratic ramp (`tempering_power` 2). Case 1's
-    /// ramp was chosen on family seeds 2 and 3 with g known (no divergence against 0 and 1 for
-    /// the linear ramp, whose data weight reached c² ≈ 15–36 within the first second, when on
-    /// small-inertia drones θ̂3 or θ̂4 ran below 0). Cases 2/3 were untempered until
-    /// 2026-12-14 (fifth session): tempered without the prior's pull and the gate, 16 and 23
-    /// of the 60 runs of family seed 2 diverged; with both, none on seeds 2 and 3 — and
-    /// untempered, their θ3, θ4 stayed near the prior (5.5–9 σ of the bound).
+    ///   attitude parameters through a poor linearization (a drone whose z error stays
+    ///   35–107 σ for 10 s ends 0.7 % off on θ3 with the gate; without it the model diverges).
+    /// - **Every case tempered over 60 s along a quadratic ramp** (`tempering` 60,
+    ///   `tempering_power` 2): Case 1 on the linear ramp, whose data weight reaches c² ≈ 15–36
+    ///   within the first second, diverges on one drone of family seeds 2 and 3 (θ̂3 or θ̂4 runs
+    ///   below 0 on a small-inertia drone), on the quadratic ramp on none. Cases 2/3 tempered,
+    ///   with the pull and the gate, diverge on no drone of seeds 2 and 3 and reach a median
+    ///   θ3, θ4 of 0.5–1.6 σ of the bound; untempered their θ3, θ4 stay near the prior
+    ///   (5.5–9 σ), and tempered without the pull and the gate 16 and 23 of the 60 runs of
+    ///   seed 2 diverge.
+    /// - **No projection**: a box around the prior makes the family's results worse (measured
+    ///   with g estimated: 14 divergences of 60 instead of 12).
     pub fn robust() -> Self {
         use super::config::InitialEstimate;
         use super::plant::PlantSpec;
@@ -270,32 +278,47 @@ impl Scenario {
         self.excitation.force = Self::paper().excitation.force;
     }
 
-    /// The `payload` preset: the paper's drone carrying a payload of 30 % of its take-off
-    /// mass, which it drops at t = 60 s, flown as the `robust` preset was before 2026-12-14
-    /// (Gauss–Newton law, prior-adapted; the printed thrust law, the paper's thrust excitation,
-    /// no forgetting, g estimated, no residual gate), every case untempered. The payload is modelled as carried with the airframe's own mass
+    /// The `payload` preset: the paper's drone carrying a payload of 30 % of its take-off mass
+    /// ([`PAYLOAD_KEPT`]), which it drops at t = [`PAYLOAD_DROP_S`]; the estimators are not told
+    /// of the drop. The payload is modelled as carried with the airframe's own mass
     /// distribution (the same radii of gyration), so the inertias scale with the mass: before
     /// the drop m, Ixx, Iyy, Izz are the paper drone's / 0.7, at the drop all × 0.7 (the
     /// paper's drone after it; the inertia ratios θ6…θ8 and the drag coefficient A do not
     /// change, θ2 = A/m rises by 1/0.7). The prior (Θ̂(0), and what sizes η) is the `robust`
-    /// preset's guess of the bare drone. The drone's controller is the paper's (no mass or
-    /// inertia factor); the estimators are not told of the drop. (Measured: with η sized for
-    /// the loaded drone, or dropping 30 % from the paper's drone, the paper's controller flips
-    /// the lighter drone within ≈ 5 s of the drop; 20 % is the largest drop it survives
-    /// there.)
+    /// preset's guess of the bare drone; the drone's controller is the paper's (no mass or
+    /// inertia factor): with η sized for the loaded drone, or a 30 % drop from the paper's
+    /// drone, it flips the lighter drone within ≈ 5 s of the drop (20 % is the largest drop
+    /// it survives there).
+    ///
+    /// The laws are `robust`'s Gauss–Newton laws (prior-adapted, exact sensitivity, `prior_sd`
+    /// 0.5) without its additions for a drone that does not change; each alternative was
+    /// measured with `cloe run --config F` (seed 1) or `cloe sweep --config F --seeds 10`
+    /// (seeds 1–10), F being `cloe defaults --preset payload` with `robust`'s setting back
+    /// (README, "`payload` preset"). As it is (`cloe run --preset payload`, seed 1), Case 2
+    /// diverges after the drop.
+    ///
+    /// - **The paper's thrust** ([`Scenario::use_paper_thrust`]) and **no stabilized
+    ///   forgetting**: with `robust`'s thrust law, thrust excitation and forgetting every case
+    ///   diverges after the drop (seed 1).
+    /// - **Untempered**: tempered as in `robust`, Case 1 diverges after the drop on 4 of seeds
+    ///   1–10 (once tempered its P is the sampled noise's, small, and the law aggressive when
+    ///   the drone changes).
+    /// - **No residual gate**: after the drop the model misses z by many σ for as long as Θ̂
+    ///   is wrong, and the gate treats that error as noise: with it θ1 stays 30 % off, at the
+    ///   loaded drone's value, in every case (seeds 1–3; see
+    ///   [`crate::estimator::ResidualGate`]).
+    /// - **g estimated** (`prior_sd_g` absent, in the Kalman comparators too), so that the
+    ///   README's `payload` figures, measured with g estimated, stay this preset's. Holding g
+    ///   would help here: on seed 1 no case then diverges and θ1 ends 22 % off in every case,
+    ///   against 50–79 % and Case 2 diverging at 92 s with g estimated.
     pub fn payload() -> Self {
         use super::plant::PlantSpec;
         use crate::inputs::schedule::{PlantEvent, Scale};
         use crate::model::quadcopter::Physical;
         let mut s = Self::robust();
-        // The flight and laws `robust` had before it scaled the thrust law and excitation and
-        // turned stabilized forgetting on (2026-12-14): with those, every case diverged after
-        // the drop (measured on seed 1). So the printed thrust law, the paper's thrust
-        // excitation and no forgetting.
+        // The paper's thrust, no stabilized forgetting, untempered, g estimated, no gate: the
+        // choices of the doc above, each with its measurement.
         s.use_paper_thrust();
-        // Untempered: with the robust preset's tempering Case 1 diverged after the drop in 4
-        // of 10 seeds (its P, then the sampled noise's, is small and the law aggressive when
-        // the drone changes).
         for law in s.cases.cloe_laws_mut() {
             if let Some(gn) = law.gauss_newton.as_mut() {
                 gn.tempering = 0.0;
@@ -335,7 +358,11 @@ impl Scenario {
     /// The `intent` preset: the paper's flight and its three cases with the intent-change
     /// detector on (`alarm`, default settings); at t = 60 s the drone abandons the circle and
     /// flies to a hover at (−2, 0, 2) m (the circle's centre, 1 m higher), while the
-    /// estimators' models keep the circle.
+    /// estimators' models keep the circle. On the test seeds 1–20
+    /// (`python3 scripts/intent-alarm.py 1 20 600`: the preset through `cloe sweep`, and the
+    /// same flight without the switch for 600 s) every case detects the switch within 1 s on
+    /// every seed (worst delay 0.279 s) with no false alarm in 3.17 h of the nominal flight
+    /// (README, "`intent` preset").
     pub fn intent() -> Self {
         use crate::inputs::reference::{PositionReference, ReferenceSwitch};
         let mut s = Self::paper();
