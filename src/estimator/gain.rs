@@ -197,12 +197,12 @@ impl AdaptationGain {
         crate::monitor::theory::lyapunov_w(theta, theta_hat, &self.diagonal(t))
     }
 
-    /// The least-squares covariance P, if the law has one.
+    /// The covariance P of a least-squares or Gauss–Newton law, if the law has one.
     pub fn covariance(&self) -> Option<&[[f64; P]; P]> {
         self.p.as_ref()
     }
 
-    /// Effective diagonal gain at `t` (diag P for least squares).
+    /// Effective diagonal gain at `t` (diag P for a least-squares or Gauss–Newton law).
     pub fn diagonal(&self, t: f64) -> Theta {
         match &self.p {
             Some(p) => core::array::from_fn(|k| p[k][k]),

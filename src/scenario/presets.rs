@@ -304,9 +304,9 @@ impl Scenario {
     ///   1–10 (once tempered its P is the sampled noise's, small, and the law aggressive when
     ///   the drone changes).
     /// - **No residual gate**: after the drop the model misses z by many σ for as long as Θ̂
-    ///   is wrong, and the gate treats that error as noise: with it θ1 stays 30 % off, at the
-    ///   loaded drone's value, in every case (seeds 1–3; see
-    ///   [`crate::estimator::ResidualGate`]).
+    ///   is wrong, and the gate treats that error as noise: with `robust`'s laws, gate
+    ///   included, θ1 stays 30 % off, at the loaded drone's value, in every case (seeds 1–3;
+    ///   see [`crate::estimator::ResidualGate`]).
     /// - **g estimated** (`prior_sd_g` absent, in the Kalman comparators too), so that the
     ///   README's `payload` figures, measured with g estimated, stay this preset's. Holding g
     ///   would help here: on seed 1 no case then diverges and θ1 ends 22 % off in every case,
