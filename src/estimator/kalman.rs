@@ -33,9 +33,9 @@
 //! Fixed-size nalgebra matrices, no allocation per step.
 
 use super::contract::{
-    Build, CaseConfig, CaseInfo, Estimator, MAX_THEORY, ModelStart, SIGMA_FLOOR,
+    Build, CaseConfig, CaseInfo, Estimator, MAX_THEORY, ModelStart, SIGMA_FLOOR, case_basics,
 };
-use super::update_law::Gain;
+use super::gain::AdaptationGain;
 use crate::error::{ConfigError, check_all, check_range};
 use crate::inputs::step::{StepContext, TruthSample};
 use crate::model::ad::closed_loop_jacobian;
@@ -294,15 +294,7 @@ impl<V: Variant> KalmanCase<V> {
 }
 
 impl<V: Variant> CaseConfig for KalmanCase<V> {
-    fn info(&self) -> &'static CaseInfo {
-        V::INFO
-    }
-    fn enabled(&self) -> bool {
-        self.enabled
-    }
-    fn set_enabled(&mut self, on: bool) {
-        self.enabled = on;
-    }
+    case_basics!(V::INFO);
     fn validate(&self, path: &str, _horizon: f64) -> Result<(), ConfigError> {
         check_range(
             &format!("{path}.prior_sd_relative"),
@@ -526,7 +518,7 @@ impl<V: Variant> Estimator for KalmanEstimator<V> {
 
     /// None: a Kalman filter has no update-law gain Γ (its gain is K = P Hᵀ S⁻¹), so the
     /// excitation monitor, which measures e-folds of Γ-weighted regressor energy, is not run.
-    fn update_law(&self) -> Option<(&Gain, &UpdateRegressor)> {
+    fn update_law(&self) -> Option<(&AdaptationGain, &UpdateRegressor)> {
         None
     }
 

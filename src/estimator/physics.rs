@@ -7,13 +7,18 @@
 //! components that the attitude loop cancels anyway.
 //! Optionally (`law.gauss_newton`, beyond the paper) the update is a Gauss–Newton law with
 //! the sensitivity of the error dynamics (3), ψ̈ + K2 ψ̇ + K1 ψ = Φ_wᵀ, weighted by the sensor
-//! noise (see [`super::update_law::GaussNewton`]).
+//! noise (see [`super::gauss_newton::GaussNewton`]).
 //! State layout: `[w (6), ẇ (6), Θ̂ (9), low-passed angle rows (9), ψ (13), ψ̇ (13)]`.
 
-use super::contract::{Build, CaseConfig, CaseInfo, Estimator, MAX_THEORY, ModelStart, integrate};
+use super::contract::{
+    Build, CaseConfig, CaseInfo, Estimator, MAX_THEORY, ModelStart, case_basics, integrate,
+};
+use super::gain::AdaptationGain;
+use super::gauss_newton::Sensitivity;
+use super::law_validation::{LawTarget, validate_gamma};
 use super::sensitivity::{self, DataWeights, Weights};
-use super::update_law::{Gain, Sensitivity, UpdateLaw};
-use crate::error::{ConfigError, check_all};
+use super::update_law::UpdateLaw;
+use crate::error::ConfigError;
 use crate::inputs::step::{StepContext, TruthSample};
 use crate::model::controller::{Gains, closed_loop};
 use crate::model::quadcopter::UpdateRegressor;
@@ -58,18 +63,11 @@ impl Default for PhysicsCase {
 }
 
 impl CaseConfig for PhysicsCase {
-    fn info(&self) -> &'static CaseInfo {
-        &INFO
-    }
-    fn enabled(&self) -> bool {
-        self.enabled
-    }
-    fn set_enabled(&mut self, on: bool) {
-        self.enabled = on;
-    }
+    case_basics!(&INFO, held_by: law);
     fn validate(&self, path: &str, horizon: f64) -> Result<(), ConfigError> {
-        check_all(&format!("{path}.gamma"), &self.gamma, 0.0, 1e7, false)?;
-        self.law.validate(&format!("{path}.law"), horizon, true)
+        validate_gamma(path, &self.gamma)?;
+        self.law
+            .validate(&format!("{path}.law"), horizon, LawTarget::Physics)
     }
     fn build(&self, b: &Build) -> Box<dyn Estimator> {
         match self.law.gauss_newton.map(|g| g.sensitivity) {
@@ -77,9 +75,6 @@ impl CaseConfig for PhysicsCase {
             Some(Sensitivity::ErrorDynamics) => Box::new(self.build_sized::<GN_DIM>(b)),
             Some(Sensitivity::Exact) => Box::new(self.build_sized::<EXACT_DIM>(b)),
         }
-    }
-    fn held(&self) -> [bool; crate::model::quadcopter::P] {
-        self.law.held()
     }
 }
 
@@ -95,7 +90,7 @@ impl PhysicsCase {
             &b.start(INFO.measures_velocity),
         );
         if let Some(gn) = self.law.gauss_newton {
-            e.gain = Gain::with_prior(self.gamma, self.law.clone(), &b.theta0);
+            e.gain = AdaptationGain::with_prior(self.gamma, self.law.clone(), &b.theta0);
             let weights = Weights::new(&b.noise_std, true);
             e.gn = Some((gn.sensitivity, DataWeights::new(weights, gn.residual_gate)));
         }
@@ -134,7 +129,7 @@ pub const EXACT_DIM: usize = SENS + sensitivity::DIM;
 pub struct Physics<const D: usize = BASE_DIM> {
     gains: Gains,
     /// Γ, its schedule, or a least-squares covariance (eq. 5's Γ).
-    gain: Gain,
+    gain: AdaptationGain,
     y: [f64; D],
     /// Φ_w at the start of the last step (for the excitation monitor).
     pub(crate) regressor: UpdateRegressor,
@@ -166,7 +161,7 @@ impl<const D: usize> Physics<D> {
         y[TH..TH + P].copy_from_slice(&theta0);
         Self {
             gains,
-            gain: Gain::new(gamma, law),
+            gain: AdaptationGain::new(gamma, law),
             y,
             regressor: [0.0; NNZ],
             accel: [0.0; N],
@@ -313,7 +308,7 @@ impl<const D: usize> Physics<D> {
             let wt = &wt.now;
             // The step's information first (from the sensitivity at its start), so that the
             // update over the step uses the covariance that includes it (see
-            // [`super::update_law::GaussNewton`]).
+            // [`super::gauss_newton::GaussNewton`]).
             let mut mm = nalgebra::SMatrix::<f64, P, { 2 * N }>::zeros();
             if *mode == Sensitivity::Exact {
                 mm = sensitivity::columns(&self.y[SENS..SENS + sensitivity::DIM], wt);
@@ -399,7 +394,7 @@ impl<const D: usize> Estimator for Physics<D> {
     fn theta_hat(&self) -> Theta {
         Physics::theta_hat(self)
     }
-    fn update_law(&self) -> Option<(&Gain, &UpdateRegressor)> {
+    fn update_law(&self) -> Option<(&AdaptationGain, &UpdateRegressor)> {
         Some((&self.gain, &self.regressor))
     }
     fn state(&self) -> &[f64] {
