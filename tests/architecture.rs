@@ -270,10 +270,14 @@ fn the_registry_is_consistent() {
         assert!(info.theory.len() <= MAX_THEORY);
         assert!(info.cost > 0);
     }
-    // Every default case builds and its estimator reports the same case.
+    // Every case builds and its estimator reports the same case, in registry order.
     let mut s = cloe_drone::Scenario::paper();
     s.horizon = 0.01;
+    for case in s.cases.all_mut() {
+        case.set_enabled(true);
+    }
     let sim = cloe_drone::Simulation::new(s).unwrap();
+    assert_eq!(sim.cases().len(), infos.len());
     for (run, info) in sim.cases().iter().zip(infos) {
         assert_eq!(run.estimator.info(), info);
     }
