@@ -60,4 +60,5 @@ const server = http.createServer((req, res) => {
 server.listen(port, '127.0.0.1', () => {
   const a = server.address();
   console.log(`serving ${root} at http://127.0.0.1:${a.port}${base}`);
+  if (fs.existsSync(path.join(root, 'docs', 'index.html'))) console.log(`the book at http://127.0.0.1:${a.port}${base}docs/`);
 });

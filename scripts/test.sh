@@ -2,8 +2,9 @@
 # The README's test command (and what .ci/run calls): sets up (idempotent), then runs every
 # check and test suite:
 #   fmt, clippy (native and wasm32), cargo test (native), wasm-bindgen-test in Node
-#   (tests/web.rs), the book (mdbook build, internal links), native-vs-wasm bit agreement
-#   and the headless-Chromium end-to-end test of the page (node --test tests/js).
+#   (tests/web.rs), the book (mdbook build, internal links), native-vs-wasm bit agreement,
+#   the headless-Chromium end-to-end test of the page and of the built site under a sub-path
+#   (node --test tests/js).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -24,5 +25,6 @@ bash scripts/build-book.sh
 echo "== build: native CLI and the web site"
 cargo build --release --locked --bin cloe
 bash scripts/build-web.sh
+bash scripts/build-site.sh --skip-builds
 echo "== node --test tests/js (native vs wasm, end-to-end page in headless Chromium)"
 node --test --test-concurrency=1 tests/js/
