@@ -110,3 +110,27 @@ test('under a sub-path the book loads, and its links to the playground resolve',
   assert.deepEqual(problems, []);
   await page.close();
 });
+
+test("the book's chapters draw their live embeds of the playground", async () => {
+  const docs = path.join(site, 'docs');
+  // print.html, mdBook's whole book on one page, repeats the chapters' embeds.
+  const chapters = fs.readdirSync(docs).filter((f) => f.endsWith('.html') && f !== 'print.html'
+    && /<iframe src="\.\.\/\?embed=1/.test(fs.readFileSync(path.join(docs, f), 'utf8')));
+  assert.ok(chapters.length >= 5, `chapters with a live embed: ${chapters.join(', ')}`);
+  for (const chapter of chapters) {
+    const started = Date.now();
+    const { page, problems } = await open(`${origin}${BASE}docs/${chapter}`);
+    const frames = page.locator('iframe[src^="../?embed=1"]');
+    const n = await frames.count();
+    for (let i = 0; i < n; i++) {
+      const frame = frames.nth(i);
+      await frame.scrollIntoViewIfNeeded();
+      const inner = await (await frame.elementHandle()).contentFrame();
+      await inner.waitForSelector('body[data-state="done"]', { timeout: 180000 });
+    }
+    console.log(`${chapter}: ${n} embed(s) drawn in ${((Date.now() - started) / 1000).toFixed(1)} s`);
+    if (chapter === 'case1.html') await page.screenshot({ path: path.join(root, 'target', 'e2e', 'book-case1.png'), fullPage: false });
+    assert.deepEqual(problems, [], chapter);
+    await page.close();
+  }
+});
