@@ -12,6 +12,16 @@ const BAD: &[(&str, &str, &str)] = &[
     (r#"{"horizon": 0}"#, "horizon", "(0"),
     (r#"{"horizon": 1e9}"#, "horizon", "3600"),
     (r#"{"dt": 0.0001, "horizon": 3000}"#, "horizon", "steps"),
+    (
+        r#"{"dt": 1e-9}"#,
+        "dt",
+        "dt ≥ 5.000e-6 s for horizon = 100 s",
+    ),
+    (
+        r#"{"dt": 0.001, "horizon": 0.0004}"#,
+        "horizon",
+        "horizon ≥ 5.000e-4 s for dt = 1.000e-3 s",
+    ),
     (r#"{"seed": 9007199254740993}"#, "seed", "9007199254740991"),
     (r#"{"seed": -1}"#, "seed", "invalid value"),
     (r#"{"record_every": 0}"#, "record_every", "[1,"),

@@ -154,6 +154,45 @@ impl Scenario {
         )
     }
 
+    /// The error of a horizon/dt outside 1…[`MAX_STEPS`] steps. Both fields make the count;
+    /// the error names the one further, in decades, from the paper's values (dt = 1 ms,
+    /// horizon = 100 s), which is the one a user most likely mistyped (a dt of 1e-9 s names
+    /// `dt`, a horizon of 3000 s at dt = 0.1 ms names `horizon`), and states both remedies.
+    fn step_count_error(&self) -> ConfigError {
+        let steps = self.horizon / self.dt;
+        // The factor by which each is off (≥ 1): its distance in decades, without a log.
+        let off = |x: f64, paper: f64| (x / paper).max(paper / x);
+        let dt_off = off(self.dt, 1e-3);
+        let horizon_off = off(self.horizon, 100.0);
+        let message = if self.steps() == 0 {
+            format!(
+                "horizon/dt must round to at least 1 step, got {steps:.3}: horizon ≥ {:.3e} s for dt = {:.3e} s, \
+                 or dt ≤ {:.3e} s for horizon = {:.3e} s",
+                self.dt / 2.0,
+                self.dt,
+                2.0 * self.horizon,
+                self.horizon
+            )
+        } else {
+            format!(
+                "horizon/dt must be at most {MAX_STEPS:.0e} steps, got {steps:.3e}: dt ≥ {:.3e} s for horizon = {} s, \
+                 or horizon ≤ {:.3e} s for dt = {:.3e} s",
+                self.horizon / MAX_STEPS,
+                self.horizon,
+                self.dt * MAX_STEPS,
+                self.dt
+            )
+        };
+        ConfigError::relation(
+            if dt_off > horizon_off {
+                "dt"
+            } else {
+                "horizon"
+            },
+            message,
+        )
+    }
+
     /// dt against the stiffest pole, horizon, record_every, metrics_start, monitor_window.
     fn validate_timing(&self) -> Result<(), ConfigError> {
         check_range("dt", self.dt, 0.0, 0.01, true)?;
@@ -171,13 +210,7 @@ impl Scenario {
         }
         check_range("horizon", self.horizon, 0.0, MAX_HORIZON, true)?;
         if self.horizon / self.dt > MAX_STEPS || self.steps() == 0 {
-            return Err(ConfigError::relation(
-                "horizon",
-                format!(
-                    "horizon/dt must be between 1 and {MAX_STEPS:.0e} steps, got {:.3e}",
-                    self.horizon / self.dt
-                ),
-            ));
+            return Err(self.step_count_error());
         }
         if self.record_every == 0 || self.record_every > 1_000_000 {
             return Err(ConfigError::invalid(
