@@ -80,8 +80,8 @@ pub struct GaussNewton {
     #[serde(default)]
     pub tempering: f64,
     /// Shape p ≥ 1 of the tempering ramp (default 1: linear): c(t)² = 1 + (1/dt − 1)·min(t/T, 1)^p,
-    /// so p = 2 stays near the continuous-noise weighting for the first seconds (c² ≈ 1.5 at
-    /// t = 0.85 s for T = 60 s and dt = 1 ms, against 15 for p = 1) and reaches the sampled
+    /// so p = 2 stays near the continuous-noise weighting for the first seconds (c² = 1.20 at
+    /// t = 0.85 s for T = 60 s and dt = 1 ms, against 15.2 for p = 1) and reaches the sampled
     /// noise's at T all the same.
     #[serde(default = "one", skip_serializing_if = "is_one")]
     pub tempering_power: f64,

@@ -26,8 +26,9 @@
 //! the full variant, exactly what the CLOE cases see at stage 0), R = diag(σ²) from the
 //! sensors' specification ([`Build::noise_std`], floored at [`SIGMA_FLOOR`]). The channels
 //! are independent, so the update is done channel by channel (exactly the batch update for a
-//! diagonal R), each in **Joseph form** (I − K h)P(I − K h)ᵀ + K r Kᵀ (valid for any gain K),
-//! evaluated on one triangle and mirrored: P stays symmetric positive definite. The first sample, from which the
+//! diagonal R), each in Joseph form (I − K h)P(I − K h)ᵀ + K r Kᵀ written out as a sum
+//! ([`update_scalar_upper`]: in floating point the standard update), evaluated on one
+//! triangle and mirrored, so P stays exactly symmetric. The first sample, from which the
 //! model start x(0) is taken, is not used twice.
 //!
 //! Fixed-size nalgebra matrices, no allocation per step.
@@ -148,10 +149,15 @@ pub fn predict_covariance(p: &Cov, s: &Sens, qd: &Cov) -> Cov {
     out + qd
 }
 
-/// Measurement update with the scalar observation z = x_i + v, v ~ N(0, r), in Joseph form:
-/// K = P e_i / s with s = P_ii + r, x ← x + K (z − x_i),
-/// P ← (I − K e_iᵀ) P (I − K e_iᵀ)ᵀ + r K Kᵀ = P − K pᵀ − p Kᵀ + s K Kᵀ (p = P e_i; the
-/// expansion holds for any K, which is what makes Joseph's form robust to a rounded gain).
+/// Measurement update with the scalar observation z = x_i + v, v ~ N(0, r), in Joseph form
+/// written out: K = P e_i / s with s = P_ii + r, x ← x + K (z − x_i),
+/// P ← (I − K e_iᵀ) P (I − K e_iᵀ)ᵀ + r K Kᵀ = P − K pᵀ − p Kᵀ + s K Kᵀ (p = P e_i). The
+/// expansion equals the product for any K, so an error in K enters P only to second order;
+/// but it is evaluated as a sum, where with K = p/s the last two terms cancel the second to
+/// rounding, so in floating point it behaves as the standard update P − p pᵀ/s: it does not,
+/// as the product form does, keep P positive semi-definite by construction. The filter's
+/// consistency tests (NEES) and its divergence check (a non-positive diagonal of P stops
+/// the case) are what guard it.
 /// Reads and writes only the **upper triangle** of `p` (entries (a, b), a ≤ b; the lower one
 /// is left stale): call [`mirror_upper`] after the last update. O(n²/2). Returns the
 /// normalized innovation squared (z − x_i)²/s.

@@ -13,7 +13,7 @@ pub const INFO: CaseInfo = CaseInfo {
     label: "K4",
     measures: "q, q̇",
     measures_velocity: true,
-    summary: "extended Kalman filter on x = [q, q̇, Θ]: RK4 mean, exact RK4 Jacobian, Joseph update (not in the paper)",
+    summary: "extended Kalman filter on x = [q, q̇, Θ]: RK4 mean, exact RK4 Jacobian, channel-by-channel update (not in the paper)",
     paper: None,
     theory: &["lyapunov", "nees_motion", "nees_theta"],
     cost: 21000,
