@@ -19,7 +19,7 @@ cargo clippy --target wasm32-unknown-unknown --lib --test web --locked -- -D war
 echo "== cargo test (native)"
 cargo test --locked
 echo "== wasm-pack test --node (tests/web.rs)"
-wasm-pack test --node --mode no-install -- --locked --test web
+wasm-pack test --node --mode no-install -- --locked --test web --no-default-features
 echo "== the book (mdbook build, internal links)"
 bash scripts/build-book.sh
 echo "== build: native CLI and the web site"
