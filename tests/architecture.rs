@@ -58,7 +58,7 @@ const MODULES: &[(&str, &[&[&str]])] = &[
         &[
             &["plant", "forecast"],
             &["config"],
-            &["prior", "validate"],
+            &["prior", "validate", "schema"],
             &["presets"],
         ],
     ),
@@ -82,7 +82,7 @@ const MODULES: &[(&str, &[&[&str]])] = &[
     (
         "output",
         &[
-            &["numbers", "csv"],
+            &["numbers", "csv", "reference"],
             &["tables", "sweep", "family", "tracking"],
         ],
     ),

@@ -43,17 +43,24 @@ pub const INFO: CaseInfo = CaseInfo {
 
 /// Case 2 settings (Table I).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
 #[serde(default, deny_unknown_fields)]
 pub struct AdmittanceCase {
     /// Run this case.
     pub enabled: bool,
     /// Diagonal of Γ in (22).
+    #[cfg_attr(
+        not(target_arch = "wasm32"),
+        schemars(inner(range(min = 0.0, max = 1e7)))
+    )]
     pub gamma: Theta,
     /// Modifications of the update law (default: none, the paper's law).
     pub law: UpdateLaw,
     /// Diagonal of Λ1 (1/s).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(extend("items" = {"type": "number", "exclusiveMinimum": 0.0, "maximum": 1e4})))]
     pub lambda1: [f64; N],
     /// Diagonal of Λ2 (1/s), Λ1 ≠ Λ2 entrywise.
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(extend("items" = {"type": "number", "exclusiveMinimum": 0.0, "maximum": 1e4})))]
     pub lambda2: [f64; N],
 }
 

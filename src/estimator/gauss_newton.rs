@@ -30,9 +30,11 @@ use serde::{Deserialize, Serialize};
 /// throw Θ̂ far enough that the model's loop goes unstable. `tempering` reaches that
 /// weighting gradually, and then P is the covariance the sampled noise implies.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct GaussNewton {
     /// 1-σ uncertainty of the prior Θ̂(0), relative (e.g. 0.5 for a factor of about 1.6).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 100.0), extend("exclusiveMinimum" = 0.0)))]
     pub prior_sd: f64,
     /// 1-σ uncertainty of the prior's g (θ̂9(0)), relative, ≥ 0; absent: `prior_sd`. 0: g is
     /// known and θ̂9 held at the prior's (P's row and column 9 are 0, and P is the covariance
@@ -42,12 +44,15 @@ pub struct GaussNewton {
     /// large output error moves θ̂9 by many σ through its correlations in P (measured without
     /// the pull: θ̂9 1.4 % off with σ = 0.01 %).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = 0.0, max = 100.0)))]
     pub prior_sd_g: Option<f64>,
     /// Forgetting rate λ ≥ 0 (1/s).
     #[serde(default)]
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = 0.0, max = 1e3)))]
     pub forgetting: f64,
     /// Forgetting stops while trace P ≥ this factor × trace P(0).
     #[serde(default = "one")]
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 1e6), extend("exclusiveMinimum" = 0.0)))]
     pub max_trace_factor: f64,
     /// Stabilized forgetting at rate λ ≥ 0 (1/s; 0: off; replaces `forgetting`): the
     /// information P⁻¹ decays toward the prior's, Ṗ⁻¹ = −λ(P⁻¹ − P(0)⁻¹) + Σ_i ψ_iᵀψ_i/σ_i²,
@@ -66,6 +71,7 @@ pub struct GaussNewton {
     /// within 10 s on a small-inertia drone whose θ3 has no bound, until the model's attitude
     /// loop left RK4's stability region).
     #[serde(default)]
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = 0.0, max = 1e3)))]
     pub stabilized_forgetting: f64,
     /// A residual gate (absent: off): coordinate i's data weight is divided by
     /// max(1, r_i/κ), r_i the windowed mean of (e_i/σ_i)² (see [`ResidualGate`]).
@@ -78,12 +84,14 @@ pub struct GaussNewton {
     /// from T on P is the covariance the sampled noise implies and the prior weighs what
     /// `prior_sd` says (see "What P is" above).
     #[serde(default)]
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = 0.0, max = 1e6)))]
     pub tempering: f64,
     /// Shape p ≥ 1 of the tempering ramp (default 1: linear): c(t)² = 1 + (1/dt − 1)·min(t/T, 1)^p,
     /// so p = 2 stays near the continuous-noise weighting for the first seconds (c² = 1.20 at
     /// t = 0.85 s for T = 60 s and dt = 1 ms, against 15.2 for p = 1) and reaches the sampled
     /// noise's at T all the same.
     #[serde(default = "one", skip_serializing_if = "is_one")]
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = 1.0, max = 10.0), extend("default" = 1.0)))]
     pub tempering_power: f64,
     /// Which sensitivity ψ: of the error dynamics (3) (cheap, approximate) or the exact one
     /// of the model's closed loop (forward-mode Jacobians; ≈ 16× the cost of Case 1's step).
@@ -129,17 +137,21 @@ impl GaussNewton {
 /// change (measured on the `payload` flight with the `robust` laws: θ1 stays 30 % off in
 /// every case). The `payload` preset has no gate.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct ResidualGate {
     /// κ ≥ 1: the mean squared normalized error a coordinate may reach before its weight is
     /// reduced.
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = 1.0, max = 1e6)))]
     pub ratio: f64,
     /// Window of the exponential mean (s, > 0).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(extend("exclusiveMinimum" = 0.0)))]
     pub window: f64,
 }
 
 /// The sensitivity a Gauss–Newton law integrates.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum Sensitivity {
     /// ψ̈ + K2 ψ̇ + K1 ψ = Φ_wᵀ, the paper's error dynamics (3) linearized with the current Θ̂.

@@ -246,29 +246,43 @@ pub trait Variant: Clone + Copy + Debug + Default + PartialEq + Send + Sync + 's
 /// Settings of a Kalman comparator case (defaults documented per field; none is derived
 /// from the true drone).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
 #[serde(default, deny_unknown_fields, bound = "")]
+#[cfg_attr(
+    not(target_arch = "wasm32"),
+    schemars(bound = "", rename = "KalmanCase")
+)]
 pub struct KalmanCase<V: Variant> {
     /// Run this case (default off: the paper presets stay as they are).
     pub enabled: bool,
     /// 1-σ of Θ(0) relative to the prior |Θ̂_k(0)| (default 0.5: 50 %).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 1e3), extend("exclusiveMinimum" = 0.0)))]
     pub prior_sd_relative: f64,
     /// Smallest 1-σ of Θ(0), absolute, for a parameter whose prior is (near) 0, e.g. θ8 of a
     /// drone with Ixx = Iyy (default 0.1).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 1e6), extend("exclusiveMinimum" = 0.0)))]
     pub prior_sd_absolute: f64,
     /// 1-σ of g (θ9(0)) relative to the prior's, ≥ 0, replacing the two above for θ9
     /// (default absent: as every θ_k). 0: g is known, held at the prior's (as the
     /// Gauss–Newton law's `prior_sd_g`).
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = 0.0, max = 1e3)))]
     pub prior_sd_g: Option<f64>,
     /// 1-σ of q̇(0) when q̇ is not measured (default 1 m/s and 1 rad/s: the model starts at
     /// ẇ = 0).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 1e3), extend("exclusiveMinimum" = 0.0)))]
     pub initial_velocity_sd: f64,
     /// Spectral density σ_a of the white process noise on q̈: x, y, z (m/s²/√Hz) and φ, θ, ψ
     /// (rad/s²/√Hz) (default 0.001: the drone is in the model class; this covers rounding
     /// and linearization only).
+    #[cfg_attr(
+        not(target_arch = "wasm32"),
+        schemars(inner(range(min = 0.0, max = 1e3)))
+    )]
     pub accel_noise: [f64; N],
     /// Random walk on Θ: σ_θ,k = `parameter_walk`·(1-σ of θ_k(0)) per √s (default 0:
     /// constant parameters, as the drone's are).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = 0.0, max = 10.0)))]
     pub parameter_walk: f64,
     #[serde(skip)]
     variant: PhantomData<V>,

@@ -39,15 +39,21 @@ pub const INFO: CaseInfo = CaseInfo {
 
 /// Case 3 settings (Table I).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
 #[serde(default, deny_unknown_fields)]
 pub struct NestedCase {
     /// Run this case.
     pub enabled: bool,
     /// Diagonal of Γ in (28).
+    #[cfg_attr(
+        not(target_arch = "wasm32"),
+        schemars(inner(range(min = 0.0, max = 1e7)))
+    )]
     pub gamma: Theta,
     /// Modifications of the update law (default: none, the paper's law).
     pub law: UpdateLaw,
     /// Diagonal of Λ (1/s).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(extend("items" = {"type": "number", "exclusiveMinimum": 0.0, "maximum": 1e4})))]
     pub lambda: [f64; N],
 }
 

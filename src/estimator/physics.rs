@@ -42,11 +42,16 @@ pub const INFO: CaseInfo = CaseInfo {
 
 /// Case 1 settings (Table I).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
 #[serde(default, deny_unknown_fields)]
 pub struct PhysicsCase {
     /// Run this case.
     pub enabled: bool,
     /// Diagonal of Γ in (5); ≥ 0, a zero freezes that parameter.
+    #[cfg_attr(
+        not(target_arch = "wasm32"),
+        schemars(inner(range(min = 0.0, max = 1e7)))
+    )]
     pub gamma: Theta,
     /// Modifications of the update law (default: none, the paper's law).
     pub law: UpdateLaw,

@@ -13,6 +13,7 @@ macro_rules! registry {
     ($($(#[$doc:meta])* $key:ident: $ty:ty),+ $(,)?) => {
         /// Which cases run and their settings: one field per registered case.
         #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+        #[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
         #[serde(default, deny_unknown_fields)]
         pub struct Cases {
             $($(#[$doc])* pub $key: $ty,)+

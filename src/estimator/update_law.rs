@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 /// The box of `UpdateLaw::projection`: after each step θ̂_k is clipped to [lower_k, upper_k]
 /// (JSON `projection: {lower, upper}`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct ProjectionBox {
     /// Lower bounds of θ̂1…θ̂9.
@@ -21,11 +22,14 @@ pub struct ProjectionBox {
 
 /// Gain annealing Γ(t) = Γ / (1 + max(t − start, 0)/time).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct Anneal {
     /// Time the annealing begins (s).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = 0.0, max = 1e6)))]
     pub start: f64,
     /// Time constant of the 1/(1 + τ/time) decay (s).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 1e6), extend("exclusiveMinimum" = 0.0)))]
     pub time: f64,
 }
 
@@ -33,6 +37,7 @@ pub struct Anneal {
 /// the paper's law): gain scheduling (annealing after a transient, a staged start per
 /// parameter) and projection onto a box, a standard robust-adaptive modification.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
 #[serde(default, deny_unknown_fields)]
 pub struct UpdateLaw {
     /// After each step Θ̂ is projected (clipped) onto [lower, upper]; with a box, the update
@@ -41,11 +46,14 @@ pub struct UpdateLaw {
     /// Optional annealing of Γ.
     pub anneal: Option<Anneal>,
     /// θ̂_k is frozen (Γ_k = 0) while t < `freeze_until[k]` (s).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(inner(range(min = 0.0))))]
     pub freeze_until: Theta,
     /// Case 1 only: the angle rows of e + ė and Φ_w enter the update through the high-pass
     /// s/(s + ω) with this ω (rad/s).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 1e3), extend("exclusiveMinimum" = 0.0)))]
     pub high_pass_angles: Option<f64>,
     /// Normalized gradient: the update is divided by 1 + μ‖M‖²_F (M the update regressor).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = 0.0, max = 1e9)))]
     pub normalize: Option<f64>,
     /// Least squares: the update gain is a covariance P (P(0) = diag Γ) instead of Γ.
     pub least_squares: Option<LeastSquares>,
@@ -58,11 +66,14 @@ pub struct UpdateLaw {
 /// solution of Ṗ = −P M Mᵀ P for M constant over the step, by the Woodbury identity), then
 /// P is multiplied by e^{λh} (forgetting) while trace P < `max_trace`, which bounds P.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct LeastSquares {
     /// Forgetting rate λ ≥ 0 (1/s).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = 0.0, max = 1e3)))]
     pub forgetting: f64,
     /// Upper bound of trace P beyond which forgetting stops.
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 1e12), extend("exclusiveMinimum" = 0.0)))]
     pub max_trace: f64,
 }
 

@@ -7,14 +7,17 @@ use serde::{Deserialize, Serialize};
 
 /// One term `amplitude · sin(frequency · t + phase)`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct Sine {
     /// Amplitude in the channel's unit (F or τ as in Section V).
     pub amplitude: f64,
     /// Angular frequency (rad/s).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = 0.0)))]
     pub frequency: f64,
     /// Phase (rad).
     #[serde(default)]
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = -1e3, max = 1e3)))]
     pub phase: f64,
 }
 
@@ -31,15 +34,20 @@ impl Sine {
 
 /// η per input channel, each a sum of sines.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
 #[serde(default, deny_unknown_fields)]
 pub struct Excitation {
     /// Added to the thrust F.
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(length(max = 16)))]
     pub force: Vec<Sine>,
     /// Added to τφ.
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(length(max = 16)))]
     pub tau_phi: Vec<Sine>,
     /// Added to τθ.
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(length(max = 16)))]
     pub tau_theta: Vec<Sine>,
     /// Added to τψ.
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(length(max = 16)))]
     pub tau_psi: Vec<Sine>,
 }
 

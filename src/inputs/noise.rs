@@ -17,20 +17,34 @@ use serde::{Deserialize, Serialize};
 /// Measurement noise: zero-mean Gaussian, given by its mean absolute value per coordinate
 /// (σ = mean_abs·√(π/2)), because that is what Table III's Case 1 column reports.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
 #[serde(default, deny_unknown_fields)]
 pub struct NoiseConfig {
     /// Mean |noise| on x, y, z (m) and φ, θ, ψ (rad).
+    #[cfg_attr(
+        not(target_arch = "wasm32"),
+        schemars(inner(range(min = 0.0, max = 1e3)))
+    )]
     pub position_mean_abs: [f64; 6],
     /// Mean |noise| on ẋ, ẏ, ż (m/s) and φ̇, θ̇, ψ̇ (rad/s); only Case 1 measures q̇.
+    #[cfg_attr(
+        not(target_arch = "wasm32"),
+        schemars(inner(range(min = 0.0, max = 1e3)))
+    )]
     pub velocity_mean_abs: [f64; 6],
     /// A constant bias b added to every measurement: b[0..6] on q (m, rad), b[6..12] on q̇
     /// (m/s, rad/s); default 0 (unbiased sensors). The estimators are not told.
     #[serde(skip_serializing_if = "is_zero_bias")]
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(
+        inner(range(min = -1e3, max = 1e3)),
+        extend("default" = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    ))]
     pub bias: [f64; 12],
     /// The noise level the estimators are told, as a factor on the true σ: their `noise_std`
     /// is assumed_scale·σ (default 1: they know it; 1/3: the real noise is 3× what they
     /// assume). Only laws that weight the error by σ (Gauss–Newton) use it.
     #[serde(skip_serializing_if = "is_one")]
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 1e3), extend("exclusiveMinimum" = 0.0, "default" = 1.0)))]
     pub assumed_scale: f64,
 }
 

@@ -7,41 +7,54 @@ use serde::{Deserialize, Serialize};
 
 /// Desired position trajectory.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum PositionReference {
     /// Section V: x^d = −2 + 2cos(2πt/20), y^d = 2sin(2πt/20),
     /// z^d = 3t²/30² − 2t³/30³ for t < 30 s, else 1 m.
     Paper,
     /// Hold a fixed point (m). Used to check the hover offset of the printed thrust law.
-    Hover([f64; 3]),
+    Hover(
+        #[cfg_attr(not(target_arch = "wasm32"), schemars(inner(range(min = -1e4, max = 1e4))))]
+        [f64; 3],
+    ),
 }
 
 /// Desired yaw ψ^d (rad).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum YawReference {
     /// ψ^d = value (the paper uses 0).
-    Constant(f64),
+    Constant(
+        #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = -10.0, max = 10.0)))] f64,
+    ),
     /// ψ^d = offset + amplitude·sin(2πt/period + phase).
     Sine {
-        /// rad
+        /// Amplitude (rad).
+        #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = -3.0, max = 3.0)))]
         amplitude: f64,
-        /// s, > 0
+        /// Period (s), > 0.
+        #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 1e6), extend("exclusiveMinimum" = 0.0)))]
         period: f64,
-        /// rad
+        /// Phase (rad).
+        #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = -1e3, max = 1e3)))]
         phase: f64,
-        /// rad
+        /// Offset (rad).
+        #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = -10.0, max = 10.0)))]
         offset: f64,
     },
 }
 
-/// Reference of Section V.
+/// The reference q^d of Section V: desired positions and yaw, and an optional switch of the
+/// drone's position reference.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
 #[serde(default, deny_unknown_fields)]
 pub struct Reference {
-    /// Desired positions.
+    /// Desired positions (m).
     pub position: PositionReference,
-    /// Desired yaw.
+    /// Desired yaw (rad).
     pub yaw: YawReference,
     /// An intent change: from `at` on, the drone flies another position reference, while the
     /// estimators' models keep this one (what the observer assumes). Default none.
@@ -51,9 +64,11 @@ pub struct Reference {
 
 /// The drone's new position reference from time `at` (s) on (`reference.switch`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct ReferenceSwitch {
     /// Time of the switch (s), in [0, horizon].
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = 0.0)))]
     pub at: f64,
     /// The position reference flown from then on (yaw unchanged).
     pub position: PositionReference,

@@ -22,22 +22,28 @@ use serde::{Deserialize, Serialize};
 
 /// Factors on the physical quantities (1 = unchanged; absent = 1).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
 #[serde(default, deny_unknown_fields)]
 pub struct Scale {
     /// Factor on the mass m, in (0, 100].
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 100.0), extend("exclusiveMinimum" = 0.0)))]
     pub mass: Option<f64>,
     /// Factor on the drag coefficient A, in [0, 100].
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = 0.0, max = 100.0)))]
     pub drag: Option<f64>,
     /// Factor on Ixx, in (0, 100].
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 100.0), extend("exclusiveMinimum" = 0.0)))]
     pub ixx: Option<f64>,
     /// Factor on Iyy, in (0, 100].
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 100.0), extend("exclusiveMinimum" = 0.0)))]
     pub iyy: Option<f64>,
     /// Factor on Izz, in (0, 100].
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 100.0), extend("exclusiveMinimum" = 0.0)))]
     pub izz: Option<f64>,
 }
 
@@ -72,16 +78,20 @@ impl Scale {
 
 /// One event of `plant.events`: a step (`at`) or a linear ramp (`from`, `to`), times in s.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
 #[serde(default, deny_unknown_fields)]
 pub struct PlantEvent {
     /// Time of a step (s).
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = 0.0)))]
     pub at: Option<f64>,
     /// Start of a ramp (s).
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = 0.0)))]
     pub from: Option<f64>,
     /// End of a ramp (s), > `from`.
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(extend("exclusiveMinimum" = 0.0)))]
     pub to: Option<f64>,
     /// The factors reached at the event's end.
     pub scale: Scale,

@@ -22,17 +22,23 @@ use serde::{Deserialize, Serialize};
 
 /// PD gains of Section V and the controller's own (known, fixed) gravity constant.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
 #[serde(default, deny_unknown_fields)]
 pub struct Gains {
     /// k_p for x, y, z (1/s²).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(extend("items" = {"type": "number", "exclusiveMinimum": 0.0, "maximum": 1e4})))]
     pub kp_pos: [f64; 3],
     /// k_d for x, y, z (1/s).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(extend("items" = {"type": "number", "exclusiveMinimum": 0.0, "maximum": 1e4})))]
     pub kd_pos: [f64; 3],
-    /// k_p for φ, θ, ψ.
+    /// k_p for φ, θ, ψ (1/s²).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(extend("items" = {"type": "number", "exclusiveMinimum": 0.0, "maximum": 1e4})))]
     pub kp_att: [f64; 3],
-    /// k_d for φ, θ, ψ.
+    /// k_d for φ, θ, ψ (1/s).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(extend("items" = {"type": "number", "exclusiveMinimum": 0.0, "maximum": 1e4})))]
     pub kd_att: [f64; 3],
     /// g used inside the control law (m/s²); the plant's g is θ9.
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 1e3), extend("exclusiveMinimum" = 0.0)))]
     pub g: f64,
     /// **Not in the paper:** the mass m_c (kg) the thrust law is scaled by,
     /// F = m_c·(r_x b_x + r_y b_y + (r_z + g) b_z) + η_F (a hover feed-forward: a drone of mass

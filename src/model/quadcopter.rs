@@ -41,19 +41,26 @@ pub const COORD_NAMES: [&str; N] = ["x", "y", "z", "phi", "theta", "psi"];
 
 /// A drone described by physical quantities (SI units).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct Physical {
     /// Mass m (kg).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 1e6), extend("exclusiveMinimum" = 0.0)))]
     pub mass: f64,
     /// Drag coefficient A = A_x = A_y = A_z (kg/s).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = 0.0, max = 1e6)))]
     pub drag: f64,
     /// Moments of inertia (kg m²).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 1e6), extend("exclusiveMinimum" = 0.0)))]
     pub ixx: f64,
     /// See `ixx`.
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 1e6), extend("exclusiveMinimum" = 0.0)))]
     pub iyy: f64,
     /// See `ixx`.
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 1e6), extend("exclusiveMinimum" = 0.0)))]
     pub izz: f64,
     /// Gravitational acceleration (m/s²).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = -1e3, max = 1e3)))]
     pub g: f64,
 }
 

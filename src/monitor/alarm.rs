@@ -21,21 +21,27 @@ use serde::{Deserialize, Serialize};
 
 /// The detector's settings (`alarm` in the scenario).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
 #[serde(default, deny_unknown_fields)]
 pub struct AlarmConfig {
     /// Run the detector on every case (default false).
     pub enabled: bool,
     /// Window of the χ² statistic (s).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 60.0), extend("exclusiveMinimum" = 0.0)))]
     pub window: f64,
     /// Time constant of the baseline (s).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 3600.0), extend("exclusiveMinimum" = 0.0)))]
     pub baseline: f64,
     /// Alarm when the statistic exceeds threshold × the baseline (> 1).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 1e6), extend("exclusiveMinimum" = 1.0)))]
     pub threshold: f64,
     /// No alarm before this time (s): the warm-up (default 30 s: the paper's climb and the
     /// estimates' first convergence).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = 0.0, max = 3600.0)))]
     pub start: f64,
     /// Smallest σ per coordinate (m, rad) the error is normalized by (for noise-free
     /// coordinates).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(extend("items" = {"type": "number", "exclusiveMinimum": 0.0, "maximum": 1e3})))]
     pub floor: [f64; N],
 }
 

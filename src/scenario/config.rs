@@ -21,23 +21,30 @@ use serde::{Deserialize, Serialize};
 
 /// The drone's initial state (m, rad, m/s, rad/s).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
 #[serde(default, deny_unknown_fields)]
 pub struct InitialState {
-    /// q(t0) = [x, y, z, φ, θ, ψ].
+    /// q(t0) = [x, y, z, φ, θ, ψ]: x, y, z in [−10⁴, 10⁴] m, φ and θ in [−1.2, 1.2] rad, ψ in
+    /// [−10, 10] rad.
     pub q: [f64; N],
-    /// q̇(t0).
+    /// q̇(t0) = [ẋ, ẏ, ż, φ̇, θ̇, ψ̇] (m/s, rad/s).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(inner(range(min = -1e3, max = 1e3))))]
     pub qdot: [f64; N],
 }
 
-/// Θ̂(t0).
+/// Θ̂(t0), the initial estimate every case starts from.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum InitialEstimate {
     /// Θ̂(t0) = scale · Θ (default 0.5: every estimate starts 50 % off, except θ8 whose
     /// truth is 0).
-    Scale(f64),
+    Scale(#[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = -1e3, max = 1e3)))] f64),
     /// Θ̂(t0) given explicitly.
-    Values(Theta),
+    Values(
+        #[cfg_attr(not(target_arch = "wasm32"), schemars(inner(range(min = -1e6, max = 1e6))))]
+        Theta,
+    ),
     /// Θ̂(t0) from a guess of the physical quantities (a prior: what a user knows of a drone
     /// before identifying it).
     Physical(Physical),
@@ -51,6 +58,7 @@ impl Default for InitialEstimate {
 
 /// How the estimated models start (the q(t0), q̇(t0) in (20) and (27)).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum ModelStartChoice {
     /// w(t0) = first position measurement; ẇ(t0) = first velocity measurement in Case 1
@@ -63,36 +71,46 @@ pub enum ModelStartChoice {
 
 /// A complete, reproducible experiment.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
 #[serde(default, deny_unknown_fields)]
 pub struct Scenario {
     /// The drone: its true parameters at t = 0, their schedule, unmodelled drag.
     pub plant: Plant,
     /// The drone's initial state.
     pub initial_state: InitialState,
-    /// q^d.
+    /// The desired trajectory q^d (Section V).
     pub reference: Reference,
     /// PD gains (Section V).
     pub controller: Gains,
-    /// η.
+    /// The known excitation η added to the drone's input and to every model's (Lemma 1).
     pub excitation: Excitation,
     /// Measurement noise.
     pub noise: NoiseConfig,
     /// Seed of the noise generator, 0 ≤ seed ≤ 2⁵³ − 1 (so that it survives JSON in JS).
+    #[cfg_attr(
+        not(target_arch = "wasm32"),
+        schemars(range(max = 9_007_199_254_740_991u64))
+    )]
     pub seed: u64,
     /// Integration step (s).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 0.01), extend("exclusiveMinimum" = 0.0)))]
     pub dt: f64,
     /// Simulated time (s); the run takes round(horizon/dt) steps.
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 3600.0), extend("exclusiveMinimum" = 0.0)))]
     pub horizon: f64,
     /// Keep one history sample every this many steps (metrics use every step).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = 1, max = 1_000_000)))]
     pub record_every: u32,
     /// Metrics (Table III, RMS against the truth) cover samples at t ≥ metrics_start (s);
     /// 0 = the whole run, as the paper's Table III.
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = 0.0, max = 3600.0)))]
     pub metrics_start: f64,
     /// Window of the persistent-excitation monitor (s; Lemma 1's T).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 3600.0), extend("exclusiveMinimum" = 0.0)))]
     pub monitor_window: f64,
-    /// Θ̂(t0).
+    /// Θ̂(t0), every case's initial estimate.
     pub initial_estimate: InitialEstimate,
-    /// w(t0), ẇ(t0).
+    /// Where the estimated models start: w(t0), ẇ(t0).
     pub model_start: ModelStartChoice,
     /// Derive what depends on the drone from the prior (`initial_estimate.physical`), never
     /// from `plant`: η scaled by the prior's mass and inertias (relative to the paper's
@@ -104,10 +122,10 @@ pub struct Scenario {
     /// The intent-change detector run on every case's output error (default off).
     #[serde(skip_serializing_if = "AlarmConfig::is_default")]
     pub alarm: AlarmConfig,
-    /// Forecasts of every case's inferred trajectory (default off; see [`crate::sim::forecast`]).
+    /// Forecasts of every case's inferred trajectory (default off).
     #[serde(skip_serializing_if = "ForecastConfig::is_default")]
     pub forecast: ForecastConfig,
-    /// Estimators.
+    /// The estimators (cases): which run, and their settings.
     pub cases: Cases,
 }
 

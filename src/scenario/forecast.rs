@@ -7,15 +7,17 @@ use serde::{Deserialize, Serialize};
 /// Largest number of horizons.
 pub const MAX_HORIZONS: usize = 4;
 
-/// `forecast` in the scenario.
+/// `forecast` in the scenario: when and how far every case's inferred trajectory is
+/// forecast. Its fields are checked only when it is enabled.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
 #[serde(default, deny_unknown_fields)]
 pub struct ForecastConfig {
     /// Forecast at all (default false).
     pub enabled: bool,
     /// Time between forecasts (s), from `start` on.
     pub every: f64,
-    /// Horizons (s), increasing, at most [`MAX_HORIZONS`].
+    /// Horizons (s), increasing, at most 4 ([`MAX_HORIZONS`]).
     pub horizons: Vec<f64>,
     /// First forecast time (s; default 50: after the estimates have settled).
     pub start: f64,

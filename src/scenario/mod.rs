@@ -6,6 +6,8 @@ pub mod forecast;
 pub mod plant;
 pub mod presets;
 pub mod prior;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod schema;
 pub mod validate;
 
 pub use crate::error::{ConfigError, ErrorKind};

@@ -45,6 +45,60 @@ impl From<PlantSpec> for Plant {
     }
 }
 
+/// The JSON Schema of the JSON form ([`PlantJson`]): one object with exactly one of `theta`
+/// and `physical`, and the optional `events` and `quadratic_drag`. Written by hand because
+/// `Plant` serializes through `PlantJson`, whose derived schema would allow both or neither.
+#[cfg(not(target_arch = "wasm32"))]
+impl schemars::JsonSchema for Plant {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "Plant".into()
+    }
+
+    fn json_schema(generator: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        let mut physical = generator.subschema_for::<Physical>();
+        physical.insert(
+            "description".into(),
+            "The drone as physical quantities; Θ is computed from them.".into(),
+        );
+        let event = generator.subschema_for::<PlantEvent>();
+        schemars::json_schema!({
+            "description": "The simulated drone: its parameters at t = 0 (exactly one of `theta` \
+                and `physical`), their schedule over the flight and an unmodelled drag.",
+            "type": "object",
+            "properties": {
+                "theta": {
+                    "description": "Θ directly (θ1…θ9 of Section V: 1/m, A/m, 1/Ixx, 1/Iyy, \
+                        1/Izz, (Iyy−Izz)/Ixx, (Izz−Ixx)/Iyy, (Ixx−Iyy)/Izz, g); θ1, θ3, θ4, \
+                        θ5 > 0, θ2 ≥ 0.",
+                    "type": "array",
+                    "items": {"type": "number", "minimum": -1e6, "maximum": 1e6},
+                    "minItems": 9,
+                    "maxItems": 9
+                },
+                "physical": physical,
+                "events": {
+                    "description": "Steps and ramps of the drone's physical quantities, \
+                        sorted and not overlapping (default none: Θ constant).",
+                    "type": "array",
+                    "items": event,
+                    "default": []
+                },
+                "quadratic_drag": {
+                    "description": "c (kg/m) of an unmodelled drag force −c·‖v‖·v on the \
+                        translational dynamics (v = ṗ): the drone's q̈ gets −c·θ1·‖v‖·v on x, \
+                        y, z; 0 = none.",
+                    "type": "number",
+                    "minimum": 0.0,
+                    "maximum": 1e3,
+                    "default": 0.0
+                }
+            },
+            "additionalProperties": false,
+            "oneOf": [{"required": ["theta"]}, {"required": ["physical"]}]
+        })
+    }
+}
+
 /// The JSON form: one object with `theta` or `physical`, and the optional fields.
 #[derive(Default, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]

@@ -49,6 +49,13 @@ pub enum Command {
     Presets,
     /// Lists the registered cases as JSON (name, what it measures, the paper's figures).
     Cases,
+    /// Prints the scenario's JSON Schema: every field's type, default, range and meaning.
+    #[command(
+        after_help = "The schema states the shape and the simple ranges; `cloe run` also \
+                      checks the relations between fields (dt against the stiffest pole, \
+                      lower ≤ upper, …)."
+    )]
+    Schema(Schema),
     /// Runs a scenario for several noise seeds: mean, spread and worst seed of every figure.
     #[command(
         after_help = "Without --config or --preset: the paper's scenario. The seeds run \
@@ -118,6 +125,14 @@ pub struct Run {
 pub struct Defaults {
     #[command(flatten)]
     pub source: Source,
+}
+
+/// `cloe schema`.
+#[derive(Debug, Args)]
+pub struct Schema {
+    /// Print the book's scenario reference (Markdown, one table per object) instead.
+    #[arg(long)]
+    pub markdown: bool,
 }
 
 /// `cloe sweep`.

@@ -227,6 +227,17 @@ fn cases() -> Result<(), CliError> {
     Ok(())
 }
 
+/// `cloe schema`: the scenario's JSON Schema, or the scenario reference generated from it.
+fn schema(a: &args::Schema) -> Result<(), CliError> {
+    let schema = cloe_drone::scenario::schema::json_schema();
+    if a.markdown {
+        print!("{}", cloe_drone::output::scenario_reference(&schema));
+    } else {
+        println!("{}", json(&schema));
+    }
+    Ok(())
+}
+
 /// `cloe sweep`: the scenario (the paper's by default) over consecutive noise seeds.
 fn sweep(a: &args::Sweep) -> Result<(), CliError> {
     let scenario = load_scenario(&a.source)?.unwrap_or_else(Scenario::paper);
@@ -324,6 +335,7 @@ fn dispatch(command: Command) -> Result<(), CliError> {
         Command::Defaults(a) => defaults(&a),
         Command::Presets => presets(),
         Command::Cases => cases(),
+        Command::Schema(a) => schema(&a),
         Command::Sweep(a) => sweep(&a),
         Command::Family(a) => family(&a),
         Command::Bench(a) => bench(&a),
