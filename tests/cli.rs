@@ -27,6 +27,23 @@ fn defaults_print_the_default_scenario() {
 }
 
 #[test]
+fn schema_prints_the_scenario_json_schema() {
+    let out = cloe(&["schema"]);
+    assert!(out.status.success());
+    let schema: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(schema, cloe_drone::scenario::schema::json_schema());
+    assert_eq!(
+        schema["$schema"],
+        "https://json-schema.org/draft/2020-12/schema"
+    );
+    assert_eq!(schema["title"], "Scenario");
+    let out = cloe(&["schema", "--markdown"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("\n# Scenario reference\n"), "{text}");
+}
+
+#[test]
 fn run_json_has_the_documented_fields_and_csv_is_written() {
     let cfg = temp_file("short.json", r#"{"horizon": 2, "seed": 3}"#);
     let csv = cfg.with_extension("csv");
@@ -208,7 +225,7 @@ fn crlb_adds_the_bound_and_the_efficiency() {
 }
 
 /// Each command's options, as its `--help` must list them (and no other command's).
-const OPTIONS: [(&str, &[&str]); 8] = [
+const OPTIONS: [(&str, &[&str]); 9] = [
     ("paper", &["--json", "--csv", "--crlb"]),
     (
         "run",
@@ -217,6 +234,7 @@ const OPTIONS: [(&str, &[&str]); 8] = [
     ("defaults", &["--config", "--preset"]),
     ("presets", &[]),
     ("cases", &[]),
+    ("schema", &["--markdown"]),
     (
         "sweep",
         &[

@@ -74,7 +74,7 @@ fn def_paths(
     defs: &Map<String, Value>,
     order: &[String],
 ) -> BTreeMap<String, Vec<String>> {
-    let mut nodes: Vec<(Option<&str>, Vec<(String, String)>)> = vec![(None, Vec::new())];
+    let mut nodes: Vec<(Option<&str>, Vec<Edge>)> = vec![(None, Vec::new())];
     children(root, "", &mut nodes[0].1);
     for name in order {
         let mut edges = Vec::new();
@@ -109,8 +109,11 @@ fn def_paths(
     paths
 }
 
+/// A reference from one schema to a type: the type's name and the path to it.
+type Edge = (String, String);
+
 /// The types `schema` refers to, each with the path from `schema` to it.
-fn children(schema: &Value, path: &str, out: &mut Vec<(String, String)>) {
+fn children(schema: &Value, path: &str, out: &mut Vec<Edge>) {
     if let Some(name) = ref_name(schema) {
         out.push((name.to_string(), path.to_string()));
         return;
