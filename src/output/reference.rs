@@ -20,7 +20,8 @@ is derived from the Rust config types and their doc comments. [The scenario](sce
 explains how the pieces fit together.
 
 - Every field is optional unless its default reads *required*; a missing field takes its \
-default (`cloe defaults` prints them all). *none* means absent: the option is off.
+default (`cloe defaults` prints them all). *none* means absent: the option is off. — marks \
+an object whose fields have their own defaults, in its type's section.
 - Unknown fields are rejected (the schema says `additionalProperties: false`).
 - *Allowed* gives the simple ranges the schema states (for a list: each entry's). The \
 relations between fields (dt against the stiffest pole, lower ≤ upper, a window of at least \
@@ -300,21 +301,17 @@ fn simple_type(s: &Value, t: &str) -> String {
     }
 }
 
-/// A field's default: *none* (absent), a short JSON value, or the section that lists it.
+/// A field's default: *none* (absent), a short JSON value, or — for an object whose fields
+/// have their own defaults (in its type's section).
 fn default_of(s: &Value) -> String {
     match s.get("default") {
-        // An object left out of the JSON when at its default: its fields' defaults apply.
-        None if ref_name(s).is_some() => {
-            let name = ref_name(s).unwrap_or_default();
-            format!("[{name}](#{})", name.to_lowercase())
-        }
+        // An object of fields: each field's own default applies.
+        None if ref_name(s).is_some() => "—".to_string(),
         None | Some(Value::Null) => "*none*".to_string(),
         Some(v) => {
             let text = compact(v);
             match ref_name(s) {
-                Some(name) if text.len() > 40 => {
-                    format!("[{name}](#{})", name.to_lowercase())
-                }
+                Some(_) if text.len() > 40 => "—".to_string(),
                 _ if text.len() > 60 => "see `cloe defaults`".to_string(),
                 _ => format!("`{}`", text.replace('|', "\\|")),
             }
