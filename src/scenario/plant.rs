@@ -61,9 +61,15 @@ impl schemars::JsonSchema for Plant {
             "The drone as physical quantities; Θ is computed from them.".into(),
         );
         let event = generator.subschema_for::<PlantEvent>();
+        let paper: Vec<String> = THETA_PAPER.iter().map(|v| v.to_string()).collect();
+        let paper = paper.join(", ");
+        let description = format!(
+            "The simulated drone: its parameters at t = 0 (exactly one of `theta` and \
+             `physical`), their schedule over the flight and an unmodelled drag. Without a \
+             `plant`, the paper's drone: `{{\"theta\": [{paper}]}}` (Table II)."
+        );
         schemars::json_schema!({
-            "description": "The simulated drone: its parameters at t = 0 (exactly one of `theta` \
-                and `physical`), their schedule over the flight and an unmodelled drag.",
+            "description": description,
             "type": "object",
             "properties": {
                 "theta": {
