@@ -64,8 +64,8 @@ impl schemars::JsonSchema for Plant {
         let paper: Vec<String> = THETA_PAPER.iter().map(|v| v.to_string()).collect();
         let paper = paper.join(", ");
         let description = format!(
-            "The simulated drone: its parameters at t = 0 (exactly one of `theta` and \
-             `physical`), their schedule over the flight and an unmodelled drag. Without a \
+            "The simulated drone: its parameters at t = 0, their schedule over the flight \
+             and an unmodelled drag. Without a \
              `plant`, the paper's drone: `{{\"theta\": [{paper}]}}` (Table II)."
         );
         schemars::json_schema!({
