@@ -6,6 +6,7 @@
 #   - mdBook 0.5.4 (the documentation book in docs/, scripts/build-book.sh)
 #   - npm packages of package-lock.json (uplot for the page, playwright-core for e2e tests)
 #   - Debian's chromium and chromium-driver (end-to-end tests)
+#   - Python's jsonschema (the scenario schema's validation test)
 # SETUP_SKIP_BROWSER=1 skips the browser (e.g. for the run command only).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -58,6 +59,12 @@ npm_ok() {
 if ! npm_ok; then
   log "installing npm packages"
   npm ci --no-audit --no-fund --loglevel=error
+fi
+
+# Python's jsonschema validates the scenario's JSON Schema against every preset (tests/schema.rs).
+if ! python3 -c 'import jsonschema, sys; sys.exit(not hasattr(jsonschema, "Draft202012Validator"))' 2>/dev/null; then
+  log "installing Python's jsonschema 4.26.0"
+  python3 -m pip install --quiet --disable-pip-version-check 'jsonschema==4.26.0'
 fi
 
 if [ "${SETUP_SKIP_BROWSER:-0}" != 1 ] && { ! have chromium || ! have chromedriver; }; then
