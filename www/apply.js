@@ -86,7 +86,8 @@ function writeUrl(s) {
 function showScenario(page, s, { rerender, editor }) {
   const { state } = page;
   const root = $('controls');
-  if (rerender) renderControls(root, s, (next, meta) => onControlChange(page, next, meta), state);
+  // An embed has no controls on display: none are built.
+  if (rerender && !state.view.embed) renderControls(root, s, (next, meta) => onControlChange(page, next, meta), state);
   syncEditor(root, s, { force: editor });
   showFieldErrors(root, state.messages.fields);
   const match = matchingPreset(state, s);

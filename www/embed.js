@@ -1,29 +1,45 @@
 // The page's panels as the URL asks (`?embed=1&plots=…`, url.js): only the chosen panels
-// show; in an embed two panels sit side by side (style.css) and three or more get tabs, one
-// panel at a time, so that each fits the frame (800×600 and up).
+// show. An embed is laid out for its frame, whatever the frame's size: two chart panels sit
+// side by side in a frame at least 700 px wide, otherwise (and for three or more, or a panel
+// of tables) there is a tab per panel, one panel at a time; every panel then fits the frame's
+// height (`fitEmbed`): the charts take the height left, the tables shrink to fit.
 import * as views from './views.js';
 
-/** Shows the panels of `state.view.plots` and lays out an embed (`state.view.embed`). */
-export function layoutPanels(state) {
+/** Panels of tables: never side by side, shrunk (CSS zoom) to fit the frame when needed. */
+const TABLES = ['tables', 'sweep', 'family'];
+
+/** Narrowest frame (px) in which two chart panels sit side by side. */
+const TWO_UP = 700;
+
+/**
+ * Shows the panels of `state.view.plots` and lays out an embed (`state.view.embed`): `tab`
+ * is the panel shown first (one of the plots; default the first), `controls` false hides
+ * the play bar.
+ */
+export function layoutPanels(state, { tab = null, controls = true } = {}) {
   const { embed, plots } = state.view;
   if (embed) document.body.classList.add('embed');
+  if (embed && !controls) document.body.classList.add('embed-bare');
   for (const sec of document.querySelectorAll('[data-plot]')) sec.hidden = !plots.includes(sec.dataset.plot);
-  if (embed) embedTabs(state);
+  if (embed) embedTabs(state, tab);
 }
 
-/** An embed of three or more panels: a tab per panel, the first shown. */
-function embedTabs(state) {
+/** The panels of an embed: side by side, or a tab per panel with `first` shown. */
+function embedTabs(state, first) {
   const panels = state.view.plots.map((p) => document.querySelector(`[data-plot="${p}"]`)).filter(Boolean);
-  // Two panels sit side by side (style.css); three or more get tabs.
-  if (panels.length === 2) document.body.classList.add('embed-two');
-  if (panels.length < 3) return;
+  const twoUp = panels.length === 2 && window.innerWidth >= TWO_UP && !panels.some((p) => TABLES.includes(p.dataset.plot));
+  if (twoUp) document.body.classList.add('embed-two');
+  if (panels.length < 2 || twoUp) return;
   const bar = document.createElement('div');
   bar.id = 'embed-tabs';
   bar.setAttribute('role', 'tablist');
   const show = (i) => {
     panels.forEach((p, j) => { p.hidden = j !== i; });
     for (const [j, b] of [...bar.children].entries()) b.setAttribute('aria-selected', String(j === i));
+    if (!state.plots) return;
+    views.renderKey(state);
     views.resizeAll(state);
+    fitEmbed(state);
     views.drawAll(state);
   };
   panels.forEach((p, i) => {
@@ -36,6 +52,57 @@ function embedTabs(state) {
     bar.appendChild(b);
   });
   document.getElementById('key').before(bar);
-  panels.forEach((p, j) => { p.hidden = j !== 0; });
-  bar.firstChild.setAttribute('aria-selected', 'true');
+  show(Math.max(0, panels.findIndex((p) => p.dataset.plot === first)));
+}
+
+/** Bottom margin kept free under a panel (its padding and border, and a hair), px. */
+const BOTTOM = 10;
+
+/**
+ * Fits each panel on display into the frame's height: the charts of a grid share the height
+ * left below the grid's top (row by row), the 3-D path takes what is left under it, and a
+ * panel of tables is zoomed out until it fits (never in). Called after every layout change
+ * of an embed (`views.resizeAll`).
+ * @param {object} state
+ */
+export function fitEmbed(state) {
+  if (!state.view.embed || !state.plots) return;
+  const groups = [['states-grid', state.plots.states], ['theta-grid', state.plots.theta], ['errors-grid', state.plots.errors], ['forecast-grid', state.plots.forecast ? [state.plots.forecast] : []]];
+  for (const [id, plots] of groups) {
+    const grid = document.getElementById(id);
+    const shown = plots.filter((p) => !p.wrap.hidden);
+    if (!shown.length || grid.closest('[data-plot]').hidden) continue;
+    const rows = new Set(shown.map((p) => p.wrap.offsetTop)).size;
+    const gap = parseFloat(getComputedStyle(grid).rowGap) || 0;
+    const free = window.innerHeight - grid.getBoundingClientRect().top - window.scrollY - BOTTOM - after(grid);
+    const per = Math.floor((free - gap * (rows - 1)) / rows);
+    for (const p of shown) {
+      const title = p.wrap.querySelector('.u-title')?.offsetHeight ?? 0;
+      p.resize(Math.max(48, per - title));
+    }
+  }
+  const canvas = document.getElementById('path3d');
+  if (state.path && !canvas.closest('[data-plot]').hidden) {
+    const free = window.innerHeight - canvas.getBoundingClientRect().top - window.scrollY - BOTTOM - after(canvas);
+    state.path.resize(Math.max(100, Math.floor(free)));
+  }
+  for (const name of TABLES) zoomToFit(document.querySelector(`[data-plot="${name}"]`));
+}
+
+/** Height (px) of what follows `el` inside its panel (a note under the charts). */
+function after(el) {
+  let h = 0;
+  for (let n = el.nextElementSibling; n; n = n.nextElementSibling) h += n.offsetHeight;
+  return h;
+}
+
+/** Zooms a panel's content out (CSS zoom) until it fits the frame's width and height. */
+function zoomToFit(panel) {
+  if (!panel || panel.hidden) return;
+  panel.style.zoom = '';
+  const box = panel.getBoundingClientRect();
+  const w = Math.max(panel.scrollWidth, box.width);
+  const h = box.bottom + window.scrollY;
+  const z = Math.min(1, (document.documentElement.clientWidth - 2 * box.left) / w, (window.innerHeight - box.top - window.scrollY - BOTTOM) / (h - box.top - window.scrollY));
+  if (z < 1) panel.style.zoom = String(Math.max(0.3, Math.floor(z * 100) / 100));
 }

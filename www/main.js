@@ -5,9 +5,9 @@
 // JSON), share.js (links, embed snippet), embed.js (panels and embed layout), sweep.js and
 // family.js (their panels), controls.js (the scenario controls); the core behind core.js.
 import * as core from './core.js';
-import { createState, registerPageState, presetButtons } from './state.js';
+import { createState, registerPageState, presetButtons, scenarioWith } from './state.js';
 import { Runner } from './runner.js';
-import { readUrl, readPreset, overlay, PLOTS } from './url.js';
+import { readUrl, readPreset, readEmbedOptions, startTime, overlay, PLOTS } from './url.js';
 import { setupCopyLink, setupEmbed } from './share.js';
 import { setupSweep } from './sweep.js';
 import { setupFamily } from './family.js';
@@ -15,7 +15,9 @@ import { BoundSlot } from './bound.js';
 import { applyScenario, refreshStale } from './apply.js';
 import { recover, recoverEscapedTraps } from './recover.js';
 import { downloadCsv, downloadJson } from './export.js';
-import { layoutPanels } from './embed.js';
+import { layoutPanels, fitEmbed } from './embed.js';
+import { showWaiting, hideCover, whenNear, watchAway } from './lazy.js';
+import { Playback, storeUntil } from './playback.js';
 import * as views from './views.js';
 import { renderExplain, presetSentence } from './explain.js';
 
@@ -24,6 +26,12 @@ const state = createState();
 registerPageState(state);
 state.view.plots = PLOTS.slice();
 const bound = new BoundSlot(state, () => views.drawTables(state), () => views.drawBoundNote(state));
+/** An embed's playhead over its finished run (playback.js); the full page plays the core. */
+const playback = new Playback({
+  show: (time) => showUntil(time),
+  playing: (on) => views.showPlaying(on),
+  speed: () => Number($('speed').value),
+});
 
 /** What the actions act on: the state and the runner, and the two actions that call each other. */
 const page = {
@@ -36,6 +44,7 @@ const page = {
 page.runner = new Runner(core, state, {
   started: (mainThread) => {
     bound.cancel();
+    playback.clear();
     views.showBusy(state, mainThread);
   },
   progress: (live) => views.updateClock(state, live),
@@ -58,7 +67,13 @@ page.runner = new Runner(core, state, {
   },
   finished: (timing) => {
     const d0 = performance.now();
-    views.drawAll(state);
+    if (state.view.embed) {
+      fitEmbed(state);
+      state.full = state.store;
+      playback.load(state.full, state.scenario.horizon, playback.time);
+    } else {
+      views.drawAll(state);
+    }
     const draw = performance.now() - d0;
     views.updateClock(state);
     state.timing = { ...timing, draw, wall: performance.now() - timing.t0 };
@@ -89,18 +104,34 @@ function wirePresets() {
 /** Play, Step, Reset, Stop, Run to end, and the space bar that plays or pauses. */
 function wireTransport() {
   const speed = () => Number($('speed').value);
-  const togglePlay = () => (state.playing ? runner.pause() : runner.play(speed));
+  // An embed plays its finished run (playback.js); the full page steps the core.
+  const togglePlay = () => (state.view.embed ? playback.toggle() : state.playing ? runner.pause() : runner.play(speed));
   $('btn-play').addEventListener('click', togglePlay);
   $('btn-step').addEventListener('click', () => runner.step(0.1));
-  $('btn-reset').addEventListener('click', () => runner.reset());
+  $('btn-reset').addEventListener('click', () => (state.view.embed ? (playback.pause(), playback.seek(0)) : runner.reset()));
   $('btn-stop').addEventListener('click', () => runner.stop());
-  $('btn-end').addEventListener('click', () => (state.pg.stepsTaken() === 0 ? runner.rerun() : runner.runToEnd()));
+  $('btn-end').addEventListener('click', () => {
+    if (state.view.embed && playback.full) {
+      playback.pause();
+      playback.seek(state.scenario.horizon);
+    } else if (state.view.embed || state.pg.stepsTaken() === 0) runner.rerun();
+    else runner.runToEnd();
+  });
   document.addEventListener('keydown', (e) => {
     // Space plays/pauses anywhere but in a field or on a button (the 3-D view included).
     if (e.key !== ' ' || e.target.closest('input, select, textarea, button, a, summary')) return;
     e.preventDefault();
     togglePlay();
   });
+}
+
+/** An embed shows its finished run up to the playhead `time` (s). */
+function showUntil(time) {
+  state.store = storeUntil(state.full, time);
+  views.drawAll(state);
+  const h = state.scenario.horizon;
+  $('clock').textContent = `t = ${time.toFixed(2)} s / ${h} s`;
+  $('progress').value = h > 0 ? time / h : 1;
 }
 
 function wire() {
@@ -124,38 +155,90 @@ function wire() {
   recoverEscapedTraps(page);
 }
 
+/** The cover's name of the scenario a link asks for (before the core is loaded). */
+function scenarioName(view) {
+  const raw = new URL(location.href).searchParams.get('preset') ?? 'paper';
+  const title = presetSentence(raw)?.split(' — ')[0] ?? 'a scenario of the link';
+  return view.scenario ? `${title}, changed by the link` : title;
+}
+
+/** An embed: the cover until the frame nears the viewport; playback paused while away. */
+async function waitTurn(view) {
+  showWaiting(scenarioName(view));
+  await whenNear(document.documentElement);
+  hideCover();
+  document.body.dataset.state = 'running';
+  let paused = false;
+  watchAway(document.documentElement, (away) => {
+    if (away && playback.on) {
+      paused = true;
+      playback.pause();
+    } else if (!away && paused) {
+      paused = false;
+      playback.play();
+    }
+  });
+}
+
+/** The start's options from the URL (url.js `readEmbedOptions`), their messages shown. */
+function startOptions(view) {
+  const opts = readEmbedOptions(location.href, { embed: view.embed, plots: view.plots, caseNumbers: state.infos.map((i) => i.number) });
+  state.messages.url.push(...opts.errors);
+  playback.pending = opts.autoplay;
+  return opts;
+}
+
+/** `candidate` with only the cases of `cases=` enabled (unchanged without it or if invalid: the core says why). */
+function withCases(candidate, cases) {
+  if (!cases) return candidate;
+  try {
+    return scenarioWith(core.normalizeScenario(candidate), state.infos, cases);
+  } catch {
+    return candidate;
+  }
+}
+
 async function main() {
+  const view = readUrl(location.href);
+  if (view.embed) await waitTurn(view);
   let module;
   try {
     module = await core.load();
   } catch (e) {
     state.messages.url = [`The WebAssembly core failed to load (${e?.message ?? e}). Build it with scripts/build-web.sh.`];
     views.renderMessages(state);
+    document.body.dataset.state = 'error';
     return;
   }
   state.paper = core.paperTables();
   state.infos = core.caseInfo();
   state.labels = core.labels();
   state.presets = presetButtons(core.presetNames()).map((p) => ({ ...p, json: JSON.stringify(core.preset(p.id)) }));
-  if (new URL(location.href).searchParams.get('workers') !== '0') runner.startWorkers(module);
+  // An embed runs on one worker: several embeds on a page share the machine's cores.
+  if (new URL(location.href).searchParams.get('workers') !== '0') runner.startWorkers(module, view.embed ? 1 : 2);
   bound.module = module;
-  const view = readUrl(location.href);
   state.view = { embed: view.embed, plots: view.plots, hidden: [] };
   state.messages.url = view.errors;
   const named = readPreset(location.href, core.presetNames());
   if (named.error) state.messages.url.push(named.error);
-  layoutPanels(state);
+  const opts = startOptions(view);
+  layoutPanels(state, opts);
   wire();
-  renderExplain($('explain-body'), state.infos, state.presets);
+  if (!view.embed) renderExplain($('explain-body'), state.infos, state.presets);
   $('explain').open = !view.embed && window.innerWidth >= 1000;
 
+  let err = 'none';
   if (view.scenario) {
     // A short link's hash holds only the fields that differ from its ?preset=.
-    const err = page.apply(named.preset ? overlay(core.preset(named.preset), view.scenario) : view.scenario, { fromUrl: true });
-    if (err === null) return;
-    state.messages.url.push(`The link's scenario is invalid: ${err}. Showing the defaults.`);
+    err = page.apply(withCases(named.preset ? overlay(core.preset(named.preset), view.scenario) : view.scenario, opts.cases), { fromUrl: true });
+    if (err !== null) state.messages.url.push(`The link's scenario is invalid: ${err}. Showing the defaults.`);
   }
-  page.apply(core.preset(named.preset ?? 'paper'));
+  if (err !== null) page.apply(withCases(core.preset(named.preset ?? 'paper'), opts.cases));
+  const start = startTime(opts.t, state.scenario.horizon);
+  if (start.error) state.messages.url.push(start.error);
+  playback.time = start.t;
+  if (view.embed) fitEmbed(state);
+  views.renderMessages(state);
 }
 
 main();

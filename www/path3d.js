@@ -84,12 +84,13 @@ export class Path3D {
     this.draw();
   }
 
-  resize() {
+  /** Fits the canvas to its width, `height` px tall if given (an embed's fit, embed.js). */
+  resize(height = null) {
     const dpr = window.devicePixelRatio || 1;
     const w = Math.max(240, this.canvas.clientWidth || 480);
-    let h = Math.round(Math.min(480, Math.max(260, w * 0.62)));
+    let h = height ?? Math.round(Math.min(480, Math.max(260, w * 0.62)));
     // In an embed the path fits the frame below it (transport bar and key above).
-    if (document.body.classList.contains('embed')) h = Math.max(200, Math.min(h, window.innerHeight - this.canvas.getBoundingClientRect().top - window.scrollY - 12));
+    if (height === null && document.body.classList.contains('embed')) h = Math.max(200, Math.min(h, window.innerHeight - this.canvas.getBoundingClientRect().top - window.scrollY - 12));
     this.canvas.width = Math.round(w * dpr);
     this.canvas.height = Math.round(h * dpr);
     this.canvas.style.height = h + 'px';

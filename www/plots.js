@@ -11,6 +11,24 @@ export const COLORS = {
 /** The truth's dash pattern (drawn last, on top of the cases). */
 export const TRUTH_DASH = [5, 4];
 
+/** Theorem 1's practical bound μ1: grey and dotted, unlike the dashed truth. */
+export const BOUND = { color: '#6e7781', dash: [1.5, 3] };
+
+/**
+ * A y axis as wide as its longest tick label (so that no tick is clipped), at least `min` px.
+ * @param {number} min
+ */
+function fittedAxisSize(min) {
+  return (u, values, axisIdx, cycleNum) => {
+    const axis = u.axes[axisIdx];
+    if (cycleNum > 1) return axis._size;
+    const longest = (values ?? []).reduce((a, v) => (String(v).length > a.length ? String(v) : a), '');
+    u.ctx.font = axis.font[0];
+    const text = longest ? u.ctx.measureText(longest).width / (window.devicePixelRatio || 1) : 0;
+    return Math.max(min, Math.ceil(text + axis.ticks.size + axis.gap + 4));
+  };
+}
+
 /** The last non-null value of series `si` (what a legend shows while the cursor is away). */
 function lastValue(u, si) {
   const d = u.data[si] ?? [];
@@ -29,11 +47,13 @@ function plotWidth(container, min = 220) {
  */
 export class TimePlot {
   /**
-   * `compact` (embeds): a third less tall, no legend (the page's key names the series).
+   * `compact` (embeds): a third less tall, no legend (the page's key names the series), the
+   * title `short` if given, y ticks as wide as their labels.
    * `x`: the x axis' name and label (default time, `{ name: 't', label: 't (s)' }`).
    */
-  constructor(container, { title, unit, series, height = 190, sync = null, log = false, compact = false, x = { name: 't', label: 't (s)' } }) {
+  constructor(container, { title, short = title, unit, series, height = 190, sync = null, log = false, compact = false, x = { name: 't', label: 't (s)' } }) {
     if (compact) height = Math.round(height * 0.62);
+    if (compact) title = short;
     this.wrap = document.createElement('div');
     this.wrap.className = 'plot';
     // Reachable by keyboard: a focusable figure named by its title (the legend reads values).
@@ -51,7 +71,7 @@ export class TimePlot {
       legend: { live: true, show: !compact },
       cursor: sync ? { sync: { key: sync } , drag: { x: true, y: false } } : { drag: { x: true, y: false } },
       // Compact: no axis labels (the title names the quantity, the key says t is in s).
-      axes: compact ? [{ size: 26 }, { size: 44 }] : [
+      axes: compact ? [{ size: 26 }, { size: fittedAxisSize(36) }] : [
         { label: x.label, size: 36, labelSize: 14 },
         { label: unit, size: 58, labelSize: 16 },
       ],
@@ -81,8 +101,9 @@ export class TimePlot {
     this.u.setData([t, ...arrays]);
   }
 
-  resize() {
-    this.u.setSize({ width: plotWidth(this.wrap, this.compact ? 110 : 220), height: this.u.height });
+  /** Fits the chart to its box's width; `height` (px, without the title) if given. */
+  resize(height = this.u.height) {
+    this.u.setSize({ width: plotWidth(this.wrap, this.compact ? 110 : 220), height });
   }
 
   /** Pixel canvas of the chart (for tests). */

@@ -138,10 +138,10 @@ export class Runner {
     this.hooks.stopped(time);
   }
 
-  /** Starts two module workers sharing the compiled `module` (false if unsupported). */
-  startWorkers(module) {
+  /** Starts `count` module workers sharing the compiled `module` (false if unsupported). */
+  startWorkers(module, count = 2) {
     try {
-      this.slots = [0, 1].map(() => new WorkerSlot(module));
+      this.slots = Array.from({ length: count }, () => new WorkerSlot(module));
       return true;
     } catch {
       this.slots = null;
@@ -236,7 +236,8 @@ export class Runner {
       this.hooks.progress(now);
     };
     const held = this.slots.map((x) => (x.mirror ? Object.keys(x.mirror.cases).map(Number) : []));
-    const groups = assignGroups(splitCases(s.cases, s.infos, s.labels.droneCost), held);
+    // One worker runs every case; two share them by cost.
+    const groups = this.slots.length === 1 ? [s.cases.slice()] : assignGroups(splitCases(s.cases, s.infos, s.labels.droneCost), held);
     const jobs = this.slots.map((slot, i) => {
       const group = groups[i];
       if (!group.length) {

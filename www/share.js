@@ -40,7 +40,8 @@ export function setupCopyLink(button, get, say) {
 
 /**
  * Wires the "Embed" button: a dialog with a checkbox per panel and the iframe snippet
- * (800×600, `?embed=1&plots=…` and the short link of the current scenario).
+ * (800×600, `?embed=1&plots=…` and the short link of the current scenario; `loading="lazy"`:
+ * the browser loads a frame far below the fold only as it nears the viewport).
  * @param {HTMLButtonElement} button
  * @param {HTMLDialogElement} dialog
  * @param {() => { scenario: object, presets: object[] }} get
@@ -63,7 +64,7 @@ export function setupEmbed(button, dialog, get) {
     const q = new URLSearchParams({ embed: '1', plots: plots.join(',') });
     const { scenario, presets } = get();
     const src = linkFor(scenario, presets, q);
-    out.value = `<iframe src="${src.replace(/&/g, '&amp;').replace(/"/g, '&quot;')}" width="800" height="600" style="border:0" title="cloe-drone playground"></iframe>`;
+    out.value = `<iframe src="${src.replace(/&/g, '&amp;').replace(/"/g, '&quot;')}" width="800" height="600" loading="lazy" style="border:0" title="cloe-drone playground"></iframe>`;
   };
   button.addEventListener('click', () => {
     update();

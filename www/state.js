@@ -37,6 +37,8 @@ export function createState() {
     theta: [],
     /** The history on display (see `emptyStore`) and the report it belongs to. */
     store: null,
+    /** An embed's finished run, whole, of which `store` shows the part up to the playhead (playback.js). */
+    full: null,
     report: null,
     /** Where the display comes from: 'pg' (the main-thread Playground) or 'workers'. */
     source: 'pg',

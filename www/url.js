@@ -178,3 +178,70 @@ export function shortLink(base, scenario, presets, query = new URLSearchParams()
   const hash = best && Object.keys(best.d).length === 0 ? '' : '#' + encodeScenario(best ? best.d : scenario);
   return `${base}${qs ? '?' + qs : ''}${hash}`;
 }
+
+/** The embed's own query parameters (besides `embed`, `plots` and `preset`). */
+export const EMBED_PARAMS = ['tab', 't', 'autoplay', 'controls'];
+
+const FLAG = { 1: true, true: true, 0: false, false: false };
+
+/**
+ * The query parameters a docs author sets on an embed, checked: `cases` (a comma list of
+ * case numbers among `caseNumbers`: the cases run and shown), `tab` (the panel shown first,
+ * one of `plots`), `t` (the clock's start, s ≥ 0), `autoplay` and `controls` (1/true or
+ * 0/false). A bad value is left out with a message naming the parameter and the allowed
+ * values; `tab`, `t`, `autoplay` and `controls` apply only to an embed.
+ * Returns `{ cases: number[] | null, tab, t (null: the end of the run), autoplay, controls, errors }`.
+ * @param {string} href
+ * @param {{ embed: boolean, plots: string[], caseNumbers: number[] }} ctx
+ */
+export function readEmbedOptions(href, { embed, plots, caseNumbers }) {
+  const out = { cases: null, tab: null, t: null, autoplay: false, controls: true, errors: [] };
+  let q;
+  try {
+    q = new URL(href).searchParams;
+  } catch {
+    return out;
+  }
+  const casesRaw = q.get('cases');
+  if (casesRaw !== null) {
+    const asked = casesRaw.split(',').map((c) => c.trim()).filter(Boolean);
+    const nums = asked.map(Number);
+    if (asked.length && nums.every((n) => caseNumbers.includes(n))) out.cases = caseNumbers.filter((n) => nums.includes(n));
+    else out.errors.push(`Ignored cases=${truncate(casesRaw, 40)}: use a comma list of case numbers among ${caseNumbers.join(', ')}.`);
+  }
+  const given = EMBED_PARAMS.filter((p) => q.get(p) !== null);
+  if (!embed) {
+    if (given.length) out.errors.push(`Ignored ${given.map((p) => `${p}=${truncate(q.get(p), 20)}`).join(', ')}: ${given.length > 1 ? 'they apply' : 'it applies'} only to an embed (embed=1).`);
+    return out;
+  }
+  const tab = q.get('tab');
+  if (tab !== null) {
+    if (plots.includes(tab)) out.tab = tab;
+    else out.errors.push(`Ignored tab=${truncate(tab, 40)}: use one of the panels shown (${plots.join(', ')}).`);
+  }
+  const t = q.get('t');
+  if (t !== null) {
+    const v = t.trim() === '' ? NaN : Number(t);
+    if (Number.isFinite(v) && v >= 0) out.t = v;
+    else out.errors.push(`Ignored t=${truncate(t, 20)}: use a time in seconds, at least 0 and at most the scenario's horizon.`);
+  }
+  for (const name of ['autoplay', 'controls']) {
+    const raw = q.get(name);
+    if (raw === null) continue;
+    if (raw in FLAG) out[name] = FLAG[raw];
+    else out.errors.push(`Ignored ${name}=${truncate(raw, 20)}: use ${name}=1 or ${name}=0.`);
+  }
+  return out;
+}
+
+/**
+ * The embed's start time `t` (from `readEmbedOptions`) within a scenario of `horizon`
+ * seconds: `{ t, error }`; the horizon when `t` is null, with a message when it lies beyond.
+ * @param {number | null} t
+ * @param {number} horizon
+ */
+export function startTime(t, horizon) {
+  if (t === null) return { t: horizon, error: null };
+  if (t <= horizon) return { t, error: null };
+  return { t: horizon, error: `Ignored t=${t}: beyond the scenario's horizon of ${horizon} s; use a time in [0, ${horizon}].` };
+}

@@ -1,13 +1,14 @@
 // Draws everything from the state (state.js): the charts, the 3-D path, the tables, the
 // messages, the clock and the timing read-out. No simulation here.
-import { TimePlot, COLORS, TRUTH_DASH } from './plots.js';
+import { TimePlot, COLORS, TRUTH_DASH, BOUND } from './plots.js';
 import { Path3D } from './path3d.js';
 import { renderTables, renderBoundNote } from './tables.js';
 import { padded, caseStyles, caseDashes, forecastAt } from './state.js';
 
 const $ = (id) => document.getElementById(id);
 
-const visible = (state, name) => state.view.plots.includes(name);
+/** Whether panel `name` is on display: asked for by the URL and not behind another tab. */
+const visible = (state, name) => state.view.plots.includes(name) && !document.querySelector(`[data-plot="${name}"]`)?.hidden;
 
 /** Infos of the enabled cases, in order. */
 const enabled = (state) => state.cases.map((n) => state.infos.find((i) => i.number === n));
@@ -53,9 +54,12 @@ export function showStopped(state, time) {
   showStale(state);
 }
 
+/** Every chart built (see `buildPlots`). */
+const allPlots = (state) => (state.plots ? [...state.plots.states, ...state.plots.theta, ...state.plots.errors, ...(state.plots.forecast ? [state.plots.forecast] : [])] : []);
+
 function destroyPlots(state) {
   if (!state.plots) return;
-  for (const p of [...state.plots.states, ...state.plots.theta, ...state.plots.errors, state.plots.forecast]) p.u.destroy();
+  for (const p of allPlots(state)) p.u.destroy();
   for (const id of ['states-grid', 'theta-grid', 'errors-grid', 'forecast-grid']) $(id).replaceChildren();
 }
 
@@ -67,17 +71,19 @@ export function buildPlots(state) {
   const infos = enabled(state);
   const { theta, coords } = state.labels;
   const compact = state.view.embed;
+  // Only the panels the URL asks for get their charts (an embed builds one or two groups).
+  const wanted = (name) => state.view.plots.includes(name);
   const caseSeries = infos.map((i) => ({ label: styles[i.number].label, color: styles[i.number].color, width: 1.6, dash: dashes[i.number] }));
   // The truth is drawn last (on top of the cases), dashed.
   const truth = { label: 'true', color: COLORS.truth, width: 1.6, dash: TRUTH_DASH };
-  const states = coords.map((c) => new TimePlot($('states-grid'), {
+  const states = !wanted('states') ? [] : coords.map((c) => new TimePlot($('states-grid'), {
     title: `${c.name} (${c.unit})`,
     unit: `${c.name} (${c.unit})`,
     sync: 'states',
     compact,
     series: [{ label: 'meas', color: COLORS.measured, width: 1 }, ...caseSeries, truth],
   }));
-  const thetas = theta.map((th) => new TimePlot($('theta-grid'), {
+  const thetas = !wanted('theta') ? [] : theta.map((th) => new TimePlot($('theta-grid'), {
     title: `${th.symbol} = ${th.name}`,
     unit: th.symbol,
     height: 170,
@@ -85,37 +91,58 @@ export function buildPlots(state) {
     compact,
     series: [...caseSeries, truth],
   }));
+  // Theorem 1's bound, for each case that records ‖E‖ and μ1.
+  const bounds = !wanted('errors') ? [] : infos.filter((i) => i.theory.includes('E_norm') && i.theory.includes('mu1'));
+  const errors = !wanted('errors') ? [] : errorPlots({ bounds, caseSeries, styles, dashes, compact });
+  const forecast = !wanted('forecast') ? null : forecastPlot({ infos, styles, dashes, compact });
+  state.path ??= new Path3D($('path3d'));
+  state.plots = { states, theta: thetas, errors, forecast, bounds: bounds.map((i) => i.number) };
+  state.view.hidden = state.view.hidden.filter((n) => state.cases.includes(n));
+  renderKey(state);
+  applyHidden(state);
+  resizeAll(state);
+}
+
+/** The inference errors, Theorem 1's bound per case of `bounds`, and the Lyapunov functions. */
+function errorPlots({ bounds, caseSeries, styles, dashes, compact }) {
   const errors = [['position', 'm'], ['attitude', 'rad']].map(([what, unit]) => new TimePlot($('errors-grid'), {
     title: `‖w − q‖ ${what} (${unit})`, unit, sync: 'errors', series: caseSeries, compact,
   }));
-  // Theorem 1's bound, for each case that records ‖E‖ and μ1.
-  const bounds = infos.filter((i) => i.theory.includes('E_norm') && i.theory.includes('mu1'));
   for (const i of bounds) {
     errors.push(new TimePlot($('errors-grid'), {
       title: `Theorem 1 (the paper): ‖E‖ of ${i.label} against its practical bound μ1`,
+      short: `‖E‖ of ${i.label} and its bound μ1 (log)`,
       unit: '‖E‖, μ1 (log scale)',
       sync: 'errors',
       log: true,
       compact,
       series: [
         { label: '‖E‖', color: styles[i.number].color, width: 1.6, dash: dashes[i.number] },
-        { label: 'μ1', color: COLORS.truth, width: 1.2, dash: TRUTH_DASH },
+        { label: 'μ1', color: BOUND.color, width: 1.4, dash: BOUND.dash },
       ],
     }));
   }
   errors.push(new TimePlot($('errors-grid'), {
     title: 'Lyapunov functions V (eq. 9, Case 1) / W (eq. 23, Cases 2/3); x̃ᵀP⁻¹x̃ (NEES) for the Kalman filters',
+    short: 'V, W or NEES (log)',
     unit: 'V or W (log scale)',
     sync: 'errors',
     log: true,
     compact,
     series: caseSeries,
   }));
-  // Forecast error against horizon (scenario `forecast`): per case its forecast (solid, with
-  // points) and its true-Θ anchor (thin, dashed, the same colour); the constant-velocity
-  // extrapolation of the measurements is the same for every case (grey).
-  const forecast = new TimePlot($('forecast-grid'), {
+  return errors;
+}
+
+/**
+ * Forecast error against horizon (scenario `forecast`): per case its forecast (solid, with
+ * points) and its true-Θ anchor (thin, dashed, the same colour); the constant-velocity
+ * extrapolation of the measurements is the same for every case (grey).
+ */
+function forecastPlot({ infos, styles, dashes, compact }) {
+  return new TimePlot($('forecast-grid'), {
     title: 'RMS position error ‖p̂ − p‖ of the forecasts (m, log scale) against the horizon',
+    short: 'RMS ‖p̂ − p‖ (m, log) against the horizon (s)',
     unit: 'RMS ‖p̂ − p‖ (m)',
     log: true,
     compact,
@@ -129,12 +156,6 @@ export function buildPlots(state) {
       { label: 'constant velocity', color: 'rgb(120,130,140)', width: 1.6, dash: [8, 3, 2, 3], points: true },
     ],
   });
-  state.path ??= new Path3D($('path3d'));
-  state.plots = { states, theta: thetas, errors, forecast, bounds: bounds.map((i) => i.number) };
-  state.view.hidden = state.view.hidden.filter((n) => state.cases.includes(n));
-  renderKey(state);
-  applyHidden(state);
-  resizeAll(state);
 }
 
 /** A line swatch in `color` with the dash pattern `dash` (as a CSS gradient). */
@@ -155,23 +176,44 @@ function swatch(color, dash = []) {
   return i;
 }
 
+/** What each panel draws besides the cases, for the key (`renderKey`). */
+const KEY_ITEMS = {
+  path: ['truth', 'measured'],
+  states: ['truth', 'measured', 'time'],
+  theta: ['truth', 'time'],
+  errors: ['bound', 'time'],
+  forecast: ['forecast'],
+};
+
+/** The key's line for item `what` (see `KEY_ITEMS`). */
+function keyItem(what) {
+  const s = document.createElement('span');
+  s.className = 'key-item';
+  s.dataset.key = what;
+  if (what === 'truth') s.append(swatch(COLORS.truth, TRUTH_DASH), 'true (dashed, drawn on top)');
+  else if (what === 'measured') s.append(swatch('rgb(120,130,140)'), 'measured (meas)');
+  else if (what === 'bound') s.append(swatch(BOUND.color, BOUND.dash), 'μ1: Theorem 1’s bound on ‖E‖ (dotted)');
+  else if (what === 'time') s.append('time axes: t in s');
+  else s.append('per case: thick with dots, its forecast; thin dashed, with the true Θ; grey dash-dot, constant velocity');
+  return s;
+}
+
 /**
- * The key of every plot: truth and measurements, and one toggle per case that shows or
- * hides it in every plot and the 3-D path at once.
+ * The key of the plots on display: what they draw besides the cases (the truth, the
+ * measurements, μ1, the forecasts' anchors), and one toggle per case that shows or hides it
+ * in every plot and the 3-D path at once. Hidden when no panel on display draws the cases.
  */
-function renderKey(state) {
+export function renderKey(state) {
   const styles = caseStyles(state.infos);
   const dashes = caseDashes(state.infos);
   const box = $('key');
+  const shown = Object.keys(KEY_ITEMS).filter((p) => visible(state, p));
+  box.hidden = shown.length === 0;
   box.replaceChildren();
-  const item = (label, color, dash) => {
-    const s = document.createElement('span');
-    s.className = 'key-item';
-    s.append(swatch(color, dash), label);
-    return s;
-  };
-  box.append(item('true (dashed, on top)', COLORS.truth, TRUTH_DASH), item('measured (meas)', 'rgb(120,130,140)'));
-  if (state.view.embed) box.append('time axes: t in s');
+  const items = new Set(shown.flatMap((p) => KEY_ITEMS[p]));
+  // The time-axes note only where the plots have no axis labels (embeds).
+  if (!state.view.embed) items.delete('time');
+  for (const what of ['truth', 'measured', 'bound', 'forecast', 'time']) if (items.has(what)) box.append(keyItem(what));
   for (const n of state.cases) {
     const b = document.createElement('button');
     b.type = 'button';
@@ -179,7 +221,7 @@ function renderKey(state) {
     b.dataset.case = String(n);
     b.title = `Show or hide ${styles[n].name} in every plot`;
     b.setAttribute('aria-pressed', String(!state.view.hidden.includes(n)));
-    b.append(swatch(styles[n].color, dashes[n]), `${styles[n].label} ${state.infos.find((i) => i.number === n)?.name ?? ""}`);
+    b.append(swatch(styles[n].color, dashes[n]), `${styles[n].label} ${state.infos.find((i) => i.number === n)?.name ?? ''}`);
     b.addEventListener('click', () => {
       const h = state.view.hidden;
       state.view.hidden = h.includes(n) ? h.filter((x) => x !== n) : [...h, n];
@@ -200,9 +242,9 @@ function applyHidden(state) {
     for (const p of plots.states) p.show(2 + c, on);
     for (const p of plots.theta) p.show(1 + c, on);
     for (const p of plots.errors.slice(0, 2)) p.show(1 + c, on);
-    plots.errors[plots.errors.length - 1].show(1 + c, on);
-    plots.forecast.show(1 + 2 * c, on);
-    plots.forecast.show(2 + 2 * c, on);
+    plots.errors[plots.errors.length - 1]?.show(1 + c, on);
+    plots.forecast?.show(1 + 2 * c, on);
+    plots.forecast?.show(2 + 2 * c, on);
     const b = plots.bounds.indexOf(n);
     if (b >= 0) plots.errors[2 + b].wrap.hidden = !on;
   });
@@ -211,7 +253,7 @@ function applyHidden(state) {
 /** Fits every chart to its box. */
 export function resizeAll(state) {
   if (!state.plots) return;
-  for (const p of [...state.plots.states, ...state.plots.theta, ...state.plots.errors, state.plots.forecast]) p.resize();
+  for (const p of allPlots(state)) p.resize();
   state.path?.resize();
 }
 

@@ -147,3 +147,27 @@ test('short links: the nearest preset and only the differing fields; overlay rea
   assert.equal(sameValue({ a: '1' }, { a: 1 }), false);
   assert.equal(sameValue(null, {}), false);
 });
+
+test('embed options: cases, tab, t, autoplay, controls read and checked; bad values named with the allowed ones', async () => {
+  const { readEmbedOptions, startTime } = await import('../../www/url.js');
+  const ctx = { embed: true, plots: ['path', 'theta'], caseNumbers: [1, 2, 3, 4, 5] };
+  const good = readEmbedOptions(`${BASE}?embed=1&plots=path,theta&cases=3,1&tab=theta&t=12.5&autoplay=1&controls=0`, ctx);
+  assert.deepEqual(good, { cases: [1, 3], tab: 'theta', t: 12.5, autoplay: true, controls: false, errors: [] });
+  assert.deepEqual(readEmbedOptions(`${BASE}?embed=1`, ctx), { cases: null, tab: null, t: null, autoplay: false, controls: true, errors: [] });
+  const bad = readEmbedOptions(`${BASE}?embed=1&cases=1,9&tab=tables&t=-1&autoplay=yes&controls=<b>`, ctx);
+  assert.deepEqual([bad.cases, bad.tab, bad.t, bad.autoplay, bad.controls], [null, null, null, false, true]);
+  assert.equal(bad.errors.length, 5);
+  assert.match(bad.errors[0], /^Ignored cases=1,9: use a comma list of case numbers among 1, 2, 3, 4, 5\.$/);
+  assert.match(bad.errors[1], /^Ignored tab=tables: use one of the panels shown \(path, theta\)\.$/);
+  assert.match(bad.errors[2], /^Ignored t=-1: use a time in seconds/);
+  assert.match(bad.errors[3], /^Ignored autoplay=yes: use autoplay=1 or autoplay=0\.$/);
+  assert.match(bad.errors[4], /^Ignored controls=<b>: use controls=1 or controls=0\.$/);
+  for (const t of ['', 'NaN', 'Infinity', '1e400', '12s']) assert.equal(readEmbedOptions(`${BASE}?embed=1&t=${encodeURIComponent(t)}`, ctx).errors.length, 1, t);
+  // Outside an embed only `cases` applies; the others are named as ignored.
+  const page = readEmbedOptions(`${BASE}?cases=2&t=3&tab=path`, { ...ctx, embed: false });
+  assert.deepEqual([page.cases, page.t, page.tab], [[2], null, null]);
+  assert.deepEqual(page.errors, ['Ignored tab=path, t=3: they apply only to an embed (embed=1).']);
+  assert.deepEqual(startTime(null, 100), { t: 100, error: null });
+  assert.deepEqual(startTime(40, 100), { t: 40, error: null });
+  assert.match(startTime(140, 100).error, /^Ignored t=140: beyond the scenario's horizon of 100 s; use a time in \[0, 100\]\.$/);
+});
