@@ -3,7 +3,8 @@
 # check and test suite:
 #   fmt, clippy (native and wasm32), cargo test (native), wasm-bindgen-test in Node
 #   (tests/web.rs), the book (mdbook build, internal links), native-vs-wasm bit agreement
-#   and the headless-Chromium end-to-end test of the page (node --test tests/js).
+#   and the headless-Chromium end-to-end tests of the page and of its embeds (node --test
+#   tests/js: page.test.mjs, embed.test.mjs, and the pure modules' unit tests).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -24,5 +25,5 @@ bash scripts/build-book.sh
 echo "== build: native CLI and the web site"
 cargo build --release --locked --bin cloe
 bash scripts/build-web.sh
-echo "== node --test tests/js (native vs wasm, end-to-end page in headless Chromium)"
+echo "== node --test tests/js (native vs wasm, end-to-end page and embeds in headless Chromium)"
 node --test --test-concurrency=1 tests/js/

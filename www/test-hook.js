@@ -14,4 +14,17 @@ Object.assign(hook, {
   forecastPlot: () => pageState().plots?.forecast.u.data.map((a) => Array.from(a)),
   /** The labels of the forecast ghost curves on the 3-D path as last drawn. */
   ghosts: () => pageState().ghosts.slice(),
+  /** The charts on display whose y axis is narrower than its longest tick label (clipped ticks). */
+  clippedTicks: () => {
+    const p = pageState().plots;
+    if (!p) return [];
+    const charts = [...p.states, ...p.theta, ...p.errors, ...(p.forecast ? [p.forecast] : [])].filter((c) => c.wrap.offsetParent !== null);
+    return charts.flatMap(({ u }) => {
+      const axis = u.axes[1];
+      const ctx = document.createElement('canvas').getContext('2d');
+      ctx.font = axis.font[0];
+      const widest = Math.max(0, ...(axis._values ?? []).map((v) => ctx.measureText(String(v)).width / (window.devicePixelRatio || 1)));
+      return widest + axis.ticks.size > axis._size ? [`ticks of “${u.root.querySelector('.u-title')?.textContent}” ${widest.toFixed(0)} px + ticks in a ${axis._size} px axis`] : [];
+    });
+  },
 });

@@ -1,0 +1,258 @@
+// End-to-end test of embeds in Debian's headless Chromium, driven by playwright-core. Serves
+// the built site (www/) under a sub-path and checks:
+//   - the embed layout: at 640×480 and 800×600, for every `plots` value, two chart panels,
+//     a pair with tables and three panels (each tab), no scrollbars and nothing clipped
+//     (panels, titles, tick labels, the key, the play bar inside the frame);
+//   - a docs-like page with four embeds, two below the fold, same-site and cross-site
+//     (127.0.0.1 against localhost): the visible ones reach `done`; the ones below stay
+//     `waiting` with no WebAssembly request until scrolled into view, then reach `done`; no
+//     long task over 100 ms in the parent page (PerformanceObserver 'longtask').
+// It prints, never asserts, the figures: time to the two visible embeds drawn against one
+// embed alone, and the renderers' memory per embed (PSS from /proc, Linux).
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import path from 'node:path';
+import { spawn } from 'node:child_process';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+
+const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
+const shots = path.join(root, 'target', 'e2e');
+fs.mkdirSync(shots, { recursive: true });
+const BASE = '/cloe-drone/';
+const PLOTS = ['path', 'states', 'theta', 'errors', 'forecast', 'sweep', 'family', 'tables'];
+/** A short flight with forecasts (the forecast panel draws, the tables have all their parts). */
+const SCENARIO = { horizon: 20, forecast: { enabled: true, every: 1, horizons: [1, 2, 5], start: 4 } };
+const HASH = '#s=' + encodeURIComponent(JSON.stringify(SCENARIO));
+
+let server;
+let port;
+let browser;
+
+before(async () => {
+  server = spawn(process.execPath, [path.join(root, 'scripts/serve.mjs'), '--port', '0', '--base', BASE], { stdio: ['ignore', 'pipe', 'inherit'] });
+  port = await new Promise((resolve, reject) => {
+    const timer = setTimeout(() => reject(new Error('server did not start')), 10000);
+    server.stdout.on('data', (d) => {
+      const m = /http:\/\/127\.0\.0\.1:(\d+)/.exec(String(d));
+      if (m) {
+        clearTimeout(timer);
+        resolve(Number(m[1]));
+      }
+    });
+  });
+  browser = await chromium.launch({
+    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
+    headless: true,
+    args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
+      '--disable-component-update', '--disable-sync'],
+  });
+});
+
+after(async () => {
+  await browser?.close();
+  server?.kill();
+});
+
+const site = (host = '127.0.0.1') => `http://${host}:${port}${BASE}`;
+
+/** Loads the test hook (www/test-hook.js, which the page itself never loads) in the playground's frames. */
+function testHook(base) {
+  globalThis.cloeTest = { cspViolations: [] };
+  if (location.pathname.startsWith(base)) import(new URL('test-hook.js', location.href).href);
+}
+
+/** A fresh page; collects console errors, page errors and requests leaving the two hosts. */
+async function newPage(viewport) {
+  const page = await browser.newPage({ viewport });
+  await page.addInitScript(testHook, BASE);
+  const problems = [];
+  page.on('console', (m) => { if (m.type() === 'error' || m.type() === 'warning') problems.push(`console ${m.type()}: ${m.text()}`); });
+  page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
+  page.on('request', (r) => { if (!/^http:\/\/(127\.0\.0\.1|localhost):\d+\//.test(r.url()) && !/^(data|blob):/.test(r.url())) problems.push(`foreign request: ${r.url()}`); });
+  return { page, problems };
+}
+
+const waitState = (frame, value, timeout = 60000) => frame.waitForFunction((v) => document.body.dataset.state === v, value, { timeout });
+
+/**
+ * In the embed on display: whatever overflows the frame or is clipped. Every visible element
+ * of the play bar, the tabs, the key and the panels lies inside the frame; no text overflows
+ * its box; every chart's y axis is wider than its longest tick label.
+ */
+function clipped() {
+  const W = document.documentElement.clientWidth;
+  const H = window.innerHeight;
+  const out = [];
+  const doc = document.documentElement;
+  if (doc.scrollHeight > H + 1 || doc.scrollWidth > W + 1) out.push(`page ${doc.scrollWidth}×${doc.scrollHeight} in ${W}×${H}`);
+  const name = (e) => `${e.tagName.toLowerCase()}${e.id ? '#' + e.id : ''}.${e.className}:${(e.textContent || '').trim().slice(0, 30)}`;
+  const roots = ['#transport', '#embed-tabs', '#key', '#messages', ...[...document.querySelectorAll('[data-plot]')].filter((p) => !p.hidden).map((p) => `#${p.id}`)];
+  for (const sel of roots) {
+    const r = document.querySelector(sel);
+    if (!r || r.offsetParent === null) continue;
+    for (const e of [r, ...r.querySelectorAll('*')]) {
+      if (e.offsetParent === null && getComputedStyle(e).position !== 'fixed') continue;
+      const b = e.getBoundingClientRect();
+      if (b.width === 0 || b.height === 0) continue;
+      if (b.left < -1 || b.top < -1 || b.right > W + 1 || b.bottom > H + 1) out.push(`${name(e)} at ${b.left.toFixed(0)},${b.top.toFixed(0)}–${b.right.toFixed(0)},${b.bottom.toFixed(0)}`);
+      const text = [...e.childNodes].some((n) => n.nodeType === 3 && n.textContent.trim());
+      if (text && getComputedStyle(e).display !== 'inline' && (e.scrollWidth > e.clientWidth + 1 || e.scrollHeight > e.clientHeight + 2)) out.push(`text overflows ${name(e)}: ${e.scrollWidth}×${e.scrollHeight} in ${e.clientWidth}×${e.clientHeight}`);
+    }
+  }
+  for (const c of globalThis.cloeTest.clippedTicks()) out.push(c);
+  return out;
+}
+
+/** Opens an embed at `viewport` and waits for its run; returns the page. */
+async function openEmbed(query, viewport) {
+  const { page, problems } = await newPage(viewport);
+  await page.goto(`${site()}?embed=1&${query}${HASH}`);
+  await waitState(page, 'done');
+  await page.waitForTimeout(100);
+  return { page, problems };
+}
+
+test('embed layout: no scrollbars and nothing clipped at 640×480 and 800×600, for every panel and layout', async () => {
+  const layouts = [...PLOTS.map((p) => [p]), ['path', 'theta'], ['states', 'errors'], ['theta', 'tables'], ['path', 'theta', 'tables']];
+  for (const viewport of [{ width: 640, height: 480 }, { width: 800, height: 600 }]) {
+    const { page, problems } = await newPage(viewport);
+    for (const plots of layouts) {
+      const label = `${viewport.width}×${viewport.height} plots=${plots.join(',')}`;
+      await page.goto(`${site()}?embed=1&plots=${plots.join(',')}${HASH}`);
+      await waitState(page, 'done');
+      await page.waitForTimeout(150);
+      const tabs = await page.$$eval('#embed-tabs button', (bs) => bs.map((b) => b.dataset.tab));
+      for (const tab of tabs.length ? tabs : [null]) {
+        if (tab) {
+          await page.click(`#embed-tabs button[data-tab="${tab}"]`);
+          await page.waitForTimeout(100);
+        }
+        const where = `${label}${tab ? ` tab ${tab}` : ''}`;
+        assert.deepEqual(await page.evaluate(clipped), [], where);
+        const panels = await page.$$eval('[data-plot]', (ps) => ps.filter((p) => !p.hidden).map((p) => p.dataset.plot));
+        assert.deepEqual(panels, tab ? [tab] : plots, where);
+        await page.screenshot({ path: path.join(shots, `embed-${viewport.width}x${viewport.height}-${plots.join('-')}${tab ? '-' + tab : ''}.png`) });
+      }
+    }
+    // No play bar with controls=0.
+    await page.goto(`${site()}?embed=1&plots=theta&controls=0${HASH}`);
+    await waitState(page, 'done');
+    assert.equal(await page.isVisible('#transport'), false);
+    assert.deepEqual(await page.evaluate(clipped), [], 'controls=0');
+    assert.deepEqual(problems, []);
+    await page.close();
+  }
+});
+
+test('embed parameters: tab, t, cases and autoplay start the embed as asked; a bad value names the parameter', async () => {
+  const { page, problems } = await openEmbed('plots=path,theta,tables&tab=theta&t=5&cases=2', { width: 800, height: 600 });
+  assert.deepEqual(await page.$$eval('[data-plot]', (ps) => ps.filter((p) => !p.hidden).map((p) => p.dataset.plot)), ['theta']);
+  assert.equal(await page.textContent('#clock'), 't = 5.00 s / 20 s');
+  assert.deepEqual(await page.$$eval('#key button[data-case]', (bs) => bs.map((b) => b.dataset.case)), ['2']);
+  assert.equal(await page.textContent('#messages'), '');
+  await page.click('#btn-end');
+  assert.equal(await page.textContent('#clock'), 't = 20.00 s / 20 s');
+  await page.close();
+  const auto = await openEmbed('plots=theta&autoplay=1', { width: 800, height: 600 });
+  await auto.page.waitForFunction(() => document.getElementById('btn-play').getAttribute('aria-pressed') === 'true');
+  await auto.page.close();
+  const bad = await openEmbed('plots=theta&tab=path&t=soon&cases=7', { width: 800, height: 600 });
+  const msg = await bad.page.textContent('#messages');
+  assert.match(msg, /Ignored cases=7: use a comma list of case numbers among 1, 2, 3, 4, 5/);
+  assert.match(msg, /Ignored tab=path: use one of the panels shown \(theta\)/);
+  assert.match(msg, /Ignored t=soon: use a time in seconds/);
+  assert.equal(await bad.page.textContent('#clock'), 't = 20.00 s / 20 s');
+  assert.deepEqual([...problems, ...auto.problems, ...bad.problems], []);
+  await bad.page.close();
+});
+
+/** A docs page: a paragraph, two embeds side by side, a long text, two more embeds. */
+function docsPage(src) {
+  const frame = (q, name) => `<iframe name="${name}" src="${src}?embed=1&${q}${HASH}" width="640" height="480" style="border:0" title="${name}"></iframe>`;
+  return `<!doctype html><html><head><meta charset="utf-8"><title>docs</title><link rel="icon" href="data:,"></head><body style="margin:8px;font:16px sans-serif">
+<h1>Embedding the playground</h1><p>Two embeds on the first screen.</p>
+<div style="display:flex;gap:8px">${frame('plots=path,theta', 'a')}${frame('plots=states', 'b')}</div>
+<div style="height:4000px"><p>A long text between the embeds.</p></div>
+${frame('plots=errors', 'c')}${frame('plots=theta&cases=1', 'd')}
+</body></html>`;
+}
+
+/** Observes the parent page's long tasks from its first moment. */
+function watchLongTasks() {
+  if (window.top !== window) return;
+  window.longTasks = [];
+  new PerformanceObserver((l) => { for (const e of l.getEntries()) window.longTasks.push(Math.round(e.duration)); }).observe({ type: 'longtask', buffered: true });
+}
+
+/** Proportional set size (MB) of the browser's renderer processes (Linux /proc). */
+async function rendererMemory(cdp) {
+  const { processInfo } = await cdp.send('SystemInfo.getProcessInfo');
+  let kb = 0;
+  for (const p of processInfo.filter((x) => x.type === 'renderer')) {
+    try {
+      kb += Number(/Pss:\s+(\d+)/.exec(fs.readFileSync(`/proc/${p.id}/smaps_rollup`, 'utf8'))[1]);
+    } catch {
+      // The process ended meanwhile.
+    }
+  }
+  return kb / 1024;
+}
+
+/** Opens the docs page at `parentHost` with embeds from `embedHost`; returns its figures. */
+async function docsRun(parentHost, embedHost, { alone = false } = {}) {
+  const cdp = await browser.newBrowserCDPSession();
+  const mem0 = await rendererMemory(cdp);
+  const { page, problems } = await newPage({ width: 1400, height: 900 });
+  await page.addInitScript(watchLongTasks);
+  const url = `http://${parentHost}:${port}/docs/embeds.html`;
+  const src = site(embedHost);
+  const body = alone ? `<!doctype html><html><head><meta charset="utf-8"><link rel="icon" href="data:,"></head><body><iframe name="a" src="${src}?embed=1&plots=path,theta${HASH}" width="640" height="480" style="border:0"></iframe></body></html>` : docsPage(src);
+  await page.route(url, (r) => r.fulfill({ contentType: 'text/html', body }));
+  const wasm = [];
+  page.on('request', (r) => { if (r.url().endsWith('.wasm')) wasm.push(r.frame().name()); });
+  const t0 = Date.now();
+  await page.goto(url);
+  const frame = (n) => page.frame({ name: n });
+  const names = alone ? ['a'] : ['a', 'b'];
+  await page.waitForFunction((ns) => ns.every((n) => window.frames[n]), names).catch(() => {});
+  await Promise.all(names.map(async (n) => {
+    await page.waitForFunction((nm) => !!document.querySelector(`iframe[name="${nm}"]`), n);
+    for (let i = 0; i < 200 && !frame(n); i++) await page.waitForTimeout(50);
+    await waitState(frame(n), 'done');
+  }));
+  const drawn = Date.now() - t0;
+  const out = { page, problems, drawn, wasm, cdp };
+  if (!alone) {
+    await page.waitForTimeout(1500);
+    out.below = await Promise.all(['c', 'd'].map((n) => frame(n).evaluate(() => document.body.dataset.state)));
+    out.wasmBefore = wasm.slice();
+    await page.evaluate(() => document.querySelector('iframe[name="c"]').scrollIntoView());
+    await waitState(frame('c'), 'done');
+    await page.evaluate(() => document.querySelector('iframe[name="d"]').scrollIntoView());
+    await waitState(frame('d'), 'done');
+    await page.waitForTimeout(300);
+    out.cover = await page.screenshot({ path: path.join(shots, `embeds-docs-${parentHost === embedHost ? 'same' : 'cross'}-site.png`) });
+    out.longTasks = await page.evaluate(() => window.longTasks);
+    out.memory = ((await rendererMemory(cdp)) - mem0) / 4;
+  }
+  return out;
+}
+
+for (const [label, parentHost, embedHost] of [['same-site', '127.0.0.1', '127.0.0.1'], ['cross-site', 'localhost', '127.0.0.1']]) {
+  test(`four embeds on a docs page (${label}): the visible ones run, the ones below the fold wait without a wasm request until scrolled, no long task over 100 ms in the parent`, async () => {
+    const one = await docsRun(parentHost, embedHost, { alone: true });
+    await one.page.close();
+    const run = await docsRun(parentHost, embedHost);
+    assert.deepEqual(run.below, ['waiting', 'waiting'], 'the embeds below the fold wait');
+    assert.deepEqual(run.wasmBefore.sort(), ['a', 'b'], 'only the visible embeds fetched the core');
+    assert.deepEqual(run.wasm.sort(), ['a', 'b', 'c', 'd'], 'each embed fetched the core once it ran');
+    const worst = Math.max(0, ...run.longTasks);
+    console.log(`# ${label}: two visible embeds drawn in ${run.drawn} ms, one embed alone ${one.drawn} ms (ratio ${(run.drawn / one.drawn).toFixed(2)}); `
+      + `parent's long tasks: ${run.longTasks.length} (longest ${worst} ms); renderers' memory per embed: ${run.memory.toFixed(0)} MB (PSS)`);
+    assert.ok(worst <= 100, `a long task of ${worst} ms in the parent page (all: ${run.longTasks.join(', ')})`);
+    assert.deepEqual([...one.problems, ...run.problems], []);
+    await run.page.close();
+  });
+}
