@@ -92,28 +92,31 @@ export function reportOf(pg) {
  * `forecastPaths` the case's recorded forecast paths, whole (`pg.forecastPaths`: `[n, m, t_0…t_{n−1},
  * x, y, z, …]`, `[0, 0]` without forecasts; see `forecastAt`).
  * A case's series can be shorter than `t` (it stopped when it diverged): its `from` is
- * clamped to its own length by the core.
+ * clamped to its own length by the core. `parts` (null: all) lists the series to read among
+ * `q`, `y`, `w`, `thetaHat` (with the true Θ(t)) and `theory`; the others are empty.
  * @param {object} pg a Playground
  * @param {object[]} cases
  * @param {{ from?: number, only?: number[] | null, drone?: boolean }} [opts]
  */
-export function readHistory(pg, cases, { from = 0, only = null, drone = true, fromOf = () => from } = {}) {
+export function readHistory(pg, cases, { from = 0, only = null, drone = true, fromOf = () => from, parts = null } = {}) {
   const coords = [0, 1, 2, 3, 4, 5];
   const out = { n: pg.historyLength(), cases: {} };
+  // A series left out by `parts` is read as empty (an embed reads what its panels draw).
+  const read = (part, get) => (!parts || parts.includes(part) ? get() : new Float64Array(0));
   if (drone) {
     out.t = pg.t(from);
-    out.q = coords.map((i) => pg.trueState(i, from));
-    out.y = coords.map((i) => pg.measured(i, from));
+    out.q = coords.map((i) => read('q', () => pg.trueState(i, from)));
+    out.y = coords.map((i) => read('y', () => pg.measured(i, from)));
     // The true Θ(t): empty unless the drone's parameters change (plant.events).
-    out.thetaTrue = Array.from({ length: 9 }, (_, k) => pg.thetaTrue(k, from));
+    out.thetaTrue = Array.from({ length: 9 }, (_, k) => read('thetaHat', () => pg.thetaTrue(k, from)));
   }
   cases.forEach((info, c) => {
     if (only && !only.includes(info.number)) return;
     const f = fromOf(info.number);
     out.cases[info.number] = {
-      w: coords.map((i) => pg.output(c, i, f)),
-      thetaHat: Array.from({ length: 9 }, (_, k) => pg.thetaHat(c, k, f)),
-      theory: Object.fromEntries(info.theory.map((name, j) => [name, pg.theory(c, j, f)])),
+      w: coords.map((i) => read('w', () => pg.output(c, i, f))),
+      thetaHat: Array.from({ length: 9 }, (_, k) => read('thetaHat', () => pg.thetaHat(c, k, f))),
+      theory: Object.fromEntries(info.theory.map((name, j) => [name, read('theory', () => pg.theory(c, j, f))])),
       forecastPaths: pg.forecastPaths(c),
     };
   });
@@ -131,5 +134,5 @@ export function buffersOf(h) {
   const arrays = [];
   if (h.t) arrays.push(h.t, ...h.q, ...h.y, ...(h.thetaTrue ?? []));
   for (const c of Object.values(h.cases)) arrays.push(...c.w, ...c.thetaHat, ...Object.values(c.theory), ...(c.forecastPaths ? [c.forecastPaths] : []));
-  return arrays.map((a) => a.buffer);
+  return [...new Set(arrays.map((a) => a.buffer))];
 }

@@ -73,9 +73,9 @@ page.runner = new Runner(core, state, {
       playback.load(state.full, state.scenario.horizon, playback.time);
     } else {
       views.drawAll(state);
+      views.updateClock(state);
     }
     const draw = performance.now() - d0;
-    views.updateClock(state);
     state.timing = { ...timing, draw, wall: performance.now() - timing.t0 };
     views.showDone(state, state.timing);
     state.lastGood = state.scenario;

@@ -5,8 +5,9 @@
 // run's, and the drone and the noise do not depend on which cases run, so the page's merge of
 // the workers' parts is the full run's.
 //   { type: 'init', module }           load the shared compiled module
-//   { type: 'run', id, scenario }    → { id, progress, time } now and then, then
+//   { type: 'run', id, scenario, parts? } → { id, progress, time } now and then, then
 //                                      { id, rerun: { drone, cases }, history, top, reports, steps, ms }
+//                                      (`parts`: the series to send, core.js `readHistory`; all without)
 //   { type: 'clear' }                  drop the Playground
 import * as core from './core.js';
 
@@ -59,7 +60,7 @@ self.onmessage = async ({ data }) => {
     const rerun = run(data.id, data.scenario);
     const ms = performance.now() - t0;
     const infos = core.enabledInfos(pg);
-    const history = core.readHistory(pg, infos, { only: rerun.cases, drone: rerun.drone });
+    const history = core.readHistory(pg, infos, { only: rerun.cases, drone: rerun.drone, parts: data.parts ?? null });
     const { cases, ...top } = core.reportOf(pg);
     const reports = Object.fromEntries(cases.filter((c) => rerun.cases.includes(c.case)).map((c) => [c.case, c]));
     self.postMessage({ id: data.id, rerun, history, top, reports, steps: pg.stepsTaken(), ms }, core.buffersOf(history));

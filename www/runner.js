@@ -14,6 +14,19 @@ const DRAW_MS = 100;
 
 const toArray = (a) => Array.from(a);
 
+/** The history series each panel draws (see core.js `readHistory`'s `parts`). */
+const PANEL_PARTS = { path: ['q', 'y', 'w'], states: ['q', 'y', 'w'], theta: ['thetaHat'], errors: ['q', 'w', 'theory'] };
+
+/**
+ * The history series an embed's panels draw (`view`: state.view), null (all) for the full
+ * page, whose exports and re-runs want every series.
+ * @param {{ embed: boolean, plots: string[] }} view
+ */
+export function historyParts(view) {
+  if (!view.embed) return null;
+  return [...new Set(view.plots.flatMap((p) => PANEL_PARTS[p] ?? []))];
+}
+
 /**
  * A worker's part of the results after a reply, as the page keeps it (a mirror of the
  * worker's Playground): `{ scenario, group, drone: { t, q, y, thetaTrue }, top, cases: { [n]: { w, thetaHat,
@@ -248,7 +261,7 @@ export class Runner {
       // Nothing changed for this group: its worker stays idle and its part is kept.
       if (slot.mirror && JSON.stringify(slot.mirror.scenario) === JSON.stringify(scenario)) return null;
       live.set(i, { progress: 0, time: 0 });
-      return slot.run({ type: 'run', scenario }, signal, onProgress(i)).then((reply) => {
+      return slot.run({ type: 'run', scenario, parts: historyParts(s.view) }, signal, onProgress(i)).then((reply) => {
         live.delete(i);
         slot.mirror = applyReply(slot.mirror, reply, scenario, group);
         return reply;

@@ -33,3 +33,11 @@ test('the store up to the playhead: every series cut at t ≤ time; a shorter (d
   assert.equal(storeUntil(s, 100), s, 'past the end: the whole run');
   assert.equal(storeUntil(s, -1).n, 0);
 });
+
+test('an embed asks its worker for the series its panels draw; the full page for all', async () => {
+  const { historyParts } = await import('../../www/runner.js');
+  assert.equal(historyParts({ embed: false, plots: ['theta'] }), null);
+  assert.deepEqual(historyParts({ embed: true, plots: ['theta'] }), ['thetaHat']);
+  assert.deepEqual(historyParts({ embed: true, plots: ['forecast', 'tables'] }), []);
+  assert.deepEqual(historyParts({ embed: true, plots: ['path', 'errors'] }).sort(), ['q', 'theory', 'w', 'y']);
+});
