@@ -39,8 +39,8 @@ function embedTabs(state, first) {
     if (!state.plots) return;
     views.renderKey(state);
     views.resizeAll(state);
-    fitEmbed(state);
     views.drawAll(state);
+    fitEmbed(state);
   };
   panels.forEach((p, i) => {
     const b = document.createElement('button');
@@ -56,7 +56,7 @@ function embedTabs(state, first) {
 }
 
 /** Bottom margin kept free under a panel (its padding and border, and a hair), px. */
-const BOTTOM = 10;
+const BOTTOM = 12;
 
 /**
  * Fits each panel on display into the frame's height: the charts of a grid share the height

@@ -25,7 +25,11 @@ const $ = (id) => document.getElementById(id);
 const state = createState();
 registerPageState(state);
 state.view.plots = PLOTS.slice();
-const bound = new BoundSlot(state, () => views.drawTables(state), () => views.drawBoundNote(state));
+// Table II's bound: its column changes the tables' size, which an embed fits again.
+const bound = new BoundSlot(state, () => {
+  views.drawTables(state);
+  fitEmbed(state);
+}, () => views.drawBoundNote(state));
 /** An embed's playhead over its finished run (playback.js); the full page plays the core. */
 const playback = new Playback({
   show: (time) => showUntil(time),
@@ -68,9 +72,10 @@ page.runner = new Runner(core, state, {
   finished: (timing) => {
     const d0 = performance.now();
     if (state.view.embed) {
-      fitEmbed(state);
       state.full = state.store;
       playback.load(state.full, state.scenario.horizon, playback.time);
+      // Fitted once drawn: the tables' size is known only then.
+      fitEmbed(state);
     } else {
       views.drawAll(state);
       views.updateClock(state);

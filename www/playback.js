@@ -56,9 +56,12 @@ export class Playback {
     if (this.pending) this.play();
   }
 
-  /** Forgets the run (a new one is computing). */
+  /** Forgets the run (a new one is computing); a pending play stays pending. */
   clear() {
-    this.pause();
+    if (this.on) {
+      this.on = false;
+      this.playingHook(false);
+    }
     this.full = null;
   }
 

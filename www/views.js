@@ -194,6 +194,7 @@ function keyItem(what) {
   else if (what === 'measured') s.append(swatch('rgb(120,130,140)'), 'measured (meas)');
   else if (what === 'bound') s.append(swatch(BOUND.color, BOUND.dash), 'μ1: Theorem 1’s bound on ‖E‖ (dotted)');
   else if (what === 'time') s.append('time axes: t in s');
+  else if (what === 'ghost') s.append(swatch('rgba(120,130,140,0.7)', [6, 4]), 'translucent: a case’s latest forecast');
   else s.append('per case: thick with dots, its forecast; thin dashed, with the true Θ; grey dash-dot, constant velocity');
   return s;
 }
@@ -208,12 +209,15 @@ export function renderKey(state) {
   const dashes = caseDashes(state.infos);
   const box = $('key');
   const shown = Object.keys(KEY_ITEMS).filter((p) => visible(state, p));
+  // The 3-D path's forecast ghosts: named in an embed's key (the full page has a note under the path).
+  const ghosts = state.view.embed && state.scenario?.forecast?.enabled && shown.includes('path');
   box.hidden = shown.length === 0;
   box.replaceChildren();
   const items = new Set(shown.flatMap((p) => KEY_ITEMS[p]));
   // The time-axes note only where the plots have no axis labels (embeds).
   if (!state.view.embed) items.delete('time');
-  for (const what of ['truth', 'measured', 'bound', 'forecast', 'time']) if (items.has(what)) box.append(keyItem(what));
+  if (ghosts) items.add('ghost');
+  for (const what of ['truth', 'measured', 'bound', 'forecast', 'ghost', 'time']) if (items.has(what)) box.append(keyItem(what));
   for (const n of state.cases) {
     const b = document.createElement('button');
     b.type = 'button';
