@@ -48,7 +48,8 @@ export function applyScenario(page, candidate, { rerender = true, fromUrl = fals
     page.recover(e);
     return String(e?.message ?? e);
   }
-  state.theta = state.pg.report().cases[0]?.theta_true ?? state.paper.theta_true;
+  // An embed has no Playground here: its drone's Θ comes with its run's report (main.js).
+  state.theta = state.pg?.report().cases[0]?.theta_true ?? state.paper.theta_true;
   // Rebuilding the charts costs a layout and paint of ≈ 0.1 s: only when the case set changes.
   if (!state.plots || before !== state.cases.join()) views.buildPlots(state);
   views.renderMessages(state);

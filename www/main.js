@@ -20,6 +20,7 @@ import { showWaiting, hideCover, whenNear, watchAway } from './lazy.js';
 import { Playback, storeUntil } from './playback.js';
 import * as views from './views.js';
 import { renderExplain, presetSentence } from './explain.js';
+import { yieldToEventLoop } from './util.js';
 
 const $ = (id) => document.getElementById(id);
 const state = createState();
@@ -72,6 +73,7 @@ page.runner = new Runner(core, state, {
   finished: (timing) => {
     const d0 = performance.now();
     if (state.view.embed) {
+      state.theta = state.report.cases[0]?.theta_true ?? state.theta;
       state.full = state.store;
       playback.load(state.full, state.scenario.horizon, playback.time);
       // Fitted once drawn: the tables' size is known only then.
@@ -215,6 +217,9 @@ async function main() {
     document.body.dataset.state = 'error';
     return;
   }
+  // An embed may share its page's thread (a same-site frame): its start is cut into tasks.
+  const turn = () => (view.embed ? yieldToEventLoop() : null);
+  await turn();
   state.paper = core.paperTables();
   state.infos = core.caseInfo();
   state.labels = core.labels();
@@ -227,11 +232,13 @@ async function main() {
   const named = readPreset(location.href, core.presetNames());
   if (named.error) state.messages.url.push(named.error);
   const opts = startOptions(view);
+  await turn();
   layoutPanels(state, opts);
   wire();
   if (!view.embed) renderExplain($('explain-body'), state.infos, state.presets);
   $('explain').open = !view.embed && window.innerWidth >= 1000;
 
+  await turn();
   let err = 'none';
   if (view.scenario) {
     // A short link's hash holds only the fields that differ from its ?preset=.
@@ -242,8 +249,11 @@ async function main() {
   const start = startTime(opts.t, state.scenario.horizon);
   if (start.error) state.messages.url.push(start.error);
   playback.time = start.t;
-  if (view.embed) fitEmbed(state);
   views.renderMessages(state);
+  if (!view.embed) return;
+  fitEmbed(state);
+  // The charts are made while the worker computes, one per task.
+  await views.makeCharts(state);
 }
 
 main();

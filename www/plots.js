@@ -89,11 +89,42 @@ export class TimePlot {
         })),
       ],
     };
-    this.u = new uPlot(opts, [[], ...series.map(() => [])], this.wrap);
+    // The uPlot chart is made on first use (`u`): an embed makes its charts one per task
+    // while its run computes (`ready`), so that no task of the page grows long.
+    this.opts = opts;
+    this.chart = null;
+    /** Series shown or hidden before the chart was made: index → shown. */
+    this.shows = new Map();
+  }
+
+  /** The uPlot chart (made now if it was not yet). */
+  get u() {
+    if (!this.chart) {
+      this.opts.width = plotWidth(this.wrap, this.compact ? 110 : 220);
+      this.chart = new uPlot(this.opts, [[], ...this.series.map(() => [])], this.wrap);
+      for (const [i, on] of this.shows) this.show(i, on);
+      this.shows.clear();
+    }
+    return this.chart;
+  }
+
+  /** Makes the chart now (see `u`). */
+  ready() {
+    return this.u;
+  }
+
+  /** Removes the chart. */
+  destroy() {
+    this.chart?.destroy();
+    this.chart = null;
   }
 
   /** Shows or hides series `i` (1-based, as uPlot counts: 0 is t). */
   show(i, on) {
+    if (!this.chart) {
+      this.shows.set(i, on);
+      return;
+    }
     if (this.u.series[i] && this.u.series[i].show !== on) this.u.setSeries(i, { show: on });
   }
 
@@ -102,8 +133,13 @@ export class TimePlot {
   }
 
   /** Fits the chart to its box's width; `height` (px, without the title) if given. */
-  resize(height = this.u.height) {
-    this.u.setSize({ width: plotWidth(this.wrap, this.compact ? 110 : 220), height });
+  resize(height = this.chart?.height ?? this.opts.height) {
+    const width = plotWidth(this.wrap, this.compact ? 110 : 220);
+    if (!this.chart) {
+      Object.assign(this.opts, { width, height });
+      return;
+    }
+    this.u.setSize({ width, height });
   }
 
   /** Pixel canvas of the chart (for tests). */

@@ -180,6 +180,13 @@ export class Runner {
    */
   load() {
     const s = this.state;
+    if (s.view.embed && this.slots) {
+      // An embed runs on its worker only and plays the finished run (playback.js): no
+      // Playground on this thread (making one costs a long task).
+      s.cases = s.infos.filter((i) => s.scenario.cases[i.key]?.enabled).map((i) => i.number);
+      this.followPg();
+      return;
+    }
     if (!this.slots && s.pg?.done()) {
       const t0 = performance.now();
       const r = s.pg.update(s.scenario);
@@ -303,7 +310,7 @@ export class Runner {
     this.hooks.finished({
       t0,
       compute: Math.max(0, ...replies.map((r) => r.ms)),
-      steps: Math.max(s.pg.stepsTotal(), ...replies.map((r) => r.steps)),
+      steps: Math.max(s.pg?.stepsTotal() ?? 0, ...replies.map((r) => r.steps)),
       mode: `${this.slots.length} workers`,
       rerun: s.cases.filter((n) => rerun.has(n)),
       drone: replies.some((r) => r.rerun.drone),
@@ -316,6 +323,8 @@ export class Runner {
     const signal = this.begin();
     const s = this.state;
     if (s.source !== 'pg') this.followPg();
+    // An embed whose worker failed makes its Playground only now.
+    s.pg ??= new this.core.Playground(s.scenario);
     const pg = s.pg;
     // What `load` re-ran with `update`, and the time it took, belong to this run.
     const u = this.lastUpdate;

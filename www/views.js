@@ -4,6 +4,7 @@ import { TimePlot, COLORS, TRUTH_DASH, BOUND } from './plots.js';
 import { Path3D } from './path3d.js';
 import { renderTables, renderBoundNote } from './tables.js';
 import { padded, caseStyles, caseDashes, forecastAt } from './state.js';
+import { yieldToEventLoop } from './util.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -59,7 +60,7 @@ const allPlots = (state) => (state.plots ? [...state.plots.states, ...state.plot
 
 function destroyPlots(state) {
   if (!state.plots) return;
-  for (const p of allPlots(state)) p.u.destroy();
+  for (const p of allPlots(state)) p.destroy();
   for (const id of ['states-grid', 'theta-grid', 'errors-grid', 'forecast-grid']) $(id).replaceChildren();
 }
 
@@ -254,6 +255,19 @@ function applyHidden(state) {
   });
 }
 
+/**
+ * Makes the charts not made yet, one per task (a chart costs ≈ 10 ms), the panel on display
+ * first; an embed calls it while its run computes.
+ */
+export async function makeCharts(state) {
+  const plots = allPlots(state).sort((a, b) => (b.wrap.offsetParent !== null) - (a.wrap.offsetParent !== null));
+  for (const p of plots) {
+    if (state.plots === null || !allPlots(state).includes(p)) return;
+    p.ready();
+    await yieldToEventLoop();
+  }
+}
+
 /** Fits every chart to its box. */
 export function resizeAll(state) {
   if (!state.plots) return;
@@ -401,9 +415,10 @@ function drawPath(state) {
  */
 export function updateClock(state, live) {
   const fromWorkers = state.source === 'workers' && state.report;
-  const time = live ? live.time : fromWorkers ? state.report.time : state.pg.time();
+  // An embed has no Playground on the page's thread (runner.js `load`).
+  const time = live ? live.time : fromWorkers ? state.report.time : state.pg?.time() ?? 0;
   $('clock').textContent = `t = ${time.toFixed(2)} s / ${state.scenario.horizon} s`;
-  $('progress').value = live ? live.progress : fromWorkers ? 1 : state.pg.progress();
+  $('progress').value = live ? live.progress : fromWorkers ? 1 : state.pg?.progress() ?? 0;
 }
 
 /** Marks the page busy: a run to the horizon has started (from t = 0 on the workers). */

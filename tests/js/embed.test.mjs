@@ -13,6 +13,7 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
+import os from 'node:os';
 import { spawn } from 'node:child_process';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
@@ -30,8 +31,16 @@ let server;
 let port;
 let browser;
 
+/**
+ * The served tree: the site under /cloe-drone/ (a link to www/) and the docs pages under
+ * /docs/ (written by `docsRun`), so that a docs page and its embeds can share an origin.
+ */
+const tree = fs.mkdtempSync(path.join(os.tmpdir(), 'cloe-embed-'));
+fs.symlinkSync(path.join(root, 'www'), path.join(tree, 'cloe-drone'));
+fs.mkdirSync(path.join(tree, 'docs'));
+
 before(async () => {
-  server = spawn(process.execPath, [path.join(root, 'scripts/serve.mjs'), '--port', '0', '--base', BASE], { stdio: ['ignore', 'pipe', 'inherit'] });
+  server = spawn(process.execPath, [path.join(root, 'scripts/serve.mjs'), '--port', '0', '--root', tree, '--base', '/'], { stdio: ['ignore', 'pipe', 'inherit'] });
   port = await new Promise((resolve, reject) => {
     const timer = setTimeout(() => reject(new Error('server did not start')), 10000);
     server.stdout.on('data', (d) => {
@@ -53,6 +62,7 @@ before(async () => {
 after(async () => {
   await browser?.close();
   server?.kill();
+  fs.rmSync(tree, { recursive: true, force: true });
 });
 
 const site = (host = '127.0.0.1') => `http://${host}:${port}${BASE}`;
@@ -206,10 +216,13 @@ async function docsRun(parentHost, embedHost, { alone = false } = {}) {
   const mem0 = await rendererMemory(cdp);
   const { page, problems } = await newPage({ width: 1400, height: 900 });
   await page.addInitScript(watchLongTasks);
-  const url = `http://${parentHost}:${port}/docs/embeds.html`;
-  const src = site(embedHost);
+  // A page of its own origin (not an intercepted response): the browser lets a loopback page
+  // frame another loopback origin.
+  const file = `${alone ? 'alone' : 'embeds'}-${parentHost}-${embedHost}.html`;
+  const url = `http://${parentHost}:${port}/docs/${file}`;
+  const src = parentHost === embedHost ? BASE : site(embedHost);
   const body = alone ? `<!doctype html><html><head><meta charset="utf-8"><link rel="icon" href="data:,"></head><body><iframe name="a" src="${src}?embed=1&plots=path,theta${HASH}" width="640" height="480" style="border:0"></iframe></body></html>` : docsPage(src);
-  await page.route(url, (r) => r.fulfill({ contentType: 'text/html', body }));
+  fs.writeFileSync(path.join(tree, 'docs', file), body);
   const wasm = [];
   page.on('request', (r) => { if (r.url().endsWith('.wasm')) wasm.push(r.frame().name()); });
   const t0 = Date.now();
