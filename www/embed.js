@@ -62,11 +62,17 @@ const BOTTOM = 12;
  * Fits each panel on display into the frame's height: the charts of a grid share the height
  * left below the grid's top (row by row), the 3-D path takes what is left under it, and a
  * panel of tables is zoomed out until it fits (never in). Called after every layout change
- * of an embed (`views.resizeAll`).
+ * of an embed (`views.resizeAll`); `chartsToo` false fits the tables only.
  * @param {object} state
  */
-export function fitEmbed(state) {
+export function fitEmbed(state, { chartsToo = true } = {}) {
   if (!state.view.embed || !state.plots) return;
+  if (chartsToo) fitCharts(state);
+  for (const name of TABLES) zoomToFit(document.querySelector(`[data-plot="${name}"]`));
+}
+
+/** The charts and the 3-D path of the panels on display take the frame's height left. */
+function fitCharts(state) {
   const groups = [['states-grid', state.plots.states], ['theta-grid', state.plots.theta], ['errors-grid', state.plots.errors], ['forecast-grid', state.plots.forecast ? [state.plots.forecast] : []]];
   for (const [id, plots] of groups) {
     const grid = document.getElementById(id);
@@ -86,7 +92,6 @@ export function fitEmbed(state) {
     const free = window.innerHeight - canvas.getBoundingClientRect().top - window.scrollY - BOTTOM - after(canvas);
     state.path.resize(Math.max(100, Math.floor(free)));
   }
-  for (const name of TABLES) zoomToFit(document.querySelector(`[data-plot="${name}"]`));
 }
 
 /** Height (px) of what follows `el` inside its panel (a note under the charts). */

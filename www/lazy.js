@@ -23,9 +23,10 @@ export function showWaiting(name) {
   cover.hidden = false;
 }
 
-/** Hides the cover once the embed runs. */
+/** Hides the cover once the embed runs, and lays out the rest of the page (boot.js). */
 export function hideCover() {
   document.getElementById('embed-cover').hidden = true;
+  document.documentElement.classList.remove('embed-boot');
 }
 
 /**

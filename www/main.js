@@ -73,26 +73,43 @@ page.runner = new Runner(core, state, {
   finished: (timing) => {
     const d0 = performance.now();
     if (state.view.embed) {
-      state.theta = state.report.cases[0]?.theta_true ?? state.theta;
-      state.full = state.store;
-      playback.load(state.full, state.scenario.horizon, playback.time);
-      // Fitted once drawn: the tables' size is known only then.
-      fitEmbed(state);
-    } else {
-      views.drawAll(state);
-      views.updateClock(state);
+      finishEmbed().then(() => done(timing, performance.now() - d0));
+      return;
     }
-    const draw = performance.now() - d0;
-    state.timing = { ...timing, draw, wall: performance.now() - timing.t0 };
-    views.showDone(state, state.timing);
-    state.lastGood = state.scenario;
-    state.lastRun = { report: state.report, scenario: state.scenario };
-    state.traps = 0;
-    refreshStale(state);
-    bound.follow();
+    views.drawAll(state);
+    views.updateClock(state);
+    done(timing, performance.now() - d0);
   },
 });
 const { runner } = page;
+
+/** A run drawn (`draw` ms): its timing shown, kept as the last good run, its bound followed. */
+function done(timing, draw) {
+  state.timing = { ...timing, draw, wall: performance.now() - timing.t0 };
+  views.showDone(state, state.timing);
+  state.lastGood = state.scenario;
+  state.lastRun = { report: state.report, scenario: state.scenario };
+  state.traps = 0;
+  refreshStale(state);
+  bound.follow();
+}
+
+/**
+ * An embed's finished run: fitted to the frame, then drawn up to the playhead one chart per
+ * task (a same-site frame shares its page's thread), then handed to the playback.
+ */
+async function finishEmbed() {
+  state.theta = state.report.cases[0]?.theta_true ?? state.theta;
+  state.full = state.store;
+  const time = playback.time;
+  state.store = storeUntil(state.full, time);
+  fitEmbed(state);
+  await views.drawSliced(state);
+  // The tables' size is known once drawn; a chart made only now had no title to fit by.
+  fitEmbed(state, { chartsToo: document.documentElement.scrollHeight > window.innerHeight });
+  playback.load(state.full, state.scenario.horizon, time, { drawn: true });
+  showClock(time);
+}
 
 /** One button per preset (`state.presets`), each applying its preset. */
 function wirePresets() {
@@ -136,6 +153,11 @@ function wireTransport() {
 function showUntil(time) {
   state.store = storeUntil(state.full, time);
   views.drawAll(state);
+  showClock(time);
+}
+
+/** An embed's clock and progress bar at the playhead `time` (s). */
+function showClock(time) {
   const h = state.scenario.horizon;
   $('clock').textContent = `t = ${time.toFixed(2)} s / ${h} s`;
   $('progress').value = h > 0 ? time / h : 1;

@@ -48,11 +48,15 @@ export class Playback {
     this.pending = false;
   }
 
-  /** A finished run: shows it up to `time` (default: its end) and plays if asked to. */
-  load(full, horizon, time = horizon) {
+  /**
+   * A finished run: shows it up to `time` (default: its end; `drawn`: it is on display
+   * already) and plays if asked to.
+   */
+  load(full, horizon, time = horizon, { drawn = false } = {}) {
     this.full = full;
     this.horizon = horizon;
-    this.seek(time);
+    if (drawn) this.time = Math.min(horizon, Math.max(0, time));
+    else this.seek(time);
     if (this.pending) this.play();
   }
 

@@ -294,33 +294,53 @@ function errorNorms(store, lo) {
 
 /** Draws the store and the report of `state` into every visible view. */
 export function drawAll(state) {
+  for (const job of drawJobs(state)) job();
+}
+
+/**
+ * As `drawAll`, one chart per task: an embed's first drawing of its run, which may share its
+ * page's thread (a same-site frame) and must not hold it long.
+ */
+export async function drawSliced(state) {
+  for (const job of drawJobs(state)) {
+    job();
+    await yieldToEventLoop();
+  }
+}
+
+/** What `drawAll` does, as one function per chart (and one for the rest). */
+function drawJobs(state) {
   const { store, plots } = state;
-  if (!plots || !store) return;
+  if (!plots || !store) return [];
   const n = store.n;
   const t = store.t;
   const ncases = state.cases.length;
   const cols = (f) => Array.from({ length: ncases }, (_, c) => f(c));
+  const jobs = [];
   if (visible(state, 'states')) {
-    plots.states.forEach((p, i) => p.setData(t, [store.y[i], ...cols((c) => padded(store.w[c][i], n)), store.q[i]]));
+    plots.states.forEach((p, i) => jobs.push(() => p.setData(t, [store.y[i], ...cols((c) => padded(store.w[c][i], n)), store.q[i]])));
   }
   if (visible(state, 'theta')) {
     // The truth: Θ(t) when the drone's parameters change (plant.events), else the constant.
     const truth = (k) => (store.thetaTrue?.[k]?.length ? padded(store.thetaTrue[k], n) : new Array(n).fill(state.theta[k]));
-    plots.theta.forEach((p, k) => p.setData(t, [...cols((c) => padded(store.thetaHat[c][k], n)), truth(k)]));
+    plots.theta.forEach((p, k) => jobs.push(() => p.setData(t, [...cols((c) => padded(store.thetaHat[c][k], n)), truth(k)])));
   }
   if (visible(state, 'errors')) {
-    plots.errors[0].setData(t, errorNorms(store, 0));
-    plots.errors[1].setData(t, errorNorms(store, 3));
+    jobs.push(() => plots.errors[0].setData(t, errorNorms(store, 0)), () => plots.errors[1].setData(t, errorNorms(store, 3)));
     const positive = (a) => padded(Array.prototype.map.call(a, (v) => (v > 0 ? v : null)), n);
-    let next = 2;
-    for (const num of plots.bounds) {
+    plots.bounds.forEach((num, b) => jobs.push(() => {
       const theory = store.theory[state.cases.indexOf(num)];
-      plots.errors[next++].setData(t, [positive(theory.E_norm), positive(theory.mu1)]);
-    }
-    plots.errors[next].setData(t, cols((c) => positive(store.theory[c].lyapunov)));
+      plots.errors[2 + b].setData(t, [positive(theory.E_norm), positive(theory.mu1)]);
+    }));
+    jobs.push(() => plots.errors[2 + plots.bounds.length].setData(t, cols((c) => positive(store.theory[c].lyapunov))));
   }
-  if (visible(state, 'forecast')) drawForecast(state);
-  drawPath(state);
+  if (visible(state, 'forecast')) jobs.push(() => drawForecast(state));
+  jobs.push(() => drawPath(state), () => drawReport(state));
+  return jobs;
+}
+
+/** The tables, the note beside their title and the run's messages (divergence). */
+function drawReport(state) {
   const report = state.report;
   if (report) {
     if (visible(state, 'tables')) {
