@@ -17,10 +17,11 @@ const $ = (id) => document.getElementById(id);
  * controls, and re-runs (only what changed). On failure keeps the current run and shows the
  * error at its field (`path`, named `label`; the JSON editor's with `editor`). `fromUrl`: a
  * link's scenario, whose error the caller shows. `rerender`: rebuild the controls.
- * `keepCoreMessage`: keep the core's message (a trap's, recover.js). Returns the error
- * message or null.
+ * `keepCoreMessage`: keep the core's message (a trap's, recover.js). `push`: a new entry in
+ * the browser's history (a preset chosen; Back returns to the scenario before), where typing
+ * replaces the current one. Returns the error message or null.
  */
-export function applyScenario(page, candidate, { rerender = true, fromUrl = false, path = null, label = null, editor = false, keepCoreMessage = false } = {}) {
+export function applyScenario(page, candidate, { rerender = true, fromUrl = false, path = null, label = null, editor = false, keepCoreMessage = false, push = false } = {}) {
   const { state, runner } = page;
   let s;
   try {
@@ -38,7 +39,7 @@ export function applyScenario(page, candidate, { rerender = true, fromUrl = fals
   if (rerender) state.messages.fields = {};
   state.scenario = s;
   state.isPaper = paperLike(state, s);
-  writeUrl(s);
+  writeUrl(s, push);
   showScenario(page, s, { rerender, editor });
   const before = state.cases.join();
   try {
@@ -73,13 +74,13 @@ function showRejected(state, err, { path, label, editor }) {
  * it has a field the scenario lacks (e.g. intent's reference.switch turned off), which
  * reloading would restore. "Open in playground" links to the same scenario.
  */
-function writeUrl(s) {
+function writeUrl(s, push = false) {
   const hash = '#' + encodeScenario(s);
   const query = new URLSearchParams(location.search);
   const named = query.get('preset');
   if (named !== null && core.presetNames().includes(named) && !carries(core.preset(named), s, s)) query.delete('preset');
   const search = query.get('preset') === named ? location.search : (query.toString() ? `?${query}` : '');
-  if (location.hash !== hash || search !== location.search) history.replaceState(null, '', location.pathname + search + hash);
+  if (location.hash !== hash || search !== location.search) history[push ? 'pushState' : 'replaceState'](null, '', location.pathname + search + hash);
   $('open-full').href = location.pathname + hash;
 }
 

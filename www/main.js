@@ -7,7 +7,7 @@
 import * as core from './core.js';
 import { createState, registerPageState, presetButtons, scenarioWith } from './state.js';
 import { Runner } from './runner.js';
-import { readUrl, readPreset, readEmbedOptions, startTime, overlay, PLOTS } from './url.js';
+import { readUrl, readPreset, readEmbedOptions, startTime, overlay, sameValue, PLOTS } from './url.js';
 import { setupCopyLink, setupEmbed } from './share.js';
 import { setupSweep } from './sweep.js';
 import { setupFamily } from './family.js';
@@ -120,7 +120,7 @@ function wirePresets() {
     b.textContent = p.label;
     b.title = presetSentence(p.id) ?? '';
     b.setAttribute('aria-pressed', 'false');
-    b.addEventListener('click', () => page.apply(core.preset(p.id)));
+    b.addEventListener('click', () => page.apply(core.preset(p.id), { push: true }));
     $('preset-buttons').appendChild(b);
   }
 }
@@ -174,14 +174,41 @@ function wire() {
   let resizeTimer = 0;
   window.addEventListener('resize', () => {
     clearTimeout(resizeTimer);
-    resizeTimer = setTimeout(() => { views.resizeAll(state); views.drawAll(state); }, 120);
+    resizeTimer = setTimeout(() => {
+      views.resizeAll(state);
+      fitEmbed(state);
+      views.drawAll(state);
+    }, 120);
   });
   $('btn-view-3d').addEventListener('click', () => state.path?.look(-50, 25));
   $('btn-view-top').addEventListener('click', () => state.path?.look(0, 89));
   setupEmbed($('btn-embed'), $('embed-dialog'), () => state);
   setupSweep(state);
   setupFamily(state);
+  // Back, Forward and an edit of the hash (#s=…) show the URL's scenario.
+  window.addEventListener('popstate', fromHistory);
+  window.addEventListener('hashchange', fromHistory);
   recoverEscapedTraps(page);
+}
+
+/**
+ * The scenario of the URL after Back, Forward or an edit of its hash, applied unless it is
+ * the one on display (popstate and hashchange both fire for one change); a bad one shows its
+ * message and keeps the run.
+ */
+function fromHistory() {
+  const view = readUrl(location.href);
+  const named = readPreset(location.href, core.presetNames());
+  const candidate = view.scenario ? (named.preset ? overlay(core.preset(named.preset), view.scenario) : view.scenario) : core.preset(named.preset ?? 'paper');
+  state.messages.url = view.errors;
+  try {
+    if (sameValue(core.normalizeScenario(candidate), state.scenario)) return;
+  } catch {
+    // Invalid: applying it shows why.
+  }
+  const err = page.apply(candidate, { fromUrl: true });
+  if (err !== null) state.messages.url.push(`The link's scenario is invalid: ${err}. The run on display stays.`);
+  views.renderMessages(state);
 }
 
 /** The cover's name of the scenario a link asks for (before the core is loaded). */

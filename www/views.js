@@ -215,8 +215,12 @@ export function renderKey(state) {
   box.hidden = shown.length === 0;
   box.replaceChildren();
   const items = new Set(shown.flatMap((p) => KEY_ITEMS[p]));
-  // The time-axes note only where the plots have no axis labels (embeds).
-  if (!state.view.embed) items.delete('time');
+  // The time-axes note and the forecasts' series only where the plots have neither axis
+  // labels nor legends (embeds).
+  if (!state.view.embed) {
+    items.delete('time');
+    items.delete('forecast');
+  }
   if (ghosts) items.add('ghost');
   for (const what of ['truth', 'measured', 'bound', 'forecast', 'ghost', 'time']) if (items.has(what)) box.append(keyItem(what));
   for (const n of state.cases) {

@@ -1313,3 +1313,31 @@ test('the truth table shows the second half (t ≥ horizon/2) beside the whole r
   assert.deepEqual(problems, []);
   await page.close();
 });
+
+test('Back after a preset returns to the scenario before; a change of only the hash applies its scenario', async () => {
+  const { page, problems } = await open(`${origin}${BASE}`);
+  const paper = await digest(page);
+  const paperHash = await page.evaluate(() => location.hash);
+  await page.click('button[data-preset="case2"]');
+  await waitDone(page);
+  assert.notEqual(await digest(page), paper);
+  // Typing replaces the entry: Back skips the seed typed after the preset.
+  await setControl(page, 'seed', 5);
+  await page.goBack();
+  await waitDone(page);
+  assert.equal(await page.getAttribute('button[data-preset="paper"]', 'aria-pressed'), 'true');
+  assert.equal(await page.evaluate(() => location.hash), paperHash);
+  assert.equal(await digest(page), paper, 'Back shows the paper run again');
+  assert.equal(await page.inputValue('[data-path="seed"]'), '1');
+  // Only the hash changes (no reload): its scenario runs.
+  await page.evaluate(() => { location.hash = '#s=' + encodeURIComponent(JSON.stringify({ horizon: 7 })); });
+  await waitDone(page);
+  assert.match(await page.textContent('#clock'), /\/ 7 s$/);
+  assert.equal(await page.inputValue('[data-path="horizon"]'), '7');
+  // A bad hash keeps the run and says why.
+  await page.evaluate(() => { location.hash = '#s=' + encodeURIComponent('{"horizon":-3}'); });
+  await page.waitForFunction(() => /`horizon`/.test(document.getElementById('messages').textContent));
+  assert.match(await page.textContent('#clock'), /\/ 7 s$/);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
