@@ -2,9 +2,10 @@
 # The README's test command (and what .ci/run calls): sets up (idempotent), then runs every
 # check and test suite:
 #   fmt, clippy (native and wasm32), cargo test (native), wasm-bindgen-test in Node
-#   (tests/web.rs), the book (mdbook build, internal links), native-vs-wasm bit agreement
-#   and the headless-Chromium end-to-end tests of the page and of its embeds (node --test
-#   tests/js: page.test.mjs, embed.test.mjs, and the pure modules' unit tests).
+#   (tests/web.rs), the book (mdbook build, internal links), native-vs-wasm bit agreement,
+#   the headless-Chromium end-to-end tests of the page, of its embeds and of the built site
+#   under a sub-path (node --test tests/js: page.test.mjs, embed.test.mjs, site.test.mjs and
+#   the pure modules' unit tests).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -25,5 +26,6 @@ bash scripts/build-book.sh
 echo "== build: native CLI and the web site"
 cargo build --release --locked --bin cloe
 bash scripts/build-web.sh
-echo "== node --test tests/js (native vs wasm, end-to-end page and embeds in headless Chromium)"
+bash scripts/build-site.sh --skip-builds
+echo "== node --test tests/js (native vs wasm, end-to-end page, embeds and site in headless Chromium)"
 node --test --test-concurrency=1 tests/js/
