@@ -62,17 +62,22 @@ const BOTTOM = 12;
  * Fits each panel on display into the frame's height: the charts of a grid share the height
  * left below the grid's top (row by row), the 3-D path takes what is left under it, and a
  * panel of tables is zoomed out until it fits (never in). Called after every layout change
- * of an embed (`views.resizeAll`); `chartsToo` false fits the tables only.
+ * of an embed (`views.resizeAll`); `chartsToo` false fits the tables only. Done within the
+ * caller's task (microtasks only).
  * @param {object} state
  */
-export function fitEmbed(state, { chartsToo = true } = {}) {
+export async function fitEmbed(state, { chartsToo = true } = {}) {
   if (!state.view.embed || !state.plots) return;
-  if (chartsToo) fitCharts(state);
+  if (chartsToo) await fitCharts(state);
   for (const name of TABLES) zoomToFit(document.querySelector(`[data-plot="${name}"]`));
 }
 
-/** The charts and the 3-D path of the panels on display take the frame's height left. */
-function fitCharts(state) {
+/**
+ * The charts and the 3-D path of the panels on display take the frame's height left. A chart
+ * takes a new size in a microtask (uPlot): each measure waits for the sizes set before it.
+ */
+async function fitCharts(state) {
+  await null;
   const groups = [['states-grid', state.plots.states], ['theta-grid', state.plots.theta], ['errors-grid', state.plots.errors], ['forecast-grid', state.plots.forecast ? [state.plots.forecast] : []]];
   for (const [id, plots] of groups) {
     const grid = document.getElementById(id);
@@ -86,6 +91,10 @@ function fitCharts(state) {
       const title = p.wrap.querySelector('.u-title')?.offsetHeight ?? 0;
       p.resize(Math.max(48, per - title));
     }
+    await null;
+    // A title that wraps anew at the chart's final width makes its row taller: shrink again.
+    const over = grid.getBoundingClientRect().bottom + after(grid) - (window.innerHeight - window.scrollY - BOTTOM);
+    if (over > 0) for (const p of shown) p.resize(Math.max(48, p.u.height - Math.ceil(over / rows)));
   }
   const canvas = document.getElementById('path3d');
   if (state.path && !canvas.closest('[data-plot]').hidden) {

@@ -103,10 +103,10 @@ async function finishEmbed() {
   state.full = state.store;
   const time = playback.time;
   state.store = storeUntil(state.full, time);
-  fitEmbed(state);
+  await fitEmbed(state);
   await views.drawSliced(state);
   // The tables' size is known once drawn; a chart made only now had no title to fit by.
-  fitEmbed(state, { chartsToo: document.documentElement.scrollHeight > window.innerHeight });
+  await fitEmbed(state, { chartsToo: document.documentElement.scrollHeight > window.innerHeight });
   playback.load(state.full, state.scenario.horizon, time, { drawn: true });
   showClock(time);
 }
