@@ -3,7 +3,7 @@
 // changed; an invalid one keeps the current run and shows the core's message at its control.
 // Also the controls' change handler and the "stale" marker over the plots.
 //
-// `page` is `{ state, runner, apply, recover }` (made in main.js): `page.recover(e)` handles a
+// `page` is `{ state, runner, apply, recover }` (made in app.js): `page.recover(e)` handles a
 // trap of the core (recover.js), `page.apply` is `applyScenario` bound to the page.
 import * as core from './core.js';
 import { encodeScenario, carries } from './url.js';
@@ -49,7 +49,7 @@ export function applyScenario(page, candidate, { rerender = true, fromUrl = fals
     page.recover(e);
     return String(e?.message ?? e);
   }
-  // An embed has no Playground here: its drone's Θ comes with its run's report (main.js).
+  // An embed has no Playground here: its drone's Θ comes with its run's report (app.js).
   state.theta = state.pg?.report().cases[0]?.theta_true ?? state.paper.theta_true;
   // Rebuilding the charts costs a layout and paint of ≈ 0.1 s: only when the case set changes.
   if (!state.plots || before !== state.cases.join()) views.buildPlots(state);

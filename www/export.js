@@ -1,7 +1,7 @@
 // The run's downloads: the CSV (the core's `csv()`, the format of `cloe --csv`) and the JSON
 // (scenario and report). Both need the whole run in a Playground: after a run on the workers
 // the CSV is computed in a Web Worker (export-worker.js), so the page stays responsive, with
-// its progress on the CSV button. `page` is `{ state, runner, … }` (main.js).
+// its progress on the CSV button. `page` is `{ state, runner, … }` (app.js).
 import * as views from './views.js';
 
 const $ = (id) => document.getElementById(id);

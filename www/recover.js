@@ -1,7 +1,7 @@
 // Recovery from a trap of the WebAssembly core (a panic, out of memory: its instance may be
 // unusable afterwards): a message, fresh workers, and back to the last scenario that ran to its
 // horizon (or the paper's preset), so the page stays usable. `page` is `{ state, runner,
-// apply, recover }` (main.js).
+// apply, recover }` (app.js).
 import * as core from './core.js';
 import * as views from './views.js';
 

@@ -80,7 +80,7 @@ let registered = null;
 
 /**
  * Makes `state` the page's state for code outside the page's modules that reads it: the
- * end-to-end test's hook (test-hook.js, never loaded by the page). main.js calls it once.
+ * end-to-end test's hook (test-hook.js, never loaded by the page). app.js calls it once.
  * @param {object} state from `createState()`
  */
 export function registerPageState(state) {

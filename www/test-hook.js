@@ -2,7 +2,7 @@
 // never imports this file, and a shipped site leaves it out; the test loads it into each page
 // it opens. It adds to `globalThis.cloeTest` (made by the test's init script, which also
 // collects the Content-Security-Policy violations from the page's first moment as
-// `cloeTest.cspViolations`) readers of the state that main.js registered (state.js
+// `cloeTest.cspViolations`) readers of the state that app.js registered (state.js
 // `registerPageState`).
 import { pageState, digestStore } from './state.js';
 
