@@ -3,8 +3,9 @@
 # check and test suite:
 #   fmt, clippy (native and wasm32), cargo test (native), wasm-bindgen-test in Node
 #   (tests/web.rs), the book (mdbook build, internal links), native-vs-wasm bit agreement,
-#   the headless-Chromium end-to-end test of the page and of the built site under a sub-path
-#   (node --test tests/js).
+#   the headless-Chromium end-to-end tests of the page, of its embeds and of the built site
+#   under a sub-path (node --test tests/js: page.test.mjs, embed.test.mjs, site.test.mjs and
+#   the pure modules' unit tests).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -26,5 +27,5 @@ echo "== build: native CLI and the web site"
 cargo build --release --locked --bin cloe
 bash scripts/build-web.sh
 bash scripts/build-site.sh --skip-builds
-echo "== node --test tests/js (native vs wasm, end-to-end page in headless Chromium)"
+echo "== node --test tests/js (native vs wasm, end-to-end page, embeds and site in headless Chromium)"
 node --test --test-concurrency=1 tests/js/

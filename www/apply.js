@@ -3,7 +3,7 @@
 // changed; an invalid one keeps the current run and shows the core's message at its control.
 // Also the controls' change handler and the "stale" marker over the plots.
 //
-// `page` is `{ state, runner, apply, recover }` (made in main.js): `page.recover(e)` handles a
+// `page` is `{ state, runner, apply, recover }` (made in app.js): `page.recover(e)` handles a
 // trap of the core (recover.js), `page.apply` is `applyScenario` bound to the page.
 import * as core from './core.js';
 import { encodeScenario, carries } from './url.js';
@@ -17,10 +17,11 @@ const $ = (id) => document.getElementById(id);
  * controls, and re-runs (only what changed). On failure keeps the current run and shows the
  * error at its field (`path`, named `label`; the JSON editor's with `editor`). `fromUrl`: a
  * link's scenario, whose error the caller shows. `rerender`: rebuild the controls.
- * `keepCoreMessage`: keep the core's message (a trap's, recover.js). Returns the error
- * message or null.
+ * `keepCoreMessage`: keep the core's message (a trap's, recover.js). `push`: a new entry in
+ * the browser's history (a preset chosen; Back returns to the scenario before), where typing
+ * replaces the current one. Returns the error message or null.
  */
-export function applyScenario(page, candidate, { rerender = true, fromUrl = false, path = null, label = null, editor = false, keepCoreMessage = false } = {}) {
+export function applyScenario(page, candidate, { rerender = true, fromUrl = false, path = null, label = null, editor = false, keepCoreMessage = false, push = false } = {}) {
   const { state, runner } = page;
   let s;
   try {
@@ -38,7 +39,7 @@ export function applyScenario(page, candidate, { rerender = true, fromUrl = fals
   if (rerender) state.messages.fields = {};
   state.scenario = s;
   state.isPaper = paperLike(state, s);
-  writeUrl(s);
+  writeUrl(s, push);
   showScenario(page, s, { rerender, editor });
   const before = state.cases.join();
   try {
@@ -48,7 +49,8 @@ export function applyScenario(page, candidate, { rerender = true, fromUrl = fals
     page.recover(e);
     return String(e?.message ?? e);
   }
-  state.theta = state.pg.report().cases[0]?.theta_true ?? state.paper.theta_true;
+  // An embed has no Playground here: its drone's Θ comes with its run's report (app.js).
+  state.theta = state.pg?.report().cases[0]?.theta_true ?? state.paper.theta_true;
   // Rebuilding the charts costs a layout and paint of ≈ 0.1 s: only when the case set changes.
   if (!state.plots || before !== state.cases.join()) views.buildPlots(state);
   views.renderMessages(state);
@@ -72,13 +74,13 @@ function showRejected(state, err, { path, label, editor }) {
  * it has a field the scenario lacks (e.g. intent's reference.switch turned off), which
  * reloading would restore. "Open in playground" links to the same scenario.
  */
-function writeUrl(s) {
+function writeUrl(s, push = false) {
   const hash = '#' + encodeScenario(s);
   const query = new URLSearchParams(location.search);
   const named = query.get('preset');
   if (named !== null && core.presetNames().includes(named) && !carries(core.preset(named), s, s)) query.delete('preset');
   const search = query.get('preset') === named ? location.search : (query.toString() ? `?${query}` : '');
-  if (location.hash !== hash || search !== location.search) history.replaceState(null, '', location.pathname + search + hash);
+  if (location.hash !== hash || search !== location.search) history[push ? 'pushState' : 'replaceState'](null, '', location.pathname + search + hash);
   $('open-full').href = location.pathname + hash;
 }
 
@@ -86,7 +88,8 @@ function writeUrl(s) {
 function showScenario(page, s, { rerender, editor }) {
   const { state } = page;
   const root = $('controls');
-  if (rerender) renderControls(root, s, (next, meta) => onControlChange(page, next, meta), state);
+  // An embed has no controls on display: none are built.
+  if (rerender && !state.view.embed) renderControls(root, s, (next, meta) => onControlChange(page, next, meta), state);
   syncEditor(root, s, { force: editor });
   showFieldErrors(root, state.messages.fields);
   const match = matchingPreset(state, s);

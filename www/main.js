@@ -1,161 +1,24 @@
-// cloe-drone playground: wiring only. It makes the state (state.js), the runner (runner.js)
-// and Table II's bound (bound.js), connects the runner's events to the views (views.js) and
-// the page's buttons to their actions, and starts from the URL. What the actions do lives in
-// apply.js (a scenario applied and run), recover.js (a trap of the core), export.js (CSV and
-// JSON), share.js (links, embed snippet), embed.js (panels and embed layout), sweep.js and
-// family.js (their panels), controls.js (the scenario controls); the core behind core.js.
-import * as core from './core.js';
-import { createState, registerPageState, presetButtons } from './state.js';
-import { Runner } from './runner.js';
-import { readUrl, readPreset, overlay, PLOTS } from './url.js';
-import { setupCopyLink, setupEmbed } from './share.js';
-import { setupSweep } from './sweep.js';
-import { setupFamily } from './family.js';
-import { BoundSlot } from './bound.js';
-import { applyScenario, refreshStale } from './apply.js';
-import { recover, recoverEscapedTraps } from './recover.js';
-import { downloadCsv, downloadJson } from './export.js';
-import { layoutPanels } from './embed.js';
-import * as views from './views.js';
-import { renderExplain, presetSentence } from './explain.js';
+// The page's entry. An embed (`?embed=1`) waits its turn first (lazy.js): until its frame
+// nears the viewport it shows its light first frame and loads nothing more, not even the
+// playground's modules (app.js), whose loading and evaluation would cost its page's thread;
+// the full page starts at once.
+import { readUrl } from './url.js';
+import { showWaiting, hideCover, whenNear } from './lazy.js';
+import { presetSentence } from './explain.js';
 
-const $ = (id) => document.getElementById(id);
-const state = createState();
-registerPageState(state);
-state.view.plots = PLOTS.slice();
-const bound = new BoundSlot(state, () => views.drawTables(state), () => views.drawBoundNote(state));
-
-/** What the actions act on: the state and the runner, and the two actions that call each other. */
-const page = {
-  state,
-  runner: null,
-  apply: (candidate, opts) => applyScenario(page, candidate, opts),
-  recover: (e) => recover(page, e),
-};
-
-page.runner = new Runner(core, state, {
-  started: (mainThread) => {
-    bound.cancel();
-    views.showBusy(state, mainThread);
-  },
-  progress: (live) => views.updateClock(state, live),
-  frame: () => {
-    views.drawAll(state);
-    views.updateClock(state);
-    bound.follow();
-  },
-  playing: (on) => views.showPlaying(on),
-  failed: (message, error) => {
-    if (error && core.isTrap(error)) {
-      page.recover(error);
-      return;
-    }
-    views.showMessage(state, message);
-  },
-  stopped: (time) => {
-    state.stale = `Stopped at t = ${time.toFixed(2)} s of ${state.scenario.horizon} s: the plots and tables do not show the controls' scenario to its horizon. Run to end runs it.`;
-    views.showStopped(state, time);
-  },
-  finished: (timing) => {
-    const d0 = performance.now();
-    views.drawAll(state);
-    const draw = performance.now() - d0;
-    views.updateClock(state);
-    state.timing = { ...timing, draw, wall: performance.now() - timing.t0 };
-    views.showDone(state, state.timing);
-    state.lastGood = state.scenario;
-    state.lastRun = { report: state.report, scenario: state.scenario };
-    state.traps = 0;
-    refreshStale(state);
-    bound.follow();
-  },
-});
-const { runner } = page;
-
-/** One button per preset (`state.presets`), each applying its preset. */
-function wirePresets() {
-  for (const p of state.presets) {
-    const b = document.createElement('button');
-    b.type = 'button';
-    b.dataset.preset = p.id;
-    b.textContent = p.label;
-    b.title = presetSentence(p.id) ?? '';
-    b.setAttribute('aria-pressed', 'false');
-    b.addEventListener('click', () => page.apply(core.preset(p.id)));
-    $('preset-buttons').appendChild(b);
-  }
+/** The cover's name of the scenario a link asks for (before the core is loaded). */
+function scenarioName(view) {
+  const raw = new URL(location.href).searchParams.get('preset') ?? 'paper';
+  const title = presetSentence(raw)?.split(' — ')[0] ?? 'a scenario of the link';
+  return view.scenario ? `${title}, changed by the link` : title;
 }
 
-/** Play, Step, Reset, Stop, Run to end, and the space bar that plays or pauses. */
-function wireTransport() {
-  const speed = () => Number($('speed').value);
-  const togglePlay = () => (state.playing ? runner.pause() : runner.play(speed));
-  $('btn-play').addEventListener('click', togglePlay);
-  $('btn-step').addEventListener('click', () => runner.step(0.1));
-  $('btn-reset').addEventListener('click', () => runner.reset());
-  $('btn-stop').addEventListener('click', () => runner.stop());
-  $('btn-end').addEventListener('click', () => (state.pg.stepsTaken() === 0 ? runner.rerun() : runner.runToEnd()));
-  document.addEventListener('keydown', (e) => {
-    // Space plays/pauses anywhere but in a field or on a button (the 3-D view included).
-    if (e.key !== ' ' || e.target.closest('input, select, textarea, button, a, summary')) return;
-    e.preventDefault();
-    togglePlay();
-  });
+const view = readUrl(location.href);
+if (view.embed) {
+  showWaiting(scenarioName(view));
+  await whenNear(document.documentElement);
+  hideCover();
+  document.body.dataset.state = 'running';
 }
-
-function wire() {
-  wirePresets();
-  wireTransport();
-  // Exports need the full run in this thread: after a worker run, it is finished here first.
-  $('btn-csv').addEventListener('click', () => downloadCsv(page));
-  $('btn-json').addEventListener('click', () => downloadJson(page));
-  // The short link: the nearest preset and only the fields that differ from it.
-  setupCopyLink($('btn-share'), () => state, (text) => views.showMessage(state, text));
-  let resizeTimer = 0;
-  window.addEventListener('resize', () => {
-    clearTimeout(resizeTimer);
-    resizeTimer = setTimeout(() => { views.resizeAll(state); views.drawAll(state); }, 120);
-  });
-  $('btn-view-3d').addEventListener('click', () => state.path?.look(-50, 25));
-  $('btn-view-top').addEventListener('click', () => state.path?.look(0, 89));
-  setupEmbed($('btn-embed'), $('embed-dialog'), () => state);
-  setupSweep(state);
-  setupFamily(state);
-  recoverEscapedTraps(page);
-}
-
-async function main() {
-  let module;
-  try {
-    module = await core.load();
-  } catch (e) {
-    state.messages.url = [`The WebAssembly core failed to load (${e?.message ?? e}). Build it with scripts/build-web.sh.`];
-    views.renderMessages(state);
-    return;
-  }
-  state.paper = core.paperTables();
-  state.infos = core.caseInfo();
-  state.labels = core.labels();
-  state.presets = presetButtons(core.presetNames()).map((p) => ({ ...p, json: JSON.stringify(core.preset(p.id)) }));
-  if (new URL(location.href).searchParams.get('workers') !== '0') runner.startWorkers(module);
-  bound.module = module;
-  const view = readUrl(location.href);
-  state.view = { embed: view.embed, plots: view.plots, hidden: [] };
-  state.messages.url = view.errors;
-  const named = readPreset(location.href, core.presetNames());
-  if (named.error) state.messages.url.push(named.error);
-  layoutPanels(state);
-  wire();
-  renderExplain($('explain-body'), state.infos, state.presets);
-  $('explain').open = !view.embed && window.innerWidth >= 1000;
-
-  if (view.scenario) {
-    // A short link's hash holds only the fields that differ from its ?preset=.
-    const err = page.apply(named.preset ? overlay(core.preset(named.preset), view.scenario) : view.scenario, { fromUrl: true });
-    if (err === null) return;
-    state.messages.url.push(`The link's scenario is invalid: ${err}. Showing the defaults.`);
-  }
-  page.apply(core.preset(named.preset ?? 'paper'));
-}
-
-main();
+const app = await import('./app.js');
+await app.start(view);

@@ -14,6 +14,19 @@ const DRAW_MS = 100;
 
 const toArray = (a) => Array.from(a);
 
+/** The history series each panel draws (see core.js `readHistory`'s `parts`). */
+const PANEL_PARTS = { path: ['q', 'y', 'w'], states: ['q', 'y', 'w'], theta: ['thetaHat'], errors: ['q', 'w', 'theory'] };
+
+/**
+ * The history series an embed's panels draw (`view`: state.view), null (all) for the full
+ * page, whose exports and re-runs want every series.
+ * @param {{ embed: boolean, plots: string[] }} view
+ */
+export function historyParts(view) {
+  if (!view.embed) return null;
+  return [...new Set(view.plots.flatMap((p) => PANEL_PARTS[p] ?? []))];
+}
+
 /**
  * A worker's part of the results after a reply, as the page keeps it (a mirror of the
  * worker's Playground): `{ scenario, group, drone: { t, q, y, thetaTrue }, top, cases: { [n]: { w, thetaHat,
@@ -138,10 +151,10 @@ export class Runner {
     this.hooks.stopped(time);
   }
 
-  /** Starts two module workers sharing the compiled `module` (false if unsupported). */
-  startWorkers(module) {
+  /** Starts `count` module workers sharing the compiled `module` (false if unsupported). */
+  startWorkers(module, count = 2) {
     try {
-      this.slots = [0, 1].map(() => new WorkerSlot(module));
+      this.slots = Array.from({ length: count }, () => new WorkerSlot(module));
       return true;
     } catch {
       this.slots = null;
@@ -167,6 +180,13 @@ export class Runner {
    */
   load() {
     const s = this.state;
+    if (s.view.embed && this.slots) {
+      // An embed runs on its worker only and plays the finished run (playback.js): no
+      // Playground on this thread (making one costs a long task).
+      s.cases = s.infos.filter((i) => s.scenario.cases[i.key]?.enabled).map((i) => i.number);
+      this.followPg();
+      return;
+    }
     if (!this.slots && s.pg?.done()) {
       const t0 = performance.now();
       const r = s.pg.update(s.scenario);
@@ -236,7 +256,8 @@ export class Runner {
       this.hooks.progress(now);
     };
     const held = this.slots.map((x) => (x.mirror ? Object.keys(x.mirror.cases).map(Number) : []));
-    const groups = assignGroups(splitCases(s.cases, s.infos, s.labels.droneCost), held);
+    // One worker runs every case; two share them by cost.
+    const groups = this.slots.length === 1 ? [s.cases.slice()] : assignGroups(splitCases(s.cases, s.infos, s.labels.droneCost), held);
     const jobs = this.slots.map((slot, i) => {
       const group = groups[i];
       if (!group.length) {
@@ -247,7 +268,7 @@ export class Runner {
       // Nothing changed for this group: its worker stays idle and its part is kept.
       if (slot.mirror && JSON.stringify(slot.mirror.scenario) === JSON.stringify(scenario)) return null;
       live.set(i, { progress: 0, time: 0 });
-      return slot.run({ type: 'run', scenario }, signal, onProgress(i)).then((reply) => {
+      return slot.run({ type: 'run', scenario, parts: historyParts(s.view) }, signal, onProgress(i)).then((reply) => {
         live.delete(i);
         slot.mirror = applyReply(slot.mirror, reply, scenario, group);
         return reply;
@@ -289,7 +310,7 @@ export class Runner {
     this.hooks.finished({
       t0,
       compute: Math.max(0, ...replies.map((r) => r.ms)),
-      steps: Math.max(s.pg.stepsTotal(), ...replies.map((r) => r.steps)),
+      steps: Math.max(s.pg?.stepsTotal() ?? 0, ...replies.map((r) => r.steps)),
       mode: `${this.slots.length} workers`,
       rerun: s.cases.filter((n) => rerun.has(n)),
       drone: replies.some((r) => r.rerun.drone),
@@ -302,6 +323,8 @@ export class Runner {
     const signal = this.begin();
     const s = this.state;
     if (s.source !== 'pg') this.followPg();
+    // An embed whose worker failed makes its Playground only now.
+    s.pg ??= new this.core.Playground(s.scenario);
     const pg = s.pg;
     // What `load` re-ran with `update`, and the time it took, belong to this run.
     const u = this.lastUpdate;

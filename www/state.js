@@ -37,6 +37,8 @@ export function createState() {
     theta: [],
     /** The history on display (see `emptyStore`) and the report it belongs to. */
     store: null,
+    /** An embed's finished run, whole, of which `store` shows the part up to the playhead (playback.js). */
+    full: null,
     report: null,
     /** Where the display comes from: 'pg' (the main-thread Playground) or 'workers'. */
     source: 'pg',
@@ -78,7 +80,7 @@ let registered = null;
 
 /**
  * Makes `state` the page's state for code outside the page's modules that reads it: the
- * end-to-end test's hook (test-hook.js, never loaded by the page). main.js calls it once.
+ * end-to-end test's hook (test-hook.js, never loaded by the page). app.js calls it once.
  * @param {object} state from `createState()`
  */
 export function registerPageState(state) {
