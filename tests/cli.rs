@@ -1,4 +1,6 @@
 //! The `cloe` command line: outputs, the JSON contract, one-line errors.
+// The binary exists natively with the `cli` feature only (the wasm tests build without it).
+#![cfg(all(feature = "cli", not(target_arch = "wasm32")))]
 #![allow(clippy::needless_range_loop)]
 
 use std::process::Command;

@@ -3,6 +3,8 @@
 //! reference (`docs/src/reference-cli.md`, every command's `cloe help`). Each test regenerates
 //! its chapter and fails if the committed one differs; `CLOE_BLESS=1 cargo test --test
 //! reference` writes them.
+// The binary exists natively with the `cli` feature only (the wasm tests build without it).
+#![cfg(all(feature = "cli", not(target_arch = "wasm32")))]
 
 use std::path::PathBuf;
 use std::process::Command;

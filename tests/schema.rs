@@ -6,6 +6,8 @@
 //! The validator is Python's `jsonschema` (the reference implementation, draft 2020-12),
 //! which the machine's Python has: no compile cost, where the `jsonschema` crate as a
 //! dev-dependency added minutes to a clean test build.
+// The schema is native only (`scenario::schema`).
+#![cfg(not(target_arch = "wasm32"))]
 
 use cloe_drone::Scenario;
 use cloe_drone::scenario::schema::json_schema;
