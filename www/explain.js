@@ -54,6 +54,11 @@ export function renderExplain(root, infos, presets) {
   paper.append(el('cite', `“${PAPER}”`));
   paper.append(': a model of the drone with estimated parameters Θ̂ runs beside the measurements, its output w is steered toward them, and Θ̂ learns from the output error e (closed-loop output error, CLOE).');
   box.appendChild(paper);
+  // The book sits at docs/ beside the page in the hosted site (scripts/build-site.sh).
+  const book = el('p');
+  const link = (href, text) => Object.assign(document.createElement('a'), { href, textContent: text });
+  book.append('The documentation explains ', link('docs/cases.html', 'the three cases with their equations'), ', the presets and every measured result: ', link('docs/', 'the book'), '.');
+  box.appendChild(book);
   const cases = el('ul', '', 'explain-cases');
   for (const i of infos) {
     const li = el('li');

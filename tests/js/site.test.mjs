@@ -74,6 +74,13 @@ test('under a sub-path the playground runs a preset to the end', async () => {
   await page.waitForSelector('body[data-state="done"]', { timeout: 180000 });
   const rows = await page.locator('table tr').count();
   assert.ok(rows > 5, `the tables show the run (${rows} rows)`);
+  // The page's links to the documentation land in the book.
+  const intoBook = await page.$$eval('a[href]', (as) => [...new Set(as.map((a) => a.href).filter((h) => h.includes('/docs/')))]);
+  assert.ok(intoBook.length >= 2, `the page links the book: ${intoBook.join(', ')}`);
+  for (const href of intoBook) {
+    assert.ok(href.startsWith(`${origin}${BASE}docs/`), `${href} stays under the sub-path`);
+    assert.equal((await page.request.get(href)).status(), 200, href);
+  }
   assert.deepEqual(problems, []);
   await page.close();
 });
