@@ -89,7 +89,7 @@ function family(preset) {
 }
 
 /**
- * Forecasts (issue 11): `preset` with `forecast` on (every 1 s from 50 s, horizons 1, 2, 5 s),
+ * Forecasts: `preset` with `forecast` on (every 1 s from 50 s, horizons 1, 2, 5 s),
  * seeds 1…N through `cloe run --json`; per case and horizon the mean over seeds of the RMS
  * position error of the forecast, of the same inferred state with the true Θ, and of the
  * constant-velocity extrapolation, and the worst seed's ratios at 2 s.
