@@ -131,21 +131,24 @@ export function renderTables(root, report, { infos, labels, paper, isPaper, boun
 function table2(report, { THETA, paper, isPaper, bound, figures, bracket }) {
   const cases = report.cases;
   const head = ['k', 'true'];
-  for (const c of cases) head.push(`Case ${c.case} θ̂`, '|Θ̃| %', { text: 'CR σ % (|Θ̃|/σ)', title: BOUND_MEANING });
+  // A diverged case was stopped: its estimates are those at its divergence, said in its header.
+  const at = (c) => (c.diverged ? ` at t = ${c.divergence.time.toFixed(3)} s (diverged)` : '');
+  for (const c of cases) head.push(`Case ${c.case} θ̂${at(c)}`, '|Θ̃| %', { text: 'CR σ % (|Θ̃|/σ)', title: BOUND_MEANING });
   const rows = THETA.map((name, k) => {
     const truth = cases[0]?.theta_true[k] ?? paper.theta_true[k];
     // A zero truth has no relative error: the core gives 100 × the absolute error (like the paper).
     const r = [cell('th', truth === 0 ? `${name} (% = 100 × |θ̂ − θ|)` : name), cell('td', fmt(truth))];
     for (const c of cases) {
       const p = figures(c)?.table2[k];
-      r.push(cell('td', fmt(c.theta_hat[k]) + bracket(c, p === undefined ? '' : fmt(p))));
+      r.push(cell('td', fmt(c.theta_hat[k]) + bracket(c, p === undefined ? '' : fmt(p)), c.diverged ? 'poor' : undefined));
       const e = c.theta_err_pct[k];
       r.push(cell('td', e.toFixed(2) + bracket(c, p === undefined ? '' : pct(paper.theta_true[k], p).toFixed(2)), e < 1 ? 'good' : e < 10 ? 'fair' : 'poor'));
       r.push(boundCell(bound, report, c, k));
     }
     return r;
   });
-  return table(`Table II: estimates at t = ${report.time.toFixed(2)} s; |Θ̃| % = 100·|θ̂ − θ|/|θ|${isPaper ? ' (paper in brackets)' : ''}; CR σ: the Cramér–Rao bound`, head, rows);
+  const stopped = cases.some((c) => c.diverged) ? ' (a diverged case: at its divergence)' : '';
+  return table(`Table II: estimates at t = ${report.time.toFixed(2)} s${stopped}; |Θ̃| % = 100·|θ̂ − θ|/|θ|${isPaper ? ' (paper in brackets)' : ''}; CR σ: the Cramér–Rao bound`, head, rows);
 }
 
 /** Table III: per coordinate each case's mean |q measured − w| (the paper's in brackets). */

@@ -257,6 +257,9 @@ test('a diverging case stops with a visible message', async () => {
   assert.match(msg, /Case 1 physics diverged at t = /);
   assert.doesNotMatch(msg, /Case 1 \(Case 1/, "the case named once");
   assert.doesNotMatch(await tableText(page), /NaN/);
+  // Table II says the diverged case's estimates are those at its divergence, not at the end.
+  assert.match(await tableText(page), /Case 1 θ̂ at t = \d+\.\d{3} s \(diverged\)/);
+  assert.match(await tableText(page), /a diverged case: at its divergence/);
   assert.deepEqual(problems, []);
   await page.close();
 });
