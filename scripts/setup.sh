@@ -41,7 +41,7 @@ if ! have wasm-pack; then
 fi
 mdbook_version=0.5.4
 if ! mdbook --version 2>/dev/null | grep -q "v${mdbook_version}\$"; then
-  log "installing mdbook ${mdbook_version} (about 3 minutes on 2 idle cores, longer on a busy machine)"
+  log "installing mdbook ${mdbook_version} (about 2 minutes on 2 idle cores, longer on a busy machine)"
   cargo install mdbook --version "=${mdbook_version}" --locked
 fi
 
