@@ -15,11 +15,8 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import os from 'node:os';
-import { spawn } from 'node:child_process';
-import { fileURLToPath } from 'node:url';
-import { chromium } from 'playwright-core';
+import { root, startServer, launchBrowser } from './harness.mjs';
 
-const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
 const shots = path.join(root, 'target', 'e2e');
 fs.mkdirSync(shots, { recursive: true });
 const BASE = '/cloe-drone/';
@@ -41,23 +38,8 @@ fs.symlinkSync(path.join(root, 'www'), path.join(tree, 'cloe-drone'));
 fs.mkdirSync(path.join(tree, 'docs'));
 
 before(async () => {
-  server = spawn(process.execPath, [path.join(root, 'scripts/serve.mjs'), '--port', '0', '--root', tree, '--base', '/'], { stdio: ['ignore', 'pipe', 'inherit'] });
-  port = await new Promise((resolve, reject) => {
-    const timer = setTimeout(() => reject(new Error('server did not start')), 10000);
-    server.stdout.on('data', (d) => {
-      const m = /http:\/\/127\.0\.0\.1:(\d+)/.exec(String(d));
-      if (m) {
-        clearTimeout(timer);
-        resolve(Number(m[1]));
-      }
-    });
-  });
-  browser = await chromium.launch({
-    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
-    headless: true,
-    args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
-      '--disable-component-update', '--disable-sync'],
-  });
+  ({ server, port } = await startServer(['--root', tree, '--base', '/']));
+  browser = await launchBrowser();
 });
 
 after(async () => {

@@ -9,11 +9,9 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import os from 'node:os';
-import { spawn, execFileSync } from 'node:child_process';
-import { fileURLToPath } from 'node:url';
-import { chromium } from 'playwright-core';
+import { execFileSync } from 'node:child_process';
+import { root, startServer, launchBrowser } from './harness.mjs';
 
-const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
 const shots = path.join(root, 'target', 'e2e');
 fs.mkdirSync(shots, { recursive: true });
 const BASE = '/cloe-drone/';
@@ -23,25 +21,10 @@ let origin;
 let browser;
 
 before(async () => {
-  server = spawn(process.execPath, [path.join(root, 'scripts/serve.mjs'), '--port', '0', '--base', BASE], {
-    stdio: ['ignore', 'pipe', 'inherit'],
-  });
-  origin = await new Promise((resolve, reject) => {
-    const timer = setTimeout(() => reject(new Error('server did not start')), 10000);
-    server.stdout.on('data', (d) => {
-      const m = /http:\/\/127\.0\.0\.1:(\d+)/.exec(String(d));
-      if (m) {
-        clearTimeout(timer);
-        resolve(`http://127.0.0.1:${m[1]}`);
-      }
-    });
-  });
-  browser = await chromium.launch({
-    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
-    headless: true,
-    args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
-      '--disable-component-update', '--disable-sync'],
-  });
+  let port;
+  ({ server, port } = await startServer(['--base', BASE]));
+  origin = `http://127.0.0.1:${port}`;
+  browser = await launchBrowser();
 });
 
 after(async () => {

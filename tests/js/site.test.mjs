@@ -6,11 +6,8 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
-import { spawn } from 'node:child_process';
-import { fileURLToPath } from 'node:url';
-import { chromium } from 'playwright-core';
+import { root, startServer, launchBrowser } from './harness.mjs';
 
-const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
 const site = path.join(root, 'site');
 const BASE = '/cloe-drone/';
 
@@ -20,25 +17,10 @@ let browser;
 
 before(async () => {
   assert.ok(fs.existsSync(path.join(site, 'index.html')), 'site/ is missing: run bash scripts/build-site.sh');
-  server = spawn(process.execPath, [path.join(root, 'scripts/serve.mjs'), '--root', site, '--port', '0', '--base', BASE], {
-    stdio: ['ignore', 'pipe', 'inherit'],
-  });
-  origin = await new Promise((resolve, reject) => {
-    const timer = setTimeout(() => reject(new Error('server did not start')), 10000);
-    server.stdout.on('data', (d) => {
-      const m = /http:\/\/127\.0\.0\.1:(\d+)/.exec(String(d));
-      if (m) {
-        clearTimeout(timer);
-        resolve(`http://127.0.0.1:${m[1]}`);
-      }
-    });
-  });
-  browser = await chromium.launch({
-    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
-    headless: true,
-    args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
-      '--disable-component-update', '--disable-sync'],
-  });
+  let port;
+  ({ server, port } = await startServer(['--root', site, '--base', BASE]));
+  origin = `http://127.0.0.1:${port}`;
+  browser = await launchBrowser();
 });
 
 after(async () => {
