@@ -100,6 +100,7 @@ function done(timing, draw) {
  * task (a same-site frame shares its page's thread), then handed to the playback.
  */
 async function finishEmbed() {
+  await yieldToEventLoop();
   state.theta = state.report.cases[0]?.theta_true ?? state.theta;
   state.full = state.store;
   const time = playback.time;
@@ -265,7 +266,9 @@ export async function start(view) {
   state.paper = core.paperTables();
   state.infos = core.caseInfo();
   state.labels = core.labels();
+  await turn();
   state.presets = presetButtons(core.presetNames()).map((p) => ({ ...p, json: JSON.stringify(core.preset(p.id)) }));
+  await turn();
   // An embed runs on one worker: several embeds on a page share the machine's cores.
   if (new URL(location.href).searchParams.get('workers') !== '0') runner.startWorkers(module, view.embed ? 1 : 2);
   bound.module = module;
@@ -276,6 +279,7 @@ export async function start(view) {
   const opts = startOptions(view);
   await turn();
   layoutPanels(state, opts);
+  await turn();
   wire();
   if (!view.embed) renderExplain($('explain-body'), state.infos, state.presets);
   $('explain').open = !view.embed && window.innerWidth >= 1000;
@@ -293,6 +297,7 @@ export async function start(view) {
   playback.time = start.t;
   views.renderMessages(state);
   if (!view.embed) return;
+  await turn();
   fitEmbed(state);
   // The charts are made while the worker computes, one per task.
   await views.makeCharts(state);

@@ -11,6 +11,27 @@
 const AHEAD = '100% 0px 100% 0px';
 
 /**
+ * Tells the page around the frame each state the embed goes through: a message
+ * `{ type: 'cloe-drone:state', state }` to `window.parent` whenever `body[data-state]`
+ * changes (`waiting`, `running`, `done`, `stopped`, `error`), the first with the state it has
+ * now. Docs tooling and tests can follow an embed without reaching into its frame (for a
+ * frame of another origin they could not). The message holds the state only, so any origin
+ * may receive it.
+ */
+export function tellParent() {
+  if (window.parent === window) return;
+  let last = null;
+  const post = () => {
+    const state = document.body.dataset.state ?? null;
+    if (state === last) return;
+    last = state;
+    window.parent.postMessage({ type: 'cloe-drone:state', state }, '*');
+  };
+  new MutationObserver(post).observe(document.body, { attributes: true, attributeFilter: ['data-state'] });
+  post();
+}
+
+/**
  * Shows the light first frame: `body[data-state="waiting"]` and the cover's title and
  * scenario name (text only).
  * @param {string} name the preset's name, or a phrase for a custom scenario

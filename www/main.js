@@ -3,8 +3,9 @@
 // playground's modules (app.js), whose loading and evaluation would cost its page's thread;
 // the full page starts at once.
 import { readUrl } from './url.js';
-import { showWaiting, hideCover, whenNear } from './lazy.js';
+import { showWaiting, hideCover, whenNear, tellParent } from './lazy.js';
 import { presetSentence } from './explain.js';
+import { yieldToEventLoop } from './util.js';
 
 /** The cover's name of the scenario a link asks for (before the core is loaded). */
 function scenarioName(view) {
@@ -16,9 +17,16 @@ function scenarioName(view) {
 const view = readUrl(location.href);
 if (view.embed) {
   showWaiting(scenarioName(view));
+  tellParent();
   await whenNear(document.documentElement);
   hideCover();
   document.body.dataset.state = 'running';
+  // A same-site embed shares its page's thread: the largest modules are evaluated first, each
+  // in a task of its own, so that no one task of the start holds the page long.
+  for (const leaf of ['./vendor/uPlot.esm.js', './views.js']) {
+    await import(leaf);
+    await yieldToEventLoop();
+  }
 }
 const app = await import('./app.js');
 await app.start(view);

@@ -291,6 +291,10 @@ export class Runner {
       return this.runToEnd();
     }
     if (signal.aborted) return;
+    // The replies were read in their own tasks; the merge and the drawing get theirs (a
+    // same-site embed shares its page's thread).
+    await yieldToEventLoop();
+    if (signal.aborted) return;
     this.reached = null;
     let merged;
     try {

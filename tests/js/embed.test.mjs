@@ -6,8 +6,8 @@
 //   - a docs-like page with four embeds, two below the fold, same-site and cross-site
 //     (127.0.0.1 against localhost): the visible ones reach `done`; the ones below stay
 //     `waiting` with no WebAssembly request until scrolled into view, then reach `done`; no
-//     long task over 100 ms in the parent page (PerformanceObserver 'longtask'; asserted
-//     cross-site, printed same-site: see the test).
+//     long task over 100 ms in the parent page (PerformanceObserver 'longtask'), the embeds
+//     followed through the states they post to the parent.
 // It prints, never asserts, the figures: time to the two visible embeds drawn against one
 // embed alone, and the renderers' memory per embed (PSS from /proc, Linux).
 import { test, before, after } from 'node:test';
@@ -172,12 +172,26 @@ ${frame('plots=errors', 'c')}${frame('plots=theta&cases=1', 'd')}
 </body></html>`;
 }
 
-/** Observes the parent page's long tasks from its first moment. */
-function watchLongTasks() {
+/**
+ * In the parent page from its first moment: its long tasks, and each embed's states as the
+ * embed posts them (lazy.js `tellParent`), by frame name. The test follows the embeds
+ * through these messages only: a DevTools evaluation inside a same-site frame would run on
+ * the parent's thread and count among its tasks.
+ */
+function watchParent() {
   if (window.top !== window) return;
   window.longTasks = [];
   new PerformanceObserver((l) => { for (const e of l.getEntries()) window.longTasks.push(Math.round(e.duration)); }).observe({ type: 'longtask', buffered: true });
+  window.embedStates = {};
+  window.addEventListener('message', (e) => {
+    if (e.data?.type !== 'cloe-drone:state') return;
+    const frame = [...document.querySelectorAll('iframe')].find((f) => f.contentWindow === e.source);
+    if (frame) (window.embedStates[frame.name] ??= []).push(e.data.state);
+  });
 }
+
+/** Waits until the embed in the frame named `name` of `page` has posted `state`. */
+const waitPosted = (page, name, state, timeout = 60000) => page.waitForFunction(([n, v]) => window.embedStates[n]?.at(-1) === v, [name, state], { timeout });
 
 /** Proportional set size (MB) of the browser's renderer processes (Linux /proc). */
 async function rendererMemory(cdp) {
@@ -198,7 +212,7 @@ async function docsRun(parentHost, embedHost, { alone = false } = {}) {
   const cdp = await browser.newBrowserCDPSession();
   const mem0 = await rendererMemory(cdp);
   const { page, problems } = await newPage({ width: 1400, height: 900 });
-  await page.addInitScript(watchLongTasks);
+  await page.addInitScript(watchParent);
   // A page of its own origin (not an intercepted response): the browser lets a loopback page
   // frame another loopback origin.
   const file = `${alone ? 'alone' : 'embeds'}-${parentHost}-${embedHost}.html`;
@@ -210,27 +224,21 @@ async function docsRun(parentHost, embedHost, { alone = false } = {}) {
   page.on('request', (r) => { if (r.url().endsWith('.wasm')) wasm.push(r.frame().name()); });
   const t0 = Date.now();
   await page.goto(url);
-  const frame = (n) => page.frame({ name: n });
-  const names = alone ? ['a'] : ['a', 'b'];
-  await page.waitForFunction((ns) => ns.every((n) => window.frames[n]), names).catch(() => {});
-  await Promise.all(names.map(async (n) => {
-    await page.waitForFunction((nm) => !!document.querySelector(`iframe[name="${nm}"]`), n);
-    for (let i = 0; i < 200 && !frame(n); i++) await page.waitForTimeout(50);
-    await waitState(frame(n), 'done');
-  }));
+  await Promise.all((alone ? ['a'] : ['a', 'b']).map((n) => waitPosted(page, n, 'done')));
   const drawn = Date.now() - t0;
   const out = { page, problems, drawn, wasm, cdp };
   if (!alone) {
     await page.waitForTimeout(1500);
-    out.below = await Promise.all(['c', 'd'].map((n) => frame(n).evaluate(() => document.body.dataset.state)));
+    out.below = await page.evaluate(() => ['c', 'd'].map((n) => window.embedStates[n]?.at(-1) ?? null));
     out.wasmBefore = wasm.slice();
-    await page.evaluate(() => document.querySelector('iframe[name="c"]').scrollIntoView());
-    await waitState(frame('c'), 'done');
-    await page.evaluate(() => document.querySelector('iframe[name="d"]').scrollIntoView());
-    await waitState(frame('d'), 'done');
+    for (const n of ['c', 'd']) {
+      await page.evaluate((nm) => document.querySelector(`iframe[name="${nm}"]`).scrollIntoView(), n);
+      await waitPosted(page, n, 'done');
+    }
     await page.waitForTimeout(300);
     out.cover = await page.screenshot({ path: path.join(shots, `embeds-docs-${parentHost === embedHost ? 'same' : 'cross'}-site.png`) });
     out.longTasks = await page.evaluate(() => window.longTasks);
+    out.states = await page.evaluate(() => window.embedStates);
     out.memory = ((await rendererMemory(cdp)) - mem0) / 4;
   }
   return out;
@@ -242,19 +250,16 @@ for (const [label, parentHost, embedHost] of [['same-site', '127.0.0.1', '127.0.
     await one.page.close();
     const run = await docsRun(parentHost, embedHost);
     assert.deepEqual(run.below, ['waiting', 'waiting'], 'the embeds below the fold wait');
+    for (const n of ['a', 'b', 'c', 'd']) assert.deepEqual(run.states[n], ['waiting', 'running', 'done'], `the states embed ${n} posted`);
     assert.deepEqual(run.wasmBefore.sort(), ['a', 'b'], 'only the visible embeds fetched the core');
     assert.deepEqual(run.wasm.sort(), ['a', 'b', 'c', 'd'], 'each embed fetched the core once it ran');
     const worst = Math.max(0, ...run.longTasks);
     console.log(`# ${label}: two visible embeds drawn in ${run.drawn} ms, one embed alone ${one.drawn} ms (ratio ${(run.drawn / one.drawn).toFixed(2)}); `
       + `parent's long tasks: ${run.longTasks.length} (longest ${worst} ms); renderers' memory per embed: ${run.memory.toFixed(0)} MB (PSS)`);
-    // The target is no long task over 100 ms in the parent. A cross-site embed runs in a
-    // process of its own and the parent keeps to it. A same-site embed shares the parent's
-    // thread: its JavaScript runs in tasks under 50 ms, but its frame's first style and
-    // layout and the evaluation of its modules are each one task of the browser's, which on
-    // this 2-core machine under other load take 60 to 200 ms; so the same-site figure is
-    // printed, not asserted.
-    if (parentHost !== embedHost) assert.ok(worst <= 100, `a long task of ${worst} ms in the parent page (all: ${run.longTasks.join(', ')})`);
-    else if (worst > 100) console.log(`# ${label}: the parent's longest task, ${worst} ms, misses the 100 ms target (all: ${run.longTasks.join(', ')})`);
+    // No long task over 100 ms in the parent. A cross-site embed runs in a process of its
+    // own; a same-site one shares the parent's thread, and its start, its reading of the
+    // worker's reply and its drawing are cut into tasks (main.js, app.js, runner.js, views.js).
+    assert.ok(worst <= 100, `a long task of ${worst} ms in the parent page (all: ${run.longTasks.join(', ')})`);
     assert.deepEqual([...one.problems, ...run.problems], []);
     await run.page.close();
   });
