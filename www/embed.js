@@ -69,7 +69,56 @@ const BOTTOM = 12;
 export async function fitEmbed(state, { chartsToo = true } = {}) {
   if (!state.view.embed || !state.plots) return;
   if (chartsToo) await fitCharts(state);
+  tableTabs(state);
   for (const name of TABLES) zoomToFit(document.querySelector(`[data-plot="${name}"]`));
+}
+
+/**
+ * The tables panel of an embed shows one table at a time, chosen in a row of small tabs
+ * above it (Table II, Table III, …): all of them side by side would be zoomed out past
+ * reading in a small frame. The choice (by name) is kept in `state.view.table` across
+ * redraws of the tables.
+ */
+function tableTabs(state) {
+  const root = document.getElementById('tables');
+  const tables = [...root.children];
+  let bar = document.getElementById('table-tabs');
+  if (tables.length < 2) {
+    bar?.remove();
+    return;
+  }
+  const names = tables.map(tableName);
+  const chosen = Math.max(0, names.indexOf(state.view.table));
+  if (!bar || bar.dataset.names !== names.join('|')) {
+    bar?.remove();
+    bar = document.createElement('div');
+    bar.id = 'table-tabs';
+    bar.setAttribute('role', 'tablist');
+    bar.setAttribute('aria-label', 'Tables');
+    bar.dataset.names = names.join('|');
+    names.forEach((name) => {
+      const b = document.createElement('button');
+      b.type = 'button';
+      b.setAttribute('role', 'tab');
+      b.dataset.table = name;
+      b.textContent = name;
+      b.addEventListener('click', () => {
+        state.view.table = name;
+        tableTabs(state);
+        zoomToFit(root.closest('[data-plot]'));
+      });
+      bar.appendChild(b);
+    });
+    root.before(bar);
+  }
+  tables.forEach((t, i) => { t.hidden = i !== chosen; });
+  for (const b of bar.children) b.setAttribute('aria-selected', String(b.dataset.table === names[chosen]));
+}
+
+/** A table's short name: its caption up to the first colon, semicolon or parenthesis ("Table II"). */
+function tableName(el) {
+  const caption = el.getAttribute('aria-label') ?? el.querySelector('caption, h3')?.textContent ?? '';
+  return caption.split(/[:;(]/)[0].trim().slice(0, 28) || 'table';
 }
 
 /**

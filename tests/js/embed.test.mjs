@@ -1,6 +1,7 @@
 // End-to-end test of embeds in Debian's headless Chromium, driven by playwright-core. Serves
 // the built site (www/) under a sub-path and checks:
-//   - the embed layout: at 640×480 and 800×600, for every `plots` value, two chart panels,
+//   - the embed layout: at 640×480, 735×480 (the book's frames), 800×600 and 1024×768, for
+//     every `plots` value, two chart panels,
 //     a pair with tables and three panels (each tab), no scrollbars and nothing clipped
 //     (panels, titles, tick labels, the key, the play bar inside the frame);
 //   - a docs-like page with four embeds, two below the fold, same-site and cross-site
@@ -107,9 +108,10 @@ async function openEmbed(query, viewport) {
   return { page, problems };
 }
 
-test('embed layout: no scrollbars and nothing clipped at 640×480 and 800×600, for every panel and layout', async () => {
+test('embed layout: no scrollbars and nothing clipped at 640×480, 735×480, 800×600 and 1024×768, for every panel and layout', async () => {
   const layouts = [...PLOTS.map((p) => [p]), ['path', 'theta'], ['states', 'errors'], ['theta', 'tables'], ['path', 'theta', 'tables']];
-  for (const viewport of [{ width: 640, height: 480 }, { width: 800, height: 600 }]) {
+  // 735×480: a frame of width 100% and height 480 in the book's text column.
+  for (const viewport of [{ width: 640, height: 480 }, { width: 735, height: 480 }, { width: 800, height: 600 }, { width: 1024, height: 768 }]) {
     const { page, problems } = await newPage(viewport);
     for (const plots of layouts) {
       const label = `${viewport.width}×${viewport.height} plots=${plots.join(',')}`;
@@ -127,6 +129,7 @@ test('embed layout: no scrollbars and nothing clipped at 640×480 and 800×600, 
         const panels = await page.$$eval('[data-plot]', (ps) => ps.filter((p) => !p.hidden).map((p) => p.dataset.plot));
         assert.deepEqual(panels, tab ? [tab] : plots, where);
         await page.screenshot({ path: path.join(shots, `embed-${viewport.width}x${viewport.height}-${plots.join('-')}${tab ? '-' + tab : ''}.png`) });
+        if (panels.includes('tables')) await eachTable(page, where);
       }
     }
     // No play bar with controls=0.
@@ -138,6 +141,31 @@ test('embed layout: no scrollbars and nothing clipped at 640×480 and 800×600, 
     await page.close();
   }
 });
+
+/** Smallest text (px, after the panel's zoom) an embed's table may show: still legible. */
+const LEGIBLE_PX = 8;
+
+/**
+ * The tables panel shows one table at a time: for each of its tabs, nothing is clipped and
+ * the table's text, zoomed to fit, is at least LEGIBLE_PX.
+ */
+async function eachTable(page, where) {
+  const names = await page.$$eval('#table-tabs button', (bs) => bs.map((b) => b.dataset.table));
+  assert.ok(names.length >= 2 && names[0] === 'Table II', `${where}: the tables' tabs ${names}`);
+  for (const name of names) {
+    await page.click(`#table-tabs button[data-table="${name}"]`);
+    await page.waitForTimeout(50);
+    assert.deepEqual(await page.evaluate(clipped), [], `${where} table ${name}`);
+    const shown = await page.evaluate(() => {
+      const visible = [...document.querySelectorAll('#tables > *')].filter((t) => !t.hidden);
+      const zoom = Number(document.querySelector('[data-plot="tables"]').style.zoom || 1);
+      return { count: visible.length, px: parseFloat(getComputedStyle(visible[0].querySelector('td, th')).fontSize) * zoom };
+    });
+    assert.equal(shown.count, 1, `${where}: one table at a time`);
+    assert.ok(shown.px >= LEGIBLE_PX, `${where} table ${name}: text of ${shown.px.toFixed(1)} px`);
+  }
+  await page.click('#table-tabs button[data-table="Table II"]');
+}
 
 test('embed parameters: tab, t, cases and autoplay start the embed as asked; a bad value names the parameter', async () => {
   const { page, problems } = await openEmbed('plots=path,theta,tables&tab=theta&t=5&cases=2', { width: 800, height: 600 });
