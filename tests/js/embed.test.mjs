@@ -8,7 +8,8 @@
 //     (127.0.0.1 against localhost): the visible ones reach `done`; the ones below stay
 //     `waiting` with no WebAssembly request until scrolled into view, then reach `done`; no
 //     long task over 100 ms in the parent page (PerformanceObserver 'longtask'), the embeds
-//     followed through the states they post to the parent.
+//     followed through the states they post to the parent;
+//   - an embed that plays pauses while scrolled far from view and resumes when back.
 // It prints, never asserts, the figures: time to the two visible embeds drawn against one
 // embed alone, and the renderers' memory per embed (PSS from /proc, Linux).
 import { test, before, after } from 'node:test';
@@ -187,6 +188,31 @@ test('embed parameters: tab, t, cases and autoplay start the embed as asked; a b
   assert.equal(await bad.page.textContent('#clock'), 't = 20.00 s / 20 s');
   assert.deepEqual([...problems, ...auto.problems, ...bad.problems], []);
   await bad.page.close();
+});
+
+test('an embed that plays pauses while scrolled far from view and resumes when back', async () => {
+  const { page, problems } = await newPage({ width: 1000, height: 700 });
+  const file = 'autoplay.html';
+  fs.writeFileSync(path.join(tree, 'docs', file), `<!doctype html><html><head><meta charset="utf-8"><link rel="icon" href="data:,"></head><body>
+<iframe name="p" src="${BASE}?embed=1&plots=theta&autoplay=1&t=0${HASH}" width="640" height="480" style="border:0"></iframe><div style="height:5000px"></div></body></html>`);
+  await page.goto(`http://127.0.0.1:${port}/docs/${file}`);
+  let frame;
+  while (!(frame = page.frame({ name: 'p' }))) await page.waitForTimeout(50);
+  await waitState(frame, 'done');
+  const playing = () => frame.evaluate(() => document.getElementById('btn-play').getAttribute('aria-pressed') === 'true');
+  const clock = () => frame.evaluate(() => document.getElementById('clock').textContent);
+  await frame.waitForFunction(() => document.getElementById('btn-play').getAttribute('aria-pressed') === 'true');
+  await page.evaluate(() => window.scrollTo(0, document.body.scrollHeight));
+  await frame.waitForFunction(() => document.getElementById('btn-play').getAttribute('aria-pressed') === 'false');
+  const away = await clock();
+  await page.waitForTimeout(600);
+  assert.equal(await clock(), away, 'the playhead stays while the embed is far from view');
+  await page.evaluate(() => window.scrollTo(0, 0));
+  await frame.waitForFunction(() => document.getElementById('btn-play').getAttribute('aria-pressed') === 'true');
+  await frame.waitForFunction((t) => document.getElementById('clock').textContent !== t, away);
+  assert.ok(await playing(), 'playing again once back in view');
+  assert.deepEqual(problems, []);
+  await page.close();
 });
 
 /** A docs page: a paragraph, two embeds side by side, a long text, two more embeds. */
