@@ -38,7 +38,10 @@ const MODULES: &[(&str, &[&[&str]])] = &[
     ),
     (
         "inputs",
-        &[&["reference", "excitation", "noise", "schedule"], &["step"]],
+        &[
+            &["reference", "excitation", "noise", "schedule", "wind"],
+            &["step"],
+        ],
     ),
     ("monitor", &[&["theory", "metrics", "alarm"]]),
     (
@@ -65,7 +68,8 @@ const MODULES: &[(&str, &[&[&str]])] = &[
     (
         "sim",
         &[
-            &["drone", "history"],
+            &["world", "history"],
+            &["drone"],
             &["forecast"],
             &["case_run"],
             &["simulation"],

@@ -167,6 +167,31 @@ const BAD: &[(&str, &str, &str)] = &[
     ),
     (r#"{"plant": {}}"#, "plant", "exactly one"),
     (
+        r#"{"plant": {"theta": [1.7857,0.1786,70.4225,70.4225,35.2113,-1,1,0,9.81], "wind": {"mean": [0, 60, 0]}}}"#,
+        "plant.wind.mean[1]",
+        "50",
+    ),
+    (
+        r#"{"plant": {"theta": [1.7857,0.1786,70.4225,70.4225,35.2113,-1,1,0,9.81], "wind": {"gust_sd": [1, 1, 1], "gust_time": 0.0001}}}"#,
+        "plant.wind.gust_time",
+        "dt",
+    ),
+    (
+        r#"{"plant": {"theta": [1.7857,0.1786,70.4225,70.4225,35.2113,-1,1,0,9.81], "motor_lag": 2}}"#,
+        "plant.motor_lag",
+        "[0, 1]",
+    ),
+    (
+        r#"{"plant": {"theta": [1.7857,0.1786,70.4225,70.4225,35.2113,-1,1,0,9.81], "motor_lag": 0.0002}}"#,
+        "plant.motor_lag",
+        "dt ≤ 2τ",
+    ),
+    (
+        r#"{"controller": {"feedback": "guessed"}}"#,
+        "controller.feedback",
+        "measured",
+    ),
+    (
         r#"{"noise": {"bias": [0,0,0,0,0,0,0,0,0,0,0,1e9]}}"#,
         "noise.bias[11]",
         "1000",

@@ -27,6 +27,21 @@ export function historyParts(view) {
   return [...new Set(view.plots.flatMap((p) => PANEL_PARTS[p] ?? []))];
 }
 
+/** The panels that draw forecasts: the path's ghost curves, the forecast panel, a table. */
+const FORECAST_PANELS = ['path', 'forecast', 'tables'];
+
+/**
+ * The scenario a worker runs for the display `view` (state.view): an embed whose panels draw
+ * no forecast runs without them (rolling the model ahead at every forecast is most of a run's
+ * cost with forecasts on; nothing else depends on them), the full page the scenario as it is.
+ * @param {object} scenario
+ * @param {{ embed: boolean, plots: string[] }} view
+ */
+export function workerScenario(scenario, view) {
+  if (!view.embed || !scenario.forecast?.enabled || view.plots.some((p) => FORECAST_PANELS.includes(p))) return scenario;
+  return { ...scenario, forecast: { ...scenario.forecast, enabled: false } };
+}
+
 /**
  * A worker's part of the results after a reply, as the page keeps it (a mirror of the
  * worker's Playground): `{ scenario, group, drone: { t, q, y, thetaTrue }, top, cases: { [n]: { w, thetaHat,
@@ -264,7 +279,7 @@ export class Runner {
         if (slot.mirror) slot.clear();
         return null;
       }
-      const scenario = scenarioWith(s.scenario, s.infos, group);
+      const scenario = workerScenario(scenarioWith(s.scenario, s.infos, group), s.view);
       // Nothing changed for this group: its worker stays idle and its part is kept.
       if (slot.mirror && JSON.stringify(slot.mirror.scenario) === JSON.stringify(scenario)) return null;
       live.set(i, { progress: 0, time: 0 });
@@ -291,8 +306,7 @@ export class Runner {
       return this.runToEnd();
     }
     if (signal.aborted) return;
-    // The replies were read in their own tasks; the merge and the drawing get theirs (a
-    // same-site embed shares its page's thread).
+    // The merge and the drawing in a task of their own: a same-site embed shares a thread.
     await yieldToEventLoop();
     if (signal.aborted) return;
     this.reached = null;

@@ -49,6 +49,31 @@ pub struct Gains {
     /// drone's climb reaches). Under `prior_adapted` a given m_c is replaced by the prior's mass.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mass: Option<f64>,
+    /// **Not in the paper:** what the simulated drone's controller flies on: `"truth"` (the
+    /// paper's, and the default: its true q, q̇) or `"measured"` (q and q̇ as its sensors give
+    /// them, the noise of the sample held over the step), so that the sensor noise enters
+    /// the dynamics as on a real drone. The estimators' models always fly on their own state.
+    #[serde(skip_serializing_if = "Feedback::is_truth")]
+    pub feedback: Feedback,
+}
+
+/// What the simulated drone's controller flies on (`controller.feedback`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
+#[serde(rename_all = "snake_case")]
+pub enum Feedback {
+    /// The true state (the paper's).
+    #[default]
+    Truth,
+    /// The measured state: the true one plus the sample's noise (and `noise.bias`).
+    Measured,
+}
+
+impl Feedback {
+    /// Whether this is the paper's (and default) feedback on the true state.
+    pub fn is_truth(&self) -> bool {
+        *self == Feedback::Truth
+    }
 }
 
 impl Default for Gains {
@@ -63,6 +88,7 @@ impl Default for Gains {
             kd_att: [6.9177; 3],
             g: 9.81,
             mass: None,
+            feedback: Feedback::Truth,
         }
     }
 }

@@ -236,12 +236,26 @@ impl Scenario {
 
     /// True if a run of `other` has the same Cramér–Rao bound ([`crate::analysis::crlb`]) as a run of
     /// this one: the same drone ([`Scenario::same_drone`]) but for the noise seed and the
-    /// recording period, which the noise-free trajectory and the noise's size do not depend on.
+    /// recording period, which the noise-free trajectory and the noise's size do not depend on
+    /// — unless the seed moves the drone itself (gusts, or a controller on measured state).
     pub fn same_bound(&self, other: &Self) -> bool {
         let mut o = other.clone();
-        o.seed = self.seed;
+        if !self.seed_moves_the_drone() {
+            o.seed = self.seed;
+        }
         o.record_every = self.record_every;
         self.same_drone(&o)
+    }
+
+    /// Whether the seed changes the drone's flight, not only its measurements: gusts
+    /// (`plant.wind.gust_sd`) or a controller on the measured state (`controller.feedback`).
+    pub fn seed_moves_the_drone(&self) -> bool {
+        let gusts = self
+            .plant
+            .wind
+            .as_ref()
+            .is_some_and(|w| w.gust_sd.iter().any(|&s| s != 0.0));
+        gusts || !self.controller.feedback.is_truth()
     }
 
     /// True if the settings every case shares (`initial_estimate`, `model_start`,

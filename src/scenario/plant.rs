@@ -1,9 +1,12 @@
 //! The drone's configuration (`plant`): its parameters (Θ or physical quantities), their
-//! schedule over the flight (`events`, see [`crate::inputs::schedule`]) and an unmodelled quadratic
-//! drag (`quadratic_drag`). Only the simulated drone uses `events` and `quadratic_drag`; the
-//! estimators' model class does not have them.
+//! schedule over the flight (`events`, see [`crate::inputs::schedule`]) and its deviations
+//! from the estimators' model class: an unmodelled quadratic drag (`quadratic_drag`), the
+//! wind (`wind`, see [`crate::inputs::wind`]) and a lag of its motors (`motor_lag`). Only the
+//! simulated drone uses `events` and the deviations; the estimators' model class does not
+//! have them.
 
 use crate::inputs::schedule::PlantEvent;
+use crate::inputs::wind::Wind;
 use crate::model::quadcopter::{Physical, THETA_PAPER, Theta};
 use serde::{Deserialize, Serialize};
 
@@ -32,8 +35,14 @@ pub struct Plant {
     /// Steps and ramps of its physical quantities (default none: Θ constant).
     pub events: Vec<PlantEvent>,
     /// c (kg/m) of an unmodelled drag force −c·‖v‖·v on the translational dynamics (v = ṗ):
-    /// the drone's q̈ gets −c·θ1·‖v‖·v on x, y, z (θ1 = 1/m of the moment); 0 = none.
+    /// the drone's q̈ gets −c·θ1·‖v‖·v on x, y, z (θ1 = 1/m of the moment); 0 = none. With
+    /// `wind`, v is the airspeed ṗ − w.
     pub quadratic_drag: f64,
+    /// The wind the drone flies in (none: still air). Its drag acts on the airspeed ṗ − w.
+    pub wind: Option<Wind>,
+    /// Time constant τ (s) of a first-order lag from the commanded to the delivered thrust
+    /// and torques, u̇ = (u_c − u)/τ, starting at u = u_c; 0 = none.
+    pub motor_lag: f64,
 }
 
 impl From<PlantSpec> for Plant {
@@ -46,7 +55,7 @@ impl From<PlantSpec> for Plant {
 }
 
 /// The JSON Schema of the JSON form ([`PlantJson`]): one object with exactly one of `theta`
-/// and `physical`, and the optional `events` and `quadratic_drag`. Written by hand because
+/// and `physical`, and the optional `events`, `quadratic_drag`, `wind` and `motor_lag`. Written by hand because
 /// `Plant` serializes through `PlantJson`, whose derived schema would allow both or neither.
 #[cfg(not(target_arch = "wasm32"))]
 impl schemars::JsonSchema for Plant {
@@ -61,11 +70,18 @@ impl schemars::JsonSchema for Plant {
             "The drone as physical quantities; Θ is computed from them.".into(),
         );
         let event = generator.subschema_for::<PlantEvent>();
+        let mut wind = generator.subschema_for::<Wind>();
+        wind.insert(
+            "description".into(),
+            "The wind the drone flies in (default none: still air): its mean and seeded \
+             Gauss–Markov gusts; the drone's drag acts on the airspeed ṗ − w."
+                .into(),
+        );
         let paper: Vec<String> = THETA_PAPER.iter().map(|v| v.to_string()).collect();
         let paper = paper.join(", ");
         let description = format!(
             "The simulated drone: its parameters at t = 0, their schedule over the flight \
-             and an unmodelled drag. Without a \
+             and its deviations from the model class (drag, wind, motor lag). Without a \
              `plant`, the paper's drone: `{{\"theta\": [{paper}]}}` (Table II)."
         );
         schemars::json_schema!({
@@ -92,10 +108,20 @@ impl schemars::JsonSchema for Plant {
                 "quadratic_drag": {
                     "description": "c (kg/m) of an unmodelled drag force −c·‖v‖·v on the \
                         translational dynamics (v = ṗ): the drone's q̈ gets −c·θ1·‖v‖·v on x, \
-                        y, z; 0 = none.",
+                        y, z; 0 = none. With `wind`, v is the airspeed ṗ − w.",
                     "type": "number",
                     "minimum": 0.0,
                     "maximum": 1e3,
+                    "default": 0.0
+                },
+                "wind": wind,
+                "motor_lag": {
+                    "description": "Time constant τ (s) of a first-order lag from the \
+                        commanded to the delivered thrust and torques, u̇ = (u_c − u)/τ, \
+                        starting at u = u_c; 0 = none, else at least dt/2.",
+                    "type": "number",
+                    "minimum": 0.0,
+                    "maximum": 1.0,
                     "default": 0.0
                 }
             },
@@ -117,6 +143,10 @@ struct PlantJson {
     events: Vec<PlantEvent>,
     #[serde(skip_serializing_if = "is_zero")]
     quadratic_drag: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    wind: Option<Wind>,
+    #[serde(skip_serializing_if = "is_zero")]
+    motor_lag: f64,
 }
 
 fn is_zero(v: &f64) -> bool {
@@ -140,6 +170,8 @@ impl TryFrom<PlantJson> for Plant {
             spec,
             events: j.events,
             quadratic_drag: j.quadratic_drag,
+            wind: j.wind,
+            motor_lag: j.motor_lag,
         })
     }
 }
@@ -155,6 +187,8 @@ impl From<Plant> for PlantJson {
             physical,
             events: p.events,
             quadratic_drag: p.quadratic_drag,
+            wind: p.wind,
+            motor_lag: p.motor_lag,
         }
     }
 }

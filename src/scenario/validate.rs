@@ -121,7 +121,24 @@ impl Scenario {
             1e3,
             false,
         )
-        .map_err(|e| e.with_note("c in kg/m of the drag force −c·‖v‖·v"))
+        .map_err(|e| e.with_note("c in kg/m of the drag force −c·‖v‖·v"))?;
+        if let Some(w) = &self.plant.wind {
+            w.validate("plant.wind", self.dt)?;
+        }
+        let lag = self.plant.motor_lag;
+        check_range("plant.motor_lag", lag, 0.0, 1.0, false)?;
+        if lag > 0.0 && self.dt > 2.0 * lag {
+            return Err(ConfigError::invalid(
+                "plant.motor_lag",
+                format!(
+                    "τ = {lag} s is too fast for dt = {} s: RK4 needs dt ≤ 2τ; use \
+                     plant.motor_lag ≥ {} s or a smaller dt",
+                    self.dt,
+                    self.dt / 2.0
+                ),
+            ));
+        }
+        Ok(())
     }
 
     fn validate_plant_spec(&self) -> Result<(), ConfigError> {

@@ -18,6 +18,8 @@ use crate::model::integrator::{STAGE_TIME, rk4_step};
 use crate::model::quadcopter::{N, Theta};
 use crate::monitor::metrics::Peaks;
 use crate::scenario::Scenario;
+pub use crate::sim::world::quadratic_drag_accel;
+use crate::sim::world::{World, WorldState};
 
 /// The drone's closed-loop vector field: d/dt [q, q̇] = [q̇, Φ(q, q̇, u)ᵀ Θ] with u from the
 /// controller of Section V (the model class of the estimators: no unmodelled drag).
@@ -29,14 +31,6 @@ pub fn plant_derivative(
     exo: &Exogenous,
 ) -> PlantState {
     plant_closed_loop(gains, theta, 0.0, y, exo).0
-}
-
-/// The acceleration of the unmodelled drag force −c·‖v‖·v (c in kg/m, v = [ẋ, ẏ, ż] in m/s)
-/// on a drone with θ1 = 1/m: −c·θ1·‖v‖·v (m/s²).
-#[inline]
-pub fn quadratic_drag_accel(c: f64, theta1: f64, v: &[f64; 3]) -> [f64; 3] {
-    let speed = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    v.map(|vi| -c * theta1 * speed * vi)
 }
 
 /// The drone's vector field with an unmodelled quadratic drag c (kg/m; 0 = none, then
@@ -242,6 +236,9 @@ pub struct Drone {
     noise: MeasurementNoise,
     peaks: Peaks,
     failure: Option<Divergence>,
+    /// Wind, motor lag or measured feedback, if the scenario has any, and the extended
+    /// state [q, q̇, u delivered] they are simulated on.
+    world: Option<(World, WorldState)>,
 }
 
 impl Drone {
@@ -254,6 +251,11 @@ impl Drone {
         let mut plant = [0.0; 2 * N];
         plant[..N].copy_from_slice(&s.initial_state.q);
         plant[N..].copy_from_slice(&s.initial_state.qdot);
+        let theta = s.schedule().theta_at(0);
+        let world = World::new(s).map(|w| {
+            let y = w.start(&s.controller, &theta, &plant, &exogenous(s, 0.0), &noise);
+            (w, y)
+        });
         let mut d = Self {
             gains: s.controller.clone(),
             theta: s.schedule().theta_at(0),
@@ -268,6 +270,7 @@ impl Drone {
             noise,
             peaks: Peaks::default(),
             failure: None,
+            world,
         };
         d.track_angles();
         d
@@ -301,15 +304,32 @@ impl Drone {
         let exo = own.as_ref().unwrap_or(&out.exo);
         let mut u0 = [0.0; 4];
         let mut qdd0 = [0.0; N];
-        rk4_step(&mut self.plant, h, |k, y, dy| {
-            stages[k] = *y;
-            let cl;
-            (*dy, cl) = plant_closed_loop(gains, theta, c, y, &exo[STAGE_TIME[k]]);
-            if k == 0 {
-                u0 = cl.u;
-                qdd0.copy_from_slice(&dy[N..]);
-            }
-        });
+        if let Some((world, y)) = self.world.as_mut() {
+            let (wind, noise) = (world.wind(), &out.noise);
+            let world_ref: &World = world;
+            rk4_step(y, h, |k, yk, dy| {
+                stages[k].copy_from_slice(&yk[..2 * N]);
+                let u;
+                (*dy, u) =
+                    world_ref.derivative(gains, theta, yk, &exo[STAGE_TIME[k]], noise, &wind);
+                if k == 0 {
+                    u0 = u;
+                    qdd0.copy_from_slice(&dy[N..2 * N]);
+                }
+            });
+            world.advance();
+            self.plant.copy_from_slice(&y[..2 * N]);
+        } else {
+            rk4_step(&mut self.plant, h, |k, y, dy| {
+                stages[k] = *y;
+                let cl;
+                (*dy, cl) = plant_closed_loop(gains, theta, c, y, &exo[STAGE_TIME[k]]);
+                if k == 0 {
+                    u0 = cl.u;
+                    qdd0.copy_from_slice(&dy[N..]);
+                }
+            });
+        }
         out.truth.qdd0 = qdd0;
         for i in 0..4 {
             self.peaks.input[i] = self.peaks.input[i].max(u0[i].abs());

@@ -3,7 +3,7 @@
 // by cost and the assignment of groups to workers.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { mergeResults, applyReply } from '../../www/runner.js';
+import { mergeResults, applyReply, workerScenario } from '../../www/runner.js';
 import { splitCases, scenarioWith, emptyStore, appendHistory, digestStore, caseStyles, CASE_PALETTE } from '../../www/state.js';
 
 const INFOS = [
@@ -238,4 +238,13 @@ test('presetButtons: the core\'s preset names in page order with readable labels
   ]);
   const more = presetButtons(['case4', 'paper', 'case1', 'hover']);
   assert.deepEqual(more.map((b) => b.label), ['Paper: Case 1', 'Paper: Case 4', 'Paper: all two', 'hover']);
+});
+
+test('an embed whose panels draw no forecast runs without them; the full page runs the scenario as it is', () => {
+  const scenario = { horizon: 20, forecast: { enabled: true, every: 1, horizons: [1, 2, 5], start: 4 } };
+  const embed = (plots) => workerScenario(scenario, { embed: true, plots });
+  assert.deepEqual(embed(['states', 'errors']), { horizon: 20, forecast: { enabled: false, every: 1, horizons: [1, 2, 5], start: 4 } });
+  for (const plots of [['path'], ['theta', 'forecast'], ['tables']]) assert.equal(embed(plots), scenario, plots.join());
+  assert.equal(workerScenario(scenario, { embed: false, plots: ['states'] }), scenario);
+  assert.equal(scenario.forecast.enabled, true, 'the page\'s scenario is not changed');
 });
