@@ -78,7 +78,7 @@ const MODULES: &[(&str, &[&[&str]])] = &[
     (
         "analysis",
         &[
-            &["crlb", "tracking", "bench"],
+            &["crlb", "tracking", "bench", "reality"],
             &["report"],
             &["sweep", "family"],
         ],

@@ -214,3 +214,33 @@ fn stepwise_with_the_bound_equals_run_whatever_the_chunks() {
     );
     assert!(!serde_json::to_string(&plain).unwrap().contains("crlb_pct"));
 }
+
+/// A reality family has the plain family's drones and priors, each adapted scenario valid and
+/// flying in its drawn world; a plain family's JSON is as it was (no `reality` key).
+#[test]
+fn a_reality_family_is_the_family_in_its_drawn_worlds() {
+    use cloe_drone::analysis::family::draw_reality;
+    use cloe_drone::model::controller::Feedback;
+    let (plain, real) = (draw(6, 3), draw_reality(6, 3));
+    for (p, r) in plain.iter().zip(&real) {
+        assert_eq!((p.drone, p.prior), (r.drone, r.prior));
+        let world = r.reality.as_ref().unwrap();
+        let s = adapt(&cloe_drone::Scenario::paper(), r);
+        s.validate().unwrap();
+        assert_eq!(s.plant.wind.as_ref(), Some(&world.wind));
+        assert_eq!(s.plant.quadratic_drag, world.quadratic_drag);
+        assert_eq!(s.controller.feedback, Feedback::Measured);
+        assert!(
+            s.plant.motor_lag == world.motor_lag
+                || (s.plant.motor_lag == 0.0 && world.motor_lag < s.dt)
+        );
+        assert!(s.noise.bias.iter().any(|&b| b != 0.0));
+        assert_eq!(adapt(&cloe_drone::Scenario::paper(), p).plant.wind, None);
+    }
+    assert!(!serde_json::to_string(&plain).unwrap().contains("reality"));
+    assert!(
+        serde_json::to_string(&real)
+            .unwrap()
+            .contains("\"reality\":{\"wind\"")
+    );
+}

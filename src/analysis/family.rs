@@ -33,6 +33,10 @@ pub struct Member {
     pub drone: Physical,
     /// The guess of it.
     pub prior: Physical,
+    /// The world it flies in (a reality family, [`crate::analysis::reality`]), or none: the
+    /// model class.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reality: Option<crate::analysis::reality::Reality>,
 }
 
 pub use crate::scenario::prior::paper_drone;
@@ -83,6 +87,7 @@ pub fn draw(n: usize, seed: u64) -> Vec<Member> {
                 index,
                 drone,
                 prior,
+                reality: None,
             }
         })
         .collect()
@@ -90,13 +95,30 @@ pub fn draw(n: usize, seed: u64) -> Vec<Member> {
 
 /// `base` set to fly `m`'s drone from `m`'s prior: `plant` the drawn drone,
 /// `initial_estimate` its prior, `prior_adapted` on, so that everything else that depends on
-/// the drone is derived from the prior ([`Scenario::effective`]).
+/// the drone is derived from the prior ([`Scenario::effective`]); in a reality family, in
+/// `m`'s world.
 pub fn adapt(base: &Scenario, m: &Member) -> Scenario {
     let mut s = base.clone();
     s.plant = PlantSpec::Physical(m.drone).into();
     s.initial_estimate = InitialEstimate::Physical(m.prior);
     s.prior_adapted = true;
+    if let Some(r) = &m.reality {
+        crate::analysis::reality::apply(&mut s, r);
+    }
     s
+}
+
+/// As [`draw`], each drone in a world of its own ([`crate::analysis::reality::draw`]).
+pub fn draw_reality(n: usize, seed: u64) -> Vec<Member> {
+    let worlds = crate::analysis::reality::draw(n, seed);
+    draw(n, seed)
+        .into_iter()
+        .zip(worlds)
+        .map(|(m, r)| Member {
+            reality: Some(r),
+            ..m
+        })
+        .collect()
 }
 
 /// A bound (1 σ, %) below which a run is said to determine a parameter

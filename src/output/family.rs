@@ -16,6 +16,14 @@ pub fn format_family(f: &crate::analysis::family::Family) -> String {
         f.seeds.len(),
         f.peak_roll_pitch_deg
     );
+    if f.members.iter().any(|m| m.reality.is_some()) {
+        let _ = writeln!(
+            s,
+            "  in a world that is not the model, drawn per drone: wind up to 3 m/s with gusts up \
+             to 1 m/s, quadratic drag up to 0.1 kg/m, motor lag up to 30 ms, sensor bias up to \
+             1 σ, the controller on its measurements (each drone's in --json)"
+        );
+    }
     if !f.drone_diverged.is_empty() {
         let _ = writeln!(
             s,

@@ -177,6 +177,10 @@ pub struct Family {
     /// Add each drone's Cramér–Rao bound and each run's error in units of it.
     #[arg(long)]
     pub crlb: bool,
+    /// Fly each drone in a world that is not the model: wind and gusts, quadratic drag, motor
+    /// lag, biased sensors, a controller on its measurements (drawn per drone, in the JSON).
+    #[arg(long)]
+    pub reality: bool,
     /// Print the statistics as JSON instead of tables.
     #[arg(long)]
     pub json: bool,

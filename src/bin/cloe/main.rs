@@ -264,7 +264,11 @@ fn family(a: &args::Family) -> Result<(), CliError> {
     let scenario = load_scenario(&a.source)?.unwrap_or_else(Scenario::paper);
     let n = a.seeds.unwrap_or(1);
     let seeds: Vec<u64> = (a.first..a.first.saturating_add(n)).collect();
-    let members = cloe_drone::analysis::family::draw(a.drones, a.seed);
+    let members = if a.reality {
+        cloe_drone::analysis::family::draw_reality(a.drones, a.seed)
+    } else {
+        cloe_drone::analysis::family::draw(a.drones, a.seed)
+    };
     // The library counts one bound per drone (with --crlb), then the runs.
     let (unit, bounds) = if a.crlb {
         ("bounds and runs", members.len())
