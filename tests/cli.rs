@@ -246,7 +246,15 @@ const OPTIONS: [(&str, &[&str]); 9] = [
     (
         "family",
         &[
-            "--config", "--preset", "--drones", "--seed", "--seeds", "--first", "--crlb", "--json",
+            "--config",
+            "--preset",
+            "--drones",
+            "--seed",
+            "--seeds",
+            "--first",
+            "--crlb",
+            "--reality",
+            "--json",
         ],
     ),
     ("bench", &["--json", "--reps"]),
@@ -423,4 +431,30 @@ fn progress_is_silent_when_stderr_is_a_file() {
         assert!(err.is_empty(), "{args:?}: {err:?}");
         std::fs::remove_file(&path).unwrap();
     }
+}
+
+/// `cloe family --reality`: the drones fly in drawn worlds, stated in the text and given per
+/// drone in the JSON; the same drones as without it.
+#[test]
+fn a_reality_family_says_so_and_gives_each_drones_world() {
+    let args = ["family", "--drones", "1", "--config"];
+    let cfg = temp_file("reality-short.json", r#"{"horizon": 5}"#);
+    let cfg = cfg.to_str().unwrap();
+    let text = cloe(&[&args[..], &[cfg, "--reality"]].concat());
+    assert_eq!(text.status.code(), Some(0));
+    assert!(
+        String::from_utf8(text.stdout)
+            .unwrap()
+            .contains("in a world that is not the model")
+    );
+    let json = |extra: &[&str]| {
+        let out = cloe(&[&args[..], &[cfg, "--json"], extra].concat());
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    let (real, plain) = (json(&["--reality"]), json(&[]));
+    let member = &real["members"][0];
+    assert_eq!(member["reality"]["feedback"], "measured");
+    assert!(member["reality"]["wind"]["mean"].is_array());
+    assert_eq!(member["drone"], plain["members"][0]["drone"]);
+    assert!(plain["members"][0].get("reality").is_none());
 }
