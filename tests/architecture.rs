@@ -43,7 +43,7 @@ const MODULES: &[(&str, &[&[&str]])] = &[
             &["step"],
         ],
     ),
-    ("monitor", &[&["theory", "metrics", "alarm"]]),
+    ("monitor", &[&["theory", "metrics", "alarm", "diagnostics"]]),
     (
         "estimator",
         &[

@@ -142,7 +142,7 @@ fn a_bias_shifts_every_measurement_by_exactly_the_bias() {
 }
 
 #[test]
-fn the_assumed_noise_level_reaches_the_estimators_and_only_them() {
+fn the_assumed_noise_level_reaches_the_estimators_and_the_diagnostics_only() {
     let mut s = Scenario::paper().only_case(1);
     s.horizon = 20.0;
     let noise = s.noise.clone();
@@ -163,9 +163,25 @@ fn the_assumed_noise_level_reaches_the_estimators_and_only_them() {
     // The paper's law does not weight by σ: the assumed level changes nothing.
     let mut paper_told = s.clone();
     paper_told.noise = told.clone();
-    let (h0, r0) = run(&s);
-    let (h1, r1) = run(&paper_told);
+    let (h0, mut r0) = run(&s);
+    let (h1, mut r1) = run(&paper_told);
     assert_eq!(h0, h1);
+    // The diagnostics judge the output error against the noise the user states: 3× smaller
+    // assumed σ, 3× the level; the same whiteness.
+    let (d0, d1) = (
+        r0.cases[0].diagnostics.take().unwrap(),
+        r1.cases[0].diagnostics.take().unwrap(),
+    );
+    for (a, b) in d0.coordinates.iter().zip(&d1.coordinates) {
+        assert!(
+            (b.level / a.level - 3.0).abs() < 1e-12,
+            "{}: {} vs {}",
+            a.name,
+            a.level,
+            b.level
+        );
+        assert_eq!(a.ljung_box, b.ljung_box);
+    }
     assert_eq!(r0, r1);
     // The Gauss–Newton law weights the error by 1/σ: the same drone and measurements, other
     // estimates.

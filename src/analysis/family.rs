@@ -176,6 +176,9 @@ pub struct CaseFamily {
     pub runs: usize,
     /// (member, seed) of the runs where this case diverged (left out of the statistics).
     pub diverged: Vec<(usize, u64)>,
+    /// (member, seed) of the runs, of those that did not diverge, whose model the diagnostics
+    /// found not to explain the data ([`crate::monitor::diagnostics`]).
+    pub flagged: Vec<(usize, u64)>,
     /// |Θ̃_k| in % (Table II's measure), per parameter.
     pub theta_err_pct: Vec<Spread>,
     /// The parameters the case holds at the prior (θ9 = g when it knows gravity; its bound
@@ -313,6 +316,16 @@ pub fn aggregate(
                 diverged: results
                     .iter()
                     .filter(|r| r.1.cases[c].diverged)
+                    .map(|r| r.0)
+                    .collect(),
+                flagged: ok
+                    .iter()
+                    .filter(|r| {
+                        r.1.cases[c]
+                            .diagnostics
+                            .as_ref()
+                            .is_some_and(|d| !d.adequate)
+                    })
                     .map(|r| r.0)
                     .collect(),
                 theta_err_pct: spreads(&ok, |r| r.cases[c].theta_err_pct.map(Some)),

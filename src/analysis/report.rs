@@ -9,6 +9,7 @@ use crate::estimator::CaseInfo;
 use crate::estimator::case_info;
 use crate::model::quadcopter::{N, P, Theta};
 use crate::monitor::alarm::AlarmSummary;
+use crate::monitor::diagnostics::Diagnostics;
 use crate::monitor::metrics::{CaseMetrics, Peaks, theta_error_pct};
 use crate::monitor::theory::ExcitationReport;
 use crate::scenario::Scenario;
@@ -77,6 +78,10 @@ pub struct CaseReport {
     /// Forecast errors per horizon, with their anchors (with `forecast.enabled`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub forecast: Option<Vec<HorizonReport>>,
+    /// Whether the case's model explains the data ([`crate::monitor::diagnostics`]): its output
+    /// error over the second half, white and at the assumed noise level or not; present once
+    /// the run is done and the case did not diverge.
+    pub diagnostics: Option<Diagnostics>,
 }
 
 pub(crate) fn none_held(h: &[bool; P]) -> bool {
@@ -121,6 +126,7 @@ impl CaseReport {
             efficiency: None,
             alarm: None,
             forecast: None,
+            diagnostics: None,
         }
     }
 }
@@ -177,11 +183,30 @@ impl Report {
                     r.held = s.cases.held(r.case);
                     r.alarm = alarms(i);
                     r.forecast = c.forecaster.as_ref().map(|f| f.report());
+                    r.diagnostics = diagnostics(sim, i);
                     r
                 })
                 .collect(),
         }
     }
+}
+
+/// The verdict on case `i`'s model once `sim` is done: its output error y − w over the
+/// samples at t ≥ the second half's start, against the noise σ the estimators assume
+/// (positions and angles); none for a diverged case or a run not done.
+fn diagnostics(sim: &Simulation, i: usize) -> Option<Diagnostics> {
+    let c = &sim.cases()[i];
+    if !sim.done() || c.divergence.is_some() {
+        return None;
+    }
+    let h = sim.history();
+    let from = h.t.iter().position(|&t| t >= sim.late_start())?;
+    let w = &h.cases[i].w;
+    let n = h.t.len().min(w[0].len());
+    let e: [Vec<f64>; N] =
+        core::array::from_fn(|k| (from..n).map(|j| h.y[k][j] - w[k][j]).collect());
+    let (sigma, _) = sim.effective_scenario().noise.assumed_std();
+    crate::monitor::diagnostics::diagnose(&h.t[from..n], &e, &sigma)
 }
 
 impl Report {

@@ -42,6 +42,17 @@ pub fn format_family(f: &crate::analysis::family::Family) -> String {
                 c.diverged
             );
         }
+        let _ = writeln!(
+            s,
+            "  model found inadequate (output error coloured or above the noise) in {} of {} runs{}",
+            c.flagged.len(),
+            c.runs - c.diverged.len(),
+            if c.flagged.is_empty() {
+                String::new()
+            } else {
+                format!(" (drone, seed): {:?}", c.flagged)
+            }
+        );
         family_case(&mut s, c);
     }
     s

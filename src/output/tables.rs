@@ -37,6 +37,7 @@ pub fn format_tables(report: &Report, paper: bool) -> String {
     table3(&mut s, report, paper);
     s.push('\n');
     attenuation(&mut s, report);
+    adequacy(&mut s, report);
     forecasts(&mut s, report);
     excitation(&mut s, report);
     divergences(&mut s, report);
@@ -246,6 +247,50 @@ fn attenuation(s: &mut String, report: &Report) {
                     let _ = write!(s, " {}=n/a (no noise)", COORD_NAMES[i]);
                 }
             }
+        }
+        s.push('\n');
+    }
+}
+
+/// Per case, whether its model explains the data (the output error's level and whiteness
+/// over the second half, [`crate::monitor::diagnostics`]), with the figures of each
+/// coordinate that fails; nothing before the run is done.
+fn adequacy(s: &mut String, report: &Report) {
+    use crate::monitor::diagnostics::{LAGS, LEVEL_LIMIT, WHITE_LIMIT};
+    if !report.cases.iter().any(|c| c.diagnostics.is_some()) {
+        return;
+    }
+    let _ = writeln!(
+        s,
+        "Model adequacy, output error y − w at t ≥ {} s: RMS/σ (assumed noise, limit {LEVEL_LIMIT}) and Ljung–Box Q over {LAGS} lags (χ²(20) if white, limit {WHITE_LIMIT}):",
+        report.horizon / 2.0
+    );
+    for c in &report.cases {
+        let Some(d) = &c.diagnostics else {
+            let why = if c.diverged {
+                "diverged"
+            } else {
+                "too few samples"
+            };
+            let _ = writeln!(s, "  Case {}: no verdict ({why})", c.case);
+            continue;
+        };
+        let _ = write!(s, "  Case {}: {}", c.case, d.summary);
+        let failing: Vec<String> = d
+            .coordinates
+            .iter()
+            .filter(|x| !x.adequate)
+            .map(|x| {
+                format!(
+                    "{} RMS/σ {} Q {}",
+                    x.name,
+                    fmt_fixed(x.level, 2, 0),
+                    fmt_fixed(x.ljung_box, 0, 0)
+                )
+            })
+            .collect();
+        if !failing.is_empty() {
+            let _ = write!(s, " ({})", failing.join("; "));
         }
         s.push('\n');
     }
