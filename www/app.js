@@ -278,7 +278,6 @@ export async function start(view) {
   layoutPanels(state, opts);
   wire();
   if (!view.embed) renderExplain($('explain-body'), state.infos, state.presets);
-  $('explain').open = !view.embed && window.innerWidth >= 1000;
 
   await turn();
   let err = 'none';

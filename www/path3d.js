@@ -91,6 +91,8 @@ export class Path3D {
     let h = height ?? Math.round(Math.min(480, Math.max(260, w * 0.62)));
     // In an embed the path fits the frame below it (transport bar and key above).
     if (height === null && document.body.classList.contains('embed')) h = Math.max(200, Math.min(h, window.innerHeight - this.canvas.getBoundingClientRect().top - window.scrollY - 12));
+    // On a wide full page the first time plot (below the path) shows on the first screen too.
+    else if (height === null && window.innerWidth > 820) h = Math.max(260, Math.min(h, window.innerHeight - this.canvas.getBoundingClientRect().top - window.scrollY - 180));
     this.canvas.width = Math.round(w * dpr);
     this.canvas.height = Math.round(h * dpr);
     this.canvas.style.height = h + 'px';

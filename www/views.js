@@ -191,9 +191,9 @@ function keyItem(what) {
   const s = document.createElement('span');
   s.className = 'key-item';
   s.dataset.key = what;
-  if (what === 'truth') s.append(swatch(COLORS.truth, TRUTH_DASH), 'true (dashed, drawn on top)');
+  if (what === 'truth') s.append(swatch(COLORS.truth, TRUTH_DASH), 'true (dashed, on top)');
   else if (what === 'measured') s.append(swatch('rgb(120,130,140)'), 'measured (meas)');
-  else if (what === 'bound') s.append(swatch(BOUND.color, BOUND.dash), 'μ1: Theorem 1’s bound on ‖E‖ (dotted)');
+  else if (what === 'bound') s.append(swatch(BOUND.color, BOUND.dash), 'μ1: Theorem 1’s bound (dotted)');
   else if (what === 'time') s.append('time axes: t in s');
   else if (what === 'ghost') s.append(swatch('rgba(120,130,140,0.7)', [6, 4]), 'translucent: a case’s latest forecast');
   else s.append('per case: thick with dots, its forecast; thin dashed, with the true Θ; grey dash-dot, constant velocity');
