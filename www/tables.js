@@ -53,10 +53,10 @@ function table(caption, head, rows) {
 }
 
 /** What the Cramér–Rao column means, in one sentence (its header's tooltip and the table's note). */
-export const BOUND_MEANING = 'Cramér–Rao bound σₖ: the smallest 1-σ error any unbiased estimator could reach from this run’s measurements (each case its own sensors: q and q̇ for Case 1, q for Cases 2/3), in % like |Θ̃|; then, in parentheses, the estimate’s error in units of it, |Θ̃ₖ|/σₖ (green: within 3σ, amber: within 30σ).';
+export const BOUND_MEANING = 'Cramér–Rao bound σₖ: the smallest 1-σ error any unbiased estimator could reach from this run’s measurements (each case its own sensors: q and q̇ for Case 1, q for Cases 2/3), in % like |Θ̃|; then, in parentheses, the estimate’s error in units of it, |Θ̃ₖ|/σₖ (● within 3σ, ◐ within 30σ, ○ beyond).';
 
 /** What the family's bound columns mean (their headers' tooltip). */
-const FAMILY_BOUND_MEANING = 'Cramér–Rao bound σₖ of each run for the case’s sensors (1 σ, % like |Θ̃|), its median over the runs where θₖ is identifiable; and the estimate’s error in units of it, |Θ̃ₖ|/σₖ, median and worst (green: within 3σ, amber: within 30σ), as cloe family --crlb.';
+const FAMILY_BOUND_MEANING = 'Cramér–Rao bound σₖ of each run for the case’s sensors (1 σ, % like |Θ̃|), its median over the runs where θₖ is identifiable; and the estimate’s error in units of it, |Θ̃ₖ|/σₖ, median and worst (● within 3σ, ◐ within 30σ, ○ beyond), as cloe family --crlb.';
 
 /** Significant digits for a bound or an efficiency (they span many decades). */
 function sig(v) {
@@ -109,12 +109,13 @@ export function renderTables(root, report, { infos, labels, paper, isPaper, boun
   const cases = report.cases;
   const THETA = thetaNames(labels);
   const COORD = labels.coords.map((c) => c.name);
+  const UNITS = labels.coords.map((c) => c.unit);
   const figures = (c) => (isPaper ? infos.find((i) => i.number === c.case)?.paper ?? null : null);
   const bracket = (c, v) => (figures(c) ? ` [${v}]` : '');
   const shown = [
-    table2(report, { THETA, paper, isPaper, bound, figures, bracket }),
-    table3(cases, { COORD, isPaper, figures, bracket }),
-    truthTable(report, COORD),
+    table2(report, { THETA, paper, isPaper, bound, figures, bracket, infos }),
+    table3(cases, { COORD, UNITS, isPaper, figures, bracket }),
+    truthTable(report, COORD, UNITS),
     trackingTable(cases, THETA),
     forecastTable(cases),
     alarmTable(cases),
@@ -123,42 +124,64 @@ export function renderTables(root, report, { infos, labels, paper, isPaper, boun
   root.replaceChildren(...shown.filter(Boolean));
 }
 
+/** The SI unit of each θₖ (Θ's order: 1/m, A/m, 1/Ixx, 1/Iyy, 1/Izz, three inertia ratios, g). */
+export const THETA_UNITS = ['1/kg', '1/s', '1/(kg·m²)', '1/(kg·m²)', '1/(kg·m²)', '1 (ratio)', '1 (ratio)', '1 (ratio)', 'm/s²'];
+
+/** A cell of `text` with the paper's figure `paper` (' [v]', or '') under it. */
+function withPaper(text, paper, cls) {
+  const c = cell('td', text, cls);
+  if (paper) c.appendChild(cell('span', paper, 'paper'));
+  return c;
+}
+
+/** A diverged case's words: "diverged at t = T s" (the core's divergence time), or ''. */
+export const divergedAt = (c, digits = 3) => (c.diverged ? `diverged at t = ${c.divergence.time.toFixed(digits)} s` : '');
+
 /**
- * Table II: per parameter the truth, and per case θ̂, |Θ̃| % (the paper's in brackets) and the
- * Cramér–Rao column. `figures(c)`: the paper's figures of case `c` when shown, `bracket(c, v)`:
- * `v` in brackets when they are.
+ * Table II, one block per case (the blocks wrap to the width, so that no case needs
+ * sideways scrolling): per parameter its unit, the truth, θ̂, |Θ̃| % (the paper's in
+ * brackets) and the Cramér–Rao column. `figures(c)`: the paper's figures of case `c` when
+ * shown, `bracket(c, v)`: `v` in brackets when they are.
  */
-function table2(report, { THETA, paper, isPaper, bound, figures, bracket }) {
+function table2(report, { THETA, paper, isPaper, bound, figures, bracket, infos }) {
   const cases = report.cases;
-  const head = ['k', 'true'];
-  // A diverged case was stopped: its estimates are those at its divergence, said in its header.
-  const at = (c) => (c.diverged ? ` at t = ${c.divergence.time.toFixed(3)} s (diverged)` : '');
-  for (const c of cases) head.push(`Case ${c.case} θ̂${at(c)}`, '|Θ̃| %', { text: 'CR σ % (|Θ̃|/σ)', title: BOUND_MEANING });
-  const rows = THETA.map((name, k) => {
-    const truth = cases[0]?.theta_true[k] ?? paper.theta_true[k];
-    // A zero truth has no relative error: the core gives 100 × the absolute error (like the paper).
-    const r = [cell('th', truth === 0 ? `${name} (% = 100 × |θ̂ − θ|)` : name), cell('td', fmt(truth))];
-    for (const c of cases) {
+  const blocks = cases.map((c) => {
+    // A diverged case was stopped: its estimates are those at its divergence, said in its header.
+    const at = c.diverged ? ` at t = ${c.divergence.time.toFixed(3)} s (diverged)` : '';
+    const head = ['k', 'true', `Case ${c.case} θ̂${at}`, '|Θ̃| %', { text: 'CR σ % (|Θ̃|/σ)', title: BOUND_MEANING }];
+    const rows = THETA.map((name, k) => {
+      const truth = c.theta_true[k] ?? paper.theta_true[k];
+      const th = cell('th', truth === 0 ? `${name} ¹` : name);
+      th.appendChild(cell('small', ` ${THETA_UNITS[k] ?? ''}`, 'unit'));
       const p = figures(c)?.table2[k];
-      r.push(cell('td', fmt(c.theta_hat[k]) + bracket(c, p === undefined ? '' : fmt(p)), c.diverged ? 'poor' : undefined));
       const e = c.theta_err_pct[k];
-      r.push(cell('td', e.toFixed(2) + bracket(c, p === undefined ? '' : pct(paper.theta_true[k], p).toFixed(2)), e < 1 ? 'good' : e < 10 ? 'fair' : 'poor'));
-      r.push(boundCell(bound, report, c, k));
-    }
-    return r;
+      return [th, cell('td', fmt(truth)),
+        withPaper(fmt(c.theta_hat[k]), bracket(c, p === undefined ? '' : fmt(p)), c.diverged ? 'poor' : undefined),
+        withPaper(e.toFixed(2), bracket(c, p === undefined ? '' : pct(paper.theta_true[k], p).toFixed(2)), e < 1 ? 'good' : e < 10 ? 'fair' : 'poor'),
+        boundCell(bound, report, c, k)];
+    });
+    const name = infos.find((i) => i.number === c.case)?.name ?? '';
+    const status = c.diverged ? ` — ${divergedAt(c)}: its estimates there, not final` : '';
+    const block = table(`Case ${c.case} ${name}${status}`, head, rows);
+    if (c.diverged) block.classList.add('diverged');
+    return block;
   });
+  const box = document.createElement('div');
+  box.id = 'table2';
   const stopped = cases.some((c) => c.diverged) ? ' (a diverged case: at its divergence)' : '';
-  return table(`Table II: estimates at t = ${report.time.toFixed(2)} s${stopped}; |Θ̃| % = 100·|θ̂ − θ|/|θ|${isPaper ? ' (paper in brackets)' : ''}; CR σ: the Cramér–Rao bound`, head, rows);
+  const title = cell('p', `Table II: estimates at t = ${report.time.toFixed(2)} s${stopped}; |Θ̃| % = 100·|θ̂ − θ|/|θ|${isPaper ? ' (paper in brackets)' : ''}; CR σ: the Cramér–Rao bound. Units per row; ¹ a zero truth: % = 100 × |θ̂ − θ|.`, 'table2-title');
+  box.append(title, ...blocks);
+  return box;
 }
 
 /** Table III: per coordinate each case's mean |q measured − w| (the paper's in brackets). */
-function table3(cases, { COORD, isPaper, figures, bracket }) {
+function table3(cases, { COORD, UNITS, isPaper, figures, bracket }) {
   const head = ['ē', ...cases.map((c) => `Case ${c.case}`)];
   const rows = COORD.map((n, i) => [
-    cell('th', `e${i + 1} ${n}`),
+    cell('th', `e${i + 1} ${n} (${UNITS[i]})`),
     ...cases.map((c) => cell('td', c.mean_abs_error[i].toFixed(4) + bracket(c, figures(c)?.table3[i].toFixed(4)))),
   ]);
-  return table(`Table III: mean |q measured − w|${isPaper ? ' (paper in brackets)' : ''}`, head, rows);
+  return table(`Table III: mean |q measured − w| in m (x, y, z) and rad (φ, θ, ψ)${isPaper ? ' (paper in brackets)' : ''}`, head, rows);
 }
 
 /**
@@ -167,19 +190,19 @@ function table3(cases, { COORD, isPaper, figures, bracket }) {
  * at t ≥ horizon/2: past the initial transient; '–' until the run gets there or for a case
  * stopped before it).
  */
-function truthTable(report, COORD) {
+function truthTable(report, COORD, UNITS) {
   const cases = report.cases;
   const half = report.horizon / 2;
   const ratioCell = (rms, a) => cell('td', `${rms.toFixed(4)} (${a == null ? 'n/a' : a.toFixed(3)})`, a == null ? '' : a < 1 ? 'good' : 'poor');
   const head = ['RMS(w − q true)', 'noise RMS', ...cases.map((c) => `Case ${c.case} (ratio)`),
     ...cases.map((c) => ({ text: `Case ${c.case}, t ≥ ${+half.toFixed(2)} s`, title: 'The same over the second half of the run (t ≥ horizon/2), past the initial transient' }))];
   const rows = COORD.map((n, i) => [
-    cell('th', n),
+    cell('th', `${n} (${UNITS[i]})`),
     cell('td', (cases[0]?.rms_noise[i] ?? 0).toFixed(4)),
     ...cases.map((c) => ratioCell(c.rms_error_vs_truth[i], c.noise_attenuation[i])),
     ...cases.map((c) => (c.samples_late > 0 ? ratioCell(c.rms_error_vs_truth_late[i], c.noise_attenuation_late[i]) : cell('td', '–'))),
   ]);
-  return table('Against the true state; ratio < 1: the model beats the sensors', head, rows);
+  return table('Against the true state: RMS in m (x, y, z) and rad (φ, θ, ψ); ratio (dimensionless) < 1: the model beats the sensors', head, rows);
 }
 
 /** The persistent excitation (the paper's Lemma 1) of the cases that report it, or null. */
@@ -196,7 +219,7 @@ function excitationTable(cases, THETA) {
     }),
   ]);
   rows.push([cell('th', 'cond(Sₙ)'), ...ex.map((c) => cell('td', c.excitation.condition == null ? '∞' : c.excitation.condition.toExponential(2)))]);
-  return table(`Persistent excitation (the paper’s Lemma 1), window ending at t = ${ex[0].excitation.t_end.toFixed(0)} s: e-folds Γₖ·Sₖₖ·(1 − R²ₖ) per window, (1 − R²ₖ) in brackets, ✓ = excited (≥ 1 e-fold)`, head, rows);
+  return table(`Persistent excitation (the paper’s Lemma 1), window ending at t = ${ex[0].excitation.t_end.toFixed(0)} s: e-folds Γₖ·Sₖₖ·(1 − R²ₖ) per window (dimensionless), (1 − R²ₖ) in brackets, ✓ = excited (≥ 1 e-fold)`, head, rows);
 }
 
 /** The forecasts' scores (scenario `forecast`) per case and horizon, or null without forecasts. */
@@ -216,7 +239,7 @@ function forecastTable(cases) {
 function alarmTable(cases) {
   const al = cases.filter((c) => c.alarm);
   if (!al.length) return null;
-  return table('Intent-change alarm (scenario “alarm”): alarms on each case’s output error',
+  return table('Intent-change alarm (scenario “alarm”): alarms on each case’s output error; times in s, the monitored time in h',
     ['case', 'alarms', 'switch at (s)', 'detection delay (s)', 'false alarms', 'monitored (h)'],
     al.map((c) => [cell('th', `Case ${c.case}`), cell('td', String(c.alarm.times.length)),
       cell('td', c.alarm.switch_at == null ? '–' : String(c.alarm.switch_at)),
@@ -251,7 +274,7 @@ function trackingTable(cases, THETA) {
     }
   }
   if (!rows.length) return null;
-  return table(`Tracking of the drone’s parameter changes (plant.events): per event, case and changed parameter, the time from the event’s end until θ̂ is back within ${RECOVERY_BAND_PCT} % of the new truth and stays there (to the next event or the end of the run), the peak error and the error integrated over that window`,
+  return table(`Tracking of the drone’s parameter changes (plant.events): per event, case and changed parameter, the time from the event’s end until θ̂ is back within ${RECOVERY_BAND_PCT} % of the new truth and stays there (to the next event or the end of the run), the peak error and the error integrated over that window; times in s, errors in % of the truth`,
     ['event', 'case', 'θ', 'truth before → after', 'recovery (s)', 'peak error %', '∫ error (%·s)'], rows);
 }
 

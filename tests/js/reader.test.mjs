@@ -68,3 +68,82 @@ test('first sight at 1400×900: the 3-D path and a time plot on the first screen
   assert.deepEqual(problems, []);
   await page.close();
 });
+
+// ---------------------------------------------------------------- colour checks
+
+const channel = (c) => (c <= 0.04045 ? c / 12.92 : ((c + 0.055) / 1.055) ** 2.4);
+/** `rgb(r, g, b)` or `#rrggbb` as linear RGB in [0, 1]. */
+function linear(css) {
+  const m = /^#([0-9a-f]{6})$/i.exec(css);
+  const v = m ? [0, 2, 4].map((i) => parseInt(m[1].slice(i, i + 2), 16)) : css.match(/[\d.]+/g).slice(0, 3).map(Number);
+  return v.map((x) => channel(x / 255));
+}
+const luminance = ([r, g, b]) => 0.2126 * r + 0.7152 * g + 0.0722 * b;
+/** WCAG contrast ratio of two CSS colours. */
+export function contrast(a, b) {
+  const [x, y] = [luminance(linear(a)), luminance(linear(b))];
+  return (Math.max(x, y) + 0.05) / (Math.min(x, y) + 0.05);
+}
+/** Machado, Oliveira and Fernandes (2009), severity 1, on linear RGB. */
+const CVD = {
+  protanopia: [[0.152286, 1.052583, -0.204868], [0.114503, 0.786281, 0.099216], [-0.003882, -0.048116, 1.051998]],
+  deuteranopia: [[0.367322, 0.860646, -0.227968], [0.280085, 0.672501, 0.047413], [-0.011820, 0.042940, 0.968881]],
+  tritanopia: [[1.255528, -0.076749, -0.178779], [-0.078411, 0.930809, 0.147602], [0.004733, 0.691367, 0.303900]],
+};
+function lab([r, g, b]) {
+  const f = (t) => (t > 0.008856 ? Math.cbrt(t) : 7.787 * t + 16 / 116);
+  const X = (0.4124 * r + 0.3576 * g + 0.1805 * b) / 0.95047;
+  const Y = 0.2126 * r + 0.7152 * g + 0.0722 * b;
+  const Z = (0.0193 * r + 0.1192 * g + 0.9505 * b) / 1.08883;
+  return [116 * f(Y) - 16, 500 * (f(X) - f(Y)), 200 * (f(Y) - f(Z))];
+}
+/** The smallest CIELAB distance between two of `colours`, as seen with `matrix` (none: normal vision). */
+function closest(colours, matrix) {
+  const seen = colours.map((c) => {
+    const l = linear(c);
+    return lab(matrix ? matrix.map((row) => Math.min(1, Math.max(0, row[0] * l[0] + row[1] * l[1] + row[2] * l[2]))) : l);
+  });
+  let min = Infinity;
+  for (let i = 0; i < seen.length; i++) for (let j = i + 1; j < seen.length; j++) min = Math.min(min, Math.hypot(...seen[i].map((v, k) => v - seen[j][k])));
+  return min;
+}
+
+test('Table II fits 1400 px with no sideways scrolling; a legend of the thresholds, marks besides colours, a colour-blind-safe palette, units, why the paper differs', async () => {
+  // compare: five cases, the widest Table II.
+  const { page, problems } = await open(`?preset=compare#s=${encodeURIComponent(JSON.stringify({ horizon: 10 }))}`);
+  await page.waitForFunction(() => document.body.dataset.bound !== 'computing', null, { timeout: 60000 });
+  const boxes = await page.$$eval('#table2, #table2 .table-wrap, #tables', (es) => es.map((e) => ({ id: e.id || e.getAttribute('aria-label'), scroll: e.scrollWidth, client: e.clientWidth })));
+  assert.ok(boxes.length >= 7, JSON.stringify(boxes));
+  for (const b of boxes) assert.ok(b.scroll <= b.client, `${b.id}: ${b.scroll} px wide in a ${b.client} px box`);
+  // The legend states the thresholds; each status has its own mark as well as its colour.
+  const legend = await page.textContent('#tables-legend');
+  assert.match(legend, /under 1 %/);
+  assert.match(legend, /under 10 %/);
+  const marks = await page.$$eval('#tables-legend span', (ss) => ss.map((s) => ({ cls: s.className, mark: getComputedStyle(s, '::before').content, color: getComputedStyle(s).color })));
+  assert.deepEqual(marks.map((m) => m.cls), ['good', 'fair', 'poor']);
+  assert.equal(new Set(marks.map((m) => m.mark)).size, 3, JSON.stringify(marks));
+  for (const m of marks) assert.ok(m.mark !== 'none' && m.mark.length > 2, JSON.stringify(m));
+  const unmarked = await page.$$eval('#tables td.good, #tables td.fair, #tables td.poor', (ts) => ts.filter((t) => ['none', 'normal', ''].includes(getComputedStyle(t, '::before').content)).length);
+  assert.equal(unmarked, 0, 'a status cell without its mark');
+  // The palette: apart under each colour-vision deficiency, readable on the panel.
+  const colours = marks.map((m) => m.color);
+  const bg = await page.evaluate(() => getComputedStyle(document.getElementById('panel-tables')).backgroundColor);
+  for (const [name, matrix] of [['normal vision', null], ...Object.entries(CVD)]) {
+    const d = closest(colours, matrix);
+    assert.ok(d >= 20, `${name}: two status colours ${d.toFixed(1)} apart in CIELAB (${colours.join(', ')})`);
+  }
+  for (const c of colours) assert.ok(contrast(c, bg) >= 4.5, `${c} on ${bg}: ${contrast(c, bg).toFixed(2)}:1`);
+  // Every table states its units: Table II per row, the others in their caption.
+  const units = await page.$$eval('#table2 tbody th', (ths) => ths.map((th) => th.querySelector('.unit')?.textContent.trim() ?? ''));
+  assert.equal(units.length, 9 * 5);
+  assert.ok(units.every((u) => u.length > 0), JSON.stringify(units));
+  const captions = await page.$$eval('#tables table', (ts) => ts.filter((t) => !t.closest('#table2')).map((t) => t.caption.textContent));
+  assert.ok(captions.length >= 3, JSON.stringify(captions));
+  for (const c of captions) assert.match(c, / in m |\(m\)|dimensionless|in s\b/, `a table without units: ${c}`);
+  // Why the live figures differ from the paper's, linked to the interpretation choices.
+  assert.match(await page.textContent('#tables-why'), /differ from the paper/);
+  assert.equal(await page.getAttribute('#tables-why a', 'href'), 'docs/interpretation.html');
+  await page.locator('#panel-tables').screenshot({ path: path.join(shots, 'reader-tables.png') });
+  assert.deepEqual(problems, []);
+  await page.close();
+});
