@@ -23,6 +23,9 @@ function download(name, type, text) {
 export function downloadCsv(page) {
   const { state } = page;
   const pg = state.pg;
+  // A diverged case's columns are empty from its divergence on: said beside the download.
+  const stopped = (state.report?.cases ?? []).filter((c) => c.diverged);
+  if (stopped.length) views.showMessage(state, `In the CSV, ${stopped.map((c) => `Case ${c.case}'s columns end at t = ${c.divergence.time.toFixed(3)} s, where it diverged`).join('; ')} (empty cells after).`);
   // After Pause or Step the main-thread run is not at the horizon: say the file is partial.
   if (state.source === 'pg' && pg.stepsTaken() > 0 && !pg.done()) {
     views.showMessage(state, `The CSV holds the run up to t = ${pg.time().toFixed(2)} s of ${state.scenario.horizon} s (paused): partial. Run to end first for the whole run.`);
@@ -39,7 +42,10 @@ export function downloadCsv(page) {
 /** The JSON button: the scenario and the report of the whole run. */
 export function downloadJson(page) {
   const pg = page.runner.finished();
-  download('cloe-run.json', 'application/json', JSON.stringify({ scenario: pg.scenario(), report: pg.report() }, null, 2));
+  const report = pg.report();
+  // Each case's status in words beside the report (`cloe run --json`'s, unchanged).
+  const status = Object.fromEntries(report.cases.map((c) => [`case${c.case}`, c.diverged ? `diverged at t = ${c.divergence.time.toFixed(3)} s and was stopped: ${c.divergence.reason}` : `ran to t = ${report.time.toFixed(3)} s`]));
+  download('cloe-run.json', 'application/json', JSON.stringify({ scenario: pg.scenario(), status, report }, null, 2));
 }
 
 /**

@@ -85,7 +85,12 @@ export class TimePlot {
           dash: s.dash,
           points: s.points ? { show: true, size: 6, fill: s.color } : { show: false },
           spanGaps: false,
-          value: (u, v, si, idx) => { const x = idx == null ? lastValue(u, si) : v; return x == null ? '–' : fmt(x); },
+          value: (u, v, si, idx) => {
+            // Away from the plot: the end of the run, or when the series' case diverged.
+            if (idx == null && this.stopped[si - 1] != null) return `diverged at t = ${this.stopped[si - 1].toFixed(2)} s`;
+            const x = idx == null ? lastValue(u, si) : v;
+            return x == null ? '–' : fmt(x);
+          },
         })),
       ],
     };
@@ -95,6 +100,8 @@ export class TimePlot {
     this.chart = null;
     /** Series shown or hidden before the chart was made: index → shown. */
     this.shows = new Map();
+    /** Per series (0-based, as `series`): the time its case diverged (s), or null. */
+    this.stopped = [];
   }
 
   /** The uPlot chart (made now if it was not yet). */
@@ -128,7 +135,12 @@ export class TimePlot {
     if (this.u.series[i] && this.u.series[i].show !== on) this.u.setSeries(i, { show: on });
   }
 
-  setData(t, arrays) {
+  /**
+   * The series' data; `stopped[i]` (optional) is the time series `i`'s case diverged (its
+   * legend says so instead of showing its last value as if final), or null.
+   */
+  setData(t, arrays, stopped = []) {
+    this.stopped = stopped;
     this.u.setData([t, ...arrays]);
   }
 

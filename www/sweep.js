@@ -28,6 +28,8 @@ export function setupSweep(state) {
     }
     const seeds = Array.from({ length: n }, (_, i) => first + i);
     let done = 0;
+    /** case → seed → the time it diverged (s), from each seed's report. */
+    const divergences = {};
     const t0 = performance.now();
     const { labels } = state;
     const worker = new Worker(new URL('./sweep-worker.js', import.meta.url), { type: 'module' });
@@ -40,9 +42,10 @@ export function setupSweep(state) {
     worker.onmessage = ({ data }) => {
       if (data.type === 'seed') {
         done += 1;
+        for (const c of data.report?.cases ?? []) if (c.diverged) (divergences[c.case] ??= {})[data.seed] = c.divergence.time;
         $('sweep-progress').value = done / n;
         $('sweep-status').textContent = `${done}/${n} seeds`;
-        renderSweep($('sweep-table'), data.stats, labels);
+        renderSweep($('sweep-table'), data.stats, labels, divergences);
       } else if (data.type === 'done') {
         stop(`${n} seeds in ${((performance.now() - t0) / 1000).toFixed(1)} s`);
         document.body.dataset.sweep = 'done';

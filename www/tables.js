@@ -176,7 +176,7 @@ function table2(report, { THETA, paper, isPaper, bound, figures, bracket, infos 
 
 /** Table III: per coordinate each case's mean |q measured − w| (the paper's in brackets). */
 function table3(cases, { COORD, UNITS, isPaper, figures, bracket }) {
-  const head = ['ē', ...cases.map((c) => `Case ${c.case}`)];
+  const head = ['ē', ...cases.map((c) => (c.diverged ? `Case ${c.case} (${divergedAt(c)})` : `Case ${c.case}`))];
   const rows = COORD.map((n, i) => [
     cell('th', `e${i + 1} ${n} (${UNITS[i]})`),
     ...cases.map((c) => cell('td', c.mean_abs_error[i].toFixed(4) + bracket(c, figures(c)?.table3[i].toFixed(4)))),
@@ -194,7 +194,7 @@ function truthTable(report, COORD, UNITS) {
   const cases = report.cases;
   const half = report.horizon / 2;
   const ratioCell = (rms, a) => cell('td', `${rms.toFixed(4)} (${a == null ? 'n/a' : a.toFixed(3)})`, a == null ? '' : a < 1 ? 'good' : 'poor');
-  const head = ['RMS(w − q true)', 'noise RMS', ...cases.map((c) => `Case ${c.case} (ratio)`),
+  const head = ['RMS(w − q true)', 'noise RMS', ...cases.map((c) => `Case ${c.case} (ratio${c.diverged ? `; ${divergedAt(c)}` : ''})`),
     ...cases.map((c) => ({ text: `Case ${c.case}, t ≥ ${+half.toFixed(2)} s`, title: 'The same over the second half of the run (t ≥ horizon/2), past the initial transient' }))];
   const rows = COORD.map((n, i) => [
     cell('th', `${n} (${UNITS[i]})`),
@@ -283,7 +283,7 @@ function trackingTable(cases, THETA) {
  * `{ seeds, cases: [{ case, seeds, diverged_seeds, theta_err_pct: [{ mean, sd, min, max,
  * worst_seed }] }] }`), or nothing for `null`. Only formatting here.
  */
-export function renderSweep(root, stats, labels) {
+export function renderSweep(root, stats, labels, divergences = {}) {
   if (!stats || !stats.seeds.length) {
     root.replaceChildren();
     return;
@@ -298,7 +298,9 @@ export function renderSweep(root, stats, labels) {
       return [cell('th', name), cell('td', `${st.mean.toFixed(2)} ± ${st.sd.toFixed(2)}`, st.mean < 1 ? 'good' : st.mean < 10 ? 'fair' : 'poor'),
         cell('td', st.max.toFixed(2)), cell('td', String(st.worst_seed))];
     });
-    const diverged = c.diverged_seeds.length ? ` (diverged: ${c.diverged_seeds.join(', ')})` : '';
+    // Each diverged seed with the time it diverged (`divergences[case][seed]`, from its report).
+    const when = (seed) => (divergences[c.case]?.[seed] == null ? `seed ${seed}` : `seed ${seed} diverged at t = ${divergences[c.case][seed].toFixed(3)} s`);
+    const diverged = c.diverged_seeds.length ? ` (${c.diverged_seeds.map(when).join('; ')}; left out)` : '';
     return table(`Case ${c.case}: |Θ̃ₖ| % over ${c.seeds} seeds${diverged}`, ['θ', 'mean ± sd', 'worst', 'seed'], rows);
   });
   root.replaceChildren(...tables);

@@ -312,6 +312,19 @@ export async function drawSliced(state) {
   }
 }
 
+/**
+ * Per enabled case, the time it diverged (the run's report), once the display has reached it
+ * (a run drawn as it progresses, or an embed's playhead, may be before it), else null.
+ */
+function stoppedAt(state) {
+  const { store } = state;
+  const now = store.n ? store.t[store.n - 1] : -Infinity;
+  return state.cases.map((num) => {
+    const r = state.report?.cases.find((x) => x.case === num);
+    return r?.diverged && r.divergence.time <= now + 1e-9 ? r.divergence.time : null;
+  });
+}
+
 /** What `drawAll` does, as one function per chart (and one for the rest). */
 function drawJobs(state) {
   const { store, plots } = state;
@@ -320,23 +333,24 @@ function drawJobs(state) {
   const t = store.t;
   const ncases = state.cases.length;
   const cols = (f) => Array.from({ length: ncases }, (_, c) => f(c));
+  const at = stoppedAt(state);
   const jobs = [];
   if (visible(state, 'states')) {
-    plots.states.forEach((p, i) => jobs.push(() => p.setData(t, [store.y[i], ...cols((c) => padded(store.w[c][i], n)), store.q[i]])));
+    plots.states.forEach((p, i) => jobs.push(() => p.setData(t, [store.y[i], ...cols((c) => padded(store.w[c][i], n)), store.q[i]], [null, ...at, null])));
   }
   if (visible(state, 'theta')) {
     // The truth: Θ(t) when the drone's parameters change (plant.events), else the constant.
     const truth = (k) => (store.thetaTrue?.[k]?.length ? padded(store.thetaTrue[k], n) : new Array(n).fill(state.theta[k]));
-    plots.theta.forEach((p, k) => jobs.push(() => p.setData(t, [...cols((c) => padded(store.thetaHat[c][k], n)), truth(k)])));
+    plots.theta.forEach((p, k) => jobs.push(() => p.setData(t, [...cols((c) => padded(store.thetaHat[c][k], n)), truth(k)], [...at, null])));
   }
   if (visible(state, 'errors')) {
-    jobs.push(() => plots.errors[0].setData(t, errorNorms(store, 0)), () => plots.errors[1].setData(t, errorNorms(store, 3)));
+    jobs.push(() => plots.errors[0].setData(t, errorNorms(store, 0), at), () => plots.errors[1].setData(t, errorNorms(store, 3), at));
     const positive = (a) => padded(Array.prototype.map.call(a, (v) => (v > 0 ? v : null)), n);
     plots.bounds.forEach((num, b) => jobs.push(() => {
-      const theory = store.theory[state.cases.indexOf(num)];
-      plots.errors[2 + b].setData(t, [positive(theory.E_norm), positive(theory.mu1)]);
+      const c = state.cases.indexOf(num);
+      plots.errors[2 + b].setData(t, [positive(store.theory[c].E_norm), positive(store.theory[c].mu1)], [at[c], null]);
     }));
-    jobs.push(() => plots.errors[2 + plots.bounds.length].setData(t, cols((c) => positive(store.theory[c].lyapunov))));
+    jobs.push(() => plots.errors[2 + plots.bounds.length].setData(t, cols((c) => positive(store.theory[c].lyapunov)), at));
   }
   if (visible(state, 'forecast')) jobs.push(() => drawForecast(state));
   jobs.push(() => drawPath(state), () => drawReport(state));

@@ -147,3 +147,58 @@ test('Table II fits 1400 px with no sideways scrolling; a legend of the threshol
   assert.deepEqual(problems, []);
   await page.close();
 });
+
+/** The legend values of case label `label` in every chart on display (uPlot's legend rows). */
+const legendValues = (page, label) => page.$$eval('#views .plot', (plots, l) => plots.filter((p) => p.offsetParent !== null).flatMap((p) => [...p.querySelectorAll('.u-legend tr.u-series')]
+  .filter((r) => r.querySelector('th')?.textContent.trim() === l).map((r) => r.querySelector('td')?.textContent ?? '')), label);
+
+/** The blob the page hands to a download when `button` is clicked, as text. */
+const downloaded = (page, button) => page.evaluate((id) => new Promise((resolve) => {
+  const orig = URL.createObjectURL;
+  URL.createObjectURL = (blob) => { blob.text().then(resolve); URL.createObjectURL = orig; return orig(blob); };
+  document.getElementById(id).click();
+}), button);
+
+test('intent: Case 1’s divergence is said in its legends, Table II and III, the JSON and CSV downloads and the sweep, not shown as final values', async () => {
+  const { page, problems } = await open('?preset=intent');
+  const msg = await page.textContent('#messages');
+  const m = /Case 1 physics diverged at t = (\d+\.\d{3}) s/.exec(msg);
+  assert.ok(m, msg);
+  const T = Number(m[1]);
+  // Every chart's legend of Case 1 says it diverged, at its time; Case 2's shows its value.
+  const c1 = await legendValues(page, 'C1');
+  assert.ok(c1.length >= 6 + 9 + 3, `C1 legends: ${c1.length}`);
+  for (const v of c1) assert.equal(v, `diverged at t = ${T.toFixed(2)} s`);
+  const c2 = await legendValues(page, 'C2');
+  assert.ok(c2.length > 0 && c2.every((v) => /^-?\d/.test(v)), JSON.stringify(c2));
+  // Table II (the block's caption and its θ̂ header), Table III and the truth table.
+  const captions = await page.$$eval('#table2 caption', (cs) => cs.map((c) => c.textContent));
+  assert.match(captions[0], new RegExp(`^Case 1 physics — diverged at t = ${m[1]} s`));
+  assert.doesNotMatch(captions[1], /diverged/);
+  const heads = await page.$$eval('#tables thead th', (ths) => ths.map((t) => t.textContent));
+  assert.ok(heads.includes(`Case 1 θ̂ at t = ${m[1]} s (diverged)`), JSON.stringify(heads));
+  assert.ok(heads.includes(`Case 1 (diverged at t = ${m[1]} s)`), 'Table III');
+  assert.ok(heads.includes(`Case 1 (ratio; diverged at t = ${m[1]} s)`), 'the truth table');
+  // The downloads: the JSON's status per case, a message beside the CSV.
+  const json = JSON.parse(await downloaded(page, 'btn-json'));
+  assert.match(json.status.case1, new RegExp(`^diverged at t = ${m[1]} s`));
+  assert.match(json.status.case2, /^ran to t = 100\.000 s/);
+  assert.equal(json.report.cases[0].divergence.time, T);
+  await downloaded(page, 'btn-csv');
+  await page.waitForFunction(() => /CSV, Case 1's columns end at t = /.test(document.getElementById('messages').textContent));
+  // The sweep: the diverged seed with its time.
+  await page.fill('#sweep-n', '2');
+  await page.click('#btn-sweep');
+  await page.waitForFunction(() => document.body.dataset.sweep === 'done', null, { timeout: 120000 });
+  const sweep = await page.$$eval('#sweep-table caption', (cs) => cs.map((c) => c.textContent));
+  assert.match(sweep[0], new RegExp(`seed 1 diverged at t = ${m[1]} s`));
+  // Drawn as it runs: back at t = 0 and one step on, nothing has diverged yet, whatever the
+  // end of the last run was.
+  await page.click('#btn-reset');
+  await page.click('#btn-step');
+  const early = await legendValues(page, 'C1');
+  assert.ok(early.length > 0 && early.every((v) => /^-?\d/.test(v)), JSON.stringify(early.slice(0, 3)));
+  assert.doesNotMatch(await page.textContent('#tables'), /diverged/);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
