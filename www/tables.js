@@ -341,7 +341,8 @@ export function renderFamily(root, stats, labels, infos) {
       return [cell('th', name), cell('td', st.median.toFixed(2), st.median < 1 ? 'good' : st.median < 10 ? 'fair' : 'poor'),
         cell('td', st.worst.toFixed(2), st.worst < 1 ? 'good' : st.worst < 10 ? 'fair' : 'poor'), cell('td', run(st.worst_run)), ...boundCells(k)];
     });
-    const div = c.diverged.length ? `; diverged ${c.diverged.length} (${c.diverged.map(run).join('; ')}), left out` : '; none diverged';
+    const at = (r, i) => (c.diverged_at?.[i] == null ? run(r) : `${run(r)} diverged at t = ${c.diverged_at[i].toFixed(3)} s`);
+    const div = c.diverged.length ? `; diverged ${c.diverged.length} (${c.diverged.map(at).join('; ')}), left out` : '; none diverged';
     const head = ['θ', 'median', 'worst', 'worst run'];
     if (withBound) {
       head.push({ text: 'bound σ % median', title: FAMILY_BOUND_MEANING }, { text: '|Θ̃|/σ median', title: FAMILY_BOUND_MEANING }, { text: '|Θ̃|/σ worst', title: FAMILY_BOUND_MEANING });

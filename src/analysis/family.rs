@@ -154,6 +154,8 @@ pub struct CaseFamily {
     pub runs: usize,
     /// (member, seed) of the runs where this case diverged (left out of the statistics).
     pub diverged: Vec<(usize, u64)>,
+    /// The time each of those runs diverged at (s), in the order of `diverged`.
+    pub diverged_at: Vec<f64>,
     /// |Θ̃_k| in % (Table II's measure), per parameter.
     pub theta_err_pct: Vec<Spread>,
     /// The parameters the case holds at the prior (θ9 = g when it knows gravity; its bound
@@ -292,6 +294,11 @@ pub fn aggregate(
                     .iter()
                     .filter(|r| r.1.cases[c].diverged)
                     .map(|r| r.0)
+                    .collect(),
+                diverged_at: results
+                    .iter()
+                    .filter(|r| r.1.cases[c].diverged)
+                    .map(|r| r.1.cases[c].divergence.as_ref().map_or(f64::NAN, |d| d.time))
                     .collect(),
                 theta_err_pct: spreads(&ok, |r| r.cases[c].theta_err_pct.map(Some)),
                 held: results[0].1.cases[c].held,
