@@ -8,7 +8,7 @@
 import * as core from './core.js';
 import { createState, registerPageState, presetButtons, scenarioWith } from './state.js';
 import { Runner } from './runner.js';
-import { readUrl, readPreset, readEmbedOptions, startTime, overlay, sameValue, PLOTS } from './url.js';
+import { readUrl, readPreset, readEmbedOptions, startTime, overlay, sameValue, nearest, PLOTS } from './url.js';
 import { setupCopyLink, setupEmbed } from './share.js';
 import { setupSweep } from './sweep.js';
 import { setupFamily } from './family.js';
@@ -114,6 +114,8 @@ async function finishEmbed() {
 
 /** One button per preset (`state.presets`), each applying its preset. */
 function wirePresets() {
+  // The phone's cue that the strip scrolls names how many there are.
+  $('presets-label').dataset.count = String(state.presets.length);
   for (const p of state.presets) {
     const b = document.createElement('button');
     b.type = 'button';
@@ -135,6 +137,7 @@ function wireTransport() {
   $('btn-step').addEventListener('click', () => runner.step(0.1));
   $('btn-reset').addEventListener('click', () => (state.view.embed ? (playback.pause(), playback.seek(0)) : runner.reset()));
   $('btn-stop').addEventListener('click', () => runner.stop());
+  wireDefaults();
   $('btn-end').addEventListener('click', () => {
     if (state.view.embed && playback.full) {
       playback.pause();
@@ -148,6 +151,19 @@ function wireTransport() {
     e.preventDefault();
     togglePlay();
   });
+}
+
+/**
+ * "Reset to defaults": the scenario of the preset nearest to the one on display (as `cloe
+ * defaults --preset NAME` prints it), its name in the button's tooltip.
+ */
+function wireDefaults() {
+  const b = $('btn-defaults');
+  const target = () => nearest(state.scenario, Object.fromEntries(state.presets.map((p) => [p.id, JSON.parse(p.json)])))?.id ?? 'paper';
+  const name = () => { b.title = `Reset to the defaults of the preset “${target()}” (as cloe defaults --preset ${target()} prints them)`; };
+  b.addEventListener('pointerenter', name);
+  b.addEventListener('focus', name);
+  b.addEventListener('click', () => page.apply(core.preset(target()), { push: true }));
 }
 
 /** An embed shows its finished run up to the playhead `time` (s). */
@@ -164,8 +180,22 @@ function showClock(time) {
   $('progress').value = h > 0 ? time / h : 1;
 }
 
+/**
+ * The phone's jump links scroll to their part without touching the URL's hash, which holds
+ * the scenario.
+ */
+function wireJumps() {
+  for (const a of document.querySelectorAll('#jump a[data-jump]')) {
+    a.addEventListener('click', (e) => {
+      e.preventDefault();
+      $(a.dataset.jump).scrollIntoView({ block: 'start' });
+    });
+  }
+}
+
 function wire() {
   wirePresets();
+  wireJumps();
   wireTransport();
   // Exports need the full run in this thread: after a worker run, it is finished here first.
   $('btn-csv').addEventListener('click', () => downloadCsv(page));
@@ -183,6 +213,7 @@ function wire() {
   });
   $('btn-view-3d').addEventListener('click', () => state.path?.look(-50, 25));
   $('btn-view-top').addEventListener('click', () => state.path?.look(0, 89));
+  $('btn-path-png').addEventListener('click', () => state.path && import('./snapshot.js').then((m) => m.savePath(state.path)));
   setupEmbed($('btn-embed'), $('embed-dialog'), () => state);
   setupSweep(state);
   setupFamily(state);

@@ -61,6 +61,17 @@ export class TimePlot {
     this.wrap.setAttribute('role', 'figure');
     this.wrap.setAttribute('aria-label', x.name === 't' ? `${title}: chart over time t; its legend lists the values at the end of the run` : `${title}: chart against ${x.name}; its legend lists the values at the largest ${x.name}`);
     container.appendChild(this.wrap);
+    // The full page's download of the chart as a PNG image (snapshot.js, loaded on first use).
+    if (!compact) {
+      const png = document.createElement('button');
+      png.type = 'button';
+      png.className = 'small plot-png';
+      png.textContent = 'PNG';
+      png.title = `Download “${title}” as a PNG image (2×)`;
+      png.setAttribute('aria-label', `Download ${title} as PNG`);
+      png.addEventListener('click', () => import('./snapshot.js').then((m) => m.savePlot(this, title)));
+      this.wrap.appendChild(png);
+    }
     this.series = series;
     this.compact = compact;
     const opts = {

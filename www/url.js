@@ -154,6 +154,21 @@ export function diff(base, s) {
 }
 
 /**
+ * The preset (of `presets`, `{ id: scenario }`) that `scenario` differs least from and that
+ * can carry the difference, as `{ id, d }` (`d`: the differing fields), or null.
+ */
+export function nearest(scenario, presets) {
+  let best = null;
+  for (const [id, p] of Object.entries(presets)) {
+    const d = diff(p, scenario);
+    if (!carries(p, d, scenario)) continue;
+    const len = JSON.stringify(d).length;
+    if (!best || len < best.len) best = { id, d, len };
+  }
+  return best;
+}
+
+/**
  * The shortest share link for `scenario`: the preset (of `presets`, `{ id: scenario }`)
  * it differs least from, as `?preset=ID`, and only the differing fields in `#s=` (a preset
  * with a field the scenario lacks cannot carry it: the whole scenario, no preset). `query`
@@ -164,13 +179,7 @@ export function diff(base, s) {
  * @param {URLSearchParams} [query]
  */
 export function shortLink(base, scenario, presets, query = new URLSearchParams()) {
-  let best = null;
-  for (const [id, p] of Object.entries(presets)) {
-    const d = diff(p, scenario);
-    if (!carries(p, d, scenario)) continue;
-    const len = JSON.stringify(d).length;
-    if (!best || len < best.len) best = { id, d, len };
-  }
+  const best = nearest(scenario, presets);
   const q = new URLSearchParams(query);
   q.delete('preset');
   if (best) q.set('preset', best.id);

@@ -202,3 +202,129 @@ test('intent: Case 1’s divergence is said in its legends, Table II and III, th
   assert.deepEqual(problems, []);
   await page.close();
 });
+
+test('the drone family names each run where a case diverged with its time', async () => {
+  const s = { horizon: 5, cases: { physics: { gamma: Array(9).fill(1e7) } } };
+  const { page, problems } = await open(`#s=${encodeURIComponent(JSON.stringify(s))}`);
+  await page.fill('#family-drones', '2');
+  await page.click('#btn-family');
+  await page.waitForFunction(() => document.body.dataset.family === 'done', null, { timeout: 120000 });
+  const caption = await page.$$eval('#family-table table caption', (cs) => cs.map((c) => c.textContent).find((t) => /^Case 1 /.test(t)));
+  assert.match(caption, /diverged 2 \(drone 0, seed 1 diverged at t = \d+\.\d{3} s; drone 1, seed 1 diverged at t = \d+\.\d{3} s\), left out/);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('phone (390×844): jump links reach the plots, tables and controls in one tap; a slim play bar; presets that wrap; every touch target ≥ 44 px; the documentation', async () => {
+  const { page, problems } = await open('', { viewport: { width: 390, height: 844 } });
+  const hash = await page.evaluate(() => location.hash);
+  const jumpBottom = await page.evaluate(() => document.getElementById('jump').getBoundingClientRect().bottom);
+  for (const [name, target] of [['Controls', '#controls'], ['Tables', '#panel-tables'], ['Plots', '#panel-path']]) {
+    const link = page.locator('#jump a', { hasText: name });
+    assert.equal(await link.isVisible(), true, name);
+    await link.click();
+    await page.waitForTimeout(300);
+    const r = await page.evaluate((s) => document.querySelector(s).getBoundingClientRect().toJSON(), target);
+    assert.ok(r.top >= jumpBottom - 2 && r.top < 844 - 100, `${name}: ${target} at ${r.top} px after one tap (bar to ${jumpBottom})`);
+    assert.equal(await page.evaluate(() => location.hash), hash, 'the scenario stays in the URL');
+  }
+  assert.equal(await page.isVisible('#jump a.doc-link'), true, 'the documentation link on a phone');
+  // The fixed play bar: one row, at most a tenth of the screen.
+  const bar = await page.evaluate(() => document.getElementById('transport').getBoundingClientRect().toJSON());
+  assert.ok(bar.height <= 84.4, `play bar ${bar.height} px of 844`);
+  assert.ok(bar.bottom <= 844 + 1 && bar.top >= 844 - bar.height - 1, JSON.stringify(bar));
+  // The presets wrap, or their strip shows that it scrolls: its label says so (with the
+  // number of presets) and a shadow marks the side with more.
+  const strip = await page.evaluate(() => {
+    const e = document.getElementById('preset-buttons');
+    return { scroll: e.scrollWidth, client: e.clientWidth, cue: getComputedStyle(document.getElementById('presets-label'), '::after').content, shadow: getComputedStyle(e).backgroundImage, n: e.children.length };
+  });
+  if (strip.scroll > strip.client) {
+    assert.match(strip.cue, new RegExp(`${strip.n}.*scroll sideways`), JSON.stringify(strip));
+    assert.match(strip.shadow, /gradient/, 'the shadow at the side with more');
+  }
+  // Every touch target (controls opened) at least 44 × 44 px; a checkbox by its label; links
+  // inside running text are exempt (WCAG 2.5.5).
+  await page.evaluate(() => { for (const d of document.querySelectorAll('#controls details, #intro details')) d.open = true; });
+  await page.waitForTimeout(200);
+  const small = await page.evaluate(() => {
+    const out = [];
+    const sel = 'button, select, input, textarea, summary, a[href], .u-legend .u-series';
+    for (const e of document.querySelectorAll(sel)) {
+      if (e.offsetParent === null || e.closest('dialog:not([open]), [hidden]')) continue;
+      if (e.matches('a') && e.closest('p, li, td, small, footer')) continue;
+      const box = (e.matches('input[type="checkbox"], input[type="radio"]') && e.labels?.[0]) ? e.labels[0] : e;
+      const r = box.getBoundingClientRect();
+      if (r.height < 43.5 || r.width < 43.5) out.push(`${e.tagName.toLowerCase()}#${e.id || ''}.${e.className || ''} “${(e.textContent || e.getAttribute('aria-label') || '').trim().slice(0, 30)}” ${r.width.toFixed(0)}×${r.height.toFixed(0)}`);
+    }
+    return out;
+  });
+  assert.deepEqual(small, []);
+  await page.evaluate(() => { for (const d of document.querySelectorAll('#controls details, #intro details')) d.open = false; window.scrollTo(0, 0); });
+  await page.screenshot({ path: path.join(shots, 'reader-phone.png') });
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+/** `cloe defaults --preset NAME` of the native CLI (built by scripts/test.sh). */
+const cliDefaults = (name) => JSON.parse(execFileSync(path.join(root, 'target/release/cloe'), ['defaults', '--preset', name], { encoding: 'utf8' }));
+
+test('Reset to defaults, beside back to t = 0, restores what cloe defaults --preset prints', async () => {
+  const changed = { seed: 5, horizon: 8 };
+  const { page, problems } = await open(`?preset=robust#s=${encodeURIComponent(JSON.stringify(changed))}`);
+  const shown = async () => JSON.parse(await page.inputValue('#controls textarea[data-path=""]'));
+  assert.equal((await shown()).seed, 5);
+  // Beside the button back to t = 0.
+  const [reset, defaults] = await page.$$eval('#btn-reset, #btn-defaults', (bs) => bs.map((b) => b.getBoundingClientRect().toJSON()));
+  assert.ok(Math.abs(defaults.top - reset.top) < 2 && defaults.left - reset.right < 20, 'side by side');
+  await page.hover('#btn-defaults');
+  assert.match(await page.getAttribute('#btn-defaults', 'title'), /cloe defaults --preset robust/);
+  await page.click('#btn-defaults');
+  await waitDone(page);
+  assert.deepEqual(await shown(), cliDefaults('robust'));
+  assert.equal(await page.inputValue('[data-path="seed"]'), String(cliDefaults('robust').seed));
+  assert.match(await page.getAttribute('button[data-preset="robust"]', 'aria-pressed'), /true/);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+/** The image the page downloads when `selector` is clicked: its type, size and inked pixels. */
+const downloadedImage = (page, selector) => page.evaluate((sel) => new Promise((resolve) => {
+  const orig = URL.createObjectURL;
+  URL.createObjectURL = (blob) => {
+    URL.createObjectURL = orig;
+    (async () => {
+      const head = new Uint8Array(await blob.slice(0, 8).arrayBuffer());
+      const bmp = await createImageBitmap(blob);
+      const c = new OffscreenCanvas(bmp.width, bmp.height);
+      const ctx = c.getContext('2d');
+      ctx.drawImage(bmp, 0, 0);
+      const d = ctx.getImageData(0, 0, bmp.width, bmp.height).data;
+      const first = [d[0], d[1], d[2]];
+      let ink = 0;
+      for (let i = 0; i < d.length; i += 4) if (Math.abs(d[i] - first[0]) + Math.abs(d[i + 1] - first[1]) + Math.abs(d[i + 2] - first[2]) > 60) ink++;
+      resolve({ type: blob.type, bytes: blob.size, png: [...head].join(','), width: bmp.width, height: bmp.height, ink });
+    })();
+    return orig(blob);
+  };
+  document.querySelector(sel).click();
+}), selector);
+
+test('each plot downloads as a PNG image at twice its size on screen, not blank', async () => {
+  const { page, problems } = await open('');
+  const buttons = await page.$$eval('#views .plot', (ps) => ps.filter((p) => p.offsetParent !== null).map((p) => !!p.querySelector(':scope > button.plot-png')));
+  assert.ok(buttons.length >= 18 && buttons.every(Boolean), 'a PNG button on every chart');
+  for (const sel of ['#theta-grid .plot:first-child .plot-png', '#states-grid .plot:nth-child(3) .plot-png', '#btn-path-png']) {
+    const chart = sel === '#btn-path-png' ? '#path3d' : sel.replace(/ \.plot-png$/, ' canvas');
+    const cssWidth = await page.evaluate((s) => document.querySelector(s).getBoundingClientRect().width, chart);
+    const img = await downloadedImage(page, sel);
+    assert.equal(img.type, 'image/png', sel);
+    assert.equal(img.png, '137,80,78,71,13,10,26,10', 'the PNG signature');
+    assert.ok(Math.abs(img.width - 2 * cssWidth) <= 6, `${sel}: ${img.width} px for ${cssWidth} CSS px`);
+    assert.ok(img.ink > 5000, `${sel}: ${img.ink} inked pixels`);
+  }
+  // The page's own charts keep their pixel ratio.
+  assert.equal(await page.evaluate(() => window.devicePixelRatio), 1);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
