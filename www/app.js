@@ -6,7 +6,7 @@
 // JSON), share.js (links, embed snippet), embed.js (panels and embed layout), sweep.js and
 // family.js (their panels), controls.js (the scenario controls); the core behind core.js.
 import * as core from './core.js';
-import { createState, registerPageState, presetButtons, scenarioWith } from './state.js';
+import { createState, registerPageState, presetButtons, scenarioWith, expectedSeconds, aboutSeconds } from './state.js';
 import { Runner } from './runner.js';
 import { readUrl, readPreset, readEmbedOptions, startTime, overlay, sameValue, nearest, PLOTS } from './url.js';
 import { setupCopyLink, setupEmbed } from './share.js';
@@ -120,8 +120,10 @@ function wirePresets() {
     const b = document.createElement('button');
     b.type = 'button';
     b.dataset.preset = p.id;
-    b.textContent = p.label;
-    b.title = presetSentence(p.id) ?? '';
+    // Its expected run time on this machine class, before it is run.
+    const about = aboutSeconds(expectedSeconds(JSON.parse(p.json), state.infos, state.labels.droneCost));
+    b.append(p.label, Object.assign(document.createElement('span'), { className: 'preset-time', textContent: ` · ${about}` }));
+    b.title = `${presetSentence(p.id) ?? p.label} Runs in ${about} on a 2-core machine.`;
     b.setAttribute('aria-pressed', 'false');
     b.addEventListener('click', () => page.apply(core.preset(p.id), { push: true }));
     $('preset-buttons').appendChild(b);
@@ -145,9 +147,16 @@ function wireTransport() {
     } else if (state.view.embed || state.pg.stepsTaken() === 0) runner.rerun();
     else runner.runToEnd();
   });
+  // The control last pressed with a mouse, pen or finger (null once Tab moves the focus).
+  let pointed = null;
+  document.addEventListener('pointerdown', (e) => { pointed = e.target.closest?.('button, a, summary') ?? null; }, true);
   document.addEventListener('keydown', (e) => {
-    // Space plays/pauses anywhere but in a field or on a button (the 3-D view included).
-    if (e.key !== ' ' || e.target.closest('input, select, textarea, button, a, summary')) return;
+    if (e.key === 'Tab') pointed = null;
+    // Space plays/pauses anywhere but in a field, or on a button, link or summary reached by
+    // keyboard (Space presses it); one just clicked keeps no claim on Space.
+    if (e.key !== ' ' || e.target.closest('input, select, textarea')) return;
+    const control = e.target.closest('button, a, summary');
+    if (control && control !== pointed) return;
     e.preventDefault();
     togglePlay();
   });
@@ -217,6 +226,12 @@ function wire() {
   setupEmbed($('btn-embed'), $('embed-dialog'), () => state);
   setupSweep(state);
   setupFamily(state);
+  // A change of the system's light or dark theme redraws the canvases in its colours.
+  window.matchMedia('(prefers-color-scheme: dark)').addEventListener('change', () => {
+    if (!state.plots) return;
+    views.buildPlots(state);
+    views.drawAll(state);
+  });
   // Back, Forward and an edit of the hash (#s=…) show the URL's scenario.
   window.addEventListener('popstate', fromHistory);
   window.addEventListener('hashchange', fromHistory);

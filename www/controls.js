@@ -325,6 +325,12 @@ function jsonSection(root, s, { section, onChange, uid, ctx }) {
     ta, el('div', { class: 'editor-bar' }, apply, revert, note));
 }
 
+/**
+ * A copy of `spec` with every number to 4 significant digits, as one would describe a drone
+ * (the paper's 1/θ1 = 0.5600044800358402 kg is its 0.56 kg drone).
+ */
+const rounded = (spec) => JSON.parse(JSON.stringify(spec), (k, v) => (typeof v === 'number' ? Number(v.toPrecision(4)) : v));
+
 /** The physical quantities of a drone (`Physical` in the core), with their units. */
 const PHYSICAL = [
   ['mass', 'mass m (kg)'],
@@ -363,13 +369,13 @@ function droneSection(s, { number, checkbox, section, help, edit, ctx }) {
       text: 'Given as Θ (θ1…θ9), edited in “Scenario JSON” under plant.theta.',
       button: 'Describe it physically',
       title: 'Replaces Θ by the paper’s drone as mass, drag, inertias and g (the robust preset’s drone), editable here.',
-      apply: (o) => { o.plant = structuredClone(robust.plant); },
+      apply: (o) => { o.plant = rounded(robust.plant); },
     }],
     ['Prior (what the estimators see)', 'initial_estimate', s.initial_estimate, robust && {
       text: `No prior: Θ̂(0) is ${'scale' in (s.initial_estimate ?? {}) ? `${s.initial_estimate.scale} × the true Θ` : 'given as values'} (initial_estimate).`,
       button: 'Start from a prior',
       title: 'The robust preset’s prior (the paper’s drone off by 20–40 % on each quantity), with the scenario adapted to it.',
-      apply: (o) => { o.initial_estimate = structuredClone(robust.initial_estimate); o.prior_adapted = true; },
+      apply: (o) => { o.initial_estimate = rounded(robust.initial_estimate); o.prior_adapted = true; },
     }],
   ];
   PHYSICAL.forEach(([, l], r) => place(el('span', { class: 'drone-qty', text: l }), 1, r + 2));

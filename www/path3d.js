@@ -1,6 +1,8 @@
 // 3-D flight path drawn directly on a canvas: orthographic projection, a box with ticked
 // axes in metres, drag (or arrow keys) to rotate.
 
+import { theme } from './theme.js';
+
 const DEG = Math.PI / 180;
 
 function niceStep(span, target = 5) {
@@ -126,13 +128,14 @@ export class Path3D {
     const H = c.height / dpr;
     ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
     ctx.clearRect(0, 0, W, H);
-    ctx.fillStyle = '#ffffff';
+    const colors = theme();
+    ctx.fillStyle = colors.panel;
     ctx.fillRect(0, 0, W, H);
     if (!this.data || !this.data.length) return;
     const b = this.bounds();
     const view = projection(b, this.az, this.el, W, H);
-    drawBox(ctx, b, view.proj);
-    drawAxes(ctx, b, view.proj);
+    drawBox(ctx, b, view.proj, colors.line);
+    drawAxes(ctx, b, view.proj, colors.muted);
     for (const path of this.data) drawCurve(ctx, path, view);
   }
 }
@@ -171,8 +174,8 @@ function projection(b, az, el, W, H) {
 }
 
 /** The twelve edges of the box `b`. */
-function drawBox(ctx, b, proj) {
-  ctx.strokeStyle = '#d0d7de';
+function drawBox(ctx, b, proj, color) {
+  ctx.strokeStyle = color;
   ctx.lineWidth = 1;
   const corners = [];
   for (const i of [0, 1]) for (const j of [0, 1]) for (const k of [0, 1]) corners.push([b[0][i], b[1][j], b[2][k]]);
@@ -187,8 +190,8 @@ function drawBox(ctx, b, proj) {
 }
 
 /** Ticks in metres along the three edges that meet at the box's lowest corner, and the axis names. */
-function drawAxes(ctx, b, proj) {
-  ctx.fillStyle = '#57606a';
+function drawAxes(ctx, b, proj, color) {
+  ctx.fillStyle = color;
   ctx.font = '11px system-ui, sans-serif';
   const names = ['x', 'y', 'z'];
   for (let axis = 0; axis < 3; axis++) {

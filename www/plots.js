@@ -1,10 +1,14 @@
 // Time-series plots on uPlot (legend with hover read-out, click a legend entry to hide a
 // series, drag to zoom, double-click to reset).
 import uPlot from './vendor/uPlot.esm.js';
+import { theme } from './theme.js';
 
 /** Colours of the truth and the measurements; the cases' come from `caseStyles` (state.js). */
 export const COLORS = {
-  truth: '#1f2328',
+  /** Near-black, or near-white in the dark theme. */
+  get truth() {
+    return theme().truth;
+  },
   measured: 'rgba(120, 130, 140, 0.45)',
 };
 
@@ -34,6 +38,13 @@ function lastValue(u, si) {
   const d = u.data[si] ?? [];
   for (let i = d.length - 1; i >= 0; i--) if (d[i] != null) return d[i];
   return null;
+}
+
+/** An axis in the dark theme's colours (as it is in the light theme, uPlot's own). */
+function themed(axis) {
+  const t = theme();
+  if (!t.dark) return axis;
+  return { ...axis, stroke: t.fg, grid: { stroke: 'rgba(240, 246, 252, 0.1)', width: 1 }, ticks: { stroke: 'rgba(240, 246, 252, 0.15)', width: 1 } };
 }
 
 function plotWidth(container, min = 220) {
@@ -82,10 +93,10 @@ export class TimePlot {
       legend: { live: true, show: !compact },
       cursor: sync ? { sync: { key: sync } , drag: { x: true, y: false } } : { drag: { x: true, y: false } },
       // Compact: no axis labels (the title names the quantity, the key says t is in s).
-      axes: compact ? [{ size: 26 }, { size: fittedAxisSize(36) }] : [
+      axes: (compact ? [{ size: 26 }, { size: fittedAxisSize(36) }] : [
         { label: x.label, size: 36, labelSize: 14 },
         { label: unit, size: 58, labelSize: 16 },
-      ],
+      ]).map(themed),
       series: [
         // Away from the plot the legend reads the end of the run, not "–".
         { label: x.name, value: (u, v, si, idx) => { const t = idx == null ? lastValue(u, 0) : v; return t == null ? '' : `${t.toFixed(2)} s${idx == null ? (x.name === 't' ? ' (end)' : ' (largest)') : ''}`; } },

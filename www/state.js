@@ -214,10 +214,12 @@ export function digestStore(store) {
 // ------------------------------------------------------------- cases
 
 /**
- * Okabe–Ito colours (colour-blind safe) for the cases, by position in caseInfo; black is
- * left out (the truth is drawn near-black) and yellow comes last (weak on white).
+ * Okabe–Ito hues (colour-blind safe) for the cases, by position in caseInfo; black is left
+ * out (the truth is drawn near-black). Reddish purple, orange, sky blue and yellow are
+ * darkened so that every colour stands at least 3:1 against the white panel and against
+ * the dark theme's (#0d1117, #161b22).
  */
-export const CASE_PALETTE = ['#0072B2', '#D55E00', '#009E73', '#CC79A7', '#E69F00', '#56B4E9', '#F0E442'];
+export const CASE_PALETTE = ['#0072B2', '#D55E00', '#009E73', '#B35C94', '#AD6A00', '#1F8FD1', '#8F8600'];
 
 /** A dash pattern per case position besides its colour (solid, long dash, dots, dash-dot, …). */
 export const CASE_DASHES = [[], [10, 4], [2, 3], [10, 3, 2, 3], [6, 2], [2, 6], [14, 3, 2, 3, 2, 3]];
@@ -271,6 +273,39 @@ export function splitCases(numbers, infos, droneCost) {
   for (let j = 1; j < n; j++) groups[(best.mask >> (j - 1)) & 1].push(numbers[j]);
   return groups;
 }
+
+/**
+ * The run time model of `expectedSeconds`, fitted to the 14 presets' runs on this project's
+ * 2-core machine (headless Chromium, two workers, 2026-12-21; measured 1.1–26.9 s, the
+ * model within a factor 2 of each, within 15 % of the five slowest): seconds per step and
+ * cost unit (caseInfo's `cost`, an instruction count, and the drone's `droneCost`) of the
+ * busier worker; the factor on a case's cost with the Gauss–Newton law and, per case key,
+ * where WebAssembly runs a case slower than its instruction count says (the Kalman filters'
+ * matrix work); a fixed part (starting the run, drawing it).
+ */
+export const RUN_TIME = { perUnitStep: 0.9e-9, gaussNewton: 11, byKey: { kalman_full: 6, kalman_position: 6 }, fixed: 0.7 };
+
+/**
+ * The expected wall time (s) of running `scenario` to its horizon on two workers: its
+ * enabled cases split as the runner splits them (`splitCases`), the busier worker's cost
+ * per step (each case's weighted as `RUN_TIME` says) times the steps, plus `RUN_TIME.fixed`.
+ * @param {object} scenario a normalized scenario (a preset's)
+ * @param {object[]} infos caseInfo
+ * @param {number} droneCost
+ */
+export function expectedSeconds(scenario, infos, droneCost) {
+  const on = infos.filter((i) => scenario.cases?.[i.key]?.enabled);
+  const cost = (n) => {
+    const i = on.find((x) => x.number === n);
+    return i.cost * (RUN_TIME.byKey[i.key] ?? 1) * (scenario.cases[i.key].law?.gauss_newton ? RUN_TIME.gaussNewton : 1);
+  };
+  const groups = splitCases(on.map((i) => i.number), infos, droneCost);
+  const load = Math.max(0, ...groups.map((g) => droneCost + g.reduce((s, n) => s + cost(n), 0)));
+  return RUN_TIME.fixed + (scenario.horizon / scenario.dt) * load * RUN_TIME.perUnitStep;
+}
+
+/** `seconds` as the presets say it: "about N s" (whole seconds, at least 1). */
+export const aboutSeconds = (seconds) => `about ${Math.max(1, Math.round(seconds))} s`;
 
 /**
  * Which worker gets which group: the groups (from `splitCases`) in the order that keeps the

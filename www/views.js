@@ -94,7 +94,7 @@ export function buildPlots(state) {
   }));
   // Theorem 1's bound, for each case that records ‖E‖ and μ1.
   const bounds = !wanted('errors') ? [] : infos.filter((i) => i.theory.includes('E_norm') && i.theory.includes('mu1'));
-  const errors = !wanted('errors') ? [] : errorPlots({ bounds, caseSeries, styles, dashes, compact });
+  const errors = !wanted('errors') ? [] : errorPlots({ infos, bounds, caseSeries, styles, dashes, compact });
   const forecast = !wanted('forecast') ? null : forecastPlot({ infos, styles, dashes, compact });
   state.path ??= new Path3D($('path3d'));
   state.plots = { states, theta: thetas, errors, forecast, bounds: bounds.map((i) => i.number) };
@@ -104,8 +104,19 @@ export function buildPlots(state) {
   resizeAll(state);
 }
 
+/** What each case's "lyapunov" series is, by case key; a Kalman filter's (its NEES) by its theory names. */
+const LYAPUNOV = { physics: 'V (eq. 9)', admittance: 'W (eq. 23)', nested: 'W (eq. 23)' };
+
+/** The Lyapunov panel's title naming only the functions of the cases `infos` that run. */
+function lyapunovTitle(infos, styles) {
+  const what = (i) => LYAPUNOV[i.key] ?? (i.theory.includes('nees_motion') ? 'x̃ᵀP⁻¹x̃ (NEES)' : 'its Lyapunov function');
+  const groups = new Map();
+  for (const i of infos) groups.set(what(i), [...(groups.get(what(i)) ?? []), styles[i.number].label]);
+  return `Lyapunov functions: ${[...groups].map(([f, labels]) => `${f} of ${labels.join(', ')}`).join('; ')}`;
+}
+
 /** The inference errors, Theorem 1's bound per case of `bounds`, and the Lyapunov functions. */
-function errorPlots({ bounds, caseSeries, styles, dashes, compact }) {
+function errorPlots({ infos, bounds, caseSeries, styles, dashes, compact }) {
   const errors = [['position', 'm'], ['attitude', 'rad']].map(([what, unit]) => new TimePlot($('errors-grid'), {
     title: `‖w − q‖ ${what} (${unit})`, unit, sync: 'errors', series: caseSeries, compact,
   }));
@@ -124,7 +135,7 @@ function errorPlots({ bounds, caseSeries, styles, dashes, compact }) {
     }));
   }
   errors.push(new TimePlot($('errors-grid'), {
-    title: 'Lyapunov functions V (eq. 9, Case 1) / W (eq. 23, Cases 2/3); x̃ᵀP⁻¹x̃ (NEES) for the Kalman filters',
+    title: lyapunovTitle(infos, styles),
     short: 'V, W or NEES (log)',
     unit: 'V or W (log scale)',
     sync: 'errors',
@@ -474,8 +485,9 @@ export function showDone(state, { wall, compute, draw, steps, mode, rerun, drone
   $('btn-stop').disabled = true;
   const el = $('timing');
   const all = state.cases.length;
-  const which = rerun.length === all ? `${all} case${all > 1 ? 's' : ''}` : `${rerun.length} of ${all} cases (${rerun.map((n) => state.infos.find((i) => i.number === n)?.label ?? n).join(', ') || 'none'})`;
-  el.textContent = `${which} × ${steps.toLocaleString('en')} steps: ${wall.toFixed(0)} ms`;
+  const which = rerun.length === all ? `${all} case${all > 1 ? 's' : ''}` : `${rerun.length} of ${all} cases (${rerun.map((n) => state.infos.find((i) => i.number === n)?.label ?? n).join(', ')})`;
+  // Nothing re-ran (e.g. a case turned off): every result kept.
+  el.textContent = rerun.length === 0 ? `nothing re-ran, ${all} case${all > 1 ? 's' : ''} kept: ${wall.toFixed(0)} ms` : `${which} × ${steps.toLocaleString('en')} steps: ${wall.toFixed(0)} ms`;
   el.title = `wall time of the re-run ${wall.toFixed(1)} ms (${mode}${drone ? '' : ', drone kept'}): stepping the core ${compute.toFixed(1)} ms, drawing ${draw.toFixed(1)} ms`;
   el.dataset.drawMs = String(draw);
   el.dataset.wallMs = String(wall);

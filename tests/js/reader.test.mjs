@@ -328,3 +328,81 @@ test('each plot downloads as a PNG image at twice its size on screen, not blank'
   assert.deepEqual(problems, []);
   await page.close();
 });
+
+test('a dark theme follows prefers-color-scheme; every case colour stands 3:1 against the panel in both themes', async () => {
+  const s = `?preset=compare#s=${encodeURIComponent(JSON.stringify({ horizon: 5 }))}`;
+  for (const scheme of ['light', 'dark']) {
+    const { page, problems } = await open(s, { colorScheme: scheme });
+    const look = await page.evaluate(() => {
+      const c = document.getElementById('path3d');
+      const px = c.getContext('2d').getImageData(3, 3, 1, 1).data;
+      const markers = [...document.querySelectorAll('#theta-grid .plot:first-child .u-legend tr.u-series')].map((r) => ({ label: r.querySelector('th').textContent.trim(), color: getComputedStyle(r.querySelector('.u-marker')).borderColor }));
+      const bg = (e) => getComputedStyle(e).backgroundColor;
+      return { body: bg(document.body) === 'rgba(0, 0, 0, 0)' ? bg(document.documentElement) : bg(document.body), text: getComputedStyle(document.body).color, panel: getComputedStyle(document.getElementById('panel-path')).backgroundColor, canvas: `rgb(${px[0]}, ${px[1]}, ${px[2]})`, markers };
+    });
+    const dark = scheme === 'dark';
+    const lum = (c) => luminance(linear(c));
+    assert.equal(lum(look.body) < 0.05, dark, `${scheme} page background ${look.body}`);
+    assert.ok(contrast(look.text, look.body) >= 7, `${scheme} text ${look.text} on ${look.body}`);
+    assert.ok(contrast(look.canvas, look.panel) < 1.1, `${scheme}: the 3-D view's background ${look.canvas} is the panel's ${look.panel}`);
+    // Every case's colour (the legend's marker) and the truth's against the panel.
+    const cases = look.markers.filter((m) => /^[CK]\d$/.test(m.label));
+    assert.equal(cases.length, 5, JSON.stringify(look.markers));
+    for (const m of [...cases, look.markers.find((x) => x.label === 'true')]) assert.ok(contrast(m.color, look.panel) >= 3, `${scheme}: ${m.label} ${m.color} on ${look.panel}: ${contrast(m.color, look.panel).toFixed(2)}:1`);
+    // The tables' status colours, readable and apart in this theme too.
+    const status = await page.$$eval('#tables-legend span', (ss) => ss.map((x) => getComputedStyle(x).color));
+    for (const c of status) assert.ok(contrast(c, look.panel) >= 4.5, `${scheme}: ${c} on ${look.panel}`);
+    for (const [name, matrix] of [['normal vision', null], ...Object.entries(CVD)]) assert.ok(closest(status, matrix) >= 20, `${scheme}, ${name}: ${status}`);
+    if (dark) await page.screenshot({ path: path.join(shots, 'reader-dark.png') });
+    assert.deepEqual(problems, []);
+    await page.close();
+  }
+});
+
+test('each preset shows its expected run time before it runs', async () => {
+  const { page, problems } = await open('');
+  const times = await page.$$eval('#preset-buttons button', (bs) => Object.fromEntries(bs.map((b) => [b.dataset.preset, b.textContent])));
+  for (const [id, text] of Object.entries(times)) assert.match(text, /· about \d+ s$/, id);
+  const s = (id) => Number(/about (\d+) s/.exec(times[id])[1]);
+  assert.ok(s('compare-nine') > s('robust') && s('robust') > s('paper') && s('paper') >= s('case3'), JSON.stringify(times));
+  // Against the run on display (the paper's): within a factor of 3 on this machine class.
+  const wall = Number(await page.getAttribute('#timing', 'data-wall-ms')) / 1000;
+  console.log(`# paper preset: expected ${s('paper')} s, ran in ${wall.toFixed(1)} s`);
+  assert.ok(wall / 3 <= s('paper') && s('paper') <= 3 * wall, `expected ${s('paper')} s, ran in ${wall.toFixed(1)} s`);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('small things: the timing line when nothing re-ran, the buttons after it stay put, the Lyapunov title, a physical drone in round figures, Space after a click', async () => {
+  const { page, problems } = await open(`#s=${encodeURIComponent(JSON.stringify({ horizon: 10 }))}`);
+  const json = () => page.evaluate(() => document.getElementById('btn-json').getBoundingClientRect().toJSON());
+  const before = await json();
+  const playTop = await page.evaluate(() => document.getElementById('btn-play').getBoundingClientRect().top);
+  assert.ok(Math.abs(before.top - playTop) < 2, 'the play bar in one row');
+  // Turning a case off re-runs nothing: the line says so, not "0 of 1 cases (none)".
+  await page.evaluate(() => document.querySelector('[data-path="cases.nested.enabled"]').closest('details').open = true);
+  await page.click('[data-path="cases.nested.enabled"]');
+  await waitDone(page);
+  const timing = await page.textContent('#timing');
+  assert.doesNotMatch(timing, /none|0 of/);
+  assert.match(timing, /nothing re-ran, 2 cases kept/);
+  const after = await json();
+  assert.deepEqual([after.top, after.left], [before.top, before.left], 'JSON stays where it was');
+  // The Lyapunov title names only the functions of the cases that run.
+  const title = () => page.$$eval('#errors-grid .u-title', (ts) => ts.map((t) => t.textContent).find((t) => /^Lyapunov/.test(t)));
+  assert.equal(await title(), 'Lyapunov functions: V (eq. 9) of C1; W (eq. 23) of C2');
+  // Describe the paper's drone physically: round figures (0.56 kg, not 0.5600044800358402).
+  await page.click('text=Describe it physically');
+  await waitDone(page);
+  assert.equal(await page.inputValue('[data-path="plant.physical.mass"]'), '0.56');
+  const values = await page.$$eval('[data-path^="plant.physical."]', (es) => es.map((e) => e.value));
+  assert.ok(values.length === 6 && values.every((v) => v.length <= 7), JSON.stringify(values));
+  // Space plays and pauses after a button was clicked with the mouse.
+  await page.click('#btn-step');
+  await page.keyboard.press('Space');
+  await page.waitForFunction(() => document.getElementById('btn-play').getAttribute('aria-pressed') === 'true');
+  await page.keyboard.press('Space');
+  await page.waitForFunction(() => document.getElementById('btn-play').getAttribute('aria-pressed') === 'false');
+  assert.deepEqual(problems, []);
+  await page.close();
+});
