@@ -298,7 +298,12 @@ pub fn aggregate(
                 diverged_at: results
                     .iter()
                     .filter(|r| r.1.cases[c].diverged)
-                    .map(|r| r.1.cases[c].divergence.as_ref().map_or(f64::NAN, |d| d.time))
+                    .map(|r| {
+                        r.1.cases[c]
+                            .divergence
+                            .as_ref()
+                            .map_or(f64::NAN, |d| d.time)
+                    })
                     .collect(),
                 theta_err_pct: spreads(&ok, |r| r.cases[c].theta_err_pct.map(Some)),
                 held: results[0].1.cases[c].held,
