@@ -403,6 +403,15 @@ test('small things: the timing line when nothing re-ran, the buttons after it st
   await page.waitForFunction(() => document.getElementById('btn-play').getAttribute('aria-pressed') === 'true');
   await page.keyboard.press('Space');
   await page.waitForFunction(() => document.getElementById('btn-play').getAttribute('aria-pressed') === 'false');
+  // A button reached by keyboard keeps Space: it presses that button (Step: 0.1 s on).
+  const clock = () => page.evaluate(() => Number(/t = ([\d.]+) s/.exec(document.getElementById('clock').textContent)[1]));
+  const t0 = await clock();
+  await page.keyboard.press('Shift+Tab');
+  await page.keyboard.press('Tab');
+  assert.equal(await page.evaluate(() => document.activeElement.id), 'btn-step');
+  await page.keyboard.press('Space');
+  await page.waitForFunction((t) => Number(/t = ([\d.]+) s/.exec(document.getElementById('clock').textContent)[1]) > t, t0);
+  assert.equal(await page.getAttribute('#btn-play', 'aria-pressed'), 'false');
   assert.deepEqual(problems, []);
   await page.close();
 });
