@@ -6,9 +6,9 @@
 // JSON), share.js (links, embed snippet), embed.js (panels and embed layout), sweep.js and
 // family.js (their panels), controls.js (the scenario controls); the core behind core.js.
 import * as core from './core.js';
-import { createState, registerPageState, presetButtons, scenarioWith } from './state.js';
+import { createState, registerPageState, presetButtons, scenarioWith, expectedSeconds, aboutSeconds } from './state.js';
 import { Runner } from './runner.js';
-import { readUrl, readPreset, readEmbedOptions, startTime, overlay, sameValue, PLOTS } from './url.js';
+import { readUrl, readPreset, readEmbedOptions, startTime, overlay, sameValue, nearest, PLOTS } from './url.js';
 import { setupCopyLink, setupEmbed } from './share.js';
 import { setupSweep } from './sweep.js';
 import { setupFamily } from './family.js';
@@ -115,12 +115,16 @@ async function finishEmbed() {
 
 /** One button per preset (`state.presets`), each applying its preset. */
 function wirePresets() {
+  // The phone's cue that the strip scrolls names how many there are.
+  $('presets-label').dataset.count = String(state.presets.length);
   for (const p of state.presets) {
     const b = document.createElement('button');
     b.type = 'button';
     b.dataset.preset = p.id;
-    b.textContent = p.label;
-    b.title = presetSentence(p.id) ?? '';
+    // Its expected run time on this machine class, before it is run.
+    const about = aboutSeconds(expectedSeconds(JSON.parse(p.json), state.infos, state.labels.droneCost));
+    b.append(p.label, Object.assign(document.createElement('span'), { className: 'preset-time', textContent: ` · ${about}` }));
+    b.title = `${presetSentence(p.id) ?? p.label} Runs in ${about} on a 2-core machine.`;
     b.setAttribute('aria-pressed', 'false');
     b.addEventListener('click', () => page.apply(core.preset(p.id), { push: true }));
     $('preset-buttons').appendChild(b);
@@ -136,6 +140,7 @@ function wireTransport() {
   $('btn-step').addEventListener('click', () => runner.step(0.1));
   $('btn-reset').addEventListener('click', () => (state.view.embed ? (playback.pause(), playback.seek(0)) : runner.reset()));
   $('btn-stop').addEventListener('click', () => runner.stop());
+  wireDefaults();
   $('btn-end').addEventListener('click', () => {
     if (state.view.embed && playback.full) {
       playback.pause();
@@ -143,12 +148,32 @@ function wireTransport() {
     } else if (state.view.embed || state.pg.stepsTaken() === 0) runner.rerun();
     else runner.runToEnd();
   });
+  // The control last pressed with a mouse, pen or finger (null once Tab moves the focus).
+  let pointed = null;
+  document.addEventListener('pointerdown', (e) => { pointed = e.target.closest?.('button, a, summary') ?? null; }, true);
   document.addEventListener('keydown', (e) => {
-    // Space plays/pauses anywhere but in a field or on a button (the 3-D view included).
-    if (e.key !== ' ' || e.target.closest('input, select, textarea, button, a, summary')) return;
+    if (e.key === 'Tab') pointed = null;
+    // Space plays/pauses anywhere but in a field, or on a button, link or summary reached by
+    // keyboard (Space presses it); one just clicked keeps no claim on Space.
+    if (e.key !== ' ' || e.target.closest('input, select, textarea')) return;
+    const control = e.target.closest('button, a, summary');
+    if (control && control !== pointed) return;
     e.preventDefault();
     togglePlay();
   });
+}
+
+/**
+ * "Reset to defaults": the scenario of the preset nearest to the one on display (as `cloe
+ * defaults --preset NAME` prints it), its name in the button's tooltip.
+ */
+function wireDefaults() {
+  const b = $('btn-defaults');
+  const target = () => nearest(state.scenario, Object.fromEntries(state.presets.map((p) => [p.id, JSON.parse(p.json)])))?.id ?? 'paper';
+  const name = () => { b.title = `Reset to the defaults of the preset “${target()}” (as cloe defaults --preset ${target()} prints them)`; };
+  b.addEventListener('pointerenter', name);
+  b.addEventListener('focus', name);
+  b.addEventListener('click', () => page.apply(core.preset(target()), { push: true }));
 }
 
 /** An embed shows its finished run up to the playhead `time` (s). */
@@ -165,8 +190,22 @@ function showClock(time) {
   $('progress').value = h > 0 ? time / h : 1;
 }
 
+/**
+ * The phone's jump links scroll to their part without touching the URL's hash, which holds
+ * the scenario.
+ */
+function wireJumps() {
+  for (const a of document.querySelectorAll('#jump a[data-jump]')) {
+    a.addEventListener('click', (e) => {
+      e.preventDefault();
+      $(a.dataset.jump).scrollIntoView({ block: 'start' });
+    });
+  }
+}
+
 function wire() {
   wirePresets();
+  wireJumps();
   wireTransport();
   // Exports need the full run in this thread: after a worker run, it is finished here first.
   $('btn-csv').addEventListener('click', () => downloadCsv(page));
@@ -184,9 +223,16 @@ function wire() {
   });
   $('btn-view-3d').addEventListener('click', () => state.path?.look(-50, 25));
   $('btn-view-top').addEventListener('click', () => state.path?.look(0, 89));
+  $('btn-path-png').addEventListener('click', () => state.path && import('./snapshot.js').then((m) => m.savePath(state.path)));
   setupEmbed($('btn-embed'), $('embed-dialog'), () => state);
   setupSweep(state);
   setupFamily(state);
+  // A change of the system's light or dark theme redraws the canvases in its colours.
+  window.matchMedia('(prefers-color-scheme: dark)').addEventListener('change', () => {
+    if (!state.plots) return;
+    views.buildPlots(state);
+    views.drawAll(state);
+  });
   // Back, Forward and an edit of the hash (#s=…) show the URL's scenario.
   window.addEventListener('popstate', fromHistory);
   window.addEventListener('hashchange', fromHistory);
@@ -282,7 +328,6 @@ export async function start(view) {
   await turn();
   wire();
   if (!view.embed) renderExplain($('explain-body'), state.infos, state.presets);
-  $('explain').open = !view.embed && window.innerWidth >= 1000;
 
   await turn();
   let err = 'none';

@@ -1,10 +1,14 @@
 // Time-series plots on uPlot (legend with hover read-out, click a legend entry to hide a
 // series, drag to zoom, double-click to reset).
 import uPlot from './vendor/uPlot.esm.js';
+import { theme } from './theme.js';
 
 /** Colours of the truth and the measurements; the cases' come from `caseStyles` (state.js). */
 export const COLORS = {
-  truth: '#1f2328',
+  /** Near-black, or near-white in the dark theme. */
+  get truth() {
+    return theme().truth;
+  },
   measured: 'rgba(120, 130, 140, 0.45)',
 };
 
@@ -36,6 +40,13 @@ function lastValue(u, si) {
   return null;
 }
 
+/** An axis in the dark theme's colours (as it is in the light theme, uPlot's own). */
+function themed(axis) {
+  const t = theme();
+  if (!t.dark) return axis;
+  return { ...axis, stroke: t.fg, grid: { stroke: 'rgba(240, 246, 252, 0.1)', width: 1 }, ticks: { stroke: 'rgba(240, 246, 252, 0.15)', width: 1 } };
+}
+
 function plotWidth(container, min = 220) {
   return Math.max(min, Math.floor(container.clientWidth || 300));
 }
@@ -61,6 +72,17 @@ export class TimePlot {
     this.wrap.setAttribute('role', 'figure');
     this.wrap.setAttribute('aria-label', x.name === 't' ? `${title}: chart over time t; its legend lists the values at the end of the run` : `${title}: chart against ${x.name}; its legend lists the values at the largest ${x.name}`);
     container.appendChild(this.wrap);
+    // The full page's download of the chart as a PNG image (snapshot.js, loaded on first use).
+    if (!compact) {
+      const png = document.createElement('button');
+      png.type = 'button';
+      png.className = 'small plot-png';
+      png.textContent = 'PNG';
+      png.title = `Download “${title}” as a PNG image (2×)`;
+      png.setAttribute('aria-label', `Download ${title} as PNG`);
+      png.addEventListener('click', () => import('./snapshot.js').then((m) => m.savePlot(this, title)));
+      this.wrap.appendChild(png);
+    }
     this.series = series;
     this.compact = compact;
     const opts = {
@@ -71,10 +93,10 @@ export class TimePlot {
       legend: { live: true, show: !compact },
       cursor: sync ? { sync: { key: sync } , drag: { x: true, y: false } } : { drag: { x: true, y: false } },
       // Compact: no axis labels (the title names the quantity, the key says t is in s).
-      axes: compact ? [{ size: 26 }, { size: fittedAxisSize(36) }] : [
+      axes: (compact ? [{ size: 26 }, { size: fittedAxisSize(36) }] : [
         { label: x.label, size: 36, labelSize: 14 },
         { label: unit, size: 58, labelSize: 16 },
-      ],
+      ]).map(themed),
       series: [
         // Away from the plot the legend reads the end of the run, not "–".
         { label: x.name, value: (u, v, si, idx) => { const t = idx == null ? lastValue(u, 0) : v; return t == null ? '' : `${t.toFixed(2)} s${idx == null ? (x.name === 't' ? ' (end)' : ' (largest)') : ''}`; } },
@@ -85,7 +107,12 @@ export class TimePlot {
           dash: s.dash,
           points: s.points ? { show: true, size: 6, fill: s.color } : { show: false },
           spanGaps: false,
-          value: (u, v, si, idx) => { const x = idx == null ? lastValue(u, si) : v; return x == null ? '–' : fmt(x); },
+          value: (u, v, si, idx) => {
+            // Away from the plot: the end of the run, or when the series' case diverged.
+            if (idx == null && this.stopped[si - 1] != null) return `diverged at t = ${this.stopped[si - 1].toFixed(2)} s`;
+            const x = idx == null ? lastValue(u, si) : v;
+            return x == null ? '–' : fmt(x);
+          },
         })),
       ],
     };
@@ -95,6 +122,8 @@ export class TimePlot {
     this.chart = null;
     /** Series shown or hidden before the chart was made: index → shown. */
     this.shows = new Map();
+    /** Per series (0-based, as `series`): the time its case diverged (s), or null. */
+    this.stopped = [];
   }
 
   /** The uPlot chart (made now if it was not yet). */
@@ -128,7 +157,12 @@ export class TimePlot {
     if (this.u.series[i] && this.u.series[i].show !== on) this.u.setSeries(i, { show: on });
   }
 
-  setData(t, arrays) {
+  /**
+   * The series' data; `stopped[i]` (optional) is the time series `i`'s case diverged (its
+   * legend says so instead of showing its last value as if final), or null.
+   */
+  setData(t, arrays, stopped = []) {
+    this.stopped = stopped;
     this.u.setData([t, ...arrays]);
   }
 

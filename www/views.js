@@ -94,7 +94,7 @@ export function buildPlots(state) {
   }));
   // Theorem 1's bound, for each case that records ‖E‖ and μ1.
   const bounds = !wanted('errors') ? [] : infos.filter((i) => i.theory.includes('E_norm') && i.theory.includes('mu1'));
-  const errors = !wanted('errors') ? [] : errorPlots({ bounds, caseSeries, styles, dashes, compact });
+  const errors = !wanted('errors') ? [] : errorPlots({ infos, bounds, caseSeries, styles, dashes, compact });
   const forecast = !wanted('forecast') ? null : forecastPlot({ infos, styles, dashes, compact });
   state.path ??= new Path3D($('path3d'));
   state.plots = { states, theta: thetas, errors, forecast, bounds: bounds.map((i) => i.number) };
@@ -104,8 +104,19 @@ export function buildPlots(state) {
   resizeAll(state);
 }
 
+/** What each case's "lyapunov" series is, by case key; a Kalman filter's (its NEES) by its theory names. */
+const LYAPUNOV = { physics: 'V (eq. 9)', admittance: 'W (eq. 23)', nested: 'W (eq. 23)' };
+
+/** The Lyapunov panel's title naming only the functions of the cases `infos` that run. */
+function lyapunovTitle(infos, styles) {
+  const what = (i) => LYAPUNOV[i.key] ?? (i.theory.includes('nees_motion') ? 'x̃ᵀP⁻¹x̃ (NEES)' : 'its Lyapunov function');
+  const groups = new Map();
+  for (const i of infos) groups.set(what(i), [...(groups.get(what(i)) ?? []), styles[i.number].label]);
+  return `Lyapunov functions: ${[...groups].map(([f, labels]) => `${f} of ${labels.join(', ')}`).join('; ')}`;
+}
+
 /** The inference errors, Theorem 1's bound per case of `bounds`, and the Lyapunov functions. */
-function errorPlots({ bounds, caseSeries, styles, dashes, compact }) {
+function errorPlots({ infos, bounds, caseSeries, styles, dashes, compact }) {
   const errors = [['position', 'm'], ['attitude', 'rad']].map(([what, unit]) => new TimePlot($('errors-grid'), {
     title: `‖w − q‖ ${what} (${unit})`, unit, sync: 'errors', series: caseSeries, compact,
   }));
@@ -124,7 +135,7 @@ function errorPlots({ bounds, caseSeries, styles, dashes, compact }) {
     }));
   }
   errors.push(new TimePlot($('errors-grid'), {
-    title: 'Lyapunov functions V (eq. 9, Case 1) / W (eq. 23, Cases 2/3); x̃ᵀP⁻¹x̃ (NEES) for the Kalman filters',
+    title: lyapunovTitle(infos, styles),
     short: 'V, W or NEES (log)',
     unit: 'V or W (log scale)',
     sync: 'errors',
@@ -191,9 +202,9 @@ function keyItem(what) {
   const s = document.createElement('span');
   s.className = 'key-item';
   s.dataset.key = what;
-  if (what === 'truth') s.append(swatch(COLORS.truth, TRUTH_DASH), 'true (dashed, drawn on top)');
+  if (what === 'truth') s.append(swatch(COLORS.truth, TRUTH_DASH), 'true (dashed, on top)');
   else if (what === 'measured') s.append(swatch('rgb(120,130,140)'), 'measured (meas)');
-  else if (what === 'bound') s.append(swatch(BOUND.color, BOUND.dash), 'μ1: Theorem 1’s bound on ‖E‖ (dotted)');
+  else if (what === 'bound') s.append(swatch(BOUND.color, BOUND.dash), 'μ1: Theorem 1’s bound (dotted)');
   else if (what === 'time') s.append('time axes: t in s');
   else if (what === 'ghost') s.append(swatch('rgba(120,130,140,0.7)', [6, 4]), 'translucent: a case’s latest forecast');
   else s.append('per case: thick with dots, its forecast; thin dashed, with the true Θ; grey dash-dot, constant velocity');
@@ -312,6 +323,19 @@ export async function drawSliced(state) {
   }
 }
 
+/**
+ * Per enabled case, the time it diverged (the run's report), once the display has reached it
+ * (a run drawn as it progresses, or an embed's playhead, may be before it), else null.
+ */
+function stoppedAt(state) {
+  const { store } = state;
+  const now = store.n ? store.t[store.n - 1] : -Infinity;
+  return state.cases.map((num) => {
+    const r = state.report?.cases.find((x) => x.case === num);
+    return r?.diverged && r.divergence.time <= now + 1e-9 ? r.divergence.time : null;
+  });
+}
+
 /** What `drawAll` does, as one function per chart (and one for the rest). */
 function drawJobs(state) {
   const { store, plots } = state;
@@ -320,23 +344,24 @@ function drawJobs(state) {
   const t = store.t;
   const ncases = state.cases.length;
   const cols = (f) => Array.from({ length: ncases }, (_, c) => f(c));
+  const at = stoppedAt(state);
   const jobs = [];
   if (visible(state, 'states')) {
-    plots.states.forEach((p, i) => jobs.push(() => p.setData(t, [store.y[i], ...cols((c) => padded(store.w[c][i], n)), store.q[i]])));
+    plots.states.forEach((p, i) => jobs.push(() => p.setData(t, [store.y[i], ...cols((c) => padded(store.w[c][i], n)), store.q[i]], [null, ...at, null])));
   }
   if (visible(state, 'theta')) {
     // The truth: Θ(t) when the drone's parameters change (plant.events), else the constant.
     const truth = (k) => (store.thetaTrue?.[k]?.length ? padded(store.thetaTrue[k], n) : new Array(n).fill(state.theta[k]));
-    plots.theta.forEach((p, k) => jobs.push(() => p.setData(t, [...cols((c) => padded(store.thetaHat[c][k], n)), truth(k)])));
+    plots.theta.forEach((p, k) => jobs.push(() => p.setData(t, [...cols((c) => padded(store.thetaHat[c][k], n)), truth(k)], [...at, null])));
   }
   if (visible(state, 'errors')) {
-    jobs.push(() => plots.errors[0].setData(t, errorNorms(store, 0)), () => plots.errors[1].setData(t, errorNorms(store, 3)));
+    jobs.push(() => plots.errors[0].setData(t, errorNorms(store, 0), at), () => plots.errors[1].setData(t, errorNorms(store, 3), at));
     const positive = (a) => padded(Array.prototype.map.call(a, (v) => (v > 0 ? v : null)), n);
     plots.bounds.forEach((num, b) => jobs.push(() => {
-      const theory = store.theory[state.cases.indexOf(num)];
-      plots.errors[2 + b].setData(t, [positive(theory.E_norm), positive(theory.mu1)]);
+      const c = state.cases.indexOf(num);
+      plots.errors[2 + b].setData(t, [positive(store.theory[c].E_norm), positive(store.theory[c].mu1)], [at[c], null]);
     }));
-    jobs.push(() => plots.errors[2 + plots.bounds.length].setData(t, cols((c) => positive(store.theory[c].lyapunov))));
+    jobs.push(() => plots.errors[2 + plots.bounds.length].setData(t, cols((c) => positive(store.theory[c].lyapunov)), at));
   }
   if (visible(state, 'forecast')) jobs.push(() => drawForecast(state));
   jobs.push(() => drawPath(state), () => drawReport(state));
@@ -460,8 +485,9 @@ export function showDone(state, { wall, compute, draw, steps, mode, rerun, drone
   $('btn-stop').disabled = true;
   const el = $('timing');
   const all = state.cases.length;
-  const which = rerun.length === all ? `${all} case${all > 1 ? 's' : ''}` : `${rerun.length} of ${all} cases (${rerun.map((n) => state.infos.find((i) => i.number === n)?.label ?? n).join(', ') || 'none'})`;
-  el.textContent = `${which} × ${steps.toLocaleString('en')} steps: ${wall.toFixed(0)} ms`;
+  const which = rerun.length === all ? `${all} case${all > 1 ? 's' : ''}` : `${rerun.length} of ${all} cases (${rerun.map((n) => state.infos.find((i) => i.number === n)?.label ?? n).join(', ')})`;
+  // Nothing re-ran (e.g. a case turned off): every result kept.
+  el.textContent = rerun.length === 0 ? `nothing re-ran, ${all} case${all > 1 ? 's' : ''} kept: ${wall.toFixed(0)} ms` : `${which} × ${steps.toLocaleString('en')} steps: ${wall.toFixed(0)} ms`;
   el.title = `wall time of the re-run ${wall.toFixed(1)} ms (${mode}${drone ? '' : ', drone kept'}): stepping the core ${compute.toFixed(1)} ms, drawing ${draw.toFixed(1)} ms`;
   el.dataset.drawMs = String(draw);
   el.dataset.wallMs = String(wall);

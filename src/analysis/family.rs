@@ -176,6 +176,8 @@ pub struct CaseFamily {
     pub runs: usize,
     /// (member, seed) of the runs where this case diverged (left out of the statistics).
     pub diverged: Vec<(usize, u64)>,
+    /// The time each of those runs diverged at (s), in the order of `diverged`.
+    pub diverged_at: Vec<f64>,
     /// (member, seed) of the runs, of those that did not diverge, whose model the diagnostics
     /// found not to explain the data ([`crate::monitor::diagnostics`]).
     pub flagged: Vec<(usize, u64)>,
@@ -317,6 +319,16 @@ pub fn aggregate(
                     .iter()
                     .filter(|r| r.1.cases[c].diverged)
                     .map(|r| r.0)
+                    .collect(),
+                diverged_at: results
+                    .iter()
+                    .filter(|r| r.1.cases[c].diverged)
+                    .map(|r| {
+                        r.1.cases[c]
+                            .divergence
+                            .as_ref()
+                            .map_or(f64::NAN, |d| d.time)
+                    })
                     .collect(),
                 flagged: ok
                     .iter()
