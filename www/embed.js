@@ -75,20 +75,20 @@ export async function fitEmbed(state, { chartsToo = true } = {}) {
 
 /**
  * The tables panel of an embed shows one table at a time, chosen in a row of small tabs
- * above it (Table II, Table III, …): all of them side by side would be zoomed out past
- * reading in a small frame. The choice (by name) is kept in `state.view.table` across
- * redraws of the tables.
+ * above it (Table II C1, Table II C2, …, Table III, …): all of them side by side would be
+ * zoomed out past reading in a small frame. Table II's blocks, one per case, are a tab each.
+ * The choice (by name) is kept in `state.view.table` across redraws of the tables.
  */
 function tableTabs(state) {
   const root = document.getElementById('tables');
-  const tables = [...root.children];
+  const pages = tablePages(root);
   let bar = document.getElementById('table-tabs');
-  if (tables.length < 2) {
+  if (pages.length < 2) {
     bar?.remove();
     return;
   }
-  const names = tables.map(tableName);
-  const chosen = Math.max(0, names.indexOf(state.view.table));
+  const names = pages.map((p) => p.name);
+  const chosen = pages[Math.max(0, names.indexOf(state.view.table))];
   if (!bar || bar.dataset.names !== names.join('|')) {
     bar?.remove();
     bar = document.createElement('div');
@@ -111,13 +111,33 @@ function tableTabs(state) {
     });
     root.before(bar);
   }
-  tables.forEach((t, i) => { t.hidden = i !== chosen; });
-  for (const b of bar.children) b.setAttribute('aria-selected', String(b.dataset.table === names[chosen]));
+  for (const p of pages) {
+    p.el.hidden = p.el !== chosen.el;
+    if (p.part) p.part.hidden = p.part !== chosen.part;
+  }
+  for (const b of bar.children) b.setAttribute('aria-selected', String(b.dataset.table === chosen.name));
+}
+
+/**
+ * The tables as tabs: `{ el, part, name }` per table (`el` a child of `root`), Table II's
+ * per-case blocks (`part`, inside `el`) one each.
+ */
+function tablePages(root) {
+  const pages = [];
+  for (const el of root.children) {
+    const blocks = el.id === 'table2' ? [...el.querySelectorAll(':scope > .table-wrap')] : [];
+    if (blocks.length > 1) {
+      for (const part of blocks) pages.push({ el, part, name: `Table II ${tableName(part).replace(/^Case (\d+).*/, 'C$1')}` });
+    } else {
+      pages.push({ el, part: null, name: tableName(el) });
+    }
+  }
+  return pages;
 }
 
 /** A table's short name: its caption up to the first colon, semicolon or parenthesis ("Table II"). */
 function tableName(el) {
-  const caption = el.getAttribute('aria-label') ?? el.querySelector('caption, h3')?.textContent ?? '';
+  const caption = el.getAttribute('aria-label') ?? el.querySelector(':scope > p, caption, h3')?.textContent ?? '';
   return caption.split(/[:;(]/)[0].trim().slice(0, 28) || 'table';
 }
 

@@ -152,7 +152,7 @@ const LEGIBLE_PX = 8;
  */
 async function eachTable(page, where) {
   const names = await page.$$eval('#table-tabs button', (bs) => bs.map((b) => b.dataset.table));
-  assert.ok(names.length >= 2 && names[0] === 'Table II', `${where}: the tables' tabs ${names}`);
+  assert.ok(names.length >= 2 && names[0].startsWith('Table II'), `${where}: the tables' tabs ${names}`);
   for (const name of names) {
     await page.click(`#table-tabs button[data-table="${name}"]`);
     await page.waitForTimeout(50);
@@ -165,7 +165,7 @@ async function eachTable(page, where) {
     assert.equal(shown.count, 1, `${where}: one table at a time`);
     assert.ok(shown.px >= LEGIBLE_PX, `${where} table ${name}: text of ${shown.px.toFixed(1)} px`);
   }
-  await page.click('#table-tabs button[data-table="Table II"]');
+  await page.click(`#table-tabs button[data-table="${names[0]}"]`);
 }
 
 test('embed parameters: tab, t, cases and autoplay start the embed as asked; a bad value names the parameter', async () => {
