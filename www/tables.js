@@ -116,6 +116,7 @@ export function renderTables(root, report, { infos, labels, paper, isPaper, boun
     table2(report, { THETA, paper, isPaper, bound, figures, bracket, infos }),
     table3(cases, { COORD, UNITS, isPaper, figures, bracket }),
     truthTable(report, COORD, UNITS),
+    adequacyTable(cases, COORD),
     trackingTable(cases, THETA),
     forecastTable(cases),
     alarmTable(cases),
@@ -203,6 +204,26 @@ function truthTable(report, COORD, UNITS) {
     ...cases.map((c) => (c.samples_late > 0 ? ratioCell(c.rms_error_vs_truth_late[i], c.noise_attenuation_late[i]) : cell('td', '–'))),
   ]);
   return table('Against the true state: RMS in m (x, y, z) and rad (φ, θ, ψ); ratio (dimensionless) < 1: the model beats the sensors', head, rows);
+}
+
+/**
+ * Whether each case's model explains the data (the core's `diagnostics`, once the run is
+ * done): per coordinate the output error's RMS/σ (assumed noise) and its Ljung–Box Q, or null
+ * before any verdict.
+ */
+function adequacyTable(cases, COORD) {
+  const judged = cases.filter((c) => c.diagnostics);
+  if (!judged.length) return null;
+  const head = ['', ...judged.map((c) => ({ text: `Case ${c.case}: ${c.diagnostics.adequate ? '● adequate' : '○ not adequate'}`, title: c.diagnostics.summary }))];
+  const rows = COORD.map((n, i) => [
+    cell('th', n),
+    ...judged.map((c) => {
+      const d = c.diagnostics.coordinates[i];
+      return cell('td', `${d.level.toFixed(2)} / ${d.ljung_box.toFixed(0)}${d.adequate ? '' : ' ○'}`, d.adequate ? 'good' : 'poor');
+    }),
+  ]);
+  const t0 = judged[0].diagnostics.window[0];
+  return table(`Model adequacy: the output error y − w at t ≥ ${+t0.toFixed(2)} s, RMS/σ of the assumed noise (dimensionless, adequate ≤ 1.2) / Ljung–Box Q over 20 lags (χ²(20) if white, adequate ≤ 45.3)`, head, rows);
 }
 
 /** The persistent excitation (the paper's Lemma 1) of the cases that report it, or null. */
