@@ -198,9 +198,8 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> FilterEstimator<F, K, D> 
         fl.filter_rhs(y, &w, &wd, &cl.phi, dy);
         dy[TH..TH + P].copy_from_slice(&thd);
         if self.gn.is_some() {
-            let (_, jac) = crate::model::ad::closed_loop_jacobian(&self.gains, th, &w, &wd, exo);
             let (s, ds) = (&y[SENS..SENS + sensitivity::DIM], &mut dy[SENS..]);
-            sensitivity::derivative(&jac, s, ds);
+            sensitivity::derivative_along(&self.gains, th, (&w, &wd), exo, s, ds);
         }
         m
     }

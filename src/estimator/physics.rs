@@ -283,11 +283,10 @@ impl<const D: usize> Physics<D> {
     ) -> Theta {
         let w: &[f64; N] = y[W..W + N].try_into().unwrap();
         let wd: &[f64; N] = y[WD..WD + N].try_into().unwrap();
-        let (_, jac) = crate::model::ad::closed_loop_jacobian(&self.gains, th, w, wd, exo);
         let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i]);
         let ed: [f64; N] = core::array::from_fn(|i| mqd[i] - wd[i]);
         let s = &y[SENS..SENS + sensitivity::DIM];
-        sensitivity::derivative(&jac, s, &mut dy[SENS..]);
+        sensitivity::derivative_along(&self.gains, th, (w, wd), exo, s, &mut dy[SENS..]);
         sensitivity::gradient(s, &e, &ed, wt)
     }
 

@@ -10,13 +10,15 @@
 //! Ṡ_w = S_ẇ,   Ṡ_ẇ = (∂ẅ/∂[w, ẇ]) S + ∂ẅ/∂Θ̂,   S(t0) = 0,
 //! ```
 //!
-//! with the closed loop's Jacobian by forward-mode dual numbers ([`crate::model::ad`]), the
-//! controller's dependence on Θ̂ included. It is integrated by the same RK4 step as the
+//! the controller's dependence on Θ̂ included. Its right-hand side is evaluated by forward-mode
+//! dual numbers ([`crate::model::ad`]) carrying S's nine columns as directions
+//! ([`derivative_along`]), not by forming the closed loop's Jacobian and multiplying. It is integrated by the same RK4 step as the
 //! model, stored row-major (`S[i][p]` at `i·P + p`, rows w then ẇ) inside the estimator's
 //! state. The Gauss–Newton gradient is Σ_i S_iᵀ e_i/σ_i² over the measured coordinates and
 //! the information added per step is h·Σ_i S_iᵀ S_i/σ_i².
 
-use crate::model::ad::JAC_INPUTS;
+use crate::model::ad::{JAC_INPUTS, closed_loop_tangents};
+use crate::model::controller::{Exogenous, Gains};
 use crate::model::quadcopter::{N, P, Theta};
 
 /// Number of state components of S (12×9).
@@ -112,8 +114,45 @@ pub fn data_weight(t: f64, dt: f64, tempering: f64, power: f64) -> f64 {
     }
 }
 
+/// Ṡ into `ds` (both [`DIM`] long, `s` the current S) at the model's (w, ẇ, Θ̂): S's nine
+/// columns propagated through the closed loop as nine directions of one forward pass
+/// ([`closed_loop_tangents`] seeded by the rows of S_w and S_ẇ, and the identity for Θ̂), so
+/// that Ṡ_ẇ = (∂ẅ/∂[w, ẇ]) S + ∂ẅ/∂Θ̂ comes out without the 6×21 Jacobian being formed. It
+/// equals [`derivative`] of that Jacobian up to the order of the floating-point sums.
+#[inline]
+pub fn derivative_along(
+    gains: &Gains,
+    theta: &Theta,
+    (w, wd): (&[f64; N], &[f64; N]),
+    exo: &Exogenous,
+    s: &[f64],
+    ds: &mut [f64],
+) {
+    let row = |i: usize| -> [f64; P] { s[i * P..(i + 1) * P].try_into().unwrap() };
+    let dq: [[f64; P]; N] = core::array::from_fn(row);
+    let dqd: [[f64; P]; N] = core::array::from_fn(|i| row(N + i));
+    let (_, dacc) = closed_loop_tangents(gains, (theta, &IDENTITY), (w, &dq), (wd, &dqd), exo);
+    ds[..N * P].copy_from_slice(&s[N * P..2 * N * P]);
+    for i in 0..N {
+        ds[(N + i) * P..(N + i + 1) * P].copy_from_slice(&dacc[i]);
+    }
+}
+
+/// The tangents of Θ̂ with respect to itself: the 9×9 identity.
+const IDENTITY: [[f64; P]; P] = {
+    let mut m = [[0.0; P]; P];
+    let mut k = 0;
+    while k < P {
+        m[k][k] = 1.0;
+        k += 1;
+    }
+    m
+};
+
 /// Ṡ into `ds` (both [`DIM`] long, `s` the current S) given the closed loop's Jacobian
-/// `jac[i][j]` = ∂ẅ_i/∂z_j, z = [w, ẇ, Θ̂], at the model's (w, ẇ, Θ̂).
+/// `jac[i][j]` = ∂ẅ_i/∂z_j, z = [w, ẇ, Θ̂], at the model's (w, ẇ, Θ̂): the variational
+/// equation as written, Jacobian times S. The reference the tests hold
+/// [`derivative_along`] to (the estimators step with that one).
 #[inline]
 pub fn derivative(jac: &[[f64; JAC_INPUTS]; N], s: &[f64], ds: &mut [f64]) {
     for i in 0..N {

@@ -172,3 +172,31 @@ pub fn closed_loop_jacobian(
     let out = closed_loop_in(gains, &tg, &qg, &qdg, x);
     (out.accel.map(|a| a.v), out.accel.map(|a| a.g))
 }
+
+/// The closed loop's q̈ with its derivatives along `K` directions, in one forward pass:
+/// `dq[i]`, `dqd[i]`, `dth[k]` are the tangents (derivatives along the K directions) of q_i,
+/// q̇_i and θ_k. Returns q̈ and, per coordinate i, the K directional derivatives
+/// Σ_j ∂q̈_i/∂z_j · dz_j (z = [q, q̇, Θ]): the Jacobian of [`closed_loop_jacobian`] applied to
+/// the tangents without being formed. The values are those of [`closed_loop_jacobian`], bit
+/// for bit; the derivatives equal its product with the tangents up to the order of the
+/// floating-point sums (the chain rule applied operation by operation).
+pub fn closed_loop_tangents<const K: usize>(
+    gains: &Gains,
+    (theta, dth): (&Theta, &[[f64; K]; P]),
+    (q, dq): (&[f64; N], &[[f64; K]; N]),
+    (qd, dqd): (&[f64; N], &[[f64; K]; N]),
+    x: &Exogenous,
+) -> ([f64; N], [[f64; K]; N]) {
+    type G<const K: usize> = Grad<K>;
+    let qg: [G<K>; N] = core::array::from_fn(|i| G { v: q[i], g: dq[i] });
+    let qdg: [G<K>; N] = core::array::from_fn(|i| G {
+        v: qd[i],
+        g: dqd[i],
+    });
+    let tg: [G<K>; P] = core::array::from_fn(|k| G {
+        v: theta[k],
+        g: dth[k],
+    });
+    let out = closed_loop_in(gains, &tg, &qg, &qdg, x);
+    (out.accel.map(|a| a.v), out.accel.map(|a| a.g))
+}
