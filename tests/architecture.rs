@@ -48,7 +48,7 @@ const MODULES: &[(&str, &[&[&str]])] = &[
             &["update_law"],
             &["gain", "law_validation"],
             &["contract"],
-            &["sensitivity", "registry"],
+            &["sensitivity", "registry", "kalman_step"],
             &["filter", "kalman"],
             &["*"],
         ],

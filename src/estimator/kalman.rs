@@ -37,11 +37,13 @@ use super::contract::{
     Build, CaseConfig, CaseInfo, Estimator, MAX_THEORY, ModelStart, SIGMA_FLOOR, case_basics,
 };
 use super::gain::AdaptationGain;
+pub use super::kalman_step::{
+    AccelModel, ClosedLoopModel, Cov, NM, NX, Sens, filter_step, mirror_upper, predict_covariance,
+    process_noise, propagate, update_scalar_upper,
+};
 use crate::error::{ConfigError, check_all, check_range};
 use crate::inputs::step::{StepContext, TruthSample};
-use crate::model::ad::closed_loop_jacobian;
-use crate::model::controller::{Exogenous, Gains};
-use crate::model::integrator::{STAGE_OFFSET, STAGE_TIME};
+use crate::model::controller::Gains;
 use crate::model::quadcopter::UpdateRegressor;
 use crate::model::quadcopter::{N, P, THETA_G, Theta};
 use nalgebra::{SMatrix, SVector};
@@ -49,193 +51,8 @@ use serde::{Deserialize, Serialize};
 use std::fmt::Debug;
 use std::marker::PhantomData;
 
-/// Dimension of the filter state x = [q, q̇, Θ].
-pub const NX: usize = 2 * N + P;
-/// Dimension of the motion part [q, q̇].
-pub const NM: usize = 2 * N;
 /// Storage columns: x, then P.
 const COLS: usize = NX + 1;
-
-/// Covariance of the filter state.
-pub type Cov = SMatrix<f64, NX, NX>;
-/// Sensitivity of [q, q̇] at a step's end to x at its start (rows 0…11 of the RK4 map's
-/// Jacobian; the rows of Θ are [0 I]).
-pub type Sens = SMatrix<f64, NM, NX>;
-
-/// A second-order model with constant parameters: q̈ = a(stage, x) and its Jacobian
-/// ∂q̈/∂x (6×21), at RK4 stage `stage` of the current step. The drone's closed loop is one;
-/// a linear model is another (for the tests against a hand-written Kalman filter).
-pub trait AccelModel {
-    /// q̈ and ∂q̈/∂x at stage `stage` and filter state `x`.
-    fn accel(&self, stage: usize, x: &[f64; NX]) -> ([f64; N], [[f64; NX]; N]);
-}
-
-/// One RK4 step of the mean and of the transition's motion rows: returns x(t + h) and
-/// S = ∂[q, q̇](t + h)/∂x(t), the exact Jacobian of the RK4 map (the Jacobian of the model
-/// at each of the four stage states). Freezing it at the step's start instead (one Jacobian
-/// per step) was measured to change entries of the roll and pitch rate rows of F by up to
-/// 20 % at the state of the transition test (tests/kalman.rs): the attitude loop is too fast
-/// for that at dt = 1 ms.
-pub fn propagate(x: &[f64; NX], h: f64, model: &impl AccelModel) -> ([f64; NX], Sens) {
-    // S as rows (row-major arrays): S0 = [I 0].
-    let s0: [[f64; NX]; NM] =
-        core::array::from_fn(|i| core::array::from_fn(|j| (i == j) as u8 as f64));
-    let mut xs = *x;
-    let mut ss = s0;
-    let mut acc_x = [0.0; NM];
-    let mut acc_s = [[0.0; NX]; NM];
-    const WEIGHT: [f64; 4] = [1.0, 2.0, 2.0, 1.0];
-    for stage in 0..4 {
-        let (a, jac) = model.accel(stage, &xs);
-        // Slopes: d[q, q̇] = [q̇, a]; dS = A_top · [S; 0 I] (rows of q: S's rows of q̇; rows
-        // of q̇: J_[q,q̇]·S + [0, J_Θ]).
-        let mut kx = [0.0; NM];
-        let mut ks = [[0.0; NX]; NM];
-        for i in 0..N {
-            kx[i] = xs[N + i];
-            kx[N + i] = a[i];
-            ks[i] = ss[N + i];
-            let row = &mut ks[N + i];
-            row[NM..].copy_from_slice(&jac[i][NM..]);
-            for (jl, sl) in jac[i][..NM].iter().zip(&ss) {
-                for (v, s) in row.iter_mut().zip(sl) {
-                    *v += jl * s;
-                }
-            }
-        }
-        let w = WEIGHT[stage];
-        for i in 0..NM {
-            acc_x[i] += w * kx[i];
-            for (acc, k) in acc_s[i].iter_mut().zip(&ks[i]) {
-                *acc += w * k;
-            }
-        }
-        if stage < 3 {
-            let c = STAGE_OFFSET[stage + 1] * h;
-            for i in 0..NM {
-                xs[i] = x[i] + c * kx[i];
-                for ((v, s), k) in ss[i].iter_mut().zip(&s0[i]).zip(&ks[i]) {
-                    *v = s + c * k;
-                }
-            }
-        }
-    }
-    let mut next = *x;
-    let mut sens = Sens::zeros();
-    for i in 0..NM {
-        next[i] = x[i] + h / 6.0 * acc_x[i];
-        for j in 0..NX {
-            sens[(i, j)] = s0[i][j] + h / 6.0 * acc_s[i][j];
-        }
-    }
-    (next, sens)
-}
-
-/// P⁻ = F P Fᵀ + Q_d with F = [S; 0 I], using the structure (Θ rows of F are [0 I]):
-/// T = S P; P⁻ = [[T Sᵀ, T_Θ], [T_Θᵀ, P_ΘΘ]] + Q_d, symmetrized.
-pub fn predict_covariance(p: &Cov, s: &Sens, qd: &Cov) -> Cov {
-    let t: SMatrix<f64, NM, NX> = s * p;
-    let tl: SMatrix<f64, NM, NM> = t * s.transpose();
-    let mut out = *p;
-    for i in 0..NM {
-        for j in 0..NM {
-            out[(i, j)] = 0.5 * (tl[(i, j)] + tl[(j, i)]);
-        }
-        for j in NM..NX {
-            out[(i, j)] = t[(i, j)];
-            out[(j, i)] = t[(i, j)];
-        }
-    }
-    out + qd
-}
-
-/// Measurement update with the scalar observation z = x_i + v, v ~ N(0, r), in Joseph form
-/// written out: K = P e_i / s with s = P_ii + r, x ← x + K (z − x_i),
-/// P ← (I − K e_iᵀ) P (I − K e_iᵀ)ᵀ + r K Kᵀ = P − K pᵀ − p Kᵀ + s K Kᵀ (p = P e_i). The
-/// expansion equals the product for any K, so an error in K enters P only to second order;
-/// but it is evaluated as a sum, where with K = p/s the last two terms cancel the second to
-/// rounding, so in floating point it behaves as the standard update P − p pᵀ/s: it does not,
-/// as the product form does, keep P positive semi-definite by construction. The filter's
-/// consistency tests (NEES) and its divergence check (a non-positive diagonal of P stops
-/// the case) are what guard it.
-/// Reads and writes only the **upper triangle** of `p` (entries (a, b), a ≤ b; the lower one
-/// is left stale): call [`mirror_upper`] after the last update. O(n²/2). Returns the
-/// normalized innovation squared (z − x_i)²/s.
-pub fn update_scalar_upper(x: &mut [f64; NX], p: &mut Cov, i: usize, z: f64, r: f64) -> f64 {
-    let ps = p.as_mut_slice();
-    // p = P e_i from the upper triangle: P(a, i) = P(min, max).
-    let col: [f64; NX] = core::array::from_fn(|a| {
-        let (lo, hi) = if a <= i { (a, i) } else { (i, a) };
-        ps[lo + hi * NX]
-    });
-    let s = col[i] + r;
-    let k: [f64; NX] = col.map(|v| v / s);
-    let nu = z - x[i];
-    for (xa, ka) in x.iter_mut().zip(&k) {
-        *xa += ka * nu;
-    }
-    for (b, column) in ps.chunks_exact_mut(NX).enumerate() {
-        let (pb, kb) = (col[b], k[b]);
-        for ((v, ka), pa) in column[..=b].iter_mut().zip(&k).zip(&col) {
-            *v = *v - (ka * pb + pa * kb) + s * (ka * kb);
-        }
-    }
-    nu * nu / s
-}
-
-/// Copies the upper triangle of `p` onto its lower one (P exactly symmetric).
-pub fn mirror_upper(p: &mut Cov) {
-    for b in 0..NX {
-        for a in 0..b {
-            p[(b, a)] = p[(a, b)];
-        }
-    }
-}
-
-/// Discretized process noise of one step of size `h`: white q̈ noise of spectral density
-/// `accel_sd²` per coordinate ([[h³/3, h²/2], [h²/2, h]]·σ_a²) and a random walk of
-/// intensity `walk_sd²` on each θ_k (h·σ_θ²).
-pub fn process_noise(h: f64, accel_sd: &[f64; N], walk_sd: &Theta) -> Cov {
-    let mut q = Cov::zeros();
-    for i in 0..N {
-        let s2 = accel_sd[i] * accel_sd[i];
-        q[(i, i)] = s2 * h * h * h / 3.0;
-        q[(i, N + i)] = s2 * h * h / 2.0;
-        q[(N + i, i)] = s2 * h * h / 2.0;
-        q[(N + i, N + i)] = s2 * h;
-    }
-    for k in 0..P {
-        q[(NM + k, NM + k)] = walk_sd[k] * walk_sd[k] * h;
-    }
-    q
-}
-
-/// One filter step: the measurement update with `z` (channel i of `z` observes x_i, with
-/// variance `r[i]`; `None`: no measurement this step), then the prediction over `h` with
-/// `model` and the process noise `qd`. Returns the summed normalized innovations squared
-/// of the update (0 without one). This is the whole step of [`KalmanEstimator`], exposed so
-/// that the tests can run it on a linear model against a hand-written Kalman filter.
-pub fn filter_step(
-    x: &mut [f64; NX],
-    p: &mut Cov,
-    z: Option<&[f64]>,
-    r: &[f64],
-    h: f64,
-    model: &impl AccelModel,
-    qd: &Cov,
-) -> f64 {
-    let mut nis = 0.0;
-    if let Some(z) = z {
-        for (i, (&zi, &ri)) in z.iter().zip(r).enumerate() {
-            nis += update_scalar_upper(x, p, i, zi, ri);
-        }
-        mirror_upper(p);
-    }
-    let (next, sens) = propagate(x, h, model);
-    *x = next;
-    *p = predict_covariance(p, &sens, qd);
-    nis
-}
 
 /// Which Kalman comparator: its description (number, key, what it measures).
 pub trait Variant: Clone + Copy + Debug + Default + PartialEq + Send + Sync + 'static {
@@ -363,26 +180,6 @@ impl<V: Variant> CaseConfig for KalmanCase<V> {
     }
 }
 
-/// The drone's closed loop (the controller structure evaluated on the filter's estimate,
-/// the known reference and η) as an [`AccelModel`] over one step: `exo` holds the
-/// exogenous inputs at t, t + h/2, t + h.
-#[derive(Clone, Copy, Debug)]
-pub struct ClosedLoopModel<'a> {
-    /// The controller's gains.
-    pub gains: &'a Gains,
-    /// Reference and η at the step's three distinct stage times.
-    pub exo: &'a [Exogenous; 3],
-}
-
-impl AccelModel for ClosedLoopModel<'_> {
-    fn accel(&self, stage: usize, x: &[f64; NX]) -> ([f64; N], [[f64; NX]; N]) {
-        let q: &[f64; N] = x[..N].try_into().unwrap();
-        let qd: &[f64; N] = x[N..NM].try_into().unwrap();
-        let th: &Theta = x[NM..].try_into().unwrap();
-        closed_loop_jacobian(self.gains, th, q, qd, &self.exo[STAGE_TIME[stage]])
-    }
-}
-
 /// A running Kalman comparator.
 #[derive(Clone, Debug)]
 pub struct KalmanEstimator<V: Variant> {
@@ -501,8 +298,6 @@ impl<V: Variant> Estimator for KalmanEstimator<V> {
     }
 
     fn step(&mut self, h: f64, ctx: &StepContext) {
-        let mut x = self.mean();
-        let mut p = self.covariance();
         let (mq, mqd) = ctx.measured(0);
         let mut z = [0.0; NM];
         z[..N].copy_from_slice(&mq);
@@ -516,11 +311,10 @@ impl<V: Variant> Estimator for KalmanEstimator<V> {
         if self.qd.0 != h {
             self.qd = (h, process_noise(h, &self.accel_sd, &self.walk_sd));
         }
-        filter_step(&mut x, &mut p, z, &self.r, h, &model, &self.qd.1);
-        for i in 0..NX {
-            self.s[(i, 0)] = x[i];
-        }
-        self.s.fixed_view_mut::<NX, NX>(0, 1).copy_from(&p);
+        // x is column 0 of the storage, P columns 1…21 (column-major, contiguous).
+        let (x, p) = self.s.as_mut_slice().split_at_mut(NX);
+        let x: &mut [f64; NX] = x.try_into().unwrap();
+        super::kalman_step::filter_step_in(x, p, z, &self.r, h, &model, &self.qd.1);
         self.steps += 1;
     }
 

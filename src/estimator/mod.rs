@@ -9,6 +9,7 @@ pub mod gauss_newton;
 pub mod kalman;
 pub mod kalman_full;
 pub mod kalman_position;
+pub mod kalman_step;
 pub mod law_validation;
 pub mod nested;
 pub mod physics;
