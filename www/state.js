@@ -276,14 +276,15 @@ export function splitCases(numbers, infos, droneCost) {
 
 /**
  * The run time model of `expectedSeconds`, fitted to the 14 presets' runs on this project's
- * 2-core machine (headless Chromium, two workers, 2026-12-21; measured 1.1–26.9 s, the
- * model within a factor 2 of each, within 15 % of the five slowest): seconds per step and
- * cost unit (caseInfo's `cost`, an instruction count, and the drone's `droneCost`) of the
- * busier worker; the factor on a case's cost with the Gauss–Newton law and, per case key,
- * where WebAssembly runs a case slower than its instruction count says (the Kalman filters'
- * matrix work); a fixed part (starting the run, drawing it).
+ * 2-core machine, idle (headless Chromium, two workers, 2026-12-21; measured 0.68–5.85 s, the
+ * model within 12 % of each): seconds per step and cost unit (caseInfo's `cost`, an
+ * instruction count, and the drone's `droneCost`) of the busier worker; the factor on a
+ * case's cost with the Gauss–Newton law and, per case key, where WebAssembly runs a case
+ * slower than its instruction count says (the Kalman filters' matrix work); a fixed part
+ * (starting the run, drawing it). A busier machine takes longer: two to three times as long
+ * with two other jobs running.
  */
-export const RUN_TIME = { perUnitStep: 0.9e-9, gaussNewton: 11, byKey: { kalman_full: 6, kalman_position: 6 }, fixed: 0.7 };
+export const RUN_TIME = { perUnitStep: 0.23e-9, gaussNewton: 7, byKey: { kalman_full: 5, kalman_position: 5 }, fixed: 0.4 };
 
 /**
  * The expected wall time (s) of running `scenario` to its horizon on two workers: its
