@@ -40,6 +40,8 @@ function stopFamily(state, text, error = false) {
   state.familyWorker = null;
   $('btn-family').disabled = false;
   $('btn-family-stop').disabled = true;
+  // A bar still indeterminate (nothing finished) shows 0 once nothing runs.
+  if (!$('family-progress').hasAttribute('value')) $('family-progress').value = 0;
   if (text) say(text, error);
 }
 
@@ -116,7 +118,8 @@ function startFamily(state) {
   state.familyWorker = worker;
   $('btn-family').disabled = true;
   $('btn-family-stop').disabled = false;
-  $('family-progress').value = 0;
+  // Indeterminate until the first piece of work is done (a run is one piece: seconds).
+  $('family-progress').removeAttribute('value');
   const status = $('family-status');
   delete document.body.dataset.family;
   delete status.dataset.msPerRun;

@@ -875,6 +875,8 @@ test('the drone family runs in a worker with progress and a table; bad sizes nam
   await page.fill('#family-drones', '50');
   await page.fill('#family-seeds', '10');
   await page.click('#btn-family');
+  // Working, with no fraction yet: the bar is indeterminate, not stuck at 0.
+  assert.equal(await page.evaluate(() => document.getElementById('family-progress').matches(':indeterminate')), true);
   await page.waitForFunction(() => Number(document.getElementById('family-progress').value) > 0, null, { timeout: 60000 });
   await page.click('#btn-family-stop');
   assert.equal(await page.evaluate(() => document.body.dataset.family), 'stopped');
