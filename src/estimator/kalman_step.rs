@@ -252,11 +252,18 @@ pub struct ClosedLoopModel<'a> {
     pub exo: &'a [Exogenous; 3],
 }
 
+/// The filter state `x` as its parts q, q̇ and Θ.
+fn parts(x: &[f64; NX]) -> (&[f64; N], &[f64; N], &Theta) {
+    (
+        x[..N].try_into().unwrap(),
+        x[N..NM].try_into().unwrap(),
+        x[NM..].try_into().unwrap(),
+    )
+}
+
 impl AccelModel for ClosedLoopModel<'_> {
     fn accel(&self, stage: usize, x: &[f64; NX]) -> ([f64; N], [[f64; NX]; N]) {
-        let q: &[f64; N] = x[..N].try_into().unwrap();
-        let qd: &[f64; N] = x[N..NM].try_into().unwrap();
-        let th: &Theta = x[NM..].try_into().unwrap();
+        let (q, qd, th) = parts(x);
         crate::model::ad::closed_loop_jacobian(self.gains, th, q, qd, &self.exo[STAGE_TIME[stage]])
     }
 
@@ -268,9 +275,7 @@ impl AccelModel for ClosedLoopModel<'_> {
         x: &[f64; NX],
         s: &[[f64; NX]; NM],
     ) -> ([f64; N], [[f64; NX]; N]) {
-        let q: &[f64; N] = x[..N].try_into().unwrap();
-        let qd: &[f64; N] = x[N..NM].try_into().unwrap();
-        let th: &Theta = x[NM..].try_into().unwrap();
+        let (q, qd, th) = parts(x);
         let dq: &[[f64; NX]; N] = s[..N].try_into().unwrap();
         let dqd: &[[f64; NX]; N] = s[N..].try_into().unwrap();
         let exo = &self.exo[STAGE_TIME[stage]];

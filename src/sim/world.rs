@@ -25,6 +25,11 @@ pub const M: usize = 2 * N + 4;
 /// The extended state [q, q̇, u delivered] (m, rad, m/s, rad/s, then N and N·m).
 pub type WorldState = [f64; M];
 
+/// The q and q̇ parts of the extended state `y`.
+fn position_velocity(y: &WorldState) -> (&[f64; N], &[f64; N]) {
+    (y[..N].try_into().unwrap(), y[N..2 * N].try_into().unwrap())
+}
+
 /// The deviations of one scenario's drone, and the wind's state.
 #[derive(Clone, Debug)]
 pub struct World {
@@ -92,8 +97,8 @@ impl World {
         exo: &Exogenous,
         noise: &MeasurementNoise,
     ) -> [f64; 4] {
-        let mut q: [f64; N] = y[..N].try_into().unwrap();
-        let mut qd: [f64; N] = y[N..2 * N].try_into().unwrap();
+        let (q, qd) = position_velocity(y);
+        let (mut q, mut qd) = (*q, *qd);
         if self.measured {
             for i in 0..N {
                 q[i] += noise.q[i];
@@ -117,8 +122,7 @@ impl World {
         w: &[f64; 3],
     ) -> (WorldState, [f64; 4]) {
         let command = self.command(gains, theta, y, exo, noise);
-        let q: &[f64; N] = y[..N].try_into().unwrap();
-        let qd: &[f64; N] = y[N..2 * N].try_into().unwrap();
+        let (q, qd) = position_velocity(y);
         let delivered: [f64; 4] = if self.lag > 0.0 {
             y[2 * N..].try_into().unwrap()
         } else {
