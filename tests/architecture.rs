@@ -80,7 +80,8 @@ const MODULES: &[(&str, &[&[&str]])] = &[
         &[
             &["crlb", "tracking", "bench", "reality"],
             &["report"],
-            &["sweep", "family"],
+            &["sweep", "family_stats"],
+            &["family"],
         ],
     ),
     (

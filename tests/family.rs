@@ -13,7 +13,9 @@ fn draws_are_seeded_and_within_their_ranges() {
         let d = &m.drone;
         assert!((0.3..=3.0).contains(&d.mass));
         assert!((0.05..=0.5).contains(&(d.drag / d.mass)));
-        assert!((0.003..=0.06).contains(&d.ixx));
+        // A physical drone: Ixx = m·r², r the radius of gyration in [0.1, 0.2] m.
+        let r = (d.ixx / d.mass).sqrt();
+        assert!((0.1..=0.2).contains(&r), "radius of gyration {r}");
         assert!((0.8..=1.25).contains(&(d.iyy / d.ixx)));
         assert!((1.5..=2.5).contains(&(d.izz / d.ixx)));
         for (p, t) in [
@@ -25,7 +27,16 @@ fn draws_are_seeded_and_within_their_ranges() {
         ] {
             assert!((0.5..=2.0).contains(&(p / t)), "prior factor {}", p / t);
         }
+        // The local gravity is drawn over the Earth's range; the prior states the standard
+        // gravity, never the drone's.
+        assert!((9.780..=9.832).contains(&d.g), "g {}", d.g);
+        assert_eq!(m.prior.g, 9.806_65);
     }
+    // g is drawn, not fixed: both halves of its range occur.
+    assert!(a.iter().any(|m| m.drone.g < 9.806) && a.iter().any(|m| m.drone.g > 9.806));
+    // The radii of gyration cover both ends of their range.
+    let r = |m: &cloe_drone::analysis::family::Member| (m.drone.ixx / m.drone.mass).sqrt();
+    assert!(a.iter().any(|m| r(m) < 0.12) && a.iter().any(|m| r(m) > 0.18));
     // The draws cover their ranges (log-uniform mass: both decades).
     assert!(a.iter().any(|m| m.drone.mass < 0.6) && a.iter().any(|m| m.drone.mass > 1.5));
 }

@@ -125,6 +125,32 @@ impl CramerRaoBound {
         }
     }
 
+    /// The posterior (van Trees) bound of a case with a Gaussian prior of 1-σ `prior_sd`
+    /// around its Θ̂(0) that holds the parameters `held`: σ_k of (F + diag(prior_sd)⁻²)⁻¹ on
+    /// the others' block, F the information of the case's sensor set ([`posterior`]). Without
+    /// the information (a bound built by hand) every σ is `None`.
+    pub fn posterior_for_case(
+        &self,
+        measures_velocity: bool,
+        held: &[bool; P],
+        prior_sd: &Theta,
+    ) -> SensorBound {
+        match &self.source {
+            Some(src) => {
+                let f = if measures_velocity {
+                    &src.0.full_state
+                } else {
+                    &src.0.positions
+                };
+                posterior(f, held, prior_sd)
+            }
+            None => SensorBound {
+                sigma: [None; P],
+                eigenvalues: [0.0; P],
+            },
+        }
+    }
+
     /// The bound of the sensor set a case uses.
     pub fn for_case(&self, measures_velocity: bool) -> &SensorBound {
         if measures_velocity {
@@ -419,6 +445,36 @@ pub fn bound_given(f: &[[f64; P]; P], theta: &Theta, held: &[bool; P]) -> Sensor
         }
     }
     b
+}
+
+/// The posterior bound of the parameters not `held` from the information `f` and a prior of
+/// 1-σ `prior_sd` (a parameter with σ 0 counts as held): the diagonal of the inverse of
+/// J = F + diag(prior_sd)⁻² on the others' block. J is positive definite, so every σ is
+/// finite; it is factorized after scaling by its diagonal (D J D with D = diag(J)^−½, whose
+/// condition number is far smaller than J's, ≈ 10¹³ on a robust flight) by Cholesky, and a
+/// failed factorization gives `None` throughout. The eigenvalues are D J D's, ascending.
+pub fn posterior(f: &[[f64; P]; P], held: &[bool; P], prior_sd: &Theta) -> SensorBound {
+    let free: [bool; P] = core::array::from_fn(|k| !held[k] && prior_sd[k] > 0.0);
+    let j = SMatrix::<f64, P, P>::from_fn(|a, b| match (free[a], free[b]) {
+        (true, true) if a == b => f[a][b] + 1.0 / (prior_sd[a] * prior_sd[a]),
+        (true, true) => f[a][b],
+        _ => 0.0,
+    });
+    let d: Theta = core::array::from_fn(|k| if free[k] { 1.0 / j[(k, k)].sqrt() } else { 0.0 });
+    let js = SMatrix::<f64, P, P>::from_fn(|a, b| match (free[a], free[b]) {
+        (true, true) => d[a] * j[(a, b)] * d[b],
+        _ => f64::from(u8::from(a == b)),
+    });
+    let mut eigenvalues: Theta = core::array::from_fn(|k| SymmetricEigen::new(js).eigenvalues[k]);
+    eigenvalues.sort_by(f64::total_cmp);
+    let sigma = match js.cholesky() {
+        Some(ch) => {
+            let inv = ch.inverse();
+            core::array::from_fn(|k| free[k].then(|| d[k] * inv[(k, k)].sqrt()))
+        }
+        None => [None; P],
+    };
+    SensorBound { sigma, eigenvalues }
 }
 
 /// The bound from a Fisher information `f` of parameters `theta` (see the module

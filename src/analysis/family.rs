@@ -2,9 +2,14 @@
 //! (`cloe family`).
 //!
 //! **Draws** (seeded, [`draw`]): mass log-uniform in [0.3, 3] kg, drag/mass (θ2) uniform in
-//! [0.05, 0.5] 1/s, Ixx log-uniform in [0.003, 0.06] kg·m², Iyy/Ixx uniform in [0.8, 1.25],
-//! Izz/Ixx uniform in [1.5, 2.5], g = 9.81; and a **prior** per drone: each physical
-//! quantity (not g) off by a factor log-uniform in [1/2, 2].
+//! [0.05, 0.5] 1/s, Ixx = m·r² with the radius of gyration r log-uniform in
+//! [[`GYRATION_M`]] = [0.1, 0.2] m (the paper's drone has 0.159 m), Iyy/Ixx uniform in
+//! [0.8, 1.25], Izz/Ixx uniform in [1.5, 2.5], and the local gravity g uniform in
+//! [[`LOCAL_G`]] = [9.780, 9.832] m/s² (the range over the Earth's surface, equator to pole);
+//! and a **prior** per drone: each physical quantity of the airframe off by a factor
+//! log-uniform in [1/2, 2], g the standard gravity [`STANDARD_G`] = 9.806 65 m/s² (a user
+//! who does not know where the drone flies states that, with the uncertainty the range
+//! implies: see [`crate::scenario::prior::PRIOR_SD_G`]).
 //!
 //! **Adapting a scenario to a drone** ([`adapt`]) sets the drawn drone as `plant`, its prior
 //! as `initial_estimate` and turns `prior_adapted` on: everything else that depends on the
@@ -13,9 +18,13 @@
 //! fastest attitude pole — dt·λ ≤ 2 for a true drone up to 2× stiffer than the prior, the
 //! largest prior error drawn — and projection boxes around the prior).
 
+use crate::analysis::family_stats::case_statistics;
+pub use crate::analysis::family_stats::{
+    CaseFamily, EFFICIENT_MEAN, EFFICIENT_MEDIAN, RunCase, RunRecord, Spread, WELL_DETERMINED_PCT,
+};
 use crate::analysis::report::Report;
 use crate::error::ConfigError;
-use crate::model::quadcopter::{P, Physical};
+use crate::model::quadcopter::Physical;
 use crate::scenario::{InitialEstimate, PlantSpec, Scenario};
 use crate::sim::simulation::Simulation;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -56,6 +65,14 @@ impl Draws {
     }
 }
 
+/// The range of the family's radii of gyration about x (m): Ixx = m·r².
+pub const GYRATION_M: [f64; 2] = [0.1, 0.2];
+
+/// The range of the family's local gravity (m/s²): the Earth's surface, equator to pole.
+pub const LOCAL_G: [f64; 2] = [9.780, 9.832];
+
+pub use crate::scenario::prior::STANDARD_G;
+
 /// `n` drones and their priors drawn from `seed` (see the module documentation).
 pub fn draw(n: usize, seed: u64) -> Vec<Member> {
     let mut d = Draws(Xoshiro256PlusPlus::seed_from_u64(seed));
@@ -63,16 +80,18 @@ pub fn draw(n: usize, seed: u64) -> Vec<Member> {
         .map(|index| {
             let mass = d.log_uniform(0.3, 3.0);
             let drag = mass * d.uniform(0.05, 0.5);
-            let ixx = d.log_uniform(0.003, 0.06);
+            let r = d.log_uniform(GYRATION_M[0], GYRATION_M[1]);
+            let ixx = mass * r * r;
             let iyy = ixx * d.uniform(0.8, 1.25);
             let izz = ixx * d.uniform(1.5, 2.5);
+            let g = d.uniform(LOCAL_G[0], LOCAL_G[1]);
             let drone = Physical {
                 mass,
                 drag,
                 ixx,
                 iyy,
                 izz,
-                g: 9.81,
+                g,
             };
             let mut off = || d.log_uniform(0.5, 2.0);
             let prior = Physical {
@@ -81,7 +100,7 @@ pub fn draw(n: usize, seed: u64) -> Vec<Member> {
                 ixx: ixx * off(),
                 iyy: iyy * off(),
                 izz: izz * off(),
-                g: 9.81,
+                g: STANDARD_G,
             };
             Member {
                 index,
@@ -121,92 +140,6 @@ pub fn draw_reality(n: usize, seed: u64) -> Vec<Member> {
         .collect()
 }
 
-/// A bound (1 σ, %) below which a run is said to determine a parameter
-/// ([`CaseFamily::efficiency_determined`]); above it the prior (off by up to 2×, σ ≈ 50 %)
-/// still weighs, and an estimate is pulled toward it, not held to the bound.
-pub const WELL_DETERMINED_PCT: f64 = 5.0;
-
-/// Median and worst of one figure over the family's runs.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Spread {
-    /// Median over the runs that did not diverge (`null` if all did).
-    pub median: Option<f64>,
-    /// Largest value.
-    pub worst: Option<f64>,
-    /// (member, seed) of the largest value.
-    pub worst_run: Option<(usize, u64)>,
-}
-
-impl Spread {
-    fn of(values: &[((usize, u64), f64)]) -> Self {
-        let mut v: Vec<f64> = values.iter().map(|x| x.1).collect();
-        v.sort_by(f64::total_cmp);
-        let worst = values.iter().max_by(|a, b| a.1.total_cmp(&b.1));
-        Self {
-            median: (!v.is_empty()).then(|| v[v.len() / 2]),
-            worst: worst.map(|w| w.1),
-            worst_run: worst.map(|w| w.0),
-        }
-    }
-}
-
-/// Per component (parameter or coordinate), the spread of `f(report)[k]` over `runs`
-/// (`None` values left out).
-fn spreads<const K: usize>(
-    runs: &[&((usize, u64), Report)],
-    f: impl Fn(&Report) -> [Option<f64>; K],
-) -> Vec<Spread> {
-    (0..K)
-        .map(|k| {
-            let v: Vec<_> = runs
-                .iter()
-                .filter_map(|r| f(&r.1)[k].map(|x| (r.0, x)))
-                .collect();
-            Spread::of(&v)
-        })
-        .collect()
-}
-
-/// The family's statistics for one case.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct CaseFamily {
-    /// Case number.
-    pub case: u8,
-    /// Runs (members × seeds).
-    pub runs: usize,
-    /// (member, seed) of the runs where this case diverged (left out of the statistics).
-    pub diverged: Vec<(usize, u64)>,
-    /// The time each of those runs diverged at (s), in the order of `diverged`.
-    pub diverged_at: Vec<f64>,
-    /// (member, seed) of the runs, of those that did not diverge, whose model the diagnostics
-    /// found not to explain the data ([`crate::monitor::diagnostics`]).
-    pub flagged: Vec<(usize, u64)>,
-    /// |Θ̃_k| in % (Table II's measure), per parameter.
-    pub theta_err_pct: Vec<Spread>,
-    /// The parameters the case holds at the prior (θ9 = g when it knows gravity; its bound
-    /// and efficiency are then absent and the others' are given it); only present when one is.
-    #[serde(skip_serializing_if = "crate::analysis::report::none_held")]
-    pub held: [bool; P],
-    /// With `--crlb`: the Cramér–Rao bound of each run for this case's sensors (1 σ, % as
-    /// Table II), per parameter, over the runs where it is identifiable.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub crlb_pct: Option<Vec<Spread>>,
-    /// With `--crlb`: |Θ̃_k|/σ_k, per parameter.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub efficiency: Option<Vec<Spread>>,
-    /// With `--crlb`: |Θ̃_k|/σ_k over the runs where the bound σ_k is below
-    /// [`WELL_DETERMINED_PCT`]: where a run determines θ_k at all, so that a run whose
-    /// flight does not excite θ_k does not count against the estimator.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub efficiency_determined: Option<Vec<Spread>>,
-    /// RMS(w − q_true)/RMS(y − q_true) per coordinate (< 1: the inferred trajectory is closer
-    /// to the truth than the sensors), over the runs where the coordinate is noisy.
-    pub noise_attenuation: Vec<Spread>,
-    /// The same ratio over the second half of each run (samples at t ≥ horizon/2, the
-    /// report's `noise_attenuation_late`), past the initial transient.
-    pub noise_attenuation_late: Vec<Spread>,
-}
-
 /// Result of `cloe family`.
 #[derive(Clone, Debug, Serialize)]
 pub struct Family {
@@ -222,6 +155,10 @@ pub struct Family {
     pub peak_roll_pitch_deg: f64,
     /// (member, seed) whose simulated drone diverged.
     pub drone_diverged: Vec<(usize, u64)>,
+    /// Every run's own figures, in job order (drone by drone, seed by seed), so that a user
+    /// can re-analyse the family: with `members` (the drone and its prior) they are the
+    /// whole record.
+    pub runs: Vec<RunRecord>,
 }
 
 /// Runs `jobs` on `threads` threads, in any order; `progress(done, total)` after each.
@@ -308,59 +245,7 @@ pub fn aggregate(
     results: &[((usize, u64), Report)],
     crlb: bool,
 ) -> Family {
-    let ncases = results.first().map_or(0, |r| r.1.cases.len());
-    let cases = (0..ncases)
-        .map(|c| {
-            let ok: Vec<_> = results.iter().filter(|r| !r.1.cases[c].diverged).collect();
-            CaseFamily {
-                case: results[0].1.cases[c].case,
-                runs: results.len(),
-                diverged: results
-                    .iter()
-                    .filter(|r| r.1.cases[c].diverged)
-                    .map(|r| r.0)
-                    .collect(),
-                diverged_at: results
-                    .iter()
-                    .filter(|r| r.1.cases[c].diverged)
-                    .map(|r| {
-                        r.1.cases[c]
-                            .divergence
-                            .as_ref()
-                            .map_or(f64::NAN, |d| d.time)
-                    })
-                    .collect(),
-                flagged: ok
-                    .iter()
-                    .filter(|r| {
-                        r.1.cases[c]
-                            .diagnostics
-                            .as_ref()
-                            .is_some_and(|d| !d.adequate)
-                    })
-                    .map(|r| r.0)
-                    .collect(),
-                theta_err_pct: spreads(&ok, |r| r.cases[c].theta_err_pct.map(Some)),
-                held: results[0].1.cases[c].held,
-                crlb_pct: crlb.then(|| spreads(&ok, |r| r.cases[c].crlb_pct.unwrap_or([None; P]))),
-                efficiency: crlb
-                    .then(|| spreads(&ok, |r| r.cases[c].efficiency.unwrap_or([None; P]))),
-                efficiency_determined: crlb.then(|| {
-                    spreads::<P>(&ok, |r| {
-                        let (e, b) = (r.cases[c].efficiency, r.cases[c].crlb_pct);
-                        core::array::from_fn(|k| {
-                            match (e.and_then(|e| e[k]), b.and_then(|b| b[k])) {
-                                (Some(e), Some(b)) if b < WELL_DETERMINED_PCT => Some(e),
-                                _ => None,
-                            }
-                        })
-                    })
-                }),
-                noise_attenuation: spreads(&ok, |r| r.cases[c].noise_attenuation),
-                noise_attenuation_late: spreads(&ok, |r| r.cases[c].noise_attenuation_late),
-            }
-        })
-        .collect();
+    let cases = case_statistics(results, crlb);
     let peak = results
         .iter()
         .filter(|r| !r.1.plant_diverged)
@@ -376,6 +261,7 @@ pub fn aggregate(
             .filter(|r| r.1.plant_diverged)
             .map(|r| r.0)
             .collect(),
+        runs: results.iter().map(|r| RunRecord::of(r.0, &r.1)).collect(),
     }
 }
 

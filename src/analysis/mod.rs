@@ -5,6 +5,7 @@
 pub mod bench;
 pub mod crlb;
 pub mod family;
+pub mod family_stats;
 pub mod reality;
 pub mod report;
 pub mod sweep;

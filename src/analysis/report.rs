@@ -71,6 +71,23 @@ pub struct CaseReport {
     /// |θ̂_k − θ_k| / σ_k: the error in units of the bound, when computed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub efficiency: Option<[Option<f64>; P]>,
+    /// The stated 1-σ of the case's prior around Θ̂(0) (θ_k's unit; 0 where held), for a
+    /// case whose law starts from a prior covariance (Gauss–Newton, Kalman).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub prior_sd: Option<Theta>,
+    /// Covariance steps of the case's update law whose matrix could not be factorized (its P
+    /// then kept as it was; see [`crate::estimator::AdaptationGain::factorization_failures`]);
+    /// 0 on a healthy run and for a law without a covariance.
+    pub factorization_failures: u64,
+    /// The posterior (van Trees) bound of a case with a prior, when the bound is computed:
+    /// σ_k of (F + P(0)⁻¹)⁻¹ (1 σ, % as Table II), F the run's information for the case's
+    /// sensors and P(0) = diag(`prior_sd`²); finite wherever the prior is, so it also bounds
+    /// the parameters the run does not excite (there it is about the prior's σ).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub posterior_pct: Option<[Option<f64>; P]>,
+    /// |θ̂_k − θ_k| / σ_k of the posterior bound.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub efficiency_posterior: Option<[Option<f64>; P]>,
     /// The intent-change alarms of this case against the reference switch (with
     /// `alarm.enabled`).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -124,6 +141,10 @@ impl CaseReport {
             held: [false; P],
             crlb_pct: None,
             efficiency: None,
+            prior_sd: None,
+            factorization_failures: 0,
+            posterior_pct: None,
+            efficiency_posterior: None,
             alarm: None,
             forecast: None,
             diagnostics: None,
@@ -181,6 +202,11 @@ impl Report {
                     );
                     r.excitation = c.monitor.last().cloned();
                     r.held = s.cases.held(r.case);
+                    r.prior_sd = s.cases.prior_sd(r.case, &s.theta0());
+                    r.factorization_failures = c
+                        .estimator
+                        .update_law()
+                        .map_or(0, |(g, _)| g.factorization_failures());
                     r.alarm = alarms(i);
                     r.forecast = c.forecaster.as_ref().map(|f| f.report());
                     r.diagnostics = diagnostics(sim, i);
@@ -217,6 +243,13 @@ impl Report {
             let b = BoundColumns::of(crlb, c.case, &c.theta_true, &c.theta_hat, &c.held);
             c.crlb_pct = Some(b.crlb_pct);
             c.efficiency = Some(b.efficiency);
+            if let Some(sd) = &c.prior_sd {
+                let post = crlb.posterior_for_case(b.measures_velocity, &c.held, sd);
+                c.posterior_pct = Some(post.pct(&c.theta_true));
+                c.efficiency_posterior = Some(core::array::from_fn(|k| {
+                    post.sigma[k].map(|s| (c.theta_hat[k] - c.theta_true[k]).abs() / s)
+                }));
+            }
         }
     }
 }

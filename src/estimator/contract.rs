@@ -124,14 +124,23 @@ pub trait CaseConfig: Debug + Send + Sync {
     fn held(&self) -> [bool; crate::model::quadcopter::P] {
         [false; crate::model::quadcopter::P]
     }
+    /// The stated 1-σ of its prior around Θ̂(0) = `theta0`, per parameter (absolute, θ_k's
+    /// unit; 0 for a held parameter), for a case whose law starts from a prior covariance
+    /// (Gauss–Newton, Kalman); `None` for a gradient law, whose Γ is a gain, not a prior.
+    /// The posterior (van Trees) bound adds its inverse square to the Fisher information.
+    fn prior_sd(&self, _theta0: &Theta) -> Option<Theta> {
+        None
+    }
 }
 
 /// The [`CaseConfig`] methods every case writes alike, inside its `impl CaseConfig`: `info`
 /// (returns `$info`, the case's `&'static CaseInfo`), `enabled` and `set_enabled` (read and
-/// write its settings' `enabled: bool` field); with `held_by: law`, also `held` (the
-/// parameters its settings' update law `law` holds, [`UpdateLaw::held`]).
+/// write its settings' `enabled: bool` field); with `held_by: law`, also `held` and
+/// `prior_sd` (the parameters its settings' update law `law` holds, [`UpdateLaw::held`], and
+/// its prior's σ, [`UpdateLaw::prior_sd`]).
 ///
 /// [`UpdateLaw::held`]: super::update_law::UpdateLaw::held
+/// [`UpdateLaw::prior_sd`]: super::update_law::UpdateLaw::prior_sd
 macro_rules! case_basics {
     ($info:expr) => {
         fn info(&self) -> &'static $crate::estimator::contract::CaseInfo {
@@ -148,6 +157,12 @@ macro_rules! case_basics {
         $crate::estimator::contract::case_basics!($info);
         fn held(&self) -> [bool; $crate::model::quadcopter::P] {
             self.$law.held()
+        }
+        fn prior_sd(
+            &self,
+            theta0: &$crate::model::quadcopter::Theta,
+        ) -> Option<$crate::model::quadcopter::Theta> {
+            self.$law.prior_sd(theta0)
         }
     };
 }

@@ -2,9 +2,8 @@
 //! diagonal Γ of the paper's law (eq. 5, 22, 28) with its schedule and normalization, or the
 //! covariance P of a least-squares or Gauss–Newton law with its covariance step.
 
-use super::gauss_newton::GN_FLOOR;
 use super::update_law::UpdateLaw;
-use crate::model::quadcopter::{N, NNZ, P, THETA_G, Theta, UpdateRegressor};
+use crate::model::quadcopter::{N, NNZ, P, Theta, UpdateRegressor};
 
 /// The adaptation gain of an update law, the Γ of Θ̂̇ = Γ·(gradient) (eq. 5, 22, 28): the
 /// diagonal Γ with its schedule and normalization, or the covariance P of a least-squares or
@@ -26,23 +25,27 @@ pub struct AdaptationGain {
     held: [bool; P],
     /// The prior Θ̂(0) of the Gauss–Newton law (its stabilized forgetting pulls toward it).
     prior: Theta,
+    /// Covariance steps whose factorization failed (P then kept as it was).
+    failures: u64,
 }
 
 /// One covariance step of the least-squares and Gauss–Newton laws: P⁻¹ += h·MMᵀ by the
 /// Woodbury identity (P − PM(I/h + MᵀPM)⁻¹MᵀP, symmetrized), then P ·= e^{λh} while
-/// trace P < `max_trace`. Unchanged if I/h + MᵀPM is singular.
+/// trace P < `max_trace`. Unchanged, and `false` returned, if I/h + MᵀPM is singular.
 fn covariance_step<const C: usize>(
     p: &mut [[f64; P]; P],
     mm: &nalgebra::SMatrix<f64, P, C>,
     h: f64,
     max_trace: f64,
     forgetting: f64,
-) {
+) -> bool {
     use nalgebra::SMatrix;
     let pm = SMatrix::<f64, P, P>::from_fn(|i, j| p[i][j]);
     let pmm = pm * mm;
     let x = SMatrix::<f64, C, C>::identity() / h + mm.transpose() * pmm;
-    let Some(xi) = x.try_inverse() else { return };
+    let Some(xi) = x.try_inverse() else {
+        return false;
+    };
     let mut next = pm - pmm * xi * pmm.transpose();
     next = (next + next.transpose()) * 0.5;
     if next.trace() < max_trace {
@@ -53,6 +56,7 @@ fn covariance_step<const C: usize>(
             p[i][j] = next[(i, j)];
         }
     }
+    true
 }
 
 /// The P×P matrix `m(i, j)` with the rows and columns of the `held` parameters replaced by
@@ -74,13 +78,9 @@ impl AdaptationGain {
         let mut g = Self::new(gamma, law);
         if let Some(gn) = g.law.gauss_newton {
             let mut p = [[0.0; P]; P];
+            let sd = g.law.prior_sd(theta0).expect("a Gauss–Newton law");
             for k in 0..P {
-                let sd = match gn.prior_sd_g {
-                    Some(g) if k == THETA_G => g,
-                    _ => gn.prior_sd,
-                };
-                let s = sd * theta0[k].abs().max(GN_FLOOR);
-                p[k][k] = s * s;
+                p[k][k] = sd[k] * sd[k];
             }
             g.p0_trace = (0..P).map(|k| p[k][k]).sum();
             g.prior = *theta0;
@@ -119,7 +119,14 @@ impl AdaptationGain {
             information: None,
             held: [false; P],
             prior: [0.0; P],
+            failures: 0,
         }
+    }
+
+    /// The covariance steps so far whose matrix could not be factorized (P was then kept as
+    /// it was); reported per case (`factorization_failures`), 0 on a healthy run.
+    pub fn factorization_failures(&self) -> u64 {
+        self.failures
     }
 
     /// The Gauss–Newton law's gradient of its cost from the data's gradient `data`
@@ -235,8 +242,9 @@ impl AdaptationGain {
     /// M = [ψᵀ/σ_q, ψ̇ᵀ/σ_q̇] (9×C: one column per measured coordinate, the sensitivity
     /// weighted by 1/σ; C = 12 with q̇ measured, 6 without), by the Woodbury identity, then
     /// the bounded forgetting; under stabilized forgetting (rate λ > 0)
-    /// P⁻¹ ← f P⁻¹ + (1 − f) P(0)⁻¹ + h MMᵀ with f = e^{−λh}, and P its inverse (Cholesky;
-    /// unchanged if not positive definite).
+    /// P⁻¹ ← f P⁻¹ + (1 − f) P(0)⁻¹ + h MMᵀ with f = e^{−λh}, and P its inverse (Cholesky of
+    /// the diagonally scaled information; unchanged if not positive definite, counted in
+    /// [`factorization_failures`](Self::factorization_failures)).
     pub fn after_step_gauss_newton<const C: usize>(
         &mut self,
         mm: &nalgebra::SMatrix<f64, P, C>,
@@ -246,7 +254,10 @@ impl AdaptationGain {
             return;
         };
         let Some(information) = self.information.as_mut() else {
-            covariance_step(p, mm, h, gn.max_trace_factor * self.p0_trace, gn.forgetting);
+            let max_trace = gn.max_trace_factor * self.p0_trace;
+            if !covariance_step(p, mm, h, max_trace, gn.forgetting) {
+                self.failures += 1;
+            }
             return;
         };
         let (r, r0) = &mut **information;
@@ -259,18 +270,30 @@ impl AdaptationGain {
         }
         // A held parameter's row and column are the identity's: the inverse's other block is
         // then the covariance of the rest given it; its own row and column of P stay 0.
+        // The information is scaled by its diagonal before it is factorized: D R D with
+        // D = diag(R)^−½ has a unit diagonal and a condition number far below R's (≈ 10¹³
+        // on a robust flight, where an unscaled Cholesky can fail); P = D (D R D)⁻¹ D.
         let held = &self.held;
-        let rm = held_as_identity(held, |i, j| 0.5 * (r[i][j] + r[j][i]));
-        if let Some(ch) = rm.cholesky() {
-            let pm = ch.inverse();
-            for i in 0..P {
-                for j in 0..P {
-                    p[i][j] = if held[i] || held[j] {
-                        0.0
-                    } else {
-                        0.5 * (pm[(i, j)] + pm[(j, i)])
-                    };
-                }
+        let d: Theta = core::array::from_fn(|k| {
+            if held[k] || r[k][k] <= 0.0 {
+                1.0
+            } else {
+                1.0 / r[k][k].sqrt()
+            }
+        });
+        let rm = held_as_identity(held, |i, j| d[i] * 0.5 * (r[i][j] + r[j][i]) * d[j]);
+        let Some(ch) = rm.cholesky() else {
+            self.failures += 1;
+            return;
+        };
+        let pm = ch.inverse();
+        for i in 0..P {
+            for j in 0..P {
+                p[i][j] = if held[i] || held[j] {
+                    0.0
+                } else {
+                    d[i] * 0.5 * (pm[(i, j)] + pm[(j, i)]) * d[j]
+                };
             }
         }
     }
@@ -287,7 +310,7 @@ impl AdaptationGain {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::estimator::gauss_newton::{GaussNewton, Sensitivity};
+    use crate::estimator::gauss_newton::{GN_FLOOR, GaussNewton, Sensitivity};
     use crate::estimator::update_law::LeastSquares;
 
     /// Under least squares the parameter term of V/W is ½Θ̃ᵀP⁻¹Θ̃ with the covariance P

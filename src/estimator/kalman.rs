@@ -178,6 +178,9 @@ impl<V: Variant> CaseConfig for KalmanCase<V> {
     fn held(&self) -> [bool; P] {
         core::array::from_fn(|k| k == THETA_G && self.prior_sd_g == Some(0.0))
     }
+    fn prior_sd(&self, theta0: &Theta) -> Option<Theta> {
+        Some(KalmanCase::prior_sd(self, theta0))
+    }
 }
 
 /// A running Kalman comparator.

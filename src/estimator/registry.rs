@@ -58,6 +58,20 @@ impl Cases {
             .find(|c| c.info().number == number)
             .map_or([false; P], |c| c.held())
     }
+
+    /// The stated 1-σ of case number `number`'s prior around `theta0` (see
+    /// [`CaseConfig::prior_sd`](super::contract::CaseConfig::prior_sd)); `None` for a case
+    /// without a prior covariance or an unknown case.
+    pub fn prior_sd(
+        &self,
+        number: u8,
+        theta0: &crate::model::quadcopter::Theta,
+    ) -> Option<[f64; P]> {
+        self.all()
+            .into_iter()
+            .find(|c| c.info().number == number)
+            .and_then(|c| c.prior_sd(theta0))
+    }
 }
 
 /// Descriptions of every registered case, in case-number order.

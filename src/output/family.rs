@@ -65,12 +65,16 @@ fn family_case(s: &mut String, c: &crate::analysis::family::CaseFamily) {
         "  {:<18} {:>10} {:>10} {:>14}",
         "parameter", "median %", "worst %", "(drone, seed)"
     );
+    let posterior = c.posterior_pct.is_some();
     if bound {
         let _ = write!(
             s,
-            " {:>12} {:>12} {:>10} {:>13}",
-            "CRLB med. %", "|θ̃|/σ med.", "worst", "worst, σ < 5%"
+            " {:>12} {:>12} {:>6} {:>8} {:>13}",
+            "CRLB med. %", "|θ̃|/σ med.", "mean", "worst", "worst, σ < 5%"
         );
+    }
+    if posterior {
+        let _ = write!(s, " {:>12} {:>8}", "post. med. %", "|θ̃|/σp");
     }
     s.push('\n');
     let show = |v: Option<f64>| v.map_or("–".to_string(), |v| fmt_fixed(v, 2, 0));
@@ -94,14 +98,36 @@ fn family_case(s: &mut String, c: &crate::analysis::family::CaseFamily) {
             let determined = c.efficiency_determined.as_ref().and_then(|d| d[k].worst);
             let _ = write!(
                 s,
-                " {:>12} {:>12} {:>10} {:>13}",
+                " {:>12} {:>12} {:>6} {:>8} {:>13}",
                 show4(b[k].median),
                 show(e[k].median),
+                show(e[k].mean),
                 show(e[k].worst),
                 show(determined)
             );
         }
+        if let (Some(p), Some(e), false) = (&c.posterior_pct, &c.efficiency_posterior, c.held[k]) {
+            let show4 = |v: Option<f64>| v.map_or("–".to_string(), fmt_num);
+            let _ = write!(s, " {:>12} {:>8}", show4(p[k].median), show(e[k].median));
+        }
         s.push('\n');
+    }
+    if bound {
+        let _ = writeln!(
+            s,
+            "  |θ̃|/σ of an efficient unbiased estimator: median {:.3}, mean {:.3} (σ the bound; \
+             σp the posterior bound with the case's prior, (F + P(0)⁻¹)⁻¹)",
+            crate::analysis::family::EFFICIENT_MEDIAN,
+            crate::analysis::family::EFFICIENT_MEAN
+        );
+    }
+    if !c.factorization_failed.is_empty() {
+        let _ = writeln!(
+            s,
+            "  covariance factorization failed at some step in {} runs (drone, seed): {:?}",
+            c.factorization_failed.len(),
+            c.factorization_failed
+        );
     }
     let spreads = |s: &mut String, v: &[crate::analysis::family::Spread]| {
         for (i, st) in v.iter().enumerate() {

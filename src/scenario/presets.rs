@@ -241,7 +241,7 @@ impl Scenario {
             ixx: paper.ixx * 1.4,
             iyy: paper.iyy * 0.75,
             izz: paper.izz * 1.25,
-            g: paper.g,
+            g: super::prior::STANDARD_G,
         };
         s.initial_estimate = InitialEstimate::Physical(prior);
         s.prior_adapted = true;
@@ -251,13 +251,13 @@ impl Scenario {
         }
         let mut gn = GaussNewton::new(0.5, Sensitivity::Exact);
         gn.stabilized_forgetting = ROBUST_STABILIZED_FORGETTING;
-        gn.prior_sd_g = Some(0.0);
+        gn.prior_sd_g = Some(super::prior::PRIOR_SD_G);
         gn.residual_gate = Some(ROBUST_GATE);
         gn.tempering = 60.0;
         gn.tempering_power = 2.0;
-        // The Kalman comparators (off here; on in `compare-robust`) know g too.
-        s.cases.kalman_full.prior_sd_g = Some(0.0);
-        s.cases.kalman_position.prior_sd_g = Some(0.0);
+        // The Kalman comparators (off here; on in `compare-robust`) get the same prior on g.
+        s.cases.kalman_full.prior_sd_g = Some(super::prior::PRIOR_SD_G);
+        s.cases.kalman_position.prior_sd_g = Some(super::prior::PRIOR_SD_G);
         let law = UpdateLaw {
             gauss_newton: Some(gn),
             ..UpdateLaw::default()

@@ -6,6 +6,16 @@ use super::config::{InitialEstimate, Scenario};
 use crate::estimator::ProjectionBox;
 use crate::model::quadcopter::{Physical, THETA_PAPER, attitude_stiffness};
 
+/// The standard gravity (m/s², exact by definition): the prior's g for a drone whose local
+/// gravity is not known.
+pub const STANDARD_G: f64 = 9.806_65;
+
+/// The relative 1-σ uncertainty of [`STANDARD_G`] as a prior for the local gravity anywhere on
+/// the Earth's surface (9.780 at the equator to 9.832 m/s² at the poles): the standard
+/// deviation of a uniform spread over that range, 0.052/√12 = 0.0150 m/s², relative to
+/// 9.806 65 (0.153 %, rounded to 0.15 %). The range's ends are 1.8 σ from the standard value.
+pub const PRIOR_SD_G: f64 = 0.0015;
+
 /// The paper's drone as physical quantities (mass 0.56 kg, Ixx = Iyy = 0.0142, Izz = 0.0284).
 pub fn paper_drone() -> Physical {
     let t = THETA_PAPER;

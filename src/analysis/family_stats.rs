@@ -1,0 +1,249 @@
+//! A drone family's statistics: per case the spread (median, mean, worst) of each figure over
+//! the runs, read against an efficient estimator's, and every run's own record.
+
+use crate::analysis::report::Report;
+use crate::model::quadcopter::P;
+use serde::Serialize;
+
+/// The median of |θ̃|/σ for an efficient unbiased estimator: that of |Z|, Z standard normal
+/// (Φ⁻¹(0.75)).
+pub const EFFICIENT_MEDIAN: f64 = 0.674_489_75;
+
+/// The mean of |θ̃|/σ for an efficient unbiased estimator: E|Z| = √(2/π).
+pub const EFFICIENT_MEAN: f64 = 0.797_884_56;
+
+/// A bound (1 σ, %) below which a run is said to determine a parameter
+/// ([`CaseFamily::efficiency_determined`]); above it the prior (off by up to 2×, σ ≈ 50 %)
+/// still weighs, and an estimate is pulled toward it, not held to the bound.
+pub const WELL_DETERMINED_PCT: f64 = 5.0;
+
+/// Median, mean and worst of one figure over the family's runs. For |θ̃|/σ read them against
+/// an efficient unbiased estimator's: |θ̃|/σ is then the absolute value of a standard normal,
+/// of median [`EFFICIENT_MEDIAN`] and mean [`EFFICIENT_MEAN`].
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Spread {
+    /// Median over the runs that did not diverge (`null` if all did): the upper median
+    /// (element n/2 of the sorted values).
+    pub median: Option<f64>,
+    /// Mean over the same runs.
+    pub mean: Option<f64>,
+    /// Largest value.
+    pub worst: Option<f64>,
+    /// (member, seed) of the largest value.
+    pub worst_run: Option<(usize, u64)>,
+}
+
+impl Spread {
+    fn of(values: &[((usize, u64), f64)]) -> Self {
+        let mut v: Vec<f64> = values.iter().map(|x| x.1).collect();
+        v.sort_by(f64::total_cmp);
+        let worst = values.iter().max_by(|a, b| a.1.total_cmp(&b.1));
+        Self {
+            median: (!v.is_empty()).then(|| v[v.len() / 2]),
+            mean: (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64),
+            worst: worst.map(|w| w.1),
+            worst_run: worst.map(|w| w.0),
+        }
+    }
+}
+
+/// Per component (parameter or coordinate), the spread of `f(report)[k]` over `runs`
+/// (`None` values left out).
+fn spreads<const K: usize>(
+    runs: &[&((usize, u64), Report)],
+    f: impl Fn(&Report) -> [Option<f64>; K],
+) -> Vec<Spread> {
+    (0..K)
+        .map(|k| {
+            let v: Vec<_> = runs
+                .iter()
+                .filter_map(|r| f(&r.1)[k].map(|x| (r.0, x)))
+                .collect();
+            Spread::of(&v)
+        })
+        .collect()
+}
+
+/// The family's statistics for one case.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CaseFamily {
+    /// Case number.
+    pub case: u8,
+    /// Runs (members × seeds).
+    pub runs: usize,
+    /// (member, seed) of the runs where this case diverged (left out of the statistics).
+    pub diverged: Vec<(usize, u64)>,
+    /// The time each of those runs diverged at (s), in the order of `diverged`.
+    pub diverged_at: Vec<f64>,
+    /// (member, seed) of the runs, of those that did not diverge, whose model the diagnostics
+    /// found not to explain the data ([`crate::monitor::diagnostics`]).
+    pub flagged: Vec<(usize, u64)>,
+    /// |Θ̃_k| in % (Table II's measure), per parameter.
+    pub theta_err_pct: Vec<Spread>,
+    /// The parameters the case holds at the prior (θ9 = g when it knows gravity; its bound
+    /// and efficiency are then absent and the others' are given it); only present when one is.
+    #[serde(skip_serializing_if = "crate::analysis::report::none_held")]
+    pub held: [bool; P],
+    /// With `--crlb`: the Cramér–Rao bound of each run for this case's sensors (1 σ, % as
+    /// Table II), per parameter, over the runs where it is identifiable.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub crlb_pct: Option<Vec<Spread>>,
+    /// With `--crlb`: |Θ̃_k|/σ_k, per parameter.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub efficiency: Option<Vec<Spread>>,
+    /// With `--crlb`: |Θ̃_k|/σ_k over the runs where the bound σ_k is below
+    /// [`WELL_DETERMINED_PCT`]: where a run determines θ_k at all, so that a run whose
+    /// flight does not excite θ_k does not count against the estimator.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub efficiency_determined: Option<Vec<Spread>>,
+    /// With `--crlb`, for a case with a prior covariance: the posterior (van Trees) bound of
+    /// each run (1 σ, %; [`crate::analysis::report::CaseReport::posterior_pct`]), per parameter.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub posterior_pct: Option<Vec<Spread>>,
+    /// With `--crlb`, for a case with a prior: |Θ̃_k|/σ_k of the posterior bound.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub efficiency_posterior: Option<Vec<Spread>>,
+    /// Runs whose update law could not factorize its covariance at some step (the count of
+    /// such steps is in each run's `factorization_failures`).
+    pub factorization_failed: Vec<(usize, u64)>,
+    /// RMS(w − q_true)/RMS(y − q_true) per coordinate (< 1: the inferred trajectory is closer
+    /// to the truth than the sensors), over the runs where the coordinate is noisy.
+    pub noise_attenuation: Vec<Spread>,
+    /// The same ratio over the second half of each run (samples at t ≥ horizon/2, the
+    /// report's `noise_attenuation_late`), past the initial transient.
+    pub noise_attenuation_late: Vec<Spread>,
+}
+
+/// One run of a family: its drone and seed, and per case what it estimated.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RunRecord {
+    /// Index of the drone in `members`.
+    pub member: usize,
+    /// Noise seed.
+    pub seed: u64,
+    /// Whether the simulated drone diverged.
+    pub drone_diverged: bool,
+    /// Per enabled case.
+    pub cases: Vec<RunCase>,
+}
+
+/// One case of one run ([`RunRecord`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RunCase {
+    /// Case number.
+    pub case: u8,
+    /// Whether it diverged (its Θ̂ is then where it stopped).
+    pub diverged: bool,
+    /// Θ̂ at the end.
+    pub theta_hat: crate::model::quadcopter::Theta,
+    /// |Θ̃_k| in % (Table II's measure).
+    pub theta_err_pct: crate::model::quadcopter::Theta,
+    /// The Cramér–Rao bound (1 σ, %), with `--crlb`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub crlb_pct: Option<[Option<f64>; P]>,
+    /// |Θ̃_k|/σ_k, with `--crlb`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub efficiency: Option<[Option<f64>; P]>,
+    /// The posterior bound (1 σ, %), with `--crlb` for a case with a prior.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub posterior_pct: Option<[Option<f64>; P]>,
+    /// Whether the diagnostics found its model adequate (`null`: diverged).
+    pub adequate: Option<bool>,
+}
+
+impl RunRecord {
+    /// The record of run `id` (drone index, seed) from its report.
+    pub fn of(id: (usize, u64), r: &Report) -> Self {
+        Self {
+            member: id.0,
+            seed: id.1,
+            drone_diverged: r.plant_diverged,
+            cases: r
+                .cases
+                .iter()
+                .map(|c| RunCase {
+                    case: c.case,
+                    diverged: c.diverged,
+                    theta_hat: c.theta_hat,
+                    theta_err_pct: c.theta_err_pct,
+                    crlb_pct: c.crlb_pct,
+                    efficiency: c.efficiency,
+                    posterior_pct: c.posterior_pct,
+                    adequate: c.diagnostics.as_ref().map(|d| d.adequate),
+                })
+                .collect(),
+        }
+    }
+}
+
+/// Per case, the family's statistics from its runs (`results`: ((member index, seed), report),
+/// in job order; `crlb`: whether the reports carry the bound). With no run, no case.
+pub fn case_statistics(results: &[((usize, u64), Report)], crlb: bool) -> Vec<CaseFamily> {
+    let ncases = results.first().map_or(0, |r| r.1.cases.len());
+    (0..ncases)
+        .map(|c| {
+            let ok: Vec<_> = results.iter().filter(|r| !r.1.cases[c].diverged).collect();
+            CaseFamily {
+                case: results[0].1.cases[c].case,
+                runs: results.len(),
+                diverged: results
+                    .iter()
+                    .filter(|r| r.1.cases[c].diverged)
+                    .map(|r| r.0)
+                    .collect(),
+                diverged_at: results
+                    .iter()
+                    .filter(|r| r.1.cases[c].diverged)
+                    .map(|r| {
+                        r.1.cases[c]
+                            .divergence
+                            .as_ref()
+                            .map_or(f64::NAN, |d| d.time)
+                    })
+                    .collect(),
+                flagged: ok
+                    .iter()
+                    .filter(|r| {
+                        r.1.cases[c]
+                            .diagnostics
+                            .as_ref()
+                            .is_some_and(|d| !d.adequate)
+                    })
+                    .map(|r| r.0)
+                    .collect(),
+                theta_err_pct: spreads(&ok, |r| r.cases[c].theta_err_pct.map(Some)),
+                held: results[0].1.cases[c].held,
+                crlb_pct: crlb.then(|| spreads(&ok, |r| r.cases[c].crlb_pct.unwrap_or([None; P]))),
+                efficiency: crlb
+                    .then(|| spreads(&ok, |r| r.cases[c].efficiency.unwrap_or([None; P]))),
+                efficiency_determined: crlb.then(|| {
+                    spreads::<P>(&ok, |r| {
+                        let (e, b) = (r.cases[c].efficiency, r.cases[c].crlb_pct);
+                        core::array::from_fn(|k| {
+                            match (e.and_then(|e| e[k]), b.and_then(|b| b[k])) {
+                                (Some(e), Some(b)) if b < WELL_DETERMINED_PCT => Some(e),
+                                _ => None,
+                            }
+                        })
+                    })
+                }),
+                posterior_pct: (crlb && results[0].1.cases[c].prior_sd.is_some())
+                    .then(|| spreads(&ok, |r| r.cases[c].posterior_pct.unwrap_or([None; P]))),
+                efficiency_posterior: (crlb && results[0].1.cases[c].prior_sd.is_some()).then(
+                    || {
+                        spreads(&ok, |r| {
+                            r.cases[c].efficiency_posterior.unwrap_or([None; P])
+                        })
+                    },
+                ),
+                factorization_failed: results
+                    .iter()
+                    .filter(|r| r.1.cases[c].factorization_failures > 0)
+                    .map(|r| r.0)
+                    .collect(),
+                noise_attenuation: spreads(&ok, |r| r.cases[c].noise_attenuation),
+                noise_attenuation_late: spreads(&ok, |r| r.cases[c].noise_attenuation_late),
+            }
+        })
+        .collect()
+}
