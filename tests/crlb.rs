@@ -305,3 +305,71 @@ fn the_bound_given_g_is_that_of_the_other_parameters_block() {
     // Nothing held: the plain bound.
     assert_eq!(bound_given(&f, &theta, &[false; P]), plain);
 }
+
+/// The posterior (van Trees) bound adds the prior's information to the run's: for a diagonal
+/// information σ_k² = 1/(F_kk + 1/sd_k²) exactly; with a correlated information it is the
+/// diagonal of (F + P(0)⁻¹)⁻¹ (checked against nalgebra's inverse of the unscaled matrix); a
+/// held parameter or a σ of 0 gets none, and a very loose prior gives the Cramér–Rao bound.
+#[test]
+fn the_posterior_bound_adds_the_priors_information() {
+    use cloe_drone::analysis::crlb::{bound, posterior};
+    use nalgebra::SMatrix;
+    let mut f = [[0.0; 9]; 9];
+    let sd = [0.5, 0.1, 20.0, 20.0, 10.0, 0.5, 0.5, 0.1, 0.015];
+    for k in 0..9 {
+        f[k][k] = 10f64.powi(k as i32 - 2);
+    }
+    let p = posterior(&f, &[false; 9], &sd);
+    for k in 0..9 {
+        let want = (1.0 / (f[k][k] + 1.0 / (sd[k] * sd[k]))).sqrt();
+        let got = p.sigma[k].unwrap();
+        assert!(
+            (got - want).abs() <= 1e-12 * want,
+            "θ{}: {got} vs {want}",
+            k + 1
+        );
+    }
+    // Correlated: an information with a nearly unexcited direction (θ1, θ9 together).
+    let theta = [1.7, 0.18, 70.0, 70.0, 35.0, -1.0, 1.0, 0.0, 9.81];
+    for (i, j, v) in [(0, 8, 0.999_999), (2, 3, 0.5), (1, 4, -0.3)] {
+        f[i][j] = v * (f[i][i] * f[j][j]).sqrt();
+        f[j][i] = f[i][j];
+    }
+    let j = SMatrix::<f64, 9, 9>::from_fn(|a, b| {
+        f[a][b] + if a == b { 1.0 / (sd[a] * sd[a]) } else { 0.0 }
+    });
+    let inv = j.try_inverse().unwrap();
+    let p = posterior(&f, &[false; 9], &sd);
+    for k in 0..9 {
+        let want = inv[(k, k)].sqrt();
+        let got = p.sigma[k].unwrap();
+        assert!(
+            (got - want).abs() <= 1e-9 * want,
+            "θ{}: {got} vs {want}",
+            k + 1
+        );
+    }
+    // Held, or a σ of 0: none for that parameter.
+    let mut held = [false; 9];
+    held[8] = true;
+    assert_eq!(posterior(&f, &held, &sd).sigma[8], None);
+    let mut sd0 = sd;
+    sd0[8] = 0.0;
+    assert_eq!(posterior(&f, &[false; 9], &sd0).sigma[8], None);
+    // A very loose prior: the Cramér–Rao bound.
+    let loose = posterior(&f, &[false; 9], &[1e12; 9]);
+    let crlb = bound(&f, &theta);
+    for k in 0..9 {
+        let (a, b) = (loose.sigma[k].unwrap(), crlb.sigma[k].unwrap());
+        assert!((a - b).abs() <= 1e-6 * b, "θ{}: {a} vs {b}", k + 1);
+    }
+}
+
+/// The efficient estimator's reference figures are those of |Z|, Z standard normal: its
+/// median m solves erf(m/√2) = 1/2, its mean is √(2/π).
+#[test]
+fn the_efficient_references_are_those_of_a_standard_normal() {
+    use cloe_drone::analysis::family::{EFFICIENT_MEAN, EFFICIENT_MEDIAN};
+    assert!((libm::erf(EFFICIENT_MEDIAN / 2f64.sqrt()) - 0.5).abs() < 1e-8);
+    assert!((EFFICIENT_MEAN - (2.0 / std::f64::consts::PI).sqrt()).abs() < 1e-8);
+}

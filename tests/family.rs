@@ -167,6 +167,30 @@ fn a_small_family_runs_and_reports_every_case() {
         }
     }
     assert!(f.peak_roll_pitch_deg > 0.0);
+    // Every run's own record, in job order, and the spreads' means recomputed from them.
+    assert_eq!(
+        f.runs
+            .iter()
+            .map(|r| (r.member, r.seed))
+            .collect::<Vec<_>>(),
+        vec![(0, 1), (0, 2), (1, 1), (1, 2), (2, 1), (2, 2)]
+    );
+    for (i, c) in f.cases.iter().enumerate() {
+        let ok: Vec<f64> = f
+            .runs
+            .iter()
+            .filter(|r| !r.cases[i].diverged)
+            .map(|r| r.cases[i].theta_err_pct[0])
+            .collect();
+        if let Some(mean) = c.theta_err_pct[0].mean {
+            let want = ok.iter().sum::<f64>() / ok.len() as f64;
+            assert!((mean - want).abs() <= 1e-12 * want.abs(), "case {}", c.case);
+        } else {
+            assert!(ok.is_empty());
+        }
+        // The paper's laws have no prior covariance: no posterior bound.
+        assert!(c.posterior_pct.is_none());
+    }
 }
 
 #[test]

@@ -7,9 +7,9 @@ use cloe_drone::analysis::family::{adapt, draw, run};
 use cloe_drone::{Report, Scenario, Simulation};
 
 /// The `robust` preset flown on the paper's thrust (`Scenario::use_paper_thrust`: the printed
-/// thrust law, no mass factor, and the paper's full thrust excitation): family seed 1's drone 6
-/// (0.45 kg, a prior of 0.75 kg) then flips at t ≈ 2 s. (On the preset's own thrust no drone
-/// of that family diverges.)
+/// thrust law, no mass factor, and the paper's full thrust excitation): family seed 1's drone 15
+/// (0.30 kg, a prior of 0.43 kg) then flips within the first 3 s, the only one of the first
+/// 20 drones to. (On the preset's own thrust no drone of that family diverges.)
 fn printed_base() -> Scenario {
     let mut base = Scenario::preset("robust").unwrap();
     base.use_paper_thrust();
@@ -17,11 +17,11 @@ fn printed_base() -> Scenario {
     base
 }
 
-/// Drone 6 of family seed 1 under [`printed_base`], over a short horizon.
+/// Drone 15 of family seed 1 under [`printed_base`], over a short horizon.
 fn flipping() -> Scenario {
     let mut base = printed_base();
     base.seed = 1;
-    adapt(&base, &draw(7, 1)[6])
+    adapt(&base, &draw(16, 1)[15])
 }
 
 #[test]
@@ -49,15 +49,15 @@ fn a_drone_that_flips_is_reported_as_diverged_with_its_angle() {
 #[test]
 fn the_family_peak_roll_pitch_stays_within_90_degrees() {
     let base = printed_base();
-    let members = draw(7, 1);
-    let f = run(&base, &members[5..7], &[1], 1, false, &|_, _| {}).unwrap();
-    assert_eq!(f.drone_diverged, vec![(6, 1)]);
+    let members = draw(16, 1);
+    let f = run(&base, &members[14..16], &[1], 1, false, &|_, _| {}).unwrap();
+    assert_eq!(f.drone_diverged, vec![(15, 1)]);
     assert!(
         f.peak_roll_pitch_deg > 0.0 && f.peak_roll_pitch_deg <= 90.0,
         "{}",
         f.peak_roll_pitch_deg
     );
     for c in &f.cases {
-        assert!(c.diverged.contains(&(6, 1)), "case {}", c.case);
+        assert!(c.diverged.contains(&(15, 1)), "case {}", c.case);
     }
 }

@@ -370,13 +370,29 @@ fn the_robust_preset_reaches_the_bound_in_every_case() {
     }
 }
 
-/// The `robust` preset knows g: every CLOE case and both Kalman comparators (`compare-robust`)
-/// hold θ̂9 at the prior's 9.81 m/s² bit for bit, and the report says which parameter each
-/// case holds (only then is `held` in the JSON).
+/// Holding g is an option a user chooses (`prior_sd_g` = 0): with it every CLOE case and
+/// both Kalman comparators (`compare-robust`) hold θ̂9 at the prior's value bit for bit, and
+/// the report says which parameter each case holds (only then is `held` in the JSON). The
+/// preset itself holds nothing: it estimates g from the standard gravity's prior.
 #[test]
-fn the_robust_preset_holds_g_in_every_case() {
+fn holding_g_holds_it_in_every_case_and_says_so() {
     let mut s = Scenario::preset("compare-robust").unwrap();
     s.horizon = 3.0;
+    let mut free = Simulation::new(s.clone()).unwrap();
+    free.run_to_end();
+    for c in &Report::of(&free).cases {
+        assert!(!c.held.iter().any(|&h| h), "Case {} holds nothing", c.case);
+        assert!(
+            c.theta_hat[8] != s.theta0()[8],
+            "Case {} estimates g",
+            c.case
+        );
+    }
+    for law in s.cases.cloe_laws_mut() {
+        law.gauss_newton.as_mut().unwrap().prior_sd_g = Some(0.0);
+    }
+    s.cases.kalman_full.prior_sd_g = Some(0.0);
+    s.cases.kalman_position.prior_sd_g = Some(0.0);
     let g = s.theta0()[8];
     let mut sim = Simulation::new(s).unwrap();
     sim.run_to_end();

@@ -252,7 +252,7 @@ function initialEstimateSection(s, h) {
   const { number, vector, section, edit, THETA } = h;
   const ie = el('div');
   const kind = ['values', 'physical'].find((k) => s.initial_estimate && k in s.initial_estimate) ?? 'scale';
-  const { select, field } = choice(h, 'initial_estimate', 'Θ̂(0)', [['scale', 'scale × Θ'], ['values', 'values'], ['physical', 'prior (physical)']], kind);
+  const { select, field } = choice(h, 'initial_estimate', 'Θ̂(0)', [['scale', 'scale × true Θ (the paper’s: 0.5)'], ['values', 'values'], ['physical', 'prior (physical)']], kind);
   select.addEventListener('change', () => edit((o) => {
     o.initial_estimate = structuredClone(INITIAL_ESTIMATES[select.value]);
   }, { structural: true }));
@@ -264,7 +264,7 @@ function initialEstimateSection(s, h) {
       ie.appendChild(number(`initial_estimate.physical.${k}`, l, { full: `prior ${l}` }));
     }
   } else {
-    ie.appendChild(number('initial_estimate.scale', 'scale', { full: 'Θ̂(0) scale × Θ' }));
+    ie.appendChild(number('initial_estimate.scale', 'scale', { full: 'Θ̂(0) scale × the true Θ (0.5: the paper’s choice)' }));
   }
   return section('Initial estimate Θ̂(0)', false, ie);
 }
@@ -372,7 +372,7 @@ function droneSection(s, { number, checkbox, section, help, edit, ctx }) {
       apply: (o) => { o.plant = rounded(robust.plant); },
     }],
     ['Prior (what the estimators see)', 'initial_estimate', s.initial_estimate, robust && {
-      text: `No prior: Θ̂(0) is ${'scale' in (s.initial_estimate ?? {}) ? `${s.initial_estimate.scale} × the true Θ` : 'given as values'} (initial_estimate).`,
+      text: `No prior: Θ̂(0) is ${'scale' in (s.initial_estimate ?? {}) ? `${s.initial_estimate.scale} × the true Θ${s.initial_estimate.scale === 0.5 ? ', the paper’s choice, built from the truth' : ', built from the truth'}` : 'given as values'} (initial_estimate).`,
       button: 'Start from a prior',
       title: 'The robust preset’s prior (the paper’s drone off by 20–40 % on each quantity), with the scenario adapted to it.',
       apply: (o) => { o.initial_estimate = rounded(robust.initial_estimate); o.prior_adapted = true; },

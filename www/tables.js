@@ -170,7 +170,7 @@ function table2(report, { THETA, paper, isPaper, bound, figures, bracket, infos 
   const box = document.createElement('div');
   box.id = 'table2';
   const stopped = cases.some((c) => c.diverged) ? ' (a diverged case: at its divergence)' : '';
-  const title = cell('p', `Table II: estimates at t = ${report.time.toFixed(2)} s${stopped}; |Θ̃| % = 100·|θ̂ − θ|/|θ|${isPaper ? ' (paper in brackets)' : ''}; CR σ: the Cramér–Rao bound. Units per row; ¹ a zero truth: % = 100 × |θ̂ − θ|.`, 'table2-title');
+  const title = cell('p', `Table II: estimates at t = ${report.time.toFixed(2)} s${stopped}; |Θ̃| % = 100·|θ̂ − θ|/|θ|${isPaper ? ' (paper in brackets)' : ''}; CR σ: the Cramér–Rao bound. Units per row; ¹ a zero truth: % = 100 × |θ̂ − θ|.${report.theta0 ? ` Θ̂(0) = ${report.theta0}.` : ''}`, 'table2-title');
   box.append(title, ...blocks);
   return box;
 }

@@ -450,9 +450,9 @@ pub fn bound_given(f: &[[f64; P]; P], theta: &Theta, held: &[bool; P]) -> Sensor
 /// The posterior bound of the parameters not `held` from the information `f` and a prior of
 /// 1-σ `prior_sd` (a parameter with σ 0 counts as held): the diagonal of the inverse of
 /// J = F + diag(prior_sd)⁻² on the others' block. J is positive definite, so every σ is
-/// finite; it is factorized after scaling by its diagonal (D J D with D = diag(J)^−½, whose
-/// condition number is far smaller than J's, ≈ 10¹³ on a robust flight) by Cholesky, and a
-/// failed factorization gives `None` throughout. The eigenvalues are D J D's, ascending.
+/// finite; it is factorized by Cholesky after scaling by its diagonal (D J D with
+/// D = diag(J)^−½: a unit diagonal whatever the parameters' units), and a failed
+/// factorization gives `None` throughout. The eigenvalues are D J D's, ascending.
 pub fn posterior(f: &[[f64; P]; P], held: &[bool; P], prior_sd: &Theta) -> SensorBound {
     let free: [bool; P] = core::array::from_fn(|k| !held[k] && prior_sd[k] > 0.0);
     let j = SMatrix::<f64, P, P>::from_fn(|a, b| match (free[a], free[b]) {

@@ -166,8 +166,26 @@ pub struct Report {
     pub plant_diverged: bool,
     /// Peak inputs and angles of the drone.
     pub peaks: Peaks,
+    /// Where Θ̂(0) came from, in words ([`theta0_note`]): "0.5 × truth, the paper's choice"
+    /// for the paper's start, which is built from the true drone.
+    pub theta0: String,
     /// One entry per enabled case.
     pub cases: Vec<CaseReport>,
+}
+
+/// Where a scenario's Θ̂(0) comes from, in words, so that a start built from the true drone
+/// is never mistaken for a user's prior: `initial_estimate.scale` is a multiple of the truth
+/// (0.5 is the paper's choice), `values` is given by hand, `physical` is a prior.
+pub fn theta0_note(e: &crate::scenario::InitialEstimate) -> String {
+    use crate::scenario::InitialEstimate;
+    match e {
+        InitialEstimate::Scale(s) if *s == 0.5 => "0.5 × truth, the paper's choice".to_string(),
+        InitialEstimate::Scale(s) => format!("{s} × truth (built from the true drone)"),
+        InitialEstimate::Values(_) => "given as values".to_string(),
+        InitialEstimate::Physical(_) => {
+            "the prior (physical quantities), not the drone".to_string()
+        }
+    }
 }
 
 impl Report {
@@ -188,6 +206,7 @@ impl Report {
             done: sim.done(),
             plant_diverged: sim.plant_failure().is_some(),
             peaks: sim.peaks(),
+            theta0: theta0_note(&sim.scenario().initial_estimate),
             cases: sim
                 .cases()
                 .iter()

@@ -271,8 +271,9 @@ impl AdaptationGain {
         // A held parameter's row and column are the identity's: the inverse's other block is
         // then the covariance of the rest given it; its own row and column of P stay 0.
         // The information is scaled by its diagonal before it is factorized: D R D with
-        // D = diag(R)^−½ has a unit diagonal and a condition number far below R's (≈ 10¹³
-        // on a robust flight, where an unscaled Cholesky can fail); P = D (D R D)⁻¹ D.
+        // D = diag(R)^−½ has a unit diagonal, so the factorization works on entries of
+        // comparable size whatever the parameters' units (θ3 ≈ 70 1/(kg·m²), θ8 ≈ 0);
+        // P = D (D R D)⁻¹ D. A failure (R not positive definite in floating point) is counted.
         let held = &self.held;
         let d: Theta = core::array::from_fn(|k| {
             if held[k] || r[k][k] <= 0.0 {

@@ -112,6 +112,28 @@ fn family_case(s: &mut String, c: &crate::analysis::family::CaseFamily) {
         }
         s.push('\n');
     }
+    family_notes(s, c, bound);
+    let spreads = |s: &mut String, v: &[crate::analysis::family::Spread]| {
+        for (i, st) in v.iter().enumerate() {
+            let _ = write!(
+                s,
+                " {}={}/{}",
+                COORD_NAMES[i],
+                st.median.map_or("–".into(), |v| fmt_fixed(v, 3, 0)),
+                st.worst.map_or("–".into(), |v| fmt_fixed(v, 3, 0))
+            );
+        }
+        s.push('\n');
+    };
+    let _ = write!(s, "  RMS(w − q_true)/RMS(y − q_true), median / worst:");
+    spreads(s, &c.noise_attenuation);
+    let _ = write!(s, "    second half (t ≥ horizon/2), median / worst:  ");
+    spreads(s, &c.noise_attenuation_late);
+}
+
+/// The notes under a case's table: the efficient estimator's |θ̃|/σ to read the columns
+/// against (with the bound) and the runs whose covariance could not be factorized.
+fn family_notes(s: &mut String, c: &crate::analysis::family::CaseFamily, bound: bool) {
     if bound {
         let _ = writeln!(
             s,
@@ -129,20 +151,4 @@ fn family_case(s: &mut String, c: &crate::analysis::family::CaseFamily) {
             c.factorization_failed
         );
     }
-    let spreads = |s: &mut String, v: &[crate::analysis::family::Spread]| {
-        for (i, st) in v.iter().enumerate() {
-            let _ = write!(
-                s,
-                " {}={}/{}",
-                COORD_NAMES[i],
-                st.median.map_or("–".into(), |v| fmt_fixed(v, 3, 0)),
-                st.worst.map_or("–".into(), |v| fmt_fixed(v, 3, 0))
-            );
-        }
-        s.push('\n');
-    };
-    let _ = write!(s, "  RMS(w − q_true)/RMS(y − q_true), median / worst:");
-    spreads(s, &c.noise_attenuation);
-    let _ = write!(s, "    second half (t ≥ horizon/2), median / worst:  ");
-    spreads(s, &c.noise_attenuation_late);
 }

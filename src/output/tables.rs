@@ -82,9 +82,10 @@ fn table2(s: &mut String, report: &Report, paper: bool) {
     let cases = &report.cases;
     let _ = writeln!(
         s,
-        "Table II: parameter estimates at t = {:.3} s{}",
+        "Table II: parameter estimates at t = {:.3} s{}; Θ̂(0) = {}",
         report.time,
-        bracket_note(paper)
+        bracket_note(paper),
+        report.theta0
     );
     let _ = write!(s, "{:<3} {:<14} {:>9}", "k", "parameter", "true");
     for c in cases {
