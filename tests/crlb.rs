@@ -329,8 +329,14 @@ fn the_posterior_bound_adds_the_priors_information() {
             k + 1
         );
     }
+    // A very loose prior: the Cramér–Rao bound (of the diagonal information).
+    let loose = posterior(&f, &[false; 9], &[1e12; 9]);
+    let crlb = bound(&f, &[1.7, 0.18, 70.0, 70.0, 35.0, -1.0, 1.0, 0.0, 9.81]);
+    for k in 0..9 {
+        let (a, b) = (loose.sigma[k].unwrap(), crlb.sigma[k].unwrap());
+        assert!((a - b).abs() <= 1e-6 * b, "θ{}: {a} vs {b}", k + 1);
+    }
     // Correlated: an information with a nearly unexcited direction (θ1, θ9 together).
-    let theta = [1.7, 0.18, 70.0, 70.0, 35.0, -1.0, 1.0, 0.0, 9.81];
     for (i, j, v) in [(0, 8, 0.999_999), (2, 3, 0.5), (1, 4, -0.3)] {
         f[i][j] = v * (f[i][i] * f[j][j]).sqrt();
         f[j][i] = f[i][j];
@@ -356,13 +362,6 @@ fn the_posterior_bound_adds_the_priors_information() {
     let mut sd0 = sd;
     sd0[8] = 0.0;
     assert_eq!(posterior(&f, &[false; 9], &sd0).sigma[8], None);
-    // A very loose prior: the Cramér–Rao bound.
-    let loose = posterior(&f, &[false; 9], &[1e12; 9]);
-    let crlb = bound(&f, &theta);
-    for k in 0..9 {
-        let (a, b) = (loose.sigma[k].unwrap(), crlb.sigma[k].unwrap());
-        assert!((a - b).abs() <= 1e-6 * b, "θ{}: {a} vs {b}", k + 1);
-    }
 }
 
 /// The efficient estimator's reference figures are those of |Z|, Z standard normal: its
