@@ -317,3 +317,43 @@ fn nees_over_twenty_seeds_is_consistent_with_chi_square() {
         );
     }
 }
+
+/// Case 5's overconfidence on the whole state (see the test above) is its linearization at a
+/// wrong estimate: started at the true Θ, with the same prior covariance (σ 10 %) and
+/// everything else as above, its mean NEES at the end is no longer above the χ² interval of
+/// the whole state (21 dof). The filter is then conservative (its P(0) claims a 10 % error
+/// that is not there), so this is a one-sided check: what the test above shows overconfident
+/// at 321 is not so when the linearization point is right.
+#[test]
+fn case_5s_overconfidence_is_its_linearization_at_a_wrong_estimate() {
+    let mut base = kalman_only(Scenario::paper());
+    base.cases.kalman_full.enabled = false;
+    let seeds = 20;
+    let mut sum = [0.0; 3];
+    for seed in 1..=seeds {
+        let mut s = base.clone();
+        s.seed = seed;
+        s.horizon = 20.0;
+        s.cases.kalman_position.prior_sd_relative = 0.1;
+        s.initial_estimate = InitialEstimate::Values(s.theta_true());
+        let mut sim = Simulation::new(s).unwrap();
+        sim.run_to_end();
+        let case = &sim.history().cases[0];
+        for (k, series) in case.theory.iter().enumerate() {
+            sum[k] += series.last().unwrap() / seeds as f64;
+        }
+    }
+    eprintln!(
+        "kalman_position started at the true Θ: mean NEES whole {:.3}, [q, q̇] {:.3}, Θ {:.3}",
+        sum[0], sum[1], sum[2]
+    );
+    // χ²(21·20)/20's upper 95 % end (Wilson–Hilferty), as above.
+    let n = 21.0 * seeds as f64;
+    let hi =
+        n * (1.0 - 2.0 / (9.0 * n) + 1.959964 * (2.0 / (9.0 * n)).sqrt()).powi(3) / seeds as f64;
+    assert!(
+        sum[0] <= hi,
+        "whole-state NEES {:.3} above {hi:.2} even at the true Θ",
+        sum[0]
+    );
+}
