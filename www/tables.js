@@ -75,7 +75,7 @@ function boundCell(bound, report, c, k) {
   if (bound.status === 'computing') return cell('td', 'computing…', 'muted');
   if (bound.status !== 'done') return cell('td', 'n/a', 'muted');
   const col = bound.columns[c.case];
-  if (col?.held?.[k]) return cell('td', 'held (known)', 'muted');
+  if (col?.held?.[k]) return cell('td', 'held (user’s choice)', 'muted');
   const s = col?.crlb_pct[k];
   if (s === null || s === undefined) return cell('td', 'not identifiable', 'poor');
   // A diverged estimate has no meaningful error in units of the bound.
@@ -314,7 +314,7 @@ export function renderSweep(root, stats, labels, divergences = {}) {
     const allDiverged = c.diverged_seeds.length === c.seeds;
     const rows = THETA.map((name, k) => {
       if (allDiverged) return [cell('th', name), cell('td', 'all diverged'), cell('td', ''), cell('td', '')];
-      if (c.held?.[k]) return [cell('th', name), cell('td', 'held (known)', 'muted'), cell('td', ''), cell('td', '')];
+      if (c.held?.[k]) return [cell('th', name), cell('td', 'held (user’s choice)', 'muted'), cell('td', ''), cell('td', '')];
       const st = c.theta_err_pct[k];
       return [cell('th', name), cell('td', `${st.mean.toFixed(2)} ± ${st.sd.toFixed(2)}`, st.mean < 1 ? 'good' : st.mean < 10 ? 'fair' : 'poor'),
         cell('td', st.max.toFixed(2)), cell('td', String(st.worst_seed))];
@@ -344,21 +344,27 @@ export function renderFamily(root, stats, labels, infos) {
   const run = (r) => `drone ${r[0]}, seed ${r[1]}`;
   const tables = stats.cases.map((c) => {
     const info = infos.find((i) => i.number === c.case);
-    // With the bound (`cloe family --crlb`): the median σ % and the median and worst |Θ̃|/σ.
+    // With the bound (`cloe family --crlb`): the median σ %, the median, mean and worst |Θ̃|/σ
+    // (an efficient estimator: 0.674, 0.798), and for a case with a prior covariance the
+    // posterior bound's median σ % (finite also where the flight does not excite θ).
     const withBound = !!c.crlb_pct;
+    const withPosterior = withBound && !!c.posterior_pct;
+    const nBound = 4 + (withPosterior ? 1 : 0);
+    const blank = (n) => Array.from({ length: n }, () => cell('td', ''));
+    const posteriorCell = (k) => (withPosterior ? [cell('td', c.posterior_pct[k].median === null ? '–' : sig(c.posterior_pct[k].median))] : []);
     const boundCells = (k) => {
       if (!withBound) return [];
-      if (c.held?.[k]) return [cell('td', 'held (known)', 'muted'), cell('td', ''), cell('td', '')];
+      if (c.held?.[k]) return [cell('td', 'held (user’s choice)', 'muted'), ...blank(nBound - 1)];
       const s = c.crlb_pct[k];
       const e = c.efficiency[k];
-      if (s.median === null) return [cell('td', 'not identifiable', 'poor'), cell('td', ''), cell('td', '')];
+      if (s.median === null) return [cell('td', 'not identifiable', 'poor'), ...blank(3), ...posteriorCell(k)];
       const grade = (v) => (v <= 3 ? 'good' : v <= 30 ? 'fair' : 'poor');
-      const eff = (v) => (v === null ? cell('td', '–') : cell('td', `${sig(v)}σ`, grade(v)));
-      return [cell('td', sig(s.median)), eff(e.median), eff(e.worst)];
+      const eff = (v) => (v === null || v === undefined ? cell('td', '–') : cell('td', `${sig(v)}σ`, grade(v)));
+      return [cell('td', sig(s.median)), eff(e.median), eff(e.mean), eff(e.worst), ...posteriorCell(k)];
     };
     const rows = THETA.map((name, k) => {
       const st = c.theta_err_pct[k];
-      if (st.median === null) return [cell('th', name), cell('td', 'all diverged'), cell('td', ''), cell('td', ''), ...(withBound ? [cell('td', ''), cell('td', ''), cell('td', '')] : [])];
+      if (st.median === null) return [cell('th', name), cell('td', 'all diverged'), cell('td', ''), cell('td', ''), ...(withBound ? blank(nBound) : [])];
       return [cell('th', name), cell('td', st.median.toFixed(2), st.median < 1 ? 'good' : st.median < 10 ? 'fair' : 'poor'),
         cell('td', st.worst.toFixed(2), st.worst < 1 ? 'good' : st.worst < 10 ? 'fair' : 'poor'), cell('td', run(st.worst_run)), ...boundCells(k)];
     });
@@ -366,7 +372,9 @@ export function renderFamily(root, stats, labels, infos) {
     const div = c.diverged.length ? `; diverged ${c.diverged.length} (${c.diverged.map(at).join('; ')}), left out` : '; none diverged';
     const head = ['θ', 'median', 'worst', 'worst run'];
     if (withBound) {
-      head.push({ text: 'bound σ % median', title: FAMILY_BOUND_MEANING }, { text: '|Θ̃|/σ median', title: FAMILY_BOUND_MEANING }, { text: '|Θ̃|/σ worst', title: FAMILY_BOUND_MEANING });
+      head.push({ text: 'bound σ % median', title: FAMILY_BOUND_MEANING }, { text: '|Θ̃|/σ median', title: FAMILY_BOUND_MEANING },
+        { text: 'mean', title: 'Mean |Θ̃|/σ over the runs; an efficient unbiased estimator: 0.798 (median 0.674)' }, { text: '|Θ̃|/σ worst', title: FAMILY_BOUND_MEANING });
+      if (withPosterior) head.push({ text: 'posterior σ % median', title: 'The posterior (van Trees) bound (F + P(0)⁻¹)⁻¹ with the case’s prior: finite also where the flight does not excite θ (there about the prior’s σ)' });
     }
     return table(`Case ${c.case} ${info?.name ?? ''}: |Θ̃ₖ| % over ${c.runs} runs${div}`, head, rows);
   });
@@ -389,9 +397,10 @@ export function renderFamily(root, stats, labels, infos) {
   const q = (v) => (v >= 100 ? v.toFixed(0) : v.toPrecision(3));
   const members = table(
     'The drones: true (prior)',
-    ['drone', 'mass kg', 'drag kg/s', 'Ixx kg·m²', 'Iyy kg·m²', 'Izz kg·m²'],
+    ['drone', 'mass kg', 'drag kg/s', 'Ixx kg·m²', 'Iyy kg·m²', 'Izz kg·m²', 'g m/s²'],
     stats.members.map((m) => [cell('th', String(m.index)),
-      ...['mass', 'drag', 'ixx', 'iyy', 'izz'].map((f) => cell('td', `${q(m.drone[f])} (${q(m.prior[f])})`))]),
+      ...['mass', 'drag', 'ixx', 'iyy', 'izz'].map((f) => cell('td', `${q(m.drone[f])} (${q(m.prior[f])})`)),
+      cell('td', `${m.drone.g.toFixed(3)} (${m.prior.g.toFixed(3)})`)]),
   );
   const summary = document.createElement('p');
   summary.id = 'family-summary';

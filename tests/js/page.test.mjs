@@ -905,10 +905,11 @@ test('the drone family with the Cramér–Rao bound: the bound columns, its work
   })));
   assert.equal(cases.length, 3);
   for (const c of cases) {
-    assert.deepEqual(c.head.slice(4), ['bound σ % median', '|Θ̃|/σ median', '|Θ̃|/σ worst']);
+    // The paper's laws have no prior covariance: no posterior column.
+    assert.deepEqual(c.head.slice(4), ['bound σ % median', '|Θ̃|/σ median', 'mean', '|Θ̃|/σ worst']);
     assert.match(c.theta1[4], /^\d[\d.e+-]*$/, `θ1 bound: ${c.theta1}`);
-    const [med, worst] = [c.theta1[5], c.theta1[6]].map((v) => Number(v.replace(/σ$/, '')));
-    assert.ok(Number.isFinite(med) && worst >= med, `θ1 efficiency: ${c.theta1}`);
+    const [med, mean, worst] = [c.theta1[5], c.theta1[6], c.theta1[7]].map((v) => Number(v.replace(/σ$/, '')));
+    assert.ok(Number.isFinite(med) && worst >= med && worst >= mean, `θ1 efficiency: ${c.theta1}`);
   }
   const status = await page.textContent('#family-status');
   assert.match(status, /^2 runs and 2 bounds in [\d.]+ s \([\d.]+ s per run, [\d.]+ s per bound\)$/);
@@ -949,9 +950,12 @@ test('the drone family with the Cramér–Rao bound: the bound columns, its work
   await p2.close();
 });
 
-test('a preset that knows g (robust) shows θ9 as held (known) in the family, its bound columns and the sweep', async () => {
-  // The robust preset holds θ̂9 at the prior's g in every case: no error, no bound.
-  const { page, problems } = await open(`${origin}${BASE}?preset=robust#s=${encodeURIComponent(JSON.stringify({ horizon: 2 }))}`);
+test('a scenario that holds g (robust with prior_sd_g 0) shows θ9 as held in the family, its bound columns and the sweep', async () => {
+  // Holding g is a user's choice (the robust preset estimates it): θ̂9 at the prior's g in
+  // every case, no error, no bound, and the page says it is held by choice.
+  const held = { gauss_newton: { prior_sd_g: 0 } };
+  const cases = { physics: { law: held }, admittance: { law: held }, nested: { law: held } };
+  const { page, problems } = await open(`${origin}${BASE}?preset=robust#s=${encodeURIComponent(JSON.stringify({ horizon: 2, cases }))}`);
   await page.fill('#family-drones', '1');
   await page.fill('#family-seeds', '1');
   await page.check('#family-crlb');
@@ -963,15 +967,17 @@ test('a preset that knows g (robust) shows θ9 as held (known) in the family, it
   })));
   assert.equal(rows.length, 3);
   for (const r of rows) {
-    assert.equal(r.theta9[4], 'held (known)', `θ9's bound cells: ${r.theta9}`);
-    assert.notEqual(r.theta1[4], 'held (known)', `θ1 is estimated: ${r.theta1}`);
+    assert.equal(r.theta9[4], 'held (user’s choice)', `θ9's bound cells: ${r.theta9}`);
+    assert.notEqual(r.theta1[4], 'held (user’s choice)', `θ1 is estimated: ${r.theta1}`);
+    // The mean beside the median, and the posterior bound (the laws have a prior covariance).
+    assert.equal(r.theta1.length, 9, `θ1's cells: ${r.theta1}`);
   }
   await page.fill('#sweep-n', '2');
   await page.click('#btn-sweep');
   await page.waitForFunction(() => document.body.dataset.sweep === 'done', null, { timeout: 120000 });
   const sweep = await page.$$eval('#sweep-table table', (ts) => ts.map((t) => [...t.tBodies[0].rows[8].cells].map((c) => c.textContent)));
   assert.ok(sweep.length >= 3);
-  for (const r of sweep) assert.equal(r[1], 'held (known)', `sweep θ9: ${r}`);
+  for (const r of sweep) assert.equal(r[1], 'held (user’s choice)', `sweep θ9: ${r}`);
   assert.deepEqual(problems, []);
   await page.close();
 });
