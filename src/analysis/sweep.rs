@@ -13,11 +13,15 @@ use serde::Serialize;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// Mean, sample standard deviation, extremes and the seed of the largest value of a figure.
+/// Mean, median, sample standard deviation, extremes and the seed of the largest value of a
+/// figure (for |θ̃|/σ, an efficient unbiased estimator has mean 0.798 and median 0.674).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Stat {
     /// Mean over the seeds.
     pub mean: f64,
+    /// Median over the seeds (the upper median, element n/2 of the sorted values, as the
+    /// family's).
+    pub median: f64,
     /// Sample standard deviation (0 for one seed).
     pub sd: f64,
     /// Smallest value.
@@ -45,8 +49,11 @@ impl Stat {
                 worst_seed = seed;
             }
         }
+        let mut sorted: Vec<f64> = values.iter().map(|v| v.1).collect();
+        sorted.sort_by(f64::total_cmp);
         Self {
             mean,
+            median: sorted.get(sorted.len() / 2).copied().unwrap_or(f64::NAN),
             sd: var.sqrt(),
             min,
             max,

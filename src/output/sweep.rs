@@ -88,18 +88,27 @@ fn sweep_case(s: &mut String, c: &crate::analysis::sweep::CaseSweep) {
                 (Some(b), Some(e)) => {
                     let _ = write!(
                         s,
-                        "   CRLB {:>9} %, |θ̃|/σ {} ± {} (worst {})",
+                        "   CRLB {:>9} %, |θ̃|/σ {} ± {} (median {}, worst {})",
                         fmt_num(b),
                         fmt_fixed(e.mean, 1, 0),
                         fmt_fixed(e.sd, 1, 0),
+                        fmt_fixed(e.median, 1, 0),
                         fmt_fixed(e.max, 1, 0)
                     );
                 }
-                _ if c.held[k] => s.push_str("   held (known)"),
+                _ if c.held[k] => s.push_str("   held (user's choice)"),
                 _ => s.push_str("   CRLB –"),
             }
         }
         s.push('\n');
+    }
+    if c.efficiency.is_some() {
+        let _ = writeln!(
+            s,
+            "  |θ̃|/σ of an efficient unbiased estimator: mean {:.3}, median {:.3}",
+            crate::analysis::family::EFFICIENT_MEAN,
+            crate::analysis::family::EFFICIENT_MEDIAN
+        );
     }
     let _ = writeln!(
         s,
