@@ -70,12 +70,14 @@ function sweep(preset, what = null, mutate = null) {
 /** The drone family: per case, divergences, efficiency, errors, attenuation. */
 function family(preset) {
   law1 = preset.includes('robust') ? 'Gauss–Newton' : "paper's law";
-  const d = run(['family', '--preset', preset, '--drones', drones, '--seed', '1', '--seeds', '3', '--crlb']);
+  // CLOE_FAMILY_JSON: the saved output of that command instead of running it again.
+  const saved = process.env.CLOE_FAMILY_JSON;
+  const d = saved ? JSON.parse(fs.readFileSync(saved, 'utf8')) : run(['family', '--preset', preset, '--drones', drones, '--seed', '1', '--seeds', '3', '--crlb']);
   const runs = d.cases[0]?.runs;
   console.log(`\n### drone family: \`${preset}\`, ${drones} drones (family seed 1) × 3 noise seeds = ${runs} runs (\`cloe family --preset ${preset} --drones ${drones} --seed 1 --seeds 3 --crlb\`)\n`);
   console.log(`largest roll/pitch ${f(d.peak_roll_pitch_deg, 1)}° (of the runs whose simulated drone did not diverge); runs whose drone diverged: ${d.drone_diverged.length}\n`);
-  console.log('| case | diverged runs | median \\|Θ̃\\|/σ, median over θ1…θ4 (and θ9 where estimated) | worst \\|Θ̃\\|/σ (θ) | \\|Θ̃\\| % θ1 / θ3 / θ9 median (worst) | RMS(w − q_true)/RMS(y − q_true) x / φ median (worst) |');
-  console.log('|---|---|---|---|---|---|');
+  console.log('| case | diverged runs | median \\|Θ̃\\|/σ, median over θ1…θ4 (and θ9 where estimated) | worst \\|Θ̃\\|/σ (θ) | \\|Θ̃\\| % θ1 / θ3 / θ9 median (worst) | RMS(w − q_true)/RMS(y − q_true) x / φ median (worst) | the same over the second half |');
+  console.log('|---|---|---|---|---|---|---|');
   for (const c of d.cases) {
     const ks = [0, 1, 2, 3, 8];
     const eff = ks.map((k) => c.efficiency?.[k]?.median);
@@ -83,8 +85,8 @@ function family(preset) {
     const wk = ks[worst.indexOf(max(worst))];
     // A parameter the case holds (θ9 = g known: `held`) has no error to report.
     const pct = [0, 2, 8].map((k) => (c.held?.[k] ? 'held' : `${f(c.theta_err_pct[k].median, 2)} (${f(c.theta_err_pct[k].worst, 1)})`)).join(' / ');
-    const att = [0, 3].map((i) => `${f(c.noise_attenuation[i].median, 3)} (${f(c.noise_attenuation[i].worst, 2)})`).join(' / ');
-    console.log(`| ${caseName(c.case)} | ${c.diverged.length} | ${f(med(eff), 1)} | ${f(max(worst), 1)} (${THETA[wk]}) | ${pct} | ${att} |`);
+    const att = (a) => [0, 3].map((i) => `${f(a[i].median, 3)} (${f(a[i].worst, 2)})`).join(' / ');
+    console.log(`| ${caseName(c.case)} | ${c.diverged.length} | ${f(med(eff), 1)} | ${f(max(worst), 1)} (${THETA[wk]}) | ${pct} | ${att(c.noise_attenuation)} | ${att(c.noise_attenuation_late)} |`);
   }
 }
 

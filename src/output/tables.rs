@@ -163,7 +163,28 @@ fn crlb(s: &mut String, report: &Report) {
             }
         }
         s.push('\n');
+        posterior_line(s, c);
     }
+}
+
+/// A case's posterior (van Trees) bound with its prior, (F + P(0)⁻¹)⁻¹, under its
+/// Cramér–Rao line, when it has a prior covariance.
+fn posterior_line(s: &mut String, c: &crate::analysis::report::CaseReport) {
+    let (Some(p), Some(e)) = (&c.posterior_pct, &c.efficiency_posterior) else {
+        return;
+    };
+    let _ = write!(s, "    with its prior (posterior bound):");
+    for k in 0..P {
+        match (p[k], e[k]) {
+            (Some(p), Some(e)) => {
+                let _ = write!(s, " θ{}={} ({}σ)", k + 1, fmt_num(p), fmt_fixed(e, 1, 0));
+            }
+            _ => {
+                let _ = write!(s, " θ{}=held", k + 1);
+            }
+        }
+    }
+    s.push('\n');
 }
 
 /// Table III: mean |y − w|, with the RMS against the truth and the noise drawn.
