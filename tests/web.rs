@@ -323,7 +323,15 @@ fn cramer_rao_columns_equal_report_with_bound_and_cover_a_seed_change() {
 fn family_runner_equals_the_core_family_run() {
     use cloe_drone::wasm::FamilyRunner;
     let json = r#"{"horizon": 4, "seed": 3}"#;
-    let mut fr = FamilyRunner::new(js(json), 2.0, 7.0, 2.0, JsValue::UNDEFINED).unwrap();
+    let mut fr = FamilyRunner::new(
+        js(json),
+        2.0,
+        7.0,
+        2.0,
+        JsValue::UNDEFINED,
+        JsValue::UNDEFINED,
+    )
+    .unwrap();
     assert_eq!(fr.total(), 4);
     assert_eq!(fr.seeds(), vec![3.0, 4.0]);
     let mut order = Vec::new();
@@ -367,7 +375,8 @@ fn assert_same_json(got: &JsValue, expect: &impl serde::Serialize) {
 fn family_runner_with_the_bound_in_chunks_equals_the_core_family_run() {
     use cloe_drone::wasm::FamilyRunner;
     let json = r#"{"horizon": 3, "seed": 5}"#;
-    let mut fr = FamilyRunner::new(js(json), 2.0, 4.0, 1.0, JsValue::TRUE).unwrap();
+    let mut fr =
+        FamilyRunner::new(js(json), 2.0, 4.0, 1.0, JsValue::TRUE, JsValue::UNDEFINED).unwrap();
     assert!(fr.with_bound());
     assert_eq!(fr.bounds_total(), 2);
     let mut kinds = String::new();
@@ -403,9 +412,16 @@ fn family_runner_with_the_bound_in_chunks_equals_the_core_family_run() {
     // Bad arguments name their field.
     let err = fr.step(0.0).expect_err("throws");
     assert_eq!(get(&err, "field").as_string().as_deref(), Some("n"));
-    let err = FamilyRunner::new(js(json), 2.0, 4.0, 1.0, JsValue::from_f64(1.0))
-        .err()
-        .expect("throws");
+    let err = FamilyRunner::new(
+        js(json),
+        2.0,
+        4.0,
+        1.0,
+        JsValue::from_f64(1.0),
+        JsValue::UNDEFINED,
+    )
+    .err()
+    .expect("throws");
     assert_eq!(get(&err, "field").as_string().as_deref(), Some("crlb"));
     let text = js_sys::Error::from(err).message().as_string().unwrap();
     assert!(text.contains("crlb must be true or false"), "{text}");
@@ -423,9 +439,16 @@ fn family_runner_errors_carry_the_field() {
         ("{}", 2.0, 1.0, f64::NAN, "seeds"),
         (r#"{"dt": 0}"#, 2.0, 1.0, 1.0, "dt"),
     ] {
-        let err = FamilyRunner::new(js(json), drones, seed, seeds, JsValue::UNDEFINED)
-            .err()
-            .expect("throws");
+        let err = FamilyRunner::new(
+            js(json),
+            drones,
+            seed,
+            seeds,
+            JsValue::UNDEFINED,
+            JsValue::UNDEFINED,
+        )
+        .err()
+        .expect("throws");
         assert_eq!(
             get(&err, "field").as_string().as_deref(),
             Some(field),

@@ -18,10 +18,10 @@ const ready = load();
 
 self.onmessage = async ({ data }) => {
   await ready;
-  const { scenario, drones, familySeed, seeds, crlb } = data;
+  const { scenario, drones, familySeed, seeds, crlb, reality } = data;
   let runner;
   try {
-    runner = new FamilyRunner(scenario, drones, familySeed, seeds, crlb);
+    runner = new FamilyRunner(scenario, drones, familySeed, seeds, crlb, reality);
     const total = runner.total();
     const bounds = runner.boundsTotal();
     self.postMessage({ type: 'start', total, bounds, members: runner.members(), seeds: Array.from(runner.seeds()) });

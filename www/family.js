@@ -107,6 +107,7 @@ function startFamily(state) {
   for (const id of Object.values(INPUTS)) $(id).removeAttribute('aria-invalid');
   const args = { drones: read(INPUTS.drones), familySeed: read(INPUTS.family_seed), seeds: read(INPUTS.seeds) };
   const crlb = $('family-crlb').checked;
+  const reality = $('family-reality').checked;
   const work = new FamilyProgress();
   let worker;
   try {
@@ -131,7 +132,7 @@ function startFamily(state) {
     stopFamily(state, `The family run failed (${e.message}).`, true);
     document.body.dataset.family = 'error';
   };
-  worker.postMessage({ scenario: state.scenario, ...args, crlb });
+  worker.postMessage({ scenario: state.scenario, ...args, crlb, reality });
 }
 
 /** One message of the family worker (see family-worker.js): progress, the table, the end. */

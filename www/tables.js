@@ -406,6 +406,7 @@ export function renderFamily(root, stats, labels, infos) {
   summary.id = 'family-summary';
   summary.className = 'help';
   const plant = stats.drone_diverged.length ? ` The simulated drone itself diverged in ${stats.drone_diverged.map(run).join('; ')}.` : '';
-  summary.textContent = `Largest roll/pitch of any drone that did not diverge: ${stats.peak_roll_pitch_deg.toFixed(1)}°.${plant}`;
+  const world = stats.members.some((m) => m.reality) ? ' Each drone flew in a world of its own, not the model’s (wind and gusts, quadratic drag, motor lag, sensor bias, the controller on its measurements; each drone’s in the JSON of cloe family --reality).' : '';
+  summary.textContent = `Largest roll/pitch of any drone that did not diverge: ${stats.peak_roll_pitch_deg.toFixed(1)}°.${plant}${world}`;
   root.replaceChildren(summary, ...tables, late, members);
 }

@@ -33,9 +33,12 @@ impl FamilyRunner {
     /// `drones` drones (an integer in [1, 50]) drawn from `family_seed` (as `cloe family
     /// --seed`), each flown by `config` adapted to it from its prior, for `seeds` noise seeds
     /// (an integer in [1, 10]) from `config.seed` on (as `--first`); with `crlb` true (`true`,
-    /// `false`, or absent: false) also each drone's Cramér–Rao bound (as `--crlb`). Throws an
-    /// `Error` with `.field` (`drones`, `family_seed`, `seeds`, `crlb`, or the scenario field,
-    /// for a drone whose adapted scenario is invalid).
+    /// `false`, or absent: false) also each drone's Cramér–Rao bound (as `--crlb`); with
+    /// `reality` true (absent: false) each drone flies in a world of its own (as `--reality`:
+    /// wind, quadratic drag, motor lag, sensor bias, the controller on its measurements; the
+    /// same drones and priors). Throws an `Error` with `.field` (`drones`, `family_seed`,
+    /// `seeds`, `crlb`, `reality`, or the scenario field, for a drone whose adapted scenario is
+    /// invalid).
     #[wasm_bindgen(constructor)]
     pub fn new(
         config: JsValue,
@@ -43,6 +46,7 @@ impl FamilyRunner {
         family_seed: f64,
         seeds: f64,
         crlb: JsValue,
+        reality: JsValue,
     ) -> Result<FamilyRunner, JsValue> {
         let base = scenario_from_js(config).map_err(|e| config_error(&e))?;
         let n = integer_arg("drones", drones, 1.0, MAX_DRONES)? as usize;
@@ -53,16 +57,12 @@ impl FamilyRunner {
             crate::scenario::MAX_SEED as f64,
         )? as u64;
         let k = integer_arg("seeds", seeds, 1.0, MAX_FAMILY_SEEDS)? as u64;
-        let crlb = if crlb.is_undefined() || crlb.is_null() {
-            false
+        let crlb = optional_bool("crlb", &crlb)?;
+        let members = if optional_bool("reality", &reality)? {
+            crate::analysis::family::draw_reality(n, fs)
         } else {
-            crlb.as_bool().ok_or_else(|| {
-                let got = crlb.js_typeof().as_string().unwrap_or_default();
-                let msg = format!("crlb must be true or false (or absent), got a {got}");
-                js_error(&msg, "crlb", "wrong_type")
-            })?
+            crate::analysis::family::draw(n, fs)
         };
-        let members = crate::analysis::family::draw(n, fs);
         let seeds: Vec<u64> = (0..k).map(|i| base.seed.saturating_add(i)).collect();
         let family = crate::analysis::family::Stepwise::new(&base, &members, &seeds, crlb)
             .map_err(|e| config_error(&e))?;
@@ -150,4 +150,17 @@ impl FamilyRunner {
     pub fn stats(&self) -> Result<JsValue, JsValue> {
         to_js(&self.family.family())
     }
+}
+
+/// An optional boolean argument `name`: absent (`undefined`, `null`) is false; anything but a
+/// boolean is an `Error` with `.field` = `name`.
+fn optional_bool(name: &str, v: &JsValue) -> Result<bool, JsValue> {
+    if v.is_undefined() || v.is_null() {
+        return Ok(false);
+    }
+    v.as_bool().ok_or_else(|| {
+        let got = v.js_typeof().as_string().unwrap_or_default();
+        let msg = format!("{name} must be true or false (or absent), got a {got}");
+        js_error(&msg, name, "wrong_type")
+    })
 }

@@ -114,6 +114,18 @@ test('native and wasm agree bit for bit: a drone family (cloe family vs FamilyRu
   fr.free();
 });
 
+test('native and wasm agree bit for bit: a reality family (cloe family --reality vs FamilyRunner with reality)', () => {
+  const scenario = { horizon: 3, seed: 5 };
+  const native = nativeFamily(scenario, ['--drones', '2', '--seed', '4', '--seeds', '1', '--first', '5', '--reality']);
+  // Each drone's world is in the document, so the comparison covers it.
+  assert.ok(native.members.every((m) => m.reality && m.reality.wind), 'worlds drawn');
+  const fr = new pkg.FamilyRunner(scenario, 2, 4, 1, false, true);
+  while (fr.runNext() !== null);
+  assert.deepEqual(fr.stats(), native);
+  fr.free();
+  assert.throws(() => new pkg.FamilyRunner(scenario, 1, 4, 1, false, 'yes'), (e) => e.field === 'reality');
+});
+
 test('native and wasm agree bit for bit: a drone family with the bound (cloe family --crlb vs FamilyRunner in chunks)', () => {
   const scenario = { horizon: 5, seed: 2 };
   const native = nativeFamily(scenario, ['--drones', '2', '--seed', '11', '--seeds', '1', '--first', '2', '--crlb']);

@@ -950,6 +950,24 @@ test('the drone family with the Cramér–Rao bound: the bound columns, its work
   await p2.close();
 });
 
+test('the drone family in a world that is not the model (the reality box, as cloe family --reality)', async () => {
+  const { page, problems } = await open(`${origin}${BASE}#s=${encodeURIComponent(JSON.stringify({ horizon: 2 }))}`);
+  await page.fill('#family-drones', '1');
+  await page.fill('#family-seeds', '1');
+  await page.check('#family-reality');
+  await page.click('#btn-family');
+  await page.waitForFunction(() => document.body.dataset.family === 'done', null, { timeout: 120000 });
+  assert.match(await page.textContent('#family-summary'), /a world of its own/);
+  assert.doesNotMatch(await page.textContent('#family-table'), /NaN|undefined/);
+  // Unticked: the model class again, and the summary says nothing of a world.
+  await page.uncheck('#family-reality');
+  await page.click('#btn-family');
+  await page.waitForFunction(() => document.body.dataset.family === 'done', null, { timeout: 120000 });
+  assert.doesNotMatch(await page.textContent('#family-summary'), /world of its own/);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
 test('a scenario that holds g (robust with prior_sd_g 0) shows θ9 as held in the family, its bound columns and the sweep', async () => {
   // Holding g is a user's choice (the robust preset estimates it): θ̂9 at the prior's g in
   // every case, no error, no bound, and the page says it is held by choice.
