@@ -78,16 +78,17 @@ const MODULES: &[(&str, &[&[&str]])] = &[
     (
         "analysis",
         &[
-            &["crlb", "tracking", "bench", "reality"],
+            &["crlb", "tracking", "bench", "reality", "refine"],
             &["report"],
             &["sweep", "family"],
+            &["refine_family"],
         ],
     ),
     (
         "output",
         &[
             &["numbers", "csv", "reference"],
-            &["tables", "sweep", "family", "tracking"],
+            &["tables", "sweep", "family", "tracking", "refine"],
         ],
     ),
     ("wasm", &[&["convert"], &["*"]]),

@@ -225,7 +225,7 @@ pub struct Family {
 }
 
 /// Runs `jobs` on `threads` threads, in any order; `progress(done, total)` after each.
-fn parallel<J: Sync, R: Send>(
+pub(crate) fn parallel<J: Sync, R: Send>(
     jobs: &[J],
     threads: usize,
     progress: &(dyn Fn(usize, usize) + Sync),

@@ -6,6 +6,8 @@ pub mod bench;
 pub mod crlb;
 pub mod family;
 pub mod reality;
+pub mod refine;
+pub mod refine_family;
 pub mod report;
 pub mod sweep;
 pub mod tracking;

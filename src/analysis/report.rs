@@ -4,6 +4,7 @@
 //! excitation monitor and the drone's peaks. Formatting lives in [`crate::output`].
 
 use crate::analysis::crlb::CramerRaoBound;
+use crate::analysis::refine::{Measurements, RefineSettings, Refined, refine_case};
 use crate::error::Divergence;
 use crate::estimator::CaseInfo;
 use crate::estimator::case_info;
@@ -82,6 +83,10 @@ pub struct CaseReport {
     /// error over the second half, white and at the assumed noise level or not; present once
     /// the run is done and the case did not diverge.
     pub diagnostics: Option<Diagnostics>,
+    /// The batch refine of the estimate over the whole run at full weight (`--refine`,
+    /// [`crate::analysis::refine`]); only for a case with a Gauss–Newton law.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub refined: Option<Refined>,
 }
 
 pub(crate) fn none_held(h: &[bool; P]) -> bool {
@@ -127,6 +132,7 @@ impl CaseReport {
             alarm: None,
             forecast: None,
             diagnostics: None,
+            refined: None,
         }
     }
 }
@@ -217,6 +223,39 @@ impl Report {
             let b = BoundColumns::of(crlb, c.case, &c.theta_true, &c.theta_hat, &c.held);
             c.crlb_pct = Some(b.crlb_pct);
             c.efficiency = Some(b.efficiency);
+        }
+    }
+}
+
+impl Report {
+    /// Refines the estimate of every case with a Gauss–Newton law by the batch fit over the
+    /// run's measurements `meas` ([`crate::analysis::refine`], from the case's final Θ̂; a
+    /// diverged case gets a note instead), and with the bound `crlb` the refined estimate's
+    /// error in units of it (as [`Report::add_crlb`] for the recursive one).
+    pub fn add_refined(
+        &mut self,
+        meas: &Measurements,
+        crlb: Option<&CramerRaoBound>,
+        settings: &RefineSettings,
+    ) {
+        let configs = meas.scenario().cases.all();
+        for c in self.cases.iter_mut() {
+            let Some(cfg) = configs.iter().find(|k| k.info().number == c.case) else {
+                continue;
+            };
+            if cfg.gauss_newton().is_none() {
+                continue;
+            }
+            let mut r = if c.diverged {
+                Refined::not_started(&c.theta_hat, &c.theta_true, "the case diverged".into())
+            } else {
+                refine_case(meas, *cfg, &c.theta_hat, settings)
+            };
+            r.theta_err_pct = theta_error_pct(&c.theta_true, &r.theta_hat);
+            r.efficiency = crlb.map(|b| {
+                BoundColumns::of(b, c.case, &c.theta_true, &r.theta_hat, &c.held).efficiency
+            });
+            c.refined = Some(r);
         }
     }
 }

@@ -124,12 +124,18 @@ pub trait CaseConfig: Debug + Send + Sync {
     fn held(&self) -> [bool; crate::model::quadcopter::P] {
         [false; crate::model::quadcopter::P]
     }
+    /// Its Gauss–Newton law's settings, if it runs one (its prior covariance P(0) is then
+    /// known; a batch refine of its estimate starts from it, [`crate::analysis::refine`]).
+    fn gauss_newton(&self) -> Option<super::gauss_newton::GaussNewton> {
+        None
+    }
 }
 
 /// The [`CaseConfig`] methods every case writes alike, inside its `impl CaseConfig`: `info`
 /// (returns `$info`, the case's `&'static CaseInfo`), `enabled` and `set_enabled` (read and
 /// write its settings' `enabled: bool` field); with `held_by: law`, also `held` (the
-/// parameters its settings' update law `law` holds, [`UpdateLaw::held`]).
+/// parameters its settings' update law `law` holds, [`UpdateLaw::held`]) and `gauss_newton`
+/// (that law's Gauss–Newton settings).
 ///
 /// [`UpdateLaw::held`]: super::update_law::UpdateLaw::held
 macro_rules! case_basics {
@@ -148,6 +154,9 @@ macro_rules! case_basics {
         $crate::estimator::contract::case_basics!($info);
         fn held(&self) -> [bool; $crate::model::quadcopter::P] {
             self.$law.held()
+        }
+        fn gauss_newton(&self) -> Option<$crate::estimator::gauss_newton::GaussNewton> {
+            self.$law.gauss_newton
         }
     };
 }

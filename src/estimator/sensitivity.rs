@@ -139,7 +139,7 @@ pub fn derivative_along(
 }
 
 /// The tangents of Θ̂ with respect to itself: the 9×9 identity.
-const IDENTITY: [[f64; P]; P] = {
+pub const IDENTITY: [[f64; P]; P] = {
     let mut m = [[0.0; P]; P];
     let mut k = 0;
     while k < P {

@@ -5,6 +5,7 @@ pub mod family;
 pub mod numbers;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod reference;
+pub mod refine;
 pub mod sweep;
 pub mod tables;
 pub mod tracking;
@@ -13,6 +14,7 @@ pub use csv::history_csv;
 pub use family::format_family;
 #[cfg(not(target_arch = "wasm32"))]
 pub use reference::scenario_reference;
+pub use refine::{format_refined, format_refined_family};
 pub use sweep::format_sweep;
 pub use tables::format_tables;
 pub use tracking::{format_alarms, format_tracking};

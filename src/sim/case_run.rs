@@ -121,7 +121,7 @@ pub(super) struct Window {
 }
 
 /// RK4's stability limit on the negative real axis (h·λ).
-const RK4_REAL_LIMIT: f64 = 2.785;
+pub(crate) const RK4_REAL_LIMIT: f64 = 2.785;
 
 /// An estimate θ̂3…θ̂5 so large that the model's attitude pole θ̂·k_d leaves RK4's stability
 /// region would blow up within a few steps: stop the case now with the reason.

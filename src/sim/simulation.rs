@@ -10,6 +10,7 @@
 use crate::error::ConfigError;
 use crate::error::Divergence;
 use crate::estimator::{Build, CaseConfig, ModelStart};
+use crate::inputs::noise::MeasurementNoise;
 use crate::inputs::step::PlantState;
 use crate::model::quadcopter::{N, P, Theta};
 use crate::monitor::alarm::Detector;
@@ -17,7 +18,7 @@ use crate::monitor::metrics::{CaseMetrics, Peaks};
 use crate::monitor::theory::ExcitationMonitor;
 use crate::scenario::{ModelStartChoice, Scenario};
 use crate::sim::case_run::{CaseRun, Window};
-use crate::sim::drone::{Drone, DroneStep, ExoClock, Tape};
+use crate::sim::drone::{Drone, DroneStep, ExoClock, Sample, Tape};
 use crate::sim::forecast::Forecaster;
 use crate::sim::history::{CaseHistory, History};
 
@@ -121,23 +122,7 @@ impl Simulation {
                 (self.drone.sample(), *self.drone.noise())
             }
         };
-        let truth = ModelStart {
-            q0: s.initial_state.q,
-            qd0: s.initial_state.qdot,
-        };
-        let (start_full, start_partial) = match s.model_start {
-            ModelStartChoice::Truth => (truth, truth),
-            ModelStartChoice::Measured => (
-                ModelStart {
-                    q0: first.y,
-                    qd0: core::array::from_fn(|i| first.qd[i] + first_noise.qd[i]),
-                },
-                ModelStart {
-                    q0: first.y,
-                    qd0: [0.0; N],
-                },
-            ),
-        };
+        let (start_full, start_partial) = model_starts(s, &first, &first_noise);
         let build = Build {
             dt: s.dt,
             gains: &s.controller,
@@ -414,6 +399,34 @@ impl Simulation {
     /// Set when the simulated drone itself diverged.
     pub fn plant_failure(&self) -> Option<&Divergence> {
         self.drone.failure()
+    }
+}
+
+/// Where the estimated models of scenario `s` start, given the drone's first sample `first`
+/// and its noise `first_noise`: (a case measuring q̇, a case measuring q only) — the true
+/// initial state under `model_start: truth`; else the first measurement, with ẇ(t0) = 0 for
+/// a case that does not measure q̇.
+pub fn model_starts(
+    s: &Scenario,
+    first: &Sample,
+    first_noise: &MeasurementNoise,
+) -> (ModelStart, ModelStart) {
+    let truth = ModelStart {
+        q0: s.initial_state.q,
+        qd0: s.initial_state.qdot,
+    };
+    match s.model_start {
+        ModelStartChoice::Truth => (truth, truth),
+        ModelStartChoice::Measured => (
+            ModelStart {
+                q0: first.y,
+                qd0: core::array::from_fn(|i| first.qd[i] + first_noise.qd[i]),
+            },
+            ModelStart {
+                q0: first.y,
+                qd0: [0.0; N],
+            },
+        ),
     }
 }
 

@@ -99,6 +99,10 @@ pub struct Output {
     /// Add the Cramér–Rao bound (1 σ, %) and each estimate's error in units of it.
     #[arg(long)]
     pub crlb: bool,
+    /// Refine each Gauss–Newton case's final estimate by a batch output-error fit over the
+    /// whole run at full weight (the "Refined" table; `refined` per case in --json).
+    #[arg(long)]
+    pub refine: bool,
 }
 
 /// `cloe paper`.
@@ -177,6 +181,10 @@ pub struct Family {
     /// Add each drone's Cramér–Rao bound and each run's error in units of it.
     #[arg(long)]
     pub crlb: bool,
+    /// Refine each run's Gauss–Newton estimates by a batch output-error fit over the whole
+    /// run at full weight (the refined statistics per case; `refined` per case in --json).
+    #[arg(long)]
+    pub refine: bool,
     /// Fly each drone in a world that is not the model: wind and gusts, quadratic drag, motor
     /// lag, biased sensors, a controller on its measurements (drawn per drone, in the JSON).
     #[arg(long)]

@@ -154,8 +154,17 @@ fn report_run(scenario: Scenario, opts: &args::Output, paper: bool) -> Result<()
     let mut sim = Simulation::new(scenario)?;
     sim.run_to_end();
     let mut report = Report::of(&sim);
-    if opts.crlb {
-        report.add_crlb(&bound(sim.scenario())?);
+    let crlb = if opts.crlb {
+        Some(bound(sim.scenario())?)
+    } else {
+        None
+    };
+    if let Some(b) = &crlb {
+        report.add_crlb(b);
+    }
+    if opts.refine && !report.plant_diverged {
+        let meas = cloe_drone::analysis::refine::Measurements::fly(sim.scenario())?;
+        report.add_refined(&meas, crlb.as_ref(), &Default::default());
     }
     if let Some(path) = &opts.csv {
         std::fs::write(path, history_csv(&sim)).map_err(|e| {
@@ -178,6 +187,7 @@ fn report_run(scenario: Scenario, opts: &args::Output, paper: bool) -> Result<()
         println!("{}", json(&doc));
     } else {
         print!("{}", format_tables(&report, paper));
+        print!("{}", cloe_drone::output::format_refined(&report));
         if let Some(t) = &tracking {
             print!("{}", cloe_drone::output::format_tracking(t));
         }
@@ -277,6 +287,26 @@ fn family(a: &args::Family) -> Result<(), CliError> {
     };
     let bar = Bar::count("family", unit, bounds + members.len() * seeds.len());
     let progress = |done: usize, total: usize| bar.update(done, total);
+    if a.refine {
+        let (result, refined) = cloe_drone::analysis::refine_family::run(
+            &scenario,
+            &members,
+            &seeds,
+            threads(),
+            a.crlb,
+            &Default::default(),
+            &progress,
+        )?;
+        bar.finish();
+        if a.json {
+            let doc = cloe_drone::analysis::refine_family::document(&result, &refined);
+            println!("{}", json(&doc));
+        } else {
+            print!("{}", format_family(&result));
+            print!("{}", cloe_drone::output::format_refined_family(&refined));
+        }
+        return Ok(());
+    }
     let result = cloe_drone::analysis::family::run(
         &scenario,
         &members,
