@@ -78,7 +78,8 @@ const MODULES: &[(&str, &[&[&str]])] = &[
     (
         "analysis",
         &[
-            &["crlb", "tracking", "bench", "reality", "refine"],
+            &["crlb", "tracking", "bench", "reality", "refine_model"],
+            &["refine"],
             &["report"],
             &["sweep", "family"],
             &["refine_family"],

@@ -8,6 +8,7 @@ pub mod family;
 pub mod reality;
 pub mod refine;
 pub mod refine_family;
+pub mod refine_model;
 pub mod report;
 pub mod sweep;
 pub mod tracking;
