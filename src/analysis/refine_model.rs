@@ -9,7 +9,10 @@
 //! τ ≈ 3.7 s, and over those thousands of samples it biases the fit (measured on the
 //! `robust` preset, Case 1 alone, seed 1: θ2 2.75 σ of the bound off with the start held,
 //! 0.44 σ with the model started at the truth). So z0 is fitted too, with no prior (sample
-//! 0's own residual already weighs it). Its sensitivity ∂z/∂z0, the closed loop's state
+//! 0's own residual already weighs it) — its measured components: w(0), and ẇ(0) for a case
+//! that measures q̇ (Cases 2/3 start at rest, which is their assumption, not a measurement;
+//! fitting their ẇ(0) too widened the refined σ of θ2 = A/m by 24 % on the `robust` flight,
+//! whose drone does start at rest). Its sensitivity ∂z/∂z0, the closed loop's state
 //! transition, decays with the same poles: it is propagated (12 more dual-number directions,
 //! 21 in all) only over the first `window` seconds, after which it is below
 //! e^{−0.27·window} of its start (0.5 % at 20 s) and its columns are dropped; the rest of the
@@ -161,6 +164,7 @@ impl<'a> Problem<'a> {
             ));
         }
         let velocity = case.info().measures_velocity;
+        let measured = s.model_start == crate::scenario::ModelStartChoice::Measured;
         let prior = s.theta0();
         let held = case.held();
         let prior_info = core::array::from_fn(|k| {
@@ -191,7 +195,14 @@ impl<'a> Problem<'a> {
             },
             prior,
             prior_info,
-            free: core::array::from_fn(|k| if k < P { !held[k] } else { window > 0 }),
+            free: core::array::from_fn(|k| match k {
+                k if k < P => !held[k],
+                // The start's measured components only: w(0) from the first sample, ẇ(0)
+                // too for a case that measures q̇ (one measuring q only starts at rest, an
+                // assumption, not a measurement; under `model_start: truth` nothing is
+                // measured).
+                k => window > 0 && measured && (k < P + N || velocity),
+            }),
             from,
             window,
         })
