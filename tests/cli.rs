@@ -226,12 +226,58 @@ fn crlb_adds_the_bound_and_the_efficiency() {
     );
 }
 
+/// `--refine` adds each Gauss–Newton case's refined estimate (with its σ, convergence and J,
+/// and with `--crlb` its efficiency) to `--json` and the "Refined" table to the text.
+#[test]
+fn refine_adds_the_refined_estimates() {
+    let cfg = temp_file("refine.json", r#"{"horizon": 3, "seed": 2}"#);
+    let scenario = cloe_drone::Scenario::robust();
+    let mut s: serde_json::Value = serde_json::to_value(&scenario).unwrap();
+    s["horizon"] = 3.0.into();
+    std::fs::write(&cfg, s.to_string()).unwrap();
+    let args = [
+        "run",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--refine",
+        "--crlb",
+    ];
+    let out = cloe(&[&args[..], &["--json"]].concat());
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for c in doc["cases"].as_array().unwrap() {
+        let r = &c["refined"];
+        for key in ["theta_hat", "sd", "theta_err_pct", "efficiency"] {
+            assert_eq!(r[key].as_array().map(Vec::len), Some(9), "{key}: {r}");
+        }
+        assert!(
+            r["iterations"].is_u64() && r["converged"].is_boolean(),
+            "{r}"
+        );
+        let (before, after) = (r["cost_before"].as_f64(), r["cost_after"].as_f64());
+        assert!(after.unwrap() <= before.unwrap(), "{r}");
+    }
+    let text = String::from_utf8(cloe(&args).stdout).unwrap();
+    assert!(text.contains("Refined:"), "{text}");
+    // Without --refine the field is absent.
+    let cfg2 = temp_file("norefine.json", r#"{"horizon": 1}"#);
+    let out = cloe(&["run", "--config", cfg2.to_str().unwrap(), "--json"]);
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(doc["cases"][0].get("refined").is_none());
+}
+
 /// Each command's options, as its `--help` must list them (and no other command's).
 const OPTIONS: [(&str, &[&str]); 9] = [
-    ("paper", &["--json", "--csv", "--crlb"]),
+    ("paper", &["--json", "--csv", "--crlb", "--refine"]),
     (
         "run",
-        &["--config", "--preset", "--json", "--csv", "--crlb"],
+        &[
+            "--config", "--preset", "--json", "--csv", "--crlb", "--refine",
+        ],
     ),
     ("defaults", &["--config", "--preset"]),
     ("presets", &[]),
@@ -253,6 +299,7 @@ const OPTIONS: [(&str, &[&str]); 9] = [
             "--seeds",
             "--first",
             "--crlb",
+            "--refine",
             "--reality",
             "--json",
         ],

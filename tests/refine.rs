@@ -283,7 +283,7 @@ fn a_family_with_the_refine_reports_refined_statistics_per_case() {
     let mut base = Scenario::robust();
     base.horizon = 4.0;
     let members = cloe_drone::analysis::family::draw(2, 1);
-    let (fam, refined) = cloe_drone::analysis::refine_family::run(
+    let (fam, refined, _) = cloe_drone::analysis::refine_family::run(
         &base,
         &members,
         &[1],

@@ -94,15 +94,26 @@ pub fn aggregate_refined(
         .collect()
 }
 
+/// CPU time (s) of a family's runs and of their refines (the drone flown again included).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Timing {
+    /// The runs ([`family::run_one`]).
+    pub runs_s: f64,
+    /// Their refines.
+    pub refine_s: f64,
+}
+
 /// One run of the family refined: [`family::run_one`], then [`Report::add_refined`] over the
-/// run's measurements (none if the drone diverged).
+/// run's measurements (none if the drone diverged); with the time each took.
 pub fn run_one_refined(
     adapted: &crate::scenario::Scenario,
     seed: u64,
     bound: Option<&CramerRaoBound>,
     settings: &RefineSettings,
-) -> Report {
+) -> (Report, Timing) {
+    let t0 = std::time::Instant::now();
     let mut r = family::run_one(adapted, seed, bound);
+    let runs_s = t0.elapsed().as_secs_f64();
     if !r.plant_diverged {
         let mut s = adapted.clone();
         s.seed = seed;
@@ -110,11 +121,12 @@ pub fn run_one_refined(
             r.add_refined(&meas, bound, settings);
         }
     }
-    r
+    let refine_s = t0.elapsed().as_secs_f64() - runs_s;
+    (r, Timing { runs_s, refine_s })
 }
 
-/// As [`family::run`], each run refined ([`run_one_refined`]): the family's statistics and the
-/// refined ones per case.
+/// As [`family::run`], each run refined ([`run_one_refined`]): the family's statistics, the
+/// refined ones per case, and the CPU time of the runs and of the refines.
 pub fn run(
     base: &crate::scenario::Scenario,
     members: &[Member],
@@ -123,7 +135,7 @@ pub fn run(
     crlb: bool,
     settings: &RefineSettings,
     progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<(Family, Vec<RefinedFamily>), ConfigError> {
+) -> Result<(Family, Vec<RefinedFamily>, Timing), ConfigError> {
     let scenarios = family::prepare(base, members)?;
     let jobs: Vec<_> = members
         .iter()
@@ -141,17 +153,23 @@ pub fn run(
     });
     let first = if crlb { members.len() } else { 0 };
     let on_run = |d: usize, _: usize| progress(first + d, total);
+    let mut timing = Timing::default();
     let results: Vec<((usize, u64), Report)> =
         family::parallel(&jobs, threads, &on_run, |&((index, seed), pos)| {
             let bound = bounds.as_ref().and_then(|b| b[pos].as_ref());
-            let r = run_one_refined(&scenarios[pos], seed, bound, settings);
-            ((index, seed), r)
+            let (r, t) = run_one_refined(&scenarios[pos], seed, bound, settings);
+            ((index, seed), r, t)
         })
         .into_iter()
-        .map(|(_, r)| r)
+        .map(|(_, (id, r, t))| {
+            timing.runs_s += t.runs_s;
+            timing.refine_s += t.refine_s;
+            (id, r)
+        })
         .collect();
     let refined = aggregate_refined(members, seeds, &results, crlb);
-    Ok((family::aggregate(members, seeds, &results, crlb), refined))
+    let fam = family::aggregate(members, seeds, &results, crlb);
+    Ok((fam, refined, timing))
 }
 
 /// The JSON of `family` with each case's `refined` statistics (from `refined`, by case

@@ -99,10 +99,42 @@ pub struct Output {
     /// Add the Cramér–Rao bound (1 σ, %) and each estimate's error in units of it.
     #[arg(long)]
     pub crlb: bool,
+    #[command(flatten)]
+    pub refine: Refine,
+}
+
+/// The batch refine (`--refine`) and its settings (hidden: for measuring them).
+#[derive(Debug, Args)]
+pub struct Refine {
     /// Refine each Gauss–Newton case's final estimate by a batch output-error fit over the
-    /// whole run at full weight (the "Refined" table; `refined` per case in --json).
+    /// whole run at full weight (`refined` per case in --json).
     #[arg(long)]
     pub refine: bool,
+    /// The refine's window (s) of the initial state's sensitivity (0: the start held).
+    #[arg(long, value_name = "S", hide = true)]
+    pub refine_window: Option<f64>,
+    /// The refine's convergence threshold (step length in the data's metric).
+    #[arg(long, value_name = "L", hide = true)]
+    pub refine_tol: Option<f64>,
+    /// The refine's largest number of trial steps.
+    #[arg(long, value_name = "N", hide = true)]
+    pub refine_iterations: Option<usize>,
+    /// The refine's skipped start (s).
+    #[arg(long, value_name = "S", hide = true)]
+    pub refine_skip: Option<f64>,
+}
+
+impl Refine {
+    /// The refine's settings: the defaults, with those given replaced.
+    pub fn settings(&self) -> cloe_drone::analysis::refine::RefineSettings {
+        let d = cloe_drone::analysis::refine::RefineSettings::default();
+        cloe_drone::analysis::refine::RefineSettings {
+            max_iterations: self.refine_iterations.unwrap_or(d.max_iterations),
+            step_tol: self.refine_tol.unwrap_or(d.step_tol),
+            skip: self.refine_skip.unwrap_or(d.skip),
+            initial_state_window: self.refine_window.unwrap_or(d.initial_state_window),
+        }
+    }
 }
 
 /// `cloe paper`.
@@ -181,10 +213,8 @@ pub struct Family {
     /// Add each drone's Cramér–Rao bound and each run's error in units of it.
     #[arg(long)]
     pub crlb: bool,
-    /// Refine each run's Gauss–Newton estimates by a batch output-error fit over the whole
-    /// run at full weight (the refined statistics per case; `refined` per case in --json).
-    #[arg(long)]
-    pub refine: bool,
+    #[command(flatten)]
+    pub refine: Refine,
     /// Fly each drone in a world that is not the model: wind and gusts, quadratic drag, motor
     /// lag, biased sensors, a controller on its measurements (drawn per drone, in the JSON).
     #[arg(long)]

@@ -151,8 +151,10 @@ fn bound(s: &Scenario) -> Result<CramerRaoBound, ConfigError> {
 /// Runs `scenario` to its horizon and prints its report; `paper` adds the paper's figures
 /// in brackets to the tables.
 fn report_run(scenario: Scenario, opts: &args::Output, paper: bool) -> Result<(), CliError> {
+    let t0 = std::time::Instant::now();
     let mut sim = Simulation::new(scenario)?;
     sim.run_to_end();
+    let run_s = t0.elapsed().as_secs_f64();
     let mut report = Report::of(&sim);
     let crlb = if opts.crlb {
         Some(bound(sim.scenario())?)
@@ -162,9 +164,15 @@ fn report_run(scenario: Scenario, opts: &args::Output, paper: bool) -> Result<()
     if let Some(b) = &crlb {
         report.add_crlb(b);
     }
-    if opts.refine && !report.plant_diverged {
+    if opts.refine.refine && !report.plant_diverged {
+        let t0 = std::time::Instant::now();
         let meas = cloe_drone::analysis::refine::Measurements::fly(sim.scenario())?;
-        report.add_refined(&meas, crlb.as_ref(), &Default::default());
+        report.add_refined(&meas, crlb.as_ref(), &opts.refine.settings());
+        let refine_s = t0.elapsed().as_secs_f64();
+        eprintln!(
+            "refine: {refine_s:.2} s (the run: {run_s:.2} s, ×{:.2})",
+            refine_s / run_s
+        );
     }
     if let Some(path) = &opts.csv {
         std::fs::write(path, history_csv(&sim)).map_err(|e| {
@@ -287,17 +295,23 @@ fn family(a: &args::Family) -> Result<(), CliError> {
     };
     let bar = Bar::count("family", unit, bounds + members.len() * seeds.len());
     let progress = |done: usize, total: usize| bar.update(done, total);
-    if a.refine {
-        let (result, refined) = cloe_drone::analysis::refine_family::run(
+    if a.refine.refine {
+        let (result, refined, t) = cloe_drone::analysis::refine_family::run(
             &scenario,
             &members,
             &seeds,
             threads(),
             a.crlb,
-            &Default::default(),
+            &a.refine.settings(),
             &progress,
         )?;
         bar.finish();
+        eprintln!(
+            "refine: {:.1} s of CPU (the runs: {:.1} s, ×{:.2})",
+            t.refine_s,
+            t.runs_s,
+            t.refine_s / t.runs_s
+        );
         if a.json {
             let doc = cloe_drone::analysis::refine_family::document(&result, &refined);
             println!("{}", json(&doc));
