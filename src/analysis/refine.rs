@@ -17,7 +17,10 @@
 //! over the samples k of the run (from `skip` seconds on) and the coordinates i the case
 //! measures (Case 1: q and q̇; Cases 2/3: q), σ_i the sensor noise the estimators are told
 //! (floored as theirs). Each sample weighs 1/σ², the information of a sampled sensor — not
-//! the recursive law's continuous-noise weighting 1/(σ² dt⁻¹). P(0) is the case's
+//! the recursive law's continuous-noise weighting dt/σ² per step, 1/dt times less. The model's
+//! initial state z0 = [w(0), ẇ(0)] is fitted beside Θ where it came from a measurement
+//! ([`crate::analysis::refine_model`]: held at the noisy first sample, the fit was 17 σ off on
+//! θ2 for the median run of the tuning family). P(0) is the case's
 //! Gauss–Newton prior, diag((prior_sd·max(|θ̂_k(0)|, 0.1))²), θ9 with `prior_sd_g`; a
 //! parameter the law holds (`prior_sd_g` = 0) stays held. w is **Case 1's model** (2), the
 //! closed loop ẅ = Φ(w, ẇ, v)ᵀΘ with v = K f(q^d − w) + η — the same controller, reference
@@ -40,8 +43,9 @@
 //! bound in any direction the run determines (a parameter the run does not determine may
 //! still move by a fraction of its prior σ: measured on the `robust` preset, θ5 = 1/Izz,
 //! which no yaw torque excites, oscillates by ±0.3 prior σ from step to step while θ1…θ4
-//! have settled to 10⁻⁴ σ); else after `max_iterations` trial steps, or when no damping
-//! decreases J. A model that diverges under a trial Θ (a state non-finite or
+//! have settled to 10⁻⁴ σ; on the tuning family, `step_tol` 0.2 and 0.05 give the same
+//! statistics to two decimals, 0.2 in fewer steps); else after `max_iterations` trial steps,
+//! or when no damping decreases J. A model that diverges under a trial Θ (a state non-finite or
 //! beyond the estimators' output limit, or an attitude pole beyond RK4's stability) has
 //! J = ∞: the step is rejected. The refined Θ̂'s σ is the square root of diag H⁻¹ at the end.
 
@@ -73,7 +77,7 @@ impl Default for RefineSettings {
     fn default() -> Self {
         Self {
             max_iterations: 10,
-            step_tol: 0.05,
+            step_tol: 0.2,
             skip: 0.0,
             initial_state_window: 20.0,
         }
