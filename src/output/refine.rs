@@ -56,9 +56,10 @@ pub fn format_refined(report: &Report) -> String {
     for (c, r) in &cases {
         let _ = writeln!(
             s,
-            "  Case {}: {} trial steps, {}; J {} → {} over {} samples{}",
+            "  Case {}: {} trial step{}, {}; J {} → {} over {} samples{}",
             c.case,
             r.iterations,
+            if r.iterations == 1 { "" } else { "s" },
             if r.converged {
                 "converged"
             } else {
