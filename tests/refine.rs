@@ -224,6 +224,12 @@ fn bad_input_gives_an_error_or_a_note() {
     let mut bad = robust(1, 3.0);
     bad.dt = -1.0;
     assert!(Measurements::fly(&bad).is_err());
+    // Beyond the record's budget (3.6 million samples): an error naming the horizon, before
+    // anything is flown.
+    let mut long = robust(1, 3600.0);
+    long.dt = 1e-3;
+    let e = Measurements::fly(&long).unwrap_err();
+    assert_eq!(e.field, "horizon", "{e}");
 
     let paper = {
         let mut s = Scenario::paper().only_case(1);
@@ -274,6 +280,36 @@ fn bad_input_gives_an_error_or_a_note() {
     let r = refine_case(&meas, config(&meas, 1), &far, &RefineSettings::default());
     assert!(r.theta_hat.iter().all(|v| v.is_finite()), "{r:?}");
     assert!(r.cost_after.unwrap() <= r.cost_before.unwrap());
+}
+
+/// A law that estimates g (θ9 with a prior σ, not held) has it fitted with its prior, with a
+/// σ; one that holds it keeps it at the prior, with none.
+#[test]
+fn an_estimated_g_is_fitted_and_a_held_one_is_not() {
+    for (sd_g, held) in [(0.003, false), (0.0, true)] {
+        let mut s = robust(1, 3.0);
+        s.cases
+            .physics
+            .law
+            .gauss_newton
+            .as_mut()
+            .unwrap()
+            .prior_sd_g = Some(sd_g);
+        let meas = Measurements::fly(&s).unwrap();
+        let start = meas.scenario().theta0();
+        let mut off = start;
+        off[8] *= 1.001;
+        let r = refine_case(&meas, config(&meas, 1), &off, &RefineSettings::default());
+        assert_eq!(r.sd[8].is_none(), held, "{r:?}");
+        if held {
+            assert_eq!(r.theta_hat[8], off[8]);
+        } else {
+            assert!(
+                r.theta_hat[8] != off[8] && r.theta_hat[8].is_finite(),
+                "{r:?}"
+            );
+        }
+    }
 }
 
 /// A small family with the refine: each CLOE case's statistics gain `refined` in the JSON,

@@ -35,6 +35,10 @@ pub const Q: usize = P + 2 * N;
 /// The fitted quantities x = [Θ, z0].
 pub type Params = [f64; Q];
 
+/// Largest record of measurements the refine keeps (bytes; 96 per step): 2.8 million steps,
+/// 46 min at 1 ms.
+pub const MEASUREMENT_BUDGET: usize = 256 << 20;
+
 /// The measurements of a run as the estimators saw them: y_k = q(t_k) + n_k and
 /// q̇(t_k) + n_k at every sample k = 0…steps, and where the models started.
 #[derive(Clone, Debug)]
@@ -50,12 +54,25 @@ pub struct Measurements {
 impl Measurements {
     /// Flies the drone of scenario `s` (validated; the run's own seed) again, exactly as the
     /// run did (its inputs and noise are seeded, and no estimator acts on it), recording every
-    /// sample: 96 bytes per step. Errs if `s` is invalid or the drone diverges.
+    /// sample: 96 bytes per step. Errs if `s` is invalid, its record would exceed
+    /// [`MEASUREMENT_BUDGET`], or the drone diverges.
     pub fn fly(s: &Scenario) -> Result<Self, ConfigError> {
         s.validate()?;
         let scenario = s.effective();
-        let mut drone = Drone::new(&scenario);
         let steps = scenario.steps();
+        let bytes = (steps as usize + 1).saturating_mul(core::mem::size_of::<[f64; 2 * N]>());
+        if bytes > MEASUREMENT_BUDGET {
+            return Err(ConfigError::relation(
+                "horizon",
+                format!(
+                    "the refine keeps every sample ({} MB for {steps} steps), beyond its budget \
+                     of {} MB: shorten the horizon or enlarge dt",
+                    bytes >> 20,
+                    MEASUREMENT_BUDGET >> 20
+                ),
+            ));
+        }
+        let mut drone = Drone::new(&scenario);
         let starts =
             crate::sim::simulation::model_starts(&scenario, &drone.sample(), drone.noise());
         let mut samples = Vec::with_capacity(steps as usize + 1);
