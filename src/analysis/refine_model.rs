@@ -199,6 +199,8 @@ impl<'a> Problem<'a> {
         if from >= meas.len() {
             return Err(format!("no sample after the {skip_s} s skipped"));
         }
+        // Nothing of the start measured: z0 held, and its sensitivity not propagated.
+        let window = if measured { window } else { 0 };
         let w = Weights::new(&s.noise.assumed_std(), velocity);
         let qd = w.qd.unwrap_or([0.0; N]);
         Ok(Self {
