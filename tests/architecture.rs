@@ -78,17 +78,19 @@ const MODULES: &[(&str, &[&[&str]])] = &[
     (
         "analysis",
         &[
-            &["crlb", "tracking", "bench", "reality"],
+            &["crlb", "tracking", "bench", "reality", "refine_model"],
+            &["refine"],
             &["report"],
             &["sweep", "family_stats"],
             &["family"],
+            &["refine_family"],
         ],
     ),
     (
         "output",
         &[
             &["numbers", "csv", "reference"],
-            &["tables", "sweep", "family", "tracking"],
+            &["tables", "sweep", "family", "tracking", "refine"],
         ],
     ),
     ("wasm", &[&["convert"], &["*"]]),

@@ -131,13 +131,19 @@ pub trait CaseConfig: Debug + Send + Sync {
     fn prior_sd(&self, _theta0: &Theta) -> Option<Theta> {
         None
     }
+    /// Its Gauss–Newton law's settings, if it runs one (its prior covariance P(0) is then
+    /// known; a batch refine of its estimate starts from it, [`crate::analysis::refine`]).
+    fn gauss_newton(&self) -> Option<super::gauss_newton::GaussNewton> {
+        None
+    }
 }
 
 /// The [`CaseConfig`] methods every case writes alike, inside its `impl CaseConfig`: `info`
 /// (returns `$info`, the case's `&'static CaseInfo`), `enabled` and `set_enabled` (read and
-/// write its settings' `enabled: bool` field); with `held_by: law`, also `held` and
-/// `prior_sd` (the parameters its settings' update law `law` holds, [`UpdateLaw::held`], and
-/// its prior's σ, [`UpdateLaw::prior_sd`]).
+/// write its settings' `enabled: bool` field); with `held_by: law`, also `held`, `prior_sd`
+/// and `gauss_newton` (the parameters its settings' update law `law` holds,
+/// [`UpdateLaw::held`], its prior's σ, [`UpdateLaw::prior_sd`], and that law's Gauss–Newton
+/// settings).
 ///
 /// [`UpdateLaw::held`]: super::update_law::UpdateLaw::held
 /// [`UpdateLaw::prior_sd`]: super::update_law::UpdateLaw::prior_sd
@@ -163,6 +169,9 @@ macro_rules! case_basics {
             theta0: &$crate::model::quadcopter::Theta,
         ) -> Option<$crate::model::quadcopter::Theta> {
             self.$law.prior_sd(theta0)
+        }
+        fn gauss_newton(&self) -> Option<$crate::estimator::gauss_newton::GaussNewton> {
+            self.$law.gauss_newton
         }
     };
 }
