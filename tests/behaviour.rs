@@ -170,6 +170,60 @@ fn mass_scaled_thrust_law_hovers_at_the_reference() {
     assert_eq!(r.effective().controller.mass, Some(prior.mass));
 }
 
+/// With the attitude law scaled by inertias I_c (`controller.inertia`), each torque is I_c,j
+/// times the printed law's (plus η); the model's attitude pole is that of θ·I_c with k_p, k_d
+/// (k_d per unit inertia for a vehicle with these inertias). I_c = 1 is the printed law bit
+/// for bit; a bad I_c is refused naming the field; under `prior_adapted` a given I_c is the
+/// prior's inertias (never the true drone's).
+#[test]
+fn inertia_scaled_attitude_law() {
+    use cloe_drone::model::controller::{Exogenous, closed_loop};
+    let s = Scenario::preset("case1").unwrap();
+    let th = s.theta_true();
+    let x = Exogenous::default();
+    let mut gains = s.controller.clone();
+    gains.inertia = Some([2.0, 3.0, 4.0]);
+    // Yaw at rest (ψ = ψ̇ = 0 = ψ^d, so ψ̈ and the desired roll and pitch are the same under
+    // both laws), then yaw moving (τψ does not depend on the roll and pitch commands).
+    for (psi, psid) in [(0.0, 0.0), (0.2, 0.4)] {
+        let (q, qd) = (
+            [0.1, -0.2, 0.3, 0.05, -0.04, psi],
+            [0.3, 0.1, -0.2, 0.5, -0.3, psid],
+        );
+        let printed = closed_loop(&s.controller, &th, &q, &qd, &x).u;
+        let scaled = closed_loop(&gains, &th, &q, &qd, &x).u;
+        assert_eq!(scaled[0], printed[0]);
+        let axes = if psi == 0.0 { 0..3 } else { 2..3 };
+        for j in axes {
+            let want = printed[1 + j] * [2.0, 3.0, 4.0][j];
+            assert!(
+                (scaled[1 + j] - want).abs() <= 1e-12 * want.abs(),
+                "axis {j}"
+            );
+        }
+    }
+    gains.inertia = Some([1.0 / th[2], 1.0 / th[3], 1.0 / th[4]]);
+    let pole =
+        cloe_drone::model::quadcopter::attitude_stiffness(1.0, gains.kp_att[0], gains.kd_att[0]);
+    assert!((gains.attitude_pole(th[2], 0) - pole).abs() < 1e-9 * pole);
+    // I_c = 1 is the printed law, bit for bit.
+    let mut a = Scenario::preset("case1").unwrap();
+    a.horizon = 5.0;
+    let mut b = a.clone();
+    b.controller.inertia = Some([1.0; 3]);
+    assert_eq!(bits(&run(a)), bits(&run(b)));
+    let mut s = Scenario::preset("case1").unwrap();
+    s.controller.inertia = Some([0.01, 0.0, 0.02]);
+    assert_eq!(s.validate().unwrap_err().field, "controller.inertia[1]");
+    let mut r = Scenario::preset("robust").unwrap();
+    r.controller.inertia = Some([123.0; 3]);
+    let InitialEstimate::Physical(prior) = r.initial_estimate else {
+        panic!("robust has a physical prior")
+    };
+    let want = [prior.ixx, prior.iyy, prior.izz];
+    assert_eq!(r.effective().controller.inertia, Some(want));
+}
+
 fn bits(sim: &Simulation) -> Vec<u64> {
     let h = sim.history();
     let mut v: Vec<u64> = h.t.iter().map(|x| x.to_bits()).collect();

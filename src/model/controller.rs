@@ -49,6 +49,16 @@ pub struct Gains {
     /// drone's climb reaches). Under `prior_adapted` a given m_c is replaced by the prior's mass.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mass: Option<f64>,
+    /// **Not in the paper:** the inertias I_c = [Ixx, Iyy, Izz] (kg·m²) the attitude law is
+    /// scaled by, τ_j = I_c,j·(desired angular acceleration + k_d ė + k_p e) + η_j, so that a
+    /// drone with these inertias has the attitude poles of s² + k_d s + k_p whatever its size
+    /// (k_p, k_d are then per unit inertia: the paper's loop on the paper's drone is
+    /// k_d = 6.9177·θ3 = 487 1/s). `None` (JSON: absent) is the printed law, with no inertia
+    /// factor: a drone's attitude pole is θ3·k_d, five times stiffer on a 0.3-kg drone than on
+    /// the paper's, which then rejects its torque excitation (and the couplings θ6…θ8) five
+    /// times more. Under `prior_adapted` given inertias are replaced by the prior's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub inertia: Option<[f64; 3]>,
     /// **Not in the paper:** what the simulated drone's controller flies on: `"truth"` (the
     /// paper's, and the default: its true q, q̇) or `"measured"` (q and q̇ as its sensors give
     /// them, the noise of the sample held over the step), so that the sensor noise enters
@@ -88,6 +98,7 @@ impl Default for Gains {
             kd_att: [6.9177; 3],
             g: 9.81,
             mass: None,
+            inertia: None,
             feedback: Feedback::Truth,
         }
     }
@@ -104,13 +115,33 @@ impl Gains {
         if let Some(m) = self.mass {
             check_range(&format!("{field}.mass"), m, 0.0, 1e6, true)?;
         }
+        if let Some(i) = &self.inertia {
+            check_all(&format!("{field}.inertia"), i, 0.0, 1e6, true)?;
+        }
         Ok(())
     }
 
-    /// (k_p, k_d) per coordinate of q = [x, y, z, φ, θ, ψ].
+    /// The factor of axis j's attitude law (φ, θ, ψ): I_c,j, or 1 for the printed law.
+    pub fn attitude_scale(&self, j: usize) -> f64 {
+        self.inertia.map_or(1.0, |i| i[j])
+    }
+
+    /// The stiffest pole (rad/s) of axis j's attitude loop on a vehicle with θ_{3+j} =
+    /// `theta_inertia` (1/I): [`attitude_stiffness`] of θ·I_c,j with k_p, k_d.
+    pub fn attitude_pole(&self, theta_inertia: f64, j: usize) -> f64 {
+        crate::model::quadcopter::attitude_stiffness(
+            theta_inertia * self.attitude_scale(j),
+            self.kp_att[j],
+            self.kd_att[j],
+        )
+    }
+
+    /// (k_p, k_d) per coordinate of q = [x, y, z, φ, θ, ψ], the attitude gains times their
+    /// inertia factor I_c,j ([`Gains::attitude_scale`]; 1 for the printed law).
     pub fn per_coordinate(&self) -> ([f64; N], [f64; N]) {
-        let (p, a) = (&self.kp_pos, &self.kp_att);
-        let (dp, da) = (&self.kd_pos, &self.kd_att);
+        let (p, dp) = (&self.kp_pos, &self.kd_pos);
+        let a: [f64; 3] = core::array::from_fn(|j| self.kp_att[j] * self.attitude_scale(j));
+        let da: [f64; 3] = core::array::from_fn(|j| self.kd_att[j] * self.attitude_scale(j));
         (
             [p[0], p[1], p[2], a[0], a[1], a[2]],
             [dp[0], dp[1], dp[2], da[0], da[1], da[2]],
@@ -200,23 +231,27 @@ pub fn closed_loop_in<S: Scalar>(
     let c = S::cst;
     // Yaw loop first: ψ̈ does not depend on the roll/pitch commands.
     let yd = x.reference.yaw;
-    let tau_psi = c(yd[2])
-        + (c(yd[1]) - qd[5]) * gains.kd_att[2]
-        + (c(yd[0]) - q[5]) * gains.kp_att[2]
-        + x.eta[3];
+    let scale = |j: usize, law: S| match gains.inertia {
+        Some(i) => law * i[j],
+        None => law,
+    };
+    let tau_psi = scale(
+        2,
+        c(yd[2]) + (c(yd[1]) - qd[5]) * gains.kd_att[2] + (c(yd[0]) - q[5]) * gains.kp_att[2],
+    ) + x.eta[3];
     let psi_acc = theta[4] * tau_psi - theta[7] * qd[3] * qd[4];
     let (b, spsi, cpsi) = thrust_direction(q, qd, psi_acc);
     let (f, acc, rj) = position_loop(gains, theta, q, qd, x, &b);
     let (phi_d, theta_d) = desired_roll_pitch(&rj, spsi, cpsi, gains.g);
 
-    let tau_phi = phi_d.d2
-        + (phi_d.d1 - qd[3]) * gains.kd_att[0]
-        + (phi_d.v - q[3]) * gains.kp_att[0]
-        + x.eta[1];
-    let tau_theta = theta_d.d2
-        + (theta_d.d1 - qd[4]) * gains.kd_att[1]
-        + (theta_d.v - q[4]) * gains.kp_att[1]
-        + x.eta[2];
+    let tau_phi = scale(
+        0,
+        phi_d.d2 + (phi_d.d1 - qd[3]) * gains.kd_att[0] + (phi_d.v - q[3]) * gains.kp_att[0],
+    ) + x.eta[1];
+    let tau_theta = scale(
+        1,
+        theta_d.d2 + (theta_d.d1 - qd[4]) * gains.kd_att[1] + (theta_d.v - q[4]) * gains.kp_att[1],
+    ) + x.eta[2];
 
     ClosedLoopIn {
         u: [f, tau_phi, tau_theta, tau_psi],

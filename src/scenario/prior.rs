@@ -4,7 +4,7 @@
 
 use super::config::{InitialEstimate, Scenario};
 use crate::estimator::ProjectionBox;
-use crate::model::quadcopter::{Physical, THETA_PAPER, attitude_stiffness};
+use crate::model::quadcopter::{Physical, THETA_PAPER};
 
 /// The standard gravity (m/s², exact by definition): the prior's g for a drone whose local
 /// gravity is not known.
@@ -36,7 +36,9 @@ impl Scenario {
     /// over the paper's); dt shrunk, if needed, to 1/λ_prior (so that dt·λ ≤ 2 for a true
     /// drone up to 2× stiffer than the prior); every projection box replaced by [prior/4,
     /// 4·prior] for θ1…θ5 and θ9 ([0, 4·prior] for θ2, [−5, 5] for θ6…θ8); a given
-    /// controller mass m_c (`controller.mass`) replaced by the prior's mass. The result has
+    /// controller mass m_c (`controller.mass`) replaced by the prior's mass, and given
+    /// attitude-law inertias I_c (`controller.inertia`) by the prior's (λ_prior is then the
+    /// pole of the prior's θ·I_c). The result has
     /// `prior_adapted` false. Without a physical prior it is returned unchanged (validation
     /// refuses that combination).
     pub fn effective(&self) -> Scenario {
@@ -71,10 +73,13 @@ impl Scenario {
         if s.controller.mass.is_some() {
             s.controller.mass = Some(prior.mass);
         }
+        if s.controller.inertia.is_some() {
+            s.controller.inertia = Some([prior.ixx, prior.iyy, prior.izz]);
+        }
         let g = &s.controller;
         let th = prior.theta();
         let lam = (0..3)
-            .map(|j| attitude_stiffness(th[2 + j], g.kp_att[j], g.kd_att[j]))
+            .map(|j| g.attitude_pole(th[2 + j], j))
             .fold(0.0, f64::max);
         if s.dt * lam > 1.0 {
             s.dt = 1.0 / lam;

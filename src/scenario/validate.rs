@@ -28,7 +28,7 @@ impl Scenario {
         // With `plant.events`, Θ moves between the values at the events' ends.
         for th in self.schedule().extremes() {
             for j in 0..3 {
-                lam = lam.max(attitude_stiffness(th[2 + j], g.kp_att[j], g.kd_att[j]));
+                lam = lam.max(g.attitude_pole(th[2 + j], j));
                 lam = lam.max(attitude_stiffness(th[0], g.kp_pos[j], g.kd_pos[j]));
             }
         }

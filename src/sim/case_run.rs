@@ -6,7 +6,7 @@ use crate::error::Divergence;
 use crate::estimator::{Estimator, MAX_THEORY};
 use crate::inputs::step::{StepContext, TruthSample};
 use crate::model::controller::Gains;
-use crate::model::quadcopter::{N, P, Theta, attitude_stiffness};
+use crate::model::quadcopter::{N, P, Theta};
 use crate::monitor::alarm::Detector;
 use crate::monitor::metrics::CaseMetrics;
 use crate::monitor::theory::ExcitationMonitor;
@@ -127,7 +127,7 @@ const RK4_REAL_LIMIT: f64 = 2.785;
 /// region would blow up within a few steps: stop the case now with the reason.
 fn check_model_stiffness(th: &Theta, gains: &Gains, h: f64) -> Result<(), String> {
     for j in 0..3 {
-        let lam = attitude_stiffness(th[2 + j], gains.kp_att[j], gains.kd_att[j]);
+        let lam = gains.attitude_pole(th[2 + j], j);
         if lam * h > RK4_REAL_LIMIT {
             return Err(format!(
                 "estimate θ̂{} = {:.4e} puts the model's attitude pole at {lam:.1} rad/s, beyond \
