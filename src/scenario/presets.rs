@@ -2,6 +2,7 @@
 //! scenario.
 
 use super::config::Scenario;
+use super::prior::{PRIOR_SD_G, STANDARD_G};
 use crate::estimator::UpdateLaw;
 use crate::inputs::excitation::Excitation;
 use crate::inputs::reference::YawReference;
@@ -178,10 +179,12 @@ impl Scenario {
     /// untempered, the data weigh it as if it were 1.6 %, see [`crate::estimator::GaussNewton`]).
     ///
     /// On drones nobody tuned it for (`cloe family --preset robust --drones 20 --seed 1 --seeds 3
-    /// --crlb`, 60 runs): 0 / 0 / 0 divergences (Cases 1 / 2 / 3), roll and pitch ≤ 25.1°
-    /// (README, "`robust` preset"). Each choice below was made on the tuning family (the same
+    /// --crlb`, 60 runs): 0 / 0 / 0 divergences (Cases 1 / 2 / 3), roll and pitch ≤ 14.3°
+    /// (the book's results chapter). Each choice below was made on the tuning family (the same
     /// command with `--seed 2`, and `--config` of `cloe defaults --preset robust` with the
-    /// alternative for the alternatives), which the figures are from:
+    /// alternative for the alternatives), which the figures are from; all but the g prior
+    /// were measured on the family as drawn before its inertias were tied to the mass and its
+    /// g drawn:
     ///
     /// - **The thrust law scaled by the prior's mass** (`controller.mass`, replaced by the
     ///   prior's under `prior_adapted`): with the printed law a drone of mass m hovers
@@ -204,14 +207,15 @@ impl Scenario {
     ///   memory of 10 s keeps the efficiency near √(100 s/10 s) ≈ 3 times the run's bound;
     ///   0.01 1/s gives 2.6–3.0 σ, but Case 3's unidentified θ4 wanders farther (worst 311 %
     ///   against 110 %) and the law remembers a drone that changes longer.
-    /// - **g known** (`prior_sd_g` = 0, in the Kalman comparators too): θ̂9 is held at the
-    ///   prior's 9.81 m/s² — gravity is not a property of the drone, and anywhere on the
-    ///   Earth's surface it is within 0.3 % of that. With g free, 1/m and g are told apart only
-    ///   by the thrust's variation (in a hover θ1·F − θ9 is what the data fix), and on drones
-    ///   whose prior mass was half the truth the estimates hunt along that direction (θ̂9
-    ///   between 7 and 17 m/s² within 15 s) until the models diverge: holding g takes the
-    ///   divergences from 2 / 2 / 0 to 0 / 0 / 0 of 60 runs. A small σ instead (0.5 %, 0.01 %)
-    ///   does not hold θ̂9 (see [`crate::estimator::GaussNewton::prior_sd_g`]).
+    /// - **g from the standard gravity's prior** (the prior's g [`STANDARD_G`] = 9.806 65
+    ///   m/s², `prior_sd_g` = [`PRIOR_SD_G`] = 0.15 %, in the Kalman comparators too): the
+    ///   local gravity anywhere on the Earth's surface is within 9.780–9.832 m/s², and nothing
+    ///   about the true drone's g enters (the family draws each drone's in that range). The
+    ///   flight determines g far better than the prior (Case 1's bound on θ9 0.0034 % median
+    ///   on the evaluation family); on the tuning family no case diverges (0 / 0 / 0 of 60) and
+    ///   Case 1's θ9 is at a median 0.56 σ. Holding g at the standard value instead (a user's
+    ///   option, `prior_sd_g` = 0) leaves θ1 at a median 949 σ of the bound given g there (the
+    ///   local g is off by up to 0.27 %).
     /// - **A residual gate**, [`ROBUST_GATE`] (κ = 2 over 1 s, every case; see
     ///   [`crate::estimator::ResidualGate`]): a coordinate the model misses by more than √2
     ///   times the noise weighs less, so that a large z error early on does not drive the
@@ -241,7 +245,7 @@ impl Scenario {
             ixx: paper.ixx * 1.4,
             iyy: paper.iyy * 0.75,
             izz: paper.izz * 1.25,
-            g: super::prior::STANDARD_G,
+            g: STANDARD_G,
         };
         s.initial_estimate = InitialEstimate::Physical(prior);
         s.prior_adapted = true;
@@ -251,13 +255,13 @@ impl Scenario {
         }
         let mut gn = GaussNewton::new(0.5, Sensitivity::Exact);
         gn.stabilized_forgetting = ROBUST_STABILIZED_FORGETTING;
-        gn.prior_sd_g = Some(super::prior::PRIOR_SD_G);
+        gn.prior_sd_g = Some(PRIOR_SD_G);
         gn.residual_gate = Some(ROBUST_GATE);
         gn.tempering = 60.0;
         gn.tempering_power = 2.0;
         // The Kalman comparators (off here; on in `compare-robust`) get the same prior on g.
-        s.cases.kalman_full.prior_sd_g = Some(super::prior::PRIOR_SD_G);
-        s.cases.kalman_position.prior_sd_g = Some(super::prior::PRIOR_SD_G);
+        s.cases.kalman_full.prior_sd_g = Some(PRIOR_SD_G);
+        s.cases.kalman_position.prior_sd_g = Some(PRIOR_SD_G);
         let law = UpdateLaw {
             gauss_newton: Some(gn),
             ..UpdateLaw::default()
