@@ -59,6 +59,12 @@ pub struct SensorBound {
 }
 
 impl SensorBound {
+    /// |θ̂_k − θ_k| / σ_k: the error of `theta_hat` against `theta` in units of the bound
+    /// (`None` where θ_k has no σ).
+    pub fn in_sigmas(&self, theta_hat: &Theta, theta: &Theta) -> [Option<f64>; P] {
+        core::array::from_fn(|k| self.sigma[k].map(|s| (theta_hat[k] - theta[k]).abs() / s))
+    }
+
     /// σ_k as Table II measures errors: in % of |θ_k|, or 100·σ_k where θ_k = 0 (θ8).
     pub fn pct(&self, theta: &Theta) -> [Option<f64>; P] {
         core::array::from_fn(|k| {

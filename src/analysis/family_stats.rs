@@ -183,6 +183,8 @@ pub fn case_statistics(results: &[((usize, u64), Report)], crlb: bool) -> Vec<Ca
     (0..ncases)
         .map(|c| {
             let ok: Vec<_> = results.iter().filter(|r| !r.1.cases[c].diverged).collect();
+            // The posterior bound exists for a case with a prior covariance.
+            let posterior = crlb && results[0].1.cases[c].prior_sd.is_some();
             CaseFamily {
                 case: results[0].1.cases[c].case,
                 runs: results.len(),
@@ -227,15 +229,13 @@ pub fn case_statistics(results: &[((usize, u64), Report)], crlb: bool) -> Vec<Ca
                         })
                     })
                 }),
-                posterior_pct: (crlb && results[0].1.cases[c].prior_sd.is_some())
+                posterior_pct: posterior
                     .then(|| spreads(&ok, |r| r.cases[c].posterior_pct.unwrap_or([None; P]))),
-                efficiency_posterior: (crlb && results[0].1.cases[c].prior_sd.is_some()).then(
-                    || {
-                        spreads(&ok, |r| {
-                            r.cases[c].efficiency_posterior.unwrap_or([None; P])
-                        })
-                    },
-                ),
+                efficiency_posterior: posterior.then(|| {
+                    spreads(&ok, |r| {
+                        r.cases[c].efficiency_posterior.unwrap_or([None; P])
+                    })
+                }),
                 factorization_failed: results
                     .iter()
                     .filter(|r| r.1.cases[c].factorization_failures > 0)

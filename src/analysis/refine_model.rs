@@ -20,12 +20,11 @@
 
 use crate::error::ConfigError;
 use crate::estimator::contract::{CaseConfig, ModelStart, OUTPUT_LIMIT};
-use crate::estimator::gauss_newton::GN_FLOOR;
 use crate::estimator::sensitivity::Weights;
 use crate::model::ad::closed_loop_tangents;
 use crate::model::controller::{Exogenous, Gains};
 use crate::model::integrator::{STAGE_TIME, rk4_step};
-use crate::model::quadcopter::{N, P, THETA_G, Theta, attitude_stiffness};
+use crate::model::quadcopter::{N, P, Theta, attitude_stiffness};
 use crate::scenario::Scenario;
 use crate::sim::drone::{Drone, DroneStep, ExoClock};
 
@@ -170,9 +169,9 @@ impl<'a> Problem<'a> {
         window_s: f64,
     ) -> Result<Self, String> {
         let s = &meas.scenario;
-        let gn = case
-            .gauss_newton()
-            .ok_or("the case runs no Gauss–Newton law: no prior covariance P(0)")?;
+        if case.gauss_newton().is_none() {
+            return Err("the case runs no Gauss–Newton law: no prior covariance P(0)".into());
+        }
         let ok = |v: f64| v.is_finite() && v >= 0.0;
         if !ok(skip_s) || !ok(window_s) {
             return Err(format!(
@@ -184,14 +183,13 @@ impl<'a> Problem<'a> {
         let measured = s.model_start == crate::scenario::ModelStartChoice::Measured;
         let prior = s.theta0();
         let held = case.held();
+        // The law's own P(0) (the Gauss–Newton prior's σ, `UpdateLaw::prior_sd`).
+        let prior_sd = case.prior_sd(&prior).unwrap_or([0.0; P]);
         let prior_info = core::array::from_fn(|k| {
             if k >= P || held[k] {
                 return 0.0;
             }
-            let sd = match gn.prior_sd_g {
-                Some(g) if k == THETA_G => g,
-                _ => gn.prior_sd,
-            } * prior[k].abs().max(GN_FLOOR);
+            let sd = prior_sd[k];
             if sd > 0.0 { 1.0 / (sd * sd) } else { 0.0 }
         });
         let samples = |t: f64| libm::ceil(t / s.dt) as usize;

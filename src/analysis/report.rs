@@ -271,9 +271,7 @@ impl Report {
             if let Some(sd) = &c.prior_sd {
                 let post = crlb.posterior_for_case(b.measures_velocity, &c.held, sd);
                 c.posterior_pct = Some(post.pct(&c.theta_true));
-                c.efficiency_posterior = Some(core::array::from_fn(|k| {
-                    post.sigma[k].map(|s| (c.theta_hat[k] - c.theta_true[k]).abs() / s)
-                }));
+                c.efficiency_posterior = Some(post.in_sigmas(&c.theta_hat, &c.theta_true));
             }
         }
     }
@@ -345,9 +343,7 @@ impl BoundColumns {
             measures_velocity,
             held: *held,
             crlb_pct: b.pct(theta_true),
-            efficiency: core::array::from_fn(|k| {
-                b.sigma[k].map(|s| (theta_hat[k] - theta_true[k]).abs() / s)
-            }),
+            efficiency: b.in_sigmas(theta_hat, theta_true),
         }
     }
 }
