@@ -183,8 +183,8 @@ impl Scenario {
     /// (the book's results chapter). Each choice below was made on the tuning family (the same
     /// command with `--seed 2`, and `--config` of `cloe defaults --preset robust` with the
     /// alternative for the alternatives), which the figures are from; all but the g prior
-    /// were measured on the family as drawn before its inertias were tied to the mass and its
-    /// g drawn:
+    /// were measured on an independent-inertia family (inertias drawn independently of the
+    /// mass, g = 9.81 held):
     ///
     /// - **The thrust law scaled by the prior's mass** (`controller.mass`, replaced by the
     ///   prior's under `prior_adapted`): with the printed law a drone of mass m hovers
