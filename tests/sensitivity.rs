@@ -7,7 +7,7 @@
 
 use cloe_drone::estimator::sensitivity::{DIM, derivative, derivative_along};
 use cloe_drone::model::ad::{JAC_INPUTS, closed_loop_jacobian};
-use cloe_drone::model::controller::{Exogenous, Gains, ReferenceSample};
+use cloe_drone::model::controller::{ClosedLoop, Exogenous, Gains, ReferenceSample, closed_loop};
 use cloe_drone::model::quadcopter::{N, P, THETA_PAPER, Theta};
 
 /// A deterministic pseudo-random number in [−1, 1] from an index.
@@ -82,4 +82,47 @@ fn directional_sensitivity_equals_the_jacobian_times_s() {
         }
     }
     eprintln!("largest difference: {worst:.2e} of the sum's magnitude");
+}
+
+/// The closed loop the directional pass returns (the model's input, Φᵀ, q̈ and desired
+/// angles, which the Gauss–Newton cases step with instead of a second evaluation) is
+/// `controller::closed_loop`'s, bit for bit, over 200 states and four controller variants
+/// (printed law, mass factor, inertia factor, both).
+#[test]
+fn the_directional_pass_gives_the_closed_loop_bit_for_bit() {
+    for (mass, inertia) in [
+        (None, None),
+        (Some(0.8), None),
+        (None, Some([0.004, 0.005, 0.009])),
+        (Some(0.5), Some([0.01, 0.01, 0.02])),
+    ] {
+        let gains = Gains {
+            mass,
+            inertia,
+            ..Gains::default()
+        };
+        for k in 0..200 {
+            let (theta, q, qd, exo, s) = sample(k);
+            let want = closed_loop(&gains, &theta, &q, &qd, &exo);
+            let mut ds = vec![0.0; DIM];
+            let got = derivative_along(&gains, &theta, (&q, &qd), &exo, &s, &mut ds);
+            let bits = |c: &ClosedLoop| {
+                let mut v: Vec<u64> =
+                    c.u.iter()
+                        .chain(&c.phi.0)
+                        .chain(&c.accel)
+                        .map(|x| x.to_bits())
+                        .collect();
+                for j in &c.desired {
+                    v.extend([j.v, j.d1, j.d2].map(f64::to_bits));
+                }
+                v
+            };
+            assert_eq!(
+                bits(&got),
+                bits(&want),
+                "state {k}, mass {mass:?}, inertia {inertia:?}"
+            );
+        }
+    }
 }

@@ -194,13 +194,15 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> FilterEstimator<F, K, D> 
         };
         let thd = self.gain.apply(&grad, &m, exo.t);
         let wd = fl.rate(y, &trd, th, &thd);
-        let cl = closed_loop(&self.gains, th, &w, &wd, exo);
+        // With the exact sensitivity, one dual-number pass gives the closed loop and Ṡ.
+        let cl = if self.gn.is_some() {
+            let (s, ds) = (&y[SENS..SENS + sensitivity::DIM], &mut dy[SENS..]);
+            sensitivity::derivative_along(&self.gains, th, (&w, &wd), exo, s, ds)
+        } else {
+            closed_loop(&self.gains, th, &w, &wd, exo)
+        };
         fl.filter_rhs(y, &w, &wd, &cl.phi, dy);
         dy[TH..TH + P].copy_from_slice(&thd);
-        if self.gn.is_some() {
-            let (s, ds) = (&y[SENS..SENS + sensitivity::DIM], &mut dy[SENS..]);
-            sensitivity::derivative_along(&self.gains, th, (&w, &wd), exo, s, ds);
-        }
         m
     }
 }

@@ -190,7 +190,14 @@ impl<const D: usize> Physics<D> {
         let w: &[f64; N] = y[W..W + N].try_into().unwrap();
         let wd: &[f64; N] = y[WD..WD + N].try_into().unwrap();
         let th: &Theta = y[TH..TH + P].try_into().unwrap();
-        let cl = closed_loop(&self.gains, th, w, wd, exo);
+        // With the exact sensitivity, one dual-number pass gives the closed loop and Ṡ.
+        let cl = match &self.gn {
+            Some((Sensitivity::Exact, _)) => {
+                let s = &y[SENS..SENS + sensitivity::DIM];
+                sensitivity::derivative_along(&self.gains, th, (w, wd), exo, s, &mut dy[SENS..])
+            }
+            _ => closed_loop(&self.gains, th, w, wd, exo),
+        };
         let mut s = [0.0; N];
         for i in 0..N {
             dy[W + i] = wd[i];
@@ -221,7 +228,10 @@ impl<const D: usize> Physics<D> {
                 self.gauss_newton_rhs(y, th, &cl.phi, mq, mqd, &(wt.q, wqd), dy)
             }
             Some((Sensitivity::Exact, wt)) => {
-                self.exact_sensitivity_rhs(y, th, exo, mq, mqd, &wt.now, dy)
+                let (w, wd) = (&y[W..W + N], &y[WD..WD + N]);
+                let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i]);
+                let ed: [f64; N] = core::array::from_fn(|i| mqd[i] - wd[i]);
+                sensitivity::gradient(&y[SENS..SENS + sensitivity::DIM], &e, &ed, &wt.now)
             }
             _ => sparse_apply_transpose(&m, &s),
         };
@@ -266,28 +276,6 @@ impl<const D: usize> Physics<D> {
         let a = sparse_apply_transpose(&psi, &e);
         let b = sparse_apply_transpose(&psid, &ed);
         core::array::from_fn(|k| a[k] + b[k])
-    }
-
-    /// The exact sensitivity's derivatives into `dy` ([`super::sensitivity`]) and the
-    /// gradient Σ_i S_w,iᵀ e_i/σ_i² + S_ẇ,iᵀ ė_i/σ_q̇,i².
-    #[allow(clippy::too_many_arguments)]
-    fn exact_sensitivity_rhs(
-        &self,
-        y: &[f64; D],
-        th: &Theta,
-        exo: &crate::model::controller::Exogenous,
-        mq: &[f64; N],
-        mqd: &[f64; N],
-        wt: &Weights,
-        dy: &mut [f64; D],
-    ) -> Theta {
-        let w: &[f64; N] = y[W..W + N].try_into().unwrap();
-        let wd: &[f64; N] = y[WD..WD + N].try_into().unwrap();
-        let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i]);
-        let ed: [f64; N] = core::array::from_fn(|i| mqd[i] - wd[i]);
-        let s = &y[SENS..SENS + sensitivity::DIM];
-        sensitivity::derivative_along(&self.gains, th, (w, wd), exo, s, &mut dy[SENS..]);
-        sensitivity::gradient(s, &e, &ed, wt)
     }
 
     /// One joint RK4 step; with a bound monitor, also adds the step's ‖ε_w‖ (Theorem 1).

@@ -17,8 +17,8 @@
 //! state. The Gauss–Newton gradient is Σ_i S_iᵀ e_i/σ_i² over the measured coordinates and
 //! the information added per step is h·Σ_i S_iᵀ S_i/σ_i².
 
-use crate::model::ad::{JAC_INPUTS, closed_loop_tangents};
-use crate::model::controller::{Exogenous, Gains};
+use crate::model::ad::{JAC_INPUTS, closed_loop_with_tangents};
+use crate::model::controller::{ClosedLoop, Exogenous, Gains};
 use crate::model::quadcopter::{N, P, Theta};
 
 /// Number of state components of S (12×9).
@@ -116,9 +116,12 @@ pub fn data_weight(t: f64, dt: f64, tempering: f64, power: f64) -> f64 {
 
 /// Ṡ into `ds` (both [`DIM`] long, `s` the current S) at the model's (w, ẇ, Θ̂): S's nine
 /// columns propagated through the closed loop as nine directions of one forward pass
-/// ([`closed_loop_tangents`] seeded by the rows of S_w and S_ẇ, and the identity for Θ̂), so
+/// ([`crate::model::ad::closed_loop_tangents`] seeded by the rows of S_w and S_ẇ, and the identity for Θ̂), so
 /// that Ṡ_ẇ = (∂ẅ/∂[w, ẇ]) S + ∂ẅ/∂Θ̂ comes out without the 6×21 Jacobian being formed. It
 /// equals [`derivative`] of that Jacobian up to the order of the floating-point sums.
+/// Returns the model's closed loop at (w, ẇ), the values of the same pass (equal bit for bit
+/// to [`crate::model::controller::closed_loop`]'s), so that the model's own right-hand side
+/// needs no second evaluation.
 #[inline]
 pub fn derivative_along(
     gains: &Gains,
@@ -127,15 +130,17 @@ pub fn derivative_along(
     exo: &Exogenous,
     s: &[f64],
     ds: &mut [f64],
-) {
+) -> ClosedLoop {
     let row = |i: usize| -> [f64; P] { s[i * P..(i + 1) * P].try_into().unwrap() };
     let dq: [[f64; P]; N] = core::array::from_fn(row);
     let dqd: [[f64; P]; N] = core::array::from_fn(|i| row(N + i));
-    let (_, dacc) = closed_loop_tangents(gains, (theta, &IDENTITY), (w, &dq), (wd, &dqd), exo);
+    let (cl, dacc) =
+        closed_loop_with_tangents(gains, (theta, &IDENTITY), (w, &dq), (wd, &dqd), exo);
     ds[..N * P].copy_from_slice(&s[N * P..2 * N * P]);
     for i in 0..N {
         ds[(N + i) * P..(N + i + 1) * P].copy_from_slice(&dacc[i]);
     }
+    cl
 }
 
 /// The tangents of Θ̂ with respect to itself: the 9×9 identity.

@@ -4,9 +4,9 @@
 //! the parameters ([`closed_loop_jacobian`]). Transcendentals come from `libm`, as in the
 //! `f64` path, so native and WebAssembly agree. Fixed-size, no allocation.
 
-use crate::model::controller::{Exogenous, Gains, closed_loop_in};
-use crate::model::jet::Scalar;
-use crate::model::quadcopter::{N, P, Theta};
+use crate::model::controller::{ClosedLoop, ClosedLoopIn, Exogenous, Gains, closed_loop_in};
+use crate::model::jet::{Jet, Scalar};
+use crate::model::quadcopter::{N, P, Regressor, Theta};
 use core::ops::{Add, Div, Mul, Neg, Sub};
 
 /// A value and its partial derivatives with respect to K inputs.
@@ -187,6 +187,43 @@ pub fn closed_loop_tangents<const K: usize>(
     (qd, dqd): (&[f64; N], &[[f64; K]; N]),
     x: &Exogenous,
 ) -> ([f64; N], [[f64; K]; N]) {
+    let out = closed_loop_in_grad(gains, (theta, dth), (q, dq), (qd, dqd), x);
+    (out.accel.map(|a| a.v), out.accel.map(|a| a.g))
+}
+
+/// [`closed_loop_tangents`] with the whole [`ClosedLoop`] of its values: the input, the
+/// regressor Φᵀ and the desired angles as [`crate::model::controller::closed_loop`] gives
+/// them, bit for bit (every operation of a [`Grad`] computes its value as the `f64` path
+/// does), so that a model needing both evaluates its closed loop once per stage.
+pub fn closed_loop_with_tangents<const K: usize>(
+    gains: &Gains,
+    (theta, dth): (&Theta, &[[f64; K]; P]),
+    (q, dq): (&[f64; N], &[[f64; K]; N]),
+    (qd, dqd): (&[f64; N], &[[f64; K]; N]),
+    x: &Exogenous,
+) -> (ClosedLoop, [[f64; K]; N]) {
+    let out = closed_loop_in_grad(gains, (theta, dth), (q, dq), (qd, dqd), x);
+    let u = out.u.map(|a| a.v);
+    let b = out.b.map(|a| a.v);
+    let value = |j: &Jet<Grad<K>>| Jet::new(j.v.v, j.d1.v, j.d2.v);
+    let cl = ClosedLoop {
+        u,
+        phi: Regressor::from_parts(&b, qd, &u),
+        accel: out.accel.map(|a| a.v),
+        desired: out.desired.each_ref().map(value),
+    };
+    (cl, out.accel.map(|a| a.g))
+}
+
+/// The closed loop in [`Grad<K>`] seeded by the given values and tangents.
+#[inline(always)]
+fn closed_loop_in_grad<const K: usize>(
+    gains: &Gains,
+    (theta, dth): (&Theta, &[[f64; K]; P]),
+    (q, dq): (&[f64; N], &[[f64; K]; N]),
+    (qd, dqd): (&[f64; N], &[[f64; K]; N]),
+    x: &Exogenous,
+) -> ClosedLoopIn<Grad<K>> {
     type G<const K: usize> = Grad<K>;
     let qg: [G<K>; N] = core::array::from_fn(|i| G { v: q[i], g: dq[i] });
     let qdg: [G<K>; N] = core::array::from_fn(|i| G {
@@ -197,6 +234,5 @@ pub fn closed_loop_tangents<const K: usize>(
         v: theta[k],
         g: dth[k],
     });
-    let out = closed_loop_in(gains, &tg, &qg, &qdg, x);
-    (out.accel.map(|a| a.v), out.accel.map(|a| a.g))
+    closed_loop_in(gains, &tg, &qg, &qdg, x)
 }
