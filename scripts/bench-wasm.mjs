@@ -3,7 +3,7 @@
 // scenario (history recording included); median and spread; then `rerunN`: on a finished
 // run of every case of the `compare` preset, `update()` re-enabling case N after it was
 // switched off, which re-runs that case alone against the recorded drone (src/bench.rs).
-// `--json` for machine output.
+// `--json` for machine output; `--only a,b` for those configurations alone.
 import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -20,10 +20,19 @@ if (!Number.isInteger(reps) || reps < 1 || reps > 1000) {
   console.error(`bench-wasm: --reps must be an integer in [1, 1000], got ${args[repsAt + 1]}`);
   process.exit(2);
 }
+const onlyAt = args.indexOf('--only');
+const only = onlyAt >= 0 ? String(args[onlyAt + 1] ?? '').split(',').filter(Boolean) : null;
 // As src/bench.rs's CONFIGS: name, preset, the one case kept (0: the preset's cases).
 const CONFIGS = [['case1', 'case1', 0], ['case2', 'case2', 0], ['case3', 'case3', 0], ['all', 'paper', 0],
   ['gn', 'robust', 1], ['gn2', 'robust', 2], ['gn3', 'robust', 3], ['ekf_qqd', 'compare', 4], ['ekf_q', 'compare', 5]];
 const INFOS = pkg.caseInfo();
+const NAMES = [...CONFIGS.map((c) => c[0]), ...INFOS.map((i) => `rerun${i.number}`)];
+const bad = (only ?? []).find((n) => !NAMES.includes(n));
+if (only && (bad !== undefined || only.length === 0)) {
+  console.error(`bench-wasm: --only: unknown configuration \`${bad ?? ''}\`; allowed: ${NAMES.join(', ')}`);
+  process.exit(2);
+}
+const wanted = (name) => !only || only.includes(name);
 
 /// The preset with only case `only` enabled (0: as it is).
 function scenarioOf(preset, only) {
@@ -42,7 +51,7 @@ function once(scenario) {
   return out;
 }
 
-const results = CONFIGS.map(([config, preset, only]) => {
+const results = CONFIGS.filter(([config]) => wanted(config)).map(([config, preset, only]) => {
   const scenario = scenarioOf(preset, only);
   const warm = once(scenario);
   const times = Array.from({ length: reps }, () => once(scenario).s).sort((a, b) => a - b);
@@ -86,7 +95,7 @@ function rerun(info) {
     run_s_max: times[times.length - 1], ns_per_step: ns, ns_per_case_step: ns, steps_per_s: steps / median, reps,
   };
 }
-for (const info of INFOS) results.push(rerun(info));
+for (const info of INFOS) if (wanted(`rerun${info.number}`)) results.push(rerun(info));
 
 if (json) {
   console.log(JSON.stringify(results, null, 2));

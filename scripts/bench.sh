@@ -4,16 +4,21 @@
 # wasm/native. The two alternate round by round (each round: one warm-up and one timed run
 # per configuration and side), so that both see the same machine load; the ratio reported is
 # the median of the per-round ratios. Absolute times drift on a shared machine; compare
-# ratios. Usage: scripts/bench.sh [--rounds N] [--json]
+# ratios. The column "× case1" is each configuration's native ns/step over the paper law's
+# Case 1 (with its drone) in the same round, the median over rounds (with --only, when
+# case1 is among the configurations).
+# Usage: scripts/bench.sh [--rounds N] [--json] [--only case1,gn,...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export PATH="$HOME/.cargo/bin:$PATH"
 rounds=7
 json=0
+only=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --rounds) rounds="$2"; shift 2 ;;
     --json) json=1; shift ;;
+    --only) only=(--only "$2"); shift 2 ;;
     *) echo "bench.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -21,8 +26,8 @@ cargo build --release --locked --bin cloe >&2
 [ -f www/pkg/cloe_drone_bg.wasm ] || bash scripts/build-web.sh
 out=$(mktemp -d)
 for r in $(seq 1 "$rounds"); do
-  ./target/release/cloe bench --json --reps 1 > "$out/native-$r.json"
-  node scripts/bench-wasm.mjs --json --reps 1 > "$out/wasm-$r.json"
+  ./target/release/cloe bench --json --reps 1 "${only[@]}" > "$out/native-$r.json"
+  node scripts/bench-wasm.mjs --json --reps 1 "${only[@]}" > "$out/wasm-$r.json"
   echo "round $r/$rounds done" >&2
 done
 OUT="$out" ROUNDS="$rounds" JSON="$json" node --input-type=module -e '
@@ -33,28 +38,31 @@ const load = (side, r) => JSON.parse(fs.readFileSync(`${dir}/${side}-${r}.json`,
 const med = (xs) => { const s = xs.slice().sort((a, b) => a - b); return s[Math.floor(s.length / 2)]; };
 const configs = load("native", 1).map((c) => c.config);
 const rows = configs.map((config) => {
-  const n = [], w = [], ratio = [];
+  const n = [], w = [], ratio = [], vsCase1 = [];
   let cases = 0, bytes = 0, steps = 0;
   for (let r = 1; r <= rounds; r++) {
     const a = load("native", r).find((x) => x.config === config);
     const b = load("wasm", r).find((x) => x.config === config);
     n.push(a.ns_per_step); w.push(b.ns_per_step); ratio.push(b.ns_per_step / a.ns_per_step);
+    const c1 = load("native", r).find((x) => x.config === "case1");
+    if (c1) vsCase1.push(a.ns_per_step / c1.ns_per_step);
     cases = a.cases; bytes = a.history_bytes; steps = a.steps;
   }
   return { config, cases, steps, native_ns_per_step: med(n), native_ns_min: Math.min(...n), native_ns_max: Math.max(...n),
     wasm_ns_per_step: med(w), wasm_ns_min: Math.min(...w), wasm_ns_max: Math.max(...w), ratio_median: med(ratio),
+    vs_case1: vsCase1.length ? med(vsCase1) : null,
     native_run_s: (med(n) * steps) / 1e9, wasm_run_s: (med(w) * steps) / 1e9, history_bytes: bytes, rounds };
 });
 const meta = { machine: `${os.cpus()[0]?.model ?? "unknown CPU"}, ${os.cpus().length} cores`, node: process.version, date: new Date().toISOString() };
 if (process.env.JSON === "1") { console.log(JSON.stringify({ meta, rows }, null, 2)); process.exit(0); }
 console.log(`cloe-drone step throughput, default scenario (100 s at dt = 1 ms, history every 20 steps); median of ${rounds} alternating rounds`);
 console.log(`machine: ${meta.machine}; node ${meta.node}; ${meta.date}`);
-console.log("config cases  native ns/step (min–max)   wasm ns/step (min–max)  wasm/native  native run s  wasm run s  ns/(case·step)  history MB");
+console.log("config cases  native ns/step (min–max)   wasm ns/step (min–max)  wasm/native  × case1  native run s  wasm run s  ns/(case·step)  history MB");
 for (const r of rows) {
   console.log([r.config.padEnd(6), String(r.cases).padStart(5),
     `${r.native_ns_per_step.toFixed(0)} (${r.native_ns_min.toFixed(0)}–${r.native_ns_max.toFixed(0)})`.padStart(25),
     `${r.wasm_ns_per_step.toFixed(0)} (${r.wasm_ns_min.toFixed(0)}–${r.wasm_ns_max.toFixed(0)})`.padStart(24),
-    r.ratio_median.toFixed(2).padStart(12), r.native_run_s.toFixed(3).padStart(13), r.wasm_run_s.toFixed(3).padStart(11),
+    r.ratio_median.toFixed(2).padStart(12), (r.vs_case1 === null ? "–" : r.vs_case1.toFixed(2)).padStart(8), r.native_run_s.toFixed(3).padStart(13), r.wasm_run_s.toFixed(3).padStart(11),
     (r.native_ns_per_step / r.cases).toFixed(0).padStart(15), (r.history_bytes / 1e6).toFixed(2).padStart(11)].join(" "));
 }'
 rm -rf "$out"

@@ -152,12 +152,46 @@ pub fn measure_rerun(number: u8, reps: usize) -> BenchResult {
 /// Benchmarks every configuration of [`CONFIGS`], then the single-case re-runs
 /// ([`measure_rerun`]) of every registered case.
 pub fn measure_all(reps: usize) -> Vec<BenchResult> {
-    let mut out: Vec<BenchResult> = CONFIGS
-        .iter()
-        .map(|(c, p, only)| measure(c, p, *only, reps))
-        .collect();
-    for info in crate::estimator::case_infos() {
-        out.push(measure_rerun(info.number, reps));
+    measure_selected(&config_names(), reps)
+}
+
+/// Every configuration's name: those of [`CONFIGS`], then `rerunN` for every registered case.
+pub fn config_names() -> Vec<String> {
+    let mut names: Vec<String> = CONFIGS.iter().map(|(c, _, _)| c.to_string()).collect();
+    names.extend(
+        crate::estimator::case_infos()
+            .iter()
+            .map(|i| format!("rerun{}", i.number)),
+    );
+    names
+}
+
+/// Benchmarks the configurations `names` (each one of [`config_names`]), in the order of
+/// [`config_names`]. An unknown name is an error naming it and the allowed names.
+pub fn measure_only(names: &[String], reps: usize) -> Result<Vec<BenchResult>, String> {
+    let all = config_names();
+    if let Some(bad) = names.iter().find(|n| !all.contains(n)) {
+        return Err(format!(
+            "--only: unknown configuration `{bad}`; allowed: {}",
+            all.join(", ")
+        ));
     }
-    out
+    let keep: Vec<String> = all.into_iter().filter(|n| names.contains(n)).collect();
+    Ok(measure_selected(&keep, reps))
+}
+
+fn measure_selected(names: &[String], reps: usize) -> Vec<BenchResult> {
+    names
+        .iter()
+        .map(|name| match CONFIGS.iter().find(|(c, _, _)| c == name) {
+            Some((c, p, only)) => measure(c, p, *only, reps),
+            None => {
+                let number = name
+                    .trim_start_matches("rerun")
+                    .parse()
+                    .expect("a case number");
+                measure_rerun(number, reps)
+            }
+        })
+        .collect()
 }

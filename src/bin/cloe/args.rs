@@ -234,4 +234,8 @@ pub struct Bench {
     #[arg(long, value_name = "N", default_value_t = 5,
           value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1000))]
     pub reps: usize,
+    /// Only these configurations, comma-separated (e.g. `case1,gn`; `cloe bench` without it
+    /// lists them all).
+    #[arg(long, value_name = "LIST", value_delimiter = ',')]
+    pub only: Vec<String>,
 }

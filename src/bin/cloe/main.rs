@@ -340,7 +340,12 @@ fn family(a: &args::Family) -> Result<(), CliError> {
 
 /// `cloe bench`: step throughput of each configuration, as JSON or a table.
 fn bench(a: &args::Bench) -> Result<(), CliError> {
-    let results = cloe_drone::analysis::bench::measure_all(a.reps);
+    use cloe_drone::analysis::bench;
+    let results = if a.only.is_empty() {
+        bench::measure_all(a.reps)
+    } else {
+        bench::measure_only(&a.only, a.reps).map_err(CliError::Usage)?
+    };
     if a.json {
         println!("{}", json(&results));
         return Ok(());
