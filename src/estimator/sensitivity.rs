@@ -131,17 +131,40 @@ pub fn derivative_along(
     s: &[f64],
     ds: &mut [f64],
 ) -> ClosedLoop {
-    let row = |i: usize| -> [f64; P] { s[i * P..(i + 1) * P].try_into().unwrap() };
-    let dq: [[f64; P]; N] = core::array::from_fn(row);
-    let dqd: [[f64; P]; N] = core::array::from_fn(|i| row(N + i));
+    let row = |i: usize| -> [f64; LANES] {
+        let mut r = [0.0; LANES];
+        r[..P].copy_from_slice(&s[i * P..(i + 1) * P]);
+        r
+    };
+    let dq: [[f64; LANES]; N] = core::array::from_fn(row);
+    let dqd: [[f64; LANES]; N] = core::array::from_fn(|i| row(N + i));
     let (cl, dacc) =
-        closed_loop_with_tangents(gains, (theta, &IDENTITY), (w, &dq), (wd, &dqd), exo);
+        closed_loop_with_tangents(gains, (theta, &IDENTITY_PADDED), (w, &dq), (wd, &dqd), exo);
     ds[..N * P].copy_from_slice(&s[N * P..2 * N * P]);
     for i in 0..N {
-        ds[(N + i) * P..(N + i + 1) * P].copy_from_slice(&dacc[i]);
+        ds[(N + i) * P..(N + i + 1) * P].copy_from_slice(&dacc[i][..P]);
     }
     cl
 }
+
+/// The directions of the dual numbers of [`derivative_along`]: S's nine columns, and in
+/// WebAssembly a zero tenth, so that every operation there works on whole f64x2 pairs
+/// instead of four pairs and a lone scalar (measured: the Gauss–Newton step 12–20 % faster
+/// in Node; natively the tenth lane costs more than it saves). Lanes are independent IEEE
+/// operations, so S's nine come out with the same bits either way.
+const LANES: usize = if cfg!(target_arch = "wasm32") { P + 1 } else { P };
+
+/// The tangents of Θ̂ with respect to itself: the 9×9 identity (and the zero tenth
+/// direction of [`LANES`]).
+const IDENTITY_PADDED: [[f64; LANES]; P] = {
+    let mut m = [[0.0; LANES]; P];
+    let mut k = 0;
+    while k < P {
+        m[k][k] = 1.0;
+        k += 1;
+    }
+    m
+};
 
 /// The tangents of Θ̂ with respect to itself: the 9×9 identity.
 pub const IDENTITY: [[f64; P]; P] = {
