@@ -152,7 +152,11 @@ pub fn derivative_along(
 /// instead of four pairs and a lone scalar (measured: the Gauss–Newton step 12–20 % faster
 /// in Node; natively the tenth lane costs more than it saves). Lanes are independent IEEE
 /// operations, so S's nine come out with the same bits either way.
-const LANES: usize = if cfg!(target_arch = "wasm32") { P + 1 } else { P };
+const LANES: usize = if cfg!(target_arch = "wasm32") {
+    P + 1
+} else {
+    P
+};
 
 /// The tangents of Θ̂ with respect to itself: the 9×9 identity (and the zero tenth
 /// direction of [`LANES`]).
