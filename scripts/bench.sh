@@ -7,18 +7,22 @@
 # ratios. The column "× case1" is each configuration's native ns/step over the paper law's
 # Case 1 (with its drone) in the same round, the median over rounds (with --only, when
 # case1 is among the configurations).
-# Usage: scripts/bench.sh [--rounds N] [--json] [--only case1,gn,...]
+# --markdown prints the table of the documentation's performance chapter (with the machine,
+# the date and this command).
+# Usage: scripts/bench.sh [--rounds N] [--json | --markdown] [--only case1,gn,...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export PATH="$HOME/.cargo/bin:$PATH"
 rounds=7
 json=0
 only=()
+only_list=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --rounds) rounds="$2"; shift 2 ;;
     --json) json=1; shift ;;
-    --only) only=(--only "$2"); shift 2 ;;
+    --markdown) json=2; shift ;;
+    --only) only=(--only "$2"); only_list="$2"; shift 2 ;;
     *) echo "bench.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -30,7 +34,7 @@ for r in $(seq 1 "$rounds"); do
   node scripts/bench-wasm.mjs --json --reps 1 "${only[@]}" > "$out/wasm-$r.json"
   echo "round $r/$rounds done" >&2
 done
-OUT="$out" ROUNDS="$rounds" JSON="$json" node --input-type=module -e '
+OUT="$out" ROUNDS="$rounds" JSON="$json" ONLY="$only_list" node --input-type=module -e '
 import fs from "node:fs";
 import os from "node:os";
 const dir = process.env.OUT, rounds = Number(process.env.ROUNDS);
@@ -55,6 +59,17 @@ const rows = configs.map((config) => {
 });
 const meta = { machine: `${os.cpus()[0]?.model ?? "unknown CPU"}, ${os.cpus().length} cores`, node: process.version, date: new Date().toISOString() };
 if (process.env.JSON === "1") { console.log(JSON.stringify({ meta, rows }, null, 2)); process.exit(0); }
+if (process.env.JSON === "2") {
+  const only = process.env.ONLY ? ` --only ${process.env.ONLY}` : "";
+  console.log(`\`bash scripts/bench.sh --rounds ${rounds}${only} --markdown\`, ${meta.date.slice(0, 10)}, ${meta.machine}, Node ${meta.node}; medians of ${rounds} alternating rounds, ratios per round:\n`);
+  console.log("| config | native ns/step | × Case 1, paper law | wasm ns/step | wasm/native |");
+  console.log("|---|---|---|---|---|");
+  for (const r of rows) {
+    const x = r.vs_case1 === null ? "–" : r.vs_case1.toFixed(2);
+    console.log(`| \`${r.config}\` | ${r.native_ns_per_step.toFixed(0)} | ${x} | ${r.wasm_ns_per_step.toFixed(0)} | ${r.ratio_median.toFixed(2)} |`);
+  }
+  process.exit(0);
+}
 console.log(`cloe-drone step throughput, default scenario (100 s at dt = 1 ms, history every 20 steps); median of ${rounds} alternating rounds`);
 console.log(`machine: ${meta.machine}; node ${meta.node}; ${meta.date}`);
 console.log("config cases  native ns/step (min–max)   wasm ns/step (min–max)  wasm/native  × case1  native run s  wasm run s  ns/(case·step)  history MB");
