@@ -304,7 +304,7 @@ const OPTIONS: [(&str, &[&str]); 9] = [
             "--json",
         ],
     ),
-    ("bench", &["--json", "--reps"]),
+    ("bench", &["--json", "--reps", "--only"]),
 ];
 
 /// The `--long` options of a help text's option lines (those that begin with `-`).
