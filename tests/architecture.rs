@@ -70,7 +70,7 @@ const MODULES: &[(&str, &[&[&str]])] = &[
         &[
             &["world", "history"],
             &["drone"],
-            &["forecast"],
+            &["forecast", "tape"],
             &["case_run"],
             &["simulation"],
         ],

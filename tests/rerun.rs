@@ -207,3 +207,27 @@ fn a_rerun_after_the_drone_diverged_equals_a_fresh_run() {
     assert_eq!(sim.update(next).unwrap().cases, vec![2]);
     assert_same_as_fresh(sim, steps, "after the drone diverged");
 }
+
+#[test]
+fn a_rerun_against_a_drone_in_wind_with_motor_lag_and_events_equals_a_fresh_run() {
+    let plants = [
+        r#"{"theta": [1.7857, 0.1786, 70.4225, 70.4225, 35.2113, -1, 1, 0, 9.81], "wind": {"mean": [1.0, -0.5, 0.0], "gust_sd": [0.5, 0.5, 0.2], "gust_time": 2.0}, "motor_lag": 0.03, "quadratic_drag": 0.1}"#,
+        r#"{"theta": [1.7857, 0.1786, 70.4225, 70.4225, 35.2113, -1, 1, 0, 9.81], "events": [{"at": 1.0, "scale": {"mass": 0.8}}]}"#,
+    ];
+    for plant in plants {
+        let scenario = || {
+            let mut s = base();
+            s.plant = serde_json::from_str(plant).unwrap();
+            s
+        };
+        let mut sim = Simulation::recording(scenario()).unwrap();
+        sim.step_n(2500);
+        let mut next = scenario();
+        next.cases.physics.gamma[0] *= 2.0;
+        next.cases.nested.lambda[3] = 50.0;
+        let rerun = sim.update(next).unwrap();
+        assert!(!rerun.drone);
+        assert_eq!(rerun.cases, vec![1, 3]);
+        assert_same_as_fresh(sim, 2500, plant);
+    }
+}

@@ -6,6 +6,7 @@ pub mod drone;
 pub mod forecast;
 pub mod history;
 pub mod simulation;
+pub mod tape;
 pub mod world;
 
 pub use drone::Drone;

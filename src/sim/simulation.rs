@@ -18,9 +18,10 @@ use crate::monitor::metrics::{CaseMetrics, Peaks};
 use crate::monitor::theory::ExcitationMonitor;
 use crate::scenario::{ModelStartChoice, Scenario};
 use crate::sim::case_run::{CaseRun, Window};
-use crate::sim::drone::{Drone, DroneStep, ExoClock, Sample, Tape};
+use crate::sim::drone::{Drone, DroneStep, ExoClock, Sample};
 use crate::sim::forecast::Forecaster;
 use crate::sim::history::{CaseHistory, History};
+use crate::sim::tape::Tape;
 
 /// What [`Simulation::update`] re-ran.
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
@@ -116,7 +117,7 @@ impl Simulation {
             .expect("a registered case");
         // The first sample: the drone's current one at t = 0, else from the tape.
         let (first, first_noise) = match &self.tape {
-            Some(t) => (t.sample(0, self.drone.state()), t.first_noise()),
+            Some(t) => (t.first_sample(self.drone.state()), t.first_noise()),
             None => {
                 debug_assert_eq!(self.drone.steps_taken(), 0);
                 (self.drone.sample(), *self.drone.noise())
@@ -201,7 +202,7 @@ impl Simulation {
         let d = &mut *self.buf;
         self.drone.step(d);
         if let Some(tape) = self.tape.as_mut() {
-            tape.record(d, &self.drone);
+            tape.record(d);
         }
         let ctx = d.context();
         for run in self.cases.iter_mut() {
@@ -228,6 +229,9 @@ impl Simulation {
         let next = given.effective();
         let replay = self.tape.is_some() && self.scenario.same_drone(&next);
         if !replay {
+            // The old tape goes first: the new run's is not held beside it (a WebAssembly
+            // memory keeps the most it ever held).
+            self.tape = None;
             *self = Self::build(given, self.record)?;
             return Ok(Rerun {
                 drone: true,
@@ -283,7 +287,9 @@ impl Simulation {
         let now = self.drone.steps_taken() as usize;
         let h = self.scenario.dt;
         let mut exo = ExoClock::new(&self.scenario);
-        for k in 0..=now {
+        let mut drone = tape.replay();
+        loop {
+            let k = drone.step();
             if k == now && self.drone.failure().is_some() {
                 // The drone diverged in the last step: no sample after it.
                 if run.divergence.is_none() {
@@ -291,8 +297,8 @@ impl Simulation {
                 }
                 break;
             }
-            let s = tape.sample(k, self.drone.state());
-            let theta = tape.theta(k);
+            let s = drone.sample(self.drone.state());
+            let theta = drone.theta();
             let window = self.window(s.t);
             let record = self.record_due(k as u64);
             run.observe(&s, &theta, window, hist, record);
@@ -300,9 +306,9 @@ impl Simulation {
                 break;
             }
             let exo = exo.next_step();
-            let (truth, times) = tape.truth(k);
-            let ctx = tape.context(k, &exo, &truth);
+            let (ctx, times) = drone.context(&exo);
             run.step(&ctx, times, h, &self.scenario.controller);
+            drone.advance();
         }
     }
 
