@@ -6,7 +6,7 @@
 // JSON), share.js (links, embed snippet), embed.js (panels and embed layout), sweep.js and
 // family.js (their panels), controls.js (the scenario controls); the core behind core.js.
 import * as core from './core.js';
-import { createState, registerPageState, presetButtons, scenarioWith, expectedSeconds, aboutSeconds } from './state.js';
+import { createState, registerPageState, presetButtons, scenarioWith, expectedSeconds, aboutSeconds, MAX_WORKERS } from './state.js';
 import { Runner } from './runner.js';
 import { readUrl, readPreset, readEmbedOptions, startTime, overlay, sameValue, nearest, PLOTS } from './url.js';
 import { setupCopyLink, setupEmbed } from './share.js';
@@ -54,6 +54,7 @@ page.runner = new Runner(core, state, {
     views.showBusy(state, mainThread);
   },
   progress: (live) => views.updateClock(state, live),
+  preview: () => views.drawAll(state),
   frame: () => {
     views.drawAll(state);
     views.updateClock(state);
@@ -122,7 +123,7 @@ function wirePresets() {
     b.type = 'button';
     b.dataset.preset = p.id;
     // Its expected run time on this machine class, before it is run.
-    const about = aboutSeconds(expectedSeconds(JSON.parse(p.json), state.infos, state.labels.droneCost));
+    const about = aboutSeconds(expectedSeconds(JSON.parse(p.json), state.infos, state.labels.droneCost, { cores: 2, maxWorkers: MAX_WORKERS }));
     b.append(p.label, Object.assign(document.createElement('span'), { className: 'preset-time', textContent: ` · ${about}` }));
     b.title = `${presetSentence(p.id) ?? p.label} Runs in ${about} on a 2-core machine.`;
     b.setAttribute('aria-pressed', 'false');
@@ -316,7 +317,7 @@ export async function start(view) {
   state.presets = presetButtons(core.presetNames()).map((p) => ({ ...p, json: JSON.stringify(core.preset(p.id)) }));
   await turn();
   // An embed runs on one worker: several embeds on a page share the machine's cores.
-  if (new URL(location.href).searchParams.get('workers') !== '0') runner.startWorkers(module, view.embed ? 1 : 2);
+  if (new URL(location.href).searchParams.get('workers') !== '0') runner.startWorkers(module, view.embed ? 1 : MAX_WORKERS);
   bound.module = module;
   state.view = { embed: view.embed, plots: view.plots, hidden: [] };
   state.messages.url = view.errors;

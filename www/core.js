@@ -14,8 +14,15 @@ export const { Playground, SweepRunner, CramerRao, FamilyRunner, preset, presetN
  */
 export async function load(module) {
   const m = module ?? await WebAssembly.compileStreaming(fetch(new URL('./pkg/cloe_drone_bg.wasm', import.meta.url)));
-  await init({ module_or_path: m });
+  instance = await init({ module_or_path: m });
   return m;
+}
+
+let instance = null;
+
+/** Bytes of this thread's WebAssembly memory (the most the core has held here; 0 before `load`). */
+export function memoryBytes() {
+  return instance?.memory.buffer.byteLength ?? 0;
 }
 
 let infoCache = null;
@@ -94,11 +101,12 @@ export function reportOf(pg) {
  * A case's series can be shorter than `t` (it stopped when it diverged): its `from` is
  * clamped to its own length by the core. `parts` (null: all) lists the series to read among
  * `q`, `y`, `w`, `thetaHat` (with the true Θ(t)) and `theory`; the others are empty.
+ * `forecasts` false leaves the forecast paths out (null).
  * @param {object} pg a Playground
  * @param {object[]} cases
  * @param {{ from?: number, only?: number[] | null, drone?: boolean }} [opts]
  */
-export function readHistory(pg, cases, { from = 0, only = null, drone = true, fromOf = () => from, parts = null } = {}) {
+export function readHistory(pg, cases, { from = 0, only = null, drone = true, fromOf = () => from, parts = null, forecasts = true } = {}) {
   const coords = [0, 1, 2, 3, 4, 5];
   const out = { n: pg.historyLength(), cases: {} };
   // A series left out by `parts` is read as empty (an embed reads what its panels draw).
@@ -117,7 +125,7 @@ export function readHistory(pg, cases, { from = 0, only = null, drone = true, fr
       w: coords.map((i) => read('w', () => pg.output(c, i, f))),
       thetaHat: Array.from({ length: 9 }, (_, k) => read('thetaHat', () => pg.thetaHat(c, k, f))),
       theory: Object.fromEntries(info.theory.map((name, j) => [name, read('theory', () => pg.theory(c, j, f))])),
-      forecastPaths: pg.forecastPaths(c),
+      forecastPaths: forecasts ? pg.forecastPaths(c) : null,
     };
   });
   return out;

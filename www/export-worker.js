@@ -11,7 +11,7 @@ self.onmessage = async ({ data }) => {
   await ready;
   let pg;
   try {
-    pg = new Playground(data.scenario);
+    pg = Playground.unrecorded(data.scenario);
     let last = performance.now();
     while (!pg.done()) {
       pg.step(CHUNK);

@@ -1,9 +1,10 @@
 // Running the scenario: play, step, reset and run to the end on the main-thread Playground,
-// and re-runs to the horizon on two Web Workers that keep their own Playgrounds and re-run
-// only what a change touched. A new run cancels the one in progress at once (AbortController;
+// and re-runs to the horizon on Web Workers (as many as the split of the cases over the
+// machine's cores wants, `splitCases`) that keep their own Playgrounds and re-run only what
+// a change touched. A new run cancels the one in progress at once (AbortController;
 // a superseded worker is terminated and respawned). The core is passed in (`core.js`), so
 // this module imports no wasm and `mergeResults`/`applyReply` can be unit-tested in Node.
-import { emptyStore, appendHistory, splitCases, assignGroups, scenarioWith } from './state.js';
+import { emptyStore, appendHistory, splitCases, assignGroups, scenarioWith, caseCosts, MAX_WORKERS } from './state.js';
 import { WorkerSlot } from './workers.js';
 import { yieldToEventLoop } from './util.js';
 
@@ -121,9 +122,76 @@ export function mergeResults(parts, order, infos) {
 }
 
 /**
+ * The display of a worker run in progress: from each running worker's part (`{ group, store }`,
+ * the previews it sent appended to an `emptyStore` of its group's cases), one store of the
+ * cases `order` (caseInfo `infos`) cut to the samples every part has reached, so that the
+ * plots grow as the slowest worker advances. Null until every part has sent a sample. Pure.
+ * @param {{ group: number[], store: object }[]} parts
+ * @param {number[]} order
+ * @param {object[]} infos caseInfo of the cases in `order`
+ */
+export function previewStore(parts, order, infos) {
+  if (!parts.length || parts.some((p) => !p.store.n)) return null;
+  const n = Math.min(...parts.map((p) => p.store.n));
+  const cut = (a) => a.slice(0, n);
+  const first = parts[0].store;
+  const store = emptyStore(infos);
+  store.t = cut(first.t);
+  store.q = first.q.map(cut);
+  store.y = first.y.map(cut);
+  if (first.thetaTrue.some((a) => a.length)) store.thetaTrue = first.thetaTrue.map(cut);
+  store.n = n;
+  order.forEach((num, c) => {
+    const part = parts.find((p) => p.group.includes(num));
+    if (!part) return;
+    const j = part.group.indexOf(num);
+    store.w[c] = part.store.w[j].map(cut);
+    store.thetaHat[c] = part.store.thetaHat[j].map(cut);
+    store.theory[c] = Object.fromEntries(Object.entries(part.store.theory[j]).map(([k, v]) => [k, cut(v)]));
+  });
+  return store;
+}
+
+/** Least time between two redraws of a worker run's previews (ms). */
+const PREVIEW_DRAW_MS = 1000;
+
+/**
+ * The previews of one worker run: each running worker's part (`part(group)`) collects what
+ * its worker sent (`add`); once `on`, the display (`previewStore`) goes to `state.store`, the
+ * report to null until the run finishes, and `drawn()` is called: at most every
+ * PREVIEW_DRAW_MS, and never more than a tenth of the time on this thread (a long run's
+ * display grows costly to draw; the workers share the cores with it).
+ */
+class Previews {
+  constructor(state, infos, signal, drawn) {
+    Object.assign(this, { state, infos, signal, drawn, parts: [], at: -Infinity, gap: PREVIEW_DRAW_MS, on: false });
+  }
+
+  part(group) {
+    const infos = group.map((n) => this.state.infos.find((x) => x.number === n));
+    const part = { group, infos, store: emptyStore(infos) };
+    this.parts.push(part);
+    return part;
+  }
+
+  add(part, h) {
+    appendHistory(part.store, part.infos, h);
+    const now = performance.now();
+    if (!this.on || now - this.at < this.gap || this.signal.aborted) return;
+    const store = previewStore(this.parts, this.state.cases, this.infos);
+    if (!store) return;
+    Object.assign(this.state, { store, report: null, source: 'workers' });
+    this.drawn();
+    this.at = performance.now();
+    this.gap = Math.max(PREVIEW_DRAW_MS, 10 * (this.at - now));
+  }
+}
+
+/**
  * Runs the scenario of `state` (see state.js). `hooks`: `started(mainThread)` when a run to
  * the horizon begins, `progress(live?)` while it advances (`live` = `{ progress, time }` of
- * the slowest worker; none on the main thread), `frame()` to redraw during play/step,
+ * the slowest worker; none on the main thread), `preview()` when a worker run from t = 0 has
+ * put what it computed so far in `state.store` (the report is null until it finishes), `frame()` to redraw during play/step,
  * `finished(timing)` when a run to the horizon is done, `playing(on)`, `failed(message, error)`
  * (`error`: what was thrown, e.g. a trap of the core), `stopped(time)` after `stop()`.
  */
@@ -166,15 +234,47 @@ export class Runner {
     this.hooks.stopped(time);
   }
 
-  /** Starts `count` module workers sharing the compiled `module` (false if unsupported). */
-  startWorkers(module, count = 2) {
+  /**
+   * Runs to the horizon on module workers sharing the compiled `module`: up to `max` of
+   * them, started as a split needs them (two at once, one for `max` = 1). False if
+   * unsupported.
+   */
+  startWorkers(module, max = MAX_WORKERS) {
     try {
-      this.slots = Array.from({ length: count }, () => new WorkerSlot(module));
+      this.module = module;
+      this.maxWorkers = max;
+      this.slots = Array.from({ length: Math.min(2, max) }, () => new WorkerSlot(module));
       return true;
     } catch {
       this.slots = null;
       return false;
     }
+  }
+
+  /**
+   * The groups of cases of the next worker run, one per slot (`[]`: idle), slots added or
+   * ended so that there is one per group: the split (`splitCases`, by the cases' costs on
+   * this machine's cores) assigned to keep each case where it is held (`assignGroups`).
+   */
+  workerGroups() {
+    const s = this.state;
+    const held = this.slots.map((x) => (x.mirror ? Object.keys(x.mirror.cases).map(Number) : []));
+    const split = splitCases(s.cases, s.infos, s.labels.droneCost, {
+      cores: globalThis.navigator?.hardwareConcurrency || 2,
+      maxWorkers: this.maxWorkers,
+      costs: caseCosts(s.scenario, s.infos),
+    });
+    while (this.slots.length < split.length) {
+      this.slots.push(new WorkerSlot(this.module));
+      held.push([]);
+    }
+    let groups = assignGroups(split, held);
+    // A worker left idle ends: its memory (its core's, grown for its run) goes back.
+    const keep = groups.map((g, i) => g.length > 0 || i === 0);
+    this.slots.forEach((slot, i) => { if (!keep[i]) slot.worker.terminate(); });
+    this.slots = this.slots.filter((_, i) => keep[i]);
+    groups = groups.filter((_, i) => keep[i]);
+    return groups;
   }
 
   /** Cancels the run in progress (if any) and returns the signal of a new one. */
@@ -207,7 +307,8 @@ export class Runner {
       const r = s.pg.update(s.scenario);
       this.lastUpdate = { drone: r.drone, cases: Array.from(r.cases), ms: performance.now() - t0 };
     } else {
-      const pg = new this.core.Playground(s.scenario);
+      // With workers, this Playground is only played, stepped and exported: no tape.
+      const pg = this.slots ? this.core.Playground.unrecorded(s.scenario) : new this.core.Playground(s.scenario);
       try {
         s.pg?.free();
       } catch {
@@ -263,16 +364,16 @@ export class Runner {
     const infos = this.infos;
     const live = new Map();
     this.reached = 0;
-    const onProgress = (i) => (p) => {
+    const previews = new Previews(s, infos, signal, () => this.hooks.preview?.());
+    const onProgress = (i, part) => (p) => {
+      if (p.preview) previews.add(part, p.preview);
       live.set(i, p);
       const ps = [...live.values()];
       const now = { progress: Math.min(...ps.map((x) => x.progress)), time: Math.min(...ps.map((x) => x.time)) };
       this.reached = now.time;
       this.hooks.progress(now);
     };
-    const held = this.slots.map((x) => (x.mirror ? Object.keys(x.mirror.cases).map(Number) : []));
-    // One worker runs every case; two share them by cost.
-    const groups = this.slots.length === 1 ? [s.cases.slice()] : assignGroups(splitCases(s.cases, s.infos, s.labels.droneCost), held);
+    const groups = this.workerGroups();
     const jobs = this.slots.map((slot, i) => {
       const group = groups[i];
       if (!group.length) {
@@ -283,12 +384,15 @@ export class Runner {
       // Nothing changed for this group: its worker stays idle and its part is kept.
       if (slot.mirror && JSON.stringify(slot.mirror.scenario) === JSON.stringify(scenario)) return null;
       live.set(i, { progress: 0, time: 0 });
-      return slot.run({ type: 'run', scenario, parts: historyParts(s.view) }, signal, onProgress(i)).then((reply) => {
+      const message = { type: 'run', scenario, parts: historyParts(s.view), preview: !s.view.embed };
+      return slot.run(message, signal, onProgress(i, previews.part(group))).then((reply) => {
         live.delete(i);
         slot.mirror = applyReply(slot.mirror, reply, scenario, group);
         return reply;
       });
     });
+    // Only a run on every worker from t = 0 is drawn as it advances (all its parts preview).
+    previews.on = jobs.every(Boolean);
     let replies;
     try {
       replies = (await Promise.all(jobs)).filter(Boolean);
@@ -320,16 +424,13 @@ export class Runner {
       this.hooks.failed(`The workers' results could not be merged (${e.message}); running on the main thread.`);
       return this.runToEnd();
     }
-    s.store = merged.store;
-    s.report = merged.report;
-    s.source = 'workers';
-    const rerun = new Set();
-    for (const r of replies) for (const n of r.rerun.cases) rerun.add(n);
+    Object.assign(s, { store: merged.store, report: merged.report, source: 'workers', workerMemory: this.slots.map((x) => x.memory) });
+    const rerun = new Set(replies.flatMap((r) => r.rerun.cases));
     this.hooks.finished({
       t0,
       compute: Math.max(0, ...replies.map((r) => r.ms)),
       steps: Math.max(s.pg?.stepsTotal() ?? 0, ...replies.map((r) => r.steps)),
-      mode: `${this.slots.length} workers`,
+      mode: `${this.slots.length} worker${this.slots.length === 1 ? '' : 's'}`,
       rerun: s.cases.filter((n) => rerun.has(n)),
       drone: replies.some((r) => r.rerun.drone),
     });

@@ -55,6 +55,8 @@ export function createState() {
     messages: { url: [], config: null, run: [], fields: {}, core: null },
     /** Why the plots do not show the controls' scenario (null: they do), for the "stale" marker. */
     stale: null,
+    /** Bytes of each run worker's WebAssembly memory at its last reply (runner.js). */
+    workerMemory: [],
     /** The last run's timing, for #timing: { wall, compute, draw, mode, steps, rerun }. */
     timing: null,
     /**
@@ -239,45 +241,80 @@ export function caseDashes(infos) {
 }
 
 /**
- * Splits the case numbers `numbers` over `k` = 2 workers so that the slower worker has the
- * least work: each worker that gets a case pays `droneCost` (its own drone) plus the cost of
- * its cases. Exact (all 2ⁿ splits) and deterministic: ties go to the smaller difference,
- * then to the first split found with case `numbers[0]` on the first worker. Returns the
+ * The wall time of running the workers' loads `loads` (cost units, one per worker) on `cores`
+ * cores shared fairly (each of m running workers gets min(1, cores/m) of a core): a worker
+ * that finishes hands its share to the others. With no more workers than cores it is the
+ * largest load; with more, at least total/cores and at least the largest.
+ * @param {number[]} loads
+ * @param {number} cores
+ */
+export function makespan(loads, cores) {
+  const left = loads.filter((l) => l > 0).sort((a, b) => a - b);
+  let t = 0;
+  let done = 0;
+  for (let i = 0; i < left.length; i++) {
+    const speed = Math.min(1, cores / (left.length - i));
+    t += (left[i] - done) / speed;
+    done = left[i];
+  }
+  return t;
+}
+
+/** Most workers a split may use: each holds its own drone, history and tape (memory). */
+export const MAX_WORKERS = 4;
+
+/**
+ * Splits the case numbers `numbers` over up to `maxWorkers` workers on `cores` cores so that
+ * the run ends soonest (`makespan`): each worker that gets a case pays `droneCost` (its own
+ * drone) plus the cost of its cases (`costs[n]`, else caseInfo's `cost`). More workers than
+ * cores pay when the cases are few and heavy (three Gauss–Newton cases on two cores: 1.5
+ * case loads instead of 2). Exact (every assignment) and deterministic: ties go to fewer
+ * workers (less memory), then to the smaller spread between the busiest and the idlest,
+ * then to the first assignment found with case `numbers[0]` on the first worker. Returns the
  * non-empty groups, each in the order of `numbers`.
  * @param {number[]} numbers enabled cases in caseInfo order
  * @param {object[]} infos caseInfo (for `cost`)
  * @param {number} droneCost
+ * @param {{ cores?: number, maxWorkers?: number, costs?: Object<number, number> }} [opts]
  * @returns {number[][]}
  */
-export function splitCases(numbers, infos, droneCost) {
-  const cost = numbers.map((n) => infos.find((i) => i.number === n)?.cost ?? 1);
-  if (numbers.length < 2) return numbers.length ? [numbers.slice()] : [];
+export function splitCases(numbers, infos, droneCost, { cores = 2, maxWorkers = 2, costs = {} } = {}) {
+  const cost = numbers.map((n) => costs[n] ?? infos.find((i) => i.number === n)?.cost ?? 1);
   const n = numbers.length;
+  if (n < 2 || maxWorkers < 2) return n ? [numbers.slice()] : [];
+  const k = Math.min(maxWorkers, n);
   let best = null;
-  // Case 0 stays on worker 0 (the mirror split is the same), so masks of the others only.
-  for (let mask = 0; mask < 1 << (n - 1); mask++) {
-    const load = [droneCost + cost[0], 0];
-    let second = 0;
-    for (let j = 1; j < n; j++) {
-      const w = (mask >> (j - 1)) & 1;
+  // Case 0 stays on worker 0; the others' workers are the digits of `code` in base k.
+  for (let code = 0; code < k ** (n - 1); code++) {
+    const load = new Array(k).fill(0);
+    load[0] = droneCost + cost[0];
+    for (let j = 1, c = code; j < n; j++, c = Math.floor(c / k)) {
+      const w = c % k;
+      if (load[w] === 0) load[w] = droneCost;
       load[w] += cost[j];
-      second += w;
     }
-    if (second === 0) continue;
-    load[1] += droneCost;
-    const max = Math.max(...load);
-    const diff = Math.abs(load[0] - load[1]);
-    if (!best || max < best.max || (max === best.max && diff < best.diff)) best = { max, diff, mask };
+    // Workers numbered in order of use only (a gap is the same split as without it).
+    const gap = load.indexOf(0);
+    if (gap >= 0 && load.slice(gap).some((l) => l > 0)) continue;
+    const used = load.filter((l) => l > 0);
+    const time = makespan(used, cores);
+    const spread = Math.max(...used) - Math.min(...used);
+    const better = !best || time < best.time
+      || (time === best.time && (used.length < best.workers || (used.length === best.workers && spread < best.spread)));
+    if (better) best = { time, workers: used.length, spread, code };
   }
-  const groups = [[numbers[0]], []];
-  for (let j = 1; j < n; j++) groups[(best.mask >> (j - 1)) & 1].push(numbers[j]);
-  return groups;
+  const groups = Array.from({ length: best.workers }, () => []);
+  groups[0].push(numbers[0]);
+  for (let j = 1, c = best.code; j < n; j++, c = Math.floor(c / k)) groups[c % k].push(numbers[j]);
+  // In the order of their first cases.
+  return groups.sort((a, b) => numbers.indexOf(a[0]) - numbers.indexOf(b[0]));
 }
 
 /**
  * The run time model of `expectedSeconds`, fitted to the 14 presets' runs on this project's
  * 2-core machine, idle (headless Chromium, two workers, 2026-12-21; measured 0.68–5.85 s, the
- * model within 12 % of each): seconds per step and cost unit (caseInfo's `cost`, an
+ * model within 12 % of each; with more workers than cores it takes the split's `makespan`,
+ * not fitted): seconds per step and cost unit (caseInfo's `cost`, an
  * instruction count, and the drone's `droneCost`) of the busier worker; the factor on a
  * case's cost with the Gauss–Newton law and, per case key, where WebAssembly runs a case
  * slower than its instruction count says (the Kalman filters' matrix work); a fixed part
@@ -287,22 +324,32 @@ export function splitCases(numbers, infos, droneCost) {
 export const RUN_TIME = { perUnitStep: 0.23e-9, gaussNewton: 7, byKey: { kalman_full: 5, kalman_position: 5 }, fixed: 0.4 };
 
 /**
- * The expected wall time (s) of running `scenario` to its horizon on two workers: its
- * enabled cases split as the runner splits them (`splitCases`), the busier worker's cost
- * per step (each case's weighted as `RUN_TIME` says) times the steps, plus `RUN_TIME.fixed`.
+ * The cost of a step of each enabled case of `scenario` as `RUN_TIME` weighs it (caseInfo's
+ * `cost` times the factors of its law and its key): `{ [number]: cost }`.
+ * @param {object} scenario a normalized scenario
+ * @param {object[]} infos caseInfo
+ */
+export function caseCosts(scenario, infos) {
+  const on = infos.filter((i) => scenario.cases?.[i.key]?.enabled);
+  return Object.fromEntries(on.map((i) => [i.number,
+    i.cost * (RUN_TIME.byKey[i.key] ?? 1) * (scenario.cases[i.key].law?.gauss_newton ? RUN_TIME.gaussNewton : 1)]));
+}
+
+/**
+ * The expected wall time (s) of running `scenario` to its horizon on the workers: its
+ * enabled cases split as the runner splits them (`splitCases` on `caseCosts`), the split's
+ * `makespan` per step on `cores` cores times the steps, plus `RUN_TIME.fixed`.
  * @param {object} scenario a normalized scenario (a preset's)
  * @param {object[]} infos caseInfo
  * @param {number} droneCost
+ * @param {{ cores?: number, maxWorkers?: number }} [opts] as the runner's
  */
-export function expectedSeconds(scenario, infos, droneCost) {
-  const on = infos.filter((i) => scenario.cases?.[i.key]?.enabled);
-  const cost = (n) => {
-    const i = on.find((x) => x.number === n);
-    return i.cost * (RUN_TIME.byKey[i.key] ?? 1) * (scenario.cases[i.key].law?.gauss_newton ? RUN_TIME.gaussNewton : 1);
-  };
-  const groups = splitCases(on.map((i) => i.number), infos, droneCost);
-  const load = Math.max(0, ...groups.map((g) => droneCost + g.reduce((s, n) => s + cost(n), 0)));
-  return RUN_TIME.fixed + (scenario.horizon / scenario.dt) * load * RUN_TIME.perUnitStep;
+export function expectedSeconds(scenario, infos, droneCost, { cores = 2, maxWorkers = 2 } = {}) {
+  const costs = caseCosts(scenario, infos);
+  const numbers = Object.keys(costs).map(Number);
+  const groups = splitCases(numbers, infos, droneCost, { cores, maxWorkers, costs });
+  const loads = groups.map((g) => droneCost + g.reduce((s, n) => s + costs[n], 0));
+  return RUN_TIME.fixed + (scenario.horizon / scenario.dt) * makespan(loads, cores) * RUN_TIME.perUnitStep;
 }
 
 /** `seconds` as the presets say it: "about N s" (whole seconds, at least 1). */
@@ -311,8 +358,9 @@ export const aboutSeconds = (seconds) => `about ${Math.max(1, Math.round(seconds
 /**
  * Which worker gets which group: the groups (from `splitCases`) in the order that keeps the
  * most cases on the worker that already holds them (`held[i]`: the case numbers worker i
- * holds), so that a change of the split re-runs as little as possible. Ties keep the order.
- * Returns one group per worker (`[]` for an idle one).
+ * holds), so that a change of the split re-runs as little as possible. Ties keep the order
+ * (the first of the orders tried, which start from the given one). Returns one group per
+ * worker (`[]` for an idle one).
  * @param {number[][]} groups
  * @param {number[][]} held
  * @returns {number[][]}
@@ -320,10 +368,20 @@ export const aboutSeconds = (seconds) => `about ${Math.max(1, Math.round(seconds
 export function assignGroups(groups, held) {
   const k = held.length;
   const padded = Array.from({ length: k }, (_, i) => groups[i] ?? []);
-  if (k !== 2) return padded;
   const keep = (order) => order.reduce((sum, g, i) => sum + g.filter((n) => held[i].includes(n)).length, 0);
-  const swapped = [padded[1], padded[0]];
-  return keep(swapped) > keep(padded) ? swapped : padded;
+  let best = padded;
+  let most = keep(padded);
+  // Every order of the groups over the workers (k ≤ MAX_WORKERS: at most 24).
+  const permute = (rest, order) => {
+    if (!rest.length) {
+      const kept = keep(order);
+      if (kept > most) [best, most] = [order, kept];
+      return;
+    }
+    rest.forEach((g, i) => permute([...rest.slice(0, i), ...rest.slice(i + 1)], [...order, g]));
+  };
+  permute(padded, []);
+  return best;
 }
 
 /** A copy of `scenario` with only the cases `numbers` enabled. */

@@ -5,11 +5,22 @@
 // `cloeTest.cspViolations`) readers of the state that app.js registered (state.js
 // `registerPageState`).
 import { pageState, digestStore } from './state.js';
+import { memoryBytes } from './core.js';
 
 const hook = (globalThis.cloeTest ??= { cspViolations: [] });
 Object.assign(hook, {
   /** A hash of every number on display (the store's exact bits). */
   digest: () => digestStore(pageState().store),
+  /**
+   * The WebAssembly memories of the page (bytes): this thread's, then each run worker's at
+   * its last reply, and their sum, `{ parts, total }`.
+   */
+  memory: () => {
+    const parts = [memoryBytes(), ...pageState().workerMemory];
+    return { parts, total: parts.reduce((a, b) => a + b, 0) };
+  },
+  /** Samples of the history on display (it grows while a worker run from t = 0 advances). */
+  samples: () => pageState().store?.n ?? 0,
   /** The forecast-error chart's data, as plain arrays. */
   forecastPlot: () => pageState().plots?.forecast.u.data.map((a) => Array.from(a)),
   /** The labels of the forecast ghost curves on the 3-D path as last drawn. */

@@ -15,6 +15,8 @@ export class WorkerSlot {
   constructor(module) {
     this.module = module;
     this.mirror = null;
+    /** Bytes of the worker's WebAssembly memory at its last reply (0 before). */
+    this.memory = 0;
     this.spawn();
   }
 
@@ -27,6 +29,7 @@ export class WorkerSlot {
   respawn() {
     this.worker.terminate();
     this.mirror = null;
+    this.memory = 0;
     this.spawn();
   }
 
@@ -53,8 +56,12 @@ export class WorkerSlot {
           return;
         }
         done();
-        if (data.error) reject(Object.assign(new Error(data.error), { trap: !!data.trap }));
-        else resolve(data);
+        if (data.error) {
+          reject(Object.assign(new Error(data.error), { trap: !!data.trap }));
+          return;
+        }
+        this.memory = data.memory ?? 0;
+        resolve(data);
       };
       const onError = (e) => {
         done();

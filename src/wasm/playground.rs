@@ -9,11 +9,26 @@ use crate::sim::simulation::Simulation;
 use js_sys::Float64Array;
 use wasm_bindgen::prelude::*;
 
-/// A running scenario for the page. It records the drone (within a memory budget) so that
-/// `update` can re-run single cases.
+/// A running scenario for the page. Made with `new`, it records the drone (within a memory
+/// budget) so that `update` can re-run single cases; made with `unrecorded`, it does not
+/// (a Playground that is only played, stepped and exported: no tape in memory).
 #[wasm_bindgen]
 pub struct Playground {
     sim: Simulation,
+    record: bool,
+}
+
+impl Playground {
+    fn build(scenario: JsValue, record: bool) -> Result<Playground, JsValue> {
+        let s = scenario_from_js(scenario).map_err(|e| config_error(&e))?;
+        let sim = if record {
+            Simulation::recording(s)
+        } else {
+            Simulation::new(s)
+        };
+        let sim = sim.map_err(|e| config_error(&e))?;
+        Ok(Self { sim, record })
+    }
 }
 
 #[wasm_bindgen]
@@ -22,9 +37,12 @@ impl Playground {
     /// Throws an `Error` naming the field and the allowed range (with `.field`, `.kind`).
     #[wasm_bindgen(constructor)]
     pub fn new(scenario: JsValue) -> Result<Playground, JsValue> {
-        let s = scenario_from_js(scenario).map_err(|e| config_error(&e))?;
-        let sim = Simulation::recording(s).map_err(|e| config_error(&e))?;
-        Ok(Self { sim })
+        Self::build(scenario, true)
+    }
+
+    /// As `new`, without recording the drone: `update` then re-runs everything.
+    pub fn unrecorded(scenario: JsValue) -> Result<Playground, JsValue> {
+        Self::build(scenario, false)
     }
 
     /// Replaces the scenario, re-running only what the change affects (see
@@ -59,8 +77,12 @@ impl Playground {
     /// Restarts the same scenario from t = 0.
     pub fn reset(&mut self) {
         let s = self.sim.scenario().clone();
-        self.sim =
-            Simulation::recording(s).expect("a scenario that validated once validates again");
+        let sim = if self.record {
+            Simulation::recording(s)
+        } else {
+            Simulation::new(s)
+        };
+        self.sim = sim.expect("a scenario that validated once validates again");
     }
 
     /// Simulated time (s).

@@ -394,6 +394,42 @@ test('timings: one-case control change and full re-run (printed, not asserted)',
   await page.close();
 });
 
+test('a heavy first run fills the plots as it advances; the memory it holds (printed, not asserted)', async () => {
+  const page = await newPage({ width: 1400, height: 900 });
+  const problems = [];
+  page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
+  await page.goto(`${origin}${BASE}?preset=compare-robust`);
+  await page.waitForFunction(() => document.body.dataset.state === 'running', null, { timeout: 30000 });
+  // The samples on display while the workers run (their previews), until the run is done.
+  const seen = await page.evaluate(() => new Promise((resolve) => {
+    const counts = [];
+    const poll = () => {
+      if (document.body.dataset.state !== 'running') return resolve(counts);
+      counts.push(globalThis.cloeTest.samples());
+      setTimeout(poll, 100);
+    };
+    poll();
+  }));
+  await waitDone(page);
+  const final = await page.evaluate(() => globalThis.cloeTest.samples());
+  const partial = seen.filter((n) => n > 0 && n < final);
+  assert.ok(partial.length > 0, `no partial display while running (samples seen: ${[...new Set(seen)].join(', ')}; final ${final})`);
+  assert.ok(partial.every((n, i) => i === 0 || n >= partial[i - 1]), 'the display only grows');
+  assert.equal(await page.getAttribute('#timing', 'data-rerun'), '1,2,3,4,5');
+  const mb = (b) => (b / 1048576).toFixed(1);
+  for (const preset of ['compare-robust', 'robust', 'paper']) {
+    if (preset !== 'compare-robust') {
+      await page.click(`button[data-preset="${preset}"]`);
+      await waitDone(page);
+    }
+    const m = await page.evaluate(() => ({ ...globalThis.cloeTest.memory(), heap: performance.memory?.totalJSHeapSize ?? 0 }));
+    console.log(`# memory of the ${preset} preset: WebAssembly ${mb(m.total)} MB (page ${m.parts.map(mb).join(' + workers ')}), `
+      + `the page's JS heap ${mb(m.heap)} MB (${await page.getAttribute('#timing', 'data-mode')})`);
+  }
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
 test('disabling a case re-runs nothing, enabling it re-runs only it; both equal a fresh run', async () => {
   const hash = '#s=' + encodeURIComponent(JSON.stringify({ horizon: 20, seed: 9 }));
   const { page, problems } = await open(`${origin}${BASE}${hash}`);

@@ -3,8 +3,8 @@
 // by cost and the assignment of groups to workers.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { mergeResults, applyReply, workerScenario } from '../../www/runner.js';
-import { splitCases, scenarioWith, emptyStore, appendHistory, digestStore, caseStyles, CASE_PALETTE } from '../../www/state.js';
+import { mergeResults, applyReply, workerScenario, previewStore } from '../../www/runner.js';
+import { splitCases, makespan, caseCosts, expectedSeconds, scenarioWith, emptyStore, appendHistory, digestStore, caseStyles, CASE_PALETTE } from '../../www/state.js';
 
 const INFOS = [
   { number: 1, key: 'physics', name: 'physics', label: 'C1', theory: ['lyapunov', 'E_norm', 'mu1'], cost: 5400 },
@@ -152,6 +152,67 @@ test('splitCases balances by cost, each worker paying its drone; deterministic',
   assert.deepEqual(splitCases([1, 2, 3, 4], even, 0), splitCases([1, 2, 3, 4], even, 0));
 });
 
+test('previewStore: the workers\' previews cut to the samples every part has, in case order; null until each has one', () => {
+  const part = (group, n, tag) => {
+    const infos = group.map((g) => INFOS.find((i) => i.number === g));
+    const store = emptyStore(infos);
+    appendHistory(store, infos, history(n, group, tag));
+    return { group, store };
+  };
+  const a = part([1, 3], 6, 1);
+  const b = part([2], 4, 2);
+  const p = previewStore([a, b], [1, 2, 3], INFOS);
+  assert.equal(p.n, 4);
+  assert.deepEqual(p.t, a.store.t.slice(0, 4));
+  assert.deepEqual(p.w[0][2], a.store.w[0][2].slice(0, 4));
+  assert.deepEqual(p.w[1][2], b.store.w[0][2]);
+  assert.deepEqual(p.w[2][5], a.store.w[1][5].slice(0, 4));
+  assert.deepEqual(p.theory[0].mu1, a.store.theory[0].mu1.slice(0, 4));
+  assert.deepEqual(p.thetaHat[1][8], b.store.thetaHat[0][8]);
+  assert.equal(previewStore([a, { group: [2], store: emptyStore([INFOS[1]]) }], [1, 2, 3], INFOS), null);
+  assert.equal(previewStore([], [1], INFOS), null);
+});
+
+test('makespan: workers sharing the cores fairly, a finished one handing its share on', () => {
+  assert.equal(makespan([5, 3], 2), 5);
+  assert.equal(makespan([4, 4, 4], 2), 6);
+  // Three on two cores: all at 2/3 until the smallest ends (1.5·2), then one core each.
+  assert.equal(makespan([2, 4, 6], 2), 7);
+  assert.equal(makespan([2, 4, 6], 1), 12);
+  assert.equal(makespan([2, 0, 6], 4), 6);
+  assert.equal(makespan([], 2), 0);
+});
+
+test('splitCases: more workers than cores where the cases are few and heavy; fewer on ties; never more than asked', () => {
+  const heavy = [1, 2, 3].map((number) => ({ number, cost: 50000 }));
+  // Two workers: 2 loads on the busier; three on two cores: 1.5 loads (plus the drones).
+  assert.deepEqual(splitCases([1, 2, 3], heavy, DRONE, { cores: 2, maxWorkers: 2 }), [[1, 3], [2]]);
+  assert.deepEqual(splitCases([1, 2, 3], heavy, DRONE, { cores: 2, maxWorkers: 4 }), [[1], [2], [3]]);
+  assert.deepEqual(splitCases([1, 2, 3], heavy, DRONE, { cores: 4, maxWorkers: 4 }), [[1], [2], [3]]);
+  // The paper's cases: a third worker's drone costs more than it saves on two cores.
+  assert.deepEqual(splitCases([1, 2, 3], INFOS, DRONE, { cores: 2, maxWorkers: 4 }), [[1, 3], [2]]);
+  assert.deepEqual(splitCases([1, 2, 3], INFOS, DRONE, { cores: 2, maxWorkers: 1 }), [[1, 2, 3]]);
+  // Costs given per case (the law's weight) override caseInfo's.
+  assert.deepEqual(splitCases([1, 2, 3], INFOS, DRONE, { cores: 2, maxWorkers: 4, costs: { 1: 40000, 2: 60000, 3: 60000 } }), [[1], [2], [3]]);
+  // Equal loads either way: the fewer workers.
+  assert.deepEqual(splitCases([1, 2], [1, 2].map((number) => ({ number, cost: 1 })), 0, { cores: 1, maxWorkers: 4 }), [[1, 2]]);
+  const five = [1, 2, 3, 4, 5].map((number) => ({ number, cost: number * 1000 }));
+  for (const maxWorkers of [1, 2, 3, 4]) {
+    const g = splitCases([1, 2, 3, 4, 5], five, DRONE, { cores: 2, maxWorkers });
+    assert.ok(g.length <= maxWorkers);
+    assert.deepEqual(g.flat().sort(), [1, 2, 3, 4, 5]);
+  }
+});
+
+test('expectedSeconds follows the split: robust on two cores is shorter with three workers', () => {
+  const infos = INFOS;
+  const robust = { horizon: 100, dt: 0.001, cases: Object.fromEntries(infos.map((i) => [i.key, { enabled: true, law: { gauss_newton: {} } }])) };
+  assert.deepEqual(caseCosts(robust, infos), { 1: 5400 * 7, 2: 9100 * 7, 3: 8200 * 7 });
+  const two = expectedSeconds(robust, infos, DRONE, { cores: 2, maxWorkers: 2 });
+  const three = expectedSeconds(robust, infos, DRONE, { cores: 2, maxWorkers: 4 });
+  assert.ok(three < two, `${three} < ${two}`);
+});
+
 const base = () => ({
   seed: 1,
   dt: 0.001,
@@ -221,6 +282,10 @@ test('assignGroups keeps cases on the worker that holds them; ties keep the orde
   assert.deepEqual(assignGroups([[1, 3], [2]], [[], []]), [[1, 3], [2]]);
   assert.deepEqual(assignGroups([[2]], [[1, 3], [2]]), [[], [2]]);
   assert.deepEqual(assignGroups([[2]], [[], []]), [[2], []]);
+  // Three workers: each group to the worker holding most of it.
+  assert.deepEqual(assignGroups([[1], [2], [3]], [[3], [1], [2]]), [[3], [1], [2]]);
+  assert.deepEqual(assignGroups([[1], [2], [3]], [[1, 3], [2], []]), [[1], [2], [3]]);
+  assert.deepEqual(assignGroups([[1, 3], [2]], [[2], [], [1, 3]]), [[2], [], [1, 3]]);
 });
 
 test('presetButtons: the core\'s preset names in page order with readable labels', async () => {
