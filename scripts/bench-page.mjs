@@ -24,7 +24,11 @@ const sites = args.flatMap((a, i) => (a === '--site' ? [args[i + 1]] : [])).map(
 });
 if (!sites.length) sites.push({ name: 'www', dir: path.join(root, 'www') });
 
-const median = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
+const median = (xs) => {
+  const s = [...xs].sort((a, b) => a - b);
+  const m = Math.floor(s.length / 2);
+  return s.length % 2 ? s[m] : (s[m - 1] + s[m]) / 2;
+};
 
 /** PSS (MB) of the browser's renderer processes. */
 async function rendererMemory(cdp) {
