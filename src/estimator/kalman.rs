@@ -27,11 +27,12 @@
 //! sensors' specification ([`Build::noise_std`], floored at [`SIGMA_FLOOR`]). The channels
 //! are independent, so the update is done channel by channel (exactly the batch update for a
 //! diagonal R), each in Joseph form (I − K h)P(I − K h)ᵀ + K r Kᵀ written out as a sum
-//! ([`update_scalar_upper`]: in floating point the standard update), evaluated on one
-//! triangle and mirrored, so P stays exactly symmetric. The first sample, from which the
-//! model start x(0) is taken, is not used twice.
+//! ([`update_scalar_upper`]: in floating point the standard update), evaluated on the upper
+//! triangle; the prediction reads that triangle and writes both, so P stays exactly
+//! symmetric. The first sample, from which the model start x(0) is taken, is not used twice.
 //!
-//! Fixed-size nalgebra matrices, no allocation per step.
+//! Everything works in place on the estimator's storage (x and P side by side), with
+//! fixed-size arrays; no allocation per step.
 
 use super::contract::{
     Build, CaseConfig, CaseInfo, Estimator, MAX_THEORY, ModelStart, SIGMA_FLOOR, case_basics,
@@ -362,7 +363,19 @@ impl<V: Variant> Estimator for KalmanEstimator<V> {
     }
 
     fn check(&self) -> Result<(), String> {
-        super::contract::check_sane(&self.output(), &self.theta_hat(), self.state())?;
+        // The storage's finiteness as one vectorized reduction: v·0 is 0 for a finite v and
+        // NaN otherwise, and a NaN survives the sums. The scan that names the first
+        // non-finite component runs only when there is one.
+        let (chunks, rest) = self.s.as_slice().as_chunks::<4>();
+        let mut acc = [0.0; 4];
+        for c in chunks {
+            for (a, v) in acc.iter_mut().zip(c) {
+                *a += v * 0.0;
+            }
+        }
+        let finite = acc.iter().chain(rest).all(|v| (v * 0.0).is_finite());
+        let state: &[f64] = if finite { &[] } else { self.state() };
+        super::contract::check_sane(&self.output(), &self.theta_hat(), state)?;
         // A held parameter (σ = 0 from the start: g known) keeps a zero variance; any other
         // non-positive diagonal means the filter lost its covariance.
         let held = |i: usize| i == NM + THETA_G && self.held_g;

@@ -13,7 +13,7 @@ use crate::model::ad::closed_loop_tangents;
 use crate::model::controller::{Exogenous, Gains};
 use crate::model::integrator::{STAGE_OFFSET, STAGE_TIME};
 use crate::model::quadcopter::{N, P, Theta};
-use nalgebra::{SMatrix, SMatrixView};
+use nalgebra::SMatrix;
 
 /// Dimension of the filter state x = [q, q̇, Θ].
 pub const NX: usize = 2 * N + P;
@@ -56,6 +56,17 @@ pub trait AccelModel {
     }
 }
 
+/// S at a step's start: [I 0].
+const S0: [[f64; NX]; NM] = {
+    let mut m = [[0.0; NX]; NM];
+    let mut i = 0;
+    while i < NM {
+        m[i][i] = 1.0;
+        i += 1;
+    }
+    m
+};
+
 /// One RK4 step of the mean and of the transition's motion rows: returns x(t + h) and
 /// S = ∂[q, q̇](t + h)/∂x(t), the exact Jacobian of the RK4 map (the Jacobian of the model
 /// at each of the four stage states). Freezing it at the step's start instead (one Jacobian
@@ -63,72 +74,123 @@ pub trait AccelModel {
 /// 20 % at the state of the transition test (tests/kalman.rs): the attitude loop is too fast
 /// for that at dt = 1 ms.
 pub fn propagate(x: &[f64; NX], h: f64, model: &impl AccelModel) -> ([f64; NX], Sens) {
-    // S as rows (row-major arrays): S0 = [I 0].
-    let s0: [[f64; NX]; NM] =
-        core::array::from_fn(|i| core::array::from_fn(|j| (i == j) as u8 as f64));
+    // S as rows (row-major arrays), from S0 = [I 0].
     let mut xs = *x;
-    let mut ss = s0;
+    let mut ss = S0;
     let mut acc_x = [0.0; NM];
     let mut acc_s = [[0.0; NX]; NM];
     const WEIGHT: [f64; 4] = [1.0, 2.0, 2.0, 1.0];
     for stage in 0..4 {
         let (a, rows) = model.accel_along(stage, &xs, &ss);
         // Slopes: d[q, q̇] = [q̇, a]; dS = A_top · [S; 0 I] (rows of q: S's rows of q̇; rows
-        // of q̇: J_[q,q̇]·S + [0, J_Θ]).
-        let mut kx = [0.0; NM];
-        let mut ks = [[0.0; NX]; NM];
-        kx[..N].copy_from_slice(&xs[N..NM]);
-        kx[N..].copy_from_slice(&a);
-        ks[..N].copy_from_slice(&ss[N..]);
-        ks[N..].copy_from_slice(&rows);
+        // of q̇: J_[q,q̇]·S + [0, J_Θ] = `rows`), accumulated with the RK4 weights.
         let w = WEIGHT[stage];
-        for i in 0..NM {
-            acc_x[i] += w * kx[i];
-            for (acc, k) in acc_s[i].iter_mut().zip(&ks[i]) {
-                *acc += w * k;
-            }
+        for i in 0..N {
+            acc_x[i] += w * xs[N + i];
+            acc_x[N + i] += w * a[i];
+            axpy(&mut acc_s[i], w, &ss[N + i]);
+            axpy(&mut acc_s[N + i], w, &rows[i]);
         }
         if stage < 3 {
+            // The next stage's state x + c·k: the q rows read the q̇ rows' slopes (the
+            // current stage's q̇) before those are overwritten.
             let c = STAGE_OFFSET[stage + 1] * h;
-            for i in 0..NM {
-                xs[i] = x[i] + c * kx[i];
-                for ((v, s), k) in ss[i].iter_mut().zip(&s0[i]).zip(&ks[i]) {
-                    *v = s + c * k;
-                }
+            for i in 0..N {
+                xs[i] = x[i] + c * xs[N + i];
+                xs[N + i] = x[N + i] + c * a[i];
+            }
+            let (sq, sqd) = ss.split_at_mut(N);
+            for i in 0..N {
+                shifted(&mut sq[i], &S0[i], c, &sqd[i]);
+                shifted(&mut sqd[i], &S0[N + i], c, &rows[i]);
             }
         }
     }
     let mut next = *x;
     let mut sens = Sens::zeros();
+    let sens_cols = sens.as_mut_slice();
     for i in 0..NM {
         next[i] = x[i] + h / 6.0 * acc_x[i];
         for j in 0..NX {
-            sens[(i, j)] = s0[i][j] + h / 6.0 * acc_s[i][j];
+            sens_cols[i + j * NM] = S0[i][j] + h / 6.0 * acc_s[i][j];
         }
     }
     (next, sens)
 }
 
+/// acc ← acc + w·k, entry by entry.
+#[inline(always)]
+fn axpy(acc: &mut [f64; NX], w: f64, k: &[f64; NX]) {
+    for (a, k) in acc.iter_mut().zip(k) {
+        *a += w * k;
+    }
+}
+
+/// v ← s + c·k, entry by entry.
+#[inline(always)]
+fn shifted(v: &mut [f64; NX], s: &[f64; NX], c: f64, k: &[f64; NX]) {
+    for ((v, s), k) in v.iter_mut().zip(s).zip(k) {
+        *v = s + c * k;
+    }
+}
+
 /// P⁻ = F P Fᵀ + Q_d with F = [S; 0 I], in place on `p` (column-major, NX² long), using
-/// the structure (Θ rows of F are [0 I]): T = S P; P⁻ = [[T Sᵀ, T_Θ], [T_Θᵀ, P_ΘΘ]] + Q_d,
-/// the motion block symmetrized.
+/// the structure (the Θ rows of F are [0 I]): T = S P; P⁻ = [[T Sᵀ, T_Θ], [T_Θᵀ, P_ΘΘ]] + Q_d,
+/// the motion block symmetrized. Reads only the **upper triangle** of `p` (what the
+/// measurement updates keep current) and writes all of it, so P⁻ is exactly symmetric.
+/// Each entry of T and of T Sᵀ is its sum over the inner index taken in order, the first
+/// product first.
 pub fn predict_covariance_in(p: &mut [f64], s: &Sens, qd: &Cov) {
-    let t: SMatrix<f64, NM, NX> = s * SMatrixView::<f64, NX, NX>::from_slice(p);
-    let tl: SMatrix<f64, NM, NM> = t * s.transpose();
+    let p: &mut [f64; NX * NX] = p.try_into().expect("P is NX × NX");
+    let s_cols: &[[f64; NM]; NX] = s.as_slice().as_chunks::<NM>().0.try_into().unwrap();
+    let q = qd.as_slice();
+    // T's columns: T e_j = Σ_k S e_k P(k, j), P e_j read from the upper triangle (column j
+    // down to the diagonal, then row j); two columns per pass over S.
+    let p_col = |j: usize| -> [f64; NX] {
+        core::array::from_fn(|k| if k <= j { p[k + j * NX] } else { p[j + k * NX] })
+    };
+    let mut t = [[0.0; NM]; NX];
+    for j in (0..NX - 1).step_by(2) {
+        [t[j], t[j + 1]] = combination2(s_cols, [&p_col(j), &p_col(j + 1)]);
+    }
+    t[NX - 1] = combination2(s_cols, [&p_col(NX - 1); 2])[0];
+    // (T Sᵀ) e_j = Σ_k T e_k S(j, k).
+    let s_row = |j: usize| -> [f64; NX] { core::array::from_fn(|k| s_cols[k][j]) };
+    let mut tl = [[0.0; NM]; NM];
+    for j in (0..NM).step_by(2) {
+        tl[j..j + 2].copy_from_slice(&combination2(&t, [&s_row(j), &s_row(j + 1)]));
+    }
     for j in 0..NM {
         for i in 0..NM {
-            p[i + j * NX] = 0.5 * (tl[(i, j)] + tl[(j, i)]);
+            p[i + j * NX] = 0.5 * (tl[j][i] + tl[i][j]) + q[i + j * NX];
         }
     }
     for j in NM..NX {
         for i in 0..NM {
-            p[i + j * NX] = t[(i, j)];
-            p[j + i * NX] = t[(i, j)];
+            p[i + j * NX] = t[j][i] + q[i + j * NX];
+            p[j + i * NX] = t[j][i] + q[j + i * NX];
+        }
+        for i in NM..=j {
+            let v = p[i + j * NX];
+            p[i + j * NX] = v + q[i + j * NX];
+            p[j + i * NX] = v + q[j + i * NX];
         }
     }
-    for (v, q) in p.iter_mut().zip(qd.as_slice()) {
-        *v += q;
+}
+
+/// The two linear combinations Σ_k c_k v_k of the columns `v`, c = `c[0]` and `c[1]`, in
+/// one pass over `v`; each entry summed in order of k, the first product first.
+#[inline(always)]
+fn combination2(v: &[[f64; NM]; NX], c: [&[f64; NX]; 2]) -> [[f64; NM]; 2] {
+    let [mut acc0, mut acc1] = c.map(|c| v[0].map(|x| x * c[0]));
+    for k in 1..NX {
+        let (c0, c1) = (c[0][k], c[1][k]);
+        for ((a0, a1), x) in acc0.iter_mut().zip(acc1.iter_mut()).zip(&v[k]) {
+            *a0 += x * c0;
+            *a1 += x * c1;
+        }
     }
+    [acc0, acc1]
 }
 
 /// [`predict_covariance_in`] on a copy of `p`.
@@ -147,29 +209,70 @@ pub fn predict_covariance(p: &Cov, s: &Sens, qd: &Cov) -> Cov {
 /// as the product form does, keep P positive semi-definite by construction. The filter's
 /// consistency tests (NEES) and its divergence check (a non-positive diagonal of P stops
 /// the case) are what guard it.
-/// Reads and writes only the **upper triangle** of `p` (entries (a, b), a ≤ b; the lower one
-/// is left stale): call [`mirror_upper`] after the last update. O(n²/2). Returns the
-/// normalized innovation squared (z − x_i)²/s.
+/// Reads the **upper triangle** of `p` (entries (a, b), a ≤ b) and updates it; the columns
+/// are updated four at a time (K_a and p_a read once for the four) down to the last one's
+/// diagonal, so a few entries just below the diagonal are written too. The lower triangle is
+/// never read: [`predict_covariance_in`] reads the upper one only and writes both (or call
+/// [`mirror_upper`]). O(n²/2). Returns the normalized innovation squared (z − x_i)²/s.
 /// `p` is P column-major (NX² long).
 pub fn update_scalar_upper(x: &mut [f64; NX], ps: &mut [f64], i: usize, z: f64, r: f64) -> f64 {
-    // p = P e_i from the upper triangle: P(a, i) = P(min, max).
-    let col: [f64; NX] = core::array::from_fn(|a| {
-        let (lo, hi) = if a <= i { (a, i) } else { (i, a) };
-        ps[lo + hi * NX]
-    });
+    let ps: &mut [f64; NX * NX] = ps.try_into().expect("P is NX × NX");
+    // p = P e_i from the upper triangle: column i down to the diagonal, then row i.
+    let mut col = [0.0; NX];
+    col[..=i].copy_from_slice(&ps[i * NX..=i * NX + i]);
+    for (a, c) in col.iter_mut().enumerate().skip(i + 1) {
+        *c = ps[i + a * NX];
+    }
     let s = col[i] + r;
     let k: [f64; NX] = col.map(|v| v / s);
     let nu = z - x[i];
     for (xa, ka) in x.iter_mut().zip(&k) {
         *xa += ka * nu;
     }
-    for (b, column) in ps.chunks_exact_mut(NX).enumerate() {
-        let (pb, kb) = (col[b], k[b]);
-        for ((v, ka), pa) in column[..=b].iter_mut().zip(&k).zip(&col) {
-            *v = *v - (ka * pb + pa * kb) + s * (ka * kb);
+    // Columns b … b + 3 (b a multiple of 4) in one pass over K and p, all down to row b + 3;
+    // the last column alone.
+    let cols = ps.as_chunks_mut::<NX>().0;
+    for b in (0..NX - 1).step_by(4) {
+        joseph_columns::<4>(cols, b, b + 4, (&k, &col), s);
+    }
+    joseph_columns::<1>(cols, NX - 1, NX, (&k, &col), s);
+    nu * nu / s
+}
+
+/// The scalar update of columns b … b + G − 1 of P (`cols`), rows 0 … `len` − 1: entry (a, c)
+/// becomes P_ac − (K_a p_c + p_a K_c) + s K_a K_c, the columns side by side so that K_a and
+/// p_a are read once for the G of them.
+#[inline(always)]
+fn joseph_columns<const G: usize>(
+    cols: &mut [[f64; NX]],
+    b: usize,
+    len: usize,
+    (k, p): (&[f64; NX], &[f64; NX]),
+    s: f64,
+) {
+    let mut vs: [&mut [f64; NX]; G] = cols
+        .get_disjoint_mut(core::array::from_fn(|g| b + g))
+        .expect("columns of P");
+    let at: [(f64, f64); G] = core::array::from_fn(|g| (p[b + g], k[b + g]));
+    let joseph = |v: &mut f64, ka: f64, pa: f64, (pc, kc): (f64, f64)| {
+        *v = *v - (ka * pc + pa * kc) + s * (ka * kc);
+    };
+    // Two rows per vector operation, then the odd row left over.
+    let len = len.min(NX);
+    let (kp, kr) = k[..len].as_chunks::<2>();
+    let (pp, pr) = p[..len].as_chunks::<2>();
+    for (a, (ka, pa)) in kp.iter().zip(pp).enumerate() {
+        for (v, &c) in vs.iter_mut().zip(&at) {
+            let v = &mut v[2 * a..2 * a + 2];
+            joseph(&mut v[0], ka[0], pa[0], c);
+            joseph(&mut v[1], ka[1], pa[1], c);
         }
     }
-    nu * nu / s
+    for (ka, pa) in kr.iter().zip(pr) {
+        for (v, &c) in vs.iter_mut().zip(&at) {
+            joseph(&mut v[len - 1], *ka, *pa, c);
+        }
+    }
 }
 
 /// Copies the upper triangle of `p` (column-major, NX² long) onto its lower one (P exactly
@@ -218,7 +321,8 @@ pub fn filter_step(
 }
 
 /// The whole step of [`super::kalman::KalmanEstimator`] (see [`filter_step`]) in place on x
-/// and on P column-major (`p`, NX² long): the estimator's storage, x and P side by side.
+/// and on P column-major (`p`, NX² long): the estimator's storage, x and P side by side. The
+/// updates keep P's upper triangle current; the prediction reads it and writes P whole.
 pub fn filter_step_in(
     x: &mut [f64; NX],
     p: &mut [f64],
@@ -233,7 +337,6 @@ pub fn filter_step_in(
         for (i, (&zi, &ri)) in z.iter().zip(r).enumerate() {
             nis += update_scalar_upper(x, p, i, zi, ri);
         }
-        mirror_upper(p);
     }
     let (next, sens) = propagate(x, h, model);
     *x = next;
