@@ -7,9 +7,8 @@
 // its workers (the test hook's `memory()`, only where the build has it).
 //   node scripts/bench-page.mjs [--rounds N] [--site NAME=DIR ...] [--presets a,b,c]
 // Without --site: the site in www/ (built by scripts/build-web.sh). Prints medians per site.
-import fs from 'node:fs';
 import path from 'node:path';
-import { root, startServer, launchBrowser } from '../tests/js/harness.mjs';
+import { root, startServer, launchBrowser, rendererMemory } from '../tests/js/harness.mjs';
 
 const args = process.argv.slice(2);
 const opt = (name, def) => {
@@ -29,20 +28,6 @@ const median = (xs) => {
   const m = Math.floor(s.length / 2);
   return s.length % 2 ? s[m] : (s[m - 1] + s[m]) / 2;
 };
-
-/** PSS (MB) of the browser's renderer processes. */
-async function rendererMemory(cdp) {
-  const { processInfo } = await cdp.send('SystemInfo.getProcessInfo');
-  let kb = 0;
-  for (const p of processInfo.filter((x) => x.type === 'renderer')) {
-    try {
-      kb += Number(/Pss:\s+(\d+)/.exec(fs.readFileSync(`/proc/${p.id}/smaps_rollup`, 'utf8'))[1]);
-    } catch {
-      // The process ended meanwhile.
-    }
-  }
-  return kb / 1024;
-}
 
 const waitDone = async (page) => {
   await page.waitForTimeout(50);

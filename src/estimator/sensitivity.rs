@@ -170,17 +170,6 @@ const IDENTITY_PADDED: [[f64; LANES]; P] = {
     m
 };
 
-/// The tangents of Θ̂ with respect to itself: the 9×9 identity.
-pub const IDENTITY: [[f64; P]; P] = {
-    let mut m = [[0.0; P]; P];
-    let mut k = 0;
-    while k < P {
-        m[k][k] = 1.0;
-        k += 1;
-    }
-    m
-};
-
 /// Ṡ into `ds` (both [`DIM`] long, `s` the current S) given the closed loop's Jacobian
 /// `jac[i][j]` = ∂ẅ_i/∂z_j, z = [w, ẇ, Θ̂], at the model's (w, ẇ, Θ̂): the variational
 /// equation as written, Jacobian times S. The reference the tests hold

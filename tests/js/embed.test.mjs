@@ -17,7 +17,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import os from 'node:os';
-import { root, startServer, launchBrowser } from './harness.mjs';
+import { root, startServer, launchBrowser, rendererMemory } from './harness.mjs';
 
 const shots = path.join(root, 'target', 'e2e');
 fs.mkdirSync(shots, { recursive: true });
@@ -246,20 +246,6 @@ function watchParent() {
 
 /** Waits until the embed in the frame named `name` of `page` has posted `state`. */
 const waitPosted = (page, name, state, timeout = 60000) => page.waitForFunction(([n, v]) => window.embedStates[n]?.at(-1) === v, [name, state], { timeout });
-
-/** Proportional set size (MB) of the browser's renderer processes (Linux /proc). */
-async function rendererMemory(cdp) {
-  const { processInfo } = await cdp.send('SystemInfo.getProcessInfo');
-  let kb = 0;
-  for (const p of processInfo.filter((x) => x.type === 'renderer')) {
-    try {
-      kb += Number(/Pss:\s+(\d+)/.exec(fs.readFileSync(`/proc/${p.id}/smaps_rollup`, 'utf8'))[1]);
-    } catch {
-      // The process ended meanwhile.
-    }
-  }
-  return kb / 1024;
-}
 
 /** Opens the docs page at `parentHost` with embeds from `embedHost`; returns its figures. */
 async function docsRun(parentHost, embedHost, { alone = false } = {}) {

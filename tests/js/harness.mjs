@@ -1,6 +1,7 @@
 // Shared by the browser tests (page, embed, site): the static server (scripts/serve.mjs on a
 // free port) and headless Chromium with the flags this machine needs (no sandbox as root,
 // no background networking: the closed network refuses it).
+import fs from 'node:fs';
 import path from 'node:path';
 import { spawn } from 'node:child_process';
 import { fileURLToPath } from 'node:url';
@@ -37,4 +38,18 @@ export function launchBrowser() {
     args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
       '--disable-component-update', '--disable-sync'],
   });
+}
+
+/** Proportional set size (MB) of the browser's renderer processes (Linux /proc). */
+export async function rendererMemory(cdp) {
+  const { processInfo } = await cdp.send('SystemInfo.getProcessInfo');
+  let kb = 0;
+  for (const p of processInfo.filter((x) => x.type === 'renderer')) {
+    try {
+      kb += Number(/Pss:\s+(\d+)/.exec(fs.readFileSync(`/proc/${p.id}/smaps_rollup`, 'utf8'))[1]);
+    } catch {
+      // The process ended meanwhile.
+    }
+  }
+  return kb / 1024;
 }
