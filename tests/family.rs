@@ -279,3 +279,55 @@ fn a_reality_family_is_the_family_in_its_drawn_worlds() {
             .contains("\"reality\":{\"wind\"")
     );
 }
+
+#[test]
+fn each_run_of_a_family_has_its_own_noise() {
+    use cloe_drone::analysis::report::Report;
+    use cloe_drone::inputs::noise::NoiseSource;
+    use cloe_drone::sim::simulation::Simulation;
+    // Distinct scenario seeds for every (family, drone, noise seed), each a valid seed.
+    let mut all = std::collections::BTreeSet::new();
+    for family in 1..=3 {
+        for m in draw(20, family) {
+            for seed in 1..=5 {
+                let s = m.noise_seed(seed);
+                assert!(s < 1 << 53, "seed {s}");
+                assert!(
+                    all.insert(s),
+                    "family {family}, drone {}, seed {seed}",
+                    m.index
+                );
+            }
+        }
+    }
+    assert_eq!(all.len(), 300);
+    // Two drones' noise for the same noise seed is unrelated (with the noise seed itself
+    // as the scenario seed it would be the same sequence, correlation 1).
+    let members = draw(2, 1);
+    let first = |m: &cloe_drone::analysis::family::Member| {
+        let mut n = NoiseSource::new(m.noise_seed(1), [1.0; 6], [1.0; 6]);
+        (0..2000).map(|_| n.draw().q[2]).collect::<Vec<f64>>()
+    };
+    let (a, b) = (first(&members[0]), first(&members[1]));
+    let r = a.iter().zip(&b).map(|(x, y)| x * y).sum::<f64>()
+        / (a.iter().map(|x| x * x).sum::<f64>() * b.iter().map(|y| y * y).sum::<f64>()).sqrt();
+    assert!(r.abs() < 4.0 / (2000f64).sqrt(), "correlation {r}");
+    // A run's record names the seed that flies it again through the public scenario path.
+    let mut base = Scenario::paper();
+    base.horizon = 2.0;
+    let f = run(&base, &members, &[4], 1, false, &|_, _| {}).unwrap();
+    for rec in &f.runs {
+        let mut s = adapt(&base, &members[rec.member]);
+        s.seed = rec.noise_seed.unwrap();
+        let mut sim = Simulation::new(s).unwrap();
+        sim.run_to_end();
+        let again = Report::of(&sim);
+        for (c, got) in rec.cases.iter().zip(&again.cases) {
+            assert_eq!(
+                c.theta_hat, got.theta_hat,
+                "drone {}, case {}",
+                rec.member, c.case
+            );
+        }
+    }
+}

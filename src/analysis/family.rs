@@ -17,6 +17,15 @@
 //! [`Scenario::effective`]: η scaled by the prior's mass and inertias, dt from the prior's
 //! fastest attitude pole — dt·λ ≤ 2 for a true drone up to 2× stiffer than the prior, the
 //! largest prior error drawn — and projection boxes around the prior).
+//!
+//! **Noise per run.** Each run (drone i, noise seed s) of a family drawn from seed F flies
+//! with the scenario seed [`Member::noise_seed`], the top 53 bits of mix(mix(F, i), s): its measurement noise
+//! (and gusts) are a realization of their own. With s itself as the scenario seed, every
+//! drone of a family would see the same S noise sequences, and since the flight is scaled to
+//! each drone alike, the same noise moves every drone's estimate alike: a family's
+//! statistics over N × S runs would sample only S realizations (measured on the `robust`
+//! preset: Case 1's θ4 at 0.5–0.9 σ of the bound on every drone with noise seed 1 and
+//! 2.5–3.1 σ on five of six with seed 2).
 
 use crate::analysis::family_stats::case_statistics;
 pub use crate::analysis::family_stats::{
@@ -46,6 +55,34 @@ pub struct Member {
     /// model class.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub reality: Option<crate::analysis::reality::Reality>,
+    /// Where this drone's noise seeds come from: mix(F, i) for drone i of the family drawn
+    /// from seed F ([`Member::noise_seed`]).
+    pub noise_stream: u64,
+}
+
+/// Separates the noise streams from the drones' draws of the same family seed.
+const NOISE_STREAM: u64 = 0x6e6f_6973_655f_7275; // "noise_ru"
+
+/// mix(a, b) = SplitMix64(a ⊕ SplitMix64(b)), with SplitMix64's output function (Steele,
+/// Lea & Flood 2014): seeds from nearby (a, b) are unrelated, in integer arithmetic alone
+/// (the same bits natively and in WebAssembly).
+fn mix(a: u64, b: u64) -> u64 {
+    fn splitmix(mut z: u64) -> u64 {
+        z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    splitmix(a ^ splitmix(b))
+}
+
+impl Member {
+    /// The scenario seed of this drone's run with noise seed `seed`: its own realization of
+    /// the noise, distinct from every other drone's and family's (module documentation); 53
+    /// bits, a valid scenario seed that a JavaScript number holds exactly.
+    pub fn noise_seed(&self, seed: u64) -> u64 {
+        mix(self.noise_stream, seed) >> 11
+    }
 }
 
 pub use crate::scenario::prior::paper_drone;
@@ -107,6 +144,7 @@ pub fn draw(n: usize, seed: u64) -> Vec<Member> {
                 drone,
                 prior,
                 reality: None,
+                noise_stream: mix(seed ^ NOISE_STREAM, index as u64),
             }
         })
         .collect()
@@ -219,15 +257,16 @@ pub fn prepare(base: &Scenario, members: &[Member]) -> Result<Vec<Scenario>, Con
         .collect()
 }
 
-/// One run of a family: `adapted` (from [`prepare`]) with noise seed `seed`, to the horizon,
-/// with the bound `bound` added to its report if given.
+/// One run of a family: `adapted` (from [`prepare`]) with the scenario seed `noise_seed` (the
+/// member's [`Member::noise_seed`] of the run's noise seed), to the horizon, with the bound
+/// `bound` added to its report if given.
 pub fn run_one(
     adapted: &Scenario,
-    seed: u64,
+    noise_seed: u64,
     bound: Option<&crate::analysis::crlb::CramerRaoBound>,
 ) -> Report {
     let mut s = adapted.clone();
-    s.seed = seed;
+    s.seed = noise_seed;
     let mut sim = Simulation::new(s).expect("validated by prepare");
     sim.run_to_end();
     let mut r = Report::of(&sim);
@@ -261,7 +300,13 @@ pub fn aggregate(
             .filter(|r| r.1.plant_diverged)
             .map(|r| r.0)
             .collect(),
-        runs: results.iter().map(|r| RunRecord::of(r.0, &r.1)).collect(),
+        runs: results
+            .iter()
+            .map(|r| {
+                let m = members.iter().find(|m| m.index == r.0.0);
+                RunRecord::of(r.0, m.map(|m| m.noise_seed(r.0.1)), &r.1)
+            })
+            .collect(),
     }
 }
 
@@ -302,7 +347,8 @@ pub fn run(
     let results: Vec<((usize, u64), Report)> =
         parallel(&jobs, threads, &on_run, |&((index, seed), pos)| {
             let bound = bounds.as_ref().and_then(|b| b[pos].as_ref());
-            ((index, seed), run_one(&scenarios[pos], seed, bound))
+            let noise = members[pos].noise_seed(seed);
+            ((index, seed), run_one(&scenarios[pos], noise, bound))
         })
         .into_iter()
         .map(|(_, r)| r)
@@ -450,8 +496,9 @@ impl Stepwise {
         let seed = self.seeds[i % self.seeds.len()];
         let bound = self.bounds.get(pos).and_then(|b| b.as_ref());
         let id = (self.members[pos].index, seed);
+        let noise = self.members[pos].noise_seed(seed);
         self.results
-            .push((id, run_one(&self.adapted[pos], seed, bound)));
+            .push((id, run_one(&self.adapted[pos], noise, bound)));
         Some(Work::Run { member: id.0, seed })
     }
 

@@ -121,6 +121,12 @@ pub struct RunRecord {
     pub member: usize,
     /// Noise seed.
     pub seed: u64,
+    /// The run's scenario seed, its own realization of the noise ([`Member::noise_seed`]):
+    /// `cloe run` with the drone's scenario and this seed flies the run again.
+    ///
+    /// [`Member::noise_seed`]: crate::analysis::family::Member::noise_seed
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub noise_seed: Option<u64>,
     /// Whether the simulated drone diverged.
     pub drone_diverged: bool,
     /// Per enabled case.
@@ -152,11 +158,13 @@ pub struct RunCase {
 }
 
 impl RunRecord {
-    /// The record of run `id` (drone index, seed) from its report.
-    pub fn of(id: (usize, u64), r: &Report) -> Self {
+    /// The record of run `id` (drone index, seed), flown with the scenario seed `noise_seed`,
+    /// from its report.
+    pub fn of(id: (usize, u64), noise_seed: Option<u64>, r: &Report) -> Self {
         Self {
             member: id.0,
             seed: id.1,
+            noise_seed,
             drone_diverged: r.plant_diverged,
             cases: r
                 .cases

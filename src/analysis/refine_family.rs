@@ -107,16 +107,16 @@ pub struct Timing {
 /// run's measurements (none if the drone diverged); with the time each took.
 pub fn run_one_refined(
     adapted: &crate::scenario::Scenario,
-    seed: u64,
+    noise_seed: u64,
     bound: Option<&CramerRaoBound>,
     settings: &RefineSettings,
 ) -> (Report, Timing) {
     let t0 = std::time::Instant::now();
-    let mut r = family::run_one(adapted, seed, bound);
+    let mut r = family::run_one(adapted, noise_seed, bound);
     let runs_s = t0.elapsed().as_secs_f64();
     if !r.plant_diverged {
         let mut s = adapted.clone();
-        s.seed = seed;
+        s.seed = noise_seed;
         if let Ok(meas) = Measurements::fly(&s) {
             r.add_refined(&meas, bound, settings);
         }
@@ -157,7 +157,8 @@ pub fn run(
     let results: Vec<((usize, u64), Report)> =
         family::parallel(&jobs, threads, &on_run, |&((index, seed), pos)| {
             let bound = bounds.as_ref().and_then(|b| b[pos].as_ref());
-            let (r, t) = run_one_refined(&scenarios[pos], seed, bound, settings);
+            let noise = members[pos].noise_seed(seed);
+            let (r, t) = run_one_refined(&scenarios[pos], noise, bound, settings);
             ((index, seed), r, t)
         })
         .into_iter()
