@@ -339,3 +339,43 @@ fn a_family_with_the_refine_reports_refined_statistics_per_case() {
         assert_eq!(c["case"], r.case);
     }
 }
+
+/// J without the sensitivities equals the pass's J bit for bit; Cases 2 and 3 pose the same
+/// batch problem and share one fit, started at whichever recursive Θ̂ has the lower J, while
+/// Case 1 (it also measures q̇) fits alone from its own.
+#[test]
+fn cases_posing_the_same_problem_share_one_fit() {
+    use cloe_drone::analysis::refine::refine_cases;
+    let mut s = robust(1, 10.0);
+    s.cases.admittance.enabled = true;
+    s.cases.nested.enabled = true;
+    let meas = Measurements::fly(&s).unwrap();
+    let settings = RefineSettings::default();
+    let pb = |case| Problem::new(&meas, config(&meas, case), 0.0, 20.0).unwrap();
+    let (p1, p2, p3) = (pb(1), pb(2), pb(3));
+    assert!(p2.same_as(&p3) && p3.same_as(&p2));
+    assert!(!p1.same_as(&p2));
+    let truth = meas.scenario().theta_true();
+    let x = p2.params(&truth.map(|v| v * 1.001));
+    let pass = p2.pass(&x).unwrap();
+    assert_eq!(
+        p2.cost(&x).unwrap().to_bits(),
+        (pass.cost_data + p2.prior_cost(&x)).to_bits()
+    );
+    // Two starts for the shared problem: Case 3's the better one.
+    let (good, poor) = (truth.map(|v| v * 1.0001), truth.map(|v| v * 1.01));
+    let cases = [
+        (config(&meas, 1), good),
+        (config(&meas, 2), poor),
+        (config(&meas, 3), good),
+    ];
+    let r = refine_cases(&meas, &cases, &settings);
+    assert_eq!(r[0].start_case, Some(1));
+    assert_eq!(r[1], r[2]);
+    assert_eq!(r[1].start_case, Some(3));
+    // The shared fit is Case 3's own fit from its start.
+    let alone =
+        cloe_drone::analysis::refine::refine_case(&meas, config(&meas, 3), &good, &settings);
+    assert_eq!(alone, r[2]);
+    assert!(r[1].converged);
+}

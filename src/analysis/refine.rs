@@ -153,6 +153,11 @@ pub struct Refined {
     pub samples: usize,
     /// Why the fit stopped unconverged or did not start (`null` when converged).
     pub note: Option<String>,
+    /// The case whose recursive Θ̂ started the fit: this case's own, or, where cases pose the
+    /// same batch problem ([`Problem::same_as`]; on every preset Cases 2 and 3), the one whose
+    /// estimate fits the data best (lowest J): such cases share one fit ([`refine_cases`]).
+    /// `null` where no fit started.
+    pub start_case: Option<u8>,
 }
 
 impl Refined {
@@ -170,6 +175,7 @@ impl Refined {
             cost_after: None,
             samples: 0,
             note: Some(note),
+            start_case: None,
         }
     }
 }
@@ -290,7 +296,60 @@ pub fn fit(pb: &Problem, start: &Theta, truth: &Theta, settings: &RefineSettings
         cost_after: Some(cur.cost),
         samples: pb.samples(),
         note,
+        start_case: None,
     }
+}
+
+/// Refines `cases` ((case, its recursive Θ̂) of `meas`'s scenario) with one fit per distinct
+/// batch problem: the fit is a function of the problem (data, weights, start, prior) and
+/// where it starts, so cases that pose the same problem ([`Problem::same_as`]) share the fit
+/// started at whichever of their estimates has the lowest J (evaluated without
+/// sensitivities; a tie goes to the earlier case). Each result's `start_case` names it. The
+/// results come in the order of `cases`.
+pub fn refine_cases(
+    meas: &Measurements,
+    cases: &[(&dyn CaseConfig, Theta)],
+    settings: &RefineSettings,
+) -> Vec<Refined> {
+    let truth = meas.scenario().theta_true();
+    let problems: Vec<Result<Problem, String>> = cases
+        .iter()
+        .map(|(c, _)| Problem::new(meas, *c, settings.skip, settings.initial_state_window))
+        .collect();
+    let mut out: Vec<Option<Refined>> = vec![None; cases.len()];
+    for i in 0..cases.len() {
+        if out[i].is_some() {
+            continue;
+        }
+        let pb = match &problems[i] {
+            Ok(pb) => pb,
+            Err(e) => {
+                out[i] = Some(Refined::not_started(&cases[i].1, &truth, e.clone()));
+                continue;
+            }
+        };
+        let group: Vec<usize> = (i..cases.len())
+            .filter(|&j| matches!(&problems[j], Ok(other) if other.same_as(pb)))
+            .collect();
+        let start = if group.len() == 1 {
+            i
+        } else {
+            let cost = |j: usize| pb.cost(&pb.params(&cases[j].1)).unwrap_or(f64::INFINITY);
+            let costs: Vec<f64> = group.iter().map(|&j| cost(j)).collect();
+            let best = (0..group.len()).fold(0, |b, k| if costs[k] < costs[b] { k } else { b });
+            group[best]
+        };
+        let mut r = fit(pb, &cases[start].1, &truth, settings);
+        if r.cost_before.is_some() {
+            r.start_case = Some(cases[start].0.info().number);
+        }
+        for &j in &group {
+            out[j] = Some(r.clone());
+        }
+    }
+    out.into_iter()
+        .map(|r| r.expect("every case visited"))
+        .collect()
 }
 
 /// Refines case `case` (a case of `meas`'s scenario) from its recursive estimate `start`.
@@ -302,7 +361,13 @@ pub fn refine_case(
 ) -> Refined {
     let truth = meas.scenario().theta_true();
     match Problem::new(meas, case, settings.skip, settings.initial_state_window) {
-        Ok(pb) => fit(&pb, start, &truth, settings),
+        Ok(pb) => {
+            let mut r = fit(&pb, start, &truth, settings);
+            if r.cost_before.is_some() {
+                r.start_case = Some(case.info().number);
+            }
+            r
+        }
         Err(e) => Refined::not_started(start, &truth, e),
     }
 }

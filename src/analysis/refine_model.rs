@@ -241,6 +241,48 @@ impl<'a> Problem<'a> {
             .sum()
     }
 
+    /// Whether `other` is the same batch problem: the same measurements, controller, weights,
+    /// model start, prior, fitted quantities and samples (then the fits differ only where they
+    /// start). On every preset Cases 2 and 3 pose the same problem: both measure q, start at
+    /// rest at the first sample and share the Gauss–Newton prior.
+    pub fn same_as(&self, other: &Problem) -> bool {
+        core::ptr::eq(self.meas, other.meas)
+            && self.gains == other.gains
+            && self.rows == other.rows
+            && self.start == other.start
+            && self.prior == other.prior
+            && self.prior_info == other.prior_info
+            && self.free == other.free
+            && (self.from, self.window) == (other.from, other.window)
+    }
+
+    /// J at `x` (its data term and the prior's), from the model alone, without the
+    /// sensitivities (about a tenth of a [`Problem::pass`]); `None` if the model diverges.
+    pub fn cost(&self, x: &Params) -> Option<f64> {
+        if !self.stable(x) {
+            return None;
+        }
+        let theta: Theta = x[..P].try_into().unwrap();
+        let mut exo = ExoClock::new(&self.meas.scenario);
+        let mut z = [0.0; dim(0)];
+        z.copy_from_slice(&x[P..]);
+        let mut cost = self.prior_cost(x);
+        let last = self.meas.len() - 1;
+        for k in 0..=last {
+            if k >= self.from {
+                let y = &self.meas.samples[k];
+                for (i, &wt) in self.rows.iter().enumerate().filter(|r| *r.1 != 0.0) {
+                    let e = (y[i] - z[i]) * wt;
+                    cost += e * e;
+                }
+            }
+            if k < last {
+                self.step::<0, { dim(0) }>(&theta, &mut z, &exo.next_step())?;
+            }
+        }
+        Some(cost)
+    }
+
     /// Samples in J.
     pub fn samples(&self) -> usize {
         self.meas.len() - self.from

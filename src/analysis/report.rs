@@ -4,10 +4,10 @@
 //! excitation monitor and the drone's peaks. Formatting lives in [`crate::output`].
 
 use crate::analysis::crlb::CramerRaoBound;
-use crate::analysis::refine::{Measurements, RefineSettings, Refined, refine_case};
+use crate::analysis::refine::{Measurements, RefineSettings, Refined, refine_cases};
 use crate::error::Divergence;
-use crate::estimator::CaseInfo;
 use crate::estimator::case_info;
+use crate::estimator::{CaseConfig, CaseInfo};
 use crate::model::quadcopter::{N, P, Theta};
 use crate::monitor::alarm::AlarmSummary;
 use crate::monitor::diagnostics::Diagnostics;
@@ -289,23 +289,40 @@ impl Report {
         settings: &RefineSettings,
     ) {
         let configs = meas.scenario().cases.all();
-        for c in self.cases.iter_mut() {
+        // The Gauss–Newton cases that did not diverge, refined together (cases posing the
+        // same batch problem share one fit); a diverged one gets a note.
+        let mut todo: Vec<(usize, &dyn CaseConfig)> = Vec::new();
+        for (i, c) in self.cases.iter_mut().enumerate() {
             let Some(cfg) = configs.iter().find(|k| k.info().number == c.case) else {
                 continue;
             };
             if cfg.gauss_newton().is_none() {
                 continue;
             }
-            let mut r = if c.diverged {
-                Refined::not_started(&c.theta_hat, &c.theta_true, "the case diverged".into())
+            if c.diverged {
+                let r =
+                    Refined::not_started(&c.theta_hat, &c.theta_true, "the case diverged".into());
+                c.refined = Some(r);
             } else {
-                refine_case(meas, *cfg, &c.theta_hat, settings)
+                todo.push((i, *cfg));
+            }
+        }
+        let cases: Vec<(&dyn CaseConfig, Theta)> = todo
+            .iter()
+            .map(|&(i, cfg)| (cfg, self.cases[i].theta_hat))
+            .collect();
+        let fits = refine_cases(meas, &cases, settings);
+        for (&(i, _), r) in todo.iter().zip(fits) {
+            self.cases[i].refined = Some(r);
+        }
+        for c in self.cases.iter_mut() {
+            let Some(r) = c.refined.as_mut() else {
+                continue;
             };
             r.theta_err_pct = theta_error_pct(&c.theta_true, &r.theta_hat);
             r.efficiency = crlb.map(|b| {
                 BoundColumns::of(b, c.case, &c.theta_true, &r.theta_hat, &c.held).efficiency
             });
-            c.refined = Some(r);
         }
     }
 }
