@@ -32,7 +32,9 @@ fn config(meas: &Measurements, case: u8) -> &dyn CaseConfig {
 
 /// Noise-free data, the prior's mean at the truth (so J's minimum, 0, is at the truth): from
 /// a start 1–3 % off on every parameter but the held g, Cases 1 and 2 refine back to the true
-/// Θ within 10⁻⁶ relative (θ8 = 0: absolute), their initial state too.
+/// Θ within 10⁻⁶ relative (θ8 = 0: absolute), their initial state too, and the refined
+/// model's trajectory is the drone's (RMS against the truth below 10⁻⁷, where the start's is
+/// a thousand times larger).
 #[test]
 fn noise_free_data_refine_back_to_the_truth() {
     let mut s = robust(1, 20.0);
@@ -77,6 +79,12 @@ fn noise_free_data_refine_back_to_the_truth() {
             );
         }
         assert!(r.cost_after.unwrap() < 1e-6 * r.cost_before.unwrap());
+        // The smoothed trajectory (the refined model's) is the true one; the start's is not.
+        let rms = r.rms_error_vs_truth.unwrap();
+        assert!(rms.iter().all(|&e| e < 1e-7), "case {case}: {rms:?}");
+        let pb = Problem::new(&meas, config(&meas, case), 0.0, 20.0).unwrap();
+        let off = pb.rms_error_vs_truth(&pb.params(&start)).unwrap();
+        assert!(off[2] > 1e3 * rms[2].max(1e-12), "case {case}: {off:?}");
     }
 }
 

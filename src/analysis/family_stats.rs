@@ -155,6 +155,12 @@ pub struct RunCase {
     pub posterior_pct: Option<[Option<f64>; P]>,
     /// Whether the diagnostics found its model adequate (`null`: diverged).
     pub adequate: Option<bool>,
+    /// RMS(w − q_true) per coordinate (m, rad) of its inferred trajectory (the model's w, or
+    /// a Kalman filter's estimate).
+    pub rms_error_vs_truth: [f64; crate::model::quadcopter::N],
+    /// The same for the refined model's trajectory, with `--refine`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub refined_rms_error_vs_truth: Option<[f64; crate::model::quadcopter::N]>,
 }
 
 impl RunRecord {
@@ -178,6 +184,11 @@ impl RunRecord {
                     efficiency: c.efficiency,
                     posterior_pct: c.posterior_pct,
                     adequate: c.diagnostics.as_ref().map(|d| d.adequate),
+                    rms_error_vs_truth: c.rms_error_vs_truth,
+                    refined_rms_error_vs_truth: c
+                        .refined
+                        .as_ref()
+                        .and_then(|f| f.rms_error_vs_truth),
                 })
                 .collect(),
         }

@@ -141,6 +141,11 @@ pub struct Refined {
     pub efficiency: Option<[Option<f64>; P]>,
     /// The model's fitted initial state [w(0), ẇ(0)], when fitted.
     pub initial_state: Option<[f64; 2 * N]>,
+    /// RMS(w − q_true) per coordinate (m, rad) of the refined model's trajectory, from the
+    /// refined Θ̂ and initial state, over the samples a case's `rms_error_vs_truth` counts:
+    /// the smoothed trajectory ([`Problem::rms_error_vs_truth`]); `null` where no fit started
+    /// or the refined model diverges.
+    pub rms_error_vs_truth: Option<[f64; N]>,
     /// Trial steps taken (passes over the run after the first).
     pub iterations: usize,
     /// Whether the last undamped step was shorter than `step_tol` (in the data's metric).
@@ -169,6 +174,7 @@ impl Refined {
             theta_err_pct: theta_error_pct(truth, start),
             efficiency: None,
             initial_state: None,
+            rms_error_vs_truth: None,
             iterations: 0,
             converged: false,
             cost_before: None,
@@ -290,6 +296,7 @@ pub fn fit(pb: &Problem, start: &Theta, truth: &Theta, settings: &RefineSettings
         theta_err_pct: theta_error_pct(truth, &theta),
         efficiency: None,
         initial_state: pb.free[P].then(|| cur.x[P..].try_into().unwrap()),
+        rms_error_vs_truth: pb.rms_error_vs_truth(&cur.x),
         iterations,
         converged: note.is_none(),
         cost_before: Some(cost_before),

@@ -33,9 +33,14 @@ pub struct RefinedFamily {
     /// [`family::WELL_DETERMINED_PCT`].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub efficiency_determined: Option<Vec<Spread>>,
+    /// The smoothed trajectory's RMS(w − q_true)/RMS(y − q_true) per coordinate (the refined
+    /// model's trajectory, [`crate::analysis::refine::Refined::rms_error_vs_truth`]), as the
+    /// case's `noise_attenuation`.
+    pub noise_attenuation: Vec<Spread>,
 }
 
-/// `report` with each refined case's Θ̂, |Θ̃| % and |Θ̃|/σ replaced by its refined ones.
+/// `report` with each refined case's Θ̂, |Θ̃| %, |Θ̃|/σ and trajectory errors replaced by its
+/// refined ones.
 fn swapped(report: &Report) -> Report {
     let mut r = report.clone();
     for c in r.cases.iter_mut() {
@@ -44,6 +49,12 @@ fn swapped(report: &Report) -> Report {
             c.theta_err_pct = f.theta_err_pct;
             if c.efficiency.is_some() {
                 c.efficiency = f.efficiency;
+            }
+            if let Some(rms) = f.rms_error_vs_truth {
+                c.rms_error_vs_truth = rms;
+                c.noise_attenuation = core::array::from_fn(|i| {
+                    (c.rms_noise[i] > 0.0).then(|| rms[i] / c.rms_noise[i])
+                });
             }
         }
     }
@@ -89,6 +100,7 @@ pub fn aggregate_refined(
                 theta_err_pct: st.theta_err_pct,
                 efficiency: st.efficiency,
                 efficiency_determined: st.efficiency_determined,
+                noise_attenuation: st.noise_attenuation,
             })
         })
         .collect()

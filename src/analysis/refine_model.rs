@@ -34,8 +34,8 @@ pub const Q: usize = P + 2 * N;
 /// The fitted quantities x = [Θ, z0].
 pub type Params = [f64; Q];
 
-/// Largest record of measurements the refine keeps (bytes; 96 per step): 2.8 million steps,
-/// 46 min at 1 ms.
+/// Largest record of measurements the refine keeps (bytes; 144 per step, the measurements and
+/// the true q): 1.8 million steps, 31 min at 1 ms.
 pub const MEASUREMENT_BUDGET: usize = 256 << 20;
 
 /// The measurements of a run as the estimators saw them: y_k = q(t_k) + n_k and
@@ -46,6 +46,9 @@ pub struct Measurements {
     scenario: Scenario,
     /// [y_q, y_q̇] per sample.
     samples: Vec<[f64; 2 * N]>,
+    /// The true q per sample: only to report how far the refined model's trajectory is from
+    /// it ([`Problem::rms_error_vs_truth`]), never in the fit.
+    truth: Vec<[f64; N]>,
     /// Model starts: (measuring q̇, measuring q only).
     starts: (ModelStart, ModelStart),
 }
@@ -53,13 +56,13 @@ pub struct Measurements {
 impl Measurements {
     /// Flies the drone of scenario `s` (validated; the run's own seed) again, exactly as the
     /// run did (its inputs and noise are seeded, and no estimator acts on it), recording every
-    /// sample: 96 bytes per step. Errs if `s` is invalid, its record would exceed
+    /// sample and the true q: 144 bytes per step. Errs if `s` is invalid, its record would exceed
     /// [`MEASUREMENT_BUDGET`], or the drone diverges.
     pub fn fly(s: &Scenario) -> Result<Self, ConfigError> {
         s.validate()?;
         let scenario = s.effective();
         let steps = scenario.steps();
-        let bytes = (steps as usize + 1).saturating_mul(core::mem::size_of::<[f64; 2 * N]>());
+        let bytes = (steps as usize + 1).saturating_mul(core::mem::size_of::<[f64; 3 * N]>());
         if bytes > MEASUREMENT_BUDGET {
             return Err(ConfigError::relation(
                 "horizon",
@@ -75,9 +78,11 @@ impl Measurements {
         let starts =
             crate::sim::simulation::model_starts(&scenario, &drone.sample(), drone.noise());
         let mut samples = Vec::with_capacity(steps as usize + 1);
+        let mut truth = Vec::with_capacity(steps as usize + 1);
         let mut buf = DroneStep::default();
         for k in 0..=steps {
             let (sm, noise) = (drone.sample(), drone.noise());
+            truth.push(sm.q);
             samples.push(core::array::from_fn(|i| {
                 if i < N {
                     sm.y[i]
@@ -96,6 +101,7 @@ impl Measurements {
         Ok(Self {
             scenario,
             samples,
+            truth,
             starts,
         })
     }
@@ -256,9 +262,10 @@ impl<'a> Problem<'a> {
             && (self.from, self.window) == (other.from, other.window)
     }
 
-    /// J at `x` (its data term and the prior's), from the model alone, without the
-    /// sensitivities (about a tenth of a [`Problem::pass`]); `None` if the model diverges.
-    pub fn cost(&self, x: &Params) -> Option<f64> {
+    /// Integrates the model alone (no sensitivities, about a tenth of a [`Problem::pass`])
+    /// with x's Θ from x's z0, calling `visit(k, [w, ẇ])` at every sample k; `None` if it
+    /// diverges.
+    fn simulate(&self, x: &Params, mut visit: impl FnMut(usize, &[f64; 2 * N])) -> Option<()> {
         if !self.stable(x) {
             return None;
         }
@@ -266,21 +273,55 @@ impl<'a> Problem<'a> {
         let mut exo = ExoClock::new(&self.meas.scenario);
         let mut z = [0.0; dim(0)];
         z.copy_from_slice(&x[P..]);
-        let mut cost = self.prior_cost(x);
         let last = self.meas.len() - 1;
         for k in 0..=last {
-            if k >= self.from {
-                let y = &self.meas.samples[k];
-                for (i, &wt) in self.rows.iter().enumerate().filter(|r| *r.1 != 0.0) {
-                    let e = (y[i] - z[i]) * wt;
-                    cost += e * e;
-                }
-            }
+            visit(k, &z);
             if k < last {
                 self.step::<0, { dim(0) }>(&theta, &mut z, &exo.next_step())?;
             }
         }
+        Some(())
+    }
+
+    /// J at `x` (its data term and the prior's), from the model alone, bit for bit the
+    /// `cost_data` of [`Problem::pass`] plus [`Problem::prior_cost`]; `None` if the model
+    /// diverges.
+    pub fn cost(&self, x: &Params) -> Option<f64> {
+        let mut cost = self.prior_cost(x);
+        self.simulate(x, |k, z| {
+            if k < self.from {
+                return;
+            }
+            let y = &self.meas.samples[k];
+            for (i, &wt) in self.rows.iter().enumerate().filter(|r| *r.1 != 0.0) {
+                let e = (y[i] - z[i]) * wt;
+                cost += e * e;
+            }
+        })?;
         Some(cost)
+    }
+
+    /// RMS(w − q_true) per coordinate of the model's trajectory at `x` over the samples from
+    /// the scenario's `metrics_start` on, as a case's `rms_error_vs_truth` (m, rad); `None`
+    /// if the model diverges. At the refined x this is the smoothed trajectory's error: for a
+    /// drone without process noise the fixed-interval (Rauch–Tung–Striebel) smoother's
+    /// estimate is the model's trajectory from the initial state fitted to every sample —
+    /// exactly so for a linear model with Q = 0; the refine fits z0 and Θ together, on the
+    /// nonlinear model.
+    pub fn rms_error_vs_truth(&self, x: &Params) -> Option<[f64; N]> {
+        let s = &self.meas.scenario;
+        let (mut sum, mut n) = ([0.0; N], 0u64);
+        self.simulate(x, |k, z| {
+            if (k as f64) * s.dt >= s.metrics_start {
+                n += 1;
+                for i in 0..N {
+                    let e = z[i] - self.meas.truth[k][i];
+                    sum[i] += e * e;
+                }
+            }
+        })?;
+        let n = n.max(1) as f64;
+        Some(sum.map(|v| (v / n).sqrt()))
     }
 
     /// Samples in J.

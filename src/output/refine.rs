@@ -70,6 +70,21 @@ pub fn format_refined(report: &Report) -> String {
             r.samples,
             r.note.as_ref().map_or(String::new(), |n| format!(" ({n})"))
         );
+        if let Some(sc) = r.start_case.filter(|&n| n != c.case) {
+            let _ = writeln!(
+                s,
+                "    the same batch problem as Case {sc}: one fit, from Case {sc}'s Θ̂ (lower J)"
+            );
+        }
+        if let Some(rms) = r.rms_error_vs_truth {
+            let list = |v: &[f64]| v.iter().map(|&x| fmt_num(x)).collect::<Vec<_>>().join(" ");
+            let _ = writeln!(
+                s,
+                "    RMS(w − q_true) x y z φ θ ψ: smoothed (refined model) {} | recursive model {}",
+                list(&rms),
+                list(&c.rms_error_vs_truth)
+            );
+        }
     }
     s
 }
@@ -122,6 +137,19 @@ pub fn format_refined_family(refined: &[RefinedFamily]) -> String {
                 show(d.and_then(|e| e.worst))
             );
         }
+        let att: Vec<String> = r
+            .noise_attenuation
+            .iter()
+            .map(|a| {
+                let num = |v: Option<f64>| v.map_or("–".to_string(), fmt_num);
+                format!("{}/{}", num(a.median), num(a.worst))
+            })
+            .collect();
+        let _ = writeln!(
+            s,
+            "  smoothed trajectory RMS(w − q_true)/RMS(noise), median/worst, x y z φ θ ψ: {}",
+            att.join("  ")
+        );
     }
     s
 }
