@@ -458,3 +458,52 @@ fn family_runner_errors_carry_the_field() {
         assert!(text.contains(field), "{text}");
     }
 }
+
+/// The page's refine (`Refiner`, a case at a time) gives the bits of `cloe run --refine` (the
+/// core's `Report::add_refined`) for the same scenario and estimates; Cases 2 and 3 share
+/// their fit; a report without a Gauss–Newton case has nothing to refine; bad input throws.
+#[wasm_bindgen_test]
+fn refiner_equals_the_native_refine() {
+    use cloe_drone::analysis::refine::{Measurements, RefineSettings};
+    use cloe_drone::wasm::Refiner;
+    let mut s = Scenario::robust();
+    s.horizon = 4.0;
+    let json = serde_json::to_string(&s).unwrap();
+    let mut pg = Playground::new(js(&json)).unwrap();
+    pg.run_to_end();
+    let report = pg.report().unwrap();
+    let mut rf = Refiner::new(js(&json), report).unwrap();
+    assert_eq!(rf.case_numbers(), vec![1, 2, 3]);
+    assert_eq!(rf.progress(), 0.0);
+    assert!(!rf.step());
+    assert!((rf.progress() - 1.0 / 3.0).abs() < 1e-12);
+    // Case 2's step also refines Case 3 (the same batch problem).
+    assert!(rf.step());
+    assert!(rf.done());
+    let mut sim = Simulation::new(s.clone()).unwrap();
+    sim.run_to_end();
+    let mut native = cloe_drone::Report::of(&sim);
+    native.add_refined(
+        &Measurements::fly(&s).unwrap(),
+        None,
+        &RefineSettings::default(),
+    );
+    let expect: Vec<serde_json::Value> = native
+        .cases
+        .iter()
+        .map(|c| serde_json::json!({ "case": c.case, "refined": c.refined }))
+        .collect();
+    assert_same_json(&rf.results().unwrap(), &expect);
+    // The paper's laws: nothing to refine.
+    let mut pg = Playground::new(JsValue::UNDEFINED).unwrap();
+    pg.step(10);
+    let paper = Refiner::new(JsValue::UNDEFINED, pg.report().unwrap()).unwrap();
+    assert!(paper.done() && paper.case_numbers().is_empty() && paper.progress() == 1.0);
+    let err = Refiner::new(
+        js(&json),
+        js(r#"{"cases": [{"case": 9, "theta_hat": [1,1,1,1,1,1,1,1,1]}]}"#),
+    )
+    .err()
+    .unwrap();
+    assert_eq!(get(&err, "field").as_string().unwrap(), "report");
+}

@@ -13,6 +13,7 @@ import { setupCopyLink, setupEmbed } from './share.js';
 import { setupSweep } from './sweep.js';
 import { setupFamily } from './family.js';
 import { BoundSlot } from './bound.js';
+import { RefineSlot } from './refine.js';
 import { applyScenario, refreshStale } from './apply.js';
 import { recover, recoverEscapedTraps } from './recover.js';
 import { downloadCsv, downloadJson } from './export.js';
@@ -32,6 +33,8 @@ const bound = new BoundSlot(state, () => {
   views.drawTables(state);
   fitEmbed(state);
 }, () => views.drawBoundNote(state));
+// The batch refine under the tables (on request).
+const refine = new RefineSlot(state, () => fitEmbed(state));
 /** An embed's playhead over its finished run (playback.js); the full page plays the core. */
 const playback = new Playback({
   show: (time) => showUntil(time),
@@ -50,6 +53,7 @@ const page = {
 page.runner = new Runner(core, state, {
   started: (mainThread) => {
     bound.cancel();
+    refine.cancel();
     playback.clear();
     views.showBusy(state, mainThread);
   },
@@ -59,6 +63,7 @@ page.runner = new Runner(core, state, {
     views.drawAll(state);
     views.updateClock(state);
     bound.follow();
+    refine.follow();
   },
   playing: (on) => views.showPlaying(on),
   failed: (message, error) => {
@@ -94,6 +99,7 @@ function done(timing, draw) {
   state.traps = 0;
   refreshStale(state);
   bound.follow();
+  refine.follow();
 }
 
 /**
@@ -208,6 +214,7 @@ function wire() {
   wirePresets();
   wireJumps();
   wireTransport();
+  refine.wire();
   // Exports need the full run in this thread: after a worker run, it is finished here first.
   $('btn-csv').addEventListener('click', () => downloadCsv(page));
   $('btn-json').addEventListener('click', () => downloadJson(page));
@@ -319,6 +326,7 @@ export async function start(view) {
   // An embed runs on one worker: several embeds on a page share the machine's cores.
   if (new URL(location.href).searchParams.get('workers') !== '0') runner.startWorkers(module, view.embed ? 1 : MAX_WORKERS);
   bound.module = module;
+  refine.module = module;
   state.view = { embed: view.embed, plots: view.plots, hidden: [] };
   state.messages.url = view.errors;
   const named = readPreset(location.href, core.presetNames());

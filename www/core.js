@@ -4,7 +4,7 @@
 // passed in), so a change of the wasm API is handled in this one file.
 import init, * as wasm from './pkg/cloe_drone.js';
 
-export const { Playground, SweepRunner, CramerRao, FamilyRunner, preset, presetNames, normalizeScenario, paperTables } = wasm;
+export const { Playground, SweepRunner, CramerRao, Refiner, FamilyRunner, preset, presetNames, normalizeScenario, paperTables } = wasm;
 
 /**
  * Loads the core: from a compiled `WebAssembly.Module` (shared with workers) or, without

@@ -64,6 +64,8 @@ export function createState() {
      * message }` for the report it belongs to, or null.
      */
     bound: null,
+    /** The batch refine of the run on display (refine.js): `{ report, status, progress, results, ms, message }`, or null. */
+    refine: null,
     /** The chart objects (built by views.js). */
     plots: null,
     path: null,

@@ -410,3 +410,5 @@ export function renderFamily(root, stats, labels, infos) {
   summary.textContent = `Largest roll/pitch of any drone that did not diverge: ${stats.peak_roll_pitch_deg.toFixed(1)}°.${plant}${world}`;
   root.replaceChildren(summary, ...tables, late, members);
 }
+
+export { table as makeTable, cell as makeCell };

@@ -19,6 +19,11 @@ Object.assign(hook, {
     const parts = [memoryBytes(), ...pageState().workerMemory];
     return { parts, total: parts.reduce((a, b) => a + b, 0) };
   },
+  /** The refine on display (refine.js `state.refine`): its status and results, as plain data. */
+  refine: () => {
+    const r = pageState().refine;
+    return r ? { status: r.status, results: r.results, message: r.message } : null;
+  },
   /** Samples of the history on display (it grows while a worker run from t = 0 advances). */
   samples: () => pageState().store?.n ?? 0,
   /** The forecast-error chart's data, as plain arrays. */

@@ -56,7 +56,9 @@ pub struct Member {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub reality: Option<crate::analysis::reality::Reality>,
     /// Where this drone's noise seeds come from: mix(F, i) for drone i of the family drawn
-    /// from seed F ([`Member::noise_seed`]).
+    /// from seed F ([`Member::noise_seed`]). Not in the JSON (a 64-bit integer, beyond what a
+    /// JavaScript number holds): each run's record carries its `noise_seed`.
+    #[serde(skip)]
     pub noise_stream: u64,
 }
 

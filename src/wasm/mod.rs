@@ -16,7 +16,8 @@
 //!
 //! Exports: `Playground` (stepwise runs, history getters, `update`), `SweepRunner` (one
 //! scenario over seeds, with the core's statistics), `CramerRao` (the bound of a run, stepwise,
-//! applied to estimates), `FamilyRunner` (`cloe family`, one run or
+//! applied to estimates), `Refiner` (the batch refine of a finished run, a case at a time, as
+//! `cloe run --refine`), `FamilyRunner` (`cloe family`, one run or
 //! chunk of a drone's bound at a time), and the free functions
 //! `defaultScenario`, `preset` (every name of `presetNames`), `presetNames`,
 //! `validateScenario`, `normalizeScenario`, `caseInfo`, `labels`, `paperTables`.
@@ -35,10 +36,12 @@ mod cramer_rao;
 mod family_runner;
 mod functions;
 mod playground;
+mod refiner;
 mod sweep_runner;
 
 pub use cramer_rao::CramerRao;
 pub use family_runner::FamilyRunner;
 pub use functions::*;
 pub use playground::Playground;
+pub use refiner::Refiner;
 pub use sweep_runner::SweepRunner;

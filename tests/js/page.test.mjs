@@ -1102,13 +1102,13 @@ const tableRows = (page, re) => page.$$eval('#tables table', (ts, src) => {
   return t ? [...t.querySelectorAll('tbody tr')].map((r) => [...r.children].map((c) => c.textContent)) : null;
 }, re.source);
 
-/** `cloe run --json` of `scenario` (the native CLI, built by scripts/test.sh). */
-function cliRun(scenario) {
+/** `cloe run --json` of `scenario` (the native CLI, built by scripts/test.sh), with `extra` options. */
+function cliRun(scenario, extra = []) {
   const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'cloe-e2e-'));
   const file = path.join(dir, 'scenario.json');
   fs.writeFileSync(file, JSON.stringify(scenario));
   try {
-    return JSON.parse(execFileSync(path.join(root, 'target/release/cloe'), ['run', '--config', file, '--json'], { encoding: 'utf8', maxBuffer: 1 << 26 }));
+    return JSON.parse(execFileSync(path.join(root, 'target/release/cloe'), ['run', '--config', file, '--json', ...extra], { encoding: 'utf8', maxBuffer: 1 << 26, stdio: ['ignore', 'pipe', 'ignore'] }));
   } finally {
     fs.rmSync(dir, { recursive: true, force: true });
   }
@@ -1386,6 +1386,42 @@ test('Back after a preset returns to the scenario before; a change of only the h
   await page.evaluate(() => { location.hash = '#s=' + encodeURIComponent('{"horizon":-3}'); });
   await page.waitForFunction(() => /`horizon`/.test(document.getElementById('messages').textContent));
   assert.match(await page.textContent('#clock'), /\/ 7 s$/);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('Refine: the batch fit of a finished run in a worker, equal to cloe run --refine --json; a new run forgets it', async () => {
+  const { page, problems } = await open(`${origin}${BASE}?preset=robust#s=${encodeURIComponent(JSON.stringify({ horizon: 6 }))}`);
+  assert.equal(await page.isDisabled('#refine-run'), false);
+  assert.match(await page.textContent('#refine-status'), /Refines Cases 1, 2, 3 by a batch fit/);
+  await page.click('#refine-run');
+  await page.waitForFunction(() => document.body.dataset.refine === 'done', null, { timeout: 60000 });
+  const got = await page.evaluate(() => globalThis.cloeTest.refine());
+  const cli = cliRun(await hashOf(page), ['--refine']);
+  assert.deepEqual(got.results.map((r) => r.case), [1, 2, 3]);
+  for (const { case: n, refined } of got.results) {
+    const want = cli.cases.find((c) => c.case === n).refined;
+    // The same bits: JSON numbers round-trip f64 exactly.
+    assert.deepEqual(refined.theta_hat, want.theta_hat, `case ${n} θ̂`);
+    assert.deepEqual(refined.sd, want.sd, `case ${n} σ`);
+    assert.deepEqual(refined.rms_error_vs_truth, want.rms_error_vs_truth, `case ${n} smoothed RMS`);
+    assert.equal(refined.start_case, want.start_case);
+  }
+  const text = await page.textContent('#refine-table');
+  assert.match(text, /Case 1 refined: \d+ trial steps?, converged/);
+  assert.match(text, /Case 3 refined: .*one fit with Case 2/);
+  assert.match(text, /smoothed \(refined model\)/);
+  assert.doesNotMatch(text, /NaN/);
+  assert.ok(Number(await page.getAttribute('#refine-table', 'data-ms')) > 0);
+  console.log(`# refine of robust's 3 cases × 6 s in the page's worker: ${Number(await page.getAttribute('#refine-table', 'data-ms')).toFixed(0)} ms`);
+  // A new run (the seed) forgets the refine; the paper's laws have nothing to refine.
+  await setControl(page, 'seed', 5);
+  assert.equal(await page.evaluate(() => document.body.dataset.refine), 'none');
+  assert.equal(await page.textContent('#refine-table'), '');
+  await page.goto(`${origin}${BASE}?preset=paper#s=${encodeURIComponent(JSON.stringify({ horizon: 2 }))}`);
+  await waitDone(page);
+  assert.equal(await page.isDisabled('#refine-run'), true);
+  assert.match(await page.textContent('#refine-status'), /No case of this scenario runs a Gauss–Newton law/);
   assert.deepEqual(problems, []);
   await page.close();
 });
