@@ -185,8 +185,9 @@ fn stabilized_forgetting_bounds_the_covariance_and_tracks_a_payload_drop() {
         let mut s = Scenario::preset("payload").unwrap();
         let gn = s.cases.physics.law.gauss_newton.as_mut().unwrap();
         gn.stabilized_forgetting = lambda;
-        // Forgetting alone (the preset also tempers Case 1's data weight).
+        // Forgetting alone (without the preset's covariance reset).
         gn.tempering = 0.0;
+        gn.covariance_reset = None;
         let mut sim = Simulation::new(s).unwrap();
         let gain = |sim: &Simulation| {
             *sim.cases()[0]
@@ -232,6 +233,92 @@ fn stabilized_forgetting_bounds_the_covariance_and_tracks_a_payload_drop() {
     assert!(rec < 30.0, "recovery {rec} s");
     let (.., none) = recovery(0.0);
     assert_eq!(none, None, "without forgetting θ̂1 does not recover");
+}
+
+/// Covariance resetting on the `payload` preset's Case 1 (seed 1, shortened to 75 s): one
+/// reset after the drop, θ̂1 back within 5 % of the new truth within 10 s, g held at its
+/// estimate from the reset on; without the reset θ̂1 is still more than 20 % off at 75 s;
+/// without the drop no reset. Bad settings name their field.
+#[test]
+fn a_covariance_reset_tracks_a_payload_drop_and_stays_quiet_without_one() {
+    let run = |reset: bool, drop: bool| {
+        let mut s = Scenario::preset("payload").unwrap().only_case(1);
+        s.horizon = 75.0;
+        if !drop {
+            s.plant.events.clear();
+        }
+        if !reset {
+            s.cases
+                .physics
+                .law
+                .gauss_newton
+                .as_mut()
+                .unwrap()
+                .covariance_reset = None;
+        }
+        let mut sim = Simulation::new(s).unwrap();
+        sim.run_to_end();
+        let tracking = cloe_drone::analysis::tracking::tracking(&sim);
+        let rec = tracking.first().and_then(|t| {
+            t.cases[0]
+                .params
+                .iter()
+                .find(|q| q.theta == 1)
+                .unwrap()
+                .recovery_s
+        });
+        let p = *sim.cases()[0]
+            .estimator
+            .update_law()
+            .unwrap()
+            .0
+            .covariance()
+            .unwrap();
+        (Report::of(&sim), rec, p)
+    };
+    let (r, rec, p) = run(true, true);
+    let c = &r.cases[0];
+    assert!(!c.diverged);
+    assert_eq!(c.covariance_resets, 1);
+    let rec = rec.expect("θ̂1 recovers after the reset");
+    assert!(rec <= 10.0, "recovery {rec} s");
+    assert!(c.theta_err_pct[0] < 5.0, "θ1 {} % off", c.theta_err_pct[0]);
+    assert!(
+        (0..P).all(|k| p[8][k] == 0.0 && p[k][8] == 0.0),
+        "g held after the reset"
+    );
+    let (r, rec, _) = run(false, true);
+    assert_eq!((r.cases[0].covariance_resets, rec), (0, None));
+    assert!(
+        r.cases[0].theta_err_pct[0] > 20.0,
+        "θ1 {} % off",
+        r.cases[0].theta_err_pct[0]
+    );
+    let (r, _, _) = run(true, false);
+    assert_eq!(r.cases[0].covariance_resets, 0);
+    for (field, bad) in [("ratio", 1.0), ("window", 0.0), ("hold", -1.0)] {
+        let mut s = Scenario::preset("payload").unwrap();
+        let reset = s
+            .cases
+            .physics
+            .law
+            .gauss_newton
+            .as_mut()
+            .unwrap()
+            .covariance_reset
+            .as_mut()
+            .unwrap();
+        match field {
+            "ratio" => reset.ratio = bad,
+            "window" => reset.window = bad,
+            _ => reset.hold = bad,
+        }
+        let e = s.validate().unwrap_err();
+        assert_eq!(
+            e.field,
+            format!("cases.physics.law.gauss_newton.covariance_reset.{field}")
+        );
+    }
 }
 
 /// Cases 2/3 take only the exact sensitivity (the error-dynamics one is Case 1's); the

@@ -80,6 +80,9 @@ pub struct CaseReport {
     /// then kept as it was; see [`crate::estimator::AdaptationGain::factorization_failures`]);
     /// 0 on a healthy run and for a law without a covariance.
     pub factorization_failures: u64,
+    /// Covariance resets of its Gauss–Newton law (`covariance_reset`: a persistent output
+    /// error taken for a change of the drone; 0 without the option).
+    pub covariance_resets: u64,
     /// The posterior (van Trees) bound of a case with a prior, when the bound is computed:
     /// σ_k of (F + P(0)⁻¹)⁻¹ (1 σ, % as Table II), F the run's information for the case's
     /// sensors and P(0) = diag(`prior_sd`²); finite wherever the prior is, so it also bounds
@@ -148,6 +151,7 @@ impl CaseReport {
             efficiency: None,
             prior_sd: None,
             factorization_failures: 0,
+            covariance_resets: 0,
             posterior_pct: None,
             efficiency_posterior: None,
             alarm: None,
@@ -228,10 +232,9 @@ impl Report {
                     r.excitation = c.monitor.last().cloned();
                     r.held = s.cases.held(r.case);
                     r.prior_sd = s.cases.prior_sd(r.case, &s.theta0());
-                    r.factorization_failures = c
-                        .estimator
-                        .update_law()
-                        .map_or(0, |(g, _)| g.factorization_failures());
+                    let gain = c.estimator.update_law().map(|(g, _)| g);
+                    r.factorization_failures = gain.map_or(0, |g| g.factorization_failures());
+                    r.covariance_resets = gain.map_or(0, |g| g.covariance_resets());
                     r.alarm = alarms(i);
                     r.forecast = c.forecaster.as_ref().map(|f| f.report());
                     r.diagnostics = diagnostics(sim, i);

@@ -130,6 +130,7 @@ fn build_sized<F: FilterMath<K>, const K: usize, const D: usize>(
         e.gn = Some(DataWeights::new(
             Weights::new(&b.noise_std, false),
             gn.residual_gate,
+            gn.covariance_reset,
         ));
     }
     e
@@ -219,8 +220,13 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> Estimator for FilterEstim
             let (mq, _) = ctx.measured(0);
             let w = self.output();
             let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i]);
-            if let Some(wt) = self.gn.as_mut() {
-                wt.observe(&e, &[0.0; N], h);
+            let t = ctx.exo(0).t;
+            if self
+                .gn
+                .as_mut()
+                .is_some_and(|wt| wt.observe(&e, &[0.0; N], h, t))
+            {
+                self.gain.reset_covariance();
             }
         }
         if let (Some(wt), Some(gn)) = (&self.gn, self.gain.law().gauss_newton) {

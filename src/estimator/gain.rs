@@ -27,6 +27,10 @@ pub struct AdaptationGain {
     prior: Theta,
     /// Covariance steps whose factorization failed (P then kept as it was).
     failures: u64,
+    /// diag P(0) of the Gauss–Newton law (what a covariance reset restores).
+    p0: Theta,
+    /// Covariance resets so far.
+    resets: u64,
 }
 
 /// One covariance step of the least-squares and Gauss–Newton laws: P⁻¹ += h·MMᵀ by the
@@ -83,6 +87,7 @@ impl AdaptationGain {
                 p[k][k] = sd[k] * sd[k];
             }
             g.p0_trace = (0..P).map(|k| p[k][k]).sum();
+            g.p0 = core::array::from_fn(|k| p[k][k]);
             g.prior = *theta0;
             g.held = g.law.held();
             if gn.stabilized_forgetting > 0.0 {
@@ -120,7 +125,40 @@ impl AdaptationGain {
             held: [false; P],
             prior: [0.0; P],
             failures: 0,
+            p0: [0.0; P],
+            resets: 0,
         }
+    }
+
+    /// A covariance reset ([`super::gauss_newton::CovarianceReset`]): the airframe's block of
+    /// P (θ1…θ8: mass, drag and inertias, what a change of the drone changes) back to P(0),
+    /// and g (θ9: the place's, not the drone's) held from then on at its estimate (its row
+    /// and column of P 0, as for `prior_sd_g` 0); under stabilized forgetting the information
+    /// set to the prior's. Θ̂ is kept. No-op without a Gauss–Newton covariance.
+    pub fn reset_covariance(&mut self) {
+        let Some(p) = self.p.as_mut().filter(|_| self.law.gauss_newton.is_some()) else {
+            return;
+        };
+        const G: usize = P - 1;
+        self.held[G] = true;
+        *p = [[0.0; P]; P];
+        for k in (0..P).filter(|&k| !self.held[k]) {
+            p[k][k] = self.p0[k];
+        }
+        if let Some(information) = self.information.as_mut() {
+            let (r, r0) = &mut **information;
+            r0[G] = 1.0;
+            *r = [[0.0; P]; P];
+            for k in 0..P {
+                r[k][k] = r0[k];
+            }
+        }
+        self.resets += 1;
+    }
+
+    /// The covariance resets so far (`covariance_resets` in the report).
+    pub fn covariance_resets(&self) -> u64 {
+        self.resets
     }
 
     /// The covariance steps so far whose matrix could not be factorized (P was then kept as

@@ -77,6 +77,10 @@ pub struct GaussNewton {
     /// max(1, r_i/κ), r_i the windowed mean of (e_i/σ_i)² (see [`ResidualGate`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub residual_gate: Option<ResidualGate>,
+    /// Covariance resetting (absent: off): on a persistent output error, the drone is taken to
+    /// have changed and P is reset to P(0) (see [`CovarianceReset`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub covariance_reset: Option<CovarianceReset>,
     /// Tempering T ≥ 0 (s; 0: off): the data's weight grows from the continuous-noise
     /// weighting 1/σ² at t = 0 to the sampled sensors' 1/(σ² dt) at t ≥ T, linearly in t:
     /// every weight is multiplied by c(t)² = 1 + (1/dt − 1)·min(t/T, 1). Early, when the
@@ -111,6 +115,7 @@ impl GaussNewton {
             max_trace_factor: one(),
             stabilized_forgetting: 0.0,
             residual_gate: None,
+            covariance_reset: None,
             tempering: 0.0,
             tempering_power: 1.0,
             sensitivity,
@@ -147,6 +152,40 @@ pub struct ResidualGate {
     /// Window of the exponential mean (s, > 0).
     #[cfg_attr(not(target_arch = "wasm32"), schemars(extend("exclusiveMinimum" = 0.0)))]
     pub window: f64,
+}
+
+/// Covariance resetting of a Gauss–Newton law, for a drone that changes (a payload dropped):
+/// r_i, the exponentially windowed mean of (e_i/σ_i)² over `window` seconds (r_i = 1 at the
+/// start and after a reset: the noise's own level), is watched on every measured coordinate;
+/// when one exceeds κ = `ratio` at a time t ≥ `hold` and at least `hold` seconds after the
+/// previous reset, the model is taken to have changed: the airframe's block of P (θ1…θ8:
+/// mass, drag, inertias) is reset to P(0), keeping Θ̂, and g (θ9), which is the place's and
+/// not the drone's, is held from then on at its estimate. Measured on the `payload` flight
+/// (tuning seeds 101, 102): with g's prior σ back too, the hover's θ1·F − θ9 ambiguity let
+/// θ̂9 swing from 9.9 to 0.7 m/s² within 2 s and the model diverged; with g's variance kept
+/// but free, θ̂1 and θ̂9 drifted together along that direction and θ̂1 ended 7 % off.
+/// Without it a law whose P has collapsed (no forgetting) has a gain too small to learn the
+/// change, and with stabilized forgetting it learns it at the forgetting's rate.
+///
+/// A persistent error, not a transient one: noise alone keeps r_i within a few percent of 1
+/// for a window of hundreds of samples, a single outlier of z σ moves it by z²·h/window; a
+/// model that misses a coordinate by √κ σ for about a window crosses κ. The first `hold`
+/// seconds (the model's initial transient, P still near the prior) and the `hold` seconds
+/// after a reset (the law re-identifying the drone) are not watched. Counted per case
+/// (`covariance_resets` in the report).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
+#[serde(deny_unknown_fields)]
+pub struct CovarianceReset {
+    /// κ > 1: the mean squared normalized error beyond which the drone has changed.
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 1e6), extend("exclusiveMinimum" = 1.0)))]
+    pub ratio: f64,
+    /// Window of the exponential mean (s, > 0).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(extend("exclusiveMinimum" = 0.0)))]
+    pub window: f64,
+    /// Time (s, ≥ 0) unwatched at the start and after each reset.
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = 0.0, max = 1e6)))]
+    pub hold: f64,
 }
 
 /// The sensitivity a Gauss–Newton law integrates.

@@ -2,7 +2,7 @@
 //! group, called in a fixed order so that a law with several faults reports the same first
 //! one every time.
 
-use super::gauss_newton::{GaussNewton, ResidualGate, Sensitivity};
+use super::gauss_newton::{CovarianceReset, GaussNewton, ResidualGate, Sensitivity};
 use super::update_law::{LeastSquares, ProjectionBox, UpdateLaw};
 use crate::error::{ConfigError, check_all, check_range};
 use crate::model::quadcopter::{P, Theta};
@@ -151,6 +151,9 @@ impl GaussNewton {
         if let Some(gate) = &self.residual_gate {
             gate.validate(&format!("{path}.residual_gate"), horizon)?;
         }
+        if let Some(reset) = &self.covariance_reset {
+            reset.validate(&format!("{path}.covariance_reset"), horizon)?;
+        }
         if self.stabilized_forgetting > 0.0 && self.forgetting > 0.0 {
             return Err(ConfigError::relation(
                 format!("{path}.stabilized_forgetting"),
@@ -178,6 +181,21 @@ impl ResidualGate {
             horizon.max(1e-3),
             true,
         )
+    }
+}
+
+impl CovarianceReset {
+    /// κ in (1, 10⁶], the window in (0, horizon] (at least 1 ms), the hold in [0, 10⁶] s.
+    fn validate(&self, path: &str, horizon: f64) -> Result<(), ConfigError> {
+        check_range(&format!("{path}.ratio"), self.ratio, 1.0, 1e6, true)?;
+        check_range(
+            &format!("{path}.window"),
+            self.window,
+            0.0,
+            horizon.max(1e-3),
+            true,
+        )?;
+        check_range(&format!("{path}.hold"), self.hold, 0.0, 1e6, false)
     }
 }
 

@@ -20,7 +20,7 @@ pub mod update_law;
 pub use contract::*;
 pub use decay::Decay;
 pub use gain::AdaptationGain;
-pub use gauss_newton::{GN_FLOOR, GaussNewton, ResidualGate, Sensitivity};
+pub use gauss_newton::{CovarianceReset, GN_FLOOR, GaussNewton, ResidualGate, Sensitivity};
 pub use law_validation::LawTarget;
 pub use registry::{case_info, case_infos};
 pub use update_law::{Anneal, LeastSquares, ProjectionBox, UpdateLaw};

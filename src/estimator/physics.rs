@@ -97,7 +97,10 @@ impl PhysicsCase {
         if let Some(gn) = self.law.gauss_newton {
             e.gain = AdaptationGain::with_prior(self.gamma, self.law.clone(), &b.theta0);
             let weights = Weights::new(&b.noise_std, true);
-            e.gn = Some((gn.sensitivity, DataWeights::new(weights, gn.residual_gate)));
+            e.gn = Some((
+                gn.sensitivity,
+                DataWeights::new(weights, gn.residual_gate, gn.covariance_reset),
+            ));
         }
         let (kp, kd) = b.gains.per_coordinate();
         let (k1, k2) = closed_loop_gains(&b.truth_theta, &kp, &kd);
@@ -294,7 +297,9 @@ impl<const D: usize> Physics<D> {
             let (w, wd) = (&self.y[W..W + N], &self.y[WD..WD + N]);
             let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i]);
             let ed: [f64; N] = core::array::from_fn(|i| mqd[i] - wd[i]);
-            wt.observe(&e, &ed, h);
+            if wt.observe(&e, &ed, h, ctx.exo(0).t) {
+                self.gain.reset_covariance();
+            }
         }
         if let Some((mode, wt)) = &self.gn {
             let wt = &wt.now;

@@ -47,7 +47,7 @@ impl Weights {
 
 /// The weights a Gauss–Newton law steps with: the sensors' 1/σ (`base`) and, under a
 /// [`super::gauss_newton::ResidualGate`], those weights reduced per coordinate by the gate (`now`; equal
-/// to `base` without a gate).
+/// to `base` without a gate); and the watch of a [`super::gauss_newton::CovarianceReset`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DataWeights {
     base: Weights,
@@ -56,47 +56,77 @@ pub struct DataWeights {
     gate: Option<super::gauss_newton::ResidualGate>,
     /// r_i: the windowed mean of (e_i/σ_i)², q's coordinates then q̇'s.
     power: [f64; 2 * N],
+    reset: Option<super::gauss_newton::CovarianceReset>,
+    /// The covariance reset's r_i (its own window).
+    watch: [f64; 2 * N],
+    /// The time from which the reset watches (its hold after the start or the last reset).
+    watch_from: f64,
 }
 
 impl DataWeights {
-    /// The sensors' weights `base`, gated by `gate` if given.
-    pub fn new(base: Weights, gate: Option<super::gauss_newton::ResidualGate>) -> Self {
+    /// The sensors' weights `base`, gated by `gate` if given, watched for a change by `reset`.
+    pub fn new(
+        base: Weights,
+        gate: Option<super::gauss_newton::ResidualGate>,
+        reset: Option<super::gauss_newton::CovarianceReset>,
+    ) -> Self {
         Self {
             base,
             now: base,
             gate,
             power: [1.0; 2 * N],
+            reset,
+            watch: [1.0; 2 * N],
+            watch_from: reset.map_or(0.0, |r| r.hold),
         }
     }
 
-    /// Whether a gate needs the output errors (see [`DataWeights::observe`]).
+    /// Whether the gate or the reset needs the output errors (see [`DataWeights::observe`]).
     #[inline]
     pub fn gated(&self) -> bool {
-        self.gate.is_some()
+        self.gate.is_some() || self.reset.is_some()
     }
 
     /// Takes the output errors `e` = q − w (and `ed` = q̇ − ẇ, used only if q̇ is measured) at
-    /// a step's start into r_i over a step of `h` s, and sets `now`: 1/σ_i divided by
-    /// √max(1, r_i/κ). No-op without a gate.
-    pub fn observe(&mut self, e: &[f64; N], ed: &[f64; N], h: f64) {
-        let Some(gate) = self.gate else {
-            return;
-        };
-        let a = (h / gate.window).min(1.0);
-        let step = |r: &mut f64, err: f64, w: f64| {
-            let z = err * w;
-            *r += a * (z * z - *r);
-            w / (*r / gate.ratio).max(1.0).sqrt()
-        };
-        let (lo, hi) = self.power.split_at_mut(N);
-        for i in 0..N {
-            self.now.q[i] = step(&mut lo[i], e[i], self.base.q[i]);
-        }
-        if let (Some(base), Some(now)) = (&self.base.qd, self.now.qd.as_mut()) {
-            for i in 0..N {
-                now[i] = step(&mut hi[i], ed[i], base[i]);
+    /// a step's start, at time `t`, into r_i over a step of `h` s, and sets `now`: 1/σ_i
+    /// divided by √max(1, r_i/κ). Under a covariance reset, also into the reset's r_i; true
+    /// when one exceeds its κ at t past the hold: the caller resets P, and every r_i here
+    /// restarts at 1 and the hold again. No-op (false) with neither.
+    pub fn observe(&mut self, e: &[f64; N], ed: &[f64; N], h: f64, t: f64) -> bool {
+        let z: [f64; 2 * N] = core::array::from_fn(|i| {
+            if i < N {
+                e[i] * self.base.q[i]
+            } else {
+                self.base.qd.map_or(0.0, |w| ed[i - N] * w[i - N])
+            }
+        });
+        let rows = if self.base.qd.is_some() { 2 * N } else { N };
+        if let Some(gate) = self.gate {
+            let a = (h / gate.window).min(1.0);
+            for i in 0..rows {
+                self.power[i] += a * (z[i] * z[i] - self.power[i]);
+            }
+            let w = |i: usize, base: f64| base / (self.power[i] / gate.ratio).max(1.0).sqrt();
+            self.now.q = core::array::from_fn(|i| w(i, self.base.q[i]));
+            if let Some(base) = &self.base.qd {
+                self.now.qd = Some(core::array::from_fn(|i| w(N + i, base[i])));
             }
         }
+        let Some(reset) = self.reset else {
+            return false;
+        };
+        let a = (h / reset.window).min(1.0);
+        for i in 0..rows {
+            self.watch[i] += a * (z[i] * z[i] - self.watch[i]);
+        }
+        if t < self.watch_from || !self.watch[..rows].iter().any(|&r| r > reset.ratio) {
+            return false;
+        }
+        self.watch = [1.0; 2 * N];
+        self.power = [1.0; 2 * N];
+        self.now = self.base;
+        self.watch_from = t + reset.hold;
+        true
     }
 }
 
@@ -246,12 +276,12 @@ mod tests {
             ratio: 2.0,
             window: 1.0,
         };
-        let mut w = DataWeights::new(base, Some(gate));
+        let mut w = DataWeights::new(base, Some(gate), None);
         let h = 1e-3;
         // Errors of ±1 σ (r → 1 < κ): untouched.
         for k in 0..5000 {
             let s = if k % 2 == 0 { 1.0 } else { -1.0 };
-            w.observe(&[0.5 * s; N], &[0.25 * s; N], h);
+            w.observe(&[0.5 * s; N], &[0.25 * s; N], h, 0.0);
         }
         assert_eq!(w.now, base);
         // z missed by 10 σ and ẋ by 10 σ for 20 windows: weights ÷ √50, the rest untouched.
@@ -260,7 +290,7 @@ mod tests {
             e[2] = 5.0;
             let mut ed = [0.25; N];
             ed[0] = 2.5;
-            w.observe(&e, &ed, h);
+            w.observe(&e, &ed, h, 0.0);
         }
         let want = 1.0 / 50f64.sqrt();
         assert!(
@@ -274,13 +304,55 @@ mod tests {
         }
         // Back to the noise: the weight returns.
         for _ in 0..20_000 {
-            w.observe(&[0.5; N], &[0.25; N], h);
+            w.observe(&[0.5; N], &[0.25; N], h, 0.0);
         }
         assert_eq!(w.now, base);
         // Without a gate, `observe` changes nothing.
-        let mut off = DataWeights::new(base, None);
-        off.observe(&[100.0; N], &[100.0; N], h);
+        let mut off = DataWeights::new(base, None, None);
+        assert!(!off.observe(&[100.0; N], &[100.0; N], h, 0.0));
         assert_eq!(off.now, base);
         assert!(!off.gated());
+    }
+
+    /// The covariance reset's watch: errors at the noise's level never fire it; a coordinate
+    /// missed by 6 σ (r → 36 > κ = 25) fires it once its window has filled past the hold, and
+    /// while the error persists again each hold, never within one; before the first hold
+    /// nothing fires.
+    #[test]
+    fn the_covariance_reset_fires_on_a_persistent_error_past_its_hold() {
+        use crate::estimator::CovarianceReset;
+        let base = Weights::new(&([0.5; N], [0.25; N]), false);
+        let reset = CovarianceReset {
+            ratio: 25.0,
+            window: 0.5,
+            hold: 2.0,
+        };
+        let mut w = DataWeights::new(base, None, Some(reset));
+        assert!(w.gated());
+        let h = 1e-3;
+        let mut fired = Vec::new();
+        let mut t = 0.0;
+        let mut run = |w: &mut DataWeights, err: f64, secs: f64| {
+            for _ in 0..(secs / h) as usize {
+                let mut e = [0.5; N];
+                e[2] = 0.5 * err;
+                if w.observe(&e, &[0.0; N], h, t) {
+                    fired.push(t);
+                }
+                t += h;
+            }
+        };
+        // 6 σ from the start: not before the hold (2 s), then at once.
+        run(&mut w, 6.0, 2.5);
+        // The noise's level: nothing.
+        run(&mut w, 1.0, 5.0);
+        // 6 σ again at 7.5 s: fires when the window has filled (about 0.5 s·ln((36 − 1)/11)).
+        run(&mut w, 6.0, 3.0);
+        assert_eq!(fired.len(), 3, "{fired:?}");
+        assert!((fired[0] - 2.0).abs() < 2e-3, "{fired:?}");
+        assert!(fired[1] > 7.5 && fired[1] < 8.2, "{fired:?}");
+        assert!((fired[2] - fired[1] - 2.0).abs() < 2e-3, "{fired:?}");
+        // Without a gate the weights are the sensors'.
+        assert_eq!(w.now, base);
     }
 }

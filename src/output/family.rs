@@ -151,4 +151,12 @@ fn family_notes(s: &mut String, c: &crate::analysis::family::CaseFamily, bound: 
             c.factorization_failed
         );
     }
+    if !c.covariance_reset.is_empty() {
+        let _ = writeln!(
+            s,
+            "  covariance reset in {} runs ((drone, seed), resets): {:?}",
+            c.covariance_reset.len(),
+            c.covariance_reset
+        );
+    }
 }

@@ -353,7 +353,7 @@ fn excitation(s: &mut String, report: &Report) {
     }
 }
 
-/// One line per stopped case.
+/// One line per stopped case, and one per case whose law reset its covariance.
 fn divergences(s: &mut String, report: &Report) {
     for c in &report.cases {
         if let Some(d) = &c.divergence {
@@ -361,6 +361,16 @@ fn divergences(s: &mut String, report: &Report) {
                 s,
                 "Case {} DIVERGED at t = {:.3} s and was stopped: {}",
                 c.case, d.time, d.reason
+            );
+        }
+        if c.covariance_resets > 0 {
+            let n = c.covariance_resets;
+            let _ = writeln!(
+                s,
+                "Case {}: {n} covariance reset{} (a persistent output error taken for a change \
+                 of the drone)",
+                c.case,
+                if n == 1 { "" } else { "s" }
             );
         }
     }

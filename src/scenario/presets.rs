@@ -20,6 +20,14 @@ pub const ROBUST_GATE: crate::estimator::ResidualGate = crate::estimator::Residu
     window: 1.0,
 };
 
+/// The `payload` preset's covariance reset, Case 1: κ = 25 (an output error of 5 σ RMS) over
+/// 0.5 s, nothing watched in the first 40 s nor within 40 s of a reset.
+pub const PAYLOAD_RESET: crate::estimator::CovarianceReset = crate::estimator::CovarianceReset {
+    ratio: 25.0,
+    window: 0.5,
+    hold: 40.0,
+};
+
 impl Scenario {
     /// The paper's setting with all three cases (the default, what `cloe paper` runs): the
     /// paper's drone, flight, excitation and noise, Table I's gains, Θ̂(0) = 0.5·Θ and the
@@ -311,6 +319,15 @@ impl Scenario {
     ///   is wrong, and the gate treats that error as noise: with `robust`'s laws, gate
     ///   included, θ1 stays 30 % off, at the loaded drone's value, in every case (seeds 1–3;
     ///   see [`crate::estimator::ResidualGate`]).
+    /// - **Covariance resetting on Case 1** ([`PAYLOAD_RESET`]): on a persistent output error
+    ///   the law resets its airframe covariance and holds g at its estimate (see
+    ///   [`crate::estimator::CovarianceReset`]). Chosen on seeds 101–103 among κ 9, 25, 100,
+    ///   windows 0.2 and 0.5 s and holds 20 and 40 s (with a 20-s hold a second reset at 80 s,
+    ///   while the model's z was still 30 σ off, made Case 1 diverge); measured on seeds 1–10:
+    ///   θ1 back within 5 % 4.9–5.1 s after the drop (21.8 s with stabilized forgetting at
+    ///   0.3 1/s, the best law without it). Not on Cases 2/3: with the same reset they diverge
+    ///   after it on 5 and 7 of seeds 1–10 — by the reset their models, which run free of the
+    ///   measurements, are 2 m off in z, a residual their laws do not survive.
     /// - **g estimated** (`prior_sd_g` absent, in the Kalman comparators too), so that the
     ///   README's `payload` figures, measured with g estimated, stay this preset's. Holding g
     ///   would help here: on seed 1 no case then diverges and θ1 ends 22 % off in every case,
@@ -331,6 +348,9 @@ impl Scenario {
                 gn.prior_sd_g = None;
                 gn.residual_gate = None;
             }
+        }
+        if let Some(gn) = s.cases.physics.law.gauss_newton.as_mut() {
+            gn.covariance_reset = Some(PAYLOAD_RESET);
         }
         s.cases.kalman_full.prior_sd_g = None;
         s.cases.kalman_position.prior_sd_g = None;
