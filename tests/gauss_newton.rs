@@ -175,6 +175,31 @@ fn noise_free_gauss_newton_case1_converges_from_the_robust_prior() {
     }
 }
 
+/// Case 1's covariance P now.
+fn covariance(sim: &Simulation) -> [[f64; P]; P] {
+    *sim.cases()[0]
+        .estimator
+        .update_law()
+        .unwrap()
+        .0
+        .covariance()
+        .unwrap()
+}
+
+/// How long after the run's first parameter change Case 1's θ̂1 came back within 5 % of the
+/// new truth (`None`: no change, or no recovery).
+fn theta1_recovery(sim: &Simulation) -> Option<f64> {
+    let tracking = cloe_drone::analysis::tracking::tracking(sim);
+    tracking.first().and_then(|t| {
+        t.cases[0]
+            .params
+            .iter()
+            .find(|q| q.theta == 1)
+            .unwrap()
+            .recovery_s
+    })
+}
+
 /// Stabilized forgetting (`stabilized_forgetting` λ): P never exceeds P(0) (P(0) − P positive
 /// semidefinite), the directions the flight does not excite (θ6, θ7) stay at the prior, and on the
 /// `payload` preset (30 % of the mass dropped at 60 s) θ̂1 comes back within 5 % of the new
@@ -189,31 +214,15 @@ fn stabilized_forgetting_bounds_the_covariance_and_tracks_a_payload_drop() {
         gn.tempering = 0.0;
         gn.covariance_reset = None;
         let mut sim = Simulation::new(s).unwrap();
-        let gain = |sim: &Simulation| {
-            *sim.cases()[0]
-                .estimator
-                .update_law()
-                .unwrap()
-                .0
-                .covariance()
-                .unwrap()
-        };
-        let p0 = gain(&sim);
+        let p0 = covariance(&sim);
         sim.run_to_end();
-        let p = gain(&sim);
+        let p = covariance(&sim);
         let r = Report::of(&sim);
         assert!(!r.cases[0].diverged);
         let d = nalgebra::SMatrix::<f64, P, P>::from_fn(|i, j| p0[i][j] - p[i][j]);
         let min_eig = d.symmetric_eigen().eigenvalues.min();
         let scale = (0..P).fold(0.0_f64, |m, k| m.max(p0[k][k]));
-        let tracking = cloe_drone::analysis::tracking::tracking(&sim);
-        let rec = tracking[0].cases[0]
-            .params
-            .iter()
-            .find(|q| q.theta == 1)
-            .unwrap()
-            .recovery_s;
-        (min_eig / scale, p, p0, rec)
+        (min_eig / scale, p, p0, theta1_recovery(&sim))
     };
     let (min_eig, p, p0, rec) = recovery(0.3);
     assert!(
@@ -258,22 +267,7 @@ fn a_covariance_reset_tracks_a_payload_drop_and_stays_quiet_without_one() {
         }
         let mut sim = Simulation::new(s).unwrap();
         sim.run_to_end();
-        let tracking = cloe_drone::analysis::tracking::tracking(&sim);
-        let rec = tracking.first().and_then(|t| {
-            t.cases[0]
-                .params
-                .iter()
-                .find(|q| q.theta == 1)
-                .unwrap()
-                .recovery_s
-        });
-        let p = *sim.cases()[0]
-            .estimator
-            .update_law()
-            .unwrap()
-            .0
-            .covariance()
-            .unwrap();
+        let (rec, p) = (theta1_recovery(&sim), covariance(&sim));
         (Report::of(&sim), rec, p)
     };
     let (r, rec, p) = run(true, true);

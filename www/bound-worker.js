@@ -9,29 +9,15 @@
 //   { id, scenario, report }      →   { id, progress } now and then, then
 //                                     { id, columns, ms, reused } | { id, error, field }
 import { load, CramerRao, coreError } from './core.js';
-import { yieldToEventLoop } from './util.js';
+import { yieldToEventLoop, serveRequests } from './util.js';
 
 /** Steps of the 18 drones per call (≈ 25 ms), and the period of progress messages (ms). */
 const CHUNK = 1000;
 const PROGRESS_MS = 100;
 
-let ready = null;
 let held = null;
-/** The request being served; an older one stops at its next chunk. */
-let current = null;
 
-self.onmessage = async ({ data }) => {
-  if (data.type === 'init') {
-    ready = load(data.module);
-    return;
-  }
-  if (data.type === 'cancel') {
-    if (current === data.id) current = null;
-    return;
-  }
-  const { id, scenario, report } = data;
-  current = id;
-  await (ready ??= load());
+serveRequests(load, async ({ id, scenario, report }, live) => {
   let cr = null;
   try {
     const t0 = performance.now();
@@ -47,7 +33,7 @@ self.onmessage = async ({ data }) => {
         }
         // Lets this worker handle its messages (a cancel, a newer request) between chunks.
         await yieldToEventLoop();
-        if (current !== id) {
+        if (!live()) {
           cr.free();
           return;
         }
@@ -57,7 +43,7 @@ self.onmessage = async ({ data }) => {
       cr = null;
     }
     const columns = held.columns(report);
-    if (current === id) self.postMessage({ id, columns, ms: performance.now() - t0, reused });
+    if (live()) self.postMessage({ id, columns, ms: performance.now() - t0, reused });
   } catch (e) {
     // After a trap the core may be unusable here: drop what it holds without calling into it.
     if (e instanceof WebAssembly.RuntimeError) {
@@ -66,6 +52,6 @@ self.onmessage = async ({ data }) => {
     }
     cr?.free();
     const err = coreError(e);
-    if (current === id) self.postMessage({ id, error: err.message, field: err.field });
+    if (live()) self.postMessage({ id, error: err.message, field: err.field });
   }
-};
+});

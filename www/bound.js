@@ -2,6 +2,7 @@
 // (bound-worker.js) after a run to the horizon ends, never blocking the page. A new run
 // cancels a bound in progress (the worker stops within a chunk of its steps); the state
 // (`state.bound`) says which report the bound belongs to, so a stale bound is never shown.
+import { spawnWorker } from './util.js';
 
 /**
  * The bound's state for `report`: `{ report, status: 'computing' | 'done' | 'failed' |
@@ -29,24 +30,15 @@ export class BoundSlot {
   }
 
   spawn() {
-    try {
-      this.worker = new Worker(new URL('./bound-worker.js', import.meta.url), { type: 'module' });
-    } catch {
+    this.worker = spawnWorker(new URL('./bound-worker.js', import.meta.url), this.module, (data) => this.reply(data), (message) => {
       this.worker = null;
-      return;
-    }
-    if (this.module) this.worker.postMessage({ type: 'init', module: this.module });
-    this.worker.onmessage = ({ data }) => this.reply(data);
-    this.worker.onerror = (e) => {
       this.busy = false;
       const b = this.state.bound;
       if (b?.status === 'computing') {
-        this.state.bound = { ...b, status: 'failed', message: e.message || 'the bound worker failed' };
+        this.state.bound = { ...b, status: 'failed', message: message || 'the bound worker failed' };
         this.changed();
       }
-      this.worker.terminate();
-      this.worker = null;
-    };
+    });
   }
 
   /**

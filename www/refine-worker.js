@@ -7,24 +7,9 @@
 //   { id, scenario, report }      →   { id, progress, results } after each case, then
 //                                     { id, results, ms } | { id, error, field }
 import { load, Refiner, coreError } from './core.js';
-import { yieldToEventLoop } from './util.js';
+import { yieldToEventLoop, serveRequests } from './util.js';
 
-let ready = null;
-/** The request being served; an older one stops after its case in progress. */
-let current = null;
-
-self.onmessage = async ({ data }) => {
-  if (data.type === 'init') {
-    ready = load(data.module);
-    return;
-  }
-  if (data.type === 'cancel') {
-    if (current === data.id) current = null;
-    return;
-  }
-  const { id, scenario, report } = data;
-  current = id;
-  await (ready ??= load());
+serveRequests(load, async ({ id, scenario, report }, live) => {
   let rf = null;
   try {
     const t0 = performance.now();
@@ -33,7 +18,7 @@ self.onmessage = async ({ data }) => {
       self.postMessage({ id, progress: rf.progress(), results: rf.results() });
       // Lets this worker handle its messages (a cancel, a newer request) between cases.
       await yieldToEventLoop();
-      if (current !== id) {
+      if (!live()) {
         rf.free();
         return;
       }
@@ -41,11 +26,11 @@ self.onmessage = async ({ data }) => {
     const results = rf.results();
     rf.free();
     rf = null;
-    if (current === id) self.postMessage({ id, results, ms: performance.now() - t0 });
+    if (live()) self.postMessage({ id, results, ms: performance.now() - t0 });
   } catch (e) {
     // After a trap the core may be unusable here: drop what it holds without calling into it.
     if (!(e instanceof WebAssembly.RuntimeError)) rf?.free();
     const err = coreError(e);
-    if (current === id) self.postMessage({ id, error: err.message, field: err.field });
+    if (live()) self.postMessage({ id, error: err.message, field: err.field });
   }
-};
+});

@@ -6,6 +6,7 @@
 // unavailable, computing, done, failed.
 import { makeTable, makeCell, thetaNames, THETA_UNITS } from './tables.js';
 import { fmt } from './plots.js';
+import { spawnWorker } from './util.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -34,20 +35,11 @@ export class RefineSlot {
   }
 
   spawn() {
-    try {
-      this.worker = new Worker(new URL('./refine-worker.js', import.meta.url), { type: 'module' });
-    } catch {
+    this.worker = spawnWorker(new URL('./refine-worker.js', import.meta.url), this.module, (data) => this.reply(data), (message) => {
       this.worker = null;
-      return;
-    }
-    if (this.module) this.worker.postMessage({ type: 'init', module: this.module });
-    this.worker.onmessage = ({ data }) => this.reply(data);
-    this.worker.onerror = (e) => {
       this.busy = false;
-      if (this.state.refine?.status === 'computing') this.set({ ...this.state.refine, status: 'failed', message: e.message || 'the refine worker failed' });
-      this.worker.terminate();
-      this.worker = null;
-    };
+      if (this.state.refine?.status === 'computing') this.set({ ...this.state.refine, status: 'failed', message: message || 'the refine worker failed' });
+    });
   }
 
   /** The scenario of the report on display, if it is a finished run's (as the bound's). */

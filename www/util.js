@@ -21,3 +21,51 @@ export function yieldToEventLoop() {
   }
   return new Promise((r) => { waiting.push(r); channel.port2.postMessage(0); });
 }
+
+/**
+ * The message loop of a worker serving cancellable requests (bound-worker.js,
+ * refine-worker.js): `{ type: 'init', module }` loads the page's compiled core with `load`
+ * (no second compilation), `{ type: 'cancel', id }` stops request `id` (no reply), any other
+ * message is request `data.id`, a newer one superseding it: `serve(data, live)` once the
+ * core is loaded, `live()` whether it is still the one being served (check it between chunks
+ * of work, after a `yieldToEventLoop()`).
+ */
+export function serveRequests(load, serve) {
+  let ready = null;
+  let current = null;
+  self.onmessage = async ({ data }) => {
+    if (data.type === 'init') {
+      ready = load(data.module);
+      return;
+    }
+    if (data.type === 'cancel') {
+      if (current === data.id) current = null;
+      return;
+    }
+    current = data.id;
+    await (ready ??= load());
+    await serve(data, () => current === data.id);
+  };
+}
+
+/**
+ * A module Web Worker of `url` serving `serveRequests`' protocol, given the page's compiled
+ * core `module` (if any) by an `init` message, its replies to `reply(data)`; on an error it is
+ * terminated and `failed(message)` is called (`message` '' if the event has none). Null if
+ * this browser cannot start one.
+ */
+export function spawnWorker(url, module, reply, failed) {
+  let worker;
+  try {
+    worker = new Worker(url, { type: 'module' });
+  } catch {
+    return null;
+  }
+  if (module) worker.postMessage({ type: 'init', module });
+  worker.onmessage = ({ data }) => reply(data);
+  worker.onerror = (e) => {
+    worker.terminate();
+    failed(e.message || '');
+  };
+  return worker;
+}

@@ -307,55 +307,87 @@ pub fn fit(pb: &Problem, start: &Theta, truth: &Theta, settings: &RefineSettings
     }
 }
 
+/// `cases` (of `meas`'s scenario) grouped by the batch problem they pose
+/// ([`Problem::same_as`]): lists of indices into `cases`, each in order, the groups in the order
+/// of their first case; a case whose problem cannot be made is a group of its own.
+pub fn problem_groups(
+    meas: &Measurements,
+    cases: &[&dyn CaseConfig],
+    settings: &RefineSettings,
+) -> Vec<Vec<usize>> {
+    let problems: Vec<Option<Problem>> = cases
+        .iter()
+        .map(|c| Problem::new(meas, *c, settings.skip, settings.initial_state_window).ok())
+        .collect();
+    let mut grouped = vec![false; cases.len()];
+    let mut groups = Vec::new();
+    for i in 0..cases.len() {
+        if grouped[i] {
+            continue;
+        }
+        let group: Vec<usize> = match &problems[i] {
+            None => vec![i],
+            Some(pb) => (i..cases.len())
+                .filter(|&j| !grouped[j] && problems[j].as_ref().is_some_and(|o| o.same_as(pb)))
+                .collect(),
+        };
+        for &j in &group {
+            grouped[j] = true;
+        }
+        groups.push(group);
+    }
+    groups
+}
+
+/// One fit for `cases` ((case, its recursive Θ̂) of `meas`'s scenario, posing the same batch
+/// problem: a group of [`problem_groups`]). The fit is a function of the problem (data,
+/// weights, start, prior) and of where it starts, so it starts at whichever of their estimates
+/// has the lowest J (evaluated without sensitivities; a tie goes to the earlier case), and
+/// its `start_case` names that case.
+pub fn refine_group(
+    meas: &Measurements,
+    cases: &[(&dyn CaseConfig, Theta)],
+    settings: &RefineSettings,
+) -> Refined {
+    let truth = meas.scenario().theta_true();
+    let (first, theta) = cases[0];
+    let pb = match Problem::new(meas, first, settings.skip, settings.initial_state_window) {
+        Ok(pb) => pb,
+        Err(e) => return Refined::not_started(&theta, &truth, e),
+    };
+    let start = if cases.len() == 1 {
+        0
+    } else {
+        let cost = |j: usize| pb.cost(&pb.params(&cases[j].1)).unwrap_or(f64::INFINITY);
+        let costs: Vec<f64> = (0..cases.len()).map(cost).collect();
+        (0..cases.len()).fold(0, |b, k| if costs[k] < costs[b] { k } else { b })
+    };
+    let mut r = fit(&pb, &cases[start].1, &truth, settings);
+    if r.cost_before.is_some() {
+        r.start_case = Some(cases[start].0.info().number);
+    }
+    r
+}
+
 /// Refines `cases` ((case, its recursive Θ̂) of `meas`'s scenario) with one fit per distinct
-/// batch problem: the fit is a function of the problem (data, weights, start, prior) and
-/// where it starts, so cases that pose the same problem ([`Problem::same_as`]) share the fit
-/// started at whichever of their estimates has the lowest J (evaluated without
-/// sensitivities; a tie goes to the earlier case). Each result's `start_case` names it. The
-/// results come in the order of `cases`.
+/// batch problem ([`problem_groups`], [`refine_group`]): cases that pose the same problem
+/// share the fit. The results come in the order of `cases`.
 pub fn refine_cases(
     meas: &Measurements,
     cases: &[(&dyn CaseConfig, Theta)],
     settings: &RefineSettings,
 ) -> Vec<Refined> {
-    let truth = meas.scenario().theta_true();
-    let problems: Vec<Result<Problem, String>> = cases
-        .iter()
-        .map(|(c, _)| Problem::new(meas, *c, settings.skip, settings.initial_state_window))
-        .collect();
+    let configs: Vec<&dyn CaseConfig> = cases.iter().map(|c| c.0).collect();
     let mut out: Vec<Option<Refined>> = vec![None; cases.len()];
-    for i in 0..cases.len() {
-        if out[i].is_some() {
-            continue;
-        }
-        let pb = match &problems[i] {
-            Ok(pb) => pb,
-            Err(e) => {
-                out[i] = Some(Refined::not_started(&cases[i].1, &truth, e.clone()));
-                continue;
-            }
-        };
-        let group: Vec<usize> = (i..cases.len())
-            .filter(|&j| matches!(&problems[j], Ok(other) if other.same_as(pb)))
-            .collect();
-        let start = if group.len() == 1 {
-            i
-        } else {
-            let cost = |j: usize| pb.cost(&pb.params(&cases[j].1)).unwrap_or(f64::INFINITY);
-            let costs: Vec<f64> = group.iter().map(|&j| cost(j)).collect();
-            let best = (0..group.len()).fold(0, |b, k| if costs[k] < costs[b] { k } else { b });
-            group[best]
-        };
-        let mut r = fit(pb, &cases[start].1, &truth, settings);
-        if r.cost_before.is_some() {
-            r.start_case = Some(cases[start].0.info().number);
-        }
+    for group in problem_groups(meas, &configs, settings) {
+        let members: Vec<(&dyn CaseConfig, Theta)> = group.iter().map(|&j| cases[j]).collect();
+        let r = refine_group(meas, &members, settings);
         for &j in &group {
             out[j] = Some(r.clone());
         }
     }
     out.into_iter()
-        .map(|r| r.expect("every case visited"))
+        .map(|r| r.expect("every case in a group"))
         .collect()
 }
 
@@ -366,15 +398,5 @@ pub fn refine_case(
     start: &Theta,
     settings: &RefineSettings,
 ) -> Refined {
-    let truth = meas.scenario().theta_true();
-    match Problem::new(meas, case, settings.skip, settings.initial_state_window) {
-        Ok(pb) => {
-            let mut r = fit(&pb, start, &truth, settings);
-            if r.cost_before.is_some() {
-                r.start_case = Some(case.info().number);
-            }
-            r
-        }
-        Err(e) => Refined::not_started(start, &truth, e),
-    }
+    refine_group(meas, &[(case, *start)], settings)
 }

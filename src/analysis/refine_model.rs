@@ -408,7 +408,7 @@ impl<'a> Problem<'a> {
     /// The model's [w, ẇ] at every sample for `x` (`None` if it diverges).
     pub fn trajectory(&self, x: &Params) -> Option<Vec<[f64; 2 * N]>> {
         let mut out = Vec::with_capacity(self.meas.len());
-        self.integrate(x, |_, w, _| out.push(*w))?;
+        self.simulate(x, |_, w| out.push(*w))?;
         Some(out)
     }
 

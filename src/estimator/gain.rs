@@ -17,8 +17,6 @@ pub struct AdaptationGain {
     plain: bool,
     /// Covariance P of the least-squares or Gauss–Newton law.
     p: Option<[[f64; P]; P]>,
-    /// trace P(0) of the Gauss–Newton law.
-    p0_trace: f64,
     /// Under stabilized forgetting: the information P⁻¹ and the prior's, diag P(0)⁻¹.
     information: Option<Box<([[f64; P]; P], Theta)>>,
     /// Parameters the Gauss–Newton law holds at the prior (θ9 with `prior_sd_g` = 0).
@@ -27,7 +25,8 @@ pub struct AdaptationGain {
     prior: Theta,
     /// Covariance steps whose factorization failed (P then kept as it was).
     failures: u64,
-    /// diag P(0) of the Gauss–Newton law (what a covariance reset restores).
+    /// diag P(0) of the Gauss–Newton law (what a covariance reset restores; its sum bounds
+    /// the older forgetting).
     p0: Theta,
     /// Covariance resets so far.
     resets: u64,
@@ -86,7 +85,6 @@ impl AdaptationGain {
             for k in 0..P {
                 p[k][k] = sd[k] * sd[k];
             }
-            g.p0_trace = (0..P).map(|k| p[k][k]).sum();
             g.p0 = core::array::from_fn(|k| p[k][k]);
             g.prior = *theta0;
             g.held = g.law.held();
@@ -120,7 +118,6 @@ impl AdaptationGain {
             plain: law.is_plain(),
             law,
             p,
-            p0_trace: 0.0,
             information: None,
             held: [false; P],
             prior: [0.0; P],
@@ -292,7 +289,7 @@ impl AdaptationGain {
             return;
         };
         let Some(information) = self.information.as_mut() else {
-            let max_trace = gn.max_trace_factor * self.p0_trace;
+            let max_trace = gn.max_trace_factor * self.p0.iter().sum::<f64>();
             if !covariance_step(p, mm, h, max_trace, gn.forgetting) {
                 self.failures += 1;
             }

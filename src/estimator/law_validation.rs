@@ -170,17 +170,22 @@ impl GaussNewton {
     }
 }
 
+/// A windowed mean's window (s) at `path`.window: in (0, horizon], at least 1 ms allowed.
+fn check_window(path: &str, window: f64, horizon: f64) -> Result<(), ConfigError> {
+    check_range(
+        &format!("{path}.window"),
+        window,
+        0.0,
+        horizon.max(1e-3),
+        true,
+    )
+}
+
 impl ResidualGate {
     /// κ in [1, 10⁶], the window in (0, horizon] (at least 1 ms).
     fn validate(&self, path: &str, horizon: f64) -> Result<(), ConfigError> {
         check_range(&format!("{path}.ratio"), self.ratio, 1.0, 1e6, false)?;
-        check_range(
-            &format!("{path}.window"),
-            self.window,
-            0.0,
-            horizon.max(1e-3),
-            true,
-        )
+        check_window(path, self.window, horizon)
     }
 }
 
@@ -188,13 +193,7 @@ impl CovarianceReset {
     /// κ in (1, 10⁶], the window in (0, horizon] (at least 1 ms), the hold in [0, 10⁶] s.
     fn validate(&self, path: &str, horizon: f64) -> Result<(), ConfigError> {
         check_range(&format!("{path}.ratio"), self.ratio, 1.0, 1e6, true)?;
-        check_range(
-            &format!("{path}.window"),
-            self.window,
-            0.0,
-            horizon.max(1e-3),
-            true,
-        )?;
+        check_window(path, self.window, horizon)?;
         check_range(&format!("{path}.hold"), self.hold, 0.0, 1e6, false)
     }
 }

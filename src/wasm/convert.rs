@@ -48,6 +48,32 @@ pub(super) fn scenario_from_js(value: JsValue) -> Result<Scenario, ConfigError> 
     Scenario::from_json(&String::from(text))
 }
 
+/// One case's estimate of a report given back by JS (`report().cases[i]`): only these fields
+/// are read.
+#[derive(serde::Deserialize)]
+pub(super) struct EstimateIn {
+    pub case: u8,
+    pub theta_hat: [f64; crate::model::quadcopter::P],
+    #[serde(default)]
+    pub diverged: bool,
+}
+
+/// The cases of a report given back by JS; a JS `Error` with `field` "report" if it has none.
+pub(super) fn estimates_from_js(report: JsValue) -> Result<Vec<EstimateIn>, JsValue> {
+    #[derive(serde::Deserialize)]
+    struct ReportIn {
+        cases: Vec<EstimateIn>,
+    }
+    let r: ReportIn = serde_wasm_bindgen::from_value(report).map_err(|e| {
+        js_error(
+            &format!("the report must have cases with case and theta_hat: {e}"),
+            "report",
+            "wrong_type",
+        )
+    })?;
+    Ok(r.cases)
+}
+
 pub(super) fn slice_from(v: &[f64], from: usize) -> Float64Array {
     Float64Array::from(&v[from.min(v.len())..])
 }

@@ -2,7 +2,6 @@
 //! estimates.
 
 use super::convert::*;
-use crate::model::quadcopter::P;
 use crate::scenario::Scenario;
 use wasm_bindgen::prelude::*;
 
@@ -15,17 +14,6 @@ pub struct CramerRao {
     scenario: Scenario,
     run: crate::analysis::crlb::FisherRun,
     crlb: Option<crate::analysis::crlb::CramerRaoBound>,
-}
-
-#[derive(serde::Deserialize)]
-struct EstimateIn {
-    case: u8,
-    theta_hat: [f64; P],
-}
-
-#[derive(serde::Deserialize)]
-struct ReportIn {
-    cases: Vec<EstimateIn>,
 }
 
 #[wasm_bindgen]
@@ -81,16 +69,9 @@ impl CramerRao {
                 "invalid_value",
             ));
         };
-        let r: ReportIn = serde_wasm_bindgen::from_value(report).map_err(|e| {
-            js_error(
-                &format!("the report must have cases with case and theta_hat: {e}"),
-                "report",
-                "wrong_type",
-            )
-        })?;
+        let cases = estimates_from_js(report)?;
         let theta = self.scenario.theta_true();
-        let cols: Vec<_> = r
-            .cases
+        let cols: Vec<_> = cases
             .iter()
             .map(|c| {
                 let held = self.scenario.cases.held(c.case);

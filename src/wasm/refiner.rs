@@ -2,10 +2,11 @@
 //! fit) at a time.
 
 use super::convert::*;
-use crate::analysis::refine::{Measurements, Problem, RefineSettings, Refined, refine_cases};
+use crate::analysis::refine::{
+    Measurements, RefineSettings, Refined, problem_groups, refine_group,
+};
 use crate::estimator::CaseConfig;
-use crate::model::quadcopter::{P, Theta};
-use crate::monitor::metrics::theta_error_pct;
+use crate::model::quadcopter::Theta;
 use wasm_bindgen::prelude::*;
 
 /// The batch refine of a run ([`crate::analysis::refine`], as `cloe run --refine`): the drone
@@ -19,21 +20,12 @@ pub struct Refiner {
     meas: Measurements,
     /// (case number, final Θ̂, diverged) of the report's Gauss–Newton cases, in its order.
     cases: Vec<(u8, Theta, bool)>,
+    /// What each `step` refines: the cases of one batch problem (a diverged case alone), in
+    /// the order of their first case.
+    groups: Vec<Vec<usize>>,
+    next: usize,
     out: Vec<Option<Refined>>,
     settings: RefineSettings,
-}
-
-#[derive(serde::Deserialize)]
-struct EstimateIn {
-    case: u8,
-    theta_hat: [f64; P],
-    #[serde(default)]
-    diverged: bool,
-}
-
-#[derive(serde::Deserialize)]
-struct ReportIn {
-    cases: Vec<EstimateIn>,
 }
 
 #[derive(serde::Serialize)]
@@ -42,13 +34,12 @@ struct RefinedOut<'a> {
     refined: &'a Refined,
 }
 
-impl Refiner {
-    fn config(&self, number: u8) -> &dyn CaseConfig {
-        let all = self.meas.scenario().cases.all();
-        all.into_iter()
-            .find(|c| c.info().number == number)
-            .expect("a case of the report, checked in new")
-    }
+/// Case `number`'s settings in `meas`'s scenario (a case of the report, checked in `new`).
+fn config(meas: &Measurements, number: u8) -> &dyn CaseConfig {
+    let all = meas.scenario().cases.all();
+    all.into_iter()
+        .find(|c| c.info().number == number)
+        .expect("a case of the scenario")
 }
 
 #[wasm_bindgen]
@@ -61,17 +52,11 @@ impl Refiner {
     #[wasm_bindgen(constructor)]
     pub fn new(scenario: JsValue, report: JsValue) -> Result<Refiner, JsValue> {
         let scenario = scenario_from_js(scenario).map_err(|e| config_error(&e))?;
-        let r: ReportIn = serde_wasm_bindgen::from_value(report).map_err(|e| {
-            js_error(
-                &format!("the report must have cases with case and theta_hat: {e}"),
-                "report",
-                "wrong_type",
-            )
-        })?;
+        let estimates = estimates_from_js(report)?;
         let meas = Measurements::fly(&scenario).map_err(|e| config_error(&e))?;
         let configs = meas.scenario().cases.all();
         let mut cases = Vec::new();
-        for c in &r.cases {
+        for c in &estimates {
             let Some(cfg) = configs.iter().find(|k| k.info().number == c.case) else {
                 return Err(js_error(
                     &format!("case {} is not a case of the scenario", c.case),
@@ -83,12 +68,24 @@ impl Refiner {
                 cases.push((c.case, c.theta_hat, c.diverged));
             }
         }
+        let settings = RefineSettings::default();
+        let live: Vec<usize> = (0..cases.len()).filter(|&i| !cases[i].2).collect();
+        let live_configs: Vec<&dyn CaseConfig> =
+            live.iter().map(|&i| config(&meas, cases[i].0)).collect();
+        let mut groups: Vec<Vec<usize>> = problem_groups(&meas, &live_configs, &settings)
+            .into_iter()
+            .map(|g| g.into_iter().map(|k| live[k]).collect())
+            .collect();
+        groups.extend((0..cases.len()).filter(|&i| cases[i].2).map(|i| vec![i]));
+        groups.sort_by_key(|g| g[0]);
         let out = vec![None; cases.len()];
         Ok(Self {
             meas,
             cases,
+            groups,
+            next: 0,
             out,
-            settings: RefineSettings::default(),
+            settings,
         })
     }
 
@@ -102,36 +99,23 @@ impl Refiner {
     /// problem (one shared fit); a diverged case gets a note instead. True once every case is
     /// refined.
     pub fn step(&mut self) -> bool {
-        let Some(i) = self.out.iter().position(|r| r.is_none()) else {
+        let Some(group) = self.groups.get(self.next) else {
             return true;
         };
-        let (number, theta_hat, diverged) = self.cases[i];
-        let truth = self.meas.scenario().theta_true();
-        if diverged {
-            let mut r = Refined::not_started(&theta_hat, &truth, "the case diverged".into());
-            r.theta_err_pct = theta_error_pct(&truth, &r.theta_hat);
-            self.out[i] = Some(r);
-            return self.done();
-        }
-        let (skip, window) = (self.settings.skip, self.settings.initial_state_window);
-        let first = Problem::new(&self.meas, self.config(number), skip, window).ok();
-        let group: Vec<usize> = (i..self.cases.len())
-            .filter(|&j| j == i || (self.out[j].is_none() && !self.cases[j].2))
-            .filter(|&j| {
-                j == i
-                    || first.as_ref().is_some_and(|pb| {
-                        Problem::new(&self.meas, self.config(self.cases[j].0), skip, window)
-                            .is_ok_and(|other| other.same_as(pb))
-                    })
-            })
-            .collect();
-        let cases: Vec<(&dyn CaseConfig, Theta)> = group
-            .iter()
-            .map(|&j| (self.config(self.cases[j].0), self.cases[j].1))
-            .collect();
-        let fits = refine_cases(&self.meas, &cases, &self.settings);
-        for (&j, r) in group.iter().zip(fits) {
-            self.out[j] = Some(r);
+        self.next += 1;
+        let first = self.cases[group[0]];
+        let r = if first.2 {
+            let truth = self.meas.scenario().theta_true();
+            Refined::not_started(&first.1, &truth, "the case diverged".into())
+        } else {
+            let members: Vec<(&dyn CaseConfig, Theta)> = group
+                .iter()
+                .map(|&j| (config(&self.meas, self.cases[j].0), self.cases[j].1))
+                .collect();
+            refine_group(&self.meas, &members, &self.settings)
+        };
+        for &j in group {
+            self.out[j] = Some(r.clone());
         }
         self.done()
     }
