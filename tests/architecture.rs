@@ -47,7 +47,7 @@ const MODULES: &[(&str, &[&[&str]])] = &[
     (
         "estimator",
         &[
-            &["decay", "gauss_newton"],
+            &["decay", "gauss_newton", "stability"],
             &["update_law"],
             &["gain", "law_validation"],
             &["contract"],

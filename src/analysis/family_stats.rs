@@ -109,6 +109,9 @@ pub struct CaseFamily {
     /// Runs whose Gauss–Newton law reset its covariance (`covariance_reset`), with how many
     /// times: ((drone, seed), resets).
     pub covariance_reset: Vec<((usize, u64), u64)>,
+    /// Runs in which the law's stability projection acted (`stability_projection`), with on
+    /// how many steps: ((drone, seed), steps).
+    pub stability_projected: Vec<((usize, u64), u64)>,
     /// RMS(w − q_true)/RMS(y − q_true) per coordinate (< 1: the inferred trajectory is closer
     /// to the truth than the sensors), over the runs where the coordinate is noisy.
     pub noise_attenuation: Vec<Spread>,
@@ -267,6 +270,11 @@ pub fn case_statistics(results: &[((usize, u64), Report)], crlb: bool) -> Vec<Ca
                     .iter()
                     .filter(|r| r.1.cases[c].covariance_resets > 0)
                     .map(|r| (r.0, r.1.cases[c].covariance_resets))
+                    .collect(),
+                stability_projected: results
+                    .iter()
+                    .filter(|r| r.1.cases[c].stability_projections > 0)
+                    .map(|r| (r.0, r.1.cases[c].stability_projections))
                     .collect(),
                 noise_attenuation: spreads(&ok, |r| r.cases[c].noise_attenuation),
                 noise_attenuation_late: spreads(&ok, |r| r.cases[c].noise_attenuation_late),

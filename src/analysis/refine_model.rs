@@ -336,7 +336,7 @@ impl<'a> Problem<'a> {
         x.iter().all(|v| v.is_finite())
             && (0..3).all(|j| {
                 let lam = attitude_stiffness(x[2 + j], self.gains.kp_att[j], self.gains.kd_att[j]);
-                lam * h <= crate::sim::case_run::RK4_REAL_LIMIT
+                lam * h <= crate::model::integrator::RK4_REAL_LIMIT
             })
     }
 

@@ -83,6 +83,9 @@ pub struct CaseReport {
     /// Covariance resets of its Gauss–Newton law (`covariance_reset`: a persistent output
     /// error taken for a change of the drone; 0 without the option).
     pub covariance_resets: u64,
+    /// Steps at which the law's stability projection clipped θ̂3…θ̂5 (`stability_projection`:
+    /// the model's attitude loop kept stable and within RK4's range; 0 without the option).
+    pub stability_projections: u64,
     /// The posterior (van Trees) bound of a case with a prior, when the bound is computed:
     /// σ_k of (F + P(0)⁻¹)⁻¹ (1 σ, % as Table II), F the run's information for the case's
     /// sensors and P(0) = diag(`prior_sd`²); finite wherever the prior is, so it also bounds
@@ -152,6 +155,7 @@ impl CaseReport {
             prior_sd: None,
             factorization_failures: 0,
             covariance_resets: 0,
+            stability_projections: 0,
             posterior_pct: None,
             efficiency_posterior: None,
             alarm: None,
@@ -235,6 +239,7 @@ impl Report {
                     let gain = c.estimator.update_law().map(|(g, _)| g);
                     r.factorization_failures = gain.map_or(0, |g| g.factorization_failures());
                     r.covariance_resets = gain.map_or(0, |g| g.covariance_resets());
+                    r.stability_projections = gain.map_or(0, |g| g.stability_projections());
                     r.alarm = alarms(i);
                     r.forecast = c.forecaster.as_ref().map(|f| f.report());
                     r.diagnostics = diagnostics(sim, i);

@@ -151,9 +151,11 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> FilterEstimator<F, K, D> 
     ) -> Self {
         let mut y = [0.0; D];
         y[TH..TH + P].copy_from_slice(&theta0);
+        let mut gain = AdaptationGain::with_prior(gamma, law, &theta0);
+        gain.limit_stiffness(&gains, h);
         Self {
             gains,
-            gain: AdaptationGain::with_prior(gamma, law, &theta0),
+            gain,
             decay: Decay::new(filter.decay_rates(), h),
             filter,
             start: *start,

@@ -2,7 +2,9 @@
 //! diagonal Γ of the paper's law (eq. 5, 22, 28) with its schedule and normalization, or the
 //! covariance P of a least-squares or Gauss–Newton law with its covariance step.
 
+use super::stability::StabilityProjection;
 use super::update_law::UpdateLaw;
+use crate::model::controller::Gains;
 use crate::model::quadcopter::{N, NNZ, P, Theta, UpdateRegressor};
 
 /// The adaptation gain of an update law, the Γ of Θ̂̇ = Γ·(gradient) (eq. 5, 22, 28): the
@@ -30,6 +32,8 @@ pub struct AdaptationGain {
     p0: Theta,
     /// Covariance resets so far.
     resets: u64,
+    /// The stability projection, once its limits are set ([`AdaptationGain::limit_stiffness`]).
+    stability: Option<StabilityProjection>,
 }
 
 /// One covariance step of the least-squares and Gauss–Newton laws: P⁻¹ += h·MMᵀ by the
@@ -124,6 +128,7 @@ impl AdaptationGain {
             failures: 0,
             p0: [0.0; P],
             resets: 0,
+            stability: None,
         }
     }
 
@@ -267,10 +272,35 @@ impl AdaptationGain {
         covariance_step(p, &mm, h, ls.max_trace, ls.forgetting);
     }
 
-    /// Projects `theta` onto the law's box, if any.
+    /// Sets the stability projection's limits for steps of `h` seconds under the controller
+    /// `gains` (a no-op unless the law's `stability_projection` is on; see
+    /// [`StabilityProjection`]).
+    pub fn limit_stiffness(&mut self, gains: &Gains, h: f64) {
+        if self.law.stability_projection {
+            self.stability = Some(StabilityProjection::new(gains, h));
+        }
+    }
+
+    /// The stability projection's upper ends of θ̂3…θ̂5 (∞ without it).
+    pub fn inertia_max(&self) -> [f64; 3] {
+        self.stability
+            .as_ref()
+            .map_or([f64::INFINITY; 3], |s| s.inertia_max())
+    }
+
+    /// The steps so far at which the stability projection clipped θ̂ (`stability_projections`
+    /// in the report; 0 without it).
+    pub fn stability_projections(&self) -> u64 {
+        self.stability.as_ref().map_or(0, |s| s.steps())
+    }
+
+    /// Projects `theta` onto the law's box, if any, then through the stability projection.
     #[inline]
-    pub fn project(&self, theta: &mut [f64]) {
+    pub fn project(&mut self, theta: &mut [f64]) {
         self.law.project(theta);
+        if let Some(s) = self.stability.as_mut() {
+            s.project(theta);
+        }
     }
 
     /// After a step of `h` seconds, the Gauss–Newton covariance update P⁻¹ += h·MMᵀ with

@@ -15,6 +15,7 @@ pub mod nested;
 pub mod physics;
 pub mod registry;
 pub mod sensitivity;
+pub mod stability;
 pub mod update_law;
 
 pub use contract::*;
@@ -23,6 +24,7 @@ pub use gain::AdaptationGain;
 pub use gauss_newton::{CovarianceReset, GN_FLOOR, GaussNewton, ResidualGate, Sensitivity};
 pub use law_validation::LawTarget;
 pub use registry::{case_info, case_infos};
+pub use stability::StabilityProjection;
 pub use update_law::{Anneal, LeastSquares, ProjectionBox, UpdateLaw};
 
 use serde::{Deserialize, Serialize};

@@ -43,6 +43,18 @@ pub struct UpdateLaw {
     /// After each step Θ̂ is projected (clipped) onto [lower, upper]; with a box, the update
     /// is the projection of the gradient law onto it (for a step small against the box).
     pub projection: Option<ProjectionBox>,
+    /// Stability projection: after each step θ̂3…θ̂5 (1/Ixx, 1/Iyy, 1/Izz) are clipped to
+    /// [0, θ_max,j], θ_max,j the value at which the model's attitude loop on axis j has its
+    /// stiffest pole at h·λ = 2 ([`MAX_DT_TIMES_LAMBDA`](crate::model::integrator::MAX_DT_TIMES_LAMBDA))
+    /// for the run's step h and the controller's gains — the condition the scenario's
+    /// validation puts on the drone itself, so no drone a scenario accepts lies outside it. A
+    /// negative 1/I turns the model's PD loop into positive feedback, and beyond θ_max the
+    /// model leaves the region where RK4 integrates it faithfully (at h·λ = 2.785 it is no
+    /// longer stable and the case stops as diverged). The steps at which the projection acted
+    /// are counted (`stability_projections` in the report).
+    #[serde(default, skip_serializing_if = "is_false")]
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(extend("default" = false)))]
+    pub stability_projection: bool,
     /// Optional annealing of Γ.
     pub anneal: Option<Anneal>,
     /// θ̂_k is frozen (Γ_k = 0) while t < `freeze_until[k]` (s).
@@ -104,6 +116,7 @@ impl UpdateLaw {
     /// True for the paper's law.
     pub fn is_plain(&self) -> bool {
         self.projection.is_none()
+            && !self.stability_projection
             && self.anneal.is_none()
             && self.freeze_until == [0.0; P]
             && self.high_pass_angles.is_none()
@@ -137,4 +150,8 @@ impl UpdateLaw {
             }
         }
     }
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
 }

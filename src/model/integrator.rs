@@ -5,6 +5,12 @@
 //! followed by each estimator's RK4 step evaluated at the plant's four *stage* states; the
 //! closure receives the stage index so that callers can pair the stages. No allocation.
 
+/// RK4's stability limit on the negative real axis (h·λ): beyond it a decaying mode grows.
+pub const RK4_REAL_LIMIT: f64 = 2.785;
+/// The largest h·λ a scenario accepts for the drone's stiffest pole: RK4's stability limit
+/// with a margin, so that the step still resolves the pole.
+pub const MAX_DT_TIMES_LAMBDA: f64 = 2.0;
+
 /// Time offset of each RK4 stage as a fraction of the step.
 pub const STAGE_OFFSET: [f64; 4] = [0.0, 0.5, 0.5, 1.0];
 /// Index of each stage's distinct time (t, t + h/2, t + h) for sharing time-only inputs.

@@ -159,4 +159,12 @@ fn family_notes(s: &mut String, c: &crate::analysis::family::CaseFamily, bound: 
             c.covariance_reset
         );
     }
+    if !c.stability_projected.is_empty() {
+        let _ = writeln!(
+            s,
+            "  stability projection acted in {} runs ((drone, seed), steps): {:?}",
+            c.stability_projected.len(),
+            c.stability_projected
+        );
+    }
 }

@@ -353,7 +353,8 @@ fn excitation(s: &mut String, report: &Report) {
     }
 }
 
-/// One line per stopped case, and one per case whose law reset its covariance.
+/// One line per stopped case, one per case whose law reset its covariance, and one per case
+/// whose stability projection acted.
 fn divergences(s: &mut String, report: &Report) {
     for c in &report.cases {
         if let Some(d) = &c.divergence {
@@ -371,6 +372,15 @@ fn divergences(s: &mut String, report: &Report) {
                  of the drone)",
                 c.case,
                 if n == 1 { "" } else { "s" }
+            );
+        }
+        if c.stability_projections > 0 {
+            let _ = writeln!(
+                s,
+                "Case {}: the stability projection held θ̂3…θ̂5 at its limits on {} steps (the \
+                 model's attitude loop kept within RK4's range; θ̂ there is the limit, not an \
+                 estimate)",
+                c.case, c.stability_projections
             );
         }
     }

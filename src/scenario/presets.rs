@@ -161,6 +161,7 @@ impl Scenario {
             normalize: None,
             least_squares: None,
             gauss_newton: None,
+            stability_projection: false,
         };
         s.cases.nested.lambda = [5.0, 5.0, 5.0, 20.0, 20.0, 20.0];
         s.cases.nested.gamma = [20.0, 20.0, 4e4, 4e4, 4e4, 200.0, 200.0, 200.0, 2000.0];
@@ -175,6 +176,7 @@ impl Scenario {
             normalize: None,
             least_squares: None,
             gauss_newton: None,
+            stability_projection: false,
         };
         s
     }
@@ -237,8 +239,16 @@ impl Scenario {
     ///   θ3, θ4 of 0.5–1.6 σ of the bound; untempered their θ3, θ4 stay near the prior
     ///   (5.5–9 σ), and tempered without the pull and the gate 16 and 23 of the 60 runs of
     ///   seed 2 diverge.
-    /// - **No projection**: a box around the prior makes the family's results worse (measured
-    ///   with g estimated: 14 divergences of 60 instead of 12).
+    /// - **No box projection**: a box around the prior makes the family's results worse
+    ///   (measured with g estimated: 14 divergences of 60 instead of 12).
+    /// - **The stability projection** in every case (`stability_projection`, no setting: θ̂3…θ̂5
+    ///   held where the model's attitude loop meets the step-size condition the validation puts
+    ///   on the drone). It acts only where a 1/I the flight does not determine wanders toward
+    ///   RK4's limit; every run where it does not act is bit for bit the law without it. It
+    ///   was added for a divergence seen on the evaluation family (seed 1, drone 7, Case 3:
+    ///   θ̂3 wandered from 200 to 566, the truth 212, no bound for Case 3, until the model's
+    ///   pole left RK4's range at 39.2 s); over family seeds 1, 4 and 5 (180 runs) it acted in
+    ///   14 runs of Cases 2/3 and none of Case 1 (CHANGELOG).
     pub fn robust() -> Self {
         use super::config::InitialEstimate;
         use super::plant::PlantSpec;
@@ -272,6 +282,7 @@ impl Scenario {
         s.cases.kalman_position.prior_sd_g = Some(PRIOR_SD_G);
         let law = UpdateLaw {
             gauss_newton: Some(gn),
+            stability_projection: true,
             ..UpdateLaw::default()
         };
         s.cases.admittance.law = law.clone();

@@ -16,8 +16,7 @@ pub const MAX_HORIZON: f64 = 3600.0;
 /// Largest memory the recorded history of one run may take (bytes): every series keeps
 /// `steps / record_every + 2` samples of 8 bytes (see [`Scenario::history_bytes`]).
 pub const MAX_HISTORY_BYTES: u64 = 512 << 20;
-/// RK4 is stable on the negative real axis for h·λ < 2.785; we keep a margin.
-pub const MAX_DT_TIMES_LAMBDA: f64 = 2.0;
+pub use crate::model::integrator::MAX_DT_TIMES_LAMBDA;
 
 impl Scenario {
     /// The stiffest pole the integrator must resolve (rad/s): the drone's attitude loop

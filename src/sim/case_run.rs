@@ -6,6 +6,7 @@ use crate::error::Divergence;
 use crate::estimator::{Estimator, MAX_THEORY};
 use crate::inputs::step::{StepContext, TruthSample};
 use crate::model::controller::Gains;
+use crate::model::integrator::RK4_REAL_LIMIT;
 use crate::model::quadcopter::{N, P, Theta};
 use crate::monitor::alarm::Detector;
 use crate::monitor::metrics::CaseMetrics;
@@ -119,9 +120,6 @@ pub(super) struct Window {
     /// t ≥ horizon/2.
     pub(super) late: bool,
 }
-
-/// RK4's stability limit on the negative real axis (h·λ).
-pub(crate) const RK4_REAL_LIMIT: f64 = 2.785;
 
 /// An estimate θ̂3…θ̂5 so large that the model's attitude pole θ̂·k_d leaves RK4's stability
 /// region would blow up within a few steps: stop the case now with the reason.

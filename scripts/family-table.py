@@ -1,0 +1,89 @@
+#!/usr/bin/env python3
+"""Prints the book's family tables from `cloe family --crlb --json` output.
+
+Usage: cloe family --preset robust --drones 20 --seed 1 --seeds 3 --crlb --json > F.json
+       python3 scripts/family-table.py F.json [--refined]
+
+One row per CLOE case: the diverged runs, then per parameter median / worst |θ̃| % (θ8 in
+absolute units ×100, its truth being near 0) and, in brackets, the median, mean and worst
+|θ̃|/σ with σ the run's Cramér–Rao bound for the case's sensors; then the number of runs whose
+every bound is below 5 % (θ8: below 0.05 absolute). Under the table: the largest roll/pitch,
+the diverged drones, the runs the diagnostics flag, the runs where the stability projection
+acted, and the worst second-half noise attenuation per case. With --refined, the refined
+estimates' statistics (`refined` per case) instead of the recursive pass's.
+"""
+import json
+import sys
+
+
+def theta8(drone):
+    return (drone["ixx"] - drone["iyy"]) / drone["izz"]
+
+
+def fmt_pct(v):
+    if v >= 10:
+        return f"{v:.0f}"
+    if v >= 1:
+        return f"{v:.2f}"
+    return f"{v:.2g}" if v < 0.01 else f"{v:.3f}".rstrip("0").rstrip(".")
+
+
+def main():
+    args = [a for a in sys.argv[1:] if not a.startswith("--")]
+    refined = "--refined" in sys.argv
+    d = json.load(open(args[0]))
+    members = {m["index"]: m for m in d["members"]}
+    runs = d["runs"]
+    print("| | diverged runs | " + " | ".join(
+        "θ8 (100 × abs.)" if k == 7 else f"θ{k + 1}" for k in range(9)) + " | every bound < 5 % |")
+    print("|---" * 12 + "|")
+    notes = []
+    for ci, c in enumerate(d["cases"][:3]):
+        stats = c["refined"] if refined else c
+        div = [(r["member"], r["seed"]) for r in runs if r["cases"][ci]["diverged"]]
+        cells = []
+        for k in range(9):
+            errs = []
+            for r in runs:
+                rc = r["cases"][ci]
+                if rc["diverged"]:
+                    continue
+                rec = rc.get("refined", rc) if refined else rc
+                e = rec["theta_err_pct"][k]
+                if k == 7:
+                    e = e * abs(theta8(members[r["member"]]["drone"]))
+                errs.append(e)
+            errs.sort()
+            n = len(errs)
+            med = errs[n // 2] if n % 2 else 0.5 * (errs[n // 2 - 1] + errs[n // 2])
+            eff = stats["efficiency"][k]
+            sig = "no bound" if eff is None else (
+                f"{eff['median']:.2f} σ; {eff['mean']:.2f}; {eff['worst']:.2f} σ")
+            cells.append(f"{fmt_pct(med)} / {fmt_pct(errs[-1])} ({sig})")
+        bounded = total = 0
+        for r in runs:
+            rc = r["cases"][ci]
+            b = rc.get("crlb_pct")
+            if b is None:
+                continue
+            total += 1
+            t8 = abs(theta8(members[r["member"]]["drone"]))
+            bounded += all(
+                v is not None and (v * t8 / 100 < 0.05 if k == 7 else v < 5)
+                for k, v in enumerate(b))
+        dv = f"**{len(div)}**" + (": " + ", ".join(f"({m}, {s})" for m, s in div) if div else "")
+        print(f"| Case {c['case']} | {dv} | " + " | ".join(cells) + f" | {bounded} / {total} |")
+        late = c["noise_attenuation_late"]
+        worst = max((s["worst"], i) for i, s in enumerate(late) if s is not None)
+        notes.append(
+            f"Case {c['case']}: flagged {len(c['flagged'])} / {len(runs)}; stability projection "
+            f"acted in {len(c.get('stability_projected', []))} runs; worst second-half "
+            f"attenuation {worst[0]:.3g} (coordinate {'x y z φ θ ψ'.split()[worst[1]]})")
+    print()
+    print(f"largest roll/pitch {d['peak_roll_pitch_deg']:.1f}°; drones diverged: {d['drone_diverged']}")
+    for n in notes:
+        print(n)
+
+
+if __name__ == "__main__":
+    main()
