@@ -13,6 +13,7 @@ use cloe_drone::{Report, Scenario, Simulation};
 fn printed_base() -> Scenario {
     let mut base = Scenario::preset("robust").unwrap();
     base.use_paper_thrust();
+    base.use_paper_attitude();
     base.horizon = 4.0;
     base
 }

@@ -104,26 +104,45 @@ fn each_case_integrates_the_sensitivity_of_its_own_model() {
 /// The `robust` preset (the paper's drone, a prior off by 20–40 % per physical quantity, the
 /// paper's noise, seed 1) with its Gauss–Newton law (stabilized forgetting 0.03 1/s with the
 /// prior's pull, the residual gate, tempered over 60 s) in Cases 2 and 3, which see
-/// positions and angles only: 1/m, A/m and g within 1 % (the robust-identification targets
-/// for these cases; measured 0.0002 % and 0.015–0.018 %, g held); θ6, θ7, which this flight
-/// leaves unexcited (ψ̇ ≈ 0; the bound calls them not identifiable), move by less than 10⁻³
-/// of their prior σ (measured 3·10⁻⁴: with the sampled noise's data weight from 60 s on,
-/// 1000× the untempered one, the tiny information they do get moves them; untempered they
-/// moved below 10⁻⁵ of their value).
+/// positions and angles only: on its flight, which turns the drone in yaw, all nine within
+/// 5 % (θ8, whose truth is 0, within 0.05; measured: θ1, θ2, θ9 ≤ 0.03 %, θ3…θ7 ≤ 2.2 %, θ8
+/// 0.016). On the paper's attitude flight (ψ^d = 0, [`Scenario::use_paper_attitude`]) 1/m,
+/// A/m and g within 1 % (measured 0.0002 % and 0.015–0.018 %), while θ6, θ7, which that
+/// flight leaves unexcited (ψ̇ ≈ 0; the bound calls them not identifiable), move by less than
+/// 10⁻³ of their prior σ (measured 3·10⁻⁴: with the sampled noise's data weight from 60 s on,
+/// 1000× the untempered one, the tiny information they do get moves them).
 #[test]
 fn gauss_newton_identifies_from_positions_and_angles_alone() {
-    let mut s = Scenario::preset("robust").unwrap();
-    s.cases.physics.enabled = false;
-    s.cases.admittance.enabled = true;
-    s.cases.nested.enabled = true;
-    assert!(s.cases.admittance.law.gauss_newton.is_some());
-    assert!(s.cases.nested.law.gauss_newton.is_some());
-    let gn_sd = s.cases.admittance.law.gauss_newton.unwrap().prior_sd;
-    let theta = s.theta_true();
-    let theta0 = s.theta0();
-    let mut sim = Simulation::new(s).unwrap();
-    sim.run_to_end();
-    let r = Report::of(&sim);
+    let run = |paper_attitude: bool| {
+        let mut s = Scenario::preset("robust").unwrap();
+        if paper_attitude {
+            s.use_paper_attitude();
+        }
+        s.cases.physics.enabled = false;
+        assert!(s.cases.admittance.law.gauss_newton.is_some());
+        assert!(s.cases.nested.law.gauss_newton.is_some());
+        let gn_sd = s.cases.admittance.law.gauss_newton.unwrap().prior_sd;
+        let (theta, theta0) = (s.theta_true(), s.theta0());
+        let mut sim = Simulation::new(s).unwrap();
+        sim.run_to_end();
+        let prior_sd: Theta = theta0.map(|v| gn_sd * v.abs().max(GN_FLOOR));
+        (Report::of(&sim), theta, theta0, prior_sd)
+    };
+    let (r, theta, _, _) = run(false);
+    assert_eq!(r.cases.len(), 2);
+    for c in &r.cases {
+        assert!(!c.diverged, "Case {} diverged", c.case);
+        for k in 0..P {
+            let err = (c.theta_hat[k] - theta[k]).abs();
+            let (got, limit) = if k == 7 {
+                (err, 0.05)
+            } else {
+                (err / theta[k].abs(), 0.05)
+            };
+            assert!(got < limit, "Case {}: θ{} off by {got:.4}", c.case, k + 1);
+        }
+    }
+    let (r, theta, theta0, prior_sd) = run(true);
     for c in &r.cases {
         assert!(!c.diverged, "Case {} diverged", c.case);
         let th = c.theta_hat;
@@ -138,7 +157,6 @@ fn gauss_newton_identifies_from_positions_and_angles_alone() {
             );
         }
         // θ6, θ7 multiply θ̇ψ̇ and φ̇ψ̇, ψ̇ ≈ 0 here (θ5 is excited a little, through θ8φ̇θ̇).
-        let prior_sd: Theta = theta0.map(|v| gn_sd * v.abs().max(GN_FLOOR));
         for k in 5..7 {
             let moved = (th[k] - theta0[k]).abs() / prior_sd[k];
             assert!(
@@ -390,6 +408,7 @@ fn tempered_gauss_newton_reaches_the_cramer_rao_bound_on_the_robust_flight() {
     // The paper's thrust: on the preset's own (3.5 N of thrust excitation instead of 6 N)
     // tempering alone leaves Case 1's θ2 at 5.5 σ, and the preset adds forgetting.
     s.use_paper_thrust();
+    s.use_paper_attitude();
     for law in s.cases.cloe_laws_mut() {
         let gn = law.gauss_newton.as_mut().unwrap();
         gn.tempering = 60.0;

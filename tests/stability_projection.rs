@@ -7,13 +7,16 @@ use cloe_drone::analysis::family;
 use cloe_drone::model::integrator::MAX_DT_TIMES_LAMBDA;
 use cloe_drone::{Report, Scenario, Simulation};
 
-/// `robust` on drone 7 of family seed 1 with noise seed 1, Case 3 alone, for 45 s: the
-/// drone's θ3 has no bound from positions and angles on this flight, and Case 3's θ̂3 wanders
-/// until the model's attitude pole leaves RK4's range at about 39 s.
+/// `robust`'s laws on the paper's attitude flight (ψ^d = 0, the printed attitude law), on
+/// drone 7 of family seed 1 with noise seed 1, Case 3 alone, for 45 s: the drone's θ3 has no
+/// bound from positions and angles on this flight, and Case 3's θ̂3 wanders until the model's
+/// attitude pole leaves RK4's range at about 39 s.
 fn wandering_case3(projection: bool) -> Scenario {
     let members = family::draw(8, 1);
     let m = &members[7];
-    let mut s = family::adapt(&Scenario::preset("robust").unwrap(), m).only_case(3);
+    let mut base = Scenario::preset("robust").unwrap();
+    base.use_paper_attitude();
+    let mut s = family::adapt(&base, m).only_case(3);
     s.seed = m.noise_seed(1);
     s.horizon = 45.0;
     s.cases.nested.law.stability_projection = projection;

@@ -29,7 +29,7 @@ export function presetSentence(id) {
   if (id === 'compare-robust') return 'Compare: the robust preset (the three cases with the Gauss–Newton law, a prior instead of the answer) beside the two Kalman filters (Cases 4 and 5).';
   if (id === 'payload') return 'Payload: all three (Gauss–Newton) — the drone drops 30 % of its mass (and inertia) at t = 60 s; the estimators are not told. The θ̂ plots draw the changing truth; compare the robust law with the paper\u2019s (scenario JSON “law”).';
   if (id === 'intent') return 'Intent change: all three — at t = 60 s the drone leaves the circle for a hover while the models keep the circle; the cases\u2019 output errors grow; the intent-change alarm that detects it is listed in the alarm table under the tables.';
-  if (id === 'robust') return 'Robust: all three (Gauss–Newton) — identifying a drone from a prior guess, no gain to tune: replace the drone and the prior (“Your drone” in the controls), keep the rest.';
+  if (id === 'robust') return 'Robust: all three (Gauss–Newton) — identifying all nine parameters of a drone from a prior guess (the flight turns in yaw), no gain to tune: replace the drone and the prior (“Your drone” in the controls), keep the rest.';
   return null;
 }
 

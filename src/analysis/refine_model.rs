@@ -24,7 +24,7 @@ use crate::estimator::sensitivity::Weights;
 use crate::model::ad::closed_loop_tangents;
 use crate::model::controller::{Exogenous, Gains};
 use crate::model::integrator::{STAGE_TIME, rk4_step};
-use crate::model::quadcopter::{N, P, Theta, attitude_stiffness};
+use crate::model::quadcopter::{N, P, Theta};
 use crate::scenario::Scenario;
 use crate::sim::drone::{Drone, DroneStep, ExoClock};
 
@@ -287,7 +287,8 @@ impl<'a> Problem<'a> {
     /// `cost_data` of [`Problem::pass`] plus [`Problem::prior_cost`]; `None` if the model
     /// diverges.
     pub fn cost(&self, x: &Params) -> Option<f64> {
-        let mut cost = self.prior_cost(x);
+        // Summed as the pass sums: the data term first, the prior's added last.
+        let mut cost = 0.0;
         self.simulate(x, |k, z| {
             if k < self.from {
                 return;
@@ -298,7 +299,7 @@ impl<'a> Problem<'a> {
                 cost += e * e;
             }
         })?;
-        Some(cost)
+        Some(cost + self.prior_cost(x))
     }
 
     /// RMS(w − q_true) per coordinate of the model's trajectory at `x` over the samples from
@@ -335,7 +336,7 @@ impl<'a> Problem<'a> {
         let h = self.meas.scenario.dt;
         x.iter().all(|v| v.is_finite())
             && (0..3).all(|j| {
-                let lam = attitude_stiffness(x[2 + j], self.gains.kp_att[j], self.gains.kd_att[j]);
+                let lam = self.gains.attitude_pole(x[2 + j], j);
                 lam * h <= crate::model::integrator::RK4_REAL_LIMIT
             })
     }

@@ -183,14 +183,16 @@ impl Scenario {
 
     /// The `robust` preset: identifying a drone from a prior, with settings a user keeps for a
     /// new drone, replacing only `plant` and `initial_estimate`. The drone is the paper's, the
-    /// prior a guess off by 20–40 % on each quantity, the flight the paper's adapted to the prior
-    /// (`prior_adapted`), and the three CLOE cases run the Gauss–Newton law with the exact
+    /// prior a guess off by 20–40 % on each quantity, the flight the paper's positions with a
+    /// yaw flight that excites all nine parameters ([`Scenario::use_robust_attitude`]), adapted
+    /// to the prior (`prior_adapted`), and the three CLOE cases run the Gauss–Newton law with the exact
     /// sensitivity and `prior_sd` 0.5 (the prior's stated 1-σ, a factor of about 1.6;
     /// untempered, the data weigh it as if it were 1.6 %, see [`crate::estimator::GaussNewton`]).
     ///
     /// On drones nobody tuned it for (`cloe family --preset robust --drones 20 --seed 1 --seeds 3
-    /// --crlb`, 60 runs): 0 / 0 / 0 divergences (Cases 1 / 2 / 3), roll and pitch ≤ 14.3°
-    /// (the book's results chapter). Each choice below was made on the tuning family (the same
+    /// --crlb`, 60 runs): 0 / 0 / 0 divergences (Cases 1 / 2 / 3), Case 1's nine parameters
+    /// each bounded below 5 % in every run, roll and pitch ≤ 17.0° (the book's results
+    /// chapter, also seeds 4, 5, 6). Each choice below was made on the tuning family (the same
     /// command with `--seed 2`, and `--config` of `cloe defaults --preset robust` with the
     /// alternative for the alternatives), which the figures are from; all but the g prior
     /// were measured on an independent-inertia family (inertias drawn independently of the
@@ -239,6 +241,12 @@ impl Scenario {
     ///   θ3, θ4 of 0.5–1.6 σ of the bound; untempered their θ3, θ4 stay near the prior
     ///   (5.5–9 σ), and tempered without the pull and the gate 16 and 23 of the 60 runs of
     ///   seed 2 diverge.
+    /// - **A flight that excites yaw and the couplings** ([`Scenario::use_robust_attitude`]),
+    ///   chosen on the tuning families (seeds 2 and 3) among the variants the book lists: with
+    ///   ψ ≡ 0 θ5…θ8 have no effect and no bound; with the printed attitude law a light
+    ///   drone's loop rejects the torque excitation (and dt shrinks), so the law is scaled by
+    ///   the prior's inertias; the roll and pitch torques at 13 instead of 4 give Cases 2/3
+    ///   bounds below 5 % on 9 of 10 tuning drones (1–2 at 4), at 17 Case 3 diverged once.
     /// - **No box projection**: a box around the prior makes the family's results worse
     ///   (measured with g estimated: 14 divergences of 60 instead of 12).
     /// - **The stability projection** in every case (`stability_projection`, no setting: θ̂3…θ̂5
@@ -271,6 +279,7 @@ impl Scenario {
         for (sine, cut) in s.excitation.force.iter_mut().zip(ROBUST_THRUST_CUT) {
             sine.amplitude *= cut;
         }
+        s.use_robust_attitude();
         let mut gn = GaussNewton::new(0.5, Sensitivity::Exact);
         gn.stabilized_forgetting = ROBUST_STABILIZED_FORGETTING;
         gn.prior_sd_g = Some(PRIOR_SD_G);
@@ -289,6 +298,52 @@ impl Scenario {
         s.cases.nested.law = law.clone();
         s.cases.physics.law = law;
         s
+    }
+
+    /// The `robust` preset's attitude flight, which excites yaw and the couplings: ψ^d =
+    /// 0.5(1 − cos(2πt/10)) rad (the `nine` preset's yaw sine, started at rest), τψ the `nine`
+    /// preset's four sines (its first at phase 0), the low-frequency roll and pitch torque sines
+    /// at [`ROBUST_TORQUE`] instead of 4 (τθ's at phase 0), and the attitude law scaled by the
+    /// inertias (`controller.inertia`, the prior's under `prior_adapted`) with k_p, k_d Table I's
+    /// per unit of the paper drone's inertia, so that on the paper's drone the loop is Table I's
+    /// and on every drone it is the paper drone's up to the prior's error.
+    pub fn use_robust_attitude(&mut self) {
+        use crate::inputs::excitation::Sine;
+        let paper = super::prior::paper_drone();
+        let inertia = [paper.ixx, paper.iyy, paper.izz];
+        let printed = crate::model::controller::Gains::default();
+        self.controller.kp_att = core::array::from_fn(|j| printed.kp_att[j] / inertia[j]);
+        self.controller.kd_att = core::array::from_fn(|j| printed.kd_att[j] / inertia[j]);
+        self.controller.inertia = Some(inertia);
+        self.reference.yaw = YawReference::Sine {
+            amplitude: 0.5,
+            period: 10.0,
+            phase: -core::f64::consts::FRAC_PI_2,
+            offset: 0.5,
+        };
+        self.excitation.tau_phi[0].amplitude = ROBUST_TORQUE;
+        self.excitation.tau_theta[0] = Sine::new(ROBUST_TORQUE, 13.7, 0.0);
+        self.excitation.tau_psi = vec![
+            Sine::new(25.0, 5.3, 0.0),
+            Sine::new(1.0, 53.0, 0.0),
+            Sine::new(1.0, 151.0, 1.5),
+            Sine::new(1.0, 277.0, 0.7),
+        ];
+    }
+
+    /// Makes the scenario's attitude flight the paper's: the printed attitude law (no inertia
+    /// factor, Table I's gains), ψ^d = 0 and the paper's torque excitation (undoing
+    /// [`Scenario::use_robust_attitude`]). The `payload` preset flies it, and so do the tests
+    /// that measure the `robust` laws on the paper's flight.
+    pub fn use_paper_attitude(&mut self) {
+        let paper = Self::paper();
+        self.controller.kp_att = paper.controller.kp_att;
+        self.controller.kd_att = paper.controller.kd_att;
+        self.controller.inertia = paper.controller.inertia;
+        self.reference.yaw = paper.reference.yaw;
+        self.excitation.tau_phi = paper.excitation.tau_phi;
+        self.excitation.tau_theta = paper.excitation.tau_theta;
+        self.excitation.tau_psi = paper.excitation.tau_psi;
     }
 
     /// Makes the scenario's thrust the paper's: the thrust law as printed (no `controller.mass`,
@@ -317,9 +372,12 @@ impl Scenario {
     /// 0.5) without its additions for a drone that does not change; each alternative was
     /// measured with `cloe run --config F` (seed 1) or `cloe sweep --config F --seeds 10`
     /// (seeds 1–10), F being `cloe defaults --preset payload` with `robust`'s setting back
-    /// (README, "`payload` preset"). As it is (`cloe run --preset payload`, seed 1), Case 2
-    /// diverges after the drop.
+    /// (README, "`payload` preset"). As it is (`cloe run --preset payload`, seed 1), no case
+    /// diverges, and Cases 2/3 end with θ1 75 % and 72 % off (Case 2 diverged at 92.5 s
+    /// without `robust`'s stability projection).
     ///
+    /// - **The paper's attitude flight** ([`Scenario::use_paper_attitude`]: the printed
+    ///   attitude law, ψ^d = 0, the paper's torques), on which its figures were measured.
     /// - **The paper's thrust** ([`Scenario::use_paper_thrust`]) and **no stabilized
     ///   forgetting**: with `robust`'s thrust law, thrust excitation and forgetting every case
     ///   diverges after the drop (seed 1).
@@ -337,7 +395,7 @@ impl Scenario {
     ///   while the model's z was still 30 σ off, made Case 1 diverge); measured on seeds 1–10:
     ///   θ1 back within 5 % 4.9–5.1 s after the drop (21.8 s with stabilized forgetting at
     ///   0.3 1/s, the best law without it). Not on Cases 2/3: with the same reset they diverge
-    ///   after it on 5 and 7 of seeds 1–10 — by the reset their models, which run free of the
+    ///   after it on 7 and 5 of seeds 1–10 (with the stability projection) — by the reset their models, which run free of the
     ///   measurements, are 2 m off in z, a residual their laws do not survive.
     /// - **g estimated** (`prior_sd_g` absent, in the Kalman comparators too), so that the
     ///   README's `payload` figures, measured with g estimated, stay this preset's. Holding g
@@ -351,6 +409,7 @@ impl Scenario {
         // The paper's thrust, no stabilized forgetting, untempered, g estimated, no gate: the
         // choices of the doc above, each with its measurement.
         s.use_paper_thrust();
+        s.use_paper_attitude();
         for law in s.cases.cloe_laws_mut() {
             if let Some(gn) = law.gauss_newton.as_mut() {
                 gn.tempering = 0.0;
@@ -409,6 +468,10 @@ impl Scenario {
         s
     }
 }
+
+/// Amplitude of the `robust` flight's low-frequency roll and pitch torque sines (N·m on the
+/// paper's drone, scaled to the prior under `prior_adapted`; the paper's are 4).
+pub const ROBUST_TORQUE: f64 = 13.0;
 
 /// Time of the `intent` preset's reference switch (s).
 pub const INTENT_SWITCH_S: f64 = 60.0;
