@@ -2,15 +2,15 @@
 """Prints the book's family tables from `cloe family --crlb --json` output.
 
 Usage: cloe family --preset robust --drones 20 --seed 1 --seeds 3 --crlb --json > F.json
-       python3 scripts/family-table.py F.json [--refined]
+       python3 scripts/family-table.py F.json
 
 One row per CLOE case: the diverged runs, then per parameter median / worst |θ̃| % (θ8 in
 absolute units ×100, its truth being near 0) and, in brackets, the median, mean and worst
 |θ̃|/σ with σ the run's Cramér–Rao bound for the case's sensors; then the number of runs whose
 every bound is below 5 % (θ8: below 0.05 absolute). Under the table: the largest roll/pitch,
 the diverged drones, the runs the diagnostics flag, the runs where the stability projection
-acted, and the worst second-half noise attenuation per case. With --refined, the refined
-estimates' statistics (`refined` per case) instead of the recursive pass's.
+acted, and the worst second-half noise attenuation per case. These are the recursive pass's
+statistics; with --refine the refined ones are in each case's `refined` object of the JSON.
 """
 import json
 import sys
@@ -29,9 +29,7 @@ def fmt_pct(v):
 
 
 def main():
-    args = [a for a in sys.argv[1:] if not a.startswith("--")]
-    refined = "--refined" in sys.argv
-    d = json.load(open(args[0]))
+    d = json.load(open(sys.argv[1]))
     members = {m["index"]: m for m in d["members"]}
     runs = d["runs"]
     print("| | diverged runs | " + " | ".join(
@@ -39,7 +37,7 @@ def main():
     print("|---" * 12 + "|")
     notes = []
     for ci, c in enumerate(d["cases"][:3]):
-        stats = c["refined"] if refined else c
+        stats = c
         div = [(r["member"], r["seed"]) for r in runs if r["cases"][ci]["diverged"]]
         cells = []
         for k in range(9):
@@ -48,8 +46,7 @@ def main():
                 rc = r["cases"][ci]
                 if rc["diverged"]:
                     continue
-                rec = rc.get("refined", rc) if refined else rc
-                e = rec["theta_err_pct"][k]
+                e = rc["theta_err_pct"][k]
                 if k == 7:
                     e = e * abs(theta8(members[r["member"]]["drone"]))
                 errs.append(e)

@@ -122,3 +122,60 @@ fn without_the_detector_there_are_no_alarms_and_the_switch_alone_changes_only_th
     assert_eq!(rec.history(), fresh.history());
     assert_eq!(Report::of(&rec), Report::of(&fresh));
 }
+
+/// `alarm.hold` (the `intent` preset's): at a case's first alarm its update law stops — Θ̂
+/// is the same at the end of the run as at the alarm, bit for bit — and the report gives the
+/// time; the paper's Case 1, which keeps learning from the model's wrong reference without
+/// it, then no longer diverges (without the hold it diverged at 78.4 s on seed 1). On the
+/// nominal flight (no switch, no alarm) the option changes no bit.
+#[test]
+fn an_alarm_holds_the_estimates_and_keeps_the_intent_preset_from_diverging() {
+    let run = |hold: bool| {
+        let mut s = Scenario::preset("intent").unwrap();
+        s.alarm.hold = hold;
+        let mut sim = Simulation::new(s).unwrap();
+        let mut at_alarm = vec![None; 3];
+        while !sim.done() {
+            sim.step_once();
+            for (i, c) in sim.cases().iter().enumerate() {
+                if c.held_at.is_some() && at_alarm[i].is_none() {
+                    at_alarm[i] = Some(c.estimator.theta_hat());
+                }
+            }
+        }
+        (Report::of(&sim), at_alarm)
+    };
+    let (r, _) = run(false);
+    assert!(r.cases[0].diverged, "Case 1 diverges without the hold");
+    assert!(r.cases.iter().all(|c| c.estimates_held_at.is_none()));
+    let (r, at_alarm) = run(true);
+    let switch = cloe_drone::scenario::presets::INTENT_SWITCH_S;
+    for (c, th) in r.cases.iter().zip(&at_alarm) {
+        assert!(!c.diverged, "Case {} diverged", c.case);
+        let t = c.estimates_held_at.expect("held");
+        assert!(
+            (switch..switch + 1.0).contains(&t),
+            "Case {} held at {t}",
+            c.case
+        );
+        assert_eq!(
+            Some(c.theta_hat),
+            *th,
+            "Case {}: Θ̂ moved after the hold",
+            c.case
+        );
+    }
+    let nominal = |hold: bool| {
+        let mut s = Scenario::preset("intent").unwrap();
+        s.reference.switch = None;
+        s.alarm.hold = hold;
+        let mut sim = Simulation::new(s).unwrap();
+        sim.run_to_end();
+        Report::of(&sim)
+    };
+    let (a, b) = (nominal(true), nominal(false));
+    for (x, y) in a.cases.iter().zip(&b.cases) {
+        assert_eq!(x.estimates_held_at, None);
+        assert_eq!(x.theta_hat, y.theta_hat);
+    }
+}

@@ -86,6 +86,9 @@ pub struct CaseReport {
     /// Steps at which the law's stability projection clipped θ̂3…θ̂5 (`stability_projection`:
     /// the model's attitude loop kept stable and within RK4's range; 0 without the option).
     pub stability_projections: u64,
+    /// When an intent-change alarm held the case's estimates (`alarm.hold`; s), if it did.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub estimates_held_at: Option<f64>,
     /// The posterior (van Trees) bound of a case with a prior, when the bound is computed:
     /// σ_k of (F + P(0)⁻¹)⁻¹ (1 σ, % as Table II), F the run's information for the case's
     /// sensors and P(0) = diag(`prior_sd`²); finite wherever the prior is, so it also bounds
@@ -156,6 +159,7 @@ impl CaseReport {
             factorization_failures: 0,
             covariance_resets: 0,
             stability_projections: 0,
+            estimates_held_at: None,
             posterior_pct: None,
             efficiency_posterior: None,
             alarm: None,
@@ -240,6 +244,7 @@ impl Report {
                     r.factorization_failures = gain.map_or(0, |g| g.factorization_failures());
                     r.covariance_resets = gain.map_or(0, |g| g.covariance_resets());
                     r.stability_projections = gain.map_or(0, |g| g.stability_projections());
+                    r.estimates_held_at = c.held_at;
                     r.alarm = alarms(i);
                     r.forecast = c.forecaster.as_ref().map(|f| f.report());
                     r.diagnostics = diagnostics(sim, i);

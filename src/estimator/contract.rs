@@ -201,6 +201,10 @@ pub trait Estimator: Debug + Send {
     fn theory(&self, truth: &TruthSample, out: &mut [Option<f64>; MAX_THEORY]);
     /// A boxed copy.
     fn clone_box(&self) -> Box<dyn Estimator>;
+    /// Stops the update law for the rest of the run: Θ̂ (and its covariance) held as they
+    /// are, the model still running (`alarm.hold`). A no-op for an estimator without a
+    /// gradient update law (a Kalman filter).
+    fn hold_estimates(&mut self) {}
     /// `Err` with a reason if the state is non-finite or exploding.
     fn check(&self) -> Result<(), String> {
         check_sane(&self.output(), &self.theta_hat(), self.state())

@@ -293,4 +293,7 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> Estimator for FilterEstim
     fn clone_box(&self) -> Box<dyn Estimator> {
         Box::new(self.clone())
     }
+    fn hold_estimates(&mut self) {
+        self.gain.hold();
+    }
 }

@@ -34,6 +34,8 @@ pub struct AdaptationGain {
     resets: u64,
     /// The stability projection, once its limits are set ([`AdaptationGain::limit_stiffness`]).
     stability: Option<StabilityProjection>,
+    /// Set by [`AdaptationGain::hold`]: Θ̂̇ = 0 and the covariance unchanged from then on.
+    holding: bool,
 }
 
 /// One covariance step of the least-squares and Gauss–Newton laws: P⁻¹ += h·MMᵀ by the
@@ -129,6 +131,7 @@ impl AdaptationGain {
             p0: [0.0; P],
             resets: 0,
             stability: None,
+            holding: false,
         }
     }
 
@@ -198,9 +201,24 @@ impl AdaptationGain {
         &self.law
     }
 
-    /// Θ̂̇ = gain · `grad`, where `grad` = Mᵀ(error) of the update law and `m` its regressor.
+    /// Holds the estimates from now on: [`apply`](Self::apply) returns 0 and the covariance
+    /// steps leave P as it is (`alarm.hold`).
+    pub fn hold(&mut self) {
+        self.holding = true;
+    }
+
+    /// Whether the estimates are held ([`hold`](Self::hold)).
+    pub fn is_holding(&self) -> bool {
+        self.holding
+    }
+
+    /// Θ̂̇ = gain · `grad`, where `grad` = Mᵀ(error) of the update law and `m` its regressor;
+    /// 0 once held.
     #[inline]
     pub fn apply(&self, grad: &Theta, m: &UpdateRegressor, t: f64) -> Theta {
+        if self.holding {
+            return [0.0; P];
+        }
         if self.plain {
             return core::array::from_fn(|k| self.gamma[k] * grad[k]);
         }
@@ -259,6 +277,9 @@ impl AdaptationGain {
 
     /// After a step of `h` seconds with regressor `m`: updates the covariance, if any.
     pub fn after_step(&mut self, m: &UpdateRegressor, h: f64) {
+        if self.holding {
+            return;
+        }
         let (Some(p), Some(ls)) = (self.p.as_mut(), self.law.least_squares) else {
             return;
         };
@@ -315,6 +336,9 @@ impl AdaptationGain {
         mm: &nalgebra::SMatrix<f64, P, C>,
         h: f64,
     ) {
+        if self.holding {
+            return;
+        }
         let (Some(p), Some(gn)) = (self.p.as_mut(), self.law.gauss_newton) else {
             return;
         };

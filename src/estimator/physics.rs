@@ -415,4 +415,7 @@ impl<const D: usize> Estimator for Physics<D> {
     fn clone_box(&self) -> Box<dyn Estimator> {
         Box::new(self.clone())
     }
+    fn hold_estimates(&mut self) {
+        self.gain.hold();
+    }
 }

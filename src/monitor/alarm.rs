@@ -43,6 +43,14 @@ pub struct AlarmConfig {
     /// coordinates).
     #[cfg_attr(not(target_arch = "wasm32"), schemars(extend("items" = {"type": "number", "exclusiveMinimum": 0.0, "maximum": 1e3})))]
     pub floor: [f64; N],
+    /// On a case's first alarm, hold its estimates for the rest of the run (default false):
+    /// its update law stops (Θ̂, and a Gauss–Newton or least-squares covariance, stay as
+    /// they are) — the alarm says the drone no longer flies the reference the model assumes,
+    /// so the output error no longer carries information about Θ under the model, and a law
+    /// that keeps learning from it learns the wrong model (the `intent` preset's Case 1 on
+    /// the paper's law diverged 18 s after the switch). The CLOE cases only; the Kalman
+    /// comparators keep filtering. The report gives the time (`estimates_held_at`).
+    pub hold: bool,
 }
 
 impl Default for AlarmConfig {
@@ -54,6 +62,7 @@ impl Default for AlarmConfig {
             threshold: 4.0,
             start: 30.0,
             floor: [1e-3, 1e-3, 1e-3, 1e-4, 1e-4, 1e-4],
+            hold: false,
         }
     }
 }
@@ -97,6 +106,7 @@ pub struct Detector {
     armed: bool,
     below: usize,
     statistic: f64,
+    hold: bool,
 }
 
 impl Detector {
@@ -117,7 +127,13 @@ impl Detector {
             armed: true,
             below: 0,
             statistic: 0.0,
+            hold: c.hold,
         }
+    }
+
+    /// Whether an alarm holds the case's estimates (`alarm.hold`).
+    pub fn holds(&self) -> bool {
+        self.hold
     }
 
     /// The windowed statistic S relative to the baseline, at the last sample.

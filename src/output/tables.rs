@@ -383,6 +383,14 @@ fn divergences(s: &mut String, report: &Report) {
                 c.case, c.stability_projections
             );
         }
+        if let Some(t) = c.estimates_held_at {
+            let _ = writeln!(
+                s,
+                "Case {}: estimates held from t = {t:.3} s (intent-change alarm: the model no \
+                 longer flies the drone's reference)",
+                c.case
+            );
+        }
     }
 }
 

@@ -456,11 +456,14 @@ impl Scenario {
     /// (`python3 scripts/intent-alarm.py 1 20 600`: the preset through `cloe sweep`, and the
     /// same flight without the switch for 600 s) every case detects the switch within 1 s on
     /// every seed (worst delay 0.279 s) with no false alarm in 3.17 h of the nominal flight
-    /// (README, "`intent` preset").
+    /// (README, "`intent` preset"). The alarm holds each case's estimates (`alarm.hold`): the
+    /// model, which keeps the circle, no longer explains the drone, and learning from it made
+    /// Case 1's paper law diverge at 78.4 s (seed 1).
     pub fn intent() -> Self {
         use crate::inputs::reference::{PositionReference, ReferenceSwitch};
         let mut s = Self::paper();
         s.alarm.enabled = true;
+        s.alarm.hold = true;
         s.reference.switch = Some(ReferenceSwitch {
             at: INTENT_SWITCH_S,
             position: PositionReference::Hover([-2.0, 0.0, 2.0]),

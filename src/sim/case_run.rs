@@ -29,6 +29,8 @@ pub struct CaseRun {
     pub detector: Option<Detector>,
     /// Forecasts of its inferred trajectory (with `forecast.enabled`).
     pub forecaster: Option<Forecaster>,
+    /// When an alarm held its estimates (`alarm.hold`; s).
+    pub held_at: Option<f64>,
 }
 
 impl CaseRun {
@@ -53,6 +55,10 @@ impl CaseRun {
             && d.observe(s.t, &s.y, &w)
         {
             hist.alarms.push(s.t);
+            if d.holds() && self.held_at.is_none() {
+                self.estimator.hold_estimates();
+                self.held_at = Some(s.t);
+            }
         }
         if !record {
             return;

@@ -144,6 +144,7 @@ impl Simulation {
                 .enabled
                 .then(|| Detector::new(&s.alarm, &s.noise.assumed_std().0, s.dt)),
             forecaster: s.forecast.enabled.then(|| Forecaster::new(s)),
+            held_at: None,
         };
         let hist = CaseHistory::new(config.info().theory, history_capacity(s));
         (run, hist)

@@ -159,8 +159,11 @@ const downloaded = (page, button) => page.evaluate((id) => new Promise((resolve)
   document.getElementById(id).click();
 }), button);
 
-test('intent: Case 1’s divergence is said in its legends, Table II and III, the JSON and CSV downloads and the sweep, not shown as final values', async () => {
-  const { page, problems } = await open('?preset=intent');
+test('a diverged case (the intent flight without holding the estimates on its alarm): Case 1’s divergence is said in its legends, Table II and III, the JSON and CSV downloads and the sweep, not shown as final values', async () => {
+  // The `intent` preset holds each case's estimates at its alarm; without the hold Case 1's
+  // paper law diverges after the switch.
+  const s = { alarm: { enabled: true, hold: false }, reference: { switch: { at: 60, position: { hover: [-2, 0, 2] } } } };
+  const { page, problems } = await open(`#s=${encodeURIComponent(JSON.stringify(s))}`);
   const msg = await page.textContent('#messages');
   const m = /Case 1 physics diverged at t = (\d+\.\d{3}) s/.exec(msg);
   assert.ok(m, msg);
