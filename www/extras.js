@@ -14,7 +14,7 @@
  */
 export const DEFAULTS = Object.freeze({
   forecast: { enabled: false, every: 1, horizons: [1, 2, 5], start: 50 },
-  alarm: { enabled: false, window: 0.5, baseline: 20, threshold: 4, start: 30, floor: [1e-3, 1e-3, 1e-3, 1e-4, 1e-4, 1e-4] },
+  alarm: { enabled: false, window: 0.5, baseline: 20, threshold: 4, start: 30, floor: [1e-3, 1e-3, 1e-3, 1e-4, 1e-4, 1e-4], hold: false },
 });
 
 /** The physical quantities an event may scale (`Scale` in src/schedule.rs), with their labels. */
@@ -207,7 +207,8 @@ function alarmSection(s, h) {
     checkbox('alarm.enabled', 'run the detector on every case', { scenario: view, fill: 'alarm' }),
     number('alarm.threshold', 'threshold (× baseline)', { full: 'Alarm: threshold (× baseline)', scenario: view, fill: 'alarm' }),
     number('alarm.window', 'window (s)', { full: 'Alarm: window (s)', scenario: view, fill: 'alarm' }),
-    number('alarm.start', 'from t ≥ (s)', { full: 'Alarm: first at t (s)', scenario: view, fill: 'alarm' }));
+    number('alarm.start', 'from t ≥ (s)', { full: 'Alarm: first at t (s)', scenario: view, fill: 'alarm' }),
+    checkbox('alarm.hold', 'hold each case’s estimates from its first alarm (its model no longer flies the drone’s reference)', { scenario: view, fill: 'alarm' }));
 }
 
 /** The position references a switch may fly (`PositionReference` in src/reference.rs). */

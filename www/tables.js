@@ -261,11 +261,12 @@ function alarmTable(cases) {
   const al = cases.filter((c) => c.alarm);
   if (!al.length) return null;
   return table('Intent-change alarm (scenario “alarm”): alarms on each case’s output error; times in s, the monitored time in h',
-    ['case', 'alarms', 'switch at (s)', 'detection delay (s)', 'false alarms', 'monitored (h)'],
+    ['case', 'alarms', 'switch at (s)', 'detection delay (s)', 'false alarms', 'monitored (h)', 'estimates held from (s)'],
     al.map((c) => [cell('th', `Case ${c.case}`), cell('td', String(c.alarm.times.length)),
       cell('td', c.alarm.switch_at == null ? '–' : String(c.alarm.switch_at)),
       cell('td', c.alarm.detection_delay_s == null ? '–' : c.alarm.detection_delay_s.toFixed(3)),
-      cell('td', String(c.alarm.false_alarms), c.alarm.false_alarms ? 'poor' : 'good'), cell('td', c.alarm.monitored_h.toFixed(3))]));
+      cell('td', String(c.alarm.false_alarms), c.alarm.false_alarms ? 'poor' : 'good'), cell('td', c.alarm.monitored_h.toFixed(3)),
+      cell('td', c.estimates_held_at == null ? '–' : c.estimates_held_at.toFixed(3))]));
 }
 
 /** The recovery band of the core's tracking (`RECOVERY_BAND_PCT` in src/tracking.rs). */

@@ -1249,6 +1249,12 @@ test('the intent-change control: the preset’s switch, in the URL, restored on 
   const cli = cliRun(await hashOf(page)).cases;
   assert.deepEqual(rows.map((r) => [r[1], r[3]]), cli.map((c) => [String(c.alarm.times.length), c.alarm.detection_delay_s == null ? '–' : c.alarm.detection_delay_s.toFixed(3)]));
   assert.ok(cli.every((c) => c.alarm.switch_at === 8) && cli.some((c) => c.alarm.detection_delay_s > 0), JSON.stringify(cli.map((c) => c.alarm)));
+  // The preset holds each case's estimates from its first alarm (none without one), at the
+  // times the CLI gives.
+  assert.equal((await hashOf(page)).alarm.hold, true);
+  assert.ok(cli.some((c) => c.estimates_held_at >= 8));
+  for (const c of cli) assert.equal(c.estimates_held_at ?? null, c.alarm.times[0] ?? null, JSON.stringify(c.alarm));
+  assert.deepEqual(rows.map((r) => r[6]), cli.map((c) => (c.estimates_held_at == null ? '–' : c.estimates_held_at.toFixed(3))));
   // A switch beyond the horizon: the core's message naming the field; the URL keeps the valid switch.
   await setControl(page, 'reference.switch.at', 20);
   assert.match(await page.textContent('#messages'), /Intent change: switch at T \(s\): .*\(scenario field reference\.switch\.at\)/);
