@@ -45,3 +45,28 @@ for name, law in variants:
     worst = "not recovered" if len(ok) < len(rec) else f"{max(ok):.2f} s"
     print(f"{name:40} θ1 recovery per seed 1–10: {['—' if r is None else round(r, 2) for r in rec]}; worst {worst}; "
           f"final |θ̃1| % median {sorted(fin)[5]:.2f}; diverged {div}/10")
+# Cases 2/3 of the preset (the covariance reset and the prior's projection box) and without the box.
+for name, boxed in [("Cases 2/3, preset (reset, prior box)", True), ("Cases 2/3, reset without the box", False)]:
+    rec, fin, div = {2: [], 3: []}, {2: [], 3: []}, {2: 0, 3: 0}
+    for seed in range(1, 11):
+        s = json.loads(json.dumps(base))
+        s["seed"] = seed
+        s["cases"]["physics"]["enabled"] = False
+        if not boxed:
+            for k in ("admittance", "nested"):
+                s["cases"][k]["law"].pop("projection", None)
+        with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+            json.dump(s, f)
+        d = json.loads(subprocess.run([cloe, "run", "--config", f.name, "--json"], capture_output=True, text=True).stdout)
+        os.unlink(f.name)
+        for i, c in enumerate(d["cases"]):
+            n = c["case"]
+            div[n] += c["diverged"]
+            p = [p for p in d["tracking"][0]["cases"][i]["params"] if p["theta"] == 1][0]
+            rec[n].append(p["recovery_s"])
+            fin[n].append(c["theta_err_pct"][0])
+    for n in (2, 3):
+        ok = [r for r in rec[n] if r is not None]
+        worst = "not recovered" if len(ok) < len(rec[n]) else f"{max(ok):.2f} s"
+        print(f"{name + f' — Case {n}':40} θ1 recovery per seed 1–10: {['—' if r is None else round(r, 2) for r in rec[n]]}; worst {worst}; "
+              f"final |θ̃1| % median {sorted(fin[n])[5]:.2f}; diverged {div[n]}/10")

@@ -525,3 +525,46 @@ fn holding_g_holds_it_in_every_case_and_says_so() {
     let json = serde_json::to_value(Report::of(&sim)).unwrap();
     assert!(json["cases"][0].get("held").is_none());
 }
+
+/// Cases 2/3 of the `payload` preset (seed 1): with the covariance reset and the prior's
+/// projection box both come back within 5 % of the new 1/m within 10 s of the drop (measured
+/// 2.8 and 2.6 s) and stay there (Case 2 1.2 % off at 75 s); with the reset and without the
+/// box Case 2 diverges (at 83.4 s)
+/// after the reset (its drag θ̂2 absorbs the free-running model's error).
+#[test]
+fn with_the_prior_box_cases_2_and_3_track_the_payload_drop() {
+    let run = |boxed: bool, horizon: f64| {
+        let mut s = Scenario::preset("payload").unwrap();
+        s.cases.physics.enabled = false;
+        s.horizon = horizon;
+        if !boxed {
+            s.cases.admittance.law.projection = None;
+            s.cases.nested.law.projection = None;
+        }
+        let mut sim = Simulation::new(s).unwrap();
+        sim.run_to_end();
+        let tracking = cloe_drone::analysis::tracking::tracking(&sim);
+        let rec: Vec<Option<f64>> = tracking[0]
+            .cases
+            .iter()
+            .map(|c| c.params.iter().find(|q| q.theta == 1).unwrap().recovery_s)
+            .collect();
+        (Report::of(&sim), rec)
+    };
+    let (r, rec) = run(true, 75.0);
+    for (c, rec) in r.cases.iter().zip(&rec) {
+        assert!(!c.diverged, "Case {} diverged", c.case);
+        assert_eq!(c.covariance_resets, 1, "Case {}", c.case);
+        let rec = rec.unwrap_or_else(|| panic!("Case {}: θ̂1 recovers", c.case));
+        assert!(rec <= 10.0, "Case {}: recovery {rec} s", c.case);
+        assert!(
+            c.theta_err_pct[0] < 5.0,
+            "Case {}: θ1 {} %",
+            c.case,
+            c.theta_err_pct[0]
+        );
+    }
+    // Without the box Case 2 diverges at 83.4 s.
+    let (r, _) = run(false, 100.0);
+    assert!(r.cases[0].diverged, "Case 2 without the box");
+}

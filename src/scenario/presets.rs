@@ -372,9 +372,8 @@ impl Scenario {
     /// 0.5) without its additions for a drone that does not change; each alternative was
     /// measured with `cloe run --config F` (seed 1) or `cloe sweep --config F --seeds 10`
     /// (seeds 1–10), F being `cloe defaults --preset payload` with `robust`'s setting back
-    /// (README, "`payload` preset"). As it is (`cloe run --preset payload`, seed 1), no case
-    /// diverges, and Cases 2/3 end with θ1 75 % and 72 % off (Case 2 diverged at 92.5 s
-    /// without `robust`'s stability projection).
+    /// (README, "`payload` preset"). As it is (`cloe run --preset payload`, seed 1), every case
+    /// resets once after the drop and ends with θ1 within 0.6 %.
     ///
     /// - **The paper's attitude flight** ([`Scenario::use_paper_attitude`]: the printed
     ///   attitude law, ψ^d = 0, the paper's torques), on which its figures were measured.
@@ -394,9 +393,15 @@ impl Scenario {
     ///   windows 0.2 and 0.5 s and holds 20 and 40 s (with a 20-s hold a second reset at 80 s,
     ///   while the model's z was still 30 σ off, made Case 1 diverge); measured on seeds 1–10:
     ///   θ1 back within 5 % 4.9–5.1 s after the drop (21.8 s with stabilized forgetting at
-    ///   0.3 1/s, the best law without it). Not on Cases 2/3: with the same reset they diverge
-    ///   after it on 7 and 5 of seeds 1–10 (with the stability projection) — by the reset their models, which run free of the
-    ///   measurements, are 2 m off in z, a residual their laws do not survive.
+    ///   0.3 1/s, the best law without it).
+    /// - **Cases 2/3: the same reset with the prior's projection box** ([`super::prior::prior_box`]:
+    ///   [prior/4, 4·prior], A/m in [0, 4·prior]). With the reset alone they diverge after it
+    ///   on 7 and 5 of seeds 1–10 (stability projection included): their models, which run
+    ///   free of the measurements, drift 1–2 m off, and the drag θ̂2 absorbs the error (on
+    ///   seed 1 Case 2's from 0.12 to −0.59 within 1 s of the reset, then to 6.2; the truth
+    ///   0.26). With the box neither diverges on seeds 1–10 and θ1 is back within 5 % 2.5–2.8 s
+    ///   after the drop; no reset fires without the drop (seeds 1–10). Nothing was chosen for
+    ///   it: the box is the one `prior_adapted` derives for any law with a projection.
     /// - **g estimated** (`prior_sd_g` absent, in the Kalman comparators too), so that the
     ///   README's `payload` figures, measured with g estimated, stay this preset's. Holding g
     ///   would help here: on seed 1 no case then diverges and θ1 ends 22 % off in every case,
@@ -421,6 +426,13 @@ impl Scenario {
         }
         if let Some(gn) = s.cases.physics.law.gauss_newton.as_mut() {
             gn.covariance_reset = Some(PAYLOAD_RESET);
+        }
+        let bounds = super::prior::prior_box(&s.theta0());
+        for law in [&mut s.cases.admittance.law, &mut s.cases.nested.law] {
+            if let Some(gn) = law.gauss_newton.as_mut() {
+                gn.covariance_reset = Some(PAYLOAD_RESET);
+            }
+            law.projection = Some(bounds.clone());
         }
         s.cases.kalman_full.prior_sd_g = None;
         s.cases.kalman_position.prior_sd_g = None;

@@ -4,7 +4,7 @@
 
 use super::config::{InitialEstimate, Scenario};
 use crate::estimator::ProjectionBox;
-use crate::model::quadcopter::{Physical, THETA_PAPER};
+use crate::model::quadcopter::{Physical, THETA_PAPER, Theta};
 
 /// The standard gravity (m/s², exact by definition): the prior's g for a drone whose local
 /// gravity is not known.
@@ -26,6 +26,23 @@ pub fn paper_drone() -> Physical {
         iyy: 1.0 / t[3],
         izz: 1.0 / t[4],
         g: t[8],
+    }
+}
+
+/// The projection box a prior `th` (Θ of the prior) gives under `prior_adapted`: [θ/4, 4θ] for
+/// θ1…θ5 and θ9, [0, 4θ2] for θ2 (a drag is not negative), [−5, 5] for the inertia ratios
+/// θ6…θ8.
+pub fn prior_box(th: &Theta) -> ProjectionBox {
+    ProjectionBox {
+        lower: core::array::from_fn(|k| match k {
+            1 => 0.0,
+            5..=7 => -5.0,
+            _ => th[k] / 4.0,
+        }),
+        upper: core::array::from_fn(|k| match k {
+            5..=7 => 5.0,
+            _ => th[k] * 4.0,
+        }),
     }
 }
 
@@ -84,17 +101,7 @@ impl Scenario {
         if s.dt * lam > 1.0 {
             s.dt = 1.0 / lam;
         }
-        let bounds = ProjectionBox {
-            lower: core::array::from_fn(|k| match k {
-                1 => 0.0,
-                5..=7 => -5.0,
-                _ => th[k] / 4.0,
-            }),
-            upper: core::array::from_fn(|k| match k {
-                5..=7 => 5.0,
-                _ => th[k] * 4.0,
-            }),
-        };
+        let bounds = prior_box(&th);
         for c in s.cases.cloe_laws_mut() {
             if c.projection.is_some() {
                 c.projection = Some(bounds.clone());
