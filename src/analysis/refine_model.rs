@@ -335,10 +335,9 @@ impl<'a> Problem<'a> {
     fn stable(&self, x: &Params) -> bool {
         let h = self.meas.scenario.dt;
         x.iter().all(|v| v.is_finite())
-            && (0..3).all(|j| {
-                let lam = self.gains.attitude_pole(x[2 + j], j);
-                lam * h <= crate::model::integrator::RK4_REAL_LIMIT
-            })
+            && (self.gains.attitude_poles(x))
+                .iter()
+                .all(|lam| lam * h <= crate::model::integrator::RK4_REAL_LIMIT)
     }
 
     /// Integrates the model with x's Θ held from x's z0 over the run, calling

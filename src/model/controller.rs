@@ -136,6 +136,12 @@ impl Gains {
         )
     }
 
+    /// The stiffest pole of each attitude axis (rad/s; [`Gains::attitude_pole`]) on a vehicle
+    /// whose θ3…θ5 (1/I) are `theta[2..5]` (`theta` Θ, or any vector that starts with Θ).
+    pub fn attitude_poles(&self, theta: &[f64]) -> [f64; 3] {
+        core::array::from_fn(|j| self.attitude_pole(theta[2 + j], j))
+    }
+
     /// (k_p, k_d) per coordinate of q = [x, y, z, φ, θ, ψ], the attitude gains times their
     /// inertia factor I_c,j ([`Gains::attitude_scale`]; 1 for the printed law).
     pub fn per_coordinate(&self) -> ([f64; N], [f64; N]) {

@@ -95,9 +95,7 @@ impl Scenario {
         }
         let g = &s.controller;
         let th = prior.theta();
-        let lam = (0..3)
-            .map(|j| g.attitude_pole(th[2 + j], j))
-            .fold(0.0, f64::max);
+        let lam = g.attitude_poles(&th).into_iter().fold(0.0, f64::max);
         if s.dt * lam > 1.0 {
             s.dt = 1.0 / lam;
         }

@@ -130,8 +130,7 @@ pub(super) struct Window {
 /// An estimate θ̂3…θ̂5 so large that the model's attitude pole θ̂·k_d leaves RK4's stability
 /// region would blow up within a few steps: stop the case now with the reason.
 fn check_model_stiffness(th: &Theta, gains: &Gains, h: f64) -> Result<(), String> {
-    for j in 0..3 {
-        let lam = gains.attitude_pole(th[2 + j], j);
+    for (j, lam) in gains.attitude_poles(th).into_iter().enumerate() {
         if lam * h > RK4_REAL_LIMIT {
             return Err(format!(
                 "estimate θ̂{} = {:.4e} puts the model's attitude pole at {lam:.1} rad/s, beyond \
