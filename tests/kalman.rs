@@ -359,3 +359,43 @@ fn case_5s_overconfidence_is_its_linearization_at_a_wrong_estimate() {
         sum[0]
     );
 }
+
+/// `compare-robust` tells its Kalman comparators the q̈ noise of a drone in their model class
+/// (σ_a = `ROBUST_KALMAN_ACCEL_NOISE`, 10⁻⁴, instead of the default 10⁻³, which makes the
+/// filter discount what the all-nine flight's data say about the drag): on the worst Case 4
+/// run of the family it was chosen on (family seed 4, drone 6, noise seed 3) the drag θ2 ends
+/// 4.6 σ of the Cramér–Rao bound off with the default and within 3 σ with the preset's.
+#[test]
+fn compare_robusts_process_noise_keeps_case_4_near_the_bound() {
+    use cloe_drone::analysis::crlb::CramerRaoBound;
+    use cloe_drone::analysis::family;
+    use cloe_drone::estimator::CaseConfig;
+    use cloe_drone::scenario::presets::ROBUST_KALMAN_ACCEL_NOISE;
+    let base = Scenario::preset("compare-robust").unwrap();
+    assert_eq!(
+        base.cases.kalman_full.accel_noise,
+        [ROBUST_KALMAN_ACCEL_NOISE; N]
+    );
+    let m = &family::draw(7, 4)[6];
+    let mut s = family::adapt(&base, m);
+    s.seed = m.noise_seed(3);
+    for c in s.cases.all_mut() {
+        c.set_enabled(false);
+    }
+    s.cases.kalman_full.set_enabled(true);
+    let bound = CramerRaoBound::of(&s).unwrap().full_state;
+    let truth = s.theta_true();
+    let drag_error = |accel_noise: f64| {
+        let mut s = s.clone();
+        s.cases.kalman_full.accel_noise = [accel_noise; N];
+        let mut sim = Simulation::new(s).unwrap();
+        sim.run_to_end();
+        let r = cloe_drone::Report::of(&sim);
+        assert!(!r.cases[0].diverged);
+        bound.in_sigmas(&r.cases[0].theta_hat, &truth)[1].unwrap()
+    };
+    let (default, preset) = (drag_error(1e-3), drag_error(ROBUST_KALMAN_ACCEL_NOISE));
+    eprintln!("Case 4's θ2: {default:.2} σ (σ_a 1e-3), {preset:.2} σ (the preset's)");
+    assert!(default > 4.0, "the default's θ2 at {default:.2} σ");
+    assert!(preset < 3.0, "the preset's θ2 at {preset:.2} σ");
+}

@@ -20,6 +20,11 @@ pub const ROBUST_GATE: crate::estimator::ResidualGate = crate::estimator::Residu
     window: 1.0,
 };
 
+/// The Kalman comparators' white q̈ noise σ_a in `compare-robust` (m/s²/√Hz on x, y, z and
+/// rad/s²/√Hz on φ, θ, ψ, every coordinate), instead of the default 10⁻³: see
+/// [`Scenario::robust`].
+pub const ROBUST_KALMAN_ACCEL_NOISE: f64 = 1e-4;
+
 /// The `payload` preset's covariance reset, Case 1: κ = 25 (an output error of 5 σ RMS) over
 /// 0.5 s, nothing watched in the first 40 s nor within 40 s of a reset.
 pub const PAYLOAD_RESET: crate::estimator::CovarianceReset = crate::estimator::CovarianceReset {
@@ -286,9 +291,12 @@ impl Scenario {
         gn.residual_gate = Some(ROBUST_GATE);
         gn.tempering = 60.0;
         gn.tempering_power = 2.0;
-        // The Kalman comparators (off here; on in `compare-robust`) get the same prior on g.
+        // The Kalman comparators (off here; on in `compare-robust`) get the same prior on g
+        // and the process noise of a drone in their model class.
         s.cases.kalman_full.prior_sd_g = Some(PRIOR_SD_G);
         s.cases.kalman_position.prior_sd_g = Some(PRIOR_SD_G);
+        s.cases.kalman_full.accel_noise = [ROBUST_KALMAN_ACCEL_NOISE; 6];
+        s.cases.kalman_position.accel_noise = [ROBUST_KALMAN_ACCEL_NOISE; 6];
         let law = UpdateLaw {
             gauss_newton: Some(gn),
             stability_projection: true,
