@@ -9,9 +9,15 @@ use cloe_drone::{Report, Scenario, Simulation};
 /// The `robust` preset flown on the paper's thrust (`Scenario::use_paper_thrust`: the printed
 /// thrust law, no mass factor, and the paper's full thrust excitation): family seed 1's drone 15
 /// (0.30 kg, a prior of 0.43 kg) then flips within the first 3 s, the only one of the first
-/// 20 drones to. (On the preset's own thrust no drone of that family diverges.)
+/// 20 drones to. (On the preset's own thrust no drone of that family diverges.) Only the
+/// Kalman comparator Case 4 runs, told a q̈ noise of 10⁻² and a prior σ of 10 % only so that
+/// it outlives the drone (its estimates are not what is tested): it corrects its state at
+/// every sample, where the CLOE cases' free-running models diverge first on this drone
+/// (1.9 s) and end the run before the flip.
 fn printed_base() -> Scenario {
-    let mut base = Scenario::preset("robust").unwrap();
+    let mut base = Scenario::preset("compare-robust").unwrap().only_case(4);
+    base.cases.kalman_full.accel_noise = [1e-2; 6];
+    base.cases.kalman_full.prior_sd_relative = 0.1;
     base.use_paper_thrust();
     base.use_paper_attitude();
     base.horizon = 4.0;

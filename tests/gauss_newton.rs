@@ -125,7 +125,8 @@ fn gauss_newton_identifies_from_positions_and_angles_alone() {
         let (theta, theta0) = (s.theta_true(), s.theta0());
         let mut sim = Simulation::new(s).unwrap();
         sim.run_to_end();
-        let prior_sd: Theta = theta0.map(|v| gn_sd * v.abs().max(GN_FLOOR));
+        let scale = cloe_drone::model::quadcopter::prior_scale(&theta0);
+        let prior_sd: Theta = scale.map(|v| gn_sd * v.max(GN_FLOOR));
         (Report::of(&sim), theta, theta0, prior_sd)
     };
     let (r, theta, _, _) = run(false);

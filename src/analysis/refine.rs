@@ -21,7 +21,7 @@
 //! initial state z0 = [w(0), ẇ(0)] is fitted beside Θ where it came from a measurement
 //! ([`crate::analysis::refine_model`]: held at the noisy first sample, the fit was 17 σ off on
 //! θ2 for the median run of the tuning family). P(0) is the case's
-//! Gauss–Newton prior, diag((prior_sd·max(|θ̂_k(0)|, 0.1))²), θ9 with `prior_sd_g`; a
+//! Gauss–Newton prior, diag((prior_sd·max(s_k, 0.1))²) (s_k: [`crate::model::quadcopter::prior_scale`]), θ9 with `prior_sd_g`; a
 //! parameter the law holds (`prior_sd_g` = 0) stays held. w is **Case 1's model** (2), the
 //! closed loop ẅ = Φ(w, ẇ, v)ᵀΘ with v = K f(q^d − w) + η — the same controller, reference
 //! (without `reference.switch`, as the estimators see it) and η as the models in the run,

@@ -466,9 +466,10 @@ mod tests {
                 })
             };
             // The information of θ1…θ8: prior, forgotten toward it, plus the data.
+            let scale = crate::model::quadcopter::prior_scale(&theta0);
             let r0 = DMatrix::<f64>::from_fn(8, 8, |i, j| {
                 if i == j {
-                    1.0 / (0.5 * theta0[i].abs().max(GN_FLOOR)).powi(2)
+                    1.0 / (0.5 * scale[i].max(GN_FLOOR)).powi(2)
                 } else {
                     0.0
                 }
@@ -534,7 +535,8 @@ mod tests {
         };
         let mut g = AdaptationGain::with_prior([1.0; P], law, &theta0);
         let (h, steps) = (1e-3, 40_000);
-        let sd0: Theta = core::array::from_fn(|k| 0.5 * theta0[k].abs().max(GN_FLOOR));
+        let scale = crate::model::quadcopter::prior_scale(&theta0);
+        let sd0: Theta = core::array::from_fn(|k| 0.5 * scale[k].max(GN_FLOOR));
         let r0 =
             DMatrix::<f64>::from_fn(P, P, |i, j| if i == j { 1.0 / sd0[i].powi(2) } else { 0.0 });
         let th0 = DVector::<f64>::from_column_slice(&theta0);

@@ -9,7 +9,8 @@ use serde::{Deserialize, Serialize};
 /// sensitivity of the predicted measurement to Θ̂ and σ the sensor noise. Case 1 measures q
 /// and q̇ and may use either sensitivity (see [`Sensitivity`]); Cases 2/3 measure q and use the
 /// exact one, that of the closed loop their filters solve (see [`super::filter`]).
-/// P(0) = diag((prior_sd·|θ̂_k(0)|)²): the prior's uncertainty, not a tuned Γ. Forgetting
+/// P(0) = diag((prior_sd·s_k)²), s_k = |θ̂_k(0)| or, for the inertia ratios θ6…θ8, the sum of
+/// their two terms' magnitudes ([`crate::model::quadcopter::prior_scale`]): the prior's uncertainty, not a tuned Γ. Forgetting
 /// e^{λh} while trace P < `max_trace_factor`·trace P(0) bounds P from above; stabilized
 /// forgetting instead lets P⁻¹ decay toward P(0)⁻¹.
 ///

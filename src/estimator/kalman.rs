@@ -73,7 +73,8 @@ pub trait Variant: Clone + Copy + Debug + Default + PartialEq + Send + Sync + 's
 pub struct KalmanCase<V: Variant> {
     /// Run this case (default off: the paper presets stay as they are).
     pub enabled: bool,
-    /// 1-σ of Θ(0) relative to the prior |Θ̂_k(0)| (default 0.5: 50 %).
+    /// 1-σ of Θ(0) relative to the prior's scale of θ_k, |Θ̂_k(0)| or for θ6…θ8 the sum of
+    /// their terms' magnitudes (default 0.5: 50 %).
     #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 1e3), extend("exclusiveMinimum" = 0.0)))]
     pub prior_sd_relative: f64,
     /// Smallest 1-σ of Θ(0), absolute, for a parameter whose prior is (near) 0, e.g. θ8 of a
@@ -122,11 +123,14 @@ impl<V: Variant> Default for KalmanCase<V> {
 }
 
 impl<V: Variant> KalmanCase<V> {
-    /// 1-σ of each θ_k(0) around the prior `theta0`.
+    /// 1-σ of each θ_k(0) around the prior `theta0`: `prior_sd_relative` times θ_k's scale
+    /// ([`prior_scale`](crate::model::quadcopter::prior_scale), as the Gauss–Newton law's
+    /// prior), at least `prior_sd_absolute`; θ9 with `prior_sd_g` if given.
     pub fn prior_sd(&self, theta0: &Theta) -> Theta {
+        let scale = crate::model::quadcopter::prior_scale(theta0);
         core::array::from_fn(|k| match self.prior_sd_g {
             Some(g) if k == THETA_G => g * theta0[k].abs(),
-            _ => (self.prior_sd_relative * theta0[k].abs()).max(self.prior_sd_absolute),
+            _ => (self.prior_sd_relative * scale[k]).max(self.prior_sd_absolute),
         })
     }
 }

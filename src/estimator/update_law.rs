@@ -99,17 +99,20 @@ impl UpdateLaw {
         core::array::from_fn(|k| g && k == THETA_G)
     }
 
-    /// The 1-σ of a Gauss–Newton law's prior around `theta0` (absolute): `prior_sd`·max(|θ̂_k(0)|,
-    /// [`GN_FLOOR`](super::gauss_newton::GN_FLOOR)), θ9 with `prior_sd_g` if given (0: held);
-    /// P(0) is its square on the diagonal. `None` for another law.
+    /// The 1-σ of a Gauss–Newton law's prior around `theta0` (absolute): `prior_sd`·max(s_k,
+    /// [`GN_FLOOR`](super::gauss_newton::GN_FLOOR)), s_k the θ_k's scale
+    /// ([`prior_scale`](crate::model::quadcopter::prior_scale): |θ̂_k(0)|, for the inertia
+    /// ratios θ6…θ8 the magnitudes of their two terms), θ9 with `prior_sd_g` if given (0:
+    /// held); P(0) is its square on the diagonal. `None` for another law.
     pub fn prior_sd(&self, theta0: &Theta) -> Option<Theta> {
         let gn = self.gauss_newton?;
+        let scale = crate::model::quadcopter::prior_scale(theta0);
         Some(core::array::from_fn(|k| {
             let sd = match gn.prior_sd_g {
                 Some(g) if k == THETA_G => g,
                 _ => gn.prior_sd,
             };
-            sd * theta0[k].abs().max(super::gauss_newton::GN_FLOOR)
+            sd * scale[k].max(super::gauss_newton::GN_FLOOR)
         }))
     }
 

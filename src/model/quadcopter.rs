@@ -23,6 +23,26 @@ pub const THETA_PAPER: Theta = [
     1.7857, 0.1786, 70.4225, 70.4225, 35.2113, -1.0, 1.0, 0.0, 9.81,
 ];
 
+/// The scale of each θ_k a prior's relative σ applies to: |θ_k|, except for the inertia
+/// ratios θ6…θ8, each a difference of two ratios of inverse inertias (θ6 = θ3/θ4 − θ3/θ5,
+/// θ7 = θ4/θ5 − θ4/θ3, θ8 = θ5/θ3 − θ5/θ4), whose scale is the sum of the two terms'
+/// magnitudes. A σ relative to the difference itself claims the most certainty where the
+/// terms nearly cancel: a prior whose inertias are off by a factor 2 can be off on θ6 by
+/// several times its value. Where θ3…θ5 are not all positive and finite, |θ_k| for every k.
+pub fn prior_scale(theta: &Theta) -> Theta {
+    let inv = [theta[2], theta[3], theta[4]];
+    if !inv.iter().all(|v| v.is_finite() && *v > 0.0) {
+        return theta.map(f64::abs);
+    }
+    let term = |a: usize, b: usize| inv[a] / inv[b];
+    core::array::from_fn(|k| match k {
+        5 => term(0, 1) + term(0, 2),
+        6 => term(1, 2) + term(1, 0),
+        7 => term(2, 0) + term(2, 1),
+        _ => theta[k].abs(),
+    })
+}
+
 /// Names of θ1…θ9 for reports.
 pub const THETA_NAMES: [&str; P] = [
     "1/m",
@@ -241,6 +261,34 @@ pub fn attitude_stiffness(theta_inertia: f64, kp: f64, kd: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The inertia ratios' scale is the sum of their terms' magnitudes ((Iyy + Izz)/Ixx for θ6,
+    /// (Izz + Ixx)/Iyy for θ7, (Ixx + Iyy)/Izz for θ8), the others' |θ_k|; with an inverse
+    /// inertia that is not positive, |θ_k| everywhere.
+    #[test]
+    fn the_prior_scale_of_an_inertia_ratio_is_its_terms() {
+        let (ixx, iyy, izz) = (0.02, 0.025, 0.04);
+        let p = Physical {
+            mass: 1.5,
+            drag: 0.3,
+            ixx,
+            iyy,
+            izz,
+            g: 9.8,
+        };
+        let (t, s) = (p.theta(), prior_scale(&p.theta()));
+        let want = [(iyy + izz) / ixx, (izz + ixx) / iyy, (ixx + iyy) / izz];
+        for k in 0..3 {
+            assert!((s[5 + k] - want[k]).abs() < 1e-12 * want[k], "θ{}", 6 + k);
+            assert!(s[5 + k] > t[5 + k].abs());
+        }
+        for k in (0..5).chain([8]) {
+            assert_eq!(s[k], t[k].abs());
+        }
+        let mut bad = t;
+        bad[3] = 0.0;
+        assert_eq!(prior_scale(&bad), bad.map(f64::abs));
+    }
 
     #[test]
     fn physical_theta_matches_paper_within_print_precision() {
