@@ -21,8 +21,8 @@ const RATIOS: [usize; 3] = [5, 6, 7];
 /// θ6 = θ3/θ4 − θ3/θ5 is a difference of two positive ratios, so |θ6| ≤ θ3/θ4 + θ3/θ5
 /// (likewise θ7, θ8; [`prior_scale`] is that sum). A drone's Θ satisfies it strictly, so a
 /// step where it acts has a Θ̂ that no drone has: a ratio the flight does not determine has
-/// wandered (a Case 3 run of family seed 6 reached θ̂6 = 165 times its truth). Skipped while an
-/// inverse inertia is 0. The steps at which either clip acted are counted.
+/// wandered (a Case 3 run of family seed 6 had θ̂6 16 444 % off). Skipped while an inverse
+/// inertia is 0. The steps at which either clip acted are counted.
 #[derive(Clone, Debug)]
 pub struct StabilityProjection {
     max: [f64; 3],
