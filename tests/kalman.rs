@@ -364,7 +364,7 @@ fn case_5s_overconfidence_is_its_linearization_at_a_wrong_estimate() {
 /// (σ_a = `ROBUST_KALMAN_ACCEL_NOISE`, 10⁻⁴, instead of the default 10⁻³, which makes the
 /// filter discount what the all-nine flight's data say about the drag): on the worst Case 4
 /// run of the family it was chosen on (family seed 4, drone 6, noise seed 3) the drag θ2 ends
-/// 4.6 σ of the Cramér–Rao bound off with the default and within 3 σ with the preset's.
+/// 4.7 σ of the Cramér–Rao bound off with the default and within 3 σ with the preset's.
 #[test]
 fn compare_robusts_process_noise_keeps_case_4_near_the_bound() {
     use cloe_drone::analysis::crlb::CramerRaoBound;
