@@ -1,28 +1,17 @@
 //! The stability projection of an update law (`stability_projection`): θ̂3…θ̂5, the inverse
 //! inertias, held where the model's attitude loop is stable and RK4 integrates it at the run's
-//! step, and the inertia ratios θ̂6…θ̂8 held within what those inverse inertias allow.
+//! step.
 
 use crate::model::controller::Gains;
 use crate::model::integrator::MAX_DT_TIMES_LAMBDA;
-use crate::model::quadcopter::{Theta, prior_scale};
 
 /// Index of θ3 (1/Ixx) in Θ, the first of the three inverse inertias.
 const INERTIA: usize = 2;
 
-/// Indices of the inertia ratios θ6…θ8 in Θ.
-const RATIOS: [usize; 3] = [5, 6, 7];
-
 /// θ̂_{3+j} clipped to [0, θ_max,j] after each step. θ_max,j is the 1/I at which axis j's
 /// attitude loop s² + θ·k_d·s + θ·k_p (θ times the attitude law's inertia factor) has its
 /// stiffest pole at h·λ = [`MAX_DT_TIMES_LAMBDA`], the condition the scenario's validation puts
-/// on the drone; 0 keeps the loop's feedback negative.
-///
-/// Then each inertia ratio is clipped to ±(the sum of its two terms at the current θ̂3…θ̂5):
-/// θ6 = θ3/θ4 − θ3/θ5 is a difference of two positive ratios, so |θ6| ≤ θ3/θ4 + θ3/θ5
-/// (likewise θ7, θ8; [`prior_scale`] is that sum). A drone's Θ satisfies it strictly, so a
-/// step where it acts has a Θ̂ that no drone has: a ratio the flight does not determine has
-/// wandered (a Case 3 run of family seed 6 had θ̂6 16 444 % off). Skipped while an inverse
-/// inertia is 0. The steps at which either clip acted are counted.
+/// on the drone; 0 keeps the loop's feedback negative. The steps at which it acted are counted.
 #[derive(Clone, Debug)]
 pub struct StabilityProjection {
     max: [f64; 3],
@@ -64,8 +53,7 @@ impl StabilityProjection {
         self.steps
     }
 
-    /// Clips θ̂3…θ̂5 of `theta` (Θ̂, 9 entries) into [0, θ_max], then θ̂6…θ̂8 into ±(their
-    /// terms' sum); counts the step if it acted.
+    /// Clips θ̂3…θ̂5 of `theta` (Θ̂, 9 entries) into [0, θ_max]; counts the step if it acted.
     #[inline]
     pub fn project(&mut self, theta: &mut [f64]) {
         let mut acted = false;
@@ -74,16 +62,6 @@ impl StabilityProjection {
             if !(0.0..=hi).contains(th) {
                 *th = th.clamp(0.0, hi);
                 acted = true;
-            }
-        }
-        if theta[INERTIA..INERTIA + 3].iter().all(|&v| v > 0.0) {
-            let t: &mut Theta = theta.try_into().expect("Θ̂ has P entries");
-            let bound = prior_scale(t);
-            for k in RATIOS {
-                if t[k].abs() > bound[k] {
-                    t[k] = t[k].clamp(-bound[k], bound[k]);
-                    acted = true;
-                }
             }
         }
         self.steps += u64::from(acted);
@@ -122,30 +100,5 @@ mod tests {
         let mut th = [1.0, 0.1, -3.0, 1e9, 1.0, 0.0, 0.0, 0.0, 9.8];
         off.project(&mut th);
         assert_eq!((th[2], th[3], off.stability_projections()), (-3.0, 1e9, 0));
-    }
-
-    /// An inertia ratio beyond the sum of its terms is clipped to it (θ6 ≤ θ3/θ4 + θ3/θ5 in
-    /// magnitude), one within is left, and the truth of a drone is always within.
-    #[test]
-    fn an_inertia_ratio_is_held_within_the_sum_of_its_terms() {
-        let law = UpdateLaw {
-            stability_projection: true,
-            ..UpdateLaw::default()
-        };
-        let mut g = AdaptationGain::new([1.0; P], law);
-        g.limit_stiffness(&Gains::default(), 1e-3);
-        let truth = crate::model::quadcopter::THETA_PAPER;
-        let mut th = truth;
-        g.project(&mut th);
-        assert_eq!((th, g.stability_projections()), (truth, 0));
-        let (a, b) = (truth[2] / truth[3], truth[2] / truth[4]);
-        let mut th = truth;
-        th[5] = -165.0;
-        th[6] = 3.5;
-        g.project(&mut th);
-        assert_eq!(th[5], -(a + b));
-        assert_eq!(th[6], truth[3] / truth[4] + truth[3] / truth[2]);
-        assert_eq!(th[7], truth[7]);
-        assert_eq!(g.stability_projections(), 1);
     }
 }
