@@ -3,6 +3,7 @@
 
 Usage: cloe family --preset robust --drones 20 --seed 1 --seeds 3 --crlb --json > F.json
        python3 scripts/family-table.py F.json
+       python3 scripts/family-table.py --refined F.json   (F from `... --crlb --refine --json`)
 
 One row per CLOE case: the diverged runs, then per parameter median / worst |θ̃| % (θ8 in
 absolute units ×100, its truth being near 0) and, in brackets, the median, mean and worst
@@ -11,6 +12,10 @@ every bound is below 5 % (θ8: below 0.05 absolute). Under the table: the larges
 the diverged drones, the runs the diagnostics flag, the runs where the stability projection
 acted, and the worst second-half noise attenuation per case. These are the recursive pass's
 statistics; with --refine the refined ones are in each case's `refined` object of the JSON.
+
+With --refined: the refine chapter's table instead, one row per CLOE case and pass (recursive,
+refined), each cell the median / mean / worst |θ̃|/σ over the runs whose bound is below 5 %
+(`efficiency_determined`; – where no run's is).
 """
 import json
 import sys
@@ -28,7 +33,23 @@ def fmt_pct(v):
     return f"{v:.2g}" if v < 0.01 else f"{v:.3f}".rstrip("0").rstrip(".")
 
 
+def refined_table(d):
+    def cells(stats):
+        eff = stats.get("efficiency_determined") or stats["efficiency"]
+        return " | ".join(
+            "–" if e is None or e["mean"] is None
+            else f"{e['median']:.2f} / {e['mean']:.2f} / {e['worst']:.2f}" for e in eff)
+    print("| case | pass | " + " | ".join(f"θ{k + 1}" for k in range(9)) + " |")
+    print("|---" * 11 + "|")
+    for c in d["cases"][:3]:
+        print(f"| {c['case']} | recursive | {cells(c)} |")
+        print(f"| {c['case']} | **refined** | {cells(c['refined'])} |")
+
+
 def main():
+    if sys.argv[1] == "--refined":
+        refined_table(json.load(open(sys.argv[2])))
+        return
     d = json.load(open(sys.argv[1]))
     members = {m["index"]: m for m in d["members"]}
     runs = d["runs"]
