@@ -369,7 +369,6 @@ fn case_5s_overconfidence_is_its_linearization_at_a_wrong_estimate() {
 fn compare_robusts_process_noise_keeps_case_4_near_the_bound() {
     use cloe_drone::analysis::crlb::CramerRaoBound;
     use cloe_drone::analysis::family;
-    use cloe_drone::estimator::CaseConfig;
     use cloe_drone::scenario::presets::ROBUST_KALMAN_ACCEL_NOISE;
     let base = Scenario::preset("compare-robust").unwrap();
     assert_eq!(
@@ -377,12 +376,8 @@ fn compare_robusts_process_noise_keeps_case_4_near_the_bound() {
         [ROBUST_KALMAN_ACCEL_NOISE; N]
     );
     let m = &family::draw(7, 4)[6];
-    let mut s = family::adapt(&base, m);
+    let mut s = family::adapt(&base.clone().only_case(4), m);
     s.seed = m.noise_seed(3);
-    for c in s.cases.all_mut() {
-        c.set_enabled(false);
-    }
-    s.cases.kalman_full.set_enabled(true);
     let bound = CramerRaoBound::of(&s).unwrap().full_state;
     let truth = s.theta_true();
     let drag_error = |accel_noise: f64| {

@@ -404,10 +404,9 @@ impl Scenario {
     ///   0.3 1/s, the best law without it).
     /// - **Cases 2/3: the same reset with the prior's projection box** ([`super::prior::prior_box`]:
     ///   [prior/4, 4·prior], A/m in [0, 4·prior]). With the reset alone they diverge after it
-    ///   on 7 and 5 of seeds 1–10 (stability projection included): their models, which run
-    ///   free of the measurements, drift 1–2 m off, and the drag θ̂2 absorbs the error (on
-    ///   seed 1 Case 2's from 0.12 to −0.59 within 1 s of the reset, then to 6.2; the truth
-    ///   0.26). With the box neither diverges on seeds 1–10 and θ1 is back within 5 % 2.5–2.8 s
+    ///   on 8 and 7 of seeds 1–10 (stability projection included): their models, which run
+    ///   free of the measurements, drift 1–2 m off, and the drag θ̂2 absorbs the error. With
+    ///   the box neither diverges on seeds 1–10 and θ1 is back within 5 % 2.5–2.8 s
     ///   after the drop; no reset fires without the drop (seeds 1–10). Nothing was chosen for
     ///   it: the box is the one `prior_adapted` derives for any law with a projection.
     /// - **g estimated** (`prior_sd_g` absent, in the Kalman comparators too), so that the
