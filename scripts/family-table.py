@@ -15,7 +15,7 @@ statistics; with --refine the refined ones are in each case's `refined` object o
 
 With --refined: the refine chapter's table instead, one row per CLOE case and pass (recursive,
 refined), each cell the median / mean / worst |θ̃|/σ over the runs whose bound is below 5 %
-(`efficiency_determined`; – where no run's is).
+(`efficiency_determined`, θ8: below 0.05 absolute; – where no run's is).
 """
 import json
 import sys

@@ -148,20 +148,34 @@ fn a_small_family_runs_and_reports_every_case() {
             let b = c.crlb_pct.as_ref().unwrap();
             assert!(b[0].median.unwrap() > 0.0 && b[4].median.is_none());
             assert!(c.efficiency.as_ref().unwrap()[0].worst.unwrap() >= 0.0);
-            // The efficiency where the bound is below 5 % is that of a subset of the runs: never
-            // worse than over all of them, the same where every bound is below 5 %, absent
-            // where none is.
+            // The efficiency where the run determines θ_k (its bound below 5 % of |θ_k|, θ8's
+            // below 0.05 absolute) is that of a subset of the runs: recomputed here from the
+            // runs' own records and the drones' truth.
             let (e, d) = (
                 c.efficiency.as_ref().unwrap(),
                 c.efficiency_determined.as_ref().unwrap(),
             );
+            let ci = f.cases.iter().position(|x| x.case == c.case).unwrap();
             for k in 0..9 {
-                match (b[k].worst, d[k].worst) {
-                    (None, got) => assert_eq!(got, None, "θ{}", k + 1),
-                    (Some(bw), got) if bw < cloe_drone::analysis::family::WELL_DETERMINED_PCT => {
-                        assert_eq!(got, e[k].worst, "θ{}", k + 1)
-                    }
-                    (Some(_), got) => assert!(got.unwrap_or(0.0) <= e[k].worst.unwrap()),
+                let kept: Vec<f64> = f
+                    .runs
+                    .iter()
+                    .filter(|r| !r.cases[ci].diverged)
+                    .filter_map(|r| {
+                        let rc = &r.cases[ci];
+                        let (ek, bk) = (rc.efficiency.unwrap()[k]?, rc.crlb_pct.unwrap()[k]?);
+                        let t = members[r.member].drone.theta()[k].abs();
+                        let sigma = bk / 100.0 * if t != 0.0 { t } else { 1.0 };
+                        let determined = if k == 7 { sigma < 0.05 } else { bk < 5.0 };
+                        determined.then_some(ek)
+                    })
+                    .collect();
+                let worst = kept.iter().copied().reduce(f64::max);
+                assert_eq!(d[k].worst, worst, "θ{}", k + 1);
+                assert!(d[k].worst.unwrap_or(0.0) <= e[k].worst.unwrap_or(0.0));
+                if let Some(mean) = d[k].mean {
+                    let want = kept.iter().sum::<f64>() / kept.len() as f64;
+                    assert!((mean - want).abs() <= 1e-12 * want, "θ{}", k + 1);
                 }
             }
         }

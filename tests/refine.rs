@@ -387,3 +387,26 @@ fn cases_posing_the_same_problem_share_one_fit() {
     assert_eq!(alone, r[2]);
     assert!(r[1].converged);
 }
+
+/// The refined model's verdict (`Refined::diagnostics`, the run's own adequacy test on the
+/// refined model's output error): on noisy data of a drone inside the model class the refined
+/// model is adequate (its error white and at the noise level), and the same model with 1/m
+/// 2 % off is not.
+#[test]
+fn the_refined_verdict_tells_the_fit_from_a_model_that_is_off() {
+    let s = robust(2, 40.0);
+    let meas = Measurements::fly(&s).unwrap();
+    let truth = meas.scenario().theta_true();
+    let start: Theta = core::array::from_fn(|k| truth[k] * if k == 8 { 1.0 } else { 1.01 });
+    let r = refine_case(&meas, config(&meas, 2), &start, &RefineSettings::default());
+    let d = r.diagnostics.as_ref().unwrap();
+    assert!(d.adequate, "{d:?}");
+    assert!(d.window[0] >= 20.0 && d.samples > 900, "{d:?}");
+    let pb = Problem::new(&meas, config(&meas, 2), 0.0, 20.0).unwrap();
+    let mut x = pb.params(&r.theta_hat);
+    x[P..].copy_from_slice(&r.initial_state.unwrap());
+    assert!(pb.diagnostics(&x).unwrap().adequate);
+    x[0] *= 1.02;
+    let off = pb.diagnostics(&x).unwrap();
+    assert!(!off.adequate, "{off:?}");
+}

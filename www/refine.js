@@ -152,6 +152,9 @@ function refinedTables(report, results, labels) {
       const list = (v) => v.map((x) => fmt(x)).join(', ');
       block.appendChild(makeCell('p', `RMS(w − q_true), x y z φ θ ψ: smoothed (refined model) ${list(f.rms_error_vs_truth)}; the run’s model ${list(c.rms_error_vs_truth)}.`, 'help'));
     }
+    if (f.diagnostics) {
+      block.appendChild(makeCell('p', `Refined model: ${f.diagnostics.adequate ? '● ' : '○ '}${f.diagnostics.summary}.`, f.diagnostics.adequate ? 'help good' : 'help poor'));
+    }
     return block;
   });
 }

@@ -30,6 +30,7 @@
 use crate::analysis::family_stats::case_statistics;
 pub use crate::analysis::family_stats::{
     CaseFamily, EFFICIENT_MEAN, EFFICIENT_MEDIAN, RunCase, RunRecord, Spread, WELL_DETERMINED_PCT,
+    WELL_DETERMINED_THETA8, well_determined,
 };
 use crate::analysis::report::Report;
 use crate::error::ConfigError;

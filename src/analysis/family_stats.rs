@@ -12,10 +12,32 @@ pub const EFFICIENT_MEDIAN: f64 = 0.674_489_75;
 /// The mean of |θ̃|/σ for an efficient unbiased estimator: E|Z| = √(2/π).
 pub const EFFICIENT_MEAN: f64 = 0.797_884_56;
 
-/// A bound (1 σ, %) below which a run is said to determine a parameter
-/// ([`CaseFamily::efficiency_determined`]); above it the prior (off by up to 2×, σ ≈ 50 %)
-/// still weighs, and an estimate is pulled toward it, not held to the bound.
+/// A bound (1 σ, % of |θ_k|) below which a run is said to determine a parameter
+/// ([`CaseFamily::efficiency_determined`], [`well_determined`]); above it the prior (off by up
+/// to 2×, σ ≈ 50 %) still weighs, and an estimate is pulled toward it, not held to the bound.
 pub const WELL_DETERMINED_PCT: f64 = 5.0;
+
+/// The bound (1 σ, absolute) below which a run determines θ8 = (Ixx − Iyy)/Izz.
+pub const WELL_DETERMINED_THETA8: f64 = 0.05;
+
+/// Whether a run whose bound on θ_k is `bound_pct` (1 σ in % as Table II: of |θ_k|, or 100·σ
+/// where θ_k = 0) determines θ_k: below [`WELL_DETERMINED_PCT`] % of |θ_k|, and for θ8 below
+/// [`WELL_DETERMINED_THETA8`] absolute. θ8 of a near-symmetric drone is near 0, so a bound in
+/// % of it says nothing of whether the data determine it; its prior's σ is relative to the
+/// sum of its two terms' magnitudes, (Ixx + Iyy)/Izz ≈ 1 ([`crate::model::quadcopter::
+/// prior_scale`]), and 0.05 absolute is 5 % of that (on the paper's drone, where θ8 = 0, the
+/// same as 5 % of Table II's 100·absolute).
+pub fn well_determined(
+    k: usize,
+    bound_pct: f64,
+    theta_true: &crate::model::quadcopter::Theta,
+) -> bool {
+    if k != 7 {
+        return bound_pct < WELL_DETERMINED_PCT;
+    }
+    let t = theta_true[k].abs();
+    bound_pct / 100.0 * if t != 0.0 { t } else { 1.0 } < WELL_DETERMINED_THETA8
+}
 
 /// Median, mean and worst of one figure over the family's runs. For |θ̃|/σ read them against
 /// an efficient unbiased estimator's: |θ̃|/σ is then the absolute value of a standard normal,
@@ -91,8 +113,8 @@ pub struct CaseFamily {
     /// With `--crlb`: |Θ̃_k|/σ_k, per parameter.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub efficiency: Option<Vec<Spread>>,
-    /// With `--crlb`: |Θ̃_k|/σ_k over the runs where the bound σ_k is below
-    /// [`WELL_DETERMINED_PCT`]: where a run determines θ_k at all, so that a run whose
+    /// With `--crlb`: |Θ̃_k|/σ_k over the runs whose bound determines θ_k
+    /// ([`well_determined`]: σ_k below 5 % of |θ_k|, θ8's below 0.05), so that a run whose
     /// flight does not excite θ_k does not count against the estimator.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub efficiency_determined: Option<Vec<Spread>>,
@@ -167,6 +189,16 @@ pub struct RunCase {
     /// The same for the refined model's trajectory, with `--refine`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub refined_rms_error_vs_truth: Option<[f64; crate::model::quadcopter::N]>,
+    /// The refined Θ̂, with `--refine`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub refined_theta_hat: Option<crate::model::quadcopter::Theta>,
+    /// The refined Θ̂'s own σ (√diag of the inverse normal matrix, in Θ's units), with
+    /// `--refine`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub refined_sd: Option<[Option<f64>; P]>,
+    /// The refined |Θ̃_k|/σ_k (σ the Cramér–Rao bound), with `--refine --crlb`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub refined_efficiency: Option<[Option<f64>; P]>,
 }
 
 impl RunRecord {
@@ -195,6 +227,9 @@ impl RunRecord {
                         .refined
                         .as_ref()
                         .and_then(|f| f.rms_error_vs_truth),
+                    refined_theta_hat: c.refined.as_ref().map(|f| f.theta_hat),
+                    refined_sd: c.refined.as_ref().map(|f| f.sd),
+                    refined_efficiency: c.refined.as_ref().and_then(|f| f.efficiency),
                 })
                 .collect(),
         }
@@ -245,10 +280,13 @@ pub fn case_statistics(results: &[((usize, u64), Report)], crlb: bool) -> Vec<Ca
                     .then(|| spreads(&ok, |r| r.cases[c].efficiency.unwrap_or([None; P]))),
                 efficiency_determined: crlb.then(|| {
                     spreads::<P>(&ok, |r| {
-                        let (e, b) = (r.cases[c].efficiency, r.cases[c].crlb_pct);
+                        let cr = &r.cases[c];
+                        let (e, b) = (cr.efficiency, cr.crlb_pct);
                         core::array::from_fn(|k| {
                             match (e.and_then(|e| e[k]), b.and_then(|b| b[k])) {
-                                (Some(e), Some(b)) if b < WELL_DETERMINED_PCT => Some(e),
+                                (Some(e), Some(b)) if well_determined(k, b, &cr.theta_true) => {
+                                    Some(e)
+                                }
                                 _ => None,
                             }
                         })
@@ -281,4 +319,25 @@ pub fn case_statistics(results: &[((usize, u64), Report)], crlb: bool) -> Vec<Ca
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::well_determined;
+    use crate::model::quadcopter::THETA_PAPER;
+
+    #[test]
+    fn theta8_is_determined_by_an_absolute_bound() {
+        // θ1…θ7, θ9: 5 % of |θ_k|.
+        assert!(well_determined(0, 4.99, &THETA_PAPER));
+        assert!(!well_determined(0, 5.01, &THETA_PAPER));
+        // The paper's θ8 = 0: the bound is 100·σ, so 5 means σ = 0.05.
+        assert!(well_determined(7, 4.99, &THETA_PAPER));
+        assert!(!well_determined(7, 5.01, &THETA_PAPER));
+        // θ8 = 0.01: a bound of 100 % of it is σ = 0.01, well below 0.05.
+        let mut t = THETA_PAPER;
+        t[7] = 0.01;
+        assert!(well_determined(7, 100.0, &t));
+        assert!(!well_determined(7, 501.0, &t));
+    }
 }

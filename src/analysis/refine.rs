@@ -146,6 +146,11 @@ pub struct Refined {
     /// the smoothed trajectory ([`Problem::rms_error_vs_truth`]); `null` where no fit started
     /// or the refined model diverges.
     pub rms_error_vs_truth: Option<[f64; N]>,
+    /// Whether the refined model explains the data: the verdict of
+    /// [`crate::monitor::diagnostics`] on its output error over the run's second half, as the
+    /// case's own `diagnostics` judges the recursive model ([`Problem::diagnostics`]); `null`
+    /// where no fit started or the refined model diverges.
+    pub diagnostics: Option<crate::monitor::diagnostics::Diagnostics>,
     /// Trial steps taken (passes over the run after the first).
     pub iterations: usize,
     /// Whether the last undamped step was shorter than `step_tol` (in the data's metric).
@@ -175,6 +180,7 @@ impl Refined {
             efficiency: None,
             initial_state: None,
             rms_error_vs_truth: None,
+            diagnostics: None,
             iterations: 0,
             converged: false,
             cost_before: None,
@@ -297,6 +303,7 @@ pub fn fit(pb: &Problem, start: &Theta, truth: &Theta, settings: &RefineSettings
         efficiency: None,
         initial_state: pb.free[P].then(|| cur.x[P..].try_into().unwrap()),
         rms_error_vs_truth: pb.rms_error_vs_truth(&cur.x),
+        diagnostics: pb.diagnostics(&cur.x),
         iterations,
         converged: note.is_none(),
         cost_before: Some(cost_before),

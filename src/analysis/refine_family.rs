@@ -29,14 +29,17 @@ pub struct RefinedFamily {
     /// With `--crlb`: the refined |Θ̃_k|/σ_k, per parameter.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub efficiency: Option<Vec<Spread>>,
-    /// With `--crlb`: the same over the runs whose bound σ_k is below
-    /// [`family::WELL_DETERMINED_PCT`].
+    /// With `--crlb`: the same over the runs whose bound determines θ_k
+    /// ([`family::well_determined`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub efficiency_determined: Option<Vec<Spread>>,
     /// The smoothed trajectory's RMS(w − q_true)/RMS(y − q_true) per coordinate (the refined
     /// model's trajectory, [`crate::analysis::refine::Refined::rms_error_vs_truth`]), as the
     /// case's `noise_attenuation`.
     pub noise_attenuation: Vec<Spread>,
+    /// (member, seed) of the runs whose refined model the diagnostics find inadequate
+    /// ([`crate::analysis::refine::Refined::diagnostics`]), as the case's `flagged`.
+    pub flagged: Vec<(usize, u64)>,
 }
 
 /// `report` with each refined case's Θ̂, |Θ̃| %, |Θ̃|/σ and trajectory errors replaced by its
@@ -50,6 +53,7 @@ fn swapped(report: &Report) -> Report {
             if c.efficiency.is_some() {
                 c.efficiency = f.efficiency;
             }
+            c.diagnostics = f.diagnostics.clone();
             if let Some(rms) = f.rms_error_vs_truth {
                 c.rms_error_vs_truth = rms;
                 c.noise_attenuation = core::array::from_fn(|i| {
@@ -101,6 +105,7 @@ pub fn aggregate_refined(
                 efficiency: st.efficiency,
                 efficiency_determined: st.efficiency_determined,
                 noise_attenuation: st.noise_attenuation,
+                flagged: st.flagged,
             })
         })
         .collect()

@@ -325,6 +325,33 @@ impl<'a> Problem<'a> {
         Some(sum.map(|v| (v / n).sqrt()))
     }
 
+    /// The verdict on the model at `x` ([`crate::monitor::diagnostics`]), as a run's own
+    /// verdict on a case's model: the output error y_q − w over the samples the run records
+    /// (every `record_every` steps) from the second half's start (t ≥ horizon/2) on, against
+    /// the noise σ the estimators assume. `None` if the model diverges or there are too few
+    /// samples. At the refined x this says whether the refined model explains the data.
+    pub fn diagnostics(&self, x: &Params) -> Option<crate::monitor::diagnostics::Diagnostics> {
+        let s = &self.meas.scenario;
+        let last = self.meas.len() - 1;
+        let every = s.record_every as usize;
+        let late = last as f64 * s.dt / 2.0;
+        let (mut t, mut e) = (
+            Vec::new(),
+            core::array::from_fn::<Vec<f64>, N, _>(|_| Vec::new()),
+        );
+        self.simulate(x, |k, z| {
+            let tk = k as f64 * s.dt;
+            if (k.is_multiple_of(every) || k == last) && tk >= late {
+                t.push(tk);
+                for i in 0..N {
+                    e[i].push(self.meas.samples[k][i] - z[i]);
+                }
+            }
+        })?;
+        let (sigma, _) = s.noise.assumed_std();
+        crate::monitor::diagnostics::diagnose(&t, &e, &sigma)
+    }
+
     /// Samples in J.
     pub fn samples(&self) -> usize {
         self.meas.len() - self.from

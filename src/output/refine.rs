@@ -85,6 +85,9 @@ pub fn format_refined(report: &Report) -> String {
                 list(&c.rms_error_vs_truth)
             );
         }
+        if let Some(d) = &r.diagnostics {
+            let _ = writeln!(s, "    refined model: {}", d.summary);
+        }
     }
     s
 }
@@ -149,6 +152,17 @@ pub fn format_refined_family(refined: &[RefinedFamily]) -> String {
             s,
             "  smoothed trajectory RMS(w − q_true)/RMS(noise), median/worst, x y z φ θ ψ: {}",
             att.join("  ")
+        );
+        let _ = writeln!(
+            s,
+            "  refined models the diagnostics flag: {} of {}{}",
+            r.flagged.len(),
+            r.refined,
+            if r.flagged.is_empty() {
+                String::new()
+            } else {
+                format!(" (drone, seed): {:?}", r.flagged)
+            }
         );
     }
     s
