@@ -5,7 +5,8 @@
 // is tuned here. Usage: node scripts/compare.mjs [--seeds N] [--drones N] [--only NAME]
 // (CLOE_BIN: another cloe binary than target/release/cloe)
 //   (defaults: 10 seeds, 20 drones × 3 seeds, family seed 1; about 30 min on 2 cores; NAME one
-//   of compare, compare-nine, compare-robust, family, noise3x, bias, drag, forecast).
+//   of compare, compare-nine, compare-robust, family (with the refine: the refined estimates
+//   and the smoothed trajectory against the EKFs), noise3x, bias, drag, forecast).
 import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
@@ -72,9 +73,9 @@ function family(preset) {
   law1 = preset.includes('robust') ? 'Gauss–Newton' : "paper's law";
   // CLOE_FAMILY_JSON: the saved output of that command instead of running it again.
   const saved = process.env.CLOE_FAMILY_JSON;
-  const d = saved ? JSON.parse(fs.readFileSync(saved, 'utf8')) : run(['family', '--preset', preset, '--drones', drones, '--seed', '1', '--seeds', '3', '--crlb']);
+  const d = saved ? JSON.parse(fs.readFileSync(saved, 'utf8')) : run(['family', '--preset', preset, '--drones', drones, '--seed', '1', '--seeds', '3', '--crlb', '--refine']);
   const runs = d.cases[0]?.runs;
-  console.log(`\n### drone family: \`${preset}\`, ${drones} drones (family seed 1) × 3 noise seeds = ${runs} runs (\`cloe family --preset ${preset} --drones ${drones} --seed 1 --seeds 3 --crlb\`)\n`);
+  console.log(`\n### drone family: \`${preset}\`, ${drones} drones (family seed 1) × 3 noise seeds = ${runs} runs (\`cloe family --preset ${preset} --drones ${drones} --seed 1 --seeds 3 --crlb --refine\`)\n`);
   console.log(`largest roll/pitch ${f(d.peak_roll_pitch_deg, 1)}° (of the runs whose simulated drone did not diverge); runs whose drone diverged: ${d.drone_diverged.length}\n`);
   console.log('| case | diverged runs | median \\|Θ̃\\|/σ, median over θ1…θ4 (and θ9 where estimated) | worst \\|Θ̃\\|/σ (θ) | \\|Θ̃\\| % θ1 / θ3 / θ9 median (worst) | RMS(w − q_true)/RMS(y − q_true) x / φ median (worst) | the same over the second half |');
   console.log('|---|---|---|---|---|---|---|');
@@ -87,6 +88,43 @@ function family(preset) {
     const pct = [0, 2, 8].map((k) => (c.held?.[k] ? 'held' : `${f(c.theta_err_pct[k].median, 2)} (${f(c.theta_err_pct[k].worst, 1)})`)).join(' / ');
     const att = (a) => [0, 3].map((i) => `${f(a[i].median, 3)} (${f(a[i].worst, 2)})`).join(' / ');
     console.log(`| ${caseName(c.case)} | ${c.diverged.length} | ${f(med(eff), 1)} | ${f(max(worst), 1)} (${THETA[wk]}) | ${pct} | ${att(c.noise_attenuation)} | ${att(c.noise_attenuation_late)} |`);
+  }
+  if (d.cases.some((c) => c.refined)) refinedTables(d);
+}
+
+/**
+ * With `--refine`: the refined CLOE estimates beside the EKFs' (median / mean / worst |Θ̃|/σ
+ * over the runs that determine each θ, `efficiency_determined`), and the smoothed trajectory
+ * (the refined model's) against the EKF with the same sensors, run by run: the ratio of their
+ * RMS(w − q_true) per coordinate, median (worst run).
+ */
+function refinedTables(d) {
+  const cell = (e) => (e?.mean == null ? '–' : `${e.median.toFixed(2)} / ${e.mean.toFixed(2)} / ${e.worst.toFixed(2)}`);
+  console.log('\n| case | ' + THETA.join(' | ') + ' |');
+  console.log('|---'.repeat(10) + '|');
+  for (const c of d.cases) {
+    const eff = c.refined ? c.refined.efficiency_determined : c.efficiency_determined;
+    if (!eff) continue;
+    const name = c.refined ? `Case ${c.case} refined` : caseName(c.case);
+    console.log(`| ${name} | ${eff.map(cell).join(' | ')} |`);
+  }
+  const idx = (n) => d.cases.findIndex((c) => c.case === n);
+  const pairs = [[1, 4], [2, 5], [3, 5], [2, 4]].filter(([a, b]) => idx(a) >= 0 && idx(b) >= 0 && d.cases[idx(a)].refined);
+  if (!pairs.length) return;
+  console.log('\n| smoothed ÷ EKF | x | y | z | φ | θ | ψ |');
+  console.log('|---|---|---|---|---|---|---|');
+  for (const [a, b] of pairs) {
+    const ratios = [0, 1, 2, 3, 4, 5].map((i) => d.runs
+      .map((r) => {
+        const ca = r.cases[idx(a)];
+        const cb = r.cases[idx(b)];
+        return ca.diverged || cb.diverged || !ca.refined_rms_error_vs_truth ? null : ca.refined_rms_error_vs_truth[i] / cb.rms_error_vs_truth[i];
+      }));
+    const cellR = (xs) => {
+      const w = max(xs);
+      return `${f(med(xs), 2)} (${w > 1 ? `**${f(w, 2)}**` : f(w, 2)})`;
+    };
+    console.log(`| Case ${a} ÷ Case ${b} | ${ratios.map(cellR).join(' | ')} |`);
   }
 }
 
