@@ -1411,12 +1411,14 @@ test('Refine: the batch fit of a finished run in a worker, equal to cloe run --r
     assert.deepEqual(refined.theta_hat, want.theta_hat, `case ${n} θ̂`);
     assert.deepEqual(refined.sd, want.sd, `case ${n} σ`);
     assert.deepEqual(refined.rms_error_vs_truth, want.rms_error_vs_truth, `case ${n} smoothed RMS`);
+    assert.deepEqual(refined.diagnostics, want.diagnostics, `case ${n} the refined model's verdict`);
     assert.equal(refined.start_case, want.start_case);
   }
   const text = await page.textContent('#refine-table');
   assert.match(text, /Case 1 refined: \d+ trial steps?, converged/);
   assert.match(text, /Case 3 refined: .*one fit with Case 2/);
   assert.match(text, /smoothed \(refined model\)/);
+  assert.match(text, /Refined model: [●○] (model adequate|output error)/);
   assert.doesNotMatch(text, /NaN/);
   assert.ok(Number(await page.getAttribute('#refine-table', 'data-ms')) > 0);
   console.log(`# refine of robust's 3 cases × 6 s in the page's worker: ${Number(await page.getAttribute('#refine-table', 'data-ms')).toFixed(0)} ms`);
