@@ -16,6 +16,11 @@ statistics; with --refine the refined ones are in each case's `refined` object o
 With --refined: the refine chapter's table instead, one row per CLOE case and pass (recursive,
 refined), each cell the median / mean / worst |θ̃|/σ over the runs whose bound is below 5 %
 (`efficiency_determined`, θ8: below 0.05 absolute; – where no run's is).
+
+With --flags: per CLOE case and pass (recursive; refined with --refine), the runs whose error
+on some θ_k exceeds 4 × its limit (the run's bound σ_k; for the refined pass the larger of the
+bound and the fit's own σ_k), how many of those the diagnostics flag, and how many runs within
+the limit they flag (false alarms). Needs --crlb.
 """
 import json
 import sys
@@ -46,9 +51,54 @@ def refined_table(d):
         print(f"| {c['case']} | **refined** | {cells(c['refined'])} |")
 
 
+def theta_of(drone):
+    m, a, ixx, iyy, izz = drone["mass"], drone["drag"], drone["ixx"], drone["iyy"], drone["izz"]
+    return [1 / m, a / m, 1 / ixx, 1 / iyy, 1 / izz, (iyy - izz) / ixx, (izz - ixx) / iyy,
+            (ixx - iyy) / izz, drone["g"]]
+
+
+def flags_table(d):
+    """Per CLOE case and pass: the runs whose error on some θ_k exceeds 4 × its limit (the
+    bound σ_k; for the refined pass the larger of the bound and the fit's own σ_k), how many
+    of those the diagnostics flag, and how many runs within that limit they flag."""
+    members = {m["index"]: m for m in d["members"]}
+    print("| case | pass | runs | off by > 4 × the limit | of them flagged | flagged within it |")
+    print("|---|---|---|---|---|---|")
+    for ci, c in enumerate(d["cases"][:3]):
+        passes = [("recursive", c["flagged"], "theta_hat", None)]
+        if c.get("refined", {}).get("flagged") is not None:
+            passes.append(("refined", c["refined"]["flagged"], "refined_theta_hat", "refined_sd"))
+        for name, flagged, est_key, sd_key in passes:
+            flagged = {tuple(f) for f in flagged}
+            n = off = off_flagged = ok_flagged = 0
+            for r in d["runs"]:
+                rc = r["cases"][ci]
+                if rc["diverged"] or rc.get(est_key) is None or rc.get("crlb_pct") is None:
+                    continue
+                n += 1
+                truth = theta_of(members[r["member"]]["drone"])
+                bad = False
+                for k in range(9):
+                    b = rc["crlb_pct"][k]
+                    if b is None:
+                        continue
+                    limit = b / 100 * (abs(truth[k]) if truth[k] != 0 else 1)
+                    if sd_key and rc[sd_key][k] is not None:
+                        limit = max(limit, rc[sd_key][k])
+                    bad |= abs(rc[est_key][k] - truth[k]) > 4 * limit
+                is_flagged = (r["member"], r["seed"]) in flagged
+                off += bad
+                off_flagged += bad and is_flagged
+                ok_flagged += (not bad) and is_flagged
+            print(f"| {c['case']} | {name} | {n} | {off} | {off_flagged} | {ok_flagged} |")
+
+
 def main():
     if sys.argv[1] == "--refined":
         refined_table(json.load(open(sys.argv[2])))
+        return
+    if sys.argv[1] == "--flags":
+        flags_table(json.load(open(sys.argv[2])))
         return
     d = json.load(open(sys.argv[1]))
     members = {m["index"]: m for m in d["members"]}
