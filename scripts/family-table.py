@@ -18,9 +18,9 @@ refined), each cell the median / mean / worst |θ̃|/σ over the runs whose boun
 (`efficiency_determined`, θ8: below 0.05 absolute; – where no run's is).
 
 With --flags: per CLOE case and pass (recursive; refined with --refine), the runs whose error
-on some θ_k exceeds 4 × its limit (the run's bound σ_k; for the refined pass the larger of the
-bound and the fit's own σ_k), how many of those the diagnostics flag, and how many runs within
-the limit they flag (false alarms). Needs --crlb.
+on some θ_k exceeds 4 × its limit (the larger of the run's bound σ_k and the σ_k the pass
+states: the law's `theta_sd`, the fit's `refined_sd`), how many of those the diagnostics
+flag, and how many runs within the limit they flag (false alarms). Needs --crlb.
 """
 import json
 import sys
@@ -59,13 +59,14 @@ def theta_of(drone):
 
 def flags_table(d):
     """Per CLOE case and pass: the runs whose error on some θ_k exceeds 4 × its limit (the
-    bound σ_k; for the refined pass the larger of the bound and the fit's own σ_k), how many
-    of those the diagnostics flag, and how many runs within that limit they flag."""
+    larger of the bound σ_k and the σ_k the pass states: the law's `theta_sd`, the fit's
+    `refined_sd`), how many of those the diagnostics flag, and how many runs within that limit
+    they flag."""
     members = {m["index"]: m for m in d["members"]}
     print("| case | pass | runs | off by > 4 × the limit | of them flagged | flagged within it |")
     print("|---|---|---|---|---|---|")
     for ci, c in enumerate(d["cases"][:3]):
-        passes = [("recursive", c["flagged"], "theta_hat", None)]
+        passes = [("recursive", c["flagged"], "theta_hat", "theta_sd")]
         if c.get("refined", {}).get("flagged") is not None:
             passes.append(("refined", c["refined"]["flagged"], "refined_theta_hat", "refined_sd"))
         for name, flagged, est_key, sd_key in passes:
@@ -83,7 +84,7 @@ def flags_table(d):
                     if b is None:
                         continue
                     limit = b / 100 * (abs(truth[k]) if truth[k] != 0 else 1)
-                    if sd_key and rc[sd_key][k] is not None:
+                    if rc.get(sd_key) and rc[sd_key][k] is not None:
                         limit = max(limit, rc[sd_key][k])
                     bad |= abs(rc[est_key][k] - truth[k]) > 4 * limit
                 is_flagged = (r["member"], r["seed"]) in flagged

@@ -394,3 +394,47 @@ fn compare_robusts_process_noise_keeps_case_4_near_the_bound() {
     assert!(default > 4.0, "the default's θ2 at {default:.2} σ");
     assert!(preset < 3.0, "the preset's θ2 at {preset:.2} σ");
 }
+
+/// What each case states for Θ̂ (`theta_sd`): a Kalman filter's is √diag of its P's Θ block,
+/// a Gauss–Newton law's √diag of its covariance, and neither claims more certainty than the
+/// posterior (van Trees) bound with its own prior allows (the floor any estimator with that
+/// prior has); the EKF measuring q and q̇ states about that floor (efficient), and the paper's
+/// laws state nothing.
+#[test]
+fn no_case_states_a_sigma_below_its_posterior_bound() {
+    let mut s = Scenario::preset("compare-robust").unwrap();
+    s.horizon = 30.0;
+    let bound = cloe_drone::analysis::crlb::CramerRaoBound::of(&s).unwrap();
+    let mut sim = Simulation::new(s).unwrap();
+    sim.run_to_end();
+    let mut r = cloe_drone::Report::of(&sim);
+    r.add_crlb(&bound);
+    for c in &r.cases {
+        let sd = c
+            .theta_sd
+            .expect("every case of compare-robust has a covariance");
+        let post = c.posterior_pct.unwrap();
+        for k in 0..9 {
+            let Some(p) = post[k] else { continue };
+            let t = c.theta_true[k];
+            let stated = 100.0 * sd[k] / if t != 0.0 { t.abs() } else { 1.0 };
+            assert!(
+                stated >= 0.95 * p,
+                "case {} θ{}: stated {stated} % < bound {p} %",
+                c.case,
+                k + 1
+            );
+            if c.case == 4 {
+                assert!(
+                    stated <= 1.3 * p,
+                    "case 4 θ{}: stated {stated} %, bound {p} %",
+                    k + 1
+                );
+            }
+        }
+    }
+    let mut paper = Simulation::new(Scenario::paper()).unwrap();
+    paper.step_n(10);
+    let r = cloe_drone::Report::of(&paper);
+    assert!(r.cases.iter().all(|c| c.theta_sd.is_none()));
+}

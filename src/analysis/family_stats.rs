@@ -172,6 +172,9 @@ pub struct RunCase {
     pub theta_hat: crate::model::quadcopter::Theta,
     /// |Θ̃_k| in % (Table II's measure).
     pub theta_err_pct: crate::model::quadcopter::Theta,
+    /// The 1-σ the case states for Θ̂ (θ's units), where its law has a covariance.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub theta_sd: Option<crate::model::quadcopter::Theta>,
     /// The Cramér–Rao bound (1 σ, %), with `--crlb`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub crlb_pct: Option<[Option<f64>; P]>,
@@ -218,6 +221,7 @@ impl RunRecord {
                     diverged: c.diverged,
                     theta_hat: c.theta_hat,
                     theta_err_pct: c.theta_err_pct,
+                    theta_sd: c.theta_sd,
                     crlb_pct: c.crlb_pct,
                     efficiency: c.efficiency,
                     posterior_pct: c.posterior_pct,

@@ -31,6 +31,11 @@ pub struct CaseReport {
     pub theta_hat: Theta,
     /// |Θ̃_k| in % (θ8: 100·absolute), as Table II.
     pub theta_err_pct: Theta,
+    /// The 1-σ the case states for Θ̂ (θ's units; 0 where held): √diag of a Gauss–Newton
+    /// law's covariance or of a Kalman filter's Θ block; absent for a law without a covariance
+    /// (the paper's). What a user is told Θ̂ is good to, to be read against `crlb_pct`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub theta_sd: Option<Theta>,
     /// Table III: mean |y − w| per coordinate.
     pub mean_abs_error: [f64; N],
     /// RMS(w − q_true) per coordinate (m, rad), over every sample from `metrics_start` on.
@@ -140,6 +145,7 @@ impl CaseReport {
             theta_true: *truth,
             theta_hat: *est,
             theta_err_pct: theta_error_pct(truth, est),
+            theta_sd: None,
             mean_abs_error: m.per_sample(|i| m.sum_abs_meas[i]),
             rms_error_vs_truth: rms_truth,
             rms_noise,
@@ -240,6 +246,7 @@ impl Report {
                     r.excitation = c.monitor.last().cloned();
                     r.held = s.cases.held(r.case);
                     r.prior_sd = s.cases.prior_sd(r.case, &s.theta0());
+                    r.theta_sd = c.estimator.theta_sd();
                     let gain = c.estimator.update_law().map(|(g, _)| g);
                     r.factorization_failures = gain.map_or(0, |g| g.factorization_failures());
                     r.covariance_resets = gain.map_or(0, |g| g.covariance_resets());

@@ -194,6 +194,12 @@ pub trait Estimator: Debug + Send {
     /// (see [`UpdateRegressor`]), which the excitation monitor analyses; `None` for an
     /// estimator without a gradient update law (a Kalman filter), which has no monitor.
     fn update_law(&self) -> Option<(&AdaptationGain, &UpdateRegressor)>;
+    /// The 1-σ the estimator states for Θ̂ (θ's units): a Gauss–Newton law's
+    /// ([`AdaptationGain::theta_sd`]) or a Kalman filter's Θ block of P; `None` for a law
+    /// without a covariance (the paper's).
+    fn theta_sd(&self) -> Option<Theta> {
+        self.update_law().and_then(|(g, _)| g.theta_sd())
+    }
     /// Whole continuous state (for finiteness checks and determinism tests).
     fn state(&self) -> &[f64];
     /// The theory series of [`CaseInfo::theory`] at a history sample, in that order, into

@@ -344,6 +344,13 @@ impl<V: Variant> Estimator for KalmanEstimator<V> {
         None
     }
 
+    /// √diag of P's Θ block.
+    fn theta_sd(&self) -> Option<Theta> {
+        Some(core::array::from_fn(|k| {
+            self.s[(2 * N + k, 1 + 2 * N + k)].max(0.0).sqrt()
+        }))
+    }
+
     fn state(&self) -> &[f64] {
         self.s.as_slice()
     }

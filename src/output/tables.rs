@@ -164,7 +164,28 @@ fn crlb(s: &mut String, report: &Report) {
         }
         s.push('\n');
         posterior_line(s, c);
+        stated_line(s, c);
     }
+}
+
+/// The 1-σ the case states for Θ̂ (its law's covariance), in % as Table II, and |θ̃_k| in
+/// units of it, under its Cramér–Rao line, when it states one.
+fn stated_line(s: &mut String, c: &crate::analysis::report::CaseReport) {
+    let Some(sd) = &c.theta_sd else {
+        return;
+    };
+    let _ = write!(s, "    stated by its law (√diag P):");
+    for k in 0..P {
+        let t = c.theta_true[k];
+        if c.held[k] || sd[k] <= 0.0 {
+            let _ = write!(s, " θ{}=held", k + 1);
+            continue;
+        }
+        let pct = 100.0 * sd[k] / if t != 0.0 { t.abs() } else { 1.0 };
+        let z = (c.theta_hat[k] - t).abs() / sd[k];
+        let _ = write!(s, " θ{}={} ({}σ)", k + 1, fmt_num(pct), fmt_fixed(z, 1, 0));
+    }
+    s.push('\n');
 }
 
 /// A case's posterior (van Trees) bound with its prior, (F + P(0)⁻¹)⁻¹, under its
