@@ -282,20 +282,8 @@ pub fn case_statistics(results: &[((usize, u64), Report)], crlb: bool) -> Vec<Ca
                 crlb_pct: crlb.then(|| spreads(&ok, |r| r.cases[c].crlb_pct.unwrap_or([None; P]))),
                 efficiency: crlb
                     .then(|| spreads(&ok, |r| r.cases[c].efficiency.unwrap_or([None; P]))),
-                efficiency_determined: crlb.then(|| {
-                    spreads::<P>(&ok, |r| {
-                        let cr = &r.cases[c];
-                        let (e, b) = (cr.efficiency, cr.crlb_pct);
-                        core::array::from_fn(|k| {
-                            match (e.and_then(|e| e[k]), b.and_then(|b| b[k])) {
-                                (Some(e), Some(b)) if well_determined(k, b, &cr.theta_true) => {
-                                    Some(e)
-                                }
-                                _ => None,
-                            }
-                        })
-                    })
-                }),
+                efficiency_determined: crlb
+                    .then(|| spreads::<P>(&ok, |r| determined_efficiency(&r.cases[c]))),
                 posterior_pct: posterior
                     .then(|| spreads(&ok, |r| r.cases[c].posterior_pct.unwrap_or([None; P]))),
                 efficiency_posterior: posterior.then(|| {
@@ -323,6 +311,15 @@ pub fn case_statistics(results: &[((usize, u64), Report)], crlb: bool) -> Vec<Ca
             }
         })
         .collect()
+}
+
+/// A case's |Θ̃_k|/σ_k where its run determines θ_k ([`well_determined`]), else `None`.
+fn determined_efficiency(c: &crate::analysis::report::CaseReport) -> [Option<f64>; P] {
+    let (e, b) = (c.efficiency, c.crlb_pct);
+    core::array::from_fn(|k| match (e.and_then(|e| e[k]), b.and_then(|b| b[k])) {
+        (Some(e), Some(b)) if well_determined(k, b, &c.theta_true) => Some(e),
+        _ => None,
+    })
 }
 
 #[cfg(test)]

@@ -194,11 +194,14 @@ pub trait Estimator: Debug + Send {
     /// (see [`UpdateRegressor`]), which the excitation monitor analyses; `None` for an
     /// estimator without a gradient update law (a Kalman filter), which has no monitor.
     fn update_law(&self) -> Option<(&AdaptationGain, &UpdateRegressor)>;
-    /// The 1-σ the estimator states for Θ̂ (θ's units): a Gauss–Newton law's
-    /// ([`AdaptationGain::theta_sd`]) or a Kalman filter's Θ block of P; `None` for a law
-    /// without a covariance (the paper's).
+    /// The 1-σ the estimator states for Θ̂ (θ's units): √diag of a Gauss–Newton law's
+    /// covariance P (of the output errors weighted by the noise σ; 0 for a held parameter) or
+    /// of a Kalman filter's Θ block; `None` for a law without a covariance (the paper's) and
+    /// for a least-squares law, whose P is a gain, not a covariance.
     fn theta_sd(&self) -> Option<Theta> {
-        self.update_law().and_then(|(g, _)| g.theta_sd())
+        let (g, _) = self.update_law()?;
+        let p = g.covariance().filter(|_| g.law().gauss_newton.is_some())?;
+        Some(core::array::from_fn(|k| p[k][k].max(0.0).sqrt()))
     }
     /// Whole continuous state (for finiteness checks and determinism tests).
     fn state(&self) -> &[f64];

@@ -267,17 +267,6 @@ impl AdaptationGain {
         self.p.as_ref()
     }
 
-    /// The 1-σ a Gauss–Newton law states for Θ̂ (θ's units): √diag P, P its covariance of
-    /// the output errors weighted by the noise σ (0 for a held parameter); `None` for any
-    /// other law (a least-squares P is a gain, not a covariance).
-    pub fn theta_sd(&self) -> Option<Theta> {
-        let p = self
-            .p
-            .as_ref()
-            .filter(|_| self.law.gauss_newton.is_some())?;
-        Some(core::array::from_fn(|k| p[k][k].max(0.0).sqrt()))
-    }
-
     /// Effective diagonal gain at `t` (diag P for a least-squares or Gauss–Newton law).
     pub fn diagonal(&self, t: f64) -> Theta {
         match &self.p {

@@ -1,8 +1,9 @@
 //! The batch refine's results as text (`cloe run --refine`, `cloe family --refine`).
 
 use super::numbers::{fmt_fixed, fmt_num};
+use crate::analysis::refine::Refined;
 use crate::analysis::refine_family::RefinedFamily;
-use crate::analysis::report::Report;
+use crate::analysis::report::{CaseReport, Report};
 use crate::model::quadcopter::{P, THETA_NAMES};
 use std::fmt::Write as _;
 
@@ -70,26 +71,32 @@ pub fn format_refined(report: &Report) -> String {
             r.samples,
             r.note.as_ref().map_or(String::new(), |n| format!(" ({n})"))
         );
-        if let Some(sc) = r.start_case.filter(|&n| n != c.case) {
-            let _ = writeln!(
-                s,
-                "    the same batch problem as Case {sc}: one fit, from Case {sc}'s Θ̂ (lower J)"
-            );
-        }
-        if let Some(rms) = r.rms_error_vs_truth {
-            let list = |v: &[f64]| v.iter().map(|&x| fmt_num(x)).collect::<Vec<_>>().join(" ");
-            let _ = writeln!(
-                s,
-                "    RMS(w − q_true) x y z φ θ ψ: smoothed (refined model) {} | recursive model {}",
-                list(&rms),
-                list(&c.rms_error_vs_truth)
-            );
-        }
-        if let Some(d) = &r.diagnostics {
-            let _ = writeln!(s, "    refined model: {}", d.summary);
-        }
+        fit_notes(&mut s, c, r);
     }
     s
+}
+
+/// Under a case's fit line: the shared fit, the smoothed trajectory's error and the refined
+/// model's verdict, where there are.
+fn fit_notes(s: &mut String, c: &CaseReport, r: &Refined) {
+    if let Some(sc) = r.start_case.filter(|&n| n != c.case) {
+        let _ = writeln!(
+            s,
+            "    the same batch problem as Case {sc}: one fit, from Case {sc}'s Θ̂ (lower J)"
+        );
+    }
+    if let Some(rms) = r.rms_error_vs_truth {
+        let list = |v: &[f64]| v.iter().map(|&x| fmt_num(x)).collect::<Vec<_>>().join(" ");
+        let _ = writeln!(
+            s,
+            "    RMS(w − q_true) x y z φ θ ψ: smoothed (refined model) {} | recursive model {}",
+            list(&rms),
+            list(&c.rms_error_vs_truth)
+        );
+    }
+    if let Some(d) = &r.diagnostics {
+        let _ = writeln!(s, "    refined model: {}", d.summary);
+    }
 }
 
 /// The refined statistics of a family, per case: the median and worst |Θ̃| % and (with the
