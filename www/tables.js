@@ -138,6 +138,12 @@ function withPaper(text, paper, cls) {
 /** A diverged case's words: "diverged at t = T s" (the core's divergence time), or ''. */
 export const divergedAt = (c, digits = 3) => (c.diverged ? `diverged at t = ${c.divergence.time.toFixed(digits)} s` : '');
 
+/** A stated σ of θ̂ in % as |Θ̃| (100·σ where the truth is 0); "held" where the case holds θ. */
+function statedCell(sd, truth, held) {
+  if (held || sd === 0) return cell('td', 'held', 'muted');
+  return cell('td', sig((100 * sd) / (truth === 0 ? 1 : Math.abs(truth))));
+}
+
 /**
  * Table II, one block per case (the blocks wrap to the width, so that no case needs
  * sideways scrolling): per parameter its unit, the truth, θ̂, |Θ̃| % (the paper's in
@@ -150,6 +156,9 @@ function table2(report, { THETA, paper, isPaper, bound, figures, bracket, infos 
     // A diverged case was stopped: its estimates are those at its divergence, said in its header.
     const at = c.diverged ? ` at t = ${c.divergence.time.toFixed(3)} s (diverged)` : '';
     const head = ['k', 'true', `Case ${c.case} θ̂${at}`, '|Θ̃| %', { text: 'CR σ % (|Θ̃|/σ)', title: BOUND_MEANING }];
+    // The σ the case's own law states for θ̂ (√diag of its covariance), where it has one.
+    const sd = c.theta_sd ?? null;
+    if (sd) head.push({ text: 'stated σ %', title: 'the 1-σ the case’s law states for θ̂: √diag of its covariance (Gauss–Newton P, the EKF’s Θ block), in % as |Θ̃|' });
     const rows = THETA.map((name, k) => {
       const truth = c.theta_true[k] ?? paper.theta_true[k];
       const th = cell('th', truth === 0 ? `${name} ¹` : name);
@@ -159,7 +168,8 @@ function table2(report, { THETA, paper, isPaper, bound, figures, bracket, infos 
       return [th, cell('td', fmt(truth)),
         withPaper(fmt(c.theta_hat[k]), bracket(c, p === undefined ? '' : fmt(p)), c.diverged ? 'poor' : undefined),
         withPaper(e.toFixed(2), bracket(c, p === undefined ? '' : pct(paper.theta_true[k], p).toFixed(2)), e < 1 ? 'good' : e < 10 ? 'fair' : 'poor'),
-        boundCell(bound, report, c, k)];
+        boundCell(bound, report, c, k),
+        ...(sd ? [statedCell(sd[k], truth, c.held?.[k])] : [])];
     });
     const name = infos.find((i) => i.number === c.case)?.name ?? '';
     const status = c.diverged ? ` — ${divergedAt(c)}: its estimates there, not final` : '';
