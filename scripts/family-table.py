@@ -26,8 +26,14 @@ import json
 import sys
 
 
+def theta_of(drone):
+    m, a, ixx, iyy, izz = drone["mass"], drone["drag"], drone["ixx"], drone["iyy"], drone["izz"]
+    return [1 / m, a / m, 1 / ixx, 1 / iyy, 1 / izz, (iyy - izz) / ixx, (izz - ixx) / iyy,
+            (ixx - iyy) / izz, drone["g"]]
+
+
 def theta8(drone):
-    return (drone["ixx"] - drone["iyy"]) / drone["izz"]
+    return theta_of(drone)[7]
 
 
 def fmt_pct(v):
@@ -49,12 +55,6 @@ def refined_table(d):
     for c in d["cases"][:3]:
         print(f"| {c['case']} | recursive | {cells(c)} |")
         print(f"| {c['case']} | **refined** | {cells(c['refined'])} |")
-
-
-def theta_of(drone):
-    m, a, ixx, iyy, izz = drone["mass"], drone["drag"], drone["ixx"], drone["iyy"], drone["izz"]
-    return [1 / m, a / m, 1 / ixx, 1 / iyy, 1 / izz, (iyy - izz) / ixx, (izz - ixx) / iyy,
-            (ixx - iyy) / izz, drone["g"]]
 
 
 def flags_table(d):

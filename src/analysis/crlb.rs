@@ -68,13 +68,7 @@ impl SensorBound {
     /// σ_k as Table II measures errors: in % of |θ_k|, or 100·σ_k where θ_k = 0 (θ8).
     pub fn pct(&self, theta: &Theta) -> [Option<f64>; P] {
         core::array::from_fn(|k| {
-            self.sigma[k].map(|s| {
-                if theta[k] != 0.0 {
-                    100.0 * s / theta[k].abs()
-                } else {
-                    100.0 * s
-                }
-            })
+            self.sigma[k].map(|s| 100.0 * s / crate::monitor::metrics::table2_scale(theta[k]))
         })
     }
 }

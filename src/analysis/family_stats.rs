@@ -35,8 +35,8 @@ pub fn well_determined(
     if k != 7 {
         return bound_pct < WELL_DETERMINED_PCT;
     }
-    let t = theta_true[k].abs();
-    bound_pct / 100.0 * if t != 0.0 { t } else { 1.0 } < WELL_DETERMINED_THETA8
+    bound_pct / 100.0 * crate::monitor::metrics::table2_scale(theta_true[k])
+        < WELL_DETERMINED_THETA8
 }
 
 /// Median, mean and worst of one figure over the family's runs. For |θ̃|/σ read them against

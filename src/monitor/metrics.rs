@@ -82,15 +82,15 @@ pub struct Peaks {
     pub angle_deg: [f64; 3],
 }
 
-/// Parameter error as Table II prints it: relative in % where the truth is nonzero,
-/// 100·|θ̂ − θ| where it is zero (θ8; the paper prints θ̂8 = −0.003 as 0.3).
+/// What Table II's % of a parameter is relative to: |θ_k| where the truth is nonzero, 1
+/// where it is zero (θ8; the paper prints θ̂8 = −0.003 as 0.3). A quantity v in θ_k's units
+/// is 100·v/scale % (an error, a bound σ, a stated σ), and p % is p/100·scale.
+pub fn table2_scale(truth: f64) -> f64 {
+    if truth != 0.0 { truth.abs() } else { 1.0 }
+}
+
+/// Parameter error as Table II prints it: 100·|θ̂ − θ|/[`table2_scale`] (relative in % where
+/// the truth is nonzero, 100·|θ̂ − θ| where it is zero).
 pub fn theta_error_pct(truth: &Theta, est: &Theta) -> Theta {
-    core::array::from_fn(|k| {
-        let d = (est[k] - truth[k]).abs();
-        if truth[k] != 0.0 {
-            100.0 * d / truth[k].abs()
-        } else {
-            100.0 * d
-        }
-    })
+    core::array::from_fn(|k| 100.0 * (est[k] - truth[k]).abs() / table2_scale(truth[k]))
 }

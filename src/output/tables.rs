@@ -176,13 +176,12 @@ fn stated_line(s: &mut String, c: &crate::analysis::report::CaseReport) {
     };
     let _ = write!(s, "    stated by its law (√diag P):");
     for k in 0..P {
-        let t = c.theta_true[k];
         if c.held[k] || sd[k] <= 0.0 {
             let _ = write!(s, " θ{}=held", k + 1);
             continue;
         }
-        let pct = 100.0 * sd[k] / if t != 0.0 { t.abs() } else { 1.0 };
-        let z = (c.theta_hat[k] - t).abs() / sd[k];
+        let pct = 100.0 * sd[k] / crate::monitor::metrics::table2_scale(c.theta_true[k]);
+        let z = (c.theta_hat[k] - c.theta_true[k]).abs() / sd[k];
         let _ = write!(s, " θ{}={} ({}σ)", k + 1, fmt_num(pct), fmt_fixed(z, 1, 0));
     }
     s.push('\n');
