@@ -34,6 +34,7 @@ const MODULES: &[(&str, &[&[&str]])] = &[
             &["quadcopter", "jet", "integrator"],
             &["paper", "controller"],
             &["ad"],
+            &["adjoint"],
         ],
     ),
     (

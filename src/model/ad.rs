@@ -5,7 +5,7 @@
 //! `f64` path, so native and WebAssembly agree. Fixed-size, no allocation.
 
 use crate::model::controller::{ClosedLoop, ClosedLoopIn, Exogenous, Gains, closed_loop_in};
-use crate::model::jet::{Jet, Scalar};
+use crate::model::jet::Scalar;
 use crate::model::quadcopter::{N, P, Regressor, Theta};
 use core::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -205,12 +205,11 @@ pub fn closed_loop_with_tangents<const K: usize>(
     let out = closed_loop_in_grad(gains, (theta, dth), (q, dq), (qd, dqd), x);
     let u = out.u.map(|a| a.v);
     let b = out.b.map(|a| a.v);
-    let value = |j: &Jet<Grad<K>>| Jet::new(j.v.v, j.d1.v, j.d2.v);
     let cl = ClosedLoop {
         u,
         phi: Regressor::from_parts(&b, qd, &u),
         accel: out.accel.map(|a| a.v),
-        desired: out.desired.each_ref().map(value),
+        desired: out.desired,
     };
     (cl, out.accel.map(|a| a.g))
 }

@@ -221,13 +221,14 @@ pub struct ClosedLoopIn<S> {
     pub b: [S; 3],
     /// q̈ = Φᵀ Θ_model.
     pub accel: [S; N],
-    /// Desired roll, pitch, yaw with two time derivatives each.
-    pub desired: [Jet<S>; 3],
+    /// Desired roll, pitch, yaw with two time derivatives each (values: no dual number
+    /// carries their derivatives with respect to the state).
+    pub desired: [Jet; 3],
 }
 
 /// [`closed_loop`] in any [`Scalar`] (with `f64` the same operations, bit for bit; with a
 /// dual number [`crate::model::ad::Grad`] its derivatives with respect to q, q̇ and Θ).
-pub fn closed_loop_in<S: Scalar>(
+pub fn closed_loop_in<S: ControlScalar>(
     gains: &Gains,
     theta: &[S; crate::model::quadcopter::P],
     q: &[S; N],
@@ -248,16 +249,10 @@ pub fn closed_loop_in<S: Scalar>(
     let psi_acc = theta[4] * tau_psi - theta[7] * qd[3] * qd[4];
     let (b, spsi, cpsi) = thrust_direction(q, qd, psi_acc);
     let (f, acc, rj) = position_loop(gains, theta, q, qd, x, &b);
-    let (phi_d, theta_d) = desired_roll_pitch(&rj, spsi, cpsi, gains.g);
-
-    let tau_phi = scale(
-        0,
-        phi_d.d2 + (phi_d.d1 - qd[3]) * gains.kd_att[0] + (phi_d.v - q[3]) * gains.kp_att[0],
-    ) + x.eta[1];
-    let tau_theta = scale(
-        1,
-        theta_d.d2 + (theta_d.d1 - qd[4]) * gains.kd_att[1] + (theta_d.v - q[4]) * gains.kp_att[1],
-    ) + x.eta[2];
+    let ([phi_d, theta_d], [law_phi, law_theta]) =
+        S::roll_pitch_laws(&rj, (spsi, cpsi), (q, qd), gains);
+    let tau_phi = scale(0, law_phi) + x.eta[1];
+    let tau_theta = scale(1, law_theta) + x.eta[2];
 
     ClosedLoopIn {
         u: [f, tau_phi, tau_theta, tau_psi],
@@ -270,8 +265,50 @@ pub fn closed_loop_in<S: Scalar>(
             theta[3] * tau_theta - theta[6] * qd[3] * qd[5],
             psi_acc,
         ],
-        desired: [phi_d, theta_d, Jet::new(c(yd[0]), c(yd[1]), c(yd[2]))],
+        desired: [phi_d, theta_d, Jet::new(yd[0], yd[1], yd[2])],
     }
+}
+
+/// A [`Scalar`] the closed loop is evaluated in, and how it forms the roll and pitch laws'
+/// PD terms `φ̈ᵈ + (φ̇ᵈ − φ̇) k_d + (φᵈ − φ) k_p` (and θ's) from the position commands' jets:
+/// by default in `Self`, operation by operation ([`roll_pitch_laws_forward`]). A dual number
+/// may form their derivatives another way (reverse mode through the desired angles,
+/// [`crate::model::ad`]) as long as the values are those of the `f64` evaluation, bit for bit.
+pub trait ControlScalar: Scalar {
+    /// The desired roll and pitch (values, with two time derivatives) and the two PD terms,
+    /// from the commands' jets `rj` = (r, ṙ, r̈), (sin ψ, cos ψ) as jets and the vehicle's
+    /// (q, q̇).
+    #[inline(always)]
+    fn roll_pitch_laws(
+        rj: &[Jet<Self>; 3],
+        psi: (Jet<Self>, Jet<Self>),
+        state: (&[Self; N], &[Self; N]),
+        gains: &Gains,
+    ) -> ([Jet; 2], [Self; 2]) {
+        roll_pitch_laws_forward(rj, psi, state, gains)
+    }
+}
+
+impl ControlScalar for f64 {}
+
+/// [`ControlScalar::roll_pitch_laws`] evaluated in `S`, operation by operation: the desired
+/// angles of [`desired_roll_pitch`], then each axis's PD term.
+#[inline(always)]
+pub fn roll_pitch_laws_forward<S: Scalar>(
+    rj: &[Jet<S>; 3],
+    (spsi, cpsi): (Jet<S>, Jet<S>),
+    (q, qd): (&[S; N], &[S; N]),
+    gains: &Gains,
+) -> ([Jet; 2], [S; 2]) {
+    let d = desired_roll_pitch(rj, spsi, cpsi, gains.g);
+    let law = |a: Jet<S>, j: usize| {
+        a.d2 + (a.d1 - qd[3 + j]) * gains.kd_att[j] + (a.v - q[3 + j]) * gains.kp_att[j]
+    };
+    let value = |a: Jet<S>| Jet::new(a.v.val(), a.d1.val(), a.d2.val());
+    (
+        [value(d.phi), value(d.theta)],
+        [law(d.phi, 0), law(d.theta, 1)],
+    )
 }
 
 /// The thrust direction b with ḃ, and sin ψ, cos ψ to second order (for the desired angles).
@@ -353,17 +390,45 @@ fn position_loop<S: Scalar>(
     (f, acc, rj)
 }
 
-/// Desired roll and pitch with exact derivatives, from the position commands and ψ.
+/// The desired roll and pitch with their exact time derivatives and the jets they are formed
+/// from (a reverse pass through them needs those):
+/// r_z + g, ‖r + g e_z‖, its ratio `p` = (r_x sψ − r_y cψ)/‖·‖ with φᵈ = arcsin p, and
+/// `ratio` = (r_x cψ + r_y sψ)/(r_z + g) with θᵈ = arctan(ratio).
+#[derive(Clone, Copy, Debug)]
+pub struct RollPitch<S> {
+    /// r_z + g.
+    pub rz: Jet<S>,
+    /// ‖(r_x, r_y, r_z + g)‖.
+    pub norm: Jet<S>,
+    /// sin φᵈ.
+    pub p: Jet<S>,
+    /// tan θᵈ.
+    pub ratio: Jet<S>,
+    /// φᵈ.
+    pub phi: Jet<S>,
+    /// θᵈ.
+    pub theta: Jet<S>,
+}
+
+/// Desired roll and pitch with exact derivatives, from the position commands' jets `rj`, the
+/// jets of sin ψ and cos ψ, and the controller's g.
 #[inline(always)]
-fn desired_roll_pitch<S: Scalar>(
+pub fn desired_roll_pitch<S: Scalar>(
     rj: &[Jet<S>; 3],
     spsi: Jet<S>,
     cpsi: Jet<S>,
     g: f64,
-) -> (Jet<S>, Jet<S>) {
+) -> RollPitch<S> {
     let rz = rj[2] + g;
     let norm = (rj[0].sq() + rj[1].sq() + rz.sq()).sqrt();
-    let phi_d = ((rj[0] * spsi - rj[1] * cpsi) / norm).asin();
-    let theta_d = ((rj[0] * cpsi + rj[1] * spsi) / rz).atan();
-    (phi_d, theta_d)
+    let p = (rj[0] * spsi - rj[1] * cpsi) / norm;
+    let ratio = (rj[0] * cpsi + rj[1] * spsi) / rz;
+    RollPitch {
+        rz,
+        norm,
+        p,
+        ratio,
+        phi: p.asin(),
+        theta: ratio.atan(),
+    }
 }

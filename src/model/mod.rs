@@ -2,6 +2,7 @@
 //! dual numbers for its exact derivatives, RK4, and the paper's published figures.
 
 pub mod ad;
+pub mod adjoint;
 pub mod controller;
 pub mod integrator;
 pub mod jet;
