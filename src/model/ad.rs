@@ -179,7 +179,8 @@ pub fn closed_loop_jacobian(
 /// Σ_j ∂q̈_i/∂z_j · dz_j (z = [q, q̇, Θ]): the Jacobian of [`closed_loop_jacobian`] applied to
 /// the tangents without being formed. The values are those of [`closed_loop_jacobian`], bit
 /// for bit; the derivatives equal its product with the tangents up to the order of the
-/// floating-point sums (the chain rule applied operation by operation).
+/// floating-point sums (the chain rule applied forward operation by operation, and in reverse
+/// through the roll and pitch laws, [`crate::model::adjoint`]).
 pub fn closed_loop_tangents<const K: usize>(
     gains: &Gains,
     (theta, dth): (&Theta, &[[f64; K]; P]),

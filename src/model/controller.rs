@@ -247,16 +247,27 @@ pub fn closed_loop_in<S: ControlScalar>(
         c(yd[2]) + (c(yd[1]) - qd[5]) * gains.kd_att[2] + (c(yd[0]) - q[5]) * gains.kp_att[2],
     ) + x.eta[3];
     let psi_acc = theta[4] * tau_psi - theta[7] * qd[3] * qd[4];
-    let (b, spsi, cpsi) = thrust_direction(q, qd, psi_acc);
-    let (f, acc, rj) = position_loop(gains, theta, q, qd, x, &b);
-    let ([phi_d, theta_d], [law_phi, law_theta]) =
-        S::roll_pitch_laws(&rj, (spsi, cpsi), (q, qd), gains);
+    let trig: [(S, S); 3] = core::array::from_fn(|j| q[3 + j].sin_cos());
+    let b = thrust_axis(&trig);
+    let (r, f, acc) = position_loop(gains, theta, (q, qd), x, &b);
+    let inputs = AttitudeInputs {
+        q,
+        qd,
+        theta,
+        trig,
+        b,
+        r,
+        f,
+        acc,
+        psi_acc,
+    };
+    let ([phi_d, theta_d], [law_phi, law_theta]) = S::roll_pitch_laws(&inputs, gains, x);
     let tau_phi = scale(0, law_phi) + x.eta[1];
     let tau_theta = scale(1, law_theta) + x.eta[2];
 
     ClosedLoopIn {
         u: [f, tau_phi, tau_theta, tau_psi],
-        b: [b[0].v, b[1].v, b[2].v],
+        b,
         accel: [
             acc[0],
             acc[1],
@@ -269,125 +280,164 @@ pub fn closed_loop_in<S: ControlScalar>(
     }
 }
 
+/// What the roll and pitch laws are formed from, as the closed loop has evaluated it: the
+/// vehicle's (q, q̇), the model's Θ, the thrust direction b, the position commands
+/// r = p̈ᵈ + k_d ė + k_p e, the thrust F, the model's p̈ and ψ̈.
+#[derive(Clone, Copy, Debug)]
+pub struct AttitudeInputs<'a, S> {
+    /// q.
+    pub q: &'a [S; N],
+    /// q̇.
+    pub qd: &'a [S; N],
+    /// Θ of the vehicle's model.
+    pub theta: &'a [S; crate::model::quadcopter::P],
+    /// (sin, cos) of φ, θ, ψ.
+    pub trig: [(S, S); 3],
+    /// The thrust direction b.
+    pub b: [S; 3],
+    /// The position commands r.
+    pub r: [S; 3],
+    /// The thrust F (with the mass factor and the excitation).
+    pub f: S,
+    /// The model's p̈.
+    pub acc: [S; 3],
+    /// The model's ψ̈.
+    pub psi_acc: S,
+}
+
+/// The roll and pitch laws' intermediate values ([`attitude_laws`]): ḃ, the jets of sin ψ and
+/// cos ψ, the commands' jets (r, ṙ, r̈), Ḟ, the desired angles and the two PD terms.
+#[derive(Clone, Copy, Debug)]
+pub struct AttitudeTrace<S> {
+    /// ḃ.
+    pub bd: [S; 3],
+    /// (sin ψ, cos ψ) as jets.
+    pub psi: (Jet<S>, Jet<S>),
+    /// (r, ṙ, r̈) per axis.
+    pub rj: [Jet<S>; 3],
+    /// Ḟ.
+    pub fd: S,
+    /// The desired roll and pitch.
+    pub rp: RollPitch<S>,
+    /// The PD terms `φ̈ᵈ + (φ̇ᵈ − φ̇) k_d + (φᵈ − φ) k_p` and θ's ([`RollPitch::laws`]).
+    pub laws: [S; 2],
+}
+
 /// A [`Scalar`] the closed loop is evaluated in, and how it forms the roll and pitch laws'
-/// PD terms `φ̈ᵈ + (φ̇ᵈ − φ̇) k_d + (φᵈ − φ) k_p` (and θ's) from the position commands' jets:
-/// by default in `Self`, operation by operation ([`roll_pitch_laws_forward`]). A dual number
-/// may form their derivatives another way (reverse mode through the desired angles,
-/// [`crate::model::ad`]) as long as the values are those of the `f64` evaluation, bit for bit.
+/// PD terms from [`AttitudeInputs`]: by default in `Self`, operation by operation
+/// ([`attitude_laws`]). A dual number may form their derivatives another way (one reverse
+/// pass, [`crate::model::adjoint`]) as long as the values are those of the `f64` evaluation,
+/// bit for bit.
 pub trait ControlScalar: Scalar {
-    /// The desired roll and pitch (values, with two time derivatives) and the two PD terms,
-    /// from the commands' jets `rj` = (r, ṙ, r̈), (sin ψ, cos ψ) as jets and the vehicle's
-    /// (q, q̇).
+    /// The desired roll and pitch (values, with two time derivatives) and the two PD terms.
     #[inline(always)]
     fn roll_pitch_laws(
-        rj: &[Jet<Self>; 3],
-        psi: (Jet<Self>, Jet<Self>),
-        state: (&[Self; N], &[Self; N]),
+        inputs: &AttitudeInputs<Self>,
         gains: &Gains,
+        x: &Exogenous,
     ) -> ([Jet; 2], [Self; 2]) {
-        roll_pitch_laws_forward(rj, psi, state, gains)
+        let t = attitude_laws(inputs, gains, x);
+        let value = |a: Jet<Self>| Jet::new(a.v.val(), a.d1.val(), a.d2.val());
+        ([value(t.rp.phi), value(t.rp.theta)], t.laws)
     }
 }
 
 impl ControlScalar for f64 {}
 
-/// [`ControlScalar::roll_pitch_laws`] evaluated in `S`, operation by operation: the desired
-/// angles of [`desired_roll_pitch`], then each axis's PD term.
+/// The thrust direction b from the attitude's (sin, cos) of φ, θ, ψ.
 #[inline(always)]
-pub fn roll_pitch_laws_forward<S: Scalar>(
-    rj: &[Jet<S>; 3],
-    (spsi, cpsi): (Jet<S>, Jet<S>),
-    (q, qd): (&[S; N], &[S; N]),
-    gains: &Gains,
-) -> ([Jet; 2], [S; 2]) {
-    let d = desired_roll_pitch(rj, spsi, cpsi, gains.g);
-    let law = |a: Jet<S>, j: usize| {
-        a.d2 + (a.d1 - qd[3 + j]) * gains.kd_att[j] + (a.v - q[3 + j]) * gains.kp_att[j]
-    };
-    let value = |a: Jet<S>| Jet::new(a.v.val(), a.d1.val(), a.d2.val());
-    (
-        [value(d.phi), value(d.theta)],
-        [law(d.phi, 0), law(d.theta, 1)],
-    )
-}
-
-/// The thrust direction b with ḃ, and sin ψ, cos ψ to second order (for the desired angles).
-/// Attitude to first order: Ḟ needs ḃ, not b̈.
-#[inline(always)]
-fn thrust_direction<S: Scalar>(
-    q: &[S; N],
-    qd: &[S; N],
-    psi_acc: S,
-) -> ([Dual<S>; 3], Jet<S>, Jet<S>) {
-    let (sphi, cphi) = Dual::new(q[3], qd[3]).sin_cos();
-    let (sth, cth) = Dual::new(q[4], qd[4]).sin_cos();
-    let (spsi, cpsi) = Jet::new(q[5], qd[5], psi_acc).sin_cos();
-    let (spsi1, cpsi1) = (Dual::new(spsi.v, spsi.d1), Dual::new(cpsi.v, cpsi.d1));
-    let b = [
-        cpsi1 * sth * cphi + spsi1 * sphi,
-        spsi1 * sth * cphi - cpsi1 * sphi,
+fn thrust_axis<S: Scalar>(&[(sphi, cphi), (sth, cth), (spsi, cpsi)]: &[(S, S); 3]) -> [S; 3] {
+    [
+        cpsi * sth * cphi + spsi * sphi,
+        spsi * sth * cphi - cpsi * sphi,
         cth * cphi,
-    ];
-    (b, spsi, cpsi)
+    ]
 }
 
-/// The position loop: thrust F, the model's p̈, and the PD commands r = p̈^d + k_d ė + k_p e
-/// as jets (r, ṙ, r̈), which the desired roll and pitch need to second order.
+/// The position loop: the PD commands r = p̈ᵈ + k_d ė + k_p e, the thrust F and the model's
+/// p̈ (ψ̈ aside).
 #[inline(always)]
 fn position_loop<S: Scalar>(
     gains: &Gains,
     theta: &[S; crate::model::quadcopter::P],
-    q: &[S; N],
-    qd: &[S; N],
+    (q, qd): (&[S; N], &[S; N]),
     x: &Exogenous,
-    b: &[Dual<S>; 3],
-) -> (S, [S; 3], [Jet<S>; 3]) {
+    b: &[S; 3],
+) -> ([S; 3], S, [S; 3]) {
     let g = gains.g;
     let pd = &x.reference.pos;
     let c = S::cst;
-    let mut r = [c(0.0); 3];
-    for i in 0..3 {
-        r[i] = c(pd[i][2])
+    let r: [S; 3] = core::array::from_fn(|i| {
+        c(pd[i][2])
             + (c(pd[i][1]) - qd[i]) * gains.kd_pos[i]
-            + (c(pd[i][0]) - q[i]) * gains.kp_pos[i];
-    }
-    let f0 = r[0] * b[0].v + r[1] * b[1].v + (r[2] + g) * b[2].v;
+            + (c(pd[i][0]) - q[i]) * gains.kp_pos[i]
+    });
+    let f0 = r[0] * b[0] + r[1] * b[1] + (r[2] + g) * b[2];
     let f = match gains.mass {
         Some(m) => f0 * m + x.eta[0],
         None => f0 + x.eta[0],
     };
-    // p̈ of the vehicle's model.
-    let mut acc = [c(0.0); 3];
-    for i in 0..3 {
-        acc[i] = theta[0] * f * b[i].v - theta[1] * qd[i];
-    }
+    let mut acc: [S; 3] = core::array::from_fn(|i| theta[0] * f * b[i] - theta[1] * qd[i]);
     acc[2] = acc[2] - theta[8];
-    // ṙ, Ḟ and the jerk p⃛.
-    let mut rd = [c(0.0); 3];
-    for i in 0..3 {
-        rd[i] = c(pd[i][3])
+    (r, f, acc)
+}
+
+/// The roll and pitch laws from [`AttitudeInputs`], with their intermediate values: ḃ and the
+/// jets of sin ψ, cos ψ (attitude to first order, ψ to second: Ḟ needs ḃ, the desired angles
+/// sin ψ, cos ψ to second order), ṙ, Ḟ, the jerk p⃛ and r̈ (the model's p̈ and p⃛ with Θ held),
+/// the desired angles ([`desired_roll_pitch`]) and the PD terms.
+#[inline(always)]
+pub fn attitude_laws<S: Scalar>(
+    a: &AttitudeInputs<S>,
+    gains: &Gains,
+    x: &Exogenous,
+) -> AttitudeTrace<S> {
+    let (q, qd, theta) = (a.q, a.qd, a.theta);
+    let [(s_phi, c_phi), (s_th, c_th), (s_psi, c_psi)] = a.trig;
+    let (spsi, cpsi) = Jet::new(q[5], qd[5], a.psi_acc).sin_cos_of(s_psi, c_psi);
+    let (sphi, cphi) = Dual::new(q[3], qd[3]).sin_cos_of(s_phi, c_phi);
+    let (sth, cth) = Dual::new(q[4], qd[4]).sin_cos_of(s_th, c_th);
+    let (spsi1, cpsi1) = (Dual::new(spsi.v, spsi.d1), Dual::new(cpsi.v, cpsi.d1));
+    let bd = [
+        (cpsi1 * sth * cphi + spsi1 * sphi).d,
+        (spsi1 * sth * cphi - cpsi1 * sphi).d,
+        (cth * cphi).d,
+    ];
+    let (b, r, f, acc) = (&a.b, &a.r, a.f, &a.acc);
+    let g = gains.g;
+    let pd = &x.reference.pos;
+    let c = S::cst;
+    let rd: [S; 3] = core::array::from_fn(|i| {
+        c(pd[i][3])
             + (c(pd[i][2]) - acc[i]) * gains.kd_pos[i]
-            + (c(pd[i][1]) - qd[i]) * gains.kp_pos[i];
-    }
-    let fd0 = rd[0] * b[0].v
-        + r[0] * b[0].d
-        + rd[1] * b[1].v
-        + r[1] * b[1].d
-        + rd[2] * b[2].v
-        + (r[2] + g) * b[2].d;
+            + (c(pd[i][1]) - qd[i]) * gains.kp_pos[i]
+    });
+    let fd0 = rd[0] * b[0]
+        + r[0] * bd[0]
+        + rd[1] * b[1]
+        + r[1] * bd[1]
+        + rd[2] * b[2]
+        + (r[2] + g) * bd[2];
     let fd = match gains.mass {
         Some(m) => fd0 * m + x.eta_dot[0],
         None => fd0 + x.eta_dot[0],
     };
-    let mut rj = [Jet::constant(c(0.0)); 3];
-    for i in 0..3 {
-        let jerk = theta[0] * (fd * b[i].v + f * b[i].d) - theta[1] * acc[i];
+    let rj: [Jet<S>; 3] = core::array::from_fn(|i| {
+        let jerk = theta[0] * (fd * b[i] + f * bd[i]) - theta[1] * acc[i];
         let rdd = c(pd[i][4])
             + (c(pd[i][3]) - jerk) * gains.kd_pos[i]
             + (c(pd[i][2]) - acc[i]) * gains.kp_pos[i];
-        rj[i] = Jet::new(r[i], rd[i], rdd);
+        Jet::new(r[i], rd[i], rdd)
+    });
+    let rp = desired_roll_pitch(&rj, spsi, cpsi, g);
+    AttitudeTrace {
+        bd,
+        psi: (spsi, cpsi),
+        rj,
+        fd,
+        rp,
+        laws: rp.laws((q, qd), gains),
     }
-    (f, acc, rj)
 }
 
 /// The desired roll and pitch with their exact time derivatives and the jets they are formed
@@ -408,6 +458,18 @@ pub struct RollPitch<S> {
     pub phi: Jet<S>,
     /// θᵈ.
     pub theta: Jet<S>,
+}
+
+impl<S: Scalar> RollPitch<S> {
+    /// The roll and pitch laws' PD terms `φ̈ᵈ + (φ̇ᵈ − φ̇) k_d + (φᵈ − φ) k_p` (and θ's) on a
+    /// vehicle at (q, q̇), before the inertia factor and the excitation.
+    #[inline(always)]
+    pub fn laws(&self, (q, qd): (&[S; N], &[S; N]), gains: &Gains) -> [S; 2] {
+        let law = |a: Jet<S>, j: usize| {
+            a.d2 + (a.d1 - qd[3 + j]) * gains.kd_att[j] + (a.v - q[3 + j]) * gains.kp_att[j]
+        };
+        [law(self.phi, 0), law(self.theta, 1)]
+    }
 }
 
 /// Desired roll and pitch with exact derivatives, from the position commands' jets `rj`, the

@@ -113,6 +113,12 @@ impl<S: Scalar> Jet<S> {
     #[inline]
     pub fn sin_cos(self) -> (Self, Self) {
         let (s, c) = self.v.sin_cos();
+        self.sin_cos_of(s, c)
+    }
+
+    /// `(sin, cos)` of the jet given `s`, `c` = sin and cos of its value.
+    #[inline]
+    pub fn sin_cos_of(self, s: S, c: S) -> (Self, Self) {
         (self.chain(s, c, -s), self.chain(c, -s, -c))
     }
 
@@ -169,6 +175,12 @@ impl<S: Scalar> Dual<S> {
     #[inline]
     pub fn sin_cos(self) -> (Self, Self) {
         let (s, c) = self.v.sin_cos();
+        self.sin_cos_of(s, c)
+    }
+
+    /// `(sin, cos)` given `s`, `c` = sin and cos of the value.
+    #[inline]
+    pub fn sin_cos_of(self, s: S, c: S) -> (Self, Self) {
         (Self::new(s, c * self.d), Self::new(c, -s * self.d))
     }
 }
