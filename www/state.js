@@ -315,15 +315,18 @@ export function splitCases(numbers, infos, droneCost, { cores = 2, maxWorkers = 
 /**
  * The run time model of `expectedSeconds`, fitted to the 14 presets' runs on this project's
  * 2-core machine, idle (headless Chromium, two workers, 2026-12-21; measured 0.68–5.85 s, the
- * model within 12 % of each; with more workers than cores it takes the split's `makespan`,
- * not fitted): seconds per step and cost unit (caseInfo's `cost`, an
+ * model within 12 % of each), its Gauss–Newton and Kalman factors refitted to the `paper`,
+ * `robust` and `compare-robust` runs of `scripts/bench-page.mjs` on the same machine after the
+ * reverse pass through the roll and pitch laws (2026-12-24: 0.86, 2.45, 4.42 s; the model
+ * 0.88, 2.42, 4.49 s; with more workers than cores it takes the split's `makespan`): seconds
+ * per step and cost unit (caseInfo's `cost`, an
  * instruction count, and the drone's `droneCost`) of the busier worker; the factor on a
  * case's cost with the Gauss–Newton law and, per case key, where WebAssembly runs a case
  * slower than its instruction count says (the Kalman filters' matrix work); a fixed part
  * (starting the run, drawing it). A busier machine takes longer: two to three times as long
  * with two other jobs running.
  */
-export const RUN_TIME = { perUnitStep: 0.23e-9, gaussNewton: 7, byKey: { kalman_full: 5, kalman_position: 5 }, fixed: 0.4 };
+export const RUN_TIME = { perUnitStep: 0.23e-9, gaussNewton: 6.5, byKey: { kalman_full: 4.5, kalman_position: 4.5 }, fixed: 0.4 };
 
 /**
  * The cost of a step of each enabled case of `scenario` as `RUN_TIME` weighs it (caseInfo's

@@ -99,7 +99,8 @@ pub struct GaussNewton {
     #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = 1.0, max = 10.0), extend("default" = 1.0)))]
     pub tempering_power: f64,
     /// Which sensitivity ψ: of the error dynamics (3) (cheap, approximate) or the exact one
-    /// of the model's closed loop (forward-mode Jacobians; ≈ 16× the cost of Case 1's step).
+    /// of the model's closed loop (exact derivatives by dual numbers; a step of Case 1 with it
+    /// costs ≈ 3.6× the instructions of one with the paper's law).
     #[serde(default)]
     pub sensitivity: Sensitivity,
 }

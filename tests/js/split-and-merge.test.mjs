@@ -4,7 +4,7 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { mergeResults, applyReply, workerScenario, previewStore } from '../../www/runner.js';
-import { splitCases, makespan, caseCosts, expectedSeconds, scenarioWith, emptyStore, appendHistory, digestStore, caseStyles, CASE_PALETTE } from '../../www/state.js';
+import { splitCases, makespan, caseCosts, expectedSeconds, RUN_TIME, scenarioWith, emptyStore, appendHistory, digestStore, caseStyles, CASE_PALETTE } from '../../www/state.js';
 
 const INFOS = [
   { number: 1, key: 'physics', name: 'physics', label: 'C1', theory: ['lyapunov', 'E_norm', 'mu1'], cost: 5400 },
@@ -207,7 +207,8 @@ test('splitCases: more workers than cores where the cases are few and heavy; few
 test('expectedSeconds follows the split: robust on two cores is shorter with three workers', () => {
   const infos = INFOS;
   const robust = { horizon: 100, dt: 0.001, cases: Object.fromEntries(infos.map((i) => [i.key, { enabled: true, law: { gauss_newton: {} } }])) };
-  assert.deepEqual(caseCosts(robust, infos), { 1: 5400 * 7, 2: 9100 * 7, 3: 8200 * 7 });
+  const g = RUN_TIME.gaussNewton;
+  assert.deepEqual(caseCosts(robust, infos), { 1: 5400 * g, 2: 9100 * g, 3: 8200 * g });
   const two = expectedSeconds(robust, infos, DRONE, { cores: 2, maxWorkers: 2 });
   const three = expectedSeconds(robust, infos, DRONE, { cores: 2, maxWorkers: 4 });
   assert.ok(three < two, `${three} < ${two}`);
