@@ -120,8 +120,13 @@ async function finishEmbed() {
   showClock(time);
 }
 
-/** One button per preset (`state.presets`), each applying its preset. */
+/**
+ * One button per preset (`state.presets`), each applying its preset. An embed shows no
+ * preset strip (its header is hidden), so it makes none: no buttons and none of their run-time
+ * estimates, ≈ 25 ms of its thread, which a same-site embed shares with its page.
+ */
 function wirePresets() {
+  if (state.view.embed) return;
   // The phone's cue that the strip scrolls names how many there are.
   $('presets-label').dataset.count = String(state.presets.length);
   for (const p of state.presets) {
