@@ -122,11 +122,11 @@ async function finishEmbed() {
 
 /**
  * One button per preset (`state.presets`), each applying its preset. An embed shows no
- * preset strip (its header is hidden), so it makes none: no buttons and none of their run-time
- * estimates, ≈ 25 ms of its thread, which a same-site embed shares with its page.
+ * preset strip (its header is hidden): its buttons (which still say which preset is applied)
+ * get no run-time estimate, ≈ 25 ms of its thread, which a same-site embed shares with its
+ * page.
  */
 function wirePresets() {
-  if (state.view.embed) return;
   // The phone's cue that the strip scrolls names how many there are.
   $('presets-label').dataset.count = String(state.presets.length);
   for (const p of state.presets) {
@@ -134,9 +134,13 @@ function wirePresets() {
     b.type = 'button';
     b.dataset.preset = p.id;
     // Its expected run time on this machine class, before it is run.
-    const about = aboutSeconds(expectedSeconds(JSON.parse(p.json), state.infos, state.labels.droneCost, { cores: 2, maxWorkers: MAX_WORKERS }));
-    b.append(p.label, Object.assign(document.createElement('span'), { className: 'preset-time', textContent: ` · ${about}` }));
-    b.title = `${presetSentence(p.id) ?? p.label} Runs in ${about} on a 2-core machine.`;
+    if (state.view.embed) {
+      b.append(p.label);
+    } else {
+      const about = aboutSeconds(expectedSeconds(JSON.parse(p.json), state.infos, state.labels.droneCost, { cores: 2, maxWorkers: MAX_WORKERS }));
+      b.append(p.label, Object.assign(document.createElement('span'), { className: 'preset-time', textContent: ` · ${about}` }));
+      b.title = `${presetSentence(p.id) ?? p.label} Runs in ${about} on a 2-core machine.`;
+    }
     b.setAttribute('aria-pressed', 'false');
     b.addEventListener('click', () => page.apply(core.preset(p.id), { push: true }));
     $('preset-buttons').appendChild(b);
