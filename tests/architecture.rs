@@ -48,7 +48,7 @@ const MODULES: &[(&str, &[&[&str]])] = &[
     (
         "estimator",
         &[
-            &["decay", "gauss_newton", "stability"],
+            &["decay", "gauss_newton", "stability", "information"],
             &["update_law"],
             &["gain", "law_validation"],
             &["contract"],

@@ -237,6 +237,17 @@ pub const THETA_LIMIT: f64 = 1e8;
 
 /// Checks an estimator's output and estimates; `Err` names the first offending quantity.
 pub fn check_sane(w: &[f64; N], theta: &Theta, state: &[f64]) -> Result<(), String> {
+    // The common case in one branch-free pass (vectorizable: every step checks the whole
+    // state, 129–200 numbers); the search for the offending quantity only on a failure.
+    let bad = state.iter().fold(false, |b, v| b | !v.is_finite())
+        | theta
+            .iter()
+            .fold(false, |b, v| b | v.is_nan() | (v.abs() > THETA_LIMIT))
+        | w.iter()
+            .fold(false, |b, v| b | v.is_nan() | (v.abs() > OUTPUT_LIMIT));
+    if !bad {
+        return Ok(());
+    }
     if let Some(i) = state.iter().position(|v| !v.is_finite()) {
         return Err(format!("state component {i} is not finite"));
     }

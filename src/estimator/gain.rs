@@ -328,9 +328,9 @@ impl AdaptationGain {
     /// M = [ψᵀ/σ_q, ψ̇ᵀ/σ_q̇] (9×C: one column per measured coordinate, the sensitivity
     /// weighted by 1/σ; C = 12 with q̇ measured, 6 without), by the Woodbury identity, then
     /// the bounded forgetting; under stabilized forgetting (rate λ > 0)
-    /// P⁻¹ ← f P⁻¹ + (1 − f) P(0)⁻¹ + h MMᵀ with f = e^{−λh}, and P its inverse (Cholesky of
-    /// the diagonally scaled information; unchanged if not positive definite, counted in
-    /// [`factorization_failures`](Self::factorization_failures)).
+    /// P⁻¹ ← f P⁻¹ + (1 − f) P(0)⁻¹ + h MMᵀ with f = e^{−λh}, and P its inverse
+    /// ([`super::information`]: Cholesky of the diagonally scaled information; unchanged if
+    /// not positive definite, counted in [`factorization_failures`](Self::factorization_failures)).
     pub fn after_step_gauss_newton<const C: usize>(
         &mut self,
         mm: &nalgebra::SMatrix<f64, P, C>,
@@ -351,40 +351,12 @@ impl AdaptationGain {
         };
         let (r, r0) = &mut **information;
         let f = libm::exp(-gn.stabilized_forgetting * h);
-        let add = mm * mm.transpose() * h;
-        for i in 0..P {
-            for j in 0..P {
-                r[i][j] = f * r[i][j] + add[(i, j)] + if i == j { (1.0 - f) * r0[i] } else { 0.0 };
-            }
-        }
-        // A held parameter's row and column are the identity's: the inverse's other block is
-        // then the covariance of the rest given it; its own row and column of P stay 0.
-        // The information is scaled by its diagonal before it is factorized: D R D with
-        // D = diag(R)^−½ has a unit diagonal, so the factorization works on entries of
-        // comparable size whatever the parameters' units (θ3 ≈ 70 1/(kg·m²), θ8 ≈ 0);
-        // P = D (D R D)⁻¹ D. A failure (R not positive definite in floating point) is counted.
-        let held = &self.held;
-        let d: Theta = core::array::from_fn(|k| {
-            if held[k] || r[k][k] <= 0.0 {
-                1.0
-            } else {
-                1.0 / r[k][k].sqrt()
-            }
-        });
-        let rm = held_as_identity(held, |i, j| d[i] * 0.5 * (r[i][j] + r[j][i]) * d[j]);
-        let Some(ch) = rm.cholesky() else {
-            self.failures += 1;
-            return;
-        };
-        let pm = ch.inverse();
-        for i in 0..P {
-            for j in 0..P {
-                p[i][j] = if held[i] || held[j] {
-                    0.0
-                } else {
-                    d[i] * 0.5 * (pm[(i, j)] + pm[(j, i)]) * d[j]
-                };
-            }
+        super::information::accumulate(r, r0, mm, h, f);
+        // A held parameter's row and column of P stay 0: the rest is the covariance given it.
+        // A failure (R not positive definite in floating point) keeps P and is counted.
+        match super::information::covariance(r, &self.held) {
+            Some(next) => *p = next,
+            None => self.failures += 1,
         }
     }
 

@@ -6,6 +6,7 @@ pub mod decay;
 pub mod filter;
 pub mod gain;
 pub mod gauss_newton;
+pub mod information;
 pub mod kalman;
 pub mod kalman_full;
 pub mod kalman_position;
