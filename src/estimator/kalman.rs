@@ -26,9 +26,8 @@
 //! the full variant, exactly what the CLOE cases see at stage 0), R = diag(σ²) from the
 //! sensors' specification ([`Build::noise_std`], floored at [`SIGMA_FLOOR`]). The channels
 //! are independent, so the update is done channel by channel (exactly the batch update for a
-//! diagonal R), each in Joseph form (I − K h)P(I − K h)ᵀ + K r Kᵀ written out as a sum
-//! ([`update_scalar_upper`]: in floating point the standard update), evaluated on the upper
-//! triangle; the prediction reads that triangle and writes both, so P stays exactly
+//! diagonal R), each the standard update P − K pᵀ ([`update_scalar_upper`]), evaluated on
+//! the upper triangle; the prediction reads that triangle and writes both, so P stays exactly
 //! symmetric. The first sample, from which the model start x(0) is taken, is not used twice.
 //!
 //! Everything works in place on the estimator's storage (x and P side by side), with

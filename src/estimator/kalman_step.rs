@@ -200,19 +200,17 @@ pub fn predict_covariance(p: &Cov, s: &Sens, qd: &Cov) -> Cov {
     out
 }
 
-/// Measurement update with the scalar observation z = x_i + v, v ~ N(0, r), in Joseph form
-/// written out: K = P e_i / s with s = P_ii + r, x ← x + K (z − x_i),
-/// P ← (I − K e_iᵀ) P (I − K e_iᵀ)ᵀ + r K Kᵀ = P − K pᵀ − p Kᵀ + s K Kᵀ (p = P e_i). The
-/// expansion equals the product for any K, so an error in K enters P only to second order;
-/// but it is evaluated as a sum, where with K = p/s the last two terms cancel the second to
-/// rounding, so in floating point it behaves as the standard update P − p pᵀ/s: it does not,
-/// as the product form does, keep P positive semi-definite by construction. The filter's
-/// consistency tests (NEES) and its divergence check (a non-positive diagonal of P stops
-/// the case) are what guard it.
+/// Measurement update with the scalar observation z = x_i + v, v ~ N(0, r), the standard
+/// form: K = P e_i / s with s = P_ii + r, x ← x + K (z − x_i), P ← P − K pᵀ (p = P e_i),
+/// one product and one subtraction per entry. (The Joseph form written out as a sum,
+/// P − K pᵀ − p Kᵀ + s K Kᵀ, is the same update in floating point: with K = p/s its last two
+/// terms cancel to rounding, at 3.5 × the operations. Only its product form keeps P positive
+/// semi-definite by construction.) The filter's consistency tests (NEES) and its divergence
+/// check (a non-positive diagonal of P stops the case) are what guard P.
 /// Reads the **upper triangle** of `p` (entries (a, b), a ≤ b) and updates it; the columns
-/// are updated four at a time (K_a and p_a read once for the four) down to the last one's
-/// diagonal, so a few entries just below the diagonal are written too. The lower triangle is
-/// never read: [`predict_covariance_in`] reads the upper one only and writes both (or call
+/// are updated four at a time (K_a read once for the four) down to the last one's diagonal,
+/// so a few entries just below the diagonal are written too. The lower triangle is never
+/// read: [`predict_covariance_in`] reads the upper one only and writes both (or call
 /// [`mirror_upper`]). O(n²/2). Returns the normalized innovation squared (z − x_i)²/s.
 /// `p` is P column-major (NX² long).
 pub fn update_scalar_upper(x: &mut [f64; NX], ps: &mut [f64], i: usize, z: f64, r: f64) -> f64 {
@@ -229,48 +227,43 @@ pub fn update_scalar_upper(x: &mut [f64; NX], ps: &mut [f64], i: usize, z: f64, 
     for (xa, ka) in x.iter_mut().zip(&k) {
         *xa += ka * nu;
     }
-    // Columns b … b + 3 (b a multiple of 4) in one pass over K and p, all down to row b + 3;
-    // the last column alone.
+    // Columns b … b + 3 (b a multiple of 4) in one pass over K, all down to row b + 3; the
+    // last column alone.
     let cols = ps.as_chunks_mut::<NX>().0;
     for b in (0..NX - 1).step_by(4) {
-        joseph_columns::<4>(cols, b, b + 4, (&k, &col), s);
+        update_columns::<4>(cols, b, b + 4, (&k, &col));
     }
-    joseph_columns::<1>(cols, NX - 1, NX, (&k, &col), s);
+    update_columns::<1>(cols, NX - 1, NX, (&k, &col));
     nu * nu / s
 }
 
 /// The scalar update of columns b … b + G − 1 of P (`cols`), rows 0 … `len` − 1: entry (a, c)
-/// becomes P_ac − (K_a p_c + p_a K_c) + s K_a K_c, the columns side by side so that K_a and
-/// p_a are read once for the G of them.
+/// becomes P_ac − K_a p_c, the columns side by side so that K_a is read once for the G of
+/// them.
 #[inline(always)]
-fn joseph_columns<const G: usize>(
+fn update_columns<const G: usize>(
     cols: &mut [[f64; NX]],
     b: usize,
     len: usize,
     (k, p): (&[f64; NX], &[f64; NX]),
-    s: f64,
 ) {
     let mut vs: [&mut [f64; NX]; G] = cols
         .get_disjoint_mut(core::array::from_fn(|g| b + g))
         .expect("columns of P");
-    let at: [(f64, f64); G] = core::array::from_fn(|g| (p[b + g], k[b + g]));
-    let joseph = |v: &mut f64, ka: f64, pa: f64, (pc, kc): (f64, f64)| {
-        *v = *v - (ka * pc + pa * kc) + s * (ka * kc);
-    };
+    let pc: [f64; G] = core::array::from_fn(|g| p[b + g]);
     // Two rows per vector operation, then the odd row left over.
     let len = len.min(NX);
     let (kp, kr) = k[..len].as_chunks::<2>();
-    let (pp, pr) = p[..len].as_chunks::<2>();
-    for (a, (ka, pa)) in kp.iter().zip(pp).enumerate() {
-        for (v, &c) in vs.iter_mut().zip(&at) {
+    for (a, ka) in kp.iter().enumerate() {
+        for (v, &c) in vs.iter_mut().zip(&pc) {
             let v = &mut v[2 * a..2 * a + 2];
-            joseph(&mut v[0], ka[0], pa[0], c);
-            joseph(&mut v[1], ka[1], pa[1], c);
+            v[0] -= ka[0] * c;
+            v[1] -= ka[1] * c;
         }
     }
-    for (ka, pa) in kr.iter().zip(pr) {
-        for (v, &c) in vs.iter_mut().zip(&at) {
-            joseph(&mut v[len - 1], *ka, *pa, c);
+    for ka in kr {
+        for (v, &c) in vs.iter_mut().zip(&pc) {
+            v[len - 1] -= ka * c;
         }
     }
 }
