@@ -33,14 +33,6 @@ fn transpose(w: Jet, o: Jet) -> Jet {
     )
 }
 
-fn add(a: Jet, b: Jet) -> Jet {
-    a + b
-}
-
-fn neg(a: Jet) -> Jet {
-    -a
-}
-
 /// The adjoints of the five input jets [r_x, r_y, r_z, sin ψ, cos ψ] for L_φ and L_θ.
 type Adjoints = [[Jet; 5]; 2];
 
@@ -54,14 +46,14 @@ fn adjoints(r: &[Jet; 3], (s, c): (Jet, Jet), d: &RollPitch<f64>, gains: &Gains)
     let inv_norm = one / d.norm;
     let p_bar = transpose(one / (one - d.p * d.p).sqrt(), seed(0));
     let u_bar = transpose(inv_norm, p_bar);
-    let norm_bar = neg(transpose(d.p, u_bar));
+    let norm_bar = -transpose(d.p, u_bar);
     let sq_bar = transpose(inv_norm * 0.5, norm_bar);
     let phi = [
-        add(transpose(r[0] * 2.0, sq_bar), transpose(s, u_bar)),
-        add(transpose(r[1] * 2.0, sq_bar), neg(transpose(c, u_bar))),
+        transpose(r[0] * 2.0, sq_bar) + transpose(s, u_bar),
+        transpose(r[1] * 2.0, sq_bar) - transpose(c, u_bar),
         transpose(d.rz * 2.0, sq_bar),
         transpose(r[0], u_bar),
-        neg(transpose(r[1], u_bar)),
+        -transpose(r[1], u_bar),
     ];
     // θᵈ = atan m/r_z', m = r_x c + r_y s.
     let ratio_bar = transpose(one / (d.ratio * d.ratio + 1.0), seed(1));
@@ -69,7 +61,7 @@ fn adjoints(r: &[Jet; 3], (s, c): (Jet, Jet), d: &RollPitch<f64>, gains: &Gains)
     let theta = [
         transpose(c, m_bar),
         transpose(s, m_bar),
-        neg(transpose(d.ratio, m_bar)),
+        -transpose(d.ratio, m_bar),
         transpose(r[1], m_bar),
         transpose(r[0], m_bar),
     ];

@@ -17,7 +17,7 @@
 
 use crate::error::{ConfigError, check_all, check_range};
 use crate::model::jet::{Dual, Jet, Scalar};
-use crate::model::quadcopter::{N, Regressor, Theta};
+use crate::model::quadcopter::{N, Regressor, Theta, thrust_axis};
 use serde::{Deserialize, Serialize};
 
 /// PD gains of Section V and the controller's own (known, fixed) gravity constant.
@@ -343,16 +343,6 @@ pub trait ControlScalar: Scalar {
 }
 
 impl ControlScalar for f64 {}
-
-/// The thrust direction b from the attitude's (sin, cos) of φ, θ, ψ.
-#[inline(always)]
-fn thrust_axis<S: Scalar>(&[(sphi, cphi), (sth, cth), (spsi, cpsi)]: &[(S, S); 3]) -> [S; 3] {
-    [
-        cpsi * sth * cphi + spsi * sphi,
-        spsi * sth * cphi - cpsi * sphi,
-        cth * cphi,
-    ]
-}
 
 /// The position loop: the PD commands r = p̈ᵈ + k_d ė + k_p e, the thrust F and the model's
 /// p̈ (ψ̈ aside).

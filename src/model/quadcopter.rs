@@ -5,6 +5,7 @@
 //! `u = [F, τφ, τθ, τψ]` in the paper's units (F in N-equivalent, torques in the paper's
 //! mixed units, see the README). The Coriolis terms are *subtracted*, as printed.
 
+use super::jet::Scalar;
 use serde::{Deserialize, Serialize};
 
 /// Number of configuration coordinates `n`.
@@ -235,9 +236,14 @@ pub fn sparse_apply_transpose(m: &[f64; NNZ], e: &[f64; N]) -> Theta {
 /// Thrust direction `b(φ, θ, ψ)`, the third column of the body-to-world rotation (Section V).
 #[inline]
 pub fn thrust_direction(phi: f64, theta: f64, psi: f64) -> [f64; 3] {
-    let (sphi, cphi) = libm::sincos(phi);
-    let (sth, cth) = libm::sincos(theta);
-    let (spsi, cpsi) = libm::sincos(psi);
+    thrust_axis(&[libm::sincos(phi), libm::sincos(theta), libm::sincos(psi)])
+}
+
+/// The thrust direction b of [`thrust_direction`] from the (sin, cos) of φ, θ and ψ, in any
+/// [`Scalar`] (the controller's closed loop evaluates it on dual numbers, after computing
+/// each angle's sine and cosine once).
+#[inline(always)]
+pub fn thrust_axis<S: Scalar>(&[(sphi, cphi), (sth, cth), (spsi, cpsi)]: &[(S, S); 3]) -> [S; 3] {
     [
         cpsi * sth * cphi + spsi * sphi,
         spsi * sth * cphi - cpsi * sphi,
