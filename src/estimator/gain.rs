@@ -329,8 +329,8 @@ impl AdaptationGain {
     /// weighted by 1/σ; C = 12 with q̇ measured, 6 without), by the Woodbury identity, then
     /// the bounded forgetting; under stabilized forgetting (rate λ > 0)
     /// P⁻¹ ← f P⁻¹ + (1 − f) P(0)⁻¹ + h MMᵀ with f = e^{−λh}, and P its inverse
-    /// ([`super::information`]: Cholesky of the diagonally scaled information; unchanged if
-    /// not positive definite, counted in [`factorization_failures`](Self::factorization_failures)).
+    /// ([`super::information`]: Gauss–Jordan on the diagonally scaled information; unchanged
+    /// if not positive definite, counted in [`factorization_failures`](Self::factorization_failures)).
     pub fn after_step_gauss_newton<const C: usize>(
         &mut self,
         mm: &nalgebra::SMatrix<f64, P, C>,
