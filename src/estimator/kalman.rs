@@ -270,22 +270,32 @@ impl<V: Variant> KalmanEstimator<V> {
     /// Computed on the correlation matrix (P scaled by its diagonal), whose condition is far
     /// better than P's (whose entries span 1e-9 to 1e3).
     fn nees(&self, truth: &[f64; NX], from: usize, to: usize) -> Option<f64> {
+        // Each block at its own size: the whole state, the motion part, Θ.
+        match to - from {
+            NX => self.nees_block::<NX>(truth, from),
+            NM => self.nees_block::<NM>(truth, from),
+            P => self.nees_block::<P>(truth, from),
+            n => unreachable!("no NEES block of {n} components"),
+        }
+    }
+
+    /// [`Self::nees`] over the `M` components from `from`.
+    fn nees_block<const M: usize>(&self, truth: &[f64; NX], from: usize) -> Option<f64> {
         let p = self.covariance();
         let x = self.mean();
-        let mut a = SMatrix::<f64, NX, NX>::identity();
-        let mut e = SVector::<f64, NX>::zeros();
-        let n = to - from;
-        let sd: [f64; NX] = core::array::from_fn(|i| p[(i, i)].sqrt());
+        let mut a = SMatrix::<f64, M, M>::identity();
+        let mut e = SVector::<f64, M>::zeros();
+        let sd: [f64; M] = core::array::from_fn(|i| p[(from + i, from + i)].sqrt());
         // A component held exactly (σ = 0: g known) is left out: its row and column are the
         // identity's and its error 0.
-        for i in 0..n {
-            let (r, si) = (from + i, sd[from + i]);
+        for i in 0..M {
+            let (r, si) = (from + i, sd[i]);
             if si == 0.0 {
                 continue;
             }
             e[i] = (truth[r] - x[r]) / si;
-            for j in 0..n {
-                let sj = sd[from + j];
+            for j in 0..M {
+                let sj = sd[j];
                 a[(i, j)] = if sj == 0.0 {
                     0.0
                 } else {
@@ -293,7 +303,6 @@ impl<V: Variant> KalmanEstimator<V> {
                 };
             }
         }
-        // The unused trailing block stays the identity and e is 0 there.
         let chol = a.cholesky()?;
         Some(e.dot(&chol.solve(&e)))
     }
