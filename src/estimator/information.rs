@@ -1,9 +1,10 @@
 //! The Gauss–Newton law's information step under stabilized forgetting and the covariance it
 //! implies: R ← f R + (1 − f) R(0) + h MMᵀ, then P = R⁻¹ by Gauss–Jordan elimination on the
 //! diagonally scaled R. Written for the 9×9 matrix the law inverts every integration step:
-//! whole-row loops that vectorize (≈ 3.9 k instructions a step, where nalgebra's Cholesky
-//! factorization and inverse with the symmetrizing loops took ≈ 6.6 k; a triangular sweep with
-//! half the multiply–adds compiled to more); no allocation.
+//! whole-row loops that vectorize, ≈ 3.9 k instructions a step against ≈ 6.6 k for nalgebra's
+//! Cholesky factorization and inverse with the loops around them, and more for a sweep on one
+//! triangle with half the multiply–adds (its short inner loops stay scalar; performance.md);
+//! no allocation.
 
 use crate::model::quadcopter::{P, Theta};
 
