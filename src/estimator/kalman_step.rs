@@ -144,21 +144,25 @@ pub fn predict_covariance_in(p: &mut [f64], s: &Sens, qd: &Cov) {
     let p: &mut [f64; NX * NX] = p.try_into().expect("P is NX × NX");
     let s_cols: &[[f64; NM]; NX] = s.as_slice().as_chunks::<NM>().0.try_into().unwrap();
     let q = qd.as_slice();
-    // T's columns: T e_j = Σ_k S e_k P(k, j), P e_j read from the upper triangle (column j
-    // down to the diagonal, then row j); two columns per pass over S.
-    let p_col = |j: usize| -> [f64; NX] {
-        core::array::from_fn(|k| if k <= j { p[k + j * NX] } else { p[j + k * NX] })
-    };
+    // T's columns: T e_j = Σ_k S e_k P(k, j), two columns per pass over S; P's upper
+    // triangle is mirrored first, so that P e_j is P's column j as stored.
+    mirror_upper(p);
+    let p_cols: &[[f64; NX]; NX] = p.as_chunks::<NX>().0.try_into().unwrap();
     let mut t = [[0.0; NM]; NX];
     for j in (0..NX - 1).step_by(2) {
-        [t[j], t[j + 1]] = combination2(s_cols, [&p_col(j), &p_col(j + 1)]);
+        [t[j], t[j + 1]] = combination2(s_cols, [&p_cols[j], &p_cols[j + 1]]);
     }
-    t[NX - 1] = combination2(s_cols, [&p_col(NX - 1); 2])[0];
+    t[NX - 1] = combination2(s_cols, [&p_cols[NX - 1]; 2])[0];
     // (T Sᵀ) e_j = Σ_k T e_k S(j, k).
-    let s_row = |j: usize| -> [f64; NX] { core::array::from_fn(|k| s_cols[k][j]) };
+    let mut s_rows = [[0.0; NX]; NM];
+    for (k, col) in s_cols.iter().enumerate() {
+        for (row, v) in s_rows.iter_mut().zip(col) {
+            row[k] = *v;
+        }
+    }
     let mut tl = [[0.0; NM]; NM];
     for j in (0..NM).step_by(2) {
-        tl[j..j + 2].copy_from_slice(&combination2(&t, [&s_row(j), &s_row(j + 1)]));
+        [tl[j], tl[j + 1]] = combination2(&t, [&s_rows[j], &s_rows[j + 1]]);
     }
     for j in 0..NM {
         for i in 0..NM {
