@@ -253,6 +253,16 @@ const BAD: &[(&str, &str, &str)] = &[
         "(0",
     ),
     (
+        r#"{"cases": {"admittance": {"law": {"gauss_newton": {"prior_sd": 0.5, "sensitivity": "exact", "prefilter": 0}}}}}"#,
+        "cases.admittance.law.gauss_newton.prefilter",
+        "(0, 100]",
+    ),
+    (
+        r#"{"cases": {"physics": {"law": {"gauss_newton": {"prior_sd": 0.5, "prefilter": 1}}}}}"#,
+        "cases.physics.law.gauss_newton.prefilter",
+        "exact sensitivity",
+    ),
+    (
         r#"{"cases": {"physics": {"law": {"anneal": {"start": 10, "time": 0}}}}}"#,
         "cases.physics.law.anneal.time",
         "(0",

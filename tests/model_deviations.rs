@@ -197,3 +197,55 @@ fn the_assumed_noise_level_reaches_the_estimators_and_the_diagnostics_only() {
     assert_eq!(h2.y, h3.y);
     assert_ne!(r2.cases[0].theta_hat, r3.cases[0].theta_hat);
 }
+
+/// The prediction-error prefilter keeps a constant sensor bias out of the estimate: on the
+/// `robust` preset's Case 2 (positions and angles measured, seed 1), a bias of one σ on every
+/// coordinate of q throws 1/Iyy (θ4) hundreds of percent off without it (the model explains
+/// the offsets through the inertias); through L(s) = s/(s + 1 rad/s) the estimate is where
+/// it is without any bias (measured: 0.15 % against 405 %). Without a bias the prefilter costs
+/// little here (θ3, θ4 within 5 % either way). Absent, a scenario's JSON does not name it.
+#[test]
+fn the_prefilter_keeps_a_constant_bias_out_of_the_estimate() {
+    let mut s = Scenario::robust().only_case(2);
+    s.seed = 1;
+    let (sq, _) = s.noise.std();
+    let run = |s: &Scenario| {
+        let mut sim = Simulation::new(s.clone()).unwrap();
+        sim.run_to_end();
+        Report::of(&sim).cases[0].theta_err_pct
+    };
+    let mut biased = s.clone();
+    biased.noise.bias[..N].copy_from_slice(&sq);
+    let mut filtered = biased.clone();
+    fn law(s: &mut Scenario) -> &mut GaussNewton {
+        s.cases.admittance.law.gauss_newton.as_mut().unwrap()
+    }
+    law(&mut filtered).prefilter = Some(1.0);
+    let mut clean_filtered = s.clone();
+    law(&mut clean_filtered).prefilter = Some(1.0);
+    let (without, with) = (run(&biased), run(&filtered));
+    assert!(
+        without[3] > 50.0,
+        "without the prefilter θ4 is {} % off",
+        without[3]
+    );
+    for k in [0, 2, 3, 8] {
+        assert!(
+            with[k] < 5.0,
+            "θ{} {} % off through the prefilter",
+            k + 1,
+            with[k]
+        );
+    }
+    let clean = run(&clean_filtered);
+    for k in [0, 2, 3, 8] {
+        assert!(
+            clean[k] < 5.0,
+            "θ{} {} % off through the prefilter, no bias",
+            k + 1,
+            clean[k]
+        );
+    }
+    assert!(!s.to_json().contains("prefilter"));
+    assert!(filtered.to_json().contains("prefilter"));
+}

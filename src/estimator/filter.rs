@@ -50,6 +50,12 @@ pub const DIM: usize = FILTER_DIM + P;
 const SENS: usize = DIM;
 /// Dimension of a filter estimator's state under the Gauss–Newton law.
 pub const GN_DIM: usize = DIM + sensitivity::DIM;
+/// The prefilter's low-pass states (see [`super::gauss_newton::GaussNewton::prefilter`]):
+/// of e (6), then of S's rows of w (row-major as S).
+const PF: usize = GN_DIM;
+const PF_S: usize = PF + N;
+/// Dimension under the Gauss–Newton law with the prefilter.
+pub const PREFILTER_DIM: usize = PF_S + N * P;
 
 /// The filter mathematics of an admittance parameterization with `K` decaying transients.
 pub trait FilterMath<const K: usize>: Clone + Debug + Send + 'static {
@@ -91,6 +97,8 @@ pub struct FilterEstimator<F: FilterMath<K>, const K: usize, const D: usize = DI
     gn: Option<DataWeights>,
     /// The Gauss–Newton data weight c² of the current step (tempering; 1 without).
     data_weight: f64,
+    /// The prefilter's ω (rad/s), if the law has one (the state then holds its low-passes).
+    prefilter: Option<f64>,
 }
 
 /// The filter estimator of a case's settings: [`DIM`] states under the paper's law (and
@@ -101,7 +109,9 @@ pub fn build<F: FilterMath<K>, const K: usize>(
     law: &UpdateLaw,
     filter: F,
 ) -> Box<dyn Estimator> {
-    if law.gauss_newton.is_some() {
+    if law.gauss_newton.is_some_and(|g| g.prefilter.is_some()) {
+        Box::new(build_sized::<F, K, PREFILTER_DIM>(b, gamma, law, filter))
+    } else if law.gauss_newton.is_some() {
         Box::new(build_sized::<F, K, GN_DIM>(b, gamma, law, filter))
     } else {
         Box::new(build_sized::<F, K, DIM>(b, gamma, law, filter))
@@ -132,6 +142,7 @@ fn build_sized<F: FilterMath<K>, const K: usize, const D: usize>(
             gn.residual_gate,
             gn.covariance_reset,
         ));
+        e.prefilter = gn.prefilter;
     }
     e
 }
@@ -163,6 +174,7 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> FilterEstimator<F, K, D> 
             regressor: [0.0; NNZ],
             gn: None,
             data_weight: 1.0,
+            prefilter: None,
         }
     }
 
@@ -190,7 +202,17 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> FilterEstimator<F, K, D> 
         let grad = match &self.gn {
             Some(wt) => {
                 let s = &y[SENS..SENS + sensitivity::DIM];
-                let data = sensitivity::gradient(s, &e, &[0.0; N], &wt.now);
+                let data = match self.prefilter {
+                    Some(omega) => {
+                        let (mut ehp, mut shp) = ([0.0; N], [0.0; sensitivity::DIM]);
+                        let (lp, dlp) = (&y[PF..PF + N], &mut dy[PF..PF + N]);
+                        sensitivity::high_pass(omega, 1, &e, lp, dlp, &mut ehp);
+                        let (lp, dlp) = (&y[PF_S..], &mut dy[PF_S..]);
+                        sensitivity::high_pass(omega, P, &s[..N * P], lp, dlp, &mut shp[..N * P]);
+                        sensitivity::gradient(&shp, &ehp, &[0.0; N], &wt.now)
+                    }
+                    None => sensitivity::gradient(s, &e, &[0.0; N], &wt.now),
+                };
                 self.gain.gauss_newton_gradient(data, self.data_weight, th)
             }
             None => fl.gradient(y, &e),
@@ -221,7 +243,9 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> Estimator for FilterEstim
         if self.gn.as_ref().is_some_and(DataWeights::gated) {
             let (mq, _) = ctx.measured(0);
             let w = self.output();
-            let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i]);
+            // The errors as the law sees them: through the prefilter, if any.
+            let lp = |i: usize| self.prefilter.map_or(0.0, |_| self.y[PF + i]);
+            let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i] - lp(i));
             let t = ctx.exo(0).t;
             if self
                 .gn
@@ -237,7 +261,17 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> Estimator for FilterEstim
             // The step's information first (from S at its start), so that the update over
             // the step uses the covariance that includes it (see [`super::gauss_newton::GaussNewton`]).
             let s = &self.y[SENS..SENS + sensitivity::DIM];
-            let mut mm = sensitivity::columns::<N>(s, &wt.now);
+            let mut mm = match self.prefilter {
+                Some(_) => {
+                    let lp = &self.y[PF_S..PF_S + N * P];
+                    let mut shp = [0.0; sensitivity::DIM];
+                    for j in 0..N * P {
+                        shp[j] = s[j] - lp[j];
+                    }
+                    sensitivity::columns::<N>(&shp, &wt.now)
+                }
+                None => sensitivity::columns::<N>(s, &wt.now),
+            };
             if self.data_weight != 1.0 {
                 mm *= self.data_weight.sqrt();
             }

@@ -148,6 +148,15 @@ impl GaussNewton {
             10.0,
             false,
         )?;
+        if let Some(w) = self.prefilter {
+            check_range(&format!("{path}.prefilter"), w, 0.0, 100.0, true)?;
+            if self.sensitivity != Sensitivity::Exact {
+                return Err(ConfigError::relation(
+                    format!("{path}.prefilter"),
+                    "the prefilter needs the exact sensitivity (set sensitivity to \"exact\")",
+                ));
+            }
+        }
         if let Some(gate) = &self.residual_gate {
             gate.validate(&format!("{path}.residual_gate"), horizon)?;
         }

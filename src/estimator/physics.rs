@@ -78,7 +78,10 @@ impl CaseConfig for PhysicsCase {
         match self.law.gauss_newton.map(|g| g.sensitivity) {
             None => Box::new(self.build_sized::<BASE_DIM>(b)),
             Some(Sensitivity::ErrorDynamics) => Box::new(self.build_sized::<GN_DIM>(b)),
-            Some(Sensitivity::Exact) => Box::new(self.build_sized::<EXACT_DIM>(b)),
+            Some(Sensitivity::Exact) => match self.law.gauss_newton.and_then(|g| g.prefilter) {
+                None => Box::new(self.build_sized::<EXACT_DIM>(b)),
+                Some(_) => Box::new(self.build_sized::<PREFILTER_DIM>(b)),
+            },
         }
     }
 }
@@ -97,6 +100,7 @@ impl PhysicsCase {
         if let Some(gn) = self.law.gauss_newton {
             e.gain = AdaptationGain::with_prior(self.gamma, self.law.clone(), &b.theta0);
             let weights = Weights::new(&b.noise_std, true);
+            e.prefilter = gn.prefilter;
             e.gn = Some((
                 gn.sensitivity,
                 DataWeights::new(weights, gn.residual_gate, gn.covariance_reset),
@@ -131,6 +135,12 @@ pub const GN_DIM: usize = PSID + NNZ;
 const SENS: usize = BASE_DIM;
 /// Dimension with the exact sensitivity.
 pub const EXACT_DIM: usize = SENS + sensitivity::DIM;
+/// The prefilter's low-pass states (see [`super::gauss_newton::GaussNewton::prefilter`]):
+/// of e and ė (12), then of S (row-major as S).
+const PF: usize = EXACT_DIM;
+const PF_S: usize = PF + 2 * N;
+/// Dimension with the exact sensitivity and the prefilter.
+pub const PREFILTER_DIM: usize = PF_S + sensitivity::DIM;
 
 /// Case 1 estimator with a state of `D` components ([`BASE_DIM`], or more for a
 /// Gauss–Newton law's sensitivity).
@@ -153,6 +163,8 @@ pub struct Physics<const D: usize = BASE_DIM> {
     gn: Option<(Sensitivity, DataWeights)>,
     /// The Gauss–Newton data weight c² of the current step (tempering; 1 without).
     data_weight: f64,
+    /// The prefilter's ω (rad/s), if the law has one (the state then holds its low-passes).
+    prefilter: Option<f64>,
 }
 
 impl<const D: usize> Physics<D> {
@@ -178,6 +190,7 @@ impl<const D: usize> Physics<D> {
             k: ([0.0; N], [0.0; N]),
             gn: None,
             data_weight: 1.0,
+            prefilter: None,
         }
     }
 
@@ -233,9 +246,37 @@ impl<const D: usize> Physics<D> {
             }
             Some((Sensitivity::Exact, wt)) => {
                 let (w, wd) = (&y[W..W + N], &y[WD..WD + N]);
-                let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i]);
-                let ed: [f64; N] = core::array::from_fn(|i| mqd[i] - wd[i]);
-                sensitivity::gradient(&y[SENS..SENS + sensitivity::DIM], &e, &ed, &wt.now)
+                let mut e = [0.0; 2 * N];
+                for i in 0..N {
+                    e[i] = mq[i] - w[i];
+                    e[N + i] = mqd[i] - wd[i];
+                }
+                let s = &y[SENS..SENS + sensitivity::DIM];
+                match self.prefilter {
+                    Some(omega) => {
+                        let (mut ehp, mut shp) = ([0.0; 2 * N], [0.0; sensitivity::DIM]);
+                        let (lp, dlp) = (&y[PF..PF + 2 * N], &mut dy[PF..PF + 2 * N]);
+                        sensitivity::high_pass(omega, 1, &e, lp, dlp, &mut ehp);
+                        let (lp, dlp) = (&y[PF_S..], &mut dy[PF_S..]);
+                        sensitivity::high_pass(omega, P, s, lp, dlp, &mut shp);
+                        let (eq, ed) = ehp.split_at(N);
+                        sensitivity::gradient(
+                            &shp,
+                            eq.try_into().unwrap(),
+                            ed.try_into().unwrap(),
+                            &wt.now,
+                        )
+                    }
+                    None => {
+                        let (eq, ed) = e.split_at(N);
+                        sensitivity::gradient(
+                            s,
+                            eq.try_into().unwrap(),
+                            ed.try_into().unwrap(),
+                            &wt.now,
+                        )
+                    }
+                }
             }
             _ => sparse_apply_transpose(&m, &s),
         };
@@ -296,8 +337,10 @@ impl<const D: usize> Physics<D> {
         if let Some((_, wt)) = self.gn.as_mut().filter(|(_, wt)| wt.gated()) {
             let (mq, mqd) = ctx.measured(0);
             let (w, wd) = (&self.y[W..W + N], &self.y[WD..WD + N]);
-            let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i]);
-            let ed: [f64; N] = core::array::from_fn(|i| mqd[i] - wd[i]);
+            // The errors as the law sees them: through the prefilter, if any.
+            let lp = |i: usize| self.prefilter.map_or(0.0, |_| self.y[PF + i]);
+            let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i] - lp(i));
+            let ed: [f64; N] = core::array::from_fn(|i| mqd[i] - wd[i] - lp(N + i));
             if wt.observe(&e, &ed, h, ctx.exo(0).t) {
                 self.gain.reset_covariance();
             }
@@ -309,7 +352,15 @@ impl<const D: usize> Physics<D> {
             // [`super::gauss_newton::GaussNewton`]).
             let mut mm = nalgebra::SMatrix::<f64, P, { 2 * N }>::zeros();
             if *mode == Sensitivity::Exact {
-                mm = sensitivity::columns(&self.y[SENS..SENS + sensitivity::DIM], wt);
+                let s = &self.y[SENS..SENS + sensitivity::DIM];
+                mm = match self.prefilter {
+                    Some(_) => {
+                        let lp = &self.y[PF_S..PF_S + sensitivity::DIM];
+                        let shp: [f64; sensitivity::DIM] = core::array::from_fn(|j| s[j] - lp[j]);
+                        sensitivity::columns(&shp, wt)
+                    }
+                    None => sensitivity::columns(s, wt),
+                };
             } else {
                 use crate::model::quadcopter::{COL, ROW};
                 let (wq, wqd) = (wt.q, wt.qd.unwrap_or_default());

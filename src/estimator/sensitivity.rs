@@ -21,6 +21,9 @@ use crate::model::ad::{JAC_INPUTS, closed_loop_with_tangents};
 use crate::model::controller::{ClosedLoop, Exogenous, Gains};
 use crate::model::quadcopter::{N, P, Theta};
 
+/// The coordinate z in q.
+const Z: usize = 2;
+
 /// Number of state components of S (12×9).
 pub const DIM: usize = 2 * N * P;
 
@@ -243,6 +246,34 @@ pub fn gradient(s: &[f64], e: &[f64; N], ed: &[f64; N], wt: &Weights) -> Theta {
     g
 }
 
+/// The prediction-error prefilter L(s) = s/(s + ω) of
+/// [`super::gauss_newton::GaussNewton::prefilter`] applied to the rows of `x` (output errors,
+/// `width` 1, or S, `width` P; rows in the order w then ẇ, each of the N coordinates
+/// x, y, z, φ, θ, ψ) but z's: `lp` holds the low-passed rows, integrated with the
+/// estimator's state (d lp/dt = ω (x − lp), into `dlp`), and `out` receives L x = x − lp; z's
+/// rows pass as they are (their `dlp` 0), since the hover's static balance θ1·F = θ9 is what
+/// z's low frequencies carry.
+#[inline]
+pub fn high_pass(
+    omega: f64,
+    width: usize,
+    x: &[f64],
+    lp: &[f64],
+    dlp: &mut [f64],
+    out: &mut [f64],
+) {
+    for j in 0..x.len() {
+        if (j / width) % N != Z {
+            let hp = x[j] - lp[j];
+            dlp[j] = omega * hp;
+            out[j] = hp;
+        } else {
+            dlp[j] = 0.0;
+            out[j] = x[j];
+        }
+    }
+}
+
 /// The weighted sensitivity columns M = [S_wᵀ/σ_q, S_ẇᵀ/σ_q̇] (9×C: C = 12 with q̇
 /// measured, 6 without) whose h·MMᵀ is the information of one step.
 pub fn columns<const C: usize>(s: &[f64], wt: &Weights) -> nalgebra::SMatrix<f64, P, C> {
@@ -312,6 +343,52 @@ mod tests {
         assert!(!off.observe(&[100.0; N], &[100.0; N], h, 0.0));
         assert_eq!(off.now, base);
         assert!(!off.gated());
+    }
+
+    /// The prefilter is s/(s + ω) on every row but z's: a unit step on a row passes as e^{−ωt}
+    /// (the low-pass integrated here by explicit Euler at ω·h = 10⁻⁴, so to 10⁻⁴), a sinusoid
+    /// far above ω passes with gain ≈ 1, z's rows pass unchanged; rows are `width` wide.
+    #[test]
+    fn the_prefilter_is_a_first_order_high_pass_on_every_row_but_z() {
+        let (omega, h, width) = (2.0, 5e-5, 3);
+        let rows = 2 * N;
+        let mut lp = vec![0.0; rows * width];
+        let (mut dlp, mut out) = (lp.clone(), lp.clone());
+        let x = vec![1.0; rows * width];
+        let steps = 10_000; // t = 0.5 s
+        for _ in 0..steps {
+            high_pass(omega, width, &x, &lp, &mut dlp, &mut out);
+            for j in 0..lp.len() {
+                lp[j] += h * dlp[j];
+            }
+        }
+        high_pass(omega, width, &x, &lp, &mut dlp, &mut out);
+        let want = libm::exp(-omega * h * steps as f64);
+        for j in 0..x.len() {
+            if (j / width) % N == Z {
+                assert_eq!((out[j], dlp[j], lp[j]), (1.0, 0.0, 0.0), "z row, entry {j}");
+            } else {
+                assert!(
+                    (out[j] - want).abs() < 1e-4,
+                    "entry {j}: {} vs {want}",
+                    out[j]
+                );
+            }
+        }
+        // A sinusoid at 100 ω: gain 100/√(100² + 1) after the transient.
+        let (mut lp, mut peak) = (0.0f64, 0.0f64);
+        let f = 100.0 * omega;
+        for k in 0..200_000 {
+            let t = k as f64 * h;
+            let (mut d, mut o) = ([0.0], [0.0]);
+            high_pass(omega, 1, &[libm::sin(f * t)], &[lp], &mut d, &mut o);
+            lp += h * d[0];
+            if t > 8.0 {
+                peak = peak.max(o[0].abs());
+            }
+        }
+        let gain = 100.0 / (100.0f64 * 100.0 + 1.0).sqrt();
+        assert!((peak - gain).abs() < 2e-3, "{peak} vs {gain}");
     }
 
     /// The covariance reset's watch: errors at the noise's level never fire it; a coordinate
