@@ -202,7 +202,7 @@ fn the_assumed_noise_level_reaches_the_estimators_and_the_diagnostics_only() {
 /// `robust` preset's Case 2 (positions and angles measured, seed 1), a bias of one σ on every
 /// coordinate of q throws 1/Iyy (θ4) hundreds of percent off without it (the model explains
 /// the offsets through the inertias); through L(s) = s/(s + 1 rad/s) the estimate is where
-/// it is without any bias (measured: θ4 0.20 % against 430 %, θ3 1.02 % as without the bias).
+/// it is without any bias (measured: θ4 0.20 % against 430 %; θ3 1.01 %, 1.02 % without the bias).
 /// Without a bias the prefilter costs little here (θ1, θ3, θ4, θ9 within 2 % either way). Absent, a scenario's JSON does not name it.
 #[test]
 fn the_prefilter_keeps_a_constant_bias_out_of_the_estimate() {

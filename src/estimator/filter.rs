@@ -243,9 +243,9 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> Estimator for FilterEstim
         if self.gn.as_ref().is_some_and(DataWeights::gated) {
             let (mq, _) = ctx.measured(0);
             let w = self.output();
-            // The errors as the law sees them: through the prefilter, if any.
-            let lp = |i: usize| self.prefilter.map_or(0.0, |_| self.y[PF + i]);
-            let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i] - lp(i));
+            // The gate and the reset watch the raw errors, not the prefiltered ones: what the
+            // prefilter removes is also what the model misses.
+            let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i]);
             let t = ctx.exo(0).t;
             if self
                 .gn

@@ -99,14 +99,17 @@ pub struct GaussNewton {
     #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = 1.0, max = 10.0), extend("default" = 1.0)))]
     pub tempering_power: f64,
     /// A prediction-error prefilter (absent: off): the output errors and the sensitivity of
-    /// every measured coordinate but z enter the gradient, the information and the residual
-    /// gate through the high-pass L(s) = s/(s + ω), ω in rad/s, instead of as they are. What
+    /// every measured coordinate but z enter the gradient and the information through the
+    /// high-pass L(s) = s/(s + ω), ω in rad/s, instead of as they are. What
     /// the model class cannot represent and that varies slowly — a constant sensor bias, the
     /// offsets an unmodelled drag leaves — lies below ω and stays out of the estimate, the
     /// information above ω is kept. z passes unfiltered: its low frequencies carry the hover's
     /// static balance θ1·F = θ9, and filtering them costs θ1 and θ9 several times their bound
-    /// (measured on the `robust` family: θ9's mean |θ̃|/σ 1.2 → 6–13). Only with the exact
-    /// sensitivity; the batch refine fits the raw errors.
+    /// (measured on the `robust` family: θ9's mean |θ̃|/σ 1.2 → 6–13). The residual gate and
+    /// the covariance reset watch the raw errors: what the prefilter removes is also what the
+    /// model misses, and the gate must see it (measured with the gate on the prefiltered
+    /// errors: Cases 2/3 diverged in 19 and 18 of 20 runs of a reality family). Only with the
+    /// exact sensitivity; the batch refine fits the raw errors.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 100.0), extend("exclusiveMinimum" = 0.0)))]
     pub prefilter: Option<f64>,

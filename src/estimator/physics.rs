@@ -244,40 +244,7 @@ impl<const D: usize> Physics<D> {
                 let wqd = wt.qd.unwrap_or_default();
                 self.gauss_newton_rhs(y, th, &cl.phi, mq, mqd, &(wt.q, wqd), dy)
             }
-            Some((Sensitivity::Exact, wt)) => {
-                let (w, wd) = (&y[W..W + N], &y[WD..WD + N]);
-                let mut e = [0.0; 2 * N];
-                for i in 0..N {
-                    e[i] = mq[i] - w[i];
-                    e[N + i] = mqd[i] - wd[i];
-                }
-                let s = &y[SENS..SENS + sensitivity::DIM];
-                match self.prefilter {
-                    Some(omega) => {
-                        let (mut ehp, mut shp) = ([0.0; 2 * N], [0.0; sensitivity::DIM]);
-                        let (lp, dlp) = (&y[PF..PF + 2 * N], &mut dy[PF..PF + 2 * N]);
-                        sensitivity::high_pass(omega, 1, &e, lp, dlp, &mut ehp);
-                        let (lp, dlp) = (&y[PF_S..], &mut dy[PF_S..]);
-                        sensitivity::high_pass(omega, P, s, lp, dlp, &mut shp);
-                        let (eq, ed) = ehp.split_at(N);
-                        sensitivity::gradient(
-                            &shp,
-                            eq.try_into().unwrap(),
-                            ed.try_into().unwrap(),
-                            &wt.now,
-                        )
-                    }
-                    None => {
-                        let (eq, ed) = e.split_at(N);
-                        sensitivity::gradient(
-                            s,
-                            eq.try_into().unwrap(),
-                            ed.try_into().unwrap(),
-                            &wt.now,
-                        )
-                    }
-                }
-            }
+            Some((Sensitivity::Exact, wt)) => self.exact_gradient(y, mq, mqd, &wt.now, dy),
             _ => sparse_apply_transpose(&m, &s),
         };
         let g = match self.gn {
@@ -289,6 +256,54 @@ impl<const D: usize> Physics<D> {
         // The regressor the update used (high-passed angle rows, if so): the excitation
         // monitor and the least-squares covariance see the same one.
         m
+    }
+
+    /// The exact sensitivity's Gauss–Newton gradient Σ_i S_iᵀ e_i/σ_i² over q and q̇, through
+    /// the prefilter if the law has one (its low-passes' derivatives into `dy`).
+    #[inline]
+    fn exact_gradient(
+        &self,
+        y: &[f64; D],
+        mq: &[f64; N],
+        mqd: &[f64; N],
+        wt: &Weights,
+        dy: &mut [f64; D],
+    ) -> Theta {
+        let mut e = [0.0; 2 * N];
+        for i in 0..N {
+            e[i] = mq[i] - y[W + i];
+            e[N + i] = mqd[i] - y[WD + i];
+        }
+        let s = &y[SENS..SENS + sensitivity::DIM];
+        let gradient = |e: &[f64; 2 * N], s: &[f64]| {
+            let (eq, ed) = e.split_at(N);
+            sensitivity::gradient(s, eq.try_into().unwrap(), ed.try_into().unwrap(), wt)
+        };
+        match self.prefilter {
+            Some(omega) => {
+                let (mut ehp, mut shp) = ([0.0; 2 * N], [0.0; sensitivity::DIM]);
+                let (lp, dlp) = (&y[PF..PF + 2 * N], &mut dy[PF..PF + 2 * N]);
+                sensitivity::high_pass(omega, 1, &e, lp, dlp, &mut ehp);
+                let (lp, dlp) = (&y[PF_S..], &mut dy[PF_S..]);
+                sensitivity::high_pass(omega, P, s, lp, dlp, &mut shp);
+                gradient(&ehp, &shp)
+            }
+            None => gradient(&e, s),
+        }
+    }
+
+    /// The weighted sensitivity columns of the step's information, from S at the step's start
+    /// (through the prefilter, if any).
+    fn exact_columns(&self, wt: &Weights) -> nalgebra::SMatrix<f64, P, { 2 * N }> {
+        let s = &self.y[SENS..SENS + sensitivity::DIM];
+        match self.prefilter {
+            Some(_) => {
+                let lp = &self.y[PF_S..PF_S + sensitivity::DIM];
+                let shp: [f64; sensitivity::DIM] = core::array::from_fn(|j| s[j] - lp[j]);
+                sensitivity::columns(&shp, wt)
+            }
+            None => sensitivity::columns(s, wt),
+        }
     }
 
     /// The Gauss–Newton sensitivity's derivatives into `dy` and the gradient
@@ -337,10 +352,10 @@ impl<const D: usize> Physics<D> {
         if let Some((_, wt)) = self.gn.as_mut().filter(|(_, wt)| wt.gated()) {
             let (mq, mqd) = ctx.measured(0);
             let (w, wd) = (&self.y[W..W + N], &self.y[WD..WD + N]);
-            // The errors as the law sees them: through the prefilter, if any.
-            let lp = |i: usize| self.prefilter.map_or(0.0, |_| self.y[PF + i]);
-            let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i] - lp(i));
-            let ed: [f64; N] = core::array::from_fn(|i| mqd[i] - wd[i] - lp(N + i));
+            // The gate and the reset watch the raw errors, not the prefiltered ones: what the
+            // prefilter removes is also what the model misses.
+            let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i]);
+            let ed: [f64; N] = core::array::from_fn(|i| mqd[i] - wd[i]);
             if wt.observe(&e, &ed, h, ctx.exo(0).t) {
                 self.gain.reset_covariance();
             }
@@ -352,15 +367,7 @@ impl<const D: usize> Physics<D> {
             // [`super::gauss_newton::GaussNewton`]).
             let mut mm = nalgebra::SMatrix::<f64, P, { 2 * N }>::zeros();
             if *mode == Sensitivity::Exact {
-                let s = &self.y[SENS..SENS + sensitivity::DIM];
-                mm = match self.prefilter {
-                    Some(_) => {
-                        let lp = &self.y[PF_S..PF_S + sensitivity::DIM];
-                        let shp: [f64; sensitivity::DIM] = core::array::from_fn(|j| s[j] - lp[j]);
-                        sensitivity::columns(&shp, wt)
-                    }
-                    None => sensitivity::columns(s, wt),
-                };
+                mm = self.exact_columns(wt);
             } else {
                 use crate::model::quadcopter::{COL, ROW};
                 let (wq, wqd) = (wt.q, wt.qd.unwrap_or_default());
