@@ -53,7 +53,7 @@ const MODULES: &[(&str, &[&[&str]])] = &[
             &["gain", "law_validation"],
             &["contract"],
             &["sensitivity", "registry", "kalman_step"],
-            &["filter", "kalman"],
+            &["filter", "kalman", "disturbance"],
             &["*"],
         ],
     ),

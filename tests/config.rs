@@ -263,6 +263,21 @@ const BAD: &[(&str, &str, &str)] = &[
         "exact sensitivity",
     ),
     (
+        r#"{"cases": {"nested": {"law": {"gauss_newton": {"prior_sd": 0.5, "sensitivity": "exact", "disturbance": 1}}}}}"#,
+        "cases.nested.law.gauss_newton.disturbance",
+        "only Case 1",
+    ),
+    (
+        r#"{"cases": {"physics": {"law": {"gauss_newton": {"prior_sd": 0.5, "disturbance": 1}}}}}"#,
+        "cases.physics.law.gauss_newton.disturbance",
+        "exact sensitivity",
+    ),
+    (
+        r#"{"cases": {"physics": {"law": {"gauss_newton": {"prior_sd": 0.5, "sensitivity": "exact", "disturbance": -1}}}}}"#,
+        "cases.physics.law.gauss_newton.disturbance",
+        "(0, 100]",
+    ),
+    (
         r#"{"cases": {"physics": {"law": {"anneal": {"start": 10, "time": 0}}}}}"#,
         "cases.physics.law.anneal.time",
         "(0",

@@ -249,3 +249,82 @@ fn the_prefilter_keeps_a_constant_bias_out_of_the_estimate() {
     assert!(!s.to_json().contains("prefilter"));
     assert!(filtered.to_json().contains("prefilter"));
 }
+
+/// A mean wind is a constant force the model class does not have: on the `robust` preset's
+/// Case 1 (seed 1) a 3 m/s wind along x throws 1/Iyy (θ4) hundreds of percent off — the drone
+/// flies tilted against the wind and the model, without it, explains the tilt through the
+/// inertias. Estimating a constant horizontal disturbance beside Θ̂
+/// (`gauss_newton.disturbance`) gives the model the force: θ1, θ3, θ4 come back to within
+/// 1 %, and d̂_x is within 10 % of the wind's θ2·w (measured: 4.5 %). Without a wind, d̂ stays
+/// near 0 (within its prior σ's hundredth) and Θ̂ where it is without the option.
+#[test]
+fn a_disturbance_beside_theta_takes_a_mean_wind() {
+    use cloe_drone::inputs::wind::Wind;
+    let mut s = Scenario::robust().only_case(1);
+    s.seed = 1;
+    let run = |s: &Scenario| {
+        let mut sim = Simulation::new(s.clone()).unwrap();
+        sim.run_to_end();
+        Report::of(&sim).cases.remove(0)
+    };
+    let mut windy = s.clone();
+    windy.plant.wind = Some(Wind {
+        mean: [3.0, 0.0, 0.0],
+        gust_sd: [0.0; 3],
+        gust_time: 1.0,
+    });
+    let mut fitted = windy.clone();
+    fitted
+        .cases
+        .physics
+        .law
+        .gauss_newton
+        .as_mut()
+        .unwrap()
+        .disturbance = Some(1.0);
+    let (without, with) = (run(&windy), run(&fitted));
+    assert!(without.disturbance.is_none());
+    assert!(
+        without.theta_err_pct[3] > 50.0,
+        "θ4 {} % off",
+        without.theta_err_pct[3]
+    );
+    for k in [0, 2, 3] {
+        assert!(
+            with.theta_err_pct[k] < 1.0,
+            "θ{} {} % off",
+            k + 1,
+            with.theta_err_pct[k]
+        );
+    }
+    let d = with.disturbance.unwrap();
+    let force = s.theta_true()[1] * 3.0;
+    assert!(
+        (d.value[0] / force - 1.0).abs() < 0.1,
+        "d̂_x {} vs θ2·w {force}",
+        d.value[0]
+    );
+    assert!(d.value[1].abs() < 0.05 * force, "d̂_y {}", d.value[1]);
+    // Still air: d̂ near 0, Θ̂ as without the option.
+    let mut still = s.clone();
+    still
+        .cases
+        .physics
+        .law
+        .gauss_newton
+        .as_mut()
+        .unwrap()
+        .disturbance = Some(1.0);
+    let (a, b) = (run(&s), run(&still));
+    let d = b.disturbance.unwrap();
+    assert!(d.value.iter().all(|v| v.abs() < 0.01), "{:?}", d.value);
+    for k in [0, 2, 3, 4, 8] {
+        assert!(
+            b.theta_err_pct[k] < 0.1,
+            "θ{} {} %",
+            k + 1,
+            b.theta_err_pct[k]
+        );
+        assert!(a.theta_err_pct[k] < 0.1);
+    }
+}

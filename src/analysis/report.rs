@@ -36,6 +36,10 @@ pub struct CaseReport {
     /// (the paper's). What a user is told Θ̂ is good to, to be read against `crlb_pct`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub theta_sd: Option<Theta>,
+    /// The constant horizontal disturbance the case estimated beside Θ̂ (m/s², with its
+    /// stated σ), when its law estimates one (`gauss_newton.disturbance`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub disturbance: Option<crate::estimator::contract::DisturbanceEstimate>,
     /// Table III: mean |y − w| per coordinate.
     pub mean_abs_error: [f64; N],
     /// RMS(w − q_true) per coordinate (m, rad), over every sample from `metrics_start` on.
@@ -146,6 +150,7 @@ impl CaseReport {
             theta_hat: *est,
             theta_err_pct: theta_error_pct(truth, est),
             theta_sd: None,
+            disturbance: None,
             mean_abs_error: m.per_sample(|i| m.sum_abs_meas[i]),
             rms_error_vs_truth: rms_truth,
             rms_noise,
@@ -247,6 +252,7 @@ impl Report {
                     r.held = s.cases.held(r.case);
                     r.prior_sd = s.cases.prior_sd(r.case, &s.theta0());
                     r.theta_sd = c.estimator.theta_sd();
+                    r.disturbance = c.estimator.disturbance();
                     let gain = c.estimator.update_law().map(|(g, _)| g);
                     r.factorization_failures = gain.map_or(0, |g| g.factorization_failures());
                     r.covariance_resets = gain.map_or(0, |g| g.covariance_resets());

@@ -177,6 +177,16 @@ macro_rules! case_basics {
 }
 pub(crate) use case_basics;
 
+/// A constant horizontal disturbance a case estimated beside Θ̂ (see
+/// [`super::disturbance`]), as reported.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct DisturbanceEstimate {
+    /// d̂ = [d̂_x, d̂_y] (m/s²).
+    pub value: [f64; 2],
+    /// The σ its law states, √diag R_d⁻¹ (m/s²).
+    pub sd: [f64; 2],
+}
+
 /// A running estimator.
 pub trait Estimator: Debug + Send {
     /// The case's description.
@@ -202,6 +212,11 @@ pub trait Estimator: Debug + Send {
         let (g, _) = self.update_law()?;
         let p = g.covariance().filter(|_| g.law().gauss_newton.is_some())?;
         Some(core::array::from_fn(|k| p[k][k].max(0.0).sqrt()))
+    }
+    /// The constant horizontal disturbance the case estimates beside Θ̂, if its law has one
+    /// ([`super::disturbance`]): d̂ (m/s², x and y) and the σ its law states.
+    fn disturbance(&self) -> Option<DisturbanceEstimate> {
+        None
     }
     /// Whole continuous state (for finiteness checks and determinism tests).
     fn state(&self) -> &[f64];

@@ -113,6 +113,13 @@ pub struct GaussNewton {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 100.0), extend("exclusiveMinimum" = 0.0)))]
     pub prefilter: Option<f64>,
+    /// A constant horizontal disturbance estimated beside Θ̂ (absent: none): the prior σ
+    /// (m/s², each of x and y, mean 0) of an acceleration d the model adds to ẍ and ÿ — what a
+    /// mean wind does to a drone with linear drag (θ2·w) — fitted by a Gauss–Newton law of its
+    /// own on the same data ([`super::disturbance`]). Case 1 with the exact sensitivity only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 100.0), extend("exclusiveMinimum" = 0.0)))]
+    pub disturbance: Option<f64>,
     /// Which sensitivity ψ: of the error dynamics (3) (cheap, approximate) or the exact one
     /// of the model's closed loop (exact derivatives by dual numbers; a step of Case 1 with it
     /// costs ≈ 3.6× the instructions of one with the paper's law).
@@ -136,6 +143,7 @@ impl GaussNewton {
             tempering: 0.0,
             tempering_power: 1.0,
             prefilter: None,
+            disturbance: None,
             sensitivity,
         }
     }

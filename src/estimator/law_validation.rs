@@ -60,6 +60,12 @@ impl UpdateLaw {
         field: &str,
         target: LawTarget,
     ) -> Result<(), ConfigError> {
+        if target == LawTarget::Filter && gn.disturbance.is_some() {
+            return Err(ConfigError::invalid(
+                format!("{field}.gauss_newton.disturbance"),
+                "only Case 1 estimates a disturbance (Cases 2 and 3 have no regressor for it)",
+            ));
+        }
         if target == LawTarget::Filter && gn.sensitivity != Sensitivity::Exact {
             return Err(ConfigError::invalid(
                 format!("{field}.gauss_newton.sensitivity"),
@@ -148,6 +154,15 @@ impl GaussNewton {
             10.0,
             false,
         )?;
+        if let Some(d) = self.disturbance {
+            check_range(&format!("{path}.disturbance"), d, 0.0, 100.0, true)?;
+            if self.sensitivity != Sensitivity::Exact {
+                return Err(ConfigError::relation(
+                    format!("{path}.disturbance"),
+                    "the disturbance needs the exact sensitivity (set sensitivity to \"exact\")",
+                ));
+            }
+        }
         if let Some(w) = self.prefilter {
             check_range(&format!("{path}.prefilter"), w, 0.0, 100.0, true)?;
             if self.sensitivity != Sensitivity::Exact {

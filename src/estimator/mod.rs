@@ -3,6 +3,7 @@
 pub mod admittance;
 pub mod contract;
 pub mod decay;
+pub mod disturbance;
 pub mod filter;
 pub mod gain;
 pub mod gauss_newton;

@@ -13,6 +13,7 @@
 use super::contract::{
     Build, CaseConfig, CaseInfo, Estimator, MAX_THEORY, ModelStart, case_basics, integrate,
 };
+use super::disturbance::{self, DIST, DisturbanceLaw};
 use super::gain::AdaptationGain;
 use super::gauss_newton::Sensitivity;
 use super::law_validation::{LawTarget, validate_gamma};
@@ -78,10 +79,15 @@ impl CaseConfig for PhysicsCase {
         match self.law.gauss_newton.map(|g| g.sensitivity) {
             None => Box::new(self.build_sized::<BASE_DIM>(b)),
             Some(Sensitivity::ErrorDynamics) => Box::new(self.build_sized::<GN_DIM>(b)),
-            Some(Sensitivity::Exact) => match self.law.gauss_newton.and_then(|g| g.prefilter) {
-                None => Box::new(self.build_sized::<EXACT_DIM>(b)),
-                Some(_) => Box::new(self.build_sized::<PREFILTER_DIM>(b)),
-            },
+            Some(Sensitivity::Exact) => {
+                let gn = self.law.gauss_newton.unwrap();
+                match (gn.prefilter.is_some(), gn.disturbance.is_some()) {
+                    (false, false) => Box::new(self.build_sized::<EXACT_DIM>(b)),
+                    (true, false) => Box::new(self.build_sized::<PREFILTER_DIM>(b)),
+                    (false, true) => Box::new(self.build_sized::<{ EXACT_DIM + DIST_DIM }>(b)),
+                    (true, true) => Box::new(self.build_sized::<{ PREFILTER_DIM + DIST_DIM }>(b)),
+                }
+            }
         }
     }
 }
@@ -101,6 +107,9 @@ impl PhysicsCase {
             e.gain = AdaptationGain::with_prior(self.gamma, self.law.clone(), &b.theta0);
             let weights = Weights::new(&b.noise_std, true);
             e.prefilter = gn.prefilter;
+            e.disturbance = gn
+                .disturbance
+                .map(|sd| DisturbanceLaw::new(sd, gn.stabilized_forgetting));
             e.gn = Some((
                 gn.sensitivity,
                 DataWeights::new(weights, gn.residual_gate, gn.covariance_reset),
@@ -141,6 +150,8 @@ const PF: usize = EXACT_DIM;
 const PF_S: usize = PF + 2 * N;
 /// Dimension with the exact sensitivity and the prefilter.
 pub const PREFILTER_DIM: usize = PF_S + sensitivity::DIM;
+/// States a disturbance adds, last in the state: d̂, then S_d ([`super::disturbance`]).
+const DIST_DIM: usize = disturbance::STATE_DIM;
 
 /// Case 1 estimator with a state of `D` components ([`BASE_DIM`], or more for a
 /// Gauss–Newton law's sensitivity).
@@ -165,6 +176,8 @@ pub struct Physics<const D: usize = BASE_DIM> {
     data_weight: f64,
     /// The prefilter's ω (rad/s), if the law has one (the state then holds its low-passes).
     prefilter: Option<f64>,
+    /// The disturbance's law, if the law estimates one (d̂ and S_d then end the state).
+    disturbance: Option<DisturbanceLaw>,
 }
 
 impl<const D: usize> Physics<D> {
@@ -191,6 +204,7 @@ impl<const D: usize> Physics<D> {
             gn: None,
             data_weight: 1.0,
             prefilter: None,
+            disturbance: None,
         }
     }
 
@@ -209,16 +223,22 @@ impl<const D: usize> Physics<D> {
         let th: &Theta = y[TH..TH + P].try_into().unwrap();
         // With the exact sensitivity, one dual-number pass gives the closed loop and Ṡ.
         let cl = match &self.gn {
-            Some((Sensitivity::Exact, _)) => {
-                let s = &y[SENS..SENS + sensitivity::DIM];
-                sensitivity::derivative_along(&self.gains, th, (w, wd), exo, s, &mut dy[SENS..])
-            }
+            Some((Sensitivity::Exact, wt)) => match &self.disturbance {
+                Some(law) => self.disturbed_rhs(law, y, (mq, mqd), exo, &wt.now, dy),
+                None => {
+                    let s = &y[SENS..SENS + sensitivity::DIM];
+                    sensitivity::derivative_along(&self.gains, th, (w, wd), exo, s, &mut dy[SENS..])
+                }
+            },
             _ => closed_loop(&self.gains, th, w, wd, exo),
         };
         let mut s = [0.0; N];
         for i in 0..N {
             dy[W + i] = wd[i];
-            dy[WD + i] = cl.accel[i];
+            dy[WD + i] = match &self.disturbance {
+                Some(_) if i < DIST => cl.accel[i] + y[D - DIST_DIM + i],
+                _ => cl.accel[i],
+            };
             // e + ė
             s[i] = (mq[i] - w[i]) + (mqd[i] - wd[i]);
         }
@@ -256,6 +276,39 @@ impl<const D: usize> Physics<D> {
         // The regressor the update used (high-passed angle rows, if so): the excitation
         // monitor and the least-squares covariance see the same one.
         m
+    }
+
+    /// Under a disturbance: Ṡ, Ṡ_d and ḋ̂ into `dy` from one dual-number pass, and the closed
+    /// loop (without d̂, which the caller adds to ẅ).
+    fn disturbed_rhs(
+        &self,
+        law: &DisturbanceLaw,
+        y: &[f64; D],
+        (mq, mqd): (&[f64; N], &[f64; N]),
+        exo: &crate::model::controller::Exogenous,
+        wt: &Weights,
+        dy: &mut [f64; D],
+    ) -> crate::model::controller::ClosedLoop {
+        let w: &[f64; N] = y[W..W + N].try_into().unwrap();
+        let wd: &[f64; N] = y[WD..WD + N].try_into().unwrap();
+        let th: &Theta = y[TH..TH + P].try_into().unwrap();
+        let at = D - DIST_DIM;
+        let (head, tail) = dy.split_at_mut(at);
+        let (s, sd) = (&y[SENS..SENS + sensitivity::DIM], &y[at + DIST..]);
+        let (dd, dsd) = tail.split_at_mut(DIST);
+        let cl = disturbance::derivative_along(
+            &self.gains,
+            th,
+            (w, wd),
+            exo,
+            (s, sd),
+            (&mut head[SENS..SENS + sensitivity::DIM], dsd),
+        );
+        let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i]);
+        let ed: [f64; N] = core::array::from_fn(|i| mqd[i] - wd[i]);
+        let d = &y[at..at + DIST];
+        dd.copy_from_slice(&law.rate((&e, &ed), sd, wt, self.data_weight, d));
+        cl
     }
 
     /// The exact sensitivity's Gauss–Newton gradient Σ_i S_iᵀ e_i/σ_i² over q and q̇, through
@@ -380,6 +433,10 @@ impl<const D: usize> Physics<D> {
                 mm *= self.data_weight.sqrt();
             }
             self.gain.after_step_gauss_newton(&mm, h);
+            if let Some(law) = &mut self.disturbance {
+                let sd = &self.y[D - DIST_DIM + DIST..];
+                law.accumulate(sd, wt, self.data_weight, h);
+            }
         }
         let mut a0 = [0.0; N];
         let (mut y, m0) = integrate(&self.y, h, |k, yk, dy| {
@@ -470,6 +527,15 @@ impl<const D: usize> Estimator for Physics<D> {
         out[1] = Some((sq(&e) + sq(&ed)).sqrt());
         out[2] = self.bound.as_ref().and_then(|b| b.mu1());
     }
+    fn disturbance(&self) -> Option<super::contract::DisturbanceEstimate> {
+        let law = self.disturbance.as_ref()?;
+        let at = D - DIST_DIM;
+        Some(super::contract::DisturbanceEstimate {
+            value: [self.y[at], self.y[at + 1]],
+            sd: law.sd(),
+        })
+    }
+
     fn clone_box(&self) -> Box<dyn Estimator> {
         Box::new(self.clone())
     }

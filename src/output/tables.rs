@@ -32,6 +32,7 @@ fn bracket_note(paper: bool) -> &'static str {
 pub fn format_tables(report: &Report, paper: bool) -> String {
     let mut s = String::new();
     table2(&mut s, report, paper);
+    disturbances(&mut s, report);
     crlb(&mut s, report);
     s.push('\n');
     table3(&mut s, report, paper);
@@ -43,6 +44,22 @@ pub fn format_tables(report: &Report, paper: bool) -> String {
     divergences(&mut s, report);
     peaks(&mut s, report);
     s
+}
+
+/// The disturbance each case estimated beside Θ̂ (with `gauss_newton.disturbance`).
+fn disturbances(s: &mut String, report: &Report) {
+    for c in &report.cases {
+        let Some(d) = &c.disturbance else { continue };
+        let _ = writeln!(
+            s,
+            "Case {}: constant disturbance estimated beside Θ̂ d_x = {} ± {}, d_y = {} ± {} m/s²",
+            c.case,
+            fmt_num(d.value[0]),
+            fmt_num(d.sd[0]),
+            fmt_num(d.value[1]),
+            fmt_num(d.sd[1])
+        );
+    }
 }
 
 /// Forecast errors per case and horizon (with `forecast.enabled`).
