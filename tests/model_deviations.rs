@@ -254,9 +254,11 @@ fn the_prefilter_keeps_a_constant_bias_out_of_the_estimate() {
 /// Case 1 (seed 1) a 3 m/s wind along x throws 1/Iyy (θ4) hundreds of percent off — the drone
 /// flies tilted against the wind and the model, without it, explains the tilt through the
 /// inertias. Estimating a constant horizontal disturbance beside Θ̂
-/// (`gauss_newton.disturbance`) gives the model the force: θ1, θ3, θ4 come back to within
-/// 1 %, and d̂_x is within 10 % of the wind's θ2·w (measured: 4.5 %). Without a wind, d̂ stays
-/// near 0 (within its prior σ's hundredth) and Θ̂ where it is without the option.
+/// (`gauss_newton.disturbance`, its step joint with Θ̂'s) gives the model the force: θ1, θ3,
+/// θ4 come back to the model class's level (measured: 0.000, 0.03, 0.03 %; without a wind
+/// 0.002, 0.04, 0.03 %), and d̂_x is the wind's θ2·w to 1 % (measured: 0.5358 against
+/// 0.5358 m/s²) within a few of its stated σ. Without a wind, d̂ stays near 0 (within its prior
+/// σ's hundredth) and Θ̂ where it is without the option.
 #[test]
 fn a_disturbance_beside_theta_takes_a_mean_wind() {
     use cloe_drone::inputs::wind::Wind;
@@ -291,7 +293,7 @@ fn a_disturbance_beside_theta_takes_a_mean_wind() {
     );
     for k in [0, 2, 3] {
         assert!(
-            with.theta_err_pct[k] < 1.0,
+            with.theta_err_pct[k] < 0.2,
             "θ{} {} % off",
             k + 1,
             with.theta_err_pct[k]
@@ -300,11 +302,24 @@ fn a_disturbance_beside_theta_takes_a_mean_wind() {
     let d = with.disturbance.unwrap();
     let force = s.theta_true()[1] * 3.0;
     assert!(
-        (d.value[0] / force - 1.0).abs() < 0.1,
+        (d.value[0] / force - 1.0).abs() < 0.01,
         "d̂_x {} vs θ2·w {force}",
         d.value[0]
     );
     assert!(d.value[1].abs() < 0.05 * force, "d̂_y {}", d.value[1]);
+    // The stated σ is the joint covariance's: the error within a few of it.
+    assert!(
+        (d.value[0] - force).abs() < 5.0 * d.sd[0],
+        "d̂_x {} ± {}",
+        d.value[0],
+        d.sd[0]
+    );
+    assert!(
+        d.value[1].abs() < 5.0 * d.sd[1],
+        "d̂_y {} ± {}",
+        d.value[1],
+        d.sd[1]
+    );
     // Still air: d̂ near 0, Θ̂ as without the option.
     let mut still = s.clone();
     still

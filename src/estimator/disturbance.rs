@@ -5,12 +5,12 @@
 //!
 //! Its sensitivity S_d = ∂[w, ẇ]/∂d̂ (12×2) obeys the variational equation of
 //! [`super::sensitivity`] with ∂ẅ/∂d̂ = [I₂; 0] in place of ∂ẅ/∂Θ̂, and is carried by the
-//! same dual-number pass as S (two more directions, [`derivative_along`]). d̂ is fitted by a
-//! Gauss–Newton law of its own on the same data and weights: information
-//! R_d(0) = I/σ_d², R_d growing by h·c²·Σ_i S_d,iᵀ S_d,i/σ_i² per step (decaying toward R_d(0)
-//! under stabilized forgetting, with the prior's pull toward d = 0), ḋ̂ = R_d⁻¹ (c² Σ_i S_d,iᵀ
-//! e_i/σ_i² − λ R_d(0) d̂). The two laws are coupled through the model, not through a joint
-//! covariance: each steps as if the other's estimate were exact (block Gauss–Newton).
+//! same dual-number pass as S (two more directions, [`derivative_along`]). d̂ is fitted on the
+//! same data and weights: its information R_dd (prior R_d(0) = I/σ_d², d = 0) and its
+//! cross-information R_θd with Θ̂ grow by h·c²·Σ_i (S_d,iᵀ S_d,i, S_iᵀ S_d,i)/σ_i² per step
+//! (decaying under stabilized forgetting, with the prior's pull toward d = 0), and the joint
+//! Gauss–Newton step on [Θ, d] is taken by block elimination against Θ̂'s own covariance P
+//! ([`DisturbanceLaw::joint_step`]), so that Θ̂'s law is otherwise as it is.
 //! d̂ fits the raw output errors, never the prefiltered ones: a constant force lives at the
 //! low frequencies a prefilter removes.
 
@@ -81,65 +81,102 @@ pub fn derivative_along(
     cl
 }
 
-/// The law of d̂: its information R_d and prior information R_d(0) = I/σ_d².
+/// The law of d̂ and its coupling to Θ̂'s: the information R_dd (prior R_d(0) = I/σ_d²), the
+/// cross-information R_θd with Θ̂, and, from Θ̂'s covariance P after each step's information,
+/// K = P R_θd and the inverse of the Schur complement S = R_dd − R_θdᵀ P R_θd — the covariance
+/// of d̂ in the joint information of [Θ, d].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DisturbanceLaw {
     r: [[f64; DIST]; DIST],
     r0: f64,
-    /// R_d⁻¹ after the current step's information.
-    p: [[f64; DIST]; DIST],
+    cross: [[f64; DIST]; P],
+    k: [[f64; DIST]; P],
+    s_inv: [[f64; DIST]; DIST],
     /// Stabilized forgetting λ (1/s; 0: none).
     lambda: f64,
 }
 
+/// The inverse of a symmetric 2×2 matrix, if positive definite.
+fn inverse(m: &[[f64; DIST]; DIST]) -> Option<[[f64; DIST]; DIST]> {
+    let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+    (det.is_finite() && det > 0.0 && m[0][0] > 0.0).then(|| {
+        [
+            [m[1][1] / det, -m[0][1] / det],
+            [-m[1][0] / det, m[0][0] / det],
+        ]
+    })
+}
+
 impl DisturbanceLaw {
-    /// The prior d = 0 with σ `sd` (m/s², > 0) on each component; stabilized forgetting
-    /// `lambda` (1/s, ≥ 0) as Θ̂'s law.
+    /// The prior d = 0 with σ `sd` (m/s², > 0) on each component, uncorrelated with Θ̂;
+    /// stabilized forgetting `lambda` (1/s, ≥ 0) as Θ̂'s law.
     pub fn new(sd: f64, lambda: f64) -> Self {
         let r0 = 1.0 / (sd * sd);
         Self {
             r: [[r0, 0.0], [0.0, r0]],
             r0,
-            p: [[1.0 / r0, 0.0], [0.0, 1.0 / r0]],
+            cross: [[0.0; DIST]; P],
+            k: [[0.0; DIST]; P],
+            s_inv: [[1.0 / r0, 0.0], [0.0, 1.0 / r0]],
             lambda,
         }
     }
 
-    /// The step's information from S_d at its start (`sd`), weighted by `wt` and the data
-    /// weight `c2`, over a step of `h` s; then R_d⁻¹. q̇'s rows count when `wt` measures q̇.
-    pub fn accumulate(&mut self, sd: &[f64], wt: &Weights, c2: f64, h: f64) {
-        let mut add = [[0.0; DIST]; DIST];
-        for i in 0..2 * N {
-            let w = if i < N {
-                wt.q[i]
-            } else {
-                wt.qd.map_or(0.0, |qd| qd[i - N])
-            };
-            let row = &sd[i * DIST..(i + 1) * DIST];
-            for a in 0..DIST {
-                for b in 0..DIST {
-                    add[a][b] += row[a] * row[b] * w * w;
-                }
-            }
-        }
+    /// A step's information over `h` s: S_d at the step's start (`sd`) weighted by `wt` and
+    /// √c2 (`c2` the data weight), against Θ̂'s weighted columns `m` (9×C, √c2 included, as
+    /// Θ̂'s law takes them); then K and S⁻¹ from Θ̂'s covariance `p` after the same step
+    /// (none: d̂ alone). The cross-information decays with the rest under stabilized
+    /// forgetting (its prior is 0).
+    pub fn accumulate<const C: usize>(
+        &mut self,
+        sd: &[f64],
+        m: &nalgebra::SMatrix<f64, P, C>,
+        (wt, c2): (&Weights, f64),
+        h: f64,
+        p: Option<&[[f64; P]; P]>,
+    ) {
+        let c = c2.sqrt();
+        let md: [[f64; C]; DIST] = core::array::from_fn(|k| {
+            core::array::from_fn(|i| {
+                let w = if i < N {
+                    wt.q[i]
+                } else {
+                    wt.qd.map_or(0.0, |qd| qd[i - N])
+                };
+                sd[i * DIST + k] * w * c
+            })
+        });
+        let dot = |a: &[f64; C], b: &dyn Fn(usize) -> f64| (0..C).map(|i| a[i] * b(i)).sum::<f64>();
         for a in 0..DIST {
             for b in 0..DIST {
                 let prior = if a == b { self.r0 } else { 0.0 };
-                self.r[a][b] += h * (c2 * add[a][b] - self.lambda * (self.r[a][b] - prior));
+                let add = dot(&md[a], &|i| md[b][i]);
+                self.r[a][b] += h * (add - self.lambda * (self.r[a][b] - prior));
+            }
+            for j in 0..P {
+                let add = dot(&md[a], &|i| m[(j, i)]);
+                self.cross[j][a] += h * (add - self.lambda * self.cross[j][a]);
             }
         }
-        let det = self.r[0][0] * self.r[1][1] - self.r[0][1] * self.r[1][0];
-        if det.is_finite() && det > 0.0 {
-            self.p = [
-                [self.r[1][1] / det, -self.r[0][1] / det],
-                [-self.r[1][0] / det, self.r[0][0] / det],
-            ];
+        self.k = match p {
+            Some(p) => core::array::from_fn(|j| {
+                core::array::from_fn(|a| (0..P).map(|l| p[j][l] * self.cross[l][a]).sum())
+            }),
+            None => [[0.0; DIST]; P],
+        };
+        let schur: [[f64; DIST]; DIST] = core::array::from_fn(|a| {
+            core::array::from_fn(|b| {
+                self.r[a][b] - (0..P).map(|j| self.cross[j][a] * self.k[j][b]).sum::<f64>()
+            })
+        });
+        if let Some(inv) = inverse(&schur).or_else(|| inverse(&self.r)) {
+            self.s_inv = inv;
         }
     }
 
-    /// ḋ̂ for the errors `e` = q − w and `ed` = q̇ − ẇ (used if `wt` measures q̇), S_d `sd`,
-    /// the data weight `c2` and the estimate `d`.
-    pub fn rate(
+    /// d's gradient for the errors `e` = q − w and `ed` = q̇ − ẇ (used if `wt` measures q̇),
+    /// S_d `sd`, the data weight `c2` and the estimate `d`: c² Σ_i S_d,iᵀ e_i/σ_i² − λ R_d(0) d̂.
+    pub fn gradient(
         &self,
         (e, ed): (&[f64; N], &[f64; N]),
         sd: &[f64],
@@ -155,13 +192,39 @@ impl DisturbanceLaw {
                 g[k] += sd[i * DIST + k] * ew + sd[(N + i) * DIST + k] * edw;
             }
         }
-        let g: [f64; DIST] = core::array::from_fn(|k| c2 * g[k] - self.lambda * self.r0 * d[k]);
-        core::array::from_fn(|a| self.p[a][0] * g[0] + self.p[a][1] * g[1])
+        core::array::from_fn(|k| c2 * g[k] - self.lambda * self.r0 * d[k])
     }
 
-    /// The σ of d̂ the law states: √diag R_d⁻¹ (m/s²).
+    /// The joint Gauss–Newton step by block elimination, given Θ̂'s gradient `g` (its law's,
+    /// prior pull included) and d's `gd`: ḋ̂ = S⁻¹(g_d − Kᵀ g) and the gradient
+    /// g − R_θd ḋ̂ that Θ̂'s law turns into Θ̂̇ = P(g − R_θd ḋ̂) — together [Θ̂̇, ḋ̂] = R⁻¹[g, g_d]
+    /// with R the joint information.
+    pub fn joint_step(&self, g: &Theta, gd: &[f64; DIST]) -> (Theta, [f64; DIST]) {
+        let v: [f64; DIST] =
+            core::array::from_fn(|a| gd[a] - (0..P).map(|j| self.k[j][a] * g[j]).sum::<f64>());
+        let dd: [f64; DIST] =
+            core::array::from_fn(|a| self.s_inv[a][0] * v[0] + self.s_inv[a][1] * v[1]);
+        let g2 =
+            core::array::from_fn(|j| g[j] - self.cross[j][0] * dd[0] - self.cross[j][1] * dd[1]);
+        (g2, dd)
+    }
+
+    /// The σ of d̂ the law states: √diag S⁻¹ (m/s²), its marginal in the joint information.
     pub fn sd(&self) -> [f64; DIST] {
-        core::array::from_fn(|k| self.p[k][k].sqrt())
+        core::array::from_fn(|k| self.s_inv[k][k].max(0.0).sqrt())
+    }
+
+    /// What d̂'s uncertainty adds to Θ̂'s variances: diag K S⁻¹ Kᵀ (the joint covariance's
+    /// Θ block is P + K S⁻¹ Kᵀ).
+    pub fn theta_variance_added(&self) -> Theta {
+        core::array::from_fn(|j| {
+            let k = &self.k[j];
+            let t = [
+                self.s_inv[0][0] * k[0] + self.s_inv[0][1] * k[1],
+                self.s_inv[1][0] * k[0] + self.s_inv[1][1] * k[1],
+            ];
+            k[0] * t[0] + k[1] * t[1]
+        })
     }
 }
 
@@ -242,23 +305,81 @@ mod tests {
         }
     }
 
-    /// R_d starts at I/σ², gains the weighted S_dᵀS_d, and d̂̇ is R_d⁻¹ times the gradient: a
-    /// constant error on x with S_d's x row = 1 pulls d̂_x alone.
+    /// With no cross-information the joint step is d's own Gauss–Newton step (R_d starts at
+    /// I/σ², gains the weighted S_dᵀS_d); with one, it equals the solve of the joint 11×11
+    /// information R [Θ̂̇, ḋ̂] = [g, g_d] (nalgebra's LU as the reference), and the stated σ are
+    /// the joint covariance's.
     #[test]
-    fn the_law_of_d_is_the_gauss_newton_step_of_its_information() {
+    fn the_joint_step_is_the_solve_of_the_joint_information() {
         let mut law = DisturbanceLaw::new(2.0, 0.0);
         assert_eq!(law.sd(), [2.0, 2.0]);
         let wt = Weights::new(&([0.5; N], [0.25; N]), false);
         let mut sd = vec![0.0; SENS_DIM];
         sd[0] = 1.0; // ∂w_x/∂d_x
-        law.accumulate(&sd, &wt, 1.0, 0.1);
+        let zero = nalgebra::SMatrix::<f64, P, N>::zeros();
+        law.accumulate(&sd, &zero, (&wt, 1.0), 0.1, None);
         // R_d,xx = 1/4 + 0.1·1·(1/0.5)² = 0.65; R_d,yy = 1/4.
         assert!((law.sd()[0] - (1.0f64 / 0.65).sqrt()).abs() < 1e-12);
         assert!((law.sd()[1] - 2.0).abs() < 1e-12);
         let mut e = [0.0; N];
         e[0] = 0.3;
-        let rate = law.rate((&e, &[0.0; N]), &sd, &wt, 1.0, &[0.0, 0.0]);
-        assert!((rate[0] - 0.3 * 4.0 / 0.65).abs() < 1e-12, "{rate:?}");
-        assert_eq!(rate[1], 0.0);
+        let gd = law.gradient((&e, &[0.0; N]), &sd, &wt, 1.0, &[0.0, 0.0]);
+        let (g2, dd) = law.joint_step(&[0.0; P], &gd);
+        assert!((dd[0] - 0.3 * 4.0 / 0.65).abs() < 1e-12, "{dd:?}");
+        assert_eq!((dd[1], g2), (0.0, [0.0; P]));
+        // A coupled case: Θ̂'s information R_θθ (diagonal here) and columns sharing rows with S_d.
+        let mut law = DisturbanceLaw::new(1.0, 0.0);
+        let rtt: [f64; P] = core::array::from_fn(|j| 2.0 + j as f64);
+        let p: [[f64; P]; P] = core::array::from_fn(|j| {
+            core::array::from_fn(|l| if j == l { 1.0 / rtt[j] } else { 0.0 })
+        });
+        let sd: Vec<f64> = (0..SENS_DIM)
+            .map(|j| 0.1 * ((j * 3 % 7) as f64 - 3.0))
+            .collect();
+        let m =
+            nalgebra::SMatrix::<f64, P, N>::from_fn(|j, i| 0.05 * ((j + 2 * i) % 5) as f64 - 0.1);
+        law.accumulate(&sd, &m, (&wt, 1.0), 1.0, Some(&p));
+        // The joint information, assembled as the law did.
+        let mut r = nalgebra::SMatrix::<f64, { P + DIST }, { P + DIST }>::zeros();
+        for j in 0..P {
+            r[(j, j)] = rtt[j];
+        }
+        for a in 0..DIST {
+            for b in 0..DIST {
+                r[(P + a, P + b)] = law.r[a][b];
+            }
+            for j in 0..P {
+                r[(j, P + a)] = law.cross[j][a];
+                r[(P + a, j)] = law.cross[j][a];
+            }
+        }
+        let g: Theta = core::array::from_fn(|j| 0.3 - 0.07 * j as f64);
+        let gd = [0.4, -0.2];
+        let (g2, dd) = law.joint_step(&g, &gd);
+        let thd: Theta = core::array::from_fn(|j| (0..P).map(|l| p[j][l] * g2[l]).sum());
+        let rhs =
+            nalgebra::SVector::<f64, { P + DIST }>::from_fn(
+                |i, _| if i < P { g[i] } else { gd[i - P] },
+            );
+        let want = r.lu().solve(&rhs).unwrap();
+        for j in 0..P {
+            assert!(
+                (thd[j] - want[j]).abs() < 1e-12,
+                "θ{j}: {} vs {}",
+                thd[j],
+                want[j]
+            );
+        }
+        for a in 0..DIST {
+            assert!((dd[a] - want[P + a]).abs() < 1e-12, "d{a}");
+        }
+        let cov = r.try_inverse().unwrap();
+        for a in 0..DIST {
+            assert!((law.sd()[a] - cov[(P + a, P + a)].sqrt()).abs() < 1e-12);
+        }
+        let added = law.theta_variance_added();
+        for j in 0..P {
+            assert!((p[j][j] + added[j] - cov[(j, j)]).abs() < 1e-12, "θ{j}");
+        }
     }
 }

@@ -115,8 +115,9 @@ pub struct GaussNewton {
     pub prefilter: Option<f64>,
     /// A constant horizontal disturbance estimated beside Θ̂ (absent: none): the prior σ
     /// (m/s², each of x and y, mean 0) of an acceleration d the model adds to ẍ and ÿ — what a
-    /// mean wind does to a drone with linear drag (θ2·w) — fitted by a Gauss–Newton law of its
-    /// own on the same data ([`super::disturbance`]). Case 1 with the exact sensitivity only.
+    /// mean wind does to a drone with linear drag (θ2·w) — fitted with Θ̂ in one joint
+    /// Gauss–Newton step ([`super::disturbance`]); Θ̂'s stated σ then include d̂'s uncertainty.
+    /// Case 1 with the exact sensitivity only.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 100.0), extend("exclusiveMinimum" = 0.0)))]
     pub disturbance: Option<f64>,

@@ -222,9 +222,15 @@ impl<const D: usize> Physics<D> {
         let wd: &[f64; N] = y[WD..WD + N].try_into().unwrap();
         let th: &Theta = y[TH..TH + P].try_into().unwrap();
         // With the exact sensitivity, one dual-number pass gives the closed loop and Ṡ.
+        // d's gradient, under a disturbance (its step is taken jointly with Θ̂'s below).
+        let mut gd = None;
         let cl = match &self.gn {
             Some((Sensitivity::Exact, wt)) => match &self.disturbance {
-                Some(law) => self.disturbed_rhs(law, y, (mq, mqd), exo, &wt.now, dy),
+                Some(law) => {
+                    let (cl, g) = self.disturbed_rhs(law, y, (mq, mqd), exo, &wt.now, dy);
+                    gd = Some(g);
+                    cl
+                }
                 None => {
                     let s = &y[SENS..SENS + sensitivity::DIM];
                     sensitivity::derivative_along(&self.gains, th, (w, wd), exo, s, &mut dy[SENS..])
@@ -267,10 +273,17 @@ impl<const D: usize> Physics<D> {
             Some((Sensitivity::Exact, wt)) => self.exact_gradient(y, mq, mqd, &wt.now, dy),
             _ => sparse_apply_transpose(&m, &s),
         };
-        let g = match self.gn {
+        let mut g = match self.gn {
             Some(_) => self.gain.gauss_newton_gradient(g, self.data_weight, th),
             None => g,
         };
+        if let (Some(law), Some(gd)) = (&self.disturbance, gd) {
+            let (g2, dd) = law.joint_step(&g, &gd);
+            g = g2;
+            let held = self.gain.is_holding();
+            let at = D - DIST_DIM;
+            dy[at..at + DIST].copy_from_slice(&if held { [0.0; DIST] } else { dd });
+        }
         let thd = self.gain.apply(&g, &m, exo.t);
         dy[TH..TH + P].copy_from_slice(&thd);
         // The regressor the update used (high-passed angle rows, if so): the excitation
@@ -278,8 +291,8 @@ impl<const D: usize> Physics<D> {
         m
     }
 
-    /// Under a disturbance: Ṡ, Ṡ_d and ḋ̂ into `dy` from one dual-number pass, and the closed
-    /// loop (without d̂, which the caller adds to ẅ).
+    /// Under a disturbance: Ṡ and Ṡ_d into `dy` from one dual-number pass; the closed loop
+    /// (without d̂, which the caller adds to ẅ) and d's gradient.
     fn disturbed_rhs(
         &self,
         law: &DisturbanceLaw,
@@ -288,14 +301,14 @@ impl<const D: usize> Physics<D> {
         exo: &crate::model::controller::Exogenous,
         wt: &Weights,
         dy: &mut [f64; D],
-    ) -> crate::model::controller::ClosedLoop {
+    ) -> (crate::model::controller::ClosedLoop, [f64; DIST]) {
         let w: &[f64; N] = y[W..W + N].try_into().unwrap();
         let wd: &[f64; N] = y[WD..WD + N].try_into().unwrap();
         let th: &Theta = y[TH..TH + P].try_into().unwrap();
         let at = D - DIST_DIM;
         let (head, tail) = dy.split_at_mut(at);
         let (s, sd) = (&y[SENS..SENS + sensitivity::DIM], &y[at + DIST..]);
-        let (dd, dsd) = tail.split_at_mut(DIST);
+        let dsd = &mut tail[DIST..];
         let cl = disturbance::derivative_along(
             &self.gains,
             th,
@@ -307,8 +320,7 @@ impl<const D: usize> Physics<D> {
         let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i]);
         let ed: [f64; N] = core::array::from_fn(|i| mqd[i] - wd[i]);
         let d = &y[at..at + DIST];
-        dd.copy_from_slice(&law.rate((&e, &ed), sd, wt, self.data_weight, d));
-        cl
+        (cl, law.gradient((&e, &ed), sd, wt, self.data_weight, d))
     }
 
     /// The exact sensitivity's Gauss–Newton gradient Σ_i S_iᵀ e_i/σ_i² over q and q̇, through
@@ -435,7 +447,8 @@ impl<const D: usize> Physics<D> {
             self.gain.after_step_gauss_newton(&mm, h);
             if let Some(law) = &mut self.disturbance {
                 let sd = &self.y[D - DIST_DIM + DIST..];
-                law.accumulate(sd, wt, self.data_weight, h);
+                let p = self.gain.covariance();
+                law.accumulate(sd, &mm, (wt, self.data_weight), h, p);
             }
         }
         let mut a0 = [0.0; N];
@@ -527,6 +540,19 @@ impl<const D: usize> Estimator for Physics<D> {
         out[1] = Some((sq(&e) + sq(&ed)).sqrt());
         out[2] = self.bound.as_ref().and_then(|b| b.mu1());
     }
+    /// √diag of the joint covariance's Θ block under a disturbance (P + K S⁻¹ Kᵀ), of P
+    /// otherwise.
+    fn theta_sd(&self) -> Option<Theta> {
+        let p = self.gain.covariance().filter(|_| self.gn.is_some())?;
+        Some(match &self.disturbance {
+            Some(law) => {
+                let added = law.theta_variance_added();
+                core::array::from_fn(|k| (p[k][k] + added[k]).max(0.0).sqrt())
+            }
+            None => core::array::from_fn(|k| p[k][k].max(0.0).sqrt()),
+        })
+    }
+
     fn disturbance(&self) -> Option<super::contract::DisturbanceEstimate> {
         let law = self.disturbance.as_ref()?;
         let at = D - DIST_DIM;
