@@ -262,14 +262,19 @@ pub fn high_pass(
     dlp: &mut [f64],
     out: &mut [f64],
 ) {
-    for j in 0..x.len() {
-        if (j / width) % N != Z {
+    for r in 0..x.len() / width {
+        let span = r * width..(r + 1) * width;
+        let (x, lp) = (&x[span.clone()], &lp[span.clone()]);
+        let (dlp, out) = (&mut dlp[span.clone()], &mut out[span]);
+        if r % N == Z {
+            dlp.fill(0.0);
+            out.copy_from_slice(x);
+            continue;
+        }
+        for j in 0..width {
             let hp = x[j] - lp[j];
             dlp[j] = omega * hp;
             out[j] = hp;
-        } else {
-            dlp[j] = 0.0;
-            out[j] = x[j];
         }
     }
 }
