@@ -114,6 +114,7 @@ export function renderTables(root, report, { infos, labels, paper, isPaper, boun
   const bracket = (c, v) => (figures(c) ? ` [${v}]` : '');
   const shown = [
     table2(report, { THETA, paper, isPaper, bound, figures, bracket, infos }),
+    disturbanceTable(cases),
     table3(cases, { COORD, UNITS, isPaper, figures, bracket }),
     truthTable(report, COORD, UNITS),
     adequacyTable(cases, COORD),
@@ -183,6 +184,21 @@ function table2(report, { THETA, paper, isPaper, bound, figures, bracket, infos 
   const title = cell('p', `Table II: estimates at t = ${report.time.toFixed(2)} s${stopped}; |Θ̃| % = 100·|θ̂ − θ|/|θ|${isPaper ? ' (paper in brackets)' : ''}; CR σ: the Cramér–Rao bound. Units per row; ¹ a zero truth: % = 100 × |θ̂ − θ|.${report.theta0 ? ` Θ̂(0) = ${report.theta0}.` : ''}`, 'table2-title');
   box.append(title, ...blocks);
   return box;
+}
+
+/**
+ * The constant horizontal disturbance a case estimated beside Θ̂ (`gauss_newton.disturbance`),
+ * with the σ its law states, or null when no case estimates one.
+ */
+function disturbanceTable(cases) {
+  const with_ = cases.filter((c) => c.disturbance);
+  if (!with_.length) return null;
+  const head = ['', ...with_.map((c) => `Case ${c.case}`)];
+  const rows = ['d_x', 'd_y'].map((n, k) => [
+    cell('th', `${n} (m/s²)`),
+    ...with_.map((c) => cell('td', `${fmt(c.disturbance.value[k])} ± ${sig(c.disturbance.sd[k])}`)),
+  ]);
+  return table('Constant disturbance estimated beside Θ̂ (a mean wind’s θ2·w): d̂ ± the σ its law states', head, rows);
 }
 
 /** Table III: per coordinate each case's mean |q measured − w| (the paper's in brackets). */

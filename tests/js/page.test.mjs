@@ -247,6 +247,20 @@ test('a diverging case stops with a visible message', async () => {
   await page.close();
 });
 
+test('a case that estimates a disturbance shows it beside Table II', async () => {
+  const law = { gauss_newton: { prior_sd: 0.5, sensitivity: 'exact', disturbance: 1 } };
+  const theta = [1.7857, 0.1786, 70.4225, 70.4225, 35.2113, -1.0, 1.0, 0.0, 9.81];
+  const wind = { mean: [3, 0, 0], gust_sd: [0, 0, 0], gust_time: 1 };
+  const s = { horizon: 5, plant: { theta, wind }, cases: { physics: { law } } };
+  const { page, problems } = await open(`${origin}${BASE}#s=${encodeURIComponent(JSON.stringify(s))}`);
+  const text = await tableText(page);
+  assert.match(text, /Constant disturbance estimated beside Θ̂/);
+  assert.match(text, /d_x \(m\/s²\)\s*-?\d[\d.e-]* ± \d/);
+  assert.doesNotMatch(text, /NaN/);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
 test('phone-width layout and keyboard play/pause', async () => {
   const { page, problems } = await open(`${origin}${BASE}`, { width: 390, height: 844 });
   const overflow = await page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
