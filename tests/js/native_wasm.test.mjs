@@ -45,6 +45,20 @@ const scenarios = {
       nested: { law: { gauss_newton: { prior_sd: 0.5, sensitivity: 'exact' } } },
     },
   },
+  // A world outside the model class (wind, a q bias) with Case 1 estimating a disturbance
+  // beside Θ̂ (two more dual-number lanes, padded to twelve in WebAssembly) and every CLOE case
+  // through the prefilter.
+  disturbance_prefilter: {
+    horizon: 4,
+    seed: 8,
+    plant: { theta: [1.7857, 0.1786, 70.4225, 70.4225, 35.2113, -1, 1, 0, 9.81], wind: { mean: [2, -1, 0], gust_sd: [0.3, 0.3, 0.1], gust_time: 1.5 } },
+    noise: { position_mean_abs: [0.1, 0.1, 0.005, 0.005, 0.005, 0.005], velocity_mean_abs: [0.1, 0.1, 0.005, 0.005, 0.005, 0.005], bias: [0.02, -0.01, 0.003, 0.004, -0.003, 0.002, 0, 0, 0, 0, 0, 0] },
+    cases: {
+      physics: { law: { gauss_newton: { prior_sd: 0.5, sensitivity: 'exact', stabilized_forgetting: 0.3, disturbance: 1, prefilter: 1 } } },
+      admittance: { law: { gauss_newton: { prior_sd: 0.5, sensitivity: 'exact', prefilter: 1 } } },
+      nested: { law: { gauss_newton: { prior_sd: 0.5, sensitivity: 'exact', prefilter: 2 } } },
+    },
+  },
   // The paper's future work: a step and a ramp of the drone, forecasts, the alarm and a switch.
   events_forecast_alarm: {
     horizon: 12,
@@ -83,6 +97,9 @@ for (const [name, scenario] of Object.entries(scenarios)) {
       }
       assert.equal(a.diverged, b.diverged);
       assert.deepEqual(a.divergence, b.divergence);
+      assert.deepEqual(a.theta_sd, b.theta_sd, `case ${a.case} theta_sd`);
+      assert.deepEqual(a.disturbance, b.disturbance, `case ${a.case} disturbance`);
+      if (scenario.cases?.physics?.law?.gauss_newton?.disturbance && c === 0) assert.ok(a.disturbance, 'Case 1 reports its disturbance');
       if (scenario.forecast) assert.ok(a.forecast?.every((h) => h.forecasts > 0), `case ${a.case}: forecasts scored`);
       assert.deepEqual(a.forecast, b.forecast, `case ${a.case} forecast`);
       assert.deepEqual(a.alarm, b.alarm, `case ${a.case} alarm`);
