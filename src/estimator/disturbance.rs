@@ -209,6 +209,17 @@ impl DisturbanceLaw {
         (g2, dd)
     }
 
+    /// On a covariance reset of Θ̂'s law (a drone that changed): the cross-information, built
+    /// against the old Θ̂, goes back to its prior 0; d̂'s own information is kept (the wind is
+    /// the place's, not the drone's). K and S⁻¹ follow at the next step's information.
+    pub fn reset_cross(&mut self) {
+        self.cross = [[0.0; DIST]; P];
+        self.k = [[0.0; DIST]; P];
+        if let Some(inv) = inverse(&self.r) {
+            self.s_inv = inv;
+        }
+    }
+
     /// The σ of d̂ the law states: √diag S⁻¹ (m/s²), its marginal in the joint information.
     pub fn sd(&self) -> [f64; DIST] {
         core::array::from_fn(|k| self.s_inv[k][k].max(0.0).sqrt())
@@ -305,12 +316,10 @@ mod tests {
         }
     }
 
-    /// With no cross-information the joint step is d's own Gauss–Newton step (R_d starts at
-    /// I/σ², gains the weighted S_dᵀS_d); with one, it equals the solve of the joint 11×11
-    /// information R [Θ̂̇, ḋ̂] = [g, g_d] (nalgebra's LU as the reference), and the stated σ are
-    /// the joint covariance's.
+    /// With no cross-information the joint step is d's own Gauss–Newton step: R_d starts at
+    /// I/σ², gains the weighted S_dᵀS_d, and ḋ̂ = R_d⁻¹ g_d.
     #[test]
-    fn the_joint_step_is_the_solve_of_the_joint_information() {
+    fn without_coupling_the_step_is_d_s_own_gauss_newton_step() {
         let mut law = DisturbanceLaw::new(2.0, 0.0);
         assert_eq!(law.sd(), [2.0, 2.0]);
         let wt = Weights::new(&([0.5; N], [0.25; N]), false);
@@ -327,7 +336,15 @@ mod tests {
         let (g2, dd) = law.joint_step(&[0.0; P], &gd);
         assert!((dd[0] - 0.3 * 4.0 / 0.65).abs() < 1e-12, "{dd:?}");
         assert_eq!((dd[1], g2), (0.0, [0.0; P]));
-        // A coupled case: Θ̂'s information R_θθ (diagonal here) and columns sharing rows with S_d.
+    }
+
+    /// Coupled to Θ̂ (its information diagonal here, columns sharing rows with S_d), the step
+    /// equals the solve of the joint 11×11 information R [Θ̂̇, ḋ̂] = [g, g_d] (nalgebra's LU
+    /// as the reference) and the stated σ are the joint covariance's; after a reset of Θ̂'s
+    /// covariance it is d's own again.
+    #[test]
+    fn the_coupled_step_is_the_joint_solve_until_a_reset() {
+        let wt = Weights::new(&([0.5; N], [0.25; N]), false);
         let mut law = DisturbanceLaw::new(1.0, 0.0);
         let rtt: [f64; P] = core::array::from_fn(|j| 2.0 + j as f64);
         let p: [[f64; P]; P] = core::array::from_fn(|j| {
@@ -381,5 +398,14 @@ mod tests {
         for j in 0..P {
             assert!((p[j][j] + added[j] - cov[(j, j)]).abs() < 1e-12, "θ{j}");
         }
+        // A reset of Θ̂'s covariance drops the coupling: the step is d's own again.
+        law.reset_cross();
+        let (g2, dd) = law.joint_step(&g, &gd);
+        assert_eq!(g2, g);
+        let own = inverse(&law.r).unwrap();
+        for a in 0..DIST {
+            assert!((dd[a] - (own[a][0] * gd[0] + own[a][1] * gd[1])).abs() < 1e-15);
+        }
+        assert_eq!(law.theta_variance_added(), [0.0; P]);
     }
 }

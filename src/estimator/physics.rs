@@ -403,6 +403,25 @@ impl<const D: usize> Physics<D> {
         core::array::from_fn(|k| a[k] + b[k])
     }
 
+    /// The residual gate's and the covariance reset's look at the step's start: the raw
+    /// errors, not the prefiltered ones (what the prefilter removes is also what the model
+    /// misses); on a reset, Θ̂'s covariance back to P(0) and the disturbance's coupling to 0.
+    fn watch(&mut self, h: f64, ctx: &StepContext) {
+        let Some((_, wt)) = self.gn.as_mut().filter(|(_, wt)| wt.gated()) else {
+            return;
+        };
+        let (mq, mqd) = ctx.measured(0);
+        let (w, wd) = (&self.y[W..W + N], &self.y[WD..WD + N]);
+        let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i]);
+        let ed: [f64; N] = core::array::from_fn(|i| mqd[i] - wd[i]);
+        if wt.observe(&e, &ed, h, ctx.exo(0).t) {
+            self.gain.reset_covariance();
+            if let Some(law) = &mut self.disturbance {
+                law.reset_cross();
+            }
+        }
+    }
+
     /// One joint RK4 step; with a bound monitor, also adds the step's ‖ε_w‖ (Theorem 1).
     pub fn step(&mut self, h: f64, ctx: &StepContext) {
         // e, ė, Θ̂ at the step's start, for Theorem 1's ε_w.
@@ -414,17 +433,7 @@ impl<const D: usize> Physics<D> {
             self.data_weight =
                 sensitivity::data_weight(ctx.exo(0).t, h, gn.tempering, gn.tempering_power);
         }
-        if let Some((_, wt)) = self.gn.as_mut().filter(|(_, wt)| wt.gated()) {
-            let (mq, mqd) = ctx.measured(0);
-            let (w, wd) = (&self.y[W..W + N], &self.y[WD..WD + N]);
-            // The gate and the reset watch the raw errors, not the prefiltered ones: what the
-            // prefilter removes is also what the model misses.
-            let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i]);
-            let ed: [f64; N] = core::array::from_fn(|i| mqd[i] - wd[i]);
-            if wt.observe(&e, &ed, h, ctx.exo(0).t) {
-                self.gain.reset_covariance();
-            }
-        }
+        self.watch(h, ctx);
         if let Some((mode, wt)) = &self.gn {
             let wt = &wt.now;
             // The step's information first (from the sensitivity at its start), so that the
