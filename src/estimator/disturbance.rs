@@ -36,15 +36,7 @@ const LANES: usize = if cfg!(target_arch = "wasm32") {
 
 /// The tangents of Θ̂ with respect to itself along the [`LANES`] directions: the identity on
 /// the first nine, zero on the disturbance's (Θ̂ does not depend on d̂).
-const THETA_TANGENTS: [[f64; LANES]; P] = {
-    let mut m = [[0.0; LANES]; P];
-    let mut k = 0;
-    while k < P {
-        m[k][k] = 1.0;
-        k += 1;
-    }
-    m
-};
+const THETA_TANGENTS: [[f64; LANES]; P] = super::sensitivity::theta_tangents();
 
 /// [`crate::estimator::sensitivity::derivative_along`] with the disturbance: Ṡ into `ds` and Ṡ_d into `dsd`
 /// from one dual-number pass at the model's (w, ẇ, Θ̂); returns the closed loop (without d̂,

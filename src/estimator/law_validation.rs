@@ -154,21 +154,19 @@ impl GaussNewton {
             10.0,
             false,
         )?;
-        if let Some(d) = self.disturbance {
-            check_range(&format!("{path}.disturbance"), d, 0.0, 100.0, true)?;
+        // Options of the exact sensitivity only, each in (0, 100].
+        for (name, value) in [
+            ("disturbance", self.disturbance),
+            ("prefilter", self.prefilter),
+        ] {
+            let Some(v) = value else { continue };
+            check_range(&format!("{path}.{name}"), v, 0.0, 100.0, true)?;
             if self.sensitivity != Sensitivity::Exact {
                 return Err(ConfigError::relation(
-                    format!("{path}.disturbance"),
-                    "the disturbance needs the exact sensitivity (set sensitivity to \"exact\")",
-                ));
-            }
-        }
-        if let Some(w) = self.prefilter {
-            check_range(&format!("{path}.prefilter"), w, 0.0, 100.0, true)?;
-            if self.sensitivity != Sensitivity::Exact {
-                return Err(ConfigError::relation(
-                    format!("{path}.prefilter"),
-                    "the prefilter needs the exact sensitivity (set sensitivity to \"exact\")",
+                    format!("{path}.{name}"),
+                    format!(
+                        "the {name} needs the exact sensitivity (set sensitivity to \"exact\")"
+                    ),
                 ));
             }
         }

@@ -191,17 +191,21 @@ const LANES: usize = if cfg!(target_arch = "wasm32") {
     P
 };
 
-/// The tangents of Θ̂ with respect to itself: the 9×9 identity (and the zero tenth
-/// direction of [`LANES`]).
-const IDENTITY_PADDED: [[f64; LANES]; P] = {
-    let mut m = [[0.0; LANES]; P];
+/// The tangents of Θ̂ with respect to itself along `L` ≥ P dual-number directions: the 9×9
+/// identity on the first nine, zero on the rest (padding, or directions Θ̂ does not depend on).
+pub(crate) const fn theta_tangents<const L: usize>() -> [[f64; L]; P] {
+    let mut m = [[0.0; L]; P];
     let mut k = 0;
     while k < P {
         m[k][k] = 1.0;
         k += 1;
     }
     m
-};
+}
+
+/// The tangents of Θ̂ with respect to itself: the 9×9 identity (and the zero tenth
+/// direction of [`LANES`]).
+const IDENTITY_PADDED: [[f64; LANES]; P] = theta_tangents();
 
 /// Ṡ into `ds` (both [`DIM`] long, `s` the current S) given the closed loop's Jacobian
 /// `jac[i][j]` = ∂ẅ_i/∂z_j, z = [w, ẇ, Θ̂], at the model's (w, ẇ, Θ̂): the variational
