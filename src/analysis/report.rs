@@ -40,6 +40,10 @@ pub struct CaseReport {
     /// stated σ), when its law estimates one (`gauss_newton.disturbance`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub disturbance: Option<crate::estimator::contract::DisturbanceEstimate>,
+    /// The motor lag the case estimated beside Θ̂ (s, with its stated σ), when its law
+    /// estimates one (`gauss_newton.motor_lag`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub motor_lag: Option<crate::estimator::contract::MotorLagEstimate>,
     /// Table III: mean |y − w| per coordinate.
     pub mean_abs_error: [f64; N],
     /// RMS(w − q_true) per coordinate (m, rad), over every sample from `metrics_start` on.
@@ -151,6 +155,7 @@ impl CaseReport {
             theta_err_pct: theta_error_pct(truth, est),
             theta_sd: None,
             disturbance: None,
+            motor_lag: None,
             mean_abs_error: m.per_sample(|i| m.sum_abs_meas[i]),
             rms_error_vs_truth: rms_truth,
             rms_noise,
@@ -253,6 +258,7 @@ impl Report {
                     r.prior_sd = s.cases.prior_sd(r.case, &s.theta0());
                     r.theta_sd = c.estimator.theta_sd();
                     r.disturbance = c.estimator.disturbance();
+                    r.motor_lag = c.estimator.motor_lag();
                     let gain = c.estimator.update_law().map(|(g, _)| g);
                     r.factorization_failures = gain.map_or(0, |g| g.factorization_failures());
                     r.covariance_resets = gain.map_or(0, |g| g.covariance_resets());

@@ -178,13 +178,22 @@ macro_rules! case_basics {
 pub(crate) use case_basics;
 
 /// A constant horizontal disturbance a case estimated beside Θ̂ (see
-/// [`super::disturbance`]), as reported.
+/// [`super::nuisance`]), as reported.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct DisturbanceEstimate {
     /// d̂ = [d̂_x, d̂_y] (m/s²).
     pub value: [f64; 2],
     /// The σ its law states, √diag R_d⁻¹ (m/s²).
     pub sd: [f64; 2],
+}
+
+/// A motor lag a case estimated beside Θ̂ (see [`super::nuisance_model`]), as reported.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct MotorLagEstimate {
+    /// τ̂ (s).
+    pub value: f64,
+    /// The σ its law states (s).
+    pub sd: f64,
 }
 
 /// A running estimator.
@@ -214,8 +223,13 @@ pub trait Estimator: Debug + Send {
         Some(core::array::from_fn(|k| p[k][k].max(0.0).sqrt()))
     }
     /// The constant horizontal disturbance the case estimates beside Θ̂, if its law has one
-    /// ([`super::disturbance`]): d̂ (m/s², x and y) and the σ its law states.
+    /// ([`super::nuisance`]): d̂ (m/s², x and y) and the σ its law states.
     fn disturbance(&self) -> Option<DisturbanceEstimate> {
+        None
+    }
+    /// The motor lag the case estimates beside Θ̂, if its law has one
+    /// ([`super::nuisance_model`]): τ̂ (s) and the σ its law states.
+    fn motor_lag(&self) -> Option<MotorLagEstimate> {
         None
     }
     /// Whole continuous state (for finiteness checks and determinism tests).

@@ -121,6 +121,13 @@ pub struct GaussNewton {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 100.0), extend("exclusiveMinimum" = 0.0)))]
     pub disturbance: Option<f64>,
+    /// A first-order lag of the motors estimated beside Θ̂ (absent: none): the model's
+    /// motors deliver ū with τ̂ ū̇ = v − ū, what `plant.motor_lag` does to the drone, and τ̂
+    /// is fitted with Θ̂ (and d̂) in the same joint Gauss–Newton step
+    /// ([`super::nuisance_model`]); Θ̂'s stated σ then include τ̂'s uncertainty. Case 1 with
+    /// the exact sensitivity only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motor_lag: Option<MotorLagPrior>,
     /// Which sensitivity ψ: of the error dynamics (3) (cheap, approximate) or the exact one
     /// of the model's closed loop (exact derivatives by dual numbers; a step of Case 1 with it
     /// costs ≈ 3.6× the instructions of one with the paper's law).
@@ -145,6 +152,7 @@ impl GaussNewton {
             tempering_power: 1.0,
             prefilter: None,
             disturbance: None,
+            motor_lag: None,
             sensitivity,
         }
     }
@@ -213,6 +221,22 @@ pub struct CovarianceReset {
     /// Time (s, ≥ 0) unwatched at the start and after each reset.
     #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = 0.0, max = 1e6)))]
     pub hold: f64,
+}
+
+/// The prior of a motor lag a Gauss–Newton law estimates ([`GaussNewton::motor_lag`]): the
+/// time constant τ of a first-order lag from the commanded to the delivered thrust and
+/// torques, mean `prior` and σ `sd` (s). A prior, not the drone's value: a motor's datasheet
+/// or a family's range (the `reality` family draws τ in [0, 30] ms).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
+#[serde(deny_unknown_fields)]
+pub struct MotorLagPrior {
+    /// The prior's mean τ̄ (s, in [0, 1]).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = 0.0, max = 1.0)))]
+    pub prior: f64,
+    /// The prior's σ (s, in (0, 1]).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 1.0), extend("exclusiveMinimum" = 0.0)))]
+    pub sd: f64,
 }
 
 /// The sensitivity a Gauss–Newton law integrates.

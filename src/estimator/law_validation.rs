@@ -66,6 +66,12 @@ impl UpdateLaw {
                 "only Case 1 estimates a disturbance (Cases 2 and 3 have no regressor for it)",
             ));
         }
+        if target == LawTarget::Filter && gn.motor_lag.is_some() {
+            return Err(ConfigError::invalid(
+                format!("{field}.gauss_newton.motor_lag"),
+                "only Case 1 estimates a motor lag (Cases 2 and 3 have no model of it)",
+            ));
+        }
         if target == LawTarget::Filter && gn.sensitivity != Sensitivity::Exact {
             return Err(ConfigError::invalid(
                 format!("{field}.gauss_newton.sensitivity"),
@@ -167,6 +173,17 @@ impl GaussNewton {
                     format!(
                         "the {name} needs the exact sensitivity (set sensitivity to \"exact\")"
                     ),
+                ));
+            }
+        }
+        if let Some(lag) = &self.motor_lag {
+            let at = format!("{path}.motor_lag");
+            check_range(&format!("{at}.prior"), lag.prior, 0.0, 1.0, false)?;
+            check_range(&format!("{at}.sd"), lag.sd, 0.0, 1.0, true)?;
+            if self.sensitivity != Sensitivity::Exact {
+                return Err(ConfigError::relation(
+                    at,
+                    "the motor_lag needs the exact sensitivity (set sensitivity to \"exact\")",
                 ));
             }
         }

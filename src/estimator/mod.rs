@@ -3,7 +3,6 @@
 pub mod admittance;
 pub mod contract;
 pub mod decay;
-pub mod disturbance;
 pub mod filter;
 pub mod gain;
 pub mod gauss_newton;
@@ -14,6 +13,8 @@ pub mod kalman_position;
 pub mod kalman_step;
 pub mod law_validation;
 pub mod nested;
+pub mod nuisance;
+pub mod nuisance_model;
 pub mod physics;
 pub mod registry;
 pub mod sensitivity;
@@ -23,7 +24,9 @@ pub mod update_law;
 pub use contract::*;
 pub use decay::Decay;
 pub use gain::AdaptationGain;
-pub use gauss_newton::{CovarianceReset, GN_FLOOR, GaussNewton, ResidualGate, Sensitivity};
+pub use gauss_newton::{
+    CovarianceReset, GN_FLOOR, GaussNewton, MotorLagPrior, ResidualGate, Sensitivity,
+};
 pub use law_validation::LawTarget;
 pub use registry::{case_info, case_infos};
 pub use stability::StabilityProjection;

@@ -13,10 +13,11 @@
 use super::contract::{
     Build, CaseConfig, CaseInfo, Estimator, MAX_THEORY, ModelStart, case_basics, integrate,
 };
-use super::disturbance::{self, DIST, DisturbanceLaw};
 use super::gain::AdaptationGain;
 use super::gauss_newton::Sensitivity;
 use super::law_validation::{LawTarget, validate_gamma};
+use super::nuisance::{DIST, Q};
+use super::nuisance_model::{self, Nuisance};
 use super::sensitivity::{self, DataWeights, Weights};
 use super::update_law::UpdateLaw;
 use crate::error::ConfigError;
@@ -81,11 +82,12 @@ impl CaseConfig for PhysicsCase {
             Some(Sensitivity::ErrorDynamics) => Box::new(self.build_sized::<GN_DIM>(b)),
             Some(Sensitivity::Exact) => {
                 let gn = self.law.gauss_newton.unwrap();
-                match (gn.prefilter.is_some(), gn.disturbance.is_some()) {
+                let nuisance = gn.disturbance.is_some() || gn.motor_lag.is_some();
+                match (gn.prefilter.is_some(), nuisance) {
                     (false, false) => Box::new(self.build_sized::<EXACT_DIM>(b)),
                     (true, false) => Box::new(self.build_sized::<PREFILTER_DIM>(b)),
-                    (false, true) => Box::new(self.build_sized::<{ EXACT_DIM + DIST_DIM }>(b)),
-                    (true, true) => Box::new(self.build_sized::<{ PREFILTER_DIM + DIST_DIM }>(b)),
+                    (false, true) => Box::new(self.build_sized::<{ EXACT_DIM + NUIS_DIM }>(b)),
+                    (true, true) => Box::new(self.build_sized::<{ PREFILTER_DIM + NUIS_DIM }>(b)),
                 }
             }
         }
@@ -107,9 +109,7 @@ impl PhysicsCase {
             e.gain = AdaptationGain::with_prior(self.gamma, self.law.clone(), &b.theta0);
             let weights = Weights::new(&b.noise_std, true);
             e.prefilter = gn.prefilter;
-            e.disturbance = gn
-                .disturbance
-                .map(|sd| DisturbanceLaw::new(sd, gn.stabilized_forgetting));
+            e.nuisance = Nuisance::new(&gn, b.dt, &mut e.y[D - NUIS_DIM..]);
             e.gn = Some((
                 gn.sensitivity,
                 DataWeights::new(weights, gn.residual_gate, gn.covariance_reset),
@@ -150,8 +150,8 @@ const PF: usize = EXACT_DIM;
 const PF_S: usize = PF + 2 * N;
 /// Dimension with the exact sensitivity and the prefilter.
 pub const PREFILTER_DIM: usize = PF_S + sensitivity::DIM;
-/// States a disturbance adds, last in the state: d̂, then S_d ([`super::disturbance`]).
-const DIST_DIM: usize = disturbance::STATE_DIM;
+/// States the nuisance parameters add, last in the state ([`super::nuisance_model`]).
+const NUIS_DIM: usize = nuisance_model::STATE_DIM;
 
 /// Case 1 estimator with a state of `D` components ([`BASE_DIM`], or more for a
 /// Gauss–Newton law's sensitivity).
@@ -176,8 +176,8 @@ pub struct Physics<const D: usize = BASE_DIM> {
     data_weight: f64,
     /// The prefilter's ω (rad/s), if the law has one (the state then holds its low-passes).
     prefilter: Option<f64>,
-    /// The disturbance's law, if the law estimates one (d̂ and S_d then end the state).
-    disturbance: Option<DisturbanceLaw>,
+    /// The nuisance parameters, if the law estimates any (their states then end the state).
+    nuisance: Option<Nuisance>,
 }
 
 impl<const D: usize> Physics<D> {
@@ -204,7 +204,7 @@ impl<const D: usize> Physics<D> {
             gn: None,
             data_weight: 1.0,
             prefilter: None,
-            disturbance: None,
+            nuisance: None,
         }
     }
 
@@ -225,9 +225,9 @@ impl<const D: usize> Physics<D> {
         // d's gradient, under a disturbance (its step is taken jointly with Θ̂'s below).
         let mut gd = None;
         let cl = match &self.gn {
-            Some((Sensitivity::Exact, wt)) => match &self.disturbance {
-                Some(law) => {
-                    let (cl, g) = self.disturbed_rhs(law, y, (mq, mqd), exo, &wt.now, dy);
+            Some((Sensitivity::Exact, wt)) => match &self.nuisance {
+                Some(n) => {
+                    let (cl, g) = self.nuisance_rhs(n, y, (mq, mqd), exo, &wt.now, dy);
                     gd = Some(g);
                     cl
                 }
@@ -241,8 +241,8 @@ impl<const D: usize> Physics<D> {
         let mut s = [0.0; N];
         for i in 0..N {
             dy[W + i] = wd[i];
-            dy[WD + i] = match &self.disturbance {
-                Some(_) if i < DIST => cl.accel[i] + y[D - DIST_DIM + i],
+            dy[WD + i] = match &self.nuisance {
+                Some(_) if i < DIST => cl.accel[i] + y[D - NUIS_DIM + i],
                 _ => cl.accel[i],
             };
             // e + ė
@@ -277,12 +277,12 @@ impl<const D: usize> Physics<D> {
             Some(_) => self.gain.gauss_newton_gradient(g, self.data_weight, th),
             None => g,
         };
-        if let (Some(law), Some(gd)) = (&self.disturbance, gd) {
-            let (g2, dd) = law.joint_step(&g, &gd);
+        if let (Some(n), Some(gd)) = (&self.nuisance, gd) {
+            let (g2, dn) = n.law.joint_step(&g, &gd);
             g = g2;
             let held = self.gain.is_holding();
-            let at = D - DIST_DIM;
-            dy[at..at + DIST].copy_from_slice(&if held { [0.0; DIST] } else { dd });
+            let at = D - NUIS_DIM;
+            dy[at..at + Q].copy_from_slice(&if held { [0.0; Q] } else { dn });
         }
         let thd = self.gain.apply(&g, &m, exo.t);
         dy[TH..TH + P].copy_from_slice(&thd);
@@ -291,36 +291,34 @@ impl<const D: usize> Physics<D> {
         m
     }
 
-    /// Under a disturbance: Ṡ and Ṡ_d into `dy` from one dual-number pass; the closed loop
-    /// (without d̂, which the caller adds to ẅ) and d's gradient.
-    fn disturbed_rhs(
+    /// Under nuisance parameters: Ṡ and the extension's derivatives into `dy` from one
+    /// dual-number pass; the closed loop (q̈ without d̂, which the caller adds) and n's
+    /// gradient.
+    fn nuisance_rhs(
         &self,
-        law: &DisturbanceLaw,
+        n: &Nuisance,
         y: &[f64; D],
         (mq, mqd): (&[f64; N], &[f64; N]),
         exo: &crate::model::controller::Exogenous,
         wt: &Weights,
         dy: &mut [f64; D],
-    ) -> (crate::model::controller::ClosedLoop, [f64; DIST]) {
+    ) -> (crate::model::controller::ClosedLoop, [f64; Q]) {
         let w: &[f64; N] = y[W..W + N].try_into().unwrap();
         let wd: &[f64; N] = y[WD..WD + N].try_into().unwrap();
         let th: &Theta = y[TH..TH + P].try_into().unwrap();
-        let at = D - DIST_DIM;
-        let (head, tail) = dy.split_at_mut(at);
-        let (s, sd) = (&y[SENS..SENS + sensitivity::DIM], &y[at + DIST..]);
-        let dsd = &mut tail[DIST..];
-        let cl = disturbance::derivative_along(
+        let (head, dtail) = dy.split_at_mut(D - NUIS_DIM);
+        let (s, tail) = (&y[SENS..SENS + sensitivity::DIM], &y[D - NUIS_DIM..]);
+        let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i]);
+        let ed: [f64; N] = core::array::from_fn(|i| mqd[i] - wd[i]);
+        n.rhs(
             &self.gains,
             th,
             (w, wd),
             exo,
-            (s, sd),
-            (&mut head[SENS..SENS + sensitivity::DIM], dsd),
-        );
-        let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i]);
-        let ed: [f64; N] = core::array::from_fn(|i| mqd[i] - wd[i]);
-        let d = &y[at..at + DIST];
-        (cl, law.gradient((&e, &ed), sd, wt, self.data_weight, d))
+            (&e, &ed, wt, self.data_weight),
+            (s, tail),
+            (&mut head[SENS..SENS + sensitivity::DIM], dtail),
+        )
     }
 
     /// The exact sensitivity's Gauss–Newton gradient Σ_i S_iᵀ e_i/σ_i² over q and q̇, through
@@ -416,10 +414,21 @@ impl<const D: usize> Physics<D> {
         let ed: [f64; N] = core::array::from_fn(|i| mqd[i] - wd[i]);
         if wt.observe(&e, &ed, h, ctx.exo(0).t) {
             self.gain.reset_covariance();
-            if let Some(law) = &mut self.disturbance {
-                law.reset_cross();
+            if let Some(n) = &mut self.nuisance {
+                n.law.reset_cross();
             }
         }
+    }
+
+    /// A lagged model's motors at its first step: ū the command then ([`Nuisance::start`]).
+    fn prime(&mut self, ctx: &StepContext) {
+        let Some(n) = &mut self.nuisance else { return };
+        let (head, tail) = self.y.split_at_mut(D - NUIS_DIM);
+        let w: &[f64; N] = head[W..W + N].try_into().unwrap();
+        let wd: &[f64; N] = head[WD..WD + N].try_into().unwrap();
+        let th: &Theta = head[TH..TH + P].try_into().unwrap();
+        let s = &head[SENS..SENS + sensitivity::DIM];
+        n.start(&self.gains, th, (w, wd), ctx.exo(0), s, tail);
     }
 
     /// One joint RK4 step; with a bound monitor, also adds the step's ‖ε_w‖ (Theorem 1).
@@ -434,6 +443,7 @@ impl<const D: usize> Physics<D> {
                 sensitivity::data_weight(ctx.exo(0).t, h, gn.tempering, gn.tempering_power);
         }
         self.watch(h, ctx);
+        self.prime(ctx);
         if let Some((mode, wt)) = &self.gn {
             let wt = &wt.now;
             // The step's information first (from the sensitivity at its start), so that the
@@ -454,10 +464,10 @@ impl<const D: usize> Physics<D> {
                 mm *= self.data_weight.sqrt();
             }
             self.gain.after_step_gauss_newton(&mm, h);
-            if let Some(law) = &mut self.disturbance {
-                let sd = &self.y[D - DIST_DIM + DIST..];
+            if let Some(n) = &mut self.nuisance {
+                let sn = nuisance_model::output_sensitivity(&self.y[D - NUIS_DIM..]);
                 let p = self.gain.covariance();
-                law.accumulate(sd, &mm, (wt, self.data_weight), h, p);
+                n.law.accumulate(sn, &mm, (wt, self.data_weight), h, p);
             }
         }
         let mut a0 = [0.0; N];
@@ -472,6 +482,9 @@ impl<const D: usize> Physics<D> {
         match &self.gn {
             Some(_) => self.gain.project(&mut y[TH..TH + P]),
             None => self.gain.finish(&mut y[TH..TH + P], &m0, h),
+        }
+        if let Some(n) = &self.nuisance {
+            n.project(&mut y[D - NUIS_DIM..]);
         }
         self.y = y;
         self.regressor = m0;
@@ -553,9 +566,9 @@ impl<const D: usize> Estimator for Physics<D> {
     /// otherwise.
     fn theta_sd(&self) -> Option<Theta> {
         let p = self.gain.covariance().filter(|_| self.gn.is_some())?;
-        Some(match &self.disturbance {
-            Some(law) => {
-                let added = law.theta_variance_added();
+        Some(match &self.nuisance {
+            Some(n) => {
+                let added = n.law.theta_variance_added();
                 core::array::from_fn(|k| (p[k][k] + added[k]).max(0.0).sqrt())
             }
             None => core::array::from_fn(|k| p[k][k].max(0.0).sqrt()),
@@ -563,12 +576,11 @@ impl<const D: usize> Estimator for Physics<D> {
     }
 
     fn disturbance(&self) -> Option<super::contract::DisturbanceEstimate> {
-        let law = self.disturbance.as_ref()?;
-        let at = D - DIST_DIM;
-        Some(super::contract::DisturbanceEstimate {
-            value: [self.y[at], self.y[at + 1]],
-            sd: law.sd(),
-        })
+        self.nuisance?.disturbance(&self.y[D - NUIS_DIM..])
+    }
+
+    fn motor_lag(&self) -> Option<super::contract::MotorLagEstimate> {
+        self.nuisance?.motor_lag(&self.y[D - NUIS_DIM..])
     }
 
     fn clone_box(&self) -> Box<dyn Estimator> {

@@ -215,9 +215,10 @@ pub fn closed_loop_with_tangents<const K: usize>(
     (cl, out.accel.map(|a| a.g))
 }
 
-/// The closed loop in [`Grad<K>`] seeded by the given values and tangents.
+/// The closed loop in [`Grad<K>`] seeded by the given values and tangents: its input u, thrust
+/// direction b and q̈ with their tangents.
 #[inline(always)]
-fn closed_loop_in_grad<const K: usize>(
+pub(crate) fn closed_loop_in_grad<const K: usize>(
     gains: &Gains,
     (theta, dth): (&Theta, &[[f64; K]; P]),
     (q, dq): (&[f64; N], &[[f64; K]; N]),

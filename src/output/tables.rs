@@ -46,9 +46,19 @@ pub fn format_tables(report: &Report, paper: bool) -> String {
     s
 }
 
-/// The disturbance each case estimated beside Θ̂ (with `gauss_newton.disturbance`).
+/// The nuisance parameters each case estimated beside Θ̂ (with `gauss_newton.disturbance`
+/// or `gauss_newton.motor_lag`).
 fn disturbances(s: &mut String, report: &Report) {
     for c in &report.cases {
+        if let Some(l) = &c.motor_lag {
+            let _ = writeln!(
+                s,
+                "Case {}: motor lag estimated beside Θ̂ τ = {} ± {} ms",
+                c.case,
+                fmt_num(1e3 * l.value),
+                fmt_num(1e3 * l.sd)
+            );
+        }
         let Some(d) = &c.disturbance else { continue };
         let _ = writeln!(
             s,
