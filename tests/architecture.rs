@@ -55,6 +55,7 @@ const MODULES: &[(&str, &[&[&str]])] = &[
             &["sensitivity", "registry", "kalman_step"],
             &["filter", "kalman", "nuisance"],
             &["nuisance_model"],
+            &["nuisance_state"],
             &["*"],
         ],
     ),

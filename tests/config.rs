@@ -278,6 +278,26 @@ const BAD: &[(&str, &str, &str)] = &[
         "(0, 100]",
     ),
     (
+        r#"{"cases": {"admittance": {"law": {"gauss_newton": {"prior_sd": 0.5, "sensitivity": "exact", "motor_lag": {"prior": 0.01, "sd": 0.01}}}}}}"#,
+        "cases.admittance.law.gauss_newton.motor_lag",
+        "only Case 1",
+    ),
+    (
+        r#"{"cases": {"physics": {"law": {"gauss_newton": {"prior_sd": 0.5, "motor_lag": {"prior": 0.01, "sd": 0.01}}}}}}"#,
+        "cases.physics.law.gauss_newton.motor_lag",
+        "exact sensitivity",
+    ),
+    (
+        r#"{"cases": {"physics": {"law": {"gauss_newton": {"prior_sd": 0.5, "sensitivity": "exact", "motor_lag": {"prior": -0.01, "sd": 0.01}}}}}}"#,
+        "cases.physics.law.gauss_newton.motor_lag.prior",
+        "[0, 1]",
+    ),
+    (
+        r#"{"cases": {"physics": {"law": {"gauss_newton": {"prior_sd": 0.5, "sensitivity": "exact", "motor_lag": {"prior": 0.01, "sd": 0}}}}}}"#,
+        "cases.physics.law.gauss_newton.motor_lag.sd",
+        "(0, 1]",
+    ),
+    (
         r#"{"cases": {"physics": {"law": {"anneal": {"start": 10, "time": 0}}}}}"#,
         "cases.physics.law.anneal.time",
         "(0",

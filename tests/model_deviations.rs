@@ -343,3 +343,71 @@ fn a_disturbance_beside_theta_takes_a_mean_wind() {
         assert!(a.theta_err_pct[k] < 0.1);
     }
 }
+
+/// A 20 ms motor lag the model does not have costs Case 1's `robust` law the inertias
+/// (measured, seed 1: θ3, θ4, θ5 51.5, 34.9, 19.9 % off). Estimating the lag beside Θ̂
+/// (`gauss_newton.motor_lag`, prior 15 ± 15 ms, its step joint with Θ̂'s) gives the model
+/// the drone's motors: θ1…θ5 back to the model class's level (measured: 0.0001, 0.011, 0.011,
+/// 0.013, 0.005 %) and τ̂ the drone's 20 ms to 10⁻⁴ (measured 19.998 ± 0.0025 ms). Without a
+/// lag τ̂ goes to 0 (measured 0.0002 ms) and Θ̂ stays where it is without the option.
+#[test]
+fn a_motor_lag_beside_theta_takes_the_motors_lag() {
+    use cloe_drone::estimator::MotorLagPrior;
+    let mut s = Scenario::robust().only_case(1);
+    s.seed = 1;
+    let run = |s: &Scenario| {
+        let mut sim = Simulation::new(s.clone()).unwrap();
+        sim.run_to_end();
+        Report::of(&sim).cases.remove(0)
+    };
+    let with_option = |s: &Scenario| {
+        let mut f = s.clone();
+        let gn = f.cases.physics.law.gauss_newton.as_mut().unwrap();
+        gn.motor_lag = Some(MotorLagPrior {
+            prior: 0.015,
+            sd: 0.015,
+        });
+        f
+    };
+    let mut lagged = s.clone();
+    lagged.plant.motor_lag = 0.02;
+    let (without, with) = (run(&lagged), run(&with_option(&lagged)));
+    assert!(without.motor_lag.is_none());
+    for k in [2, 3, 4] {
+        assert!(
+            without.theta_err_pct[k] > 10.0,
+            "θ{} {} %",
+            k + 1,
+            without.theta_err_pct[k]
+        );
+    }
+    for k in 0..5 {
+        assert!(
+            with.theta_err_pct[k] < 0.05,
+            "θ{} {} % off",
+            k + 1,
+            with.theta_err_pct[k]
+        );
+    }
+    let tau = with.motor_lag.unwrap();
+    assert!((tau.value / 0.02 - 1.0).abs() < 1e-3, "τ̂ {} s", tau.value);
+    assert!(
+        (tau.value - 0.02).abs() < 5.0 * tau.sd,
+        "τ̂ {} ± {}",
+        tau.value,
+        tau.sd
+    );
+    // No lag: τ̂ near 0, Θ̂ as without the option.
+    let (a, b) = (run(&s), run(&with_option(&s)));
+    let tau = b.motor_lag.unwrap();
+    assert!(tau.value < 1e-4, "τ̂ {} s", tau.value);
+    for k in [0, 2, 3, 4, 8] {
+        assert!(
+            b.theta_err_pct[k] < 0.1,
+            "θ{} {} %",
+            k + 1,
+            b.theta_err_pct[k]
+        );
+        assert!(a.theta_err_pct[k] < 0.1);
+    }
+}

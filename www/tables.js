@@ -187,18 +187,25 @@ function table2(report, { THETA, paper, isPaper, bound, figures, bracket, infos 
 }
 
 /**
- * The constant horizontal disturbance a case estimated beside Θ̂ (`gauss_newton.disturbance`),
- * with the σ its law states, or null when no case estimates one.
+ * The nuisance parameters a case estimated beside Θ̂ — a constant horizontal disturbance
+ * (`gauss_newton.disturbance`) and the motors' lag (`gauss_newton.motor_lag`) — with the σ its
+ * law states, or null when no case estimates any.
  */
 function disturbanceTable(cases) {
-  const with_ = cases.filter((c) => c.disturbance);
+  const with_ = cases.filter((c) => c.disturbance || c.motor_lag);
   if (!with_.length) return null;
   const head = ['', ...with_.map((c) => `Case ${c.case}`)];
-  const rows = ['d_x', 'd_y'].map((n, k) => [
-    cell('th', `${n} (m/s²)`),
-    ...with_.map((c) => cell('td', `${fmt(c.disturbance.value[k])} ± ${sig(c.disturbance.sd[k])}`)),
-  ]);
-  return table('Constant disturbance estimated beside Θ̂ (a mean wind’s θ2·w): d̂ ± the σ its law states', head, rows);
+  const value = (v, sd) => `${fmt(v)} ± ${sig(sd)}`;
+  const rows = [];
+  if (with_.some((c) => c.disturbance)) {
+    for (const [k, n] of ['d_x', 'd_y'].entries()) {
+      rows.push([cell('th', `${n} (m/s²)`), ...with_.map((c) => cell('td', c.disturbance ? value(c.disturbance.value[k], c.disturbance.sd[k]) : '—'))]);
+    }
+  }
+  if (with_.some((c) => c.motor_lag)) {
+    rows.push([cell('th', 'τ (ms)'), ...with_.map((c) => cell('td', c.motor_lag ? value(1e3 * c.motor_lag.value, 1e3 * c.motor_lag.sd) : '—'))]);
+  }
+  return table('Estimated beside Θ̂: a constant disturbance d̂ (a mean wind’s θ2·w), the motors’ lag τ̂ — each ± the σ its law states', head, rows);
 }
 
 /** Table III: per coordinate each case's mean |q measured − w| (the paper's in brackets). */

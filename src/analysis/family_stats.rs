@@ -186,6 +186,12 @@ pub struct RunCase {
     pub posterior_pct: Option<[Option<f64>; P]>,
     /// Whether the diagnostics found its model adequate (`null`: diverged).
     pub adequate: Option<bool>,
+    /// The disturbance it estimated beside Θ̂, with `gauss_newton.disturbance`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub disturbance: Option<crate::estimator::contract::DisturbanceEstimate>,
+    /// The motor lag it estimated beside Θ̂, with `gauss_newton.motor_lag`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub motor_lag: Option<crate::estimator::contract::MotorLagEstimate>,
     /// RMS(w − q_true) per coordinate (m, rad) of its inferred trajectory (the model's w, or
     /// a Kalman filter's estimate).
     pub rms_error_vs_truth: [f64; crate::model::quadcopter::N],
@@ -226,6 +232,8 @@ impl RunRecord {
                     efficiency: c.efficiency,
                     posterior_pct: c.posterior_pct,
                     adequate: c.diagnostics.as_ref().map(|d| d.adequate),
+                    disturbance: c.disturbance,
+                    motor_lag: c.motor_lag,
                     rms_error_vs_truth: c.rms_error_vs_truth,
                     refined_rms_error_vs_truth: c
                         .refined

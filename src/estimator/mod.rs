@@ -15,6 +15,7 @@ pub mod law_validation;
 pub mod nested;
 pub mod nuisance;
 pub mod nuisance_model;
+pub mod nuisance_state;
 pub mod physics;
 pub mod registry;
 pub mod sensitivity;

@@ -5,8 +5,13 @@
 //! - a first-order motor lag: the model's motors deliver ū, τ̂ ū̇ = v − ū, with v = [F, τφ, τθ,
 //!   τψ] its controller's command (eq. 2's v), and Φ is formed of ū instead of v — what
 //!   `plant.motor_lag` does to the drone. The model starts with ū = v (a drone already
-//!   flying). τ̂ is kept at or above a floor of half the step (RK4 on ū is stable for
-//!   h/τ̂ < 2.78; the simulated drone drops a lag under half its step too).
+//!   flying). τ̂ ≥ 0. **Choice: a lag shorter than the step.** RK4 on ū is accurate for
+//!   h/τ ≲ 1 and unstable beyond 2.78, so ū's own time constant is max(τ̂, τ_f) with τ_f
+//!   one step, and below τ_f the motors deliver the blend ū_eff = v − (τ̂/τ_f)(v − ū): to
+//!   first order in τ̂ the lag's v − τ̂ v̇ (ū ≈ v − τ_f v̇), continuous in τ̂, and at τ̂ = 0
+//!   exactly the model without a lag — so a drone without one costs nothing. (A floor
+//!   τ̂ ≥ h/2 instead cost θ3…θ5 ≈ 0.9 % on the `robust` flight of a drone without a lag,
+//!   about 30 times their bound.)
 //!
 //! Its sensitivity, over the extended state [w, ẇ, ū], is S = ∂[w, ẇ]/∂Θ̂ as without the
 //! extension ([`super::sensitivity`]) plus S_ū,Θ = ∂ū/∂Θ̂ (4×9) and S_n = ∂[w, ẇ, ū]/∂n
@@ -20,12 +25,10 @@
 //! State layout (after Case 1's own states): `[n̂ (3), S_n (16×3), ū (4), S_ū,Θ (4×9)]`,
 //! row-major, S_n's rows w, ẇ, then ū.
 
-use super::contract::{DisturbanceEstimate, MotorLagEstimate};
-use super::gauss_newton::GaussNewton;
-use super::nuisance::{DIST, NuisanceLaw, NuisancePrior, Q, TAU};
-use super::sensitivity::Weights;
+use super::nuisance::{DIST, Q, TAU};
 use crate::model::ad::{Grad, closed_loop_in_grad};
 use crate::model::controller::{ClosedLoop, Exogenous, Gains};
+use crate::model::jet::Scalar;
 use crate::model::quadcopter::{N, P, Regressor, Theta};
 
 /// The model's inputs [F, τφ, τθ, τψ].
@@ -54,7 +57,8 @@ const THETA_TANGENTS: [[f64; LANES]; P] = super::sensitivity::theta_tangents();
 pub struct Extension {
     /// ẍ, ÿ gain d̂.
     pub disturbance: bool,
-    /// The motors lag by τ̂, kept at or above this floor (s), if the model has the lag.
+    /// The motors lag by τ̂, if the model has the lag: the smallest time constant τ_f (s)
+    /// of ū's own state (below it, the blend of the module's documentation).
     pub lag_floor: Option<f64>,
 }
 
@@ -126,15 +130,29 @@ pub fn derivative_along(
                 v: wd[i],
                 g: dqd[i],
             });
-            let tau = Grad::var(tail[VALUES + TAU].max(floor), P + TAU);
+            let tau_hat = tail[VALUES + TAU];
+            // ū's time constant, and the share s of the lag the motors deliver (1 at τ̂ ≥ τ_f).
+            let (tau, share) = match tau_hat >= floor {
+                true => (Grad::var(tau_hat, P + TAU), None),
+                false => {
+                    let mut s = Grad::var(tau_hat / floor, P + TAU);
+                    s.g[P + TAU] = 1.0 / floor;
+                    (Grad::cst(floor), Some(s))
+                }
+            };
+            let mut delivered = ubar;
             for j in 0..U {
-                let rate = (out.u[j] - ubar[j]) / tau;
+                let lead = out.u[j] - ubar[j];
+                let rate = lead / tau;
                 dtail[UBAR + j] = rate.v;
                 dtail[S_UBAR + j * P..S_UBAR + (j + 1) * P].copy_from_slice(&rate.g[..P]);
                 let row = S_N + (2 * N + j) * Q;
                 dtail[row..row + Q].copy_from_slice(&rate.g[P..]);
+                if let Some(s) = share {
+                    delivered[j] = out.u[j] - s * lead;
+                }
             }
-            (accel(&th, &out.b, &qd, &ubar), ubar.map(|a| a.v))
+            (accel(&th, &out.b, &qd, &delivered), delivered.map(|a| a.v))
         }
     };
     ds[..N * P].copy_from_slice(&s[N * P..2 * N * P]);
@@ -195,114 +213,6 @@ pub fn output_sensitivity(tail: &[f64]) -> &[f64] {
     &tail[S_N..S_N + 2 * N * Q]
 }
 
-/// Case 1's nuisance parameters as its estimator holds them: their law, the model's extension
-/// and whether a lagged model's motors have been started. The extension's states (`tail`,
-/// [`STATE_DIM`] long) end the estimator's state.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Nuisance {
-    /// n̂'s law.
-    pub law: NuisanceLaw,
-    /// What the model is extended by.
-    pub ext: Extension,
-    primed: bool,
-}
-
-impl Nuisance {
-    /// The nuisance parameters of Gauss–Newton law `gn` (a disturbance, a motor lag), if it
-    /// has any, for a run of step `dt` (s); n̂(0), the prior's mean, into `tail`.
-    pub fn new(gn: &GaussNewton, dt: f64, tail: &mut [f64]) -> Option<Self> {
-        if gn.disturbance.is_none() && gn.motor_lag.is_none() {
-            return None;
-        }
-        let prior = NuisancePrior {
-            disturbance_sd: gn.disturbance,
-            motor_lag: gn.motor_lag.map(|l| (l.prior, l.sd)),
-        };
-        let ext = Extension {
-            disturbance: gn.disturbance.is_some(),
-            lag_floor: gn.motor_lag.map(|_| 0.5 * dt),
-        };
-        tail[VALUES..VALUES + Q].copy_from_slice(&prior.mean());
-        let n = Self {
-            law: NuisanceLaw::new(&prior, gn.stabilized_forgetting),
-            ext,
-            primed: false,
-        };
-        n.project(tail);
-        Some(n)
-    }
-
-    /// One right-hand side: [`derivative_along`] and n's gradient for the errors `e` = q − w,
-    /// `ed` = q̇ − ẇ under weights `wt` and data weight `c2`.
-    #[allow(clippy::too_many_arguments)]
-    #[inline]
-    pub fn rhs(
-        &self,
-        gains: &Gains,
-        theta: &Theta,
-        (w, wd): (&[f64; N], &[f64; N]),
-        exo: &Exogenous,
-        (e, ed, wt, c2): (&[f64; N], &[f64; N], &Weights, f64),
-        (s, tail): (&[f64], &[f64]),
-        (ds, dtail): (&mut [f64], &mut [f64]),
-    ) -> (ClosedLoop, [f64; Q]) {
-        let cl = derivative_along(
-            gains,
-            theta,
-            (w, wd),
-            exo,
-            &self.ext,
-            (s, tail),
-            (ds, dtail),
-        );
-        let n = &tail[VALUES..VALUES + Q];
-        let g = self
-            .law
-            .gradient((e, ed), output_sensitivity(tail), wt, c2, n);
-        (cl, g)
-    }
-
-    /// At the first step of a lagged model, its motors start delivering the command ([`prime`]).
-    pub fn start(
-        &mut self,
-        gains: &Gains,
-        theta: &Theta,
-        (w, wd): (&[f64; N], &[f64; N]),
-        exo: &Exogenous,
-        s: &[f64],
-        tail: &mut [f64],
-    ) {
-        if !self.primed && self.ext.lag_floor.is_some() {
-            self.primed = true;
-            prime(gains, theta, (w, wd), exo, s, tail);
-        }
-    }
-
-    /// τ̂ back within [floor, 1 s] after a step.
-    pub fn project(&self, tail: &mut [f64]) {
-        if let Some(floor) = self.ext.lag_floor {
-            tail[VALUES + TAU] = tail[VALUES + TAU].clamp(floor, 1.0);
-        }
-    }
-
-    /// d̂ and its stated σ, if estimated.
-    pub fn disturbance(&self, tail: &[f64]) -> Option<DisturbanceEstimate> {
-        let sd = self.law.sd();
-        self.ext.disturbance.then(|| DisturbanceEstimate {
-            value: [tail[VALUES], tail[VALUES + 1]],
-            sd: [sd[0], sd[1]],
-        })
-    }
-
-    /// τ̂ and its stated σ, if estimated.
-    pub fn motor_lag(&self, tail: &[f64]) -> Option<MotorLagEstimate> {
-        self.ext.lag_floor.map(|_| MotorLagEstimate {
-            value: tail[VALUES + TAU],
-            sd: self.law.sd()[TAU],
-        })
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -352,17 +262,26 @@ mod tests {
         }
     }
 
+    /// ū's smallest time constant in the tests.
+    const FLOOR: f64 = 5e-4;
+
     /// The lagged model's right-hand side in `f64`, as the simulated drone's world forms it:
-    /// q̈ = Φ(w, ẇ, ū)ᵀΘ + d, ū̇ = (v − ū)/τ.
+    /// q̈ = Φ(w, ẇ, ū_eff)ᵀΘ + d, ū̇ = (v − ū)/max(τ, τ_f), with ū_eff = ū at τ ≥ τ_f and
+    /// the blend v − (τ/τ_f)(v − ū) below.
     fn lagged(a: &At, th: &Theta, z: &[f64], tau: f64, d: [f64; 2]) -> ([f64; N], [f64; U]) {
         let w: [f64; N] = z[..N].try_into().unwrap();
         let wd: [f64; N] = z[N..2 * N].try_into().unwrap();
         let ubar: [f64; U] = z[2 * N..].try_into().unwrap();
         let v = closed_loop(&a.gains, th, &w, &wd, &a.exo).u;
-        let mut acc = Regressor::new(&w, &wd, &ubar).apply(th);
+        let share = (tau / FLOOR).min(1.0);
+        let eff: [f64; U] = core::array::from_fn(|j| v[j] - share * (v[j] - ubar[j]));
+        let mut acc = Regressor::new(&w, &wd, &eff).apply(th);
         acc[0] += d[0];
         acc[1] += d[1];
-        (acc, core::array::from_fn(|j| (v[j] - ubar[j]) / tau))
+        (
+            acc,
+            core::array::from_fn(|j| (v[j] - ubar[j]) / tau.max(FLOOR)),
+        )
     }
 
     /// Without a lag and a disturbance the extension leaves S's derivative bit for bit as the
@@ -425,13 +344,21 @@ mod tests {
     /// With a lag, every derivative the pass gives is the central difference of the lagged
     /// model's `f64` right-hand side along the tangent it carries: for Θ̂'s column p, the
     /// state moved along S's and S_ū,Θ's column p with θ_p; for n's column k, along S_n's
-    /// column k with n_k (τ's −(v − ū)/τ² and d's unit force included).
+    /// column k with n_k (τ's −(v − ū)/τ² and d's unit force included) — with τ̂ above ū's
+    /// smallest time constant and below it (the blend).
     #[test]
     fn with_a_lag_the_pass_is_the_lagged_model_s_derivative() {
-        let a = at();
+        for tau in [0.02, 0.3 * FLOOR] {
+            let mut a = at();
+            a.tail[VALUES + TAU] = tau;
+            lagged_pass_against_central_differences(&a);
+        }
+    }
+
+    fn lagged_pass_against_central_differences(a: &At) {
         let ext = Extension {
             disturbance: true,
-            lag_floor: Some(5e-4),
+            lag_floor: Some(FLOOR),
         };
         let (mut ds, mut dtail) = (vec![0.0; sensitivity::DIM], vec![0.0; STATE_DIM]);
         let cl = derivative_along(
@@ -445,7 +372,7 @@ mod tests {
         );
         let z0: Vec<f64> = [&a.w[..], &a.wd[..], &a.tail[UBAR..UBAR + U]].concat();
         let tau = a.tail[VALUES + TAU];
-        let (acc0, rate0) = lagged(&a, &a.theta, &z0, tau, [0.0; 2]);
+        let (acc0, rate0) = lagged(a, &a.theta, &z0, tau, [0.0; 2]);
         for i in 0..N {
             assert!((cl.accel[i] - acc0[i]).abs() <= 1e-12 * acc0[i].abs().max(1.0));
         }
@@ -453,11 +380,12 @@ mod tests {
         for j in 0..U {
             assert!((dtail[UBAR + j] - rate0[j]).abs() <= 1e-14 * rate0[j].abs());
         }
+        // Steps far smaller than τ̂'s distance to τ_f: within the branch τ̂ is in.
         let eps = 1e-6;
         let check = |name: &str, got: f64, fd: f64| {
             assert!(
                 (got - fd).abs() <= 2e-6 * fd.abs().max(1.0),
-                "{name}: {got} vs {fd}"
+                "τ̂ {tau}, {name}: {got} vs {fd}"
             );
         };
         for p in 0..P + Q {
@@ -479,7 +407,7 @@ mod tests {
                     p if p - P < DIST => d[p - P] = sign * eps,
                     _ => t += sign * eps,
                 }
-                lagged(&a, &th, &z, t, d)
+                lagged(a, &th, &z, t, d)
             };
             let ((ap, rp), (am, rm)) = (eval(1.0), eval(-1.0));
             for i in 0..N {
@@ -499,6 +427,42 @@ mod tests {
                 check(&format!("ū̇{j} along {p}"), got, fd);
             }
         }
+    }
+
+    /// At τ̂ = 0 the lagged model is the model without a lag: the same q̈ and Ṡ, bit for bit.
+    #[test]
+    fn at_no_lag_the_lagged_model_is_the_model() {
+        let mut a = at();
+        a.tail[VALUES + TAU] = 0.0;
+        let (mut ds0, mut dtail0) = (vec![0.0; sensitivity::DIM], vec![0.0; STATE_DIM]);
+        let (mut ds, mut dtail) = (vec![0.0; sensitivity::DIM], vec![0.0; STATE_DIM]);
+        let mut ext = Extension {
+            disturbance: true,
+            lag_floor: None,
+        };
+        let (w, wd) = (&a.w, &a.wd);
+        let (s, tail) = (&a.s[..], &a.tail[..]);
+        let cl0 = derivative_along(
+            &a.gains,
+            &a.theta,
+            (w, wd),
+            &a.exo,
+            &ext,
+            (s, tail),
+            (&mut ds0, &mut dtail0),
+        );
+        ext.lag_floor = Some(FLOOR);
+        let cl = derivative_along(
+            &a.gains,
+            &a.theta,
+            (w, wd),
+            &a.exo,
+            &ext,
+            (s, tail),
+            (&mut ds, &mut dtail),
+        );
+        assert_eq!(cl.accel, cl0.accel);
+        assert_eq!(ds, ds0);
     }
 
     /// The start: ū is the command and S_ū,Θ its derivative in Θ̂ (central differences).

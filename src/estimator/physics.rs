@@ -17,7 +17,8 @@ use super::gain::AdaptationGain;
 use super::gauss_newton::Sensitivity;
 use super::law_validation::{LawTarget, validate_gamma};
 use super::nuisance::{DIST, Q};
-use super::nuisance_model::{self, Nuisance};
+use super::nuisance_model;
+use super::nuisance_state::Nuisance;
 use super::sensitivity::{self, DataWeights, Weights};
 use super::update_law::UpdateLaw;
 use crate::error::ConfigError;
@@ -109,7 +110,9 @@ impl PhysicsCase {
             e.gain = AdaptationGain::with_prior(self.gamma, self.law.clone(), &b.theta0);
             let weights = Weights::new(&b.noise_std, true);
             e.prefilter = gn.prefilter;
-            e.nuisance = Nuisance::new(&gn, b.dt, &mut e.y[D - NUIS_DIM..]);
+            if gn.disturbance.is_some() || gn.motor_lag.is_some() {
+                e.nuisance = Nuisance::new(&gn, b.dt, &mut e.y[D - NUIS_DIM..]);
+            }
             e.gn = Some((
                 gn.sensitivity,
                 DataWeights::new(weights, gn.residual_gate, gn.covariance_reset),

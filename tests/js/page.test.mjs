@@ -247,15 +247,17 @@ test('a diverging case stops with a visible message', async () => {
   await page.close();
 });
 
-test('a case that estimates a disturbance shows it beside Table II', async () => {
-  const law = { gauss_newton: { prior_sd: 0.5, sensitivity: 'exact', disturbance: 1 } };
+test('a case that estimates a disturbance and a motor lag shows them beside Table II', async () => {
+  const motor_lag = { prior: 0.015, sd: 0.015 };
+  const law = { gauss_newton: { prior_sd: 0.5, sensitivity: 'exact', disturbance: 1, motor_lag } };
   const theta = [1.7857, 0.1786, 70.4225, 70.4225, 35.2113, -1.0, 1.0, 0.0, 9.81];
   const wind = { mean: [3, 0, 0], gust_sd: [0, 0, 0], gust_time: 1 };
-  const s = { horizon: 5, plant: { theta, wind }, cases: { physics: { law } } };
+  const s = { horizon: 5, plant: { theta, wind, motor_lag: 0.02 }, cases: { physics: { law } } };
   const { page, problems } = await open(`${origin}${BASE}#s=${encodeURIComponent(JSON.stringify(s))}`);
   const text = await tableText(page);
-  assert.match(text, /Constant disturbance estimated beside Θ̂/);
+  assert.match(text, /Estimated beside Θ̂: a constant disturbance d̂/);
   assert.match(text, /d_x \(m\/s²\)\s*-?\d[\d.e-]* ± \d/);
+  assert.match(text, /τ \(ms\)\s*\d[\d.e-]* ± \d/);
   assert.doesNotMatch(text, /NaN/);
   assert.deepEqual(problems, []);
   await page.close();
