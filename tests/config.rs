@@ -263,11 +263,6 @@ const BAD: &[(&str, &str, &str)] = &[
         "exact sensitivity",
     ),
     (
-        r#"{"cases": {"nested": {"law": {"gauss_newton": {"prior_sd": 0.5, "sensitivity": "exact", "disturbance": 1}}}}}"#,
-        "cases.nested.law.gauss_newton.disturbance",
-        "only Case 1",
-    ),
-    (
         r#"{"cases": {"physics": {"law": {"gauss_newton": {"prior_sd": 0.5, "disturbance": 1}}}}}"#,
         "cases.physics.law.gauss_newton.disturbance",
         "exact sensitivity",
@@ -276,11 +271,6 @@ const BAD: &[(&str, &str, &str)] = &[
         r#"{"cases": {"physics": {"law": {"gauss_newton": {"prior_sd": 0.5, "sensitivity": "exact", "disturbance": -1}}}}}"#,
         "cases.physics.law.gauss_newton.disturbance",
         "(0, 100]",
-    ),
-    (
-        r#"{"cases": {"admittance": {"law": {"gauss_newton": {"prior_sd": 0.5, "sensitivity": "exact", "motor_lag": {"prior": 0.01, "sd": 0.01}}}}}}"#,
-        "cases.admittance.law.gauss_newton.motor_lag",
-        "only Case 1",
     ),
     (
         r#"{"cases": {"physics": {"law": {"gauss_newton": {"prior_sd": 0.5, "motor_lag": {"prior": 0.01, "sd": 0.01}}}}}}"#,
@@ -293,8 +283,8 @@ const BAD: &[(&str, &str, &str)] = &[
         "[0, 1]",
     ),
     (
-        r#"{"cases": {"physics": {"law": {"gauss_newton": {"prior_sd": 0.5, "sensitivity": "exact", "motor_lag": {"prior": 0.01, "sd": 0}}}}}}"#,
-        "cases.physics.law.gauss_newton.motor_lag.sd",
+        r#"{"cases": {"nested": {"law": {"gauss_newton": {"prior_sd": 0.5, "sensitivity": "exact", "motor_lag": {"prior": 0.01, "sd": 0}}}}}}"#,
+        "cases.nested.law.gauss_newton.motor_lag.sd",
         "(0, 1]",
     ),
     (

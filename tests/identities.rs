@@ -316,3 +316,63 @@ fn desired_angle_derivatives_are_exact_along_the_trajectory() {
     assert!(worst1 < 1e-5, "first derivative mismatch {worst1:e}");
     assert!(worst2 < 1e-3, "second derivative mismatch {worst2:e}");
 }
+
+/// The disturbance's closed-form share of a filter case's w
+/// (`FilterMath::constant_response`) is the case's own filters driven by a column of Φᵀ that
+/// is 1 on one row (q and q̇ zero), integrated by RK4 from zero and read through the case's own
+/// solution and rate with Θ the unit vector of that column: Cases 2 and 3, rows x and y.
+#[test]
+fn the_constant_response_is_the_filters_response_to_a_unit_column() {
+    use cloe_drone::estimator::admittance::AdmittanceFilter;
+    use cloe_drone::estimator::filter::{FILTER_DIM, FilterMath};
+    use cloe_drone::estimator::nested::NestedFilter;
+    use cloe_drone::model::quadcopter::{N, NNZ, P, Regressor};
+    fn check<F: FilterMath<K>, const K: usize>(f: &F) {
+        let rates = f.decay_rates();
+        // Φᵀ's nonzeros 0 (row x) and 2 (row y) are both of column θ1.
+        for (row, k) in [(0usize, 0usize), (1, 2)] {
+            let mut phi = Regressor([0.0; NNZ]);
+            phi.0[k] = 1.0;
+            let mut theta = [0.0; P];
+            theta[0] = 1.0;
+            let rhs = |y: &[f64]| {
+                let mut dy = vec![0.0; FILTER_DIM];
+                f.filter_rhs(y, &[0.0; N], &[0.0; N], &phi, &mut dy);
+                dy
+            };
+            let (h, mut y) = (1e-3, vec![0.0; FILTER_DIM]);
+            let axpy = |y: &[f64], a: f64, d: &[f64]| -> Vec<f64> {
+                y.iter().zip(d).map(|(y, d)| y + a * d).collect()
+            };
+            for step in 1..=3000 {
+                let k1 = rhs(&y);
+                let k2 = rhs(&axpy(&y, h / 2.0, &k1));
+                let k3 = rhs(&axpy(&y, h / 2.0, &k2));
+                let k4 = rhs(&axpy(&y, h, &k3));
+                for j in 0..FILTER_DIM {
+                    y[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+                }
+                if step % 500 == 0 {
+                    let tau = step as f64 * h;
+                    let e: [f64; K] = rates.map(|r| (-r * tau).exp());
+                    let w = f.solution(&y, &[0.0; N], &theta)[row];
+                    let wd = f.rate(&y, &[0.0; N], &theta, &[0.0; P])[row];
+                    let (g, gd) = f.constant_response(tau, &e, row);
+                    assert!(
+                        (g - w).abs() < 1e-9 * w.abs().max(1e-3),
+                        "row {row}, τ {tau}: {g} vs {w}"
+                    );
+                    assert!(
+                        (gd - wd).abs() < 1e-9 * wd.abs().max(1e-3),
+                        "row {row}, τ {tau}: {gd} vs {wd}"
+                    );
+                }
+            }
+        }
+    }
+    check(&AdmittanceFilter::new(
+        [2.0, 2.5, 3.0, 4.0, 4.0, 4.0],
+        [5.0, 6.0, 6.0, 8.0, 8.0, 9.0],
+    ));
+    check(&NestedFilter::new([3.0, 3.5, 4.0, 5.0, 5.0, 6.0]));
+}

@@ -411,3 +411,97 @@ fn a_motor_lag_beside_theta_takes_the_motors_lag() {
         assert!(a.theta_err_pct[k] < 0.1);
     }
 }
+
+/// Cases 2 and 3 estimate the same nuisance parameters (their solution gains the filters'
+/// closed-form response to the disturbance's constant column; their filters are driven by
+/// what the lagged motors deliver). `robust` on seed 1, measured: in a 3 m/s wind θ3, θ4 193,
+/// 56 % (Case 2) and 89, 70 % (Case 3) off without the disturbance, 0.38, 0.07 % and 0.12,
+/// 0.43 % with it, d̂_x the wind's θ2·w to 10⁻⁴; behind a 20 ms lag θ3 10.2 and 14.6 % off
+/// without the lag, 2.3 and 2.4 % with it, τ̂ 20.03 ± 0.07 ms.
+#[test]
+fn cases_2_and_3_take_a_mean_wind_and_a_motor_lag() {
+    use cloe_drone::estimator::MotorLagPrior;
+    use cloe_drone::inputs::wind::Wind;
+    let mut s = Scenario::robust();
+    s.cases.physics.enabled = false;
+    s.seed = 1;
+    let run = |s: &Scenario| {
+        let mut sim = Simulation::new(s.clone()).unwrap();
+        sim.run_to_end();
+        Report::of(&sim).cases
+    };
+    let with = |s: &Scenario, d: bool, lag: bool| {
+        let mut f = s.clone();
+        for gn in [&mut f.cases.admittance.law, &mut f.cases.nested.law] {
+            let gn = gn.gauss_newton.as_mut().unwrap();
+            gn.disturbance = d.then_some(1.0);
+            gn.motor_lag = lag.then_some(MotorLagPrior {
+                prior: 0.015,
+                sd: 0.015,
+            });
+        }
+        f
+    };
+    let mut windy = s.clone();
+    windy.plant.wind = Some(Wind {
+        mean: [3.0, 0.0, 0.0],
+        gust_sd: [0.0; 3],
+        gust_time: 1.0,
+    });
+    let force = s.theta_true()[1] * 3.0;
+    for (a, b) in run(&windy).iter().zip(run(&with(&windy, true, false))) {
+        assert!(
+            a.theta_err_pct[2] > 50.0,
+            "Case {} θ3 {} %",
+            a.case,
+            a.theta_err_pct[2]
+        );
+        for k in [0, 2, 3] {
+            assert!(
+                b.theta_err_pct[k] < 1.0,
+                "Case {} θ{} {} %",
+                b.case,
+                k + 1,
+                b.theta_err_pct[k]
+            );
+        }
+        let d = b.disturbance.unwrap();
+        assert!(
+            (d.value[0] / force - 1.0).abs() < 1e-3,
+            "Case {} d̂_x {}",
+            b.case,
+            d.value[0]
+        );
+        assert!((d.value[0] - force).abs() < 5.0 * d.sd[0]);
+    }
+    let mut lagged = s.clone();
+    lagged.plant.motor_lag = 0.02;
+    for (a, b) in run(&lagged).iter().zip(run(&with(&lagged, false, true))) {
+        assert!(
+            a.theta_err_pct[2] > 8.0,
+            "Case {} θ3 {} %",
+            a.case,
+            a.theta_err_pct[2]
+        );
+        assert!(
+            b.theta_err_pct[2] < 4.0,
+            "Case {} θ3 {} %",
+            b.case,
+            b.theta_err_pct[2]
+        );
+        assert!(
+            b.theta_err_pct[0] < 0.05,
+            "Case {} θ1 {} %",
+            b.case,
+            b.theta_err_pct[0]
+        );
+        let tau = b.motor_lag.unwrap();
+        assert!(
+            (tau.value / 0.02 - 1.0).abs() < 0.01,
+            "Case {} τ̂ {}",
+            b.case,
+            tau.value
+        );
+        assert!((tau.value - 0.02).abs() < 5.0 * tau.sd);
+    }
+}

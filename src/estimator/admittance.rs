@@ -283,4 +283,13 @@ impl FilterMath<{ 2 * N }> for AdmittanceFilter {
     fn filter_rhs(&self, f: &[f64], q: &[f64; N], qd: &[f64; N], phi: &Regressor, df: &mut [f64]) {
         AdmittanceFilter::filter_rhs(self, f, q, qd, phi, df);
     }
+    /// A(h1 − h2) with ḣ_j = −Λ_j h_j + 1, h_j(t0) = 0: h_j = (1 − e^{−Λ_j τ})/Λ_j, and its
+    /// derivative A(e^{−Λ1 τ} − e^{−Λ2 τ}).
+    #[inline(always)]
+    fn constant_response(&self, _tau: f64, e: &[f64; 2 * N], row: usize) -> (f64, f64) {
+        let (e1, e2) = (e[row], e[N + row]);
+        let (l1, l2) = (self.lam1[row], self.lam2[row]);
+        let a = self.a[row];
+        (a * ((1.0 - e1) / l1 - (1.0 - e2) / l2), a * (e1 - e2))
+    }
 }

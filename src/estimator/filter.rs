@@ -25,14 +25,26 @@
 //! Θ term alone: it leaves out that a changed Θ̂ changes w, hence v and Φ_w, through the
 //! controller's feedback).
 //!
+//! **Nuisance parameters** (`gauss_newton.disturbance`, `gauss_newton.motor_lag`,
+//! [`super::nuisance`]): a constant horizontal acceleration d̂ enters the model ODE as a column
+//! of Φᵀ that is 1 on x (y) — a column whose filters are driven by a constant, not the state,
+//! so its share of w is the closed form G(τ)·d̂ of [`FilterMath::constant_response`], and of ẇ
+//! Ġ d̂ + G ḋ̂; a motor lag makes the filters' Φ_w the Φ of what the lagged motors deliver. Both
+//! keep w the solution of the extended model's closed loop, whose sensitivity the nuisance
+//! pass gives ([`super::nuisance_model`]); n̂ is stepped jointly with Θ̂ on the raw errors.
+//!
 //! A case supplies only its filter mathematics ([`FilterMath`]): transients, solution,
-//! filter right-hand sides, the update regressor and gradient, ẇ. The state layout is
-//! `[l_a (6), l_b (6), h_a (13), h_b (13), Θ̂ (9)]` for both cases, followed under the
-//! Gauss–Newton law by S (108, row-major).
+//! filter right-hand sides, the update regressor and gradient, ẇ, the constant column's
+//! response. The state layout is `[l_a (6), l_b (6), h_a (13), h_b (13), Θ̂ (9)]` for both
+//! cases, followed under the Gauss–Newton law by S (108, row-major), the prefilter's
+//! low-passes and the nuisance parameters' states, if any.
 
 use super::contract::{Build, CaseInfo, Estimator, MAX_THEORY, ModelStart, integrate};
 use super::decay::Decay;
 use super::gain::AdaptationGain;
+use super::nuisance::{DIST, Q};
+use super::nuisance_model;
+use super::nuisance_state::Nuisance;
 use super::sensitivity::{self, DataWeights, Weights};
 use super::update_law::UpdateLaw;
 use crate::inputs::step::{StepContext, TruthSample};
@@ -56,6 +68,8 @@ const PF: usize = GN_DIM;
 const PF_S: usize = PF + N;
 /// Dimension under the Gauss–Newton law with the prefilter.
 pub const PREFILTER_DIM: usize = PF_S + N * P;
+/// States the nuisance parameters add, last in the state ([`super::nuisance_model`]).
+const NUIS_DIM: usize = nuisance_model::STATE_DIM;
 
 /// The filter mathematics of an admittance parameterization with `K` decaying transients.
 pub trait FilterMath<const K: usize>: Clone + Debug + Send + 'static {
@@ -72,6 +86,11 @@ pub trait FilterMath<const K: usize>: Clone + Debug + Send + 'static {
     fn regressor(&self, f: &[f64]) -> UpdateRegressor;
     /// The update law's gradient Mᵀ e for the output error `e` = q − w.
     fn gradient(&self, f: &[f64], e: &[f64; N]) -> Theta;
+    /// The solution's response to a unit constant acceleration on coordinate `row` (a
+    /// disturbance, [`super::nuisance`]) and its time derivative at τ = t − t0 given the
+    /// exponentials `e`: the filters' response to a column of Φᵀ that is 1 on that row, in
+    /// closed form (its input is a constant, not the state).
+    fn constant_response(&self, tau: f64, e: &[f64; K], row: usize) -> (f64, f64);
     /// ẇ, the exact time derivative of the solution, given Θ̂ and Θ̂̇.
     fn rate(&self, f: &[f64], trd: &[f64; N], theta: &Theta, theta_dot: &Theta) -> [f64; N];
     /// Filter derivatives driven by (q, q̇) and Φᵀ(q, q̇, u).
@@ -99,6 +118,8 @@ pub struct FilterEstimator<F: FilterMath<K>, const K: usize, const D: usize = DI
     data_weight: f64,
     /// The prefilter's ω (rad/s), if the law has one (the state then holds its low-passes).
     prefilter: Option<f64>,
+    /// The nuisance parameters, if the law estimates any (their states then end the state).
+    nuisance: Option<Nuisance>,
 }
 
 /// The filter estimator of a case's settings: [`DIM`] states under the paper's law (and
@@ -109,12 +130,19 @@ pub fn build<F: FilterMath<K>, const K: usize>(
     law: &UpdateLaw,
     filter: F,
 ) -> Box<dyn Estimator> {
-    if law.gauss_newton.is_some_and(|g| g.prefilter.is_some()) {
-        Box::new(build_sized::<F, K, PREFILTER_DIM>(b, gamma, law, filter))
-    } else if law.gauss_newton.is_some() {
-        Box::new(build_sized::<F, K, GN_DIM>(b, gamma, law, filter))
-    } else {
-        Box::new(build_sized::<F, K, DIM>(b, gamma, law, filter))
+    let Some(gn) = law.gauss_newton else {
+        return Box::new(build_sized::<F, K, DIM>(b, gamma, law, filter));
+    };
+    let nuisance = gn.disturbance.is_some() || gn.motor_lag.is_some();
+    match (gn.prefilter.is_some(), nuisance) {
+        (false, false) => Box::new(build_sized::<F, K, GN_DIM>(b, gamma, law, filter)),
+        (true, false) => Box::new(build_sized::<F, K, PREFILTER_DIM>(b, gamma, law, filter)),
+        (false, true) => Box::new(build_sized::<F, K, { GN_DIM + NUIS_DIM }>(
+            b, gamma, law, filter,
+        )),
+        (true, true) => Box::new(build_sized::<F, K, { PREFILTER_DIM + NUIS_DIM }>(
+            b, gamma, law, filter,
+        )),
     }
 }
 
@@ -143,6 +171,9 @@ fn build_sized<F: FilterMath<K>, const K: usize, const D: usize>(
             gn.covariance_reset,
         ));
         e.prefilter = gn.prefilter;
+        if gn.disturbance.is_some() || gn.motor_lag.is_some() {
+            e.nuisance = Nuisance::new(gn, b.dt, &mut e.y[D - NUIS_DIM..]);
+        }
     }
     e
 }
@@ -175,12 +206,74 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> FilterEstimator<F, K, D> 
             gn: None,
             data_weight: 1.0,
             prefilter: None,
+            nuisance: None,
         }
     }
 
     /// The filters.
     pub fn filter(&self) -> &F {
         &self.filter
+    }
+
+    /// A lagged model's motors at its first step: ū the command then
+    /// ([`Nuisance::start`]), at the model's (w, ẇ).
+    fn prime(&mut self, ctx: &StepContext) {
+        if self.nuisance.is_none() {
+            return;
+        }
+        let (w, wd, th) = (self.output(), self.velocity(), self.theta_hat());
+        let Some(n) = &mut self.nuisance else { return };
+        let (head, tail) = self.y.split_at_mut(D - NUIS_DIM);
+        let s = &head[SENS..SENS + sensitivity::DIM];
+        n.start(&self.gains, &th, (&w, &wd), ctx.exo(0), s, tail);
+    }
+
+    /// The disturbance's share of w and ẇ at τ (`dn` its rate, 0 for ẇ with d̂ held):
+    /// Σ_i G_i(τ) d̂_i and Σ_i (Ġ_i d̂_i + G_i ḋ̂_i) ([`FilterMath::constant_response`]).
+    #[inline(always)]
+    fn disturbance_share(
+        &self,
+        tau: f64,
+        decay: &[f64; K],
+        y: &[f64],
+        dn: &[f64; Q],
+    ) -> [[f64; N]; 2] {
+        let mut out = [[0.0; N]; 2];
+        if self.nuisance.is_some_and(|n| n.ext.disturbance) {
+            let d = &y[D - NUIS_DIM + nuisance_model::VALUES..];
+            for i in 0..DIST {
+                let (g, gd) = self.filter.constant_response(tau, decay, i);
+                out[0][i] = g * d[i];
+                out[1][i] = gd * d[i] + g * dn[i];
+            }
+        }
+        out
+    }
+
+    /// Θ̂'s gradient: Σ_i S_iᵀ e_i/σ_i² through the prefilter if any (its low-passes'
+    /// derivatives into `dy`), the law's prior pull included.
+    #[inline(always)]
+    fn theta_gradient(
+        &self,
+        wt: &DataWeights,
+        y: &[f64; D],
+        e: &[f64; N],
+        dy: &mut [f64; D],
+    ) -> Theta {
+        let th: &Theta = y[TH..TH + P].try_into().unwrap();
+        let s = &y[SENS..SENS + sensitivity::DIM];
+        let data = match self.prefilter {
+            Some(omega) => {
+                let (mut ehp, mut shp) = ([0.0; N], [0.0; sensitivity::DIM]);
+                let (lp, dlp) = (&y[PF..PF + N], &mut dy[PF..PF + N]);
+                sensitivity::high_pass(omega, 1, e, lp, dlp, &mut ehp);
+                let (lp, dlp) = (&y[PF_S..], &mut dy[PF_S..]);
+                sensitivity::high_pass(omega, P, &s[..N * P], lp, dlp, &mut shp[..N * P]);
+                sensitivity::gradient(&shp, &ehp, &[0.0; N], &wt.now)
+            }
+            None => sensitivity::gradient(s, e, &[0.0; N], &wt.now),
+        };
+        self.gain.gauss_newton_gradient(data, self.data_weight, th)
     }
 
     #[inline(always)]
@@ -196,35 +289,60 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> FilterEstimator<F, K, D> 
         let fl = &self.filter;
         let th: &Theta = y[TH..TH + P].try_into().unwrap();
         let (tr, trd) = fl.transient_from(tau, decay, &self.start);
-        let w = fl.solution(y, &tr, th);
+        let mut w = fl.solution(y, &tr, th);
+        let [dw, _] = self.disturbance_share(tau, decay, y, &[0.0; Q]);
+        for i in 0..DIST {
+            w[i] += dw[i];
+        }
         let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i]);
         let m = fl.regressor(y);
-        let grad = match &self.gn {
-            Some(wt) => {
-                let s = &y[SENS..SENS + sensitivity::DIM];
-                let data = match self.prefilter {
-                    Some(omega) => {
-                        let (mut ehp, mut shp) = ([0.0; N], [0.0; sensitivity::DIM]);
-                        let (lp, dlp) = (&y[PF..PF + N], &mut dy[PF..PF + N]);
-                        sensitivity::high_pass(omega, 1, &e, lp, dlp, &mut ehp);
-                        let (lp, dlp) = (&y[PF_S..], &mut dy[PF_S..]);
-                        sensitivity::high_pass(omega, P, &s[..N * P], lp, dlp, &mut shp[..N * P]);
-                        sensitivity::gradient(&shp, &ehp, &[0.0; N], &wt.now)
-                    }
-                    None => sensitivity::gradient(s, &e, &[0.0; N], &wt.now),
-                };
-                self.gain.gauss_newton_gradient(data, self.data_weight, th)
-            }
+        let mut grad = match &self.gn {
+            Some(wt) => self.theta_gradient(wt, y, &e, dy),
             None => fl.gradient(y, &e),
         };
+        // Under nuisance parameters, the joint step with n̂ (on the raw errors).
+        let mut dn = [0.0; Q];
+        if let (Some(n), Some(wt)) = (&self.nuisance, &self.gn) {
+            let tail = &y[D - NUIS_DIM..];
+            let sn = nuisance_model::output_sensitivity(tail);
+            let nv = &tail[nuisance_model::VALUES..nuisance_model::VALUES + Q];
+            let gn = n
+                .law
+                .gradient((&e, &[0.0; N]), sn, &wt.now, self.data_weight, nv);
+            let (g2, step) = n.law.joint_step(&grad, &gn);
+            grad = g2;
+            if !self.gain.is_holding() {
+                dn = step;
+            }
+            dy[D - NUIS_DIM + nuisance_model::VALUES..][..Q].copy_from_slice(&dn);
+        }
         let thd = self.gain.apply(&grad, &m, exo.t);
-        let wd = fl.rate(y, &trd, th, &thd);
+        let mut wd = fl.rate(y, &trd, th, &thd);
+        let [_, dwd] = self.disturbance_share(tau, decay, y, &dn);
+        for i in 0..DIST {
+            wd[i] += dwd[i];
+        }
         // With the exact sensitivity, one dual-number pass gives the closed loop and Ṡ.
-        let cl = if self.gn.is_some() {
-            let (s, ds) = (&y[SENS..SENS + sensitivity::DIM], &mut dy[SENS..]);
-            sensitivity::derivative_along(&self.gains, th, (&w, &wd), exo, s, ds)
-        } else {
-            closed_loop(&self.gains, th, &w, &wd, exo)
+        let cl = match (&self.gn, &self.nuisance) {
+            (Some(_), Some(n)) => {
+                let (head, dtail) = dy.split_at_mut(D - NUIS_DIM);
+                let (s, tail) = (&y[SENS..SENS + sensitivity::DIM], &y[D - NUIS_DIM..]);
+                let ds = &mut head[SENS..SENS + sensitivity::DIM];
+                nuisance_model::derivative_along(
+                    &self.gains,
+                    th,
+                    (&w, &wd),
+                    exo,
+                    &n.ext,
+                    (s, tail),
+                    (ds, dtail),
+                )
+            }
+            (Some(_), None) => {
+                let (s, ds) = (&y[SENS..SENS + sensitivity::DIM], &mut dy[SENS..]);
+                sensitivity::derivative_along(&self.gains, th, (&w, &wd), exo, s, ds)
+            }
+            _ => closed_loop(&self.gains, th, &w, &wd, exo),
         };
         fl.filter_rhs(y, &w, &wd, &cl.phi, dy);
         dy[TH..TH + P].copy_from_slice(&thd);
@@ -253,8 +371,12 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> Estimator for FilterEstim
                 .is_some_and(|wt| wt.observe(&e, &[0.0; N], h, t))
             {
                 self.gain.reset_covariance();
+                if let Some(n) = &mut self.nuisance {
+                    n.law.reset_cross();
+                }
             }
         }
+        self.prime(ctx);
         if let (Some(wt), Some(gn)) = (&self.gn, self.gain.law().gauss_newton) {
             self.data_weight =
                 sensitivity::data_weight(ctx.exo(0).t, h, gn.tempering, gn.tempering_power);
@@ -276,6 +398,11 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> Estimator for FilterEstim
                 mm *= self.data_weight.sqrt();
             }
             self.gain.after_step_gauss_newton(&mm, h);
+            if let Some(n) = &mut self.nuisance {
+                let sn = nuisance_model::output_sensitivity(&self.y[D - NUIS_DIM..]);
+                let p = self.gain.covariance();
+                n.law.accumulate(sn, &mm, (&wt.now, self.data_weight), h, p);
+            }
         }
         let (mut y, m0) = integrate(&self.y, h, |k, yk, dy| {
             let (mq, _) = ctx.measured(k);
@@ -286,17 +413,24 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> Estimator for FilterEstim
             Some(_) => self.gain.project(&mut y[TH..TH + P]),
             None => self.gain.finish(&mut y[TH..TH + P], &m0, h),
         }
+        if let Some(n) = &self.nuisance {
+            n.project(&mut y[D - NUIS_DIM..]);
+        }
         self.y = y;
         self.regressor = m0;
         self.decay.advance();
     }
 
-    /// w, the right-hand side of the solution.
+    /// w, the right-hand side of the solution (with the disturbance's share, if any).
     fn output(&self) -> [f64; N] {
-        let (tr, _) = self
-            .filter
-            .transient_from(self.decay.tau(), self.decay.now(), &self.start);
-        self.filter.solution(&self.y, &tr, &self.theta_hat())
+        let (tau, now) = (self.decay.tau(), self.decay.now());
+        let (tr, _) = self.filter.transient_from(tau, now, &self.start);
+        let mut w = self.filter.solution(&self.y, &tr, &self.theta_hat());
+        let [dw, _] = self.disturbance_share(tau, now, &self.y, &[0.0; Q]);
+        for i in 0..DIST {
+            w[i] += dw[i];
+        }
+        w
     }
 
     fn theta_hat(&self) -> Theta {
@@ -304,11 +438,36 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> Estimator for FilterEstim
     }
 
     fn velocity(&self) -> [f64; N] {
-        let (_, trd) = self
+        let (tau, now) = (self.decay.tau(), self.decay.now());
+        let (_, trd) = self.filter.transient_from(tau, now, &self.start);
+        let mut wd = self
             .filter
-            .transient_from(self.decay.tau(), self.decay.now(), &self.start);
-        self.filter
-            .rate(&self.y, &trd, &self.theta_hat(), &[0.0; P])
+            .rate(&self.y, &trd, &self.theta_hat(), &[0.0; P]);
+        let [_, dwd] = self.disturbance_share(tau, now, &self.y, &[0.0; Q]);
+        for i in 0..DIST {
+            wd[i] += dwd[i];
+        }
+        wd
+    }
+
+    /// √diag of the joint covariance's Θ block under nuisance parameters (P + K S⁻¹ Kᵀ), of P
+    /// otherwise.
+    fn theta_sd(&self) -> Option<Theta> {
+        let p = self.gain.covariance().filter(|_| self.gn.is_some())?;
+        let added = self
+            .nuisance
+            .map_or([0.0; P], |n| n.law.theta_variance_added());
+        Some(core::array::from_fn(|k| {
+            (p[k][k] + added[k]).max(0.0).sqrt()
+        }))
+    }
+
+    fn disturbance(&self) -> Option<super::contract::DisturbanceEstimate> {
+        self.nuisance?.disturbance(&self.y[D - NUIS_DIM..])
+    }
+
+    fn motor_lag(&self) -> Option<super::contract::MotorLagEstimate> {
+        self.nuisance?.motor_lag(&self.y[D - NUIS_DIM..])
     }
 
     fn update_law(&self) -> Option<(&AdaptationGain, &UpdateRegressor)> {

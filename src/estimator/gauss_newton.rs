@@ -117,15 +117,16 @@ pub struct GaussNewton {
     /// (m/s², each of x and y, mean 0) of an acceleration d the model adds to ẍ and ÿ — what a
     /// mean wind does to a drone with linear drag (θ2·w) — fitted with Θ̂ in one joint
     /// Gauss–Newton step ([`super::disturbance`]); Θ̂'s stated σ then include d̂'s uncertainty.
-    /// Case 1 with the exact sensitivity only.
+    /// Cases 1–3, with the exact sensitivity only (Cases 2/3: the filters' closed-form
+    /// response to the constant column, [`super::filter::FilterMath::constant_response`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 100.0), extend("exclusiveMinimum" = 0.0)))]
     pub disturbance: Option<f64>,
     /// A first-order lag of the motors estimated beside Θ̂ (absent: none): the model's
     /// motors deliver ū with τ̂ ū̇ = v − ū, what `plant.motor_lag` does to the drone, and τ̂
     /// is fitted with Θ̂ (and d̂) in the same joint Gauss–Newton step
-    /// ([`super::nuisance_model`]); Θ̂'s stated σ then include τ̂'s uncertainty. Case 1 with
-    /// the exact sensitivity only.
+    /// ([`super::nuisance_model`]); Θ̂'s stated σ then include τ̂'s uncertainty. Cases 1–3,
+    /// with the exact sensitivity only (Cases 2/3: their filters driven by the Φ of ū).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub motor_lag: Option<MotorLagPrior>,
     /// Which sensitivity ψ: of the error dynamics (3) (cheap, approximate) or the exact one

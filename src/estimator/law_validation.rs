@@ -60,18 +60,6 @@ impl UpdateLaw {
         field: &str,
         target: LawTarget,
     ) -> Result<(), ConfigError> {
-        if target == LawTarget::Filter && gn.disturbance.is_some() {
-            return Err(ConfigError::invalid(
-                format!("{field}.gauss_newton.disturbance"),
-                "only Case 1 estimates a disturbance (Cases 2 and 3 have no regressor for it)",
-            ));
-        }
-        if target == LawTarget::Filter && gn.motor_lag.is_some() {
-            return Err(ConfigError::invalid(
-                format!("{field}.gauss_newton.motor_lag"),
-                "only Case 1 estimates a motor lag (Cases 2 and 3 have no model of it)",
-            ));
-        }
         if target == LawTarget::Filter && gn.sensitivity != Sensitivity::Exact {
             return Err(ConfigError::invalid(
                 format!("{field}.gauss_newton.sensitivity"),

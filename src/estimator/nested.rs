@@ -215,4 +215,11 @@ impl FilterMath<N> for NestedFilter {
     fn filter_rhs(&self, f: &[f64], q: &[f64; N], qd: &[f64; N], phi: &Regressor, df: &mut [f64]) {
         NestedFilter::filter_rhs(self, f, q, qd, phi, df);
     }
+    /// h3 with ḣ3 = −Λ h3 + h4, ḣ4 = −Λ h4 + 1 from 0: h3 = (1 − e − Λτ e)/Λ² (e = e^{−Λτ}),
+    /// and its derivative τ e.
+    #[inline(always)]
+    fn constant_response(&self, tau: f64, e: &[f64; N], row: usize) -> (f64, f64) {
+        let (l, e) = (self.lam[row], e[row]);
+        ((1.0 - e - l * tau * e) / (l * l), tau * e)
+    }
 }

@@ -1,4 +1,4 @@
-//! Nuisance parameters Case 1's Gauss–Newton law estimates beside Θ̂, n = [d_x, d_y, τ]: a
+//! Nuisance parameters a CLOE case's Gauss–Newton law estimates beside Θ̂, n = [d_x, d_y, τ]: a
 //! constant horizontal disturbance d (m/s², [`crate::estimator::gauss_newton::GaussNewton::disturbance`]) — what a mean wind does
 //! to a drone with linear drag (θ2·w) — and the time constant τ (s) of a first-order lag of
 //! the motors ([`crate::estimator::gauss_newton::GaussNewton::motor_lag`]). The model they extend and their sensitivity

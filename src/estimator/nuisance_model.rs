@@ -1,4 +1,6 @@
-//! Case 1's model extended by its nuisance parameters n = [d_x, d_y, τ] ([`super::nuisance`]):
+//! A CLOE case's model extended by its nuisance parameters n = [d_x, d_y, τ]
+//! ([`super::nuisance`]) — Case 1's ODE, and the closed loop whose solution Cases 2/3's filters
+//! form ([`super::filter`]):
 //!
 //! - a constant horizontal disturbance: ẅ = Φ(w, ẇ, ū)ᵀ Θ̂ + [d̂_x, d̂_y, 0, 0, 0, 0]; the
 //!   model's controller does not see d̂, as the drone's does not see the wind;
@@ -22,7 +24,7 @@
 //! included. Without a lag ū is not a state (its rows stay 0) and Φ is formed of v, so S's
 //! lanes are the sensitivity's bit for bit.
 //!
-//! State layout (after Case 1's own states): `[n̂ (3), S_n (16×3), ū (4), S_ū,Θ (4×9)]`,
+//! State layout (after the case's own states): `[n̂ (3), S_n (16×3), ū (4), S_ū,Θ (4×9)]`,
 //! row-major, S_n's rows w, ẇ, then ū.
 
 use super::nuisance::{DIST, Q, TAU};
@@ -43,7 +45,7 @@ pub const S_N: usize = VALUES + Q;
 const UBAR: usize = S_N + ROWS * Q;
 /// Offset of S_ū,Θ.
 const S_UBAR: usize = UBAR + U;
-/// States the extension adds to Case 1's.
+/// States the extension adds to a case's.
 pub const STATE_DIM: usize = S_UBAR + U * P;
 
 /// The dual numbers' directions: S's nine columns, then S_n's three.

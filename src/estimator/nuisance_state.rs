@@ -1,4 +1,4 @@
-//! Case 1's nuisance parameters as its estimator holds and steps them: their law
+//! A CLOE case's nuisance parameters as its estimator holds and steps them: their law
 //! ([`super::nuisance`]), the model's extension by them ([`super::nuisance_model`]) and the
 //! start of a lagged model's motors.
 
@@ -10,7 +10,7 @@ use super::sensitivity::Weights;
 use crate::model::controller::{ClosedLoop, Exogenous, Gains};
 use crate::model::quadcopter::{N, Theta};
 
-/// Case 1's nuisance parameters as its estimator holds them: their law, the model's extension
+/// A CLOE case's nuisance parameters as its estimator holds them: their law, the model's extension
 /// and whether a lagged model's motors have been started. The extension's states (`tail`,
 /// [`super::nuisance_model::STATE_DIM`] long) end the estimator's state.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -45,9 +45,9 @@ const scenarios = {
       nested: { law: { gauss_newton: { prior_sd: 0.5, sensitivity: 'exact' } } },
     },
   },
-  // A world outside the model class (wind, a q bias, a motor lag) with Case 1 estimating a
-  // disturbance and the motor lag beside Θ̂ (three more dual-number lanes, twelve in all) and
-  // every CLOE case through the prefilter.
+  // A world outside the model class (wind, a q bias, a motor lag) with every CLOE case
+  // estimating a disturbance (and Cases 1, 2 the motor lag) beside Θ̂ (three more dual-number
+  // lanes, twelve in all) through the prefilter.
   disturbance_prefilter: {
     horizon: 4,
     seed: 8,
@@ -55,8 +55,8 @@ const scenarios = {
     noise: { position_mean_abs: [0.1, 0.1, 0.005, 0.005, 0.005, 0.005], velocity_mean_abs: [0.1, 0.1, 0.005, 0.005, 0.005, 0.005], bias: [0.02, -0.01, 0.003, 0.004, -0.003, 0.002, 0, 0, 0, 0, 0, 0] },
     cases: {
       physics: { law: { gauss_newton: { prior_sd: 0.5, sensitivity: 'exact', stabilized_forgetting: 0.3, disturbance: 1, prefilter: 1, motor_lag: { prior: 0.015, sd: 0.015 } } } },
-      admittance: { law: { gauss_newton: { prior_sd: 0.5, sensitivity: 'exact', prefilter: 1 } } },
-      nested: { law: { gauss_newton: { prior_sd: 0.5, sensitivity: 'exact', prefilter: 2 } } },
+      admittance: { law: { gauss_newton: { prior_sd: 0.5, sensitivity: 'exact', prefilter: 1, disturbance: 1, motor_lag: { prior: 0.01, sd: 0.02 } } } },
+      nested: { law: { gauss_newton: { prior_sd: 0.5, sensitivity: 'exact', prefilter: 2, disturbance: 0.5 } } },
     },
   },
   // The paper's future work: a step and a ramp of the drone, forecasts, the alarm and a switch.
@@ -99,9 +99,10 @@ for (const [name, scenario] of Object.entries(scenarios)) {
       assert.deepEqual(a.divergence, b.divergence);
       assert.deepEqual(a.theta_sd, b.theta_sd, `case ${a.case} theta_sd`);
       assert.deepEqual(a.disturbance, b.disturbance, `case ${a.case} disturbance`);
-      if (scenario.cases?.physics?.law?.gauss_newton?.disturbance && c === 0) assert.ok(a.disturbance, 'Case 1 reports its disturbance');
+      const gn = scenario.cases?.[{ 1: 'physics', 2: 'admittance', 3: 'nested' }[a.case]]?.law?.gauss_newton;
+      if (gn?.disturbance) assert.ok(a.disturbance, `case ${a.case} reports its disturbance`);
       assert.deepEqual(a.motor_lag, b.motor_lag, `case ${a.case} motor lag`);
-      if (scenario.cases?.physics?.law?.gauss_newton?.motor_lag && c === 0) assert.ok(a.motor_lag, 'Case 1 reports its motor lag');
+      if (gn?.motor_lag) assert.ok(a.motor_lag, `case ${a.case} reports its motor lag`);
       if (scenario.forecast) assert.ok(a.forecast?.every((h) => h.forecasts > 0), `case ${a.case}: forecasts scored`);
       assert.deepEqual(a.forecast, b.forecast, `case ${a.case} forecast`);
       assert.deepEqual(a.alarm, b.alarm, `case ${a.case} alarm`);
