@@ -174,6 +174,17 @@ class Previews {
     return part;
   }
 
+  /**
+   * A part whose worker finished (`h` its whole history from t = 0): the display follows the
+   * workers still running. A worker that ends before its first preview (a light group, a fast
+   * machine) would otherwise hold every preview back until the whole run is done.
+   */
+  finish(part, h) {
+    if (!this.on || this.signal.aborted || !h?.t) return;
+    part.store = emptyStore(part.infos);
+    appendHistory(part.store, part.infos, h);
+  }
+
   add(part, h) {
     appendHistory(part.store, part.infos, h);
     const now = performance.now();
@@ -385,7 +396,9 @@ export class Runner {
       if (slot.mirror && JSON.stringify(slot.mirror.scenario) === JSON.stringify(scenario)) return null;
       live.set(i, { progress: 0, time: 0 });
       const message = { type: 'run', scenario, parts: historyParts(s.view), preview: !s.view.embed };
-      return slot.run(message, signal, onProgress(i, previews.part(group))).then((reply) => {
+      const part = previews.part(group);
+      return slot.run(message, signal, onProgress(i, part)).then((reply) => {
+        previews.finish(part, reply.history);
         live.delete(i);
         slot.mirror = applyReply(slot.mirror, reply, scenario, group);
         return reply;
