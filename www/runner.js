@@ -410,17 +410,7 @@ export class Runner {
     try {
       replies = (await Promise.all(jobs)).filter(Boolean);
     } catch (e) {
-      if (signal.aborted) return;
-      this.reached = null;
-      if (e.trap) {
-        // A trap of the core in a worker: fresh workers; the page goes back to a valid run.
-        this.hooks.failed(e.message, e);
-        return;
-      }
-      for (const slot of this.slots) slot.worker.terminate();
-      this.slots = null;
-      this.hooks.failed(`The worker run failed (${e.message}); running on the main thread.`);
-      return this.runToEnd();
+      return this.workersFailed(e, signal);
     }
     if (signal.aborted) return;
     // The merge and the drawing in a task of their own: a same-site embed shares a thread.
@@ -447,6 +437,24 @@ export class Runner {
       rerun: s.cases.filter((n) => rerun.has(n)),
       drone: replies.some((r) => r.rerun.drone),
     });
+  }
+
+  /**
+   * A worker run that threw `e` (unless `signal` was aborted): after a trap of the core, the
+   * page goes back to a valid run on fresh workers; otherwise the main thread runs it.
+   */
+  workersFailed(e, signal) {
+    if (signal.aborted) return;
+    this.reached = null;
+    if (e.trap) {
+      // A trap of the core in a worker: fresh workers; the page goes back to a valid run.
+      this.hooks.failed(e.message, e);
+      return;
+    }
+    for (const slot of this.slots) slot.worker.terminate();
+    this.slots = null;
+    this.hooks.failed(`The worker run failed (${e.message}); running on the main thread.`);
+    return this.runToEnd();
   }
 
   /** Runs the main-thread Playground to the horizon in slices, keeping the page responsive. */
