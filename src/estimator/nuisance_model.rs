@@ -109,9 +109,7 @@ pub fn derivative_along(
     (ds, dtail): (&mut [f64], &mut [f64]),
 ) -> ClosedLoop {
     let sn = &tail[S_N..S_N + ROWS * Q];
-    let dq: [[f64; LANES]; N] = core::array::from_fn(|i| lanes(s, sn, i));
-    let dqd: [[f64; LANES]; N] = core::array::from_fn(|i| lanes(s, sn, N + i));
-    let out = closed_loop_in_grad(gains, (theta, &THETA_TANGENTS), (w, &dq), (wd, &dqd), exo);
+    let out = closed_loop_along(gains, theta, (w, wd), exo, (s, tail));
     let u = out.u.map(|a| a.v);
     let b = out.b.map(|a| a.v);
     let (acc, delivered) = match ext.lag_floor {
@@ -130,7 +128,7 @@ pub fn derivative_along(
             });
             let qd: [Grad<LANES>; N] = core::array::from_fn(|i| Grad {
                 v: wd[i],
-                g: dqd[i],
+                g: lanes(s, sn, N + i),
             });
             let tau_hat = tail[VALUES + TAU];
             // ū's time constant, and the share s of the lag the motors deliver (1 at τ̂ ≥ τ_f).
@@ -145,11 +143,7 @@ pub fn derivative_along(
             let mut delivered = ubar;
             for j in 0..U {
                 let lead = out.u[j] - ubar[j];
-                let rate = lead / tau;
-                dtail[UBAR + j] = rate.v;
-                dtail[S_UBAR + j * P..S_UBAR + (j + 1) * P].copy_from_slice(&rate.g[..P]);
-                let row = S_N + (2 * N + j) * Q;
-                dtail[row..row + Q].copy_from_slice(&rate.g[P..]);
+                put_ubar(dtail, j, &(lead / tau));
                 if let Some(s) = share {
                     delivered[j] = out.u[j] - s * lead;
                 }
@@ -178,6 +172,32 @@ pub fn derivative_along(
     }
 }
 
+/// The closed loop in dual numbers at the model's (w, ẇ, Θ̂), its directions S's columns (`s`)
+/// and S_n's (in `tail`).
+#[inline(always)]
+fn closed_loop_along(
+    gains: &Gains,
+    theta: &Theta,
+    (w, wd): (&[f64; N], &[f64; N]),
+    exo: &Exogenous,
+    (s, tail): (&[f64], &[f64]),
+) -> crate::model::controller::ClosedLoopIn<Grad<LANES>> {
+    let sn = &tail[S_N..S_N + ROWS * Q];
+    let dq: [[f64; LANES]; N] = core::array::from_fn(|i| lanes(s, sn, i));
+    let dqd: [[f64; LANES]; N] = core::array::from_fn(|i| lanes(s, sn, N + i));
+    closed_loop_in_grad(gains, (theta, &THETA_TANGENTS), (w, &dq), (wd, &dqd), exo)
+}
+
+/// `x` into ū's component `j` of the extension's states (or their derivatives) `dst`: its
+/// value, its Θ̂ directions into S_ū,Θ's row, its n directions into S_n's ū row.
+#[inline(always)]
+fn put_ubar(dst: &mut [f64], j: usize, x: &Grad<LANES>) {
+    dst[UBAR + j] = x.v;
+    dst[S_UBAR + j * P..S_UBAR + (j + 1) * P].copy_from_slice(&x.g[..P]);
+    let row = S_N + (2 * N + j) * Q;
+    dst[row..row + Q].copy_from_slice(&x.g[P..]);
+}
+
 /// ū's row `j` of the tangent: S_ū,Θ's row, then S_n's ū row.
 #[inline(always)]
 fn ubar_lanes(tail: &[f64], j: usize) -> [f64; LANES] {
@@ -198,15 +218,9 @@ pub fn prime(
     s: &[f64],
     tail: &mut [f64],
 ) {
-    let sn = &tail[S_N..S_N + ROWS * Q];
-    let dq: [[f64; LANES]; N] = core::array::from_fn(|i| lanes(s, sn, i));
-    let dqd: [[f64; LANES]; N] = core::array::from_fn(|i| lanes(s, sn, N + i));
-    let out = closed_loop_in_grad(gains, (theta, &THETA_TANGENTS), (w, &dq), (wd, &dqd), exo);
+    let out = closed_loop_along(gains, theta, (w, wd), exo, (s, tail));
     for j in 0..U {
-        tail[UBAR + j] = out.u[j].v;
-        tail[S_UBAR + j * P..S_UBAR + (j + 1) * P].copy_from_slice(&out.u[j].g[..P]);
-        let row = S_N + (2 * N + j) * Q;
-        tail[row..row + Q].copy_from_slice(&out.u[j].g[P..]);
+        put_ubar(tail, j, &out.u[j]);
     }
 }
 
