@@ -12,7 +12,7 @@
 //!   one step, and below τ_f the motors deliver the blend ū_eff = v − (τ̂/τ_f)(v − ū): to
 //!   first order in τ̂ the lag's v − τ̂ v̇ (ū ≈ v − τ_f v̇), continuous in τ̂, and at τ̂ = 0
 //!   exactly the model without a lag — so a drone without one costs nothing. (A floor
-//!   τ̂ ≥ h/2 instead cost θ3…θ5 ≈ 0.9 % on the `robust` flight of a drone without a lag,
+//!   τ̂ ≥ h/2 would bias a drone without a lag: θ3…θ5 ≈ 0.9 % off on the `robust` flight,
 //!   about 30 times their bound.)
 //!
 //! Its sensitivity, over the extended state [w, ẇ, ū], is S = ∂[w, ẇ]/∂Θ̂ as without the
