@@ -273,6 +273,11 @@ const BAD: &[(&str, &str, &str)] = &[
         "(0, 100]",
     ),
     (
+        r#"{"cases": {"kalman_position": {"disturbance": 0}}}"#,
+        "cases.kalman_position.disturbance",
+        "(0, 100]",
+    ),
+    (
         r#"{"cases": {"physics": {"law": {"gauss_newton": {"prior_sd": 0.5, "motor_lag": {"prior": 0.01, "sd": 0.01}}}}}}"#,
         "cases.physics.law.gauss_newton.motor_lag",
         "exact sensitivity",

@@ -6,7 +6,7 @@
 use cloe_drone::Scenario;
 use cloe_drone::Simulation;
 use cloe_drone::estimator::kalman::{
-    AccelModel, ClosedLoopModel, Cov, NM, NX, filter_step, process_noise, propagate,
+    AccelModel, ClosedLoopModel, Cov, NM, NX, NXD, filter_step, process_noise, propagate,
 };
 use cloe_drone::model::controller::{Exogenous, Gains};
 use cloe_drone::model::quadcopter::N;
@@ -184,31 +184,42 @@ fn the_transition_matrix_is_the_jacobian_of_the_rk4_map() {
         gains: &gains,
         exo: &exo,
     };
-    let mut x = [0.0; NX];
+    check_transition::<NX>(&model, &theta);
+    // With the disturbance's two states (d̂ away from 0): their columns of F too.
+    check_transition::<NXD>(&model, &theta);
+}
+
+/// F of [`propagate`] against central differences of the RK4 map, column by column, at a
+/// state away from hover (for a state of dimension X, the constants beyond Θ at 0.3, −0.2).
+fn check_transition<const X: usize>(model: &impl AccelModel<X>, theta: &[f64; 9]) {
+    let mut x = [0.0; X];
     x[..NM].copy_from_slice(&[
         0.8, -0.3, 6.2, 0.1, -0.15, 0.25, 0.4, 0.2, -0.1, 0.5, -0.3, 0.2,
     ]);
     for k in 0..9 {
         x[NM + k] = theta[k] * (1.0 + 0.1 * k as f64);
     }
+    for (i, v) in x[NX..].iter_mut().enumerate() {
+        *v = [0.3, -0.2][i];
+    }
     let h = 1e-3;
-    let (_, sens) = propagate(&x, h, &model);
+    let (_, sens) = propagate(&x, h, model);
     // Tolerance relative to the entry, or to the column's largest entry for entries far below
     // it (the differences' rounding error is about ε·|x|/δ per column, not per entry).
-    for c in 0..NX {
+    for c in 0..X {
         let col = (0..NM).map(|r| sens[(r, c)].abs()).fold(0.0, f64::max);
         let d = 1e-5 * x[c].abs().max(1e-1);
         let (mut xp, mut xm) = (x, x);
         xp[c] += d;
         xm[c] -= d;
-        let step = |x: &[f64; NX]| propagate(x, h, &model).0;
+        let step = |x: &[f64; X]| propagate(x, h, model).0;
         let (fp, fm) = (step(&xp), step(&xm));
         for r in 0..NM {
             let fd = (fp[r] - fm[r]) / (2.0 * d);
             let got = sens[(r, c)];
             assert!(
                 (got - fd).abs() <= 1e-6 * got.abs().max(col),
-                "∂x{r}/∂x{c}: {got} vs central difference {fd}"
+                "X = {X}: ∂x{r}/∂x{c}: {got} vs central difference {fd}"
             );
         }
     }

@@ -344,6 +344,76 @@ fn a_disturbance_beside_theta_takes_a_mean_wind() {
     }
 }
 
+/// The Kalman comparators' disturbance (`disturbance`: two more states, d_x and d_y, constant,
+/// prior σ 1 m/s²) on `compare-robust`'s Cases 4 and 5 in a 3 m/s wind along x (seed 1). Without
+/// it the filters' θ3 is 26 and 92 % off (measured); with it θ1, θ3, θ4 are back to the model
+/// class's level (measured: Case 4 0.003, 0.026, 0.005 %; Case 5 0.0004, 0.66, 0.61 %) and d̂_x
+/// is the wind's θ2·w within its stated σ (measured: 0.8 σ and 0.6 σ). In still air d̂ stays
+/// within its σ of 0.
+#[test]
+fn the_kalman_comparators_take_a_mean_wind_as_a_state() {
+    use cloe_drone::inputs::wind::Wind;
+    let mut s = Scenario::preset("compare-robust").unwrap();
+    s.cases.physics.enabled = false;
+    s.cases.admittance.enabled = false;
+    s.cases.nested.enabled = false;
+    s.seed = 1;
+    let run = |s: &Scenario| {
+        let mut sim = Simulation::new(s.clone()).unwrap();
+        sim.run_to_end();
+        Report::of(&sim).cases
+    };
+    let fitted = |mut s: Scenario| {
+        s.cases.kalman_full.disturbance = Some(1.0);
+        s.cases.kalman_position.disturbance = Some(1.0);
+        s
+    };
+    let mut windy = s.clone();
+    windy.plant.wind = Some(Wind {
+        mean: [3.0, 0.0, 0.0],
+        gust_sd: [0.0; 3],
+        gust_time: 1.0,
+    });
+    let force = s.theta_true()[1] * 3.0;
+    let without = run(&windy);
+    assert!(without.iter().all(|c| c.disturbance.is_none()));
+    assert!(
+        without[0].theta_err_pct[2] > 10.0,
+        "{:?}",
+        without[0].theta_err_pct
+    );
+    assert!(
+        without[1].theta_err_pct[2] > 50.0,
+        "{:?}",
+        without[1].theta_err_pct
+    );
+    for (c, limit) in run(&fitted(windy))
+        .iter()
+        .zip([[0.01, 0.1, 0.1], [0.01, 2.0, 2.0]])
+    {
+        for (k, lim) in [0, 2, 3].into_iter().zip(limit) {
+            let e = c.theta_err_pct[k];
+            assert!(e < lim, "Case {}: θ{} {e} % off", c.case, k + 1);
+        }
+        let d = c.disturbance.unwrap();
+        assert!(
+            (d.value[0] / force - 1.0).abs() < 0.01,
+            "d̂_x {} vs {force}",
+            d.value[0]
+        );
+        assert!((d.value[0] - force).abs() < 4.0 * d.sd[0], "d̂_x {:?}", d);
+        assert!(d.value[1].abs() < 4.0 * d.sd[1], "d̂_y {:?}", d);
+    }
+    for c in run(&fitted(s)) {
+        let d = c.disturbance.unwrap();
+        assert!(
+            (0..2).all(|i| d.value[i].abs() < 4.0 * d.sd[i]),
+            "Case {}: {d:?}",
+            c.case
+        );
+    }
+}
+
 /// A 20 ms motor lag the model does not have costs Case 1's `robust` law the inertias
 /// (measured, seed 1: θ3, θ4, θ5 51.5, 34.9, 19.9 % off). Estimating the lag beside Θ̂
 /// (`gauss_newton.motor_lag`, prior 15 ± 15 ms, its step joint with Θ̂'s) gives the model

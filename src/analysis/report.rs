@@ -37,7 +37,8 @@ pub struct CaseReport {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub theta_sd: Option<Theta>,
     /// The constant horizontal disturbance the case estimated beside Θ̂ (m/s², with its
-    /// stated σ), when its law estimates one (`gauss_newton.disturbance`).
+    /// stated σ), when it estimates one (`gauss_newton.disturbance`, a Kalman case's
+    /// `disturbance`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub disturbance: Option<crate::estimator::contract::DisturbanceEstimate>,
     /// The motor lag the case estimated beside Θ̂ (s, with its stated σ), when its law

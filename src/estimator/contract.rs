@@ -183,7 +183,8 @@ pub(crate) use case_basics;
 pub struct DisturbanceEstimate {
     /// d̂ = [d̂_x, d̂_y] (m/s²).
     pub value: [f64; 2],
-    /// The σ its law states, √diag R_d⁻¹ (m/s²).
+    /// The σ its estimator states (m/s²): the Gauss–Newton law's √diag of the joint
+    /// covariance's d block, a Kalman filter's √diag of P's.
     pub sd: [f64; 2],
 }
 

@@ -116,7 +116,7 @@ pub struct GaussNewton {
     /// A constant horizontal disturbance estimated beside Θ̂ (absent: none): the prior σ
     /// (m/s², each of x and y, mean 0) of an acceleration d the model adds to ẍ and ÿ — what a
     /// mean wind does to a drone with linear drag (θ2·w) — fitted with Θ̂ in one joint
-    /// Gauss–Newton step ([`super::disturbance`]); Θ̂'s stated σ then include d̂'s uncertainty.
+    /// Gauss–Newton step ([`super::nuisance`]); Θ̂'s stated σ then include d̂'s uncertainty.
     /// Cases 1–3, with the exact sensitivity only (Cases 2/3: the filters' closed-form
     /// response to the constant column, [`super::filter::FilterMath::constant_response`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -3,7 +3,8 @@
 //! measures q only, like Cases 2 and 3). Not in the paper: it is what a user would pick
 //! instead of CLOE, run on the same drone, noise draw and information.
 //!
-//! **State** x = [q (6), q̇ (6), Θ (9)] (21). **Model**: d/dt [q, q̇, Θ] = [q̇, q̈(q, q̇, Θ), 0],
+//! **State** x = [q (6), q̇ (6), Θ (9)] (21), with `disturbance` also [d_x, d_y] (23, a
+//! constant acceleration added to q̈_x, q̈_y). **Model**: d/dt [q, q̇, Θ] = [q̇, q̈(q, q̇, Θ), 0],
 //! with q̈ the closed loop of the same controller structure the CLOE models use,
 //! `v = K f(q^d − q̂) + η`, evaluated on the filter's own estimate (never the drone's u), with
 //! the known reference and excitation η: eq. (1)–(2) with Θ̂ as a state.
@@ -38,8 +39,8 @@ use super::contract::{
 };
 use super::gain::AdaptationGain;
 pub use super::kalman_step::{
-    AccelModel, ClosedLoopModel, Cov, NM, NX, Sens, filter_step, mirror_upper, predict_covariance,
-    process_noise, propagate, update_scalar_upper,
+    AccelModel, ClosedLoopModel, Cov, NM, NX, NXD, Sens, filter_step, mirror_upper,
+    predict_covariance, process_noise, propagate, update_scalar_upper,
 };
 use crate::error::{ConfigError, check_all, check_range};
 use crate::inputs::step::{StepContext, TruthSample};
@@ -50,9 +51,6 @@ use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 use std::fmt::Debug;
 use std::marker::PhantomData;
-
-/// Storage columns: x, then P.
-const COLS: usize = NX + 1;
 
 /// Which Kalman comparator: its description (number, key, what it measures).
 pub trait Variant: Clone + Copy + Debug + Default + PartialEq + Send + Sync + 'static {
@@ -102,6 +100,14 @@ pub struct KalmanCase<V: Variant> {
     /// constant parameters, as the drone's are).
     #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = 0.0, max = 10.0)))]
     pub parameter_walk: f64,
+    /// A constant horizontal disturbance as two more states (absent: none): the prior σ
+    /// (m/s², each of x and y, mean 0) of an acceleration d the filter's model adds to ẍ and
+    /// ÿ — what a mean wind does to a drone with linear drag (θ2·w) — estimated with the rest
+    /// of x = [q, q̇, Θ, d_x, d_y], constant (no process noise), as the Gauss–Newton law's
+    /// `disturbance`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 100.0), extend("exclusiveMinimum" = 0.0)))]
+    pub disturbance: Option<f64>,
     #[serde(skip)]
     variant: PhantomData<V>,
 }
@@ -116,6 +122,7 @@ impl<V: Variant> Default for KalmanCase<V> {
             initial_velocity_sd: 1.0,
             accel_noise: [1e-3; N],
             parameter_walk: 0.0,
+            disturbance: None,
             variant: PhantomData,
         }
     }
@@ -168,6 +175,9 @@ impl<V: Variant> CaseConfig for KalmanCase<V> {
             1e3,
             false,
         )?;
+        if let Some(d) = self.disturbance {
+            check_range(&format!("{path}.disturbance"), d, 0.0, 100.0, true)?;
+        }
         check_range(
             &format!("{path}.parameter_walk"),
             self.parameter_walk,
@@ -177,7 +187,10 @@ impl<V: Variant> CaseConfig for KalmanCase<V> {
         )
     }
     fn build(&self, b: &Build) -> Box<dyn Estimator> {
-        Box::new(KalmanEstimator::<V>::new(self, b))
+        match self.disturbance {
+            None => Box::new(KalmanEstimator::<V, NX>::new(self, b)),
+            Some(_) => Box::new(KalmanEstimator::<V, NXD>::new(self, b)),
+        }
     }
     fn held(&self) -> [bool; P] {
         core::array::from_fn(|k| k == THETA_G && self.prior_sd_g == Some(0.0))
@@ -187,19 +200,21 @@ impl<V: Variant> CaseConfig for KalmanCase<V> {
     }
 }
 
-/// A running Kalman comparator.
+/// A running Kalman comparator on a state of dimension X ([`NX`]: [q, q̇, Θ]; [`NXD`]: with
+/// the disturbance).
 #[derive(Clone, Debug)]
-pub struct KalmanEstimator<V: Variant> {
+pub struct KalmanEstimator<V: Variant, const X: usize = NX> {
     gains: Gains,
-    /// Column 0: x̂ (the prediction at the current time); columns 1…21: its covariance P.
-    s: SMatrix<f64, NX, COLS>,
+    /// Column-major X × (X + 1): column 0 x̂ (the prediction at the current time), columns
+    /// 1…X its covariance P. Allocated once, at the start.
+    s: Vec<f64>,
     /// Measurement variances of q (and q̇), floored.
     r: [f64; NM],
     /// Process noise intensities: σ_a per q̈ coordinate, σ_θ per parameter.
     accel_sd: [f64; N],
     walk_sd: Theta,
     /// The step size `qd` was computed for, and Q_d (see [`process_noise`]).
-    qd: (f64, Cov),
+    qd: (f64, SMatrix<f64, X, X>),
     /// Steps taken (the first sample is the model start and is not used again).
     steps: u64,
     /// g known (`prior_sd_g` = 0): θ9's variance is 0 from the start, and stays so exactly
@@ -208,9 +223,14 @@ pub struct KalmanEstimator<V: Variant> {
     variant: PhantomData<V>,
 }
 
-impl<V: Variant> KalmanEstimator<V> {
-    /// The filter at t = 0: x(0) = [w(0), ẇ(0), Θ̂(0)] from the model start and the prior,
-    /// P(0) = diag(σ_q², σ_q̇² or `initial_velocity_sd`², prior σ²).
+impl<V: Variant, const X: usize> KalmanEstimator<V, X> {
+    /// Entry (i, c) of the storage: row i of x̂ (c = 0) or of P's column c − 1.
+    fn at(&self, i: usize, c: usize) -> f64 {
+        self.s[i + c * X]
+    }
+
+    /// The filter at t = 0: x(0) = [w(0), ẇ(0), Θ̂(0)] (and d(0) = 0) from the model start and
+    /// the prior, P(0) = diag(σ_q², σ_q̇² or `initial_velocity_sd`², prior σ², σ_d²).
     pub fn new(cfg: &KalmanCase<V>, b: &Build) -> Self {
         let start: ModelStart = b.start(V::INFO.measures_velocity);
         let (sq, sqd) = b.noise_std;
@@ -221,20 +241,26 @@ impl<V: Variant> KalmanEstimator<V> {
         }
         let prior = cfg.prior_sd(&b.theta0);
         let walk_sd = prior.map(|p| p * cfg.parameter_walk);
-        let mut s = SMatrix::<f64, NX, COLS>::zeros();
+        let mut s = vec![0.0; X * (X + 1)];
+        let mut set = |i: usize, c: usize, v: f64| s[i + c * X] = v;
         for i in 0..N {
-            s[(i, 0)] = start.q0[i];
-            s[(N + i, 0)] = start.qd0[i];
-            s[(i, 1 + i)] = r[i];
-            s[(N + i, 1 + N + i)] = if V::INFO.measures_velocity {
+            set(i, 0, start.q0[i]);
+            set(N + i, 0, start.qd0[i]);
+            set(i, 1 + i, r[i]);
+            let v0 = if V::INFO.measures_velocity {
                 r[N + i]
             } else {
                 cfg.initial_velocity_sd.powi(2)
             };
+            set(N + i, 1 + N + i, v0);
         }
         for k in 0..P {
-            s[(NM + k, 0)] = b.theta0[k];
-            s[(NM + k, 1 + NM + k)] = prior[k] * prior[k];
+            set(NM + k, 0, b.theta0[k]);
+            set(NM + k, 1 + NM + k, prior[k] * prior[k]);
+        }
+        let sd_d = cfg.disturbance.unwrap_or(0.0);
+        for i in NX..X {
+            set(i, 1 + i, sd_d * sd_d);
         }
         Self {
             gains: b.gains.clone(),
@@ -250,13 +276,21 @@ impl<V: Variant> KalmanEstimator<V> {
     }
 
     /// x̂ (the prediction at the current time).
-    pub fn mean(&self) -> [f64; NX] {
-        core::array::from_fn(|i| self.s[(i, 0)])
+    pub fn mean(&self) -> [f64; X] {
+        core::array::from_fn(|i| self.at(i, 0))
     }
 
     /// P of x̂.
-    pub fn covariance(&self) -> Cov {
-        self.s.fixed_view::<NX, NX>(0, 1).into_owned()
+    pub fn covariance(&self) -> SMatrix<f64, X, X> {
+        SMatrix::<f64, X, X>::from_column_slice(&self.s[X..])
+    }
+
+    /// d̂ and its σ, √diag of P's d block (m/s²), with a disturbance.
+    pub fn disturbance_estimate(&self) -> Option<super::contract::DisturbanceEstimate> {
+        (X == NXD).then(|| super::contract::DisturbanceEstimate {
+            value: [self.at(NX, 0), self.at(NX + 1, 0)],
+            sd: [NX, NX + 1].map(|i| self.at(i, 1 + i).max(0.0).sqrt()),
+        })
     }
 
     /// Number of measured channels (12: q and q̇; 6: q).
@@ -268,7 +302,8 @@ impl<V: Variant> KalmanEstimator<V> {
     /// estimation error squared; `None` if that block of P is not positive definite), a
     /// component of zero variance (held) left out.
     /// Computed on the correlation matrix (P scaled by its diagonal), whose condition is far
-    /// better than P's (whose entries span 1e-9 to 1e3).
+    /// better than P's (whose entries span 1e-9 to 1e3). Over [q, q̇, Θ] (from 0 to at most
+    /// [`NX`]): the disturbance, whose truth is the world's, is left out (its marginal).
     fn nees(&self, truth: &[f64; NX], from: usize, to: usize) -> Option<f64> {
         // Each block at its own size: the whole state, the motion part, Θ.
         match to - from {
@@ -308,7 +343,10 @@ impl<V: Variant> KalmanEstimator<V> {
     }
 }
 
-impl<V: Variant> Estimator for KalmanEstimator<V> {
+impl<V: Variant, const X: usize> Estimator for KalmanEstimator<V, X>
+where
+    for<'a> ClosedLoopModel<'a>: AccelModel<X>,
+{
     fn info(&self) -> &'static CaseInfo {
         V::INFO
     }
@@ -328,22 +366,22 @@ impl<V: Variant> Estimator for KalmanEstimator<V> {
             self.qd = (h, process_noise(h, &self.accel_sd, &self.walk_sd));
         }
         // x is column 0 of the storage, P columns 1…21 (column-major, contiguous).
-        let (x, p) = self.s.as_mut_slice().split_at_mut(NX);
-        let x: &mut [f64; NX] = x.try_into().unwrap();
+        let (x, p) = self.s.split_at_mut(X);
+        let x: &mut [f64; X] = x.try_into().unwrap();
         super::kalman_step::filter_step_in(x, p, z, &self.r, h, &model, &self.qd.1);
         self.steps += 1;
     }
 
     fn output(&self) -> [f64; N] {
-        core::array::from_fn(|i| self.s[(i, 0)])
+        core::array::from_fn(|i| self.at(i, 0))
     }
 
     fn theta_hat(&self) -> Theta {
-        core::array::from_fn(|k| self.s[(NM + k, 0)])
+        core::array::from_fn(|k| self.at(NM + k, 0))
     }
 
     fn velocity(&self) -> [f64; N] {
-        core::array::from_fn(|i| self.s[(N + i, 0)])
+        core::array::from_fn(|i| self.at(N + i, 0))
     }
 
     /// None: a Kalman filter has no update-law gain Γ (its gain is K = P Hᵀ S⁻¹), so the
@@ -355,12 +393,16 @@ impl<V: Variant> Estimator for KalmanEstimator<V> {
     /// √diag of P's Θ block.
     fn theta_sd(&self) -> Option<Theta> {
         Some(core::array::from_fn(|k| {
-            self.s[(2 * N + k, 1 + 2 * N + k)].max(0.0).sqrt()
+            self.at(NM + k, 1 + NM + k).max(0.0).sqrt()
         }))
     }
 
     fn state(&self) -> &[f64] {
-        self.s.as_slice()
+        &self.s
+    }
+
+    fn disturbance(&self) -> Option<super::contract::DisturbanceEstimate> {
+        self.disturbance_estimate()
     }
 
     /// `lyapunov`: x̃ᵀP⁻¹x̃ over all 21 states (the normalized estimation error squared,
@@ -385,7 +427,7 @@ impl<V: Variant> Estimator for KalmanEstimator<V> {
         // The storage's finiteness as one vectorized reduction: v·0 is 0 for a finite v and
         // NaN otherwise, and a NaN survives the sums. The scan that names the first
         // non-finite component runs only when there is one.
-        let (chunks, rest) = self.s.as_slice().as_chunks::<4>();
+        let (chunks, rest) = self.s.as_chunks::<4>();
         let mut acc = [0.0; 4];
         for c in chunks {
             for (a, v) in acc.iter_mut().zip(c) {
@@ -398,10 +440,10 @@ impl<V: Variant> Estimator for KalmanEstimator<V> {
         // A held parameter (σ = 0 from the start: g known) keeps a zero variance; any other
         // non-positive diagonal means the filter lost its covariance.
         let held = |i: usize| i == NM + THETA_G && self.held_g;
-        match (0..NX).find(|&i| self.s[(i, 1 + i)] <= 0.0 && !held(i)) {
+        match (0..X).find(|&i| self.at(i, 1 + i) <= 0.0 && !held(i)) {
             Some(i) => Err(format!(
                 "covariance P[{i}][{i}] = {:.3e} is not positive",
-                self.s[(i, 1 + i)]
+                self.at(i, 1 + i)
             )),
             None => Ok(()),
         }

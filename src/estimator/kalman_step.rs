@@ -1,8 +1,9 @@
 //! The steps of the augmented-state extended Kalman filter of [`super::kalman`]: the RK4
 //! propagation of the mean with the exact transition F = ∂x_{k+1}/∂x_k (its motion rows S,
 //! the variational equation integrated by the same RK4 stages), the prediction F P Fᵀ + Q_d,
-//! the scalar measurement updates, the process noise. x = [q (6), q̇ (6), Θ (9)] (21);
-//! P is 21×21, column-major. The functions work in place on the estimator's storage (x and
+//! the scalar measurement updates, the process noise. x = [q (6), q̇ (6), Θ (9)] (21), or
+//! with a disturbance [q, q̇, Θ, d_x, d_y] (23): the functions take the state's dimension X as
+//! a parameter; P is X×X, column-major. They work in place on the estimator's storage (x and
 //! P side by side, [`filter_step_in`]); no allocation.
 //!
 //! **F by directions.** S's slopes (∂q̈/∂[q, q̇])·S + [0, ∂q̈/∂Θ] are one forward pass of
@@ -17,20 +18,23 @@ use nalgebra::SMatrix;
 
 /// Dimension of the filter state x = [q, q̇, Θ].
 pub const NX: usize = 2 * N + P;
+/// Dimension of the filter state with a constant horizontal disturbance, [q, q̇, Θ, d_x, d_y].
+pub const NXD: usize = NX + 2;
 /// Dimension of the motion part [q, q̇].
 pub const NM: usize = 2 * N;
 /// Covariance of the filter state.
 pub type Cov = SMatrix<f64, NX, NX>;
 /// Sensitivity of [q, q̇] at a step's end to x at its start (rows 0…11 of the RK4 map's
-/// Jacobian; the rows of Θ are [0 I]).
-pub type Sens = SMatrix<f64, NM, NX>;
+/// Jacobian; the rows of the constants Θ (and d) are [0 I]), for a state of dimension X.
+pub type Sens<const X: usize = NX> = SMatrix<f64, NM, X>;
 
 /// A second-order model with constant parameters: q̈ = a(stage, x) and its Jacobian
-/// ∂q̈/∂x (6×21), at RK4 stage `stage` of the current step. The drone's closed loop is one;
-/// a linear model is another (for the tests against a hand-written Kalman filter).
-pub trait AccelModel {
+/// ∂q̈/∂x (6×X), at RK4 stage `stage` of the current step, for a filter state of dimension X
+/// whose first 12 components are [q, q̇] and the rest constants. The drone's closed loop is
+/// one; a linear model is another (for the tests against a hand-written Kalman filter).
+pub trait AccelModel<const X: usize = NX> {
     /// q̈ and ∂q̈/∂x at stage `stage` and filter state `x`.
-    fn accel(&self, stage: usize, x: &[f64; NX]) -> ([f64; N], [[f64; NX]; N]);
+    fn accel(&self, stage: usize, x: &[f64; X]) -> ([f64; N], [[f64; X]; N]);
 
     /// q̈ and the slopes of the q̇ rows of S = ∂[q, q̇]/∂x(t) (`s`: rows q then q̇), at stage
     /// `stage` and filter state `x`: J_[q,q̇]·S + [0, J_Θ] with J = ∂q̈/∂x. By default the
@@ -38,12 +42,12 @@ pub trait AccelModel {
     fn accel_along(
         &self,
         stage: usize,
-        x: &[f64; NX],
-        s: &[[f64; NX]; NM],
-    ) -> ([f64; N], [[f64; NX]; N]) {
+        x: &[f64; X],
+        s: &[[f64; X]; NM],
+    ) -> ([f64; N], [[f64; X]; N]) {
         let (a, jac) = self.accel(stage, x);
         let rows = core::array::from_fn(|i| {
-            let mut row = [0.0; NX];
+            let mut row = [0.0; X];
             row[NM..].copy_from_slice(&jac[i][NM..]);
             for (jl, sl) in jac[i][..NM].iter().zip(s) {
                 for (v, sv) in row.iter_mut().zip(sl) {
@@ -56,16 +60,31 @@ pub trait AccelModel {
     }
 }
 
-/// S at a step's start: [I 0].
-const S0: [[f64; NX]; NM] = {
-    let mut m = [[0.0; NX]; NM];
-    let mut i = 0;
-    while i < NM {
-        m[i][i] = 1.0;
-        i += 1;
-    }
-    m
-};
+/// The constant seeds of a state of dimension X.
+struct Seeds<const X: usize>;
+
+impl<const X: usize> Seeds<X> {
+    /// S at a step's start: [I 0].
+    const S0: [[f64; X]; NM] = {
+        let mut m = [[0.0; X]; NM];
+        let mut i = 0;
+        while i < NM {
+            m[i][i] = 1.0;
+            i += 1;
+        }
+        m
+    };
+    /// The tangents of Θ in x: row k is e_{12+k}.
+    const THETA: [[f64; X]; P] = {
+        let mut m = [[0.0; X]; P];
+        let mut k = 0;
+        while k < P {
+            m[k][NM + k] = 1.0;
+            k += 1;
+        }
+        m
+    };
+}
 
 /// One RK4 step of the mean and of the transition's motion rows: returns x(t + h) and
 /// S = ∂[q, q̇](t + h)/∂x(t), the exact Jacobian of the RK4 map (the Jacobian of the model
@@ -73,12 +92,17 @@ const S0: [[f64; NX]; NM] = {
 /// per step) was measured to change entries of the roll and pitch rate rows of F by up to
 /// 20 % at the state of the transition test (tests/kalman.rs): the attitude loop is too fast
 /// for that at dt = 1 ms.
-pub fn propagate(x: &[f64; NX], h: f64, model: &impl AccelModel) -> ([f64; NX], Sens) {
+pub fn propagate<const X: usize>(
+    x: &[f64; X],
+    h: f64,
+    model: &impl AccelModel<X>,
+) -> ([f64; X], Sens<X>) {
     // S as rows (row-major arrays), from S0 = [I 0].
+    let s0 = &Seeds::<X>::S0;
     let mut xs = *x;
-    let mut ss = S0;
+    let mut ss = *s0;
     let mut acc_x = [0.0; NM];
-    let mut acc_s = [[0.0; NX]; NM];
+    let mut acc_s = [[0.0; X]; NM];
     const WEIGHT: [f64; 4] = [1.0, 2.0, 2.0, 1.0];
     for stage in 0..4 {
         let (a, rows) = model.accel_along(stage, &xs, &ss);
@@ -101,18 +125,18 @@ pub fn propagate(x: &[f64; NX], h: f64, model: &impl AccelModel) -> ([f64; NX], 
             }
             let (sq, sqd) = ss.split_at_mut(N);
             for i in 0..N {
-                shifted(&mut sq[i], &S0[i], c, &sqd[i]);
-                shifted(&mut sqd[i], &S0[N + i], c, &rows[i]);
+                shifted(&mut sq[i], &s0[i], c, &sqd[i]);
+                shifted(&mut sqd[i], &s0[N + i], c, &rows[i]);
             }
         }
     }
     let mut next = *x;
-    let mut sens = Sens::zeros();
+    let mut sens = Sens::<X>::zeros();
     let sens_cols = sens.as_mut_slice();
     for i in 0..NM {
         next[i] = x[i] + h / 6.0 * acc_x[i];
-        for j in 0..NX {
-            sens_cols[i + j * NM] = S0[i][j] + h / 6.0 * acc_s[i][j];
+        for j in 0..X {
+            sens_cols[i + j * NM] = s0[i][j] + h / 6.0 * acc_s[i][j];
         }
     }
     (next, sens)
@@ -120,7 +144,7 @@ pub fn propagate(x: &[f64; NX], h: f64, model: &impl AccelModel) -> ([f64; NX], 
 
 /// acc ← acc + w·k, entry by entry.
 #[inline(always)]
-fn axpy(acc: &mut [f64; NX], w: f64, k: &[f64; NX]) {
+fn axpy<const X: usize>(acc: &mut [f64; X], w: f64, k: &[f64; X]) {
     for (a, k) in acc.iter_mut().zip(k) {
         *a += w * k;
     }
@@ -128,33 +152,35 @@ fn axpy(acc: &mut [f64; NX], w: f64, k: &[f64; NX]) {
 
 /// v ← s + c·k, entry by entry.
 #[inline(always)]
-fn shifted(v: &mut [f64; NX], s: &[f64; NX], c: f64, k: &[f64; NX]) {
+fn shifted<const X: usize>(v: &mut [f64; X], s: &[f64; X], c: f64, k: &[f64; X]) {
     for ((v, s), k) in v.iter_mut().zip(s).zip(k) {
         *v = s + c * k;
     }
 }
 
-/// P⁻ = F P Fᵀ + Q_d with F = [S; 0 I], in place on `p` (column-major, NX² long), using
-/// the structure (the Θ rows of F are [0 I]): T = S P; P⁻ = [[T Sᵀ, T_Θ], [T_Θᵀ, P_ΘΘ]] + Q_d,
-/// the motion block symmetrized. Reads only the **upper triangle** of `p` (what the
-/// measurement updates keep current) and writes all of it, so P⁻ is exactly symmetric.
-/// Each entry of T and of T Sᵀ is its sum over the inner index taken in order, the first
-/// product first.
-pub fn predict_covariance_in(p: &mut [f64], s: &Sens, qd: &Cov) {
-    let p: &mut [f64; NX * NX] = p.try_into().expect("P is NX × NX");
-    let s_cols: &[[f64; NM]; NX] = s.as_slice().as_chunks::<NM>().0.try_into().unwrap();
+/// P⁻ = F P Fᵀ + Q_d with F = [S; 0 I], in place on `p` (column-major, X² long), using
+/// the structure (the rows of the constants are [0 I]): T = S P; P⁻ = [[T Sᵀ, T_c],
+/// [T_cᵀ, P_cc]] + Q_d, the motion block symmetrized. Reads only the **upper triangle** of `p`
+/// (what the measurement updates keep current) and writes all of it, so P⁻ is exactly
+/// symmetric. Each entry of T and of T Sᵀ is its sum over the inner index taken in order, the
+/// first product first.
+pub fn predict_covariance_in<const X: usize>(p: &mut [f64], s: &Sens<X>, qd: &SMatrix<f64, X, X>) {
+    assert_eq!(p.len(), X * X, "P is X × X");
+    let s_cols: &[[f64; NM]; X] = s.as_slice().as_chunks::<NM>().0.try_into().unwrap();
     let q = qd.as_slice();
     // T's columns: T e_j = Σ_k S e_k P(k, j), two columns per pass over S; P's upper
     // triangle is mirrored first, so that P e_j is P's column j as stored.
-    mirror_upper(p);
-    let p_cols: &[[f64; NX]; NX] = p.as_chunks::<NX>().0.try_into().unwrap();
-    let mut t = [[0.0; NM]; NX];
-    for j in (0..NX - 1).step_by(2) {
+    mirror_upper::<X>(p);
+    let p_cols: &mut [[f64; X]] = p.as_chunks_mut::<X>().0;
+    let mut t = [[0.0; NM]; X];
+    for j in (0..X - 1).step_by(2) {
         [t[j], t[j + 1]] = combination2(s_cols, [&p_cols[j], &p_cols[j + 1]]);
     }
-    t[NX - 1] = combination2(s_cols, [&p_cols[NX - 1]; 2])[0];
+    if X % 2 == 1 {
+        t[X - 1] = combination2(s_cols, [&p_cols[X - 1]; 2])[0];
+    }
     // (T Sᵀ) e_j = Σ_k T e_k S(j, k).
-    let mut s_rows = [[0.0; NX]; NM];
+    let mut s_rows = [[0.0; X]; NM];
     for (k, col) in s_cols.iter().enumerate() {
         for (row, v) in s_rows.iter_mut().zip(col) {
             row[k] = *v;
@@ -166,18 +192,18 @@ pub fn predict_covariance_in(p: &mut [f64], s: &Sens, qd: &Cov) {
     }
     for j in 0..NM {
         for i in 0..NM {
-            p[i + j * NX] = 0.5 * (tl[j][i] + tl[i][j]) + q[i + j * NX];
+            p_cols[j][i] = 0.5 * (tl[j][i] + tl[i][j]) + q[i + j * X];
         }
     }
-    for j in NM..NX {
+    for j in NM..X {
         for i in 0..NM {
-            p[i + j * NX] = t[j][i] + q[i + j * NX];
-            p[j + i * NX] = t[j][i] + q[j + i * NX];
+            p_cols[j][i] = t[j][i] + q[i + j * X];
+            p_cols[i][j] = t[j][i] + q[j + i * X];
         }
         for i in NM..=j {
-            let v = p[i + j * NX];
-            p[i + j * NX] = v + q[i + j * NX];
-            p[j + i * NX] = v + q[j + i * NX];
+            let v = p_cols[j][i];
+            p_cols[j][i] = v + q[i + j * X];
+            p_cols[i][j] = v + q[j + i * X];
         }
     }
 }
@@ -185,9 +211,9 @@ pub fn predict_covariance_in(p: &mut [f64], s: &Sens, qd: &Cov) {
 /// The two linear combinations Σ_k c_k v_k of the columns `v`, c = `c[0]` and `c[1]`, in
 /// one pass over `v`; each entry summed in order of k, the first product first.
 #[inline(always)]
-fn combination2(v: &[[f64; NM]; NX], c: [&[f64; NX]; 2]) -> [[f64; NM]; 2] {
+fn combination2<const X: usize>(v: &[[f64; NM]; X], c: [&[f64; X]; 2]) -> [[f64; NM]; 2] {
     let [mut acc0, mut acc1] = c.map(|c| v[0].map(|x| x * c[0]));
-    for k in 1..NX {
+    for k in 1..X {
         let (c0, c1) = (c[0][k], c[1][k]);
         for ((a0, a1), x) in acc0.iter_mut().zip(acc1.iter_mut()).zip(&v[k]) {
             *a0 += x * c0;
@@ -198,7 +224,11 @@ fn combination2(v: &[[f64; NM]; NX], c: [&[f64; NX]; 2]) -> [[f64; NM]; 2] {
 }
 
 /// [`predict_covariance_in`] on a copy of `p`.
-pub fn predict_covariance(p: &Cov, s: &Sens, qd: &Cov) -> Cov {
+pub fn predict_covariance<const X: usize>(
+    p: &SMatrix<f64, X, X>,
+    s: &Sens<X>,
+    qd: &SMatrix<f64, X, X>,
+) -> SMatrix<f64, X, X> {
     let mut out = *p;
     predict_covariance_in(out.as_mut_slice(), s, qd);
     out
@@ -216,28 +246,37 @@ pub fn predict_covariance(p: &Cov, s: &Sens, qd: &Cov) -> Cov {
 /// so a few entries just below the diagonal are written too. The lower triangle is never
 /// read: [`predict_covariance_in`] reads the upper one only and writes both (or call
 /// [`mirror_upper`]). O(n²/2). Returns the normalized innovation squared (z − x_i)²/s.
-/// `p` is P column-major (NX² long).
-pub fn update_scalar_upper(x: &mut [f64; NX], ps: &mut [f64], i: usize, z: f64, r: f64) -> f64 {
-    let ps: &mut [f64; NX * NX] = ps.try_into().expect("P is NX × NX");
+/// `p` is P column-major (X² long).
+pub fn update_scalar_upper<const X: usize>(
+    x: &mut [f64; X],
+    ps: &mut [f64],
+    i: usize,
+    z: f64,
+    r: f64,
+) -> f64 {
+    assert_eq!(ps.len(), X * X, "P is X × X");
     // p = P e_i from the upper triangle: column i down to the diagonal, then row i.
-    let mut col = [0.0; NX];
-    col[..=i].copy_from_slice(&ps[i * NX..=i * NX + i]);
+    let mut col = [0.0; X];
+    col[..=i].copy_from_slice(&ps[i * X..=i * X + i]);
     for (a, c) in col.iter_mut().enumerate().skip(i + 1) {
-        *c = ps[i + a * NX];
+        *c = ps[i + a * X];
     }
     let s = col[i] + r;
-    let k: [f64; NX] = col.map(|v| v / s);
+    let k: [f64; X] = col.map(|v| v / s);
     let nu = z - x[i];
     for (xa, ka) in x.iter_mut().zip(&k) {
         *xa += ka * nu;
     }
     // Columns b … b + 3 (b a multiple of 4) in one pass over K, all down to row b + 3; the
     // last column alone.
-    let cols = ps.as_chunks_mut::<NX>().0;
-    for b in (0..NX - 1).step_by(4) {
-        update_columns::<4>(cols, b, b + 4, (&k, &col));
+    let cols = ps.as_chunks_mut::<X>().0;
+    let whole = (X - 1) / 4 * 4;
+    for b in (0..whole).step_by(4) {
+        update_columns::<4, X>(cols, b, b + 4, (&k, &col));
     }
-    update_columns::<1>(cols, NX - 1, NX, (&k, &col));
+    for b in whole..X {
+        update_columns::<1, X>(cols, b, b + 1, (&k, &col));
+    }
     nu * nu / s
 }
 
@@ -245,18 +284,18 @@ pub fn update_scalar_upper(x: &mut [f64; NX], ps: &mut [f64], i: usize, z: f64, 
 /// becomes P_ac − K_a p_c, the columns side by side so that K_a is read once for the G of
 /// them.
 #[inline(always)]
-fn update_columns<const G: usize>(
-    cols: &mut [[f64; NX]],
+fn update_columns<const G: usize, const X: usize>(
+    cols: &mut [[f64; X]],
     b: usize,
     len: usize,
-    (k, p): (&[f64; NX], &[f64; NX]),
+    (k, p): (&[f64; X], &[f64; X]),
 ) {
-    let mut vs: [&mut [f64; NX]; G] = cols
+    let mut vs: [&mut [f64; X]; G] = cols
         .get_disjoint_mut(core::array::from_fn(|g| b + g))
         .expect("columns of P");
     let pc: [f64; G] = core::array::from_fn(|g| p[b + g]);
     // Two rows per vector operation, then the odd row left over.
-    let len = len.min(NX);
+    let len = len.min(X);
     let (kp, kr) = k[..len].as_chunks::<2>();
     for (a, ka) in kp.iter().enumerate() {
         for (v, &c) in vs.iter_mut().zip(&pc) {
@@ -272,21 +311,25 @@ fn update_columns<const G: usize>(
     }
 }
 
-/// Copies the upper triangle of `p` (column-major, NX² long) onto its lower one (P exactly
+/// Copies the upper triangle of `p` (column-major, X² long) onto its lower one (P exactly
 /// symmetric).
-pub fn mirror_upper(p: &mut [f64]) {
-    for b in 0..NX {
+pub fn mirror_upper<const X: usize>(p: &mut [f64]) {
+    for b in 0..X {
         for a in 0..b {
-            p[b + a * NX] = p[a + b * NX];
+            p[b + a * X] = p[a + b * X];
         }
     }
 }
 
 /// Discretized process noise of one step of size `h`: white q̈ noise of spectral density
 /// `accel_sd²` per coordinate ([[h³/3, h²/2], [h²/2, h]]·σ_a²) and a random walk of
-/// intensity `walk_sd²` on each θ_k (h·σ_θ²).
-pub fn process_noise(h: f64, accel_sd: &[f64; N], walk_sd: &Theta) -> Cov {
-    let mut q = Cov::zeros();
+/// intensity `walk_sd²` on each θ_k (h·σ_θ²); the constants beyond Θ (the disturbance) none.
+pub fn process_noise<const X: usize>(
+    h: f64,
+    accel_sd: &[f64; N],
+    walk_sd: &Theta,
+) -> SMatrix<f64, X, X> {
+    let mut q = SMatrix::<f64, X, X>::zeros();
     for i in 0..N {
         let s2 = accel_sd[i] * accel_sd[i];
         q[(i, i)] = s2 * h * h * h / 3.0;
@@ -305,29 +348,29 @@ pub fn process_noise(h: f64, accel_sd: &[f64; N], walk_sd: &Theta) -> Cov {
 /// `model` and the process noise `qd`. Returns the summed normalized innovations squared
 /// of the update (0 without one). [`filter_step_in`] on separate x and P, exposed so that
 /// the tests can run it on a linear model against a hand-written Kalman filter.
-pub fn filter_step(
-    x: &mut [f64; NX],
-    p: &mut Cov,
+pub fn filter_step<const X: usize>(
+    x: &mut [f64; X],
+    p: &mut SMatrix<f64, X, X>,
     z: Option<&[f64]>,
     r: &[f64],
     h: f64,
-    model: &impl AccelModel,
-    qd: &Cov,
+    model: &impl AccelModel<X>,
+    qd: &SMatrix<f64, X, X>,
 ) -> f64 {
     filter_step_in(x, p.as_mut_slice(), z, r, h, model, qd)
 }
 
 /// The whole step of [`super::kalman::KalmanEstimator`] (see [`filter_step`]) in place on x
-/// and on P column-major (`p`, NX² long): the estimator's storage, x and P side by side. The
+/// and on P column-major (`p`, X² long): the estimator's storage, x and P side by side. The
 /// updates keep P's upper triangle current; the prediction reads it and writes P whole.
-pub fn filter_step_in(
-    x: &mut [f64; NX],
+pub fn filter_step_in<const X: usize>(
+    x: &mut [f64; X],
     p: &mut [f64],
     z: Option<&[f64]>,
     r: &[f64],
     h: f64,
-    model: &impl AccelModel,
-    qd: &Cov,
+    model: &impl AccelModel<X>,
+    qd: &SMatrix<f64, X, X>,
 ) -> f64 {
     let mut nis = 0.0;
     if let Some(z) = z {
@@ -352,18 +395,44 @@ pub struct ClosedLoopModel<'a> {
     pub exo: &'a [Exogenous; 3],
 }
 
-/// The filter state `x` as its parts q, q̇ and Θ.
-fn parts(x: &[f64; NX]) -> (&[f64; N], &[f64; N], &Theta) {
+/// The filter state `x` as its parts q, q̇, Θ and the constants beyond Θ (the disturbance).
+fn parts<const X: usize>(x: &[f64; X]) -> (&[f64; N], &[f64; N], &Theta, &[f64]) {
     (
         x[..N].try_into().unwrap(),
         x[N..NM].try_into().unwrap(),
-        x[NM..].try_into().unwrap(),
+        x[NM..NX].try_into().unwrap(),
+        &x[NX..],
     )
 }
 
-impl AccelModel for ClosedLoopModel<'_> {
+impl ClosedLoopModel<'_> {
+    /// The closed loop along S's rows `s` at stage `stage`, in X-lane dual numbers; with a
+    /// disturbance (X = [`NXD`]) q̈_x, q̈_y gain d_x, d_y (outside the controller, as a wind's
+    /// drag acts on the drone) and their tangents the unit vectors of d.
+    fn along<const X: usize>(
+        &self,
+        stage: usize,
+        x: &[f64; X],
+        s: &[[f64; X]; NM],
+    ) -> ([f64; N], [[f64; X]; N]) {
+        let (q, qd, th, d) = parts(x);
+        let dq: &[[f64; X]; N] = s[..N].try_into().unwrap();
+        let dqd: &[[f64; X]; N] = s[N..].try_into().unwrap();
+        let exo = &self.exo[STAGE_TIME[stage]];
+        let seeds = &Seeds::<X>::THETA;
+        let (mut a, mut rows) =
+            closed_loop_tangents(self.gains, (th, seeds), (q, dq), (qd, dqd), exo);
+        for (i, di) in d.iter().enumerate() {
+            a[i] += di;
+            rows[i][NX + i] += 1.0;
+        }
+        (a, rows)
+    }
+}
+
+impl AccelModel<NX> for ClosedLoopModel<'_> {
     fn accel(&self, stage: usize, x: &[f64; NX]) -> ([f64; N], [[f64; NX]; N]) {
-        let (q, qd, th) = parts(x);
+        let (q, qd, th, _) = parts(x);
         crate::model::ad::closed_loop_jacobian(self.gains, th, q, qd, &self.exo[STAGE_TIME[stage]])
     }
 
@@ -375,21 +444,23 @@ impl AccelModel for ClosedLoopModel<'_> {
         x: &[f64; NX],
         s: &[[f64; NX]; NM],
     ) -> ([f64; N], [[f64; NX]; N]) {
-        let (q, qd, th) = parts(x);
-        let dq: &[[f64; NX]; N] = s[..N].try_into().unwrap();
-        let dqd: &[[f64; NX]; N] = s[N..].try_into().unwrap();
-        let exo = &self.exo[STAGE_TIME[stage]];
-        closed_loop_tangents(self.gains, (th, &THETA_SEEDS), (q, dq), (qd, dqd), exo)
+        self.along(stage, x, s)
     }
 }
 
-/// The tangents of Θ in x: row k is e_{12+k}.
-const THETA_SEEDS: [[f64; NX]; P] = {
-    let mut m = [[0.0; NX]; P];
-    let mut k = 0;
-    while k < P {
-        m[k][NM + k] = 1.0;
-        k += 1;
+impl AccelModel<NXD> for ClosedLoopModel<'_> {
+    /// The Jacobian as the pass along [I 0] (only the tests ask for it).
+    fn accel(&self, stage: usize, x: &[f64; NXD]) -> ([f64; N], [[f64; NXD]; N]) {
+        self.along(stage, x, &Seeds::<NXD>::S0)
     }
-    m
-};
+
+    /// As for [`NX`], the disturbance's tangents the unit vectors e_21, e_22.
+    fn accel_along(
+        &self,
+        stage: usize,
+        x: &[f64; NXD],
+        s: &[[f64; NXD]; NM],
+    ) -> ([f64; N], [[f64; NXD]; N]) {
+        self.along(stage, x, s)
+    }
+}

@@ -47,7 +47,8 @@ const scenarios = {
   },
   // A world outside the model class (wind, a q bias, a motor lag) with every CLOE case
   // estimating a disturbance (and Cases 1, 2 the motor lag) beside Θ̂ (three more dual-number
-  // lanes, twelve in all) through the prefilter.
+  // lanes, twelve in all) through the prefilter, and the Kalman comparators with the
+  // disturbance as two more states (23 lanes).
   disturbance_prefilter: {
     horizon: 4,
     seed: 8,
@@ -57,6 +58,8 @@ const scenarios = {
       physics: { law: { gauss_newton: { prior_sd: 0.5, sensitivity: 'exact', stabilized_forgetting: 0.3, disturbance: 1, prefilter: 1, motor_lag: { prior: 0.015, sd: 0.015 } } } },
       admittance: { law: { gauss_newton: { prior_sd: 0.5, sensitivity: 'exact', prefilter: 1, disturbance: 1, motor_lag: { prior: 0.01, sd: 0.02 } } } },
       nested: { law: { gauss_newton: { prior_sd: 0.5, sensitivity: 'exact', prefilter: 2, disturbance: 0.5 } } },
+      kalman_full: { enabled: true, disturbance: 1 },
+      kalman_position: { enabled: true, disturbance: 0.5 },
     },
   },
   // The paper's future work: a step and a ramp of the drone, forecasts, the alarm and a switch.
@@ -100,7 +103,8 @@ for (const [name, scenario] of Object.entries(scenarios)) {
       assert.deepEqual(a.theta_sd, b.theta_sd, `case ${a.case} theta_sd`);
       assert.deepEqual(a.disturbance, b.disturbance, `case ${a.case} disturbance`);
       const gn = scenario.cases?.[{ 1: 'physics', 2: 'admittance', 3: 'nested' }[a.case]]?.law?.gauss_newton;
-      if (gn?.disturbance) assert.ok(a.disturbance, `case ${a.case} reports its disturbance`);
+      const kalman = scenario.cases?.[{ 4: 'kalman_full', 5: 'kalman_position' }[a.case]];
+      if (gn?.disturbance || kalman?.disturbance) assert.ok(a.disturbance, `case ${a.case} reports its disturbance`);
       assert.deepEqual(a.motor_lag, b.motor_lag, `case ${a.case} motor lag`);
       if (gn?.motor_lag) assert.ok(a.motor_lag, `case ${a.case} reports its motor lag`);
       if (scenario.forecast) assert.ok(a.forecast?.every((h) => h.forecasts > 0), `case ${a.case}: forecasts scored`);
