@@ -273,6 +273,11 @@ const BAD: &[(&str, &str, &str)] = &[
         "(0, 100]",
     ),
     (
+        r#"{"cases": {"kalman_full": {"motor_lag": {"prior": 2, "sd": 0.01}}}}"#,
+        "cases.kalman_full.motor_lag.prior",
+        "[0, 1]",
+    ),
+    (
         r#"{"cases": {"kalman_position": {"disturbance": 0}}}"#,
         "cases.kalman_position.disturbance",
         "(0, 100]",

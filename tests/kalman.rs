@@ -6,7 +6,8 @@
 use cloe_drone::Scenario;
 use cloe_drone::Simulation;
 use cloe_drone::estimator::kalman::{
-    AccelModel, ClosedLoopModel, Cov, NM, NX, NXD, filter_step, process_noise, propagate,
+    AccelModel, ClosedLoopModel, Cov, NM, NML, NX, NXD, NXDL, NXL, filter_step, process_noise,
+    propagate,
 };
 use cloe_drone::model::controller::{Exogenous, Gains};
 use cloe_drone::model::quadcopter::N;
@@ -121,7 +122,7 @@ fn on_a_linear_model_the_filter_equals_a_hand_written_kalman_filter() {
     let mut d = Draw(7);
     let lin = Linear::new(&mut d);
     let (h, accel_sd, walk_sd) = (0.01, [0.3; N], [0.02; 9]);
-    let qd = process_noise(h, &accel_sd, &walk_sd);
+    let qd = process_noise::<NX, NM>(h, &accel_sd, &walk_sd);
     let r: Vec<f64> = (0..NM).map(|i| 0.01 * (1.0 + i as f64)).collect();
     for channels in [NM, N] {
         let mut x = [0.0; NX];
@@ -183,42 +184,59 @@ fn the_transition_matrix_is_the_jacobian_of_the_rk4_map() {
     let model = ClosedLoopModel {
         gains: &gains,
         exo: &exo,
+        lag_floor: 1e-3,
     };
-    check_transition::<NX>(&model, &theta);
+    check_transition::<NX, NM>(&model, &theta, &[]);
     // With the disturbance's two states (d̂ away from 0): their columns of F too.
-    check_transition::<NXD>(&model, &theta);
+    check_transition::<NXD, NM>(&model, &theta, &[0.3, -0.2]);
+    // With the motors' lag (ū after q̇, τ̂ last), τ̂ above and below the floor of one step
+    // (the blend), without and with the disturbance.
+    for tau in [0.02, 0.0004] {
+        check_transition::<NXL, NML>(&model, &theta, &[tau]);
+        check_transition::<NXDL, NML>(&model, &theta, &[0.3, -0.2, tau]);
+    }
 }
 
 /// F of [`propagate`] against central differences of the RK4 map, column by column, at a
-/// state away from hover (for a state of dimension X, the constants beyond Θ at 0.3, −0.2).
-fn check_transition<const X: usize>(model: &impl AccelModel<X>, theta: &[f64; 9]) {
+/// state away from hover (for a state of dimension X whose dynamic part has M components: with
+/// the lag, ū after q̇ away from the command; the constants after Θ `tail`).
+fn check_transition<const X: usize, const M: usize>(
+    model: &impl AccelModel<X, M>,
+    theta: &[f64; 9],
+    tail: &[f64],
+) {
     let mut x = [0.0; X];
     x[..NM].copy_from_slice(&[
         0.8, -0.3, 6.2, 0.1, -0.15, 0.25, 0.4, 0.2, -0.1, 0.5, -0.3, 0.2,
     ]);
+    x[NM..M].copy_from_slice(&[17.0, 0.02, -0.01, 0.005][..M - NM]);
     for k in 0..9 {
-        x[NM + k] = theta[k] * (1.0 + 0.1 * k as f64);
+        x[M + k] = theta[k] * (1.0 + 0.1 * k as f64);
     }
-    for (i, v) in x[NX..].iter_mut().enumerate() {
-        *v = [0.3, -0.2][i];
-    }
+    x[M + 9..].copy_from_slice(tail);
     let h = 1e-3;
     let (_, sens) = propagate(&x, h, model);
     // Tolerance relative to the entry, or to the column's largest entry for entries far below
     // it (the differences' rounding error is about ε·|x|/δ per column, not per entry).
     for c in 0..X {
-        let col = (0..NM).map(|r| sens[(r, c)].abs()).fold(0.0, f64::max);
-        let d = 1e-5 * x[c].abs().max(1e-1);
+        let col = (0..M).map(|r| sens[(r, c)].abs()).fold(0.0, f64::max);
+        // τ̂ (below the floor, 0.4 ms) by a step of its own size's order.
+        let d = 1e-5
+            * x[c]
+                .abs()
+                .max(if c == X - 1 && M == NML { 1e-3 } else { 1e-1 });
         let (mut xp, mut xm) = (x, x);
         xp[c] += d;
         xm[c] -= d;
         let step = |x: &[f64; X]| propagate(x, h, model).0;
         let (fp, fm) = (step(&xp), step(&xm));
-        for r in 0..NM {
+        for r in 0..M {
             let fd = (fp[r] - fm[r]) / (2.0 * d);
             let got = sens[(r, c)];
+            // The differences' own rounding, about ε·|x_r|/δ (ū's thrust is ≈ 17).
+            let rounding = 4.0 * f64::EPSILON * fp[r].abs().max(1.0) / d;
             assert!(
-                (got - fd).abs() <= 1e-6 * got.abs().max(col),
+                (got - fd).abs() <= 1e-6 * got.abs().max(col) + rounding,
                 "X = {X}: ∂x{r}/∂x{c}: {got} vs central difference {fd}"
             );
         }

@@ -414,6 +414,56 @@ fn the_kalman_comparators_take_a_mean_wind_as_a_state() {
     }
 }
 
+/// The Kalman comparators' motor lag (`motor_lag`, prior 15 ± 15 ms: five more states, ū and τ)
+/// on `compare-robust`'s Cases 4 and 5 behind a 20 ms lag (seed 1). Without it Case 4's θ3 is
+/// 63 % off (measured); with it θ1…θ5 are within 0.02 % (measured), Case 5's θ3, θ4 within
+/// 0.04 and 0.76 %, and τ̂ is the drone's 20 ms (measured 19.997 ± 0.0013 and 20.02 ± 0.034 ms).
+#[test]
+fn the_kalman_comparators_take_a_motor_lag_as_states() {
+    use cloe_drone::estimator::MotorLagPrior;
+    let mut s = Scenario::preset("compare-robust").unwrap();
+    s.cases.physics.enabled = false;
+    s.cases.admittance.enabled = false;
+    s.cases.nested.enabled = false;
+    s.seed = 1;
+    s.plant.motor_lag = 0.02;
+    let run = |s: &Scenario| {
+        let mut sim = Simulation::new(s.clone()).unwrap();
+        sim.run_to_end();
+        Report::of(&sim).cases
+    };
+    let without = run(&s);
+    assert!(
+        without[0].theta_err_pct[2] > 30.0,
+        "{:?}",
+        without[0].theta_err_pct
+    );
+    let lag = Some(MotorLagPrior {
+        prior: 0.015,
+        sd: 0.015,
+    });
+    s.cases.kalman_full.motor_lag = lag;
+    s.cases.kalman_position.motor_lag = lag;
+    for (c, limit) in run(&s).iter().zip([[0.1; 5], [0.01, 0.2, 2.0, 2.0, 1.0]]) {
+        assert!(!c.diverged, "Case {}", c.case);
+        for k in 0..5 {
+            let e = c.theta_err_pct[k];
+            assert!(e < limit[k], "Case {}: θ{} {e} % off", c.case, k + 1);
+        }
+        let tau = c.motor_lag.unwrap();
+        assert!(
+            (tau.value - 0.02).abs() < 1e-4,
+            "Case {}: τ̂ {tau:?}",
+            c.case
+        );
+        assert!(
+            (tau.value - 0.02).abs() < 4.0 * tau.sd,
+            "Case {}: τ̂ {tau:?}",
+            c.case
+        );
+    }
+}
+
 /// A 20 ms motor lag the model does not have costs Case 1's `robust` law the inertias
 /// (measured, seed 1: θ3, θ4, θ5 51.5, 34.9, 19.9 % off). Estimating the lag beside Θ̂
 /// (`gauss_newton.motor_lag`, prior 15 ± 15 ms, its step joint with Θ̂'s) gives the model

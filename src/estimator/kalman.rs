@@ -4,7 +4,9 @@
 //! instead of CLOE, run on the same drone, noise draw and information.
 //!
 //! **State** x = [q (6), q̇ (6), Θ (9)] (21), with `disturbance` also [d_x, d_y] (23, a
-//! constant acceleration added to q̈_x, q̈_y). **Model**: d/dt [q, q̇, Θ] = [q̇, q̈(q, q̇, Θ), 0],
+//! constant acceleration added to q̈_x, q̈_y), with `motor_lag` [q, q̇, ū (4), Θ, τ] (26, the
+//! motors' delivered thrust and torques after q̇, τ ū̇ = v − ū; 28 with both; the layouts of
+//! [`ClosedLoopModel`]). **Model**: d/dt [q, q̇, Θ] = [q̇, q̈(q, q̇, Θ), 0],
 //! with q̈ the closed loop of the same controller structure the CLOE models use,
 //! `v = K f(q^d − q̂) + η`, evaluated on the filter's own estimate (never the drone's u), with
 //! the known reference and excitation η: eq. (1)–(2) with Θ̂ as a state.
@@ -38,8 +40,9 @@ use super::contract::{
     Build, CaseConfig, CaseInfo, Estimator, MAX_THEORY, ModelStart, SIGMA_FLOOR, case_basics,
 };
 use super::gain::AdaptationGain;
+use super::gauss_newton::MotorLagPrior;
 pub use super::kalman_step::{
-    AccelModel, ClosedLoopModel, Cov, NM, NX, NXD, Sens, filter_step, mirror_upper,
+    AccelModel, ClosedLoopModel, Cov, NM, NML, NX, NXD, NXDL, NXL, Sens, filter_step, mirror_upper,
     predict_covariance, process_noise, propagate, update_scalar_upper,
 };
 use crate::error::{ConfigError, check_all, check_range};
@@ -108,6 +111,14 @@ pub struct KalmanCase<V: Variant> {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 100.0), extend("exclusiveMinimum" = 0.0)))]
     pub disturbance: Option<f64>,
+    /// A first-order lag of the motors as five more states (absent: none): the filter's
+    /// model's motors deliver ū (four states: thrust and torques) with τ ū̇ = v − ū, v its
+    /// controller's command, Φ formed of ū — what `plant.motor_lag` does to the drone — and
+    /// τ a constant state with this prior (mean, σ in s), as the Gauss–Newton law's
+    /// `motor_lag`. x = [q, q̇, ū, Θ, (d_x, d_y,) τ]; ū(0) is the command at the start, its
+    /// covariance the command's linearization.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motor_lag: Option<MotorLagPrior>,
     #[serde(skip)]
     variant: PhantomData<V>,
 }
@@ -123,6 +134,7 @@ impl<V: Variant> Default for KalmanCase<V> {
             accel_noise: [1e-3; N],
             parameter_walk: 0.0,
             disturbance: None,
+            motor_lag: None,
             variant: PhantomData,
         }
     }
@@ -178,6 +190,16 @@ impl<V: Variant> CaseConfig for KalmanCase<V> {
         if let Some(d) = self.disturbance {
             check_range(&format!("{path}.disturbance"), d, 0.0, 100.0, true)?;
         }
+        if let Some(lag) = &self.motor_lag {
+            check_range(
+                &format!("{path}.motor_lag.prior"),
+                lag.prior,
+                0.0,
+                1.0,
+                false,
+            )?;
+            check_range(&format!("{path}.motor_lag.sd"), lag.sd, 0.0, 1.0, true)?;
+        }
         check_range(
             &format!("{path}.parameter_walk"),
             self.parameter_walk,
@@ -187,9 +209,11 @@ impl<V: Variant> CaseConfig for KalmanCase<V> {
         )
     }
     fn build(&self, b: &Build) -> Box<dyn Estimator> {
-        match self.disturbance {
-            None => Box::new(KalmanEstimator::<V, NX>::new(self, b)),
-            Some(_) => Box::new(KalmanEstimator::<V, NXD>::new(self, b)),
+        match (self.disturbance, self.motor_lag) {
+            (None, None) => Box::new(KalmanEstimator::<V, NX>::new(self, b)),
+            (Some(_), None) => Box::new(KalmanEstimator::<V, NXD>::new(self, b)),
+            (None, Some(_)) => Box::new(KalmanEstimator::<V, NXL, NML>::new(self, b)),
+            (Some(_), Some(_)) => Box::new(KalmanEstimator::<V, NXDL, NML>::new(self, b)),
         }
     }
     fn held(&self) -> [bool; P] {
@@ -200,10 +224,11 @@ impl<V: Variant> CaseConfig for KalmanCase<V> {
     }
 }
 
-/// A running Kalman comparator on a state of dimension X ([`NX`]: [q, q̇, Θ]; [`NXD`]: with
-/// the disturbance).
+/// A running Kalman comparator on a state of dimension X whose dynamic part has M components
+/// ([`NX`]: [q, q̇, Θ]; [`NXD`]: with the disturbance; [`NXL`], [`NXDL`]: with the motors'
+/// lag, M = [`NML`]; the layouts of [`ClosedLoopModel`]).
 #[derive(Clone, Debug)]
-pub struct KalmanEstimator<V: Variant, const X: usize = NX> {
+pub struct KalmanEstimator<V: Variant, const X: usize = NX, const M: usize = NM> {
     gains: Gains,
     /// Column-major X × (X + 1): column 0 x̂ (the prediction at the current time), columns
     /// 1…X its covariance P. Allocated once, at the start.
@@ -217,20 +242,32 @@ pub struct KalmanEstimator<V: Variant, const X: usize = NX> {
     qd: (f64, SMatrix<f64, X, X>),
     /// Steps taken (the first sample is the model start and is not used again).
     steps: u64,
+    /// The run's step (s): ū's smallest time constant with the lag.
+    dt: f64,
     /// g known (`prior_sd_g` = 0): θ9's variance is 0 from the start, and stays so exactly
     /// (its rows of the transition and of the gain are 0).
     held_g: bool,
     variant: PhantomData<V>,
 }
 
-impl<V: Variant, const X: usize> KalmanEstimator<V, X> {
+impl<V: Variant, const X: usize, const M: usize> KalmanEstimator<V, X, M> {
+    /// With the motors' lag (ū after q̇, τ last).
+    const LAG: bool = M == NML;
+    /// The first component of the disturbance, after Θ, if the state has it.
+    const DIST: Option<usize> = if X - M - P - (M == NML) as usize == 2 {
+        Some(M + P)
+    } else {
+        None
+    };
+
     /// Entry (i, c) of the storage: row i of x̂ (c = 0) or of P's column c − 1.
     fn at(&self, i: usize, c: usize) -> f64 {
         self.s[i + c * X]
     }
 
-    /// The filter at t = 0: x(0) = [w(0), ẇ(0), Θ̂(0)] (and d(0) = 0) from the model start and
-    /// the prior, P(0) = diag(σ_q², σ_q̇² or `initial_velocity_sd`², prior σ², σ_d²).
+    /// The filter at t = 0: x(0) = [w(0), ẇ(0), Θ̂(0)] (and d(0) = 0, τ(0) = τ̄) from the
+    /// model start and the prior, P(0) = diag(σ_q², σ_q̇² or `initial_velocity_sd`², prior σ²,
+    /// σ_d², σ_τ²); ū is set at the first step ([`Self::prime`]).
     pub fn new(cfg: &KalmanCase<V>, b: &Build) -> Self {
         let start: ModelStart = b.start(V::INFO.measures_velocity);
         let (sq, sqd) = b.noise_std;
@@ -255,12 +292,17 @@ impl<V: Variant, const X: usize> KalmanEstimator<V, X> {
             set(N + i, 1 + N + i, v0);
         }
         for k in 0..P {
-            set(NM + k, 0, b.theta0[k]);
-            set(NM + k, 1 + NM + k, prior[k] * prior[k]);
+            set(M + k, 0, b.theta0[k]);
+            set(M + k, 1 + M + k, prior[k] * prior[k]);
         }
-        let sd_d = cfg.disturbance.unwrap_or(0.0);
-        for i in NX..X {
-            set(i, 1 + i, sd_d * sd_d);
+        if let Some(d) = Self::DIST {
+            let sd = cfg.disturbance.unwrap_or(0.0);
+            set(d, 1 + d, sd * sd);
+            set(d + 1, 2 + d, sd * sd);
+        }
+        if let (true, Some(lag)) = (Self::LAG, cfg.motor_lag) {
+            set(X - 1, 0, lag.prior);
+            set(X - 1, X, lag.sd * lag.sd);
         }
         Self {
             gains: b.gains.clone(),
@@ -268,8 +310,12 @@ impl<V: Variant, const X: usize> KalmanEstimator<V, X> {
             r,
             accel_sd: cfg.accel_noise,
             walk_sd,
-            qd: (b.dt, process_noise(b.dt, &cfg.accel_noise, &walk_sd)),
+            qd: (
+                b.dt,
+                process_noise::<X, M>(b.dt, &cfg.accel_noise, &walk_sd),
+            ),
             steps: 0,
+            dt: b.dt,
             held_g: cfg.prior_sd_g == Some(0.0),
             variant: PhantomData,
         }
@@ -287,10 +333,52 @@ impl<V: Variant, const X: usize> KalmanEstimator<V, X> {
 
     /// d̂ and its σ, √diag of P's d block (m/s²), with a disturbance.
     pub fn disturbance_estimate(&self) -> Option<super::contract::DisturbanceEstimate> {
-        (X == NXD).then(|| super::contract::DisturbanceEstimate {
-            value: [self.at(NX, 0), self.at(NX + 1, 0)],
-            sd: [NX, NX + 1].map(|i| self.at(i, 1 + i).max(0.0).sqrt()),
+        Self::DIST.map(|d| super::contract::DisturbanceEstimate {
+            value: [self.at(d, 0), self.at(d + 1, 0)],
+            sd: [d, d + 1].map(|i| self.at(i, 1 + i).max(0.0).sqrt()),
         })
+    }
+
+    /// τ̂ and its σ, √P_ττ (s), with the motors' lag.
+    pub fn motor_lag_estimate(&self) -> Option<super::contract::MotorLagEstimate> {
+        Self::LAG.then(|| super::contract::MotorLagEstimate {
+            value: self.at(X - 1, 0),
+            sd: self.at(X - 1, X).max(0.0).sqrt(),
+        })
+    }
+
+    /// With the motors' lag, at the first step: the motors deliver the command, ū = v(x̂) at
+    /// the exogenous inputs `exo`, and P becomes G P Gᵀ with G the identity but for ū's rows,
+    /// ∂v/∂x (one dual-number pass with unit seeds): the covariance of the new x̂.
+    fn prime(&mut self, exo: &crate::model::controller::Exogenous) {
+        let x = self.mean();
+        let unit: [[f64; X]; N] =
+            core::array::from_fn(|i| core::array::from_fn(|j| if j == i { 1.0 } else { 0.0 }));
+        let unit_d: [[f64; X]; N] =
+            core::array::from_fn(|i| core::array::from_fn(|j| if j == N + i { 1.0 } else { 0.0 }));
+        let seeds: [[f64; X]; P] =
+            core::array::from_fn(|k| core::array::from_fn(|j| if j == M + k { 1.0 } else { 0.0 }));
+        let th: Theta = core::array::from_fn(|k| x[M + k]);
+        let (q, qd): ([f64; N], [f64; N]) = (
+            core::array::from_fn(|i| x[i]),
+            core::array::from_fn(|i| x[N + i]),
+        );
+        let out = crate::model::ad::closed_loop_in_grad(
+            &self.gains,
+            (&th, &seeds),
+            (&q, &unit),
+            (&qd, &unit_d),
+            exo,
+        );
+        let mut g = SMatrix::<f64, X, X>::identity();
+        for (j, v) in out.u.iter().enumerate() {
+            self.s[NM + j] = v.v;
+            for c in 0..X {
+                g[(NM + j, c)] = v.g[c];
+            }
+        }
+        let p = g * self.covariance() * g.transpose();
+        self.s[X..].copy_from_slice(p.as_slice());
     }
 
     /// Number of measured channels (12: q and q̇; 6: q).
@@ -302,8 +390,9 @@ impl<V: Variant, const X: usize> KalmanEstimator<V, X> {
     /// estimation error squared; `None` if that block of P is not positive definite), a
     /// component of zero variance (held) left out.
     /// Computed on the correlation matrix (P scaled by its diagonal), whose condition is far
-    /// better than P's (whose entries span 1e-9 to 1e3). Over [q, q̇, Θ] (from 0 to at most
-    /// [`NX`]): the disturbance, whose truth is the world's, is left out (its marginal).
+    /// better than P's (whose entries span 1e-9 to 1e3). `from..to` index [q, q̇, Θ] (`truth`,
+    /// at most [`NX`] components): ū, the disturbance and τ, whose truths are the world's,
+    /// are left out (the marginal of [q, q̇, Θ]).
     fn nees(&self, truth: &[f64; NX], from: usize, to: usize) -> Option<f64> {
         // Each block at its own size: the whole state, the motion part, Θ.
         match to - from {
@@ -314,27 +403,29 @@ impl<V: Variant, const X: usize> KalmanEstimator<V, X> {
         }
     }
 
-    /// [`Self::nees`] over the `M` components from `from`.
-    fn nees_block<const M: usize>(&self, truth: &[f64; NX], from: usize) -> Option<f64> {
+    /// [`Self::nees`] over the `K` components from `from`.
+    fn nees_block<const K: usize>(&self, truth: &[f64; NX], from: usize) -> Option<f64> {
         let p = self.covariance();
         let x = self.mean();
-        let mut a = SMatrix::<f64, M, M>::identity();
-        let mut e = SVector::<f64, M>::zeros();
-        let sd: [f64; M] = core::array::from_fn(|i| p[(from + i, from + i)].sqrt());
+        // Component r of [q, q̇, Θ] in x (Θ after the dynamic part).
+        let ix = |r: usize| if r < NM { r } else { M + r - NM };
+        let mut a = SMatrix::<f64, K, K>::identity();
+        let mut e = SVector::<f64, K>::zeros();
+        let sd: [f64; K] = core::array::from_fn(|i| p[(ix(from + i), ix(from + i))].sqrt());
         // A component held exactly (σ = 0: g known) is left out: its row and column are the
         // identity's and its error 0.
-        for i in 0..M {
+        for i in 0..K {
             let (r, si) = (from + i, sd[i]);
             if si == 0.0 {
                 continue;
             }
-            e[i] = (truth[r] - x[r]) / si;
-            for j in 0..M {
+            e[i] = (truth[r] - x[ix(r)]) / si;
+            for j in 0..K {
                 let sj = sd[j];
                 a[(i, j)] = if sj == 0.0 {
                     0.0
                 } else {
-                    p[(r, from + j)] / (si * sj)
+                    p[(ix(r), ix(from + j))] / (si * sj)
                 };
             }
         }
@@ -343,9 +434,9 @@ impl<V: Variant, const X: usize> KalmanEstimator<V, X> {
     }
 }
 
-impl<V: Variant, const X: usize> Estimator for KalmanEstimator<V, X>
+impl<V: Variant, const X: usize, const M: usize> Estimator for KalmanEstimator<V, X, M>
 where
-    for<'a> ClosedLoopModel<'a>: AccelModel<X>,
+    for<'a> ClosedLoopModel<'a>: AccelModel<X, M>,
 {
     fn info(&self) -> &'static CaseInfo {
         V::INFO
@@ -358,17 +449,27 @@ where
         z[N..].copy_from_slice(&mqd);
         // The first sample is the model start: not used twice.
         let z = (self.steps > 0).then_some(&z[..Self::channels()]);
+        if Self::LAG && self.steps == 0 {
+            self.prime(ctx.exo(0));
+        }
         let model = ClosedLoopModel {
             gains: &self.gains,
             exo: ctx.exo,
+            lag_floor: self.dt,
         };
         if self.qd.0 != h {
-            self.qd = (h, process_noise(h, &self.accel_sd, &self.walk_sd));
+            self.qd = (h, process_noise::<X, M>(h, &self.accel_sd, &self.walk_sd));
         }
-        // x is column 0 of the storage, P columns 1…21 (column-major, contiguous).
+        // x is column 0 of the storage, P columns 1…X (column-major, contiguous).
         let (x, p) = self.s.split_at_mut(X);
         let x: &mut [f64; X] = x.try_into().unwrap();
-        super::kalman_step::filter_step_in(x, p, z, &self.r, h, &model, &self.qd.1);
+        super::kalman_step::filter_step_in::<X, M>(x, p, z, &self.r, h, &model, &self.qd.1);
+        if Self::LAG {
+            // τ̂ in [−τ_f, 1] s: below 0 the blend of the motors extends linearly (the filter's
+            // τ̂ of a drone without a lag goes either way by its noise; clamped at 0 it biased
+            // θ3 six-fold), and at −τ_f it delivers v + (v − ū).
+            x[X - 1] = x[X - 1].clamp(-self.dt, 1.0);
+        }
         self.steps += 1;
     }
 
@@ -377,7 +478,7 @@ where
     }
 
     fn theta_hat(&self) -> Theta {
-        core::array::from_fn(|k| self.at(NM + k, 0))
+        core::array::from_fn(|k| self.at(M + k, 0))
     }
 
     fn velocity(&self) -> [f64; N] {
@@ -393,7 +494,7 @@ where
     /// √diag of P's Θ block.
     fn theta_sd(&self) -> Option<Theta> {
         Some(core::array::from_fn(|k| {
-            self.at(NM + k, 1 + NM + k).max(0.0).sqrt()
+            self.at(M + k, 1 + M + k).max(0.0).sqrt()
         }))
     }
 
@@ -403,6 +504,10 @@ where
 
     fn disturbance(&self) -> Option<super::contract::DisturbanceEstimate> {
         self.disturbance_estimate()
+    }
+
+    fn motor_lag(&self) -> Option<super::contract::MotorLagEstimate> {
+        self.motor_lag_estimate()
     }
 
     /// `lyapunov`: x̃ᵀP⁻¹x̃ over all 21 states (the normalized estimation error squared,
@@ -439,7 +544,7 @@ where
         super::contract::check_sane(&self.output(), &self.theta_hat(), state)?;
         // A held parameter (σ = 0 from the start: g known) keeps a zero variance; any other
         // non-positive diagonal means the filter lost its covariance.
-        let held = |i: usize| i == NM + THETA_G && self.held_g;
+        let held = |i: usize| i == M + THETA_G && self.held_g;
         match (0..X).find(|&i| self.at(i, 1 + i) <= 0.0 && !held(i)) {
             Some(i) => Err(format!(
                 "covariance P[{i}][{i}] = {:.3e} is not positive",

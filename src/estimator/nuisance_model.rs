@@ -28,7 +28,7 @@
 //! row-major, S_n's rows w, ẇ, then ū.
 
 use super::nuisance::{DIST, Q, TAU};
-use crate::model::ad::{Grad, closed_loop_in_grad};
+use crate::model::ad::{Grad, closed_loop_in_grad, regressor_accel as accel};
 use crate::model::controller::{ClosedLoop, Exogenous, Gains};
 use crate::model::jet::Scalar;
 use crate::model::quadcopter::{N, P, Regressor, Theta};
@@ -71,26 +71,6 @@ fn lanes(s: &[f64], sn: &[f64], i: usize) -> [f64; LANES] {
     r[..P].copy_from_slice(&s[i * P..(i + 1) * P]);
     r[P..].copy_from_slice(&sn[i * Q..(i + 1) * Q]);
     r
-}
-
-/// Φ(q, q̇, u)ᵀ Θ in dual numbers, in the closed loop's order of operations
-/// ([`crate::model::controller::closed_loop_in`]), given the thrust direction `b`.
-#[inline(always)]
-fn accel<const K: usize>(
-    th: &[Grad<K>; P],
-    b: &[Grad<K>; 3],
-    qd: &[Grad<K>; N],
-    u: &[Grad<K>; U],
-) -> [Grad<K>; N] {
-    let f = th[0] * u[0];
-    [
-        f * b[0] - th[1] * qd[0],
-        f * b[1] - th[1] * qd[1],
-        f * b[2] - th[1] * qd[2] - th[8],
-        th[2] * u[1] - th[5] * qd[4] * qd[5],
-        th[3] * u[2] - th[6] * qd[3] * qd[5],
-        th[4] * u[3] - th[7] * qd[3] * qd[4],
-    ]
 }
 
 /// One dual-number pass at the model's (w, ẇ, Θ̂) and the extension's states `tail`: Ṡ into

@@ -215,6 +215,26 @@ pub fn closed_loop_with_tangents<const K: usize>(
     (cl, out.accel.map(|a| a.g))
 }
 
+/// Φ(q, q̇, u)ᵀ Θ in dual numbers, in the closed loop's order of operations
+/// ([`crate::model::controller::closed_loop_in`]), given the thrust direction `b`.
+#[inline(always)]
+pub(crate) fn regressor_accel<const K: usize>(
+    th: &[Grad<K>; P],
+    b: &[Grad<K>; 3],
+    qd: &[Grad<K>; N],
+    u: &[Grad<K>; 4],
+) -> [Grad<K>; N] {
+    let f = th[0] * u[0];
+    [
+        f * b[0] - th[1] * qd[0],
+        f * b[1] - th[1] * qd[1],
+        f * b[2] - th[1] * qd[2] - th[8],
+        th[2] * u[1] - th[5] * qd[4] * qd[5],
+        th[3] * u[2] - th[6] * qd[3] * qd[5],
+        th[4] * u[3] - th[7] * qd[3] * qd[4],
+    ]
+}
+
 /// The closed loop in [`Grad<K>`] seeded by the given values and tangents: its input u, thrust
 /// direction b and q̈ with their tangents.
 #[inline(always)]

@@ -48,7 +48,7 @@ const scenarios = {
   // A world outside the model class (wind, a q bias, a motor lag) with every CLOE case
   // estimating a disturbance (and Cases 1, 2 the motor lag) beside Θ̂ (three more dual-number
   // lanes, twelve in all) through the prefilter, and the Kalman comparators with the
-  // disturbance as two more states (23 lanes).
+  // motor lag (26 states) and the disturbance (23).
   disturbance_prefilter: {
     horizon: 4,
     seed: 8,
@@ -58,8 +58,19 @@ const scenarios = {
       physics: { law: { gauss_newton: { prior_sd: 0.5, sensitivity: 'exact', stabilized_forgetting: 0.3, disturbance: 1, prefilter: 1, motor_lag: { prior: 0.015, sd: 0.015 } } } },
       admittance: { law: { gauss_newton: { prior_sd: 0.5, sensitivity: 'exact', prefilter: 1, disturbance: 1, motor_lag: { prior: 0.01, sd: 0.02 } } } },
       nested: { law: { gauss_newton: { prior_sd: 0.5, sensitivity: 'exact', prefilter: 2, disturbance: 0.5 } } },
-      kalman_full: { enabled: true, disturbance: 1 },
+      kalman_full: { enabled: true, motor_lag: { prior: 0.015, sd: 0.015 } },
       kalman_position: { enabled: true, disturbance: 0.5 },
+    },
+  },
+  // The Kalman comparators' other layouts: the disturbance and the motor lag together (28
+  // states) and the disturbance alone (23), behind a lag.
+  kalman_nuisance: {
+    horizon: 3,
+    seed: 12,
+    plant: { theta: [1.7857, 0.1786, 70.4225, 70.4225, 35.2113, -1, 1, 0, 9.81], wind: { mean: [1, 2, 0], gust_sd: [0, 0, 0], gust_time: 1 }, motor_lag: 0.01 },
+    cases: {
+      kalman_full: { enabled: true, disturbance: 1 },
+      kalman_position: { enabled: true, disturbance: 1, motor_lag: { prior: 0.01, sd: 0.02 } },
     },
   },
   // The paper's future work: a step and a ramp of the drone, forecasts, the alarm and a switch.
@@ -106,7 +117,7 @@ for (const [name, scenario] of Object.entries(scenarios)) {
       const kalman = scenario.cases?.[{ 4: 'kalman_full', 5: 'kalman_position' }[a.case]];
       if (gn?.disturbance || kalman?.disturbance) assert.ok(a.disturbance, `case ${a.case} reports its disturbance`);
       assert.deepEqual(a.motor_lag, b.motor_lag, `case ${a.case} motor lag`);
-      if (gn?.motor_lag) assert.ok(a.motor_lag, `case ${a.case} reports its motor lag`);
+      if (gn?.motor_lag || kalman?.motor_lag) assert.ok(a.motor_lag, `case ${a.case} reports its motor lag`);
       if (scenario.forecast) assert.ok(a.forecast?.every((h) => h.forecasts > 0), `case ${a.case}: forecasts scored`);
       assert.deepEqual(a.forecast, b.forecast, `case ${a.case} forecast`);
       assert.deepEqual(a.alarm, b.alarm, `case ${a.case} alarm`);
