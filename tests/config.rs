@@ -278,6 +278,11 @@ const BAD: &[(&str, &str, &str)] = &[
         "[0, 1]",
     ),
     (
+        r#"{"cases": {"kalman_full": {"disturbance_walk": 0.1}}}"#,
+        "cases.kalman_full.disturbance_walk",
+        "needs the disturbance",
+    ),
+    (
         r#"{"cases": {"kalman_position": {"disturbance": 0}}}"#,
         "cases.kalman_position.disturbance",
         "(0, 100]",

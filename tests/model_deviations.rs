@@ -414,6 +414,44 @@ fn the_kalman_comparators_take_a_mean_wind_as_a_state() {
     }
 }
 
+/// The Kalman comparators' disturbance as a random walk (`disturbance_walk` 0.1 m/s² per √s)
+/// follows gusts (σ 1, 1, 0.5 m/s, T = 2 s; `compare-robust`'s Case 4, seed 1): θ1, θ3, θ4 1.06,
+/// 2.30, 1.61 % off with a constant d, 0.42, 0.63, 0.53 % with the walk (measured).
+#[test]
+fn the_full_state_filter_follows_gusts_with_a_walking_disturbance() {
+    use cloe_drone::inputs::wind::Wind;
+    let mut s = Scenario::preset("compare-robust").unwrap();
+    s.cases.physics.enabled = false;
+    s.cases.admittance.enabled = false;
+    s.cases.nested.enabled = false;
+    s.cases.kalman_position.enabled = false;
+    s.seed = 1;
+    s.plant.wind = Some(Wind {
+        mean: [0.0; 3],
+        gust_sd: [1.0, 1.0, 0.5],
+        gust_time: 2.0,
+    });
+    s.cases.kalman_full.disturbance = Some(1.0);
+    let run = |s: &Scenario| {
+        let mut sim = Simulation::new(s.clone()).unwrap();
+        sim.run_to_end();
+        Report::of(&sim).cases.remove(0)
+    };
+    let constant = run(&s);
+    assert!(
+        constant.theta_err_pct[2] > 2.0,
+        "{:?}",
+        constant.theta_err_pct
+    );
+    s.cases.kalman_full.disturbance_walk = Some(0.1);
+    let walking = run(&s);
+    for (k, limit) in [(0, 0.5), (2, 1.0), (3, 1.0)] {
+        let e = walking.theta_err_pct[k];
+        assert!(e < limit, "θ{} {e} % off", k + 1);
+        assert!(e < constant.theta_err_pct[k], "θ{}", k + 1);
+    }
+}
+
 /// The Kalman comparators' motor lag (`motor_lag`, prior 15 ± 15 ms: five more states, ū and τ)
 /// on `compare-robust`'s Cases 4 and 5 behind a 20 ms lag (seed 1). Without it Case 4's θ3 is
 /// 63 % off (measured); with it θ1…θ5 are within 0.02 % (measured), Case 5's θ3, θ4 within

@@ -111,6 +111,13 @@ pub struct KalmanCase<V: Variant> {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 100.0), extend("exclusiveMinimum" = 0.0)))]
     pub disturbance: Option<f64>,
+    /// The disturbance as a random walk (absent: constant): σ_w, m/s² per √s, the white noise
+    /// of ḋ, so that the filter follows a disturbance that varies — the drag of gusts, θ2
+    /// times the gust's speed: a gust of σ_g over a correlation time T is about
+    /// θ2·σ_g·√(2/T) — as its process noise on d. Needs `disturbance`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 100.0), extend("exclusiveMinimum" = 0.0)))]
+    pub disturbance_walk: Option<f64>,
     /// A first-order lag of the motors as five more states (absent: none): the filter's
     /// model's motors deliver ū (four states: thrust and torques) with τ ū̇ = v − ū, v its
     /// controller's command, Φ formed of ū — what `plant.motor_lag` does to the drone — and
@@ -134,6 +141,7 @@ impl<V: Variant> Default for KalmanCase<V> {
             accel_noise: [1e-3; N],
             parameter_walk: 0.0,
             disturbance: None,
+            disturbance_walk: None,
             motor_lag: None,
             variant: PhantomData,
         }
@@ -190,6 +198,16 @@ impl<V: Variant> CaseConfig for KalmanCase<V> {
         if let Some(d) = self.disturbance {
             check_range(&format!("{path}.disturbance"), d, 0.0, 100.0, true)?;
         }
+        if let Some(w) = self.disturbance_walk {
+            let at = format!("{path}.disturbance_walk");
+            check_range(&at, w, 0.0, 100.0, true)?;
+            if self.disturbance.is_none() {
+                return Err(ConfigError::relation(
+                    at,
+                    "the disturbance's walk needs the disturbance (set disturbance)",
+                ));
+            }
+        }
         if let Some(lag) = &self.motor_lag {
             check_range(
                 &format!("{path}.motor_lag.prior"),
@@ -238,7 +256,9 @@ pub struct KalmanEstimator<V: Variant, const X: usize = NX, const M: usize = NM>
     /// Process noise intensities: σ_a per q̈ coordinate, σ_θ per parameter.
     accel_sd: [f64; N],
     walk_sd: Theta,
-    /// The step size `qd` was computed for, and Q_d (see [`process_noise`]).
+    /// σ_w of the disturbance's random walk (0: constant).
+    dist_walk: f64,
+    /// The step size `qd` was computed for, and Q_d (see [`Self::process_noise`]).
     qd: (f64, SMatrix<f64, X, X>),
     /// Steps taken (the first sample is the model start and is not used again).
     steps: u64,
@@ -310,10 +330,8 @@ impl<V: Variant, const X: usize, const M: usize> KalmanEstimator<V, X, M> {
             r,
             accel_sd: cfg.accel_noise,
             walk_sd,
-            qd: (
-                b.dt,
-                process_noise::<X, M>(b.dt, &cfg.accel_noise, &walk_sd),
-            ),
+            qd: (b.dt, SMatrix::zeros()),
+            dist_walk: cfg.disturbance_walk.unwrap_or(0.0),
             steps: 0,
             dt: b.dt,
             held_g: cfg.prior_sd_g == Some(0.0),
@@ -337,6 +355,18 @@ impl<V: Variant, const X: usize, const M: usize> KalmanEstimator<V, X, M> {
             value: [self.at(d, 0), self.at(d + 1, 0)],
             sd: [d, d + 1].map(|i| self.at(i, 1 + i).max(0.0).sqrt()),
         })
+    }
+
+    /// Q_d over a step of `h` s: [`process_noise`] and, with the disturbance's walk, σ_w² h
+    /// on d.
+    fn process_noise(&self, h: f64) -> SMatrix<f64, X, X> {
+        let mut q = process_noise::<X, M>(h, &self.accel_sd, &self.walk_sd);
+        if let Some(d) = Self::DIST {
+            let w2 = self.dist_walk * self.dist_walk * h;
+            q[(d, d)] += w2;
+            q[(d + 1, d + 1)] += w2;
+        }
+        q
     }
 
     /// τ̂ and its σ, √P_ττ (s), with the motors' lag.
@@ -457,8 +487,8 @@ where
             exo: ctx.exo,
             lag_floor: self.dt,
         };
-        if self.qd.0 != h {
-            self.qd = (h, process_noise::<X, M>(h, &self.accel_sd, &self.walk_sd));
+        if self.qd.0 != h || self.steps == 0 {
+            self.qd = (h, self.process_noise(h));
         }
         // x is column 0 of the storage, P columns 1…X (column-major, contiguous).
         let (x, p) = self.s.split_at_mut(X);

@@ -63,13 +63,13 @@ const scenarios = {
     },
   },
   // The Kalman comparators' other layouts: the disturbance and the motor lag together (28
-  // states) and the disturbance alone (23), behind a lag.
+  // states) and the disturbance alone (23, as a random walk), behind a lag.
   kalman_nuisance: {
     horizon: 3,
     seed: 12,
     plant: { theta: [1.7857, 0.1786, 70.4225, 70.4225, 35.2113, -1, 1, 0, 9.81], wind: { mean: [1, 2, 0], gust_sd: [0, 0, 0], gust_time: 1 }, motor_lag: 0.01 },
     cases: {
-      kalman_full: { enabled: true, disturbance: 1 },
+      kalman_full: { enabled: true, disturbance: 1, disturbance_walk: 0.2 },
       kalman_position: { enabled: true, disturbance: 1, motor_lag: { prior: 0.01, sd: 0.02 } },
     },
   },
