@@ -187,9 +187,9 @@ function table2(report, { THETA, paper, isPaper, bound, figures, bracket, infos 
 }
 
 /**
- * The nuisance parameters a case estimated beside Θ̂ — a constant horizontal disturbance
- * (`gauss_newton.disturbance`) and the motors' lag (`gauss_newton.motor_lag`) — with the σ its
- * law states, or null when no case estimates any.
+ * The nuisance parameters a case estimated beside Θ̂ — a horizontal disturbance
+ * (`gauss_newton.disturbance`, a Kalman comparator's `disturbance`) and the motors' lag
+ * (`motor_lag`) — with the σ its estimator states, or null when no case estimates any.
  */
 function disturbanceTable(cases) {
   const with_ = cases.filter((c) => c.disturbance || c.motor_lag);
@@ -205,7 +205,7 @@ function disturbanceTable(cases) {
   if (with_.some((c) => c.motor_lag)) {
     rows.push([cell('th', 'τ (ms)'), ...with_.map((c) => cell('td', c.motor_lag ? value(1e3 * c.motor_lag.value, 1e3 * c.motor_lag.sd) : '—'))]);
   }
-  return table('Estimated beside Θ̂: a constant disturbance d̂ (a mean wind’s θ2·w), the motors’ lag τ̂ — each ± the σ its law states', head, rows);
+  return table('Estimated beside Θ̂: a constant disturbance d̂ (a mean wind’s θ2·w), the motors’ lag τ̂ — each ± the σ its estimator states', head, rows);
 }
 
 /** Table III: per coordinate each case's mean |q measured − w| (the paper's in brackets). */
