@@ -11,6 +11,23 @@ use cloe_drone::sim::drone::{
 };
 use cloe_drone::{Report, Scenario, Simulation};
 
+/// The report of scenario `s` flown to its end.
+fn report(s: &Scenario) -> Report {
+    let mut sim = Simulation::new(s.clone()).unwrap();
+    sim.run_to_end();
+    Report::of(&sim)
+}
+
+/// `compare-robust` with its Kalman comparators alone (Cases 4 and 5), noise seed 1.
+fn kalman_robust() -> Scenario {
+    let mut s = Scenario::preset("compare-robust").unwrap();
+    s.cases.physics.enabled = false;
+    s.cases.admittance.enabled = false;
+    s.cases.nested.enabled = false;
+    s.seed = 1;
+    s
+}
+
 /// A state with a velocity in every direction.
 fn state() -> [f64; 2 * N] {
     [
@@ -209,11 +226,7 @@ fn the_prefilter_keeps_a_constant_bias_out_of_the_estimate() {
     let mut s = Scenario::robust().only_case(2);
     s.seed = 1;
     let (sq, _) = s.noise.std();
-    let run = |s: &Scenario| {
-        let mut sim = Simulation::new(s.clone()).unwrap();
-        sim.run_to_end();
-        Report::of(&sim).cases[0].theta_err_pct
-    };
+    let run = |s: &Scenario| report(s).cases[0].theta_err_pct;
     let mut biased = s.clone();
     biased.noise.bias[..N].copy_from_slice(&sq);
     let mut filtered = biased.clone();
@@ -264,11 +277,7 @@ fn a_disturbance_beside_theta_takes_a_mean_wind() {
     use cloe_drone::inputs::wind::Wind;
     let mut s = Scenario::robust().only_case(1);
     s.seed = 1;
-    let run = |s: &Scenario| {
-        let mut sim = Simulation::new(s.clone()).unwrap();
-        sim.run_to_end();
-        Report::of(&sim).cases.remove(0)
-    };
+    let run = |s: &Scenario| report(s).cases.remove(0);
     let mut windy = s.clone();
     windy.plant.wind = Some(Wind {
         mean: [3.0, 0.0, 0.0],
@@ -353,16 +362,8 @@ fn a_disturbance_beside_theta_takes_a_mean_wind() {
 #[test]
 fn the_kalman_comparators_take_a_mean_wind_as_a_state() {
     use cloe_drone::inputs::wind::Wind;
-    let mut s = Scenario::preset("compare-robust").unwrap();
-    s.cases.physics.enabled = false;
-    s.cases.admittance.enabled = false;
-    s.cases.nested.enabled = false;
-    s.seed = 1;
-    let run = |s: &Scenario| {
-        let mut sim = Simulation::new(s.clone()).unwrap();
-        sim.run_to_end();
-        Report::of(&sim).cases
-    };
+    let s = kalman_robust();
+    let run = |s: &Scenario| report(s).cases;
     let fitted = |mut s: Scenario| {
         s.cases.kalman_full.disturbance = Some(1.0);
         s.cases.kalman_position.disturbance = Some(1.0);
@@ -432,11 +433,7 @@ fn the_full_state_filter_follows_gusts_with_a_walking_disturbance() {
         gust_time: 2.0,
     });
     s.cases.kalman_full.disturbance = Some(1.0);
-    let run = |s: &Scenario| {
-        let mut sim = Simulation::new(s.clone()).unwrap();
-        sim.run_to_end();
-        Report::of(&sim).cases.remove(0)
-    };
+    let run = |s: &Scenario| report(s).cases.remove(0);
     let constant = run(&s);
     assert!(
         constant.theta_err_pct[2] > 2.0,
@@ -459,17 +456,9 @@ fn the_full_state_filter_follows_gusts_with_a_walking_disturbance() {
 #[test]
 fn the_kalman_comparators_take_a_motor_lag_as_states() {
     use cloe_drone::estimator::MotorLagPrior;
-    let mut s = Scenario::preset("compare-robust").unwrap();
-    s.cases.physics.enabled = false;
-    s.cases.admittance.enabled = false;
-    s.cases.nested.enabled = false;
-    s.seed = 1;
+    let mut s = kalman_robust();
     s.plant.motor_lag = 0.02;
-    let run = |s: &Scenario| {
-        let mut sim = Simulation::new(s.clone()).unwrap();
-        sim.run_to_end();
-        Report::of(&sim).cases
-    };
+    let run = |s: &Scenario| report(s).cases;
     let without = run(&s);
     assert!(
         without[0].theta_err_pct[2] > 30.0,
@@ -513,11 +502,7 @@ fn a_motor_lag_beside_theta_takes_the_motors_lag() {
     use cloe_drone::estimator::MotorLagPrior;
     let mut s = Scenario::robust().only_case(1);
     s.seed = 1;
-    let run = |s: &Scenario| {
-        let mut sim = Simulation::new(s.clone()).unwrap();
-        sim.run_to_end();
-        Report::of(&sim).cases.remove(0)
-    };
+    let run = |s: &Scenario| report(s).cases.remove(0);
     let with_option = |s: &Scenario| {
         let mut f = s.clone();
         let gn = f.cases.physics.law.gauss_newton.as_mut().unwrap();
@@ -583,11 +568,7 @@ fn cases_2_and_3_take_a_mean_wind_and_a_motor_lag() {
     let mut s = Scenario::robust();
     s.cases.physics.enabled = false;
     s.seed = 1;
-    let run = |s: &Scenario| {
-        let mut sim = Simulation::new(s.clone()).unwrap();
-        sim.run_to_end();
-        Report::of(&sim).cases
-    };
+    let run = |s: &Scenario| report(s).cases;
     let with = |s: &Scenario, d: bool, lag: bool| {
         let mut f = s.clone();
         for gn in [&mut f.cases.admittance.law, &mut f.cases.nested.law] {
