@@ -252,13 +252,21 @@ test('a case that estimates a disturbance and a motor lag shows them beside Tabl
   const law = { gauss_newton: { prior_sd: 0.5, sensitivity: 'exact', disturbance: 1, motor_lag } };
   const theta = [1.7857, 0.1786, 70.4225, 70.4225, 35.2113, -1.0, 1.0, 0.0, 9.81];
   const wind = { mean: [3, 0, 0], gust_sd: [0, 0, 0], gust_time: 1 };
-  const s = { horizon: 5, plant: { theta, wind, motor_lag: 0.02 }, cases: { physics: { law } } };
+  // Case 1 and the full-state Kalman comparator, each with both nuisance parameters.
+  const kalman_full = { enabled: true, disturbance: 1, motor_lag };
+  const s = { horizon: 5, plant: { theta, wind, motor_lag: 0.02 }, cases: { physics: { law }, kalman_full } };
   const { page, problems } = await open(`${origin}${BASE}#s=${encodeURIComponent(JSON.stringify(s))}`);
   const text = await tableText(page);
   assert.match(text, /Estimated beside Θ̂: a constant disturbance d̂/);
   assert.match(text, /d_x \(m\/s²\)\s*-?\d[\d.e-]* ± \d/);
   assert.match(text, /τ \(ms\)\s*\d[\d.e-]* ± \d/);
   assert.doesNotMatch(text, /NaN/);
+  const nuisance = await page.evaluate(() => {
+    const t = [...document.querySelectorAll('#tables table')].find((x) => /Estimated beside/.test(x.caption?.textContent ?? ''));
+    return t ? [...t.rows].map((r) => [...r.cells].map((c) => c.textContent)) : null;
+  });
+  assert.deepEqual(nuisance?.[0], ['', 'Case 1', 'Case 4']);
+  for (const r of nuisance.slice(1)) assert.ok(r.slice(1).every((v) => /\d ± \d/.test(v)), r.join(' | '));
   assert.deepEqual(problems, []);
   await page.close();
 });
