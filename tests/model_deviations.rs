@@ -5,6 +5,7 @@
 
 use cloe_drone::estimator::{GaussNewton, Sensitivity, UpdateLaw};
 use cloe_drone::inputs::noise::NoiseSource;
+use cloe_drone::inputs::wind::Wind;
 use cloe_drone::model::quadcopter::{N, Physical};
 use cloe_drone::sim::drone::{
     exogenous, plant_closed_loop, plant_derivative, quadratic_drag_accel,
@@ -26,6 +27,17 @@ fn kalman_robust() -> Scenario {
     s.cases.nested.enabled = false;
     s.seed = 1;
     s
+}
+
+/// `s` in a steady 3 m/s wind along x, without gusts.
+fn in_wind(s: &Scenario) -> Scenario {
+    let mut windy = s.clone();
+    windy.plant.wind = Some(Wind {
+        mean: [3.0, 0.0, 0.0],
+        gust_sd: [0.0; 3],
+        gust_time: 1.0,
+    });
+    windy
 }
 
 /// A state with a velocity in every direction.
@@ -274,16 +286,10 @@ fn the_prefilter_keeps_a_constant_bias_out_of_the_estimate() {
 /// σ's hundredth) and Θ̂ where it is without the option.
 #[test]
 fn a_disturbance_beside_theta_takes_a_mean_wind() {
-    use cloe_drone::inputs::wind::Wind;
     let mut s = Scenario::robust().only_case(1);
     s.seed = 1;
     let run = |s: &Scenario| report(s).cases.remove(0);
-    let mut windy = s.clone();
-    windy.plant.wind = Some(Wind {
-        mean: [3.0, 0.0, 0.0],
-        gust_sd: [0.0; 3],
-        gust_time: 1.0,
-    });
+    let windy = in_wind(&s);
     let mut fitted = windy.clone();
     fitted
         .cases
@@ -361,7 +367,6 @@ fn a_disturbance_beside_theta_takes_a_mean_wind() {
 /// within its σ of 0.
 #[test]
 fn the_kalman_comparators_take_a_mean_wind_as_a_state() {
-    use cloe_drone::inputs::wind::Wind;
     let s = kalman_robust();
     let run = |s: &Scenario| report(s).cases;
     let fitted = |mut s: Scenario| {
@@ -369,12 +374,7 @@ fn the_kalman_comparators_take_a_mean_wind_as_a_state() {
         s.cases.kalman_position.disturbance = Some(1.0);
         s
     };
-    let mut windy = s.clone();
-    windy.plant.wind = Some(Wind {
-        mean: [3.0, 0.0, 0.0],
-        gust_sd: [0.0; 3],
-        gust_time: 1.0,
-    });
+    let windy = in_wind(&s);
     let force = s.theta_true()[1] * 3.0;
     let without = run(&windy);
     assert!(without.iter().all(|c| c.disturbance.is_none()));
@@ -420,13 +420,8 @@ fn the_kalman_comparators_take_a_mean_wind_as_a_state() {
 /// 2.30, 1.61 % off with a constant d, 0.42, 0.63, 0.53 % with the walk (measured).
 #[test]
 fn the_full_state_filter_follows_gusts_with_a_walking_disturbance() {
-    use cloe_drone::inputs::wind::Wind;
-    let mut s = Scenario::preset("compare-robust").unwrap();
-    s.cases.physics.enabled = false;
-    s.cases.admittance.enabled = false;
-    s.cases.nested.enabled = false;
+    let mut s = kalman_robust();
     s.cases.kalman_position.enabled = false;
-    s.seed = 1;
     s.plant.wind = Some(Wind {
         mean: [0.0; 3],
         gust_sd: [1.0, 1.0, 0.5],
@@ -564,7 +559,6 @@ fn a_motor_lag_beside_theta_takes_the_motors_lag() {
 #[test]
 fn cases_2_and_3_take_a_mean_wind_and_a_motor_lag() {
     use cloe_drone::estimator::MotorLagPrior;
-    use cloe_drone::inputs::wind::Wind;
     let mut s = Scenario::robust();
     s.cases.physics.enabled = false;
     s.seed = 1;
@@ -581,12 +575,7 @@ fn cases_2_and_3_take_a_mean_wind_and_a_motor_lag() {
         }
         f
     };
-    let mut windy = s.clone();
-    windy.plant.wind = Some(Wind {
-        mean: [3.0, 0.0, 0.0],
-        gust_sd: [0.0; 3],
-        gust_time: 1.0,
-    });
+    let windy = in_wind(&s);
     let force = s.theta_true()[1] * 3.0;
     for (a, b) in run(&windy).iter().zip(run(&with(&windy, true, false))) {
         assert!(

@@ -10,10 +10,9 @@
 //! the closed loop with S's 21 columns as the directions ([`AccelModel::accel_along`],
 //! [`crate::model::ad::closed_loop_tangents`]), instead of its 6×21 Jacobian times S.
 
-use crate::model::ad::{Grad, closed_loop_in_grad, closed_loop_tangents};
+use crate::model::ad::{Grad, closed_loop_in_grad, closed_loop_tangents, lagged_motors, seeded};
 use crate::model::controller::{Exogenous, Gains};
 use crate::model::integrator::{STAGE_OFFSET, STAGE_TIME};
-use crate::model::jet::Scalar;
 use crate::model::quadcopter::{N, P, Theta};
 use nalgebra::SMatrix;
 
@@ -464,34 +463,15 @@ impl ClosedLoopModel<'_> {
         let seeds = &Seeds::<X, M>::THETA;
         let (mut a, mut rows) = if lag {
             let out = closed_loop_in_grad(self.gains, (th, seeds), (q, dq), (qd, dqd), exo);
-            let tau_hat = x[X - 1];
-            let (tau, share) = if tau_hat >= self.lag_floor {
-                (Grad::var(tau_hat, X - 1), None)
-            } else {
-                let mut sh = Grad::var(tau_hat / self.lag_floor, X - 1);
-                sh.g[X - 1] = 1.0 / self.lag_floor;
-                (Grad::cst(self.lag_floor), Some(sh))
-            };
-            let mut delivered: [Grad<X>; 4] = core::array::from_fn(|j| Grad {
-                v: x[NM + j],
-                g: s[NM + j],
-            });
-            for j in 0..4 {
-                let lead = out.u[j] - delivered[j];
-                let rate = lead / tau;
+            let ubar: [Grad<X>; 4] = seeded(
+                x[NM..NML].try_into().unwrap(),
+                s[NM..NML].try_into().unwrap(),
+            );
+            let (rates, delivered) = lagged_motors(&out.u, ubar, (x[X - 1], self.lag_floor), X - 1);
+            for (j, rate) in rates.iter().enumerate() {
                 (extra.0[NM + j], extra.1[NM + j]) = (rate.v, rate.g);
-                if let Some(sh) = share {
-                    delivered[j] = out.u[j] - sh * lead;
-                }
             }
-            let thg: [Grad<X>; P] = core::array::from_fn(|k| Grad {
-                v: th[k],
-                g: seeds[k],
-            });
-            let qdg: [Grad<X>; N] = core::array::from_fn(|i| Grad {
-                v: qd[i],
-                g: dqd[i],
-            });
+            let (thg, qdg) = (seeded(th, seeds), seeded(qd, dqd));
             let acc = crate::model::ad::regressor_accel(&thg, &out.b, &qdg, &delivered);
             (acc.map(|v| v.v), acc.map(|v| v.g))
         } else {

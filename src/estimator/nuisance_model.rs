@@ -28,9 +28,8 @@
 //! row-major, S_n's rows w, ẇ, then ū.
 
 use super::nuisance::{DIST, Q, TAU};
-use crate::model::ad::{Grad, closed_loop_in_grad, regressor_accel as accel};
+use crate::model::ad::{Grad, closed_loop_in_grad, lagged_motors, regressor_accel as accel};
 use crate::model::controller::{ClosedLoop, Exogenous, Gains};
-use crate::model::jet::Scalar;
 use crate::model::quadcopter::{N, P, Regressor, Theta};
 
 /// The model's inputs [F, τφ, τθ, τψ].
@@ -111,22 +110,9 @@ pub fn derivative_along(
                 g: lanes(s, sn, N + i),
             });
             let tau_hat = tail[VALUES + TAU];
-            // ū's time constant, and the share s of the lag the motors deliver (1 at τ̂ ≥ τ_f).
-            let (tau, share) = match tau_hat >= floor {
-                true => (Grad::var(tau_hat, P + TAU), None),
-                false => {
-                    let mut s = Grad::var(tau_hat / floor, P + TAU);
-                    s.g[P + TAU] = 1.0 / floor;
-                    (Grad::cst(floor), Some(s))
-                }
-            };
-            let mut delivered = ubar;
-            for j in 0..U {
-                let lead = out.u[j] - ubar[j];
-                put_ubar(dtail, j, &(lead / tau));
-                if let Some(s) = share {
-                    delivered[j] = out.u[j] - s * lead;
-                }
+            let (rates, delivered) = lagged_motors(&out.u, ubar, (tau_hat, floor), P + TAU);
+            for (j, rate) in rates.iter().enumerate() {
+                put_ubar(dtail, j, rate);
             }
             (accel(&th, &out.b, &qd, &delivered), delivered.map(|a| a.v))
         }

@@ -235,6 +235,50 @@ pub(crate) fn regressor_accel<const K: usize>(
     ]
 }
 
+/// Dual numbers of values `v` with tangents `g`.
+#[inline(always)]
+pub(crate) fn seeded<const K: usize, const M: usize>(
+    v: &[f64; M],
+    g: &[[f64; K]; M],
+) -> [Grad<K>; M] {
+    core::array::from_fn(|i| Grad { v: v[i], g: g[i] })
+}
+
+/// First-order motors τ̂ ū̇ = v − ū: from the `command` v and what the motors deliver now
+/// (`ubar`, their state), the rates ū̇ and what they deliver to Φ, with τ̂'s tangent the unit
+/// vector of lane `lane`. **Below one step** (τ̂ < `floor` = τ_f) ū's own time constant is τ_f
+/// and the motors deliver the blend v − (τ̂/τ_f)(v − ū): to first order in τ̂ the lag's
+/// v − τ̂ v̇, continuous in τ̂, and exactly v at τ̂ = 0 (RK4 on ū is unstable for h/τ > 2.78).
+/// Shared by the Gauss–Newton law's lagged model ([`crate::estimator::nuisance_model`]) and
+/// the Kalman comparators' ([`crate::estimator::kalman_step::ClosedLoopModel`]).
+#[inline(always)]
+pub(crate) fn lagged_motors<const K: usize>(
+    command: &[Grad<K>; 4],
+    ubar: [Grad<K>; 4],
+    (tau_hat, floor): (f64, f64),
+    lane: usize,
+) -> ([Grad<K>; 4], [Grad<K>; 4]) {
+    // ū's time constant, and the share s of the lag the motors deliver (1 at τ̂ ≥ τ_f).
+    let (tau, share) = match tau_hat >= floor {
+        true => (Grad::var(tau_hat, lane), None),
+        false => {
+            let mut s = Grad::var(tau_hat / floor, lane);
+            s.g[lane] = 1.0 / floor;
+            (Grad::cst(floor), Some(s))
+        }
+    };
+    let mut rates = ubar;
+    let mut delivered = ubar;
+    for j in 0..4 {
+        let lead = command[j] - ubar[j];
+        rates[j] = lead / tau;
+        if let Some(s) = share {
+            delivered[j] = command[j] - s * lead;
+        }
+    }
+    (rates, delivered)
+}
+
 /// The closed loop in [`Grad<K>`] seeded by the given values and tangents: its input u, thrust
 /// direction b and q̈ with their tangents.
 #[inline(always)]
@@ -245,15 +289,11 @@ pub(crate) fn closed_loop_in_grad<const K: usize>(
     (qd, dqd): (&[f64; N], &[[f64; K]; N]),
     x: &Exogenous,
 ) -> ClosedLoopIn<Grad<K>> {
-    type G<const K: usize> = Grad<K>;
-    let qg: [G<K>; N] = core::array::from_fn(|i| G { v: q[i], g: dq[i] });
-    let qdg: [G<K>; N] = core::array::from_fn(|i| G {
-        v: qd[i],
-        g: dqd[i],
-    });
-    let tg: [G<K>; P] = core::array::from_fn(|k| G {
-        v: theta[k],
-        g: dth[k],
-    });
-    closed_loop_in(gains, &tg, &qg, &qdg, x)
+    closed_loop_in(
+        gains,
+        &seeded(theta, dth),
+        &seeded(q, dq),
+        &seeded(qd, dqd),
+        x,
+    )
 }
