@@ -496,8 +496,8 @@ where
         super::kalman_step::filter_step_in::<X, M>(x, p, z, &self.r, h, &model, &self.qd.1);
         if Self::LAG {
             // τ̂ in [−τ_f, 1] s: below 0 the blend of the motors extends linearly (the filter's
-            // τ̂ of a drone without a lag goes either way by its noise; clamped at 0 it biased
-            // θ3 six-fold), and at −τ_f it delivers v + (v − ū).
+            // τ̂ of a drone without a lag goes either way by its noise; a clamp at 0 biases θ3
+            // six-fold), and at −τ_f it delivers v + (v − ū).
             x[X - 1] = x[X - 1].clamp(-self.dt, 1.0);
         }
         self.steps += 1;
