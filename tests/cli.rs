@@ -301,6 +301,7 @@ const OPTIONS: [(&str, &[&str]); 9] = [
             "--crlb",
             "--refine",
             "--reality",
+            "--reality-delay",
             "--json",
         ],
     ),
@@ -504,4 +505,23 @@ fn a_reality_family_says_so_and_gives_each_drones_world() {
     assert!(member["reality"]["wind"]["mean"].is_array());
     assert_eq!(member["drone"], plain["members"][0]["drone"]);
     assert!(plain["members"][0].get("reality").is_none());
+    assert!(
+        member["reality"].get("delay").is_none(),
+        "no latency unless asked"
+    );
+    // With a latency range, each drone's drawn latency, the other deviations as they were.
+    let late = json(&["--reality", "--reality-delay", "0.005"]);
+    let delay = late["members"][0]["reality"]["delay"].as_f64().unwrap();
+    assert!(delay > 0.0 && delay <= 0.005, "{delay}");
+    assert_eq!(
+        late["members"][0]["reality"]["wind"],
+        member["reality"]["wind"]
+    );
+    let bad = cloe(&[&args[..], &[cfg, "--reality", "--reality-delay", "2"]].concat());
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(
+        String::from_utf8(bad.stderr)
+            .unwrap()
+            .contains("--reality-delay")
+    );
 }

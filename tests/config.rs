@@ -202,6 +202,8 @@ const BAD: &[(&str, &str, &str)] = &[
         "noise.assumed_scale",
         "(0",
     ),
+    (r#"{"noise": {"delay": -0.001}}"#, "noise.delay", "[0, 1]"),
+    (r#"{"noise": {"delay": 2}}"#, "noise.delay", "[0, 1]"),
     (
         r#"{"initial_state": {"q": [0,0,0,2,0,0]}}"#,
         "initial_state.q[3]",

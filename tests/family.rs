@@ -270,7 +270,7 @@ fn stepwise_with_the_bound_equals_run_whatever_the_chunks() {
 fn a_reality_family_is_the_family_in_its_drawn_worlds() {
     use cloe_drone::analysis::family::draw_reality;
     use cloe_drone::model::controller::Feedback;
-    let (plain, real) = (draw(6, 3), draw_reality(6, 3));
+    let (plain, real) = (draw(6, 3), draw_reality(6, 3, 0.0));
     for (p, r) in plain.iter().zip(&real) {
         assert_eq!((p.drone, p.prior), (r.drone, r.prior));
         let world = r.reality.as_ref().unwrap();

@@ -1,6 +1,7 @@
 //! The drone's deviations from the model class beyond the quadratic drag: wind on its drag
 //! (`plant.wind`), a lag of its motors (`plant.motor_lag`) and a controller flying on the
-//! measured state (`controller.feedback`), each checked against an identity it must satisfy.
+//! measured state (`controller.feedback`), and a latency of its sensors (`noise.delay`), each
+//! checked against an identity it must satisfy.
 #![allow(clippy::needless_range_loop)]
 
 use cloe_drone::inputs::noise::MeasurementNoise;
@@ -218,4 +219,59 @@ fn a_controller_on_measured_state_is_the_truth_without_noise_and_lets_noise_fly(
         let gap = relative_gap(&a[i], &b[i]);
         assert!(gap < 1e-9, "coordinate {i}: {gap:e}");
     }
+}
+
+#[test]
+fn a_delay_gives_the_estimators_the_state_of_d_steps_before_and_leaves_the_flight_as_it_was() {
+    let plain = short(1);
+    let mut late = plain.clone();
+    late.noise.delay = 0.004;
+    let d = (late.noise.delay / late.dt).round() as usize;
+    assert!(d >= 2, "the test needs a latency of several steps");
+    let (mut a, mut b) = (Drone::new(&plain), Drone::new(&late));
+    let start: [f64; 2 * N] = *a.state();
+    let (mut out_a, mut out_b) = (DroneStep::default(), DroneStep::default());
+    let mut flown: Vec<[[f64; 2 * N]; 4]> = Vec::new();
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    for k in 0..400 {
+        let (sa, sb) = (a.sample(), b.sample());
+        let sensed = if k < d { [start; 4] } else { flown[k - d] };
+        let want: Vec<f64> = (0..N).map(|i| sensed[0][i] + a.noise().q[i]).collect();
+        assert_eq!(bits(&sb.y), bits(&want), "the sample at step {k}");
+        assert_eq!(bits(&sb.q), bits(&sa.q), "the true q at step {k}");
+        a.step(&mut out_a);
+        b.step(&mut out_b);
+        let (ca, cb) = (out_a.context(), out_b.context());
+        for j in 0..4 {
+            assert_eq!(
+                bits(&cb.plant[j]),
+                bits(&ca.plant[j]),
+                "stage {j}, step {k}"
+            );
+            assert_eq!(
+                bits(&cb.sensed[j]),
+                bits(&sensed[j]),
+                "sensed {j}, step {k}"
+            );
+            let (q, qd) = cb.measured(j);
+            for i in 0..N {
+                assert_eq!(q[i], sensed[j][i] + cb.noise.q[i]);
+                assert_eq!(qd[i], sensed[j][N + i] + cb.noise.qd[i]);
+            }
+        }
+        assert_eq!(
+            bits(&ca.sensed[0]),
+            bits(&ca.plant[0]),
+            "no delay: the state itself"
+        );
+        flown.push(out_a.stages);
+    }
+    // A whole run: the drone flies the same; what the estimators conclude does not.
+    assert_eq!(flight(&plain), flight(&late));
+    let theta = |s: &Scenario| {
+        let mut sim = Simulation::new(s.clone()).unwrap();
+        sim.run_to_end();
+        sim.history().cases[0].theta.concat()
+    };
+    assert_ne!(theta(&plain), theta(&late));
 }

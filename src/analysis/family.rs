@@ -168,9 +168,10 @@ pub fn adapt(base: &Scenario, m: &Member) -> Scenario {
     s
 }
 
-/// As [`draw`], each drone in a world of its own ([`crate::analysis::reality::draw`]).
-pub fn draw_reality(n: usize, seed: u64) -> Vec<Member> {
-    let worlds = crate::analysis::reality::draw(n, seed);
+/// As [`draw`], each drone in a world of its own ([`crate::analysis::reality::draw`]), its
+/// sensors' latency uniform in [0, `max_delay`] s.
+pub fn draw_reality(n: usize, seed: u64, max_delay: f64) -> Vec<Member> {
+    let worlds = crate::analysis::reality::draw(n, seed, max_delay);
     draw(n, seed)
         .into_iter()
         .zip(worlds)

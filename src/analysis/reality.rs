@@ -10,10 +10,11 @@
 //! | motor lag | τ uniform in [0, 30] ms (none when under half the run's step) |
 //! | sensor bias | per coordinate of q and q̇, uniform in [−1, 1] × the noise's σ |
 //! | feedback | the controller flies on the measured state |
+//! | latency | with `--reality-delay D`: uniform in [0, D] s (`noise.delay`, whole steps); none by default |
 //!
 //! The deviations come from a generator of their own (the family's seed on another stream),
-//! so a family's drones and priors are the same with and without `--reality`. Measurement
-//! latency is not among them: the simulation has no `noise.delay` yet.
+//! so a family's drones and priors are the same with and without `--reality`; the latency
+//! from a third stream, so that the other deviations are the same with and without it.
 
 use crate::inputs::wind::Wind;
 use crate::model::controller::Feedback;
@@ -35,15 +36,31 @@ pub struct Reality {
     pub bias_sigmas: [f64; 12],
     /// `controller.feedback`.
     pub feedback: Feedback,
+    /// `noise.delay` as drawn (s; 0: none).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub delay: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 /// The stream of the deviations, mixed into the family's seed.
 const REALITY_STREAM: u64 = 0xd1b5_4a32_d192_ed03;
+/// The stream of the latency.
+const LATENCY_STREAM: u64 = 0x8cb9_2ba7_2f3d_8dd7;
 
-/// The worlds of `n` drones drawn from the family's `seed` (see the module documentation).
-pub fn draw(n: usize, seed: u64) -> Vec<Reality> {
+/// A uniform draw on [0, 1) of 53 bits.
+fn uniform(rng: &mut Xoshiro256PlusPlus) -> f64 {
+    (rng.next_u64() >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0)
+}
+
+/// The worlds of `n` drones drawn from the family's `seed`, the sensors' latency uniform in
+/// [0, `max_delay`] s (see the module documentation).
+pub fn draw(n: usize, seed: u64, max_delay: f64) -> Vec<Reality> {
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed ^ REALITY_STREAM);
-    let mut unit = move || (rng.next_u64() >> 11) as f64 * (1.0 / 9_007_199_254_740_992.0);
+    let mut late = Xoshiro256PlusPlus::seed_from_u64(seed ^ LATENCY_STREAM);
+    let mut unit = move || uniform(&mut rng);
     (0..n)
         .map(|_| {
             let speed = 3.0 * unit();
@@ -56,12 +73,18 @@ pub fn draw(n: usize, seed: u64) -> Vec<Reality> {
             let quadratic_drag = 0.1 * unit();
             let motor_lag = 0.03 * unit();
             let bias_sigmas = core::array::from_fn(|_| 2.0 * unit() - 1.0);
+            let delay = if max_delay > 0.0 {
+                max_delay * uniform(&mut late)
+            } else {
+                0.0
+            };
             Reality {
                 wind,
                 quadratic_drag,
                 motor_lag,
                 bias_sigmas,
                 feedback: Feedback::Measured,
+                delay,
             }
         })
         .collect()
@@ -85,6 +108,7 @@ pub fn apply(s: &mut Scenario, r: &Reality) {
         s.noise.bias[6 + i] = r.bias_sigmas[6 + i] * sqd[i];
     }
     s.controller.feedback = r.feedback;
+    s.noise.delay = r.delay;
 }
 
 #[cfg(test)]
@@ -93,9 +117,21 @@ mod tests {
 
     #[test]
     fn the_draws_lie_in_their_ranges_and_reproduce() {
-        let a = draw(200, 5);
-        assert_eq!(a, draw(200, 5));
-        assert_ne!(a, draw(200, 6));
+        let a = draw(200, 5, 0.005);
+        assert_eq!(a, draw(200, 5, 0.005));
+        assert_ne!(a, draw(200, 6, 0.005));
+        // The latency leaves the other deviations as they were.
+        for (r, plain) in a.iter().zip(draw(200, 5, 0.0)) {
+            assert_eq!(plain.delay, 0.0);
+            assert_eq!(
+                Reality {
+                    delay: 0.0,
+                    ..r.clone()
+                },
+                plain
+            );
+            assert!((0.0..=0.005).contains(&r.delay));
+        }
         for r in &a {
             let speed = libm::hypot(r.wind.mean[0], r.wind.mean[1]);
             assert!(speed <= 3.0 && r.wind.mean[2] == 0.0);
@@ -110,16 +146,18 @@ mod tests {
         let max = |f: &dyn Fn(&Reality) -> f64| a.iter().map(f).fold(0.0, f64::max);
         assert!(max(&|r| libm::hypot(r.wind.mean[0], r.wind.mean[1])) > 2.8);
         assert!(max(&|r| r.motor_lag) > 0.028);
+        assert!(max(&|r| r.delay) > 0.0047);
     }
 
     #[test]
     fn a_world_applied_is_a_valid_scenario_with_the_bias_in_sigmas() {
         let mut s = Scenario::paper();
-        let r = &draw(1, 1)[0];
+        let r = &draw(1, 1, 0.005)[0];
         apply(&mut s, r);
         s.validate().unwrap();
         let (sq, _) = s.noise.std();
         assert_eq!(s.noise.bias[2], r.bias_sigmas[2] * sq[2]);
         assert_eq!(s.controller.feedback, Feedback::Measured);
+        assert_eq!(s.noise.delay, r.delay);
     }
 }

@@ -46,6 +46,15 @@ pub struct NoiseConfig {
     #[serde(skip_serializing_if = "is_one")]
     #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 1e3), extend("exclusiveMinimum" = 0.0, "default" = 1.0)))]
     pub assumed_scale: f64,
+    /// Measurement latency (s): the sensors report the drone's state of round(delay/dt) steps
+    /// before ([`crate::inputs::latency`]); default 0. The estimators are not told.
+    #[serde(skip_serializing_if = "is_zero")]
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = 0.0, max = 1.0), extend("default" = 0.0)))]
+    pub delay: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 fn is_zero_bias(b: &[f64; 12]) -> bool {
@@ -66,6 +75,7 @@ impl Default for NoiseConfig {
             velocity_mean_abs: n,
             bias: [0.0; 12],
             assumed_scale: 1.0,
+            delay: 0.0,
         }
     }
 }
@@ -101,9 +111,10 @@ impl NoiseConfig {
         ))
     }
 
-    /// Checks the lists, the bias and the assumed scale (`field` = `noise`).
+    /// Checks the lists, the bias, the assumed scale and the delay (`field` = `noise`).
     pub fn validate(&self, field: &str) -> Result<(), ConfigError> {
         check_all(&format!("{field}.bias"), &self.bias, -1e3, 1e3, false)?;
+        crate::error::check_range(&format!("{field}.delay"), self.delay, 0.0, 1.0, false)?;
         crate::error::check_range(
             &format!("{field}.assumed_scale"),
             self.assumed_scale,

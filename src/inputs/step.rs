@@ -29,6 +29,9 @@ pub struct Truth {
 pub struct StepContext<'a> {
     /// Plant state at each RK4 stage (stage 0: the state at the step's start).
     pub plant: &'a [PlantState; 4],
+    /// The stage states the sensors report: `plant`, or with `noise.delay` those of D steps
+    /// before ([`crate::inputs::latency`]).
+    pub sensed: &'a [PlantState; 4],
     /// Reference and η at t, t + h/2, t + h.
     pub exo: &'a [Exogenous; 3],
     /// Noise held over the step.
@@ -38,10 +41,10 @@ pub struct StepContext<'a> {
 }
 
 impl StepContext<'_> {
-    /// Measured q and q̇ at RK4 stage `k`.
+    /// Measured q and q̇ at RK4 stage `k`: the sensed state plus the held noise.
     #[inline]
     pub fn measured(&self, k: usize) -> ([f64; N], [f64; N]) {
-        let p = &self.plant[k];
+        let p = &self.sensed[k];
         let mut q = [0.0; N];
         let mut qd = [0.0; N];
         for i in 0..N {

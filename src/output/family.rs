@@ -23,6 +23,19 @@ pub fn format_family(f: &crate::analysis::family::Family) -> String {
              to 1 m/s, quadratic drag up to 0.1 kg/m, motor lag up to 30 ms, sensor bias up to \
              1 σ, the controller on its measurements (each drone's in --json)"
         );
+        let late = f
+            .members
+            .iter()
+            .filter_map(|m| m.reality.as_ref())
+            .map(|r| r.delay);
+        let late = late.fold(0.0, f64::max);
+        if late > 0.0 {
+            let _ = writeln!(
+                s,
+                "  and a sensor latency up to {:.1} ms (the largest drawn)",
+                1e3 * late
+            );
+        }
     }
     if !f.drone_diverged.is_empty() {
         let _ = writeln!(

@@ -5,10 +5,12 @@
 //!
 //! Timeline of one step k (t_k = k·dt): the sample y_k = q(t_k) + n_k was taken; the drone
 //! takes one RK4 step to t_{k+1}; the estimators step with q(t) + n_k held over the step;
-//! then n_{k+1} is drawn (unless the drone diverged).
+//! then n_{k+1} is drawn (unless the drone diverged). With `noise.delay` the sensors report
+//! q(t − D·dt) in place of q(t) ([`crate::inputs::latency`]).
 
 use crate::error::Divergence;
 use crate::inputs::excitation::StageClock;
+use crate::inputs::latency::Latency;
 use crate::inputs::noise::{MeasurementNoise, NoiseSource};
 use crate::inputs::reference::{Reference, ReferenceSample};
 use crate::inputs::schedule::Schedule;
@@ -171,6 +173,9 @@ pub struct DroneStep {
     pub exo: [Exogenous; 3],
     /// Noise of the sample at the step's start, held over the step.
     pub noise: MeasurementNoise,
+    /// With `noise.delay`, the stage states the sensors report (those of D steps before);
+    /// `None`: the sensors report `stages`.
+    pub sensed: Option<[PlantState; 4]>,
     /// Truth for the theory monitors.
     pub truth: Truth,
     /// Time at the step's start (s).
@@ -184,6 +189,7 @@ impl DroneStep {
     pub fn context(&self) -> StepContext<'_> {
         StepContext {
             plant: &self.stages,
+            sensed: self.sensed.as_ref().unwrap_or(&self.stages),
             exo: &self.exo,
             noise: &self.noise,
             truth: &self.truth,
@@ -241,6 +247,8 @@ pub struct Drone {
     /// Wind, motor lag or measured feedback, if the scenario has any, and the extended
     /// state [q, q̇, u delivered] they are simulated on.
     world: Option<(World, WorldState)>,
+    /// The sensors' latency (`noise.delay`), if any.
+    pub(super) latency: Option<Latency>,
 }
 
 impl Drone {
@@ -273,6 +281,7 @@ impl Drone {
             peaks: Peaks::default(),
             failure: None,
             world,
+            latency: Latency::new(Latency::steps(s.noise.delay, s.dt), &plant),
         };
         d.track_angles();
         d
@@ -287,7 +296,11 @@ impl Drone {
 
     /// The current sample.
     pub fn sample(&self) -> Sample {
-        sample_of(self.time(), &self.plant, &self.noise)
+        let sensed = self
+            .latency
+            .as_ref()
+            .map_or(&self.plant, |l| &l.sensed()[0]);
+        sample_of(self.time(), &self.plant, sensed, &self.noise)
     }
 
     /// Advances one step, writing what the estimators see of it into `out` (a buffer reused
@@ -299,6 +312,7 @@ impl Drone {
         out.t_next = (self.step + 1) as f64 * h;
         out.exo = self.exo.next_step();
         out.noise = self.noise;
+        out.sensed = self.latency.as_ref().map(|l| *l.sensed());
         out.truth.theta = self.theta;
         let (gains, theta, c) = (&self.gains, &self.theta, self.quadratic_drag);
         let own = self.flown.as_mut().map(ExoClock::next_step);
@@ -332,6 +346,9 @@ impl Drone {
             });
         }
         out.truth.qdd0 = out.accel[0];
+        if let Some(l) = self.latency.as_mut() {
+            l.push(&out.stages);
+        }
         for i in 0..4 {
             self.peaks.input[i] = self.peaks.input[i].max(u0[i].abs());
         }
@@ -387,14 +404,21 @@ impl Drone {
     }
 }
 
-pub(super) fn sample_of(t: f64, plant: &PlantState, noise: &MeasurementNoise) -> Sample {
+/// The sample at time `t` of a drone in state `plant` whose sensors report `sensed` (`plant`
+/// itself without latency) plus `noise`.
+pub(super) fn sample_of(
+    t: f64,
+    plant: &PlantState,
+    sensed: &PlantState,
+    noise: &MeasurementNoise,
+) -> Sample {
     let q: [f64; N] = plant[..N].try_into().unwrap();
     let qd: [f64; N] = plant[N..].try_into().unwrap();
     Sample {
         t,
         q,
         qd,
-        y: core::array::from_fn(|i| q[i] + noise.q[i]),
+        y: core::array::from_fn(|i| sensed[i] + noise.q[i]),
     }
 }
 

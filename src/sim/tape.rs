@@ -1,6 +1,7 @@
 //! The [`Tape`]: what the estimators saw of the drone, recorded so that a case can be re-run
 //! alone against the same drone, and its [`Replay`].
 
+use crate::inputs::latency::Latency;
 use crate::inputs::noise::{MeasurementNoise, NoiseSource};
 use crate::inputs::schedule::Schedule;
 use crate::inputs::step::{PlantState, StepContext, Truth};
@@ -34,6 +35,8 @@ pub struct Tape {
     noise_source: NoiseSource,
     schedule: Schedule,
     h: f64,
+    /// The sensors' latency in steps.
+    delay: usize,
 }
 
 impl Tape {
@@ -52,6 +55,7 @@ impl Tape {
             noise_source: drone.noise_source.clone(),
             schedule: drone.schedule.clone(),
             h: drone.h,
+            delay: drone.latency.as_ref().map_or(0, Latency::depth),
         })
     }
 
@@ -84,6 +88,7 @@ impl Tape {
             noise: self.first_noise,
             noise_source: self.noise_source.clone(),
             truth: Truth::default(),
+            latency: Latency::new(self.delay, &self.start),
         };
         r.fill();
         r
@@ -103,6 +108,7 @@ pub struct Replay<'a> {
     noise: MeasurementNoise,
     noise_source: NoiseSource,
     truth: Truth,
+    latency: Option<Latency>,
 }
 
 impl Replay<'_> {
@@ -140,7 +146,8 @@ impl Replay<'_> {
         } else {
             now
         };
-        sample_of(self.k as f64 * self.tape.h, plant, &self.noise)
+        let sensed = self.latency.as_ref().map_or(plant, |l| &l.sensed()[0]);
+        sample_of(self.k as f64 * self.tape.h, plant, sensed, &self.noise)
     }
 
     /// The drone's true Θ at step k.
@@ -155,6 +162,7 @@ impl Replay<'_> {
         let h = self.tape.h;
         let ctx = StepContext {
             plant: &self.stages,
+            sensed: self.latency.as_ref().map_or(&self.stages, Latency::sensed),
             exo,
             noise: &self.noise,
             truth: &self.truth,
@@ -166,6 +174,9 @@ impl Replay<'_> {
     /// + h/3·k2, + h/3·k3, + h/6·k4), the next noise sample drawn.
     pub fn advance(&mut self) {
         let a = &self.tape.accel[self.k];
+        if let Some(l) = self.latency.as_mut() {
+            l.push(&self.stages);
+        }
         let h = self.tape.h;
         let (h3, h6) = (h / 3.0, h / 6.0);
         let weight = [h6, h3, h3, h6];
@@ -219,6 +230,13 @@ mod tests {
                     "stage {j} of step {k}"
                 );
             }
+            for j in 0..4 {
+                assert_eq!(
+                    bits(&ctx.sensed[j]),
+                    bits(&step.context().sensed[j]),
+                    "sensed stage {j} of step {k}"
+                );
+            }
             assert_eq!(bits(&ctx.noise.q), bits(&step.noise.q), "noise at step {k}");
             assert_eq!(
                 bits(&ctx.noise.qd),
@@ -249,6 +267,7 @@ mod tests {
             r#"{"plant": {"theta": [1.7857, 0.1786, 70.4225, 70.4225, 35.2113, -1, 1, 0, 9.81], "wind": {"mean": [1.0, -0.5, 0.0], "gust_sd": [0.5, 0.5, 0.2], "gust_time": 2.0}}}"#,
             r#"{"plant": {"theta": [1.7857, 0.1786, 70.4225, 70.4225, 35.2113, -1, 1, 0, 9.81], "motor_lag": 0.03, "quadratic_drag": 0.1}}"#,
             r#"{"noise": {"bias": [0.01, 0, 0, 0, 0, 0, 0, 0, 0.02, 0, 0, 0]}}"#,
+            r#"{"noise": {"delay": 0.004}}"#,
         ];
         for j in json {
             let s = Scenario::from_json(j).unwrap();

@@ -59,7 +59,7 @@ impl FamilyRunner {
         let k = integer_arg("seeds", seeds, 1.0, MAX_FAMILY_SEEDS)? as u64;
         let crlb = optional_bool("crlb", &crlb)?;
         let members = if optional_bool("reality", &reality)? {
-            crate::analysis::family::draw_reality(n, fs)
+            crate::analysis::family::draw_reality(n, fs, 0.0)
         } else {
             crate::analysis::family::draw(n, fs)
         };

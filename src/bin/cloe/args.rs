@@ -219,6 +219,10 @@ pub struct Family {
     /// lag, biased sensors, a controller on its measurements (drawn per drone, in the JSON).
     #[arg(long)]
     pub reality: bool,
+    /// With --reality: the sensors' latency drawn per drone uniform in [0, S] s (whole steps;
+    /// S in [0, 1]; default 0, no latency).
+    #[arg(long, value_name = "S", default_value_t = 0.0, requires = "reality")]
+    pub reality_delay: f64,
     /// Print the statistics as JSON instead of tables.
     #[arg(long)]
     pub json: bool,

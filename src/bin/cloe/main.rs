@@ -283,7 +283,13 @@ fn family(a: &args::Family) -> Result<(), CliError> {
     let n = a.seeds.unwrap_or(1);
     let seeds: Vec<u64> = (a.first..a.first.saturating_add(n)).collect();
     let members = if a.reality {
-        cloe_drone::analysis::family::draw_reality(a.drones, a.seed)
+        if !(0.0..=1.0).contains(&a.reality_delay) {
+            return Err(CliError::Usage(format!(
+                "--reality-delay: {} is outside [0, 1] s",
+                a.reality_delay
+            )));
+        }
+        cloe_drone::analysis::family::draw_reality(a.drones, a.seed, a.reality_delay)
     } else {
         cloe_drone::analysis::family::draw(a.drones, a.seed)
     };
