@@ -300,6 +300,21 @@ const BAD: &[(&str, &str, &str)] = &[
         "[0, 1]",
     ),
     (
+        r#"{"cases": {"physics": {"law": {"gauss_newton": {"prior_sd": 0.5, "latency": {"prior": 0.002, "sd": 0.002}}}}}}"#,
+        "cases.physics.law.gauss_newton.latency",
+        "exact",
+    ),
+    (
+        r#"{"cases": {"physics": {"law": {"gauss_newton": {"prior_sd": 0.5, "sensitivity": "exact", "latency": {"prior": 0.002, "sd": 0.5}}}}}}"#,
+        "cases.physics.law.gauss_newton.latency.sd",
+        "0.1",
+    ),
+    (
+        r#"{"cases": {"admittance": {"law": {"gauss_newton": {"prior_sd": 0.5, "sensitivity": "exact", "latency": {"prior": 0.002, "sd": 0.002}}}}}}"#,
+        "cases.admittance.law.gauss_newton.latency",
+        "Case 1",
+    ),
+    (
         r#"{"cases": {"nested": {"law": {"gauss_newton": {"prior_sd": 0.5, "sensitivity": "exact", "motor_lag": {"prior": 0.01, "sd": 0}}}}}}"#,
         "cases.nested.law.gauss_newton.motor_lag.sd",
         "(0, 1]",

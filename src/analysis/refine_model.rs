@@ -75,20 +75,15 @@ impl Measurements {
             ));
         }
         let mut drone = Drone::new(&scenario);
-        let starts =
-            crate::sim::simulation::model_starts(&scenario, &drone.sample(), drone.noise());
+        let starts = crate::sim::simulation::model_starts(&scenario, &drone.sample());
         let mut samples = Vec::with_capacity(steps as usize + 1);
         let mut truth = Vec::with_capacity(steps as usize + 1);
         let mut buf = DroneStep::default();
         for k in 0..=steps {
-            let (sm, noise) = (drone.sample(), drone.noise());
+            let sm = drone.sample();
             truth.push(sm.q);
             samples.push(core::array::from_fn(|i| {
-                if i < N {
-                    sm.y[i]
-                } else {
-                    sm.qd[i - N] + noise.qd[i - N]
-                }
+                if i < N { sm.y[i] } else { sm.yd[i - N] }
             }));
             if k == steps {
                 break;

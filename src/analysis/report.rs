@@ -45,6 +45,10 @@ pub struct CaseReport {
     /// estimates one (`gauss_newton.motor_lag`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub motor_lag: Option<crate::estimator::contract::MotorLagEstimate>,
+    /// The sensor latency the case estimated beside Θ̂ (s, with its stated σ), when its law
+    /// estimates one (`gauss_newton.latency`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub latency: Option<crate::estimator::contract::LatencyEstimate>,
     /// Table III: mean |y − w| per coordinate.
     pub mean_abs_error: [f64; N],
     /// RMS(w − q_true) per coordinate (m, rad), over every sample from `metrics_start` on.
@@ -157,6 +161,7 @@ impl CaseReport {
             theta_sd: None,
             disturbance: None,
             motor_lag: None,
+            latency: None,
             mean_abs_error: m.per_sample(|i| m.sum_abs_meas[i]),
             rms_error_vs_truth: rms_truth,
             rms_noise,
@@ -260,6 +265,7 @@ impl Report {
                     r.theta_sd = c.estimator.theta_sd();
                     r.disturbance = c.estimator.disturbance();
                     r.motor_lag = c.estimator.motor_lag();
+                    r.latency = c.estimator.latency();
                     let gain = c.estimator.update_law().map(|(g, _)| g);
                     r.factorization_failures = gain.map_or(0, |g| g.factorization_failures());
                     r.covariance_resets = gain.map_or(0, |g| g.covariance_resets());
@@ -275,9 +281,10 @@ impl Report {
     }
 }
 
-/// The verdict on case `i`'s model once `sim` is done: its output error y − w over the
-/// samples at t ≥ the second half's start, against the noise σ the estimators assume
-/// (positions and angles); none for a diverged case or a run not done.
+/// The verdict on case `i`'s model once `sim` is done: its output error y − w (y − ŷ, the
+/// measurement it predicts, with a latency estimated) over the samples at t ≥ the second
+/// half's start, against the noise σ the estimators assume (positions and angles); none for
+/// a diverged case or a run not done.
 fn diagnostics(sim: &Simulation, i: usize) -> Option<Diagnostics> {
     let c = &sim.cases()[i];
     if !sim.done() || c.divergence.is_some() {
@@ -285,7 +292,12 @@ fn diagnostics(sim: &Simulation, i: usize) -> Option<Diagnostics> {
     }
     let h = sim.history();
     let from = h.t.iter().position(|&t| t >= sim.late_start())?;
-    let w = &h.cases[i].w;
+    let c = &h.cases[i];
+    let w = if c.predicted[0].is_empty() {
+        &c.w
+    } else {
+        &c.predicted
+    };
     let n = h.t.len().min(w[0].len());
     let e: [Vec<f64>; N] =
         core::array::from_fn(|k| (from..n).map(|j| h.y[k][j] - w[k][j]).collect());

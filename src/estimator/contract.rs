@@ -197,6 +197,15 @@ pub struct MotorLagEstimate {
     pub sd: f64,
 }
 
+/// A sensor latency a case estimated beside Θ̂ (see [`super::output_delay`]), as reported.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct LatencyEstimate {
+    /// δ̂ (s).
+    pub value: f64,
+    /// The σ its law states (s).
+    pub sd: f64,
+}
+
 /// A running estimator.
 pub trait Estimator: Debug + Send {
     /// The case's description.
@@ -205,6 +214,11 @@ pub trait Estimator: Debug + Send {
     fn step(&mut self, h: f64, ctx: &StepContext);
     /// Model output w at the current time.
     fn output(&self) -> [f64; N];
+    /// The measurement of q the model predicts now, where it is not w: with a latency
+    /// estimated ([`super::output_delay`]), w δ̂ earlier. `None`: w itself.
+    fn predicted_measurement(&self) -> Option<[f64; N]> {
+        None
+    }
     /// Its rate ẇ at the current time (for a filter case, the solution's derivative with Θ̂
     /// held), the inferred velocity a forecast starts from.
     fn velocity(&self) -> [f64; N];
@@ -231,6 +245,11 @@ pub trait Estimator: Debug + Send {
     /// The motor lag the case estimates beside Θ̂, if its law has one
     /// ([`super::nuisance_model`]): τ̂ (s) and the σ its law states.
     fn motor_lag(&self) -> Option<MotorLagEstimate> {
+        None
+    }
+    /// The sensor latency the case estimates beside Θ̂, if its law has one
+    /// ([`super::output_delay`]): δ̂ (s) and the σ its law states.
+    fn latency(&self) -> Option<LatencyEstimate> {
         None
     }
     /// Whole continuous state (for finiteness checks and determinism tests).

@@ -172,7 +172,7 @@ fn build_sized<F: FilterMath<K>, const K: usize, const D: usize>(
         ));
         e.prefilter = gn.prefilter;
         if gn.disturbance.is_some() || gn.motor_lag.is_some() {
-            e.nuisance = Nuisance::new(gn, b.dt, &mut e.y[D - NUIS_DIM..]);
+            e.nuisance = Nuisance::new(gn, b.dt, 0.0, &mut e.y[D - NUIS_DIM..]);
         }
     }
     e
@@ -304,11 +304,12 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> FilterEstimator<F, K, D> 
         let mut dn = [0.0; Q];
         if let (Some(n), Some(wt)) = (&self.nuisance, &self.gn) {
             let tail = &y[D - NUIS_DIM..];
-            let sn = nuisance_model::output_sensitivity(tail);
-            let nv = &tail[nuisance_model::VALUES..nuisance_model::VALUES + Q];
-            let gn = n
-                .law
-                .gradient((&e, &[0.0; N]), sn, &wt.now, self.data_weight, nv);
+            let gn = n.gradient(
+                (&e, &[0.0; N]),
+                &[0.0; 2 * N],
+                (&wt.now, self.data_weight),
+                tail,
+            );
             let (g2, step) = n.law.joint_step(&grad, &gn);
             grad = g2;
             if !self.gain.is_holding() {
@@ -401,7 +402,9 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> Estimator for FilterEstim
             if let Some(n) = &mut self.nuisance {
                 let sn = nuisance_model::output_sensitivity(&self.y[D - NUIS_DIM..]);
                 let p = self.gain.covariance();
-                n.law.accumulate(sn, &mm, (&wt.now, self.data_weight), h, p);
+                let rows = super::nuisance::law_rows(sn, &[0.0; 2 * N]);
+                n.law
+                    .accumulate(&rows, &mm, (&wt.now, self.data_weight), h, p);
             }
         }
         let (mut y, m0) = integrate(&self.y, h, |k, yk, dy| {

@@ -129,6 +129,14 @@ pub struct GaussNewton {
     /// with the exact sensitivity only (Cases 2/3: their filters driven by the Φ of ū).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub motor_lag: Option<MotorLagPrior>,
+    /// A latency of the sensors estimated beside Θ̂ (absent: none): the model's predicted
+    /// measurement is its own output δ̂ earlier, ŷ(t) = [w, ẇ](t − δ̂) ([`super::output_delay`]),
+    /// what `noise.delay` does to the data, and δ̂ is fitted with Θ̂ (and d̂, τ̂) in the same
+    /// joint Gauss–Newton step; Θ̂'s stated σ then include δ̂'s uncertainty. Case 1, with the
+    /// exact sensitivity only. Without it one step of latency takes every estimator's θ3 40 %
+    /// off on the `robust` flight, unflagged (the book's Deviations chapter).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub latency: Option<LatencyPrior>,
     /// Which sensitivity ψ: of the error dynamics (3) (cheap, approximate) or the exact one
     /// of the model's closed loop (exact derivatives by dual numbers; a step of Case 1 with it
     /// costs ≈ 3.6× the instructions of one with the paper's law).
@@ -154,6 +162,7 @@ impl GaussNewton {
             prefilter: None,
             disturbance: None,
             motor_lag: None,
+            latency: None,
             sensitivity,
         }
     }
@@ -237,6 +246,21 @@ pub struct MotorLagPrior {
     pub prior: f64,
     /// The prior's σ (s, in (0, 1]).
     #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 1.0), extend("exclusiveMinimum" = 0.0)))]
+    pub sd: f64,
+}
+
+/// The prior of a sensor latency a Gauss–Newton law estimates ([`GaussNewton::latency`]): the
+/// delay δ between the drone's state and its measurement, mean `prior` and σ `sd` (s). A prior,
+/// not the drone's value: a telemetry link's specification or a family's range.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(not(target_arch = "wasm32"), derive(schemars::JsonSchema))]
+#[serde(deny_unknown_fields)]
+pub struct LatencyPrior {
+    /// The prior's mean δ̄ (s, in [0, 0.1]).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(min = 0.0, max = 0.1)))]
+    pub prior: f64,
+    /// The prior's σ (s, in (0, 0.1]).
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 0.1), extend("exclusiveMinimum" = 0.0)))]
     pub sd: f64,
 }
 

@@ -60,6 +60,12 @@ impl UpdateLaw {
         field: &str,
         target: LawTarget,
     ) -> Result<(), ConfigError> {
+        if target == LawTarget::Filter && gn.latency.is_some() {
+            return Err(ConfigError::invalid(
+                format!("{field}.gauss_newton.latency"),
+                "the latency is Case 1's only (Cases 2 and 3 do not estimate one)",
+            ));
+        }
         if target == LawTarget::Filter && gn.sensitivity != Sensitivity::Exact {
             return Err(ConfigError::invalid(
                 format!("{field}.gauss_newton.sensitivity"),
@@ -172,6 +178,17 @@ impl GaussNewton {
                 return Err(ConfigError::relation(
                     at,
                     "the motor_lag needs the exact sensitivity (set sensitivity to \"exact\")",
+                ));
+            }
+        }
+        if let Some(lat) = &self.latency {
+            let at = format!("{path}.latency");
+            check_range(&format!("{at}.prior"), lat.prior, 0.0, 0.1, false)?;
+            check_range(&format!("{at}.sd"), lat.sd, 0.0, 0.1, true)?;
+            if self.sensitivity != Sensitivity::Exact {
+                return Err(ConfigError::relation(
+                    at,
+                    "the latency needs the exact sensitivity (set sensitivity to \"exact\")",
                 ));
             }
         }

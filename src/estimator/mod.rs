@@ -16,6 +16,7 @@ pub mod nested;
 pub mod nuisance;
 pub mod nuisance_model;
 pub mod nuisance_state;
+pub mod output_delay;
 pub mod physics;
 pub mod registry;
 pub mod sensitivity;
@@ -26,7 +27,7 @@ pub use contract::*;
 pub use decay::Decay;
 pub use gain::AdaptationGain;
 pub use gauss_newton::{
-    CovarianceReset, GN_FLOOR, GaussNewton, MotorLagPrior, ResidualGate, Sensitivity,
+    CovarianceReset, GN_FLOOR, GaussNewton, LatencyPrior, MotorLagPrior, ResidualGate, Sensitivity,
 };
 pub use law_validation::LawTarget;
 pub use registry::{case_info, case_infos};

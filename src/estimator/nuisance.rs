@@ -1,8 +1,10 @@
-//! Nuisance parameters a CLOE case's Gauss–Newton law estimates beside Θ̂, n = [d_x, d_y, τ]: a
+//! Nuisance parameters a CLOE case's Gauss–Newton law estimates beside Θ̂, n = [d_x, d_y, τ, δ]: a
 //! constant horizontal disturbance d (m/s², [`crate::estimator::gauss_newton::GaussNewton::disturbance`]) — what a mean wind does
-//! to a drone with linear drag (θ2·w) — and the time constant τ (s) of a first-order lag of
-//! the motors ([`crate::estimator::gauss_newton::GaussNewton::motor_lag`]). The model they extend and their sensitivity
-//! S_n = ∂[w, ẇ, ū]/∂n are [`super::nuisance_model`]'s; this is their law.
+//! to a drone with linear drag (θ2·w) —, the time constant τ (s) of a first-order lag of
+//! the motors ([`crate::estimator::gauss_newton::GaussNewton::motor_lag`]) and the sensors'
+//! latency δ (s, [`crate::estimator::gauss_newton::GaussNewton::latency`]). The model d and τ
+//! extend and their sensitivity S_n = ∂[w, ẇ, ū]/∂n are [`super::nuisance_model`]'s; δ delays
+//! the model's output ([`super::output_delay`]); this is their law.
 //!
 //! n̂ is fitted on the same data and weights as Θ̂: its information R_nn (prior R_n(0) =
 //! diag 1/σ², mean n̄: d = 0, τ the prior's) and its cross-information R_θn with Θ̂ grow by
@@ -17,40 +19,52 @@
 use super::sensitivity::Weights;
 use crate::model::quadcopter::{N, P, Theta};
 
-/// Number of nuisance components: d_x, d_y, τ.
-pub const Q: usize = 3;
+/// Number of nuisance components: d_x, d_y, τ, δ.
+pub const Q: usize = 4;
+/// Those of them the model's dynamics carry (d_x, d_y, τ; δ acts on its output only).
+pub const DYN: usize = 3;
+/// The index of δ in n.
+pub const LATENCY: usize = 3;
 /// The disturbance's components (x, y).
 pub const DIST: usize = 2;
 /// The index of τ in n.
 pub const TAU: usize = 2;
 
 /// The prior of the nuisance parameters a law estimates: σ_d (m/s², each of x and y, mean 0)
-/// of the disturbance, and the motor lag's mean and σ (s).
+/// of the disturbance, the motor lag's mean and σ (s), the latency's mean and σ (s).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct NuisancePrior {
     /// σ_d, if the law estimates a disturbance.
     pub disturbance_sd: Option<f64>,
     /// (τ̄, σ_τ), if the law estimates a motor lag.
     pub motor_lag: Option<(f64, f64)>,
+    /// (δ̄, σ_δ), if the law estimates a latency.
+    pub latency: Option<(f64, f64)>,
 }
 
 impl NuisancePrior {
     /// Which components the law estimates.
     pub fn active(&self) -> [bool; Q] {
         let d = self.disturbance_sd.is_some();
-        [d, d, self.motor_lag.is_some()]
+        [d, d, self.motor_lag.is_some(), self.latency.is_some()]
     }
 
     /// The prior's mean n̄.
     pub fn mean(&self) -> [f64; Q] {
-        [0.0, 0.0, self.motor_lag.map_or(0.0, |(tau, _)| tau)]
+        [
+            0.0,
+            0.0,
+            self.motor_lag.map_or(0.0, |(tau, _)| tau),
+            self.latency.map_or(0.0, |(delta, _)| delta),
+        ]
     }
 
     /// The prior's information per component, 1/σ² (1 for one the law does not estimate).
     fn information(&self) -> [f64; Q] {
         let inv = |sd: Option<f64>| sd.map_or(1.0, |s| 1.0 / (s * s));
         let d = inv(self.disturbance_sd);
-        [d, d, inv(self.motor_lag.map(|(_, sd)| sd))]
+        let lag = inv(self.motor_lag.map(|(_, sd)| sd));
+        [d, d, lag, inv(self.latency.map(|(_, sd)| sd))]
     }
 }
 
@@ -71,35 +85,45 @@ pub struct NuisanceLaw {
     lambda: f64,
 }
 
-/// The inverse of a symmetric 3×3 matrix by its adjugate, if positive definite (Sylvester's
-/// criterion).
+/// The inverse of a symmetric positive definite Q×Q matrix by its Cholesky factor L
+/// (m = L Lᵀ, m⁻¹ = L⁻ᵀ L⁻¹), or `None` if it is not positive definite.
 fn inverse(m: &[[f64; Q]; Q]) -> Option<[[f64; Q]; Q]> {
-    let minor2 = m[0][0] * m[1][1] - m[0][1] * m[1][0];
-    let c = [
-        m[1][1] * m[2][2] - m[1][2] * m[2][1],
-        m[1][2] * m[2][0] - m[1][0] * m[2][2],
-        m[1][0] * m[2][1] - m[1][1] * m[2][0],
-    ];
-    let det = m[0][0] * c[0] + m[0][1] * c[1] + m[0][2] * c[2];
-    (det.is_finite() && det > 0.0 && minor2 > 0.0 && m[0][0] > 0.0).then(|| {
-        [
-            [
-                c[0] / det,
-                (m[0][2] * m[2][1] - m[0][1] * m[2][2]) / det,
-                (m[0][1] * m[1][2] - m[0][2] * m[1][1]) / det,
-            ],
-            [
-                c[1] / det,
-                (m[0][0] * m[2][2] - m[0][2] * m[2][0]) / det,
-                (m[0][2] * m[1][0] - m[0][0] * m[1][2]) / det,
-            ],
-            [
-                c[2] / det,
-                (m[0][1] * m[2][0] - m[0][0] * m[2][1]) / det,
-                minor2 / det,
-            ],
-        ]
-    })
+    let mut l = [[0.0; Q]; Q];
+    for i in 0..Q {
+        for j in 0..=i {
+            let s = m[i][j] - (0..j).map(|k| l[i][k] * l[j][k]).sum::<f64>();
+            if i == j {
+                if !(s > 0.0 && s.is_finite()) {
+                    return None;
+                }
+                l[i][i] = s.sqrt();
+            } else {
+                l[i][j] = s / l[j][j];
+            }
+        }
+    }
+    // L⁻¹, lower triangular, by forward substitution.
+    let mut li = [[0.0; Q]; Q];
+    for j in 0..Q {
+        li[j][j] = 1.0 / l[j][j];
+        for i in j + 1..Q {
+            li[i][j] = -(j..i).map(|k| l[i][k] * li[k][j]).sum::<f64>() / l[i][i];
+        }
+    }
+    Some(core::array::from_fn(|a| {
+        core::array::from_fn(|b| (a.max(b)..Q).map(|k| li[k][a] * li[k][b]).sum())
+    }))
+}
+
+/// The law's rows of w and ẇ (12×Q, row-major) from the model's S_n (`sn`, 12×[`DYN`]) and
+/// the latency's column ∂ŷ/∂δ (`latency`, 12; zeros without one).
+pub fn law_rows(sn: &[f64], latency: &[f64; 2 * N]) -> [f64; 2 * N * Q] {
+    let mut r = [0.0; 2 * N * Q];
+    for i in 0..2 * N {
+        r[i * Q..i * Q + DYN].copy_from_slice(&sn[i * DYN..(i + 1) * DYN]);
+        r[i * Q + LATENCY] = latency[i];
+    }
+    r
 }
 
 impl NuisanceLaw {
@@ -227,7 +251,7 @@ impl NuisanceLaw {
         }
     }
 
-    /// The σ of n̂ the law states: √diag S⁻¹ (m/s², m/s², s), its marginal in the joint
+    /// The σ of n̂ the law states: √diag S⁻¹ (m/s², m/s², s, s), its marginal in the joint
     /// information.
     pub fn sd(&self) -> [f64; Q] {
         core::array::from_fn(|k| self.s_inv[k][k].max(0.0).sqrt())
@@ -249,10 +273,11 @@ impl NuisanceLaw {
 mod tests {
     use super::*;
 
-    fn both(sd_d: f64, tau: f64, sd_tau: f64) -> NuisancePrior {
+    fn all(sd_d: f64, tau: f64, sd_tau: f64) -> NuisancePrior {
         NuisancePrior {
             disturbance_sd: Some(sd_d),
             motor_lag: Some((tau, sd_tau)),
+            latency: Some((0.002, 0.003)),
         }
     }
 
@@ -263,10 +288,10 @@ mod tests {
     fn without_coupling_the_step_is_n_s_own_gauss_newton_step() {
         let only_d = NuisancePrior {
             disturbance_sd: Some(2.0),
-            motor_lag: None,
+            ..NuisancePrior::default()
         };
         let mut law = NuisanceLaw::new(&only_d, 0.0);
-        assert_eq!(law.sd(), [2.0, 2.0, 1.0]);
+        assert_eq!(law.sd(), [2.0, 2.0, 1.0, 1.0]);
         let wt = Weights::new(&([0.5; N], [0.25; N]), false);
         let mut sn = vec![0.0; 2 * N * Q];
         sn[0] = 1.0; // ∂w_x/∂d_x
@@ -286,8 +311,8 @@ mod tests {
         assert_eq!((dn[1], dn[TAU], g2), (0.0, 0.0, [0.0; P]));
         // τ alone: its prior's mean and σ, its own information.
         let only_lag = NuisancePrior {
-            disturbance_sd: None,
             motor_lag: Some((0.015, 0.01)),
+            ..NuisancePrior::default()
         };
         let mut law = NuisanceLaw::new(&only_lag, 0.5);
         assert!((law.sd()[TAU] - 0.01).abs() < 1e-15);
@@ -298,10 +323,10 @@ mod tests {
         assert!((law.sd()[TAU] - (1.0 / r).sqrt()).abs() < 1e-15);
         e[3] = 0.01;
         // The prior's pull under stabilized forgetting, toward τ̄ = 0.015.
-        let gn = law.gradient((&e, &[0.0; N]), &sn, &wt, 1.0, &[0.0, 0.0, 0.02]);
+        let gn = law.gradient((&e, &[0.0; N]), &sn, &wt, 1.0, &[0.0, 0.0, 0.02, 0.0]);
         let want = 2.0 * 0.01 * 4.0 - 0.5 * 1e4 * 0.005;
         assert!((gn[TAU] - want).abs() < 1e-12, "{gn:?}");
-        assert_eq!((gn[0], gn[1]), (0.0, 0.0));
+        assert_eq!((gn[0], gn[1], gn[LATENCY]), (0.0, 0.0, 0.0));
     }
 
     /// Coupled to Θ̂ (its information diagonal here, columns sharing rows with S_n), the step
@@ -311,7 +336,7 @@ mod tests {
     #[test]
     fn the_coupled_step_is_the_joint_solve_until_a_reset() {
         let wt = Weights::new(&([0.5; N], [0.25; N]), false);
-        let mut law = NuisanceLaw::new(&both(1.0, 0.02, 0.05), 0.0);
+        let mut law = NuisanceLaw::new(&all(1.0, 0.02, 0.05), 0.0);
         let rtt: [f64; P] = core::array::from_fn(|j| 2.0 + j as f64);
         let p: [[f64; P]; P] = core::array::from_fn(|j| {
             core::array::from_fn(|l| if j == l { 1.0 / rtt[j] } else { 0.0 })
@@ -337,7 +362,7 @@ mod tests {
             }
         }
         let g: Theta = core::array::from_fn(|j| 0.3 - 0.07 * j as f64);
-        let gn = [0.4, -0.2, 0.1];
+        let gn = [0.4, -0.2, 0.1, 0.05];
         let (g2, dn) = law.joint_step(&g, &gn);
         let thd: Theta = core::array::from_fn(|j| (0..P).map(|l| p[j][l] * g2[l]).sum());
         let rhs =
@@ -376,12 +401,17 @@ mod tests {
         assert_eq!(law.theta_variance_added(), [0.0; P]);
     }
 
-    /// The adjugate inverse against nalgebra's, and its refusal of an indefinite matrix.
+    /// The Cholesky inverse against nalgebra's, and its refusal of an indefinite matrix.
     #[test]
-    fn the_three_by_three_inverse_is_the_inverse() {
-        let m = [[4.0, 1.0, 0.5], [1.0, 3.0, -0.2], [0.5, -0.2, 2.0]];
+    fn the_inverse_is_the_inverse() {
+        let m = [
+            [4.0, 1.0, 0.5, 0.1],
+            [1.0, 3.0, -0.2, 0.3],
+            [0.5, -0.2, 2.0, -0.4],
+            [0.1, 0.3, -0.4, 1.5],
+        ];
         let inv = inverse(&m).unwrap();
-        let want = nalgebra::Matrix3::from_fn(|i, j| m[i][j])
+        let want = nalgebra::Matrix4::from_fn(|i, j| m[i][j])
             .try_inverse()
             .unwrap();
         for i in 0..Q {
@@ -389,6 +419,23 @@ mod tests {
                 assert!((inv[i][j] - want[(i, j)]).abs() < 1e-15);
             }
         }
-        assert!(inverse(&[[1.0, 2.0, 0.0], [2.0, 1.0, 0.0], [0.0, 0.0, 1.0]]).is_none());
+        let mut bad = m;
+        bad[0][1] = 5.0;
+        bad[1][0] = 5.0;
+        assert!(inverse(&bad).is_none());
+    }
+
+    /// The law's rows: S_n's columns, then the latency's.
+    #[test]
+    fn the_law_rows_put_the_latency_column_last() {
+        let sn: Vec<f64> = (0..2 * N * DYN).map(|j| j as f64).collect();
+        let lat: [f64; 2 * N] = core::array::from_fn(|i| -(i as f64) - 0.5);
+        let r = law_rows(&sn, &lat);
+        for i in 0..2 * N {
+            for k in 0..DYN {
+                assert_eq!(r[i * Q + k], sn[i * DYN + k]);
+            }
+            assert_eq!(r[i * Q + LATENCY], lat[i]);
+        }
     }
 }

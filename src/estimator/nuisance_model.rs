@@ -1,4 +1,4 @@
-//! A CLOE case's model extended by its nuisance parameters n = [d_x, d_y, τ]
+//! A CLOE case's model extended by its dynamic nuisance parameters [d_x, d_y, τ] of n
 //! ([`super::nuisance`]) — Case 1's ODE, and the closed loop whose solution Cases 2/3's filters
 //! form ([`super::filter`]):
 //!
@@ -24,10 +24,10 @@
 //! included. Without a lag ū is not a state (its rows stay 0) and Φ is formed of v, so S's
 //! lanes are the sensitivity's bit for bit.
 //!
-//! State layout (after the case's own states): `[n̂ (3), S_n (16×3), ū (4), S_ū,Θ (4×9)]`,
+//! State layout (after the case's own states): `[n̂ (4: d_x, d_y, τ, δ), S_n (16×3), ū (4), S_ū,Θ (4×9)]`,
 //! row-major, S_n's rows w, ẇ, then ū.
 
-use super::nuisance::{DIST, Q, TAU};
+use super::nuisance::{DIST, DYN, Q, TAU};
 use crate::model::ad::{Grad, closed_loop_in_grad, lagged_motors, regressor_accel as accel};
 use crate::model::controller::{ClosedLoop, Exogenous, Gains};
 use crate::model::quadcopter::{N, P, Regressor, Theta};
@@ -41,14 +41,14 @@ pub const VALUES: usize = 0;
 /// Offset of S_n.
 pub const S_N: usize = VALUES + Q;
 /// Offset of ū.
-const UBAR: usize = S_N + ROWS * Q;
+const UBAR: usize = S_N + ROWS * DYN;
 /// Offset of S_ū,Θ.
 const S_UBAR: usize = UBAR + U;
 /// States the extension adds to a case's.
 pub const STATE_DIM: usize = S_UBAR + U * P;
 
 /// The dual numbers' directions: S's nine columns, then S_n's three.
-const LANES: usize = P + Q;
+const LANES: usize = P + DYN;
 
 /// The tangents of Θ̂ with respect to itself along the [`LANES`] directions.
 const THETA_TANGENTS: [[f64; LANES]; P] = super::sensitivity::theta_tangents();
@@ -68,7 +68,7 @@ pub struct Extension {
 fn lanes(s: &[f64], sn: &[f64], i: usize) -> [f64; LANES] {
     let mut r = [0.0; LANES];
     r[..P].copy_from_slice(&s[i * P..(i + 1) * P]);
-    r[P..].copy_from_slice(&sn[i * Q..(i + 1) * Q]);
+    r[P..].copy_from_slice(&sn[i * DYN..(i + 1) * DYN]);
     r
 }
 
@@ -87,13 +87,13 @@ pub fn derivative_along(
     (s, tail): (&[f64], &[f64]),
     (ds, dtail): (&mut [f64], &mut [f64]),
 ) -> ClosedLoop {
-    let sn = &tail[S_N..S_N + ROWS * Q];
+    let sn = &tail[S_N..S_N + ROWS * DYN];
     let out = closed_loop_along(gains, theta, (w, wd), exo, (s, tail));
     let u = out.u.map(|a| a.v);
     let b = out.b.map(|a| a.v);
     let (acc, delivered) = match ext.lag_floor {
         None => {
-            dtail[S_N + 2 * N * Q..].fill(0.0);
+            dtail[S_N + 2 * N * DYN..].fill(0.0);
             (out.accel, u)
         }
         Some(floor) => {
@@ -118,16 +118,16 @@ pub fn derivative_along(
         }
     };
     ds[..N * P].copy_from_slice(&s[N * P..2 * N * P]);
-    dtail[S_N..S_N + N * Q].copy_from_slice(&sn[N * Q..2 * N * Q]);
+    dtail[S_N..S_N + N * DYN].copy_from_slice(&sn[N * DYN..2 * N * DYN]);
     for i in 0..N {
         ds[(N + i) * P..(N + i + 1) * P].copy_from_slice(&acc[i].g[..P]);
-        for k in 0..Q {
+        for k in 0..DYN {
             let direct = if ext.disturbance && i == k && k < DIST {
                 1.0
             } else {
                 0.0
             };
-            dtail[S_N + (N + i) * Q + k] = acc[i].g[P + k] + direct;
+            dtail[S_N + (N + i) * DYN + k] = acc[i].g[P + k] + direct;
         }
     }
     ClosedLoop {
@@ -148,7 +148,7 @@ fn closed_loop_along(
     exo: &Exogenous,
     (s, tail): (&[f64], &[f64]),
 ) -> crate::model::controller::ClosedLoopIn<Grad<LANES>> {
-    let sn = &tail[S_N..S_N + ROWS * Q];
+    let sn = &tail[S_N..S_N + ROWS * DYN];
     let dq: [[f64; LANES]; N] = core::array::from_fn(|i| lanes(s, sn, i));
     let dqd: [[f64; LANES]; N] = core::array::from_fn(|i| lanes(s, sn, N + i));
     closed_loop_in_grad(gains, (theta, &THETA_TANGENTS), (w, &dq), (wd, &dqd), exo)
@@ -160,8 +160,8 @@ fn closed_loop_along(
 fn put_ubar(dst: &mut [f64], j: usize, x: &Grad<LANES>) {
     dst[UBAR + j] = x.v;
     dst[S_UBAR + j * P..S_UBAR + (j + 1) * P].copy_from_slice(&x.g[..P]);
-    let row = S_N + (2 * N + j) * Q;
-    dst[row..row + Q].copy_from_slice(&x.g[P..]);
+    let row = S_N + (2 * N + j) * DYN;
+    dst[row..row + DYN].copy_from_slice(&x.g[P..]);
 }
 
 /// ū's row `j` of the tangent: S_ū,Θ's row, then S_n's ū row.
@@ -169,8 +169,8 @@ fn put_ubar(dst: &mut [f64], j: usize, x: &Grad<LANES>) {
 fn ubar_lanes(tail: &[f64], j: usize) -> [f64; LANES] {
     let mut r = [0.0; LANES];
     r[..P].copy_from_slice(&tail[S_UBAR + j * P..S_UBAR + (j + 1) * P]);
-    let row = S_N + (2 * N + j) * Q;
-    r[P..].copy_from_slice(&tail[row..row + Q]);
+    let row = S_N + (2 * N + j) * DYN;
+    r[P..].copy_from_slice(&tail[row..row + DYN]);
     r
 }
 
@@ -192,7 +192,7 @@ pub fn prime(
 
 /// S_n's rows of w and ẇ (12×3) in the extension's states `tail`.
 pub fn output_sensitivity(tail: &[f64]) -> &[f64] {
-    &tail[S_N..S_N + 2 * N * Q]
+    &tail[S_N..S_N + 2 * N * DYN]
 }
 
 #[cfg(test)]
@@ -297,11 +297,11 @@ mod tests {
                 cl.accel,
                 closed_loop(&a.gains, &a.theta, w, wd, &a.exo).accel
             );
-            assert!(dtail[S_N + 2 * N * Q..].iter().all(|&x| x == 0.0));
+            assert!(dtail[S_N + 2 * N * DYN..].iter().all(|&x| x == 0.0));
             // S_n's ẇ rows: the closed loop's Jacobian times S_n, plus [I₂; 0] with d.
             let zero_sn: Vec<f64> = {
                 let mut t = a.tail.clone();
-                t[S_N..S_N + ROWS * Q].fill(0.0);
+                t[S_N..S_N + ROWS * DYN].fill(0.0);
                 t
             };
             let mut dzero = vec![0.0; STATE_DIM];
@@ -315,9 +315,9 @@ mod tests {
                 (&mut ds, &mut dzero),
             );
             for i in 0..N {
-                for k in 0..Q {
+                for k in 0..DYN {
                     let unit = disturbance && i == k && k < DIST;
-                    assert_eq!(dzero[S_N + (N + i) * Q + k], if unit { 1.0 } else { 0.0 });
+                    assert_eq!(dzero[S_N + (N + i) * DYN + k], if unit { 1.0 } else { 0.0 });
                 }
             }
         }
@@ -370,13 +370,13 @@ mod tests {
                 "τ̂ {tau}, {name}: {got} vs {fd}"
             );
         };
-        for p in 0..P + Q {
+        for p in 0..P + DYN {
             // The direction: the state's tangent column and the parameter's unit step.
             let dz: Vec<f64> = (0..ROWS)
                 .map(|r| match (p < P, r < 2 * N) {
                     (true, true) => a.s[r * P + p],
                     (true, false) => a.tail[S_UBAR + (r - 2 * N) * P + p],
-                    (false, _) => a.tail[S_N + r * Q + (p - P)],
+                    (false, _) => a.tail[S_N + r * DYN + (p - P)],
                 })
                 .collect();
             let eval = |sign: f64| {
@@ -396,7 +396,7 @@ mod tests {
                 let fd = (ap[i] - am[i]) / (2.0 * eps);
                 let got = match p < P {
                     true => ds[(N + i) * P + p],
-                    false => dtail[S_N + (N + i) * Q + (p - P)],
+                    false => dtail[S_N + (N + i) * DYN + (p - P)],
                 };
                 check(&format!("ẅ{i} along {p}"), got, fd);
             }
@@ -404,7 +404,7 @@ mod tests {
                 let fd = (rp[j] - rm[j]) / (2.0 * eps);
                 let got = match p < P {
                     true => dtail[S_UBAR + j * P + p],
-                    false => dtail[S_N + (2 * N + j) * Q + (p - P)],
+                    false => dtail[S_N + (2 * N + j) * DYN + (p - P)],
                 };
                 check(&format!("ū̇{j} along {p}"), got, fd);
             }

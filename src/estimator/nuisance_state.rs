@@ -1,10 +1,10 @@
 //! A CLOE case's nuisance parameters as its estimator holds and steps them: their law
-//! ([`super::nuisance`]), the model's extension by them ([`super::nuisance_model`]) and the
-//! start of a lagged model's motors.
+//! ([`super::nuisance`]), the model's extension by them ([`super::nuisance_model`]), the
+//! start of a lagged model's motors and the bounds of a latency.
 
-use super::contract::{DisturbanceEstimate, MotorLagEstimate};
+use super::contract::{DisturbanceEstimate, LatencyEstimate, MotorLagEstimate};
 use super::gauss_newton::GaussNewton;
-use super::nuisance::{NuisanceLaw, NuisancePrior, Q, TAU};
+use super::nuisance::{LATENCY, NuisanceLaw, NuisancePrior, Q, TAU, law_rows};
 use super::nuisance_model::{Extension, VALUES, derivative_along, output_sensitivity, prime};
 use super::sensitivity::Weights;
 use crate::model::controller::{ClosedLoop, Exogenous, Gains};
@@ -20,18 +20,22 @@ pub struct Nuisance {
     /// What the model is extended by.
     pub ext: Extension,
     primed: bool,
+    /// With a latency, the range δ̂ is kept in (s): [−h, the deepest past kept].
+    latency_range: Option<(f64, f64)>,
 }
 
 impl Nuisance {
-    /// The nuisance parameters of Gauss–Newton law `gn` (a disturbance, a motor lag), if it
-    /// has any, for a run of step `dt` (s); n̂(0), the prior's mean, into `tail`.
-    pub fn new(gn: &GaussNewton, dt: f64, tail: &mut [f64]) -> Option<Self> {
-        if gn.disturbance.is_none() && gn.motor_lag.is_none() {
+    /// The nuisance parameters of Gauss–Newton law `gn` (a disturbance, a motor lag, a
+    /// latency), if it has any, for a run of step `dt` (s), a latency kept in [−dt,
+    /// `max_latency`]; n̂(0), the prior's mean, into `tail`.
+    pub fn new(gn: &GaussNewton, dt: f64, max_latency: f64, tail: &mut [f64]) -> Option<Self> {
+        if !has_any(gn) {
             return None;
         }
         let prior = NuisancePrior {
             disturbance_sd: gn.disturbance,
             motor_lag: gn.motor_lag.map(|l| (l.prior, l.sd)),
+            latency: gn.latency.map(|l| (l.prior, l.sd)),
         };
         let ext = Extension {
             disturbance: gn.disturbance.is_some(),
@@ -42,13 +46,15 @@ impl Nuisance {
             law: NuisanceLaw::new(&prior, gn.stabilized_forgetting),
             ext,
             primed: false,
+            latency_range: gn.latency.map(|_| (-dt, max_latency)),
         };
         n.project(tail);
         Some(n)
     }
 
-    /// One right-hand side: [`derivative_along`] and n's gradient for the errors `e` = q − w,
-    /// `ed` = q̇ − ẇ under weights `wt` and data weight `c2`.
+    /// One right-hand side: [`derivative_along`] and n's gradient for the errors `e` = q − ŷ,
+    /// `ed` = q̇ − ŷ̇ under weights `wt` and data weight `c2`, `latency` the column ∂ŷ/∂δ̂
+    /// (zeros without a latency).
     #[allow(clippy::too_many_arguments)]
     #[inline]
     pub fn rhs(
@@ -57,11 +63,10 @@ impl Nuisance {
         theta: &Theta,
         (w, wd): (&[f64; N], &[f64; N]),
         exo: &Exogenous,
-        (e, ed, wt, c2): (&[f64; N], &[f64; N], &Weights, f64),
         (s, tail): (&[f64], &[f64]),
         (ds, dtail): (&mut [f64], &mut [f64]),
-    ) -> (ClosedLoop, [f64; Q]) {
-        let cl = derivative_along(
+    ) -> ClosedLoop {
+        derivative_along(
             gains,
             theta,
             (w, wd),
@@ -69,12 +74,36 @@ impl Nuisance {
             &self.ext,
             (s, tail),
             (ds, dtail),
-        );
+        )
+    }
+
+    /// n's gradient for the errors `e` = q − ŷ, `ed` = q̇ − ŷ̇ under weights `wt` and data
+    /// weight `c2`, `latency` the column ∂ŷ/∂δ̂ (zeros without a latency), at the extension's
+    /// states `tail`.
+    #[inline]
+    pub fn gradient(
+        &self,
+        (e, ed): (&[f64; N], &[f64; N]),
+        latency: &[f64; 2 * N],
+        (wt, c2): (&Weights, f64),
+        tail: &[f64],
+    ) -> [f64; Q] {
         let n = &tail[VALUES..VALUES + Q];
-        let g = self
-            .law
-            .gradient((e, ed), output_sensitivity(tail), wt, c2, n);
-        (cl, g)
+        let rows = law_rows(output_sensitivity(tail), latency);
+        self.law.gradient((e, ed), &rows, wt, c2, n)
+    }
+
+    /// δ̂ (s), 0 without a latency.
+    pub fn latency_value(&self, tail: &[f64]) -> f64 {
+        match self.latency_range {
+            Some(_) => tail[VALUES + LATENCY],
+            None => 0.0,
+        }
+    }
+
+    /// Whether the law estimates a latency.
+    pub fn has_latency(&self) -> bool {
+        self.latency_range.is_some()
     }
 
     /// At the first step of a lagged model, its motors start delivering the command ([`prime`]).
@@ -93,10 +122,13 @@ impl Nuisance {
         }
     }
 
-    /// τ̂ back within [0, 1 s] after a step.
+    /// τ̂ back within [0, 1 s] and δ̂ within its range after a step.
     pub fn project(&self, tail: &mut [f64]) {
         if self.ext.lag_floor.is_some() {
             tail[VALUES + TAU] = tail[VALUES + TAU].clamp(0.0, 1.0);
+        }
+        if let Some((lo, hi)) = self.latency_range {
+            tail[VALUES + LATENCY] = tail[VALUES + LATENCY].clamp(lo, hi);
         }
     }
 
@@ -109,6 +141,14 @@ impl Nuisance {
         })
     }
 
+    /// δ̂ and its stated σ, if estimated.
+    pub fn latency(&self, tail: &[f64]) -> Option<LatencyEstimate> {
+        self.latency_range.map(|_| LatencyEstimate {
+            value: tail[VALUES + LATENCY],
+            sd: self.law.sd()[LATENCY],
+        })
+    }
+
     /// τ̂ and its stated σ, if estimated.
     pub fn motor_lag(&self, tail: &[f64]) -> Option<MotorLagEstimate> {
         self.ext.lag_floor.map(|_| MotorLagEstimate {
@@ -116,4 +156,9 @@ impl Nuisance {
             sd: self.law.sd()[TAU],
         })
     }
+}
+
+/// Whether Gauss–Newton law `gn` estimates any nuisance parameter.
+pub fn has_any(gn: &GaussNewton) -> bool {
+    gn.disturbance.is_some() || gn.motor_lag.is_some() || gn.latency.is_some()
 }

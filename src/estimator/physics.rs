@@ -16,9 +16,10 @@ use super::contract::{
 use super::gain::AdaptationGain;
 use super::gauss_newton::Sensitivity;
 use super::law_validation::{LawTarget, validate_gamma};
-use super::nuisance::{DIST, Q};
+use super::nuisance::{DIST, Q, law_rows};
 use super::nuisance_model;
-use super::nuisance_state::Nuisance;
+use super::nuisance_state::{Nuisance, has_any};
+use super::output_delay::{Delayed, OutputDelay, Point, point};
 use super::sensitivity::{self, DataWeights, Weights};
 use super::update_law::UpdateLaw;
 use crate::error::ConfigError;
@@ -28,6 +29,8 @@ use crate::model::quadcopter::UpdateRegressor;
 use crate::model::quadcopter::{N, NNZ, P, Theta, sparse_apply, sparse_apply_transpose};
 use crate::monitor::theory::{PracticalBound, closed_loop_gains, lyapunov_v_state};
 use serde::{Deserialize, Serialize};
+
+mod exact;
 
 /// Case 1's description.
 pub const INFO: CaseInfo = CaseInfo {
@@ -83,8 +86,7 @@ impl CaseConfig for PhysicsCase {
             Some(Sensitivity::ErrorDynamics) => Box::new(self.build_sized::<GN_DIM>(b)),
             Some(Sensitivity::Exact) => {
                 let gn = self.law.gauss_newton.unwrap();
-                let nuisance = gn.disturbance.is_some() || gn.motor_lag.is_some();
-                match (gn.prefilter.is_some(), nuisance) {
+                match (gn.prefilter.is_some(), has_any(&gn)) {
                     (false, false) => Box::new(self.build_sized::<EXACT_DIM>(b)),
                     (true, false) => Box::new(self.build_sized::<PREFILTER_DIM>(b)),
                     (false, true) => Box::new(self.build_sized::<{ EXACT_DIM + NUIS_DIM }>(b)),
@@ -110,9 +112,13 @@ impl PhysicsCase {
             e.gain = AdaptationGain::with_prior(self.gamma, self.law.clone(), &b.theta0);
             let weights = Weights::new(&b.noise_std, true);
             e.prefilter = gn.prefilter;
-            if gn.disturbance.is_some() || gn.motor_lag.is_some() {
-                e.nuisance = Nuisance::new(&gn, b.dt, &mut e.y[D - NUIS_DIM..]);
-            }
+            e.delay = gn.latency.map(|l| {
+                let depth = OutputDelay::depth_for(l.prior, l.sd, b.dt);
+                let z: [f64; 2 * N] = e.y[W..W + 2 * N].try_into().unwrap();
+                OutputDelay::new(depth, b.dt, &z)
+            });
+            let max = e.delay.as_ref().map_or(0.0, OutputDelay::max_delay);
+            e.nuisance = Nuisance::new(&gn, b.dt, max, &mut e.y[D - NUIS_DIM..]);
             e.gn = Some((
                 gn.sensitivity,
                 DataWeights::new(weights, gn.residual_gate, gn.covariance_reset),
@@ -181,6 +187,11 @@ pub struct Physics<const D: usize = BASE_DIM> {
     prefilter: Option<f64>,
     /// The nuisance parameters, if the law estimates any (their states then end the state).
     nuisance: Option<Nuisance>,
+    /// With a latency, the model's past its output is delayed from, and ẅ and S_ẅ at the
+    /// previous step's last stage (the derivatives the information's delayed point at the step
+    /// start takes).
+    delay: Option<OutputDelay>,
+    last_rates: ([f64; N], [f64; N * P]),
 }
 
 impl<const D: usize> Physics<D> {
@@ -208,6 +219,8 @@ impl<const D: usize> Physics<D> {
             data_weight: 1.0,
             prefilter: None,
             nuisance: None,
+            delay: None,
+            last_rates: ([0.0; N], [0.0; N * P]),
         }
     }
 
@@ -215,6 +228,7 @@ impl<const D: usize> Physics<D> {
     #[inline]
     fn rhs(
         &self,
+        stage: usize,
         y: &[f64; D],
         mq: &[f64; N],
         mqd: &[f64; N],
@@ -226,12 +240,12 @@ impl<const D: usize> Physics<D> {
         let th: &Theta = y[TH..TH + P].try_into().unwrap();
         // With the exact sensitivity, one dual-number pass gives the closed loop and Ṡ.
         // d's gradient, under a disturbance (its step is taken jointly with Θ̂'s below).
-        let mut gd = None;
+        let (mut gd, mut delayed) = (None, None);
         let cl = match &self.gn {
             Some((Sensitivity::Exact, wt)) => match &self.nuisance {
                 Some(n) => {
-                    let (cl, g) = self.nuisance_rhs(n, y, (mq, mqd), exo, &wt.now, dy);
-                    gd = Some(g);
+                    let (cl, g, dl) = self.nuisance_rhs(n, stage, y, (mq, mqd), exo, &wt.now, dy);
+                    (gd, delayed) = (Some(g), dl);
                     cl
                 }
                 None => {
@@ -273,7 +287,20 @@ impl<const D: usize> Physics<D> {
                 let wqd = wt.qd.unwrap_or_default();
                 self.gauss_newton_rhs(y, th, &cl.phi, mq, mqd, &(wt.q, wqd), dy)
             }
-            Some((Sensitivity::Exact, wt)) => self.exact_gradient(y, mq, mqd, &wt.now, dy),
+            Some((Sensitivity::Exact, wt)) => {
+                let s = &y[SENS..SENS + sensitivity::DIM];
+                match &delayed {
+                    Some(dl) => self.exact_gradient(y, dl.errors(mq, mqd), &dl.s, &wt.now, dy),
+                    None => {
+                        let e = (*mq, *mqd);
+                        let e = (
+                            core::array::from_fn(|i| e.0[i] - w[i]),
+                            core::array::from_fn(|i| e.1[i] - wd[i]),
+                        );
+                        self.exact_gradient(y, e, s, &wt.now, dy)
+                    }
+                }
+            }
             _ => sparse_apply_transpose(&m, &s),
         };
         let mut g = match self.gn {
@@ -292,84 +319,6 @@ impl<const D: usize> Physics<D> {
         // The regressor the update used (high-passed angle rows, if so): the excitation
         // monitor and the least-squares covariance see the same one.
         m
-    }
-
-    /// Under nuisance parameters: Ṡ and the extension's derivatives into `dy` from one
-    /// dual-number pass; the closed loop (q̈ without d̂, which the caller adds) and n's
-    /// gradient.
-    fn nuisance_rhs(
-        &self,
-        n: &Nuisance,
-        y: &[f64; D],
-        (mq, mqd): (&[f64; N], &[f64; N]),
-        exo: &crate::model::controller::Exogenous,
-        wt: &Weights,
-        dy: &mut [f64; D],
-    ) -> (crate::model::controller::ClosedLoop, [f64; Q]) {
-        let w: &[f64; N] = y[W..W + N].try_into().unwrap();
-        let wd: &[f64; N] = y[WD..WD + N].try_into().unwrap();
-        let th: &Theta = y[TH..TH + P].try_into().unwrap();
-        let (head, dtail) = dy.split_at_mut(D - NUIS_DIM);
-        let (s, tail) = (&y[SENS..SENS + sensitivity::DIM], &y[D - NUIS_DIM..]);
-        let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i]);
-        let ed: [f64; N] = core::array::from_fn(|i| mqd[i] - wd[i]);
-        n.rhs(
-            &self.gains,
-            th,
-            (w, wd),
-            exo,
-            (&e, &ed, wt, self.data_weight),
-            (s, tail),
-            (&mut head[SENS..SENS + sensitivity::DIM], dtail),
-        )
-    }
-
-    /// The exact sensitivity's Gauss–Newton gradient Σ_i S_iᵀ e_i/σ_i² over q and q̇, through
-    /// the prefilter if the law has one (its low-passes' derivatives into `dy`).
-    #[inline]
-    fn exact_gradient(
-        &self,
-        y: &[f64; D],
-        mq: &[f64; N],
-        mqd: &[f64; N],
-        wt: &Weights,
-        dy: &mut [f64; D],
-    ) -> Theta {
-        let mut e = [0.0; 2 * N];
-        for i in 0..N {
-            e[i] = mq[i] - y[W + i];
-            e[N + i] = mqd[i] - y[WD + i];
-        }
-        let s = &y[SENS..SENS + sensitivity::DIM];
-        let gradient = |e: &[f64; 2 * N], s: &[f64]| {
-            let (eq, ed) = e.split_at(N);
-            sensitivity::gradient(s, eq.try_into().unwrap(), ed.try_into().unwrap(), wt)
-        };
-        match self.prefilter {
-            Some(omega) => {
-                let (mut ehp, mut shp) = ([0.0; 2 * N], [0.0; sensitivity::DIM]);
-                let (lp, dlp) = (&y[PF..PF + 2 * N], &mut dy[PF..PF + 2 * N]);
-                sensitivity::high_pass(omega, 1, &e, lp, dlp, &mut ehp);
-                let (lp, dlp) = (&y[PF_S..], &mut dy[PF_S..]);
-                sensitivity::high_pass(omega, P, s, lp, dlp, &mut shp);
-                gradient(&ehp, &shp)
-            }
-            None => gradient(&e, s),
-        }
-    }
-
-    /// The weighted sensitivity columns of the step's information, from S at the step's start
-    /// (through the prefilter, if any).
-    fn exact_columns(&self, wt: &Weights) -> nalgebra::SMatrix<f64, P, { 2 * N }> {
-        let s = &self.y[SENS..SENS + sensitivity::DIM];
-        match self.prefilter {
-            Some(_) => {
-                let lp = &self.y[PF_S..PF_S + sensitivity::DIM];
-                let shp: [f64; sensitivity::DIM] = core::array::from_fn(|j| s[j] - lp[j]);
-                sensitivity::columns(&shp, wt)
-            }
-            None => sensitivity::columns(s, wt),
-        }
     }
 
     /// The Gauss–Newton sensitivity's derivatives into `dy` and the gradient
@@ -408,13 +357,19 @@ impl<const D: usize> Physics<D> {
     /// errors, not the prefiltered ones (what the prefilter removes is also what the model
     /// misses); on a reset, Θ̂'s covariance back to P(0) and the disturbance's coupling to 0.
     fn watch(&mut self, h: f64, ctx: &StepContext) {
-        let Some((_, wt)) = self.gn.as_mut().filter(|(_, wt)| wt.gated()) else {
+        if !self.gn.as_ref().is_some_and(|(_, wt)| wt.gated()) {
             return;
-        };
+        }
+        let delayed = self.delayed_start();
         let (mq, mqd) = ctx.measured(0);
         let (w, wd) = (&self.y[W..W + N], &self.y[WD..WD + N]);
         let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i]);
         let ed: [f64; N] = core::array::from_fn(|i| mqd[i] - wd[i]);
+        // With a latency, against the measurement the model predicts.
+        let (e, ed) = delayed.map_or((e, ed), |d| d.errors(&mq, &mqd));
+        let Some((_, wt)) = self.gn.as_mut() else {
+            return;
+        };
         if wt.observe(&e, &ed, h, ctx.exo(0).t) {
             self.gain.reset_covariance();
             if let Some(n) = &mut self.nuisance {
@@ -453,8 +408,10 @@ impl<const D: usize> Physics<D> {
             // update over the step uses the covariance that includes it (see
             // [`super::gauss_newton::GaussNewton`]).
             let mut mm = nalgebra::SMatrix::<f64, P, { 2 * N }>::zeros();
+            let start = self.delayed_start();
             if *mode == Sensitivity::Exact {
-                mm = self.exact_columns(wt);
+                let s = &self.y[SENS..SENS + sensitivity::DIM];
+                mm = self.exact_columns(start.as_ref().map_or(s, |d| &d.s), wt);
             } else {
                 use crate::model::quadcopter::{COL, ROW};
                 let (wq, wqd) = (wt.q, wt.qd.unwrap_or_default());
@@ -469,19 +426,36 @@ impl<const D: usize> Physics<D> {
             self.gain.after_step_gauss_newton(&mm, h);
             if let Some(n) = &mut self.nuisance {
                 let sn = nuisance_model::output_sensitivity(&self.y[D - NUIS_DIM..]);
+                let lat = start.map_or([0.0; 2 * N], |d| d.d_delta);
                 let p = self.gain.covariance();
-                n.law.accumulate(sn, &mm, (wt, self.data_weight), h, p);
+                n.law
+                    .accumulate(&law_rows(sn, &lat), &mm, (wt, self.data_weight), h, p);
             }
         }
         let mut a0 = [0.0; N];
+        // With a latency, the model at its four stages, for its past.
+        let mut stages = self
+            .delay
+            .as_ref()
+            .map(|_| [Point::at_rest(&[0.0; 2 * N]); 4]);
         let (mut y, m0) = integrate(&self.y, h, |k, yk, dy| {
             let (mq, mqd) = ctx.measured(k);
-            let m = self.rhs(yk, &mq, &mqd, ctx.exo(k), dy);
+            let m = self.rhs(k, yk, &mq, &mqd, ctx.exo(k), dy);
             if k == 0 {
                 a0.copy_from_slice(&dy[WD..WD + N]);
             }
+            if let Some(p) = stages.as_mut() {
+                let (w, s) = (&yk[W..TH], &yk[SENS..SENS + sensitivity::DIM]);
+                let sacc = &dy[SENS + N * P..SENS + 2 * N * P];
+                p[k] = point(&w[..N], &w[N..], &dy[WD..WD + N], s, sacc);
+            }
             m
         });
+        if let (Some(delay), Some(p)) = (&mut self.delay, &stages) {
+            delay.push(p);
+            self.last_rates.0.copy_from_slice(&p[3].dz[N..]);
+            self.last_rates.1.copy_from_slice(&p[3].ds[N * P..]);
+        }
         match &self.gn {
             Some(_) => self.gain.project(&mut y[TH..TH + P]),
             None => self.gain.finish(&mut y[TH..TH + P], &m0, h),
@@ -584,6 +558,14 @@ impl<const D: usize> Estimator for Physics<D> {
 
     fn motor_lag(&self) -> Option<super::contract::MotorLagEstimate> {
         self.nuisance?.motor_lag(&self.y[D - NUIS_DIM..])
+    }
+
+    fn predicted_measurement(&self) -> Option<[f64; N]> {
+        self.delayed_start().map(|d| d.y[..N].try_into().unwrap())
+    }
+
+    fn latency(&self) -> Option<super::contract::LatencyEstimate> {
+        self.nuisance?.latency(&self.y[D - NUIS_DIM..])
     }
 
     fn clone_box(&self) -> Box<dyn Estimator> {

@@ -46,10 +46,19 @@ pub fn format_tables(report: &Report, paper: bool) -> String {
     s
 }
 
-/// The nuisance parameters each case estimated beside Θ̂ (with `gauss_newton.disturbance`
-/// or `gauss_newton.motor_lag`).
+/// The nuisance parameters each case estimated beside Θ̂ (with `gauss_newton.disturbance`,
+/// `gauss_newton.motor_lag` or `gauss_newton.latency`).
 fn disturbances(s: &mut String, report: &Report) {
     for c in &report.cases {
+        if let Some(l) = &c.latency {
+            let _ = writeln!(
+                s,
+                "Case {}: sensor latency estimated beside Θ̂ δ = {} ± {} ms",
+                c.case,
+                fmt_num(1e3 * l.value),
+                fmt_num(1e3 * l.sd)
+            );
+        }
         if let Some(l) = &c.motor_lag {
             let _ = writeln!(
                 s,

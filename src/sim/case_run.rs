@@ -67,6 +67,11 @@ impl CaseRun {
         for i in 0..N {
             hist.w[i].push(w[i]);
         }
+        if let Some(p) = self.estimator.predicted_measurement() {
+            for i in 0..N {
+                hist.predicted[i].push(p[i]);
+            }
+        }
         for k in 0..P {
             hist.theta[k].push(th[k]);
         }

@@ -157,8 +157,10 @@ pub struct Sample {
     pub q: [f64; N],
     /// True q̇.
     pub qd: [f64; N],
-    /// Measured q (q + noise).
+    /// Measured q (q + noise; with `noise.delay`, the sensed q of D steps before + noise).
     pub y: [f64; N],
+    /// Measured q̇, as `y` (seen by Case 1 only).
+    pub yd: [f64; N],
 }
 
 /// One step of the drone as the estimators see it.
@@ -419,6 +421,7 @@ pub(super) fn sample_of(
         q,
         qd,
         y: core::array::from_fn(|i| sensed[i] + noise.q[i]),
+        yd: core::array::from_fn(|i| sensed[N + i] + noise.qd[i]),
     }
 }
 

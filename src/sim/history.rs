@@ -9,6 +9,9 @@ use crate::model::quadcopter::{N, P};
 pub struct CaseHistory {
     /// Model output w, one series per coordinate.
     pub w: [Vec<f64>; N],
+    /// The measurement of q the model predicts, where it is not w (a latency estimated);
+    /// empty otherwise.
+    pub predicted: [Vec<f64>; N],
     /// Θ̂, one series per parameter.
     pub theta: [Vec<f64>; P],
     /// The case's theory series, in the order of its `CaseInfo::theory` names (the first is
@@ -27,6 +30,7 @@ impl CaseHistory {
         let series = || Vec::with_capacity(capacity);
         Self {
             w: core::array::from_fn(|_| series()),
+            predicted: core::array::from_fn(|_| Vec::new()),
             theta: core::array::from_fn(|_| series()),
             theory: names.iter().map(|_| series()).collect(),
             theory_names: names,

@@ -10,7 +10,6 @@
 use crate::error::ConfigError;
 use crate::error::Divergence;
 use crate::estimator::{Build, CaseConfig, ModelStart};
-use crate::inputs::noise::MeasurementNoise;
 use crate::inputs::step::PlantState;
 use crate::model::quadcopter::{N, P, Theta};
 use crate::monitor::alarm::Detector;
@@ -116,14 +115,14 @@ impl Simulation {
             .find(|c| c.info().number == number)
             .expect("a registered case");
         // The first sample: the drone's current one at t = 0, else from the tape.
-        let (first, first_noise) = match &self.tape {
-            Some(t) => (t.first_sample(self.drone.state()), t.first_noise()),
+        let first = match &self.tape {
+            Some(t) => t.first_sample(self.drone.state()),
             None => {
                 debug_assert_eq!(self.drone.steps_taken(), 0);
-                (self.drone.sample(), *self.drone.noise())
+                self.drone.sample()
             }
         };
-        let (start_full, start_partial) = model_starts(s, &first, &first_noise);
+        let (start_full, start_partial) = model_starts(s, &first);
         let build = Build {
             dt: s.dt,
             gains: &s.controller,
@@ -409,15 +408,11 @@ impl Simulation {
     }
 }
 
-/// Where the estimated models of scenario `s` start, given the drone's first sample `first`
-/// and its noise `first_noise`: (a case measuring q̇, a case measuring q only) — the true
-/// initial state under `model_start: truth`; else the first measurement, with ẇ(t0) = 0 for
-/// a case that does not measure q̇.
-pub fn model_starts(
-    s: &Scenario,
-    first: &Sample,
-    first_noise: &MeasurementNoise,
-) -> (ModelStart, ModelStart) {
+/// Where the estimated models of scenario `s` start, given the drone's first sample `first`:
+/// (a case measuring q̇, a case measuring q only) — the true initial state under
+/// `model_start: truth`; else the first measurement, with ẇ(t0) = 0 for a case that does not
+/// measure q̇.
+pub fn model_starts(s: &Scenario, first: &Sample) -> (ModelStart, ModelStart) {
     let truth = ModelStart {
         q0: s.initial_state.q,
         qd0: s.initial_state.qdot,
@@ -427,7 +422,7 @@ pub fn model_starts(
         ModelStartChoice::Measured => (
             ModelStart {
                 q0: first.y,
-                qd0: core::array::from_fn(|i| first.qd[i] + first_noise.qd[i]),
+                qd0: first.yd,
             },
             ModelStart {
                 q0: first.y,

@@ -64,11 +64,6 @@ impl Tape {
         self.accel.push(step.accel);
     }
 
-    /// The noise of the first sample.
-    pub fn first_noise(&self) -> MeasurementNoise {
-        self.first_noise
-    }
-
     /// Steps recorded.
     pub fn steps(&self) -> u64 {
         self.accel.len() as u64
