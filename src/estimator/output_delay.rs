@@ -7,8 +7,8 @@
 //! on the values and their derivatives ([w, ẇ] with [ẇ, ẅ], S with Ṡ): exact to O(h⁴), and
 //! carrying the stage's own integration error as the drone's sensed stage state does (the law
 //! compares them at every stage). Interpolated between step starts instead, the stage error
-//! of the drone's sensed state (O(h²)) was left unmatched and biased θ3 by 5 times its bound
-//! at 1 and 5 ms. A Taylor expansion in δ̂
+//! of the drone's sensed state (O(h²)) is left unmatched: measured at 1 ms, θ3 4.9 of its
+//! bounds off, against 0.75 this way (seed 1). A Taylor expansion in δ̂
 //! (w − δ̂ ẇ + δ̂²/2 ẅ) is not enough: the `robust` flight's attitude information lies at tens
 //! of hertz, where ω·δ̂ is not small at a millisecond (measured with the latency known: Case
 //! 1's θ3 still 2.7 % off at 1 ms and 193 % at 5 ms, against 0.04 % without a latency).

@@ -73,6 +73,17 @@ const scenarios = {
       kalman_position: { enabled: true, disturbance: 1, motor_lag: { prior: 0.01, sd: 0.02 } },
     },
   },
+  // Late sensors, and Case 1 estimating their latency beside Θ̂ with a disturbance (the
+  // nuisance law's four components; the model's past interpolated at its stages).
+  latency: {
+    horizon: 3,
+    seed: 13,
+    noise: { delay: 0.003 },
+    cases: {
+      physics: { law: { gauss_newton: { prior_sd: 0.5, sensitivity: 'exact', disturbance: 1, residual_gate: { ratio: 4, window: 0.5 }, latency: { prior: 0.002, sd: 0.002 } } } },
+      kalman_full: { enabled: true },
+    },
+  },
   // The paper's future work: a step and a ramp of the drone, forecasts, the alarm and a switch.
   events_forecast_alarm: {
     horizon: 12,
