@@ -42,13 +42,20 @@ const MODULES: &[(&str, &[&[&str]])] = &[
         &[
             &["reference", "excitation", "noise", "schedule", "wind"],
             &["step"],
+            &["latency"],
         ],
     ),
     ("monitor", &[&["theory", "metrics", "alarm", "diagnostics"]]),
     (
         "estimator",
         &[
-            &["decay", "gauss_newton", "stability", "information"],
+            &[
+                "decay",
+                "gauss_newton",
+                "stability",
+                "information",
+                "output_delay",
+            ],
             &["update_law"],
             &["gain", "law_validation"],
             &["contract"],

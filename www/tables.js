@@ -188,11 +188,12 @@ function table2(report, { THETA, paper, isPaper, bound, figures, bracket, infos 
 
 /**
  * The nuisance parameters a case estimated beside Θ̂ — a horizontal disturbance
- * (`gauss_newton.disturbance`, a Kalman comparator's `disturbance`) and the motors' lag
- * (`motor_lag`) — with the σ its estimator states, or null when no case estimates any.
+ * (`gauss_newton.disturbance`, a Kalman comparator's `disturbance`), the motors' lag
+ * (`motor_lag`) and the sensors' latency (`gauss_newton.latency`) — with the σ its estimator
+ * states, or null when no case estimates any.
  */
 function disturbanceTable(cases) {
-  const with_ = cases.filter((c) => c.disturbance || c.motor_lag);
+  const with_ = cases.filter((c) => c.disturbance || c.motor_lag || c.latency);
   if (!with_.length) return null;
   const head = ['', ...with_.map((c) => `Case ${c.case}`)];
   const value = (v, sd) => `${fmt(v)} ± ${sig(sd)}`;
@@ -205,7 +206,10 @@ function disturbanceTable(cases) {
   if (with_.some((c) => c.motor_lag)) {
     rows.push([cell('th', 'τ (ms)'), ...with_.map((c) => cell('td', c.motor_lag ? value(1e3 * c.motor_lag.value, 1e3 * c.motor_lag.sd) : '—'))]);
   }
-  return table('Estimated beside Θ̂: a constant disturbance d̂ (a mean wind’s θ2·w), the motors’ lag τ̂ — each ± the σ its estimator states', head, rows);
+  if (with_.some((c) => c.latency)) {
+    rows.push([cell('th', 'δ (ms)'), ...with_.map((c) => cell('td', c.latency ? value(1e3 * c.latency.value, 1e3 * c.latency.sd) : '—'))]);
+  }
+  return table('Estimated beside Θ̂: a constant disturbance d̂ (a mean wind’s θ2·w), the motors’ lag τ̂, the sensors’ latency δ̂ — each ± the σ its estimator states', head, rows);
 }
 
 /** Table III: per coordinate each case's mean |q measured − w| (the paper's in brackets). */

@@ -192,6 +192,9 @@ pub struct RunCase {
     /// The motor lag it estimated beside Θ̂, with `gauss_newton.motor_lag`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub motor_lag: Option<crate::estimator::contract::MotorLagEstimate>,
+    /// The sensor latency it estimated beside Θ̂, with `gauss_newton.latency`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub latency: Option<crate::estimator::contract::LatencyEstimate>,
     /// RMS(w − q_true) per coordinate (m, rad) of its inferred trajectory (the model's w, or
     /// a Kalman filter's estimate).
     pub rms_error_vs_truth: [f64; crate::model::quadcopter::N],
@@ -234,6 +237,7 @@ impl RunRecord {
                     adequate: c.diagnostics.as_ref().map(|d| d.adequate),
                     disturbance: c.disturbance,
                     motor_lag: c.motor_lag,
+                    latency: c.latency,
                     rms_error_vs_truth: c.rms_error_vs_truth,
                     refined_rms_error_vs_truth: c
                         .refined

@@ -161,36 +161,19 @@ impl GaussNewton {
         ] {
             let Some(v) = value else { continue };
             check_range(&format!("{path}.{name}"), v, 0.0, 100.0, true)?;
-            if self.sensitivity != Sensitivity::Exact {
-                return Err(ConfigError::relation(
-                    format!("{path}.{name}"),
-                    format!(
-                        "the {name} needs the exact sensitivity (set sensitivity to \"exact\")"
-                    ),
-                ));
-            }
+            self.needs_exact(&format!("{path}.{name}"), name)?;
         }
-        if let Some(lag) = &self.motor_lag {
-            let at = format!("{path}.motor_lag");
-            check_range(&format!("{at}.prior"), lag.prior, 0.0, 1.0, false)?;
-            check_range(&format!("{at}.sd"), lag.sd, 0.0, 1.0, true)?;
-            if self.sensitivity != Sensitivity::Exact {
-                return Err(ConfigError::relation(
-                    at,
-                    "the motor_lag needs the exact sensitivity (set sensitivity to \"exact\")",
-                ));
-            }
-        }
-        if let Some(lat) = &self.latency {
-            let at = format!("{path}.latency");
-            check_range(&format!("{at}.prior"), lat.prior, 0.0, 0.1, false)?;
-            check_range(&format!("{at}.sd"), lat.sd, 0.0, 0.1, true)?;
-            if self.sensitivity != Sensitivity::Exact {
-                return Err(ConfigError::relation(
-                    at,
-                    "the latency needs the exact sensitivity (set sensitivity to \"exact\")",
-                ));
-            }
+        // Time priors (s) of the exact sensitivity's nuisance parameters: mean, σ, their bound.
+        let times = [
+            ("motor_lag", self.motor_lag.map(|l| (l.prior, l.sd)), 1.0),
+            ("latency", self.latency.map(|l| (l.prior, l.sd)), 0.1),
+        ];
+        for (name, prior, max) in times {
+            let Some((mean, sd)) = prior else { continue };
+            let at = format!("{path}.{name}");
+            check_range(&format!("{at}.prior"), mean, 0.0, max, false)?;
+            check_range(&format!("{at}.sd"), sd, 0.0, max, true)?;
+            self.needs_exact(&at, name)?;
         }
         if let Some(gate) = &self.residual_gate {
             gate.validate(&format!("{path}.residual_gate"), horizon)?;
@@ -279,5 +262,18 @@ impl LeastSquares {
             1e12,
             true,
         )
+    }
+}
+
+impl GaussNewton {
+    /// Option `name` at `at` is the exact sensitivity's only.
+    fn needs_exact(&self, at: &str, name: &str) -> Result<(), ConfigError> {
+        if self.sensitivity == Sensitivity::Exact {
+            return Ok(());
+        }
+        Err(ConfigError::relation(
+            at,
+            format!("the {name} needs the exact sensitivity (set sensitivity to \"exact\")"),
+        ))
     }
 }

@@ -18,6 +18,7 @@ pub mod nuisance_model;
 pub mod nuisance_state;
 pub mod output_delay;
 pub mod physics;
+mod physics_exact;
 pub mod registry;
 pub mod sensitivity;
 pub mod stability;

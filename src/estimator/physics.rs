@@ -19,7 +19,7 @@ use super::law_validation::{LawTarget, validate_gamma};
 use super::nuisance::{DIST, Q, law_rows};
 use super::nuisance_model;
 use super::nuisance_state::{Nuisance, has_any};
-use super::output_delay::{Delayed, OutputDelay, Point, point};
+use super::output_delay::{OutputDelay, Point, point};
 use super::sensitivity::{self, DataWeights, Weights};
 use super::update_law::UpdateLaw;
 use crate::error::ConfigError;
@@ -29,8 +29,6 @@ use crate::model::quadcopter::UpdateRegressor;
 use crate::model::quadcopter::{N, NNZ, P, Theta, sparse_apply, sparse_apply_transpose};
 use crate::monitor::theory::{PracticalBound, closed_loop_gains, lyapunov_v_state};
 use serde::{Deserialize, Serialize};
-
-mod exact;
 
 /// Case 1's description.
 pub const INFO: CaseInfo = CaseInfo {
@@ -117,8 +115,10 @@ impl PhysicsCase {
                 let z: [f64; 2 * N] = e.y[W..W + 2 * N].try_into().unwrap();
                 OutputDelay::new(depth, b.dt, &z)
             });
-            let max = e.delay.as_ref().map_or(0.0, OutputDelay::max_delay);
-            e.nuisance = Nuisance::new(&gn, b.dt, max, &mut e.y[D - NUIS_DIM..]);
+            if has_any(&gn) {
+                let max = e.delay.as_ref().map_or(0.0, OutputDelay::max_delay);
+                e.nuisance = Nuisance::new(&gn, b.dt, max, &mut e.y[D - NUIS_DIM..]);
+            }
             e.gn = Some((
                 gn.sensitivity,
                 DataWeights::new(weights, gn.residual_gate, gn.covariance_reset),
@@ -133,9 +133,9 @@ impl PhysicsCase {
     }
 }
 
-const W: usize = 0;
-const WD: usize = N;
-const TH: usize = 2 * N;
+pub(super) const W: usize = 0;
+pub(super) const WD: usize = N;
+pub(super) const TH: usize = 2 * N;
 /// Low-pass states of the angle rows: e + ė of φ, θ, ψ, then the 6 regressor entries of
 /// those rows (indices 7…12 of Φᵀ's nonzeros).
 const LP: usize = 2 * N + P;
@@ -150,26 +150,26 @@ const PSID: usize = PSI + NNZ;
 /// Dimension with the error-dynamics sensitivity.
 pub const GN_DIM: usize = PSID + NNZ;
 /// Exact sensitivity S = ∂[w, ẇ]/∂Θ̂ (12×9, row-major, [`super::sensitivity`]).
-const SENS: usize = BASE_DIM;
+pub(super) const SENS: usize = BASE_DIM;
 /// Dimension with the exact sensitivity.
 pub const EXACT_DIM: usize = SENS + sensitivity::DIM;
 /// The prefilter's low-pass states (see [`super::gauss_newton::GaussNewton::prefilter`]):
 /// of e and ė (12), then of S (row-major as S).
-const PF: usize = EXACT_DIM;
-const PF_S: usize = PF + 2 * N;
+pub(super) const PF: usize = EXACT_DIM;
+pub(super) const PF_S: usize = PF + 2 * N;
 /// Dimension with the exact sensitivity and the prefilter.
 pub const PREFILTER_DIM: usize = PF_S + sensitivity::DIM;
 /// States the nuisance parameters add, last in the state ([`super::nuisance_model`]).
-const NUIS_DIM: usize = nuisance_model::STATE_DIM;
+pub(super) const NUIS_DIM: usize = nuisance_model::STATE_DIM;
 
 /// Case 1 estimator with a state of `D` components ([`BASE_DIM`], or more for a
 /// Gauss–Newton law's sensitivity).
 #[derive(Clone, Debug)]
 pub struct Physics<const D: usize = BASE_DIM> {
-    gains: Gains,
+    pub(super) gains: Gains,
     /// Γ, its schedule, or a least-squares covariance (eq. 5's Γ).
     gain: AdaptationGain,
-    y: [f64; D],
+    pub(super) y: [f64; D],
     /// Φ_w at the start of the last step (for the excitation monitor).
     pub(crate) regressor: UpdateRegressor,
     /// ẅ at the start of the last step (for the Theorem 1 monitor).
@@ -182,16 +182,16 @@ pub struct Physics<const D: usize = BASE_DIM> {
     /// asks for it).
     gn: Option<(Sensitivity, DataWeights)>,
     /// The Gauss–Newton data weight c² of the current step (tempering; 1 without).
-    data_weight: f64,
+    pub(super) data_weight: f64,
     /// The prefilter's ω (rad/s), if the law has one (the state then holds its low-passes).
-    prefilter: Option<f64>,
+    pub(super) prefilter: Option<f64>,
     /// The nuisance parameters, if the law estimates any (their states then end the state).
-    nuisance: Option<Nuisance>,
+    pub(super) nuisance: Option<Nuisance>,
     /// With a latency, the model's past its output is delayed from, and ẅ and S_ẅ at the
     /// previous step's last stage (the derivatives the information's delayed point at the step
     /// start takes).
-    delay: Option<OutputDelay>,
-    last_rates: ([f64; N], [f64; N * P]),
+    pub(super) delay: Option<OutputDelay>,
+    pub(super) last_rates: ([f64; N], [f64; N * P]),
 }
 
 impl<const D: usize> Physics<D> {
@@ -240,20 +240,9 @@ impl<const D: usize> Physics<D> {
         let th: &Theta = y[TH..TH + P].try_into().unwrap();
         // With the exact sensitivity, one dual-number pass gives the closed loop and Ṡ.
         // d's gradient, under a disturbance (its step is taken jointly with Θ̂'s below).
-        let (mut gd, mut delayed) = (None, None);
-        let cl = match &self.gn {
-            Some((Sensitivity::Exact, wt)) => match &self.nuisance {
-                Some(n) => {
-                    let (cl, g, dl) = self.nuisance_rhs(n, stage, y, (mq, mqd), exo, &wt.now, dy);
-                    (gd, delayed) = (Some(g), dl);
-                    cl
-                }
-                None => {
-                    let s = &y[SENS..SENS + sensitivity::DIM];
-                    sensitivity::derivative_along(&self.gains, th, (w, wd), exo, s, &mut dy[SENS..])
-                }
-            },
-            _ => closed_loop(&self.gains, th, w, wd, exo),
+        let (cl, gd, delayed) = match &self.gn {
+            Some((Sensitivity::Exact, wt)) => self.exact_pass(stage, y, (mq, mqd), exo, wt, dy),
+            _ => (closed_loop(&self.gains, th, w, wd, exo), None, None),
         };
         let mut s = [0.0; N];
         for i in 0..N {
@@ -288,18 +277,7 @@ impl<const D: usize> Physics<D> {
                 self.gauss_newton_rhs(y, th, &cl.phi, mq, mqd, &(wt.q, wqd), dy)
             }
             Some((Sensitivity::Exact, wt)) => {
-                let s = &y[SENS..SENS + sensitivity::DIM];
-                match &delayed {
-                    Some(dl) => self.exact_gradient(y, dl.errors(mq, mqd), &dl.s, &wt.now, dy),
-                    None => {
-                        let e = (*mq, *mqd);
-                        let e = (
-                            core::array::from_fn(|i| e.0[i] - w[i]),
-                            core::array::from_fn(|i| e.1[i] - wd[i]),
-                        );
-                        self.exact_gradient(y, e, s, &wt.now, dy)
-                    }
-                }
+                self.exact_theta_gradient(y, (mq, mqd), delayed.as_ref(), &wt.now, dy)
             }
             _ => sparse_apply_transpose(&m, &s),
         };
@@ -389,6 +367,41 @@ impl<const D: usize> Physics<D> {
         n.start(&self.gains, th, (w, wd), ctx.exo(0), s, tail);
     }
 
+    /// A Gauss–Newton law's information of the step (from the sensitivity at its start, the
+    /// delayed one with a latency), taken before the update over the step so that the update
+    /// uses the covariance that includes it (see [`super::gauss_newton::GaussNewton`]); and
+    /// the nuisance parameters' share of it.
+    fn take_information(&mut self, h: f64) {
+        let Some((mode, wt)) = &self.gn else {
+            return;
+        };
+        let wt = &wt.now;
+        let mut mm = nalgebra::SMatrix::<f64, P, { 2 * N }>::zeros();
+        let start = self.delayed_start();
+        if *mode == Sensitivity::Exact {
+            let s = &self.y[SENS..SENS + sensitivity::DIM];
+            mm = self.exact_columns(start.as_ref().map_or(s, |d| &d.s), wt);
+        } else {
+            use crate::model::quadcopter::{COL, ROW};
+            let (wq, wqd) = (wt.q, wt.qd.unwrap_or_default());
+            for k in 0..NNZ {
+                mm[(COL[k], ROW[k])] = self.y[PSI + k] * wq[ROW[k]];
+                mm[(COL[k], N + ROW[k])] = self.y[PSID + k] * wqd[ROW[k]];
+            }
+        }
+        if self.data_weight != 1.0 {
+            mm *= self.data_weight.sqrt();
+        }
+        self.gain.after_step_gauss_newton(&mm, h);
+        if let Some(n) = &mut self.nuisance {
+            let sn = nuisance_model::output_sensitivity(&self.y[D - NUIS_DIM..]);
+            let lat = start.map_or([0.0; 2 * N], |d| d.d_delta);
+            let p = self.gain.covariance();
+            n.law
+                .accumulate(&law_rows(sn, &lat), &mm, (wt, self.data_weight), h, p);
+        }
+    }
+
     /// One joint RK4 step; with a bound monitor, also adds the step's ‖ε_w‖ (Theorem 1).
     pub fn step(&mut self, h: f64, ctx: &StepContext) {
         // e, ė, Θ̂ at the step's start, for Theorem 1's ε_w.
@@ -402,36 +415,7 @@ impl<const D: usize> Physics<D> {
         }
         self.watch(h, ctx);
         self.prime(ctx);
-        if let Some((mode, wt)) = &self.gn {
-            let wt = &wt.now;
-            // The step's information first (from the sensitivity at its start), so that the
-            // update over the step uses the covariance that includes it (see
-            // [`super::gauss_newton::GaussNewton`]).
-            let mut mm = nalgebra::SMatrix::<f64, P, { 2 * N }>::zeros();
-            let start = self.delayed_start();
-            if *mode == Sensitivity::Exact {
-                let s = &self.y[SENS..SENS + sensitivity::DIM];
-                mm = self.exact_columns(start.as_ref().map_or(s, |d| &d.s), wt);
-            } else {
-                use crate::model::quadcopter::{COL, ROW};
-                let (wq, wqd) = (wt.q, wt.qd.unwrap_or_default());
-                for k in 0..NNZ {
-                    mm[(COL[k], ROW[k])] = self.y[PSI + k] * wq[ROW[k]];
-                    mm[(COL[k], N + ROW[k])] = self.y[PSID + k] * wqd[ROW[k]];
-                }
-            }
-            if self.data_weight != 1.0 {
-                mm *= self.data_weight.sqrt();
-            }
-            self.gain.after_step_gauss_newton(&mm, h);
-            if let Some(n) = &mut self.nuisance {
-                let sn = nuisance_model::output_sensitivity(&self.y[D - NUIS_DIM..]);
-                let lat = start.map_or([0.0; 2 * N], |d| d.d_delta);
-                let p = self.gain.covariance();
-                n.law
-                    .accumulate(&law_rows(sn, &lat), &mm, (wt, self.data_weight), h, p);
-            }
-        }
+        self.take_information(h);
         let mut a0 = [0.0; N];
         // With a latency, the model at its four stages, for its past.
         let mut stages = self

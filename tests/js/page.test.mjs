@@ -247,26 +247,33 @@ test('a diverging case stops with a visible message', async () => {
   await page.close();
 });
 
-test('a case that estimates a disturbance and a motor lag shows them beside Table II', async () => {
+test('a case that estimates a disturbance, a motor lag and a latency shows them beside Table II', async () => {
   const motor_lag = { prior: 0.015, sd: 0.015 };
-  const law = { gauss_newton: { prior_sd: 0.5, sensitivity: 'exact', disturbance: 1, motor_lag } };
+  const latency = { prior: 0.0025, sd: 0.0025 };
+  const law = { gauss_newton: { prior_sd: 0.5, sensitivity: 'exact', disturbance: 1, motor_lag, latency } };
   const theta = [1.7857, 0.1786, 70.4225, 70.4225, 35.2113, -1.0, 1.0, 0.0, 9.81];
   const wind = { mean: [3, 0, 0], gust_sd: [0, 0, 0], gust_time: 1 };
-  // Case 1 and the full-state Kalman comparator, each with both nuisance parameters.
+  // Case 1 with the three nuisance parameters, the full-state Kalman comparator with two.
   const kalman_full = { enabled: true, disturbance: 1, motor_lag };
-  const s = { horizon: 5, plant: { theta, wind, motor_lag: 0.02 }, cases: { physics: { law }, kalman_full } };
+  const s = { horizon: 5, plant: { theta, wind, motor_lag: 0.02 }, noise: { delay: 0.002 }, cases: { physics: { law }, kalman_full } };
   const { page, problems } = await open(`${origin}${BASE}#s=${encodeURIComponent(JSON.stringify(s))}`);
   const text = await tableText(page);
   assert.match(text, /Estimated beside Θ̂: a constant disturbance d̂/);
   assert.match(text, /d_x \(m\/s²\)\s*-?\d[\d.e-]* ± \d/);
   assert.match(text, /τ \(ms\)\s*\d[\d.e-]* ± \d/);
+  assert.match(text, /δ \(ms\)\s*\d[\d.e-]* ± \d/);
   assert.doesNotMatch(text, /NaN/);
   const nuisance = await page.evaluate(() => {
     const t = [...document.querySelectorAll('#tables table')].find((x) => /Estimated beside/.test(x.caption?.textContent ?? ''));
     return t ? [...t.rows].map((r) => [...r.cells].map((c) => c.textContent)) : null;
   });
   assert.deepEqual(nuisance?.[0], ['', 'Case 1', 'Case 4']);
-  for (const r of nuisance.slice(1)) assert.ok(r.slice(1).every((v) => /\d ± \d/.test(v)), r.join(' | '));
+  for (const r of nuisance.slice(1)) {
+    // The comparator does not estimate a latency.
+    const cells = r[0] === 'δ (ms)' ? r.slice(1, 2) : r.slice(1);
+    assert.ok(cells.every((v) => /\d ± \d/.test(v)), r.join(' | '));
+    if (r[0] === 'δ (ms)') assert.equal(r[2], '—');
+  }
   assert.deepEqual(problems, []);
   await page.close();
 });

@@ -2,9 +2,61 @@
 //! with the latency's delayed output ([`crate::estimator::output_delay`]), the gradient
 //! Σ_i S_iᵀ e_i/σ_i² and the information's columns, through the prefilter if the law has one.
 
-use super::*;
+use super::nuisance::{DIST, Q};
+use super::nuisance_model;
+use super::nuisance_state::Nuisance;
+use super::output_delay::{Delayed, point};
+use super::physics::{NUIS_DIM, PF, PF_S, Physics, SENS, TH, W, WD};
+use super::sensitivity::{self, DataWeights, Weights};
+use crate::model::controller::{ClosedLoop, Exogenous};
+use crate::model::quadcopter::{N, P, Theta};
 
 impl<const D: usize> Physics<D> {
+    /// The exact sensitivity's dual-number pass (Ṡ and, under nuisance parameters, the
+    /// extension's derivatives into `dy`): the closed loop, n's gradient if the law has
+    /// nuisance parameters, and with a latency the delayed output.
+    #[allow(clippy::type_complexity)]
+    pub(super) fn exact_pass(
+        &self,
+        stage: usize,
+        y: &[f64; D],
+        m: (&[f64; N], &[f64; N]),
+        exo: &Exogenous,
+        wt: &DataWeights,
+        dy: &mut [f64; D],
+    ) -> (ClosedLoop, Option<[f64; Q]>, Option<Delayed>) {
+        if let Some(n) = &self.nuisance {
+            let (cl, g, dl) = self.nuisance_rhs(n, stage, y, m, exo, &wt.now, dy);
+            return (cl, Some(g), dl);
+        }
+        let w: &[f64; N] = y[W..W + N].try_into().unwrap();
+        let wd: &[f64; N] = y[WD..WD + N].try_into().unwrap();
+        let th: &Theta = y[TH..TH + P].try_into().unwrap();
+        let s = &y[SENS..SENS + sensitivity::DIM];
+        let cl = sensitivity::derivative_along(&self.gains, th, (w, wd), exo, s, &mut dy[SENS..]);
+        (cl, None, None)
+    }
+
+    /// Θ̂'s gradient with the exact sensitivity for the measurements `mq`, `mqd`: against the
+    /// delayed output and its sensitivity with a latency, against w and S otherwise.
+    pub(super) fn exact_theta_gradient(
+        &self,
+        y: &[f64; D],
+        (mq, mqd): (&[f64; N], &[f64; N]),
+        delayed: Option<&Delayed>,
+        wt: &Weights,
+        dy: &mut [f64; D],
+    ) -> Theta {
+        if let Some(dl) = delayed {
+            return self.exact_gradient(y, dl.errors(mq, mqd), &dl.s, wt, dy);
+        }
+        let e = (
+            core::array::from_fn(|i| mq[i] - y[W + i]),
+            core::array::from_fn(|i| mqd[i] - y[WD + i]),
+        );
+        self.exact_gradient(y, e, &y[SENS..SENS + sensitivity::DIM], wt, dy)
+    }
+
     /// Under nuisance parameters: Ṡ and the extension's derivatives into `dy` from one
     /// dual-number pass; the closed loop (q̈ without d̂, which the caller adds), n's
     /// gradient and, with a latency, the delayed output the errors are taken against.
