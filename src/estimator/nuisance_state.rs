@@ -52,9 +52,8 @@ impl Nuisance {
         Some(n)
     }
 
-    /// One right-hand side: [`derivative_along`] and n's gradient for the errors `e` = q − ŷ,
-    /// `ed` = q̇ − ŷ̇ under weights `wt` and data weight `c2`, `latency` the column ∂ŷ/∂δ̂
-    /// (zeros without a latency).
+    /// One right-hand side of the extended model: [`derivative_along`] (its gradient is
+    /// [`Nuisance::gradient`]).
     #[allow(clippy::too_many_arguments)]
     #[inline]
     pub fn rhs(
@@ -99,11 +98,6 @@ impl Nuisance {
             Some(_) => tail[VALUES + LATENCY],
             None => 0.0,
         }
-    }
-
-    /// Whether the law estimates a latency.
-    pub fn has_latency(&self) -> bool {
-        self.latency_range.is_some()
     }
 
     /// At the first step of a lagged model, its motors start delivering the command ([`prime`]).

@@ -143,6 +143,13 @@ impl OutputDelay {
         self.next = (self.next + 1) % self.ring.len();
     }
 
+    /// The model at the last stage of the step just taken (at rest before the first step): its
+    /// derivatives are those the model's point at the current step's start takes before that
+    /// step's own are computed.
+    pub fn last_stage(&self) -> &Point {
+        self.back(1, 3)
+    }
+
     /// Stage `j` of the step `m` ≥ 1 steps before the current one.
     fn back(&self, m: usize, j: usize) -> &Point {
         let n = self.ring.len();

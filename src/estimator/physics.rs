@@ -19,7 +19,7 @@ use super::law_validation::{LawTarget, validate_gamma};
 use super::nuisance::{DIST, Q, law_rows};
 use super::nuisance_model;
 use super::nuisance_state::{Nuisance, has_any};
-use super::output_delay::{OutputDelay, Point, point};
+use super::output_delay::{Delayed, OutputDelay, Point, point};
 use super::sensitivity::{self, DataWeights, Weights};
 use super::update_law::UpdateLaw;
 use crate::error::ConfigError;
@@ -187,11 +187,8 @@ pub struct Physics<const D: usize = BASE_DIM> {
     pub(super) prefilter: Option<f64>,
     /// The nuisance parameters, if the law estimates any (their states then end the state).
     pub(super) nuisance: Option<Nuisance>,
-    /// With a latency, the model's past its output is delayed from, and ẅ and S_ẅ at the
-    /// previous step's last stage (the derivatives the information's delayed point at the step
-    /// start takes).
+    /// With a latency, the model's past its output is delayed from.
     pub(super) delay: Option<OutputDelay>,
-    pub(super) last_rates: ([f64; N], [f64; N * P]),
 }
 
 impl<const D: usize> Physics<D> {
@@ -220,7 +217,6 @@ impl<const D: usize> Physics<D> {
             prefilter: None,
             nuisance: None,
             delay: None,
-            last_rates: ([0.0; N], [0.0; N * P]),
         }
     }
 
@@ -334,11 +330,10 @@ impl<const D: usize> Physics<D> {
     /// The residual gate's and the covariance reset's look at the step's start: the raw
     /// errors, not the prefiltered ones (what the prefilter removes is also what the model
     /// misses); on a reset, Θ̂'s covariance back to P(0) and the disturbance's coupling to 0.
-    fn watch(&mut self, h: f64, ctx: &StepContext) {
+    fn watch(&mut self, h: f64, ctx: &StepContext, delayed: Option<&Delayed>) {
         if !self.gn.as_ref().is_some_and(|(_, wt)| wt.gated()) {
             return;
         }
-        let delayed = self.delayed_start();
         let (mq, mqd) = ctx.measured(0);
         let (w, wd) = (&self.y[W..W + N], &self.y[WD..WD + N]);
         let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i]);
@@ -371,16 +366,15 @@ impl<const D: usize> Physics<D> {
     /// delayed one with a latency), taken before the update over the step so that the update
     /// uses the covariance that includes it (see [`super::gauss_newton::GaussNewton`]); and
     /// the nuisance parameters' share of it.
-    fn take_information(&mut self, h: f64) {
+    fn take_information(&mut self, h: f64, start: Option<&Delayed>) {
         let Some((mode, wt)) = &self.gn else {
             return;
         };
         let wt = &wt.now;
         let mut mm = nalgebra::SMatrix::<f64, P, { 2 * N }>::zeros();
-        let start = self.delayed_start();
         if *mode == Sensitivity::Exact {
             let s = &self.y[SENS..SENS + sensitivity::DIM];
-            mm = self.exact_columns(start.as_ref().map_or(s, |d| &d.s), wt);
+            mm = self.exact_columns(start.map_or(s, |d| &d.s), wt);
         } else {
             use crate::model::quadcopter::{COL, ROW};
             let (wq, wqd) = (wt.q, wt.qd.unwrap_or_default());
@@ -413,9 +407,12 @@ impl<const D: usize> Physics<D> {
             self.data_weight =
                 sensitivity::data_weight(ctx.exo(0).t, h, gn.tempering, gn.tempering_power);
         }
-        self.watch(h, ctx);
+        // With a latency, the delayed output at the step's start, for the gate and the
+        // information (the motors' start below leaves w, S and δ̂ as they are).
+        let start = self.delayed_start();
+        self.watch(h, ctx, start.as_ref());
         self.prime(ctx);
-        self.take_information(h);
+        self.take_information(h, start.as_ref());
         let mut a0 = [0.0; N];
         // With a latency, the model at its four stages, for its past.
         let mut stages = self
@@ -437,8 +434,6 @@ impl<const D: usize> Physics<D> {
         });
         if let (Some(delay), Some(p)) = (&mut self.delay, &stages) {
             delay.push(p);
-            self.last_rates.0.copy_from_slice(&p[3].dz[N..]);
-            self.last_rates.1.copy_from_slice(&p[3].ds[N * P..]);
         }
         match &self.gn {
             Some(_) => self.gain.project(&mut y[TH..TH + P]),

@@ -150,12 +150,14 @@ impl<const D: usize> Physics<D> {
     }
 
     /// With a latency, the delayed output at the step's start (its derivatives there those of
-    /// the previous step's last stage) for the step's information.
+    /// the previous step's last stage): for the step's information, the residual gate and the
+    /// predicted measurement.
     pub(super) fn delayed_start(&self) -> Option<Delayed> {
         let (delay, n) = (self.delay.as_ref()?, self.nuisance.as_ref()?);
         let tail = &self.y[D - NUIS_DIM..];
         let (w, s) = (&self.y[W..TH], &self.y[SENS..SENS + sensitivity::DIM]);
-        let now = point(&w[..N], &w[N..], &self.last_rates.0, s, &self.last_rates.1);
+        let last = delay.last_stage();
+        let now = point(&w[..N], &w[N..], &last.dz[N..], s, &last.ds[N * P..]);
         Some(delay.at(n.latency_value(tail), 0, &now))
     }
 }

@@ -50,22 +50,21 @@ pub fn format_tables(report: &Report, paper: bool) -> String {
 /// `gauss_newton.motor_lag` or `gauss_newton.latency`).
 fn disturbances(s: &mut String, report: &Report) {
     for c in &report.cases {
-        if let Some(l) = &c.latency {
+        // The time constants (s), each with its stated σ, printed in ms.
+        let times = [
+            ("sensor latency", "δ", c.latency.map(|l| (l.value, l.sd))),
+            ("motor lag", "τ", c.motor_lag.map(|l| (l.value, l.sd))),
+        ];
+        for (name, symbol, estimate) in times {
+            let Some((value, sd)) = estimate else {
+                continue;
+            };
             let _ = writeln!(
                 s,
-                "Case {}: sensor latency estimated beside Θ̂ δ = {} ± {} ms",
+                "Case {}: {name} estimated beside Θ̂ {symbol} = {} ± {} ms",
                 c.case,
-                fmt_num(1e3 * l.value),
-                fmt_num(1e3 * l.sd)
-            );
-        }
-        if let Some(l) = &c.motor_lag {
-            let _ = writeln!(
-                s,
-                "Case {}: motor lag estimated beside Θ̂ τ = {} ± {} ms",
-                c.case,
-                fmt_num(1e3 * l.value),
-                fmt_num(1e3 * l.sd)
+                fmt_num(1e3 * value),
+                fmt_num(1e3 * sd)
             );
         }
         let Some(d) = &c.disturbance else { continue };
