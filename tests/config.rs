@@ -315,6 +315,21 @@ const BAD: &[(&str, &str, &str)] = &[
         "Case 1",
     ),
     (
+        r#"{"cases": {"physics": {"law": {"gauss_newton": {"prior_sd": 0.5, "sensitivity": "exact", "observer": 200}}}}}"#,
+        "cases.physics.law.gauss_newton.observer",
+        "(0, 100]",
+    ),
+    (
+        r#"{"cases": {"nested": {"law": {"gauss_newton": {"prior_sd": 0.5, "sensitivity": "exact", "observer": 3}}}}}"#,
+        "cases.nested.law.gauss_newton.observer",
+        "Case 1",
+    ),
+    (
+        r#"{"cases": {"physics": {"law": {"gauss_newton": {"prior_sd": 0.5, "sensitivity": "exact", "observer": 3, "disturbance": 1}}}}}"#,
+        "cases.physics.law.gauss_newton.observer",
+        "disturbance",
+    ),
+    (
         r#"{"cases": {"nested": {"law": {"gauss_newton": {"prior_sd": 0.5, "sensitivity": "exact", "motor_lag": {"prior": 0.01, "sd": 0}}}}}}"#,
         "cases.nested.law.gauss_newton.motor_lag.sd",
         "(0, 1]",

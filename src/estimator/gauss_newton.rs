@@ -137,6 +137,16 @@ pub struct GaussNewton {
     /// off on the `robust` flight, unflagged (the book's Deviations chapter).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub latency: Option<LatencyPrior>,
+    /// A disturbance observer of bandwidth ω (rad/s; absent: none): the model's ẍ and ÿ are
+    /// corrected by its own output error, c = ζ + a1 e + a2 ė with ζ̇ = a0 e, the gains placing
+    /// the linearized position error's poles at −ω ([`super::observer`]), so that the model
+    /// follows a force that varies (gusts) instead of free-running away from the drone; the
+    /// exact sensitivity includes the correction. Case 1, with the exact sensitivity only;
+    /// not with `disturbance` (the observer's integrator holds a constant force) nor
+    /// `latency`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 100.0), extend("exclusiveMinimum" = 0.0)))]
+    pub observer: Option<f64>,
     /// Which sensitivity ψ: of the error dynamics (3) (cheap, approximate) or the exact one
     /// of the model's closed loop (exact derivatives by dual numbers; a step of Case 1 with it
     /// costs ≈ 3.6× the instructions of one with the paper's law).
@@ -163,6 +173,7 @@ impl GaussNewton {
             disturbance: None,
             motor_lag: None,
             latency: None,
+            observer: None,
             sensitivity,
         }
     }

@@ -66,6 +66,12 @@ impl UpdateLaw {
                 "the latency is Case 1's only (Cases 2 and 3 do not estimate one)",
             ));
         }
+        if target == LawTarget::Filter && gn.observer.is_some() {
+            return Err(ConfigError::invalid(
+                format!("{field}.gauss_newton.observer"),
+                "the disturbance observer is Case 1's only (Cases 2 and 3 measure no velocity)",
+            ));
+        }
         if target == LawTarget::Filter && gn.sensitivity != Sensitivity::Exact {
             return Err(ConfigError::invalid(
                 format!("{field}.gauss_newton.sensitivity"),
@@ -158,6 +164,7 @@ impl GaussNewton {
         for (name, value) in [
             ("disturbance", self.disturbance),
             ("prefilter", self.prefilter),
+            ("observer", self.observer),
         ] {
             let Some(v) = value else { continue };
             check_range(&format!("{path}.{name}"), v, 0.0, 100.0, true)?;
@@ -174,6 +181,13 @@ impl GaussNewton {
             check_range(&format!("{at}.prior"), mean, 0.0, max, false)?;
             check_range(&format!("{at}.sd"), sd, 0.0, max, true)?;
             self.needs_exact(&at, name)?;
+        }
+        if self.observer.is_some() && (self.disturbance.is_some() || self.latency.is_some()) {
+            return Err(ConfigError::relation(
+                format!("{path}.observer"),
+                "the observer replaces disturbance (its integrator holds a constant force) and \
+                 does not take a latency yet: give observer without disturbance and latency",
+            ));
         }
         if let Some(gate) = &self.residual_gate {
             gate.validate(&format!("{path}.residual_gate"), horizon)?;

@@ -16,6 +16,7 @@ pub mod nested;
 pub mod nuisance;
 pub mod nuisance_model;
 pub mod nuisance_state;
+pub mod observer;
 pub mod output_delay;
 pub mod physics;
 mod physics_exact;

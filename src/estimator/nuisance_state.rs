@@ -154,5 +154,8 @@ impl Nuisance {
 
 /// Whether Gauss–Newton law `gn` estimates any nuisance parameter.
 pub fn has_any(gn: &GaussNewton) -> bool {
-    gn.disturbance.is_some() || gn.motor_lag.is_some() || gn.latency.is_some()
+    gn.disturbance.is_some()
+        || gn.motor_lag.is_some()
+        || gn.latency.is_some()
+        || gn.observer.is_some()
 }

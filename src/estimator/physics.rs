@@ -19,6 +19,7 @@ use super::law_validation::{LawTarget, validate_gamma};
 use super::nuisance::{DIST, Q, law_rows};
 use super::nuisance_model;
 use super::nuisance_state::{Nuisance, has_any};
+use super::observer::{self, Observer};
 use super::output_delay::{Delayed, OutputDelay, Point, point};
 use super::sensitivity::{self, DataWeights, Weights};
 use super::update_law::UpdateLaw;
@@ -110,6 +111,7 @@ impl PhysicsCase {
             e.gain = AdaptationGain::with_prior(self.gamma, self.law.clone(), &b.theta0);
             let weights = Weights::new(&b.noise_std, true);
             e.prefilter = gn.prefilter;
+            e.observer = gn.observer.map(|omega| Observer::new(omega, b.gains));
             e.delay = gn.latency.map(|l| {
                 let depth = OutputDelay::depth_for(l.prior, l.sd, b.dt);
                 let z: [f64; 2 * N] = e.y[W..W + 2 * N].try_into().unwrap();
@@ -159,8 +161,9 @@ pub(super) const PF: usize = EXACT_DIM;
 pub(super) const PF_S: usize = PF + 2 * N;
 /// Dimension with the exact sensitivity and the prefilter.
 pub const PREFILTER_DIM: usize = PF_S + sensitivity::DIM;
-/// States the nuisance parameters add, last in the state ([`super::nuisance_model`]).
-pub(super) const NUIS_DIM: usize = nuisance_model::STATE_DIM;
+/// States the nuisance parameters add, last in the state ([`super::nuisance_model`]), then
+/// the disturbance observer's ([`super::observer`]).
+pub(super) const NUIS_DIM: usize = nuisance_model::STATE_DIM + observer::DIM;
 
 /// Case 1 estimator with a state of `D` components ([`BASE_DIM`], or more for a
 /// Gauss–Newton law's sensitivity).
@@ -189,6 +192,8 @@ pub struct Physics<const D: usize = BASE_DIM> {
     pub(super) nuisance: Option<Nuisance>,
     /// With a latency, the model's past its output is delayed from.
     pub(super) delay: Option<OutputDelay>,
+    /// The disturbance observer, if the law has one (its states end the state).
+    pub(super) observer: Option<Observer>,
 }
 
 impl<const D: usize> Physics<D> {
@@ -217,6 +222,7 @@ impl<const D: usize> Physics<D> {
             prefilter: None,
             nuisance: None,
             delay: None,
+            observer: None,
         }
     }
 

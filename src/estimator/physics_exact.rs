@@ -58,7 +58,8 @@ impl<const D: usize> Physics<D> {
     }
 
     /// Under nuisance parameters: Ṡ and the extension's derivatives into `dy` from one
-    /// dual-number pass; the closed loop (q̈ without d̂, which the caller adds), n's
+    /// dual-number pass, with the disturbance observer's terms if the law has one; the closed
+    /// loop (q̈ with the observer's correction, without d̂, which the caller adds), n's
     /// gradient and, with a latency, the delayed output the errors are taken against.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn nuisance_rhs(
@@ -81,11 +82,23 @@ impl<const D: usize> Physics<D> {
         let (head, dtail) = dy.split_at_mut(D - NUIS_DIM);
         let (s, tail) = (&y[SENS..SENS + sensitivity::DIM], &y[D - NUIS_DIM..]);
         let ds = &mut head[SENS..SENS + sensitivity::DIM];
-        let cl = n.rhs(&self.gains, th, (w, wd), exo, (s, tail), (ds, dtail));
+        let mut cl = n.rhs(&self.gains, th, (w, wd), exo, (s, tail), (ds, dtail));
         let (data, c2) = (wt, self.data_weight);
         let Some(delay) = &self.delay else {
             let e: [f64; N] = core::array::from_fn(|i| mq[i] - w[i]);
             let ed: [f64; N] = core::array::from_fn(|i| mqd[i] - wd[i]);
+            if let Some(o) = &self.observer {
+                let at = nuisance_model::STATE_DIM;
+                let (obs, (dtail, dobs)) = (&tail[at..], dtail.split_at_mut(at));
+                let c = o.injection(obs, &e, &ed);
+                cl.accel[..c.len()]
+                    .iter_mut()
+                    .zip(c)
+                    .for_each(|(a, c)| *a += c);
+                let sn = nuisance_model::output_sensitivity(tail);
+                let dsn = &mut dtail[nuisance_model::S_N..];
+                o.derivatives((obs, &e), (s, sn), (ds, dsn, dobs));
+            }
             let g = n.gradient((&e, &ed), &[0.0; 2 * N], (data, c2), tail);
             return (cl, g, None);
         };

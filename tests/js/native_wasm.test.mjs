@@ -84,6 +84,16 @@ const scenarios = {
       kalman_full: { enabled: true },
     },
   },
+  // Gusts, and Case 1's model corrected by the disturbance observer, behind a motor lag it
+  // estimates (the noisy measurements enter the model's acceleration).
+  observer: {
+    horizon: 3,
+    seed: 14,
+    plant: { theta: [1.7857, 0.1786, 70.4225, 70.4225, 35.2113, -1, 1, 0, 9.81], wind: { mean: [1, -1, 0], gust_sd: [1, 1, 0.5], gust_time: 2 }, motor_lag: 0.01 },
+    cases: {
+      physics: { law: { gauss_newton: { prior_sd: 0.5, sensitivity: 'exact', prefilter: 1, observer: 3, motor_lag: { prior: 0.015, sd: 0.015 } } } },
+    },
+  },
   // The paper's future work: a step and a ramp of the drone, forecasts, the alarm and a switch.
   events_forecast_alarm: {
     horizon: 12,
