@@ -61,7 +61,7 @@ const MODULES: &[(&str, &[&[&str]])] = &[
             &["contract"],
             &["sensitivity", "registry", "kalman_step"],
             &["kalman", "nuisance"],
-            &["nuisance_model"],
+            &["nuisance_model", "observer"],
             &["nuisance_state"],
             &["filter"],
             &["*"],

@@ -19,15 +19,22 @@ fn gusts() -> Wind {
 }
 
 /// The `robust` flight with Case 1 alone, in gusts, for `horizon` s, from `theta0`, its law a
-/// Gauss–Newton one of prior σ `prior_sd` with the observer at 3 rad/s.
+/// Gauss–Newton one of prior σ `prior_sd` with the observer at 2 rad/s, the prefilter and
+/// the motor lag (its σ 1e-12: τ̂ held at 15 ms) behind a 20-ms lag.
 fn gusty(horizon: f64, theta0: Theta, prior_sd: f64) -> Scenario {
     let mut s = Scenario::robust().only_case(1);
     s.horizon = horizon;
     s.plant.wind = Some(gusts());
     s.initial_estimate = InitialEstimate::Values(theta0);
     s.prior_adapted = false;
+    s.plant.motor_lag = 0.02;
     let mut gn = GaussNewton::new(prior_sd, Sensitivity::Exact);
-    gn.observer = Some(3.0);
+    gn.observer = Some(2.0);
+    gn.prefilter = Some(1.0);
+    gn.motor_lag = Some(MotorLagPrior {
+        prior: 0.015,
+        sd: 1e-12,
+    });
     s.cases.physics.law = UpdateLaw {
         gauss_newton: Some(gn),
         ..UpdateLaw::default()
@@ -90,7 +97,7 @@ fn report(s: &Scenario) -> Report {
 /// angles than the drone's, and the inertias take the difference; the observer keeps the
 /// model's position with the drone's. `robust` Case 1 with the prefilter and the motor lag,
 /// seed 1, measured: with the constant disturbance θ3, θ4 7.2 and 1.6 % off; with the
-/// observer at 3 rad/s instead 0.63 and 0.25 % (θ1 0.10 %, θ5 0.03 %).
+/// observer at 2 rad/s instead 0.60 and 0.06 % (θ1 0.014 %, θ5 0.05 %).
 #[test]
 fn the_observer_keeps_gusts_out_of_the_inertias() {
     let mut s = Scenario::robust().only_case(1);
@@ -105,7 +112,7 @@ fn the_observer_keeps_gusts_out_of_the_inertias() {
             sd: 0.015,
         });
         match observer {
-            true => gn.observer = Some(3.0),
+            true => gn.observer = Some(2.0),
             false => gn.disturbance = Some(1.0),
         }
         f
@@ -138,7 +145,7 @@ fn the_observer_is_validated() {
             _ => &mut s.cases.admittance.law,
         };
         let gn = law.gauss_newton.as_mut().unwrap();
-        gn.observer = Some(3.0);
+        gn.observer = Some(2.0);
         edit(gn);
         s.validate().err().map(|e| e.to_string())
     };

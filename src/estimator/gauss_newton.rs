@@ -138,10 +138,11 @@ pub struct GaussNewton {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub latency: Option<LatencyPrior>,
     /// A disturbance observer of bandwidth ω (rad/s; absent: none): the model's ẍ and ÿ are
-    /// corrected by its own output error, c = ζ + a1 e + a2 ė with ζ̇ = a0 e, the gains placing
+    /// corrected by its own output error, c = ζ + a2 ė with ζ̇ = a0 e + a1 ė, the gains placing
     /// the linearized position error's poles at −ω ([`super::observer`]), so that the model
     /// follows a force that varies (gusts) instead of free-running away from the drone; the
-    /// exact sensitivity includes the correction. Case 1, with the exact sensitivity only;
+    /// exact sensitivity includes the correction. It costs efficiency in still air (the x and
+    /// y sensors' noise enters the model): an option for gusty air. Case 1, with the exact sensitivity only;
     /// not with `disturbance` (the observer's integrator holds a constant force) nor
     /// `latency`.
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -182,25 +182,13 @@ impl GaussNewton {
             check_range(&format!("{at}.sd"), sd, 0.0, max, true)?;
             self.needs_exact(&at, name)?;
         }
-        if self.observer.is_some() && (self.disturbance.is_some() || self.latency.is_some()) {
-            return Err(ConfigError::relation(
-                format!("{path}.observer"),
-                "the observer replaces disturbance (its integrator holds a constant force) and \
-                 does not take a latency yet: give observer without disturbance and latency",
-            ));
-        }
         if let Some(gate) = &self.residual_gate {
             gate.validate(&format!("{path}.residual_gate"), horizon)?;
         }
         if let Some(reset) = &self.covariance_reset {
             reset.validate(&format!("{path}.covariance_reset"), horizon)?;
         }
-        if self.stabilized_forgetting > 0.0 && self.forgetting > 0.0 {
-            return Err(ConfigError::relation(
-                format!("{path}.stabilized_forgetting"),
-                "stabilized forgetting replaces forgetting: give only one (set forgetting to 0)",
-            ));
-        }
+        self.validate_relations(path)?;
         check_range(
             &format!("{path}.max_trace_factor"),
             self.max_trace_factor,
@@ -208,6 +196,27 @@ impl GaussNewton {
             1e6,
             true,
         )
+    }
+}
+
+impl GaussNewton {
+    /// The options that exclude one another: stabilized forgetting replaces forgetting, the
+    /// observer replaces the constant disturbance and does not take a latency.
+    fn validate_relations(&self, path: &str) -> Result<(), ConfigError> {
+        if self.stabilized_forgetting > 0.0 && self.forgetting > 0.0 {
+            return Err(ConfigError::relation(
+                format!("{path}.stabilized_forgetting"),
+                "stabilized forgetting replaces forgetting: give only one (set forgetting to 0)",
+            ));
+        }
+        if self.observer.is_some() && (self.disturbance.is_some() || self.latency.is_some()) {
+            return Err(ConfigError::relation(
+                format!("{path}.observer"),
+                "the observer replaces disturbance (its integrator holds a constant force) and \
+                 does not take a latency yet: give observer without disturbance and latency",
+            ));
+        }
+        Ok(())
     }
 }
 

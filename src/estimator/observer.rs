@@ -4,20 +4,32 @@
 //! does not carry its position, and through its controller its desired attitude, away from the
 //! drone's.
 //!
-//! ẅ_j = Φ_wᵀ Θ̂ (+ d̂_j) + c_j, c_j = ζ_j + a1 e_j + a2 ė_j, ζ̇_j = a0 e_j, for j = x, y, with
-//! e = q − w, ė = q̇ − ẇ measured. **Choice of the gains.** Linearized about the reference with
-//! the attitude loop taken as immediate, the drone flies q̈ = r̈ + k_d(ṙ − q̇) + k_p(r − q) + d
-//! (d the disturbance) and the model the same law on w with c for d, so e obeys
-//! ë = −k_p e − k_d ė + d − c. With these c the error's characteristic polynomial is
-//! s³ + (k_d + a2)s² + (k_p + a1)s + a0, set to (s + ω)³: a0 = ω³, a1 = 3ω² − k_p, a2 = 3ω − k_d,
-//! each at least 0 (for ω below max(k_d/3, √(k_p/3)) the position loop's own gain is kept). A
-//! disturbance varying slower than about ω is followed, the position noise enters the model's
-//! acceleration through a1 and a2. z has none: a constant vertical acceleration is g's (θ9) to
-//! the model.
+//! For j = x, y, with e = q − w and ė = q̇ − ẇ measured:
+//! ẅ_j = Φ_wᵀ Θ̂ + c_j, c_j = ζ_j + a2 ė_j, ζ̇_j = a0 e_j + a1 ė_j.
 //!
-//! The measurements do not depend on Θ̂, so the sensitivities stay exact: ∂c/∂Θ̂ = S_ζ − a1 S_q
-//! − a2 S_q̇ (S_q, S_q̇ the rows of x or y of S = ∂[w, ẇ]/∂Θ̂) adds to the acceleration rows of
-//! Ṡ, and Ṡ_ζ = −a0 S_q; likewise for the nuisance parameters' S_n.
+//! **Choice of the gains.** Linearized about the reference with the attitude loop taken as
+//! immediate, the drone flies q̈ = r̈ + k_d(ṙ − q̇) + k_p(r − q) + d (d the disturbance) and the
+//! model the same law on w with c for d, so e obeys ë = −k_p e − k_d ė + d − c. Without noise c
+//! is a0 ∫e + a1 e + a2 ė, and the error's characteristic polynomial s³ + (k_d + a2)s² +
+//! (k_p + a1)s + a0, set to (s + ω)³: a0 = ω³, a1 = 3ω² − k_p, a2 = 3ω − k_d, each at least 0
+//! (for ω below max(k_d/3, √(k_p/3)) the position loop's own gain is kept). A disturbance
+//! varying slower than about ω is followed.
+//!
+//! **Choice of where the noise enters.** The model's controller flies on w, so the noise the
+//! correction puts into w reaches the model's desired attitude and the attitude errors the
+//! inertias are fitted to. The position error therefore enters only through the integrator ζ:
+//! the proportional term a1 is taken on ė inside it (a1 ∫ė = a1 e without noise), so the
+//! position noise reaches the acceleration integrated once. Measured on the `robust` flight in
+//! the model class at ω = 3 rad/s (mean |θ̃|/σ over seeds 1–3): with c = ζ + a1 e + a2 ė,
+//! ζ̇ = a0 e, θ4 and θ7 were 23 and 32 σ off, with this form 3.5 and 5.4 σ; at ω = 2 rad/s θ3
+//! is 4.5 σ off, and 0.8 σ with the x and y sensors' noise 100 times smaller, so what is left
+//! is that noise. A low-pass
+//! on the rate term (corner 4ω) made it worse (less damping). z has none: a constant vertical
+//! acceleration is g's (θ9) to the model.
+//!
+//! The measurements do not depend on Θ̂, so the sensitivities stay exact: ∂c/∂Θ̂ = S_ζ − a2 S_q̇
+//! adds to the acceleration rows of Ṡ, with Ṡ_ζ = −a0 S_q − a1 S_q̇ (S_q, S_q̇ the rows of x or
+//! y of S = ∂[w, ẇ]/∂Θ̂); likewise for the nuisance parameters' S_n.
 //!
 //! State layout: `[ζ (2), S_ζ,Θ (2×9), S_ζ,n (2×3)]`, row-major.
 
@@ -42,8 +54,8 @@ pub struct Observer {
     a2: f64,
 }
 
-/// The rows of the model's S (12×9) and S_n (16×3) an observed coordinate `j` reads: its
-/// position's and its velocity's.
+/// The rows of a sensitivity `s` of width `W` (S: 12×9, S_n's w and ẇ rows: 12×3) an observed
+/// coordinate `j` reads: its position's and its velocity's.
 #[inline(always)]
 fn rows<const W: usize>(s: &[f64], j: usize) -> (&[f64], &[f64]) {
     (&s[j * W..(j + 1) * W], &s[(N + j) * W..(N + j + 1) * W])
@@ -62,39 +74,47 @@ impl Observer {
         }
     }
 
-    /// The correction c of ẍ and ÿ for the errors `e` = q − w, `ed` = q̇ − ẇ and the
-    /// observer's states `obs`.
+    /// The correction c of ẍ and ÿ for the rate errors `ed` = q̇ − ẇ and the observer's
+    /// states `obs`.
     #[inline]
-    pub fn injection(&self, obs: &[f64], e: &[f64; N], ed: &[f64; N]) -> [f64; AXES] {
-        core::array::from_fn(|j| obs[j] + self.a1 * e[j] + self.a2 * ed[j])
+    pub fn injection(&self, obs: &[f64], ed: &[f64; N]) -> [f64; AXES] {
+        core::array::from_fn(|j| obs[j] + self.a2 * ed[j])
     }
 
     /// The observer's derivatives into `dobs` and its terms of Ṡ's and Ṡ_n's acceleration
-    /// rows added to `ds` (12×9) and `dsn` (S_n's rows, 3 wide), for the error `e` and the
-    /// sensitivities `s`, `sn` at the stage.
+    /// rows added to `ds` (12×9) and `dsn` (S_n's rows, 3 wide), for the errors `e` = q − w,
+    /// `ed` = q̇ − ẇ and the sensitivities `s`, `sn` at the stage.
     #[inline]
     pub fn derivatives(
         &self,
-        (obs, e): (&[f64], &[f64; N]),
+        (obs, e, ed): (&[f64], &[f64; N], &[f64; N]),
         (s, sn): (&[f64], &[f64]),
         (ds, dsn, dobs): (&mut [f64], &mut [f64], &mut [f64]),
     ) {
         for j in 0..AXES {
-            dobs[j] = self.a0 * e[j];
-            let (sq, sqd) = rows::<P>(s, j);
-            let sz = &obs[S_TH + j * P..S_TH + (j + 1) * P];
-            let row = &mut ds[(N + j) * P..(N + j + 1) * P];
-            for k in 0..P {
-                row[k] += sz[k] - self.a1 * sq[k] - self.a2 * sqd[k];
-                dobs[S_TH + j * P + k] = -self.a0 * sq[k];
-            }
-            let (nq, nqd) = rows::<DYN>(sn, j);
-            let nz = &obs[S_N + j * DYN..S_N + (j + 1) * DYN];
-            let row = &mut dsn[(N + j) * DYN..(N + j + 1) * DYN];
-            for k in 0..DYN {
-                row[k] += nz[k] - self.a1 * nq[k] - self.a2 * nqd[k];
-                dobs[S_N + j * DYN + k] = -self.a0 * nq[k];
-            }
+            dobs[j] = self.a0 * e[j] + self.a1 * ed[j];
+            let acc = &mut ds[(N + j) * P..(N + j + 1) * P];
+            self.sensitivities(rows::<P>(s, j), obs, S_TH + j * P, acc, dobs);
+            let acc = &mut dsn[(N + j) * DYN..(N + j + 1) * DYN];
+            self.sensitivities(rows::<DYN>(sn, j), obs, S_N + j * DYN, acc, dobs);
+        }
+    }
+
+    /// One observed coordinate's sensitivities (Θ̂'s or n's, as wide as `acc`): ∂c/∂· added
+    /// to the acceleration row `acc`, the derivative of S_ζ's row at offset `at` of `obs`, from
+    /// the position and velocity rows `(sq, sqd)`.
+    #[inline(always)]
+    fn sensitivities(
+        &self,
+        (sq, sqd): (&[f64], &[f64]),
+        obs: &[f64],
+        at: usize,
+        acc: &mut [f64],
+        dobs: &mut [f64],
+    ) {
+        for k in 0..acc.len() {
+            acc[k] += obs[at + k] - self.a2 * sqd[k];
+            dobs[at + k] = -self.a0 * sq[k] - self.a1 * sqd[k];
         }
     }
 }

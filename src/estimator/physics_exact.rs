@@ -90,14 +90,14 @@ impl<const D: usize> Physics<D> {
             if let Some(o) = &self.observer {
                 let at = nuisance_model::STATE_DIM;
                 let (obs, (dtail, dobs)) = (&tail[at..], dtail.split_at_mut(at));
-                let c = o.injection(obs, &e, &ed);
+                let c = o.injection(obs, &ed);
                 cl.accel[..c.len()]
                     .iter_mut()
                     .zip(c)
                     .for_each(|(a, c)| *a += c);
                 let sn = nuisance_model::output_sensitivity(tail);
                 let dsn = &mut dtail[nuisance_model::S_N..];
-                o.derivatives((obs, &e), (s, sn), (ds, dsn, dobs));
+                o.derivatives((obs, &e, &ed), (s, sn), (ds, dsn, dobs));
             }
             let g = n.gradient((&e, &ed), &[0.0; 2 * N], (data, c2), tail);
             return (cl, g, None);
