@@ -124,6 +124,13 @@ fn the_observer_keeps_gusts_out_of_the_inertias() {
         "θ3 {} % with the constant disturbance",
         a.theta_err_pct[2]
     );
+    // The residual tests do not apply to a corrected model: flagged, and said why.
+    let d = b.diagnostics.as_ref().unwrap();
+    assert!(
+        !d.adequate && d.summary.contains("observer"),
+        "{}",
+        d.summary
+    );
     for k in [0, 2, 3, 4] {
         assert!(
             b.theta_err_pct[k] < 1.5,

@@ -108,6 +108,20 @@ pub fn diagnose(t: &[f64], e: &[Vec<f64>; N], sigma: &[f64; N]) -> Option<Diagno
     })
 }
 
+impl Diagnostics {
+    /// The verdict of a model corrected by its own measurements (Case 1's disturbance
+    /// observer): its output error is the observer's filtered noise even where the model is
+    /// right, so neither test applies, and Θ̂'s stated σ, which takes the error as white, is
+    /// optimistic. Flagged, the per-coordinate figures kept.
+    pub fn corrected_by_measurements(&mut self) {
+        self.adequate = false;
+        self.summary = "not assessed: the model is corrected by its measurements (the disturbance \
+             observer), so its output error is not white even where Θ̂ is right and Θ̂'s \
+             stated σ is optimistic"
+            .into();
+    }
+}
+
 /// "model adequate", or which coordinates' errors are coloured or above the noise.
 fn summary(cs: &[CoordinateDiagnostic]) -> String {
     let names = |f: &dyn Fn(&CoordinateDiagnostic) -> bool| {
