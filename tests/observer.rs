@@ -22,6 +22,11 @@ fn gusts() -> Wind {
 /// Gauss–Newton one of prior σ `prior_sd` with the observer at 2 rad/s, the prefilter and
 /// the motor lag (its σ 1e-12: τ̂ held at 15 ms) behind a 20-ms lag.
 fn gusty(horizon: f64, theta0: Theta, prior_sd: f64) -> Scenario {
+    gusty_lagged(horizon, theta0, prior_sd, 0.015)
+}
+
+/// [`gusty`] with τ̂ held at `tau` (s).
+fn gusty_lagged(horizon: f64, theta0: Theta, prior_sd: f64, tau: f64) -> Scenario {
     let mut s = Scenario::robust().only_case(1);
     s.horizon = horizon;
     s.plant.wind = Some(gusts());
@@ -32,7 +37,7 @@ fn gusty(horizon: f64, theta0: Theta, prior_sd: f64) -> Scenario {
     gn.observer = Some(2.0);
     gn.prefilter = Some(1.0);
     gn.motor_lag = Some(MotorLagPrior {
-        prior: 0.015,
+        prior: tau,
         sd: 1e-12,
     });
     s.cases.physics.law = UpdateLaw {
@@ -83,6 +88,39 @@ fn the_observer_s_sensitivity_is_that_of_its_predictor() {
                 fd[p][i]
             );
         }
+    }
+}
+
+/// The same for the motor lag's column of the nuisance parameters' sensitivity S_n =
+/// ∂w/∂τ̂, which the observer's terms reach too: against central differences of w with
+/// respect to the held τ̂, to 1e-6 of the largest entry.
+#[test]
+fn the_observer_s_lag_sensitivity_is_that_of_its_predictor() {
+    use cloe_drone::estimator::{nuisance::DYN, nuisance::TAU, nuisance_model, observer};
+    let theta0 = Scenario::robust().theta0();
+    let run = |tau: f64| {
+        let mut sim = Simulation::new(gusty_lagged(3.0, theta0, 1e-12, tau)).unwrap();
+        sim.run_to_end();
+        let est = &sim.cases()[0].estimator;
+        (est.output(), est.state().to_vec())
+    };
+    let (tau, d) = (0.015, 1e-7);
+    let (_, state) = run(tau);
+    let tail = state.len() - nuisance_model::STATE_DIM - observer::DIM;
+    let column: Vec<f64> = (0..N)
+        .map(|i| state[tail + nuisance_model::S_N + i * DYN + TAU])
+        .collect();
+    let (up, down) = (run(tau + d).0, run(tau - d).0);
+    let fd: Vec<f64> = (0..N).map(|i| (up[i] - down[i]) / (2.0 * d)).collect();
+    let scale = fd.iter().fold(1e-12_f64, |m, v| m.max(v.abs()));
+    assert!(scale > 1e-3, "the lag moves w: {fd:?}");
+    for i in 0..N {
+        assert!(
+            (column[i] - fd[i]).abs() <= 1e-6 * scale,
+            "∂w{i}/∂τ: S_n {:.9e}, central difference {:.9e}",
+            column[i],
+            fd[i]
+        );
     }
 }
 
