@@ -194,7 +194,7 @@ impl<F: FilterMath<K>, const K: usize, const D: usize> FilterEstimator<F, K, D> 
         let mut y = [0.0; D];
         y[TH..TH + P].copy_from_slice(&theta0);
         let mut gain = AdaptationGain::with_prior(gamma, law, &theta0);
-        gain.limit_stiffness(&gains, h);
+        gain.limit_stiffness(&gains, h, theta0[0]);
         Self {
             gains,
             gain,

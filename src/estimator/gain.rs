@@ -294,11 +294,11 @@ impl AdaptationGain {
     }
 
     /// Sets the stability projection's limits for steps of `h` seconds under the controller
-    /// `gains` (a no-op unless the law's `stability_projection` is on; see
-    /// [`StabilityProjection`]).
-    pub fn limit_stiffness(&mut self, gains: &Gains, h: f64) {
+    /// `gains`, θ̂1's floor from its initial value `theta1_0` (a no-op unless the law's
+    /// `stability_projection` is on; see [`StabilityProjection`]).
+    pub fn limit_stiffness(&mut self, gains: &Gains, h: f64, theta1_0: f64) {
         if self.law.stability_projection {
-            self.stability = Some(StabilityProjection::new(gains, h));
+            self.stability = Some(StabilityProjection::new(gains, h, theta1_0));
         }
     }
 

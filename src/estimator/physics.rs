@@ -126,7 +126,7 @@ impl PhysicsCase {
                 DataWeights::new(weights, gn.residual_gate, gn.covariance_reset),
             ));
         }
-        e.gain.limit_stiffness(b.gains, b.dt);
+        e.gain.limit_stiffness(b.gains, b.dt, b.theta0[0]);
         let (kp, kd) = b.gains.per_coordinate();
         let (k1, k2) = closed_loop_gains(&b.truth_theta, &kp, &kd);
         e.bound = Some(PracticalBound::new(&k1, &k2, b.monitor_window, b.dt));
