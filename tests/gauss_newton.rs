@@ -3,6 +3,8 @@
 //! positions and angles alone (Cases 2/3), and the settings' validation.
 #![allow(clippy::needless_range_loop)]
 
+mod common;
+
 use cloe_drone::estimator::GN_FLOOR;
 use cloe_drone::estimator::{GaussNewton, Sensitivity, UpdateLaw};
 use cloe_drone::model::quadcopter::{N, P, Theta};
@@ -71,33 +73,7 @@ fn each_case_integrates_the_sensitivity_of_its_own_model() {
             sim.run_to_end();
             sim.cases()[0].estimator.output()
         };
-        // Central differences, column p: ∂w/∂θ_p.
-        let fd: Vec<[f64; N]> = (0..P)
-            .map(|p| {
-                let d = 1e-5 * theta0[p].abs().max(0.1);
-                let (mut up, mut down) = (theta0, theta0);
-                up[p] += d;
-                down[p] -= d;
-                let (wu, wl) = (output(up), output(down));
-                core::array::from_fn(|i| (wu[i] - wl[i]) / (2.0 * d))
-            })
-            .collect();
-        // Compared as the effect of a relative change of each θ_p (S_ip·|θ_p|, the columns'
-        // natural scale), to 1e-6 of the row's largest: an unexcited column (θ5…θ7 here,
-        // ~1e-7 of the others) is checked against the excited ones, not its own rounding.
-        let mag = |p: usize| theta0[p].abs().max(0.1);
-        for i in 0..N {
-            let scale = (0..P).fold(1e-12_f64, |m, p| m.max((fd[p][i] * mag(p)).abs()));
-            for p in 0..P {
-                let got = sens[i * P + p];
-                assert!(
-                    ((got - fd[p][i]) * mag(p)).abs() <= 1e-6 * scale,
-                    "Case {case}: ∂w{i}/∂θ{}: S {got:.9e}, central difference {:.9e} (row scale {scale:.3e})",
-                    p + 1,
-                    fd[p][i]
-                );
-            }
-        }
+        common::assert_sensitivity_matches(&sens, theta0, output, &format!("Case {case}"));
     }
 }
 

@@ -3,6 +3,8 @@
 //! validation.
 #![allow(clippy::needless_range_loop)]
 
+mod common;
+
 use cloe_drone::estimator::{GaussNewton, MotorLagPrior, Sensitivity, UpdateLaw};
 use cloe_drone::inputs::wind::Wind;
 use cloe_drone::model::quadcopter::{N, P, Theta};
@@ -66,29 +68,7 @@ fn the_observer_s_sensitivity_is_that_of_its_predictor() {
     }
     let off = cloe_drone::estimator::physics::BASE_DIM;
     let sens = &state[off..off + 2 * N * P];
-    let fd: Vec<[f64; N]> = (0..P)
-        .map(|p| {
-            let d = 1e-5 * theta0[p].abs().max(0.1);
-            let (mut up, mut down) = (theta0, theta0);
-            up[p] += d;
-            down[p] -= d;
-            let (wu, wl) = (output(up).0, output(down).0);
-            core::array::from_fn(|i| (wu[i] - wl[i]) / (2.0 * d))
-        })
-        .collect();
-    let mag = |p: usize| theta0[p].abs().max(0.1);
-    for i in 0..N {
-        let scale = (0..P).fold(1e-12_f64, |m, p| m.max((fd[p][i] * mag(p)).abs()));
-        for p in 0..P {
-            let got = sens[i * P + p];
-            assert!(
-                ((got - fd[p][i]) * mag(p)).abs() <= 1e-6 * scale,
-                "∂w{i}/∂θ{}: S {got:.9e}, central difference {:.9e} (row scale {scale:.3e})",
-                p + 1,
-                fd[p][i]
-            );
-        }
-    }
+    common::assert_sensitivity_matches(sens, theta0, |th| output(th).0, "the observer");
 }
 
 /// The same for the motor lag's column of the nuisance parameters' sensitivity S_n =

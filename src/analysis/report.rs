@@ -284,13 +284,14 @@ impl Report {
 /// The verdict on case `i`'s model once `sim` is done: its output error y − w (y − ŷ, the
 /// measurement it predicts, with a latency estimated) over the samples at t ≥ the second
 /// half's start, against the noise σ the estimators assume (positions and angles); none for
-/// a diverged case or a run not done. Case 1 with the disturbance observer is flagged as not
-/// assessed ([`Diagnostics::corrected_by_measurements`]).
+/// a diverged case or a run not done. A model corrected by its measurements (Case 1's
+/// disturbance observer) is flagged as not assessed ([`Diagnostics::corrected_by_measurements`]).
 fn diagnostics(sim: &Simulation, i: usize) -> Option<Diagnostics> {
     let c = &sim.cases()[i];
     if !sim.done() || c.divergence.is_some() {
         return None;
     }
+    let corrected = c.estimator.corrected_by_measurements();
     let h = sim.history();
     let from = h.t.iter().position(|&t| t >= sim.late_start())?;
     let c = &h.cases[i];
@@ -302,11 +303,9 @@ fn diagnostics(sim: &Simulation, i: usize) -> Option<Diagnostics> {
     let n = h.t.len().min(w[0].len());
     let e: [Vec<f64>; N] =
         core::array::from_fn(|k| (from..n).map(|j| h.y[k][j] - w[k][j]).collect());
-    let scenario = sim.effective_scenario();
-    let (sigma, _) = scenario.noise.assumed_std();
+    let (sigma, _) = sim.effective_scenario().noise.assumed_std();
     let mut d = crate::monitor::diagnostics::diagnose(&h.t[from..n], &e, &sigma)?;
-    let law = &scenario.cases.physics.law.gauss_newton;
-    if sim.cases()[i].estimator.info().number == 1 && law.is_some_and(|g| g.observer.is_some()) {
+    if corrected {
         d.corrected_by_measurements();
     }
     Some(d)

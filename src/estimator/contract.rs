@@ -219,6 +219,11 @@ pub trait Estimator: Debug + Send {
     fn predicted_measurement(&self) -> Option<[f64; N]> {
         None
     }
+    /// Whether the model is corrected by its own measurements (Case 1's disturbance
+    /// observer), so that its output error is not white even where Θ̂ is right.
+    fn corrected_by_measurements(&self) -> bool {
+        false
+    }
     /// Its rate ẇ at the current time (for a filter case, the solution's derivative with Θ̂
     /// held), the inferred velocity a forecast starts from.
     fn velocity(&self) -> [f64; N];

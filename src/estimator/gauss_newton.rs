@@ -143,9 +143,9 @@ pub struct GaussNewton {
     /// follows a force that varies (gusts) instead of free-running away from the drone; the
     /// exact sensitivity includes the correction. It costs efficiency in still air (the x and
     /// y sensors' noise enters the model), and its output error is not white even where Θ̂ is
-    /// right, so the diagnostics flag the case as not assessed: an option for gusty air. Case 1, with the exact sensitivity only;
-    /// not with `disturbance` (the observer's integrator holds a constant force) nor
-    /// `latency`.
+    /// right, so the diagnostics flag the case as not assessed: an option for gusty air.
+    /// Case 1, with the exact sensitivity only; not with `disturbance` (the observer's
+    /// integrator holds a constant force) nor `latency`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[cfg_attr(not(target_arch = "wasm32"), schemars(range(max = 100.0), extend("exclusiveMinimum" = 0.0)))]
     pub observer: Option<f64>,

@@ -549,6 +549,10 @@ impl<const D: usize> Estimator for Physics<D> {
         self.delayed_start().map(|d| d.y[..N].try_into().unwrap())
     }
 
+    fn corrected_by_measurements(&self) -> bool {
+        self.observer.is_some()
+    }
+
     fn latency(&self) -> Option<super::contract::LatencyEstimate> {
         self.nuisance?.latency(&self.y[D - NUIS_DIM..])
     }
