@@ -23,8 +23,7 @@
 //! the model class at ω = 3 rad/s (mean |θ̃|/σ over seeds 1–3): with c = ζ + a1 e + a2 ė,
 //! ζ̇ = a0 e, θ4 and θ7 were 23 and 32 σ off, with this form 3.5 and 5.4 σ; at ω = 2 rad/s θ3
 //! is 4.5 σ off, and 0.8 σ with the x and y sensors' noise 100 times smaller, so what is left
-//! is that noise. A low-pass on the rate term (corner 4ω) made it worse (less damping). z has
-//! none: a constant vertical acceleration is g's (θ9) to the model.
+//! is that noise. z has none: a constant vertical acceleration is g's (θ9) to the model.
 //!
 //! The measurements do not depend on Θ̂, so the sensitivities stay exact: ∂c/∂Θ̂ = S_ζ − a2 S_q̇
 //! adds to the acceleration rows of Ṡ, with Ṡ_ζ = −a0 S_q − a1 S_q̇ (S_q, S_q̇ the rows of x or
